@@ -1,0 +1,104 @@
+# armsim: a lumped-element pneumatic continuum arm section, simulated, rendered, served.
+# `make run` and `make test` are all a fresh Debian 12 machine needs (see README.md).
+
+# --- settings ---------------------------------------------------------------
+BUILD    ?= build
+CC       ?= cc
+OPT      ?= -O2 -g
+SAN      ?=
+CSTD     := -std=c11 -D_DEFAULT_SOURCE
+WARN     := -Wall -Wextra -Wshadow -Wpointer-arith -Wstrict-prototypes -Wmissing-prototypes \
+            -Wno-missing-field-initializers
+WERROR   := $(if $(CI),-Werror)
+PORT     ?= 8080
+
+# libraries with a pkg-config file, and SUNDIALS, which has none on Debian 12.
+# GSL's own reference CBLAS is swapped for OpenBLAS, after -lgsl, as GSL documents.
+PKGS          := libcjson gsl openblas
+SUNDIALS_LIBS := -lsundials_cvode -lsundials_kinsol -lsundials_nvecserial \
+                 -lsundials_sunmatrixdense -lsundials_sunlinsoldense
+
+# --- sources ----------------------------------------------------------------
+LIB_SRC  := $(wildcard model/*.c)
+LIB_ASM  := model/presets.S
+CLI_SRC  := $(wildcard cli/*.c)
+TEST_SRC := $(filter-out tests/bench.c,$(wildcard tests/*.c))
+BENCH_SRC := tests/bench.c
+
+LIB_OBJ   := $(LIB_SRC:%.c=$(BUILD)/%.o) $(LIB_ASM:%.S=$(BUILD)/%.o)
+CLI_OBJ   := $(CLI_SRC:%.c=$(BUILD)/%.o)
+TEST_OBJ  := $(TEST_SRC:%.c=$(BUILD)/%.o)
+BENCH_OBJ := $(BENCH_SRC:%.c=$(BUILD)/%.o)
+DEPS      := $(LIB_OBJ:.o=.d) $(CLI_OBJ:.o=.d) $(TEST_OBJ:.o=.d) $(BENCH_OBJ:.o=.d)
+
+# pkg-config flags are read once, after `make deps` has installed the packages
+CONFIG := $(BUILD)/config.mk
+NO_CONFIG_GOALS := clean deps help
+ifneq ($(filter-out $(NO_CONFIG_GOALS),$(or $(MAKECMDGOALS),all)),)
+-include $(CONFIG)
+endif
+
+ALL_CFLAGS = $(CSTD) $(OPT) $(SAN) $(WARN) $(WERROR) -I. $(PKG_CFLAGS) -MMD -MP
+ALL_LIBS   = $(PKG_LIBS) $(SUNDIALS_LIBS) -lm -lpthread
+
+.PHONY: all deps test run bench asan clean help
+all: deps $(BUILD)/armsim
+
+help:
+	@echo "make          build $(BUILD)/armsim (installs missing Debian packages first)"
+	@echo "make run      start the server on http://127.0.0.1:$(PORT)/"
+	@echo "make test     build and run every test"
+	@echo "make bench    benchmarks (real-time factors)"
+	@echo "make asan     the tests under AddressSanitizer + UndefinedBehaviorSanitizer"
+	@echo "make deps     install missing Debian packages (tools/deps.sh holds the list)"
+	@echo "make clean    remove $(BUILD)/"
+
+deps:
+	@bash tools/deps.sh
+
+$(CONFIG): tools/deps.sh Makefile
+	@bash tools/deps.sh
+	@mkdir -p $(@D)
+	@echo "PKG_CFLAGS := $$(pkg-config --cflags $(PKGS))" > $@.tmp
+	@echo "PKG_LIBS := $$(pkg-config --libs $(PKGS) | sed 's/ -lgslcblas//')" >> $@.tmp
+	@mv $@.tmp $@
+
+$(BUILD)/%.o: %.c $(CONFIG)
+	@mkdir -p $(@D)
+	$(CC) $(ALL_CFLAGS) -c $< -o $@
+
+# the preset documents are linked in; rebuild when they change
+$(BUILD)/model/presets.o: model/presets.S data/params/paper.json data/params/consistent.json
+	@mkdir -p $(@D)
+	$(CC) -c $< -o $@
+
+$(BUILD)/libarmsim.a: $(LIB_OBJ)
+	$(AR) rcs $@ $^
+
+$(BUILD)/armsim: $(CLI_OBJ) $(BUILD)/libarmsim.a
+	$(CC) $(OPT) $(SAN) -o $@ $^ $(ALL_LIBS)
+
+$(BUILD)/test_armsim: $(TEST_OBJ) $(BUILD)/libarmsim.a
+	$(CC) $(OPT) $(SAN) -o $@ $^ $(ALL_LIBS)
+
+$(BUILD)/bench: $(BENCH_OBJ) $(BUILD)/libarmsim.a
+	$(CC) $(OPT) $(SAN) -o $@ $^ $(ALL_LIBS)
+
+test: deps $(BUILD)/armsim $(BUILD)/test_armsim
+	$(BUILD)/test_armsim --armsim $(BUILD)/armsim
+
+run: deps $(BUILD)/armsim
+	$(BUILD)/armsim serve --port $(PORT)
+
+bench: deps $(BUILD)/bench
+	$(BUILD)/bench
+
+# the whole C test suite again, instrumented, in a build tree of its own
+asan: deps
+	$(MAKE) BUILD=build/asan OPT="-O1 -g" \
+	  SAN="-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all" test
+
+clean:
+	rm -rf $(BUILD)
+
+-include $(DEPS)

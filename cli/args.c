@@ -1,0 +1,255 @@
+/* Argument parsing, model resolution and all-or-nothing output for every command. */
+#include "cli.h"
+
+#include <math.h>
+#include <stdarg.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "model/json.h"
+
+static const CliOption model_options[] = {
+    {"preset", "NAME", "paper | consistent (default consistent)"},
+    {"modules", "N", "number of modules, 1..200 (default 3)"},
+    {"gravity", "on|off", "gravity along +z, 9.81 m/s^2, or none (default on)"},
+    {"params", "FILE", "parameter document (JSON) laid over the preset"},
+    {"set", "KEY=VALUE", "set one parameter, repeatable (e.g. stiffness.k0=300, masses=0.1,0.1)"},
+    {NULL, NULL, NULL},
+};
+
+void cli_error(const CliCommand *cmd, const char *fmt, ...) {
+  va_list ap;
+  va_start(ap, fmt);
+  fprintf(stderr, "armsim %s: ", cmd->name);
+  vfprintf(stderr, fmt, ap);
+  fputc('\n', stderr);
+  va_end(ap);
+}
+
+static void print_options(const CliOption *o, FILE *f) {
+  for (; o && o->name; o++) {
+    char left[64];
+    snprintf(left, sizeof left, "--%s%s%s", o->name, o->arg ? " " : "", o->arg ? o->arg : "");
+    fprintf(f, "  %-24s %s\n", left, o->help);
+  }
+}
+
+void cli_print_help(const CliCommand *cmd, FILE *f) {
+  fprintf(f, "usage: armsim %s %s\n\n%s\n\noptions:\n", cmd->name, cmd->usage, cmd->summary);
+  print_options(cmd->options, f);
+  if (cmd->model_options) {
+    fprintf(f, "model options:\n");
+    print_options(model_options, f);
+  }
+  fprintf(f, "  %-24s %s\n", "--help", "this text");
+}
+
+static const CliOption *find(const CliOption *o, const char *name) {
+  for (; o && o->name; o++)
+    if (strcmp(o->name, name) == 0) return o;
+  return NULL;
+}
+
+int cli_parse(const CliCommand *cmd, int argc, char **argv, CliArgs *a) {
+  memset(a, 0, sizeof *a);
+  for (int i = 0; i < argc; i++) {
+    const char *arg = argv[i];
+    if (strcmp(arg, "--help") == 0 || strcmp(arg, "-h") == 0) {
+      cli_print_help(cmd, stdout);
+      return 1;
+    }
+    if (strncmp(arg, "--", 2) != 0) {
+      cli_error(cmd, "unexpected argument '%s' (see armsim %s --help)", arg, cmd->name);
+      return -1;
+    }
+    const char *name = arg + 2;
+    const CliOption *o = find(cmd->options, name);
+    if (!o && cmd->model_options) o = find(model_options, name);
+    if (!o) {
+      cli_error(cmd, "unknown option '%s' (see armsim %s --help)", arg, cmd->name);
+      return -1;
+    }
+    const char *value = "";
+    if (o->arg) {
+      if (i + 1 >= argc) {
+        cli_error(cmd, "--%s needs a value (%s)", name, o->arg);
+        return -1;
+      }
+      value = argv[++i];
+    }
+    if (strcmp(name, "set") == 0) {
+      if (a->nsets == CLI_MAX_SETS) {
+        cli_error(cmd, "--set: at most %d", CLI_MAX_SETS);
+        return -1;
+      }
+      a->sets[a->nsets++] = value;
+      continue;
+    }
+    int slot = a->count;
+    for (int k = 0; k < a->count; k++)
+      if (strcmp(a->names[k], name) == 0) slot = k;
+    if (slot == a->count) {
+      if (a->count == 64) return -1;
+      a->count++;
+    }
+    a->names[slot] = o->name;
+    a->values[slot] = value;
+  }
+  return 0;
+}
+
+const char *cli_get(const CliArgs *a, const char *name) {
+  for (int k = 0; k < a->count; k++)
+    if (strcmp(a->names[k], name) == 0) return a->values[k];
+  return NULL;
+}
+
+int cli_has(const CliArgs *a, const char *name) { return cli_get(a, name) != NULL; }
+
+int cli_number(const CliCommand *cmd, const CliArgs *a, const char *name, double def,
+               double lo, double hi, const char *unit, double *out) {
+  const char *v = cli_get(a, name);
+  if (!v) {
+    *out = def;
+    return 0;
+  }
+  double x;
+  if (arm_parse_double(v, &x) != 0 || x < lo || x > hi) {
+    cli_error(cmd, "--%s: '%s' is not a number in [%g, %g]%s%s", name, v, lo, hi,
+              *unit ? " " : "", unit);
+    return -1;
+  }
+  *out = x;
+  return 0;
+}
+
+int cli_required_number(const CliCommand *cmd, const CliArgs *a, const char *name, double lo,
+                        double hi, const char *unit, double *out) {
+  if (!cli_has(a, name)) {
+    cli_error(cmd, "--%s is required (%s in [%g, %g])", name, unit, lo, hi);
+    return -1;
+  }
+  return cli_number(cmd, a, name, 0, lo, hi, unit, out);
+}
+
+int cli_list(const CliCommand *cmd, const CliArgs *a, const char *name, int n, double *out) {
+  const char *v = cli_get(a, name);
+  char buf[8192];
+  if (strlen(v) >= sizeof buf) {
+    cli_error(cmd, "--%s: list too long", name);
+    return -1;
+  }
+  strcpy(buf, v);
+  int k = 0;
+  char *save = NULL;
+  for (char *tok = strtok_r(buf, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
+    if (k == n || arm_parse_double(tok, &out[k]) != 0) {
+      cli_error(cmd, "--%s: expects %d finite numbers separated by commas", name, n);
+      return -1;
+    }
+    k++;
+  }
+  if (k != n) {
+    cli_error(cmd, "--%s: %d values given, needs %d (2 x modules)", name, k, n);
+    return -1;
+  }
+  return 0;
+}
+
+ArmModel *cli_model(const CliCommand *cmd, const CliArgs *a) {
+  ArmParams p;
+  char err[ARM_ERR_SZ];
+  const char *preset = cli_get(a, "preset");
+  if (arm_params_preset(&p, preset ? preset : "consistent", err, sizeof err) != 0) goto bad;
+  const char *file = cli_get(a, "params");
+  if (file && arm_params_load_file(&p, file, err, sizeof err) != 0) goto bad;
+  const char *mods = cli_get(a, "modules");
+  if (mods) {
+    int n;
+    if (arm_parse_int(mods, &n) != 0 || n < 1 || n > ARM_MAX_MODULES) {
+      snprintf(err, sizeof err, "--modules: '%s' is outside 1..%d", mods, ARM_MAX_MODULES);
+      goto bad;
+    }
+    p.modules = n;
+  }
+  const char *grav = cli_get(a, "gravity");
+  if (grav) {
+    if (strcmp(grav, "on") == 0) p.gravity = 9.81;
+    else if (strcmp(grav, "off") == 0) p.gravity = 0;
+    else {
+      snprintf(err, sizeof err, "--gravity: '%s' is not one of on, off", grav);
+      goto bad;
+    }
+  }
+  for (int i = 0; i < a->nsets; i++) {
+    const char *eq = strchr(a->sets[i], '=');
+    char key[64];
+    if (!eq || eq == a->sets[i] || (size_t)(eq - a->sets[i]) >= sizeof key) {
+      snprintf(err, sizeof err, "--set: '%s' is not KEY=VALUE", a->sets[i]);
+      goto bad;
+    }
+    memcpy(key, a->sets[i], (size_t)(eq - a->sets[i]));
+    key[eq - a->sets[i]] = '\0';
+    if (arm_params_set(&p, key, eq + 1, err, sizeof err) != 0) goto bad;
+  }
+  if (strcmp(p.preset, "paper") == 0 && p.actuation == ARM_ACT_PAPER && p.modules != 3)
+    fprintf(stderr, "armsim %s: warning: the paper's actuation (eqs. 7-12) is not consistent "
+                    "across N; its force scaling was made for 3 modules\n", cmd->name);
+  ArmModel *m = arm_model_create(&p, err, sizeof err);
+  if (m) return m;
+bad:
+  cli_error(cmd, "%s", err);
+  return NULL;
+}
+
+int cli_pressures(const CliCommand *cmd, const CliArgs *a, const ArmModel *m, double *p1,
+                  double *p2) {
+  const ArmParams *p = &m->par;
+  if (cli_required_number(cmd, a, "p1", p->p_min, p->p_max, "kPa", p1) ||
+      cli_required_number(cmd, a, "p2", p->p_min, p->p_max, "kPa", p2))
+    return -1;
+  return 0;
+}
+
+FILE *cli_output_begin(CliOutput *o, const char *path) {
+  memset(o, 0, sizeof *o);
+  o->path = path;
+  o->mem = open_memstream(&o->buf, &o->len);
+  return o->mem;
+}
+
+void cli_output_abort(CliOutput *o) {
+  if (o->mem) fclose(o->mem);
+  free(o->buf);
+  memset(o, 0, sizeof *o);
+}
+
+int cli_output_commit(const CliCommand *cmd, CliOutput *o) {
+  fclose(o->mem);
+  o->mem = NULL;
+  int rc = 0;
+  if (!o->path || strcmp(o->path, "-") == 0) {
+    if (fwrite(o->buf, 1, o->len, stdout) != o->len || fflush(stdout) != 0) rc = -1;
+  } else {
+    /* a temporary beside the target, renamed over it: readers never see half a file */
+    char tmp[4096];
+    snprintf(tmp, sizeof tmp, "%s.tmp.%ld", o->path, (long)getpid());
+    FILE *f = fopen(tmp, "wb");
+    if (!f) {
+      cli_error(cmd, "--out: cannot write '%s'", o->path);
+      rc = -1;
+    } else {
+      int bad = fwrite(o->buf, 1, o->len, f) != o->len;
+      bad |= fclose(f) != 0;
+      if (bad || rename(tmp, o->path) != 0) {
+        unlink(tmp);
+        cli_error(cmd, "--out: cannot write '%s'", o->path);
+        rc = -1;
+      }
+    }
+  }
+  free(o->buf);
+  o->buf = NULL;
+  return rc;
+}

@@ -1,0 +1,78 @@
+/* armsim command line: shared argument handling and the subcommands. */
+#ifndef ARM_CLI_H
+#define ARM_CLI_H
+
+#include <stdio.h>
+
+#include "model/model.h"
+
+enum { EXIT_OK = 0, EXIT_USAGE = 2, EXIT_SOLVER = 3 };
+
+#define CLI_MAX_SETS 64
+
+typedef struct CliOption {
+  const char *name;   /* without the leading "--" */
+  const char *arg;    /* metavariable, NULL for a flag */
+  const char *help;   /* with unit and default */
+} CliOption;
+
+typedef struct CliCommand {
+  const char *name;
+  const char *summary;
+  const char *usage;
+  const CliOption *options;   /* NULL-terminated, the command's own */
+  int model_options;          /* takes --preset, --modules, --gravity, --params, --set */
+  int (*run)(const struct CliCommand *cmd, int argc, char **argv);
+} CliCommand;
+
+/* Parsed options: the last value of each, and every --set in order. */
+typedef struct CliArgs {
+  const char *names[64];
+  const char *values[64];
+  int count;
+  const char *sets[CLI_MAX_SETS];
+  int nsets;
+} CliArgs;
+
+/* Parse argv against the command's options (and the model options). Prints the help
+ * and returns 1 for --help; prints a one-line error and returns -1 on bad usage. */
+int cli_parse(const CliCommand *cmd, int argc, char **argv, CliArgs *a);
+const char *cli_get(const CliArgs *a, const char *name);
+int cli_has(const CliArgs *a, const char *name);
+
+/* Typed getters: 0 and the value (or the default when absent), -1 after printing
+ * "CMD: --NAME: ..." with the allowed range. */
+int cli_number(const CliCommand *cmd, const CliArgs *a, const char *name, double def,
+               double lo, double hi, const char *unit, double *out);
+int cli_required_number(const CliCommand *cmd, const CliArgs *a, const char *name, double lo,
+                        double hi, const char *unit, double *out);
+int cli_list(const CliCommand *cmd, const CliArgs *a, const char *name, int n, double *out);
+
+/* Resolve --preset, --params, --modules, --gravity and --set (in that order) into a
+ * model. Returns NULL after printing the reason. */
+ArmModel *cli_model(const CliCommand *cmd, const CliArgs *a);
+
+/* Output that appears whole or not at all: stdout, or FILE written to a temporary
+ * name and renamed on success. */
+typedef struct CliOutput {
+  char *buf;
+  size_t len;
+  FILE *mem;
+  const char *path;   /* NULL for stdout */
+} CliOutput;
+FILE *cli_output_begin(CliOutput *o, const char *path);
+int cli_output_commit(const CliCommand *cmd, CliOutput *o); /* 0, or -1 after printing */
+void cli_output_abort(CliOutput *o);
+
+void cli_error(const CliCommand *cmd, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+void cli_print_help(const CliCommand *cmd, FILE *f);
+
+/* pressures against the model's working range */
+int cli_pressures(const CliCommand *cmd, const CliArgs *a, const ArmModel *m, double *p1,
+                  double *p2);
+
+int cmd_params(const CliCommand *cmd, int argc, char **argv);
+int cmd_simulate(const CliCommand *cmd, int argc, char **argv);
+int cmd_equilibrium(const CliCommand *cmd, int argc, char **argv);
+
+#endif

@@ -1,0 +1,204 @@
+/* armsim params | simulate | equilibrium */
+#include "cli.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "model/json.h"
+#include "model/schedule.h"
+
+#define DEG (180.0 / M_PI)
+
+int cmd_params(const CliCommand *cmd, int argc, char **argv) {
+  CliArgs a;
+  int r = cli_parse(cmd, argc, argv, &a);
+  if (r) return r > 0 ? EXIT_OK : EXIT_USAGE;
+  const char *fmt = cli_get(&a, "format");
+  if (fmt && strcmp(fmt, "json") != 0) {
+    cli_error(cmd, "--format: '%s' is not one of json", fmt);
+    return EXIT_USAGE;
+  }
+  ArmModel *m = cli_model(cmd, &a);
+  if (!m) return EXIT_USAGE;
+  char *doc = arm_params_to_json(&m->par);
+  puts(doc);
+  free(doc);
+  arm_model_free(m);
+  return EXIT_OK;
+}
+
+/* the simulate CSV columns: t, s1..sN, theta1..thetaN, sdot.., thetadot.., s, theta_deg,
+ * tip_x, tip_z, p1, p2 */
+static int column_names(int n, char names[][24], const char **ptrs) {
+  int c = 0;
+  snprintf(names[c++], 24, "t");
+  const char *stem[4] = {"s", "theta", "sdot", "thetadot"};
+  for (int g = 0; g < 4; g++)
+    for (int i = 0; i < n; i++) snprintf(names[c++], 24, "%s%d", stem[g], i + 1);
+  const char *tail[] = {"s", "theta_deg", "tip_x", "tip_z", "p1", "p2"};
+  for (int i = 0; i < 6; i++) snprintf(names[c++], 24, "%s", tail[i]);
+  for (int i = 0; i < c; i++) ptrs[i] = names[i];
+  return c;
+}
+
+static void state_row(const ArmData *d, double *row) {
+  const ArmModel *m = d->m;
+  int c = 0;
+  row[c++] = d->t;
+  for (int i = 0; i < m->nq; i++) row[c++] = d->q[i];
+  for (int i = 0; i < m->nq; i++) row[c++] = d->qd[i];
+  ArmShape sh = arm_shape(m, d->q);
+  row[c++] = sh.s;
+  row[c++] = sh.theta * DEG;
+  row[c++] = sh.tip[0];
+  row[c++] = sh.tip[1];
+  row[c++] = d->p1;
+  row[c++] = d->p2;
+}
+
+int cmd_simulate(const CliCommand *cmd, int argc, char **argv) {
+  CliArgs a;
+  int r = cli_parse(cmd, argc, argv, &a), rc = EXIT_USAGE;
+  if (r) return r > 0 ? EXIT_OK : EXIT_USAGE;
+  ArmModel *m = NULL;
+  ArmData *d = NULL;
+  ArmSchedule sched = {NULL, 0};
+  double *rows = NULL;
+  CliOutput out = {0};
+  char err[ARM_ERR_SZ];
+
+  const char *fmt = cli_get(&a, "format");
+  if (fmt && strcmp(fmt, "csv") && strcmp(fmt, "json")) {
+    cli_error(cmd, "--format: '%s' is not one of csv, json", fmt);
+    goto done;
+  }
+  int json = fmt && !strcmp(fmt, "json");
+  if (!(m = cli_model(cmd, &a))) goto done;
+  const ArmParams *p = &m->par;
+  double t_end, dt, rtol, atol, p1 = p->p_atm, p2 = p->p_atm;
+  if (cli_number(cmd, &a, "t-end", 2.0, 1e-9, 1e6, "s", &t_end) ||
+      cli_number(cmd, &a, "dt", 0.01, 1e-9, 1e6, "s", &dt) ||
+      cli_number(cmd, &a, "rtol", 1e-6, 1e-14, 1e-1, "", &rtol) ||
+      cli_number(cmd, &a, "atol", 1e-9, 1e-16, 1e-1, "", &atol))
+    goto done;
+  if (cli_has(&a, "schedule")) {
+    if ((cli_has(&a, "p1") || cli_has(&a, "p2")) &&
+        (cli_number(cmd, &a, "p1", p->p_atm, p->p_min, p->p_max, "kPa", &p1) ||
+         cli_number(cmd, &a, "p2", p->p_atm, p->p_min, p->p_max, "kPa", &p2)))
+      goto done;
+    if (arm_schedule_load(cli_get(&a, "schedule"), m, &sched, err, sizeof err)) {
+      cli_error(cmd, "%s", err);
+      goto done;
+    }
+  } else if (cli_pressures(cmd, &a, m, &p1, &p2)) {
+    goto done;
+  }
+  const double steps_out = floor(t_end / dt * (1 + 1e-12));
+  if (steps_out > 1e7) {
+    cli_error(cmd, "--dt: %g s gives %.0f rows over %g s; at most 1e7", dt, steps_out, t_end);
+    goto done;
+  }
+  d = arm_data_create(m);
+  d->rtol = rtol;
+  d->atol = atol;
+  if (cli_has(&a, "q0") && cli_list(cmd, &a, "q0", m->nq, d->q)) goto done;
+  if (cli_has(&a, "qd0") && cli_list(cmd, &a, "qd0", m->nq, d->qd)) goto done;
+  for (int i = 0; i < m->n; i++)
+    if (!(d->q[i] > 0)) {
+      cli_error(cmd, "--q0: s%d = %g m must be > 0", i + 1, d->q[i]);
+      goto done;
+    }
+  arm_data_set_pressures(d, p1, p2, err, sizeof err);
+
+  char names[4 * ARM_MAX_MODULES + 8][24];
+  const char *cols[4 * ARM_MAX_MODULES + 8];
+  const int ncol = column_names(m->n, names, cols);
+  const long nrows = (long)steps_out + 1 + (steps_out * dt < t_end * (1 - 1e-12));
+  rows = malloc(sizeof(double) * (size_t)ncol * (size_t)nrows);
+  if (!rows) {
+    cli_error(cmd, "out of memory for %ld rows", nrows);
+    goto done;
+  }
+  int next = 0;
+  for (long k = 0; k < nrows; k++) {
+    const double t = k == nrows - 1 ? t_end : k * dt;
+    /* steps at or before this row: stop exactly at each, then switch */
+    while (next < sched.n && sched.steps[next].t <= t) {
+      if (arm_integrate(d, sched.steps[next].t)) goto solver_failed;
+      arm_data_set_pressures(d, sched.steps[next].p1, sched.steps[next].p2, err, sizeof err);
+      next++;
+    }
+    if (arm_integrate(d, t)) goto solver_failed;
+    state_row(d, rows + (size_t)k * ncol);
+  }
+
+  FILE *f = cli_output_begin(&out, cli_get(&a, "out"));
+  if (json) {
+    char *doc = arm_json_table(cols, ncol, rows, (int)nrows);
+    fputs(doc, f);
+    fputc('\n', f);
+    free(doc);
+  } else {
+    for (int c = 0; c < ncol; c++) fprintf(f, "%s%s", cols[c], c + 1 < ncol ? "," : "\n");
+    for (long k = 0; k < nrows; k++)
+      for (int c = 0; c < ncol; c++)
+        fprintf(f, "%.10g%s", rows[(size_t)k * ncol + c], c + 1 < ncol ? "," : "\n");
+  }
+  rc = cli_output_commit(cmd, &out) ? EXIT_USAGE : EXIT_OK;
+  goto done;
+solver_failed:
+  cli_error(cmd, "%s", d->error);
+  rc = EXIT_SOLVER;
+done:
+  free(rows);
+  arm_schedule_free(&sched);
+  arm_data_free(d);
+  arm_model_free(m);
+  return rc;
+}
+
+int cmd_equilibrium(const CliCommand *cmd, int argc, char **argv) {
+  CliArgs a;
+  int r = cli_parse(cmd, argc, argv, &a), rc = EXIT_USAGE;
+  if (r) return r > 0 ? EXIT_OK : EXIT_USAGE;
+  const char *fmt = cli_get(&a, "format");
+  if (fmt && strcmp(fmt, "csv") && strcmp(fmt, "json")) {
+    cli_error(cmd, "--format: '%s' is not one of json, csv", fmt);
+    return EXIT_USAGE;
+  }
+  ArmModel *m = cli_model(cmd, &a);
+  if (!m) return EXIT_USAGE;
+  ArmData *d = NULL;
+  double p1, p2, q[2 * ARM_MAX_MODULES];
+  char err[ARM_ERR_SZ];
+  ArmEquilibrium info;
+  if (cli_pressures(cmd, &a, m, &p1, &p2)) goto done;
+  d = arm_data_create(m);
+  if (arm_equilibrium(m, d, p1, p2, NULL, q, &info, err, sizeof err)) {
+    cli_error(cmd, "%s", err);
+    rc = EXIT_SOLVER;
+    goto done;
+  }
+  CliOutput out;
+  FILE *f = cli_output_begin(&out, cli_get(&a, "out"));
+  if (fmt && !strcmp(fmt, "csv")) {
+    ArmShape sh = arm_shape(m, q);
+    fprintf(f, "p1,p2,s,theta_deg,tip_x,tip_z,residual");
+    for (int i = 0; i < m->n; i++) fprintf(f, ",s%d", i + 1);
+    for (int i = 0; i < m->n; i++) fprintf(f, ",theta%d", i + 1);
+    fprintf(f, "\n%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.3g", p1, p2, sh.s, sh.theta * DEG,
+            sh.tip[0], sh.tip[1], info.residual);
+    for (int i = 0; i < m->nq; i++) fprintf(f, ",%.10g", q[i]);
+    fputc('\n', f);
+  } else {
+    char *doc = arm_json_equilibrium(m, q, p1, p2, &info);
+    fprintf(f, "%s\n", doc);
+    free(doc);
+  }
+  rc = cli_output_commit(cmd, &out) ? EXIT_USAGE : EXIT_OK;
+done:
+  arm_data_free(d);
+  arm_model_free(m);
+  return rc;
+}

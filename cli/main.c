@@ -1,0 +1,74 @@
+/* armsim: one binary, one subcommand per job. */
+#include <stdio.h>
+#include <string.h>
+
+#include "cli.h"
+
+static const CliOption params_opts[] = {
+    {"format", "json", "output format (default json)"},
+    {NULL, NULL, NULL},
+};
+
+static const CliOption simulate_opts[] = {
+    {"p1", "KPA", "pressure of actuator 1, kPa absolute (required without --schedule)"},
+    {"p2", "KPA", "pressure of actuator 2, kPa absolute (required without --schedule)"},
+    {"t-end", "S", "simulated time, s (default 2)"},
+    {"dt", "S", "output interval, s (default 0.01)"},
+    {"q0", "LIST", "initial q = s1..sN (m), theta1..thetaN (rad) (default straight at rest)"},
+    {"qd0", "LIST", "initial dq/dt, m/s and rad/s (default 0)"},
+    {"schedule", "FILE", "CSV rows t,p1,p2 (s, kPa): a pressure step at each row"},
+    {"rtol", "R", "CVODE relative tolerance (default 1e-6)"},
+    {"atol", "A", "CVODE absolute tolerance (default 1e-9)"},
+    {"format", "csv|json", "output format (default csv)"},
+    {"out", "FILE", "write here instead of stdout (whole or not at all)"},
+    {NULL, NULL, NULL},
+};
+
+static const CliOption equilibrium_opts[] = {
+    {"p1", "KPA", "pressure of actuator 1, kPa absolute (required)"},
+    {"p2", "KPA", "pressure of actuator 2, kPa absolute (required)"},
+    {"format", "json|csv", "output format (default json)"},
+    {"out", "FILE", "write here instead of stdout"},
+    {NULL, NULL, NULL},
+};
+
+static const CliCommand commands[] = {
+    {"params", "Print the resolved parameter document (units in README.md).", "[model options]",
+     params_opts, 1, cmd_params},
+    {"simulate",
+     "Step response from the straight rest state (or --q0), integrated by SUNDIALS CVODE\n"
+     "(BDF, Newton, dense). CSV columns: t, s1..sN, theta1..thetaN (rad), sdot1..sdotN,\n"
+     "thetadot1..thetadotN, s (m), theta_deg, tip_x, tip_z (m), p1, p2 (kPa).",
+     "--p1 KPA --p2 KPA [options]", simulate_opts, 1, cmd_simulate},
+    {"equilibrium",
+     "Steady state for constant pressures by SUNDIALS KINSOL (Newton, line search, pressure\n"
+     "continuation when needed), from the straight rest state.",
+     "--p1 KPA --p2 KPA [options]", equilibrium_opts, 1, cmd_equilibrium},
+};
+
+static void usage(FILE *f) {
+  fprintf(f, "usage: armsim COMMAND [options]   (armsim COMMAND --help for its options)\n\n"
+             "commands:\n");
+  for (size_t i = 0; i < sizeof commands / sizeof commands[0]; i++) {
+    const char *nl = strchr(commands[i].summary, '\n');
+    int len = nl ? (int)(nl - commands[i].summary) : (int)strlen(commands[i].summary);
+    fprintf(f, "  %-12s %.*s\n", commands[i].name, len, commands[i].summary);
+  }
+  fprintf(f, "\nexit codes: 0 success, 2 bad usage or input, 3 solver failure\n");
+}
+
+int main(int argc, char **argv) {
+  if (argc < 2) {
+    usage(stderr);
+    return EXIT_USAGE;
+  }
+  if (!strcmp(argv[1], "--help") || !strcmp(argv[1], "-h") || !strcmp(argv[1], "help")) {
+    usage(stdout);
+    return EXIT_OK;
+  }
+  for (size_t i = 0; i < sizeof commands / sizeof commands[0]; i++)
+    if (!strcmp(argv[1], commands[i].name))
+      return commands[i].run(&commands[i], argc - 2, argv + 2);
+  fprintf(stderr, "armsim: unknown command '%s' (see armsim --help)\n", argv[1]);
+  return EXIT_USAGE;
+}

@@ -1,0 +1,50 @@
+/* Steady states: Newton from the straight rest state, with pressure continuation. */
+#include "solver.h"
+
+#include <stdio.h>
+#include <string.h>
+
+int arm_equilibrium(const ArmModel *m, ArmData *d, double p1, double p2, const double *q_start,
+                    double *q, ArmEquilibrium *info, char *err, int err_sz) {
+  const int n = m->n, nq = m->nq;
+  const double pa = m->par.p_atm;
+  double guess[2 * ARM_MAX_MODULES], rest[2 * ARM_MAX_MODULES];
+  char why[ARM_ERR_SZ] = "";
+  int it = 0;
+  info->iterations = 0;
+  info->continuation = 1;
+  for (int i = 0; i < n; i++) {
+    rest[i] = m->s0;
+    rest[n + i] = 0;
+  }
+  /* warm start, then the straight rest state */
+  const double *starts[2] = {q_start, rest};
+  for (int s = 0; s < 2; s++) {
+    if (!starts[s]) continue;
+    memcpy(guess, starts[s], sizeof(double) * (size_t)nq);
+    if (arm_kinsol_solve(m, d, p1, p2, guess, &info->residual, &it, why, sizeof why) == 0) {
+      info->iterations += it;
+      memcpy(q, guess, sizeof(double) * (size_t)nq);
+      return 0;
+    }
+    info->iterations += it;
+  }
+  /* continuation: walk the pressures up from p_atm in ever finer steps */
+  for (int steps = 4; steps <= 256; steps *= 4) {
+    memcpy(guess, rest, sizeof(double) * (size_t)nq);
+    int ok = 1;
+    for (int k = 1; k <= steps && ok; k++) {
+      const double f = (double)k / steps;
+      ok = arm_kinsol_solve(m, d, pa + f * (p1 - pa), pa + f * (p2 - pa), guess,
+                            &info->residual, &it, why, sizeof why) == 0;
+      info->iterations += it;
+    }
+    if (ok) {
+      info->continuation = steps;
+      memcpy(q, guess, sizeof(double) * (size_t)nq);
+      return 0;
+    }
+  }
+  snprintf(err, (size_t)err_sz, "%s (after pressure continuation)", why);
+  return -1;
+}

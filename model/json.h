@@ -1,0 +1,34 @@
+/* JSON layer: the one place cJSON is used. Parameter documents in and out, and the JSON
+ * forms of model results. Strings returned are malloc'd; the caller frees them. */
+#ifndef ARM_JSON_H
+#define ARM_JSON_H
+
+#include "params.h"
+
+struct ArmModel;
+struct ArmEquilibrium;
+
+/* Typed setters behind arm_params_set (params.c); the JSON loader uses them directly. */
+int arm_params_set_number(ArmParams *p, const char *key, double v, char *err, int err_sz);
+int arm_params_set_list(ArmParams *p, const char *key, const double *v, int n, char *err,
+                        int err_sz);
+int arm_params_set_name(ArmParams *p, const char *key, const char *v, char *err, int err_sz);
+/* -1 for an unknown key, else the kind of its value (internal to params.c and json.c) */
+int arm_params_key_kind(const char *key);
+
+/* Overlay a parameter document (text, NUL-terminated) onto p. With rebase = 1 a
+ * "preset" key first resets p to that preset. Rejects malformed JSON (with line and
+ * column), unknown or duplicate keys, wrong types and non-finite numbers. */
+int arm_params_apply_json(ArmParams *p, const char *text, int rebase, char *err, int err_sz);
+/* Read a file and overlay it (rebase = 1). */
+int arm_params_load_file(ArmParams *p, const char *path, char *err, int err_sz);
+/* The resolved document, pretty-printed. */
+char *arm_params_to_json(const ArmParams *p);
+
+/* Equilibrium result: q, s, theta_deg, tip, residual, modules [{s, theta, theta_deg}]. */
+char *arm_json_equilibrium(const struct ArmModel *m, const double *q, double p1_kpa,
+                           double p2_kpa, const struct ArmEquilibrium *info);
+/* A table of numbers: {"columns": [...], "rows": [[...], ...]}. */
+char *arm_json_table(const char *const *columns, int ncols, const double *rows, int nrows);
+
+#endif

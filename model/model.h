@@ -1,0 +1,161 @@
+/* armsim model: N lumped modules in series, Lagrangian dynamics.
+ *
+ * A constant ArmModel (parameters and everything derived from them) and a mutable
+ * ArmData (state, pressures, integrator memory, scratch), as in MuJoCo's mjModel/mjData:
+ * one model can drive many data side by side (one per server session, one per thread).
+ *
+ * Coordinates q = [s_1..s_N, theta_1..theta_N] (m, rad); qd = dq/dt. Positions are in
+ * the plane (x lateral, z along the unbent arm, gravity along +z: the arm hangs from its
+ * base at the origin). alpha_i = theta_1 + ... + theta_i is the direction of rod i.
+ *
+ * Equations of motion: M(q) qdd = Q(q, p) - h(q, qd) - dV/dq - dD/dqd, with M the mass
+ * matrix, Q the actuator forces, h the velocity-product terms, V gravity plus springs and
+ * D Rayleigh's dissipation. Nothing here allocates after arm_data_create. */
+#ifndef ARM_MODEL_H
+#define ARM_MODEL_H
+
+#include "params.h"
+
+typedef struct ArmModel {
+  ArmParams par;              /* resolved copy */
+  int n;                      /* modules N */
+  int nq;                     /* coordinates, 2N */
+  double s0;                  /* m, module rest length rest_length/N */
+  double lever;               /* m, l/2 */
+  double area;                /* m^2, pi D^2 / 4 */
+  double mass[ARM_MAX_MODULES];     /* kg */
+  double inertia[ARM_MAX_MODULES];  /* kg m^2 */
+  double damp[ARM_MAX_MODULES];     /* N s/m per actuator spring */
+  double mass_suffix[ARM_MAX_MODULES + 1];    /* kg, sum of masses j >= i */
+  double inertia_suffix[ARM_MAX_MODULES + 1]; /* kg m^2, sum of inertias j >= i */
+} ArmModel;
+
+/* Kinematics of one state, filled by arm_kinematics (per module k, 0-based). */
+typedef struct ArmKin {
+  double *pos;    /* m, mass point P_k (2N: x, z) */
+  double *v;      /* dP/ds_k contribution of segment k (2N) */
+  double *w;      /* dP/dtheta_k contribution of segment k (2N) */
+  double *u;      /* dP/dtheta_j contribution of segment k for j < k (2N) */
+  double *pre;    /* prefix sums S_k = u_0 + ... + u_k (2N) */
+  double *bias;   /* m/s^2, velocity-product acceleration of P_k (2N) */
+  double *vel;    /* m/s, velocity of P_k (2N) */
+  double *axis;   /* direction of module k's base, d(alpha_{k-1}) (2N) */
+  double *seg_bias; /* m/s^2, velocity-product acceleration of segment k alone (2N) */
+} ArmKin;
+
+typedef struct ArmData {
+  const ArmModel *m;
+  double t;                   /* s */
+  double *q, *qd;             /* nq each */
+  double p1, p2;              /* kPa absolute, the pressures in force now */
+  int pressures_changed;      /* the integrator must restart at t */
+  /* solver health */
+  long steps;                 /* integrator steps taken since the last (re)start */
+  int failed;                 /* the last integration failed; reset to clear */
+  char error[ARM_ERR_SZ];     /* the last solver error, "" if none */
+  void *solver;               /* integrator memory (integrator.c), NULL until first use */
+  double rtol, atol;          /* integrator tolerances */
+  /* scratch, allocated once */
+  ArmKin kin;
+  double *mass_matrix;        /* nq x nq, row major */
+  double *force;              /* nq */
+  double *work;               /* 8 N + 8 */
+  void *block;                /* the one allocation behind all arrays above */
+} ArmData;
+
+/* Create the constant model from resolved parameters (arm_params_resolve first).
+ * Returns NULL and fills err on bad parameters. Free with arm_model_free. */
+ArmModel *arm_model_create(const ArmParams *p, char *err, int err_sz);
+void arm_model_free(ArmModel *m);
+
+/* Data for one run: straight at rest length, at rest, both pressures p_atm. */
+ArmData *arm_data_create(const ArmModel *m);
+void arm_data_free(ArmData *d);
+void arm_data_reset(ArmData *d);   /* back to the straight rest state at t = 0 */
+
+/* Set the pressures (kPa absolute); they act from the data's current time on. Returns
+ * -1 with a message naming the field and the range if outside [p_min, p_max]. */
+int arm_data_set_pressures(ArmData *d, double p1_kpa, double p2_kpa, char *err, int err_sz);
+
+/* --- physics, pure functions of (model, state, pressures); scratch lives in d --- */
+
+/* Actuator force, N, for an absolute pressure in kPa. */
+double arm_force(const ArmModel *m, double p_kpa);
+/* Actuator stiffness k_act(p), N/m; each module spring is N times it. */
+double arm_actuator_stiffness(const ArmModel *m, double p_kpa);
+
+/* Positions, Jacobian pieces, velocities and velocity-product accelerations. */
+void arm_kinematics(const ArmModel *m, const double *q, const double *qd, ArmKin *k);
+/* Mass matrix M(q), nq x nq row major (after arm_kinematics). */
+void arm_mass_matrix(const ArmModel *m, const ArmKin *k, double *M);
+/* Generalized force Q - h - dV/dq - dD/dqd at (q, qd, p1, p2), into f (nq). */
+void arm_generalized_force(const ArmModel *m, const ArmKin *k, const double *q,
+                           const double *qd, double p1_kpa, double p2_kpa, double *f,
+                           double *work);
+/* Actuator generalized forces Q(q, p) alone (nq), after arm_kinematics; work: 2N. */
+void arm_actuation_force(const ArmModel *m, const ArmKin *k, double p1_kpa, double p2_kpa,
+                         double *Q, double *work);
+/* dV/dq (nq): gravity and springs at the given pressures. */
+void arm_potential_gradient(const ArmModel *m, ArmData *d, const double *q, double p1_kpa,
+                            double p2_kpa, double *dV);
+/* Accelerations qdd (nq) at (q, qd): M qdd = f by Cholesky. Returns 0, or -1 if M is
+ * not positive definite. */
+int arm_accel(const ArmModel *m, ArmData *d, const double *q, const double *qd,
+              double p1_kpa, double p2_kpa, double *qdd);
+/* Inverse dynamics r = M(q) qdd - f(q, qd) (nq) in O(N): zero on a trajectory. */
+void arm_inverse_dynamics(const ArmModel *m, ArmData *d, const double *q, const double *qd,
+                          const double *qdd, double p1_kpa, double p2_kpa, double *r);
+/* Static residual Q(q, p) - dV/dq at rest (N for s rows, N m for theta rows). */
+void arm_static_residual(const ArmModel *m, ArmData *d, const double *q, double p1_kpa,
+                         double p2_kpa, double *res);
+
+/* Kinetic energy T and potential V (gravity + springs at the current pressures), J. */
+double arm_kinetic_energy(const ArmModel *m, ArmData *d, const double *q, const double *qd);
+double arm_potential_energy(const ArmModel *m, ArmData *d, const double *q, double p1_kpa,
+                            double p2_kpa);
+
+/* Summary of a state: total arc length s (m), total bend (rad), tip position (m). */
+typedef struct ArmShape {
+  double s;         /* m, sum of s_i */
+  double theta;     /* rad, sum of theta_i */
+  double tip[2];    /* m, (x, z) of the last module's tip */
+} ArmShape;
+ArmShape arm_shape(const ArmModel *m, const double *q);
+
+/* Tip position of module k (0-based) and points along its centerline for drawing:
+ * fills npts points (x, z) from its base to its tip, offset sideways by `offset` m
+ * toward +x of the unbent arm (0 = centerline, -l/2 = actuator 1, +l/2 = actuator 2). Follows the model's kinematics. */
+int arm_module_polyline(const ArmModel *m, const double *q, int k, double offset,
+                        int npts, double *xz);
+
+/* --- integration (sundials.c, SUNDIALS CVODE) --- */
+
+/* Integrate from d->t to t_end (s) under the pressures in force; restarts the
+ * integrator when they changed. Returns 0, or -1 with d->error set (d->failed = 1)
+ * giving the time and SUNDIALS' reason. Stops exactly at t_end. */
+int arm_integrate(ArmData *d, double t_end);
+/* Drop the integrator state, so that the next arm_integrate starts anew from (q, qd). */
+void arm_integrator_restart(ArmData *d);
+
+/* Counters of the integrator since its last (re)start. */
+typedef struct ArmSolverStats {
+  long steps, rhs_evals, jac_evals, lin_setups, newton_iters, error_test_fails, conv_fails;
+} ArmSolverStats;
+void arm_integrator_stats(const ArmData *d, ArmSolverStats *st);
+
+/* --- steady state (equilibrium.c on KINSOL in sundials.c) --- */
+
+typedef struct ArmEquilibrium {
+  double residual;     /* max-norm of Q - dV/dq at the solution, N (or N m) */
+  int iterations;      /* Newton iterations, summed over continuation steps */
+  int continuation;    /* pressure continuation steps used (1 = direct solve) */
+} ArmEquilibrium;
+
+/* Steady state for (p1, p2), from the straight rest state, with pressure continuation
+ * when the direct solve fails. Writes q (nq). Returns 0, or -1 with err filled. If
+ * q_start is non-NULL it is tried first as the initial guess (warm start). */
+int arm_equilibrium(const ArmModel *m, ArmData *d, double p1_kpa, double p2_kpa,
+                    const double *q_start, double *q, ArmEquilibrium *info, char *err,
+                    int err_sz);
+
+#endif

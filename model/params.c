@@ -1,0 +1,315 @@
+/* Parameters: Table I defaults, presets, the document's keys, validation. */
+#include "params.h"
+#include "json.h"
+
+#include <errno.h>
+#include <stdarg.h>
+#include <limits.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* the shipped parameter sets, data/params/NAME.json, linked in by model/presets.S */
+extern const char arm_preset_paper_json[];
+extern const char arm_preset_consistent_json[];
+
+#define ERR(...) arm_errorf(err, err_sz, __VA_ARGS__)
+
+int arm_errorf(char *err, int err_sz, const char *fmt, ...) {
+  va_list ap;
+  va_start(ap, fmt);
+  if (err && err_sz > 0) vsnprintf(err, (size_t)err_sz, fmt, ap);
+  va_end(ap);
+  return -1;
+}
+
+const char *arm_kinematics_name(ArmKinematics k) { return k == ARM_KIN_PAPER ? "paper" : "arc"; }
+const char *arm_actuation_name(ArmActuation a) { return a == ARM_ACT_PAPER ? "paper" : "work"; }
+const char *arm_rotation_name(ArmRotation r) { return r == ARM_ROT_PAPER ? "paper" : "abs"; }
+
+int arm_parse_double(const char *text, double *out) {
+  if (!text || !*text) return -1;
+  char *end;
+  errno = 0;
+  double v = strtod(text, &end);
+  if (*end != '\0' || !isfinite(v)) return -1;
+  *out = v;
+  return 0;
+}
+
+int arm_parse_int(const char *text, int *out) {
+  if (!text || !*text) return -1;
+  char *end;
+  errno = 0;
+  long v = strtol(text, &end, 10);
+  if (*end != '\0' || errno || v < INT_MIN || v > INT_MAX) return -1;
+  *out = (int)v;
+  return 0;
+}
+
+void arm_params_default_masses(int n, double *masses_kg) {
+  /* 2 x 0.18 kg of actuator; the brass terminals put 0.06 kg more on each end module */
+  const double total = 0.36, extra = 0.06;
+  if (n == 1) { masses_kg[0] = total; return; }
+  for (int i = 0; i < n; i++) masses_kg[i] = (total - 2 * extra) / n;
+  masses_kg[0] += extra;
+  masses_kg[n - 1] += extra;
+}
+
+/* Table I and the paper's text; stiffness and gain come from the shipped preset files */
+static void table_one(ArmParams *p) {
+  memset(p, 0, sizeof *p);
+  p->modules = 3;
+  p->kinematics = ARM_KIN_ARC;
+  p->actuation = ARM_ACT_WORK;
+  p->rotation = ARM_ROT_ABS;
+  p->gravity = 9.81;
+  p->rest_length = 0.3937;      /* muscle length excluding terminals */
+  p->sleeve_diameter = 0.0127;  /* mesh sleeve */
+  p->rod_length = 2 * 0.0127;   /* "two times the diameter of the sleeve" */
+  p->force_gain = 1.0;
+  p->k0 = 250.0;
+  p->k1 = 1.0;
+  p->damping_ratio = 1.0;       /* critically damped, as the paper tunes it */
+  p->p_atm = 101.325;
+  p->p_min = 101.325;
+  p->p_max = 448.15;
+}
+
+int arm_params_preset(ArmParams *p, const char *name, char *err, int err_sz) {
+  const char *doc;
+  table_one(p);
+  if (strcmp(name, "paper") == 0) {
+    p->kinematics = ARM_KIN_PAPER;
+    p->actuation = ARM_ACT_PAPER;
+    p->rotation = ARM_ROT_PAPER;
+    p->force_gain = 0.1;
+    doc = arm_preset_paper_json;
+  } else if (strcmp(name, "consistent") == 0) {
+    doc = arm_preset_consistent_json;
+  } else {
+    return ERR("preset: '%s' is not one of paper, consistent", name);
+  }
+  snprintf(p->preset, sizeof p->preset, "%s", name);
+  /* the shipped document names its preset; apply only its other keys */
+  return arm_params_apply_json(p, doc, 0, err, err_sz);
+}
+
+/* --- the document's keys --- */
+
+typedef enum { K_INT, K_NUM, K_LIST, K_ENUM, K_STR } KeyKind;
+
+typedef struct {
+  const char *key;
+  KeyKind kind;
+  const char *unit;
+} KeyInfo;
+
+static const KeyInfo keys[] = {
+    {"preset", K_STR, ""},
+    {"modules", K_INT, ""},
+    {"kinematics", K_ENUM, ""},
+    {"actuation", K_ENUM, ""},
+    {"rotation", K_ENUM, ""},
+    {"gravity", K_NUM, "m/s^2"},
+    {"rest_length", K_NUM, "m"},
+    {"rod_length", K_NUM, "m"},
+    {"sleeve_diameter", K_NUM, "m"},
+    {"force_gain", K_NUM, ""},
+    {"stiffness.k0", K_NUM, "N/m"},
+    {"stiffness.k1", K_NUM, "N/m per kPa"},
+    {"masses", K_LIST, "kg"},
+    {"inertias", K_LIST, "kg m^2"},
+    {"damping", K_LIST, "N s/m"},
+    {"damping_ratio", K_NUM, ""},
+    {"p_atm", K_NUM, "kPa"},
+    {"p_min", K_NUM, "kPa"},
+    {"p_max", K_NUM, "kPa"},
+};
+
+static const KeyInfo *find_key(const char *key) {
+  for (size_t i = 0; i < sizeof keys / sizeof keys[0]; i++)
+    if (strcmp(keys[i].key, key) == 0) return &keys[i];
+  return NULL;
+}
+
+static double *number_field(ArmParams *p, const char *key) {
+  if (!strcmp(key, "gravity")) return &p->gravity;
+  if (!strcmp(key, "rest_length")) return &p->rest_length;
+  if (!strcmp(key, "rod_length")) return &p->rod_length;
+  if (!strcmp(key, "sleeve_diameter")) return &p->sleeve_diameter;
+  if (!strcmp(key, "force_gain")) return &p->force_gain;
+  if (!strcmp(key, "stiffness.k0")) return &p->k0;
+  if (!strcmp(key, "stiffness.k1")) return &p->k1;
+  if (!strcmp(key, "damping_ratio")) return &p->damping_ratio;
+  if (!strcmp(key, "p_atm")) return &p->p_atm;
+  if (!strcmp(key, "p_min")) return &p->p_min;
+  if (!strcmp(key, "p_max")) return &p->p_max;
+  return NULL;
+}
+
+int arm_params_key_kind(const char *key) {
+  const KeyInfo *k = find_key(key);
+  return k ? (int)k->kind : -1;
+}
+
+int arm_params_set_number(ArmParams *p, const char *key, double v, char *err, int err_sz) {
+  if (!isfinite(v)) return ERR("%s: value is not a finite number", key);
+  if (!strcmp(key, "modules")) {
+    if (v != floor(v) || v < 1 || v > ARM_MAX_MODULES)
+      return ERR("modules: %g is outside 1..%d (a whole number)", v, ARM_MAX_MODULES);
+    p->modules = (int)v;
+    return 0;
+  }
+  double *f = number_field(p, key);
+  if (!f) {
+    const KeyInfo *k = find_key(key);
+    if (k) return ERR("%s: expects %s, not a number", key, k->kind == K_LIST ? "a list" : "a name");
+    return ERR("%s: unknown parameter key", key);
+  }
+  *f = v;
+  return 0;
+}
+
+int arm_params_set_list(ArmParams *p, const char *key, const double *v, int n, char *err,
+                        int err_sz) {
+  double *dst;
+  int *given, *count;
+  if (!strcmp(key, "masses")) { dst = p->masses; given = &p->masses_given; count = &p->n_masses; }
+  else if (!strcmp(key, "inertias")) { dst = p->inertias; given = &p->inertias_given; count = &p->n_inertias; }
+  else if (!strcmp(key, "damping")) { dst = p->damping; given = &p->damping_given; count = &p->n_damping; }
+  else return find_key(key) ? ERR("%s: expects a single value, not a list", key)
+                            : ERR("%s: unknown parameter key", key);
+  if (n < 1 || n > ARM_MAX_MODULES)
+    return ERR("%s: %d values given, allowed 1..%d", key, n, ARM_MAX_MODULES);
+  for (int i = 0; i < n; i++) {
+    if (!isfinite(v[i])) return ERR("%s[%d]: value is not a finite number", key, i);
+    dst[i] = v[i];
+  }
+  *given = 1;
+  *count = n;
+  return 0;
+}
+
+int arm_params_set_name(ArmParams *p, const char *key, const char *v, char *err, int err_sz) {
+  if (!strcmp(key, "kinematics")) {
+    if (!strcmp(v, "paper")) p->kinematics = ARM_KIN_PAPER;
+    else if (!strcmp(v, "arc")) p->kinematics = ARM_KIN_ARC;
+    else return ERR("kinematics: '%s' is not one of paper, arc", v);
+  } else if (!strcmp(key, "actuation")) {
+    if (!strcmp(v, "paper")) p->actuation = ARM_ACT_PAPER;
+    else if (!strcmp(v, "work")) p->actuation = ARM_ACT_WORK;
+    else return ERR("actuation: '%s' is not one of paper, work", v);
+  } else if (!strcmp(key, "rotation")) {
+    if (!strcmp(v, "paper")) p->rotation = ARM_ROT_PAPER;
+    else if (!strcmp(v, "abs")) p->rotation = ARM_ROT_ABS;
+    else return ERR("rotation: '%s' is not one of paper, abs", v);
+  } else if (!strcmp(key, "preset")) {
+    if (strcmp(v, "paper") && strcmp(v, "consistent") && strcmp(v, "custom"))
+      return ERR("preset: '%s' is not one of paper, consistent, custom", v);
+    snprintf(p->preset, sizeof p->preset, "%s", v);
+  } else {
+    return find_key(key) ? ERR("%s: expects a number, not a name", key)
+                         : ERR("%s: unknown parameter key", key);
+  }
+  return 0;
+}
+
+int arm_params_set(ArmParams *p, const char *key, const char *value, char *err, int err_sz) {
+  const KeyInfo *k = find_key(key);
+  if (!k) return ERR("%s: unknown parameter key (see 'armsim params')", key);
+  switch (k->kind) {
+  case K_STR:
+  case K_ENUM:
+    return arm_params_set_name(p, key, value, err, err_sz);
+  case K_INT:
+  case K_NUM: {
+    double v;
+    if (arm_parse_double(value, &v) != 0)
+      return ERR("%s: '%s' is not a finite number", key, value);
+    return arm_params_set_number(p, key, v, err, err_sz);
+  }
+  case K_LIST: {
+    double v[ARM_MAX_MODULES];
+    int n = 0;
+    char buf[ARM_MAX_MODULES * 32];
+    if (strlen(value) >= sizeof buf) return ERR("%s: list too long", key);
+    strcpy(buf, value);
+    char *save = NULL;
+    for (char *tok = strtok_r(buf, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
+      if (n == ARM_MAX_MODULES) return ERR("%s: more than %d values", key, ARM_MAX_MODULES);
+      if (arm_parse_double(tok, &v[n]) != 0)
+        return ERR("%s[%d]: '%s' is not a finite number", key, n, tok);
+      n++;
+    }
+    return arm_params_set_list(p, key, v, n, err, err_sz);
+  }
+  }
+  return ERR("%s: unknown parameter key", key);
+}
+
+/* --- validation --- */
+
+static int check_range(const char *key, double v, double lo, int lo_open, double hi,
+                       const char *unit, char *err, int err_sz) {
+  if (!isfinite(v) || (lo_open ? v <= lo : v < lo) || v > hi)
+    return ERR("%s: %g is outside %c%g, %g] %s", key, v, lo_open ? '(' : '[', lo, hi, unit);
+  return 0;
+}
+
+static int check_list(const char *key, int given, int count, const double *v, int n,
+                      double lo, int lo_open, double hi, const char *unit, char *err,
+                      int err_sz) {
+  if (given && count != n)
+    return ERR("%s: %d values given, modules = %d needs %d", key, count, n, n);
+  for (int i = 0; i < n; i++) {
+    char name[32];
+    snprintf(name, sizeof name, "%s[%d]", key, i);
+    if (check_range(name, v[i], lo, lo_open, hi, unit, err, err_sz)) return -1;
+  }
+  return 0;
+}
+
+int arm_params_resolve(ArmParams *p, char *err, int err_sz) {
+  if (p->modules < 1 || p->modules > ARM_MAX_MODULES)
+    return ERR("modules: %d is outside 1..%d", p->modules, ARM_MAX_MODULES);
+  if (check_range("gravity", p->gravity, 0, 0, 100, "m/s^2", err, err_sz) ||
+      check_range("rest_length", p->rest_length, 0, 1, 10, "m", err, err_sz) ||
+      check_range("rod_length", p->rod_length, 0, 1, 1, "m", err, err_sz) ||
+      check_range("sleeve_diameter", p->sleeve_diameter, 0, 1, 1, "m", err, err_sz) ||
+      check_range("force_gain", p->force_gain, 0, 0, 1e3, "", err, err_sz) ||
+      check_range("stiffness.k0", p->k0, 0, 1, 1e7, "N/m", err, err_sz) ||
+      check_range("stiffness.k1", p->k1, -1e5, 0, 1e5, "N/m per kPa", err, err_sz) ||
+      check_range("damping_ratio", p->damping_ratio, 0, 0, 100, "", err, err_sz) ||
+      check_range("p_atm", p->p_atm, 0, 1, 1e4, "kPa", err, err_sz) ||
+      check_range("p_min", p->p_min, 0, 0, 1e4, "kPa", err, err_sz) ||
+      check_range("p_max", p->p_max, p->p_min, 1, 1e4, "kPa", err, err_sz))
+    return -1;
+  /* the spring must stay a spring over the whole working range */
+  double k_lo = p->k0 + p->k1 * (p->p_min - p->p_atm);
+  double k_hi = p->k0 + p->k1 * (p->p_max - p->p_atm);
+  if (k_lo <= 0 || k_hi <= 0)
+    return ERR("stiffness.k1: %g makes the actuator stiffness k0 + k1 (p - p_atm) <= 0 "
+               "inside [%g, %g] kPa", p->k1, p->p_min, p->p_max);
+
+  int n = p->modules;
+  if (!p->masses_given) arm_params_default_masses(n, p->masses);
+  if (check_list("masses", p->masses_given, p->n_masses, p->masses, n, 0, 1, 1e3, "kg", err,
+                 err_sz))
+    return -1;
+  const double lever = p->rod_length / 2;
+  if (!p->inertias_given)
+    for (int i = 0; i < n; i++) p->inertias[i] = p->masses[i] * lever * lever;
+  if (check_list("inertias", p->inertias_given, p->n_inertias, p->inertias, n, 0, 1, 1e3,
+                 "kg m^2", err, err_sz))
+    return -1;
+  /* critical damping of each module's axial mode at p_atm: m x'' + 2c x' + 2 k x = 0 */
+  if (!p->damping_given)
+    for (int i = 0; i < n; i++)
+      p->damping[i] = p->damping_ratio * sqrt(2.0 * n * p->k0 * p->masses[i]);
+  if (check_list("damping", p->damping_given, p->n_damping, p->damping, n, 0, 0, 1e6,
+                 "N s/m", err, err_sz))
+    return -1;
+  return 0;
+}

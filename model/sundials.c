@@ -1,0 +1,380 @@
+/* SUNDIALS 6.4: CVODE for the dynamics, KINSOL for steady states. The only file that
+ * includes SUNDIALS headers. */
+#include "solver.h"
+#include "linalg.h"
+
+#include <cvode/cvode.h>
+#include <kinsol/kinsol.h>
+#include <math.h>
+#include <nvector/nvector_serial.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_dense.h>
+
+/* The Newton systems of BDF are (I - gamma J) x = b with J = [0 I; A B] for y = [q; qd],
+ * A = d qdd/dq, B = d qdd/dqd. With qdd = M^-1 f and the inverse dynamics
+ * r(q, qd, qdd) = M qdd - f, A = -M^-1 R_q and B = -M^-1 R_v; eliminating
+ * x_q = b_q + gamma x_v leaves one nq x nq system, a quarter of the dense 2nq one:
+ *   (M + gamma R_v + gamma^2 R_q) x_v = M b_v - gamma R_q b_q.
+ * R_q and R_v are forward differences of r, each column O(N). The solver is
+ * "matrix-embedded": CVODE sees no matrix. */
+typedef struct Reduced {
+  int nq;
+  double *M, *Rq, *Rv, *S;  /* nq x nq, row major; S holds its LU factors */
+  double *y, *qdd0, *r0, *r, *rhs; /* scratch */
+  ArmLU *lu;
+  double gamma;             /* gamma at the last factorization */
+  long nst_jac, nst_setup;  /* step counts at the last Jacobian, the last factorization */
+  long ncf;                 /* CVODE's convergence failures seen so far */
+  int have_jac;
+  long jac_evals, setups;
+} Reduced;
+
+typedef struct Integrator {
+  SUNContext ctx;
+  void *cvode;
+  N_Vector y;               /* [q; qd] */
+  SUNLinearSolver LS;
+  Reduced red;
+  ArmData *d;
+  double p1, p2;            /* kPa, the pressures the right-hand side uses */
+  char msg[ARM_ERR_SZ];     /* the last message SUNDIALS reported */
+} Integrator;
+
+/* SUNDIALS prints its errors to stderr by default; keep them for the caller instead */
+static void keep_message(int code, const char *module, const char *function, char *msg,
+                         void *data) {
+  (void)code;
+  (void)module;
+  char *dst = data;
+  snprintf(dst, ARM_ERR_SZ, "%.40s: %.200s", function, msg);
+}
+
+/* y' = [qd; M(q)^-1 (Q - h - dV/dq - dD/dqd)]; no allocation */
+static int rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *user) {
+  (void)t;
+  ArmData *d = user;
+  const ArmModel *m = d->m;
+  const Integrator *it = d->solver;
+  const double *yv = N_VGetArrayPointer(y);
+  double *yd = N_VGetArrayPointer(ydot);
+  const int nq = m->nq;
+  for (int i = 0; i < 2 * nq; i++)
+    if (!isfinite(yv[i])) return 1; /* recoverable: CVODE retries with a smaller step */
+  memcpy(yd, yv + nq, sizeof(double) * (size_t)nq);
+  if (arm_accel(m, d, yv, yv + nq, it->p1, it->p2, yd + nq) != 0) return 1;
+  return 0;
+}
+
+/* M, R_q and R_v at y by forward differences of the inverse dynamics */
+static int reduced_jacobian(Integrator *it, const double *y) {
+  Reduced *r = &it->red;
+  ArmData *d = it->d;
+  const ArmModel *m = d->m;
+  const int nq = r->nq;
+  memcpy(r->y, y, sizeof(double) * 2 * (size_t)nq);
+  double *q = r->y, *qd = r->y + nq;
+  if (arm_accel(m, d, q, qd, it->p1, it->p2, r->qdd0) != 0) return 1;
+  arm_kinematics(m, q, qd, &d->kin);
+  arm_mass_matrix(m, &d->kin, r->M);
+  arm_inverse_dynamics(m, d, q, qd, r->qdd0, it->p1, it->p2, r->r0);
+  for (int j = 0; j < 2 * nq; j++) {
+    const double keep = r->y[j];
+    r->y[j] = keep + 1.5e-8 * fmax(fabs(keep), 1e-2);
+    const double h = r->y[j] - keep; /* the step actually taken */
+    arm_inverse_dynamics(m, d, q, qd, r->qdd0, it->p1, it->p2, r->r);
+    r->y[j] = keep;
+    double *R = j < nq ? r->Rq : r->Rv;
+    const int c = j < nq ? j : j - nq;
+    for (int i = 0; i < nq; i++) R[(size_t)i * nq + c] = (r->r[i] - r->r0[i]) / h;
+  }
+  r->jac_evals++;
+  return 0;
+}
+
+static SUNLinearSolver_Type reduced_type(SUNLinearSolver LS) {
+  (void)LS;
+  return SUNLINEARSOLVER_MATRIX_EMBEDDED;
+}
+
+/* CVODE makes no setup calls to a matrix-embedded solver, so refresh here with CVODE's
+ * own rules for matrix-based ones: refactor when gamma moved by more than 30% or after
+ * 20 steps; a fresh Jacobian after 50 steps, a restart, or a convergence failure. */
+static int reduced_refresh(Integrator *it) {
+  Reduced *r = &it->red;
+  const int nq = r->nq;
+  double tcur, gamma, rl1;
+  N_Vector ypred, yn, fn, zn1;
+  void *user;
+  long nst = 0, ncf = 0;
+  CVodeGetNonlinearSystemData(it->cvode, &tcur, &ypred, &yn, &fn, &gamma, &rl1, &zn1, &user);
+  CVodeGetNumSteps(it->cvode, &nst);
+  CVodeGetNumNonlinSolvConvFails(it->cvode, &ncf);
+  const int new_jac = !r->have_jac || nst < r->nst_jac || nst >= r->nst_jac + 50 || ncf > r->ncf;
+  const int refactor = new_jac || nst < r->nst_setup || nst >= r->nst_setup + 20 ||
+                       fabs(gamma / r->gamma - 1) > 0.3;
+  r->ncf = ncf;
+  if (!refactor) return 0;
+  if (new_jac) {
+    if (reduced_jacobian(it, N_VGetArrayPointer(ypred)) != 0) return 1;
+    r->have_jac = 1;
+    r->nst_jac = nst;
+  }
+  r->nst_setup = nst;
+  r->gamma = gamma;
+  r->setups++;
+  const size_t nn = (size_t)nq * nq;
+  for (size_t i = 0; i < nn; i++) r->S[i] = r->M[i] + gamma * r->Rv[i] + gamma * gamma * r->Rq[i];
+  return arm_lu_factor(r->lu, r->S) == 0 ? 0 : 1;
+}
+
+static int reduced_solve(SUNLinearSolver LS, SUNMatrix unused, N_Vector x, N_Vector b,
+                         sunrealtype tol) {
+  (void)unused;
+  (void)tol;
+  Integrator *it = LS->content;
+  Reduced *r = &it->red;
+  const int nq = r->nq;
+  if (reduced_refresh(it) != 0) return 1; /* recoverable: CVODE cuts the step */
+  const double *bv = N_VGetArrayPointer(b);
+  double *xv = N_VGetArrayPointer(x), *rhs = r->rhs;
+  const double g = r->gamma;
+  for (int i = 0; i < nq; i++) {
+    const double *Mi = r->M + (size_t)i * nq, *Ri = r->Rq + (size_t)i * nq;
+    double s = 0;
+    for (int j = 0; j < nq; j++) s += Mi[j] * bv[nq + j] - g * Ri[j] * bv[j];
+    rhs[i] = s;
+  }
+  if (arm_lu_solve(r->lu, r->S, rhs) != 0) return 1;
+  /* the matrix was factored for gamma at setup: scale as CVODE does for matrix-based
+   * BDF solvers (it leaves embedded ones to themselves) */
+  double gamma;
+  CVodeGetCurrentGamma(it->cvode, &gamma);
+  const double scale = 2.0 / (1.0 + gamma / g);
+  for (int i = 0; i < nq; i++) {
+    xv[nq + i] = scale * rhs[i];
+    xv[i] = scale * (bv[i] + g * rhs[i]);
+  }
+  return 0;
+}
+static int reduced_free(SUNLinearSolver LS) {
+  Integrator *it = LS->content;
+  arm_lu_free(it->red.lu);
+  free(it->red.M);
+  LS->content = NULL;
+  SUNLinSolFreeEmpty(LS);
+  return 0;
+}
+
+static SUNLinearSolver reduced_create(Integrator *it, int nq) {
+  Reduced *r = &it->red;
+  const size_t nn = (size_t)nq * nq;
+  r->nq = nq;
+  /* one block: M, Rq, Rv, S, then y (2nq), qdd0, r0, r, rhs */
+  r->M = calloc(4 * nn + 6 * (size_t)nq, sizeof(double));
+  r->lu = arm_lu_create(nq);
+  SUNLinearSolver LS = SUNLinSolNewEmpty(it->ctx);
+  if (!r->M || !r->lu || !LS) {
+    free(r->M);
+    arm_lu_free(r->lu);
+    if (LS) SUNLinSolFreeEmpty(LS);
+    return NULL;
+  }
+  r->Rq = r->M + nn;
+  r->Rv = r->Rq + nn;
+  r->S = r->Rv + nn;
+  r->y = r->S + nn;
+  r->qdd0 = r->y + 2 * nq;
+  r->r0 = r->qdd0 + nq;
+  r->r = r->r0 + nq;
+  r->rhs = r->r + nq;
+  LS->content = it;
+  LS->ops->gettype = reduced_type;
+  LS->ops->solve = reduced_solve;
+  LS->ops->free = reduced_free;
+  return LS;
+}
+
+void arm_integrator_restart(ArmData *d) {
+  Integrator *it = d->solver;
+  if (!it) return;
+  CVodeFree(&it->cvode);
+  if (it->LS) SUNLinSolFree(it->LS);
+  N_VDestroy(it->y);
+  SUNContext_Free(&it->ctx);
+  free(it);
+  d->solver = NULL;
+}
+
+static int fail(ArmData *d, double t, const char *what, int flag) {
+  Integrator *it = d->solver;
+  snprintf(d->error, sizeof d->error, "integration failed at t = %.6g s: %s (%s)%s%.120s", t, what,
+           CVodeGetReturnFlagName(flag), it && it->msg[0] ? ": " : "", it ? it->msg : "");
+  d->failed = 1;
+  arm_integrator_restart(d);
+  return -1;
+}
+
+static int start(ArmData *d) {
+  const int nq = d->m->nq;
+  Integrator *it = calloc(1, sizeof *it);
+  if (!it) return fail(d, d->t, "out of memory", CV_MEM_FAIL);
+  d->solver = it;
+  if (SUNContext_Create(NULL, &it->ctx) != 0) return fail(d, d->t, "SUNContext_Create", CV_MEM_FAIL);
+  it->d = d;
+  it->y = N_VNew_Serial(2 * nq, it->ctx);
+  it->LS = reduced_create(it, nq);
+  it->cvode = CVodeCreate(CV_BDF, it->ctx); /* stiff: axial modes near -1e3 1/s */
+  if (!it->y || !it->LS || !it->cvode) return fail(d, d->t, "out of memory", CV_MEM_FAIL);
+  double *y = N_VGetArrayPointer(it->y);
+  memcpy(y, d->q, sizeof(double) * (size_t)nq);
+  memcpy(y + nq, d->qd, sizeof(double) * (size_t)nq);
+  int flag;
+  if ((flag = CVodeInit(it->cvode, rhs, d->t, it->y)) != CV_SUCCESS ||
+      (flag = CVodeSetErrHandlerFn(it->cvode, keep_message, it->msg)) != CV_SUCCESS ||
+      (flag = CVodeSetUserData(it->cvode, d)) != CV_SUCCESS ||
+      (flag = CVodeSStolerances(it->cvode, d->rtol, d->atol)) != CV_SUCCESS ||
+      (flag = CVodeSetLinearSolver(it->cvode, it->LS, NULL)) != CV_SUCCESS ||
+      (flag = CVodeSetMaxNumSteps(it->cvode, 200000)) != CV_SUCCESS)
+    return fail(d, d->t, "setup", flag);
+  it->p1 = d->p1;
+  it->p2 = d->p2;
+  d->pressures_changed = 0;
+  return 0;
+}
+
+int arm_integrate(ArmData *d, double t_end) {
+  const int nq = d->m->nq;
+  if (d->failed) {
+    snprintf(d->error + strlen(d->error), sizeof d->error - strlen(d->error), "%s",
+             strstr(d->error, "(reset") ? "" : " (reset to continue)");
+    return -1;
+  }
+  if (!(t_end > d->t)) return 0;
+  Integrator *it = d->solver;
+  if (!it) {
+    if (start(d) != 0) return -1;
+    it = d->solver;
+  } else if (d->pressures_changed) {
+    /* a step in the input: restart the multistep history exactly at the jump */
+    double *y = N_VGetArrayPointer(it->y);
+    memcpy(y, d->q, sizeof(double) * (size_t)nq);
+    memcpy(y + nq, d->qd, sizeof(double) * (size_t)nq);
+    int flag = CVodeReInit(it->cvode, d->t, it->y);
+    if (flag != CV_SUCCESS) return fail(d, d->t, "reinit", flag);
+    it->p1 = d->p1;
+    it->p2 = d->p2;
+    d->pressures_changed = 0;
+  }
+  double tret = d->t;
+  while (tret < t_end) {
+    /* SUNDIALS 6.4 keeps a reached stop time in force: set it before every call */
+    CVodeSetStopTime(it->cvode, t_end);
+    int flag = CVode(it->cvode, t_end, it->y, &tret, CV_NORMAL);
+      if (flag < 0) return fail(d, tret, "CVode", flag);
+  }
+  long steps = 0;
+  CVodeGetNumSteps(it->cvode, &steps);
+  d->steps = steps;
+  const double *y = N_VGetArrayPointer(it->y);
+  memcpy(d->q, y, sizeof(double) * (size_t)nq);
+  memcpy(d->qd, y + nq, sizeof(double) * (size_t)nq);
+  d->t = t_end;
+  return 0;
+}
+
+void arm_integrator_stats(const ArmData *d, ArmSolverStats *st) {
+  memset(st, 0, sizeof *st);
+  const Integrator *it = d->solver;
+  if (!it) return;
+  CVodeGetNumSteps(it->cvode, &st->steps);
+  CVodeGetNumRhsEvals(it->cvode, &st->rhs_evals);
+  st->jac_evals = it->red.jac_evals;
+  st->rhs_evals += it->red.jac_evals * (2 * it->red.nq + 1); /* difference columns */
+  st->lin_setups = it->red.setups;
+  CVodeGetNumNonlinSolvIters(it->cvode, &st->newton_iters);
+  CVodeGetNumErrTestFails(it->cvode, &st->error_test_fails);
+  CVodeGetNumNonlinSolvConvFails(it->cvode, &st->conv_fails);
+}
+
+/* --- KINSOL --- */
+
+typedef struct {
+  const ArmModel *m;
+  ArmData *d;
+  double p1, p2;
+} StaticProblem;
+
+static int static_residual(N_Vector u, N_Vector f, void *user) {
+  StaticProblem *sp = user;
+  const double *q = N_VGetArrayPointer(u);
+  for (int i = 0; i < sp->m->nq; i++)
+    if (!isfinite(q[i])) return 1;
+  arm_static_residual(sp->m, sp->d, q, sp->p1, sp->p2, N_VGetArrayPointer(f));
+  return 0;
+}
+
+int arm_kinsol_solve(const ArmModel *m, ArmData *d, double p1, double p2, double *q,
+                     double *residual, int *iterations, char *err, int err_sz) {
+  const int nq = m->nq;
+  StaticProblem sp = {m, d, p1, p2};
+  SUNContext ctx = NULL;
+  void *kin = NULL;
+  N_Vector u = NULL, scale = NULL;
+  SUNMatrix A = NULL;
+  SUNLinearSolver LS = NULL;
+  char msg[ARM_ERR_SZ] = "";
+  int rc = -1, flag = 0;
+  if (SUNContext_Create(NULL, &ctx) != 0) {
+    snprintf(err, (size_t)err_sz, "equilibrium: SUNContext_Create failed");
+    return -1;
+  }
+  u = N_VNew_Serial(nq, ctx);
+  scale = N_VNew_Serial(nq, ctx);
+  A = SUNDenseMatrix(nq, nq, ctx);
+  LS = SUNLinSol_Dense(u, A, ctx);
+  kin = KINCreate(ctx);
+  if (!u || !scale || !A || !LS || !kin) {
+    snprintf(err, (size_t)err_sz, "equilibrium: out of memory");
+    goto done;
+  }
+  memcpy(N_VGetArrayPointer(u), q, sizeof(double) * (size_t)nq);
+  N_VConst(1.0, scale);
+  if ((flag = KINInit(kin, static_residual, u)) != KIN_SUCCESS ||
+      (flag = KINSetErrHandlerFn(kin, keep_message, msg)) != KIN_SUCCESS ||
+      (flag = KINSetUserData(kin, &sp)) != KIN_SUCCESS ||
+      (flag = KINSetLinearSolver(kin, LS, A)) != KIN_SUCCESS ||
+      (flag = KINSetFuncNormTol(kin, 1e-11)) != KIN_SUCCESS ||  /* N, N m */
+      (flag = KINSetScaledStepTol(kin, 1e-15)) != KIN_SUCCESS ||
+      (flag = KINSetNumMaxIters(kin, 200)) != KIN_SUCCESS ||
+      (flag = KINSetMaxSetupCalls(kin, 1)) != KIN_SUCCESS) {   /* exact Newton */
+    snprintf(err, (size_t)err_sz, "equilibrium: KINSOL setup (%s)", KINGetReturnFlagName(flag));
+    goto done;
+  }
+  flag = KINSol(kin, u, KIN_LINESEARCH, scale, scale);
+  long nni = 0;
+  KINGetNumNonlinSolvIters(kin, &nni);
+  *iterations = (int)nni;
+  /* measure the residual ourselves: KIN_STEP_LT_STPTOL can stop short of a root */
+  double *qs = N_VGetArrayPointer(u), *res = d->force, r = 0;
+  arm_static_residual(m, d, qs, p1, p2, res);
+  for (int i = 0; i < nq; i++) r = fmax(r, fabs(res[i]));
+  *residual = r;
+  if (flag < 0 || !(r < 1e-8)) {
+    snprintf(err, (size_t)err_sz, "equilibrium: KINSOL did not converge (%s, residual %.3g)%s%.120s",
+             KINGetReturnFlagName(flag), r, msg[0] ? ": " : "", msg);
+    goto done;
+  }
+  memcpy(q, qs, sizeof(double) * (size_t)nq);
+  rc = 0;
+done:
+  KINFree(&kin);
+  SUNLinSolFree(LS);
+  SUNMatDestroy(A);
+  N_VDestroy(u);
+  N_VDestroy(scale);
+  SUNContext_Free(&ctx);
+  return rc;
+}

@@ -1,0 +1,42 @@
+/* A small test harness: one function per behaviour, a summary line CI can read. */
+#ifndef ARM_HARNESS_H
+#define ARM_HARNESS_H
+
+#include <math.h>
+#include <stdio.h>
+
+extern int harness_failed_checks;
+extern const char *harness_armsim; /* path of the armsim binary under test */
+
+#define CHECK(cond)                                                                   \
+  do {                                                                                \
+    if (!(cond)) {                                                                    \
+      fprintf(stderr, "  %s:%d: CHECK(%s) failed\n", __FILE__, __LINE__, #cond);       \
+      harness_failed_checks++;                                                        \
+      return;                                                                         \
+    }                                                                                 \
+  } while (0)
+
+/* |a - b| <= tol, printing both values when it fails */
+#define CHECK_NEAR(a, b, tol)                                                         \
+  do {                                                                                \
+    double a_ = (a), b_ = (b), t_ = (tol);                                            \
+    if (!(fabs(a_ - b_) <= t_)) {                                                     \
+      fprintf(stderr, "  %s:%d: |%s - %s| = |%.12g - %.12g| = %.3g > %.3g\n", __FILE__, \
+              __LINE__, #a, #b, a_, b_, fabs(a_ - b_), t_);                           \
+      harness_failed_checks++;                                                        \
+      return;                                                                         \
+    }                                                                                 \
+  } while (0)
+
+typedef struct TestCase {
+  const char *name;
+  void (*fn)(void);
+} TestCase;
+
+/* each test file exports its list, NULL-terminated */
+extern const TestCase model_tests[];
+extern const TestCase params_tests[];
+extern const TestCase cli_tests[];
+
+#endif

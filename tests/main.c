@@ -1,0 +1,35 @@
+/* Test runner: runs every test (or those whose name contains argv's filter) and prints
+ * "N passed, N failed" last. */
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "harness.h"
+
+int harness_failed_checks = 0;
+const char *harness_armsim = "build/armsim";
+
+int main(int argc, char **argv) {
+  const char *filter = NULL;
+  for (int i = 1; i < argc; i++) {
+    if (!strcmp(argv[i], "--armsim") && i + 1 < argc) harness_armsim = argv[++i];
+    else filter = argv[i];
+  }
+  const TestCase *suites[] = {params_tests, model_tests, cli_tests};
+  int passed = 0, failed = 0;
+  for (size_t s = 0; s < sizeof suites / sizeof suites[0]; s++)
+    for (const TestCase *t = suites[s]; t->name; t++) {
+      if (filter && !strstr(t->name, filter)) continue;
+      int before = harness_failed_checks;
+      clock_t c0 = clock();
+      t->fn();
+      double ms = 1e3 * (double)(clock() - c0) / CLOCKS_PER_SEC;
+      int ok = harness_failed_checks == before;
+      printf("%s %-60s %8.1f ms\n", ok ? "PASS" : "FAIL", t->name, ms);
+      fflush(stdout);
+      if (ok) passed++;
+      else failed++;
+    }
+  printf("%d passed, %d failed\n", passed, failed);
+  return failed ? 1 : 0;
+}

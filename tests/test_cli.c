@@ -1,0 +1,2 @@
+#include "harness.h"
+const TestCase cli_tests[] = {{NULL, NULL}};

@@ -1,0 +1,478 @@
+/* Model tests: the paper's equations transcribed literally, the O(N) dynamics against
+ * the mass matrix, energy, symmetry, equilibrium and convergence in N. */
+#include <stdlib.h>
+#include <string.h>
+
+#include "harness.h"
+#include "model/model.h"
+
+#define NMAX (2 * ARM_MAX_MODULES)
+
+static unsigned rng_state = 12345;
+static double urand(double lo, double hi) { /* deterministic, so failures repeat */
+  rng_state = rng_state * 1103515245u + 12345u;
+  return lo + (hi - lo) * ((rng_state >> 8) & 0xffffff) / (double)0xffffff;
+}
+
+static ArmModel *make_model(const char *preset, int n, const char *kin, const char *act,
+                            const char *rot, double gravity) {
+  ArmParams p;
+  char err[ARM_ERR_SZ];
+  if (arm_params_preset(&p, preset, err, sizeof err)) return NULL;
+  p.modules = n;
+  p.gravity = gravity;
+  if ((kin && arm_params_set(&p, "kinematics", kin, err, sizeof err)) ||
+      (act && arm_params_set(&p, "actuation", act, err, sizeof err)) ||
+      (rot && arm_params_set(&p, "rotation", rot, err, sizeof err)))
+    return NULL;
+  ArmModel *m = arm_model_create(&p, err, sizeof err);
+  if (!m) fprintf(stderr, "  model: %s\n", err);
+  return m;
+}
+
+static void random_state(const ArmModel *m, double *q, double *qd, double th_max) {
+  for (int i = 0; i < m->n; i++) {
+    q[i] = m->s0 * urand(0.8, 1.3);
+    q[m->n + i] = urand(-th_max, th_max);
+    if (qd) {
+      qd[i] = urand(-0.2, 0.2);
+      qd[m->n + i] = urand(-2, 2);
+    }
+  }
+}
+
+/* --- the paper's equations for N = 3, as printed (lever read as l/2, module 1's sign fixed) --- */
+
+static double eq4_kinetic(const ArmModel *m, const double *q, const double *qd) {
+  const double s2 = q[1], s3 = q[2], t1 = q[3], t2 = q[4];
+  const double sd1 = qd[0], sd2 = qd[1], sd3 = qd[2], td1 = qd[3], td2 = qd[4], td3 = qd[5];
+  const double m1 = m->mass[0], m2 = m->mass[1], m3 = m->mass[2];
+  const double I1 = m->inertia[0], I2 = m->inertia[1], I3 = m->inertia[2];
+  const double a = sd2 * sin(t1) + s2 * cos(t1) * td1;
+  const double b = sd1 + sd2 * cos(t1) - s2 * sin(t1) * td1;
+  const double c = a + sd3 * sin(t1 + t2) + s3 * cos(t1 + t2) * td1 + s3 * cos(t1 + t2) * td2;
+  const double e = b + sd3 * cos(t1 + t2) - s3 * sin(t1 + t2) * td1 - s3 * sin(t1 + t2) * td2;
+  return 0.5 * m1 * sd1 * sd1 + 0.5 * m2 * (a * a + b * b) + 0.5 * m3 * (c * c + e * e) +
+         0.5 * I1 * td1 * td1 + 0.5 * I2 * (td1 * td1 + td2 * td2) +
+         0.5 * I3 * (td1 * td1 + td2 * td2 + td3 * td3);
+}
+
+static double eq5_potential(const ArmModel *m, const double *q, double p1, double p2) {
+  const double s1 = q[0], s2 = q[1], s3 = q[2], t1 = q[3], t2 = q[4], t3 = q[5];
+  const double g = m->par.gravity, L = m->lever, s0 = m->s0;
+  const double k1 = 3 * arm_actuator_stiffness(m, p1), k2 = 3 * arm_actuator_stiffness(m, p2);
+  const double m1 = m->mass[0], m2 = m->mass[1], m3 = m->mass[2];
+  double V = -m1 * g * s1 - m2 * g * (s1 + s2 * cos(t1)) -
+             m3 * g * (s1 + s2 * cos(t1) + s3 * cos(t1 + t2));
+  V += 0.5 * k1 * pow(s1 + L * t1 - s0, 2) + 0.5 * k2 * pow(s1 - L * t1 - s0, 2);
+  V += 0.5 * k1 * pow(s2 + L * t2 - s0, 2) + 0.5 * k2 * pow(s2 - L * t2 - s0, 2);
+  V += 0.5 * k1 * pow(s3 + L * t3 - s0, 2) + 0.5 * k2 * pow(s3 - L * t3 - s0, 2);
+  return V;
+}
+
+static void eq7_12_forces(const ArmModel *m, const double *q, double p1, double p2, double *Q) {
+  const double s2 = q[1], t1 = q[3], t2 = q[4], L = m->lever;
+  const double F1 = arm_force(m, p1), F2 = arm_force(m, p2); /* F_1i, F_2i, same in every module */
+  Q[0] = F1 + F2 + (F1 + F2) * cos(t1) + (F1 + F2) * cos(t1 + t2);
+  Q[1] = F1 + F2 + (F1 + F2) * cos(t2);
+  Q[2] = F1 + F2;
+  Q[3] = L * (F1 - F2) + L * (F1 - F2) + L * (F1 - F2) + s2 * sin(t2) * (F1 + F2);
+  Q[4] = L * (F1 - F2) + L * (F1 - F2);
+  Q[5] = L * (F1 - F2);
+}
+
+static void test_paper_forces_equal_eqs_7_12(void) {
+  ArmModel *m = make_model("paper", 3, NULL, NULL, NULL, 9.81);
+  CHECK(m);
+  ArmData *d = arm_data_create(m);
+  for (int trial = 0; trial < 50; trial++) {
+    double q[6], Q[6], Qp[6];
+    random_state(m, q, NULL, 1.2);
+    const double p1 = urand(101.325, 448.15), p2 = urand(101.325, 448.15);
+    arm_kinematics(m, q, NULL, &d->kin);
+    arm_actuation_force(m, &d->kin, p1, p2, Q, d->work);
+    eq7_12_forces(m, q, p1, p2, Qp);
+    for (int i = 0; i < 6; i++) CHECK_NEAR(Q[i], Qp[i], 1e-12 * (1 + fabs(Qp[i])));
+  }
+  arm_data_free(d);
+  arm_model_free(m);
+}
+
+static void test_paper_mass_matrix_is_hessian_of_eq_4(void) {
+  ArmModel *m = make_model("paper", 3, NULL, NULL, NULL, 9.81);
+  CHECK(m);
+  ArmData *d = arm_data_create(m);
+  double M[36];
+  for (int trial = 0; trial < 20; trial++) {
+    double q[6], zero[6] = {0};
+    random_state(m, q, NULL, 1.2);
+    arm_kinematics(m, q, zero, &d->kin);
+    arm_mass_matrix(m, &d->kin, M);
+    /* T is quadratic in qd: the central second difference with unit steps is exact */
+    for (int i = 0; i < 6; i++)
+      for (int j = 0; j < 6; j++) {
+        double v[6], h = 0;
+        const int si[4] = {1, 1, -1, -1}, sj[4] = {1, -1, 1, -1};
+        for (int c = 0; c < 4; c++) {
+          memset(v, 0, sizeof v);
+          v[i] += si[c];
+          v[j] += sj[c];
+          h += si[c] * sj[c] * eq4_kinetic(m, q, v);
+        }
+        CHECK_NEAR(M[i * 6 + j], h / 4, 1e-12);
+      }
+  }
+  arm_data_free(d);
+  arm_model_free(m);
+}
+
+static void test_paper_potential_gradient_is_eq_5(void) {
+  ArmModel *m = make_model("paper", 3, NULL, NULL, NULL, 9.81);
+  CHECK(m);
+  ArmData *d = arm_data_create(m);
+  for (int trial = 0; trial < 20; trial++) {
+    double q[6], dV[6];
+    random_state(m, q, NULL, 1.2);
+    const double p1 = urand(101.325, 448.15), p2 = urand(101.325, 448.15);
+    arm_potential_gradient(m, d, q, p1, p2, dV);
+    CHECK_NEAR(arm_potential_energy(m, d, q, p1, p2), eq5_potential(m, q, p1, p2), 1e-12);
+    for (int i = 0; i < 6; i++) {
+      const double h = 1e-6;
+      double qp[6], qm[6];
+      memcpy(qp, q, sizeof q);
+      memcpy(qm, q, sizeof q);
+      qp[i] += h;
+      qm[i] -= h;
+      const double fd = (eq5_potential(m, qp, p1, p2) - eq5_potential(m, qm, p1, p2)) / (2 * h);
+      CHECK_NEAR(dV[i], fd, 1e-6 * (1 + fabs(fd)));
+    }
+  }
+  arm_data_free(d);
+  arm_model_free(m);
+}
+
+static void test_paper_kinematics_is_eqs_1_3(void) {
+  ArmModel *m = make_model("paper", 3, NULL, NULL, NULL, 9.81);
+  CHECK(m);
+  ArmData *d = arm_data_create(m);
+  double q[6];
+  random_state(m, q, NULL, 1.5);
+  arm_kinematics(m, q, NULL, &d->kin);
+  const double s1 = q[0], s2 = q[1], s3 = q[2], t1 = q[3], t2 = q[4];
+  const double P[6] = {0, s1, s2 * sin(t1), s1 + s2 * cos(t1), s2 * sin(t1) + s3 * sin(t1 + t2),
+                       s1 + s2 * cos(t1) + s3 * cos(t1 + t2)};
+  for (int i = 0; i < 6; i++) CHECK_NEAR(d->kin.pos[i], P[i], 1e-15);
+  arm_data_free(d);
+  arm_model_free(m);
+}
+
+/* every combination of the three switches */
+static const char *kins[2] = {"paper", "arc"}, *acts[2] = {"paper", "work"},
+                  *rots[2] = {"paper", "abs"};
+
+static void test_dynamics_solve_mass_matrix(void) {
+  const int ns[3] = {1, 3, 9};
+  for (int c = 0; c < 8; c++)
+    for (int ni = 0; ni < 3; ni++) {
+      ArmModel *m = make_model("consistent", ns[ni], kins[c & 1], acts[(c >> 1) & 1],
+                               rots[c >> 2], 9.81);
+      CHECK(m);
+      ArmData *d = arm_data_create(m);
+      const int nq = m->nq;
+      double *M = malloc(sizeof(double) * nq * nq);
+      for (int trial = 0; trial < 5; trial++) {
+        double q[NMAX], qd[NMAX], qdd[NMAX], f[NMAX];
+        random_state(m, q, qd, 0.8);
+        const double p1 = urand(101.325, 448.15), p2 = urand(101.325, 448.15);
+        CHECK(arm_accel(m, d, q, qd, p1, p2, qdd) == 0);
+        arm_kinematics(m, q, qd, &d->kin);
+        arm_mass_matrix(m, &d->kin, M);
+        arm_generalized_force(m, &d->kin, q, qd, p1, p2, f, d->work);
+        double scale = 0;
+        for (int i = 0; i < nq; i++) scale = fmax(scale, fabs(f[i]));
+        for (int i = 0; i < nq; i++) {
+          double Mq = 0;
+          for (int j = 0; j < nq; j++) Mq += M[i * nq + j] * qdd[j];
+          CHECK_NEAR(Mq, f[i], 1e-10 * scale);
+        }
+        /* the O(N) inverse dynamics (the Jacobian is differenced from it) vanish there */
+        double r[NMAX];
+        arm_inverse_dynamics(m, d, q, qd, qdd, p1, p2, r);
+        for (int i = 0; i < nq; i++) CHECK_NEAR(r[i], 0, 1e-10 * scale);
+      }
+      free(M);
+      arm_data_free(d);
+      arm_model_free(m);
+    }
+}
+
+static double total_energy(const ArmModel *m, ArmData *d) {
+  double q[NMAX], qd[NMAX];
+  memcpy(q, d->q, sizeof(double) * m->nq);
+  memcpy(qd, d->qd, sizeof(double) * m->nq);
+  return arm_kinetic_energy(m, d, q, qd) + arm_potential_energy(m, d, q, d->p1, d->p2);
+}
+
+/* the energy scale: kinetic plus the gravity and spring parts of V, each taken positive
+ * (V's gravity zero is arbitrary, so T + V itself can be near 0) */
+static double energy_scale(const ArmModel *m, ArmData *d) {
+  double q[NMAX], qd[NMAX];
+  memcpy(q, d->q, sizeof(double) * m->nq);
+  memcpy(qd, d->qd, sizeof(double) * m->nq);
+  const double T = arm_kinetic_energy(m, d, q, qd);
+  const double V = arm_potential_energy(m, d, q, d->p1, d->p2);
+  ArmParams p = m->par;
+  p.gravity = 0;
+  char err[ARM_ERR_SZ];
+  ArmModel *m0 = arm_model_create(&p, err, sizeof err);
+  ArmData *d0 = arm_data_create(m0);
+  const double Vs = arm_potential_energy(m0, d0, q, d->p1, d->p2);
+  arm_data_free(d0);
+  arm_model_free(m0);
+  return T + Vs + fabs(V - Vs);
+}
+
+static void test_energy_conserved_without_damping(void) {
+  for (int c = 0; c < 8; c++) {
+    ArmModel *m = make_model("consistent", 3, kins[c & 1], acts[(c >> 1) & 1], rots[c >> 2], 9.81);
+    CHECK(m);
+    ArmParams p = m->par;
+    char err[ARM_ERR_SZ];
+    p.damping_given = 1;
+    p.n_damping = p.modules;
+    for (int i = 0; i < p.modules; i++) p.damping[i] = 0;
+    arm_model_free(m);
+    m = arm_model_create(&p, err, sizeof err);
+    CHECK(m);
+    ArmData *d = arm_data_create(m);
+    d->rtol = 1e-11;
+    d->atol = 1e-13;
+    random_state(m, d->q, d->qd, 0.5);
+    const double E0 = total_energy(m, d), scale = energy_scale(m, d);
+    double worst = 0;
+    for (int k = 1; k <= 20; k++) {
+      CHECK(arm_integrate(d, 0.1 * k) == 0);
+      worst = fmax(worst, fabs(total_energy(m, d) - E0));
+    }
+    if (!(worst <= 1e-6 * scale))
+      fprintf(stderr, "  switches %s/%s/%s: drift %.3g of %.3g J\n", kins[c & 1],
+              acts[(c >> 1) & 1], rots[c >> 2], worst, scale);
+    CHECK(worst <= 1e-6 * scale);
+    arm_data_free(d);
+    arm_model_free(m);
+  }
+}
+
+static void test_energy_never_increases_with_damping(void) {
+  for (int c = 0; c < 8; c++) {
+    ArmModel *m = make_model("consistent", 4, kins[c & 1], acts[(c >> 1) & 1], rots[c >> 2], 9.81);
+    CHECK(m);
+    ArmData *d = arm_data_create(m);
+    d->rtol = 1e-10;
+    d->atol = 1e-12;
+    random_state(m, d->q, d->qd, 0.5);
+    double E = total_energy(m, d);
+    for (int k = 1; k <= 200; k++) {
+      CHECK(arm_integrate(d, 0.01 * k) == 0);
+      const double En = total_energy(m, d);
+      CHECK(En <= E + 1e-9 * fabs(E));
+      E = En;
+    }
+    arm_data_free(d);
+    arm_model_free(m);
+  }
+}
+
+static void test_equal_pressures_never_bend(void) {
+  const char *presets[2] = {"paper", "consistent"};
+  for (int pi = 0; pi < 2; pi++) {
+    ArmModel *m = make_model(presets[pi], 3, NULL, NULL, NULL, 9.81);
+    CHECK(m);
+    ArmData *d = arm_data_create(m);
+    char err[ARM_ERR_SZ];
+    CHECK(arm_data_set_pressures(d, 310.261, 310.261, err, sizeof err) == 0);
+    for (int k = 1; k <= 50; k++) {
+      CHECK(arm_integrate(d, 0.05 * k) == 0);
+      for (int i = 0; i < m->n; i++) CHECK(fabs(d->q[m->n + i]) < 1e-12);
+    }
+    arm_data_free(d);
+    arm_model_free(m);
+  }
+}
+
+static void test_swapping_pressures_mirrors_the_arm(void) {
+  const char *presets[2] = {"paper", "consistent"};
+  for (int pi = 0; pi < 2; pi++) {
+    ArmModel *m = make_model(presets[pi], 3, NULL, NULL, NULL, 9.81);
+    CHECK(m);
+    ArmData *a = arm_data_create(m), *b = arm_data_create(m);
+    char err[ARM_ERR_SZ];
+    a->rtol = b->rtol = 1e-10;
+    a->atol = b->atol = 1e-12;
+    CHECK(arm_data_set_pressures(a, 344.735, 137.894, err, sizeof err) == 0);
+    CHECK(arm_data_set_pressures(b, 137.894, 344.735, err, sizeof err) == 0);
+    for (int k = 1; k <= 20; k++) {
+      CHECK(arm_integrate(a, 0.1 * k) == 0 && arm_integrate(b, 0.1 * k) == 0);
+      for (int i = 0; i < m->n; i++) {
+        CHECK_NEAR(a->q[i], b->q[i], 1e-9);
+        CHECK_NEAR(a->q[m->n + i], -b->q[m->n + i], 1e-8);
+      }
+    }
+    CHECK(fabs(a->q[m->n]) > 1e-3); /* it did bend */
+    arm_data_free(a);
+    arm_data_free(b);
+    arm_model_free(m);
+  }
+}
+
+static void test_long_simulation_ends_at_equilibrium(void) {
+  /* the bending mode under gravity decays slowly (consistent: tens of s, the paper's
+   * model: over a hundred): long enough for it to die out to 1e-6 */
+  const char *presets[2] = {"consistent", "paper"};
+  const double t_end[2] = {400, 1000};
+  for (int pi = 0; pi < 2; pi++) {
+    ArmModel *m = make_model(presets[pi], 3, NULL, NULL, NULL, 9.81);
+    CHECK(m);
+    ArmData *d = arm_data_create(m);
+    char err[ARM_ERR_SZ];
+    double q[NMAX];
+    ArmEquilibrium info;
+    CHECK(arm_equilibrium(m, d, 206.841, 103.421, NULL, q, &info, err, sizeof err) == 0);
+    CHECK(info.residual < 1e-9);
+    d->rtol = 1e-9;
+    d->atol = 1e-12;
+    CHECK(arm_data_set_pressures(d, 206.841, 103.421, err, sizeof err) == 0);
+    CHECK(arm_integrate(d, t_end[pi]) == 0);
+    for (int i = 0; i < m->nq; i++) CHECK_NEAR(d->q[i], q[i], 1e-6);
+    arm_data_free(d);
+    arm_model_free(m);
+  }
+}
+
+static void test_consistent_equilibrium_converges_in_n(void) {
+  const int ns[5] = {3, 6, 12, 24, 48};
+  const double P[3][2] = {{206.841, 103.421}, {344.735, 137.894}, {310.261, 310.261}};
+  for (int g = 0; g < 2; g++)
+    for (int pc = 0; pc < 3; pc++) {
+      double s[5], th[5];
+      for (int k = 0; k < 5; k++) {
+        ArmModel *m = make_model("consistent", ns[k], NULL, NULL, NULL, g ? 9.81 : 0);
+        CHECK(m);
+        ArmData *d = arm_data_create(m);
+        char err[ARM_ERR_SZ];
+        double q[NMAX];
+        ArmEquilibrium info;
+        CHECK(arm_equilibrium(m, d, P[pc][0], P[pc][1], NULL, q, &info, err, sizeof err) == 0);
+        ArmShape sh = arm_shape(m, q);
+        s[k] = sh.s;
+        th[k] = sh.theta;
+        arm_data_free(d);
+        arm_model_free(m);
+      }
+      for (int k = 2; k < 5; k++) {
+        CHECK(fabs(s[k] - s[k - 1]) <= 0.75 * fabs(s[k - 1] - s[k - 2]) + 1e-12);
+        CHECK(fabs(th[k] - th[k - 1]) <= 0.75 * fabs(th[k - 1] - th[k - 2]) + 1e-12);
+      }
+    }
+}
+
+static void test_arc_kinematics_smooth_at_zero_bend(void) {
+  ArmModel *m = make_model("consistent", 2, NULL, NULL, NULL, 9.81);
+  CHECK(m);
+  ArmData *d = arm_data_create(m);
+  /* across the series/closed-form switch and through zero, positions and Jacobians are smooth */
+  const double th[] = {0, 1e-9, -1e-9, 0.399999, 0.4, 0.400001, 1e-4};
+  double ref_pos[4] = {0}, ref_w[4] = {0};
+  for (size_t t = 0; t < sizeof th / sizeof th[0]; t++) {
+    double q[4] = {0.2, 0.2, th[t], th[t]}, qd[4] = {0.1, 0.1, 1, 1};
+    arm_kinematics(m, q, qd, &d->kin);
+    for (int i = 0; i < 4; i++) CHECK(isfinite(d->kin.pos[i]) && isfinite(d->kin.bias[i]));
+    if (t == 0) {
+      memcpy(ref_pos, d->kin.pos, sizeof ref_pos);
+      memcpy(ref_w, d->kin.w, sizeof ref_w);
+      /* straight: the tip at 0.4 m along z, a bend moves it sideways by s/2 per rad */
+      CHECK_NEAR(ref_pos[3], 0.4, 1e-15);
+      CHECK_NEAR(ref_w[0], 0.1, 1e-15);
+    } else if (t < 3) {
+      for (int i = 0; i < 4; i++) CHECK_NEAR(d->kin.pos[i], ref_pos[i], 1e-9);
+    }
+    if (t == 4 || t == 5) { /* compare with the neighbouring point below the switch */
+      double q2[4] = {0.2, 0.2, 0.399999, 0.399999};
+      ArmKin k2 = d->kin;
+      double pos[4];
+      memcpy(pos, d->kin.pos, sizeof pos);
+      arm_kinematics(m, q2, qd, &k2);
+      for (int i = 0; i < 4; i++) CHECK_NEAR(pos[i], d->kin.pos[i], 1e-6);
+    }
+  }
+  /* and the arc's exact actuator geometry: chord of an arc of length s, bend theta */
+  double q[2] = {0.3, 1.0};
+  ArmModel *m1 = make_model("consistent", 1, NULL, NULL, NULL, 9.81);
+  ArmData *d1 = arm_data_create(m1);
+  arm_kinematics(m1, q, NULL, &d1->kin);
+  CHECK_NEAR(d1->kin.pos[0], 0.3 * (1 - cos(1.0)), 1e-15);
+  CHECK_NEAR(d1->kin.pos[1], 0.3 * sin(1.0), 1e-15);
+  arm_data_free(d1);
+  arm_model_free(m1);
+  arm_data_free(d);
+  arm_model_free(m);
+}
+
+static void test_integrator_stops_exactly_and_restarts_at_steps(void) {
+  ArmModel *m = make_model("consistent", 3, NULL, NULL, NULL, 9.81);
+  CHECK(m);
+  ArmData *a = arm_data_create(m), *b = arm_data_create(m);
+  char err[ARM_ERR_SZ];
+  /* the same step response integrated in one call or in many must agree */
+  CHECK(arm_data_set_pressures(a, 206.841, 103.421, err, sizeof err) == 0);
+  CHECK(arm_data_set_pressures(b, 206.841, 103.421, err, sizeof err) == 0);
+  CHECK(arm_integrate(a, 1.0) == 0);
+  for (int k = 1; k <= 100; k++) CHECK(arm_integrate(b, 0.01 * k) == 0);
+  CHECK(a->t == 1.0 && b->t == 1.0);
+  for (int i = 0; i < m->nq; i++) CHECK_NEAR(a->q[i], b->q[i], 1e-6);
+  /* a pressure step mid-run acts from exactly that time: the state is continuous there,
+   * and equal pressures then unbend the arm */
+  double q1[NMAX];
+  memcpy(q1, a->q, sizeof(double) * m->nq);
+  const double bend = arm_shape(m, a->q).theta;
+  CHECK(arm_data_set_pressures(a, 310.261, 310.261, err, sizeof err) == 0);
+  CHECK(arm_integrate(a, 1.0 + 1e-6) == 0);
+  for (int i = 0; i < m->nq; i++) CHECK_NEAR(a->q[i], q1[i], 1e-5);
+  CHECK(arm_integrate(a, 200.0) == 0);
+  CHECK(fabs(arm_shape(m, a->q).theta) < 1e-3 * fabs(bend));
+  arm_data_free(a);
+  arm_data_free(b);
+  arm_model_free(m);
+}
+
+static void test_reset_restores_rest_state(void) {
+  ArmModel *m = make_model("consistent", 3, NULL, NULL, NULL, 9.81);
+  CHECK(m);
+  ArmData *d = arm_data_create(m);
+  char err[ARM_ERR_SZ];
+  CHECK(arm_data_set_pressures(d, 448.15, 101.325, err, sizeof err) == 0);
+  CHECK(arm_integrate(d, 0.5) == 0);
+  arm_data_reset(d);
+  CHECK(d->t == 0 && d->p1 == m->par.p_atm && !d->failed);
+  for (int i = 0; i < m->n; i++) CHECK(d->q[i] == m->s0 && d->q[m->n + i] == 0);
+  arm_data_free(d);
+  arm_model_free(m);
+}
+
+const TestCase model_tests[] = {
+    {"model: paper forces equal eqs. 7-12", test_paper_forces_equal_eqs_7_12},
+    {"model: paper mass matrix is the Hessian of eq. 4", test_paper_mass_matrix_is_hessian_of_eq_4},
+    {"model: paper dV/dq is eq. 5 (sign fixed)", test_paper_potential_gradient_is_eq_5},
+    {"model: paper kinematics is eqs. 1-3", test_paper_kinematics_is_eqs_1_3},
+    {"model: M qdd = f and inverse dynamics vanish (8 switch sets)", test_dynamics_solve_mass_matrix},
+    {"model: energy conserved without damping (8 switch sets)", test_energy_conserved_without_damping},
+    {"model: energy never increases with damping", test_energy_never_increases_with_damping},
+    {"model: equal pressures never bend", test_equal_pressures_never_bend},
+    {"model: swapped pressures mirror the arm", test_swapping_pressures_mirrors_the_arm},
+    {"model: long simulation ends at the KINSOL equilibrium", test_long_simulation_ends_at_equilibrium},
+    {"model: consistent equilibrium converges in N", test_consistent_equilibrium_converges_in_n},
+    {"model: arc kinematics smooth at zero bend", test_arc_kinematics_smooth_at_zero_bend},
+    {"model: integrator stops exactly, restarts at steps", test_integrator_stops_exactly_and_restarts_at_steps},
+    {"model: reset restores the rest state", test_reset_restores_rest_state},
+    {NULL, NULL},
+};

@@ -1,0 +1,2 @@
+#include "harness.h"
+const TestCase params_tests[] = {{NULL, NULL}};
