@@ -1,2 +1,166 @@
+/* CLI tests: the real binary, its outputs, exit codes and messages. */
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include "harness.h"
-const TestCase cli_tests[] = {{NULL, NULL}};
+
+static char out_buf[1 << 20], err_buf[8192];
+
+static void slurp(const char *path, char *buf, size_t cap) {
+  FILE *f = fopen(path, "rb");
+  size_t n = f ? fread(buf, 1, cap - 1, f) : 0;
+  buf[n] = '\0';
+  if (f) fclose(f);
+}
+
+/* run `armsim ARGS`, capture stdout and stderr; returns the exit code */
+static int run(const char *args) {
+  char cmd[4096];
+  snprintf(cmd, sizeof cmd, "%s %s >/tmp/armsim_test_out.%d 2>/tmp/armsim_test_err.%d </dev/null",
+           harness_armsim, args, (int)getpid(), (int)getpid());
+  int status = system(cmd);
+  char path[64];
+  snprintf(path, sizeof path, "/tmp/armsim_test_out.%d", (int)getpid());
+  slurp(path, out_buf, sizeof out_buf);
+  unlink(path);
+  snprintf(path, sizeof path, "/tmp/armsim_test_err.%d", (int)getpid());
+  slurp(path, err_buf, sizeof err_buf);
+  unlink(path);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+static int lines(const char *s) {
+  int n = 0;
+  for (; *s; s++) n += *s == '\n';
+  return n;
+}
+
+static int exists(const char *path) {
+  struct stat st;
+  return stat(path, &st) == 0;
+}
+
+static void test_params_prints_every_key(void) {
+  CHECK(run("params") == 0);
+  const char *keys[] = {"\"preset\"", "\"modules\"", "\"kinematics\"", "\"actuation\"",
+                        "\"rotation\"", "\"gravity\"", "\"rest_length\"", "\"rod_length\"",
+                        "\"sleeve_diameter\"", "\"force_gain\"", "\"stiffness\"", "\"k0\"",
+                        "\"k1\"", "\"masses\"", "\"inertias\"", "\"damping\"",
+                        "\"damping_ratio\"", "\"p_atm\"", "\"p_min\"", "\"p_max\""};
+  for (size_t i = 0; i < sizeof keys / sizeof keys[0]; i++) {
+    if (!strstr(out_buf, keys[i])) fprintf(stderr, "  missing %s\n", keys[i]);
+    CHECK(strstr(out_buf, keys[i]));
+  }
+  CHECK(run("params --preset paper --gravity off --modules 4") == 0);
+  CHECK(strstr(out_buf, "\"gravity\":\t0") && strstr(out_buf, "\"modules\":\t4"));
+  CHECK(strstr(err_buf, "warning")); /* the paper's actuation at N != 3 */
+}
+
+static void test_simulate_csv_columns_and_rows(void) {
+  CHECK(run("simulate --p1 206.841 --p2 103.421 --t-end 0.5 --dt 0.1 --modules 2") == 0);
+  CHECK(strncmp(out_buf, "t,s1,s2,theta1,theta2,sdot1,sdot2,thetadot1,thetadot2,s,theta_deg,"
+                         "tip_x,tip_z,p1,p2\n", 80) == 0);
+  CHECK(lines(out_buf) == 7); /* header + t = 0, 0.1, ..., 0.5 */
+  const char *last = strstr(out_buf, "\n0.5,");
+  CHECK(last);
+  /* p1 > p2 bends toward +x: theta and tip_x positive */
+  double v[15];
+  CHECK(sscanf(last + 1, "%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf", &v[0],
+               &v[1], &v[2], &v[3], &v[4], &v[5], &v[6], &v[7], &v[8], &v[9], &v[10], &v[11],
+               &v[12], &v[13], &v[14]) == 15);
+  CHECK(v[10] > 1 && v[11] > 0 && v[13] == 206.841 && v[14] == 103.421);
+  CHECK_NEAR(v[9], v[1] + v[2], 1e-9);
+}
+
+static void test_simulate_json_and_schedule(void) {
+  FILE *f = fopen("/tmp/armsim_test_schedule.csv", "w");
+  fputs("t,p1,p2\n0,300,101.325\n0.2,101.325,300\n", f);
+  fclose(f);
+  CHECK(run("simulate --schedule /tmp/armsim_test_schedule.csv --t-end 0.4 --dt 0.1 --format json") == 0);
+  CHECK(strstr(out_buf, "\"columns\":[\"t\",\"s1\"") && strstr(out_buf, "\"rows\":[["));
+  /* the step at 0.2 s is in force from the row at 0.2 s on */
+  CHECK(strstr(out_buf, "[0.2,") && strstr(out_buf, ",101.325,300]]"));
+  unlink("/tmp/armsim_test_schedule.csv");
+}
+
+static void test_equilibrium_json(void) {
+  CHECK(run("equilibrium --p1 310.261 --p2 310.261") == 0);
+  const char *keys[] = {"\"q\"", "\"s\"", "\"theta_deg\"", "\"tip\"", "\"residual\"", "\"modules\""};
+  for (size_t i = 0; i < sizeof keys / sizeof keys[0]; i++) CHECK(strstr(out_buf, keys[i]));
+  CHECK(strstr(out_buf, "\"theta_deg\":\t0,"));
+  CHECK(run("equilibrium --p1 206.841 --p2 103.421 --format csv --out /tmp/armsim_test_eq.csv") == 0);
+  slurp("/tmp/armsim_test_eq.csv", out_buf, sizeof out_buf);
+  CHECK(strncmp(out_buf, "p1,p2,s,theta_deg,tip_x,tip_z,residual,s1", 41) == 0);
+  unlink("/tmp/armsim_test_eq.csv");
+}
+
+/* exit 2, one line on stderr that contains `field`, and no output file */
+static int usage_error(const char *args, const char *field) {
+  char full[2048];
+  unlink("/tmp/armsim_test_partial.csv");
+  snprintf(full, sizeof full, "%s --out /tmp/armsim_test_partial.csv", args);
+  int rc = run(full);
+  int ok = rc == 2 && lines(err_buf) == 1 && strstr(err_buf, field) &&
+           !exists("/tmp/armsim_test_partial.csv");
+  if (!ok) fprintf(stderr, "  '%s': exit %d, stderr: %s", args, rc, err_buf);
+  return ok;
+}
+
+static void test_bad_input_exits_2_naming_the_field(void) {
+  CHECK(usage_error("simulate --p1 500 --p2 200", "--p1"));
+  CHECK(usage_error("simulate --p1 200 --p2 nan", "--p2"));
+  CHECK(usage_error("simulate --p1 200 --p2 200 --modules 0", "--modules"));
+  CHECK(usage_error("simulate --p1 200 --p2 200 --modules 201", "--modules"));
+  CHECK(usage_error("simulate --p1 200 --p2 200 --set stiffness.k0=-1", "stiffness.k0"));
+  CHECK(usage_error("simulate --p1 200 --p2 200 --set masses=0.1,0.1", "masses"));
+  CHECK(usage_error("simulate --p1 200 --p2 200 --set bogus=1", "bogus"));
+  CHECK(usage_error("simulate --p1 200 --p2 200 --q0 0.1,0.1", "--q0"));
+  CHECK(usage_error("simulate --p1 200 --p2 200 --dt 0", "--dt"));
+  CHECK(usage_error("simulate --p1 200 --p2 200 --frobnicate", "--frobnicate"));
+  CHECK(usage_error("equilibrium --p1 200", "--p2"));
+  CHECK(usage_error("equilibrium --p1 200 --p2 200 --gravity sideways", "--gravity"));
+  FILE *f = fopen("/tmp/armsim_test_bad.json", "w");
+  fputs("{\n  \"modules\": 3,\n  \"stiffness\": {\"k0\": }\n}\n", f);
+  fclose(f);
+  CHECK(usage_error("equilibrium --p1 200 --p2 200 --params /tmp/armsim_test_bad.json", "line 3"));
+  f = fopen("/tmp/armsim_test_bad.json", "w");
+  fputs("{\"modules\": 3, \"stifness\": {\"k0\": 1}}\n", f);
+  fclose(f);
+  CHECK(usage_error("equilibrium --p1 200 --p2 200 --params /tmp/armsim_test_bad.json", "stifness"));
+  unlink("/tmp/armsim_test_bad.json");
+  f = fopen("/tmp/armsim_test_bad.csv", "w");
+  fputs("t,p1,p2\n0,200,200\n0.5,200\n", f);
+  fclose(f);
+  CHECK(usage_error("simulate --schedule /tmp/armsim_test_bad.csv", "line 3"));
+  unlink("/tmp/armsim_test_bad.csv");
+}
+
+static void test_solver_failure_exits_3_with_reason(void) {
+  unlink("/tmp/armsim_test_partial.csv");
+  int rc = run("simulate --set force_gain=1000 --p1 448 --p2 101.325 --t-end 1 "
+               "--out /tmp/armsim_test_partial.csv");
+  CHECK(rc == 3);
+  CHECK(strstr(err_buf, "integration failed at t =") && strstr(err_buf, "CV_"));
+  CHECK(!exists("/tmp/armsim_test_partial.csv"));
+}
+
+static void test_help_lists_options_with_units(void) {
+  CHECK(run("--help") == 0 && strstr(out_buf, "simulate") && strstr(out_buf, "equilibrium"));
+  CHECK(run("simulate --help") == 0 && strstr(out_buf, "--t-end") && strstr(out_buf, "kPa") &&
+        strstr(out_buf, "--set"));
+  CHECK(run("nosuchcommand") == 2 && strstr(err_buf, "nosuchcommand"));
+}
+
+const TestCase cli_tests[] = {
+    {"cli: params prints every key", test_params_prints_every_key},
+    {"cli: simulate CSV columns and rows", test_simulate_csv_columns_and_rows},
+    {"cli: simulate JSON and schedules", test_simulate_json_and_schedule},
+    {"cli: equilibrium JSON and CSV", test_equilibrium_json},
+    {"cli: bad input exits 2 naming the field, no file", test_bad_input_exits_2_naming_the_field},
+    {"cli: solver failure exits 3 with SUNDIALS' reason", test_solver_failure_exits_3_with_reason},
+    {"cli: help lists options with units", test_help_lists_options_with_units},
+    {NULL, NULL},
+};

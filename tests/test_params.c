@@ -1,2 +1,189 @@
+/* Parameter and input validation through the library API: every rejected input gets
+ * -1 and a message naming the field. */
+#include <stdlib.h>
+#include <string.h>
+
 #include "harness.h"
-const TestCase params_tests[] = {{NULL, NULL}};
+#include "model/json.h"
+#include "model/model.h"
+#include "model/schedule.h"
+
+static ArmParams base(void) {
+  ArmParams p;
+  char err[ARM_ERR_SZ];
+  arm_params_preset(&p, "consistent", err, sizeof err);
+  return p;
+}
+
+/* set KEY=VALUE then resolve; expect failure with `field` in the message */
+static int rejects(const char *key, const char *value, const char *field) {
+  ArmParams p = base();
+  char err[ARM_ERR_SZ] = "";
+  int rc = arm_params_set(&p, key, value, err, sizeof err);
+  if (rc == 0) rc = arm_params_resolve(&p, err, sizeof err);
+  if (rc == 0) {
+    fprintf(stderr, "  %s=%s was accepted\n", key, value);
+    return 0;
+  }
+  if (!strstr(err, field)) {
+    fprintf(stderr, "  %s=%s: message '%s' does not name '%s'\n", key, value, err, field);
+    return 0;
+  }
+  return 1;
+}
+
+static int json_rejects(const char *doc, const char *needle) {
+  ArmParams p = base();
+  char err[ARM_ERR_SZ] = "";
+  if (arm_params_apply_json(&p, doc, 1, err, sizeof err) == 0 &&
+      arm_params_resolve(&p, err, sizeof err) == 0) {
+    fprintf(stderr, "  accepted: %s\n", doc);
+    return 0;
+  }
+  if (!strstr(err, needle)) {
+    fprintf(stderr, "  message '%s' lacks '%s'\n", err, needle);
+    return 0;
+  }
+  return 1;
+}
+
+static void test_presets_resolve(void) {
+  ArmParams p;
+  char err[ARM_ERR_SZ];
+  CHECK(arm_params_preset(&p, "paper", err, sizeof err) == 0);
+  CHECK(p.kinematics == ARM_KIN_PAPER && p.actuation == ARM_ACT_PAPER && p.rotation == ARM_ROT_PAPER);
+  CHECK(p.force_gain == 0.1 && p.modules == 3);
+  CHECK(arm_params_resolve(&p, err, sizeof err) == 0);
+  CHECK(p.masses[0] == 0.14 && fabs(p.masses[1] - 0.08) < 1e-15 && p.masses[2] == 0.14);
+  CHECK_NEAR(p.inertias[1], 0.08 * 0.0127 * 0.0127, 1e-18);
+  /* critical damping of the module's axial mode: c = ratio sqrt(2 N k0 m) */
+  CHECK_NEAR(p.damping[0], sqrt(2 * 3 * p.k0 * 0.14), 1e-12);
+  CHECK(arm_params_preset(&p, "consistent", err, sizeof err) == 0);
+  CHECK(p.kinematics == ARM_KIN_ARC && p.actuation == ARM_ACT_WORK && p.rotation == ARM_ROT_ABS);
+  CHECK(arm_params_preset(&p, "bogus", err, sizeof err) != 0 && strstr(err, "preset"));
+}
+
+static void test_mass_rule_for_any_n(void) {
+  double m[ARM_MAX_MODULES];
+  for (int n = 2; n <= 200; n += 37) {
+    arm_params_default_masses(n, m);
+    double sum = 0;
+    for (int i = 0; i < n; i++) sum += m[i];
+    CHECK_NEAR(sum, 0.36, 1e-12);
+    CHECK_NEAR(m[0] - m[n / 2], n > 2 ? 0.06 : 0.0, 1e-12);
+  }
+}
+
+static void test_document_round_trips(void) {
+  ArmParams p = base(), q = base();
+  char err[ARM_ERR_SZ];
+  CHECK(arm_params_set(&p, "modules", "5", err, sizeof err) == 0);
+  CHECK(arm_params_set(&p, "stiffness.k1", "2.5", err, sizeof err) == 0);
+  CHECK(arm_params_set(&p, "masses", "0.1,0.05,0.05,0.05,0.1", err, sizeof err) == 0);
+  CHECK(arm_params_resolve(&p, err, sizeof err) == 0);
+  char *doc = arm_params_to_json(&p);
+  CHECK(arm_params_apply_json(&q, doc, 1, err, sizeof err) == 0);
+  free(doc);
+  CHECK(arm_params_resolve(&q, err, sizeof err) == 0);
+  CHECK(q.modules == 5 && q.k1 == 2.5 && q.masses[4] == 0.1 && q.damping[2] == p.damping[2]);
+}
+
+static void test_rejects_modules_out_of_range(void) {
+  CHECK(rejects("modules", "0", "modules"));
+  CHECK(rejects("modules", "201", "modules"));
+  CHECK(rejects("modules", "2.5", "modules"));
+}
+
+static void test_rejects_nan_and_inf(void) {
+  CHECK(rejects("stiffness.k0", "nan", "stiffness.k0"));
+  CHECK(rejects("gravity", "inf", "gravity"));
+  CHECK(rejects("masses", "0.1,nan,0.1", "masses[1]"));
+  CHECK(json_rejects("{\"force_gain\": 1e999}", "force_gain"));
+}
+
+static void test_rejects_nonpositive_masses_stiffness_lengths(void) {
+  CHECK(rejects("masses", "0.1,-0.1,0.1", "masses[1]"));
+  CHECK(rejects("masses", "0.1,0,0.1", "masses[1]"));
+  CHECK(rejects("stiffness.k0", "0", "stiffness.k0"));
+  CHECK(rejects("stiffness.k0", "-3", "stiffness.k0"));
+  CHECK(rejects("stiffness.k1", "-10", "stiffness.k1")); /* k_act(p_max) < 0 */
+  CHECK(rejects("rest_length", "0", "rest_length"));
+  CHECK(rejects("rod_length", "-0.01", "rod_length"));
+  CHECK(rejects("sleeve_diameter", "0", "sleeve_diameter"));
+  CHECK(rejects("inertias", "1e-5,0,1e-5", "inertias[1]"));
+  CHECK(rejects("damping", "1,-1,1", "damping[1]"));
+}
+
+static void test_rejects_wrong_list_lengths(void) {
+  CHECK(rejects("masses", "0.1,0.1", "masses"));
+  CHECK(rejects("damping", "1,1,1,1", "damping"));
+}
+
+static void test_rejects_unknown_keys(void) {
+  CHECK(rejects("stiffnes.k0", "1", "stiffnes.k0"));
+  CHECK(rejects("kinematics", "spline", "kinematics"));
+  CHECK(json_rejects("{\"stiffness\": {\"k2\": 1}}", "stiffness.k2"));
+  CHECK(json_rejects("{\"mass\": [0.1]}", "mass"));
+  CHECK(json_rejects("{\"modules\": 3, \"modules\": 4}", "duplicate"));
+  CHECK(json_rejects("{\"modules\": \"3\"}", "modules"));
+}
+
+static void test_rejects_malformed_json_with_position(void) {
+  CHECK(json_rejects("{\n  \"modules\": 3,\n  \"gravity\": ,\n}", "line 3"));
+  CHECK(json_rejects("[1, 2]", "object"));
+}
+
+static void test_rejects_pressure_outside_range(void) {
+  ArmParams p = base();
+  char err[ARM_ERR_SZ];
+  ArmModel *m = arm_model_create(&p, err, sizeof err);
+  CHECK(m);
+  ArmData *d = arm_data_create(m);
+  CHECK(arm_data_set_pressures(d, 500, 200, err, sizeof err) != 0);
+  CHECK(strstr(err, "p1") && strstr(err, "448.15"));
+  CHECK(arm_data_set_pressures(d, 200, 90, err, sizeof err) != 0 && strstr(err, "p2"));
+  CHECK(arm_data_set_pressures(d, NAN, 200, err, sizeof err) != 0 && strstr(err, "p1"));
+  CHECK(d->p1 == p.p_atm); /* nothing changed */
+  arm_data_free(d);
+  arm_model_free(m);
+}
+
+static void test_rejects_malformed_schedule_rows(void) {
+  ArmParams p = base();
+  char err[ARM_ERR_SZ];
+  ArmModel *m = arm_model_create(&p, err, sizeof err);
+  CHECK(m);
+  ArmSchedule s;
+  CHECK(arm_schedule_parse("# steps\nt,p1,p2\n0,200,110\n1.5,101.325,300\n", m, &s, err, sizeof err) == 0);
+  CHECK(s.n == 2 && s.steps[1].t == 1.5 && s.steps[1].p2 == 300);
+  arm_schedule_free(&s);
+  const char *bad[][2] = {
+      {"0,200\n", "line 1"},                 /* field count */
+      {"0,200,110\n1,abc,110\n", "line 2"},  /* not a number */
+      {"0,200,110\n0,200,110\n", "line 2"},  /* time not increasing */
+      {"0,500,110\n", "p1"},                 /* outside the range */
+      {"-1,200,110\n", "line 1"},            /* negative time */
+      {"# nothing\n", "no rows"},
+  };
+  for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+    CHECK(arm_schedule_parse(bad[i][0], m, &s, err, sizeof err) != 0);
+    if (!strstr(err, bad[i][1])) fprintf(stderr, "  '%s' for %s\n", err, bad[i][0]);
+    CHECK(strstr(err, bad[i][1]));
+  }
+  arm_model_free(m);
+}
+
+const TestCase params_tests[] = {
+    {"params: presets resolve to Table I and the paper's rules", test_presets_resolve},
+    {"params: mass rule for any N", test_mass_rule_for_any_n},
+    {"params: document round-trips", test_document_round_trips},
+    {"params: rejects modules out of range", test_rejects_modules_out_of_range},
+    {"params: rejects NaN and inf", test_rejects_nan_and_inf},
+    {"params: rejects non-positive masses, stiffness, lengths", test_rejects_nonpositive_masses_stiffness_lengths},
+    {"params: rejects wrong list lengths", test_rejects_wrong_list_lengths},
+    {"params: rejects unknown keys and wrong types", test_rejects_unknown_keys},
+    {"params: rejects malformed JSON with its line", test_rejects_malformed_json_with_position},
+    {"params: rejects pressures outside the range", test_rejects_pressure_outside_range},
+    {"params: rejects malformed schedule rows", test_rejects_malformed_schedule_rows},
+    {NULL, NULL},
+};
