@@ -87,8 +87,15 @@ $(BUILD)/bench: $(BENCH_OBJ) $(BUILD)/libarmsim.a
 test: deps $(BUILD)/armsim $(BUILD)/test_armsim
 	$(BUILD)/test_armsim --armsim $(BUILD)/armsim
 
+# the live visualiser (armsim serve) is the next milestone; until it lands, `make run`
+# builds and shows the model at work
 run: deps $(BUILD)/armsim
-	$(BUILD)/armsim serve --port $(PORT)
+	@if $(BUILD)/armsim serve --help >/dev/null 2>&1; then \
+	  $(BUILD)/armsim serve --port $(PORT); \
+	else \
+	  echo "armsim: the web server is not built yet; a steady state instead:"; \
+	  $(BUILD)/armsim equilibrium --p1 206.841 --p2 103.421; \
+	fi
 
 bench: deps $(BUILD)/bench
 	$(BUILD)/bench

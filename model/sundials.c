@@ -210,8 +210,10 @@ void arm_integrator_restart(ArmData *d) {
 
 static int fail(ArmData *d, double t, const char *what, int flag) {
   Integrator *it = d->solver;
+  char *name = CVodeGetReturnFlagName(flag); /* malloc'd by SUNDIALS */
   snprintf(d->error, sizeof d->error, "integration failed at t = %.6g s: %s (%s)%s%.120s", t, what,
-           CVodeGetReturnFlagName(flag), it && it->msg[0] ? ": " : "", it ? it->msg : "");
+           name ? name : "?", it && it->msg[0] ? ": " : "", it ? it->msg : "");
+  free(name);
   d->failed = 1;
   arm_integrator_restart(d);
   return -1;
@@ -350,7 +352,9 @@ int arm_kinsol_solve(const ArmModel *m, ArmData *d, double p1, double p2, double
       (flag = KINSetScaledStepTol(kin, 1e-15)) != KIN_SUCCESS ||
       (flag = KINSetNumMaxIters(kin, 200)) != KIN_SUCCESS ||
       (flag = KINSetMaxSetupCalls(kin, 1)) != KIN_SUCCESS) {   /* exact Newton */
-    snprintf(err, (size_t)err_sz, "equilibrium: KINSOL setup (%s)", KINGetReturnFlagName(flag));
+    char *name = KINGetReturnFlagName(flag); /* malloc'd by SUNDIALS */
+    snprintf(err, (size_t)err_sz, "equilibrium: KINSOL setup (%s)", name ? name : "?");
+    free(name);
     goto done;
   }
   flag = KINSol(kin, u, KIN_LINESEARCH, scale, scale);
@@ -363,8 +367,10 @@ int arm_kinsol_solve(const ArmModel *m, ArmData *d, double p1, double p2, double
   for (int i = 0; i < nq; i++) r = fmax(r, fabs(res[i]));
   *residual = r;
   if (flag < 0 || !(r < 1e-8)) {
+    char *name = KINGetReturnFlagName(flag); /* malloc'd by SUNDIALS */
     snprintf(err, (size_t)err_sz, "equilibrium: KINSOL did not converge (%s, residual %.3g)%s%.120s",
-             KINGetReturnFlagName(flag), r, msg[0] ? ": " : "", msg);
+             name ? name : "?", r, msg[0] ? ": " : "", msg);
+    free(name);
     goto done;
   }
   memcpy(q, qs, sizeof(double) * (size_t)nq);
