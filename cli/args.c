@@ -134,26 +134,13 @@ int cli_required_number(const CliCommand *cmd, const CliArgs *a, const char *nam
 }
 
 int cli_list(const CliCommand *cmd, const CliArgs *a, const char *name, int n, double *out) {
-  const char *v = cli_get(a, name);
-  char buf[8192];
-  if (strlen(v) >= sizeof buf) {
-    cli_error(cmd, "--%s: list too long", name);
-    return -1;
-  }
-  strcpy(buf, v);
-  int k = 0;
-  char *save = NULL;
-  for (char *tok = strtok_r(buf, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
-    if (k == n || arm_parse_double(tok, &out[k]) != 0) {
-      cli_error(cmd, "--%s: expects %d finite numbers separated by commas", name, n);
-      return -1;
-    }
-    k++;
-  }
+  double v[2 * ARM_MAX_MODULES];
+  const int k = arm_parse_list(cli_get(a, name), v, 2 * ARM_MAX_MODULES);
   if (k != n) {
-    cli_error(cmd, "--%s: %d values given, needs %d (2 x modules)", name, k, n);
+    cli_error(cmd, "--%s: expects %d finite numbers (2 x modules) separated by commas", name, n);
     return -1;
   }
+  memcpy(out, v, sizeof(double) * (size_t)n);
   return 0;
 }
 

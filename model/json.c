@@ -10,8 +10,6 @@
 
 #define ERR(...) arm_errorf(err, err_sz, __VA_ARGS__)
 
-enum { K_INT, K_NUM, K_LIST, K_ENUM, K_STR }; /* mirrors params.c */
-
 static void line_col(const char *text, const char *at, int *line, int *col) {
   *line = 1;
   *col = 1;
@@ -25,16 +23,16 @@ static int apply_value(ArmParams *p, const char *key, const cJSON *v, char *err,
   int kind = arm_params_key_kind(key);
   if (kind < 0) return ERR("%s: unknown parameter key", key);
   switch (kind) {
-  case K_INT:
-  case K_NUM:
+  case ARM_KEY_INT:
+  case ARM_KEY_NUM:
     if (!cJSON_IsNumber(v)) return ERR("%s: expects a number", key);
     /* cJSON turns 1e999 into inf; the setter rejects it */
     return arm_params_set_number(p, key, v->valuedouble, err, err_sz);
-  case K_ENUM:
-  case K_STR:
+  case ARM_KEY_ENUM:
+  case ARM_KEY_STR:
     if (!cJSON_IsString(v)) return ERR("%s: expects a string", key);
     return arm_params_set_name(p, key, v->valuestring, err, err_sz);
-  case K_LIST: {
+  case ARM_KEY_LIST: {
     if (!cJSON_IsArray(v)) return ERR("%s: expects a list of numbers", key);
     double vals[ARM_MAX_MODULES];
     int n = 0;

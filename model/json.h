@@ -13,7 +13,8 @@ int arm_params_set_number(ArmParams *p, const char *key, double v, char *err, in
 int arm_params_set_list(ArmParams *p, const char *key, const double *v, int n, char *err,
                         int err_sz);
 int arm_params_set_name(ArmParams *p, const char *key, const char *v, char *err, int err_sz);
-/* -1 for an unknown key, else the kind of its value (internal to params.c and json.c) */
+/* The kind of a key's value; arm_params_key_kind gives -1 for an unknown key. */
+typedef enum { ARM_KEY_INT, ARM_KEY_NUM, ARM_KEY_LIST, ARM_KEY_ENUM, ARM_KEY_STR } ArmKeyKind;
 int arm_params_key_kind(const char *key);
 
 /* Overlay a parameter document (text, NUL-terminated) onto p. With rebase = 1 a

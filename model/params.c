@@ -48,6 +48,23 @@ int arm_parse_int(const char *text, int *out) {
   return 0;
 }
 
+int arm_parse_list(const char *text, double *out, int max) {
+  int n = 0;
+  const char *c = text;
+  for (;;) {
+    char tok[64];
+    const char *comma = strchr(c, ',');
+    size_t len = comma ? (size_t)(comma - c) : strlen(c);
+    if (n == max || len >= sizeof tok) return -(n + 1);
+    memcpy(tok, c, len);
+    tok[len] = '\0';
+    if (arm_parse_double(tok, &out[n]) != 0) return -(n + 1);
+    n++;
+    if (!comma) return n;
+    c = comma + 1;
+  }
+}
+
 void arm_params_default_masses(int n, double *masses_kg) {
   /* 2 x 0.18 kg of actuator; the brass terminals put 0.06 kg more on each end module */
   const double total = 0.36, extra = 0.06;
@@ -98,34 +115,32 @@ int arm_params_preset(ArmParams *p, const char *name, char *err, int err_sz) {
 
 /* --- the document's keys --- */
 
-typedef enum { K_INT, K_NUM, K_LIST, K_ENUM, K_STR } KeyKind;
-
 typedef struct {
   const char *key;
-  KeyKind kind;
+  ArmKeyKind kind;
   const char *unit;
 } KeyInfo;
 
 static const KeyInfo keys[] = {
-    {"preset", K_STR, ""},
-    {"modules", K_INT, ""},
-    {"kinematics", K_ENUM, ""},
-    {"actuation", K_ENUM, ""},
-    {"rotation", K_ENUM, ""},
-    {"gravity", K_NUM, "m/s^2"},
-    {"rest_length", K_NUM, "m"},
-    {"rod_length", K_NUM, "m"},
-    {"sleeve_diameter", K_NUM, "m"},
-    {"force_gain", K_NUM, ""},
-    {"stiffness.k0", K_NUM, "N/m"},
-    {"stiffness.k1", K_NUM, "N/m per kPa"},
-    {"masses", K_LIST, "kg"},
-    {"inertias", K_LIST, "kg m^2"},
-    {"damping", K_LIST, "N s/m"},
-    {"damping_ratio", K_NUM, ""},
-    {"p_atm", K_NUM, "kPa"},
-    {"p_min", K_NUM, "kPa"},
-    {"p_max", K_NUM, "kPa"},
+    {"preset", ARM_KEY_STR, ""},
+    {"modules", ARM_KEY_INT, ""},
+    {"kinematics", ARM_KEY_ENUM, ""},
+    {"actuation", ARM_KEY_ENUM, ""},
+    {"rotation", ARM_KEY_ENUM, ""},
+    {"gravity", ARM_KEY_NUM, "m/s^2"},
+    {"rest_length", ARM_KEY_NUM, "m"},
+    {"rod_length", ARM_KEY_NUM, "m"},
+    {"sleeve_diameter", ARM_KEY_NUM, "m"},
+    {"force_gain", ARM_KEY_NUM, ""},
+    {"stiffness.k0", ARM_KEY_NUM, "N/m"},
+    {"stiffness.k1", ARM_KEY_NUM, "N/m per kPa"},
+    {"masses", ARM_KEY_LIST, "kg"},
+    {"inertias", ARM_KEY_LIST, "kg m^2"},
+    {"damping", ARM_KEY_LIST, "N s/m"},
+    {"damping_ratio", ARM_KEY_NUM, ""},
+    {"p_atm", ARM_KEY_NUM, "kPa"},
+    {"p_min", ARM_KEY_NUM, "kPa"},
+    {"p_max", ARM_KEY_NUM, "kPa"},
 };
 
 static const KeyInfo *find_key(const char *key) {
@@ -165,7 +180,7 @@ int arm_params_set_number(ArmParams *p, const char *key, double v, char *err, in
   double *f = number_field(p, key);
   if (!f) {
     const KeyInfo *k = find_key(key);
-    if (k) return ERR("%s: expects %s, not a number", key, k->kind == K_LIST ? "a list" : "a name");
+    if (k) return ERR("%s: expects %s, not a number", key, k->kind == ARM_KEY_LIST ? "a list" : "a name");
     return ERR("%s: unknown parameter key", key);
   }
   *f = v;
@@ -220,29 +235,21 @@ int arm_params_set(ArmParams *p, const char *key, const char *value, char *err, 
   const KeyInfo *k = find_key(key);
   if (!k) return ERR("%s: unknown parameter key (see 'armsim params')", key);
   switch (k->kind) {
-  case K_STR:
-  case K_ENUM:
+  case ARM_KEY_STR:
+  case ARM_KEY_ENUM:
     return arm_params_set_name(p, key, value, err, err_sz);
-  case K_INT:
-  case K_NUM: {
+  case ARM_KEY_INT:
+  case ARM_KEY_NUM: {
     double v;
     if (arm_parse_double(value, &v) != 0)
       return ERR("%s: '%s' is not a finite number", key, value);
     return arm_params_set_number(p, key, v, err, err_sz);
   }
-  case K_LIST: {
+  case ARM_KEY_LIST: {
     double v[ARM_MAX_MODULES];
-    int n = 0;
-    char buf[ARM_MAX_MODULES * 32];
-    if (strlen(value) >= sizeof buf) return ERR("%s: list too long", key);
-    strcpy(buf, value);
-    char *save = NULL;
-    for (char *tok = strtok_r(buf, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
-      if (n == ARM_MAX_MODULES) return ERR("%s: more than %d values", key, ARM_MAX_MODULES);
-      if (arm_parse_double(tok, &v[n]) != 0)
-        return ERR("%s[%d]: '%s' is not a finite number", key, n, tok);
-      n++;
-    }
+    int n = arm_parse_list(value, v, ARM_MAX_MODULES);
+    if (n < 0) return ERR("%s[%d]: not a finite number (at most %d, separated by commas)", key,
+                          -n - 1, ARM_MAX_MODULES);
     return arm_params_set_list(p, key, v, n, err, err_sz);
   }
   }

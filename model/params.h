@@ -70,5 +70,8 @@ const char *arm_rotation_name(ArmRotation r);
 /* Strict number parsing used by every text input: the whole string, finite. */
 int arm_parse_double(const char *text, double *out);
 int arm_parse_int(const char *text, int *out);
+/* Comma-separated finite numbers, at most max: the count, or -(i + 1) if element i is
+ * bad (or is one too many). */
+int arm_parse_list(const char *text, double *out, int max);
 
 #endif

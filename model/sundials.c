@@ -249,11 +249,7 @@ static int start(ArmData *d) {
 
 int arm_integrate(ArmData *d, double t_end) {
   const int nq = d->m->nq;
-  if (d->failed) {
-    snprintf(d->error + strlen(d->error), sizeof d->error - strlen(d->error), "%s",
-             strstr(d->error, "(reset") ? "" : " (reset to continue)");
-    return -1;
-  }
+  if (d->failed) return -1; /* d->error still says why; arm_data_reset clears it */
   if (!(t_end > d->t)) return 0;
   Integrator *it = d->solver;
   if (!it) {
