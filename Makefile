@@ -68,7 +68,8 @@ $(BUILD)/%.o: %.c $(CONFIG)
 	$(CC) $(ALL_CFLAGS) -c $< -o $@
 
 # the preset documents are linked in; rebuild when they change
-$(BUILD)/model/presets.o: model/presets.S data/params/paper.json data/params/consistent.json
+$(BUILD)/model/presets.o: model/presets.S data/params/paper.json data/params/consistent.json \
+                          data/params/table1.json data/paper_tables.csv
 	@mkdir -p $(@D)
 	$(CC) -c $< -o $@
 

@@ -74,5 +74,10 @@ int cli_pressures(const CliCommand *cmd, const CliArgs *a, const ArmModel *m, do
 int cmd_params(const CliCommand *cmd, int argc, char **argv);
 int cmd_simulate(const CliCommand *cmd, int argc, char **argv);
 int cmd_equilibrium(const CliCommand *cmd, int argc, char **argv);
+int cmd_validate(const CliCommand *cmd, int argc, char **argv);
+int cmd_calibrate(const CliCommand *cmd, int argc, char **argv);
+int cmd_inverse(const CliCommand *cmd, int argc, char **argv);
+int cmd_modes(const CliCommand *cmd, int argc, char **argv);
+int cmd_sweep(const CliCommand *cmd, int argc, char **argv);
 
 #endif

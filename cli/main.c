@@ -32,6 +32,42 @@ static const CliOption equilibrium_opts[] = {
     {NULL, NULL, NULL},
 };
 
+static const CliOption validate_opts[] = {
+    {"data", "FILE", "measurements CSV (default: the paper's Tables II and III, data/paper_tables.csv)"},
+    {"format", "text|json", "output format (default text)"},
+    {"out", "FILE", "write here instead of stdout"},
+    {NULL, NULL, NULL},
+};
+
+static const CliOption calibrate_opts[] = {
+    {"data", "FILE", "measurements CSV (default: the paper's Tables II and III)"},
+    {"fit", "KEYS", "comma-separated keys to fit (default stiffness.k0,stiffness.k1,force_gain)"},
+    {"loo", NULL, "also leave-one-out cross-validation: the held-out RMS per table"},
+    {"out", "FILE", "write the fitted parameter document (JSON, for --params) here"},
+    {NULL, NULL, NULL},
+};
+
+static const CliOption inverse_opts[] = {
+    {"s", "M", "wanted total arc length, m (required)"},
+    {"theta", "DEG", "wanted total bend, deg (required; > 0 bends toward +x, p1 > p2)"},
+    {"format", "text|json", "output format (default text)"},
+    {NULL, NULL, NULL},
+};
+
+static const CliOption modes_opts[] = {
+    {"p1", "KPA", "pressure of actuator 1, kPa absolute (required)"},
+    {"p2", "KPA", "pressure of actuator 2, kPa absolute (required)"},
+    {"format", "text|json", "output format (default text)"},
+    {NULL, NULL, NULL},
+};
+
+static const CliOption sweep_opts[] = {
+    {"grid", "N", "points per pressure across [p_min, p_max], 2..200 (default 11)"},
+    {"format", "csv|json", "output format (default csv)"},
+    {"out", "FILE", "write here instead of stdout"},
+    {NULL, NULL, NULL},
+};
+
 static const CliCommand commands[] = {
     {"params", "Print the resolved parameter document (units in README.md).", "[model options]",
      params_opts, 1, cmd_params},
@@ -44,6 +80,28 @@ static const CliCommand commands[] = {
      "Steady state for constant pressures by SUNDIALS KINSOL (Newton, line search, pressure\n"
      "continuation when needed), from the straight rest state.",
      "--p1 KPA --p2 KPA [options]", equilibrium_opts, 1, cmd_equilibrium},
+    {"validate",
+     "Steady states for every row of a measurement table (default: the paper's Tables II\n"
+     "and III) beside the measurements and the paper's own simulation; RMS per table.",
+     "[model options] [--data FILE] [--format text|json]", validate_opts, 1, cmd_validate},
+    {"calibrate",
+     "Fit parameters to measured steady states: GSL nonlinear least squares (trust region),\n"
+     "residuals scaled by 5 mm and 5 deg, fitted keys kept positive (fitted as logarithms).\n"
+     "Prints each value with its standard error and the RMS per table.",
+     "[model options] [--data FILE] [--fit KEYS] [--loo] [--out FILE.json]", calibrate_opts, 1,
+     cmd_calibrate},
+    {"inverse",
+     "Pressures within [p_min, p_max] whose steady state has the given arc length and bend.\n"
+     "Exit 2 with the nearest reachable shape when the target is out of reach.",
+     "[model options] --s M --theta DEG [--format text|json]", inverse_opts, 1, cmd_inverse},
+    {"modes",
+     "Linearized dynamics at the steady state: every mode's eigenvalue, natural frequency,\n"
+     "damping ratio and dominant coordinate, sorted by frequency (GSL nonsymmetric eigensolver).",
+     "[model options] --p1 KPA --p2 KPA [--format text|json]", modes_opts, 1, cmd_modes},
+    {"sweep",
+     "Steady states over an N x N grid of (p1, p2) across the working range: the reachable\n"
+     "workspace. Columns p1, p2 (kPa), s (m), theta_deg, tip_x, tip_z (m).",
+     "[model options] [--grid N] [--format csv|json] [--out FILE]", sweep_opts, 1, cmd_sweep},
 };
 
 static void usage(FILE *f) {

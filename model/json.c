@@ -1,5 +1,6 @@
 /* JSON layer over cJSON 1.7: parameter documents and result documents. */
 #include "json.h"
+#include "analysis.h"
 #include "model.h"
 
 #include <cjson/cJSON.h>
@@ -128,7 +129,9 @@ static cJSON *number_array(const double *v, int n) {
   return cJSON_CreateDoubleArray(v, n);
 }
 
-char *arm_params_to_json(const ArmParams *p) {
+char *arm_params_to_json(const ArmParams *p) { return arm_params_to_json_ex(p, 1); }
+
+char *arm_params_to_json_ex(const ArmParams *p, int derived_lists) {
   cJSON *o = cJSON_CreateObject();
   cJSON_AddStringToObject(o, "preset", p->preset);
   cJSON_AddNumberToObject(o, "modules", p->modules);
@@ -143,9 +146,12 @@ char *arm_params_to_json(const ArmParams *p) {
   cJSON *st = cJSON_AddObjectToObject(o, "stiffness");
   cJSON_AddNumberToObject(st, "k0", p->k0);
   cJSON_AddNumberToObject(st, "k1", p->k1);
-  cJSON_AddItemToObject(o, "masses", number_array(p->masses, p->modules));
-  cJSON_AddItemToObject(o, "inertias", number_array(p->inertias, p->modules));
-  cJSON_AddItemToObject(o, "damping", number_array(p->damping, p->modules));
+  if (derived_lists || p->masses_given)
+    cJSON_AddItemToObject(o, "masses", number_array(p->masses, p->modules));
+  if (derived_lists || p->inertias_given)
+    cJSON_AddItemToObject(o, "inertias", number_array(p->inertias, p->modules));
+  if (derived_lists || p->damping_given)
+    cJSON_AddItemToObject(o, "damping", number_array(p->damping, p->modules));
   cJSON_AddNumberToObject(o, "damping_ratio", p->damping_ratio);
   cJSON_AddNumberToObject(o, "p_atm", p->p_atm);
   cJSON_AddNumberToObject(o, "p_min", p->p_min);
@@ -188,6 +194,80 @@ char *arm_json_table(const char *const *columns, int ncols, const double *rows, 
   for (int i = 0; i < nrows; i++)
     cJSON_AddItemToArray(r, number_array(rows + (size_t)i * ncols, ncols));
   char *s = cJSON_PrintUnformatted(o);
+  cJSON_Delete(o);
+  return s;
+}
+
+static cJSON *rms_object(ArmTableRms r) {
+  cJSON *o = cJSON_CreateObject();
+  cJSON_AddNumberToObject(o, "rows", r.rows);
+  cJSON_AddNumberToObject(o, "rms_s_paper_mm", r.s_paper_mm);
+  cJSON_AddNumberToObject(o, "rms_theta_paper_deg", r.theta_paper_deg);
+  cJSON_AddNumberToObject(o, "rms_s_model_mm", r.s_model_mm);
+  cJSON_AddNumberToObject(o, "rms_theta_model_deg", r.theta_model_deg);
+  return o;
+}
+
+char *arm_json_validation(const ArmParams *p, const ArmDataset *ds, const double *s_model,
+                          const double *theta_model_deg) {
+  cJSON *o = cJSON_CreateObject();
+  cJSON_AddStringToObject(o, "preset", p->preset);
+  cJSON_AddNumberToObject(o, "modules", p->modules);
+  cJSON *rows = cJSON_AddArrayToObject(o, "rows");
+  for (int i = 0; i < ds->n; i++) {
+    const ArmMeasurement *r = &ds->rows[i];
+    cJSON *row = cJSON_CreateObject();
+    cJSON_AddNumberToObject(row, "p1", r->p1);
+    cJSON_AddNumberToObject(row, "p2", r->p2);
+    cJSON_AddNumberToObject(row, "gravity", r->gravity);
+    cJSON_AddNumberToObject(row, "s_measured", r->s);
+    cJSON_AddNumberToObject(row, "theta_measured", r->theta_deg);
+    cJSON_AddNumberToObject(row, "s_paper", r->s_paper);   /* NaN prints as null */
+    cJSON_AddNumberToObject(row, "theta_paper", r->theta_paper_deg);
+    cJSON_AddNumberToObject(row, "s_model", s_model[i]);
+    cJSON_AddNumberToObject(row, "theta_model", theta_model_deg[i]);
+    cJSON_AddItemToArray(rows, row);
+  }
+  cJSON *sum = cJSON_AddObjectToObject(o, "summary");
+  cJSON_AddItemToObject(sum, "table2", rms_object(arm_table_rms(ds, 1, s_model, theta_model_deg)));
+  cJSON_AddItemToObject(sum, "table3", rms_object(arm_table_rms(ds, 0, s_model, theta_model_deg)));
+  char *s = cJSON_Print(o);
+  cJSON_Delete(o);
+  return s;
+}
+
+char *arm_json_inverse(double p1_kpa, double p2_kpa, const ArmShape *reached, int reachable) {
+  cJSON *o = cJSON_CreateObject();
+  cJSON_AddNumberToObject(o, "p1", p1_kpa);
+  cJSON_AddNumberToObject(o, "p2", p2_kpa);
+  cJSON_AddNumberToObject(o, "s", reached->s);
+  cJSON_AddNumberToObject(o, "theta_deg", reached->theta * 180.0 / M_PI);
+  cJSON_AddItemToObject(o, "tip", number_array(reached->tip, 2));
+  cJSON_AddBoolToObject(o, "reachable", reachable);
+  char *s = cJSON_Print(o);
+  cJSON_Delete(o);
+  return s;
+}
+
+char *arm_json_modes(const ArmModel *m, double p1_kpa, double p2_kpa, const ArmMode *modes,
+                     int n) {
+  cJSON *o = cJSON_CreateObject();
+  cJSON_AddNumberToObject(o, "p1", p1_kpa);
+  cJSON_AddNumberToObject(o, "p2", p2_kpa);
+  cJSON *list = cJSON_AddArrayToObject(o, "modes");
+  for (int k = 0; k < n; k++) {
+    cJSON *e = cJSON_CreateObject();
+    double ev[2] = {modes[k].re, modes[k].im};
+    char name[16];
+    cJSON_AddItemToObject(e, "eigenvalue", number_array(ev, 2));
+    cJSON_AddNumberToObject(e, "frequency_hz", modes[k].frequency_hz);
+    cJSON_AddNumberToObject(e, "damping_ratio", modes[k].damping_ratio);
+    /* a real eigenvalue is half of an overdamped pair, not an oscillation */
+    cJSON_AddStringToObject(e, "kind", modes[k].im > 0 ? "oscillatory" : "real");
+    cJSON_AddStringToObject(e, "coordinate", arm_coordinate_name(m, modes[k].coordinate, name, sizeof name));
+    cJSON_AddItemToArray(list, e);
+  }
+  char *s = cJSON_Print(o);
   cJSON_Delete(o);
   return s;
 }

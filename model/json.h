@@ -7,6 +7,9 @@
 
 struct ArmModel;
 struct ArmEquilibrium;
+struct ArmDataset;
+struct ArmShape;
+struct ArmMode;
 
 /* Typed setters behind arm_params_set (params.c); the JSON loader uses them directly. */
 int arm_params_set_number(ArmParams *p, const char *key, double v, char *err, int err_sz);
@@ -25,11 +28,24 @@ int arm_params_apply_json(ArmParams *p, const char *text, int rebase, char *err,
 int arm_params_load_file(ArmParams *p, const char *path, char *err, int err_sz);
 /* The resolved document, pretty-printed. */
 char *arm_params_to_json(const ArmParams *p);
+/* The same, with the derived lists (masses, inertias, damping) left out unless they were
+ * given: the form of the shipped presets, which hold for any module count. */
+char *arm_params_to_json_ex(const ArmParams *p, int derived_lists);
 
 /* Equilibrium result: q, s, theta_deg, tip, residual, modules [{s, theta, theta_deg}]. */
 char *arm_json_equilibrium(const struct ArmModel *m, const double *q, double p1_kpa,
                            double p2_kpa, const struct ArmEquilibrium *info);
 /* A table of numbers: {"columns": [...], "rows": [[...], ...]}. */
 char *arm_json_table(const char *const *columns, int ncols, const double *rows, int nrows);
+
+/* armsim validate: {"rows": [...], "summary": {"table2": {...}, "table3": {...}}} */
+char *arm_json_validation(const ArmParams *p, const struct ArmDataset *ds, const double *s_model,
+                          const double *theta_model_deg);
+/* armsim inverse: p1, p2 (kPa), the reached s (m), theta_deg, tip and reachable */
+char *arm_json_inverse(double p1_kpa, double p2_kpa, const struct ArmShape *reached,
+                       int reachable);
+/* armsim modes: {"modes": [{eigenvalue, frequency_hz, damping_ratio, coordinate}]} */
+char *arm_json_modes(const struct ArmModel *m, double p1_kpa, double p2_kpa,
+                     const struct ArmMode *modes, int n);
 
 #endif

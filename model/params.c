@@ -13,6 +13,7 @@
 /* the shipped parameter sets, data/params/NAME.json, linked in by model/presets.S */
 extern const char arm_preset_paper_json[];
 extern const char arm_preset_consistent_json[];
+extern const char arm_table1_json[];
 
 #define ERR(...) arm_errorf(err, err_sz, __VA_ARGS__)
 
@@ -74,34 +75,22 @@ void arm_params_default_masses(int n, double *masses_kg) {
   masses_kg[n - 1] += extra;
 }
 
-/* Table I and the paper's text; stiffness and gain come from the shipped preset files */
-static void table_one(ArmParams *p) {
+/* Table I and the paper's text (data/params/table1.json): muscle length excluding the
+ * terminals, the sleeve's diameter D, l = 2 D, atmospheric to 448 kPa, critical damping.
+ * Table I gives no stiffness or force gain: its k0, k1 and gain are only where
+ * `armsim calibrate` starts; the presets carry the fitted ones. */
+static int table_one(ArmParams *p, char *err, int err_sz) {
   memset(p, 0, sizeof *p);
-  p->modules = 3;
-  p->kinematics = ARM_KIN_ARC;
-  p->actuation = ARM_ACT_WORK;
-  p->rotation = ARM_ROT_ABS;
-  p->gravity = 9.81;
-  p->rest_length = 0.3937;      /* muscle length excluding terminals */
-  p->sleeve_diameter = 0.0127;  /* mesh sleeve */
-  p->rod_length = 2 * 0.0127;   /* "two times the diameter of the sleeve" */
-  p->force_gain = 1.0;
-  p->k0 = 250.0;
-  p->k1 = 1.0;
-  p->damping_ratio = 1.0;       /* critically damped, as the paper tunes it */
-  p->p_atm = 101.325;
-  p->p_min = 101.325;
-  p->p_max = 448.15;
+  return arm_params_apply_json(p, arm_table1_json, 0, err, err_sz);
 }
 
 int arm_params_preset(ArmParams *p, const char *name, char *err, int err_sz) {
   const char *doc;
-  table_one(p);
+  if (table_one(p, err, err_sz)) return -1;
   if (strcmp(name, "paper") == 0) {
     p->kinematics = ARM_KIN_PAPER;
     p->actuation = ARM_ACT_PAPER;
     p->rotation = ARM_ROT_PAPER;
-    p->force_gain = 0.1;
     doc = arm_preset_paper_json;
   } else if (strcmp(name, "consistent") == 0) {
     doc = arm_preset_consistent_json;

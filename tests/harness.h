@@ -38,5 +38,13 @@ typedef struct TestCase {
 extern const TestCase model_tests[];
 extern const TestCase params_tests[];
 extern const TestCase cli_tests[];
+extern const TestCase analysis_tests[];
+
+/* Run `armsim ARGS` (a shell command line); stdout and stderr land in harness_out and
+ * harness_err. Returns the exit code, -1 if it did not exit. */
+int harness_run(const char *args);
+extern char harness_out[1 << 20], harness_err[8192];
+/* Read a file (at most cap - 1 bytes, NUL-terminated; empty if missing). */
+void harness_slurp(const char *path, char *buf, size_t cap);
 
 #endif

@@ -7,31 +7,6 @@
 
 #include "harness.h"
 
-static char out_buf[1 << 20], err_buf[8192];
-
-static void slurp(const char *path, char *buf, size_t cap) {
-  FILE *f = fopen(path, "rb");
-  size_t n = f ? fread(buf, 1, cap - 1, f) : 0;
-  buf[n] = '\0';
-  if (f) fclose(f);
-}
-
-/* run `armsim ARGS`, capture stdout and stderr; returns the exit code */
-static int run(const char *args) {
-  char cmd[4096];
-  snprintf(cmd, sizeof cmd, "%s %s >/tmp/armsim_test_out.%d 2>/tmp/armsim_test_err.%d </dev/null",
-           harness_armsim, args, (int)getpid(), (int)getpid());
-  int status = system(cmd);
-  char path[64];
-  snprintf(path, sizeof path, "/tmp/armsim_test_out.%d", (int)getpid());
-  slurp(path, out_buf, sizeof out_buf);
-  unlink(path);
-  snprintf(path, sizeof path, "/tmp/armsim_test_err.%d", (int)getpid());
-  slurp(path, err_buf, sizeof err_buf);
-  unlink(path);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
 static int lines(const char *s) {
   int n = 0;
   for (; *s; s++) n += *s == '\n';
@@ -44,27 +19,27 @@ static int exists(const char *path) {
 }
 
 static void test_params_prints_every_key(void) {
-  CHECK(run("params") == 0);
+  CHECK(harness_run("params") == 0);
   const char *keys[] = {"\"preset\"", "\"modules\"", "\"kinematics\"", "\"actuation\"",
                         "\"rotation\"", "\"gravity\"", "\"rest_length\"", "\"rod_length\"",
                         "\"sleeve_diameter\"", "\"force_gain\"", "\"stiffness\"", "\"k0\"",
                         "\"k1\"", "\"masses\"", "\"inertias\"", "\"damping\"",
                         "\"damping_ratio\"", "\"p_atm\"", "\"p_min\"", "\"p_max\""};
   for (size_t i = 0; i < sizeof keys / sizeof keys[0]; i++) {
-    if (!strstr(out_buf, keys[i])) fprintf(stderr, "  missing %s\n", keys[i]);
-    CHECK(strstr(out_buf, keys[i]));
+    if (!strstr(harness_out, keys[i])) fprintf(stderr, "  missing %s\n", keys[i]);
+    CHECK(strstr(harness_out, keys[i]));
   }
-  CHECK(run("params --preset paper --gravity off --modules 4") == 0);
-  CHECK(strstr(out_buf, "\"gravity\":\t0") && strstr(out_buf, "\"modules\":\t4"));
-  CHECK(strstr(err_buf, "warning")); /* the paper's actuation at N != 3 */
+  CHECK(harness_run("params --preset paper --gravity off --modules 4") == 0);
+  CHECK(strstr(harness_out, "\"gravity\":\t0") && strstr(harness_out, "\"modules\":\t4"));
+  CHECK(strstr(harness_err, "warning")); /* the paper's actuation at N != 3 */
 }
 
 static void test_simulate_csv_columns_and_rows(void) {
-  CHECK(run("simulate --p1 206.841 --p2 103.421 --t-end 0.5 --dt 0.1 --modules 2") == 0);
-  CHECK(strncmp(out_buf, "t,s1,s2,theta1,theta2,sdot1,sdot2,thetadot1,thetadot2,s,theta_deg,"
+  CHECK(harness_run("simulate --p1 206.841 --p2 103.421 --t-end 0.5 --dt 0.1 --modules 2") == 0);
+  CHECK(strncmp(harness_out, "t,s1,s2,theta1,theta2,sdot1,sdot2,thetadot1,thetadot2,s,theta_deg,"
                          "tip_x,tip_z,p1,p2\n", 80) == 0);
-  CHECK(lines(out_buf) == 7); /* header + t = 0, 0.1, ..., 0.5 */
-  const char *last = strstr(out_buf, "\n0.5,");
+  CHECK(lines(harness_out) == 7); /* header + t = 0, 0.1, ..., 0.5 */
+  const char *last = strstr(harness_out, "\n0.5,");
   CHECK(last);
   /* p1 > p2 bends toward +x: theta and tip_x positive */
   double v[15];
@@ -79,21 +54,21 @@ static void test_simulate_json_and_schedule(void) {
   FILE *f = fopen("/tmp/armsim_test_schedule.csv", "w");
   fputs("t,p1,p2\n0,300,101.325\n0.2,101.325,300\n", f);
   fclose(f);
-  CHECK(run("simulate --schedule /tmp/armsim_test_schedule.csv --t-end 0.4 --dt 0.1 --format json") == 0);
-  CHECK(strstr(out_buf, "\"columns\":[\"t\",\"s1\"") && strstr(out_buf, "\"rows\":[["));
+  CHECK(harness_run("simulate --schedule /tmp/armsim_test_schedule.csv --t-end 0.4 --dt 0.1 --format json") == 0);
+  CHECK(strstr(harness_out, "\"columns\":[\"t\",\"s1\"") && strstr(harness_out, "\"rows\":[["));
   /* the step at 0.2 s is in force from the row at 0.2 s on */
-  CHECK(strstr(out_buf, "[0.2,") && strstr(out_buf, ",101.325,300]]"));
+  CHECK(strstr(harness_out, "[0.2,") && strstr(harness_out, ",101.325,300]]"));
   unlink("/tmp/armsim_test_schedule.csv");
 }
 
 static void test_equilibrium_json(void) {
-  CHECK(run("equilibrium --p1 310.261 --p2 310.261") == 0);
+  CHECK(harness_run("equilibrium --p1 310.261 --p2 310.261") == 0);
   const char *keys[] = {"\"q\"", "\"s\"", "\"theta_deg\"", "\"tip\"", "\"residual\"", "\"modules\""};
-  for (size_t i = 0; i < sizeof keys / sizeof keys[0]; i++) CHECK(strstr(out_buf, keys[i]));
-  CHECK(strstr(out_buf, "\"theta_deg\":\t0,"));
-  CHECK(run("equilibrium --p1 206.841 --p2 103.421 --format csv --out /tmp/armsim_test_eq.csv") == 0);
-  slurp("/tmp/armsim_test_eq.csv", out_buf, sizeof out_buf);
-  CHECK(strncmp(out_buf, "p1,p2,s,theta_deg,tip_x,tip_z,residual,s1", 41) == 0);
+  for (size_t i = 0; i < sizeof keys / sizeof keys[0]; i++) CHECK(strstr(harness_out, keys[i]));
+  CHECK(strstr(harness_out, "\"theta_deg\":\t0,"));
+  CHECK(harness_run("equilibrium --p1 206.841 --p2 103.421 --format csv --out /tmp/armsim_test_eq.csv") == 0);
+  harness_slurp("/tmp/armsim_test_eq.csv", harness_out, sizeof harness_out);
+  CHECK(strncmp(harness_out, "p1,p2,s,theta_deg,tip_x,tip_z,residual,s1", 41) == 0);
   unlink("/tmp/armsim_test_eq.csv");
 }
 
@@ -102,10 +77,10 @@ static int usage_error(const char *args, const char *field) {
   char full[2048];
   unlink("/tmp/armsim_test_partial.csv");
   snprintf(full, sizeof full, "%s --out /tmp/armsim_test_partial.csv", args);
-  int rc = run(full);
-  int ok = rc == 2 && lines(err_buf) == 1 && strstr(err_buf, field) &&
+  int rc = harness_run(full);
+  int ok = rc == 2 && lines(harness_err) == 1 && strstr(harness_err, field) &&
            !exists("/tmp/armsim_test_partial.csv");
-  if (!ok) fprintf(stderr, "  '%s': exit %d, stderr: %s", args, rc, err_buf);
+  if (!ok) fprintf(stderr, "  '%s': exit %d, stderr: %s", args, rc, harness_err);
   return ok;
 }
 
@@ -140,18 +115,18 @@ static void test_bad_input_exits_2_naming_the_field(void) {
 
 static void test_solver_failure_exits_3_with_reason(void) {
   unlink("/tmp/armsim_test_partial.csv");
-  int rc = run("simulate --set force_gain=1000 --p1 448 --p2 101.325 --t-end 1 "
+  int rc = harness_run("simulate --set force_gain=1000 --p1 448 --p2 101.325 --t-end 1 "
                "--out /tmp/armsim_test_partial.csv");
   CHECK(rc == 3);
-  CHECK(strstr(err_buf, "integration failed at t =") && strstr(err_buf, "CV_"));
+  CHECK(strstr(harness_err, "integration failed at t =") && strstr(harness_err, "CV_"));
   CHECK(!exists("/tmp/armsim_test_partial.csv"));
 }
 
 static void test_help_lists_options_with_units(void) {
-  CHECK(run("--help") == 0 && strstr(out_buf, "simulate") && strstr(out_buf, "equilibrium"));
-  CHECK(run("simulate --help") == 0 && strstr(out_buf, "--t-end") && strstr(out_buf, "kPa") &&
-        strstr(out_buf, "--set"));
-  CHECK(run("nosuchcommand") == 2 && strstr(err_buf, "nosuchcommand"));
+  CHECK(harness_run("--help") == 0 && strstr(harness_out, "simulate") && strstr(harness_out, "equilibrium"));
+  CHECK(harness_run("simulate --help") == 0 && strstr(harness_out, "--t-end") && strstr(harness_out, "kPa") &&
+        strstr(harness_out, "--set"));
+  CHECK(harness_run("nosuchcommand") == 2 && strstr(harness_err, "nosuchcommand"));
 }
 
 const TestCase cli_tests[] = {

@@ -52,7 +52,9 @@ static void test_presets_resolve(void) {
   char err[ARM_ERR_SZ];
   CHECK(arm_params_preset(&p, "paper", err, sizeof err) == 0);
   CHECK(p.kinematics == ARM_KIN_PAPER && p.actuation == ARM_ACT_PAPER && p.rotation == ARM_ROT_PAPER);
-  CHECK(p.force_gain == 0.1 && p.modules == 3);
+  /* Table I (data/params/table1.json) under every preset */
+  CHECK(p.modules == 3 && p.rest_length == 0.3937 && p.sleeve_diameter == 0.0127);
+  CHECK(p.rod_length == 2 * p.sleeve_diameter && p.p_atm == 101.325);
   CHECK(arm_params_resolve(&p, err, sizeof err) == 0);
   CHECK(p.masses[0] == 0.14 && fabs(p.masses[1] - 0.08) < 1e-15 && p.masses[2] == 0.14);
   CHECK_NEAR(p.inertias[1], 0.08 * 0.0127 * 0.0127, 1e-18);

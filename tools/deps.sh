@@ -10,6 +10,12 @@ PKGS=(
   libcjson-dev           # parameter documents, JSON output
   libgsl-dev             # dense factorizations, least squares (calibrate), eigenvalues (modes)
   libopenblas-dev        # the BLAS under GSL
+  libosmesa6-dev         # headless OpenGL (render/gl_osmesa.c)
+  libpng-dev             # PNG frames
+  libfreetype-dev fonts-dejavu-core   # text on figures
+  libplplot-dev plplot-driver-cairo   # armsim plot
+  libmicrohttpd-dev      # armsim serve
+  chromium               # the page test drives it headless (Playwright)
 )
 
 missing=()
@@ -18,7 +24,18 @@ for p in "${PKGS[@]}"; do
     missing+=("$p")
   fi
 done
-[ ${#missing[@]} -eq 0 ] && exit 0
+# npm (Playwright, uPlot): the machine's Node.js when it has one, else Debian's
+command -v npm >/dev/null 2>&1 || missing+=(nodejs npm)
+
+install_npm() {
+  # the page's packages, pinned in web/package-lock.json, into web/node_modules
+  if [ ! -d web/node_modules/uplot ] || [ ! -d web/node_modules/playwright-core ]; then
+    echo "deps: npm ci in web/" >&2
+    (cd web && npm ci --no-audit --no-fund --loglevel=error)
+  fi
+}
+
+if [ ${#missing[@]} -eq 0 ]; then install_npm; exit 0; fi
 
 cmd="apt-get update && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends ${missing[*]}"
 echo "deps: installing ${missing[*]}" >&2
@@ -30,3 +47,4 @@ else
   echo "deps: missing packages; run as root: $cmd" >&2
   exit 1
 fi
+install_npm

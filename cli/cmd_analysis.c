@@ -1,0 +1,339 @@
+/* armsim validate | calibrate | inverse | modes | sweep */
+#include "cli.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "model/analysis.h"
+#include "model/json.h"
+
+#define DEG (180.0 / M_PI)
+
+static int check_format(const CliCommand *cmd, const CliArgs *a, const char *allowed,
+                        const char *def, const char **fmt) {
+  const char *f = cli_get(a, "format");
+  *fmt = f ? f : def;
+  char list[64];
+  snprintf(list, sizeof list, "%s", allowed);
+  for (char *t = strtok(list, "|"); t; t = strtok(NULL, "|"))
+    if (!strcmp(t, *fmt)) return 0;
+  cli_error(cmd, "--format: '%s' is not one of %s", *fmt, allowed);
+  return -1;
+}
+
+static int load_data(const CliCommand *cmd, const CliArgs *a, ArmDataset *ds) {
+  char err[ARM_ERR_SZ];
+  const char *path = cli_get(a, "data");
+  if ((path ? arm_dataset_load(path, ds, err, sizeof err) : arm_dataset_paper(ds, err, sizeof err))) {
+    cli_error(cmd, "%s", err);
+    return -1;
+  }
+  return 0;
+}
+
+static void print_rms(FILE *f, const char *label, const ArmDataset *ds, const double *s,
+                      const double *th) {
+  static const char *const names[2] = {"Table III (no gravity)", "Table II (gravity)"};
+  for (int g = 1; g >= 0; g--) {
+    ArmTableRms r = arm_table_rms(ds, g, s, th);
+    if (!r.rows) continue;
+    fprintf(f, "%-24s %2d rows  %s: s %6.2f mm  theta %6.2f deg", names[g], r.rows, label,
+            r.s_model_mm, r.theta_model_deg);
+    if (isfinite(r.s_paper_mm))
+      fprintf(f, "   paper's model: s %6.2f mm  theta %6.2f deg", r.s_paper_mm, r.theta_paper_deg);
+    fputc('\n', f);
+  }
+}
+
+/* --- validate --- */
+
+int cmd_validate(const CliCommand *cmd, int argc, char **argv) {
+  CliArgs a;
+  int r = cli_parse(cmd, argc, argv, &a), rc = EXIT_USAGE;
+  if (r) return r > 0 ? EXIT_OK : EXIT_USAGE;
+  const char *fmt;
+  if (check_format(cmd, &a, "text|json", "text", &fmt)) return EXIT_USAGE;
+  ArmModel *m = cli_model(cmd, &a);
+  if (!m) return EXIT_USAGE;
+  ArmDataset ds = {0};
+  double *s = NULL, *th = NULL;
+  char err[ARM_ERR_SZ];
+  if (load_data(cmd, &a, &ds)) goto done;
+  s = malloc(sizeof(double) * 2 * (size_t)ds.n);
+  th = s + ds.n;
+  if (arm_predict(&m->par, &ds, NULL, NULL, s, th, err, sizeof err)) {
+    cli_error(cmd, "%s", err);
+    rc = strstr(err, "no steady state") ? EXIT_SOLVER : EXIT_USAGE;
+    goto done;
+  }
+  CliOutput out;
+  FILE *f = cli_output_begin(&out, cli_get(&a, "out"));
+  if (!strcmp(fmt, "json")) {
+    char *doc = arm_json_validation(&m->par, &ds, s, th);
+    fprintf(f, "%s\n", doc);
+    free(doc);
+  } else {
+    fprintf(f, "preset %s, %d modules; steady states by KINSOL; errors are model - measured\n\n",
+            m->par.preset, m->n);
+    fprintf(f, "%-7s %8s %8s | %7s %7s %7s | %7s %7s %7s | %8s %8s | %7s %7s\n", "table",
+            "p1 kPa", "p2 kPa", "s meas", "paper", "ours", "th meas", "paper", "ours",
+            "ds paper", "ds ours", "dth pap", "dth our");
+    fprintf(f, "%-7s %8s %8s | %7s %7s %7s | %7s %7s %7s | %8s %8s | %7s %7s\n", "", "", "",
+            "m", "m", "m", "deg", "deg", "deg", "mm", "mm", "deg", "deg");
+    for (int i = 0; i < ds.n; i++) {
+      const ArmMeasurement *w = &ds.rows[i];
+      fprintf(f, "%-7s %8.3f %8.3f | %7.3f %7.3f %7.3f | %7.1f %7.1f %7.1f | %8.1f %8.1f | %7.1f %7.1f\n",
+              w->gravity ? "II" : "III", w->p1, w->p2, w->s, w->s_paper, s[i], w->theta_deg,
+              w->theta_paper_deg, th[i], 1e3 * (w->s_paper - w->s), 1e3 * (s[i] - w->s),
+              w->theta_paper_deg - w->theta_deg, th[i] - w->theta_deg);
+    }
+    fprintf(f, "\nRMS against the measurements:\n");
+    print_rms(f, "ours", &ds, s, th);
+  }
+  rc = cli_output_commit(cmd, &out) ? EXIT_USAGE : EXIT_OK;
+done:
+  free(s);
+  arm_dataset_free(&ds);
+  arm_model_free(m);
+  return rc;
+}
+
+/* --- calibrate --- */
+
+static void print_fit(FILE *f, const ArmFit *fit) {
+  for (int j = 0; j < fit->nkeys; j++)
+    fprintf(f, "  %-16s = %-12.6g +/- %.3g\n", fit->keys[j], fit->value[j], fit->std_error[j]);
+  fprintf(f, "  chi2 = %.4g (residuals scaled by %g mm and %g deg), %d iterations\n", fit->chi2,
+          ARM_FIT_SCALE_S_M * 1e3, ARM_FIT_SCALE_THETA_DEG, fit->iterations);
+}
+
+int cmd_calibrate(const CliCommand *cmd, int argc, char **argv) {
+  CliArgs a;
+  int r = cli_parse(cmd, argc, argv, &a), rc = EXIT_USAGE;
+  if (r) return r > 0 ? EXIT_OK : EXIT_USAGE;
+  ArmModel *m = cli_model(cmd, &a);
+  if (!m) return EXIT_USAGE;
+  ArmDataset ds = {0};
+  double *buf = NULL;
+  int *use = NULL;
+  char err[ARM_ERR_SZ];
+  CliOutput out = {0};
+  const char *keys = cli_has(&a, "fit") ? cli_get(&a, "fit") : "stiffness.k0,stiffness.k1,force_gain";
+  if (load_data(cmd, &a, &ds)) goto done;
+  const int nq = m->nq, n = ds.n;
+  buf = calloc((size_t)n * (nq + 4), sizeof(double));
+  use = calloc((size_t)n, sizeof(int));
+  double *q_cache = buf, *s = buf + (size_t)n * nq, *th = s + n, *s_loo = th + n, *th_loo = s_loo + n;
+  ArmParams p = m->par;
+  ArmFit fit;
+  if (arm_calibrate(&p, keys, &ds, NULL, q_cache, &fit, err, sizeof err)) {
+    cli_error(cmd, "%s", err);
+    rc = strncmp(err, "fit:", 4) ? EXIT_SOLVER : EXIT_USAGE;
+    goto done;
+  }
+  arm_predict(&p, &ds, NULL, q_cache, s, th, err, sizeof err);
+  printf("calibrated %s (%d modules) to %d rows of %s\n", m->par.preset, m->n, n,
+         cli_has(&a, "data") ? cli_get(&a, "data") : "the paper's Tables II and III");
+  print_fit(stdout, &fit);
+  printf("\nRMS in the fit (rows seen):\n");
+  print_rms(stdout, "fitted", &ds, s, th);
+
+  if (cli_has(&a, "loo")) {
+    /* each row predicted by a fit to all the others, started from the full fit */
+    for (int i = 0; i < n; i++) {
+      ArmParams pi = p;
+      ArmFit fi;
+      for (int k = 0; k < n; k++) use[k] = k != i;
+      if (arm_calibrate(&pi, keys, &ds, use, q_cache, &fi, err, sizeof err)) {
+        cli_error(cmd, "leave-one-out, row %d: %s", ds.rows[i].line, err);
+        rc = EXIT_SOLVER;
+        goto done;
+      }
+      for (int k = 0; k < n; k++) use[k] = k == i;
+      if (arm_predict(&pi, &ds, use, q_cache, s, th, err, sizeof err)) {
+        cli_error(cmd, "leave-one-out, row %d: %s", ds.rows[i].line, err);
+        rc = EXIT_SOLVER;
+        goto done;
+      }
+      s_loo[i] = s[i];
+      th_loo[i] = th[i];
+    }
+    printf("\nRMS held out (leave-one-out: each row predicted by a fit without it):\n");
+    print_rms(stdout, "held out", &ds, s_loo, th_loo);
+  }
+
+  if (cli_has(&a, "out")) {
+    FILE *f = cli_output_begin(&out, cli_get(&a, "out"));
+    char *doc = arm_params_to_json_ex(&p, 0);
+    fprintf(f, "%s\n", doc);
+    free(doc);
+    if (cli_output_commit(cmd, &out)) goto done;
+    printf("\nwrote %s\n", cli_get(&a, "out"));
+  }
+  rc = EXIT_OK;
+done:
+  free(use);
+  free(buf);
+  arm_dataset_free(&ds);
+  arm_model_free(m);
+  return rc;
+}
+
+/* --- inverse --- */
+
+int cmd_inverse(const CliCommand *cmd, int argc, char **argv) {
+  CliArgs a;
+  int r = cli_parse(cmd, argc, argv, &a), rc = EXIT_USAGE;
+  if (r) return r > 0 ? EXIT_OK : EXIT_USAGE;
+  const char *fmt;
+  if (check_format(cmd, &a, "text|json", "text", &fmt)) return EXIT_USAGE;
+  ArmModel *m = cli_model(cmd, &a);
+  if (!m) return EXIT_USAGE;
+  ArmData *d = arm_data_create(m);
+  double s_t, th_t, p1, p2, q[2 * ARM_MAX_MODULES];
+  char err[ARM_ERR_SZ];
+  ArmShape sh;
+  if (cli_required_number(cmd, &a, "s", 1e-3, 10, "m", &s_t) ||
+      cli_required_number(cmd, &a, "theta", -720, 720, "deg", &th_t))
+    goto done;
+  int got = arm_inverse(m, d, s_t, th_t / DEG, &p1, &p2, q, &sh, err, sizeof err);
+  if (got < 0) {
+    cli_error(cmd, "%s", err);
+    rc = EXIT_SOLVER;
+    goto done;
+  }
+  if (got == 1) {
+    cli_error(cmd, "s = %g m, theta = %g deg is out of reach within [%g, %g] kPa; nearest: "
+              "s = %.4f m, theta = %.2f deg at p1 = %.3f, p2 = %.3f kPa",
+              s_t, th_t, m->par.p_min, m->par.p_max, sh.s, sh.theta * DEG, p1, p2);
+    goto done;
+  }
+  if (!strcmp(fmt, "json")) {
+    char *doc = arm_json_inverse(p1, p2, &sh, 1);
+    printf("%s\n", doc);
+    free(doc);
+  } else {
+    printf("p1 = %.4f kPa, p2 = %.4f kPa  ->  s = %.6f m, theta = %.4f deg, tip = (%.4f, %.4f) m\n",
+           p1, p2, sh.s, sh.theta * DEG, sh.tip[0], sh.tip[1]);
+  }
+  rc = EXIT_OK;
+done:
+  arm_data_free(d);
+  arm_model_free(m);
+  return rc;
+}
+
+/* --- modes --- */
+
+int cmd_modes(const CliCommand *cmd, int argc, char **argv) {
+  CliArgs a;
+  int r = cli_parse(cmd, argc, argv, &a), rc = EXIT_USAGE;
+  if (r) return r > 0 ? EXIT_OK : EXIT_USAGE;
+  const char *fmt;
+  if (check_format(cmd, &a, "text|json", "text", &fmt)) return EXIT_USAGE;
+  ArmModel *m = cli_model(cmd, &a);
+  if (!m) return EXIT_USAGE;
+  ArmData *d = arm_data_create(m);
+  ArmMode *modes = malloc(sizeof *modes * 2 * (size_t)m->nq);
+  double p1, p2, q[2 * ARM_MAX_MODULES];
+  char err[ARM_ERR_SZ], name[16];
+  ArmEquilibrium info;
+  if (cli_pressures(cmd, &a, m, &p1, &p2)) goto done;
+  int n;
+  if (arm_equilibrium(m, d, p1, p2, NULL, q, &info, err, sizeof err) ||
+      (n = arm_modes(m, d, q, p1, p2, modes, err, sizeof err)) < 0) {
+    cli_error(cmd, "%s", err);
+    rc = EXIT_SOLVER;
+    goto done;
+  }
+  if (!strcmp(fmt, "json")) {
+    char *doc = arm_json_modes(m, p1, p2, modes, n);
+    printf("%s\n", doc);
+    free(doc);
+  } else {
+    ArmShape sh = arm_shape(m, q);
+    printf("linearized at the steady state of p1 = %g, p2 = %g kPa (s = %.4f m, theta = %.2f deg)\n\n",
+           p1, p2, sh.s, sh.theta * DEG);
+    printf("%4s %12s %12s %14s %14s  %-9s %s\n", "mode", "Re 1/s", "Im 1/s", "frequency Hz",
+           "damping ratio", "dominant", "kind");
+    for (int k = 0; k < n; k++)
+      printf("%4d %12.5g %12.5g %14.5g %14.4f  %-9s %s\n", k + 1, modes[k].re, modes[k].im,
+             modes[k].frequency_hz, modes[k].damping_ratio,
+             arm_coordinate_name(m, modes[k].coordinate, name, sizeof name),
+             modes[k].im > 0 ? "oscillatory" : "real (overdamped)");
+  }
+  rc = EXIT_OK;
+done:
+  free(modes);
+  arm_data_free(d);
+  arm_model_free(m);
+  return rc;
+}
+
+/* --- sweep --- */
+
+int cmd_sweep(const CliCommand *cmd, int argc, char **argv) {
+  CliArgs a;
+  int r = cli_parse(cmd, argc, argv, &a), rc = EXIT_USAGE;
+  if (r) return r > 0 ? EXIT_OK : EXIT_USAGE;
+  const char *fmt;
+  if (check_format(cmd, &a, "csv|json", "csv", &fmt)) return EXIT_USAGE;
+  ArmModel *m = cli_model(cmd, &a);
+  if (!m) return EXIT_USAGE;
+  ArmData *d = arm_data_create(m);
+  double grid, *rows = NULL;
+  char err[ARM_ERR_SZ];
+  CliOutput out = {0};
+  if (cli_number(cmd, &a, "grid", 11, 2, 200, "points per pressure", &grid)) goto done;
+  if (grid != floor(grid)) {
+    cli_error(cmd, "--grid: %g is not a whole number in [2, 200]", grid);
+    goto done;
+  }
+  const int G = (int)grid;
+  rows = malloc(sizeof(double) * 6 * (size_t)G * G);
+  double q[2 * ARM_MAX_MODULES], prev[2 * ARM_MAX_MODULES];
+  int have_prev = 0;
+  const ArmParams *p = &m->par;
+  for (int i = 0; i < G; i++)
+    for (int jj = 0; jj < G; jj++) {
+      int j = i % 2 ? G - 1 - jj : jj;  /* serpentine, so each solve warm-starts the next */
+      double p1 = p->p_min + (p->p_max - p->p_min) * i / (G - 1);
+      double p2 = p->p_min + (p->p_max - p->p_min) * j / (G - 1);
+      ArmEquilibrium info;
+      if (arm_equilibrium(m, d, p1, p2, have_prev ? prev : NULL, q, &info, err, sizeof err)) {
+        cli_error(cmd, "p1 = %g, p2 = %g kPa: %s", p1, p2, err);
+        rc = EXIT_SOLVER;
+        goto done;
+      }
+      memcpy(prev, q, sizeof(double) * (size_t)m->nq);
+      have_prev = 1;
+      ArmShape sh = arm_shape(m, q);
+      double *row = rows + 6 * ((size_t)i * G + j);
+      row[0] = p1;
+      row[1] = p2;
+      row[2] = sh.s;
+      row[3] = sh.theta * DEG;
+      row[4] = sh.tip[0];
+      row[5] = sh.tip[1];
+    }
+  static const char *const cols[6] = {"p1", "p2", "s", "theta_deg", "tip_x", "tip_z"};
+  FILE *f = cli_output_begin(&out, cli_get(&a, "out"));
+  if (!strcmp(fmt, "json")) {
+    char *doc = arm_json_table(cols, 6, rows, G * G);
+    fprintf(f, "%s\n", doc);
+    free(doc);
+  } else {
+    fprintf(f, "p1,p2,s,theta_deg,tip_x,tip_z\n");
+    for (int k = 0; k < G * G; k++) {
+      const double *row = rows + 6 * (size_t)k;
+      fprintf(f, "%.6f,%.6f,%.9g,%.9g,%.9g,%.9g\n", row[0], row[1], row[2], row[3], row[4], row[5]);
+    }
+  }
+  rc = cli_output_commit(cmd, &out) ? EXIT_USAGE : EXIT_OK;
+done:
+  free(rows);
+  arm_data_free(d);
+  arm_model_free(m);
+  return rc;
+}

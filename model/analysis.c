@@ -1,0 +1,159 @@
+/* Inverse statics (pressures for a wanted shape) and modal analysis at a steady state. */
+#include "analysis.h"
+#include "linalg.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define ERR(...) arm_errorf(err, err_sz, __VA_ARGS__)
+
+const char *arm_coordinate_name(const ArmModel *m, int i, char *buf, int buf_sz) {
+  if (i < m->n) snprintf(buf, (size_t)buf_sz, "s%d", i + 1);
+  else snprintf(buf, (size_t)buf_sz, "theta%d", i - m->n + 1);
+  return buf;
+}
+
+/* --- inverse statics --- */
+
+typedef struct {
+  const ArmModel *m;
+  ArmData *d;
+  double s, theta;        /* target: m, rad */
+  double q[2 * ARM_MAX_MODULES];  /* last steady state, the next solve's warm start */
+  int have_q;
+} InvCtx;
+
+/* u in R maps onto [p_min, p_max] smoothly (so the bounds cannot be crossed) */
+static double u_to_p(const ArmModel *m, double u) {
+  return m->par.p_min + (m->par.p_max - m->par.p_min) * 0.5 * (1 + sin(u));
+}
+static double p_to_u(const ArmModel *m, double p) {
+  double f = 2 * (p - m->par.p_min) / (m->par.p_max - m->par.p_min) - 1;
+  return asin(fmax(-1.0, fmin(1.0, f)));
+}
+
+static int inv_solve(InvCtx *c, double p1, double p2, ArmShape *sh) {
+  ArmEquilibrium info;
+  char err[ARM_ERR_SZ];
+  double q[2 * ARM_MAX_MODULES];
+  if (arm_equilibrium(c->m, c->d, p1, p2, c->have_q ? c->q : NULL, q, &info, err, sizeof err))
+    return -1;
+  memcpy(c->q, q, sizeof(double) * (size_t)c->m->nq);
+  c->have_q = 1;
+  *sh = arm_shape(c->m, q);
+  return 0;
+}
+
+static int inv_residuals(const double *u, double *r, void *ctx) {
+  InvCtx *c = ctx;
+  ArmShape sh;
+  if (inv_solve(c, u_to_p(c->m, u[0]), u_to_p(c->m, u[1]), &sh)) return -1;
+  r[0] = (sh.s - c->s) / ARM_FIT_SCALE_S_M;
+  r[1] = (sh.theta - c->theta) * (180.0 / M_PI) / ARM_FIT_SCALE_THETA_DEG;
+  return 0;
+}
+
+int arm_inverse(const ArmModel *m, ArmData *d, double s_target, double theta_target,
+                double *p1, double *p2, double *q, ArmShape *reached, char *err, int err_sz) {
+  InvCtx c = {m, d, s_target, theta_target, {0}, 0};
+  /* start from the closest point of a coarse grid over the working range */
+  const int G = 7;
+  double best = INFINITY, u[2] = {0, 0}, r[2];
+  for (int i = 0; i < G; i++)
+    for (int j = 0; j < G; j++) {
+      int jj = i % 2 ? G - 1 - j : j;  /* serpentine: each solve warm-starts the next */
+      double a = m->par.p_min + (m->par.p_max - m->par.p_min) * i / (G - 1);
+      double b = m->par.p_min + (m->par.p_max - m->par.p_min) * jj / (G - 1);
+      double uu[2] = {p_to_u(m, a), p_to_u(m, b)};
+      if (inv_residuals(uu, r, &c)) continue;
+      double e = r[0] * r[0] + r[1] * r[1];
+      if (e < best) {
+        best = e;
+        u[0] = uu[0];
+        u[1] = uu[1];
+      }
+    }
+  if (!isfinite(best)) return ERR("inverse: no steady state anywhere on the pressure grid");
+  /* keep the start strictly inside, where the mapping's slope is not zero */
+  for (int k = 0; k < 2; k++) u[k] = fmax(-1.4, fmin(1.4, u[k]));
+  double chi2;
+  int it;
+  char why[ARM_ERR_SZ];
+  if (arm_least_squares(inv_residuals, &c, 2, 2, u, 100, NULL, &chi2, &it, why, sizeof why))
+    return ERR("inverse: %s", why);
+  *p1 = u_to_p(m, u[0]);
+  *p2 = u_to_p(m, u[1]);
+  c.have_q = 0;  /* a clean solve at the answer, as `equilibrium` would do it */
+  if (inv_solve(&c, *p1, *p2, reached)) return ERR("inverse: no steady state at the optimum");
+  memcpy(q, c.q, sizeof(double) * (size_t)m->nq);
+  return fabs(reached->s - s_target) < 1e-6 && fabs(reached->theta - theta_target) < 1e-5 ? 0 : 1;
+}
+
+/* --- modes --- */
+
+static int cmp_mode(const void *a, const void *b) {
+  const ArmMode *x = a, *y = b;
+  return (x->frequency_hz > y->frequency_hz) - (x->frequency_hz < y->frequency_hz);
+}
+
+int arm_modes(const ArmModel *m, ArmData *d, const double *q_eq, double p1, double p2,
+              ArmMode *modes, char *err, int err_sz) {
+  const int nq = m->nq, nx = 2 * nq;
+  double *A = calloc((size_t)nx * nx * 3 + 5 * (size_t)nx, sizeof(double));
+  if (!A) return ERR("modes: out of memory");
+  double *vre = A + (size_t)nx * nx, *vim = vre + (size_t)nx * nx, *re = vim + (size_t)nx * nx;
+  double *im = re + nx, *x = im + nx, *y = x + nx, *acc = y + nx; /* acc: 2 x nq */
+  int rc = -1;
+  /* first-order system x = (q, qd): dq/dt = qd, dqd/dt = qdd(q, qd); central differences
+   * of qdd about the steady state (qd = 0) */
+  memcpy(x, q_eq, sizeof(double) * (size_t)nq);
+  for (int j = 0; j < nx; j++) {
+    double h = j < nq ? 1e-6 * fmax(fabs(x[j]), 0.01) : 1e-6;
+    for (int side = 0; side < 2; side++) {
+      memcpy(y, x, sizeof(double) * (size_t)nx);
+      y[j] += side ? -h : h;
+      if (arm_accel(m, d, y, y + nq, p1, p2, acc + side * nq) != 0) {
+        ERR("modes: the mass matrix is not positive definite at the steady state");
+        goto done;
+      }
+    }
+    for (int i = 0; i < nq; i++) {
+      A[(size_t)i * nx + j] = j == nq + i ? 1.0 : 0.0;
+      A[(size_t)(nq + i) * nx + j] = (acc[i] - acc[nq + i]) / (2 * h);
+    }
+  }
+  /* the mass matrix diagonal weighs the eigenvector's coordinates by kinetic energy */
+  arm_kinematics(m, q_eq, x + nq, &d->kin);
+  arm_mass_matrix(m, &d->kin, d->mass_matrix);
+  if (arm_eigen_nonsymm(A, nx, re, im, vre, vim) != 0) {
+    ERR("modes: the eigenvalue solver did not converge");
+    goto done;
+  }
+  int count = 0;
+  for (int k = 0; k < nx; k++) {
+    if (im[k] < 0) continue;  /* the conjugate of a pair kept once */
+    ArmMode *md = &modes[count++];
+    md->re = re[k];
+    md->im = im[k];
+    double mag = hypot(re[k], im[k]);
+    md->frequency_hz = mag / (2 * M_PI);
+    md->damping_ratio = mag > 0 ? -re[k] / mag : 1.0;
+    double big = -1;
+    md->coordinate = 0;
+    for (int i = 0; i < nq; i++) {
+      double w = hypot(vre[(size_t)i * nx + k], vim[(size_t)i * nx + k]) *
+                 sqrt(d->mass_matrix[(size_t)i * nq + i]);
+      if (w > big) {
+        big = w;
+        md->coordinate = i;
+      }
+    }
+  }
+  qsort(modes, (size_t)count, sizeof *modes, cmp_mode);
+  rc = count;
+done:
+  free(A);
+  return rc;
+}
