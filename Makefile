@@ -14,22 +14,24 @@ PORT     ?= 8080
 
 # libraries with a pkg-config file, and SUNDIALS, which has none on Debian 12.
 # GSL's own reference CBLAS is swapped for OpenBLAS, after -lgsl, as GSL documents.
-PKGS          := libcjson gsl openblas
+PKGS          := libcjson gsl openblas osmesa libpng freetype2 plplot
 SUNDIALS_LIBS := -lsundials_cvode -lsundials_kinsol -lsundials_nvecserial \
                  -lsundials_sunmatrixdense -lsundials_sunlinsoldense
 
 # --- sources ----------------------------------------------------------------
 LIB_SRC  := $(wildcard model/*.c)
 LIB_ASM  := model/presets.S
+RENDER_SRC := $(wildcard render/*.c)
 CLI_SRC  := $(wildcard cli/*.c)
 TEST_SRC := $(filter-out tests/bench.c,$(wildcard tests/*.c))
 BENCH_SRC := tests/bench.c
 
 LIB_OBJ   := $(LIB_SRC:%.c=$(BUILD)/%.o) $(LIB_ASM:%.S=$(BUILD)/%.o)
+RENDER_OBJ := $(RENDER_SRC:%.c=$(BUILD)/%.o)
 CLI_OBJ   := $(CLI_SRC:%.c=$(BUILD)/%.o)
 TEST_OBJ  := $(TEST_SRC:%.c=$(BUILD)/%.o)
 BENCH_OBJ := $(BENCH_SRC:%.c=$(BUILD)/%.o)
-DEPS      := $(LIB_OBJ:.o=.d) $(CLI_OBJ:.o=.d) $(TEST_OBJ:.o=.d) $(BENCH_OBJ:.o=.d)
+DEPS      := $(LIB_OBJ:.o=.d) $(RENDER_OBJ:.o=.d) $(CLI_OBJ:.o=.d) $(TEST_OBJ:.o=.d) $(BENCH_OBJ:.o=.d)
 
 # pkg-config flags are read once, after `make deps` has installed the packages
 CONFIG := $(BUILD)/config.mk
@@ -41,7 +43,7 @@ endif
 ALL_CFLAGS = $(CSTD) $(OPT) $(SAN) $(WARN) $(WERROR) -I. $(PKG_CFLAGS) -MMD -MP
 ALL_LIBS   = $(PKG_LIBS) $(SUNDIALS_LIBS) -lm -lpthread
 
-.PHONY: all deps test run bench asan clean help
+.PHONY: all deps test run bench asan golden clean help
 all: deps $(BUILD)/armsim
 
 help:
@@ -50,6 +52,7 @@ help:
 	@echo "make test     build and run every test"
 	@echo "make bench    benchmarks (real-time factors)"
 	@echo "make asan     the tests under AddressSanitizer + UndefinedBehaviorSanitizer"
+	@echo "make golden   rewrite the renderer's golden images (tests/golden/)"
 	@echo "make deps     install missing Debian packages (tools/deps.sh holds the list)"
 	@echo "make clean    remove $(BUILD)/"
 
@@ -73,16 +76,22 @@ $(BUILD)/model/presets.o: model/presets.S data/params/paper.json data/params/con
 	@mkdir -p $(@D)
 	$(CC) -c $< -o $@
 
+# the model (no rendering, no HTTP) and the renderer (no HTTP), each a library
 $(BUILD)/libarmsim.a: $(LIB_OBJ)
 	$(AR) rcs $@ $^
 
-$(BUILD)/armsim: $(CLI_OBJ) $(BUILD)/libarmsim.a
+$(BUILD)/librender.a: $(RENDER_OBJ)
+	$(AR) rcs $@ $^
+
+LIBS_ALL := $(BUILD)/librender.a $(BUILD)/libarmsim.a
+
+$(BUILD)/armsim: $(CLI_OBJ) $(LIBS_ALL)
 	$(CC) $(OPT) $(SAN) -o $@ $^ $(ALL_LIBS)
 
-$(BUILD)/test_armsim: $(TEST_OBJ) $(BUILD)/libarmsim.a
+$(BUILD)/test_armsim: $(TEST_OBJ) $(LIBS_ALL)
 	$(CC) $(OPT) $(SAN) -o $@ $^ $(ALL_LIBS)
 
-$(BUILD)/bench: $(BENCH_OBJ) $(BUILD)/libarmsim.a
+$(BUILD)/bench: $(BENCH_OBJ) $(LIBS_ALL)
 	$(CC) $(OPT) $(SAN) -o $@ $^ $(ALL_LIBS)
 
 test: deps $(BUILD)/armsim $(BUILD)/test_armsim
@@ -100,6 +109,10 @@ run: deps $(BUILD)/armsim
 
 bench: deps $(BUILD)/bench
 	$(BUILD)/bench
+
+# rewrite tests/golden/*.png from the current renderer (after an intended change)
+golden: deps $(BUILD)/test_armsim
+	ARMSIM_REGEN_GOLDEN=1 $(BUILD)/test_armsim "golden images"
 
 # the whole C test suite again, instrumented, in a build tree of its own
 asan: deps

@@ -68,6 +68,46 @@ static const CliOption sweep_opts[] = {
     {NULL, NULL, NULL},
 };
 
+#define FRAME_OPTS                                                                          \
+  {"width", "W", "image width, px, 16..4096 (default 640)"},                                \
+      {"height", "H", "image height, px, 16..4096 (default 480)"},                          \
+      {"camera", "AZ,EL,DIST", "azimuth (deg), elevation (deg), distance (m) (default 0,0: front view)"}, \
+      {"no-labels", NULL, "no text on the frame"},                                          \
+      {"no-aa", NULL, "no anti-aliasing (default 4x MSAA)"}
+
+static const CliOption render_opts[] = {
+    {"p1", "KPA", "pressure of actuator 1, kPa absolute (required)"},
+    {"p2", "KPA", "pressure of actuator 2, kPa absolute (required)"},
+    {"t", "S", "the state at t s of the step response from rest (default: the steady state)"},
+    FRAME_OPTS,
+    {"out", "FILE.png", "the image (required)"},
+    {NULL, NULL, NULL},
+};
+
+static const CliOption animate_opts[] = {
+    {"p1", "KPA", "pressure of actuator 1, kPa absolute (a step at t = 0)"},
+    {"p2", "KPA", "pressure of actuator 2, kPa absolute"},
+    {"schedule", "FILE", "CSV rows t,p1,p2 (s, kPa) instead of --p1/--p2"},
+    {"t-end", "S", "simulated time, s (required)"},
+    {"fps", "F", "frames per simulated second, 1..240 (default 30)"},
+    FRAME_OPTS,
+    {"out", "DIR", "directory for frame_00000.png... and video.mp4 (with ffmpeg) (required)"},
+    {NULL, NULL, NULL},
+};
+
+static const CliOption plot_opts[] = {
+    {"p1", "KPA", "pressure of actuator 1, kPa absolute (time plot)"},
+    {"p2", "KPA", "pressure of actuator 2, kPa absolute (time plot)"},
+    {"schedule", "FILE", "CSV rows t,p1,p2 instead of --p1/--p2 (time plot)"},
+    {"t-end", "S", "simulated time, s (time plot)"},
+    {"validation", NULL, "measured vs the paper's model vs ours, Tables II and III"},
+    {"data", "FILE", "measurements CSV for --validation (default: the paper's tables)"},
+    {"sweep", NULL, "the reachable workspace of tip positions"},
+    {"grid", "N", "points per pressure for --sweep, 2..100 (default 11)"},
+    {"out", "FILE.png", "the figure (required)"},
+    {NULL, NULL, NULL},
+};
+
 static const CliCommand commands[] = {
     {"params", "Print the resolved parameter document (units in README.md).", "[model options]",
      params_opts, 1, cmd_params},
@@ -102,6 +142,23 @@ static const CliCommand commands[] = {
      "Steady states over an N x N grid of (p1, p2) across the working range: the reachable\n"
      "workspace. Columns p1, p2 (kPa), s (m), theta_deg, tip_x, tip_z (m).",
      "[model options] [--grid N] [--format csv|json] [--out FILE]", sweep_opts, 1, cmd_sweep},
+    {"render",
+     "One frame of the arm, headless (OSMesa, llvmpipe): the steady state, or the state at\n"
+     "--t of the step response from rest. Front view of the plane of bending by default.",
+     "[model options] --p1 KPA --p2 KPA [--t S] [--width W] [--height H] [--camera AZ,EL,DIST] --out FILE.png",
+     render_opts, 1, cmd_render},
+    {"animate",
+     "Numbered PNG frames of one simulation at --fps, and DIR/video.mp4 when ffmpeg is\n"
+     "installed. A progress bar on stderr for long runs.",
+     "[model options] (--p1 KPA --p2 KPA | --schedule FILE.csv) --t-end S [--fps F] --out DIR",
+     animate_opts, 1, cmd_animate},
+    {"plot",
+     "Figures with PLplot: s(t) and theta(t) of one simulation; --validation: measured vs\n"
+     "the paper's model vs ours; --sweep: the reachable workspace.",
+     "[model options] (--p1 KPA --p2 KPA | --schedule FILE) --t-end S --out FILE.png\n"
+     "       armsim plot [model options] --validation --out FILE.png\n"
+     "       armsim plot [model options] --sweep [--grid N] --out FILE.png",
+     plot_opts, 1, cmd_plot},
 };
 
 static void usage(FILE *f) {

@@ -39,6 +39,7 @@ extern const TestCase model_tests[];
 extern const TestCase params_tests[];
 extern const TestCase cli_tests[];
 extern const TestCase analysis_tests[];
+extern const TestCase render_tests[];
 
 /* Run `armsim ARGS` (a shell command line); stdout and stderr land in harness_out and
  * harness_err. Returns the exit code, -1 if it did not exit. */

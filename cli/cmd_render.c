@@ -1,0 +1,355 @@
+/* armsim render | animate | plot */
+#include "cli.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "model/analysis.h"
+#include "model/schedule.h"
+#include "render/plot.h"
+#include "render/png.h"
+#include "render/render.h"
+
+#define DEG (180.0 / M_PI)
+
+/* --width, --height (16..4096) and --camera azimuth,elevation,distance */
+static int frame_setup(const CliCommand *cmd, const CliArgs *a, ArmCamera *cam, int def_w,
+                       int def_h) {
+  double w, h;
+  if (cli_number(cmd, a, "width", def_w, 16, ARM_GL_MAX_SIZE, "px", &w) ||
+      cli_number(cmd, a, "height", def_h, 16, ARM_GL_MAX_SIZE, "px", &h))
+    return -1;
+  if (w != floor(w) || h != floor(h)) {
+    cli_error(cmd, "--width, --height: whole numbers of pixels in [16, %d]", ARM_GL_MAX_SIZE);
+    return -1;
+  }
+  arm_camera_default(cam, (int)w, (int)h);
+  if (cli_has(a, "camera")) {
+    double v[3];
+    if (cli_list(cmd, a, "camera", 3, v)) return -1;
+    if (fabs(v[0]) > 360 || fabs(v[1]) > 89 || !(v[2] >= 0.05 && v[2] <= 100)) {
+      cli_error(cmd, "--camera: azimuth %g in [-360, 360] deg, elevation %g in [-89, 89] deg, "
+                "distance %g in [0.05, 100] m", v[0], v[1], v[2]);
+      return -1;
+    }
+    cam->azimuth_deg = v[0];
+    cam->elevation_deg = v[1];
+    cam->distance_m = v[2];
+    arm_camera_update(cam);
+  }
+  return 0;
+}
+
+/* integrate d to time t, switching pressures at the schedule's steps (next: index) */
+static int advance(ArmData *d, const ArmSchedule *sched, int *next, double t) {
+  char err[ARM_ERR_SZ];
+  while (*next < sched->n && sched->steps[*next].t <= t) {
+    if (arm_integrate(d, sched->steps[*next].t)) return -1;
+    arm_data_set_pressures(d, sched->steps[*next].p1, sched->steps[*next].p2, err, sizeof err);
+    (*next)++;
+  }
+  return arm_integrate(d, t);
+}
+
+/* --p1/--p2 or --schedule, as `simulate` takes them */
+static int inputs(const CliCommand *cmd, const CliArgs *a, const ArmModel *m, ArmData *d,
+                  ArmSchedule *sched) {
+  char err[ARM_ERR_SZ];
+  double p1 = m->par.p_atm, p2 = m->par.p_atm;
+  if (cli_has(a, "schedule")) {
+    if (arm_schedule_load(cli_get(a, "schedule"), m, sched, err, sizeof err)) {
+      cli_error(cmd, "%s", err);
+      return -1;
+    }
+  } else if (cli_pressures(cmd, a, m, &p1, &p2)) {
+    return -1;
+  }
+  arm_data_set_pressures(d, p1, p2, err, sizeof err);
+  return 0;
+}
+
+/* --- render --- */
+
+int cmd_render(const CliCommand *cmd, int argc, char **argv) {
+  CliArgs a;
+  int r = cli_parse(cmd, argc, argv, &a), rc = EXIT_USAGE;
+  if (r) return r > 0 ? EXIT_OK : EXIT_USAGE;
+  if (!cli_has(&a, "out")) {
+    cli_error(cmd, "--out: required (a .png file)");
+    return EXIT_USAGE;
+  }
+  ArmModel *m = cli_model(cmd, &a);
+  if (!m) return EXIT_USAGE;
+  ArmData *d = arm_data_create(m);
+  ArmRenderer *ren = NULL;
+  ArmPngBuffer png = {0};
+  ArmCamera cam;
+  char err[ARM_ERR_SZ];
+  double p1, p2, t = NAN;
+  if (cli_pressures(cmd, &a, m, &p1, &p2) || frame_setup(cmd, &a, &cam, 640, 480) ||
+      (cli_has(&a, "t") && cli_number(cmd, &a, "t", 0, 0, 1e5, "s", &t)))
+    goto done;
+  arm_data_set_pressures(d, p1, p2, err, sizeof err);
+  if (!isnan(t)) {
+    if (arm_integrate(d, t)) {
+      cli_error(cmd, "%s", d->error);
+      rc = EXIT_SOLVER;
+      goto done;
+    }
+  } else {
+    ArmEquilibrium info;
+    if (arm_equilibrium(m, d, p1, p2, NULL, d->q, &info, err, sizeof err)) {
+      cli_error(cmd, "%s", err);
+      rc = EXIT_SOLVER;
+      goto done;
+    }
+  }
+  if (!(ren = arm_renderer_create(m->n, err, sizeof err))) {
+    cli_error(cmd, "%s", err);
+    rc = EXIT_SOLVER;
+    goto done;
+  }
+  ArmFrameOptions fo = {cli_has(&a, "no-aa") ? 1 : 4, !cli_has(&a, "no-labels"), t};
+  if (arm_render(ren, m, d->q, p1, p2, &cam, &fo, err, sizeof err) ||
+      arm_png_encode(ren->rgba, cam.width, cam.height, ARM_PNG_SMALL, &png, err, sizeof err) ||
+      arm_write_file_atomic(cli_get(&a, "out"), png.data, png.len, err, sizeof err)) {
+    cli_error(cmd, "%s", err);
+    goto done;
+  }
+  rc = EXIT_OK;
+done:
+  arm_png_buffer_free(&png);
+  arm_renderer_free(ren);
+  arm_data_free(d);
+  arm_model_free(m);
+  return rc;
+}
+
+/* --- animate --- */
+
+static void progress(int done, int total) {
+  static int last = -1;
+  const int width = 40, filled = (int)((long)width * done / total), pct = (int)(100L * done / total);
+  if (isatty(2)) {
+    fprintf(stderr, "\r[%.*s%*s] %3d%% frame %d/%d", filled,
+            "########################################", width - filled, "", pct, done, total);
+    if (done == total) fputc('\n', stderr);
+  } else if (pct / 10 != last / 10 || done == total) {
+    fprintf(stderr, "animate: %d%% (%d/%d frames)\n", pct, done, total);
+  }
+  last = pct;
+}
+
+int cmd_animate(const CliCommand *cmd, int argc, char **argv) {
+  CliArgs a;
+  int r = cli_parse(cmd, argc, argv, &a), rc = EXIT_USAGE;
+  if (r) return r > 0 ? EXIT_OK : EXIT_USAGE;
+  const char *dir = cli_get(&a, "out");
+  if (!dir) {
+    cli_error(cmd, "--out: required (a directory for the frames)");
+    return EXIT_USAGE;
+  }
+  ArmModel *m = cli_model(cmd, &a);
+  if (!m) return EXIT_USAGE;
+  ArmData *d = arm_data_create(m);
+  ArmSchedule sched = {NULL, 0};
+  ArmRenderer *ren = NULL;
+  ArmPngBuffer png = {0};
+  ArmCamera cam;
+  char err[ARM_ERR_SZ], path[4096];
+  double t_end, fps;
+  if (inputs(cmd, &a, m, d, &sched) ||
+      cli_required_number(cmd, &a, "t-end", 1e-3, 1e4, "s", &t_end) ||
+      cli_number(cmd, &a, "fps", 30, 1, 240, "frames/s", &fps) ||
+      frame_setup(cmd, &a, &cam, 640, 480))
+    goto done;
+  const long frames = (long)floor(t_end * fps + 1e-9) + 1;
+  if (frames > 100000) {
+    cli_error(cmd, "--t-end, --fps: %ld frames; at most 100000", frames);
+    goto done;
+  }
+  if (mkdir(dir, 0777) != 0 && errno != EEXIST) {
+    cli_error(cmd, "--out: cannot create directory '%s'", dir);
+    goto done;
+  }
+  if (!(ren = arm_renderer_create(m->n, err, sizeof err))) {
+    cli_error(cmd, "%s", err);
+    rc = EXIT_SOLVER;
+    goto done;
+  }
+  ArmFrameOptions fo = {cli_has(&a, "no-aa") ? 1 : 4, !cli_has(&a, "no-labels"), 0};
+  int next = 0;
+  const int show = frames >= 30;
+  for (long k = 0; k < frames; k++) {
+    fo.t = k / fps;
+    if (advance(d, &sched, &next, fo.t)) {
+      if (show) fputc('\n', stderr);
+      cli_error(cmd, "%s", d->error);
+      rc = EXIT_SOLVER;
+      goto done;
+    }
+    snprintf(path, sizeof path, "%s/frame_%05ld.png", dir, k);
+    if (arm_render(ren, m, d->q, d->p1, d->p2, &cam, &fo, err, sizeof err) ||
+        arm_png_encode(ren->rgba, cam.width, cam.height, ARM_PNG_SMALL, &png, err, sizeof err) ||
+        arm_write_file_atomic(path, png.data, png.len, err, sizeof err)) {
+      cli_error(cmd, "%s", err);
+      goto done;
+    }
+    if (show) progress((int)k + 1, (int)frames);
+  }
+  /* a video when ffmpeg is there (found at run time; it is optional) */
+  if (system("command -v ffmpeg >/dev/null 2>&1") == 0) {
+    char cmdline[8400];
+    snprintf(cmdline, sizeof cmdline,
+             "ffmpeg -y -loglevel error -framerate %g -i '%s/frame_%%05d.png' "
+             "-vf 'pad=ceil(iw/2)*2:ceil(ih/2)*2' -pix_fmt yuv420p '%s/video.mp4' </dev/null",
+             fps, dir, dir);
+    if (strchr(dir, '\'') || system(cmdline) != 0)
+      fprintf(stderr, "armsim animate: ffmpeg did not make %s/video.mp4; the frames are there\n", dir);
+    else
+      fprintf(stderr, "armsim animate: %ld frames and %s/video.mp4\n", frames, dir);
+  } else {
+    fprintf(stderr, "armsim animate: %ld frames in %s/ (install ffmpeg for %s/video.mp4)\n",
+            frames, dir, dir);
+  }
+  rc = EXIT_OK;
+done:
+  arm_png_buffer_free(&png);
+  arm_renderer_free(ren);
+  arm_schedule_free(&sched);
+  arm_data_free(d);
+  arm_model_free(m);
+  return rc;
+}
+
+/* --- plot --- */
+
+static int plot_time(const CliCommand *cmd, const CliArgs *a, ArmModel *m, const char *out) {
+  ArmData *d = arm_data_create(m);
+  ArmSchedule sched = {NULL, 0};
+  double t_end, *buf = NULL;
+  char err[ARM_ERR_SZ];
+  int rc = EXIT_USAGE;
+  if (inputs(cmd, a, m, d, &sched) ||
+      cli_required_number(cmd, a, "t-end", 1e-3, 1e5, "s", &t_end))
+    goto done;
+  const int n = 1001;
+  buf = malloc(sizeof(double) * 3 * n);
+  double *t = buf, *s = buf + n, *th = buf + 2 * n;
+  int next = 0;
+  for (int k = 0; k < n; k++) {
+    t[k] = t_end * k / (n - 1);
+    if (advance(d, &sched, &next, t[k])) {
+      cli_error(cmd, "%s", d->error);
+      rc = EXIT_SOLVER;
+      goto done;
+    }
+    ArmShape sh = arm_shape(m, d->q);
+    s[k] = sh.s;
+    th[k] = sh.theta * DEG;
+  }
+  char title[160];
+  if (sched.n) snprintf(title, sizeof title, "%s, %d modules, schedule %s", m->par.preset, m->n, cli_get(a, "schedule"));
+  else snprintf(title, sizeof title, "%s, %d modules, step to p1 = %.1f, p2 = %.1f kPa", m->par.preset, m->n, d->p1, d->p2);
+  if (arm_plot_time(out, title, t, s, th, n, err, sizeof err)) {
+    cli_error(cmd, "%s", err);
+    goto done;
+  }
+  rc = EXIT_OK;
+done:
+  free(buf);
+  arm_schedule_free(&sched);
+  arm_data_free(d);
+  return rc;
+}
+
+static int plot_validation(const CliCommand *cmd, const CliArgs *a, ArmModel *m, const char *out) {
+  ArmDataset ds = {0};
+  char err[ARM_ERR_SZ];
+  int rc = EXIT_USAGE;
+  double *s = NULL;
+  if (cli_has(a, "data") ? arm_dataset_load(cli_get(a, "data"), &ds, err, sizeof err)
+                         : arm_dataset_paper(&ds, err, sizeof err)) {
+    cli_error(cmd, "%s", err);
+    return EXIT_USAGE;
+  }
+  s = malloc(sizeof(double) * 2 * (size_t)ds.n);
+  if (arm_predict(&m->par, &ds, NULL, NULL, s, s + ds.n, err, sizeof err)) {
+    cli_error(cmd, "%s", err);
+    rc = EXIT_SOLVER;
+  } else if (arm_plot_validation(out, m->par.preset, &ds, s, s + ds.n, err, sizeof err)) {
+    cli_error(cmd, "%s", err);
+  } else {
+    rc = EXIT_OK;
+  }
+  free(s);
+  arm_dataset_free(&ds);
+  return rc;
+}
+
+static int plot_sweep(const CliCommand *cmd, const CliArgs *a, ArmModel *m, const char *out) {
+  double grid;
+  char err[ARM_ERR_SZ];
+  if (cli_number(cmd, a, "grid", 11, 2, 100, "points per pressure", &grid)) return EXIT_USAGE;
+  if (grid != floor(grid)) {
+    cli_error(cmd, "--grid: %g is not a whole number in [2, 100]", grid);
+    return EXIT_USAGE;
+  }
+  const int G = (int)grid;
+  ArmData *d = arm_data_create(m);
+  double *xz = malloc(sizeof(double) * 2 * (size_t)G * G), q[2 * ARM_MAX_MODULES];
+  int rc = EXIT_OK, have = 0;
+  const ArmParams *p = &m->par;
+  for (int i = 0; i < G && rc == EXIT_OK; i++)
+    for (int jj = 0; jj < G; jj++) {
+      int j = i % 2 ? G - 1 - jj : jj;
+      double p1 = p->p_min + (p->p_max - p->p_min) * i / (G - 1);
+      double p2 = p->p_min + (p->p_max - p->p_min) * j / (G - 1);
+      ArmEquilibrium info;
+      if (arm_equilibrium(m, d, p1, p2, have ? q : NULL, q, &info, err, sizeof err)) {
+        cli_error(cmd, "p1 = %g, p2 = %g kPa: %s", p1, p2, err);
+        rc = EXIT_SOLVER;
+        break;
+      }
+      have = 1;
+      ArmShape sh = arm_shape(m, q);
+      xz[2 * (i * G + j)] = sh.tip[0];
+      xz[2 * (i * G + j) + 1] = sh.tip[1];
+    }
+  char title[128];
+  snprintf(title, sizeof title, "reachable tip positions, %s, %d modules, gravity %s",
+           p->preset, m->n, p->gravity > 0 ? "on" : "off");
+  if (rc == EXIT_OK && arm_plot_workspace(out, title, xz, G, p->p_min, p->p_max, err, sizeof err)) {
+    cli_error(cmd, "%s", err);
+    rc = EXIT_USAGE;
+  }
+  free(xz);
+  arm_data_free(d);
+  return rc;
+}
+
+int cmd_plot(const CliCommand *cmd, int argc, char **argv) {
+  CliArgs a;
+  int r = cli_parse(cmd, argc, argv, &a);
+  if (r) return r > 0 ? EXIT_OK : EXIT_USAGE;
+  const char *out = cli_get(&a, "out");
+  if (!out) {
+    cli_error(cmd, "--out: required (a .png file)");
+    return EXIT_USAGE;
+  }
+  if (cli_has(&a, "validation") && cli_has(&a, "sweep")) {
+    cli_error(cmd, "--validation and --sweep: one plot at a time");
+    return EXIT_USAGE;
+  }
+  ArmModel *m = cli_model(cmd, &a);
+  if (!m) return EXIT_USAGE;
+  int rc = cli_has(&a, "validation") ? plot_validation(cmd, &a, m, out)
+           : cli_has(&a, "sweep")    ? plot_sweep(cmd, &a, m, out)
+                                     : plot_time(cmd, &a, m, out);
+  arm_model_free(m);
+  return rc;
+}

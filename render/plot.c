@@ -1,0 +1,195 @@
+/* PLplot, cairo PNG driver. */
+#include "plot.h"
+
+#include <math.h>
+#include <plplot.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+enum { C_BG, C_INK, C_MEAS, C_PAPER, C_OURS, C_GRID, C_P1, C_P2 };
+
+static int begin(const char *path, char *tmp, int tmp_sz, const char *geometry, int nx, int ny,
+                 char *err, int err_sz) {
+  if (snprintf(tmp, (size_t)tmp_sz, "%s.tmp.%d.png", path, (int)getpid()) >= tmp_sz)
+    return arm_errorf(err, err_sz, "out: path too long");
+  FILE *probe = fopen(tmp, "wb");
+  if (!probe) return arm_errorf(err, err_sz, "out: cannot write '%s'", path);
+  fclose(probe);
+  plsdev("pngcairo");
+  plsfnam(tmp);
+  plsetopt("geometry", geometry);
+  plscol0(C_BG, 255, 255, 255);
+  plscol0(C_INK, 30, 32, 38);
+  plscol0(C_MEAS, 30, 32, 38);
+  plscol0(C_PAPER, 214, 96, 77);
+  plscol0(C_OURS, 33, 145, 140);   /* viridis' middle */
+  plscol0(C_GRID, 205, 208, 214);
+  plscol0(C_P1, 68, 1, 84);
+  plscol0(C_P2, 253, 231, 37);
+  plssub(nx, ny);
+  plinit();
+  plfontld(1);
+  return 0;
+}
+
+static int finish(const char *path, const char *tmp, char *err, int err_sz) {
+  plend();
+  if (rename(tmp, path) != 0) {
+    unlink(tmp);
+    return arm_errorf(err, err_sz, "out: cannot write '%s'", path);
+  }
+  return 0;
+}
+
+static void range(const double *v, int n, double *lo, double *hi) {
+  *lo = INFINITY;
+  *hi = -INFINITY;
+  for (int i = 0; i < n; i++)
+    if (isfinite(v[i])) {
+      if (v[i] < *lo) *lo = v[i];
+      if (v[i] > *hi) *hi = v[i];
+    }
+  if (!(*hi > *lo)) {
+    double c = isfinite(*lo) ? *lo : 0;
+    *lo = c - 1;
+    *hi = c + 1;
+  }
+  double pad = 0.06 * (*hi - *lo);
+  *lo -= pad;
+  *hi += pad;
+}
+
+static void panel(double x0, double x1, double y0, double y1, const char *xl, const char *yl,
+                  const char *title) {
+  pladv(0);
+  plvsta();
+  plwind(x0, x1, y0, y1);
+  plcol0(C_GRID);
+  plbox("g", 0, 0, "g", 0, 0);
+  plcol0(C_INK);
+  plbox("bcnst", 0, 0, "bcnstv", 0, 0);
+  pllab(xl, yl, title);
+}
+
+int arm_plot_time(const char *path, const char *title, const double *t, const double *s,
+                  const double *th, int n, char *err, int err_sz) {
+  char tmp[4200];
+  if (begin(path, tmp, sizeof tmp, "900x700", 1, 2, err, err_sz)) return -1;
+  double lo, hi;
+  range(s, n, &lo, &hi);
+  panel(t[0], t[n - 1], lo, hi, "t (s)", "s (m)", title);
+  plcol0(C_OURS);
+  plwidth(2);
+  plline(n, t, s);
+  plwidth(1);
+  range(th, n, &lo, &hi);
+  panel(t[0], t[n - 1], lo, hi, "t (s)", "#gh (deg)", "");
+  plcol0(C_OURS);
+  plwidth(2);
+  plline(n, t, th);
+  plwidth(1);
+  return finish(path, tmp, err, err_sz);
+}
+
+/* one table's column (s or theta) of measured, paper and ours against the row number */
+static void validation_panel(const ArmDataset *ds, int gravity, int which, const double *sm,
+                             const double *tm, const char *title) {
+  double x[ARM_DATASET_MAX_ROWS > 512 ? 512 : ARM_DATASET_MAX_ROWS], y[3][512];
+  int k = 0;
+  for (int i = 0; i < ds->n && k < 512; i++) {
+    const ArmMeasurement *r = &ds->rows[i];
+    if (r->gravity != gravity) continue;
+    x[k] = k + 1;
+    y[0][k] = which ? r->theta_deg : r->s;
+    y[1][k] = which ? r->theta_paper_deg : r->s_paper;
+    y[2][k] = which ? tm[i] : sm[i];
+    k++;
+  }
+  if (!k) return;
+  double all[3 * 512], lo, hi;
+  for (int c = 0; c < 3; c++) memcpy(all + c * k, y[c], sizeof(double) * (size_t)k);
+  range(all, 3 * k, &lo, &hi);
+  panel(0.5, k + 0.5, lo, hi, "row", which ? "#gh (deg)" : "s (m)", title);
+  static const int col[3] = {C_MEAS, C_PAPER, C_OURS}, sym[3] = {4, 6, 7};
+  for (int c = 0; c < 3; c++) {
+    double px[512], py[512];
+    int m = 0;
+    for (int i = 0; i < k; i++)
+      if (isfinite(y[c][i])) {
+        px[m] = x[i];
+        py[m] = y[c][i];
+        m++;
+      }
+    plcol0(col[c]);
+    plssym(0, 1.4);
+    plpoin(m, px, py, sym[c]);
+  }
+  /* legend: each series' symbol and name, top left inside the frame */
+  static const char *const names[3] = {"measured", "paper's model", "ours"};
+  for (int c = 0; c < 3; c++) {
+    double lx = 0.5 + 0.06 * k, ly = hi - (0.08 + 0.08 * c) * (hi - lo);
+    plcol0(col[c]);
+    plpoin(1, &lx, &ly, sym[c]);
+    plptex(lx + 0.05 * k, ly, 1, 0, 0, names[c]);
+  }
+}
+
+int arm_plot_validation(const char *path, const char *preset, const ArmDataset *ds,
+                        const double *sm, const double *tm, char *err, int err_sz) {
+  char tmp[4200], t[4][96];
+  if (begin(path, tmp, sizeof tmp, "1100x800", 2, 2, err, err_sz)) return -1;
+  snprintf(t[0], sizeof t[0], "Table II (gravity): s, %s", preset);
+  snprintf(t[1], sizeof t[1], "Table II (gravity): #gh, %s", preset);
+  snprintf(t[2], sizeof t[2], "Table III (no gravity): s, %s", preset);
+  snprintf(t[3], sizeof t[3], "Table III (no gravity): #gh, %s", preset);
+  validation_panel(ds, 1, 0, sm, tm, t[0]);
+  validation_panel(ds, 1, 1, sm, tm, t[1]);
+  validation_panel(ds, 0, 0, sm, tm, t[2]);
+  validation_panel(ds, 0, 1, sm, tm, t[3]);
+  return finish(path, tmp, err, err_sz);
+}
+
+int arm_plot_workspace(const char *path, const char *title, const double *tip, int G,
+                       double p_min, double p_max, char *err, int err_sz) {
+  char tmp[4200];
+  if (begin(path, tmp, sizeof tmp, "800x800", 1, 1, err, err_sz)) return -1;
+  double xs[2 * 100 * 100], zs[2 * 100 * 100], lo_x, hi_x, lo_z, hi_z;
+  for (int k = 0; k < G * G; k++) {
+    xs[k] = tip[2 * k];
+    zs[k] = tip[2 * k + 1];
+  }
+  range(xs, G * G, &lo_x, &hi_x);
+  range(zs, G * G, &lo_z, &hi_z);
+  /* equal scales, z increasing downward as the arm hangs */
+  double span = fmax(hi_x - lo_x, hi_z - lo_z) / 2, cx = (lo_x + hi_x) / 2, cz = (lo_z + hi_z) / 2;
+  pladv(0);
+  plvpas(0.12, 0.92, 0.1, 0.9, 1.0);
+  plwind(cx - span, cx + span, cz + span, cz - span);
+  plcol0(C_GRID);
+  plbox("g", 0, 0, "g", 0, 0);
+  plcol0(C_INK);
+  plbox("bcnst", 0, 0, "bcnstv", 0, 0);
+  pllab("tip x (m)", "tip z (m, down)", title);
+  double lx[100], lz[100];
+  for (int i = 0; i < G; i++) {  /* constant p1 */
+    for (int j = 0; j < G; j++) { lx[j] = xs[i * G + j]; lz[j] = zs[i * G + j]; }
+    plcol0(C_P1);
+    plline(G, lx, lz);
+  }
+  for (int j = 0; j < G; j++) {  /* constant p2 */
+    for (int i = 0; i < G; i++) { lx[i] = xs[i * G + j]; lz[i] = zs[i * G + j]; }
+    plcol0(C_OURS);
+    plline(G, lx, lz);
+  }
+  plcol0(C_INK);
+  plssym(0, 0.8);
+  plpoin(G * G, xs, zs, 17);
+  char note[128];
+  snprintf(note, sizeof note, "%d x %d pressures in [%.0f, %.0f] kPa; purple: constant p1, teal: constant p2",
+           G, G, p_min, p_max);
+  plschr(0, 0.7);
+  plmtex("b", 6.0, 0.5, 0.5, note);
+  return finish(path, tmp, err, err_sz);
+}

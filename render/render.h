@@ -1,0 +1,49 @@
+/* armsim renderer: a frame of the arm from a model state, as an RGBA image.
+ *
+ *   ArmRenderer *r = arm_renderer_create(m->n, err, sizeof err);
+ *   ArmCamera cam;  arm_camera_default(&cam, 640, 480);
+ *   ArmFrameOptions fo = {.samples = 4, .labels = 1, .t = NAN};
+ *   arm_render(r, m, q, p1, p2, &cam, &fo, err, sizeof err);   // r->rgba
+ *
+ * A renderer owns one backend context (gl.h), so it belongs to one thread at a time.
+ * After the first frame of a size nothing is allocated. */
+#ifndef ARM_RENDER_H
+#define ARM_RENDER_H
+
+#include <stdint.h>
+
+#include "gl.h"
+#include "scene.h"
+
+typedef struct ArmFont ArmFont;
+
+typedef struct ArmFrameOptions {
+  int samples;      /* 1 = no anti-aliasing, 4 = 4x MSAA */
+  int labels;       /* text: t, p1, p2, s, theta and the legend's numbers */
+  double t;         /* s, shown when labels are on and t is not NAN */
+} ArmFrameOptions;
+
+typedef struct ArmRenderer {
+  ArmGL *gl;
+  ArmScene *scene;
+  ArmMesh *mesh;
+  ArmFont *font;    /* NULL until a labelled frame needs it; sized to the frame */
+  int font_px;
+  uint8_t *rgba;    /* the last frame, width x height x 4 */
+  long rgba_bytes;
+  int width, height;
+  int max_modules;
+} ArmRenderer;
+
+ArmRenderer *arm_renderer_create(int max_modules, char *err, int err_sz);
+void arm_renderer_free(ArmRenderer *r);
+
+/* Render state q at pressures p1, p2 (kPa) into r->rgba. */
+int arm_render(ArmRenderer *r, const ArmModel *m, const double *q, double p1_kpa,
+               double p2_kpa, const ArmCamera *cam, const ArmFrameOptions *fo, char *err,
+               int err_sz);
+
+/* Where the legend's colour bar sits (px): the semantic checks leave it out. */
+void arm_legend_rect(int width, int height, int *x0, int *y0, int *x1, int *y1);
+
+#endif

@@ -1,0 +1,453 @@
+/* Scene building, tessellation and the camera: plain C, no GL. */
+#include "scene.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* viridis, as a degree-6 polynomial fit per channel (max error < 0.5 / 255) */
+ArmColor arm_colormap(double u) {
+  static const double c[7][3] = {
+      {0.2777273272234177, 0.005407344544966578, 0.3340998053353061},
+      {0.1050930431085774, 1.404613529898575, 1.384590162594685},
+      {-0.3308618287255563, 0.214847559468213, 0.09509516302823659},
+      {-4.634230498983486, -5.799100973351585, -19.33244095627987},
+      {6.228269936347081, 14.17993336680509, 56.69055260068105},
+      {4.776384997670288, -13.74514537774601, -65.35303263337234},
+      {-5.435455855934631, 4.645852612178535, 26.3124352495832}};
+  u = u < 0 ? 0 : u > 1 ? 1 : u;
+  double rgb[3];
+  for (int k = 0; k < 3; k++) {
+    double v = c[6][k];
+    for (int i = 5; i >= 0; i--) v = c[i][k] + u * v;
+    rgb[k] = v < 0 ? 0 : v > 1 ? 1 : v;
+  }
+  return (ArmColor){(float)rgb[0], (float)rgb[1], (float)rgb[2], 1.0f};
+}
+
+void arm_scene_options_default(ArmSceneOptions *o) {
+  /* enough for a 180 deg curl to read as a continuum at 640 x 480; llvmpipe's cost is
+   * per triangle, so no more */
+  o->points_per_module = 12;
+  o->tube_sides = 12;
+  o->grid = 1;
+  o->gravity_arrow = 1;
+}
+
+void arm_world_from_model(double x, double z, float out[3]) {
+  out[0] = (float)x;
+  out[1] = (float)-z;
+  out[2] = 0.0f;
+}
+
+/* fixed layout of the backdrop and the gravity arrow (m, world) */
+#define GRID_X 0.40
+#define GRID_Y_LO -0.55
+#define GRID_Y_HI 0.05
+#define GRID_STEP 0.05
+#define GRID_Z -0.04
+#define GRID_LINES (2 * (int)(GRID_X / GRID_STEP + 0.5) + 1 + (int)((GRID_Y_HI - GRID_Y_LO) / GRID_STEP + 0.5) + 1)
+
+ArmScene *arm_scene_create(int max_modules, const ArmSceneOptions *opt) {
+  ArmScene *s = calloc(1, sizeof *s);
+  if (!s) return NULL;
+  if (opt) s->opt = *opt;
+  else arm_scene_options_default(&s->opt);
+  if (s->opt.points_per_module < 2) s->opt.points_per_module = 2;
+  if (s->opt.tube_sides < 3) s->opt.tube_sides = 3;
+  const int ppm = s->opt.points_per_module;
+  s->cap_points = 2 * (max_modules * (ppm - 1) + 1) + 2 * (max_modules + 1) + 2;
+  s->cap_tubes = 2 + (max_modules + 1) + 1;   /* actuators, rods, arrow shaft */
+  s->cap_spheres = max_modules + 1;           /* masses, tip marker */
+  s->cap_boxes = 1 + GRID_LINES;              /* clamp, grid */
+  s->cap_cones = 1;
+  s->points = malloc(sizeof *s->points * (size_t)s->cap_points);
+  s->tubes = malloc(sizeof *s->tubes * (size_t)s->cap_tubes);
+  s->spheres = malloc(sizeof *s->spheres * (size_t)s->cap_spheres);
+  s->boxes = malloc(sizeof *s->boxes * (size_t)s->cap_boxes);
+  s->cones = malloc(sizeof *s->cones * (size_t)s->cap_cones);
+  if (!s->points || !s->tubes || !s->spheres || !s->boxes || !s->cones) {
+    arm_scene_free(s);
+    return NULL;
+  }
+  return s;
+}
+
+void arm_scene_free(ArmScene *s) {
+  if (!s) return;
+  free(s->points);
+  free(s->tubes);
+  free(s->spheres);
+  free(s->boxes);
+  free(s->cones);
+  free(s);
+}
+
+static const ArmColor ROD = {0.62f, 0.64f, 0.68f, 1}, MASS = {0.20f, 0.22f, 0.26f, 1},
+                      TIP = {0.90f, 0.12f, 0.10f, 1}, CLAMP = {0.30f, 0.30f, 0.33f, 1},
+                      ARROW = {0.85f, 0.45f, 0.10f, 1}, GRID = {0.80f, 0.82f, 0.86f, 1};
+
+static void add_box(ArmScene *s, float x0, float y0, float z0, float x1, float y1, float z1,
+                    ArmColor c, ArmTag tag) {
+  if (s->nboxes == s->cap_boxes) return;
+  s->boxes[s->nboxes++] = (ArmBox){{x0, y0, z0}, {x1, y1, z1}, c, tag};
+}
+
+int arm_scene_build(ArmScene *s, const ArmModel *m, const double *q, double p1, double p2) {
+  const int n = m->n, ppm = s->opt.points_per_module;
+  if (2 * (n * (ppm - 1) + 1) + 2 * (n + 1) + 2 > s->cap_points || n + 1 > s->cap_spheres)
+    return -1;
+  s->npoints = s->ntubes = s->nspheres = s->nboxes = s->ncones = 0;
+  s->p_min = m->par.p_min;
+  s->p_max = m->par.p_max;
+  const double half = m->lever, D = m->par.sleeve_diameter;
+  double xz[2 * 64];
+  const int pts = ppm <= 64 ? ppm : 64;
+  /* the two actuators, one tube each from the clamp to the tip */
+  const double press[2] = {p1, p2}, offset[2] = {-half, half};
+  for (int a = 0; a < 2; a++) {
+    ArmTube *t = &s->tubes[s->ntubes++];
+    t->first = s->npoints;
+    for (int k = 0; k < n; k++) {
+      arm_module_polyline(m, q, k, offset[a], pts, xz);
+      for (int i = k ? 1 : 0; i < pts; i++)
+        arm_world_from_model(xz[2 * i], xz[2 * i + 1], s->points[s->npoints++]);
+    }
+    t->count = s->npoints - t->first;
+    t->radius = (float)(D / 2);
+    t->color = arm_colormap((press[a] - s->p_min) / (s->p_max - s->p_min));
+    t->tag = a ? ARM_TAG_ACTUATOR2 : ARM_TAG_ACTUATOR1;
+  }
+  /* rigid rods across the module ends and the lumped masses at the tips */
+  for (int k = 0; k < n; k++) {
+    double e[2][2], c[2];
+    arm_module_polyline(m, q, k, -half, 2, xz);
+    e[0][0] = xz[2], e[0][1] = xz[3];
+    arm_module_polyline(m, q, k, half, 2, xz);
+    e[1][0] = xz[2], e[1][1] = xz[3];
+    arm_module_polyline(m, q, k, 0, 2, xz);
+    c[0] = xz[2], c[1] = xz[3];
+    ArmTube *t = &s->tubes[s->ntubes++];
+    t->first = s->npoints;
+    t->count = 2;
+    for (int j = 0; j < 2; j++) {
+      /* past the actuators' axes so the rod shows as a bar across both */
+      const double ext = (half + 0.8 * D) / half;
+      double x = c[0] + (e[j][0] - c[0]) * ext, z = c[1] + (e[j][1] - c[1]) * ext;
+      arm_world_from_model(x, z, s->points[s->npoints++]);
+    }
+    t->radius = (float)(0.16 * D);
+    t->color = ROD;
+    t->tag = ARM_TAG_ROD;
+    ArmSphere *sp = &s->spheres[s->nspheres++];
+    arm_world_from_model(c[0], c[1], sp->center);
+    sp->radius = (float)fmin(0.008, fmax(0.003, 0.0045 * cbrt(m->mass[k] / 0.14)));
+    sp->color = MASS;
+    sp->tag = ARM_TAG_MASS;
+    if (k == n - 1) memcpy(s->tip, sp->center, sizeof s->tip);
+  }
+  /* the tip marker, in front of the plane so every view of the front sees it */
+  ArmSphere *tip = &s->spheres[s->nspheres++];
+  memcpy(tip->center, s->tip, sizeof s->tip);
+  tip->center[2] = (float)(0.9 * D);
+  tip->radius = (float)(0.45 * D);
+  tip->color = TIP;
+  tip->tag = ARM_TAG_TIP;
+  s->tip[2] = tip->center[2];
+  /* the clamp the section hangs from */
+  add_box(s, (float)(-half - D), 0.0f, (float)-D, (float)(half + D), 0.02f, (float)D, CLAMP,
+          ARM_TAG_BASE);
+  /* gravity: an arrow above the clamp, pointing the way the arm hangs */
+  if (s->opt.gravity_arrow && m->par.gravity > 0) {
+    ArmTube *t = &s->tubes[s->ntubes++];
+    t->first = s->npoints;
+    t->count = 2;
+    float a[3] = {0, 0.078f, 0}, b[3] = {0, 0.048f, 0};
+    memcpy(s->points[s->npoints++], a, sizeof a);
+    memcpy(s->points[s->npoints++], b, sizeof b);
+    t->radius = 0.0025f;
+    t->color = ARROW;
+    t->tag = ARM_TAG_GRAVITY;
+    s->cones[s->ncones++] = (ArmCone){{0, 0.048f, 0}, {0, 0.026f, 0}, 0.007f, ARROW, ARM_TAG_GRAVITY};
+  }
+  /* the backdrop grid, every 5 cm, behind the plane */
+  if (s->opt.grid) {
+    const float w = 0.0006f, z = (float)GRID_Z;
+    for (double x = -GRID_X; x <= GRID_X + 1e-9; x += GRID_STEP)
+      add_box(s, (float)x - w, (float)GRID_Y_LO, z, (float)x + w, (float)GRID_Y_HI, z, GRID, ARM_TAG_GRID);
+    for (double y = GRID_Y_LO; y <= GRID_Y_HI + 1e-9; y += GRID_STEP)
+      add_box(s, (float)-GRID_X, (float)y - w, z, (float)GRID_X, (float)y + w, z, GRID, ARM_TAG_GRID);
+  }
+  return 0;
+}
+
+/* --- tessellation --- */
+
+#define SPHERE_SLICES 12
+#define SPHERE_STACKS 6
+
+ArmMesh *arm_mesh_create(const ArmScene *s) {
+  const int sides = s->opt.tube_sides;
+  long tris = 2L * sides * s->cap_points + 2L * sides * s->cap_tubes +
+              2L * SPHERE_SLICES * SPHERE_STACKS * s->cap_spheres + 12L * s->cap_boxes +
+              2L * sides * s->cap_cones;
+  ArmMesh *m = calloc(1, sizeof *m);
+  if (!m) return NULL;
+  m->cap = (int)(3 * tris);
+  m->v = malloc(sizeof *m->v * (size_t)m->cap);
+  if (!m->v) {
+    free(m);
+    return NULL;
+  }
+  return m;
+}
+
+void arm_mesh_free(ArmMesh *m) {
+  if (!m) return;
+  free(m->v);
+  free(m);
+}
+
+static void vsub(const float *a, const float *b, float *o) { for (int i = 0; i < 3; i++) o[i] = a[i] - b[i]; }
+static float vdot(const float *a, const float *b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+static void vcross(const float *a, const float *b, float *o) {
+  o[0] = a[1] * b[2] - a[2] * b[1];
+  o[1] = a[2] * b[0] - a[0] * b[2];
+  o[2] = a[0] * b[1] - a[1] * b[0];
+}
+static void vnorm(float *a) {
+  float l = sqrtf(vdot(a, a));
+  if (l > 0) for (int i = 0; i < 3; i++) a[i] /= l;
+}
+
+static void emit(ArmMesh *m, const float *p, const float *nrm, ArmColor c) {
+  if (m->nv >= m->cap) return;
+  ArmVertex *v = &m->v[m->nv++];
+  memcpy(v->pos, p, sizeof v->pos);
+  memcpy(v->normal, nrm, sizeof v->normal);
+  v->color[0] = c.r, v->color[1] = c.g, v->color[2] = c.b, v->color[3] = c.a;
+}
+
+static void emit_tri(ArmMesh *m, const float *a, const float *na, const float *b,
+                     const float *nb, const float *c, const float *nc, ArmColor col) {
+  emit(m, a, na, col);
+  emit(m, b, nb, col);
+  emit(m, c, nc, col);
+}
+
+/* a circle of `sides` points around p in the plane spanned by u, w */
+static void ring(const float *p, const float *u, const float *w, float r, int sides, int j,
+                 float *pos, float *nrm) {
+  float a = 2.0f * (float)M_PI * (float)j / (float)sides, ca = cosf(a), sa = sinf(a);
+  for (int i = 0; i < 3; i++) {
+    nrm[i] = ca * u[i] + sa * w[i];
+    pos[i] = p[i] + r * nrm[i];
+  }
+}
+
+/* a flat disc closing a tube or cone, facing `out` */
+static void disc(ArmMesh *m, const float *c, const float *u, const float *w, const float *out,
+                 float r, int sides, ArmColor col) {
+  float uw[3];
+  vcross(u, w, uw);
+  const int ccw = vdot(uw, out) > 0;  /* counter-clockwise seen from outside */
+  for (int j = 0; j < sides; j++) {
+    float a[3], b[3], na[3];
+    ring(c, u, w, r, sides, j, a, na);
+    ring(c, u, w, r, sides, j + 1, b, na);
+    if (ccw) emit_tri(m, c, out, a, out, b, out, col);
+    else emit_tri(m, c, out, b, out, a, out, col);
+  }
+}
+
+static void any_perpendicular(const float *t, float *n) {
+  const float z[3] = {0, 0, 1}, x[3] = {1, 0, 0};
+  vcross(fabsf(t[2]) < 0.9f ? z : x, t, n);
+  vnorm(n);
+}
+
+static void tube(ArmMesh *m, const ArmScene *s, const ArmTube *t) {
+  const int sides = s->opt.tube_sides, c = t->count;
+  if (c < 2) return;
+  float (*P)[3] = s->points + t->first;
+  float nrm[3], bin[3], prev_n[3], prev_b[3];
+  /* rotation-minimising frames: carry the normal along, projected off each tangent */
+  for (int i = 0; i < c; i++) {
+    float tg[3];
+    vsub(P[i < c - 1 ? i + 1 : i], P[i > 0 ? i - 1 : i], tg);
+    vnorm(tg);
+    if (i == 0) {
+      any_perpendicular(tg, nrm);
+    } else {
+      float d = vdot(prev_n, tg);
+      for (int k = 0; k < 3; k++) nrm[k] = prev_n[k] - d * tg[k];
+      vnorm(nrm);
+    }
+    vcross(tg, nrm, bin);
+    if (i > 0)
+      for (int j = 0; j < sides; j++) {
+        float a0[3], a1[3], b0[3], b1[3], na0[3], na1[3], nb0[3], nb1[3];
+        ring(P[i - 1], prev_n, prev_b, t->radius, sides, j, a0, na0);
+        ring(P[i - 1], prev_n, prev_b, t->radius, sides, j + 1, a1, na1);
+        ring(P[i], nrm, bin, t->radius, sides, j, b0, nb0);
+        ring(P[i], nrm, bin, t->radius, sides, j + 1, b1, nb1);
+        emit_tri(m, a0, na0, b1, nb1, b0, nb0, t->color);
+        emit_tri(m, a0, na0, a1, na1, b1, nb1, t->color);
+      }
+    if (i == 0) {
+      float out[3] = {-tg[0], -tg[1], -tg[2]};
+      disc(m, P[0], nrm, bin, out, t->radius, sides, t->color);
+    }
+    if (i == c - 1) disc(m, P[i], nrm, bin, tg, t->radius, sides, t->color);
+    memcpy(prev_n, nrm, sizeof nrm);
+    memcpy(prev_b, bin, sizeof bin);
+  }
+}
+
+static void sphere(ArmMesh *m, const ArmSphere *sp) {
+  for (int i = 0; i < SPHERE_STACKS; i++)
+    for (int j = 0; j < SPHERE_SLICES; j++) {
+      float p[4][3], n[4][3];
+      for (int k = 0; k < 4; k++) {
+        int ii = i + (k == 2 || k == 3), jj = j + (k == 1 || k == 2);
+        float th = (float)M_PI * (float)ii / SPHERE_STACKS, ph = 2 * (float)M_PI * (float)jj / SPHERE_SLICES;
+        n[k][0] = sinf(th) * cosf(ph);
+        n[k][1] = cosf(th);
+        n[k][2] = sinf(th) * sinf(ph);
+        for (int d = 0; d < 3; d++) p[k][d] = sp->center[d] + sp->radius * n[k][d];
+      }
+      emit_tri(m, p[0], n[0], p[1], n[1], p[2], n[2], sp->color);
+      emit_tri(m, p[0], n[0], p[2], n[2], p[3], n[3], sp->color);
+    }
+}
+
+/* a box; a box flat along one axis (a grid line) is one quad facing +axis */
+static void box(ArmMesh *m, const ArmBox *b) {
+  for (int axis = 0; axis < 3; axis++) {
+    int u = (axis + 1) % 3, w = (axis + 2) % 3;
+    if (b->hi[u] == b->lo[u] || b->hi[w] == b->lo[w]) continue;  /* no area */
+    for (int side = 0; side < 2; side++) {
+      if (b->hi[axis] == b->lo[axis] && side == 0) continue;       /* flat: one face */
+      float n[3] = {0, 0, 0}, c[4][3];
+      n[axis] = side ? 1.0f : -1.0f;
+      for (int k = 0; k < 4; k++) {
+        c[k][axis] = side ? b->hi[axis] : b->lo[axis];
+        c[k][u] = (k == 1 || k == 2) ? b->hi[u] : b->lo[u];
+        c[k][w] = (k >= 2) ? b->hi[w] : b->lo[w];
+      }
+      /* counter-clockwise seen from outside */
+      if (side) {
+        emit_tri(m, c[0], n, c[1], n, c[2], n, b->color);
+        emit_tri(m, c[0], n, c[2], n, c[3], n, b->color);
+      } else {
+        emit_tri(m, c[0], n, c[2], n, c[1], n, b->color);
+        emit_tri(m, c[0], n, c[3], n, c[2], n, b->color);
+      }
+    }
+  }
+}
+
+static void cone(ArmMesh *m, const ArmScene *s, const ArmCone *k) {
+  const int sides = s->opt.tube_sides;
+  float ax[3], u[3], w[3];
+  vsub(k->apex, k->base, ax);
+  float h = sqrtf(vdot(ax, ax));
+  vnorm(ax);
+  any_perpendicular(ax, u);
+  vcross(ax, u, w);
+  for (int j = 0; j < sides; j++) {
+    float a[3], b[3], na[3], nb[3];
+    ring(k->base, u, w, k->radius, sides, j, a, na);
+    ring(k->base, u, w, k->radius, sides, j + 1, b, nb);
+    /* side normals lean toward the apex by the cone's slope */
+    for (int d = 0; d < 3; d++) {
+      na[d] = na[d] * h + ax[d] * k->radius;
+      nb[d] = nb[d] * h + ax[d] * k->radius;
+    }
+    vnorm(na);
+    vnorm(nb);
+    emit_tri(m, a, na, b, nb, k->apex, na, k->color);
+  }
+  float out[3] = {-ax[0], -ax[1], -ax[2]};
+  disc(m, k->base, u, w, out, k->radius, sides, k->color);
+}
+
+void arm_scene_tessellate(const ArmScene *s, ArmMesh *mesh) {
+  mesh->nv = 0;
+  /* flat pieces first (grid lines: seen from either side), then the closed solids */
+  for (int i = 0; i < s->nboxes; i++)
+    if (s->boxes[i].lo[2] == s->boxes[i].hi[2]) box(mesh, &s->boxes[i]);
+  mesh->n_two_sided = mesh->nv;
+  for (int i = 0; i < s->nboxes; i++)
+    if (s->boxes[i].lo[2] != s->boxes[i].hi[2]) box(mesh, &s->boxes[i]);
+  for (int i = 0; i < s->ntubes; i++) tube(mesh, s, &s->tubes[i]);
+  for (int i = 0; i < s->nspheres; i++) sphere(mesh, &s->spheres[i]);
+  for (int i = 0; i < s->ncones; i++) cone(mesh, s, &s->cones[i]);
+}
+
+/* --- camera --- */
+
+void arm_camera_default(ArmCamera *c, int width, int height) {
+  memset(c, 0, sizeof *c);
+  c->azimuth_deg = 0;
+  c->elevation_deg = 0;
+  c->fov_deg = 30;
+  c->width = width;
+  c->height = height;
+  /* the working range hangs from 0 to about 0.5 m and bends to about +/- 0.4 m */
+  c->target[1] = -0.22;
+  double half_h = 0.31, aspect = (double)width / height;
+  if (aspect < 0.83 / 0.62) half_h = 0.415 / aspect;  /* narrow images: fit the width */
+  c->distance_m = half_h / tan(c->fov_deg * M_PI / 360);
+  arm_camera_update(c);
+}
+
+void arm_camera_update(ArmCamera *c) {
+  double el = fmax(-89.0, fmin(89.0, c->elevation_deg)) * M_PI / 180, az = c->azimuth_deg * M_PI / 180;
+  double f[3] = {-sin(az) * cos(el), -sin(el), -cos(az) * cos(el)};  /* eye -> target */
+  for (int i = 0; i < 3; i++) c->eye[i] = c->target[i] - c->distance_m * f[i];
+  double up[3] = {0, 1, 0}, r[3], u[3];
+  r[0] = f[1] * up[2] - f[2] * up[1];
+  r[1] = f[2] * up[0] - f[0] * up[2];
+  r[2] = f[0] * up[1] - f[1] * up[0];
+  double rl = sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]);
+  for (int i = 0; i < 3; i++) r[i] /= rl;
+  u[0] = r[1] * f[2] - r[2] * f[1];
+  u[1] = r[2] * f[0] - r[0] * f[2];
+  u[2] = r[0] * f[1] - r[1] * f[0];
+  double V[16] = {0};  /* column major: V[col * 4 + row] */
+  for (int i = 0; i < 3; i++) {
+    V[i * 4 + 0] = r[i];
+    V[i * 4 + 1] = u[i];
+    V[i * 4 + 2] = -f[i];
+  }
+  V[12] = -(r[0] * c->eye[0] + r[1] * c->eye[1] + r[2] * c->eye[2]);
+  V[13] = -(u[0] * c->eye[0] + u[1] * c->eye[1] + u[2] * c->eye[2]);
+  V[14] = (f[0] * c->eye[0] + f[1] * c->eye[1] + f[2] * c->eye[2]);
+  V[15] = 1;
+  double near = fmax(0.01, c->distance_m * 0.05), far = c->distance_m * 10 + 2;
+  double t = 1.0 / tan(c->fov_deg * M_PI / 360), aspect = (double)c->width / c->height;
+  double P[16] = {0};
+  P[0] = t / aspect;
+  P[5] = t;
+  P[10] = -(far + near) / (far - near);
+  P[11] = -1;
+  P[14] = -2 * far * near / (far - near);
+  for (int col = 0; col < 4; col++)
+    for (int row = 0; row < 4; row++) {
+      double v = 0;
+      for (int k = 0; k < 4; k++) v += P[k * 4 + row] * V[col * 4 + k];
+      c->view_proj[col * 4 + row] = (float)v;
+    }
+}
+
+int arm_camera_project(const ArmCamera *c, const float w[3], double *px, double *py) {
+  double clip[4];
+  for (int row = 0; row < 4; row++)
+    clip[row] = c->view_proj[0 * 4 + row] * w[0] + c->view_proj[1 * 4 + row] * w[1] +
+                c->view_proj[2 * 4 + row] * w[2] + c->view_proj[3 * 4 + row];
+  if (clip[3] <= 0) return -1;
+  *px = (clip[0] / clip[3] + 1) * 0.5 * c->width;
+  *py = (1 - clip[1] / clip[3]) * 0.5 * c->height;
+  return 0;
+}

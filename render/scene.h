@@ -1,0 +1,108 @@
+/* armsim scene: what a frame shows, built from the model state without any GL call.
+ *
+ * World frame (m): X to the right of the image, Y up, Z toward the default camera. The
+ * model's plane of bending is Z = 0 with model x -> X and model z (down, along gravity)
+ * -> -Y, so the arm hangs from its clamp at the origin. Primitives are 3D throughout, so
+ * the spatial section can add out-of-plane actuators without touching the renderer.
+ *
+ * Two steps, both allocation-free after creation: arm_scene_build (model state ->
+ * primitives: tubes, spheres, boxes, cones) and arm_scene_tessellate (primitives ->
+ * lit triangles for any backend). The camera's projection is here too, so tests can ask
+ * where a world point lands on the image. */
+#ifndef ARM_SCENE_H
+#define ARM_SCENE_H
+
+#include "model/model.h"
+
+typedef struct ArmColor { float r, g, b, a; } ArmColor;
+
+/* perceptual colour map (viridis) at u in [0, 1] */
+ArmColor arm_colormap(double u);
+
+typedef enum { ARM_TAG_ACTUATOR1, ARM_TAG_ACTUATOR2, ARM_TAG_ROD, ARM_TAG_MASS, ARM_TAG_TIP,
+               ARM_TAG_BASE, ARM_TAG_GRAVITY, ARM_TAG_GRID } ArmTag;
+
+typedef struct ArmTube {        /* a swept circle along points[first .. first + count) */
+  int first, count;
+  float radius;                 /* m */
+  ArmColor color;
+  ArmTag tag;
+} ArmTube;
+
+typedef struct ArmSphere { float center[3], radius; ArmColor color; ArmTag tag; } ArmSphere;
+typedef struct ArmBox { float lo[3], hi[3]; ArmColor color; ArmTag tag; } ArmBox;
+typedef struct ArmCone { float base[3], apex[3], radius; ArmColor color; ArmTag tag; } ArmCone;
+
+typedef struct ArmSceneOptions {
+  int points_per_module;        /* along each actuator per module (>= 2), default 12 */
+  int tube_sides;               /* around each tube, default 12 */
+  int grid;                     /* backdrop grid every 5 cm */
+  int gravity_arrow;            /* drawn when the model has gravity */
+} ArmSceneOptions;
+void arm_scene_options_default(ArmSceneOptions *o);
+
+typedef struct ArmScene {
+  ArmSceneOptions opt;
+  float (*points)[3];
+  int npoints, cap_points;
+  ArmTube *tubes;
+  int ntubes, cap_tubes;
+  ArmSphere *spheres;
+  int nspheres, cap_spheres;
+  ArmBox *boxes;
+  int nboxes, cap_boxes;
+  ArmCone *cones;
+  int ncones, cap_cones;
+  float tip[3];                 /* world position of the tip marker */
+  double p_min, p_max;          /* kPa, the colour map's range */
+} ArmScene;
+
+/* A scene with room for models of up to max_modules modules. */
+ArmScene *arm_scene_create(int max_modules, const ArmSceneOptions *opt);
+void arm_scene_free(ArmScene *s);
+
+/* Fill the scene from state q at pressures (kPa). -1 if the model has more modules than
+ * the scene was made for. */
+int arm_scene_build(ArmScene *s, const ArmModel *m, const double *q, double p1_kpa,
+                    double p2_kpa);
+
+/* world point of a model point (x, z) in m */
+void arm_world_from_model(double x, double z, float out[3]);
+
+/* --- triangles --- */
+
+typedef struct ArmVertex { float pos[3], normal[3], color[4]; } ArmVertex;
+
+typedef struct ArmMesh {
+  ArmVertex *v;                 /* 3 per triangle, counter-clockwise seen from outside */
+  int nv, cap;
+  int n_two_sided;              /* the first vertices are flat (grid): no back-face culling */
+} ArmMesh;
+
+/* A mesh big enough for any scene of s (its capacities), allocated once. */
+ArmMesh *arm_mesh_create(const ArmScene *s);
+void arm_mesh_free(ArmMesh *m);
+void arm_scene_tessellate(const ArmScene *s, ArmMesh *mesh);
+
+/* --- camera --- */
+
+typedef struct ArmCamera {
+  double azimuth_deg;           /* about the world Y axis; 0 = front view of the plane */
+  double elevation_deg;         /* above the plane's horizon */
+  double distance_m;            /* from the target */
+  double target[3];             /* m, world point at the image centre */
+  double fov_deg;               /* vertical field of view */
+  int width, height;            /* px */
+  double eye[3];                /* derived */
+  float view_proj[16];          /* derived, column major (GL) */
+} ArmCamera;
+
+/* Front view of the plane of bending with the whole working range in frame. */
+void arm_camera_default(ArmCamera *c, int width, int height);
+/* Recompute eye and view_proj after changing the fields. */
+void arm_camera_update(ArmCamera *c);
+/* Pixel (column x from the left, row y from the top, continuous) where a world point
+ * lands; returns 0, or -1 behind the camera. */
+int arm_camera_project(const ArmCamera *c, const float world[3], double *px, double *py);
+
+#endif
