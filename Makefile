@@ -116,7 +116,7 @@ golden: deps $(BUILD)/test_armsim
 
 # the whole C test suite again, instrumented, in a build tree of its own
 asan: deps
-	$(MAKE) BUILD=build/asan OPT="-O1 -g" \
+	LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp $(MAKE) BUILD=build/asan OPT="-O1 -g" \
 	  SAN="-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all" test
 
 clean:
