@@ -14,7 +14,7 @@ PORT     ?= 8080
 
 # libraries with a pkg-config file, and SUNDIALS, which has none on Debian 12.
 # GSL's own reference CBLAS is swapped for OpenBLAS, after -lgsl, as GSL documents.
-PKGS          := libcjson gsl openblas osmesa libpng freetype2 plplot
+PKGS          := libcjson gsl openblas osmesa libpng freetype2 plplot libmicrohttpd libcurl
 SUNDIALS_LIBS := -lsundials_cvode -lsundials_kinsol -lsundials_nvecserial \
                  -lsundials_sunmatrixdense -lsundials_sunlinsoldense
 
@@ -22,16 +22,18 @@ SUNDIALS_LIBS := -lsundials_cvode -lsundials_kinsol -lsundials_nvecserial \
 LIB_SRC  := $(wildcard model/*.c)
 LIB_ASM  := model/presets.S
 RENDER_SRC := $(wildcard render/*.c)
+SERVER_SRC := $(wildcard server/*.c)
 CLI_SRC  := $(wildcard cli/*.c)
 TEST_SRC := $(filter-out tests/bench.c,$(wildcard tests/*.c))
 BENCH_SRC := tests/bench.c
 
 LIB_OBJ   := $(LIB_SRC:%.c=$(BUILD)/%.o) $(LIB_ASM:%.S=$(BUILD)/%.o)
 RENDER_OBJ := $(RENDER_SRC:%.c=$(BUILD)/%.o)
+SERVER_OBJ := $(SERVER_SRC:%.c=$(BUILD)/%.o)
 CLI_OBJ   := $(CLI_SRC:%.c=$(BUILD)/%.o)
 TEST_OBJ  := $(TEST_SRC:%.c=$(BUILD)/%.o)
 BENCH_OBJ := $(BENCH_SRC:%.c=$(BUILD)/%.o)
-DEPS      := $(LIB_OBJ:.o=.d) $(RENDER_OBJ:.o=.d) $(CLI_OBJ:.o=.d) $(TEST_OBJ:.o=.d) $(BENCH_OBJ:.o=.d)
+DEPS      := $(LIB_OBJ:.o=.d) $(RENDER_OBJ:.o=.d) $(SERVER_OBJ:.o=.d) $(CLI_OBJ:.o=.d) $(TEST_OBJ:.o=.d) $(BENCH_OBJ:.o=.d)
 
 # pkg-config flags are read once, after `make deps` has installed the packages
 CONFIG := $(BUILD)/config.mk
@@ -83,7 +85,10 @@ $(BUILD)/libarmsim.a: $(LIB_OBJ)
 $(BUILD)/librender.a: $(RENDER_OBJ)
 	$(AR) rcs $@ $^
 
-LIBS_ALL := $(BUILD)/librender.a $(BUILD)/libarmsim.a
+$(BUILD)/libserver.a: $(SERVER_OBJ)
+	$(AR) rcs $@ $^
+
+LIBS_ALL := $(BUILD)/libserver.a $(BUILD)/librender.a $(BUILD)/libarmsim.a
 
 $(BUILD)/armsim: $(CLI_OBJ) $(LIBS_ALL)
 	$(CC) $(OPT) $(SAN) -o $@ $^ $(ALL_LIBS)
@@ -97,15 +102,9 @@ $(BUILD)/bench: $(BENCH_OBJ) $(LIBS_ALL)
 test: deps $(BUILD)/armsim $(BUILD)/test_armsim
 	$(BUILD)/test_armsim --armsim $(BUILD)/armsim
 
-# the live visualiser (armsim serve) is the next milestone; until it lands, `make run`
-# builds and shows the model at work
+# the live visualiser on http://127.0.0.1:$(PORT)/
 run: deps $(BUILD)/armsim
-	@if $(BUILD)/armsim serve --help >/dev/null 2>&1; then \
-	  $(BUILD)/armsim serve --port $(PORT); \
-	else \
-	  echo "armsim: the web server is not built yet; a steady state instead:"; \
-	  $(BUILD)/armsim equilibrium --p1 206.841 --p2 103.421; \
-	fi
+	$(BUILD)/armsim serve --port $(PORT)
 
 bench: deps $(BUILD)/bench
 	$(BUILD)/bench

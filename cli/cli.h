@@ -82,5 +82,6 @@ int cmd_sweep(const CliCommand *cmd, int argc, char **argv);
 int cmd_render(const CliCommand *cmd, int argc, char **argv);
 int cmd_animate(const CliCommand *cmd, int argc, char **argv);
 int cmd_plot(const CliCommand *cmd, int argc, char **argv);
+int cmd_serve(const CliCommand *cmd, int argc, char **argv);
 
 #endif

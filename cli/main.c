@@ -108,6 +108,20 @@ static const CliOption plot_opts[] = {
     {NULL, NULL, NULL},
 };
 
+static const CliOption serve_opts[] = {
+    {"host", "ADDR", "numeric IPv4 address to listen on (default 127.0.0.1; others warn: no authentication)"},
+    {"port", "N", "TCP port, 0 picks a free one (default 8080)"},
+    {"max-sessions", "N", "live simulations at most, 1..4096 (default 64); more get 503"},
+    {"max-connections", "N", "open connections at most (default 1000)"},
+    {"idle-timeout", "S", "a session without requests or streams expires after S s (default 600)"},
+    {"connection-timeout", "S", "an idle connection closes after S s (default 30)"},
+    {"rate", "HZ", "display ticks per second: state events on each stream, 1..120 (default 30)"},
+    {"render-threads", "N", "frame.png workers, each with its own OSMesa context (default 2)"},
+    {"web", "DIR", "the page's files (default: web/ beside the build directory)"},
+    {"quiet", NULL, "no access log on stderr"},
+    {NULL, NULL, NULL},
+};
+
 static const CliCommand commands[] = {
     {"params", "Print the resolved parameter document (units in README.md).", "[model options]",
      params_opts, 1, cmd_params},
@@ -159,6 +173,12 @@ static const CliCommand commands[] = {
      "       armsim plot [model options] --validation --out FILE.png\n"
      "       armsim plot [model options] --sweep [--grid N] --out FILE.png",
      plot_opts, 1, cmd_plot},
+    {"serve",
+     "The live visualiser: a web page whose sliders set the pressures while the server steps\n"
+     "each tab's simulation in real time and streams its states (HTTP API in README.md).\n"
+     "The first line on stdout is `listening on http://HOST:PORT/`; SIGINT or SIGTERM stop it.",
+     "[model options] [--host ADDR] [--port N] [--max-sessions N] [--rate HZ] [--quiet]",
+     serve_opts, 1, cmd_serve},
 };
 
 static void usage(FILE *f) {

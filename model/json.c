@@ -271,3 +271,208 @@ char *arm_json_modes(const ArmModel *m, double p1_kpa, double p2_kpa, const ArmM
   cJSON_Delete(o);
   return s;
 }
+
+/* --- the live state and the requests of the server --- */
+
+/* polyline coordinates to the micrometre: shorter text, nothing a canvas can show */
+static double um(double v) { return round(v * 1e6) / 1e6; }
+
+static cJSON *polyline(const ArmModel *m, const double *q, double offset, int ppm) {
+  cJSON *a = cJSON_CreateArray();
+  double xz[2 * 64];
+  for (int k = 0; k < m->n; k++) {
+    arm_module_polyline(m, q, k, offset, ppm, xz);
+    for (int i = k ? 1 : 0; i < ppm; i++) {
+      double pt[2] = {um(xz[2 * i]), um(xz[2 * i + 1])};
+      cJSON_AddItemToArray(a, cJSON_CreateDoubleArray(pt, 2));
+    }
+  }
+  return a;
+}
+
+char *arm_json_state(const ArmModel *m, const double *q, double t, double p1, double p2,
+                     const ArmStateInfo *info) {
+  cJSON *o = cJSON_CreateObject();
+  if (info->id) cJSON_AddStringToObject(o, "id", info->id);
+  cJSON_AddNumberToObject(o, "seq", (double)info->seq);
+  cJSON_AddNumberToObject(o, "t", t);
+  cJSON_AddNumberToObject(o, "p1", p1);
+  cJSON_AddNumberToObject(o, "p2", p2);
+  ArmShape sh = arm_shape(m, q);
+  cJSON_AddNumberToObject(o, "s", sh.s);
+  cJSON_AddNumberToObject(o, "theta_deg", sh.theta * 180.0 / M_PI);
+  double tip[2] = {sh.tip[0], sh.tip[1]};
+  cJSON_AddItemToObject(o, "tip", cJSON_CreateDoubleArray(tip, 2));
+  cJSON *mods = cJSON_AddArrayToObject(o, "modules");
+  for (int i = 0; i < m->n; i++) {
+    cJSON *e = cJSON_CreateObject();
+    cJSON_AddNumberToObject(e, "s", q[i]);
+    cJSON_AddNumberToObject(e, "theta", q[m->n + i]);
+    cJSON_AddItemToArray(mods, e);
+  }
+  /* enough points that arcs look smooth on a canvas, about 100 per polyline at most */
+  int ppm = 96 / m->n + 1;
+  if (ppm > 16) ppm = 16;
+  if (ppm < 2) ppm = 2;
+  cJSON_AddItemToObject(o, "centerline", polyline(m, q, 0, ppm));
+  cJSON *act = cJSON_AddArrayToObject(o, "actuators");
+  cJSON_AddItemToArray(act, polyline(m, q, -m->lever, ppm));
+  cJSON_AddItemToArray(act, polyline(m, q, m->lever, ppm));
+  cJSON *lim = cJSON_AddObjectToObject(o, "limits");
+  cJSON_AddNumberToObject(lim, "p_min", m->par.p_min);
+  cJSON_AddNumberToObject(lim, "p_max", m->par.p_max);
+  cJSON_AddNumberToObject(lim, "p_atm", m->par.p_atm);
+  cJSON *model = cJSON_AddObjectToObject(o, "model");
+  cJSON_AddStringToObject(model, "preset", m->par.preset);
+  cJSON_AddNumberToObject(model, "modules", m->n);
+  cJSON_AddBoolToObject(model, "gravity", m->par.gravity > 0);
+  cJSON_AddNumberToObject(model, "rod_length", m->par.rod_length);
+  cJSON_AddNumberToObject(model, "sleeve_diameter", m->par.sleeve_diameter);
+  cJSON *h = cJSON_AddObjectToObject(o, "solver");
+  cJSON_AddStringToObject(h, "status", info->status ? info->status : "ok");
+  cJSON_AddNumberToObject(h, "realtime_factor", info->realtime_factor);
+  cJSON_AddNumberToObject(h, "lag_s", info->lag_s);
+  if (info->error && *info->error) cJSON_AddStringToObject(h, "last_error", info->error);
+  else cJSON_AddNullToObject(h, "last_error");
+  char *s = cJSON_PrintUnformatted(o);
+  cJSON_Delete(o);
+  return s;
+}
+
+char *arm_json_error(int status, const char *message, const char *field) {
+  cJSON *o = cJSON_CreateObject();
+  cJSON *e = cJSON_AddObjectToObject(o, "error");
+  cJSON_AddNumberToObject(e, "status", status);
+  cJSON_AddStringToObject(e, "message", message);
+  if (field && *field) cJSON_AddStringToObject(e, "field", field);
+  char *s = cJSON_PrintUnformatted(o);
+  cJSON_Delete(o);
+  return s;
+}
+
+char *arm_json_health(int sessions, int max_sessions, double uptime_s, const char *renderer) {
+  cJSON *o = cJSON_CreateObject();
+  cJSON_AddStringToObject(o, "status", "ok");
+  cJSON_AddNumberToObject(o, "sessions", sessions);
+  cJSON_AddNumberToObject(o, "max_sessions", max_sessions);
+  cJSON_AddNumberToObject(o, "uptime_s", uptime_s);
+  cJSON_AddStringToObject(o, "renderer", renderer ? renderer : "");
+  char *s = cJSON_PrintUnformatted(o);
+  cJSON_Delete(o);
+  return s;
+}
+
+#define FIELD(f) snprintf(field, (size_t)field_sz, "%s", f)
+
+/* an object, no duplicate keys; -1 with the reason (field "body") otherwise */
+static cJSON *parse_body(const char *body, char *field, int field_sz, char *err, int err_sz) {
+  const char *end = NULL;
+  cJSON *root = cJSON_ParseWithOpts(body, &end, 1);
+  FIELD("body");
+  if (!root) {
+    int line, col;
+    line_col(body, end ? end : body, &line, &col);
+    ERR("malformed JSON at line %d, column %d", line, col);
+    return NULL;
+  }
+  if (!cJSON_IsObject(root)) {
+    ERR("the body must be a JSON object");
+    cJSON_Delete(root);
+    return NULL;
+  }
+  if (check_duplicates(root, "", err, err_sz)) {
+    for (const cJSON *a = root->child; a; a = a->next)
+      for (const cJSON *b = a->next; b; b = b->next)
+        if (!strcmp(a->string, b->string)) FIELD(a->string);
+    cJSON_Delete(root);
+    return NULL;
+  }
+  field[0] = '\0';
+  return root;
+}
+
+int arm_json_parse_pressures(const char *body, double *p1, double *p2, char *field,
+                             int field_sz, char *err, int err_sz) {
+  cJSON *root = parse_body(body, field, field_sz, err, err_sz);
+  if (!root) return -1;
+  int rc = -1, have[2] = {0, 0};
+  for (const cJSON *it = root->child; it; it = it->next) {
+    int k = !strcmp(it->string, "p1") ? 0 : !strcmp(it->string, "p2") ? 1 : -1;
+    if (k < 0) { FIELD(it->string); ERR("%s: unknown key (expected p1, p2)", it->string); goto done; }
+    if (!cJSON_IsNumber(it) || !isfinite(it->valuedouble)) {
+      FIELD(it->string);
+      ERR("%s: expects a finite number of kPa", it->string);
+      goto done;
+    }
+    *(k ? p2 : p1) = it->valuedouble;
+    have[k] = 1;
+  }
+  if (!have[0] || !have[1]) {
+    FIELD(have[0] ? "p2" : "p1");
+    ERR("%s: required (kPa absolute)", field);
+    goto done;
+  }
+  rc = 0;
+done:
+  cJSON_Delete(root);
+  return rc;
+}
+
+int arm_json_parse_session(const char *body, const ArmParams *defaults, ArmParams *out,
+                           char *field, int field_sz, char *err, int err_sz) {
+  *out = *defaults;
+  if (!body || !*body) return 0;
+  cJSON *root = parse_body(body, field, field_sz, err, err_sz);
+  if (!root) return -1;
+  int rc = -1;
+  const cJSON *preset = cJSON_GetObjectItemCaseSensitive(root, "preset");
+  if (preset) {
+    FIELD("preset");
+    if (!cJSON_IsString(preset)) { ERR("preset: expects a string (paper, consistent)"); goto done; }
+    if (arm_params_preset(out, preset->valuestring, err, err_sz)) goto done;
+  }
+  for (const cJSON *it = root->child; it; it = it->next) {
+    FIELD(it->string);
+    if (!strcmp(it->string, "preset")) continue;
+    if (!strcmp(it->string, "modules")) {
+      if (!cJSON_IsNumber(it) || it->valuedouble != floor(it->valuedouble) ||
+          it->valuedouble < 1 || it->valuedouble > ARM_MAX_MODULES) {
+        ERR("modules: expects a whole number in 1..%d", ARM_MAX_MODULES);
+        goto done;
+      }
+      out->modules = (int)it->valuedouble;
+    } else if (!strcmp(it->string, "gravity")) {
+      if (!cJSON_IsBool(it)) { ERR("gravity: expects true or false"); goto done; }
+      out->gravity = cJSON_IsTrue(it) ? (defaults->gravity > 0 ? defaults->gravity : 9.81) : 0;
+    } else if (!strcmp(it->string, "params")) {
+      if (!cJSON_IsObject(it)) { ERR("params: expects an object (a parameter document)"); goto done; }
+      char *doc = cJSON_PrintUnformatted(it);
+      char inner[ARM_ERR_SZ];
+      int bad = arm_params_apply_json(out, doc, 0, inner, sizeof inner);
+      free(doc);
+      if (bad) {
+        /* the key the document's message names, e.g. "stiffness.k0: ..." */
+        const char *colon = strchr(inner, ':');
+        if (colon && !memchr(inner, ' ', (size_t)(colon - inner)))
+          snprintf(field, (size_t)field_sz, "params.%.*s", (int)(colon - inner), inner);
+        ERR("params: %s", inner);
+        goto done;
+      }
+    } else {
+      ERR("%s: unknown key (expected preset, modules, gravity, params)", it->string);
+      goto done;
+    }
+  }
+  field[0] = '\0';
+  FIELD("params");
+  if (arm_params_resolve(out, err, err_sz)) {
+    const char *colon = strchr(err, ':');
+    if (colon) snprintf(field, (size_t)field_sz, "%.*s", (int)(colon - err), err);
+    goto done;
+  }
+  field[0] = '\0';
+  rc = 0;
+done:
+  cJSON_Delete(root);
+  return rc;
+}

@@ -48,4 +48,33 @@ char *arm_json_inverse(double p1_kpa, double p2_kpa, const struct ArmShape *reac
 char *arm_json_modes(const struct ArmModel *m, double p1_kpa, double p2_kpa,
                      const struct ArmMode *modes, int n);
 
+/* --- the server's documents --- */
+
+/* What the state document says beyond the model: the session and its solver's health. */
+typedef struct ArmStateInfo {
+  const char *id;            /* session id, or NULL */
+  long seq;                  /* display tick counter */
+  const char *status;        /* "ok" | "error" */
+  const char *error;         /* the last solver error, "" if none */
+  double realtime_factor;    /* simulated s per wall s of computing */
+  double lag_s;              /* s, how far simulated time trails the wall clock */
+} ArmStateInfo;
+
+/* {id, seq, t, p1, p2, s, theta_deg, tip, modules [{s, theta}], centerline [[x, z]...],
+ *  actuators [[[x, z]...], [[x, z]...]], limits, model, solver}, unformatted */
+char *arm_json_state(const struct ArmModel *m, const double *q, double t, double p1_kpa,
+                     double p2_kpa, const ArmStateInfo *info);
+/* {"error": {"status", "message", "field"}} */
+char *arm_json_error(int status, const char *message, const char *field);
+char *arm_json_health(int sessions, int max_sessions, double uptime_s, const char *renderer);
+
+/* Request bodies. Each returns 0, or -1 with the offending key in field ("body" for
+ * malformed JSON) and a one-line reason in err. Unknown keys, duplicates, wrong types,
+ * NaN and infinities are refused. */
+int arm_json_parse_pressures(const char *body, double *p1_kpa, double *p2_kpa, char *field,
+                             int field_sz, char *err, int err_sz);
+/* {"preset", "modules", "gravity": bool, "params": {document}} over defaults; resolved */
+int arm_json_parse_session(const char *body, const ArmParams *defaults, ArmParams *out,
+                           char *field, int field_sz, char *err, int err_sz);
+
 #endif

@@ -15,6 +15,7 @@ PKGS=(
   libfreetype-dev fonts-dejavu-core   # text on figures
   libplplot-dev plplot-driver-cairo   # armsim plot
   libmicrohttpd-dev      # armsim serve
+  libcurl4-openssl-dev   # the HTTP API tests and the stream benchmark
   chromium               # the page test drives it headless (Playwright)
 )
 

@@ -1,0 +1,89 @@
+/* armsim serve */
+#include "cli.h"
+
+#include <limits.h>
+#include <libgen.h>
+#include <signal.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "server/server.h"
+
+/* web/ beside the binary's build directory (build/armsim -> web/), else ./web */
+static void default_web_dir(char *out, size_t sz) {
+  char exe[PATH_MAX];
+  ssize_t n = readlink("/proc/self/exe", exe, sizeof exe - 1);
+  if (n > 0) {
+    exe[n] = '\0';
+    char probe[PATH_MAX + 32];
+    snprintf(probe, sizeof probe, "%s/../web/index.html", dirname(exe));
+    if (access(probe, R_OK) == 0) {
+      snprintf(out, sz, "%s/../web", exe);
+      return;
+    }
+  }
+  snprintf(out, sz, "web");
+}
+
+int cmd_serve(const CliCommand *cmd, int argc, char **argv) {
+  CliArgs a;
+  int r = cli_parse(cmd, argc, argv, &a);
+  if (r) return r > 0 ? EXIT_OK : EXIT_USAGE;
+  ArmModel *m = cli_model(cmd, &a);
+  if (!m) return EXIT_USAGE;
+  ArmServerConfig cfg;
+  memset(&cfg, 0, sizeof cfg);
+  cfg.defaults = m->par;
+  arm_model_free(m);
+  double port, sessions, conns, idle, rate, threads, ctimeout;
+  if (cli_number(cmd, &a, "port", 8080, 0, 65535, "", &port) ||
+      cli_number(cmd, &a, "max-sessions", 64, 1, 4096, "sessions", &sessions) ||
+      cli_number(cmd, &a, "max-connections", 1000, 16, 60000, "connections", &conns) ||
+      cli_number(cmd, &a, "idle-timeout", 600, 1, 1e6, "s", &idle) ||
+      cli_number(cmd, &a, "connection-timeout", 30, 1, 3600, "s", &ctimeout) ||
+      cli_number(cmd, &a, "rate", 30, 1, 120, "Hz", &rate) ||
+      cli_number(cmd, &a, "render-threads", 2, 1, 16, "threads", &threads))
+    return EXIT_USAGE;
+  cfg.host = cli_has(&a, "host") ? cli_get(&a, "host") : "127.0.0.1";
+  cfg.port = (int)port;
+  cfg.max_sessions = (int)sessions;
+  cfg.max_connections = (int)conns;
+  cfg.idle_timeout_s = idle;
+  cfg.connection_timeout_s = ctimeout;
+  cfg.rate_hz = rate;
+  cfg.render_threads = (int)threads;
+  cfg.quiet = cli_has(&a, "quiet");
+  char web[PATH_MAX + 8];
+  if (cli_has(&a, "web")) snprintf(web, sizeof web, "%s", cli_get(&a, "web"));
+  else default_web_dir(web, sizeof web);
+  cfg.web_dir = web;
+  if (strcmp(cfg.host, "127.0.0.1") && strncmp(cfg.host, "127.", 4))
+    fprintf(stderr, "armsim serve: warning: listening on %s; the API has no authentication, "
+                    "anyone who can reach this address can use it\n", cfg.host);
+  /* Several renderers side by side beat one llvmpipe context with several rasterizer
+   * threads on this kind of machine (make bench); the user's setting wins. */
+  setenv("LP_NUM_THREADS", "1", 0);
+
+  /* signals are taken by sigwait below, not by whichever thread they land on */
+  sigset_t sigs;
+  sigemptyset(&sigs);
+  sigaddset(&sigs, SIGINT);
+  sigaddset(&sigs, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &sigs, NULL);
+  signal(SIGPIPE, SIG_IGN);
+
+  char err[ARM_ERR_SZ];
+  ArmServer *srv = arm_server_start(&cfg, err, sizeof err);
+  if (!srv) {
+    cli_error(cmd, "%s", err);
+    return EXIT_USAGE;
+  }
+  printf("listening on http://%s:%d/\n", cfg.host, arm_server_port(srv));
+  fflush(stdout);
+  int sig = 0;
+  sigwait(&sigs, &sig);
+  if (!cfg.quiet) fprintf(stderr, "armsim serve: %s, shutting down\n", sig == SIGINT ? "SIGINT" : "SIGTERM");
+  arm_server_stop(srv);
+  return EXIT_OK;
+}

@@ -1,0 +1,311 @@
+/* Routes of the HTTP API. */
+#include "api.h"
+
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "model/json.h"
+
+static double now_s(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+void api_error(ApiResponse *res, int status, const char *field, const char *fmt, ...) {
+  char msg[512];
+  va_list ap;
+  va_start(ap, fmt);
+  vsnprintf(msg, sizeof msg, fmt, ap);
+  va_end(ap);
+  res->action = API_RESPOND;
+  res->status = status;
+  res->content_type = "application/json";
+  res->body = arm_json_error(status, msg, field);
+  res->len = res->body ? strlen(res->body) : 0;
+  res->body_static = 0;
+  res->no_store = 1;
+}
+
+static void json_body(ApiResponse *res, int status, char *doc) {
+  res->action = API_RESPOND;
+  res->status = status;
+  res->content_type = "application/json";
+  res->body = doc;
+  res->len = doc ? strlen(doc) : 0;
+  res->no_store = 1;
+  if (!doc) api_error(res, 500, NULL, "out of memory");
+}
+
+static void static_json(ApiResponse *res, const char *doc) {
+  res->action = API_RESPOND;
+  res->status = 200;
+  res->content_type = "application/json";
+  res->body = (char *)doc;
+  res->len = strlen(doc);
+  res->body_static = 1;
+}
+
+/* --- static files: only these, from the web directory --- */
+
+static StaticFile files[] = {
+    {"/", "index.html", "text/html; charset=utf-8", NULL, 0},
+    {"/index.html", "index.html", "text/html; charset=utf-8", NULL, 0},
+    {"/app.js", "app.js", "text/javascript; charset=utf-8", NULL, 0},
+    {"/style.css", "style.css", "text/css; charset=utf-8", NULL, 0},
+    {"/vendor/uPlot.iife.min.js", "node_modules/uplot/dist/uPlot.iife.min.js", "text/javascript; charset=utf-8", NULL, 0},
+    {"/vendor/uPlot.min.css", "node_modules/uplot/dist/uPlot.min.css", "text/css; charset=utf-8", NULL, 0},
+};
+
+int api_load_static(ApiServer *srv, const char *dir, char *missing, int missing_sz) {
+  srv->files = files;
+  srv->nfiles = (int)(sizeof files / sizeof files[0]);
+  int bad = 0;
+  missing[0] = '\0';
+  for (int i = 0; i < srv->nfiles; i++) {
+    /* "/" and "/index.html" share a file */
+    int dup = 0;
+    for (int j = 0; j < i; j++) dup |= !strcmp(files[j].file, files[i].file);
+    char path[4096];
+    snprintf(path, sizeof path, "%s/%s", dir, files[i].file);
+    FILE *f = fopen(path, "rb");
+    if (!f) {
+      if (dup) continue;
+      size_t used = strlen(missing);
+      snprintf(missing + used, (size_t)missing_sz - used, "%s%s", bad ? ", " : "", path);
+      bad++;
+      continue;
+    }
+    fseek(f, 0, SEEK_END);
+    long n = ftell(f);
+    fseek(f, 0, SEEK_SET);
+    files[i].data = malloc(n > 0 ? (size_t)n : 1);
+    files[i].len = files[i].data && n > 0 ? fread(files[i].data, 1, (size_t)n, f) : 0;
+    fclose(f);
+  }
+  return bad;
+}
+
+void api_free_static(ApiServer *srv) {
+  for (int i = 0; i < srv->nfiles; i++) {
+    free(srv->files[i].data);
+    srv->files[i].data = NULL;
+  }
+}
+
+/* --- helpers --- */
+
+static int is_id(const char *s, size_t n) {
+  if (n != 16) return 0;
+  for (size_t i = 0; i < n; i++)
+    if (!((s[i] >= '0' && s[i] <= '9') || (s[i] >= 'a' && s[i] <= 'f'))) return 0;
+  return 1;
+}
+
+static int method_is(const ApiRequest *r, const char *m) { return !strcmp(r->method, m); }
+
+static void method_not_allowed(ApiResponse *res, const char *allow, const ApiRequest *req) {
+  api_error(res, 405, NULL, "%s is not allowed on %s (allowed: %s)", req->method, req->path, allow);
+  res->allow = allow;
+}
+
+/* width or height of frame.png: absent (the default) or a whole number in range */
+static int frame_dim(const ApiRequest *req, const char *key, int def, int *out, ApiResponse *res) {
+  const char *v = req->query ? req->query(req->query_ctx, key) : NULL;
+  if (!v) {
+    *out = def;
+    return 0;
+  }
+  double d;
+  if (arm_parse_double(v, &d) || d != floor(d)) {
+    api_error(res, 400, key, "%s: '%.40s' is not a whole number of pixels", key, v);
+    return -1;
+  }
+  if (d < 16 || d > API_FRAME_MAX) {
+    api_error(res, 422, key, "%s: %g px is outside [16, %d]", key, d, API_FRAME_MAX);
+    return -1;
+  }
+  *out = (int)d;
+  return 0;
+}
+
+static void state_of(ApiResponse *res, Session *s, int status) {
+  size_t len;
+  char *doc = session_state(s, &len);
+  json_body(res, status, doc);
+}
+
+/* /api/sessions/{id}[/{what}] */
+static void session_route(ApiServer *srv, const ApiRequest *req, ApiResponse *res,
+                          const char *rest) {
+  const char *slash = strchr(rest, '/');
+  size_t idlen = slash ? (size_t)(slash - rest) : strlen(rest);
+  const char *what = slash ? slash + 1 : "";
+  static const char *const subs[] = {"", "pressures", "reset", "equilibrium", "events",
+                                     "frame.png", "trajectory.csv"};
+  int sub = -1;
+  for (int i = 0; i < (int)(sizeof subs / sizeof subs[0]); i++)
+    if (!strcmp(what, subs[i])) sub = i;
+  if (sub < 0 || (slash && !*what)) {
+    api_error(res, 404, NULL, "no route %s", req->path);
+    return;
+  }
+  /* the method first: 405 tells what the path takes whether or not the session exists */
+  static const char *const allow[] = {"GET, DELETE", "POST", "POST", "POST", "GET", "GET", "GET"};
+  int ok = sub == 0 ? (method_is(req, "GET") || method_is(req, "HEAD") || method_is(req, "DELETE"))
+                    : !strcmp(allow[sub], "POST") ? method_is(req, "POST")
+                                                  : (method_is(req, "GET") || method_is(req, "HEAD"));
+  if (!ok) {
+    method_not_allowed(res, allow[sub], req);
+    return;
+  }
+  char id[17];
+  if (!is_id(rest, idlen)) {
+    api_error(res, 404, NULL, "no session '%.*s'", (int)(idlen < 40 ? idlen : 40), rest);
+    return;
+  }
+  memcpy(id, rest, 16);
+  id[16] = '\0';
+  if (sub == 0 && method_is(req, "DELETE")) {
+    if (st_delete(srv->sessions, id)) {
+      api_error(res, 404, NULL, "no session '%s'", id);
+      return;
+    }
+    res->action = API_RESPOND;
+    res->status = 204;
+    res->body = NULL;
+    res->len = 0;
+    res->no_store = 1;
+    return;
+  }
+  Session *s = st_get(srv->sessions, id);
+  if (!s) {
+    api_error(res, 404, NULL, "no session '%s' (expired or deleted)", id);
+    return;
+  }
+  char field[64] = "", err[ARM_ERR_SZ];
+  switch (sub) {
+  case 0:
+    state_of(res, s, 200);
+    break;
+  case 1: {
+    double p1, p2;
+    if (req->body_len == 0) {
+      api_error(res, 400, "body", "body: expects {\"p1\": kPa, \"p2\": kPa}");
+    } else if (arm_json_parse_pressures(req->body, &p1, &p2, field, sizeof field, err, sizeof err)) {
+      api_error(res, 400, field, "%s", err);
+    } else if (session_set_pressures(s, p1, p2, field, sizeof field, err, sizeof err)) {
+      api_error(res, 422, field, "%s", err);
+    } else {
+      state_of(res, s, 200);
+    }
+    break;
+  }
+  case 2:
+    session_reset(s);
+    state_of(res, s, 200);
+    break;
+  case 3:
+    if (session_equilibrium(s, err, sizeof err)) api_error(res, 422, NULL, "no steady state: %s", err);
+    else state_of(res, s, 200);
+    break;
+  case 4:
+    res->action = API_EVENTS;
+    res->status = 200;
+    res->session = s;
+    return;  /* the caller keeps the reference */
+  case 5: {
+    int w, h;
+    if (frame_dim(req, "width", 640, &w, res) || frame_dim(req, "height", 480, &h, res)) break;
+    res->action = API_FRAME;
+    res->status = 200;
+    res->session = s;
+    res->width = w;
+    res->height = h;
+    return;
+  }
+  case 6: {
+    size_t len;
+    char *csv = session_trajectory_csv(s, &len);
+    res->action = API_RESPOND;
+    res->status = csv ? 200 : 500;
+    res->content_type = "text/csv; charset=utf-8";
+    res->body = csv;
+    res->len = csv ? len : 0;
+    res->no_store = 1;
+    break;
+  }
+  }
+  st_put(srv->sessions, s);
+}
+
+void api_handle(ApiServer *srv, const ApiRequest *req, ApiResponse *res) {
+  memset(res, 0, sizeof *res);
+  if (req->body_too_large) {
+    api_error(res, 413, "body", "body: larger than %d bytes", API_MAX_BODY);
+    return;
+  }
+  if (req->body_len && strlen(req->body) != req->body_len) {
+    api_error(res, 400, "body", "body: contains a NUL byte");
+    return;
+  }
+  const char *path = req->path;
+  const int get = method_is(req, "GET") || method_is(req, "HEAD");
+  if (!strncmp(path, "/api/", 5)) {
+    const char *r = path + 5;
+    if (!strcmp(r, "health")) {
+      if (!get) { method_not_allowed(res, "GET", req); return; }
+      json_body(res, 200, arm_json_health(st_count(srv->sessions), st_max(srv->sessions),
+                                          now_s() - srv->started,
+                                          srv->renders ? render_pool_renderer(srv->renders) : ""));
+      return;
+    }
+    if (!strcmp(r, "params")) {
+      if (!get) { method_not_allowed(res, "GET", req); return; }
+      static_json(res, srv->params_json);
+      return;
+    }
+    if (!strcmp(r, "validation")) {
+      if (!get) { method_not_allowed(res, "GET", req); return; }
+      if (!srv->validation_json) { api_error(res, 500, NULL, "validation is not available"); return; }
+      static_json(res, srv->validation_json);
+      return;
+    }
+    if (!strcmp(r, "sessions")) {
+      if (!method_is(req, "POST")) { method_not_allowed(res, "POST", req); return; }
+      ArmParams p;
+      char field[64] = "", err[ARM_ERR_SZ];
+      if (arm_json_parse_session(req->body_len ? req->body : NULL, &srv->defaults, &p, field,
+                                 sizeof field, err, sizeof err)) {
+        api_error(res, 400, field, "%s", err);
+        return;
+      }
+      int status;
+      Session *s = st_create_session(srv->sessions, &p, &status, err, sizeof err);
+      if (!s) { api_error(res, status, status == 503 ? NULL : "params", "%s", err); return; }
+      state_of(res, s, 201);
+      st_put(srv->sessions, s);
+      return;
+    }
+    if (!strncmp(r, "sessions/", 9)) { session_route(srv, req, res, r + 9); return; }
+    api_error(res, 404, NULL, "no route %s", path);
+    return;
+  }
+  for (int i = 0; i < srv->nfiles; i++)
+    if (!strcmp(path, srv->files[i].url)) {
+      if (!get) { method_not_allowed(res, "GET", req); return; }
+      if (!srv->files[i].data) { api_error(res, 404, NULL, "%s is not installed (make deps)", path); return; }
+      res->action = API_RESPOND;
+      res->status = 200;
+      res->content_type = srv->files[i].type;
+      res->body = srv->files[i].data;
+      res->len = srv->files[i].len;
+      res->body_static = 1;
+      return;
+    }
+  api_error(res, 404, NULL, "no such file or route");
+}

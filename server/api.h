@@ -1,0 +1,68 @@
+/* The HTTP API as a pure function of the request: routing, validation, the JSON bodies
+ * and the error documents. http.c (libmicrohttpd) feeds it; the fuzz target calls it
+ * the same way without a socket. */
+#ifndef ARM_API_H
+#define ARM_API_H
+
+#include <stddef.h>
+
+#include "model/params.h"
+#include "render_pool.h"
+#include "sessions.h"
+
+#define API_MAX_BODY 4096          /* bytes; larger bodies get 413 */
+#define API_FRAME_MAX 1600         /* px, width and height of frame.png */
+
+typedef struct StaticFile {
+  const char *url, *file, *type;   /* url path, path under the web dir, content type */
+  char *data;
+  size_t len;
+} StaticFile;
+
+typedef struct ApiServer {
+  SessionTable *sessions;
+  RenderPool *renders;
+  ArmParams defaults;              /* resolved: what sessions start from */
+  char *params_json;               /* GET /api/params */
+  char *validation_json;           /* GET /api/validation, computed at start */
+  StaticFile *files;
+  int nfiles;
+  double started;                  /* s, monotonic */
+} ApiServer;
+
+typedef struct ApiRequest {
+  const char *method;
+  const char *path;                /* decoded, without the query string */
+  const char *(*query)(void *ctx, const char *key);  /* a query argument, or NULL */
+  void *query_ctx;
+  const char *body;                /* NUL-terminated copy */
+  size_t body_len;
+  int body_too_large;
+} ApiRequest;
+
+typedef enum { API_RESPOND, API_FRAME, API_EVENTS } ApiAction;
+
+typedef struct ApiResponse {
+  ApiAction action;
+  int status;
+  const char *content_type;
+  char *body;                      /* malloc'd unless body_static */
+  size_t len;
+  int body_static;
+  const char *allow;               /* for 405 */
+  int no_store;                    /* Cache-Control: no-store */
+  /* API_FRAME and API_EVENTS: the session, referenced for the caller */
+  Session *session;
+  int width, height;
+} ApiResponse;
+
+void api_handle(ApiServer *srv, const ApiRequest *req, ApiResponse *res);
+/* Fill res with {"error": ...}. */
+void api_error(ApiResponse *res, int status, const char *field, const char *fmt, ...)
+    __attribute__((format(printf, 4, 5)));
+
+/* Load the listed static files from dir (missing ones are reported, not fatal). */
+int api_load_static(ApiServer *srv, const char *dir, char *missing, int missing_sz);
+void api_free_static(ApiServer *srv);
+
+#endif

@@ -1,0 +1,348 @@
+/* libmicrohttpd glue (the one file that uses it): an internal polling thread pool on
+ * epoll; event streams and frames wait suspended (MHD_ALLOW_SUSPEND_RESUME) and are
+ * resumed by the simulation thread or a render worker. */
+#define _GNU_SOURCE
+#include <arpa/inet.h>
+#include <microhttpd.h>
+#include <netinet/in.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "api.h"
+#include "model/analysis.h"
+#include "model/json.h"
+#include "server.h"
+
+struct ArmServer {
+  ArmServerConfig cfg;
+  struct MHD_Daemon *mhd;
+  ApiServer api;
+  int port;
+};
+
+/* per request */
+typedef struct Conn {
+  ArmServer *srv;
+  struct MHD_Connection *mhd;
+  double t0;
+  char method[16];
+  char path[160];
+  int status;
+  char body[API_MAX_BODY + 1];
+  size_t body_len;
+  int too_large;
+  /* frame.png */
+  FrameJob *job;
+  /* event stream */
+  Session *session;
+  Waiter waiter;
+  long seq;
+  char *out;
+  size_t out_len, out_off, out_cap;
+  double last_send;
+} Conn;
+
+static double now_s(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+static void wake(void *conn) { MHD_resume_connection(conn); }
+static void suspend(void *conn) { MHD_suspend_connection(conn); }
+
+static const char *query(void *ctx, const char *key) {
+  return MHD_lookup_connection_value(ctx, MHD_GET_ARGUMENT_KIND, key);
+}
+
+static enum MHD_Result send_buffer(Conn *c, int status, const char *type, const void *data,
+                                   size_t len, enum MHD_ResponseMemoryMode mode, int no_store,
+                                   const char *allow) {
+  struct MHD_Response *r = MHD_create_response_from_buffer(len, (void *)data, mode);
+  if (!r) return MHD_NO;
+  if (type) MHD_add_response_header(r, MHD_HTTP_HEADER_CONTENT_TYPE, type);
+  if (no_store) MHD_add_response_header(r, MHD_HTTP_HEADER_CACHE_CONTROL, "no-store");
+  if (allow) MHD_add_response_header(r, MHD_HTTP_HEADER_ALLOW, allow);
+  MHD_add_response_header(r, "X-Content-Type-Options", "nosniff");
+  c->status = status;
+  enum MHD_Result ok = MHD_queue_response(c->mhd, (unsigned)status, r);
+  MHD_destroy_response(r);
+  return ok;
+}
+
+static enum MHD_Result send_error(Conn *c, int status, const char *field, const char *msg) {
+  char *doc = arm_json_error(status, msg, field);
+  if (!doc) return MHD_NO;
+  return send_buffer(c, status, "application/json", doc, strlen(doc), MHD_RESPMEM_MUST_FREE, 1, NULL);
+}
+
+/* --- event stream --- */
+
+static int out_reserve(Conn *c, size_t n) {
+  if (n <= c->out_cap) return 0;
+  size_t cap = c->out_cap ? c->out_cap : 8192;
+  while (cap < n) cap *= 2;
+  char *grown = realloc(c->out, cap);
+  if (!grown) return -1;
+  c->out = grown;
+  c->out_cap = cap;
+  return 0;
+}
+
+static ssize_t events_reader(void *cls, uint64_t pos, char *buf, size_t max) {
+  (void)pos;
+  Conn *c = cls;
+  if (c->out_off == c->out_len) {
+    char *json;
+    size_t len;
+    c->out_off = c->out_len = 0;
+    /* no new state: wait suspended for the next tick, or after 15 s of quiet (a session
+     * in its error state publishes nothing) send a heartbeat */
+    const int beat_due = now_s() - c->last_send >= 15;
+    int got = session_next_event(c->session, &c->seq, &json, &len, &c->waiter,
+                                 beat_due ? NULL : suspend);
+    if (got < 0) return MHD_CONTENT_READER_END_OF_STREAM;
+    if (got == 0) {
+      if (!beat_due) return 0;  /* suspended: MHD calls again once resumed */
+      static const char beat[] = ": heartbeat\n\n";
+      if (out_reserve(c, sizeof beat)) return MHD_CONTENT_READER_END_WITH_ERROR;
+      memcpy(c->out, beat, sizeof beat - 1);
+      c->out_len = sizeof beat - 1;
+    } else {
+      if (out_reserve(c, len + 8)) {
+        free(json);
+        return MHD_CONTENT_READER_END_WITH_ERROR;
+      }
+      memcpy(c->out, "data: ", 6);
+      memcpy(c->out + 6, json, len);
+      memcpy(c->out + 6 + len, "\n\n", 2);
+      c->out_len = len + 8;
+      free(json);
+    }
+  }
+  size_t n = c->out_len - c->out_off;
+  if (n > max) n = max;
+  memcpy(buf, c->out + c->out_off, n);
+  c->out_off += n;
+  c->last_send = now_s();
+  return (ssize_t)n;
+}
+
+static enum MHD_Result start_events(Conn *c, Session *s) {
+  c->session = s;  /* the reference from api_handle, dropped when the request ends */
+  c->waiter.conn = c->mhd;
+  c->seq = 0;
+  c->last_send = now_s();
+  session_stream_attach(s, +1);
+  struct MHD_Response *r = MHD_create_response_from_callback(MHD_SIZE_UNKNOWN, 64 * 1024,
+                                                             events_reader, c, NULL);
+  if (!r) return MHD_NO;
+  MHD_add_response_header(r, MHD_HTTP_HEADER_CONTENT_TYPE, "text/event-stream");
+  MHD_add_response_header(r, MHD_HTTP_HEADER_CACHE_CONTROL, "no-store");
+  MHD_add_response_header(r, "X-Accel-Buffering", "no");
+  c->status = 200;
+  enum MHD_Result ok = MHD_queue_response(c->mhd, MHD_HTTP_OK, r);
+  MHD_destroy_response(r);
+  return ok;
+}
+
+/* --- frames --- */
+
+static enum MHD_Result start_frame(Conn *c, Session *s, int w, int h) {
+  FrameJob *job = calloc(1, sizeof *job);
+  if (!job) {
+    st_put(c->srv->api.sessions, s);
+    return send_error(c, 503, NULL, "out of memory");
+  }
+  session_snapshot(s, &job->m, job->q, &job->p1, &job->p2, &job->t);
+  st_put(c->srv->api.sessions, s);
+  job->width = w;
+  job->height = h;
+  job->conn = c->mhd;
+  c->job = job;
+  /* suspend first: a worker may finish (and resume) before this callback returns */
+  MHD_suspend_connection(c->mhd);
+  if (render_pool_submit(c->srv->api.renders, job) != 0) {
+    job->failed = 503;
+    snprintf(job->error, sizeof job->error, "the render queue is full; retry shortly");
+    job->done = 1;
+    MHD_resume_connection(c->mhd);
+  }
+  return MHD_YES;
+}
+
+static enum MHD_Result finish_frame(Conn *c) {
+  FrameJob *job = c->job;
+  if (!__atomic_load_n(&job->done, __ATOMIC_ACQUIRE)) {  /* a spurious resume */
+    MHD_suspend_connection(c->mhd);
+    return MHD_YES;
+  }
+  if (job->failed) return send_error(c, job->failed == 503 ? 503 : 500, NULL, job->error);
+  return send_buffer(c, 200, "image/png", job->png.data, job->png.len, MHD_RESPMEM_MUST_COPY, 1, NULL);
+}
+
+/* --- requests --- */
+
+static enum MHD_Result on_request(void *cls, struct MHD_Connection *mc, const char *url,
+                                  const char *method, const char *version,
+                                  const char *upload, size_t *upload_size, void **con_cls) {
+  (void)version;
+  ArmServer *srv = cls;
+  Conn *c = *con_cls;
+  if (!c) {
+    c = calloc(1, sizeof *c);
+    if (!c) return MHD_NO;
+    c->srv = srv;
+    c->mhd = mc;
+    c->t0 = now_s();
+    snprintf(c->method, sizeof c->method, "%s", method);
+    snprintf(c->path, sizeof c->path, "%s", url);
+    *con_cls = c;
+    const char *cl = MHD_lookup_connection_value(mc, MHD_HEADER_KIND, MHD_HTTP_HEADER_CONTENT_LENGTH);
+    if (cl && strtoull(cl, NULL, 10) > API_MAX_BODY) {
+      /* refuse before reading it; MHD closes the connection after this answer */
+      char msg[64];
+      snprintf(msg, sizeof msg, "body: larger than %d bytes", API_MAX_BODY);
+      return send_error(c, 413, "body", msg);
+    }
+    return MHD_YES;
+  }
+  if (*upload_size) {
+    if (c->body_len + *upload_size > API_MAX_BODY) c->too_large = 1;
+    else {
+      memcpy(c->body + c->body_len, upload, *upload_size);
+      c->body_len += *upload_size;
+    }
+    *upload_size = 0;
+    return MHD_YES;
+  }
+  if (c->job) return finish_frame(c);
+  c->body[c->body_len] = '\0';
+  ApiRequest req = {method, url, query, mc, c->body, c->body_len, c->too_large};
+  ApiResponse res;
+  api_handle(&srv->api, &req, &res);
+  switch (res.action) {
+  case API_EVENTS:
+    return start_events(c, res.session);
+  case API_FRAME:
+    return start_frame(c, res.session, res.width, res.height);
+  case API_RESPOND:
+    break;
+  }
+  return send_buffer(c, res.status, res.content_type, res.body ? res.body : "", res.len,
+                     res.body_static || !res.body ? MHD_RESPMEM_PERSISTENT : MHD_RESPMEM_MUST_FREE,
+                     res.no_store, res.allow);
+}
+
+static void on_completed(void *cls, struct MHD_Connection *mc, void **con_cls,
+                         enum MHD_RequestTerminationCode why) {
+  (void)mc;
+  (void)why;
+  ArmServer *srv = cls;
+  Conn *c = *con_cls;
+  if (!c) return;
+  if (!srv->cfg.quiet)
+    fprintf(stderr, "%s %s %d %.1f ms\n", c->method, c->path, c->status ? c->status : 499,
+            1e3 * (now_s() - c->t0));
+  if (c->session) {
+    session_unwait(c->session, &c->waiter);
+    session_stream_attach(c->session, -1);
+    st_put(srv->api.sessions, c->session);
+  }
+  if (c->job) {
+    arm_png_buffer_free(&c->job->png);
+    free(c->job);
+  }
+  free(c->out);
+  free(c);
+  *con_cls = NULL;
+}
+
+static void mhd_log(void *cls, const char *fmt, va_list ap) {
+  const ArmServer *srv = cls;
+  if (srv->cfg.quiet) return;
+  fputs("libmicrohttpd: ", stderr);
+  vfprintf(stderr, fmt, ap);
+}
+
+/* --- start and stop --- */
+
+ArmServer *arm_server_start(const ArmServerConfig *cfg, char *err, int err_sz) {
+  ArmServer *s = calloc(1, sizeof *s);
+  if (!s) return NULL;
+  s->cfg = *cfg;
+  ApiServer *a = &s->api;
+  a->defaults = cfg->defaults;
+  a->started = now_s();
+  a->params_json = arm_params_to_json(&cfg->defaults);
+  /* the validate document, once: the paper's tables under the server's parameters */
+  ArmDataset ds;
+  if (arm_dataset_paper(&ds, err, err_sz) == 0) {
+    double *sm = malloc(sizeof(double) * 2 * (size_t)ds.n);
+    if (sm && arm_predict(&cfg->defaults, &ds, NULL, NULL, sm, sm + ds.n, err, err_sz) == 0)
+      a->validation_json = arm_json_validation(&cfg->defaults, &ds, sm, sm + ds.n);
+    free(sm);
+    arm_dataset_free(&ds);
+  }
+  char missing[1024];
+  if (api_load_static(a, cfg->web_dir, missing, sizeof missing))
+    fprintf(stderr, "armsim serve: warning: missing %s (run `make deps`); the API still works\n", missing);
+  SessionConfig sc = {cfg->max_sessions, cfg->idle_timeout_s, cfg->rate_hz, 30.0, wake};
+  a->sessions = st_create(&sc);
+  a->renders = render_pool_create(cfg->render_threads, 64, wake, err, err_sz);
+  if (!a->sessions || !a->renders || st_start(a->sessions)) {
+    if (!a->renders) {} else arm_errorf(err, err_sz, "cannot start the simulation thread");
+    arm_server_stop(s);
+    return NULL;
+  }
+  struct sockaddr_in addr;
+  memset(&addr, 0, sizeof addr);
+  addr.sin_family = AF_INET;
+  addr.sin_port = htons((uint16_t)cfg->port);
+  if (inet_pton(AF_INET, cfg->host, &addr.sin_addr) != 1) {
+    arm_errorf(err, err_sz, "--host: '%s' is not a numeric IPv4 address", cfg->host);
+    arm_server_stop(s);
+    return NULL;
+  }
+  s->mhd = MHD_start_daemon(
+      MHD_USE_INTERNAL_POLLING_THREAD | MHD_USE_EPOLL | MHD_ALLOW_SUSPEND_RESUME | MHD_USE_ERROR_LOG,
+      0, NULL, NULL, on_request, s,
+      MHD_OPTION_EXTERNAL_LOGGER, mhd_log, s,  /* first, so that every message comes here */
+      MHD_OPTION_SOCK_ADDR, (struct sockaddr *)&addr,
+      MHD_OPTION_THREAD_POOL_SIZE, (unsigned int)2,
+      MHD_OPTION_CONNECTION_LIMIT, (unsigned int)cfg->max_connections,
+      MHD_OPTION_CONNECTION_TIMEOUT, (unsigned int)cfg->connection_timeout_s,
+      MHD_OPTION_CONNECTION_MEMORY_LIMIT, (size_t)(64 * 1024),
+      MHD_OPTION_LISTEN_BACKLOG_SIZE, (unsigned int)1024,
+      MHD_OPTION_NOTIFY_COMPLETED, on_completed, s,
+      MHD_OPTION_END);
+  if (!s->mhd) {
+    arm_errorf(err, err_sz, "cannot listen on %s:%d (in use, or not an address of this machine)",
+               cfg->host, cfg->port);
+    arm_server_stop(s);
+    return NULL;
+  }
+  const union MHD_DaemonInfo *info = MHD_get_daemon_info(s->mhd, MHD_DAEMON_INFO_BIND_PORT);
+  s->port = info ? info->port : cfg->port;
+  return s;
+}
+
+int arm_server_port(const ArmServer *s) { return s->port; }
+
+void arm_server_stop(ArmServer *s) {
+  if (!s) return;
+  ApiServer *a = &s->api;
+  /* streams end first (each resumed to read its end), then frames drain, then the
+   * daemon closes what is left */
+  if (a->sessions) st_stop(a->sessions);
+  render_pool_free(a->renders);
+  a->renders = NULL;
+  if (s->mhd) MHD_stop_daemon(s->mhd);
+  st_free(a->sessions);
+  api_free_static(a);
+  free(a->params_json);
+  free(a->validation_json);
+  free(s);
+}

@@ -1,0 +1,109 @@
+/* Render worker threads. */
+#include "render_pool.h"
+
+#include <pthread.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "render/render.h"
+
+struct RenderPool {
+  pthread_mutex_t lock;
+  pthread_cond_t cond;
+  FrameJob *head, *tail;
+  int queued, queue_max, stop, nthreads;
+  pthread_t threads[16];
+  void (*wake)(void *conn);
+  char renderer[160];
+};
+
+static void *worker(void *arg) {
+  RenderPool *p = arg;
+  char err[ARM_ERR_SZ];
+  ArmRenderer *r = arm_renderer_create(ARM_MAX_MODULES, err, sizeof err);
+  if (r) {
+    pthread_mutex_lock(&p->lock);
+    if (!p->renderer[0]) snprintf(p->renderer, sizeof p->renderer, "%s", arm_gl_renderer(r->gl));
+    pthread_mutex_unlock(&p->lock);
+  }
+  for (;;) {
+    pthread_mutex_lock(&p->lock);
+    while (!p->stop && !p->head) pthread_cond_wait(&p->cond, &p->lock);
+    if (p->stop && !p->head) {
+      pthread_mutex_unlock(&p->lock);
+      break;
+    }
+    FrameJob *job = p->head;
+    p->head = job->next;
+    if (!p->head) p->tail = NULL;
+    p->queued--;
+    pthread_mutex_unlock(&p->lock);
+
+    ArmCamera cam;
+    arm_camera_default(&cam, job->width, job->height);
+    ArmFrameOptions fo = {4, 1, job->t};
+    job->failed = !r ? (snprintf(job->error, sizeof job->error, "%s", err), 1)
+                     : arm_render(r, &job->m, job->q, job->p1, job->p2, &cam, &fo, job->error, sizeof job->error) ||
+                       arm_png_encode(r->rgba, job->width, job->height, ARM_PNG_FAST, &job->png, job->error, sizeof job->error);
+    __atomic_store_n(&job->done, 1, __ATOMIC_RELEASE);
+    p->wake(job->conn);
+  }
+  arm_renderer_free(r);
+  return NULL;
+}
+
+RenderPool *render_pool_create(int threads, int queue_max, void (*wake)(void *conn), char *err,
+                               int err_sz) {
+  if (threads < 1 || threads > 16) {
+    arm_errorf(err, err_sz, "render threads: %d is outside 1..16", threads);
+    return NULL;
+  }
+  RenderPool *p = calloc(1, sizeof *p);
+  if (!p) return NULL;
+  pthread_mutex_init(&p->lock, NULL);
+  pthread_cond_init(&p->cond, NULL);
+  p->queue_max = queue_max;
+  p->wake = wake;
+  for (int i = 0; i < threads; i++) {
+    if (pthread_create(&p->threads[i], NULL, worker, p) != 0) break;
+    p->nthreads++;
+  }
+  if (!p->nthreads) {
+    arm_errorf(err, err_sz, "render threads: cannot start");
+    free(p);
+    return NULL;
+  }
+  return p;
+}
+
+int render_pool_submit(RenderPool *p, FrameJob *job) {
+  pthread_mutex_lock(&p->lock);
+  if (p->stop || p->queued >= p->queue_max) {
+    pthread_mutex_unlock(&p->lock);
+    return -1;
+  }
+  job->next = NULL;
+  job->done = 0;
+  if (p->tail) p->tail->next = job;
+  else p->head = job;
+  p->tail = job;
+  p->queued++;
+  pthread_cond_signal(&p->cond);
+  pthread_mutex_unlock(&p->lock);
+  return 0;
+}
+
+void render_pool_free(RenderPool *p) {
+  if (!p) return;
+  pthread_mutex_lock(&p->lock);
+  p->stop = 1;
+  pthread_cond_broadcast(&p->cond);
+  pthread_mutex_unlock(&p->lock);
+  for (int i = 0; i < p->nthreads; i++) pthread_join(p->threads[i], NULL);
+  pthread_mutex_destroy(&p->lock);
+  pthread_cond_destroy(&p->cond);
+  free(p);
+}
+
+const char *render_pool_renderer(RenderPool *p) { return p->renderer; }

@@ -1,0 +1,513 @@
+/* Session table and the simulation thread. */
+#define _GNU_SOURCE
+#include "sessions.h"
+
+#include <math.h>
+#include <pthread.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/random.h>
+#include <time.h>
+
+#include "model/json.h"
+
+#define ERR(...) arm_errorf(err, err_sz, __VA_ARGS__)
+#define DEG (180.0 / M_PI)
+
+struct Session {
+  char id[17];
+  SessionTable *table;
+  ArmModel *m;
+  ArmData *d;
+  pthread_mutex_t lock;
+  int refs;                  /* guarded by the table's lock, as are streams, last_access */
+  int dead;                  /* removed from the table: streams end */
+  int streams;
+  double last_access;        /* s, monotonic */
+  long seq;
+  char *json;                /* the latest state */
+  size_t json_len;
+  Waiter *waiters;
+  double rtf, lag;           /* solver health */
+  double last_kick;          /* s, when idle streams were last woken for a heartbeat */
+  /* history ring: rows of the simulate CSV */
+  double *ring;
+  int ring_cap, ring_len, ring_head, row_len;
+};
+
+struct SessionTable {
+  SessionConfig cfg;
+  pthread_mutex_t lock;
+  Session **slots;
+  int count;
+  pthread_t thread;
+  int running, stop;
+  pthread_mutex_t stop_lock;
+  pthread_cond_t stop_cond;
+};
+
+static double now_s(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+SessionTable *st_create(const SessionConfig *cfg) {
+  SessionTable *t = calloc(1, sizeof *t);
+  if (!t) return NULL;
+  t->cfg = *cfg;
+  t->slots = calloc((size_t)cfg->max_sessions, sizeof *t->slots);
+  if (!t->slots) {
+    free(t);
+    return NULL;
+  }
+  pthread_mutex_init(&t->lock, NULL);
+  pthread_mutex_init(&t->stop_lock, NULL);
+  /* the tick deadline is on the monotonic clock; so must the wait be */
+  pthread_condattr_t ca;
+  pthread_condattr_init(&ca);
+  pthread_condattr_setclock(&ca, CLOCK_MONOTONIC);
+  pthread_cond_init(&t->stop_cond, &ca);
+  pthread_condattr_destroy(&ca);
+  return t;
+}
+
+int st_count(SessionTable *t) {
+  pthread_mutex_lock(&t->lock);
+  int n = t->count;
+  pthread_mutex_unlock(&t->lock);
+  return n;
+}
+
+int st_max(SessionTable *t) { return t->cfg.max_sessions; }
+
+const char *session_id(const Session *s) { return s->id; }
+
+static void session_free(Session *s) {
+  free(s->json);
+  free(s->ring);
+  arm_data_free(s->d);
+  arm_model_free(s->m);
+  pthread_mutex_destroy(&s->lock);
+  free(s);
+}
+
+/* wake the streams waiting on s (lock held) */
+static void wake_all(Session *s) {
+  for (Waiter *w = s->waiters; w; w = w->next) {
+    w->waiting = 0;
+    s->table->cfg.wake(w->conn);
+  }
+  s->waiters = NULL;
+}
+
+/* rebuild the state document (lock held) and wake the streams waiting for it */
+static void publish(Session *s) {
+  ArmStateInfo info = {s->id, ++s->seq, s->d->failed ? "error" : "ok", s->d->error, s->rtf, s->lag};
+  char *doc = arm_json_state(s->m, s->d->q, s->d->t, s->d->p1, s->d->p2, &info);
+  if (doc) {
+    free(s->json);
+    s->json = doc;
+    s->json_len = strlen(doc);
+  }
+  wake_all(s);
+}
+
+static void record(Session *s) {
+  if (!s->ring_cap) return;
+  double *row = s->ring + (size_t)s->ring_head * s->row_len;
+  const ArmModel *m = s->m;
+  int c = 0;
+  row[c++] = s->d->t;
+  for (int i = 0; i < m->nq; i++) row[c++] = s->d->q[i];
+  for (int i = 0; i < m->nq; i++) row[c++] = s->d->qd[i];
+  ArmShape sh = arm_shape(m, s->d->q);
+  row[c++] = sh.s;
+  row[c++] = sh.theta * DEG;
+  row[c++] = sh.tip[0];
+  row[c++] = sh.tip[1];
+  row[c++] = s->d->p1;
+  row[c++] = s->d->p2;
+  s->ring_head = (s->ring_head + 1) % s->ring_cap;
+  if (s->ring_len < s->ring_cap) s->ring_len++;
+}
+
+static void random_id(char *id) {
+  unsigned char b[8];
+  if (getrandom(b, sizeof b, 0) != (ssize_t)sizeof b) {
+    /* never expected on Linux; a clock-derived id is still unique per process */
+    unsigned long long v = (unsigned long long)(now_s() * 1e9);
+    memcpy(b, &v, sizeof b);
+  }
+  for (int i = 0; i < 8; i++) snprintf(id + 2 * i, 3, "%02x", b[i]);
+}
+
+Session *st_create_session(SessionTable *t, const ArmParams *p, int *status, char *err,
+                           int err_sz) {
+  Session *s = calloc(1, sizeof *s);
+  if (!s) { *status = 503; ERR("out of memory"); return NULL; }
+  pthread_mutex_init(&s->lock, NULL);
+  if (!(s->m = arm_model_create(p, err, err_sz))) {
+    *status = 400;
+    session_free(s);
+    return NULL;
+  }
+  s->d = arm_data_create(s->m);
+  /* the ring holds history_s at the display rate, at most 4 MiB per session */
+  s->row_len = 4 * s->m->n + 7;
+  long rows = (long)(t->cfg.history_s * t->cfg.rate_hz);
+  long max_rows = (4L << 20) / (long)(sizeof(double) * s->row_len);
+  s->ring_cap = (int)(rows < max_rows ? rows : max_rows);
+  if (s->ring_cap < 2) s->ring_cap = 2;
+  s->ring = malloc(sizeof(double) * (size_t)s->ring_cap * s->row_len);
+  if (!s->d || !s->ring) {
+    *status = 503;
+    ERR("out of memory");
+    session_free(s);
+    return NULL;
+  }
+  random_id(s->id);
+  s->table = t;
+  s->rtf = 0;
+  s->last_access = now_s();
+  record(s);
+  pthread_mutex_lock(&s->lock);
+  publish(s);
+  pthread_mutex_unlock(&s->lock);
+
+  pthread_mutex_lock(&t->lock);
+  int slot = -1;
+  for (int i = 0; i < t->cfg.max_sessions && slot < 0; i++)
+    if (!t->slots[i]) slot = i;
+  if (slot < 0) {
+    pthread_mutex_unlock(&t->lock);
+    *status = 503;
+    ERR("the server holds its maximum of %d sessions (--max-sessions); delete one or wait for "
+        "idle ones to expire", t->cfg.max_sessions);
+    session_free(s);
+    return NULL;
+  }
+  t->slots[slot] = s;
+  t->count++;
+  s->refs = 2;  /* the table's and the caller's */
+  pthread_mutex_unlock(&t->lock);
+  return s;
+}
+
+Session *st_get(SessionTable *t, const char *id) {
+  Session *found = NULL;
+  pthread_mutex_lock(&t->lock);
+  for (int i = 0; i < t->cfg.max_sessions; i++)
+    if (t->slots[i] && !strcmp(t->slots[i]->id, id)) {
+      found = t->slots[i];
+      found->refs++;
+      found->last_access = now_s();
+      break;
+    }
+  pthread_mutex_unlock(&t->lock);
+  return found;
+}
+
+void st_put(SessionTable *t, Session *s) {
+  if (!s) return;
+  pthread_mutex_lock(&t->lock);
+  int last = --s->refs == 0;
+  pthread_mutex_unlock(&t->lock);
+  if (last) session_free(s);
+}
+
+/* out of the table (table lock held): no new lookups, streams end */
+static Session *unlink_slot(SessionTable *t, int i) {
+  Session *s = t->slots[i];
+  t->slots[i] = NULL;
+  t->count--;
+  pthread_mutex_lock(&s->lock);
+  s->dead = 1;
+  for (Waiter *w = s->waiters; w; w = w->next) {
+    w->waiting = 0;
+    t->cfg.wake(w->conn);
+  }
+  s->waiters = NULL;
+  pthread_mutex_unlock(&s->lock);
+  return s;
+}
+
+int st_delete(SessionTable *t, const char *id) {
+  Session *s = NULL;
+  pthread_mutex_lock(&t->lock);
+  for (int i = 0; i < t->cfg.max_sessions; i++)
+    if (t->slots[i] && !strcmp(t->slots[i]->id, id)) {
+      s = unlink_slot(t, i);
+      break;
+    }
+  pthread_mutex_unlock(&t->lock);
+  if (!s) return -1;
+  st_put(t, s);  /* the table's reference */
+  return 0;
+}
+
+/* --- stepping --- */
+
+/* Advance one session by dt wall seconds, within a compute budget so that a session
+ * that cannot keep up (many modules, a stiff state) falls behind alone. */
+static void step(Session *s, double dt, double budget) {
+  ArmData *d = s->d;
+  const double target = d->t + dt, t0 = d->t, w0 = now_s();
+  const double chunk = dt / 4;
+  while (d->t < target - 1e-12) {
+    double next = d->t + chunk < target ? d->t + chunk : target;
+    if (arm_integrate(d, next)) break;
+    if (now_s() - w0 > budget) break;
+  }
+  double spent = now_s() - w0, advanced = d->t - t0;
+  s->lag += dt - advanced;
+  if (s->lag < 1e-9) s->lag = 0;
+  if (spent > 0) {
+    double rtf = advanced / spent;
+    s->rtf = s->rtf > 0 ? 0.9 * s->rtf + 0.1 * rtf : rtf;
+  }
+}
+
+static void *sim_thread(void *arg) {
+  SessionTable *t = arg;
+  const double period = 1.0 / t->cfg.rate_hz;
+  double last = now_s(), next = last + period;
+  Session **batch = malloc(sizeof *batch * (size_t)t->cfg.max_sessions);
+  for (;;) {
+    pthread_mutex_lock(&t->stop_lock);
+    struct timespec until;
+    double secs = next - now_s();
+    clock_gettime(CLOCK_MONOTONIC, &until);
+    if (secs > 0) {
+      long ns = until.tv_nsec + (long)(secs * 1e9);
+      until.tv_sec += ns / 1000000000L;
+      until.tv_nsec = ns % 1000000000L;
+      while (!t->stop && pthread_cond_timedwait(&t->stop_cond, &t->stop_lock, &until) == 0) {}
+    }
+    int stop = t->stop;
+    pthread_mutex_unlock(&t->stop_lock);
+    if (stop) break;
+    double now = now_s(), dt = now - last;
+    last = now;
+    next += period;
+    if (next < now) next = now + period;  /* fell behind: skip, do not burst */
+    if (dt > 0.1) dt = 0.1;               /* after a stall, do not catch up for seconds */
+
+    /* the live sessions, referenced; idle ones expire */
+    int n = 0;
+    Session *expired[64];
+    int nexp = 0;
+    pthread_mutex_lock(&t->lock);
+    for (int i = 0; i < t->cfg.max_sessions; i++) {
+      Session *s = t->slots[i];
+      if (!s) continue;
+      if (!s->streams && now - s->last_access > t->cfg.idle_timeout_s && nexp < 64) {
+        expired[nexp++] = unlink_slot(t, i);
+        continue;
+      }
+      s->refs++;
+      batch[n++] = s;
+    }
+    pthread_mutex_unlock(&t->lock);
+    for (int k = 0; k < nexp; k++) st_put(t, expired[k]);
+
+    const double budget = 0.5 * period / (n > 0 ? n : 1) + 0.002;
+    for (int k = 0; k < n; k++) {
+      Session *s = batch[k];
+      pthread_mutex_lock(&s->lock);
+      if (!s->d->failed) {
+        step(s, dt, budget);
+        record(s);
+        publish(s);  /* a failure in this step is published once, then the stream idles */
+      } else if (now - s->last_kick >= 10) {
+        wake_all(s);  /* idle streams send a heartbeat */
+        s->last_kick = now;
+      }
+      pthread_mutex_unlock(&s->lock);
+      st_put(t, s);
+    }
+  }
+  free(batch);
+  return NULL;
+}
+
+int st_start(SessionTable *t) {
+  if (pthread_create(&t->thread, NULL, sim_thread, t) != 0) return -1;
+  t->running = 1;
+  return 0;
+}
+
+void st_stop(SessionTable *t) {
+  if (t->running) {
+    pthread_mutex_lock(&t->stop_lock);
+    t->stop = 1;
+    pthread_cond_signal(&t->stop_cond);
+    pthread_mutex_unlock(&t->stop_lock);
+    pthread_join(t->thread, NULL);
+    t->running = 0;
+  }
+  Session *all[4096];
+  int n = 0;
+  pthread_mutex_lock(&t->lock);
+  for (int i = 0; i < t->cfg.max_sessions; i++)
+    if (t->slots[i] && n < 4096) all[n++] = unlink_slot(t, i);
+  pthread_mutex_unlock(&t->lock);
+  for (int k = 0; k < n; k++) st_put(t, all[k]);
+}
+
+void st_free(SessionTable *t) {
+  if (!t) return;
+  st_stop(t);
+  free(t->slots);
+  pthread_mutex_destroy(&t->lock);
+  pthread_mutex_destroy(&t->stop_lock);
+  pthread_cond_destroy(&t->stop_cond);
+  free(t);
+}
+
+/* --- one session --- */
+
+char *session_state(Session *s, size_t *len) {
+  pthread_mutex_lock(&s->lock);
+  char *copy = malloc(s->json_len + 1);
+  if (copy) {
+    memcpy(copy, s->json, s->json_len + 1);
+    *len = s->json_len;
+  }
+  pthread_mutex_unlock(&s->lock);
+  return copy;
+}
+
+int session_set_pressures(Session *s, double p1, double p2, char *field, int field_sz,
+                          char *err, int err_sz) {
+  pthread_mutex_lock(&s->lock);
+  const ArmParams *p = &s->m->par;
+  int rc = 0;
+  if (!(p1 >= p->p_min && p1 <= p->p_max)) {
+    snprintf(field, (size_t)field_sz, "p1");
+    rc = ERR("p1: %g kPa is outside the working range [%g, %g] kPa", p1, p->p_min, p->p_max);
+  } else if (!(p2 >= p->p_min && p2 <= p->p_max)) {
+    snprintf(field, (size_t)field_sz, "p2");
+    rc = ERR("p2: %g kPa is outside the working range [%g, %g] kPa", p2, p->p_min, p->p_max);
+  } else {
+    arm_data_set_pressures(s->d, p1, p2, err, err_sz);
+    publish(s);
+  }
+  pthread_mutex_unlock(&s->lock);
+  return rc;
+}
+
+void session_reset(Session *s) {
+  pthread_mutex_lock(&s->lock);
+  double p1 = s->d->p1, p2 = s->d->p2;
+  char err[ARM_ERR_SZ];
+  arm_data_reset(s->d);  /* straight at rest, t = 0, errors cleared */
+  arm_data_set_pressures(s->d, p1, p2, err, sizeof err);
+  s->lag = 0;
+  s->ring_len = s->ring_head = 0;
+  record(s);
+  publish(s);
+  pthread_mutex_unlock(&s->lock);
+}
+
+int session_equilibrium(Session *s, char *err, int err_sz) {
+  pthread_mutex_lock(&s->lock);
+  ArmEquilibrium info;
+  double q[2 * ARM_MAX_MODULES];
+  int rc = arm_equilibrium(s->m, s->d, s->d->p1, s->d->p2, s->d->q, q, &info, err, err_sz);
+  if (rc == 0) {
+    memcpy(s->d->q, q, sizeof(double) * (size_t)s->m->nq);
+    memset(s->d->qd, 0, sizeof(double) * (size_t)s->m->nq);
+    s->d->failed = 0;
+    s->d->error[0] = '\0';
+    arm_integrator_restart(s->d);
+    record(s);
+    publish(s);
+  }
+  pthread_mutex_unlock(&s->lock);
+  return rc;
+}
+
+char *session_trajectory_csv(Session *s, size_t *len) {
+  char *buf = NULL;
+  *len = 0;
+  FILE *f = open_memstream(&buf, len);
+  if (!f) return NULL;
+  pthread_mutex_lock(&s->lock);
+  const int n = s->m->n;
+  fprintf(f, "t");
+  const char *stem[4] = {"s", "theta", "sdot", "thetadot"};
+  for (int g = 0; g < 4; g++)
+    for (int i = 0; i < n; i++) fprintf(f, ",%s%d", stem[g], i + 1);
+  fprintf(f, ",s,theta_deg,tip_x,tip_z,p1,p2\n");
+  for (int k = 0; k < s->ring_len; k++) {
+    int r = (s->ring_head - s->ring_len + k + s->ring_cap) % s->ring_cap;
+    const double *row = s->ring + (size_t)r * s->row_len;
+    for (int c = 0; c < s->row_len; c++) fprintf(f, "%.10g%s", row[c], c + 1 < s->row_len ? "," : "\n");
+  }
+  pthread_mutex_unlock(&s->lock);
+  fclose(f);
+  return buf;
+}
+
+void session_snapshot(Session *s, ArmModel *m, double *q, double *p1, double *p2, double *t) {
+  pthread_mutex_lock(&s->lock);
+  *m = *s->m;
+  memcpy(q, s->d->q, sizeof(double) * (size_t)s->m->nq);
+  *p1 = s->d->p1;
+  *p2 = s->d->p2;
+  *t = s->d->t;
+  pthread_mutex_unlock(&s->lock);
+}
+
+int session_next_event(Session *s, long *seq, char **json, size_t *len, Waiter *w,
+                       void (*suspend)(void *conn)) {
+  int rc;
+  pthread_mutex_lock(&s->lock);
+  if (s->dead) {
+    rc = -1;
+  } else if (s->seq > *seq) {
+    *json = malloc(s->json_len + 1);
+    if (*json) {
+      memcpy(*json, s->json, s->json_len + 1);
+      *len = s->json_len;
+      *seq = s->seq;
+      rc = 1;
+    } else {
+      rc = -1;
+    }
+  } else {
+    if (suspend) {
+      if (!w->waiting) {
+        w->waiting = 1;
+        w->next = s->waiters;
+        s->waiters = w;
+      }
+      suspend(w->conn);
+    }
+    rc = 0;
+  }
+  pthread_mutex_unlock(&s->lock);
+  return rc;
+}
+
+void session_stream_attach(Session *s, int delta) {
+  pthread_mutex_lock(&s->table->lock);
+  s->streams += delta;
+  s->last_access = now_s();  /* idle from when the last stream ends */
+  pthread_mutex_unlock(&s->table->lock);
+}
+
+void session_unwait(Session *s, Waiter *w) {
+  pthread_mutex_lock(&s->lock);
+  if (w->waiting) {
+    for (Waiter **p = &s->waiters; *p; p = &(*p)->next)
+      if (*p == w) {
+        *p = w->next;
+        break;
+      }
+    w->waiting = 0;
+  }
+  pthread_mutex_unlock(&s->lock);
+}

@@ -1,0 +1,90 @@
+// The page in a real headless browser: Playwright (playwright-core from npm) driving
+// Debian's Chromium against a real `armsim serve` on an ephemeral port.
+// Usage: node tests/page.test.mjs [build/armsim]   (make test runs it)
+import { spawn } from 'node:child_process';
+import { createInterface } from 'node:readline';
+import { mkdirSync } from 'node:fs';
+import { chromium } from '../web/node_modules/playwright-core/index.mjs';
+
+const armsim = process.argv[2] || 'build/armsim';
+const CHROMIUM = process.env.CHROMIUM || '/usr/bin/chromium';
+let failures = 0;
+const check = (ok, what) => {
+  console.log(`${ok ? 'PASS' : 'FAIL'} page: ${what}`);
+  if (!ok) failures++;
+};
+
+function startServer() {
+  const proc = spawn(armsim, ['serve', '--port', '0', '--quiet'], { stdio: ['ignore', 'pipe', 'inherit'] });
+  return new Promise((resolve, reject) => {
+    const rl = createInterface({ input: proc.stdout });
+    rl.once('line', (line) => {
+      const m = /^listening on (http:\/\/\S+)$/.exec(line);
+      if (m) resolve({ proc, url: m[1] });
+      else reject(new Error(`unexpected first line: ${line}`));
+    });
+    proc.once('exit', (code) => reject(new Error(`armsim serve exited with ${code}`)));
+  });
+}
+
+const canvasHash = (page) => page.$eval('[data-testid=arm-canvas]', (c) => {
+  const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+  let h = 0;
+  for (let i = 0; i < d.length; i += 4) h = (h * 31 + d[i] + 7 * d[i + 1] + 13 * d[i + 2]) >>> 0;
+  return h;
+});
+const number = async (page, id) => parseFloat((await page.textContent(`[data-testid=${id}]`)).replace(/[^0-9.eE+-]/g, ''));
+
+const { proc, url } = await startServer();
+const browser = await chromium.launch({ executablePath: CHROMIUM, args: ['--headless', '--no-sandbox', '--disable-gpu'] });
+try {
+  const page = await browser.newPage({ viewport: { width: 1280, height: 900 } });
+  const errors = [];
+  page.on('pageerror', (e) => errors.push(String(e)));
+  await page.goto(url);
+  // the stream is live once t advances
+  await page.waitForFunction(() => parseFloat(document.querySelector('[data-testid=t]').textContent) > 0.2, null, { timeout: 10000 });
+  check(true, 'loads and streams (t advances)');
+  const before = await canvasHash(page);
+  const theta0 = await number(page, 'theta');
+  check(Math.abs(theta0) < 0.5, `starts straight (theta ${theta0} deg)`);
+
+  // p1 to the top of its range with the keyboard, as a user could
+  await page.focus('[data-testid=p1]');
+  await page.keyboard.press('End');
+  const p1 = await page.$eval('[data-testid=p1]', (e) => Number(e.value));
+  const p1max = await page.$eval('[data-testid=p1]', (e) => Number(e.max));
+  check(p1 === p1max, `p1 slider at the top of its range (${p1} of ${p1max} kPa)`);
+  await page.waitForTimeout(2500);
+  const theta = await number(page, 'theta');
+  check(theta > 10, `theta clearly positive after p1 up (${theta} deg)`);
+  const after = await canvasHash(page);
+  check(after !== before, 'canvas pixels changed');
+
+  // the server-rendered PNG
+  await page.click('#tab-frame');
+  await page.waitForFunction(() => {
+    const img = document.querySelector('[data-testid=server-frame]');
+    return img && !img.hidden && img.complete && img.naturalWidth > 0;
+  }, null, { timeout: 10000 });
+  const size = await page.$eval('[data-testid=server-frame]', (i) => [i.naturalWidth, i.naturalHeight]);
+  check(size[0] === 640 && size[1] === 480, `server frame loaded (${size.join('x')})`);
+
+  // the validation view fills its tables
+  await page.click('#tab-validation');
+  await page.waitForSelector('#validation table', { timeout: 10000 });
+  const rows = await page.$$eval('#validation tbody tr', (r) => r.length);
+  check(rows >= 14, `validation tables (${rows} rows)`);
+
+  mkdirSync('build', { recursive: true });
+  await page.click('#tab-canvas');
+  await page.screenshot({ path: 'build/page.png', fullPage: true });
+  check(errors.length === 0, `no page errors${errors.length ? ': ' + errors.join('; ') : ''}`);
+} catch (e) {
+  check(false, String(e));
+} finally {
+  await browser.close();
+  proc.kill('SIGTERM');
+}
+console.log(failures ? `page: ${failures} failed` : 'page: all passed');
+process.exit(failures ? 1 : 0);
