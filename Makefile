@@ -99,8 +99,11 @@ $(BUILD)/test_armsim: $(TEST_OBJ) $(LIBS_ALL)
 $(BUILD)/bench: $(BENCH_OBJ) $(LIBS_ALL)
 	$(CC) $(OPT) $(SAN) -o $@ $^ $(ALL_LIBS)
 
+# the C suite (model, CLI, renderer, HTTP API against a live server), then the page in
+# headless Chromium (Playwright)
 test: deps $(BUILD)/armsim $(BUILD)/test_armsim
 	$(BUILD)/test_armsim --armsim $(BUILD)/armsim
+	node tests/page.test.mjs $(BUILD)/armsim
 
 # the live visualiser on http://127.0.0.1:$(PORT)/
 run: deps $(BUILD)/armsim

@@ -40,6 +40,7 @@ extern const TestCase params_tests[];
 extern const TestCase cli_tests[];
 extern const TestCase analysis_tests[];
 extern const TestCase render_tests[];
+extern const TestCase server_tests[];  /* in order: the first starts the server */
 
 /* Run `armsim ARGS` (a shell command line); stdout and stderr land in harness_out and
  * harness_err. Returns the exit code, -1 if it did not exit. */

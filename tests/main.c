@@ -38,7 +38,8 @@ int main(int argc, char **argv) {
     if (!strcmp(argv[i], "--armsim") && i + 1 < argc) harness_armsim = argv[++i];
     else filter = argv[i];
   }
-  const TestCase *suites[] = {params_tests, model_tests, cli_tests, analysis_tests, render_tests};
+  const TestCase *suites[] = {params_tests, model_tests, cli_tests, analysis_tests, render_tests,
+                                server_tests};
   int passed = 0, failed = 0;
   for (size_t s = 0; s < sizeof suites / sizeof suites[0]; s++)
     for (const TestCase *t = suites[s]; t->name; t++) {

@@ -1,0 +1,417 @@
+/* HTTP API against a real `armsim serve` on an ephemeral port, through libcurl. */
+#include <curl/curl.h>
+#include <signal.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "harness.h"
+#include "model/analysis.h"
+#include "render/png.h"
+
+static pid_t server_pid = 0;
+static char live_id[17];  /* a healthy session the last test streams from */
+static char base[64];
+static CURL *curl;
+
+typedef struct {
+  char *data;
+  size_t len, cap;
+} Buf;
+
+static size_t collect(char *p, size_t sz, size_t n, void *ud) {
+  Buf *b = ud;
+  size_t add = sz * n;
+  if (b->len + add + 1 > b->cap) {
+    b->cap = (b->len + add + 1) * 2;
+    b->data = realloc(b->data, b->cap);
+  }
+  memcpy(b->data + b->len, p, add);
+  b->len += add;
+  b->data[b->len] = '\0';
+  return add;
+}
+
+static Buf body, headers;
+static long status;
+
+/* one request; the answer in body/headers/status. Returns status, or -1 without one. */
+static long http(const char *method, const char *path, const char *data) {
+  char url[512];
+  snprintf(url, sizeof url, "%s%s", base, path);
+  body.len = headers.len = 0;
+  if (body.data) body.data[0] = '\0';
+  if (headers.data) headers.data[0] = '\0';
+  curl_easy_reset(curl);
+  curl_easy_setopt(curl, CURLOPT_URL, url);
+  curl_easy_setopt(curl, CURLOPT_CUSTOMREQUEST, method);
+  curl_easy_setopt(curl, CURLOPT_WRITEFUNCTION, collect);
+  curl_easy_setopt(curl, CURLOPT_WRITEDATA, &body);
+  curl_easy_setopt(curl, CURLOPT_HEADERFUNCTION, collect);
+  curl_easy_setopt(curl, CURLOPT_HEADERDATA, &headers);
+  curl_easy_setopt(curl, CURLOPT_TIMEOUT_MS, 10000L);
+  curl_easy_setopt(curl, CURLOPT_PATH_AS_IS, 1L);  /* send ../ as written */
+  if (!strcmp(method, "HEAD")) curl_easy_setopt(curl, CURLOPT_NOBODY, 1L);
+  struct curl_slist *h = NULL;
+  if (data) {
+    h = curl_slist_append(h, "Content-Type: application/json");
+    curl_easy_setopt(curl, CURLOPT_HTTPHEADER, h);
+    curl_easy_setopt(curl, CURLOPT_POSTFIELDS, data);
+    curl_easy_setopt(curl, CURLOPT_POSTFIELDSIZE, (long)strlen(data));
+  }
+  CURLcode rc = curl_easy_perform(curl);
+  curl_slist_free_all(h);
+  status = -1;
+  if (rc == CURLE_OK) curl_easy_getinfo(curl, CURLINFO_RESPONSE_CODE, &status);
+  if (!body.data) collect("", 0, 0, &body);
+  if (!headers.data) collect("", 0, 0, &headers);
+  return status;
+}
+
+/* the number after "key": in body (first occurrence), NAN if absent */
+static double num(const char *text, const char *key) {
+  char pat[64];
+  snprintf(pat, sizeof pat, "\"%s\":", key);
+  const char *at = strstr(text, pat);
+  return at ? atof(at + strlen(pat)) : NAN;
+}
+
+static void id_of(char *id) {
+  const char *at = strstr(body.data, "\"id\":\"");
+  if (at) memcpy(id, at + 6, 16);
+  id[at ? 16 : 0] = '\0';
+}
+
+static int alive(void) { return http("GET", "/api/health", NULL) == 200 && strstr(body.data, "\"status\":\"ok\""); }
+
+static void start_server(void) {
+  int fds[2];
+  if (pipe(fds)) return;
+  server_pid = fork();
+  if (server_pid == 0) {
+    dup2(fds[1], 1);
+    close(fds[0]);
+    execl(harness_armsim, harness_armsim, "serve", "--port", "0", "--quiet", "--max-sessions", "10",
+          "--rate", "30", (char *)NULL);
+    _exit(127);
+  }
+  close(fds[1]);
+  FILE *f = fdopen(fds[0], "r");
+  char line[256] = "";
+  if (!fgets(line, sizeof line, f) || sscanf(line, "listening on %63s", base) != 1) {
+    fprintf(stderr, "  server said: '%s'\n", line);
+    base[0] = '\0';
+  }
+  size_t n = strlen(base);
+  if (n && base[n - 1] == '/') base[n - 1] = '\0';
+  fclose(f);
+  curl_global_init(CURL_GLOBAL_DEFAULT);
+  curl = curl_easy_init();
+}
+
+static void test_start_and_read_only_routes(void) {
+  start_server();
+  CHECK(base[0] && !strncmp(base, "http://127.0.0.1:", 17));
+  CHECK(alive());
+  CHECK(http("GET", "/api/params", NULL) == 200 && strstr(body.data, "\"stiffness\"") && strstr(body.data, "\"p_max\""));
+  CHECK(http("GET", "/api/validation", NULL) == 200 && strstr(body.data, "\"summary\"") && strstr(body.data, "\"rms_s_model_mm\""));
+  CHECK(http("GET", "/", NULL) == 200 && strstr(headers.data, "text/html") && strstr(body.data, "data-testid=\"p1\""));
+  CHECK(http("GET", "/app.js", NULL) == 200 && strstr(headers.data, "javascript"));
+  CHECK(http("HEAD", "/api/health", NULL) == 200);
+}
+
+static void test_session_state_and_time(void) {
+  char id[17], path[128];
+  CHECK(http("POST", "/api/sessions", NULL) == 201);
+  id_of(id);
+  CHECK(strlen(id) == 16);
+  static const char *const fields[] = {"\"t\":", "\"p1\":", "\"p2\":", "\"s\":", "\"theta_deg\":", "\"tip\":[",
+                                       "\"modules\":[{", "\"centerline\":[[", "\"actuators\":[[[",
+                                       "\"realtime_factor\":", "\"last_error\":"};
+  for (size_t i = 0; i < sizeof fields / sizeof fields[0]; i++) {
+    if (!strstr(body.data, fields[i])) fprintf(stderr, "  state lacks %s\n", fields[i]);
+    CHECK(strstr(body.data, fields[i]));
+  }
+  double t0 = num(body.data, "t");
+  usleep(300000);
+  snprintf(path, sizeof path, "/api/sessions/%s", id);
+  CHECK(http("GET", path, NULL) == 200);
+  double t1 = num(body.data, "t");
+  CHECK(t1 > t0 + 0.1);  /* stepped in real time */
+  CHECK(strstr(headers.data, "application/json"));
+}
+
+static void test_pressures_and_every_error_status(void) {
+  char id[17], path[128];
+  CHECK(http("POST", "/api/sessions", "{\"modules\": 3, \"gravity\": true}") == 201);
+  id_of(id);
+  snprintf(path, sizeof path, "/api/sessions/%s/pressures", id);
+  CHECK(http("POST", path, "{\"p1\": 300, \"p2\": 120}") == 200 && num(body.data, "p1") == 300 && num(body.data, "p2") == 120);
+  /* 422: outside the working range, the range in the message */
+  CHECK(http("POST", path, "{\"p1\": 900, \"p2\": 120}") == 422);
+  CHECK(strstr(body.data, "\"field\":\"p1\"") && strstr(body.data, "448.15") && strstr(body.data, "\"status\":422"));
+  CHECK(http("POST", path, "{\"p1\": 200, \"p2\": 50}") == 422 && strstr(body.data, "\"field\":\"p2\""));
+  CHECK(alive());
+  /* 400: malformed, wrong types, non-finite, unknown or missing keys */
+  static const struct { const char *body, *field; } bad[] = {
+      {"{\"p1\": 200,", "body"}, {"{\"p1\": \"x\", \"p2\": 120}", "p1"}, {"{\"p1\": NaN, \"p2\": 120}", "body"},
+      {"{\"p1\": 1e999, \"p2\": 120}", "p1"}, {"{\"p1\": 200, \"p2\": 120, \"p3\": 1}", "p3"},
+      {"{\"p1\": 200}", "p2"}, {"[200, 120]", "body"}, {"{\"p1\": 200, \"p1\": 201, \"p2\": 1}", "p1"},
+      {"{\"p1\": true, \"p2\": 120}", "p1"}, {"", "body"},
+  };
+  for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+    long st = http("POST", path, bad[i].body);
+    char want[64];
+    snprintf(want, sizeof want, "\"field\":\"%s\"", bad[i].field);
+    if (st != 400 || !strstr(body.data, want)) fprintf(stderr, "  body '%s': %ld %s\n", bad[i].body, st, body.data);
+    CHECK(st == 400 && strstr(body.data, want));
+    CHECK(alive());
+  }
+  /* 413: a body over the limit */
+  char *big = malloc(8192);
+  memset(big, ' ', 8191);
+  big[8191] = '\0';
+  memcpy(big, "{\"p1\": 200, \"p2\": 120}", 22);
+  CHECK(http("POST", path, big) == 413 && strstr(body.data, "\"status\":413"));
+  free(big);
+  CHECK(alive());
+  /* 404: unknown routes and sessions; 405: wrong methods, with Allow */
+  CHECK(http("GET", "/api/nothing", NULL) == 404 && strstr(body.data, "\"status\":404"));
+  CHECK(http("GET", "/api/sessions/0123456789abcdef", NULL) == 404);
+  CHECK(http("GET", "/api/sessions/not-an-id", NULL) == 404);
+  CHECK(http("GET", "/api/sessions/0123456789abcdef/bogus", NULL) == 404);
+  CHECK(http("PUT", "/api/health", NULL) == 405 && strstr(headers.data, "Allow: GET"));
+  CHECK(http("GET", "/api/sessions", NULL) == 405 && strstr(headers.data, "Allow: POST"));
+  snprintf(path, sizeof path, "/api/sessions/%s/reset", id);
+  CHECK(http("GET", path, NULL) == 405);
+  snprintf(path, sizeof path, "/api/sessions/%s", id);
+  CHECK(http("POST", path, "{}") == 405 && strstr(headers.data, "Allow: GET, DELETE"));
+  /* bad session documents */
+  CHECK(http("POST", "/api/sessions", "{\"modules\": 0}") == 400 && strstr(body.data, "\"field\":\"modules\""));
+  CHECK(http("POST", "/api/sessions", "{\"gravity\": 1}") == 400 && strstr(body.data, "\"field\":\"gravity\""));
+  CHECK(http("POST", "/api/sessions", "{\"preset\": \"bogus\"}") == 400 && strstr(body.data, "\"field\":\"preset\""));
+  CHECK(http("POST", "/api/sessions", "{\"params\": {\"stiffness\": {\"k0\": -1}}}") == 400 && strstr(body.data, "k0"));
+  CHECK(http("POST", "/api/sessions", "{\"colour\": 1}") == 400 && strstr(body.data, "\"field\":\"colour\""));
+  CHECK(alive());
+  /* static files: the explicit list only */
+  static const char *const escapes[] = {"/../Makefile", "/%2e%2e/Makefile", "/%2E%2E%2FMakefile", "//etc/passwd",
+                                        "/web/index.html", "/node_modules/uplot/package.json", "/app.js/../../Makefile"};
+  for (size_t i = 0; i < sizeof escapes / sizeof escapes[0]; i++) {
+    long st = http("GET", escapes[i], NULL);
+    if (st != 404) fprintf(stderr, "  %s: %ld\n", escapes[i], st);
+    CHECK(st == 404 && !strstr(body.data, "armsim: a lumped"));
+  }
+  CHECK(alive());
+}
+
+/* SSE: events whose t increases */
+typedef struct {
+  int events;
+  double t[64];
+  Buf raw;
+} Stream;
+
+static size_t on_stream(char *p, size_t sz, size_t n, void *ud) {
+  Stream *s = ud;
+  collect(p, sz, n, &s->raw);
+  char *at;
+  while ((at = strstr(s->raw.data, "\n\n"))) {
+    *at = '\0';
+    if (!strncmp(s->raw.data, "data: ", 6) && s->events < 64) s->t[s->events++] = num(s->raw.data, "t");
+    size_t used = (size_t)(at + 2 - s->raw.data);
+    memmove(s->raw.data, at + 2, s->raw.len - used + 1);
+    s->raw.len -= used;
+  }
+  return sz * n;
+}
+
+static void test_events_stream(void) {
+  char id[17], url[256];
+  CHECK(http("POST", "/api/sessions", NULL) == 201);
+  id_of(id);
+  snprintf(url, sizeof url, "%s/api/sessions/%s/events", base, id);
+  CURL *c = curl_easy_init();
+  Stream s = {0};
+  collect("", 0, 0, &s.raw);
+  curl_easy_setopt(c, CURLOPT_URL, url);
+  curl_easy_setopt(c, CURLOPT_WRITEFUNCTION, on_stream);
+  curl_easy_setopt(c, CURLOPT_WRITEDATA, &s);
+  curl_easy_setopt(c, CURLOPT_TIMEOUT_MS, 700L);
+  curl_easy_perform(c);  /* ends by the timeout */
+  char *ct = NULL;
+  curl_easy_getinfo(c, CURLINFO_CONTENT_TYPE, &ct);
+  CHECK(ct && strstr(ct, "text/event-stream"));
+  curl_easy_cleanup(c);
+  free(s.raw.data);
+  printf("  %d events in 0.7 s\n", s.events);
+  CHECK(s.events >= 10);  /* 30 Hz */
+  for (int i = 1; i < s.events; i++) CHECK(s.t[i] > s.t[i - 1]);
+  CHECK(alive());
+}
+
+static void test_frame_and_trajectory(void) {
+  char id[17], path[160];
+  CHECK(http("POST", "/api/sessions", NULL) == 201);
+  id_of(id);
+  snprintf(path, sizeof path, "/api/sessions/%s/frame.png?width=200&height=150", id);
+  CHECK(http("GET", path, NULL) == 200 && strstr(headers.data, "image/png"));
+  uint8_t *img;
+  int w, h;
+  char err[ARM_ERR_SZ];
+  CHECK(arm_png_decode((uint8_t *)body.data, body.len, &img, &w, &h, err, sizeof err) == 0);
+  CHECK(w == 200 && h == 150);
+  free(img);
+  snprintf(path, sizeof path, "/api/sessions/%s/frame.png", id);
+  CHECK(http("GET", path, NULL) == 200);
+  CHECK(arm_png_decode((uint8_t *)body.data, body.len, &img, &w, &h, err, sizeof err) == 0 && w == 640 && h == 480);
+  free(img);
+  snprintf(path, sizeof path, "/api/sessions/%s/frame.png?width=10", id);
+  CHECK(http("GET", path, NULL) == 422 && strstr(body.data, "\"field\":\"width\""));
+  snprintf(path, sizeof path, "/api/sessions/%s/frame.png?height=99999", id);
+  CHECK(http("GET", path, NULL) == 422 && strstr(body.data, "\"field\":\"height\""));
+  snprintf(path, sizeof path, "/api/sessions/%s/frame.png?width=abc", id);
+  CHECK(http("GET", path, NULL) == 400);
+  usleep(200000);
+  snprintf(path, sizeof path, "/api/sessions/%s/trajectory.csv", id);
+  CHECK(http("GET", path, NULL) == 200 && strstr(headers.data, "text/csv"));
+  CHECK(!strncmp(body.data, "t,s1,s2,s3,theta1,theta2,theta3,sdot1,", 38));
+  int lines = 0;
+  for (const char *c = body.data; *c; c++) lines += *c == '\n';
+  CHECK(lines >= 4);
+}
+
+static void test_sessions_independent_reset_equilibrium_delete(void) {
+  char a[17], b[17], path[128];
+  CHECK(http("POST", "/api/sessions", NULL) == 201);
+  id_of(a);
+  CHECK(http("POST", "/api/sessions", NULL) == 201);
+  id_of(b);
+  snprintf(path, sizeof path, "/api/sessions/%s/pressures", a);
+  CHECK(http("POST", path, "{\"p1\": 400, \"p2\": 110}") == 200);
+  usleep(400000);
+  snprintf(path, sizeof path, "/api/sessions/%s", a);
+  CHECK(http("GET", path, NULL) == 200 && num(body.data, "theta_deg") > 5);
+  snprintf(path, sizeof path, "/api/sessions/%s", b);
+  CHECK(http("GET", path, NULL) == 200 && fabs(num(body.data, "theta_deg")) < 1e-9 && num(body.data, "p1") < 101.4);
+  /* the steady state the API jumps to is KINSOL's */
+  snprintf(path, sizeof path, "/api/sessions/%s/equilibrium", a);
+  CHECK(http("POST", path, NULL) == 200);
+  double theta_api = num(body.data, "theta_deg");
+  ArmParams p;
+  char err[ARM_ERR_SZ];
+  arm_params_preset(&p, "consistent", err, sizeof err);
+  arm_params_resolve(&p, err, sizeof err);
+  ArmModel *m = arm_model_create(&p, err, sizeof err);
+  ArmData *d = arm_data_create(m);
+  double q[6];
+  ArmEquilibrium info;
+  CHECK(arm_equilibrium(m, d, 400, 110, NULL, q, &info, err, sizeof err) == 0);
+  CHECK_NEAR(theta_api, arm_shape(m, q).theta * 180 / M_PI, 1e-6);
+  arm_data_free(d);
+  arm_model_free(m);
+  /* reset: straight at t = 0 */
+  snprintf(path, sizeof path, "/api/sessions/%s/reset", a);
+  CHECK(http("POST", path, NULL) == 200 && num(body.data, "t") < 0.05 && fabs(num(body.data, "theta_deg")) < 1e-9);
+  /* delete: 204, then gone */
+  snprintf(path, sizeof path, "/api/sessions/%s", a);
+  CHECK(http("DELETE", path, NULL) == 204);
+  CHECK(http("GET", path, NULL) == 404);
+  CHECK(http("DELETE", path, NULL) == 404);
+  snprintf(path, sizeof path, "/api/sessions/%s", b);
+  CHECK(http("GET", path, NULL) == 200);
+}
+
+/* a session whose solver fails reports it, reset clears it, the others carry on */
+static void test_solver_fault_isolated(void) {
+  char bad[17], good[17], path[128];
+  CHECK(http("POST", "/api/sessions", "{\"params\": {\"force_gain\": 1000}}") == 201);
+  id_of(bad);
+  CHECK(http("POST", "/api/sessions", NULL) == 201);
+  id_of(good);
+  snprintf(path, sizeof path, "/api/sessions/%s/pressures", bad);
+  CHECK(http("POST", path, "{\"p1\": 448, \"p2\": 101.325}") == 200);
+  snprintf(path, sizeof path, "/api/sessions/%s", bad);
+  int failed = 0;
+  for (int k = 0; k < 40 && !failed; k++) {
+    usleep(50000);
+    CHECK(http("GET", path, NULL) == 200);
+    failed = strstr(body.data, "\"status\":\"error\"") != NULL;
+  }
+  CHECK(failed);
+  CHECK(strstr(body.data, "\"last_error\":\"") != NULL);
+  snprintf(path, sizeof path, "/api/sessions/%s", good);
+  double t0 = (http("GET", path, NULL), num(body.data, "t"));
+  usleep(200000);
+  CHECK(http("GET", path, NULL) == 200 && num(body.data, "t") > t0 + 0.1 && strstr(body.data, "\"status\":\"ok\""));
+  memcpy(live_id, good, sizeof live_id);
+  snprintf(path, sizeof path, "/api/sessions/%s/reset", bad);
+  CHECK(http("POST", path, NULL) == 200 && strstr(body.data, "\"status\":\"ok\"") && strstr(body.data, "\"last_error\":null"));
+  CHECK(alive());
+}
+
+static void test_session_limit_503(void) {
+  /* the server holds at most 10; earlier tests made some */
+  int created = 0;
+  long st = 0;
+  for (int k = 0; k < 12; k++) {
+    st = http("POST", "/api/sessions", NULL);
+    if (st == 201) created++;
+    else break;
+  }
+  CHECK(st == 503 && strstr(body.data, "--max-sessions"));
+  CHECK(alive());
+}
+
+static void test_sigterm_stops_cleanly(void) {
+  /* with a stream open: SIGTERM ends the stream and the process exits 0 */
+  CHECK(server_pid > 0);
+  CHECK(live_id[0]);
+  char url[256];
+  snprintf(url, sizeof url, "%s/api/sessions/%s/events", base, live_id);
+  double t0 = (double)time(NULL);
+  pid_t reader = fork();
+  if (reader == 0) {
+    CURL *c = curl_easy_init();
+    Stream s = {0};
+    collect("", 0, 0, &s.raw);
+    curl_easy_setopt(c, CURLOPT_URL, url);
+    curl_easy_setopt(c, CURLOPT_WRITEFUNCTION, on_stream);
+    curl_easy_setopt(c, CURLOPT_WRITEDATA, &s);
+    curl_easy_setopt(c, CURLOPT_TIMEOUT_MS, 20000L);
+    curl_easy_perform(c);
+    _exit(s.events > 0 ? 0 : 1);
+  }
+  usleep(400000);
+  kill(server_pid, SIGTERM);
+  int wst = 0;
+  for (int k = 0; k < 100; k++) {
+    if (waitpid(server_pid, &wst, WNOHANG) == server_pid) break;
+    usleep(50000);
+  }
+  CHECK(WIFEXITED(wst) && WEXITSTATUS(wst) == 0);
+  server_pid = 0;
+  int rst = 0;
+  waitpid(reader, &rst, 0);
+  CHECK(WIFEXITED(rst) && WEXITSTATUS(rst) == 0);  /* it had events, then its stream ended */
+  CHECK((double)time(NULL) - t0 < 15);             /* by the shutdown, not its own timeout */
+  curl_easy_cleanup(curl);
+  curl_global_cleanup();
+  free(body.data);
+  free(headers.data);
+  body.data = headers.data = NULL;
+}
+
+const TestCase server_tests[] = {
+    {"server: starts on an ephemeral port, read-only routes", test_start_and_read_only_routes},
+    {"server: session state advances in real time", test_session_state_and_time},
+    {"server: pressures, and every error status", test_pressures_and_every_error_status},
+    {"server: event stream delivers increasing t", test_events_stream},
+    {"server: frame.png sizes, trajectory.csv", test_frame_and_trajectory},
+    {"server: independent sessions, reset, equilibrium, delete", test_sessions_independent_reset_equilibrium_delete},
+    {"server: a failing solver stays in its session", test_solver_fault_isolated},
+    {"server: 503 past --max-sessions", test_session_limit_503},
+    {"server: SIGTERM shuts down cleanly", test_sigterm_stops_cleanly},
+    {NULL, NULL},
+};
