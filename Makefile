@@ -109,8 +109,8 @@ test: deps $(BUILD)/armsim $(BUILD)/test_armsim
 run: deps $(BUILD)/armsim
 	$(BUILD)/armsim serve --port $(PORT)
 
-bench: deps $(BUILD)/bench
-	$(BUILD)/bench
+bench: deps $(BUILD)/bench $(BUILD)/armsim
+	$(BUILD)/bench --armsim $(BUILD)/armsim
 
 # rewrite tests/golden/*.png from the current renderer (after an intended change)
 golden: deps $(BUILD)/test_armsim

@@ -4,6 +4,7 @@
 #include <limits.h>
 #include <libgen.h>
 #include <signal.h>
+#include <sys/resource.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
@@ -73,6 +74,12 @@ int cmd_serve(const CliCommand *cmd, int argc, char **argv) {
   pthread_sigmask(SIG_BLOCK, &sigs, NULL);
   signal(SIGPIPE, SIG_IGN);
 
+  /* one descriptor per connection: allow what --max-connections promises */
+  struct rlimit rl;
+  if (getrlimit(RLIMIT_NOFILE, &rl) == 0 && rl.rlim_cur < (rlim_t)cfg.max_connections + 64) {
+    rl.rlim_cur = rl.rlim_max < (rlim_t)cfg.max_connections + 64 ? rl.rlim_max : (rlim_t)cfg.max_connections + 64;
+    setrlimit(RLIMIT_NOFILE, &rl);
+  }
   char err[ARM_ERR_SZ];
   ArmServer *srv = arm_server_start(&cfg, err, sizeof err);
   if (!srv) {

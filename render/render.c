@@ -71,7 +71,7 @@ static void legend(ArmRenderer *r, const ArmModel *m, double p1, double p2, int 
     int y = y0 + (int)lround((1.0 - (press[a] - lo) / (hi - lo)) * (y1 - y0 - 1));
     fill(r->rgba, w, h, x0 - 3, y, x1 + 3, y + 1 + h / 240, INK);
     if (labels && r->font) {
-      char s[8];
+      char s[16];
       snprintf(s, sizeof s, "%d", a + 1);
       arm_font_draw(r->font, r->rgba, w, h, x1 + 5, y + arm_font_ascent(r->font) / 2, s, INK);
     }

@@ -8,6 +8,10 @@
 #include <time.h>
 #include <unistd.h>
 
+#include <curl/curl.h>
+#include <signal.h>
+#include <sys/resource.h>
+
 #include "model/model.h"
 #include "render/png.h"
 #include "render/render.h"
@@ -146,16 +150,204 @@ static void bench_render(void) {
   arm_model_free(bench_model);
 }
 
+/* --- the server, over loopback: wrk for requests/s, libcurl for event streams --- */
+
+static pid_t serve(const char *armsim, char *base, size_t base_sz) {
+  int fds[2];
+  if (pipe(fds)) return -1;
+  pid_t pid = fork();
+  if (pid == 0) {
+    dup2(fds[1], 1);
+    close(fds[0]);
+    execl(armsim, armsim, "serve", "--port", "0", "--quiet", "--max-sessions", "1000",
+          "--max-connections", "4000", "--rate", "30", (char *)NULL);
+    _exit(127);
+  }
+  close(fds[1]);
+  FILE *f = fdopen(fds[0], "r");
+  char line[256] = "";
+  if (!fgets(line, sizeof line, f) || sscanf(line, "listening on %255s", line) != 1) line[0] = '\0';
+  fclose(f);
+  snprintf(base, base_sz, "%s", line);
+  size_t n = strlen(base);
+  if (n && base[n - 1] == '/') base[n - 1] = '\0';
+  return pid;
+}
+
+typedef struct { char *data; size_t len; } Text;
+static size_t keep(char *p, size_t sz, size_t n, void *ud) {
+  Text *t = ud;
+  t->data = realloc(t->data, t->len + sz * n + 1);
+  memcpy(t->data + t->len, p, sz * n);
+  t->len += sz * n;
+  t->data[t->len] = '\0';
+  return sz * n;
+}
+
+static int new_session(const char *base, char *id) {
+  char url[256];
+  snprintf(url, sizeof url, "%s/api/sessions", base);
+  CURL *c = curl_easy_init();
+  Text t = {0};
+  curl_easy_setopt(c, CURLOPT_URL, url);
+  curl_easy_setopt(c, CURLOPT_POST, 1L);
+  curl_easy_setopt(c, CURLOPT_POSTFIELDS, "");
+  curl_easy_setopt(c, CURLOPT_WRITEFUNCTION, keep);
+  curl_easy_setopt(c, CURLOPT_WRITEDATA, &t);
+  int ok = curl_easy_perform(c) == CURLE_OK && t.data && strstr(t.data, "\"id\":\"");
+  if (ok) {
+    memcpy(id, strstr(t.data, "\"id\":\"") + 6, 16);
+    id[16] = '\0';
+  }
+  free(t.data);
+  curl_easy_cleanup(c);
+  return ok ? 0 : -1;
+}
+
+static double wrk(const char *url, int threads, int conns, int secs) {
+  char cmd[512];
+  snprintf(cmd, sizeof cmd, "wrk -t%d -c%d -d%ds '%s' 2>&1", threads, conns, secs, url);
+  FILE *p = popen(cmd, "r");
+  if (!p) return -1;
+  char line[256];
+  double rps = -1;
+  while (fgets(line, sizeof line, p)) {
+    if (sscanf(line, "Requests/sec: %lf", &rps) == 1) continue;
+    if (strstr(line, "Non-2xx")) fprintf(stderr, "bench: %s", line);
+  }
+  pclose(p);
+  return rps;
+}
+
+/* one stream per session, as one browser tab each; a stream misses a tick when its seq
+ * jumps by more than one, or when it gets fewer events than the ticks that passed */
+typedef struct { long last_seq, events, gaps; Text buf; } Sse;
+static size_t on_sse(char *p, size_t sz, size_t n, void *ud) {
+  Sse *s = ud;
+  keep(p, sz, n, &s->buf);
+  char *at;
+  while ((at = strstr(s->buf.data, "\n\n"))) {
+    *at = '\0';
+    const char *q = strstr(s->buf.data, "\"seq\":");
+    if (!strncmp(s->buf.data, "data: ", 6) && q) {
+      long seq = atol(q + 6);
+      if (s->last_seq && seq != s->last_seq + 1) s->gaps++;
+      s->last_seq = seq;
+      s->events++;
+    }
+    size_t used = (size_t)(at + 2 - s->buf.data);
+    memmove(s->buf.data, at + 2, s->buf.len - used + 1);
+    s->buf.len -= used;
+  }
+  return sz * n;
+}
+
+static int sse_hold(const char *base, int n, double secs, double *worst_rate) {
+  CURLM *multi = curl_multi_init();
+  CURL **h = calloc((size_t)n, sizeof *h);
+  Sse *st = calloc((size_t)n, sizeof *st);
+  for (int i = 0; i < n; i++) {
+    char id[17], url[256];
+    if (new_session(base, id)) { fprintf(stderr, "bench: no session %d\n", i); n = i; break; }
+    snprintf(url, sizeof url, "%s/api/sessions/%s/events", base, id);
+    h[i] = curl_easy_init();
+    curl_easy_setopt(h[i], CURLOPT_URL, url);
+    curl_easy_setopt(h[i], CURLOPT_WRITEFUNCTION, on_sse);
+    curl_easy_setopt(h[i], CURLOPT_WRITEDATA, &st[i]);
+    curl_multi_add_handle(multi, h[i]);
+  }
+  /* warm up 1 s (connections open, first events), then count */
+  double t0 = now_s(), counted_from = 0;
+  long base_events[4096] = {0}, base_gaps[4096] = {0};
+  int running = 1, counting = 0;
+  while (running && now_s() - t0 < secs + 1) {
+    curl_multi_perform(multi, &running);
+    curl_multi_poll(multi, NULL, 0, 50, NULL);
+    if (!counting && now_s() - t0 >= 1) {
+      counting = 1;
+      counted_from = now_s();
+      for (int i = 0; i < n && i < 4096; i++) { base_events[i] = st[i].events; base_gaps[i] = st[i].gaps; }
+    }
+  }
+  double span = now_s() - counted_from;
+  long gaps = 0;
+  *worst_rate = 1e9;
+  for (int i = 0; i < n; i++) {
+    double rate = (st[i].events - base_events[i]) / span;
+    if (rate < *worst_rate) *worst_rate = rate;
+    gaps += st[i].gaps - base_gaps[i];
+    curl_multi_remove_handle(multi, h[i]);
+    curl_easy_cleanup(h[i]);
+    free(st[i].buf.data);
+  }
+  free(h);
+  free(st);
+  curl_multi_cleanup(multi);
+  return (int)gaps;
+}
+
+static void bench_server(const char *armsim) {
+  if (system("command -v wrk >/dev/null 2>&1") != 0) {
+    printf("== server: wrk is not installed (make deps)\n");
+    return;
+  }
+  curl_global_init(CURL_GLOBAL_DEFAULT);
+  char base[256], id[17], url[320];
+  pid_t pid = serve(armsim, base, sizeof base);
+  if (pid < 0 || !base[0] || new_session(base, id)) {
+    printf("== server: did not start\n");
+    return;
+  }
+  printf("== server: loopback, wrk and the server on the same 2 cores, 30 Hz ticks\n");
+  snprintf(url, sizeof url, "%s/api/sessions/%s", base, id);
+  printf("GET state                        %8.0f requests/s (wrk -t2 -c64 -d5s)\n", wrk(url, 2, 64, 5));
+  snprintf(url, sizeof url, "%s/api/sessions/%s/frame.png?width=640&height=480", base, id);
+  printf("GET frame.png 640x480            %8.0f frames/s   (wrk -t2 -c8 -d5s)\n", wrk(url, 2, 8, 5));
+  kill(pid, SIGTERM);
+  waitpid(pid, NULL, 0);
+  /* streams: the most that hold 30 events/s each with no gap */
+  static const int counts[] = {100, 200, 300, 400, 600};
+  for (size_t k = 0; k < sizeof counts / sizeof counts[0]; k++) {
+    pid = serve(armsim, base, sizeof base);
+    double worst;
+    int gaps = sse_hold(base, counts[k], 5.0, &worst);
+    kill(pid, SIGTERM);
+    waitpid(pid, NULL, 0);
+    int held = gaps == 0 && worst >= 29.0;
+    printf("SSE %4d streams (1 session each)  slowest %5.1f events/s, %d missed ticks: %s\n",
+           counts[k], worst, gaps, held ? "held" : "not held");
+    if (!held) break;
+  }
+  curl_global_cleanup();
+}
+
 int main(int argc, char **argv) {
   setvbuf(stdout, NULL, _IOLBF, 0);
+  /* hundreds of streams need hundreds of descriptors (the server raises its own) */
+  struct rlimit rl;
+  if (getrlimit(RLIMIT_NOFILE, &rl) == 0) {
+    rl.rlim_cur = rl.rlim_max;
+    setrlimit(RLIMIT_NOFILE, &rl);
+  }
   printf("== model: 10 s step response, 206.841/103.421 kPa, gravity on, rtol 1e-6 "
          "(best of several runs)\n");
   const int ns[] = {3, 10, 30, 100};
+  const char *armsim = "build/armsim";
+  if (argc > 2 && !strcmp(argv[1], "--armsim")) {
+    armsim = argv[2];
+    argc -= 2;
+    argv += 2;
+  }
+  if (argc > 1 && !strcmp(argv[1], "server")) {
+    bench_server(armsim);
+    return 0;
+  }
   if (argc > 1) { /* one N from the command line */
     bench_step_response(atoi(argv[1]));
     return 0;
   }
   for (int i = 0; i < 4; i++) bench_step_response(ns[i]);
   bench_render();
+  bench_server(armsim);
   return 0;
 }
