@@ -14,8 +14,8 @@ const check = (ok, what) => {
   if (!ok) failures++;
 };
 
-function startServer() {
-  const proc = spawn(armsim, ['serve', '--port', '0', '--quiet'], { stdio: ['ignore', 'pipe', 'inherit'] });
+function startServer(port = '0') {
+  const proc = spawn(armsim, ['serve', '--port', port, '--quiet'], { stdio: ['ignore', 'pipe', 'inherit'] });
   return new Promise((resolve, reject) => {
     const rl = createInterface({ input: proc.stdout });
     rl.once('line', (line) => {
@@ -35,7 +35,7 @@ const canvasHash = (page) => page.$eval('[data-testid=arm-canvas]', (c) => {
 });
 const number = async (page, id) => parseFloat((await page.textContent(`[data-testid=${id}]`)).replace(/[^0-9.eE+-]/g, ''));
 
-const { proc, url } = await startServer();
+let { proc, url } = await startServer();
 const browser = await chromium.launch({ executablePath: CHROMIUM, args: ['--headless', '--no-sandbox', '--disable-gpu'] });
 try {
   const page = await browser.newPage({ viewport: { width: 1280, height: 900 } });
@@ -79,6 +79,19 @@ try {
   mkdirSync('build', { recursive: true });
   await page.click('#tab-canvas');
   await page.screenshot({ path: 'build/page.png', fullPage: true });
+
+  // the server goes away: "connection lost"; it comes back on the same port: live again,
+  // in a new session (the old one died with the server)
+  const port = new URL(url).port;
+  const down = new Promise((r) => proc.once('exit', r));
+  proc.kill('SIGTERM');
+  await down;
+  await page.waitForFunction(() => /connection lost/.test(document.getElementById('status').textContent), null, { timeout: 10000 });
+  check(true, 'shows "connection lost" when the server stops');
+  ({ proc } = await startServer(port));
+  await page.waitForFunction(() => document.getElementById('status').textContent === 'live', null, { timeout: 15000 });
+  await page.waitForFunction(() => parseFloat(document.querySelector('[data-testid=t]').textContent) > 0.2, null, { timeout: 10000 });
+  check(true, 'reconnects to a restarted server and streams again');
   check(errors.length === 0, `no page errors${errors.length ? ': ' + errors.join('; ') : ''}`);
 } catch (e) {
   check(false, String(e));
