@@ -240,3 +240,28 @@ int cli_output_commit(const CliCommand *cmd, CliOutput *o) {
   o->buf = NULL;
   return rc;
 }
+
+ArmModel *cli_start(const CliCommand *cmd, int argc, char **argv, CliArgs *a,
+                    const char *formats, const char **fmt, int *rc) {
+  int r = cli_parse(cmd, argc, argv, a);
+  *rc = r > 0 ? EXIT_OK : EXIT_USAGE;
+  if (r) return NULL;
+  if (formats) {
+    const char *f = cli_get(a, "format");
+    size_t def_len = strcspn(formats, "|");
+    int ok = !f;
+    for (const char *c = formats; f && *c;) {
+      size_t len = strcspn(c, "|");
+      if (len == strlen(f) && !strncmp(c, f, len)) ok = 1;
+      c += len + (c[len] == '|');
+    }
+    if (!ok) {
+      cli_error(cmd, "--format: '%s' is not one of %s", f, formats);
+      return NULL;
+    }
+    static char def[16];
+    snprintf(def, sizeof def, "%.*s", (int)(def_len < 15 ? def_len : 15), formats);
+    *fmt = f ? f : def;
+  }
+  return cli_model(cmd, a);
+}

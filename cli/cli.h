@@ -52,6 +52,12 @@ int cli_list(const CliCommand *cmd, const CliArgs *a, const char *name, int n, d
  * model. Returns NULL after printing the reason. */
 ArmModel *cli_model(const CliCommand *cmd, const CliArgs *a);
 
+/* The start of most commands: parse argv, check --format against `formats` ("a|b", the
+ * first is the default; NULL for commands without one) and resolve the model. Returns
+ * the model, or NULL with *rc the exit code (EXIT_OK after --help). */
+ArmModel *cli_start(const CliCommand *cmd, int argc, char **argv, CliArgs *a,
+                    const char *formats, const char **fmt, int *rc);
+
 /* Output that appears whole or not at all: stdout, or FILE written to a temporary
  * name and renamed on success. */
 typedef struct CliOutput {

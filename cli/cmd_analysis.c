@@ -10,18 +10,6 @@
 
 #define DEG (180.0 / M_PI)
 
-static int check_format(const CliCommand *cmd, const CliArgs *a, const char *allowed,
-                        const char *def, const char **fmt) {
-  const char *f = cli_get(a, "format");
-  *fmt = f ? f : def;
-  char list[64];
-  snprintf(list, sizeof list, "%s", allowed);
-  for (char *t = strtok(list, "|"); t; t = strtok(NULL, "|"))
-    if (!strcmp(t, *fmt)) return 0;
-  cli_error(cmd, "--format: '%s' is not one of %s", *fmt, allowed);
-  return -1;
-}
-
 static int load_data(const CliCommand *cmd, const CliArgs *a, ArmDataset *ds) {
   char err[ARM_ERR_SZ];
   const char *path = cli_get(a, "data");
@@ -50,12 +38,11 @@ static void print_rms(FILE *f, const char *label, const ArmDataset *ds, const do
 
 int cmd_validate(const CliCommand *cmd, int argc, char **argv) {
   CliArgs a;
-  int r = cli_parse(cmd, argc, argv, &a), rc = EXIT_USAGE;
-  if (r) return r > 0 ? EXIT_OK : EXIT_USAGE;
   const char *fmt;
-  if (check_format(cmd, &a, "text|json", "text", &fmt)) return EXIT_USAGE;
-  ArmModel *m = cli_model(cmd, &a);
-  if (!m) return EXIT_USAGE;
+  int rc;
+  ArmModel *m = cli_start(cmd, argc, argv, &a, "text|json", &fmt, &rc);
+  if (!m) return rc;
+  rc = EXIT_USAGE;
   ArmDataset ds = {0};
   double *s = NULL, *th = NULL;
   char err[ARM_ERR_SZ];
@@ -110,10 +97,10 @@ static void print_fit(FILE *f, const ArmFit *fit) {
 
 int cmd_calibrate(const CliCommand *cmd, int argc, char **argv) {
   CliArgs a;
-  int r = cli_parse(cmd, argc, argv, &a), rc = EXIT_USAGE;
-  if (r) return r > 0 ? EXIT_OK : EXIT_USAGE;
-  ArmModel *m = cli_model(cmd, &a);
-  if (!m) return EXIT_USAGE;
+  int rc;
+  ArmModel *m = cli_start(cmd, argc, argv, &a, NULL, NULL, &rc);
+  if (!m) return rc;
+  rc = EXIT_USAGE;
   ArmDataset ds = {0};
   double *buf = NULL;
   int *use = NULL;
@@ -184,12 +171,11 @@ done:
 
 int cmd_inverse(const CliCommand *cmd, int argc, char **argv) {
   CliArgs a;
-  int r = cli_parse(cmd, argc, argv, &a), rc = EXIT_USAGE;
-  if (r) return r > 0 ? EXIT_OK : EXIT_USAGE;
   const char *fmt;
-  if (check_format(cmd, &a, "text|json", "text", &fmt)) return EXIT_USAGE;
-  ArmModel *m = cli_model(cmd, &a);
-  if (!m) return EXIT_USAGE;
+  int rc;
+  ArmModel *m = cli_start(cmd, argc, argv, &a, "text|json", &fmt, &rc);
+  if (!m) return rc;
+  rc = EXIT_USAGE;
   ArmData *d = arm_data_create(m);
   double s_t, th_t, p1, p2, q[2 * ARM_MAX_MODULES];
   char err[ARM_ERR_SZ];
@@ -228,12 +214,11 @@ done:
 
 int cmd_modes(const CliCommand *cmd, int argc, char **argv) {
   CliArgs a;
-  int r = cli_parse(cmd, argc, argv, &a), rc = EXIT_USAGE;
-  if (r) return r > 0 ? EXIT_OK : EXIT_USAGE;
   const char *fmt;
-  if (check_format(cmd, &a, "text|json", "text", &fmt)) return EXIT_USAGE;
-  ArmModel *m = cli_model(cmd, &a);
-  if (!m) return EXIT_USAGE;
+  int rc;
+  ArmModel *m = cli_start(cmd, argc, argv, &a, "text|json", &fmt, &rc);
+  if (!m) return rc;
+  rc = EXIT_USAGE;
   ArmData *d = arm_data_create(m);
   ArmMode *modes = malloc(sizeof *modes * 2 * (size_t)m->nq);
   double p1, p2, q[2 * ARM_MAX_MODULES];
@@ -275,12 +260,11 @@ done:
 
 int cmd_sweep(const CliCommand *cmd, int argc, char **argv) {
   CliArgs a;
-  int r = cli_parse(cmd, argc, argv, &a), rc = EXIT_USAGE;
-  if (r) return r > 0 ? EXIT_OK : EXIT_USAGE;
   const char *fmt;
-  if (check_format(cmd, &a, "csv|json", "csv", &fmt)) return EXIT_USAGE;
-  ArmModel *m = cli_model(cmd, &a);
-  if (!m) return EXIT_USAGE;
+  int rc;
+  ArmModel *m = cli_start(cmd, argc, argv, &a, "csv|json", &fmt, &rc);
+  if (!m) return rc;
+  rc = EXIT_USAGE;
   ArmData *d = arm_data_create(m);
   double grid, *rows = NULL;
   char err[ARM_ERR_SZ];
@@ -292,31 +276,11 @@ int cmd_sweep(const CliCommand *cmd, int argc, char **argv) {
   }
   const int G = (int)grid;
   rows = malloc(sizeof(double) * 6 * (size_t)G * G);
-  double q[2 * ARM_MAX_MODULES], prev[2 * ARM_MAX_MODULES];
-  int have_prev = 0;
-  const ArmParams *p = &m->par;
-  for (int i = 0; i < G; i++)
-    for (int jj = 0; jj < G; jj++) {
-      int j = i % 2 ? G - 1 - jj : jj;  /* serpentine, so each solve warm-starts the next */
-      double p1 = p->p_min + (p->p_max - p->p_min) * i / (G - 1);
-      double p2 = p->p_min + (p->p_max - p->p_min) * j / (G - 1);
-      ArmEquilibrium info;
-      if (arm_equilibrium(m, d, p1, p2, have_prev ? prev : NULL, q, &info, err, sizeof err)) {
-        cli_error(cmd, "p1 = %g, p2 = %g kPa: %s", p1, p2, err);
-        rc = EXIT_SOLVER;
-        goto done;
-      }
-      memcpy(prev, q, sizeof(double) * (size_t)m->nq);
-      have_prev = 1;
-      ArmShape sh = arm_shape(m, q);
-      double *row = rows + 6 * ((size_t)i * G + j);
-      row[0] = p1;
-      row[1] = p2;
-      row[2] = sh.s;
-      row[3] = sh.theta * DEG;
-      row[4] = sh.tip[0];
-      row[5] = sh.tip[1];
-    }
+  if (arm_sweep(m, d, G, rows, err, sizeof err)) {
+    cli_error(cmd, "%s", err);
+    rc = EXIT_SOLVER;
+    goto done;
+  }
   static const char *const cols[6] = {"p1", "p2", "s", "theta_deg", "tip_x", "tip_z"};
   FILE *f = cli_output_begin(&out, cli_get(&a, "out"));
   if (!strcmp(fmt, "json")) {

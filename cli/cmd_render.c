@@ -301,33 +301,28 @@ static int plot_sweep(const CliCommand *cmd, const CliArgs *a, ArmModel *m, cons
   }
   const int G = (int)grid;
   ArmData *d = arm_data_create(m);
-  double *xz = malloc(sizeof(double) * 2 * (size_t)G * G), q[2 * ARM_MAX_MODULES];
-  int rc = EXIT_OK, have = 0;
+  double *rows = malloc(sizeof(double) * 6 * (size_t)G * G);
+  double *tip = malloc(sizeof(double) * 2 * (size_t)G * G);
+  int rc = EXIT_OK;
   const ArmParams *p = &m->par;
-  for (int i = 0; i < G && rc == EXIT_OK; i++)
-    for (int jj = 0; jj < G; jj++) {
-      int j = i % 2 ? G - 1 - jj : jj;
-      double p1 = p->p_min + (p->p_max - p->p_min) * i / (G - 1);
-      double p2 = p->p_min + (p->p_max - p->p_min) * j / (G - 1);
-      ArmEquilibrium info;
-      if (arm_equilibrium(m, d, p1, p2, have ? q : NULL, q, &info, err, sizeof err)) {
-        cli_error(cmd, "p1 = %g, p2 = %g kPa: %s", p1, p2, err);
-        rc = EXIT_SOLVER;
-        break;
-      }
-      have = 1;
-      ArmShape sh = arm_shape(m, q);
-      xz[2 * (i * G + j)] = sh.tip[0];
-      xz[2 * (i * G + j) + 1] = sh.tip[1];
-    }
-  char title[128];
-  snprintf(title, sizeof title, "reachable tip positions, %s, %d modules, gravity %s",
-           p->preset, m->n, p->gravity > 0 ? "on" : "off");
-  if (rc == EXIT_OK && arm_plot_workspace(out, title, xz, G, p->p_min, p->p_max, err, sizeof err)) {
+  if (arm_sweep(m, d, G, rows, err, sizeof err)) {
     cli_error(cmd, "%s", err);
-    rc = EXIT_USAGE;
+    rc = EXIT_SOLVER;
+  } else {
+    for (int k = 0; k < G * G; k++) {
+      tip[2 * k] = rows[6 * k + 4];
+      tip[2 * k + 1] = rows[6 * k + 5];
+    }
+    char title[128];
+    snprintf(title, sizeof title, "reachable tip positions, %s, %d modules, gravity %s",
+             p->preset, m->n, p->gravity > 0 ? "on" : "off");
+    if (arm_plot_workspace(out, title, tip, G, p->p_min, p->p_max, err, sizeof err)) {
+      cli_error(cmd, "%s", err);
+      rc = EXIT_USAGE;
+    }
   }
-  free(xz);
+  free(tip);
+  free(rows);
   arm_data_free(d);
   return rc;
 }

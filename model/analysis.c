@@ -91,6 +91,36 @@ int arm_inverse(const ArmModel *m, ArmData *d, double s_target, double theta_tar
   return fabs(reached->s - s_target) < 1e-6 && fabs(reached->theta - theta_target) < 1e-5 ? 0 : 1;
 }
 
+/* --- workspace --- */
+
+int arm_sweep(const ArmModel *m, ArmData *d, int G, double *rows, char *err, int err_sz) {
+  const ArmParams *p = &m->par;
+  double q[2 * ARM_MAX_MODULES], prev[2 * ARM_MAX_MODULES];
+  int have_prev = 0;
+  if (G < 2) return ERR("sweep: grid %d is below 2", G);
+  for (int i = 0; i < G; i++)
+    for (int jj = 0; jj < G; jj++) {
+      int j = i % 2 ? G - 1 - jj : jj;  /* serpentine, so each solve warm-starts the next */
+      double p1 = p->p_min + (p->p_max - p->p_min) * i / (G - 1);
+      double p2 = p->p_min + (p->p_max - p->p_min) * j / (G - 1);
+      ArmEquilibrium info;
+      char why[ARM_ERR_SZ];
+      if (arm_equilibrium(m, d, p1, p2, have_prev ? prev : NULL, q, &info, why, sizeof why))
+        return ERR("p1 = %g, p2 = %g kPa: %s", p1, p2, why);
+      memcpy(prev, q, sizeof(double) * (size_t)m->nq);
+      have_prev = 1;
+      ArmShape sh = arm_shape(m, q);
+      double *row = rows + 6 * ((size_t)i * G + j);
+      row[0] = p1;
+      row[1] = p2;
+      row[2] = sh.s;
+      row[3] = sh.theta * (180.0 / M_PI);
+      row[4] = sh.tip[0];
+      row[5] = sh.tip[1];
+    }
+  return 0;
+}
+
 /* --- modes --- */
 
 static int cmp_mode(const void *a, const void *b) {

@@ -86,6 +86,13 @@ int arm_calibrate(ArmParams *p, const char *keys, const ArmDataset *ds, const in
 int arm_inverse(const ArmModel *m, ArmData *d, double s_target, double theta_target,
                 double *p1, double *p2, double *q, ArmShape *reached, char *err, int err_sz);
 
+/* --- workspace --- */
+
+/* Steady states over a G x G grid of (p1, p2) spanning [p_min, p_max], each solve
+ * warm-started from its neighbour. rows (6 G^2): p1, p2 (kPa), s (m), theta (deg),
+ * tip_x, tip_z (m), row i G + j for p1 index i, p2 index j. -1 with err on a failure. */
+int arm_sweep(const ArmModel *m, ArmData *d, int grid, double *rows, char *err, int err_sz);
+
 /* --- modes --- */
 
 typedef struct ArmMode {

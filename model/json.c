@@ -103,21 +103,8 @@ done:
 }
 
 int arm_params_load_file(ArmParams *p, const char *path, char *err, int err_sz) {
-  FILE *f = fopen(path, "rb");
-  if (!f) return ERR("params: cannot open '%s'", path);
-  char *buf = NULL;
-  long n = -1;
-  if (fseek(f, 0, SEEK_END) == 0) n = ftell(f);
-  if (n < 0 || n > (1 << 20) || fseek(f, 0, SEEK_SET) != 0) {
-    fclose(f);
-    return ERR("params: '%s' is not a readable file under 1 MiB", path);
-  }
-  buf = malloc((size_t)n + 1);
-  size_t got = buf ? fread(buf, 1, (size_t)n, f) : 0;
-  fclose(f);
-  if (!buf || got != (size_t)n) { free(buf); return ERR("params: cannot read '%s'", path); }
-  buf[n] = '\0';
-  if (strlen(buf) != (size_t)n) { free(buf); return ERR("params: '%s' contains a NUL byte", path); }
+  char *buf = arm_read_text_file("params", path, 1 << 20, err, err_sz);
+  if (!buf) return -1;
   char inner[ARM_ERR_SZ];
   int rc = arm_params_apply_json(p, buf, 1, inner, sizeof inner);
   if (rc) snprintf(err, (size_t)err_sz, "%s: %s", path, inner);

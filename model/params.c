@@ -29,6 +29,37 @@ const char *arm_kinematics_name(ArmKinematics k) { return k == ARM_KIN_PAPER ? "
 const char *arm_actuation_name(ArmActuation a) { return a == ARM_ACT_PAPER ? "paper" : "work"; }
 const char *arm_rotation_name(ArmRotation r) { return r == ARM_ROT_PAPER ? "paper" : "abs"; }
 
+char *arm_read_text_file(const char *what, const char *path, long max_bytes, char *err,
+                         int err_sz) {
+  FILE *f = fopen(path, "rb");
+  if (!f) {
+    ERR("%s: cannot open '%s'", what, path);
+    return NULL;
+  }
+  long n = -1;
+  if (fseek(f, 0, SEEK_END) == 0) n = ftell(f);
+  if (n < 0 || n > max_bytes || fseek(f, 0, SEEK_SET) != 0) {
+    fclose(f);
+    ERR("%s: '%s' is not a readable file of at most %ld bytes", what, path, max_bytes);
+    return NULL;
+  }
+  char *buf = malloc((size_t)n + 1);
+  size_t got = buf ? fread(buf, 1, (size_t)n, f) : 0;
+  fclose(f);
+  if (!buf || got != (size_t)n) {
+    free(buf);
+    ERR("%s: cannot read '%s'", what, path);
+    return NULL;
+  }
+  buf[n] = '\0';
+  if (strlen(buf) != (size_t)n) {
+    free(buf);
+    ERR("%s: '%s' contains a NUL byte", what, path);
+    return NULL;
+  }
+  return buf;
+}
+
 int arm_parse_double(const char *text, double *out) {
   if (!text || !*text) return -1;
   char *end;

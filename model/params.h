@@ -67,6 +67,12 @@ const char *arm_kinematics_name(ArmKinematics k);
 const char *arm_actuation_name(ArmActuation a);
 const char *arm_rotation_name(ArmRotation r);
 
+/* Read a whole text file (at most max_bytes) into a malloc'd NUL-terminated buffer.
+ * NULL with "WHAT: ..." in err if it cannot be opened or read, is larger, or holds a NUL
+ * byte. */
+char *arm_read_text_file(const char *what, const char *path, long max_bytes, char *err,
+                         int err_sz);
+
 /* Strict number parsing used by every text input: the whole string, finite. */
 int arm_parse_double(const char *text, double *out);
 int arm_parse_int(const char *text, int *out);

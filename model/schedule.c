@@ -15,6 +15,23 @@ static char *trim(char *s) {
   return s;
 }
 
+char *arm_csv_next_line(const char **text, char *line, size_t line_sz, int *too_long) {
+  const char *c = *text;
+  *too_long = 0;
+  if (!*c) return NULL;
+  const char *nl = strchr(c, '\n');
+  size_t len = nl ? (size_t)(nl - c) : strlen(c);
+  *text = c + len + (nl ? 1 : 0);
+  if (len >= line_sz) {
+    *too_long = 1;
+    len = 0;
+  }
+  memcpy(line, c, len);
+  line[len] = '\0';
+  char *s = trim(line);
+  return *s == '#' ? s + strlen(s) : s;
+}
+
 /* split a line into exactly n comma-separated fields; -1 on another count */
 int arm_csv_fields(char *line, char **fields, int n) {
   int k = 0;
@@ -38,16 +55,12 @@ int arm_schedule_parse(const char *text, const ArmModel *m, ArmSchedule *out, ch
   int cap = 0, lineno = 0, rc = -1;
   const char *c = text;
   char line[1024];
-  while (*c) {
-    const char *nl = strchr(c, '\n');
-    size_t len = nl ? (size_t)(nl - c) : strlen(c);
+  char *s;
+  int too_long;
+  while ((s = arm_csv_next_line(&c, line, sizeof line, &too_long))) {
     lineno++;
-    if (len >= sizeof line) { ERR("schedule line %d: longer than %zu characters", lineno, sizeof line - 1); goto done; }
-    memcpy(line, c, len);
-    line[len] = '\0';
-    c += len + (nl ? 1 : 0);
-    char *s = trim(line);
-    if (!*s || *s == '#') continue;
+    if (too_long) { ERR("schedule line %d: longer than %zu characters", lineno, sizeof line - 1); goto done; }
+    if (!*s) continue;
     char *f[3];
     if (arm_csv_fields(s, f, 3) != 0) { ERR("schedule line %d: expects 3 fields t,p1,p2", lineno); goto done; }
     if (out->n == 0 && !strcmp(f[0], "t") && !strcmp(f[1], "p1") && !strcmp(f[2], "p2")) continue;
@@ -74,17 +87,8 @@ done:
 
 int arm_schedule_load(const char *path, const ArmModel *m, ArmSchedule *out, char *err,
                       int err_sz) {
-  FILE *f = fopen(path, "rb");
-  if (!f) return ERR("schedule: cannot open '%s'", path);
-  char *buf = NULL;
-  size_t len = 0;
-  FILE *mem = open_memstream(&buf, &len);
-  char chunk[65536];
-  size_t got;
-  while ((got = fread(chunk, 1, sizeof chunk, f)) > 0) fwrite(chunk, 1, got, mem);
-  fclose(f);
-  fclose(mem);
-  if (memchr(buf, '\0', len)) { free(buf); return ERR("schedule: '%s' contains a NUL byte", path); }
+  char *buf = arm_read_text_file("schedule", path, 256L << 20, err, err_sz);
+  if (!buf) return -1;
   int rc = arm_schedule_parse(buf, m, out, err, err_sz);
   free(buf);
   return rc;

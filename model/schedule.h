@@ -3,6 +3,8 @@
 #ifndef ARM_SCHEDULE_H
 #define ARM_SCHEDULE_H
 
+#include <stddef.h>
+
 #include "model.h"
 
 typedef struct ArmStep {
@@ -24,6 +26,11 @@ int arm_schedule_parse(const char *text, const ArmModel *m, ArmSchedule *out, ch
 int arm_schedule_load(const char *path, const ArmModel *m, ArmSchedule *out, char *err,
                       int err_sz);
 void arm_schedule_free(ArmSchedule *s);
+
+/* The next line of *text (which moves past it) into line, trimmed: a pointer into line,
+ * or NULL at the end of the text; *too_long is set for a line of line_sz or more
+ * characters. Blank lines and '#' comments come back as "". */
+char *arm_csv_next_line(const char **text, char *line, size_t line_sz, int *too_long);
 
 /* Split a CSV line in place into exactly n trimmed fields; -1 on another count. */
 int arm_csv_fields(char *line, char **fields, int n);

@@ -2,7 +2,6 @@
 #include "analysis.h"
 #include "schedule.h"
 
-#include <ctype.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -18,13 +17,6 @@ static const char *const col_names[NCOLS] = {
     "p1_kpa", "p2_kpa", "gravity", "s_measured_m", "theta_measured_deg", "s_paper_m",
     "theta_paper_deg"};
 
-static char *trim(char *s) {
-  while (isspace((unsigned char)*s)) s++;
-  char *e = s + strlen(s);
-  while (e > s && isspace((unsigned char)e[-1])) *--e = '\0';
-  return s;
-}
-
 static int count_fields(const char *s) {
   int n = 1;
   for (; *s; s++) n += *s == ',';
@@ -38,16 +30,12 @@ int arm_dataset_parse(const char *text, const char *name, ArmDataset *ds, char *
   int col[NCOLS], ncol = 0, cap = 0, lineno = 0, rc = -1;
   const char *c = text;
   char line[1024];
-  while (*c) {
-    const char *nl = strchr(c, '\n');
-    size_t len = nl ? (size_t)(nl - c) : strlen(c);
+  char *s;
+  int too_long;
+  while ((s = arm_csv_next_line(&c, line, sizeof line, &too_long))) {
     lineno++;
-    if (len >= sizeof line) { ERR("%s line %d: longer than %zu characters", name, lineno, sizeof line - 1); goto done; }
-    memcpy(line, c, len);
-    line[len] = '\0';
-    c += len + (nl ? 1 : 0);
-    char *s = trim(line);
-    if (!*s || *s == '#') continue;
+    if (too_long) { ERR("%s line %d: longer than %zu characters", name, lineno, sizeof line - 1); goto done; }
+    if (!*s) continue;
     int nf = count_fields(s);
     if (nf > 16) { ERR("%s line %d: %d fields, expected at most %d", name, lineno, nf, NCOLS); goto done; }
     char *f[16];
@@ -99,17 +87,8 @@ done:
 }
 
 int arm_dataset_load(const char *path, ArmDataset *ds, char *err, int err_sz) {
-  FILE *f = fopen(path, "rb");
-  if (!f) return ERR("data: cannot open '%s'", path);
-  char *buf = NULL;
-  size_t len = 0;
-  FILE *mem = open_memstream(&buf, &len);
-  char chunk[65536];
-  size_t got;
-  while ((got = fread(chunk, 1, sizeof chunk, f)) > 0) fwrite(chunk, 1, got, mem);
-  fclose(f);
-  fclose(mem);
-  if (memchr(buf, '\0', len)) { free(buf); return ERR("data: '%s' contains a NUL byte", path); }
+  char *buf = arm_read_text_file("data", path, 16L << 20, err, err_sz);
+  if (!buf) return -1;
   int rc = arm_dataset_parse(buf, path, ds, err, err_sz);
   free(buf);
   return rc;

@@ -227,24 +227,32 @@ static size_t on_stream(char *p, size_t sz, size_t n, void *ud) {
   return sz * n;
 }
 
+/* read url's stream until it ends or timeout_ms passes; returns its content type's
+ * being text/event-stream */
+static int read_stream(const char *url, long timeout_ms, Stream *s) {
+  CURL *c = curl_easy_init();
+  collect("", 0, 0, &s->raw);
+  curl_easy_setopt(c, CURLOPT_URL, url);
+  curl_easy_setopt(c, CURLOPT_WRITEFUNCTION, on_stream);
+  curl_easy_setopt(c, CURLOPT_WRITEDATA, s);
+  curl_easy_setopt(c, CURLOPT_TIMEOUT_MS, timeout_ms);
+  curl_easy_perform(c);
+  char *ct = NULL;
+  curl_easy_getinfo(c, CURLINFO_CONTENT_TYPE, &ct);
+  int sse = ct && strstr(ct, "text/event-stream");
+  curl_easy_cleanup(c);
+  free(s->raw.data);
+  s->raw.data = NULL;
+  return sse;
+}
+
 static void test_events_stream(void) {
   char id[17], url[256];
   CHECK(http("POST", "/api/sessions", NULL) == 201);
   id_of(id);
   snprintf(url, sizeof url, "%s/api/sessions/%s/events", base, id);
-  CURL *c = curl_easy_init();
   Stream s = {0};
-  collect("", 0, 0, &s.raw);
-  curl_easy_setopt(c, CURLOPT_URL, url);
-  curl_easy_setopt(c, CURLOPT_WRITEFUNCTION, on_stream);
-  curl_easy_setopt(c, CURLOPT_WRITEDATA, &s);
-  curl_easy_setopt(c, CURLOPT_TIMEOUT_MS, 700L);
-  curl_easy_perform(c);  /* ends by the timeout */
-  char *ct = NULL;
-  curl_easy_getinfo(c, CURLINFO_CONTENT_TYPE, &ct);
-  CHECK(ct && strstr(ct, "text/event-stream"));
-  curl_easy_cleanup(c);
-  free(s.raw.data);
+  CHECK(read_stream(url, 700, &s));  /* ends by the timeout */
   printf("  %d events in 0.7 s\n", s.events);
   CHECK(s.events >= 10);  /* 30 Hz */
   for (int i = 1; i < s.events; i++) CHECK(s.t[i] > s.t[i - 1]);
@@ -373,14 +381,8 @@ static void test_sigterm_stops_cleanly(void) {
   double t0 = (double)time(NULL);
   pid_t reader = fork();
   if (reader == 0) {
-    CURL *c = curl_easy_init();
     Stream s = {0};
-    collect("", 0, 0, &s.raw);
-    curl_easy_setopt(c, CURLOPT_URL, url);
-    curl_easy_setopt(c, CURLOPT_WRITEFUNCTION, on_stream);
-    curl_easy_setopt(c, CURLOPT_WRITEDATA, &s);
-    curl_easy_setopt(c, CURLOPT_TIMEOUT_MS, 20000L);
-    curl_easy_perform(c);
+    read_stream(url, 20000, &s);
     _exit(s.events > 0 ? 0 : 1);
   }
   usleep(400000);
