@@ -45,7 +45,11 @@ endif
 ALL_CFLAGS = $(CSTD) $(OPT) $(SAN) $(WARN) $(WERROR) -I. $(PKG_CFLAGS) -MMD -MP
 ALL_LIBS   = $(PKG_LIBS) $(SUNDIALS_LIBS) -lm -lpthread
 
-.PHONY: all deps test run bench asan golden clean help
+FUZZ_TARGETS := params_json set schedule measurements pressures http
+FUZZ_SECONDS ?= 30
+REPLAYS      := $(FUZZ_TARGETS:%=$(BUILD)/fuzz_replay_%)
+
+.PHONY: all deps test run bench asan valgrind golden fuzz fuzz-run clean help
 all: deps $(BUILD)/armsim
 
 help:
@@ -55,6 +59,8 @@ help:
 	@echo "make bench    benchmarks (real-time factors)"
 	@echo "make asan     the tests under AddressSanitizer + UndefinedBehaviorSanitizer"
 	@echo "make golden   rewrite the renderer's golden images (tests/golden/)"
+	@echo "make fuzz     each libFuzzer target for FUZZ_SECONDS (default 30) s"
+	@echo "make valgrind memcheck over simulate, equilibrium, validate, render"
 	@echo "make deps     install missing Debian packages (tools/deps.sh holds the list)"
 	@echo "make clean    remove $(BUILD)/"
 
@@ -101,9 +107,34 @@ $(BUILD)/bench: $(BENCH_OBJ) $(LIBS_ALL)
 
 # the C suite (model, CLI, renderer, HTTP API against a live server), then the page in
 # headless Chromium (Playwright)
-test: deps $(BUILD)/armsim $(BUILD)/test_armsim
+test: deps $(BUILD)/armsim $(BUILD)/test_armsim $(REPLAYS)
 	$(BUILD)/test_armsim --armsim $(BUILD)/armsim
+	@for t in $(FUZZ_TARGETS); do $(BUILD)/fuzz_replay_$$t tests/fuzz/$$t || exit 1; done
 	node tests/page.test.mjs $(BUILD)/armsim
+
+# every fuzz target's corpus replayed without libFuzzer (seeds and what runs found)
+$(BUILD)/fuzz_replay_%: tests/fuzz/fuzz_%.c tests/fuzz/replay.c tests/fuzz/fuzz.h $(LIBS_ALL)
+	$(CC) $(ALL_CFLAGS) -Itests/fuzz -o $@ tests/fuzz/fuzz_$*.c tests/fuzz/replay.c $(LIBS_ALL) $(ALL_LIBS)
+
+# libFuzzer with ASan + UBSan, in a build tree of its own; new inputs land in
+# build/fuzz/corpus/TARGET, crashes in build/fuzz/crash-TARGET-*
+fuzz: deps
+	LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp $(MAKE) BUILD=build/fuzz CC=clang OPT="-O1 -g" \
+	  SAN="-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all" fuzz-run
+
+fuzz-run: $(FUZZ_TARGETS:%=$(BUILD)/fuzz_%)
+	@rm -f $(BUILD)/fuzz-summary.txt
+	@for t in $(FUZZ_TARGETS); do \
+	  mkdir -p $(BUILD)/corpus/$$t; \
+	  $(BUILD)/fuzz_$$t -max_total_time=$(FUZZ_SECONDS) -timeout=10 -rss_limit_mb=2048 \
+	    -print_final_stats=1 -artifact_prefix=$(BUILD)/crash-$$t- \
+	    $(BUILD)/corpus/$$t tests/fuzz/$$t > $(BUILD)/fuzz-$$t.log 2>&1 || \
+	    { tail -40 $(BUILD)/fuzz-$$t.log; echo "fuzz: $$t failed"; exit 1; }; \
+	  echo "$$t: $$(grep -o 'number_of_executed_units: [0-9]*' $(BUILD)/fuzz-$$t.log | cut -d' ' -f2) runs in $(FUZZ_SECONDS) s, corpus $$(ls $(BUILD)/corpus/$$t | wc -l)" | tee -a $(BUILD)/fuzz-summary.txt; \
+	done
+
+$(BUILD)/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz.h $(LIBS_ALL)
+	$(CC) $(ALL_CFLAGS) -fsanitize=fuzzer -Itests/fuzz -o $@ tests/fuzz/fuzz_$*.c $(LIBS_ALL) $(ALL_LIBS)
 
 # the live visualiser on http://127.0.0.1:$(PORT)/
 run: deps $(BUILD)/armsim
@@ -111,6 +142,10 @@ run: deps $(BUILD)/armsim
 
 bench: deps $(BUILD)/bench $(BUILD)/armsim
 	$(BUILD)/bench --armsim $(BUILD)/armsim
+
+# memcheck over the CLI commands (tests/valgrind.sh)
+valgrind: deps $(BUILD)/armsim
+	bash tests/valgrind.sh $(BUILD)/armsim
 
 # rewrite tests/golden/*.png from the current renderer (after an intended change)
 golden: deps $(BUILD)/test_armsim

@@ -349,7 +349,8 @@ char *arm_json_health(int sessions, int max_sessions, double uptime_s, const cha
   return s;
 }
 
-#define FIELD(f) snprintf(field, (size_t)field_sz, "%s", f)
+/* the offending key, for the error's "field"; an empty key still needs a name */
+#define FIELD(f) snprintf(field, (size_t)field_sz, "%s", *(f) ? (f) : "(empty key)")
 
 /* an object, no duplicate keys; -1 with the reason (field "body") otherwise */
 static cJSON *parse_body(const char *body, char *field, int field_sz, char *err, int err_sz) {

@@ -37,6 +37,7 @@ typedef struct Conn {
   FrameJob *job;
   /* event stream */
   Session *session;
+  int streaming;
   Waiter waiter;
   long seq;
   char *out;
@@ -131,11 +132,17 @@ static ssize_t events_reader(void *cls, uint64_t pos, char *buf, size_t max) {
 }
 
 static enum MHD_Result start_events(Conn *c, Session *s) {
+  if (session_stream_attach(s, +1)) {
+    st_put(c->srv->api.sessions, s);
+    char msg[96];
+    snprintf(msg, sizeof msg, "the session already has %d event streams", SESSION_MAX_STREAMS);
+    return send_error(c, 503, NULL, msg);
+  }
   c->session = s;  /* the reference from api_handle, dropped when the request ends */
+  c->streaming = 1;
   c->waiter.conn = c->mhd;
   c->seq = 0;
   c->last_send = now_s();
-  session_stream_attach(s, +1);
   struct MHD_Response *r = MHD_create_response_from_callback(MHD_SIZE_UNKNOWN, 64 * 1024,
                                                              events_reader, c, NULL);
   if (!r) return MHD_NO;
@@ -248,7 +255,7 @@ static void on_completed(void *cls, struct MHD_Connection *mc, void **con_cls,
             1e3 * (now_s() - c->t0));
   if (c->session) {
     session_unwait(c->session, &c->waiter);
-    session_stream_attach(c->session, -1);
+    if (c->streaming) session_stream_attach(c->session, -1);
     st_put(srv->api.sessions, c->session);
   }
   if (c->job) {

@@ -492,11 +492,13 @@ int session_next_event(Session *s, long *seq, char **json, size_t *len, Waiter *
   return rc;
 }
 
-void session_stream_attach(Session *s, int delta) {
+int session_stream_attach(Session *s, int delta) {
   pthread_mutex_lock(&s->table->lock);
-  s->streams += delta;
+  int ok = !(delta > 0 && s->streams >= SESSION_MAX_STREAMS);
+  if (ok) s->streams += delta;
   s->last_access = now_s();  /* idle from when the last stream ends */
   pthread_mutex_unlock(&s->table->lock);
+  return ok ? 0 : -1;
 }
 
 void session_unwait(Session *s, Waiter *w) {

@@ -69,7 +69,10 @@ void session_snapshot(Session *s, ArmModel *m, double *q, double *p1, double *p2
  * NULL nothing is registered). */
 int session_next_event(Session *s, long *seq, char **json, size_t *len, Waiter *w,
                        void (*suspend)(void *conn));
-void session_stream_attach(Session *s, int delta);   /* +1 / -1: streams keep it alive */
+/* +1 / -1: streams keep a session alive. Attaching beyond SESSION_MAX_STREAMS returns -1
+ * (the caller answers 503) and attaches nothing. */
+#define SESSION_MAX_STREAMS 16
+int session_stream_attach(Session *s, int delta);
 void session_unwait(Session *s, Waiter *w);
 
 #endif

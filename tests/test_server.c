@@ -1,6 +1,11 @@
 /* HTTP API against a real `armsim serve` on an ephemeral port, through libcurl. */
+#include <arpa/inet.h>
 #include <curl/curl.h>
+#include <netinet/in.h>
+#include <poll.h>
+#include <pthread.h>
 #include <signal.h>
+#include <sys/socket.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/wait.h>
@@ -10,6 +15,8 @@
 #include "harness.h"
 #include "model/analysis.h"
 #include "render/png.h"
+
+#define SESSION_MAX_STREAMS_TEST 16  /* server/sessions.h SESSION_MAX_STREAMS */
 
 static pid_t server_pid = 0;
 static char live_id[17];  /* a healthy session the last test streams from */
@@ -405,6 +412,160 @@ static void test_sigterm_stops_cleanly(void) {
   body.data = headers.data = NULL;
 }
 
+/* --- raw sockets: clients that misbehave --- */
+
+static int tcp_connect(int rcvbuf) {
+  int port = atoi(strrchr(base, ':') + 1);
+  int fd = socket(AF_INET, SOCK_STREAM, 0);
+  if (rcvbuf) setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &rcvbuf, sizeof rcvbuf);
+  struct sockaddr_in a = {0};
+  a.sin_family = AF_INET;
+  a.sin_port = htons((uint16_t)port);
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  if (connect(fd, (struct sockaddr *)&a, sizeof a) != 0) {
+    close(fd);
+    return -1;
+  }
+  return fd;
+}
+
+static double wall(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+/* the first line of the answer on fd, within timeout_ms */
+static int status_line(int fd, char *line, size_t cap, int timeout_ms) {
+  size_t n = 0;
+  struct pollfd p = {fd, POLLIN, 0};
+  while (n + 1 < cap && poll(&p, 1, timeout_ms) == 1) {
+    ssize_t got = recv(fd, line + n, 1, 0);
+    if (got <= 0) break;
+    if (line[n] == '\n') break;
+    n += (size_t)got;
+  }
+  line[n] = '\0';
+  return (int)n;
+}
+
+typedef struct { int fds[20]; volatile int stop; } Slowloris;
+
+/* a byte of a request's headers to each connection every 20 ms, never the end */
+static void *slowloris(void *arg) {
+  Slowloris *s = arg;
+  static const char req[] = "GET /api/health HTTP/1.1\r\nHost: 127.0.0.1\r\nX-Slow: aaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaa";
+  for (size_t k = 0; k < sizeof req - 1 && !s->stop; k++) {
+    for (int i = 0; i < 20; i++)
+      if (s->fds[i] >= 0) send(s->fds[i], req + k, 1, MSG_NOSIGNAL);
+    usleep(20000);
+  }
+  return NULL;
+}
+
+static void test_slow_and_broken_clients(void) {
+  /* headers byte by byte on 20 connections: the others are still answered promptly */
+  Slowloris sl = {{0}, 0};
+  for (int i = 0; i < 20; i++) sl.fds[i] = tcp_connect(0);
+  pthread_t th;
+  pthread_create(&th, NULL, slowloris, &sl);
+  double worst = 0;
+  for (int k = 0; k < 20; k++) {
+    double t0 = wall();
+    CHECK(alive());
+    if (wall() - t0 > worst) worst = wall() - t0;
+    usleep(30000);
+  }
+  sl.stop = 1;
+  pthread_join(th, NULL);
+  for (int i = 0; i < 20; i++) close(sl.fds[i]);
+  printf("  slowest health check beside 20 byte-by-byte clients: %.1f ms\n", 1e3 * worst);
+  CHECK(worst < 0.5);
+
+  /* an event stream that is never read (a 4 KiB receive buffer fills at once) */
+  char req[256], line[256];
+  snprintf(req, sizeof req, "GET /api/sessions/%s/events HTTP/1.1\r\nHost: x\r\n\r\n", live_id);
+  int stuck = tcp_connect(4096);
+  CHECK(stuck >= 0 && send(stuck, req, strlen(req), MSG_NOSIGNAL) > 0);
+  usleep(1500000);
+  double t0 = wall();
+  char path[64];
+  snprintf(path, sizeof path, "/api/sessions/%s", live_id);
+  CHECK(http("GET", path, NULL) == 200 && alive());
+  CHECK(wall() - t0 < 0.5);
+  close(stuck);
+
+  /* bodies cut off mid-way, twenty times */
+  for (int k = 0; k < 20; k++) {
+    int fd = tcp_connect(0);
+    snprintf(req, sizeof req, "POST /api/sessions/%s/pressures HTTP/1.1\r\nHost: x\r\n"
+             "Content-Type: application/json\r\nContent-Length: 1000\r\n\r\n{\"p1\": 2", live_id);
+    send(fd, req, strlen(req), MSG_NOSIGNAL);
+    close(fd);
+  }
+  CHECK(alive());
+  /* a garbage request line gets an answer, not a hang */
+  int fd = tcp_connect(0);
+  send(fd, "\x01\x02 nonsense\r\n\r\n", 16, MSG_NOSIGNAL);
+  status_line(fd, line, sizeof line, 2000);
+  close(fd);
+  CHECK(alive());
+}
+
+/* the 17th stream on one session is refused with 503; the first 16 are served */
+static void test_stream_cap(void) {
+  char id[17], req[256], line[256];
+  CHECK(http("POST", "/api/sessions", NULL) == 201);
+  id_of(id);
+  snprintf(req, sizeof req, "GET /api/sessions/%s/events HTTP/1.1\r\nHost: x\r\n\r\n", id);
+  int fds[SESSION_MAX_STREAMS_TEST + 1];
+  int ok = 0;
+  for (int i = 0; i <= SESSION_MAX_STREAMS_TEST; i++) {
+    fds[i] = tcp_connect(0);
+    send(fds[i], req, strlen(req), MSG_NOSIGNAL);
+    status_line(fds[i], line, sizeof line, 2000);
+    if (i < SESSION_MAX_STREAMS_TEST) ok += strstr(line, " 200") != NULL;
+    else CHECK(strstr(line, " 503") != NULL);
+  }
+  CHECK(ok == SESSION_MAX_STREAMS_TEST);
+  for (int i = 0; i <= SESSION_MAX_STREAMS_TEST; i++) close(fds[i]);
+  CHECK(alive());
+}
+
+/* pressures changed about every millisecond for a second, and a nearly slack spring:
+ * each session copes or reports its error; the others carry on */
+static void test_solver_stress(void) {
+  char a[17], b[17], path[128], body_text[64];
+  CHECK(http("POST", "/api/sessions", "{\"params\": {\"stiffness\": {\"k0\": 1e-6, \"k1\": 1e-9}}}") == 201);
+  id_of(a);
+  snprintf(path, sizeof path, "/api/sessions/%s/pressures", a);
+  CHECK(http("POST", path, "{\"p1\": 448, \"p2\": 101.325}") == 200);
+  CHECK(http("POST", "/api/sessions", NULL) == 201);
+  id_of(b);
+  unsigned seed = 7;
+  double t0 = wall();
+  int posts = 0;
+  while (wall() - t0 < 1.0) {
+    snprintf(path, sizeof path, "/api/sessions/%s/pressures", b);
+    snprintf(body_text, sizeof body_text, "{\"p1\": %.3f, \"p2\": %.3f}", 101.325 + rand_r(&seed) % 340,
+             101.325 + rand_r(&seed) % 340);
+    CHECK(http("POST", path, body_text) == 200);
+    posts++;
+  }
+  printf("  %d pressure changes in 1 s\n", posts);
+  snprintf(path, sizeof path, "/api/sessions/%s", a);
+  CHECK(http("GET", path, NULL) == 200);
+  snprintf(path, sizeof path, "/api/sessions/%s", live_id);
+  double tl = (http("GET", path, NULL), num(body.data, "t"));
+  usleep(200000);
+  CHECK(http("GET", path, NULL) == 200 && num(body.data, "t") > tl + 0.1 && strstr(body.data, "\"status\":\"ok\""));
+  snprintf(path, sizeof path, "/api/sessions/%s", a);
+  CHECK(http("DELETE", path, NULL) == 204);
+  snprintf(path, sizeof path, "/api/sessions/%s", b);
+  CHECK(http("DELETE", path, NULL) == 204);
+  CHECK(alive());
+}
+
 const TestCase server_tests[] = {
     {"server: starts on an ephemeral port, read-only routes", test_start_and_read_only_routes},
     {"server: session state advances in real time", test_session_state_and_time},
@@ -413,6 +574,9 @@ const TestCase server_tests[] = {
     {"server: frame.png sizes, trajectory.csv", test_frame_and_trajectory},
     {"server: independent sessions, reset, equilibrium, delete", test_sessions_independent_reset_equilibrium_delete},
     {"server: a failing solver stays in its session", test_solver_fault_isolated},
+    {"server: slow, stuck and broken clients block no one", test_slow_and_broken_clients},
+    {"server: solver stress: 1 kHz pressure changes, slack springs", test_solver_stress},
+    {"server: the 17th stream on a session gets 503", test_stream_cap},
     {"server: 503 past --max-sessions", test_session_limit_503},
     {"server: SIGTERM shuts down cleanly", test_sigterm_stops_cleanly},
     {NULL, NULL},

@@ -17,6 +17,8 @@ PKGS=(
   libmicrohttpd-dev      # armsim serve
   libcurl4-openssl-dev   # the HTTP API tests and the stream benchmark
   chromium               # the page test drives it headless (Playwright)
+  clang libclang-rt-14-dev   # make fuzz (libFuzzer)
+  valgrind wrk           # make valgrind, make bench
 )
 
 missing=()

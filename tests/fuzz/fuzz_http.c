@@ -1,0 +1,67 @@
+/* An HTTP request through api_handle, the function the server calls for every request
+ * once libmicrohttpd has parsed it. Input: "METHOD PATH[?QUERY]\n" then the body. */
+#include "fuzz.h"
+#include "model/json.h"
+#include "server/api.h"
+
+static void no_wake(void *conn) { (void)conn; }
+
+/* key=value pairs of the query, as the server's query callback gives them */
+static const char *query(void *ctx, const char *key) {
+  static char value[256];
+  const char *q = ctx;
+  size_t klen = strlen(key);
+  while (q && *q) {
+    const char *amp = strchr(q, '&');
+    size_t len = amp ? (size_t)(amp - q) : strlen(q);
+    if (len > klen && !strncmp(q, key, klen) && q[klen] == '=') {
+      size_t vlen = len - klen - 1 < sizeof value - 1 ? len - klen - 1 : sizeof value - 1;
+      memcpy(value, q + klen + 1, vlen);
+      value[vlen] = '\0';
+      return value;
+    }
+    q = amp ? amp + 1 : NULL;
+  }
+  return NULL;
+}
+
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
+  static ApiServer srv;
+  static int ready = 0;
+  char err[ARM_ERR_SZ];
+  if (!ready) {
+    SessionConfig cfg = {8, 1e9, 30, 1, no_wake};
+    arm_params_preset(&srv.defaults, "consistent", err, sizeof err);
+    arm_params_resolve(&srv.defaults, err, sizeof err);
+    srv.sessions = st_create(&cfg);
+    srv.params_json = arm_params_to_json(&srv.defaults);
+    srv.validation_json = "{}";
+    char missing[512];
+    api_load_static(&srv, "web", missing, sizeof missing);
+    ready = 1;
+  }
+  char *text = fuzz_text(data, size);
+  char *nl = strchr(text, '\n');
+  char *body = nl ? nl + 1 : text + strlen(text);
+  if (nl) *nl = '\0';
+  char *sp = strchr(text, ' ');
+  const char *method = text, *path = "/";
+  if (sp) {
+    *sp = '\0';
+    path = sp + 1;
+  }
+  char *path_copy = strdup(path), *qs = strchr(path_copy, '?');
+  if (qs) *qs++ = '\0';
+  size_t blen = strlen(body);
+  ApiRequest req = {method, path_copy, query, qs, body, blen, blen > API_MAX_BODY};
+  ApiResponse res;
+  api_handle(&srv, &req, &res);
+  if (res.status < 200 || res.status > 599) abort();
+  if (res.action == API_RESPOND && res.status >= 400 && (!res.body || !strstr(res.body, "\"error\"")))
+    abort();  /* every error is the documented document */
+  if (res.action != API_RESPOND) st_put(srv.sessions, res.session);
+  else if (!res.body_static) free(res.body);
+  free(path_copy);
+  free(text);
+  return 0;
+}

@@ -1,0 +1,19 @@
+/* The measurement CSV of validate and calibrate (--data). */
+#include <math.h>
+
+#include "fuzz.h"
+#include "model/analysis.h"
+
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
+  char *text = fuzz_text(data, size);
+  char err[ARM_ERR_SZ];
+  ArmDataset ds;
+  if (arm_dataset_parse(text, "fuzz", &ds, err, sizeof err) == 0) {
+    for (int i = 0; i < ds.n; i++)
+      if (!isfinite(ds.rows[i].p1) || !isfinite(ds.rows[i].s) || (ds.rows[i].gravity & ~1)) abort();
+    (void)arm_table_rms(&ds, 1, NULL, NULL);
+    arm_dataset_free(&ds);
+  }
+  free(text);
+  return 0;
+}
