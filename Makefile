@@ -24,7 +24,7 @@ LIB_ASM  := model/presets.S
 RENDER_SRC := $(wildcard render/*.c)
 SERVER_SRC := $(wildcard server/*.c)
 CLI_SRC  := $(wildcard cli/*.c)
-TEST_SRC := $(filter-out tests/bench.c,$(wildcard tests/*.c))
+TEST_SRC := $(filter-out tests/bench.c tests/load.c,$(wildcard tests/*.c))
 BENCH_SRC := tests/bench.c
 
 LIB_OBJ   := $(LIB_SRC:%.c=$(BUILD)/%.o) $(LIB_ASM:%.S=$(BUILD)/%.o)
@@ -49,7 +49,9 @@ FUZZ_TARGETS := params_json set schedule measurements pressures http
 FUZZ_SECONDS ?= 30
 REPLAYS      := $(FUZZ_TARGETS:%=$(BUILD)/fuzz_replay_%)
 
-.PHONY: all deps test run bench asan valgrind golden fuzz fuzz-run clean help
+LOAD_SECONDS ?= 60
+
+.PHONY: all deps test run bench load asan valgrind golden fuzz fuzz-run clean help
 all: deps $(BUILD)/armsim
 
 help:
@@ -61,6 +63,7 @@ help:
 	@echo "make golden   rewrite the renderer's golden images (tests/golden/)"
 	@echo "make fuzz     each libFuzzer target for FUZZ_SECONDS (default 30) s"
 	@echo "make valgrind memcheck over simulate, equilibrium, validate, render"
+	@echo "make load     the server under load for LOAD_SECONDS (default 60) s"
 	@echo "make deps     install missing Debian packages (tools/deps.sh holds the list)"
 	@echo "make clean    remove $(BUILD)/"
 
@@ -142,6 +145,13 @@ run: deps $(BUILD)/armsim
 
 bench: deps $(BUILD)/bench $(BUILD)/armsim
 	$(BUILD)/bench --armsim $(BUILD)/armsim
+
+# the server under load: 100 streams, 50 clients, LOAD_SECONDS s (tests/load.c)
+$(BUILD)/load: tests/load.c $(CONFIG)
+	$(CC) $(ALL_CFLAGS) -o $@ $< $(ALL_LIBS)
+
+load: deps $(BUILD)/armsim $(BUILD)/load
+	$(BUILD)/load $(BUILD)/armsim $(LOAD_SECONDS)
 
 # memcheck over the CLI commands (tests/valgrind.sh)
 valgrind: deps $(BUILD)/armsim

@@ -394,10 +394,17 @@ static void test_sigterm_stops_cleanly(void) {
   }
   usleep(400000);
   kill(server_pid, SIGTERM);
-  int wst = 0;
-  for (int k = 0; k < 100; k++) {
-    if (waitpid(server_pid, &wst, WNOHANG) == server_pid) break;
-    usleep(50000);
+  int wst = 0, exited = 0;
+  for (int k = 0; k < 100 && !exited; k++) {
+    exited = waitpid(server_pid, &wst, WNOHANG) == server_pid;
+    if (!exited) usleep(50000);
+  }
+  if (!exited) {  /* still there: leave no stale server behind */
+    fprintf(stderr, "  the server did not exit within 5 s of SIGTERM\n");
+    kill(server_pid, SIGKILL);
+    waitpid(server_pid, &wst, 0);
+    server_pid = 0;
+    CHECK(0);
   }
   CHECK(WIFEXITED(wst) && WEXITSTATUS(wst) == 0);
   server_pid = 0;
