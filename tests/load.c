@@ -135,7 +135,7 @@ static void start_request(Client *c, const char *base) {
   curl_easy_setopt(c->h, CURLOPT_WRITEDATA, &c->body);
   curl_easy_setopt(c->h, CURLOPT_TIMEOUT_MS, 10000L);
   if (c->kind <= R_TYPE) {
-    snprintf(c->url, sizeof c->url, "%s/api/sessions/%s/pressures", base, id);
+    snprintf(c->url, sizeof c->url, "%s/api/sessions/%.16s/pressures", base, id);
     double p1 = 101.325 + (rand_r(&seed) % 34600) / 100.0, p2 = 101.325 + (rand_r(&seed) % 34600) / 100.0;
     if (c->kind == R_VALID) snprintf(c->post, sizeof c->post, "{\"p1\": %.2f, \"p2\": %.2f}", p1, p2);
     else if (c->kind == R_RANGE) snprintf(c->post, sizeof c->post, "{\"p1\": %.2f, \"p2\": %.2f}", p1 + 500, p2);
@@ -144,9 +144,9 @@ static void start_request(Client *c, const char *base) {
     curl_easy_setopt(c->h, CURLOPT_POSTFIELDS, c->post);
     curl_easy_setopt(c->h, CURLOPT_HTTPHEADER, c->hdr);
   } else if (c->kind == R_STATE) {
-    snprintf(c->url, sizeof c->url, "%s/api/sessions/%s", base, id);
+    snprintf(c->url, sizeof c->url, "%s/api/sessions/%.16s", base, id);
   } else {
-    snprintf(c->url, sizeof c->url, "%s/api/sessions/%s/frame.png?width=320&height=240", base, id);
+    snprintf(c->url, sizeof c->url, "%s/api/sessions/%.16s/frame.png?width=320&height=240", base, id);
   }
   curl_easy_setopt(c->h, CURLOPT_URL, c->url);
   c->t0 = now_s();
@@ -214,7 +214,7 @@ int main(int argc, char **argv) {
     free(b.data);
     curl_easy_cleanup(h);
     streams[i].h = curl_easy_init();
-    snprintf(url, sizeof url, "%s/api/sessions/%s/events", base, ids[i]);
+    snprintf(url, sizeof url, "%s/api/sessions/%.16s/events", base, ids[i]);
     curl_easy_setopt(streams[i].h, CURLOPT_URL, url);
     curl_easy_setopt(streams[i].h, CURLOPT_WRITEFUNCTION, on_stream);
     curl_easy_setopt(streams[i].h, CURLOPT_WRITEDATA, &streams[i]);
