@@ -167,6 +167,9 @@ Session *st_create_session(SessionTable *t, const ArmParams *p, int *status, cha
     session_free(s);
     return NULL;
   }
+  /* touched now (NAN: no row yet), so that a session's memory is all there from its
+   * first tick; a zero fill could be folded into a calloc that touches nothing */
+  for (size_t i = 0; i < (size_t)s->ring_cap * s->row_len; i++) s->ring[i] = NAN;
   random_id(s->id);
   s->table = t;
   s->rtf = 0;

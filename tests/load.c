@@ -7,7 +7,7 @@
  * be within 10% of its value after warm-up. Prints requests served, answers by status,
  * p50/p99 latency. Exit 1 on any violation.
  *
- * Usage: build/load [build/armsim] [seconds] */
+ * Usage: build/load [build/armsim] [seconds] [clients, default 50] */
 #include <curl/curl.h>
 #include <signal.h>
 #include <stdio.h>
@@ -18,7 +18,8 @@
 #include <time.h>
 #include <unistd.h>
 
-enum { STREAMS = 100, CLIENTS = 50, WARMUP_S = 10 };
+enum { STREAMS = 100, MAX_CLIENTS = 50, WARMUP_S = 10 };
+static int CLIENTS = MAX_CLIENTS;
 
 static double now_s(void) {
   struct timespec ts;
@@ -182,6 +183,7 @@ static int cmp(const void *a, const void *b) {
 int main(int argc, char **argv) {
   const char *armsim = argc > 1 ? argv[1] : "build/armsim";
   const double seconds = argc > 2 ? atof(argv[2]) : 60;
+  if (argc > 3) CLIENTS = atoi(argv[3]) < MAX_CLIENTS ? atoi(argv[3]) : MAX_CLIENTS;
   struct rlimit rl;
   if (getrlimit(RLIMIT_NOFILE, &rl) == 0) {
     rl.rlim_cur = rl.rlim_max;
@@ -221,7 +223,7 @@ int main(int argc, char **argv) {
     curl_easy_setopt(streams[i].h, CURLOPT_PRIVATE, &streams[i]);
     curl_multi_add_handle(multi, streams[i].h);
   }
-  static Client clients[CLIENTS];
+  static Client clients[MAX_CLIENTS];
   for (int i = 0; i < CLIENTS; i++) {
     clients[i].h = curl_easy_init();
     clients[i].hdr = curl_slist_append(NULL, "Content-Type: application/json");
@@ -231,6 +233,7 @@ int main(int argc, char **argv) {
   }
   const double t0 = now_s();
   long rss_warm = -1, served_warm = 0;
+  double next_sample = 10;
   int running;
   while (now_s() - t0 < seconds) {
     curl_multi_perform(multi, &running);
@@ -254,6 +257,11 @@ int main(int argc, char **argv) {
     if (rss_warm < 0 && now_s() - t0 >= WARMUP_S) {
       rss_warm = rss_kb(pid);
       served_warm = served;
+    }
+    if (now_s() - t0 >= next_sample) {  /* the RSS as it goes, for a soak's trend */
+      printf("  t = %3.0f s: server RSS %ld kB, %ld requests\n", now_s() - t0, rss_kb(pid), served);
+      fflush(stdout);
+      next_sample += 10;
     }
     curl_multi_poll(multi, NULL, 0, 20, NULL);
   }
