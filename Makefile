@@ -14,7 +14,8 @@ PORT     ?= 8080
 
 # libraries with a pkg-config file, and SUNDIALS, which has none on Debian 12.
 # GSL's own reference CBLAS is swapped for OpenBLAS, after -lgsl, as GSL documents.
-PKGS          := libcjson gsl openblas osmesa libpng freetype2 plplot libmicrohttpd libcurl
+PKGS          := libcjson gsl openblas osmesa libpng freetype2 plplot libmicrohttpd
+TEST_PKGS     := libcurl   # the API tests, the benchmarks and the load test only
 SUNDIALS_LIBS := -lsundials_cvode -lsundials_kinsol -lsundials_nvecserial \
                  -lsundials_sunmatrixdense -lsundials_sunlinsoldense
 
@@ -75,6 +76,7 @@ $(CONFIG): tools/deps.sh Makefile
 	@mkdir -p $(@D)
 	@echo "PKG_CFLAGS := $$(pkg-config --cflags $(PKGS))" > $@.tmp
 	@echo "PKG_LIBS := $$(pkg-config --libs $(PKGS) | sed 's/ -lgslcblas//')" >> $@.tmp
+	@echo "TEST_LIBS := $$(pkg-config --libs $(TEST_PKGS))" >> $@.tmp
 	@mv $@.tmp $@
 
 $(BUILD)/%.o: %.c $(CONFIG)
@@ -103,10 +105,10 @@ $(BUILD)/armsim: $(CLI_OBJ) $(LIBS_ALL)
 	$(CC) $(OPT) $(SAN) -o $@ $^ $(ALL_LIBS)
 
 $(BUILD)/test_armsim: $(TEST_OBJ) $(LIBS_ALL)
-	$(CC) $(OPT) $(SAN) -o $@ $^ $(ALL_LIBS)
+	$(CC) $(OPT) $(SAN) -o $@ $^ $(ALL_LIBS) $(TEST_LIBS)
 
 $(BUILD)/bench: $(BENCH_OBJ) $(LIBS_ALL)
-	$(CC) $(OPT) $(SAN) -o $@ $^ $(ALL_LIBS)
+	$(CC) $(OPT) $(SAN) -o $@ $^ $(ALL_LIBS) $(TEST_LIBS)
 
 # the C suite (model, CLI, renderer, HTTP API against a live server), then the page in
 # headless Chromium (Playwright)
@@ -148,7 +150,7 @@ bench: deps $(BUILD)/bench $(BUILD)/armsim
 
 # the server under load: 100 streams, 50 clients, LOAD_SECONDS s (tests/load.c)
 $(BUILD)/load: tests/load.c $(CONFIG)
-	$(CC) $(ALL_CFLAGS) -o $@ $< $(ALL_LIBS)
+	$(CC) $(ALL_CFLAGS) -o $@ $< $(TEST_LIBS)
 
 load: deps $(BUILD)/armsim $(BUILD)/load
 	$(BUILD)/load $(BUILD)/armsim $(LOAD_SECONDS)

@@ -93,20 +93,22 @@ static void id_of(char *id) {
 
 static int alive(void) { return http("GET", "/api/health", NULL) == 200 && strstr(body.data, "\"status\":\"ok\""); }
 
-static void start_server(void) {
+/* armsim serve --port 0 --quiet plus extra arguments; base gets its address */
+static pid_t spawn_server(const char *extra1, const char *extra2) {
   int fds[2];
-  if (pipe(fds)) return;
-  server_pid = fork();
-  if (server_pid == 0) {
+  if (pipe(fds)) return -1;
+  pid_t pid = fork();
+  if (pid == 0) {
     dup2(fds[1], 1);
     close(fds[0]);
-    execl(harness_armsim, harness_armsim, "serve", "--port", "0", "--quiet", "--max-sessions", "10",
-          "--rate", "30", (char *)NULL);
+    execl(harness_armsim, harness_armsim, "serve", "--port", "0", "--quiet", "--rate", "30",
+          extra1, extra2, (char *)NULL);
     _exit(127);
   }
   close(fds[1]);
   FILE *f = fdopen(fds[0], "r");
   char line[256] = "";
+  base[0] = '\0';
   if (!fgets(line, sizeof line, f) || sscanf(line, "listening on %63s", base) != 1) {
     fprintf(stderr, "  server said: '%s'\n", line);
     base[0] = '\0';
@@ -114,6 +116,11 @@ static void start_server(void) {
   size_t n = strlen(base);
   if (n && base[n - 1] == '/') base[n - 1] = '\0';
   fclose(f);
+  return pid;
+}
+
+static void start_server(void) {
+  server_pid = spawn_server("--max-sessions", "10");
   curl_global_init(CURL_GLOBAL_DEFAULT);
   curl = curl_easy_init();
 }
@@ -412,6 +419,25 @@ static void test_sigterm_stops_cleanly(void) {
   waitpid(reader, &rst, 0);
   CHECK(WIFEXITED(rst) && WEXITSTATUS(rst) == 0);  /* it had events, then its stream ended */
   CHECK((double)time(NULL) - t0 < 15);             /* by the shutdown, not its own timeout */
+}
+
+/* a server of its own with --idle-timeout 1: an untouched session is gone after it */
+static void test_idle_sessions_expire(void) {
+  pid_t pid = spawn_server("--idle-timeout", "1");
+  CHECK(pid > 0 && base[0]);
+  char id[17], path[64];
+  CHECK(http("POST", "/api/sessions", NULL) == 201);
+  id_of(id);
+  snprintf(path, sizeof path, "/api/sessions/%s", id);
+  usleep(500000);
+  CHECK(http("GET", path, NULL) == 200);  /* a request keeps it */
+  usleep(2200000);
+  CHECK(http("GET", path, NULL) == 404);
+  CHECK(alive() && num(body.data, "sessions") == 0);
+  kill(pid, SIGTERM);
+  int wst;
+  waitpid(pid, &wst, 0);
+  CHECK(WIFEXITED(wst) && WEXITSTATUS(wst) == 0);
   curl_easy_cleanup(curl);
   curl_global_cleanup();
   free(body.data);
@@ -586,5 +612,6 @@ const TestCase server_tests[] = {
     {"server: the 17th stream on a session gets 503", test_stream_cap},
     {"server: 503 past --max-sessions", test_session_limit_503},
     {"server: SIGTERM shuts down cleanly", test_sigterm_stops_cleanly},
+    {"server: idle sessions expire", test_idle_sessions_expire},
     {NULL, NULL},
 };
