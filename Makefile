@@ -107,7 +107,7 @@ $(BUILD)/armsim: $(CLI_OBJ) $(LIBS_ALL)
 $(BUILD)/test_armsim: $(TEST_OBJ) $(LIBS_ALL)
 	$(CC) $(OPT) $(SAN) -o $@ $^ $(ALL_LIBS) $(TEST_LIBS)
 
-$(BUILD)/bench: $(BENCH_OBJ) $(LIBS_ALL)
+$(BUILD)/bench: $(BENCH_OBJ) $(BUILD)/tests/serve_util.o $(LIBS_ALL)
 	$(CC) $(OPT) $(SAN) -o $@ $^ $(ALL_LIBS) $(TEST_LIBS)
 
 # the C suite (model, CLI, renderer, HTTP API against a live server), then the page in
@@ -149,8 +149,8 @@ bench: deps $(BUILD)/bench $(BUILD)/armsim
 	$(BUILD)/bench --armsim $(BUILD)/armsim
 
 # the server under load: 100 streams, 50 clients, LOAD_SECONDS s (tests/load.c)
-$(BUILD)/load: tests/load.c $(CONFIG)
-	$(CC) $(ALL_CFLAGS) -o $@ $< $(TEST_LIBS)
+$(BUILD)/load: tests/load.c $(BUILD)/tests/serve_util.o $(CONFIG)
+	$(CC) $(ALL_CFLAGS) -o $@ tests/load.c $(BUILD)/tests/serve_util.o $(TEST_LIBS)
 
 load: deps $(BUILD)/armsim $(BUILD)/load
 	$(BUILD)/load $(BUILD)/armsim $(LOAD_SECONDS)

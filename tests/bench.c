@@ -13,6 +13,7 @@
 #include <sys/resource.h>
 
 #include "model/model.h"
+#include "serve_util.h"
 #include "render/png.h"
 #include "render/render.h"
 
@@ -153,46 +154,19 @@ static void bench_render(void) {
 /* --- the server, over loopback: wrk for requests/s, libcurl for event streams --- */
 
 static pid_t serve(const char *armsim, char *base, size_t base_sz) {
-  int fds[2];
-  if (pipe(fds)) return -1;
-  pid_t pid = fork();
-  if (pid == 0) {
-    dup2(fds[1], 1);
-    close(fds[0]);
-    execl(armsim, armsim, "serve", "--port", "0", "--quiet", "--max-sessions", "1000",
-          "--max-connections", "4000", "--rate", "30", (char *)NULL);
-    _exit(127);
-  }
-  close(fds[1]);
-  FILE *f = fdopen(fds[0], "r");
-  char line[256] = "";
-  if (!fgets(line, sizeof line, f) || sscanf(line, "listening on %255s", line) != 1) line[0] = '\0';
-  fclose(f);
-  snprintf(base, base_sz, "%s", line);
-  size_t n = strlen(base);
-  if (n && base[n - 1] == '/') base[n - 1] = '\0';
-  return pid;
-}
-
-typedef struct { char *data; size_t len; } Text;
-static size_t keep(char *p, size_t sz, size_t n, void *ud) {
-  Text *t = ud;
-  t->data = realloc(t->data, t->len + sz * n + 1);
-  memcpy(t->data + t->len, p, sz * n);
-  t->len += sz * n;
-  t->data[t->len] = '\0';
-  return sz * n;
+  static const char *const extra[] = {"--max-sessions", "1000", "--max-connections", "4000", NULL};
+  return serve_spawn(armsim, extra, base, base_sz);
 }
 
 static int new_session(const char *base, char *id) {
   char url[256];
   snprintf(url, sizeof url, "%s/api/sessions", base);
   CURL *c = curl_easy_init();
-  Text t = {0};
+  Buf t = {0};
   curl_easy_setopt(c, CURLOPT_URL, url);
   curl_easy_setopt(c, CURLOPT_POST, 1L);
   curl_easy_setopt(c, CURLOPT_POSTFIELDS, "");
-  curl_easy_setopt(c, CURLOPT_WRITEFUNCTION, keep);
+  curl_easy_setopt(c, CURLOPT_WRITEFUNCTION, buf_collect);
   curl_easy_setopt(c, CURLOPT_WRITEDATA, &t);
   int ok = curl_easy_perform(c) == CURLE_OK && t.data && strstr(t.data, "\"id\":\"");
   if (ok) {
@@ -221,10 +195,10 @@ static double wrk(const char *url, int threads, int conns, int secs) {
 
 /* one stream per session, as one browser tab each; a stream misses a tick when its seq
  * jumps by more than one, or when it gets fewer events than the ticks that passed */
-typedef struct { long last_seq, events, gaps; Text buf; } Sse;
+typedef struct { long last_seq, events, gaps; Buf buf; } Sse;
 static size_t on_sse(char *p, size_t sz, size_t n, void *ud) {
   Sse *s = ud;
-  keep(p, sz, n, &s->buf);
+  buf_collect(p, sz, n, &s->buf);
   char *at;
   while ((at = strstr(s->buf.data, "\n\n"))) {
     *at = '\0';

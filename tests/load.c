@@ -18,6 +18,8 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "serve_util.h"
+
 enum { STREAMS = 100, MAX_CLIENTS = 50, WARMUP_S = 10 };
 static int CLIENTS = MAX_CLIENTS;
 
@@ -25,52 +27,6 @@ static double now_s(void) {
   struct timespec ts;
   clock_gettime(CLOCK_MONOTONIC, &ts);
   return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
-
-typedef struct { char *data; size_t len, cap; } Buf;
-static size_t collect(char *p, size_t sz, size_t n, void *ud) {
-  Buf *b = ud;
-  size_t add = sz * n;
-  if (b->len + add + 1 > b->cap) {
-    b->cap = (b->len + add + 1) * 2;
-    b->data = realloc(b->data, b->cap);
-  }
-  memcpy(b->data + b->len, p, add);
-  b->len += add;
-  b->data[b->len] = '\0';
-  return add;
-}
-
-static pid_t serve(const char *armsim, char *base, size_t sz) {
-  int fds[2];
-  if (pipe(fds)) return -1;
-  pid_t pid = fork();
-  if (pid == 0) {
-    dup2(fds[1], 1);
-    close(fds[0]);
-    execl(armsim, armsim, "serve", "--port", "0", "--quiet", "--max-sessions", "200", (char *)NULL);
-    _exit(127);
-  }
-  close(fds[1]);
-  FILE *f = fdopen(fds[0], "r");
-  char line[256] = "";
-  if (!fgets(line, sizeof line, f) || sscanf(line, "listening on %255s", line) != 1) line[0] = '\0';
-  fclose(f);
-  snprintf(base, sz, "%s", line);
-  size_t n = strlen(base);
-  if (n && base[n - 1] == '/') base[n - 1] = '\0';
-  return pid;
-}
-
-static long rss_kb(pid_t pid) {
-  char path[64], line[256];
-  snprintf(path, sizeof path, "/proc/%d/status", (int)pid);
-  FILE *f = fopen(path, "r");
-  long kb = -1;
-  while (f && fgets(line, sizeof line, f))
-    if (sscanf(line, "VmRSS: %ld kB", &kb) == 1) break;
-  if (f) fclose(f);
-  return kb;
 }
 
 /* --- streams --- */
@@ -84,7 +40,7 @@ typedef struct {
 
 static size_t on_stream(char *p, size_t sz, size_t n, void *ud) {
   Stream *s = ud;
-  collect(p, sz, n, &s->buf);
+  buf_collect(p, sz, n, &s->buf);
   char *at;
   while ((at = strstr(s->buf.data, "\n\n"))) {
     *at = '\0';
@@ -132,7 +88,7 @@ static void start_request(Client *c, const char *base) {
   c->kind = r < 45 ? R_VALID : r < 52 ? R_RANGE : r < 57 ? R_MALFORMED : r < 60 ? R_TYPE : r < 90 ? R_STATE : R_FRAME;
   c->body.len = 0;
   curl_easy_reset(c->h);
-  curl_easy_setopt(c->h, CURLOPT_WRITEFUNCTION, collect);
+  curl_easy_setopt(c->h, CURLOPT_WRITEFUNCTION, buf_collect);
   curl_easy_setopt(c->h, CURLOPT_WRITEDATA, &c->body);
   curl_easy_setopt(c->h, CURLOPT_TIMEOUT_MS, 10000L);
   if (c->kind <= R_TYPE) {
@@ -191,7 +147,8 @@ int main(int argc, char **argv) {
   }
   curl_global_init(CURL_GLOBAL_DEFAULT);
   char base[256];
-  pid_t pid = serve(armsim, base, sizeof base);
+  const char *const extra[] = {"--max-sessions", "200", NULL};
+  pid_t pid = serve_spawn(armsim, extra, base, sizeof base);
   if (pid < 0 || !base[0]) {
     fprintf(stderr, "load: the server did not start\n");
     return 1;
@@ -205,7 +162,7 @@ int main(int argc, char **argv) {
     snprintf(url, sizeof url, "%s/api/sessions", base);
     curl_easy_setopt(h, CURLOPT_URL, url);
     curl_easy_setopt(h, CURLOPT_POSTFIELDS, "");
-    curl_easy_setopt(h, CURLOPT_WRITEFUNCTION, collect);
+    curl_easy_setopt(h, CURLOPT_WRITEFUNCTION, buf_collect);
     curl_easy_setopt(h, CURLOPT_WRITEDATA, &b);
     const char *at;
     if (curl_easy_perform(h) != CURLE_OK || !b.data || !(at = strstr(b.data, "\"id\":\""))) {
@@ -255,18 +212,18 @@ int main(int argc, char **argv) {
       curl_multi_add_handle(multi, c->h);
     }
     if (rss_warm < 0 && now_s() - t0 >= WARMUP_S) {
-      rss_warm = rss_kb(pid);
+      rss_warm = proc_rss_kb(pid);
       served_warm = served;
     }
     if (now_s() - t0 >= next_sample) {  /* the RSS as it goes, for a soak's trend */
-      printf("  t = %3.0f s: server RSS %ld kB, %ld requests\n", now_s() - t0, rss_kb(pid), served);
+      printf("  t = %3.0f s: server RSS %ld kB, %ld requests\n", now_s() - t0, proc_rss_kb(pid), served);
       fflush(stdout);
       next_sample += 10;
     }
     curl_multi_poll(multi, NULL, 0, 20, NULL);
   }
   const double span = now_s() - t0;
-  long rss_end = rss_kb(pid);
+  long rss_end = proc_rss_kb(pid);
   long events = 0, malformed = 0, ended = 0, bad = 0;
   for (int i = 0; i < STREAMS; i++) {
     events += streams[i].events;

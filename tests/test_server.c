@@ -15,6 +15,7 @@
 #include "harness.h"
 #include "model/analysis.h"
 #include "render/png.h"
+#include "serve_util.h"
 
 #define SESSION_MAX_STREAMS_TEST 16  /* server/sessions.h SESSION_MAX_STREAMS */
 
@@ -22,24 +23,6 @@ static pid_t server_pid = 0;
 static char live_id[17];  /* a healthy session the last test streams from */
 static char base[64];
 static CURL *curl;
-
-typedef struct {
-  char *data;
-  size_t len, cap;
-} Buf;
-
-static size_t collect(char *p, size_t sz, size_t n, void *ud) {
-  Buf *b = ud;
-  size_t add = sz * n;
-  if (b->len + add + 1 > b->cap) {
-    b->cap = (b->len + add + 1) * 2;
-    b->data = realloc(b->data, b->cap);
-  }
-  memcpy(b->data + b->len, p, add);
-  b->len += add;
-  b->data[b->len] = '\0';
-  return add;
-}
 
 static Buf body, headers;
 static long status;
@@ -54,9 +37,9 @@ static long http(const char *method, const char *path, const char *data) {
   curl_easy_reset(curl);
   curl_easy_setopt(curl, CURLOPT_URL, url);
   curl_easy_setopt(curl, CURLOPT_CUSTOMREQUEST, method);
-  curl_easy_setopt(curl, CURLOPT_WRITEFUNCTION, collect);
+  curl_easy_setopt(curl, CURLOPT_WRITEFUNCTION, buf_collect);
   curl_easy_setopt(curl, CURLOPT_WRITEDATA, &body);
-  curl_easy_setopt(curl, CURLOPT_HEADERFUNCTION, collect);
+  curl_easy_setopt(curl, CURLOPT_HEADERFUNCTION, buf_collect);
   curl_easy_setopt(curl, CURLOPT_HEADERDATA, &headers);
   curl_easy_setopt(curl, CURLOPT_TIMEOUT_MS, 10000L);
   curl_easy_setopt(curl, CURLOPT_PATH_AS_IS, 1L);  /* send ../ as written */
@@ -72,8 +55,8 @@ static long http(const char *method, const char *path, const char *data) {
   curl_slist_free_all(h);
   status = -1;
   if (rc == CURLE_OK) curl_easy_getinfo(curl, CURLINFO_RESPONSE_CODE, &status);
-  if (!body.data) collect("", 0, 0, &body);
-  if (!headers.data) collect("", 0, 0, &headers);
+  if (!body.data) buf_collect("", 0, 0, &body);
+  if (!headers.data) buf_collect("", 0, 0, &headers);
   return status;
 }
 
@@ -93,30 +76,10 @@ static void id_of(char *id) {
 
 static int alive(void) { return http("GET", "/api/health", NULL) == 200 && strstr(body.data, "\"status\":\"ok\""); }
 
-/* armsim serve --port 0 --quiet plus extra arguments; base gets its address */
+/* armsim serve with two more arguments; base gets its address */
 static pid_t spawn_server(const char *extra1, const char *extra2) {
-  int fds[2];
-  if (pipe(fds)) return -1;
-  pid_t pid = fork();
-  if (pid == 0) {
-    dup2(fds[1], 1);
-    close(fds[0]);
-    execl(harness_armsim, harness_armsim, "serve", "--port", "0", "--quiet", "--rate", "30",
-          extra1, extra2, (char *)NULL);
-    _exit(127);
-  }
-  close(fds[1]);
-  FILE *f = fdopen(fds[0], "r");
-  char line[256] = "";
-  base[0] = '\0';
-  if (!fgets(line, sizeof line, f) || sscanf(line, "listening on %63s", base) != 1) {
-    fprintf(stderr, "  server said: '%s'\n", line);
-    base[0] = '\0';
-  }
-  size_t n = strlen(base);
-  if (n && base[n - 1] == '/') base[n - 1] = '\0';
-  fclose(f);
-  return pid;
+  const char *const extra[] = {extra1, extra2, NULL};
+  return serve_spawn(harness_armsim, extra, base, sizeof base);
 }
 
 static void start_server(void) {
@@ -229,7 +192,7 @@ typedef struct {
 
 static size_t on_stream(char *p, size_t sz, size_t n, void *ud) {
   Stream *s = ud;
-  collect(p, sz, n, &s->raw);
+  buf_collect(p, sz, n, &s->raw);
   char *at;
   while ((at = strstr(s->raw.data, "\n\n"))) {
     *at = '\0';
@@ -245,7 +208,7 @@ static size_t on_stream(char *p, size_t sz, size_t n, void *ud) {
  * being text/event-stream */
 static int read_stream(const char *url, long timeout_ms, Stream *s) {
   CURL *c = curl_easy_init();
-  collect("", 0, 0, &s->raw);
+  buf_collect("", 0, 0, &s->raw);
   curl_easy_setopt(c, CURLOPT_URL, url);
   curl_easy_setopt(c, CURLOPT_WRITEFUNCTION, on_stream);
   curl_easy_setopt(c, CURLOPT_WRITEDATA, s);
