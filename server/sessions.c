@@ -26,7 +26,8 @@ struct Session {
   int streams;
   double last_access;        /* s, monotonic */
   long seq;
-  char *json;                /* the latest state */
+  char *json;                /* the latest state's document, once built */
+  int dirty;                 /* the state moved on since json was built */
   size_t json_len;
   Waiter *waiters;
   double rtf, lag;           /* solver health */
@@ -102,16 +103,26 @@ static void wake_all(Session *s) {
   s->waiters = NULL;
 }
 
-/* rebuild the state document (lock held) and wake the streams waiting for it */
+/* A new state (lock held): count the tick and wake the streams waiting for it. The
+ * document is built by its first reader (ensure_json), on that reader's thread: a
+ * session nobody watches costs no JSON, and the server's threads share the work. */
 static void publish(Session *s) {
-  ArmStateInfo info = {s->id, ++s->seq, s->d->failed ? "error" : "ok", s->d->error, s->rtf, s->lag};
-  char *doc = arm_json_state(s->m, s->d->q, s->d->t, s->d->p1, s->d->p2, &info);
-  if (doc) {
-    free(s->json);
-    s->json = doc;
-    s->json_len = strlen(doc);
-  }
+  s->seq++;
+  s->dirty = 1;
   wake_all(s);
+}
+
+/* the state document of the latest state (lock held); 0, or -1 out of memory */
+static int ensure_json(Session *s) {
+  if (!s->dirty && s->json) return 0;
+  ArmStateInfo info = {s->id, s->seq, s->d->failed ? "error" : "ok", s->d->error, s->rtf, s->lag};
+  char *doc = arm_json_state(s->m, s->d->q, s->d->t, s->d->p1, s->d->p2, &info);
+  if (!doc) return -1;
+  free(s->json);
+  s->json = doc;
+  s->json_len = strlen(doc);
+  s->dirty = 0;
+  return 0;
 }
 
 static void record(Session *s) {
@@ -373,7 +384,7 @@ void st_free(SessionTable *t) {
 
 char *session_state(Session *s, size_t *len) {
   pthread_mutex_lock(&s->lock);
-  char *copy = malloc(s->json_len + 1);
+  char *copy = ensure_json(s) == 0 ? malloc(s->json_len + 1) : NULL;
   if (copy) {
     memcpy(copy, s->json, s->json_len + 1);
     *len = s->json_len;
@@ -471,7 +482,7 @@ int session_next_event(Session *s, long *seq, char **json, size_t *len, Waiter *
   if (s->dead) {
     rc = -1;
   } else if (s->seq > *seq) {
-    *json = malloc(s->json_len + 1);
+    *json = ensure_json(s) == 0 ? malloc(s->json_len + 1) : NULL;
     if (*json) {
       memcpy(*json, s->json, s->json_len + 1);
       *len = s->json_len;
