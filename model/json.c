@@ -369,9 +369,9 @@ static cJSON *parse_body(const char *body, char *field, int field_sz, char *err,
     return NULL;
   }
   if (check_duplicates(root, "", err, err_sz)) {
-    for (const cJSON *a = root->child; a; a = a->next)
-      for (const cJSON *b = a->next; b; b = b->next)
-        if (!strcmp(a->string, b->string)) FIELD(a->string);
+    /* the message is "KEY: duplicate key"; the field is the KEY */
+    snprintf(field, (size_t)field_sz, "%.*s", (int)strcspn(err, ":"), err);
+    if (!field[0]) FIELD("");
     cJSON_Delete(root);
     return NULL;
   }

@@ -300,7 +300,7 @@ ArmServer *arm_server_start(const ArmServerConfig *cfg, char *err, int err_sz) {
   a->sessions = st_create(&sc);
   a->renders = render_pool_create(cfg->render_threads, 64, wake, err, err_sz);
   if (!a->sessions || !a->renders || st_start(a->sessions)) {
-    if (!a->renders) {} else arm_errorf(err, err_sz, "cannot start the simulation thread");
+    if (a->renders) arm_errorf(err, err_sz, "cannot start the simulation thread");
     arm_server_stop(s);
     return NULL;
   }

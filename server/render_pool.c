@@ -43,9 +43,16 @@ static void *worker(void *arg) {
     ArmCamera cam;
     arm_camera_default(&cam, job->width, job->height);
     ArmFrameOptions fo = {4, 1, job->t};
-    job->failed = !r ? (snprintf(job->error, sizeof job->error, "%s", err), 1)
-                     : arm_render(r, &job->m, job->q, job->p1, job->p2, &cam, &fo, job->error, sizeof job->error) ||
-                       arm_png_encode(r->rgba, job->width, job->height, ARM_PNG_FAST, &job->png, job->error, sizeof job->error);
+    if (!r) {
+      /* no GL context on this worker: every job says why */
+      snprintf(job->error, sizeof job->error, "%s", err);
+      job->failed = 1;
+    } else {
+      job->failed = arm_render(r, &job->m, job->q, job->p1, job->p2, &cam, &fo, job->error,
+                               sizeof job->error) != 0 ||
+                    arm_png_encode(r->rgba, job->width, job->height, ARM_PNG_FAST, &job->png,
+                                   job->error, sizeof job->error) != 0;
+    }
     __atomic_store_n(&job->done, 1, __ATOMIC_RELEASE);
     p->wake(job->conn);
   }
