@@ -259,8 +259,11 @@ ArmModel *cli_start(const CliCommand *cmd, int argc, char **argv, CliArgs *a,
       cli_error(cmd, "--format: '%s' is not one of %s", f, formats);
       return NULL;
     }
-    static char def[16];
-    snprintf(def, sizeof def, "%.*s", (int)(def_len < 15 ? def_len : 15), formats);
+    /* the default, the first name in the list, as a string of its own */
+    static const char *const names[] = {"text", "json", "csv"};
+    const char *def = names[0];
+    for (size_t i = 0; i < sizeof names / sizeof names[0]; i++)
+      if (strlen(names[i]) == def_len && !strncmp(formats, names[i], def_len)) def = names[i];
     *fmt = f ? f : def;
   }
   return cli_model(cmd, a);
