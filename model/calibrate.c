@@ -1,6 +1,7 @@
 /* Calibration: steady-state parameters fitted to measured (s, theta) by nonlinear least
  * squares (GSL, in linalg.c), each residual scaled by its measurement uncertainty. */
 #include "analysis.h"
+#include "json.h"
 #include "linalg.h"
 
 #include <math.h>
@@ -20,16 +21,6 @@ int arm_fit_key_allowed(const char *key) {
   return 0;
 }
 
-static double *key_field(ArmParams *p, const char *key) {
-  if (!strcmp(key, "stiffness.k0")) return &p->k0;
-  if (!strcmp(key, "stiffness.k1")) return &p->k1;
-  if (!strcmp(key, "force_gain")) return &p->force_gain;
-  if (!strcmp(key, "rod_length")) return &p->rod_length;
-  if (!strcmp(key, "sleeve_diameter")) return &p->sleeve_diameter;
-  if (!strcmp(key, "rest_length")) return &p->rest_length;
-  return NULL;
-}
-
 typedef struct {
   const ArmParams *base;
   const ArmFit *fit;
@@ -44,7 +35,7 @@ typedef struct {
 static int params_at(const FitCtx *c, const double *x, ArmParams *p) {
   char err[ARM_ERR_SZ];
   *p = *c->base;
-  for (int j = 0; j < c->fit->nkeys; j++) *key_field(p, c->fit->keys[j]) = exp(x[j]);
+  for (int j = 0; j < c->fit->nkeys; j++) *arm_params_number_field(p, c->fit->keys[j]) = exp(x[j]);
   return arm_params_resolve(p, err, sizeof err);
 }
 
@@ -83,7 +74,7 @@ int arm_calibrate(ArmParams *p, const char *keys, const ArmDataset *ds, const in
                  "rod_length, sleeve_diameter, rest_length)", k);
     for (int j = 0; j < fit->nkeys; j++)
       if (!strcmp(fit->keys[j], k)) return ERR("fit: '%s' is named twice", k);
-    if (!(*key_field(p, k) > 0)) return ERR("fit: %s must start positive, not %g", k, *key_field(p, k));
+    if (!(*arm_params_number_field(p, k) > 0)) return ERR("fit: %s must start positive, not %g", k, *arm_params_number_field(p, k));
     fit->nkeys++;
     if (!comma) break;
     c = comma + 1;
@@ -99,7 +90,7 @@ int arm_calibrate(ArmParams *p, const char *keys, const ArmDataset *ds, const in
   if (!scratch) return ERR("fit: out of memory");
   FitCtx ctx = {p, fit, ds, use, q_cache, scratch, scratch + ds->n, nr};
   double x[ARM_FIT_MAX_KEYS], cov[ARM_FIT_MAX_KEYS * ARM_FIT_MAX_KEYS];
-  for (int j = 0; j < fit->nkeys; j++) x[j] = log(*key_field(p, fit->keys[j]));
+  for (int j = 0; j < fit->nkeys; j++) x[j] = log(*arm_params_number_field(p, fit->keys[j]));
   /* the start must be evaluable, or the reason would be lost in the trust region */
   double *r0 = malloc(sizeof(double) * (size_t)nr);
   ArmParams start;

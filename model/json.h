@@ -16,6 +16,8 @@ int arm_params_set_number(ArmParams *p, const char *key, double v, char *err, in
 int arm_params_set_list(ArmParams *p, const char *key, const double *v, int n, char *err,
                         int err_sz);
 int arm_params_set_name(ArmParams *p, const char *key, const char *v, char *err, int err_sz);
+/* The field behind a scalar number key ("stiffness.k0" -> &p->k0), NULL for others. */
+double *arm_params_number_field(ArmParams *p, const char *key);
 /* The kind of a key's value; arm_params_key_kind gives -1 for an unknown key. */
 typedef enum { ARM_KEY_INT, ARM_KEY_NUM, ARM_KEY_LIST, ARM_KEY_ENUM, ARM_KEY_STR } ArmKeyKind;
 int arm_params_key_kind(const char *key);

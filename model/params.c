@@ -169,7 +169,7 @@ static const KeyInfo *find_key(const char *key) {
   return NULL;
 }
 
-static double *number_field(ArmParams *p, const char *key) {
+double *arm_params_number_field(ArmParams *p, const char *key) {
   if (!strcmp(key, "gravity")) return &p->gravity;
   if (!strcmp(key, "rest_length")) return &p->rest_length;
   if (!strcmp(key, "rod_length")) return &p->rod_length;
@@ -197,7 +197,7 @@ int arm_params_set_number(ArmParams *p, const char *key, double v, char *err, in
     p->modules = (int)v;
     return 0;
   }
-  double *f = number_field(p, key);
+  double *f = arm_params_number_field(p, key);
   if (!f) {
     const KeyInfo *k = find_key(key);
     if (k) return ERR("%s: expects %s, not a number", key, k->kind == ARM_KEY_LIST ? "a list" : "a name");
