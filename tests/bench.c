@@ -198,20 +198,16 @@ static double wrk(const char *url, int threads, int conns, int secs) {
 typedef struct { long last_seq, events, gaps; Buf buf; } Sse;
 static size_t on_sse(char *p, size_t sz, size_t n, void *ud) {
   Sse *s = ud;
-  buf_collect(p, sz, n, &s->buf);
-  char *at;
-  while ((at = strstr(s->buf.data, "\n\n"))) {
-    *at = '\0';
-    const char *q = strstr(s->buf.data, "\"seq\":");
-    if (!strncmp(s->buf.data, "data: ", 6) && q) {
+  if (buf_collect(p, sz, n, &s->buf) != sz * n) return 0;
+  static char ev[1 << 16];
+  while (sse_take(&s->buf, ev, sizeof ev)) {
+    const char *q = strstr(ev, "\"seq\":");
+    if (!strncmp(ev, "data: ", 6) && q) {
       long seq = atol(q + 6);
       if (s->last_seq && seq != s->last_seq + 1) s->gaps++;
       s->last_seq = seq;
       s->events++;
     }
-    size_t used = (size_t)(at + 2 - s->buf.data);
-    memmove(s->buf.data, at + 2, s->buf.len - used + 1);
-    s->buf.len -= used;
   }
   return sz * n;
 }

@@ -40,11 +40,9 @@ typedef struct {
 
 static size_t on_stream(char *p, size_t sz, size_t n, void *ud) {
   Stream *s = ud;
-  buf_collect(p, sz, n, &s->buf);
-  char *at;
-  while ((at = strstr(s->buf.data, "\n\n"))) {
-    *at = '\0';
-    const char *ev = s->buf.data;
+  if (buf_collect(p, sz, n, &s->buf) != sz * n) return 0;
+  static char ev[1 << 16];
+  while (sse_take(&s->buf, ev, sizeof ev)) {
     if (!strncmp(ev, "data: {", 7)) {
       size_t len = strlen(ev);
       if (ev[len - 1] != '}' || !strstr(ev, "\"seq\":")) s->malformed++;
@@ -52,9 +50,6 @@ static size_t on_stream(char *p, size_t sz, size_t n, void *ud) {
     } else if (ev[0] != ':') {
       s->malformed++;
     }
-    size_t used = (size_t)(at + 2 - s->buf.data);
-    memmove(s->buf.data, at + 2, s->buf.len - used + 1);
-    s->buf.len -= used;
   }
   return sz * n;
 }

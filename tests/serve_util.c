@@ -22,6 +22,16 @@ size_t buf_collect(char *p, size_t sz, size_t n, void *ud) {
   return add;
 }
 
+int sse_take(Buf *b, char *ev, size_t cap) {
+  char *at = b->data ? strstr(b->data, "\n\n") : NULL;
+  if (!at) return 0;
+  size_t len = (size_t)(at - b->data), used = len + 2;
+  snprintf(ev, cap, "%.*s", (int)len, b->data);
+  memmove(b->data, b->data + used, b->len - used + 1);
+  b->len -= used;
+  return 1;
+}
+
 pid_t serve_spawn(const char *armsim, const char *const *extra, char *base, size_t base_sz) {
   int fds[2];
   base[0] = '\0';

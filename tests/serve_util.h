@@ -14,6 +14,10 @@ typedef struct Buf {
 /* a libcurl write (or header) callback appending to the Buf in ud */
 size_t buf_collect(char *p, size_t sz, size_t n, void *ud);
 
+/* Take the first complete Server-Sent Event ("...\n\n") off the front of b, into ev
+ * (cap bytes, NUL-terminated, cut if longer). Returns 1, or 0 when none is complete. */
+int sse_take(Buf *b, char *ev, size_t cap);
+
 /* `ARMSIM serve --port 0 --quiet EXTRA...` (extra NULL-terminated); base receives
  * "http://127.0.0.1:PORT" (no slash), "" if it did not start. Returns the pid. */
 pid_t serve_spawn(const char *armsim, const char *const *extra, char *base, size_t base_sz);

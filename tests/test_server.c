@@ -192,15 +192,10 @@ typedef struct {
 
 static size_t on_stream(char *p, size_t sz, size_t n, void *ud) {
   Stream *s = ud;
-  buf_collect(p, sz, n, &s->raw);
-  char *at;
-  while ((at = strstr(s->raw.data, "\n\n"))) {
-    *at = '\0';
-    if (!strncmp(s->raw.data, "data: ", 6) && s->events < 64) s->t[s->events++] = num(s->raw.data, "t");
-    size_t used = (size_t)(at + 2 - s->raw.data);
-    memmove(s->raw.data, at + 2, s->raw.len - used + 1);
-    s->raw.len -= used;
-  }
+  if (buf_collect(p, sz, n, &s->raw) != sz * n) return 0;
+  static char ev[1 << 16];
+  while (sse_take(&s->raw, ev, sizeof ev))
+    if (!strncmp(ev, "data: ", 6) && s->events < 64) s->t[s->events++] = num(ev, "t");
   return sz * n;
 }
 
