@@ -16,8 +16,12 @@ PORT     ?= 8080
 # GSL's own reference CBLAS is swapped for OpenBLAS, after -lgsl, as GSL documents.
 PKGS          := libcjson gsl openblas osmesa libpng freetype2 plplot libmicrohttpd
 TEST_PKGS     := libcurl   # the API tests, the benchmarks and the load test only
-SUNDIALS_LIBS := -lsundials_cvode -lsundials_kinsol -lsundials_nvecserial \
-                 -lsundials_sunmatrixdense -lsundials_sunlinsoldense
+# SUNDIALS: CVODE and KINSOL built at -O2 from Debian's source package into
+# build/sundials (tools/sundials.sh says why); Debian's unoptimized binary libraries
+# when that cannot be fetched. One copy serves every build tree (asan, fuzz).
+SUNDIALS_DIR  := build/sundials
+SUNDIALS_NAMES := sundials_cvode sundials_kinsol sundials_nvecserial \
+                  sundials_sunmatrixdense sundials_sunlinsoldense
 
 # --- sources ----------------------------------------------------------------
 LIB_SRC  := $(wildcard model/*.c)
@@ -43,7 +47,7 @@ ifneq ($(filter-out $(NO_CONFIG_GOALS),$(or $(MAKECMDGOALS),all)),)
 -include $(CONFIG)
 endif
 
-ALL_CFLAGS = $(CSTD) $(OPT) $(SAN) $(WARN) $(WERROR) -I. $(PKG_CFLAGS) -MMD -MP
+ALL_CFLAGS = $(CSTD) $(OPT) $(SAN) $(WARN) $(WERROR) -I. $(SUNDIALS_CFLAGS) $(PKG_CFLAGS) -MMD -MP
 ALL_LIBS   = $(PKG_LIBS) $(SUNDIALS_LIBS) -lm -lpthread
 
 FUZZ_TARGETS := params_json set schedule measurements pressures http
@@ -71,10 +75,18 @@ help:
 deps:
 	@bash tools/deps.sh
 
-$(CONFIG): tools/deps.sh Makefile
+$(CONFIG): tools/deps.sh tools/sundials.sh Makefile
 	@bash tools/deps.sh
 	@mkdir -p $(@D)
-	@echo "PKG_CFLAGS := $$(pkg-config --cflags $(PKGS))" > $@.tmp
+	@if bash tools/sundials.sh $(SUNDIALS_DIR); then \
+	  echo "SUNDIALS_CFLAGS := -I$(SUNDIALS_DIR)/include" > $@.tmp; \
+	  echo "SUNDIALS_LIBS := $(SUNDIALS_NAMES:%=$(SUNDIALS_DIR)/lib/lib%.a)" >> $@.tmp; \
+	else \
+	  echo "warning: linking Debian's unoptimized SUNDIALS; the model runs ~1.7x slower" >&2; \
+	  echo "SUNDIALS_CFLAGS :=" > $@.tmp; \
+	  echo "SUNDIALS_LIBS := $(SUNDIALS_NAMES:%=-l%)" >> $@.tmp; \
+	fi
+	@echo "PKG_CFLAGS := $$(pkg-config --cflags $(PKGS))" >> $@.tmp
 	@echo "PKG_LIBS := $$(pkg-config --libs $(PKGS) | sed 's/ -lgslcblas//')" >> $@.tmp
 	@echo "TEST_LIBS := $$(pkg-config --libs $(TEST_PKGS))" >> $@.tmp
 	@mv $@.tmp $@

@@ -1,6 +1,7 @@
 /* GSL 2.7: dense factorizations (recursive, BLAS-3), nonlinear least squares, eigenvalues. */
 #include "linalg.h"
 #include "params.h"
+#include "solver.h"
 
 #include <gsl/gsl_blas.h>
 #include <gsl/gsl_eigen.h>
@@ -13,7 +14,8 @@
 
 struct ArmLU {
   int n;
-  gsl_permutation *perm;
+  gsl_permutation *perm;      /* n > ARM_SMALL_DENSE */
+  int64_t piv[ARM_SMALL_DENSE]; /* n <= ARM_SMALL_DENSE */
 };
 
 /* OpenBLAS, the BLAS under GSL here */
@@ -32,6 +34,7 @@ static void setup_once(void) {
 }
 
 int arm_cholesky_solve(double *M, int n, double *b) {
+  if (n <= ARM_SMALL_DENSE) return arm_small_cholesky_solve(M, n, b);
   setup_once();
   gsl_matrix_view A = gsl_matrix_view_array(M, (size_t)n, (size_t)n);
   gsl_vector_view x = gsl_vector_view_array(b, (size_t)n);
@@ -43,8 +46,8 @@ ArmLU *arm_lu_create(int n) {
   ArmLU *lu = malloc(sizeof *lu);
   if (!lu) return NULL;
   lu->n = n;
-  lu->perm = gsl_permutation_alloc((size_t)n);
-  if (!lu->perm) {
+  lu->perm = n <= ARM_SMALL_DENSE ? NULL : gsl_permutation_alloc((size_t)n);
+  if (n > ARM_SMALL_DENSE && !lu->perm) {
     free(lu);
     return NULL;
   }
@@ -53,11 +56,12 @@ ArmLU *arm_lu_create(int n) {
 
 void arm_lu_free(ArmLU *lu) {
   if (!lu) return;
-  gsl_permutation_free(lu->perm);
+  if (lu->perm) gsl_permutation_free(lu->perm);
   free(lu);
 }
 
 int arm_lu_factor(ArmLU *lu, double *A) {
+  if (lu->n <= ARM_SMALL_DENSE) return arm_small_lu_factor(A, lu->n, lu->piv);
   setup_once();
   gsl_matrix_view m = gsl_matrix_view_array(A, (size_t)lu->n, (size_t)lu->n);
   int sign;
@@ -68,6 +72,10 @@ int arm_lu_factor(ArmLU *lu, double *A) {
 }
 
 int arm_lu_solve(const ArmLU *lu, const double *A, double *b) {
+  if (lu->n <= ARM_SMALL_DENSE) {
+    arm_small_lu_solve(A, lu->n, lu->piv, b);
+    return 0;
+  }
   gsl_matrix_const_view m = gsl_matrix_const_view_array(A, (size_t)lu->n, (size_t)lu->n);
   gsl_vector_view x = gsl_vector_view_array(b, (size_t)lu->n);
   return gsl_linalg_LU_svx(&m.matrix, lu->perm, &x.vector) == GSL_SUCCESS ? 0 : -1;

@@ -10,6 +10,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sundials/sundials_dense.h>
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
@@ -295,6 +296,44 @@ void arm_integrator_stats(const ArmData *d, ArmSolverStats *st) {
   CVodeGetNumNonlinSolvIters(it->cvode, &st->newton_iters);
   CVodeGetNumErrTestFails(it->cvode, &st->error_test_fails);
   CVodeGetNumNonlinSolvConvFails(it->cvode, &st->conv_fails);
+}
+
+/* --- small dense systems --- */
+
+_Static_assert(sizeof(sunindextype) == sizeof(int64_t), "SUNDIALS built with 64-bit indices");
+
+/* SUNDIALS addresses a matrix by column pointers; n <= ARM_SMALL_DENSE keeps them on
+ * the stack */
+static void columns(double *A, int n, double **col) {
+  for (int j = 0; j < n; j++) col[j] = A + (size_t)j * n;
+}
+
+int arm_small_cholesky_solve(double *M, int n, double *b) {
+  double *col[ARM_SMALL_DENSE];
+  if (n > ARM_SMALL_DENSE) return -1;
+  columns(M, n, col); /* symmetric: its rows are its columns */
+  if (SUNDlsMat_densePOTRF(col, n) != 0) return -1;
+  SUNDlsMat_densePOTRS(col, n, b);
+  return 0;
+}
+
+int arm_small_lu_factor(double *A, int n, int64_t *piv) {
+  double *col[ARM_SMALL_DENSE];
+  if (n > ARM_SMALL_DENSE) return -1;
+  for (int i = 0; i < n; i++) /* row major to column major, in place */
+    for (int j = i + 1; j < n; j++) {
+      const double t = A[(size_t)i * n + j];
+      A[(size_t)i * n + j] = A[(size_t)j * n + i];
+      A[(size_t)j * n + i] = t;
+    }
+  columns(A, n, col);
+  return SUNDlsMat_denseGETRF(col, n, n, piv) == 0 ? 0 : -1;
+}
+
+void arm_small_lu_solve(const double *A, int n, const int64_t *piv, double *b) {
+  double *col[ARM_SMALL_DENSE];
+  columns((double *)A, n, col); /* GETRS reads the factors, it does not write them */
+  SUNDlsMat_denseGETRS(col, n, (int64_t *)piv, b);
 }
 
 /* --- KINSOL --- */

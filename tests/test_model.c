@@ -4,6 +4,7 @@
 #include <string.h>
 
 #include "harness.h"
+#include "model/linalg.h"
 #include "model/model.h"
 
 #define NMAX (2 * ARM_MAX_MODULES)
@@ -167,6 +168,52 @@ static void test_paper_kinematics_is_eqs_1_3(void) {
 }
 
 /* every combination of the three switches */
+/* Both paths of the dense solves (SUNDIALS' small kernels up to order 28, GSL above):
+ * residuals at the edge of each, and a failure reported by each. */
+static void test_dense_solves_on_both_sides_of_the_small_path(void) {
+  static const int sizes[] = {1, 6, 27, 28, 29, 30, 60};
+  static double A[60 * 60], S[60 * 60], F[60 * 60], b[60], x[60];
+  for (size_t k = 0; k < sizeof sizes / sizeof sizes[0]; k++) {
+    const int n = sizes[k];
+    for (int i = 0; i < n * n; i++) A[i] = urand(-1, 1);
+    /* S = A A^T + I, symmetric positive definite */
+    for (int i = 0; i < n; i++)
+      for (int j = 0; j < n; j++) {
+        double v = i == j;
+        for (int l = 0; l < n; l++) v += A[i * n + l] * A[j * n + l];
+        S[i * n + j] = v;
+      }
+    for (int i = 0; i < n; i++) b[i] = x[i] = urand(-1, 1);
+    memcpy(F, S, sizeof(double) * (size_t)(n * n));
+    CHECK(arm_cholesky_solve(F, n, x) == 0);
+    for (int i = 0; i < n; i++) {
+      double r = -b[i];
+      for (int j = 0; j < n; j++) r += S[i * n + j] * x[j];
+      CHECK_NEAR(r, 0, 1e-10);
+    }
+    /* LU of the nonsymmetric A + n I */
+    for (int i = 0; i < n; i++) A[i * n + i] += n;
+    memcpy(F, A, sizeof(double) * (size_t)(n * n));
+    ArmLU *lu = arm_lu_create(n);
+    CHECK(lu);
+    CHECK(arm_lu_factor(lu, F) == 0);
+    for (int i = 0; i < n; i++) x[i] = b[i];
+    CHECK(arm_lu_solve(lu, F, x) == 0);
+    for (int i = 0; i < n; i++) {
+      double r = -b[i];
+      for (int j = 0; j < n; j++) r += A[i * n + j] * x[j];
+      CHECK_NEAR(r, 0, 1e-10);
+    }
+    /* an indefinite matrix and a singular one are refused */
+    memcpy(F, S, sizeof(double) * (size_t)(n * n));
+    F[(n - 1) * n + (n - 1)] = -1;
+    CHECK(arm_cholesky_solve(F, n, x) != 0);
+    memset(F, 0, sizeof(double) * (size_t)(n * n));
+    CHECK(arm_lu_factor(lu, F) != 0);
+    arm_lu_free(lu);
+  }
+}
+
 static const char *kins[2] = {"paper", "arc"}, *acts[2] = {"paper", "work"},
                   *rots[2] = {"paper", "abs"};
 
@@ -474,5 +521,6 @@ const TestCase model_tests[] = {
     {"model: arc kinematics smooth at zero bend", test_arc_kinematics_smooth_at_zero_bend},
     {"model: integrator stops exactly, restarts at steps", test_integrator_stops_exactly_and_restarts_at_steps},
     {"model: reset restores the rest state", test_reset_restores_rest_state},
+    {"model: dense solves on both sides of the small path", test_dense_solves_on_both_sides_of_the_small_path},
     {NULL, NULL},
 };

@@ -6,7 +6,8 @@ set -euo pipefail
 # build and libraries
 PKGS=(
   build-essential pkg-config
-  libsundials-dev        # CVODE (integration), KINSOL (steady state)
+  cmake curl xz-utils    # tools/sundials.sh: CVODE, KINSOL at -O2 from Debian's source
+  libsundials-dev        # its headers and libraries when that source cannot be fetched
   libcjson-dev           # parameter documents, JSON output
   libgsl-dev             # dense factorizations, least squares (calibrate), eigenvalues (modes)
   libopenblas-dev        # the BLAS under GSL
