@@ -79,11 +79,11 @@ $(CONFIG): tools/deps.sh tools/sundials.sh Makefile
 	@bash tools/deps.sh
 	@mkdir -p $(@D)
 	@if bash tools/sundials.sh $(SUNDIALS_DIR); then \
-	  echo "SUNDIALS_CFLAGS := -I$(SUNDIALS_DIR)/include" > $@.tmp; \
+	  echo "SUNDIALS_CFLAGS := -I$(SUNDIALS_DIR)/include -DARM_SUNDIALS_OPTIMIZED=1" > $@.tmp; \
 	  echo "SUNDIALS_LIBS := $(SUNDIALS_NAMES:%=$(SUNDIALS_DIR)/lib/lib%.a)" >> $@.tmp; \
 	else \
 	  echo "warning: linking Debian's unoptimized SUNDIALS; the model runs ~1.7x slower" >&2; \
-	  echo "SUNDIALS_CFLAGS :=" > $@.tmp; \
+	  echo "SUNDIALS_CFLAGS := -DARM_SUNDIALS_OPTIMIZED=0" > $@.tmp; \
 	  echo "SUNDIALS_LIBS := $(SUNDIALS_NAMES:%=-l%)" >> $@.tmp; \
 	fi
 	@echo "PKG_CFLAGS := $$(pkg-config --cflags $(PKGS))" >> $@.tmp

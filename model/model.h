@@ -142,6 +142,9 @@ typedef struct ArmSolverStats {
   long steps, rhs_evals, jac_evals, lin_setups, newton_iters, error_test_fails, conv_fails;
 } ArmSolverStats;
 void arm_integrator_stats(const ArmData *d, ArmSolverStats *st);
+/* Which SUNDIALS the build links, e.g. "SUNDIALS 6.4.1, built -O2 from source ..."
+ * (benchmarks print it beside their figures) */
+void arm_sundials_build(char *text, int text_sz);
 
 /* --- steady state (equilibrium.c on KINSOL in sundials.c) --- */
 

@@ -11,6 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sundials/sundials_dense.h>
+#include <sundials/sundials_version.h>
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
@@ -296,6 +297,16 @@ void arm_integrator_stats(const ArmData *d, ArmSolverStats *st) {
   CVodeGetNumNonlinSolvIters(it->cvode, &st->newton_iters);
   CVodeGetNumErrTestFails(it->cvode, &st->error_test_fails);
   CVodeGetNumNonlinSolvConvFails(it->cvode, &st->conv_fails);
+}
+
+void arm_sundials_build(char *text, int text_sz) {
+  char version[32] = "?";
+  SUNDIALSGetVersion(version, (int)sizeof version);
+#if ARM_SUNDIALS_OPTIMIZED
+  snprintf(text, (size_t)text_sz, "SUNDIALS %s, built -O2 from source (tools/sundials.sh)", version);
+#else
+  snprintf(text, (size_t)text_sz, "SUNDIALS %s, Debian's binary package (unoptimized)", version);
+#endif
 }
 
 /* --- small dense systems --- */

@@ -299,8 +299,10 @@ int main(int argc, char **argv) {
     rl.rlim_cur = rl.rlim_max;
     setrlimit(RLIMIT_NOFILE, &rl);
   }
+  char sundials[128];
+  arm_sundials_build(sundials, (int)sizeof sundials);
   printf("== model: 10 s step response, 206.841/103.421 kPa, gravity on, rtol 1e-6 "
-         "(best of several runs)\n");
+         "(best of several runs; %s)\n", sundials);
   const int ns[] = {3, 10, 30, 100};
   const char *armsim = "build/armsim";
   if (argc > 2 && !strcmp(argv[1], "--armsim")) {
