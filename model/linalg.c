@@ -1,4 +1,5 @@
-/* GSL 2.7: dense factorizations (recursive, BLAS-3), nonlinear least squares, eigenvalues. */
+/* GSL 2.7: dense factorizations (recursive, BLAS-3), nonlinear least squares, eigenvalues.
+ * Small systems are passed on to SUNDIALS' kernels (solver.h says why). */
 #include "linalg.h"
 #include "params.h"
 #include "solver.h"

@@ -1,6 +1,7 @@
 /* Dense linear algebra, least squares and eigenvalues on GSL (BLAS from OpenBLAS): the
- * one file that uses GSL. Row-major arrays; the factorizations used by the integrator
- * do not allocate (arm_lu_create does, once). */
+ * one file that uses GSL. Systems up to order ARM_SMALL_DENSE (solver.h) go to SUNDIALS'
+ * dense kernels instead, which are faster there. Row-major arrays; the factorizations
+ * used by the integrator do not allocate (arm_lu_create does, once). */
 #ifndef ARM_LINALG_H
 #define ARM_LINALG_H
 

@@ -1,5 +1,6 @@
-/* SUNDIALS 6.4: CVODE for the dynamics, KINSOL for steady states. The only file that
- * includes SUNDIALS headers. */
+/* SUNDIALS 6.4: CVODE for the dynamics, KINSOL for steady states, and its dense kernels
+ * for small systems (linalg.c routes them here). The only file that includes SUNDIALS
+ * headers. */
 #include "solver.h"
 #include "linalg.h"
 

@@ -20,7 +20,8 @@ version=6.4.1
 url=http://deb.debian.org/debian/pool/main/s/sundials/sundials_${version}+dfsg1.orig.tar.xz
 sha256=c61157f1d4be06c704bea40cb131eb63ba2dada161989071604d0a0959cdf04a
 
-[ -f "$prefix/ok" ] && exit 0
+stamp="$version -O2 from $url"
+[ "$(cat "$prefix/ok" 2>/dev/null)" = "$stamp" ] && exit 0
 work="$prefix.work"
 rm -rf "$work" "$prefix"
 mkdir -p "$work"
@@ -57,5 +58,5 @@ if ! {
   rm -rf "$prefix"
   exit 1
 fi
-echo "$version -O2 from $url" >"$prefix/ok"
+echo "$stamp" >"$prefix/ok"
 rm -rf "$work"
