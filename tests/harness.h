@@ -6,12 +6,16 @@
 #include <stdio.h>
 
 extern int harness_failed_checks;
+/* set by a test file to print what it last did when a check fails (the server tests
+ * print their last HTTP exchange) */
+extern void (*harness_on_fail)(void);
 extern const char *harness_armsim; /* path of the armsim binary under test */
 
 #define CHECK(cond)                                                                   \
   do {                                                                                \
     if (!(cond)) {                                                                    \
       fprintf(stderr, "  %s:%d: CHECK(%s) failed\n", __FILE__, __LINE__, #cond);       \
+      if (harness_on_fail) harness_on_fail();                                         \
       harness_failed_checks++;                                                        \
       return;                                                                         \
     }                                                                                 \
@@ -24,6 +28,7 @@ extern const char *harness_armsim; /* path of the armsim binary under test */
     if (!(fabs(a_ - b_) <= t_)) {                                                     \
       fprintf(stderr, "  %s:%d: |%s - %s| = |%.12g - %.12g| = %.3g > %.3g\n", __FILE__, \
               __LINE__, #a, #b, a_, b_, fabs(a_ - b_), t_);                           \
+      if (harness_on_fail) harness_on_fail();                                         \
       harness_failed_checks++;                                                        \
       return;                                                                         \
     }                                                                                 \

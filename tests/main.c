@@ -9,6 +9,7 @@
 #include "harness.h"
 
 int harness_failed_checks = 0;
+void (*harness_on_fail)(void) = NULL;
 const char *harness_armsim = "build/armsim";
 char harness_out[1 << 20], harness_err[8192];
 

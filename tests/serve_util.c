@@ -4,6 +4,8 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <signal.h>
+#include <sys/prctl.h>
 #include <unistd.h>
 
 size_t buf_collect(char *p, size_t sz, size_t n, void *ud) {
@@ -36,8 +38,13 @@ pid_t serve_spawn(const char *armsim, const char *const *extra, char *base, size
   int fds[2];
   base[0] = '\0';
   if (pipe(fds)) return -1;
+  const pid_t parent = getpid();
   pid_t pid = fork();
   if (pid == 0) {
+    /* a test that fails before it stops its server (or crashes) leaves none behind: an
+     * orphan would hold the runner's stdout open, and a pipe reading it would hang */
+    prctl(PR_SET_PDEATHSIG, SIGKILL);
+    if (getppid() != parent) _exit(127);
     const char *argv[32] = {armsim, "serve", "--port", "0", "--quiet"};
     int argc = 5;
     for (int i = 0; extra && extra[i] && argc < 31; i++) argv[argc++] = extra[i];

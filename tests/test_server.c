@@ -28,9 +28,19 @@ static Buf body, headers;
 static long status;
 
 /* one request; the answer in body/headers/status. Returns status, or -1 without one. */
+/* the last exchange, printed when a check fails */
+static char last_request[600];
+static void print_last_exchange(void) {
+  fprintf(stderr, "    last request: %s -> %ld: %.300s\n", last_request, status,
+          body.data ? body.data : "");
+}
+
 static long http(const char *method, const char *path, const char *data) {
   char url[512];
   snprintf(url, sizeof url, "%s%s", base, path);
+  snprintf(last_request, sizeof last_request, "%s %s%s%.200s", method, path, data ? " " : "",
+           data ? data : "");
+  harness_on_fail = print_last_exchange;
   body.len = headers.len = 0;
   if (body.data) body.data[0] = '\0';
   if (headers.data) headers.data[0] = '\0';
@@ -313,8 +323,11 @@ static void test_solver_fault_isolated(void) {
   snprintf(path, sizeof path, "/api/sessions/%s/pressures", bad);
   CHECK(http("POST", path, "{\"p1\": 448, \"p2\": 101.325}") == 200);
   snprintf(path, sizeof path, "/api/sessions/%s", bad);
+  /* the arm runs away, and CVODE gives up when its step falls below hmin. When depends
+   * on the state at the pressure change and on the server's chunks: seen 0 to 2.1 s of
+   * simulated time, so allow 10 s */
   int failed = 0;
-  for (int k = 0; k < 40 && !failed; k++) {
+  for (int k = 0; k < 200 && !failed; k++) {
     usleep(50000);
     CHECK(http("GET", path, NULL) == 200);
     failed = strstr(body.data, "\"status\":\"error\"") != NULL;
