@@ -3,6 +3,10 @@
 #include <string.h>
 
 #include "cli.h"
+#include "model/json.h"
+#include "model/linalg.h"
+#include "render/png.h"
+#include "server/server.h"
 
 static const CliOption params_opts[] = {
     {"format", "json", "output format (default json)"},
@@ -189,7 +193,17 @@ static void usage(FILE *f) {
     int len = nl ? (int)(nl - commands[i].summary) : (int)strlen(commands[i].summary);
     fprintf(f, "  %-12s %.*s\n", commands[i].name, len, commands[i].summary);
   }
-  fprintf(f, "\nexit codes: 0 success, 2 bad usage or input, 3 solver failure\n");
+  fprintf(f, "\nexit codes: 0 success, 2 bad usage or input, 3 solver failure\n"
+             "armsim --version names the libraries it runs on\n");
+}
+
+/* the libraries behind the figures, where a bug report or a golden-image difference
+ * starts (GET /api/health and make bench name the OpenGL renderer) */
+static void version(void) {
+  char sundials[128];
+  arm_sundials_build(sundials, (int)sizeof sundials);
+  printf("armsim\n%s\nGSL %s\ncJSON %s\nlibpng %s\nlibmicrohttpd %s\n", sundials,
+         arm_gsl_version(), arm_cjson_version(), arm_png_version(), arm_mhd_version());
 }
 
 int main(int argc, char **argv) {
@@ -199,6 +213,10 @@ int main(int argc, char **argv) {
   }
   if (!strcmp(argv[1], "--help") || !strcmp(argv[1], "-h") || !strcmp(argv[1], "help")) {
     usage(stdout);
+    return EXIT_OK;
+  }
+  if (!strcmp(argv[1], "--version")) {
+    version();
     return EXIT_OK;
   }
   for (size_t i = 0; i < sizeof commands / sizeof commands[0]; i++)

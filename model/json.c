@@ -464,3 +464,5 @@ done:
   cJSON_Delete(root);
   return rc;
 }
+
+const char *arm_cjson_version(void) { return cJSON_Version(); }

@@ -73,6 +73,9 @@ char *arm_json_health(int sessions, int max_sessions, double uptime_s, const cha
 /* Request bodies. Each returns 0, or -1 with the offending key in field ("body" for
  * malformed JSON) and a one-line reason in err. Unknown keys, duplicates, wrong types,
  * NaN and infinities are refused. */
+/* the cJSON version this build runs on, e.g. "1.7.15" */
+const char *arm_cjson_version(void);
+
 int arm_json_parse_pressures(const char *body, double *p1_kpa, double *p2_kpa, char *field,
                              int field_sz, char *err, int err_sz);
 /* {"preset", "modules", "gravity": bool, "params": {document}} over defaults; resolved */

@@ -9,6 +9,7 @@
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_linalg.h>
 #include <gsl/gsl_multifit_nlinear.h>
+#include <gsl/gsl_version.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -199,3 +200,5 @@ int arm_eigen_nonsymm(double *A, int n, double *re, double *im, double *vre, dou
   gsl_vector_complex_free(ev);
   return rc;
 }
+
+const char *arm_gsl_version(void) { return gsl_version; }

@@ -29,4 +29,7 @@ int arm_least_squares(ArmResidualFn f, void *ctx, int nx, int nr, double *x, int
  * destroyed). Column k of the eigenvectors is (vre + i vim)[j * n + k]. Allocates. */
 int arm_eigen_nonsymm(double *A, int n, double *re, double *im, double *vre, double *vim);
 
+/* the GSL version this build runs on, e.g. "2.7.1" */
+const char *arm_gsl_version(void);
+
 #endif

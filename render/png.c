@@ -163,3 +163,5 @@ int arm_png_read_file(const char *path, uint8_t **rgba, int *w, int *h, char *er
   free(buf);
   return rc;
 }
+
+const char *arm_png_version(void) { return png_get_libpng_ver(NULL); }

@@ -27,6 +27,9 @@ int arm_write_file_atomic(const char *path, const uint8_t *data, size_t len, cha
 /* Decode a PNG into RGBA (malloc'd, rows from the top). */
 int arm_png_decode(const uint8_t *data, size_t len, uint8_t **rgba, int *w, int *h, char *err,
                    int err_sz);
+/* the libpng version this build runs on, e.g. "1.6.39" */
+const char *arm_png_version(void);
+
 int arm_png_read_file(const char *path, uint8_t **rgba, int *w, int *h, char *err, int err_sz);
 
 #endif

@@ -353,3 +353,5 @@ void arm_server_stop(ArmServer *s) {
   free(a->validation_json);
   free(s);
 }
+
+const char *arm_mhd_version(void) { return MHD_get_version(); }

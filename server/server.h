@@ -25,5 +25,7 @@ ArmServer *arm_server_start(const ArmServerConfig *cfg, char *err, int err_sz);
 int arm_server_port(const ArmServer *s);
 /* End every stream, stop the threads, free every session. */
 void arm_server_stop(ArmServer *s);
+/* the libmicrohttpd version this build runs on, e.g. "0.9.76" */
+const char *arm_mhd_version(void);
 
 #endif

@@ -129,6 +129,15 @@ static void test_help_lists_options_with_units(void) {
   CHECK(harness_run("nosuchcommand") == 2 && strstr(harness_err, "nosuchcommand"));
 }
 
+static void test_version_names_the_libraries(void) {
+  CHECK(harness_run("--version") == 0);
+  /* the SUNDIALS the headers promised is the one linked, and the build says how */
+  CHECK(strstr(harness_out, "SUNDIALS 6.4.") && (strstr(harness_out, "built -O2 from source") ||
+                                                 strstr(harness_out, "unoptimized")));
+  CHECK(strstr(harness_out, "GSL 2.") && strstr(harness_out, "cJSON 1.") &&
+        strstr(harness_out, "libpng 1.") && strstr(harness_out, "libmicrohttpd 0."));
+}
+
 const TestCase cli_tests[] = {
     {"cli: params prints every key", test_params_prints_every_key},
     {"cli: simulate CSV columns and rows", test_simulate_csv_columns_and_rows},
@@ -137,5 +146,6 @@ const TestCase cli_tests[] = {
     {"cli: bad input exits 2 naming the field, no file", test_bad_input_exits_2_naming_the_field},
     {"cli: solver failure exits 3 with SUNDIALS' reason", test_solver_failure_exits_3_with_reason},
     {"cli: help lists options with units", test_help_lists_options_with_units},
+    {"cli: --version names the libraries", test_version_names_the_libraries},
     {NULL, NULL},
 };
