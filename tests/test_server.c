@@ -40,7 +40,6 @@ static long http(const char *method, const char *path, const char *data) {
   snprintf(url, sizeof url, "%s%s", base, path);
   snprintf(last_request, sizeof last_request, "%s %s%s%.200s", method, path, data ? " " : "",
            data ? data : "");
-  harness_on_fail = print_last_exchange;
   body.len = headers.len = 0;
   if (body.data) body.data[0] = '\0';
   if (headers.data) headers.data[0] = '\0';
@@ -94,6 +93,7 @@ static pid_t spawn_server(const char *extra1, const char *extra2) {
 
 static void start_server(void) {
   server_pid = spawn_server("--max-sessions", "10");
+  harness_on_fail = print_last_exchange;
   curl_global_init(CURL_GLOBAL_DEFAULT);
   curl = curl_easy_init();
 }
