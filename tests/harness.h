@@ -45,7 +45,7 @@ extern const TestCase params_tests[];
 extern const TestCase cli_tests[];
 extern const TestCase analysis_tests[];
 extern const TestCase render_tests[];
-extern const TestCase server_tests[];  /* in order: the first starts the server */
+extern const TestCase server_tests[];  /* the first that needs the server starts it */
 
 /* Run `armsim ARGS` (a shell command line); stdout and stderr land in harness_out and
  * harness_err. Returns the exit code, -1 if it did not exit. */
@@ -53,5 +53,7 @@ int harness_run(const char *args);
 extern char harness_out[1 << 20], harness_err[8192];
 /* Read a file (at most cap - 1 bytes, NUL-terminated; empty if missing). */
 void harness_slurp(const char *path, char *buf, size_t cap);
+/* Called once after the last test: stops what tests left running (the shared server). */
+void harness_cleanup(void);
 
 #endif

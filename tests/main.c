@@ -1,5 +1,6 @@
-/* Test runner: runs every test (or those whose name contains argv's filter) and prints
- * "N passed, N failed" last. */
+/* Test runner: runs every test, or those whose name contains one of the filters given,
+ * and prints "c: N passed, N failed" last. A filter that matches no test is a failure
+ * (a mistyped name must not pass with zero tests). `--list` prints the names. */
 #include <stdlib.h>
 #include <string.h>
 #include <sys/wait.h>
@@ -33,28 +34,54 @@ int harness_run(const char *args) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
+static double wall_ms(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return 1e3 * (double)ts.tv_sec + 1e-6 * (double)ts.tv_nsec;
+}
+
+#define MAX_FILTERS 64
+
 int main(int argc, char **argv) {
-  const char *filter = NULL;
+  const char *filters[MAX_FILTERS];
+  int nfilters = 0, list = 0;
   for (int i = 1; i < argc; i++) {
     if (!strcmp(argv[i], "--armsim") && i + 1 < argc) harness_armsim = argv[++i];
-    else filter = argv[i];
+    else if (!strcmp(argv[i], "--list")) list = 1;
+    else if (argv[i][0] == '-') {
+      fprintf(stderr, "test_armsim: unknown option %s (--armsim PATH, --list, FILTER...)\n", argv[i]);
+      return 2;
+    } else if (nfilters < MAX_FILTERS) filters[nfilters++] = argv[i];
   }
   const TestCase *suites[] = {params_tests, model_tests, cli_tests, analysis_tests, render_tests,
                                 server_tests};
-  int passed = 0, failed = 0;
+  int passed = 0, failed = 0, matched[MAX_FILTERS] = {0};
   for (size_t s = 0; s < sizeof suites / sizeof suites[0]; s++)
     for (const TestCase *t = suites[s]; t->name; t++) {
-      if (filter && !strstr(t->name, filter)) continue;
+      int hit = nfilters == 0;
+      for (int f = 0; f < nfilters; f++)
+        if (strstr(t->name, filters[f])) hit = matched[f] = 1;
+      if (!hit) continue;
+      if (list) {
+        printf("%s\n", t->name);
+        continue;
+      }
       int before = harness_failed_checks;
-      clock_t c0 = clock();
+      double t0 = wall_ms();
       t->fn();
-      double ms = 1e3 * (double)(clock() - c0) / CLOCKS_PER_SEC;
       int ok = harness_failed_checks == before;
-      printf("%s %-60s %8.1f ms\n", ok ? "PASS" : "FAIL", t->name, ms);
+      printf("%s %-62s %8.1f ms\n", ok ? "PASS" : "FAIL", t->name, wall_ms() - t0);
       fflush(stdout);
       if (ok) passed++;
       else failed++;
     }
-  printf("%d passed, %d failed\n", passed, failed);
+  harness_cleanup();
+  for (int f = 0; f < nfilters; f++)
+    if (!matched[f]) {
+      fprintf(stderr, "test_armsim: no test name contains '%s'\n", filters[f]);
+      failed++;
+    }
+  if (list) return failed ? 1 : 0;
+  printf("c: %d passed, %d failed\n", passed, failed);
   return failed ? 1 : 0;
 }

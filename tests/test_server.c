@@ -85,21 +85,88 @@ static void id_of(char *id) {
 
 static int alive(void) { return http("GET", "/api/health", NULL) == 200 && strstr(body.data, "\"status\":\"ok\""); }
 
-/* armsim serve with two more arguments; base gets its address */
+/* `armsim serve` with up to two more arguments; base gets its address */
 static pid_t spawn_server(const char *extra1, const char *extra2) {
   const char *const extra[] = {extra1, extra2, NULL};
   return serve_spawn(harness_armsim, extra, base, sizeof base);
 }
 
-static void start_server(void) {
-  server_pid = spawn_server("--max-sessions", "10");
-  harness_on_fail = print_last_exchange;
-  curl_global_init(CURL_GLOBAL_DEFAULT);
-  curl = curl_easy_init();
+/* The shared server, started by whichever test needs it first, so that every test can
+ * run alone (`build/test_armsim NAME`); harness_cleanup stops it. */
+static char shared_base[64];
+static int server(void) {
+  if (!curl) {
+    curl_global_init(CURL_GLOBAL_DEFAULT);
+    curl = curl_easy_init();
+    harness_on_fail = print_last_exchange;
+  }
+  if (server_pid <= 0) {
+    server_pid = spawn_server("--max-sessions", "64");
+    snprintf(shared_base, sizeof shared_base, "%s", base);
+  }
+  snprintf(base, sizeof base, "%s", shared_base);
+  return server_pid > 0 && base[0];
+}
+
+/* A server of a test's own (other limits, or one it stops): base points at it until
+ * own_server_stop, which checks that it exits 0 on SIGTERM. */
+static pid_t own_server(const char *extra1, const char *extra2) {
+  if (!server()) return -1;
+  return spawn_server(extra1, extra2);
+}
+static int own_server_stop(pid_t pid) {
+  int wst = 0;
+  kill(pid, SIGTERM);
+  waitpid(pid, &wst, 0);
+  snprintf(base, sizeof base, "%s", shared_base);
+  return WIFEXITED(wst) && WEXITSTATUS(wst) == 0;
+}
+
+/* a healthy session on the shared server that tests stream from */
+static int live_session(void) {
+  if (!server()) return 0;
+  if (live_id[0]) {
+    char path[64];
+    snprintf(path, sizeof path, "/api/sessions/%s", live_id);
+    if (http("GET", path, NULL) == 200) return 1;
+  }
+  if (http("POST", "/api/sessions", NULL) != 201) return 0;
+  id_of(live_id);
+  return live_id[0] != 0;
+}
+
+/* the shared server's session count, -1 if health does not answer */
+static int session_count(void) { return alive() ? (int)num(body.data, "sessions") : -1; }
+
+/* the state of session id: its p1 and p2 (kPa), 0 if it does not answer */
+static int pressures_of(const char *id, double *p1, double *p2) {
+  char path[64];
+  snprintf(path, sizeof path, "/api/sessions/%s", id);
+  if (http("GET", path, NULL) != 200) return 0;
+  *p1 = num(body.data, "p1");
+  *p2 = num(body.data, "p2");
+  return 1;
+}
+
+void harness_cleanup(void) {
+  if (server_pid > 0) {
+    int wst;
+    kill(server_pid, SIGTERM);
+    waitpid(server_pid, &wst, 0);
+    server_pid = 0;
+  }
+  if (curl) {
+    curl_easy_cleanup(curl);
+    curl_global_cleanup();
+    curl = NULL;
+  }
+  free(body.data);
+  free(headers.data);
+  body.data = headers.data = NULL;
 }
 
 static void test_start_and_read_only_routes(void) {
-  start_server();
+  CHECK(server());
   CHECK(base[0] && !strncmp(base, "http://127.0.0.1:", 17));
   CHECK(alive());
   CHECK(http("GET", "/api/params", NULL) == 200 && strstr(body.data, "\"stiffness\"") && strstr(body.data, "\"p_max\""));
@@ -111,6 +178,7 @@ static void test_start_and_read_only_routes(void) {
 
 static void test_session_state_and_time(void) {
   char id[17], path[128];
+  CHECK(server());
   CHECK(http("POST", "/api/sessions", NULL) == 201);
   id_of(id);
   CHECK(strlen(id) == 16);
@@ -130,17 +198,43 @@ static void test_session_state_and_time(void) {
   CHECK(strstr(headers.data, "application/json"));
 }
 
+/* a refused request changed nothing: the session's pressures and the session count are
+ * what they were */
+#define UNCHANGED(id, p1_want, p2_want, count_want)                                    \
+  do {                                                                                \
+    double p1_, p2_;                                                                  \
+    CHECK(pressures_of(id, &p1_, &p2_) && p1_ == (p1_want) && p2_ == (p2_want));      \
+    CHECK(session_count() == (count_want));                                           \
+  } while (0)
+
 static void test_pressures_and_every_error_status(void) {
-  char id[17], path[128];
+  char id[17], path[128], text[128];
+  CHECK(server());
   CHECK(http("POST", "/api/sessions", "{\"modules\": 3, \"gravity\": true}") == 201);
   id_of(id);
+  const int count = session_count();
+  CHECK(count >= 1);
   snprintf(path, sizeof path, "/api/sessions/%s/pressures", id);
   CHECK(http("POST", path, "{\"p1\": 300, \"p2\": 120}") == 200 && num(body.data, "p1") == 300 && num(body.data, "p2") == 120);
-  /* 422: outside the working range, the range in the message */
+  UNCHANGED(id, 300, 120, count);
+  /* 422: outside the working range, the range in the message, and nothing applied */
   CHECK(http("POST", path, "{\"p1\": 900, \"p2\": 120}") == 422);
   CHECK(strstr(body.data, "\"field\":\"p1\"") && strstr(body.data, "448.15") && strstr(body.data, "\"status\":422"));
+  UNCHANGED(id, 300, 120, count);
   CHECK(http("POST", path, "{\"p1\": 200, \"p2\": 50}") == 422 && strstr(body.data, "\"field\":\"p2\""));
-  CHECK(alive());
+  UNCHANGED(id, 300, 120, count);
+  /* the ends of [p_min, p_max] are accepted, one ulp beyond them is not */
+  const double p_min = 101.325, p_max = 448.15;
+  snprintf(text, sizeof text, "{\"p1\": %.17g, \"p2\": %.17g}", p_max, p_min);
+  CHECK(http("POST", path, text) == 200);
+  UNCHANGED(id, p_max, p_min, count);
+  snprintf(text, sizeof text, "{\"p1\": %.17g, \"p2\": 120}", nextafter(p_max, INFINITY));
+  CHECK(http("POST", path, text) == 422 && strstr(body.data, "\"field\":\"p1\""));
+  UNCHANGED(id, p_max, p_min, count);
+  snprintf(text, sizeof text, "{\"p1\": 200, \"p2\": %.17g}", nextafter(p_min, -INFINITY));
+  CHECK(http("POST", path, text) == 422 && strstr(body.data, "\"field\":\"p2\""));
+  UNCHANGED(id, p_max, p_min, count);
+  CHECK(http("POST", path, "{\"p1\": 300, \"p2\": 120}") == 200);
   /* 400: malformed, wrong types, non-finite, unknown or missing keys */
   static const struct { const char *body, *field; } bad[] = {
       {"{\"p1\": 200,", "body"}, {"{\"p1\": \"x\", \"p2\": 120}", "p1"}, {"{\"p1\": NaN, \"p2\": 120}", "body"},
@@ -154,16 +248,25 @@ static void test_pressures_and_every_error_status(void) {
     snprintf(want, sizeof want, "\"field\":\"%s\"", bad[i].field);
     if (st != 400 || !strstr(body.data, want)) fprintf(stderr, "  body '%s': %ld %s\n", bad[i].body, st, body.data);
     CHECK(st == 400 && strstr(body.data, want));
-    CHECK(alive());
+    UNCHANGED(id, 300, 120, count);
   }
-  /* 413: a body over the limit */
-  char *big = malloc(8192);
-  memset(big, ' ', 8191);
-  big[8191] = '\0';
-  memcpy(big, "{\"p1\": 200, \"p2\": 120}", 22);
-  CHECK(http("POST", path, big) == 413 && strstr(body.data, "\"status\":413"));
+  /* 413: API_MAX_BODY (4096) bytes are read, one more is refused before parsing */
+  char *big = malloc(4098);
+  for (int len = 4096; len <= 4097; len++) {
+    memset(big, ' ', (size_t)len);
+    big[len] = '\0';
+    memcpy(big, "{\"p1\": 210, \"p2\": 130}", 22);
+    long st = http("POST", path, big);
+    if (len == 4096) {
+      CHECK(st == 200);
+      UNCHANGED(id, 210, 130, count);
+    } else {
+      CHECK(st == 413 && strstr(body.data, "\"status\":413") && strstr(body.data, "4096"));
+      UNCHANGED(id, 210, 130, count);
+    }
+  }
   free(big);
-  CHECK(alive());
+  CHECK(http("POST", path, "{\"p1\": 300, \"p2\": 120}") == 200);
   /* 404: unknown routes and sessions; 405: wrong methods, with Allow */
   CHECK(http("GET", "/api/nothing", NULL) == 404 && strstr(body.data, "\"status\":404"));
   CHECK(http("GET", "/api/sessions/0123456789abcdef", NULL) == 404);
@@ -175,13 +278,18 @@ static void test_pressures_and_every_error_status(void) {
   CHECK(http("GET", path, NULL) == 405);
   snprintf(path, sizeof path, "/api/sessions/%s", id);
   CHECK(http("POST", path, "{}") == 405 && strstr(headers.data, "Allow: GET, DELETE"));
-  /* bad session documents */
-  CHECK(http("POST", "/api/sessions", "{\"modules\": 0}") == 400 && strstr(body.data, "\"field\":\"modules\""));
-  CHECK(http("POST", "/api/sessions", "{\"gravity\": 1}") == 400 && strstr(body.data, "\"field\":\"gravity\""));
-  CHECK(http("POST", "/api/sessions", "{\"preset\": \"bogus\"}") == 400 && strstr(body.data, "\"field\":\"preset\""));
-  CHECK(http("POST", "/api/sessions", "{\"params\": {\"stiffness\": {\"k0\": -1}}}") == 400 && strstr(body.data, "k0"));
-  CHECK(http("POST", "/api/sessions", "{\"colour\": 1}") == 400 && strstr(body.data, "\"field\":\"colour\""));
-  CHECK(alive());
+  UNCHANGED(id, 300, 120, count);
+  /* bad session documents: refused, and no session made */
+  static const struct { const char *doc, *field; } bad_sessions[] = {
+      {"{\"modules\": 0}", "modules"}, {"{\"gravity\": 1}", "gravity"}, {"{\"preset\": \"bogus\"}", "preset"},
+      {"{\"params\": {\"stiffness\": {\"k0\": -1}}}", "stiffness.k0"}, {"{\"colour\": 1}", "colour"},
+  };
+  for (size_t i = 0; i < sizeof bad_sessions / sizeof bad_sessions[0]; i++) {
+    char want[64];
+    snprintf(want, sizeof want, "\"field\":\"%s", bad_sessions[i].field);
+    CHECK(http("POST", "/api/sessions", bad_sessions[i].doc) == 400 && strstr(body.data, want));
+    UNCHANGED(id, 300, 120, count);
+  }
   /* static files: the explicit list only */
   static const char *const escapes[] = {"/../Makefile", "/%2e%2e/Makefile", "/%2E%2E%2FMakefile", "//etc/passwd",
                                         "/web/index.html", "/node_modules/uplot/package.json", "/app.js/../../Makefile"};
@@ -190,7 +298,9 @@ static void test_pressures_and_every_error_status(void) {
     if (st != 404) fprintf(stderr, "  %s: %ld\n", escapes[i], st);
     CHECK(st == 404 && !strstr(body.data, "armsim: a lumped"));
   }
-  CHECK(alive());
+  snprintf(path, sizeof path, "/api/sessions/%s", id);
+  CHECK(http("DELETE", path, NULL) == 204);
+  CHECK(session_count() == count - 1);
 }
 
 /* SSE: events whose t increases */
@@ -230,6 +340,7 @@ static int read_stream(const char *url, long timeout_ms, Stream *s) {
 
 static void test_events_stream(void) {
   char id[17], url[256];
+  CHECK(server());
   CHECK(http("POST", "/api/sessions", NULL) == 201);
   id_of(id);
   snprintf(url, sizeof url, "%s/api/sessions/%s/events", base, id);
@@ -239,10 +350,13 @@ static void test_events_stream(void) {
   CHECK(s.events >= 10);  /* 30 Hz */
   for (int i = 1; i < s.events; i++) CHECK(s.t[i] > s.t[i - 1]);
   CHECK(alive());
+  snprintf(url, sizeof url, "/api/sessions/%s", id);
+  CHECK(http("DELETE", url, NULL) == 204);
 }
 
 static void test_frame_and_trajectory(void) {
   char id[17], path[160];
+  CHECK(server());
   CHECK(http("POST", "/api/sessions", NULL) == 201);
   id_of(id);
   snprintf(path, sizeof path, "/api/sessions/%s/frame.png?width=200&height=150", id);
@@ -257,10 +371,26 @@ static void test_frame_and_trajectory(void) {
   CHECK(http("GET", path, NULL) == 200);
   CHECK(arm_png_decode((uint8_t *)body.data, body.len, &img, &w, &h, err, sizeof err) == 0 && w == 640 && h == 480);
   free(img);
-  snprintf(path, sizeof path, "/api/sessions/%s/frame.png?width=10", id);
-  CHECK(http("GET", path, NULL) == 422 && strstr(body.data, "\"field\":\"width\""));
-  snprintf(path, sizeof path, "/api/sessions/%s/frame.png?height=99999", id);
-  CHECK(http("GET", path, NULL) == 422 && strstr(body.data, "\"field\":\"height\""));
+  /* the size limits [16, 1600] px: the ends are served, one pixel beyond is not */
+  static const struct { const char *query; int w, h; } ends[] = {{"width=16&height=16", 16, 16},
+                                                                 {"width=1600&height=16", 1600, 16},
+                                                                 {"width=16&height=1600", 16, 1600}};
+  for (size_t i = 0; i < sizeof ends / sizeof ends[0]; i++) {
+    snprintf(path, sizeof path, "/api/sessions/%s/frame.png?%s", id, ends[i].query);
+    CHECK(http("GET", path, NULL) == 200);
+    CHECK(arm_png_decode((uint8_t *)body.data, body.len, &img, &w, &h, err, sizeof err) == 0);
+    free(img);
+    CHECK(w == ends[i].w && h == ends[i].h);
+  }
+  static const struct { const char *query, *field; } beyond[] = {
+      {"width=15", "width"}, {"height=15", "height"}, {"width=1601", "width"}, {"height=1601", "height"},
+      {"width=10", "width"}, {"height=99999", "height"}};
+  for (size_t i = 0; i < sizeof beyond / sizeof beyond[0]; i++) {
+    char want[64];
+    snprintf(path, sizeof path, "/api/sessions/%s/frame.png?%s", id, beyond[i].query);
+    snprintf(want, sizeof want, "\"field\":\"%s\"", beyond[i].field);
+    CHECK(http("GET", path, NULL) == 422 && strstr(body.data, want) && strstr(body.data, "[16, 1600]"));
+  }
   snprintf(path, sizeof path, "/api/sessions/%s/frame.png?width=abc", id);
   CHECK(http("GET", path, NULL) == 400);
   usleep(200000);
@@ -270,10 +400,13 @@ static void test_frame_and_trajectory(void) {
   int lines = 0;
   for (const char *c = body.data; *c; c++) lines += *c == '\n';
   CHECK(lines >= 4);
+  snprintf(path, sizeof path, "/api/sessions/%s", id);
+  CHECK(http("DELETE", path, NULL) == 204);
 }
 
 static void test_sessions_independent_reset_equilibrium_delete(void) {
   char a[17], b[17], path[128];
+  CHECK(server());
   CHECK(http("POST", "/api/sessions", NULL) == 201);
   id_of(a);
   CHECK(http("POST", "/api/sessions", NULL) == 201);
@@ -311,11 +444,13 @@ static void test_sessions_independent_reset_equilibrium_delete(void) {
   CHECK(http("DELETE", path, NULL) == 404);
   snprintf(path, sizeof path, "/api/sessions/%s", b);
   CHECK(http("GET", path, NULL) == 200);
+  CHECK(http("DELETE", path, NULL) == 204);
 }
 
 /* a session whose solver fails reports it, reset clears it, the others carry on */
 static void test_solver_fault_isolated(void) {
   char bad[17], good[17], path[128];
+  CHECK(server());
   CHECK(http("POST", "/api/sessions", "{\"params\": {\"force_gain\": 1000}}") == 201);
   id_of(bad);
   CHECK(http("POST", "/api/sessions", NULL) == 201);
@@ -333,36 +468,54 @@ static void test_solver_fault_isolated(void) {
     failed = strstr(body.data, "\"status\":\"error\"") != NULL;
   }
   CHECK(failed);
-  CHECK(strstr(body.data, "\"last_error\":\"") != NULL);
+  /* the error carries where it failed and SUNDIALS' own name for why */
+  const char *why = strstr(body.data, "\"last_error\":\"integration failed at t = ");
+  CHECK(why && strstr(why, "(CV_") && strstr(why, "\"status\":\"error\"") == NULL);
   snprintf(path, sizeof path, "/api/sessions/%s", good);
   double t0 = (http("GET", path, NULL), num(body.data, "t"));
   usleep(200000);
   CHECK(http("GET", path, NULL) == 200 && num(body.data, "t") > t0 + 0.1 && strstr(body.data, "\"status\":\"ok\""));
-  memcpy(live_id, good, sizeof live_id);
   snprintf(path, sizeof path, "/api/sessions/%s/reset", bad);
   CHECK(http("POST", path, NULL) == 200 && strstr(body.data, "\"status\":\"ok\"") && strstr(body.data, "\"last_error\":null"));
   CHECK(alive());
+  snprintf(path, sizeof path, "/api/sessions/%s", bad);
+  CHECK(http("DELETE", path, NULL) == 204);
+  snprintf(path, sizeof path, "/api/sessions/%s", good);
+  CHECK(http("DELETE", path, NULL) == 204);
 }
 
+/* a server of its own with --max-sessions 3: exactly three, then 503 naming the limit,
+ * and a refused creation makes none; a deleted one frees its place */
 static void test_session_limit_503(void) {
-  /* the server holds at most 10; earlier tests made some */
-  int created = 0;
-  long st = 0;
-  for (int k = 0; k < 12; k++) {
-    st = http("POST", "/api/sessions", NULL);
-    if (st == 201) created++;
-    else break;
+  pid_t pid = own_server("--max-sessions", "3");
+  CHECK(pid > 0 && base[0]);
+  char ids[3][17], path[64];
+  for (int k = 0; k < 3; k++) {
+    CHECK(http("POST", "/api/sessions", NULL) == 201);
+    id_of(ids[k]);
+    CHECK(session_count() == k + 1);
   }
-  CHECK(st == 503 && strstr(body.data, "--max-sessions"));
-  CHECK(alive());
+  for (int k = 0; k < 2; k++) {
+    CHECK(http("POST", "/api/sessions", NULL) == 503 && strstr(body.data, "--max-sessions") &&
+          strstr(body.data, "3"));
+    CHECK(session_count() == 3 && num(body.data, "max_sessions") == 3);
+  }
+  snprintf(path, sizeof path, "/api/sessions/%s", ids[1]);
+  CHECK(http("DELETE", path, NULL) == 204 && session_count() == 2);
+  CHECK(http("POST", "/api/sessions", NULL) == 201 && session_count() == 3);
+  CHECK(own_server_stop(pid));
 }
 
+/* a server of its own, with a stream open: SIGTERM ends the stream and the process
+ * exits 0 */
 static void test_sigterm_stops_cleanly(void) {
-  /* with a stream open: SIGTERM ends the stream and the process exits 0 */
-  CHECK(server_pid > 0);
-  CHECK(live_id[0]);
-  char url[256];
-  snprintf(url, sizeof url, "%s/api/sessions/%s/events", base, live_id);
+  pid_t pid = own_server(NULL, NULL);
+  CHECK(pid > 0 && base[0]);
+  char id[17], url[256];
+  CHECK(http("POST", "/api/sessions", NULL) == 201);
+  id_of(id);
+  snprintf(url, sizeof url, "%s/api/sessions/%s/events", base, id);
+  snprintf(base, sizeof base, "%s", shared_base);
   double t0 = (double)time(NULL);
   pid_t reader = fork();
   if (reader == 0) {
@@ -371,21 +524,19 @@ static void test_sigterm_stops_cleanly(void) {
     _exit(s.events > 0 ? 0 : 1);
   }
   usleep(400000);
-  kill(server_pid, SIGTERM);
+  kill(pid, SIGTERM);
   int wst = 0, exited = 0;
   for (int k = 0; k < 100 && !exited; k++) {
-    exited = waitpid(server_pid, &wst, WNOHANG) == server_pid;
+    exited = waitpid(pid, &wst, WNOHANG) == pid;
     if (!exited) usleep(50000);
   }
   if (!exited) {  /* still there: leave no stale server behind */
     fprintf(stderr, "  the server did not exit within 5 s of SIGTERM\n");
-    kill(server_pid, SIGKILL);
-    waitpid(server_pid, &wst, 0);
-    server_pid = 0;
+    kill(pid, SIGKILL);
+    waitpid(pid, &wst, 0);
     CHECK(0);
   }
   CHECK(WIFEXITED(wst) && WEXITSTATUS(wst) == 0);
-  server_pid = 0;
   int rst = 0;
   waitpid(reader, &rst, 0);
   CHECK(WIFEXITED(rst) && WEXITSTATUS(rst) == 0);  /* it had events, then its stream ended */
@@ -394,7 +545,7 @@ static void test_sigterm_stops_cleanly(void) {
 
 /* a server of its own with --idle-timeout 1: an untouched session is gone after it */
 static void test_idle_sessions_expire(void) {
-  pid_t pid = spawn_server("--idle-timeout", "1");
+  pid_t pid = own_server("--idle-timeout", "1");
   CHECK(pid > 0 && base[0]);
   char id[17], path[64];
   CHECK(http("POST", "/api/sessions", NULL) == 201);
@@ -405,15 +556,7 @@ static void test_idle_sessions_expire(void) {
   usleep(2200000);
   CHECK(http("GET", path, NULL) == 404);
   CHECK(alive() && num(body.data, "sessions") == 0);
-  kill(pid, SIGTERM);
-  int wst;
-  waitpid(pid, &wst, 0);
-  CHECK(WIFEXITED(wst) && WEXITSTATUS(wst) == 0);
-  curl_easy_cleanup(curl);
-  curl_global_cleanup();
-  free(body.data);
-  free(headers.data);
-  body.data = headers.data = NULL;
+  CHECK(own_server_stop(pid));
 }
 
 /* --- raw sockets: clients that misbehave --- */
@@ -468,6 +611,7 @@ static void *slowloris(void *arg) {
 }
 
 static void test_slow_and_broken_clients(void) {
+  CHECK(live_session());
   /* headers byte by byte on 20 connections: the others are still answered promptly */
   Slowloris sl = {{0}, 0};
   for (int i = 0; i < 20; i++) sl.fds[i] = tcp_connect(0);
@@ -484,7 +628,10 @@ static void test_slow_and_broken_clients(void) {
   pthread_join(th, NULL);
   for (int i = 0; i < 20; i++) close(sl.fds[i]);
   printf("  slowest health check beside 20 byte-by-byte clients: %.1f ms\n", 1e3 * worst);
-  CHECK(worst < 0.5);
+  /* measured 0.3 ms (1 ms under ASan). A server that served the slow clients in turn
+   * would wait for their next byte, 20 ms away; 10 ms is half that, and leaves room for
+   * a scheduler tick or two (4 ms each) on a loaded 2-core machine */
+  CHECK(worst < 0.010);
 
   /* an event stream that is never read (a 4 KiB receive buffer fills at once) */
   char req[256], line[256];
@@ -496,7 +643,7 @@ static void test_slow_and_broken_clients(void) {
   char path[64];
   snprintf(path, sizeof path, "/api/sessions/%s", live_id);
   CHECK(http("GET", path, NULL) == 200 && alive());
-  CHECK(wall() - t0 < 0.5);
+  CHECK(wall() - t0 < 0.010);  /* as above: two requests, neither waits for the stuck one */
   close(stuck);
 
   /* bodies cut off mid-way, twenty times */
@@ -513,12 +660,14 @@ static void test_slow_and_broken_clients(void) {
   send(fd, "\x01\x02 nonsense\r\n\r\n", 16, MSG_NOSIGNAL);
   status_line(fd, line, sizeof line, 2000);
   close(fd);
+  CHECK(!strncmp(line, "HTTP/1.1 400", 12));
   CHECK(alive());
 }
 
 /* the 17th stream on one session is refused with 503; the first 16 are served */
 static void test_stream_cap(void) {
   char id[17], req[256], line[256];
+  CHECK(server());
   CHECK(http("POST", "/api/sessions", NULL) == 201);
   id_of(id);
   snprintf(req, sizeof req, "GET /api/sessions/%s/events HTTP/1.1\r\nHost: x\r\n\r\n", id);
@@ -534,12 +683,15 @@ static void test_stream_cap(void) {
   CHECK(ok == SESSION_MAX_STREAMS_TEST);
   for (int i = 0; i <= SESSION_MAX_STREAMS_TEST; i++) close(fds[i]);
   CHECK(alive());
+  snprintf(req, sizeof req, "/api/sessions/%s", id);
+  CHECK(http("DELETE", req, NULL) == 204);
 }
 
 /* pressures changed about every millisecond for a second, and a nearly slack spring:
  * each session copes or reports its error; the others carry on */
 static void test_solver_stress(void) {
   char a[17], b[17], path[128], body_text[64];
+  CHECK(live_session());
   CHECK(http("POST", "/api/sessions", "{\"params\": {\"stiffness\": {\"k0\": 1e-6, \"k1\": 1e-9}}}") == 201);
   id_of(a);
   snprintf(path, sizeof path, "/api/sessions/%s/pressures", a);
@@ -549,14 +701,22 @@ static void test_solver_stress(void) {
   unsigned seed = 7;
   double t0 = wall();
   int posts = 0;
+  double p1 = 0, p2 = 0;
   while (wall() - t0 < 1.0) {
     snprintf(path, sizeof path, "/api/sessions/%s/pressures", b);
-    snprintf(body_text, sizeof body_text, "{\"p1\": %.3f, \"p2\": %.3f}", 101.325 + rand_r(&seed) % 340,
-             101.325 + rand_r(&seed) % 340);
+    p1 = 101.325 + rand_r(&seed) % 340;
+    p2 = 101.325 + rand_r(&seed) % 340;
+    snprintf(body_text, sizeof body_text, "{\"p1\": %.3f, \"p2\": %.3f}", p1, p2);
     CHECK(http("POST", path, body_text) == 200);
     posts++;
   }
   printf("  %d pressure changes in 1 s\n", posts);
+  /* measured ~5,000 a second (~1,500 under ASan): the name's 1 kHz is the floor */
+  CHECK(posts >= 1000);
+  /* the last change is the one in force, and the session kept stepping through them */
+  double q1, q2;
+  /* (the body carries 3 decimals of p: 1e-9 kPa is far below them) */
+  CHECK(pressures_of(b, &q1, &q2) && fabs(q1 - p1) < 1e-9 && fabs(q2 - p2) < 1e-9 && strstr(body.data, "\"status\":\"ok\""));
   snprintf(path, sizeof path, "/api/sessions/%s", a);
   CHECK(http("GET", path, NULL) == 200);
   snprintf(path, sizeof path, "/api/sessions/%s", live_id);
