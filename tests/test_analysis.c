@@ -217,16 +217,41 @@ static void test_validate_and_sweep_cli(void) {
   CHECK(harness_run("sweep --grid 1") == 2 && strstr(harness_err, "--grid"));
 }
 
-/* calibrate --out writes a document that --params takes back, values intact */
+/* the number after "key": in a document printed by cJSON (tabs), NAN if absent */
+static double doc_number(const char *doc, const char *key) {
+  char pat[64];
+  snprintf(pat, sizeof pat, "\"%s\":", key);
+  const char *at = strstr(doc, pat);
+  return at ? strtod(at + strlen(pat), NULL) : NAN;
+}
+
+/* calibrate --out writes a document that --params takes back with its values intact:
+ * the fitted gain as printed (to its 6 digits), the other values as they were set */
 static void test_calibrate_cli_document(void) {
   char path[64], args[256];
   snprintf(path, sizeof path, "/tmp/armsim_test_cal.%d.json", (int)getpid());
   unlink(path);
-  snprintf(args, sizeof args, "calibrate --fit force_gain --out %s", path);
+  /* start away from the preset's fit, with a stiffness of our own that is not fitted */
+  snprintf(args, sizeof args, "calibrate --fit force_gain --set force_gain=0.3 --set stiffness.k0=95.5 --out %s", path);
   CHECK(harness_run(args) == 0);
-  CHECK(strstr(harness_out, "force_gain") && strstr(harness_out, "+/-"));
+  const char *line = strstr(harness_out, "force_gain       = ");
+  CHECK(line && strstr(harness_out, "+/-"));
+  const double printed = strtod(line + 19, NULL);
+  CHECK(printed > 0.4 && printed < 0.7); /* moved from 0.3 toward the preset's 0.5435 */
+  static char doc[1 << 16];
+  harness_slurp(path, doc, sizeof doc);
   snprintf(args, sizeof args, "params --params %s", path);
-  CHECK(harness_run(args) == 0 && strstr(harness_out, "\"force_gain\""));
+  CHECK(harness_run(args) == 0);
+  const char *keys[] = {"force_gain", "k0", "k1", "rest_length", "p_max", "damping_ratio"};
+  for (size_t i = 0; i < sizeof keys / sizeof keys[0]; i++) {
+    const double in_file = doc_number(doc, keys[i]), read_back = doc_number(harness_out, keys[i]);
+    if (in_file != read_back) fprintf(stderr, "  %s: %.17g in the file, %.17g read back\n", keys[i], in_file, read_back);
+    CHECK(isfinite(in_file) && in_file == read_back);
+  }
+  CHECK_NEAR(doc_number(doc, "force_gain"), printed, 5e-7); /* printed with 6 digits */
+  CHECK(doc_number(doc, "k0") == 95.5);
+  CHECK(doc_number(doc, "k1") == 0.63342359109636981); /* the preset's, untouched */
+  CHECK(doc_number(doc, "rest_length") == 0.3937 && doc_number(doc, "p_max") == 448.15);
   unlink(path);
   snprintf(args, sizeof args, "calibrate --fit masses --out %s", path);
   CHECK(harness_run(args) == 2 && strstr(harness_err, "cannot be fitted"));

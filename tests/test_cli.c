@@ -50,13 +50,37 @@ static void test_simulate_csv_columns_and_rows(void) {
   CHECK_NEAR(v[9], v[1] + v[2], 1e-9);
 }
 
+/* A schedule steps the pressures at its rows: every output row carries the pressures in
+ * force at its time (the step at 0.2 s from the 0.2 s row on, not a row late), and the
+ * arm follows them (bent toward +x by p1 > p2, then swung back past straight). */
 static void test_simulate_json_and_schedule(void) {
   FILE *f = fopen("/tmp/armsim_test_schedule.csv", "w");
   fputs("t,p1,p2\n0,300,101.325\n0.2,101.325,300\n", f);
   fclose(f);
+  CHECK(harness_run("simulate --schedule /tmp/armsim_test_schedule.csv --t-end 0.4 --dt 0.1") == 0);
+  CHECK(lines(harness_out) == 6);
+  const char *row = strchr(harness_out, '\n') + 1;
+  for (int k = 0; k <= 4; k++, row = strchr(row, '\n') + 1) {
+    /* t, s1..s3, theta1..3, sdot1..3, thetadot1..3, s, theta_deg, tip_x, tip_z, p1, p2 */
+    double v[19];
+    int got = 0, used = 0;
+    for (const char *c = row; got < 19 && sscanf(c, "%lf%n", &v[got], &used) == 1;) {
+      got++;
+      c += used;
+      if (*c != ',') break;
+      c++;
+    }
+    CHECK(got == 19);
+    CHECK_NEAR(v[0], 0.1 * k, 1e-12);
+    const int stepped = k >= 2;
+    CHECK(v[17] == (stepped ? 101.325 : 300) && v[18] == (stepped ? 300 : 101.325));
+    /* theta_deg: 0 at rest, then positive; 0.1 s after the reversal it is negative */
+    if (k == 0) CHECK(v[14] == 0);
+    if (k == 1 || k == 2) CHECK(v[14] > 5);
+    if (k >= 3) CHECK(v[14] < -5);
+  }
   CHECK(harness_run("simulate --schedule /tmp/armsim_test_schedule.csv --t-end 0.4 --dt 0.1 --format json") == 0);
   CHECK(strstr(harness_out, "\"columns\":[\"t\",\"s1\"") && strstr(harness_out, "\"rows\":[["));
-  /* the step at 0.2 s is in force from the row at 0.2 s on */
   CHECK(strstr(harness_out, "[0.2,") && strstr(harness_out, ",101.325,300]]"));
   unlink("/tmp/armsim_test_schedule.csv");
 }

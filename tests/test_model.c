@@ -42,13 +42,41 @@ static void random_state(const ArmModel *m, double *q, double *qd, double th_max
   }
 }
 
-/* --- the paper's equations for N = 3, as printed (lever read as l/2, module 1's sign fixed) --- */
+/* --- the paper's equations for N = 3, as printed (lever read as l/2, module 1's sign fixed) ---
+ *
+ * Every number below is written here, not taken from the code under test: Table I
+ * (D = 0.0127 m, l = 2 D, rest length 0.3937 m, masses 0.14/0.08/0.14 kg), the paper's
+ * force F = 0.1 pi D^2/4 (p - p_atm) and a linear stiffness k_act = 250 + 1.0 (p - p_atm)
+ * N/m (data/params/table1.json), module springs 3 k_act, gravity 9.81 m/s^2. */
+#define PAPER_D 0.0127
+#define PAPER_LEVER 0.0127         /* l/2, m */
+#define PAPER_S0 (0.3937 / 3)      /* m */
+#define PAPER_G 9.81
+static const double paper_mass[3] = {0.14, 0.08, 0.14};
+static double paper_F(double p_kpa) { return 0.1 * M_PI * PAPER_D * PAPER_D / 4 * (p_kpa - 101.325) * 1e3; }
+static double paper_k(double p_kpa) { return 250 + 1.0 * (p_kpa - 101.325); }
+static double paper_I(int k) { return paper_mass[k] * PAPER_LEVER * PAPER_LEVER; }
+
+/* the paper preset with the numbers above */
+static ArmModel *paper_model(void) {
+  ArmParams p;
+  char err[ARM_ERR_SZ];
+  if (arm_params_preset(&p, "paper", err, sizeof err)) return NULL;
+  p.force_gain = 0.1;
+  p.k0 = 250;
+  p.k1 = 1.0;
+  p.gravity = PAPER_G;
+  ArmModel *m = arm_model_create(&p, err, sizeof err);
+  if (!m) fprintf(stderr, "  model: %s\n", err);
+  return m;
+}
 
 static double eq4_kinetic(const ArmModel *m, const double *q, const double *qd) {
   const double s2 = q[1], s3 = q[2], t1 = q[3], t2 = q[4];
   const double sd1 = qd[0], sd2 = qd[1], sd3 = qd[2], td1 = qd[3], td2 = qd[4], td3 = qd[5];
-  const double m1 = m->mass[0], m2 = m->mass[1], m3 = m->mass[2];
-  const double I1 = m->inertia[0], I2 = m->inertia[1], I3 = m->inertia[2];
+  (void)m;
+  const double m1 = paper_mass[0], m2 = paper_mass[1], m3 = paper_mass[2];
+  const double I1 = paper_I(0), I2 = paper_I(1), I3 = paper_I(2);
   const double a = sd2 * sin(t1) + s2 * cos(t1) * td1;
   const double b = sd1 + sd2 * cos(t1) - s2 * sin(t1) * td1;
   const double c = a + sd3 * sin(t1 + t2) + s3 * cos(t1 + t2) * td1 + s3 * cos(t1 + t2) * td2;
@@ -60,9 +88,10 @@ static double eq4_kinetic(const ArmModel *m, const double *q, const double *qd) 
 
 static double eq5_potential(const ArmModel *m, const double *q, double p1, double p2) {
   const double s1 = q[0], s2 = q[1], s3 = q[2], t1 = q[3], t2 = q[4], t3 = q[5];
-  const double g = m->par.gravity, L = m->lever, s0 = m->s0;
-  const double k1 = 3 * arm_actuator_stiffness(m, p1), k2 = 3 * arm_actuator_stiffness(m, p2);
-  const double m1 = m->mass[0], m2 = m->mass[1], m3 = m->mass[2];
+  (void)m;
+  const double g = PAPER_G, L = PAPER_LEVER, s0 = PAPER_S0;
+  const double k1 = 3 * paper_k(p1), k2 = 3 * paper_k(p2);
+  const double m1 = paper_mass[0], m2 = paper_mass[1], m3 = paper_mass[2];
   double V = -m1 * g * s1 - m2 * g * (s1 + s2 * cos(t1)) -
              m3 * g * (s1 + s2 * cos(t1) + s3 * cos(t1 + t2));
   V += 0.5 * k1 * pow(s1 + L * t1 - s0, 2) + 0.5 * k2 * pow(s1 - L * t1 - s0, 2);
@@ -72,8 +101,9 @@ static double eq5_potential(const ArmModel *m, const double *q, double p1, doubl
 }
 
 static void eq7_12_forces(const ArmModel *m, const double *q, double p1, double p2, double *Q) {
-  const double s2 = q[1], t1 = q[3], t2 = q[4], L = m->lever;
-  const double F1 = arm_force(m, p1), F2 = arm_force(m, p2); /* F_1i, F_2i, same in every module */
+  (void)m;
+  const double s2 = q[1], t1 = q[3], t2 = q[4], L = PAPER_LEVER;
+  const double F1 = paper_F(p1), F2 = paper_F(p2); /* F_1i, F_2i, same in every module */
   Q[0] = F1 + F2 + (F1 + F2) * cos(t1) + (F1 + F2) * cos(t1 + t2);
   Q[1] = F1 + F2 + (F1 + F2) * cos(t2);
   Q[2] = F1 + F2;
@@ -83,7 +113,7 @@ static void eq7_12_forces(const ArmModel *m, const double *q, double p1, double 
 }
 
 static void test_paper_forces_equal_eqs_7_12(void) {
-  ArmModel *m = make_model("paper", 3, NULL, NULL, NULL, 9.81);
+  ArmModel *m = paper_model();
   CHECK(m);
   ArmData *d = arm_data_create(m);
   for (int trial = 0; trial < 50; trial++) {
@@ -100,7 +130,7 @@ static void test_paper_forces_equal_eqs_7_12(void) {
 }
 
 static void test_paper_mass_matrix_is_hessian_of_eq_4(void) {
-  ArmModel *m = make_model("paper", 3, NULL, NULL, NULL, 9.81);
+  ArmModel *m = paper_model();
   CHECK(m);
   ArmData *d = arm_data_create(m);
   double M[36];
@@ -128,7 +158,7 @@ static void test_paper_mass_matrix_is_hessian_of_eq_4(void) {
 }
 
 static void test_paper_potential_gradient_is_eq_5(void) {
-  ArmModel *m = make_model("paper", 3, NULL, NULL, NULL, 9.81);
+  ArmModel *m = paper_model();
   CHECK(m);
   ArmData *d = arm_data_create(m);
   for (int trial = 0; trial < 20; trial++) {
@@ -153,7 +183,7 @@ static void test_paper_potential_gradient_is_eq_5(void) {
 }
 
 static void test_paper_kinematics_is_eqs_1_3(void) {
-  ArmModel *m = make_model("paper", 3, NULL, NULL, NULL, 9.81);
+  ArmModel *m = paper_model();
   CHECK(m);
   ArmData *d = arm_data_create(m);
   double q[6];
@@ -165,6 +195,77 @@ static void test_paper_kinematics_is_eqs_1_3(void) {
   for (int i = 0; i < 6; i++) CHECK_NEAR(d->kin.pos[i], P[i], 1e-15);
   arm_data_free(d);
   arm_model_free(m);
+}
+
+/* The force and stiffness laws by the numbers: F = gain pi D^2/4 (p - p_atm) with
+ * D = 0.0127 m (area 1.2667687e-4 m^2), and k_act = k0 + k1 (p - p_atm), evaluated by
+ * hand for gain 1, k0 = 250 N/m, k1 = 1.0 N/m/kPa. */
+static void test_force_and_stiffness_laws_by_the_numbers(void) {
+  ArmParams p;
+  char err[ARM_ERR_SZ];
+  CHECK(arm_params_preset(&p, "consistent", err, sizeof err) == 0);
+  p.force_gain = 1.0;
+  p.k0 = 250;
+  p.k1 = 1.0;
+  ArmModel *m = arm_model_create(&p, err, sizeof err);
+  CHECK(m);
+  static const double table[][3] = {/* p (kPa), F (N), k_act (N/m) */
+                                    {101.325, 0.0, 250.0},
+                                    {103.421, 0.26551471904708923, 252.096},
+                                    {206.841, 13.366436591112892, 355.516},
+                                    {344.735, 30.83441687178048, 493.41},
+                                    {448.15, 43.93470535949741, 596.825}};
+  for (size_t i = 0; i < sizeof table / sizeof table[0]; i++) {
+    /* 1e-13 relative: a few ulps of the products above */
+    CHECK_NEAR(arm_force(m, table[i][0]), table[i][1], 1e-13 * table[i][1] + 1e-15);
+    CHECK_NEAR(arm_actuator_stiffness(m, table[i][0]), table[i][2], 1e-12);
+  }
+  /* the paper preset's own gain is the printed 0.1 scaled by its fit */
+  ArmModel *pm = paper_model();
+  CHECK(pm);
+  CHECK_NEAR(arm_force(pm, 206.841), 1.3366436591112891, 1e-14);
+  arm_model_free(pm);
+  arm_model_free(m);
+}
+
+/* Gravity off, consistent preset: each actuator's spring carries its own force, N k_act
+ * (L_a - s0) = F_a in every module, so the steady shape has a closed form that does not
+ * depend on N: s = rest_length + (F1/k1 + F2/k2)/2, theta = (F1/k1 - F2/k2)/(2 (l/2)).
+ * The numbers are evaluated by hand from the table above (gain 1, k0 250, k1 1.0). */
+static void test_gravity_free_steady_state_closed_form(void) {
+  static const double cases[][4] = {/* p1, p2 (kPa), s (m), theta (rad) */
+                                    {206.841, 103.421, 0.4130252571090359, 1.4387424016923802},
+                                    {344.735, 137.894, 0.43302884453032814, 1.8239086741315536},
+                                    {448.15, 101.325, 0.4305070249733987, 2.898190942787302},
+                                    {137.894, 344.735, 0.43302884453032814, -1.8239086741315536}};
+  static const int ns[] = {1, 3, 12};
+  for (size_t k = 0; k < sizeof ns / sizeof ns[0]; k++) {
+    ArmParams p;
+    char err[ARM_ERR_SZ];
+    CHECK(arm_params_preset(&p, "consistent", err, sizeof err) == 0);
+    p.modules = ns[k];
+    p.gravity = 0;
+    p.force_gain = 1.0;
+    p.k0 = 250;
+    p.k1 = 1.0;
+    ArmModel *m = arm_model_create(&p, err, sizeof err);
+    CHECK(m);
+    ArmData *d = arm_data_create(m);
+    for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
+      double q[NMAX];
+      ArmEquilibrium info;
+      CHECK(arm_equilibrium(m, d, cases[c][0], cases[c][1], NULL, q, &info, err, sizeof err) == 0);
+      ArmShape sh = arm_shape(m, q);
+      /* the residual is below 1e-11 N against springs of >= 250 N/m: 1e-12 m, 1e-10 rad
+       * (theta's lever is 0.0127 m), with room for the sums' rounding */
+      CHECK_NEAR(sh.s, cases[c][2], 1e-11);
+      CHECK_NEAR(sh.theta, cases[c][3], 1e-9);
+      /* and every module takes the same share */
+      for (int i = 1; i < m->n; i++) CHECK_NEAR(q[m->n + i], q[m->n], 1e-10);
+    }
+    arm_data_free(d);
+    arm_model_free(m);
+  }
 }
 
 /* every combination of the three switches */
@@ -310,21 +411,49 @@ static void test_energy_conserved_without_damping(void) {
   }
 }
 
-static void test_energy_never_increases_with_damping(void) {
+/* power the dampers take out, W: eq. 6's struts, c (sdot +/- (l/2) thetadot)^2 each */
+static double dissipation_power(const ArmModel *m, const double *qd) {
+  double P = 0;
+  for (int i = 0; i < m->n; i++) {
+    const double a = qd[i] + m->lever * qd[m->n + i], b = qd[i] - m->lever * qd[m->n + i];
+    P += m->damp[i] * (a * a + b * b);
+  }
+  return P;
+}
+
+/* With damping, energy never increases, and what it loses is what the dampers took:
+ * E(t) + integral of the dissipation power = E(0), the integral by Simpson's rule on
+ * CVODE's states, on steps that grow with the slowest axial transient's decay (the
+ * overdamped axial modes decay at ~1800 1/s, so the first 20 ms are taken at 10 us). */
+static void test_energy_balance_with_damping(void) {
   for (int c = 0; c < 8; c++) {
     ArmModel *m = make_model("consistent", 4, kins[c & 1], acts[(c >> 1) & 1], rots[c >> 2], 9.81);
     CHECK(m);
     ArmData *d = arm_data_create(m);
-    d->rtol = 1e-10;
-    d->atol = 1e-12;
+    d->rtol = 1e-11;
+    d->atol = 1e-13;
     random_state(m, d->q, d->qd, 0.5);
-    double E = total_energy(m, d);
-    for (int k = 1; k <= 200; k++) {
-      CHECK(arm_integrate(d, 0.01 * k) == 0);
-      const double En = total_energy(m, d);
-      CHECK(En <= E + 1e-9 * fabs(E));
+    const double E0 = total_energy(m, d), scale = energy_scale(m, d);
+    double E = E0, lost = 0, P0 = dissipation_power(m, d->qd), worst = 0, t = 0;
+    while (t < 1.0 - 1e-12) {
+      const double h = t < 0.02 ? 1e-5 : t < 0.2 ? 1e-4 : 5e-4;
+      CHECK(arm_integrate(d, t + h) == 0);
+      const double P1 = dissipation_power(m, d->qd);
+      CHECK(arm_integrate(d, t + 2 * h) == 0);
+      const double P2 = dissipation_power(m, d->qd), En = total_energy(m, d);
+      lost += h / 3 * (P0 + 4 * P1 + P2);
+      P0 = P2;
+      t += 2 * h;
+      CHECK(En <= E + 1e-12 * scale); /* never up, to rounding */
       E = En;
+      worst = fmax(worst, fabs(En + lost - E0));
     }
+    if (getenv("ARMSIM_TEST_VERBOSE"))
+      printf("  %s/%s/%s: balance %.3g of %.3g J, lost %.3g J\n", kins[c & 1], acts[(c >> 1) & 1],
+             rots[c >> 2], worst, scale, lost);
+    CHECK(lost > 1e-3 * scale); /* the dampers did take energy */
+    /* measured at most 6e-11 of the scale over the 8 switch sets: 1e-9 is 20 times it */
+    CHECK(worst <= 1e-9 * scale);
     arm_data_free(d);
     arm_model_free(m);
   }
@@ -396,31 +525,43 @@ static void test_long_simulation_ends_at_equilibrium(void) {
   }
 }
 
+/* Under gravity the steady shape depends on N (the masses are lumped at N points) and
+ * must converge as N grows, at first order in 1/N: each difference between successive
+ * N (3, 6, 12, 24, 48) is 0.35 to 0.6 of the one before (measured 0.44 to 0.50; a
+ * halving per doubling of N is first order, 0.25 would be second). Equal pressures keep theta exactly 0 for every N. (Gravity off, the
+ * shape does not depend on N at all: the closed-form test checks that.) */
 static void test_consistent_equilibrium_converges_in_n(void) {
   const int ns[5] = {3, 6, 12, 24, 48};
   const double P[3][2] = {{206.841, 103.421}, {344.735, 137.894}, {310.261, 310.261}};
-  for (int g = 0; g < 2; g++)
-    for (int pc = 0; pc < 3; pc++) {
-      double s[5], th[5];
-      for (int k = 0; k < 5; k++) {
-        ArmModel *m = make_model("consistent", ns[k], NULL, NULL, NULL, g ? 9.81 : 0);
-        CHECK(m);
-        ArmData *d = arm_data_create(m);
-        char err[ARM_ERR_SZ];
-        double q[NMAX];
-        ArmEquilibrium info;
-        CHECK(arm_equilibrium(m, d, P[pc][0], P[pc][1], NULL, q, &info, err, sizeof err) == 0);
-        ArmShape sh = arm_shape(m, q);
-        s[k] = sh.s;
-        th[k] = sh.theta;
-        arm_data_free(d);
-        arm_model_free(m);
-      }
-      for (int k = 2; k < 5; k++) {
-        CHECK(fabs(s[k] - s[k - 1]) <= 0.75 * fabs(s[k - 1] - s[k - 2]) + 1e-12);
-        CHECK(fabs(th[k] - th[k - 1]) <= 0.75 * fabs(th[k - 1] - th[k - 2]) + 1e-12);
-      }
+  for (int pc = 0; pc < 3; pc++) {
+    double s[5], th[5];
+    for (int k = 0; k < 5; k++) {
+      ArmModel *m = make_model("consistent", ns[k], NULL, NULL, NULL, 9.81);
+      CHECK(m);
+      ArmData *d = arm_data_create(m);
+      char err[ARM_ERR_SZ];
+      double q[NMAX];
+      ArmEquilibrium info;
+      CHECK(arm_equilibrium(m, d, P[pc][0], P[pc][1], NULL, q, &info, err, sizeof err) == 0);
+      ArmShape sh = arm_shape(m, q);
+      s[k] = sh.s;
+      th[k] = sh.theta;
+      arm_data_free(d);
+      arm_model_free(m);
     }
+    const int bends = P[pc][0] != P[pc][1];
+    for (int k = 2; k < 5; k++) {
+      const double ds = fabs(s[k] - s[k - 1]), ds0 = fabs(s[k - 1] - s[k - 2]);
+      const double dt = fabs(th[k] - th[k - 1]), dt0 = fabs(th[k - 1] - th[k - 2]);
+      if (getenv("ARMSIM_TEST_VERBOSE"))
+        printf("  p %g/%g N %d: ds %.3g (ratio %.3f) dtheta %.3g (ratio %.3f)\n", P[pc][0], P[pc][1],
+               ns[k], ds, ds / ds0, dt, dt / dt0);
+      /* nonzero: well above the equilibrium's 1e-11 N residual over >= 100 N/m springs */
+      CHECK(ds > 1e-10 && ds >= 0.35 * ds0 && ds <= 0.6 * ds0);
+      if (bends) CHECK(dt > 1e-9 && dt >= 0.35 * dt0 && dt <= 0.6 * dt0);
+      else CHECK(th[k] == 0);
+    }
+  }
 }
 
 static void test_arc_kinematics_smooth_at_zero_bend(void) {
@@ -511,9 +652,11 @@ const TestCase model_tests[] = {
     {"model: paper mass matrix is the Hessian of eq. 4", test_paper_mass_matrix_is_hessian_of_eq_4},
     {"model: paper dV/dq is eq. 5 (sign fixed)", test_paper_potential_gradient_is_eq_5},
     {"model: paper kinematics is eqs. 1-3", test_paper_kinematics_is_eqs_1_3},
+    {"model: force and stiffness laws by the numbers", test_force_and_stiffness_laws_by_the_numbers},
+    {"model: gravity-free steady state is the closed form for any N", test_gravity_free_steady_state_closed_form},
     {"model: M qdd = f and inverse dynamics vanish (8 switch sets)", test_dynamics_solve_mass_matrix},
     {"model: energy conserved without damping (8 switch sets)", test_energy_conserved_without_damping},
-    {"model: energy never increases with damping", test_energy_never_increases_with_damping},
+    {"model: damped energy never increases, its loss is the dissipation", test_energy_balance_with_damping},
     {"model: equal pressures never bend", test_equal_pressures_never_bend},
     {"model: swapped pressures mirror the arm", test_swapping_pressures_mirrors_the_arm},
     {"model: long simulation ends at the KINSOL equilibrium", test_long_simulation_ends_at_equilibrium},
