@@ -56,7 +56,7 @@ REPLAYS      := $(FUZZ_TARGETS:%=$(BUILD)/fuzz_replay_%)
 
 LOAD_SECONDS ?= 60
 
-.PHONY: all deps test run bench load asan valgrind golden fuzz fuzz-run clean help
+.PHONY: all deps test test-bins run bench load asan valgrind golden fuzz fuzz-run mutate clean help
 all: deps $(BUILD)/armsim
 
 help:
@@ -65,7 +65,8 @@ help:
 	@echo "make test     build and run every test"
 	@echo "make bench    benchmarks (real-time factors)"
 	@echo "make asan     the tests under AddressSanitizer + UndefinedBehaviorSanitizer"
-	@echo "make golden   rewrite the renderer's golden images (tests/golden/)"
+	@echo "make golden   rewrite the renderer's golden images (tests/golden/); checks nothing"
+	@echo "make mutate   apply each fault of tests/mutations.txt and show which the tests miss"
 	@echo "make fuzz     each libFuzzer target for FUZZ_SECONDS (default 30) s"
 	@echo "make valgrind memcheck over simulate, equilibrium, validate, render"
 	@echo "make load     the server under load for LOAD_SECONDS (default 60) s"
@@ -129,6 +130,14 @@ test: deps $(BUILD)/armsim $(BUILD)/test_armsim $(REPLAYS)
 	@for t in $(FUZZ_TARGETS); do $(BUILD)/fuzz_replay_$$t tests/fuzz/$$t || exit 1; done
 	node tests/page.test.mjs $(BUILD)/armsim
 
+# what the tests run, built (make mutate rebuilds these after each fault)
+test-bins: $(BUILD)/armsim $(BUILD)/test_armsim $(REPLAYS)
+
+# each deliberate fault of tests/mutations.txt in a scratch copy of the tree
+# (build/mutate), with the tests it names; fails when one survives (tools/mutate.py)
+mutate: deps test-bins
+	python3 tools/mutate.py
+
 # every fuzz target's corpus replayed without libFuzzer (seeds and what runs found)
 $(BUILD)/fuzz_replay_%: tests/fuzz/fuzz_%.c tests/fuzz/replay.c tests/fuzz/fuzz.h $(LIBS_ALL)
 	$(CC) $(ALL_CFLAGS) -Itests/fuzz -o $@ tests/fuzz/fuzz_$*.c tests/fuzz/replay.c $(LIBS_ALL) $(ALL_LIBS)
@@ -173,7 +182,7 @@ valgrind: deps $(BUILD)/armsim
 
 # rewrite tests/golden/*.png from the current renderer (after an intended change)
 golden: deps $(BUILD)/test_armsim
-	ARMSIM_REGEN_GOLDEN=1 $(BUILD)/test_armsim "golden images"
+	$(BUILD)/test_armsim --write-golden
 
 # the whole C test suite again, instrumented, in a build tree of its own
 asan: deps

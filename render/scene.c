@@ -5,7 +5,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* viridis, as a degree-6 polynomial fit per channel (max error < 0.5 / 255) */
+/* viridis, as a degree-6 polynomial fit per channel (within 4.5/255 of matplotlib's table
+ * at u = 0, 1/4, 1/2, 3/4, 1: a test checks it) */
 ArmColor arm_colormap(double u) {
   static const double c[7][3] = {
       {0.2777273272234177, 0.005407344544966578, 0.3340998053353061},

@@ -53,6 +53,8 @@ int harness_run(const char *args);
 extern char harness_out[1 << 20], harness_err[8192];
 /* Read a file (at most cap - 1 bytes, NUL-terminated; empty if missing). */
 void harness_slurp(const char *path, char *buf, size_t cap);
+/* Rewrite tests/golden/ from the current renderer (test_render.c); 0 if all written. */
+int harness_write_goldens(void);
 /* Called once after the last test: stops what tests left running (the shared server). */
 void harness_cleanup(void);
 

@@ -1,6 +1,7 @@
 /* Test runner: runs every test, or those whose name contains one of the filters given,
  * and prints "c: N passed, N failed" last. A filter that matches no test is a failure
- * (a mistyped name must not pass with zero tests). `--list` prints the names. */
+ * (a mistyped name must not pass with zero tests). `--list` prints the names;
+ * `--write-golden` rewrites the golden images and runs no test. */
 #include <stdlib.h>
 #include <string.h>
 #include <sys/wait.h>
@@ -48,6 +49,7 @@ int main(int argc, char **argv) {
   for (int i = 1; i < argc; i++) {
     if (!strcmp(argv[i], "--armsim") && i + 1 < argc) harness_armsim = argv[++i];
     else if (!strcmp(argv[i], "--list")) list = 1;
+    else if (!strcmp(argv[i], "--write-golden")) return harness_write_goldens(); /* no test */
     else if (argv[i][0] == '-') {
       fprintf(stderr, "test_armsim: unknown option %s (--armsim PATH, --list, FILTER...)\n", argv[i]);
       return 2;

@@ -92,13 +92,31 @@ static void test_scene_without_gl(void) {
     CHECK_NEAR(s->points[a->first + i][0], -s->points[b->first + i][0], 1e-6);
     CHECK_NEAR(s->points[a->first + i][1], s->points[b->first + i][1], 1e-6);
   }
-  CHECK(a->color.r == b->color.r && a->color.g == b->color.g);
+  /* both of the sleeve's radius D/2, coloured by their pressure on the map, all channels */
+  CHECK(a->radius == (float)(0.0127 / 2) && b->radius == (float)(0.0127 / 2));
+  const ArmColor c300 = arm_colormap((300 - 101.325) / (448.15 - 101.325));
+  CHECK(a->color.r == c300.r && a->color.g == c300.g && a->color.b == c300.b && a->color.a == 1);
+  CHECK(b->color.r == c300.r && b->color.g == c300.g && b->color.b == c300.b && b->color.a == 1);
   /* the tip marker sits on the model's tip */
   ArmShape sh = arm_shape(m, q);
   CHECK_NEAR(s->tip[0], sh.tip[0], 1e-6);
   CHECK_NEAR(s->tip[1], -sh.tip[1], 1e-6);
   /* tubes start at the clamp at +/- l/2 */
   CHECK_NEAR(s->points[a->first][0], -m->lever, 1e-7);
+  /* unequal pressures: each actuator its own colour */
+  CHECK(arm_scene_build(s, m, q, 448.15, 101.325) == 0);
+  ArmColor top = arm_colormap(1), bottom = arm_colormap(0);
+  CHECK(s->tubes[0].color.r == top.r && s->tubes[0].color.g == top.g && s->tubes[0].color.b == top.b);
+  CHECK(s->tubes[1].color.r == bottom.r && s->tubes[1].color.g == bottom.g && s->tubes[1].color.b == bottom.b);
+  /* the gravity arrow points the way the arm hangs (model +z, world -Y): its cone's apex
+   * below its base, its shaft above the cone, all on the arm's axis */
+  CHECK(s->ncones == 1 && s->cones[0].tag == ARM_TAG_GRAVITY);
+  const ArmCone *cone = &s->cones[0];
+  CHECK(cone->apex[1] < cone->base[1] && cone->apex[0] == 0 && cone->base[0] == 0);
+  const ArmTube *shaft = &s->tubes[s->ntubes - 1];
+  CHECK(shaft->tag == ARM_TAG_GRAVITY && shaft->count == 2);
+  CHECK(s->points[shaft->first][1] > s->points[shaft->first + 1][1] &&
+        s->points[shaft->first + 1][1] >= cone->base[1] - 1e-6f);
   /* no gravity, no arrow */
   ArmModel *m0 = model("consistent", 0);
   CHECK(arm_scene_build(s, m0, q, 300, 300) == 0 && s->ncones == 0);
@@ -106,9 +124,19 @@ static void test_scene_without_gl(void) {
   ArmMesh *mesh = arm_mesh_create(s);
   arm_scene_tessellate(s, mesh);
   CHECK(mesh->nv > 0 && mesh->nv % 3 == 0 && mesh->nv < mesh->cap);
-  /* colour map ends: viridis dark purple to yellow */
-  ArmColor lo = arm_colormap(0), hi = arm_colormap(1);
-  CHECK(lo.b > lo.g && hi.r > 0.9 && hi.g > 0.85 && hi.b < 0.2);
+  /* the colour map is viridis: matplotlib's table at 0, 1/4, 1/2, 3/4 and 1, within
+   * 5/255 (the degree-6 fit's errors there are 0.0 to 4.4/255) */
+  static const double viridis[5][4] = {{0.00, 0.267004, 0.004874, 0.329415},
+                                       {0.25, 0.229739, 0.322361, 0.545706},
+                                       {0.50, 0.127568, 0.566949, 0.550556},
+                                       {0.75, 0.369214, 0.788888, 0.382914},
+                                       {1.00, 0.993248, 0.906157, 0.143936}};
+  for (int i = 0; i < 5; i++) {
+    ArmColor c = arm_colormap(viridis[i][0]);
+    CHECK_NEAR(c.r, viridis[i][1], 5.0 / 255);
+    CHECK_NEAR(c.g, viridis[i][2], 5.0 / 255);
+    CHECK_NEAR(c.b, viridis[i][3], 5.0 / 255);
+  }
   arm_mesh_free(mesh);
   arm_scene_free(s);
   arm_model_free(m0);
@@ -158,8 +186,10 @@ static void test_symmetric_state_renders_symmetric(void) {
         off += d > 32;
         n++;
       }
-  printf("  mirror: mean |diff| %.3f, %d of %d values off by > 32\n", sum / n, off, n);
-  CHECK(sum / n <= 1.0 && off <= n / 500);
+  printf("  mirror: mean |diff| %.4f, %d of %d values off by > 32\n", sum / n, off, n);
+  /* measured 0.003 (llvmpipe's rasterization is not exactly mirror-symmetric at pixel
+   * centres): 0.03 is ten times it. Actuator 2 thicker by 30% gives 0.32. */
+  CHECK(sum / n <= 0.03 && off <= 4);
   arm_model_free(m);
 }
 
@@ -261,7 +291,8 @@ static void test_partial_redraw_matches_full(void) {
 }
 
 /* --- golden images: tests/golden/NAME.png, 160 x 120, no labels ---
- * Regenerate after an intended change of the picture with `make golden`. */
+ * Rewrite them after an intended change of the picture with `make golden` (which runs
+ * `test_armsim --write-golden`: it writes, and checks nothing). */
 typedef struct {
   const char *name, *preset;
   int gravity;
@@ -274,59 +305,101 @@ static const Golden goldens[] = {
     {"curl_3d", "consistent", 0, 448.15, 101.325, 35, 20, 1.3},
     {"paper_preset", "paper", 1, 206.841, 103.421, 0, 0, 0},
 };
+#define NGOLDEN (sizeof goldens / sizeof goldens[0])
+
+static const uint8_t *golden_frame(const Golden *gd) {
+  ArmModel *m = model(gd->preset, gd->gravity);
+  double q[6];
+  steady(m, gd->p1, gd->p2, q);
+  ArmCamera cam;
+  arm_camera_default(&cam, W, H);
+  if (gd->dist > 0) {
+    cam.azimuth_deg = gd->az;
+    cam.elevation_deg = gd->el;
+    cam.distance_m = gd->dist;
+    arm_camera_update(&cam);
+  }
+  const uint8_t *img = frame(m, q, gd->p1, gd->p2, &cam, 4);
+  arm_model_free(m);
+  return img;
+}
+
+int harness_write_goldens(void) {
+  char err[ARM_ERR_SZ], path[256];
+  for (size_t g = 0; g < NGOLDEN; g++) {
+    const uint8_t *img = golden_frame(&goldens[g]);
+    ArmPngBuffer b = {0};
+    snprintf(path, sizeof path, "tests/golden/%s.png", goldens[g].name);
+    if (!img || arm_png_encode(img, W, H, ARM_PNG_SMALL, &b, err, sizeof err) ||
+        arm_write_file_atomic(path, b.data, b.len, err, sizeof err)) {
+      fprintf(stderr, "golden: %s: %s\n", path, img ? err : "render failed");
+      arm_png_buffer_free(&b);
+      return 1;
+    }
+    arm_png_buffer_free(&b);
+    printf("golden: wrote %s\n", path);
+  }
+  printf("golden: %d images written, none checked; look at them, then run make test\n", (int)NGOLDEN);
+  return 0;
+}
+
+/* Each golden is compared in 8 x 8 tiles, channel by channel: the tile's mean must stay
+ * within TILE_MEAN_TOL levels of the reference's (a colour shift), and the mean of the
+ * per-pixel |difference| within TILE_ABS_TOL (a shape moved or flipped inside the tile,
+ * which leaves its mean alone). Whole-image means hide what a small part of the picture
+ * does (a missing gravity arrow is ~0.1% of the pixels); a tile of 64 pixels holds the
+ * arrow's head, an actuator's width, a legend swatch. Antialiasing differences between
+ * llvmpipe builds move edge pixels by a few levels, a few pixels a tile: measured 0 here
+ * (the same build), and the limits leave 6 and 12 levels for another Mesa's rounding,
+ * while a 10% colour shift of an actuator (~25 levels on its pixels), the arrow gone or
+ * reversed, or a 10% change of the geometry (edges moved by a pixel or more along the
+ * whole arm) exceed them. */
+#define TILE 8
+#define TILE_MEAN_TOL 6.0
+#define TILE_ABS_TOL 12.0
 
 static void test_golden_images(void) {
-  const int regen = getenv("ARMSIM_REGEN_GOLDEN") != NULL;
   char err[ARM_ERR_SZ], path[256];
-  for (size_t g = 0; g < sizeof goldens / sizeof goldens[0]; g++) {
+  for (size_t g = 0; g < NGOLDEN; g++) {
     const Golden *gd = &goldens[g];
-    ArmModel *m = model(gd->preset, gd->gravity);
-    double q[6];
-    steady(m, gd->p1, gd->p2, q);
-    ArmCamera cam;
-    arm_camera_default(&cam, W, H);
-    if (gd->dist > 0) {
-      cam.azimuth_deg = gd->az;
-      cam.elevation_deg = gd->el;
-      cam.distance_m = gd->dist;
-      arm_camera_update(&cam);
-    }
-    const uint8_t *img = frame(m, q, gd->p1, gd->p2, &cam, 4);
-    arm_model_free(m);
+    const uint8_t *img = golden_frame(gd);
     CHECK(img);
     snprintf(path, sizeof path, "tests/golden/%s.png", gd->name);
-    if (regen) {
-      ArmPngBuffer b = {0};
-      CHECK(arm_png_encode(img, W, H, ARM_PNG_SMALL, &b, err, sizeof err) == 0);
-      CHECK(arm_write_file_atomic(path, b.data, b.len, err, sizeof err) == 0);
-      arm_png_buffer_free(&b);
-      printf("  wrote %s\n", path);
-      continue;
-    }
     uint8_t *ref;
     int w, h;
     if (arm_png_read_file(path, &ref, &w, &h, err, sizeof err)) {
-      fprintf(stderr, "  %s (regenerate with `make golden`)\n", err);
+      fprintf(stderr, "  %s (write it with `make golden`)\n", err);
       CHECK(0);
     }
     CHECK(w == W && h == H);
-    double sum = 0;
-    int off = 0;
-    for (int i = 0; i < W * H; i++) {
-      int worst = 0;
-      for (int c = 0; c < 3; c++) {
-        int d = abs(img[4 * i + c] - ref[4 * i + c]);
-        sum += d;
-        if (d > worst) worst = d;
-      }
-      off += worst > 32;
-    }
+    double worst_mean = 0, worst_abs = 0, sum = 0;
+    int bad = 0;
+    for (int ty = 0; ty < H / TILE; ty++)
+      for (int tx = 0; tx < W / TILE; tx++)
+        for (int c = 0; c < 3; c++) {
+          double d = 0, a = 0;
+          for (int y = ty * TILE; y < (ty + 1) * TILE; y++)
+            for (int x = tx * TILE; x < (tx + 1) * TILE; x++) {
+              const int i = 4 * (y * W + x) + c;
+              d += (double)img[i] - ref[i];
+              a += abs(img[i] - ref[i]);
+            }
+          sum += a;
+          d = fabs(d) / (TILE * TILE);
+          a /= TILE * TILE;
+          if (d > TILE_MEAN_TOL || a > TILE_ABS_TOL) {
+            if (bad++ < 3)
+              fprintf(stderr, "  %s: tile at (%d, %d) px, channel %c: mean off by %.1f, |diff| %.1f levels\n",
+                      path, tx * TILE, ty * TILE, "rgb"[c], d, a);
+          }
+          worst_mean = fmax(worst_mean, d);
+          worst_abs = fmax(worst_abs, a);
+        }
     free(ref);
-    double mean = sum / (3.0 * W * H);
-    if (!(mean <= 2.0 && off <= W * H / 200)) {
-      fprintf(stderr, "  %s: mean |diff| %.3f per channel, %d pixels off by > 32\n", path, mean, off);
-      CHECK(0);
-    }
+    if (getenv("ARMSIM_TEST_VERBOSE") || bad)
+      printf("  %s: mean |diff| %.3f; worst tile: mean %.2f, |diff| %.2f levels; %d tiles over\n", path,
+             sum / (3.0 * W * H), worst_mean, worst_abs, bad);
+    CHECK(bad == 0);
   }
 }
 
@@ -392,7 +465,7 @@ const TestCase render_tests[] = {
     {"render: bend side, tip pixel where the camera projects it", test_bend_side_and_tip_pixel},
     {"render: step response frames change, then settle", test_step_response_frames_settle},
     {"render: partial redraw matches a full one", test_partial_redraw_matches_full},
-    {"render: golden images (make golden regenerates)", test_golden_images},
+    {"render: golden images, tile by tile", test_golden_images},
     {"render: render CLI sizes and errors", test_render_cli},
     {"render: animate frames and PLplot figures", test_animate_and_plot_cli},
     {NULL, NULL},
