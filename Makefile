@@ -123,12 +123,11 @@ $(BUILD)/test_armsim: $(TEST_OBJ) $(LIBS_ALL)
 $(BUILD)/bench: $(BENCH_OBJ) $(BUILD)/tests/serve_util.o $(LIBS_ALL)
 	$(CC) $(OPT) $(SAN) -o $@ $^ $(ALL_LIBS) $(TEST_LIBS)
 
-# the C suite (model, CLI, renderer, HTTP API against a live server), then the page in
-# headless Chromium (Playwright)
-test: deps $(BUILD)/armsim $(BUILD)/test_armsim $(REPLAYS)
-	$(BUILD)/test_armsim --armsim $(BUILD)/armsim
-	@for t in $(FUZZ_TARGETS); do $(BUILD)/fuzz_replay_$$t tests/fuzz/$$t || exit 1; done
-	node tests/page.test.mjs $(BUILD)/armsim
+# the C suite (model, CLI, renderer, HTTP API against a live server), the fuzz corpora
+# replayed, then the page in headless Chromium (Playwright); one closing line sums them
+# (tests/run.sh)
+test: deps test-bins
+	@bash tests/run.sh $(BUILD)
 
 # what the tests run, built (make mutate rebuilds these after each fault)
 test-bins: $(BUILD)/armsim $(BUILD)/test_armsim $(REPLAYS)

@@ -8,10 +8,11 @@ import { chromium } from '../web/node_modules/playwright-core/index.mjs';
 
 const armsim = process.argv[2] || 'build/armsim';
 const CHROMIUM = process.env.CHROMIUM || '/usr/bin/chromium';
-let failures = 0;
+let failures = 0, passes = 0;
 const check = (ok, what) => {
   console.log(`${ok ? 'PASS' : 'FAIL'} page: ${what}`);
-  if (!ok) failures++;
+  if (ok) passes++;
+  else failures++;
 };
 
 function startServer(port = '0') {
@@ -99,5 +100,5 @@ try {
   await browser.close();
   proc.kill('SIGTERM');
 }
-console.log(failures ? `page: ${failures} failed` : 'page: all passed');
+console.log(`page: ${passes} passed, ${failures} failed`);
 process.exit(failures ? 1 : 0);

@@ -1,6 +1,7 @@
 /* libFuzzer targets, one per untrusted input. Each file defines LLVMFuzzerTestOneInput;
- * `make fuzz` links them with libFuzzer (clang), and `make test` replays their corpora
- * (seeds and every input a run found) through replay.c with the normal build. */
+ * `make fuzz` links them with libFuzzer (clang) and keeps what it finds in
+ * build/fuzz/corpus/TARGET; `make test` replays the committed tests/fuzz/TARGET/ and,
+ * when present, that local corpus, through replay.c with the normal build. */
 #ifndef ARM_FUZZ_H
 #define ARM_FUZZ_H
 

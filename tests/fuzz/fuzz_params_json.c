@@ -8,6 +8,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   char err[ARM_ERR_SZ];
   ArmParams p;
   arm_params_preset(&p, "consistent", err, sizeof err);
+  err[0] = '\0';  /* so that a refusal that says nothing is seen as one */
   if (arm_params_apply_json(&p, text, 1, err, sizeof err) == 0 &&
       arm_params_resolve(&p, err, sizeof err) == 0) {
     /* an accepted document makes a model and prints back */

@@ -22,9 +22,12 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   }
   char *text = fuzz_text(data, size);
   double p1, p2;
+  err[0] = field[0] = '\0';  /* so that a refusal that names nothing is seen as one */
   if (arm_json_parse_pressures(text, &p1, &p2, field, sizeof field, err, sizeof err) == 0) {
     if (!isfinite(p1) || !isfinite(p2)) abort();
-    session_set_pressures(s, p1, p2, field, sizeof field, err, sizeof err);
+    if (session_set_pressures(s, p1, p2, field, sizeof field, err, sizeof err) != 0 &&
+        (!field[0] || !err[0]))
+      abort();
   } else if (!field[0] || !err[0]) {
     abort();  /* every refusal names its field */
   }

@@ -13,10 +13,17 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   }
   char *text = fuzz_text(data, size);
   ArmSchedule s;
+  err[0] = '\0';
   if (arm_schedule_parse(text, m, &s, err, sizeof err) == 0) {
     for (int i = 1; i < s.n; i++)
       if (!(s.steps[i].t > s.steps[i - 1].t)) abort();  /* times strictly increase */
+    for (int i = 0; i < s.n; i++)                        /* within the working range */
+      if (!(s.steps[i].p1 >= m->par.p_min && s.steps[i].p1 <= m->par.p_max &&
+            s.steps[i].p2 >= m->par.p_min && s.steps[i].p2 <= m->par.p_max))
+        abort();
     arm_schedule_free(&s);
+  } else if (!err[0]) {
+    abort();  /* a refusal always says why */
   }
   free(text);
   return 0;

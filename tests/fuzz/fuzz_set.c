@@ -10,8 +10,13 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   char *eq = strchr(text, '=');
   if (eq) {
     *eq = '\0';
-    if (arm_params_set(&p, text, eq + 1, err, sizeof err) == 0) arm_params_resolve(&p, err, sizeof err);
-    else if (!err[0]) abort();
+    err[0] = '\0';  /* so that a refusal that says nothing is seen as one */
+    int rc = arm_params_set(&p, text, eq + 1, err, sizeof err);
+    if (rc == 0) {
+      err[0] = '\0';
+      rc = arm_params_resolve(&p, err, sizeof err);
+    }
+    if (rc != 0 && !err[0]) abort();  /* a refusal always says why */
   }
   free(text);
   return 0;

@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# make test: the C suite, the fuzz replays and the page test, each to its end even when
+# one fails, then one closing line summing them all: "N passed, N failed".
+# Usage: bash tests/run.sh [BUILD_DIR]   (default build)
+set -u
+cd "$(dirname "$0")/.."
+build=${1:-build}
+targets=(params_json set schedule measurements pressures http)
+passed=0
+failed=0
+log=$(mktemp)
+trap 'rm -f "$log"' EXIT
+
+# suite NAME COMMAND...: run it, add its "...: N passed, N failed" line to the totals; a
+# suite that exits non-zero without counting a failure (a crash) counts as one failed
+suite() {
+  local name=$1
+  shift
+  "$@" 2>&1 | tee "$log"
+  local rc=${PIPESTATUS[0]}
+  local line p=0 f=0
+  line=$(grep -E ': [0-9]+ passed, [0-9]+ failed$' "$log" | tail -1)
+  if [[ $line =~ ([0-9]+)\ passed,\ ([0-9]+)\ failed$ ]]; then
+    p=${BASH_REMATCH[1]}
+    f=${BASH_REMATCH[2]}
+  fi
+  if [ "$rc" -ne 0 ] && [ "$f" -eq 0 ]; then
+    echo "$name: exited $rc without a failed test counted: counted as one failed"
+    f=1
+  fi
+  passed=$((passed + p))
+  failed=$((failed + f))
+}
+
+suite c "$build/test_armsim" --armsim "$build/armsim"
+for t in "${targets[@]}"; do
+  suite "fuzz $t" "$build/fuzz_replay_$t" "tests/fuzz/$t" - "build/fuzz/corpus/$t"
+done
+suite page node tests/page.test.mjs "$build/armsim"
+
+echo "$passed passed, $failed failed"
+[ "$failed" -eq 0 ]
