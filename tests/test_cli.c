@@ -110,6 +110,10 @@ static int usage_error(const char *args, const char *field) {
 
 static void test_bad_input_exits_2_naming_the_field(void) {
   CHECK(usage_error("simulate --p1 500 --p2 200", "--p1"));
+  /* the range's ends are in, one ulp beyond is out (448.15 and 101.325 kPa) */
+  CHECK(harness_run("simulate --p1 448.15 --p2 101.325 --t-end 0.01") == 0);
+  CHECK(usage_error("simulate --p1 448.15000000000003 --p2 200", "--p1"));
+  CHECK(usage_error("simulate --p1 200 --p2 101.32499999999999", "--p2"));
   CHECK(usage_error("simulate --p1 200 --p2 nan", "--p2"));
   CHECK(usage_error("simulate --p1 200 --p2 200 --modules 0", "--modules"));
   CHECK(usage_error("simulate --p1 200 --p2 200 --modules 201", "--modules"));

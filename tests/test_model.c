@@ -593,13 +593,23 @@ static void test_arc_kinematics_smooth_at_zero_bend(void) {
       for (int i = 0; i < 4; i++) CHECK_NEAR(pos[i], d->kin.pos[i], 1e-6);
     }
   }
-  /* and the arc's exact actuator geometry: chord of an arc of length s, bend theta */
-  double q[2] = {0.3, 1.0};
+  /* and the arc's exact geometry, series and closed form alike: the tip of an arc of
+   * length s and bend theta is s ((1 - cos theta)/theta, sin theta/theta), and its
+   * theta-derivative s ((theta sin theta - 1 + cos theta), (theta cos theta - sin theta))
+   * / theta^2. Evaluated here in closed form, whose cancellation costs ~1e-16/theta^2:
+   * 4e-14 at 0.05 rad, so 1e-13 m */
   ArmModel *m1 = make_model("consistent", 1, NULL, NULL, NULL, 9.81);
   ArmData *d1 = arm_data_create(m1);
-  arm_kinematics(m1, q, NULL, &d1->kin);
-  CHECK_NEAR(d1->kin.pos[0], 0.3 * (1 - cos(1.0)), 1e-15);
-  CHECK_NEAR(d1->kin.pos[1], 0.3 * sin(1.0), 1e-15);
+  static const double bends[] = {0.05, 0.1, 0.2, 0.3, 0.399, 0.41, 1.0, -0.25};
+  for (size_t b = 0; b < sizeof bends / sizeof bends[0]; b++) {
+    const double s = 0.3, t = bends[b];
+    double q[2] = {s, t};
+    arm_kinematics(m1, q, NULL, &d1->kin);
+    CHECK_NEAR(d1->kin.pos[0], s * (1 - cos(t)) / t, 1e-13);
+    CHECK_NEAR(d1->kin.pos[1], s * sin(t) / t, 1e-13);
+    CHECK_NEAR(d1->kin.w[0], s * (t * sin(t) - 1 + cos(t)) / (t * t), 1e-13);
+    CHECK_NEAR(d1->kin.w[1], s * (t * cos(t) - sin(t)) / (t * t), 1e-13);
+  }
   arm_data_free(d1);
   arm_model_free(m1);
   arm_data_free(d);

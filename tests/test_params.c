@@ -94,6 +94,15 @@ static void test_rejects_modules_out_of_range(void) {
   CHECK(rejects("modules", "0", "modules"));
   CHECK(rejects("modules", "201", "modules"));
   CHECK(rejects("modules", "2.5", "modules"));
+  /* a struct filled by hand is checked by resolve too: 1 and 200 pass, 0 and 201 do not */
+  static const int n[4] = {1, 200, 0, 201};
+  for (int k = 0; k < 4; k++) {
+    ArmParams p = base();
+    char err[ARM_ERR_SZ] = "";
+    p.modules = n[k];
+    const int rc = arm_params_resolve(&p, err, sizeof err);
+    CHECK(k < 2 ? rc == 0 : rc != 0 && strstr(err, "modules"));
+  }
 }
 
 static void test_rejects_nan_and_inf(void) {
@@ -145,7 +154,13 @@ static void test_rejects_pressure_outside_range(void) {
   CHECK(strstr(err, "p1") && strstr(err, "448.15"));
   CHECK(arm_data_set_pressures(d, 200, 90, err, sizeof err) != 0 && strstr(err, "p2"));
   CHECK(arm_data_set_pressures(d, NAN, 200, err, sizeof err) != 0 && strstr(err, "p1"));
-  CHECK(d->p1 == p.p_atm); /* nothing changed */
+  CHECK(d->p1 == p.p_atm && d->p2 == p.p_atm && !d->pressures_changed); /* nothing changed */
+  /* the ends of [p_min, p_max] are in, one ulp beyond either is out */
+  const double lo = 101.325, hi = 448.15;
+  CHECK(arm_data_set_pressures(d, nextafter(hi, INFINITY), 200, err, sizeof err) != 0 && strstr(err, "p1"));
+  CHECK(arm_data_set_pressures(d, 200, nextafter(lo, -INFINITY), err, sizeof err) != 0 && strstr(err, "p2"));
+  CHECK(d->p1 == p.p_atm && d->p2 == p.p_atm);
+  CHECK(arm_data_set_pressures(d, hi, lo, err, sizeof err) == 0 && d->p1 == hi && d->p2 == lo);
   arm_data_free(d);
   arm_model_free(m);
 }

@@ -199,10 +199,12 @@ static void test_session_state_and_time(void) {
 }
 
 /* a refused request changed nothing: the session's pressures and the session count are
- * what they were */
+ * what they were, also after the simulation thread's next ticks (30 Hz: 70 ms is two),
+ * which publish whatever the session's data holds */
 #define UNCHANGED(id, p1_want, p2_want, count_want)                                    \
   do {                                                                                \
     double p1_, p2_;                                                                  \
+    usleep(70000);                                                                    \
     CHECK(pressures_of(id, &p1_, &p2_) && p1_ == (p1_want) && p2_ == (p2_want));      \
     CHECK(session_count() == (count_want));                                           \
   } while (0)
