@@ -56,7 +56,7 @@ REPLAYS      := $(FUZZ_TARGETS:%=$(BUILD)/fuzz_replay_%)
 
 LOAD_SECONDS ?= 60
 
-.PHONY: all deps test test-bins run bench load asan valgrind golden fuzz fuzz-run mutate clean help
+.PHONY: all deps test test-bins test-alone run bench load asan valgrind golden fuzz fuzz-run mutate clean help
 all: deps $(BUILD)/armsim
 
 help:
@@ -66,6 +66,7 @@ help:
 	@echo "make bench    benchmarks (real-time factors)"
 	@echo "make asan     the tests under AddressSanitizer + UndefinedBehaviorSanitizer"
 	@echo "make golden   rewrite the renderer's golden images (tests/golden/); checks nothing"
+	@echo "make test-alone  each C test in a process of its own"
 	@echo "make mutate   apply each fault of tests/mutations.txt and show which the tests miss"
 	@echo "make fuzz     each libFuzzer target for FUZZ_SECONDS (default 30) s"
 	@echo "make valgrind memcheck over simulate, equilibrium, validate, render"
@@ -131,6 +132,10 @@ test: deps test-bins
 
 # what the tests run, built (make mutate rebuilds these after each fault)
 test-bins: $(BUILD)/armsim $(BUILD)/test_armsim $(REPLAYS)
+
+# every C test alone, in a process of its own: none may depend on another having run
+test-alone: deps test-bins
+	@bash tests/alone.sh $(BUILD)
 
 # each deliberate fault of tests/mutations.txt in a scratch copy of the tree
 # (build/mutate), with the tests it names; fails when one survives (tools/mutate.py)

@@ -630,7 +630,7 @@ static void test_slow_and_broken_clients(void) {
   pthread_join(th, NULL);
   for (int i = 0; i < 20; i++) close(sl.fds[i]);
   printf("  slowest health check beside 20 byte-by-byte clients: %.1f ms\n", 1e3 * worst);
-  /* measured 0.3 ms (1 ms under ASan). A server that served the slow clients in turn
+  /* measured 0.3 ms (2.6 ms under ASan). A server that served the slow clients in turn
    * would wait for their next byte, 20 ms away; 10 ms is half that, and leaves room for
    * a scheduler tick or two (4 ms each) on a loaded 2-core machine */
   CHECK(worst < 0.010);
@@ -713,8 +713,13 @@ static void test_solver_stress(void) {
     posts++;
   }
   printf("  %d pressure changes in 1 s\n", posts);
-  /* measured ~5,000 a second (~1,500 under ASan): the name's 1 kHz is the floor */
+  /* measured ~5,000 a second, ~1,000 under ASan (curl and the server both instrumented):
+   * the name's 1 kHz is the floor, a third of it under ASan */
+#if defined(__SANITIZE_ADDRESS__)
+  CHECK(posts >= 330);
+#else
   CHECK(posts >= 1000);
+#endif
   /* the last change is the one in force, and the session kept stepping through them */
   double q1, q2;
   /* (the body carries 3 decimals of p: 1e-9 kPa is far below them) */

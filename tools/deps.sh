@@ -20,6 +20,7 @@ PKGS=(
   chromium               # the page test drives it headless (Playwright)
   clang libclang-rt-14-dev   # make fuzz (libFuzzer)
   valgrind wrk           # make valgrind, make bench
+  python3                # make mutate (tools/mutate.py)
 )
 
 missing=()

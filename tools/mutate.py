@@ -110,7 +110,8 @@ def main():
         test_commands(f["tests"])  # refuse a bad list before the slow part
     print(f"mutate: {len(faults)} faults from {os.path.relpath(path, ROOT)}, in {os.path.relpath(SCRATCH, ROOT)}/")
     scratch_tree()
-    make = ["make", "-j2", "--no-print-directory", "test-bins"]
+    # warnings stay warnings: a fault may leave a variable unused, which is not the point
+    make = ["make", "-j2", "--no-print-directory", "WERROR=", "test-bins"]
     if run(make, SCRATCH) != 0:
         run(make, SCRATCH, quiet=False)
         sys.exit("mutate: the unchanged tree does not build")
