@@ -12,9 +12,10 @@ WARN     := -Wall -Wextra -Wshadow -Wpointer-arith -Wstrict-prototypes -Wmissing
 WERROR   := $(if $(CI),-Werror)
 PORT     ?= 8080
 
-# libraries with a pkg-config file, and SUNDIALS, which has none on Debian 12.
-# GSL's own reference CBLAS is swapped for OpenBLAS, after -lgsl, as GSL documents.
-PKGS          := libcjson gsl openblas osmesa libpng freetype2 plplot libmicrohttpd
+# libraries with a pkg-config file, and SUNDIALS, which has none on Debian 12. GSL keeps
+# its own CBLAS: its systems (calibrate, modes) are a few unknowns, and a threaded BLAS
+# would start a pool in every command (model/linalg.h says why the model has none).
+PKGS          := libcjson gsl osmesa libpng freetype2 plplot libmicrohttpd
 TEST_PKGS     := libcurl   # the API tests, the benchmarks and the load test only
 # SUNDIALS: CVODE and KINSOL built at -O2 from Debian's source package into
 # build/sundials (tools/sundials.sh says why); Debian's unoptimized binary libraries
@@ -89,7 +90,7 @@ $(CONFIG): tools/deps.sh tools/sundials.sh Makefile
 	  echo "SUNDIALS_LIBS := $(SUNDIALS_NAMES:%=-l%)" >> $@.tmp; \
 	fi
 	@echo "PKG_CFLAGS := $$(pkg-config --cflags $(PKGS))" >> $@.tmp
-	@echo "PKG_LIBS := $$(pkg-config --libs $(PKGS) | sed 's/ -lgslcblas//')" >> $@.tmp
+	@echo "PKG_LIBS := $$(pkg-config --libs $(PKGS))" >> $@.tmp
 	@echo "TEST_LIBS := $$(pkg-config --libs $(TEST_PKGS))" >> $@.tmp
 	@mv $@.tmp $@
 
@@ -104,14 +105,15 @@ $(BUILD)/model/presets.o: model/presets.S data/params/paper.json data/params/con
 	$(CC) -c $< -o $@
 
 # the model (no rendering, no HTTP) and the renderer (no HTTP), each a library
+# (made anew each time, so that an object whose source is gone leaves with it)
 $(BUILD)/libarmsim.a: $(LIB_OBJ)
-	$(AR) rcs $@ $^
+	rm -f $@ && $(AR) rcs $@ $^
 
 $(BUILD)/librender.a: $(RENDER_OBJ)
-	$(AR) rcs $@ $^
+	rm -f $@ && $(AR) rcs $@ $^
 
 $(BUILD)/libserver.a: $(SERVER_OBJ)
-	$(AR) rcs $@ $^
+	rm -f $@ && $(AR) rcs $@ $^
 
 LIBS_ALL := $(BUILD)/libserver.a $(BUILD)/librender.a $(BUILD)/libarmsim.a
 

@@ -7,7 +7,7 @@
 #include <string.h>
 #include <unistd.h>
 
-#include "model/json.h"
+#include "model/params_io.h"
 
 static const CliOption model_options[] = {
     {"preset", "NAME", "paper | consistent (default consistent)"},
@@ -146,16 +146,16 @@ int cli_list(const CliCommand *cmd, const CliArgs *a, const char *name, int n, d
 
 ArmModel *cli_model(const CliCommand *cmd, const CliArgs *a) {
   ArmParams p;
-  char err[ARM_ERR_SZ];
+  ArmError err = {0};
   const char *preset = cli_get(a, "preset");
-  if (arm_params_preset(&p, preset ? preset : "consistent", err, sizeof err) != 0) goto bad;
+  if (arm_params_preset(&p, preset ? preset : "consistent", &err) != 0) goto bad;
   const char *file = cli_get(a, "params");
-  if (file && arm_params_load_file(&p, file, err, sizeof err) != 0) goto bad;
+  if (file && arm_params_load_file(&p, file, &err) != 0) goto bad;
   const char *mods = cli_get(a, "modules");
   if (mods) {
     int n;
     if (arm_parse_int(mods, &n) != 0 || n < 1 || n > ARM_MAX_MODULES) {
-      snprintf(err, sizeof err, "--modules: '%s' is outside 1..%d", mods, ARM_MAX_MODULES);
+      arm_fail(&err, "--modules", "--modules: '%s' is outside 1..%d", mods, ARM_MAX_MODULES);
       goto bad;
     }
     p.modules = n;
@@ -165,7 +165,7 @@ ArmModel *cli_model(const CliCommand *cmd, const CliArgs *a) {
     if (strcmp(grav, "on") == 0) p.gravity = 9.81;
     else if (strcmp(grav, "off") == 0) p.gravity = 0;
     else {
-      snprintf(err, sizeof err, "--gravity: '%s' is not one of on, off", grav);
+      arm_fail(&err, "--gravity", "--gravity: '%s' is not one of on, off", grav);
       goto bad;
     }
   }
@@ -173,20 +173,20 @@ ArmModel *cli_model(const CliCommand *cmd, const CliArgs *a) {
     const char *eq = strchr(a->sets[i], '=');
     char key[64];
     if (!eq || eq == a->sets[i] || (size_t)(eq - a->sets[i]) >= sizeof key) {
-      snprintf(err, sizeof err, "--set: '%s' is not KEY=VALUE", a->sets[i]);
+      arm_fail(&err, "--set", "--set: '%s' is not KEY=VALUE", a->sets[i]);
       goto bad;
     }
     memcpy(key, a->sets[i], (size_t)(eq - a->sets[i]));
     key[eq - a->sets[i]] = '\0';
-    if (arm_params_set(&p, key, eq + 1, err, sizeof err) != 0) goto bad;
+    if (arm_params_set(&p, key, eq + 1, &err) != 0) goto bad;
   }
   if (strcmp(p.preset, "paper") == 0 && p.actuation == ARM_ACT_PAPER && p.modules != 3)
     fprintf(stderr, "armsim %s: warning: the paper's actuation (eqs. 7-12) is not consistent "
                     "across N; its force scaling was made for 3 modules\n", cmd->name);
-  ArmModel *m = arm_model_create(&p, err, sizeof err);
+  ArmModel *m = arm_model_create(&p, &err);
   if (m) return m;
 bad:
-  cli_error(cmd, "%s", err);
+  cli_error(cmd, "%s", err.message);
   return NULL;
 }
 

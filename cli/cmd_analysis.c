@@ -5,16 +5,17 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "model/analysis.h"
-#include "model/json.h"
+#include "model/calibrate.h"
+#include "model/params_io.h"
+#include "model/report.h"
 
 #define DEG (180.0 / M_PI)
 
 static int load_data(const CliCommand *cmd, const CliArgs *a, ArmDataset *ds) {
-  char err[ARM_ERR_SZ];
+  ArmError err = {0};
   const char *path = cli_get(a, "data");
-  if ((path ? arm_dataset_load(path, ds, err, sizeof err) : arm_dataset_paper(ds, err, sizeof err))) {
-    cli_error(cmd, "%s", err);
+  if ((path ? arm_dataset_load(path, ds, &err) : arm_dataset_paper(ds, &err))) {
+    cli_error(cmd, "%s", err.message);
     return -1;
   }
   return 0;
@@ -45,13 +46,13 @@ int cmd_validate(const CliCommand *cmd, int argc, char **argv) {
   rc = EXIT_USAGE;
   ArmDataset ds = {0};
   double *s = NULL, *th = NULL;
-  char err[ARM_ERR_SZ];
+  ArmError err = {0};
   if (load_data(cmd, &a, &ds)) goto done;
   s = malloc(sizeof(double) * 2 * (size_t)ds.n);
   th = s + ds.n;
-  if (arm_predict(&m->par, &ds, NULL, NULL, s, th, err, sizeof err)) {
-    cli_error(cmd, "%s", err);
-    rc = strstr(err, "no steady state") ? EXIT_SOLVER : EXIT_USAGE;
+  if (arm_predict(&m->par, &ds, NULL, NULL, s, th, &err)) {
+    cli_error(cmd, "%s", err.message);
+    rc = strstr(err.message, "no steady state") ? EXIT_SOLVER : EXIT_USAGE;
     goto done;
   }
   CliOutput out;
@@ -104,7 +105,7 @@ int cmd_calibrate(const CliCommand *cmd, int argc, char **argv) {
   ArmDataset ds = {0};
   double *buf = NULL;
   int *use = NULL;
-  char err[ARM_ERR_SZ];
+  ArmError err = {0};
   CliOutput out = {0};
   const char *keys = cli_has(&a, "fit") ? cli_get(&a, "fit") : "stiffness.k0,stiffness.k1,force_gain";
   if (load_data(cmd, &a, &ds)) goto done;
@@ -114,12 +115,12 @@ int cmd_calibrate(const CliCommand *cmd, int argc, char **argv) {
   double *q_cache = buf, *s = buf + (size_t)n * nq, *th = s + n, *s_loo = th + n, *th_loo = s_loo + n;
   ArmParams p = m->par;
   ArmFit fit;
-  if (arm_calibrate(&p, keys, &ds, NULL, q_cache, &fit, err, sizeof err)) {
-    cli_error(cmd, "%s", err);
-    rc = strncmp(err, "fit:", 4) ? EXIT_SOLVER : EXIT_USAGE;
+  if (arm_calibrate(&p, keys, &ds, NULL, q_cache, &fit, &err)) {
+    cli_error(cmd, "%s", err.message);
+    rc = strncmp(err.message, "fit:", 4) ? EXIT_SOLVER : EXIT_USAGE;
     goto done;
   }
-  arm_predict(&p, &ds, NULL, q_cache, s, th, err, sizeof err);
+  arm_predict(&p, &ds, NULL, q_cache, s, th, &err);
   printf("calibrated %s (%d modules) to %d rows of %s\n", m->par.preset, m->n, n,
          cli_has(&a, "data") ? cli_get(&a, "data") : "the paper's Tables II and III");
   print_fit(stdout, &fit);
@@ -132,14 +133,14 @@ int cmd_calibrate(const CliCommand *cmd, int argc, char **argv) {
       ArmParams pi = p;
       ArmFit fi;
       for (int k = 0; k < n; k++) use[k] = k != i;
-      if (arm_calibrate(&pi, keys, &ds, use, q_cache, &fi, err, sizeof err)) {
-        cli_error(cmd, "leave-one-out, row %d: %s", ds.rows[i].line, err);
+      if (arm_calibrate(&pi, keys, &ds, use, q_cache, &fi, &err)) {
+        cli_error(cmd, "leave-one-out, row %d: %s", ds.rows[i].line, err.message);
         rc = EXIT_SOLVER;
         goto done;
       }
       for (int k = 0; k < n; k++) use[k] = k == i;
-      if (arm_predict(&pi, &ds, use, q_cache, s, th, err, sizeof err)) {
-        cli_error(cmd, "leave-one-out, row %d: %s", ds.rows[i].line, err);
+      if (arm_predict(&pi, &ds, use, q_cache, s, th, &err)) {
+        cli_error(cmd, "leave-one-out, row %d: %s", ds.rows[i].line, err.message);
         rc = EXIT_SOLVER;
         goto done;
       }
@@ -178,14 +179,14 @@ int cmd_inverse(const CliCommand *cmd, int argc, char **argv) {
   rc = EXIT_USAGE;
   ArmData *d = arm_data_create(m);
   double s_t, th_t, p1, p2, q[2 * ARM_MAX_MODULES];
-  char err[ARM_ERR_SZ];
+  ArmError err = {0};
   ArmShape sh;
   if (cli_required_number(cmd, &a, "s", 1e-3, 10, "m", &s_t) ||
       cli_required_number(cmd, &a, "theta", -720, 720, "deg", &th_t))
     goto done;
-  int got = arm_inverse(m, d, s_t, th_t / DEG, &p1, &p2, q, &sh, err, sizeof err);
+  int got = arm_inverse(m, d, s_t, th_t / DEG, &p1, &p2, q, &sh, &err);
   if (got < 0) {
-    cli_error(cmd, "%s", err);
+    cli_error(cmd, "%s", err.message);
     rc = EXIT_SOLVER;
     goto done;
   }
@@ -222,13 +223,14 @@ int cmd_modes(const CliCommand *cmd, int argc, char **argv) {
   ArmData *d = arm_data_create(m);
   ArmMode *modes = malloc(sizeof *modes * 2 * (size_t)m->nq);
   double p1, p2, q[2 * ARM_MAX_MODULES];
-  char err[ARM_ERR_SZ], name[16];
+  ArmError err = {0};
+  char name[16];
   ArmEquilibrium info;
   if (cli_pressures(cmd, &a, m, &p1, &p2)) goto done;
   int n;
-  if (arm_equilibrium(m, d, p1, p2, NULL, q, &info, err, sizeof err) ||
-      (n = arm_modes(m, d, q, p1, p2, modes, err, sizeof err)) < 0) {
-    cli_error(cmd, "%s", err);
+  if (arm_equilibrium(m, d, p1, p2, NULL, q, &info, &err) ||
+      (n = arm_modes(m, d, q, p1, p2, modes, &err)) < 0) {
+    cli_error(cmd, "%s", err.message);
     rc = EXIT_SOLVER;
     goto done;
   }
@@ -267,7 +269,7 @@ int cmd_sweep(const CliCommand *cmd, int argc, char **argv) {
   rc = EXIT_USAGE;
   ArmData *d = arm_data_create(m);
   double grid, *rows = NULL;
-  char err[ARM_ERR_SZ];
+  ArmError err = {0};
   CliOutput out = {0};
   if (cli_number(cmd, &a, "grid", 11, 2, 200, "points per pressure", &grid)) goto done;
   if (grid != floor(grid)) {
@@ -276,8 +278,8 @@ int cmd_sweep(const CliCommand *cmd, int argc, char **argv) {
   }
   const int G = (int)grid;
   rows = malloc(sizeof(double) * 6 * (size_t)G * G);
-  if (arm_sweep(m, d, G, rows, err, sizeof err)) {
-    cli_error(cmd, "%s", err);
+  if (arm_sweep(m, d, G, rows, &err)) {
+    cli_error(cmd, "%s", err.message);
     rc = EXIT_SOLVER;
     goto done;
   }

@@ -5,7 +5,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "model/json.h"
+#include "model/params_io.h"
+#include "model/report.h"
 #include "model/schedule.h"
 
 #define DEG (180.0 / M_PI)
@@ -66,7 +67,7 @@ int cmd_simulate(const CliCommand *cmd, int argc, char **argv) {
   ArmSchedule sched = {NULL, 0};
   double *rows = NULL;
   CliOutput out = {0};
-  char err[ARM_ERR_SZ];
+  ArmError err = {0};
 
   const char *fmt = cli_get(&a, "format");
   if (fmt && strcmp(fmt, "csv") && strcmp(fmt, "json")) {
@@ -87,8 +88,8 @@ int cmd_simulate(const CliCommand *cmd, int argc, char **argv) {
         (cli_number(cmd, &a, "p1", p->p_atm, p->p_min, p->p_max, "kPa", &p1) ||
          cli_number(cmd, &a, "p2", p->p_atm, p->p_min, p->p_max, "kPa", &p2)))
       goto done;
-    if (arm_schedule_load(cli_get(&a, "schedule"), m, &sched, err, sizeof err)) {
-      cli_error(cmd, "%s", err);
+    if (arm_schedule_load(cli_get(&a, "schedule"), m, &sched, &err)) {
+      cli_error(cmd, "%s", err.message);
       goto done;
     }
   } else if (cli_pressures(cmd, &a, m, &p1, &p2)) {
@@ -109,7 +110,7 @@ int cmd_simulate(const CliCommand *cmd, int argc, char **argv) {
       cli_error(cmd, "--q0: s%d = %g m must be > 0", i + 1, d->q[i]);
       goto done;
     }
-  arm_data_set_pressures(d, p1, p2, err, sizeof err);
+  arm_data_set_pressures(d, p1, p2, &err);
 
   char names[4 * ARM_MAX_MODULES + 8][24];
   const char *cols[4 * ARM_MAX_MODULES + 8];
@@ -126,7 +127,7 @@ int cmd_simulate(const CliCommand *cmd, int argc, char **argv) {
     /* steps at or before this row: stop exactly at each, then switch */
     while (next < sched.n && sched.steps[next].t <= t) {
       if (arm_integrate(d, sched.steps[next].t)) goto solver_failed;
-      arm_data_set_pressures(d, sched.steps[next].p1, sched.steps[next].p2, err, sizeof err);
+      arm_data_set_pressures(d, sched.steps[next].p1, sched.steps[next].p2, &err);
       next++;
     }
     if (arm_integrate(d, t)) goto solver_failed;
@@ -171,12 +172,12 @@ int cmd_equilibrium(const CliCommand *cmd, int argc, char **argv) {
   if (!m) return EXIT_USAGE;
   ArmData *d = NULL;
   double p1, p2, q[2 * ARM_MAX_MODULES];
-  char err[ARM_ERR_SZ];
+  ArmError err = {0};
   ArmEquilibrium info;
   if (cli_pressures(cmd, &a, m, &p1, &p2)) goto done;
   d = arm_data_create(m);
-  if (arm_equilibrium(m, d, p1, p2, NULL, q, &info, err, sizeof err)) {
-    cli_error(cmd, "%s", err);
+  if (arm_equilibrium(m, d, p1, p2, NULL, q, &info, &err)) {
+    cli_error(cmd, "%s", err.message);
     rc = EXIT_SOLVER;
     goto done;
   }

@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include "model/analysis.h"
+#include "model/validate.h"
 #include "model/schedule.h"
 #include "render/plot.h"
 #include "render/png.h"
@@ -46,10 +47,10 @@ static int frame_setup(const CliCommand *cmd, const CliArgs *a, ArmCamera *cam, 
 
 /* integrate d to time t, switching pressures at the schedule's steps (next: index) */
 static int advance(ArmData *d, const ArmSchedule *sched, int *next, double t) {
-  char err[ARM_ERR_SZ];
+  ArmError err = {0};
   while (*next < sched->n && sched->steps[*next].t <= t) {
     if (arm_integrate(d, sched->steps[*next].t)) return -1;
-    arm_data_set_pressures(d, sched->steps[*next].p1, sched->steps[*next].p2, err, sizeof err);
+    arm_data_set_pressures(d, sched->steps[*next].p1, sched->steps[*next].p2, &err);
     (*next)++;
   }
   return arm_integrate(d, t);
@@ -58,17 +59,17 @@ static int advance(ArmData *d, const ArmSchedule *sched, int *next, double t) {
 /* --p1/--p2 or --schedule, as `simulate` takes them */
 static int inputs(const CliCommand *cmd, const CliArgs *a, const ArmModel *m, ArmData *d,
                   ArmSchedule *sched) {
-  char err[ARM_ERR_SZ];
+  ArmError err = {0};
   double p1 = m->par.p_atm, p2 = m->par.p_atm;
   if (cli_has(a, "schedule")) {
-    if (arm_schedule_load(cli_get(a, "schedule"), m, sched, err, sizeof err)) {
-      cli_error(cmd, "%s", err);
+    if (arm_schedule_load(cli_get(a, "schedule"), m, sched, &err)) {
+      cli_error(cmd, "%s", err.message);
       return -1;
     }
   } else if (cli_pressures(cmd, a, m, &p1, &p2)) {
     return -1;
   }
-  arm_data_set_pressures(d, p1, p2, err, sizeof err);
+  arm_data_set_pressures(d, p1, p2, &err);
   return 0;
 }
 
@@ -88,12 +89,12 @@ int cmd_render(const CliCommand *cmd, int argc, char **argv) {
   ArmRenderer *ren = NULL;
   ArmPngBuffer png = {0};
   ArmCamera cam;
-  char err[ARM_ERR_SZ];
+  ArmError err = {0};
   double p1, p2, t = NAN;
   if (cli_pressures(cmd, &a, m, &p1, &p2) || frame_setup(cmd, &a, &cam, 640, 480) ||
       (cli_has(&a, "t") && cli_number(cmd, &a, "t", 0, 0, 1e5, "s", &t)))
     goto done;
-  arm_data_set_pressures(d, p1, p2, err, sizeof err);
+  arm_data_set_pressures(d, p1, p2, &err);
   if (!isnan(t)) {
     if (arm_integrate(d, t)) {
       cli_error(cmd, "%s", d->error);
@@ -102,22 +103,22 @@ int cmd_render(const CliCommand *cmd, int argc, char **argv) {
     }
   } else {
     ArmEquilibrium info;
-    if (arm_equilibrium(m, d, p1, p2, NULL, d->q, &info, err, sizeof err)) {
-      cli_error(cmd, "%s", err);
+    if (arm_equilibrium(m, d, p1, p2, NULL, d->q, &info, &err)) {
+      cli_error(cmd, "%s", err.message);
       rc = EXIT_SOLVER;
       goto done;
     }
   }
-  if (!(ren = arm_renderer_create(m->n, err, sizeof err))) {
-    cli_error(cmd, "%s", err);
+  if (!(ren = arm_renderer_create(m->n, &err))) {
+    cli_error(cmd, "%s", err.message);
     rc = EXIT_SOLVER;
     goto done;
   }
   ArmFrameOptions fo = {cli_has(&a, "no-aa") ? 1 : 4, !cli_has(&a, "no-labels"), t};
-  if (arm_render(ren, m, d->q, p1, p2, &cam, &fo, err, sizeof err) ||
-      arm_png_encode(ren->rgba, cam.width, cam.height, ARM_PNG_SMALL, &png, err, sizeof err) ||
-      arm_write_file_atomic(cli_get(&a, "out"), png.data, png.len, err, sizeof err)) {
-    cli_error(cmd, "%s", err);
+  if (arm_render(ren, m, d->q, p1, p2, &cam, &fo, &err) ||
+      arm_png_encode(ren->rgba, cam.width, cam.height, ARM_PNG_SMALL, &png, &err) ||
+      arm_write_file_atomic("--out", cli_get(&a, "out"), png.data, png.len, &err)) {
+    cli_error(cmd, "%s", err.message);
     goto done;
   }
   rc = EXIT_OK;
@@ -160,7 +161,8 @@ int cmd_animate(const CliCommand *cmd, int argc, char **argv) {
   ArmRenderer *ren = NULL;
   ArmPngBuffer png = {0};
   ArmCamera cam;
-  char err[ARM_ERR_SZ], path[4096];
+  ArmError err = {0};
+  char path[4096];
   double t_end, fps;
   if (inputs(cmd, &a, m, d, &sched) ||
       cli_required_number(cmd, &a, "t-end", 1e-3, 1e4, "s", &t_end) ||
@@ -176,8 +178,8 @@ int cmd_animate(const CliCommand *cmd, int argc, char **argv) {
     cli_error(cmd, "--out: cannot create directory '%s'", dir);
     goto done;
   }
-  if (!(ren = arm_renderer_create(m->n, err, sizeof err))) {
-    cli_error(cmd, "%s", err);
+  if (!(ren = arm_renderer_create(m->n, &err))) {
+    cli_error(cmd, "%s", err.message);
     rc = EXIT_SOLVER;
     goto done;
   }
@@ -193,10 +195,10 @@ int cmd_animate(const CliCommand *cmd, int argc, char **argv) {
       goto done;
     }
     snprintf(path, sizeof path, "%s/frame_%05ld.png", dir, k);
-    if (arm_render(ren, m, d->q, d->p1, d->p2, &cam, &fo, err, sizeof err) ||
-        arm_png_encode(ren->rgba, cam.width, cam.height, ARM_PNG_SMALL, &png, err, sizeof err) ||
-        arm_write_file_atomic(path, png.data, png.len, err, sizeof err)) {
-      cli_error(cmd, "%s", err);
+    if (arm_render(ren, m, d->q, d->p1, d->p2, &cam, &fo, &err) ||
+        arm_png_encode(ren->rgba, cam.width, cam.height, ARM_PNG_SMALL, &png, &err) ||
+        arm_write_file_atomic("--out", path, png.data, png.len, &err)) {
+      cli_error(cmd, "%s", err.message);
       goto done;
     }
     if (show) progress((int)k + 1, (int)frames);
@@ -232,7 +234,7 @@ static int plot_time(const CliCommand *cmd, const CliArgs *a, ArmModel *m, const
   ArmData *d = arm_data_create(m);
   ArmSchedule sched = {NULL, 0};
   double t_end, *buf = NULL;
-  char err[ARM_ERR_SZ];
+  ArmError err = {0};
   int rc = EXIT_USAGE;
   if (inputs(cmd, a, m, d, &sched) ||
       cli_required_number(cmd, a, "t-end", 1e-3, 1e5, "s", &t_end))
@@ -255,8 +257,8 @@ static int plot_time(const CliCommand *cmd, const CliArgs *a, ArmModel *m, const
   char title[160];
   if (sched.n) snprintf(title, sizeof title, "%s, %d modules, schedule %s", m->par.preset, m->n, cli_get(a, "schedule"));
   else snprintf(title, sizeof title, "%s, %d modules, step to p1 = %.1f, p2 = %.1f kPa", m->par.preset, m->n, d->p1, d->p2);
-  if (arm_plot_time(out, title, t, s, th, n, err, sizeof err)) {
-    cli_error(cmd, "%s", err);
+  if (arm_plot_time(out, title, t, s, th, n, &err)) {
+    cli_error(cmd, "%s", err.message);
     goto done;
   }
   rc = EXIT_OK;
@@ -269,20 +271,20 @@ done:
 
 static int plot_validation(const CliCommand *cmd, const CliArgs *a, ArmModel *m, const char *out) {
   ArmDataset ds = {0};
-  char err[ARM_ERR_SZ];
+  ArmError err = {0};
   int rc = EXIT_USAGE;
   double *s = NULL;
-  if (cli_has(a, "data") ? arm_dataset_load(cli_get(a, "data"), &ds, err, sizeof err)
-                         : arm_dataset_paper(&ds, err, sizeof err)) {
-    cli_error(cmd, "%s", err);
+  if (cli_has(a, "data") ? arm_dataset_load(cli_get(a, "data"), &ds, &err)
+                         : arm_dataset_paper(&ds, &err)) {
+    cli_error(cmd, "%s", err.message);
     return EXIT_USAGE;
   }
   s = malloc(sizeof(double) * 2 * (size_t)ds.n);
-  if (arm_predict(&m->par, &ds, NULL, NULL, s, s + ds.n, err, sizeof err)) {
-    cli_error(cmd, "%s", err);
+  if (arm_predict(&m->par, &ds, NULL, NULL, s, s + ds.n, &err)) {
+    cli_error(cmd, "%s", err.message);
     rc = EXIT_SOLVER;
-  } else if (arm_plot_validation(out, m->par.preset, &ds, s, s + ds.n, err, sizeof err)) {
-    cli_error(cmd, "%s", err);
+  } else if (arm_plot_validation(out, m->par.preset, &ds, s, s + ds.n, &err)) {
+    cli_error(cmd, "%s", err.message);
   } else {
     rc = EXIT_OK;
   }
@@ -293,7 +295,7 @@ static int plot_validation(const CliCommand *cmd, const CliArgs *a, ArmModel *m,
 
 static int plot_sweep(const CliCommand *cmd, const CliArgs *a, ArmModel *m, const char *out) {
   double grid;
-  char err[ARM_ERR_SZ];
+  ArmError err = {0};
   if (cli_number(cmd, a, "grid", 11, 2, 100, "points per pressure", &grid)) return EXIT_USAGE;
   if (grid != floor(grid)) {
     cli_error(cmd, "--grid: %g is not a whole number in [2, 100]", grid);
@@ -305,8 +307,8 @@ static int plot_sweep(const CliCommand *cmd, const CliArgs *a, ArmModel *m, cons
   double *tip = malloc(sizeof(double) * 2 * (size_t)G * G);
   int rc = EXIT_OK;
   const ArmParams *p = &m->par;
-  if (arm_sweep(m, d, G, rows, err, sizeof err)) {
-    cli_error(cmd, "%s", err);
+  if (arm_sweep(m, d, G, rows, &err)) {
+    cli_error(cmd, "%s", err.message);
     rc = EXIT_SOLVER;
   } else {
     for (int k = 0; k < G * G; k++) {
@@ -316,8 +318,8 @@ static int plot_sweep(const CliCommand *cmd, const CliArgs *a, ArmModel *m, cons
     char title[128];
     snprintf(title, sizeof title, "reachable tip positions, %s, %d modules, gravity %s",
              p->preset, m->n, p->gravity > 0 ? "on" : "off");
-    if (arm_plot_workspace(out, title, tip, G, p->p_min, p->p_max, err, sizeof err)) {
-      cli_error(cmd, "%s", err);
+    if (arm_plot_workspace(out, title, tip, G, p->p_min, p->p_max, &err)) {
+      cli_error(cmd, "%s", err.message);
       rc = EXIT_USAGE;
     }
   }

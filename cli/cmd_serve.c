@@ -80,10 +80,10 @@ int cmd_serve(const CliCommand *cmd, int argc, char **argv) {
     rl.rlim_cur = rl.rlim_max < (rlim_t)cfg.max_connections + 64 ? rl.rlim_max : (rlim_t)cfg.max_connections + 64;
     setrlimit(RLIMIT_NOFILE, &rl);
   }
-  char err[ARM_ERR_SZ];
-  ArmServer *srv = arm_server_start(&cfg, err, sizeof err);
+  ArmError err = {0};
+  ArmServer *srv = arm_server_start(&cfg, &err);
   if (!srv) {
-    cli_error(cmd, "%s", err);
+    cli_error(cmd, "%s", err.message);
     return EXIT_USAGE;
   }
   printf("listening on http://%s:%d/\n", cfg.host, arm_server_port(srv));

@@ -3,8 +3,9 @@
 #include <string.h>
 
 #include "cli.h"
-#include "model/json.h"
-#include "model/linalg.h"
+#include "model/params_io.h"
+#include "model/numeric.h"
+#include "model/sundials.h"
 #include "render/png.h"
 #include "server/server.h"
 

@@ -1,13 +1,14 @@
 /* Inverse statics (pressures for a wanted shape) and modal analysis at a steady state. */
 #include "analysis.h"
-#include "linalg.h"
+#include "numeric.h"
+#include "validate.h"
 
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
-#define ERR(...) arm_errorf(err, err_sz, __VA_ARGS__)
+#define ERR(...) arm_fail(err, "", __VA_ARGS__)
 
 const char *arm_coordinate_name(const ArmModel *m, int i, char *buf, int buf_sz) {
   if (i < m->n) snprintf(buf, (size_t)buf_sz, "s%d", i + 1);
@@ -36,9 +37,9 @@ static double p_to_u(const ArmModel *m, double p) {
 
 static int inv_solve(InvCtx *c, double p1, double p2, ArmShape *sh) {
   ArmEquilibrium info;
-  char err[ARM_ERR_SZ];
+  ArmError err = {0};
   double q[2 * ARM_MAX_MODULES];
-  if (arm_equilibrium(c->m, c->d, p1, p2, c->have_q ? c->q : NULL, q, &info, err, sizeof err))
+  if (arm_equilibrium(c->m, c->d, p1, p2, c->have_q ? c->q : NULL, q, &info, &err))
     return -1;
   memcpy(c->q, q, sizeof(double) * (size_t)c->m->nq);
   c->have_q = 1;
@@ -56,7 +57,7 @@ static int inv_residuals(const double *u, double *r, void *ctx) {
 }
 
 int arm_inverse(const ArmModel *m, ArmData *d, double s_target, double theta_target,
-                double *p1, double *p2, double *q, ArmShape *reached, char *err, int err_sz) {
+                double *p1, double *p2, double *q, ArmShape *reached, ArmError *err) {
   InvCtx c = {m, d, s_target, theta_target, {0}, 0};
   /* start from the closest point of a coarse grid over the working range */
   const int G = 7;
@@ -80,9 +81,9 @@ int arm_inverse(const ArmModel *m, ArmData *d, double s_target, double theta_tar
   for (int k = 0; k < 2; k++) u[k] = fmax(-1.4, fmin(1.4, u[k]));
   double chi2;
   int it;
-  char why[ARM_ERR_SZ];
-  if (arm_least_squares(inv_residuals, &c, 2, 2, u, 100, NULL, &chi2, &it, why, sizeof why))
-    return ERR("inverse: %s", why);
+  ArmError why;
+  if (arm_least_squares(inv_residuals, &c, 2, 2, u, 100, NULL, &chi2, &it, &why))
+    return ERR("inverse: %s", why.message);
   *p1 = u_to_p(m, u[0]);
   *p2 = u_to_p(m, u[1]);
   c.have_q = 0;  /* a clean solve at the answer, as `equilibrium` would do it */
@@ -93,7 +94,7 @@ int arm_inverse(const ArmModel *m, ArmData *d, double s_target, double theta_tar
 
 /* --- workspace --- */
 
-int arm_sweep(const ArmModel *m, ArmData *d, int G, double *rows, char *err, int err_sz) {
+int arm_sweep(const ArmModel *m, ArmData *d, int G, double *rows, ArmError *err) {
   const ArmParams *p = &m->par;
   double q[2 * ARM_MAX_MODULES], prev[2 * ARM_MAX_MODULES];
   int have_prev = 0;
@@ -104,9 +105,9 @@ int arm_sweep(const ArmModel *m, ArmData *d, int G, double *rows, char *err, int
       double p1 = p->p_min + (p->p_max - p->p_min) * i / (G - 1);
       double p2 = p->p_min + (p->p_max - p->p_min) * j / (G - 1);
       ArmEquilibrium info;
-      char why[ARM_ERR_SZ];
-      if (arm_equilibrium(m, d, p1, p2, have_prev ? prev : NULL, q, &info, why, sizeof why))
-        return ERR("p1 = %g, p2 = %g kPa: %s", p1, p2, why);
+      ArmError why;
+      if (arm_equilibrium(m, d, p1, p2, have_prev ? prev : NULL, q, &info, &why))
+        return ERR("p1 = %g, p2 = %g kPa: %s", p1, p2, why.message);
       memcpy(prev, q, sizeof(double) * (size_t)m->nq);
       have_prev = 1;
       ArmShape sh = arm_shape(m, q);
@@ -129,7 +130,7 @@ static int cmp_mode(const void *a, const void *b) {
 }
 
 int arm_modes(const ArmModel *m, ArmData *d, const double *q_eq, double p1, double p2,
-              ArmMode *modes, char *err, int err_sz) {
+              ArmMode *modes, ArmError *err) {
   const int nq = m->nq, nx = 2 * nq;
   double *A = calloc((size_t)nx * nx * 3 + 5 * (size_t)nx, sizeof(double));
   if (!A) return ERR("modes: out of memory");

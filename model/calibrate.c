@@ -1,15 +1,14 @@
 /* Calibration: steady-state parameters fitted to measured (s, theta) by nonlinear least
  * squares (GSL, in linalg.c), each residual scaled by its measurement uncertainty. */
-#include "analysis.h"
-#include "json.h"
-#include "linalg.h"
+#include "calibrate.h"
+#include "numeric.h"
 
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
-#define ERR(...) arm_errorf(err, err_sz, __VA_ARGS__)
+#define ERR(...) arm_fail(err, "", __VA_ARGS__)
 
 /* positive scalars that shape the steady state */
 static const char *const fit_keys[] = {"stiffness.k0", "stiffness.k1", "force_gain",
@@ -33,18 +32,18 @@ typedef struct {
 
 /* x = log(value) of each fitted key */
 static int params_at(const FitCtx *c, const double *x, ArmParams *p) {
-  char err[ARM_ERR_SZ];
+  ArmError err = {0};
   *p = *c->base;
   for (int j = 0; j < c->fit->nkeys; j++) *arm_params_number_field(p, c->fit->keys[j]) = exp(x[j]);
-  return arm_params_resolve(p, err, sizeof err);
+  return arm_params_resolve(p, &err);
 }
 
 static int residuals(const double *x, double *r, void *ctx) {
   const FitCtx *c = ctx;
   ArmParams p;
-  char err[ARM_ERR_SZ];
+  ArmError err = {0};
   if (params_at(c, x, &p) != 0) return -1;
-  if (arm_predict(&p, c->ds, c->use, c->q_cache, c->s, c->theta, err, sizeof err) != 0)
+  if (arm_predict(&p, c->ds, c->use, c->q_cache, c->s, c->theta, &err) != 0)
     return -1;
   int k = 0;
   for (int i = 0; i < c->ds->n; i++) {
@@ -57,7 +56,7 @@ static int residuals(const double *x, double *r, void *ctx) {
 }
 
 int arm_calibrate(ArmParams *p, const char *keys, const ArmDataset *ds, const int *use,
-                  double *q_cache, ArmFit *fit, char *err, int err_sz) {
+                  double *q_cache, ArmFit *fit, ArmError *err) {
   memset(fit, 0, sizeof *fit);
   /* the keys */
   const char *c = keys;
@@ -96,10 +95,10 @@ int arm_calibrate(ArmParams *p, const char *keys, const ArmDataset *ds, const in
   ArmParams start;
   int rc = -1;
   if (!r0) { ERR("fit: out of memory"); goto done; }
-  if (params_at(&ctx, x, &start) != 0) { arm_params_resolve(&start, err, err_sz); goto done; }
-  if (arm_predict(&start, ds, use, q_cache, ctx.s, ctx.theta, err, err_sz) != 0) goto done;
+  if (params_at(&ctx, x, &start) != 0) { arm_params_resolve(&start, err); goto done; }
+  if (arm_predict(&start, ds, use, q_cache, ctx.s, ctx.theta, err) != 0) goto done;
   if (arm_least_squares(residuals, &ctx, fit->nkeys, nr, x, 200, cov, &fit->chi2,
-                        &fit->iterations, err, err_sz) != 0)
+                        &fit->iterations, err) != 0)
     goto done;
   ArmParams best;
   if (params_at(&ctx, x, &best) != 0) { ERR("fit: the optimum left the parameters' ranges"); goto done; }
@@ -111,7 +110,7 @@ int arm_calibrate(ArmParams *p, const char *keys, const ArmDataset *ds, const in
     fit->std_error[j] = fit->value[j] * sqrt(fabs(cov[j * fit->nkeys + j]) * var);
   }
   /* leave the cache at the optimum */
-  arm_predict(&best, ds, use, q_cache, ctx.s, ctx.theta, err, err_sz);
+  arm_predict(&best, ds, use, q_cache, ctx.s, ctx.theta, err);
   *p = best;
   rc = 0;
 done:

@@ -1,15 +1,15 @@
 /* Steady states: Newton from the straight rest state, with pressure continuation. */
-#include "solver.h"
+#include "equilibrium.h"
 
 #include <stdio.h>
 #include <string.h>
 
 int arm_equilibrium(const ArmModel *m, ArmData *d, double p1, double p2, const double *q_start,
-                    double *q, ArmEquilibrium *info, char *err, int err_sz) {
+                    double *q, ArmEquilibrium *info, ArmError *err) {
   const int n = m->n, nq = m->nq;
   const double pa = m->par.p_atm;
   double guess[2 * ARM_MAX_MODULES], rest[2 * ARM_MAX_MODULES];
-  char why[ARM_ERR_SZ] = "";
+  ArmError why = {0};
   int it = 0;
   info->iterations = 0;
   info->continuation = 1;
@@ -22,7 +22,7 @@ int arm_equilibrium(const ArmModel *m, ArmData *d, double p1, double p2, const d
   for (int s = 0; s < 2; s++) {
     if (!starts[s]) continue;
     memcpy(guess, starts[s], sizeof(double) * (size_t)nq);
-    if (arm_kinsol_solve(m, d, p1, p2, guess, &info->residual, &it, why, sizeof why) == 0) {
+    if (arm_kinsol_solve(m, d, p1, p2, guess, &info->residual, &it, &why) == 0) {
       info->iterations += it;
       memcpy(q, guess, sizeof(double) * (size_t)nq);
       return 0;
@@ -36,7 +36,7 @@ int arm_equilibrium(const ArmModel *m, ArmData *d, double p1, double p2, const d
     for (int k = 1; k <= steps && ok; k++) {
       const double f = (double)k / steps;
       ok = arm_kinsol_solve(m, d, pa + f * (p1 - pa), pa + f * (p2 - pa), guess,
-                            &info->residual, &it, why, sizeof why) == 0;
+                            &info->residual, &it, &why) == 0;
       info->iterations += it;
     }
     if (ok) {
@@ -45,6 +45,6 @@ int arm_equilibrium(const ArmModel *m, ArmData *d, double p1, double p2, const d
       return 0;
     }
   }
-  snprintf(err, (size_t)err_sz, "%s (after pressure continuation)", why);
+  arm_fail(err, why.field, "%s (after pressure continuation)", why.message);
   return -1;
 }

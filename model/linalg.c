@@ -1,204 +1,55 @@
-/* GSL 2.7: dense factorizations (recursive, BLAS-3), nonlinear least squares, eigenvalues.
- * Small systems are passed on to SUNDIALS' kernels (solver.h says why). */
+/* Dense solves on SUNDIALS 6.4's dense kernels (SUNDlsMat_*), which address a matrix
+ * by column pointers: those live on the stack, so nothing here allocates per call. */
 #include "linalg.h"
-#include "params.h"
-#include "solver.h"
 
-#include <gsl/gsl_blas.h>
-#include <gsl/gsl_eigen.h>
-#include <gsl/gsl_errno.h>
-#include <gsl/gsl_linalg.h>
-#include <gsl/gsl_multifit_nlinear.h>
-#include <gsl/gsl_version.h>
-#include <stdio.h>
 #include <stdlib.h>
-#include <string.h>
+#include <sundials/sundials_dense.h>
+
+_Static_assert(sizeof(sunindextype) == sizeof(int64_t), "SUNDIALS built with 64-bit indices");
 
 struct ArmLU {
   int n;
-  gsl_permutation *perm;      /* n > ARM_SMALL_DENSE */
-  int64_t piv[ARM_SMALL_DENSE]; /* n <= ARM_SMALL_DENSE */
+  int64_t piv[ARM_DENSE_MAX];
 };
 
-/* OpenBLAS, the BLAS under GSL here */
-extern void openblas_set_num_threads(int n);
-
-/* GSL's default handler aborts the process; a server must report and carry on. Our
- * matrices are small and many simulations run side by side: one BLAS thread each is
- * faster (1.3x at N = 100) than OpenBLAS's pool. */
-static void setup_once(void) {
-  static int done = 0;
-  if (!done) {
-    gsl_set_error_handler_off();
-    openblas_set_num_threads(1);
-    done = 1;
-  }
+static void columns(double *A, int n, double **col) {
+  for (int j = 0; j < n; j++) col[j] = A + (size_t)j * n;
 }
 
 int arm_cholesky_solve(double *M, int n, double *b) {
-  if (n <= ARM_SMALL_DENSE) return arm_small_cholesky_solve(M, n, b);
-  setup_once();
-  gsl_matrix_view A = gsl_matrix_view_array(M, (size_t)n, (size_t)n);
-  gsl_vector_view x = gsl_vector_view_array(b, (size_t)n);
-  if (gsl_linalg_cholesky_decomp1(&A.matrix) != GSL_SUCCESS) return -1;
-  return gsl_linalg_cholesky_svx(&A.matrix, &x.vector) == GSL_SUCCESS ? 0 : -1;
-}
-
-ArmLU *arm_lu_create(int n) {
-  ArmLU *lu = malloc(sizeof *lu);
-  if (!lu) return NULL;
-  lu->n = n;
-  lu->perm = n <= ARM_SMALL_DENSE ? NULL : gsl_permutation_alloc((size_t)n);
-  if (n > ARM_SMALL_DENSE && !lu->perm) {
-    free(lu);
-    return NULL;
-  }
-  return lu;
-}
-
-void arm_lu_free(ArmLU *lu) {
-  if (!lu) return;
-  if (lu->perm) gsl_permutation_free(lu->perm);
-  free(lu);
-}
-
-int arm_lu_factor(ArmLU *lu, double *A) {
-  if (lu->n <= ARM_SMALL_DENSE) return arm_small_lu_factor(A, lu->n, lu->piv);
-  setup_once();
-  gsl_matrix_view m = gsl_matrix_view_array(A, (size_t)lu->n, (size_t)lu->n);
-  int sign;
-  if (gsl_linalg_LU_decomp(&m.matrix, lu->perm, &sign) != GSL_SUCCESS) return -1;
-  for (int i = 0; i < lu->n; i++)
-    if (A[(size_t)i * lu->n + i] == 0) return -1;
+  double *col[ARM_DENSE_MAX];
+  if (n < 1 || n > ARM_DENSE_MAX) return -1;
+  columns(M, n, col); /* symmetric: its rows are its columns */
+  if (SUNDlsMat_densePOTRF(col, n) != 0) return -1;
+  SUNDlsMat_densePOTRS(col, n, b);
   return 0;
 }
 
-int arm_lu_solve(const ArmLU *lu, const double *A, double *b) {
-  if (lu->n <= ARM_SMALL_DENSE) {
-    arm_small_lu_solve(A, lu->n, lu->piv, b);
-    return 0;
-  }
-  gsl_matrix_const_view m = gsl_matrix_const_view_array(A, (size_t)lu->n, (size_t)lu->n);
-  gsl_vector_view x = gsl_vector_view_array(b, (size_t)lu->n);
-  return gsl_linalg_LU_svx(&m.matrix, lu->perm, &x.vector) == GSL_SUCCESS ? 0 : -1;
+ArmLU *arm_lu_create(int n) {
+  if (n < 1 || n > ARM_DENSE_MAX) return NULL;
+  ArmLU *lu = malloc(sizeof *lu);
+  if (lu) lu->n = n;
+  return lu;
 }
 
-/* --- least squares --- */
+void arm_lu_free(ArmLU *lu) { free(lu); }
 
-typedef struct {
-  ArmResidualFn f;
-  void *ctx;
-  int nr;
-  double *rp, *rm;   /* nr each, for the Jacobian */
-} LsqCtx;
-
-/* Steady states come from an iterative solve (KINSOL, warm-started) whose answer is
- * exact only to its tolerance; GSL's own forward differences (step sqrt(eps) |x|) land in
- * that noise. Central differences over a fixed step in x (the logarithm of a parameter,
- * so a relative 1e-5) are accurate to ~1e-10 instead. */
-#define LSQ_FD_STEP 1e-5
-
-/* A residual that cannot be evaluated (a steady state that does not converge) becomes a
- * large one, so the trust region rejects the step instead of the driver aborting. */
-static int lsq_f(const gsl_vector *x, void *params, gsl_vector *r) {
-  const LsqCtx *c = params;
-  int bad = c->f(x->data, r->data, c->ctx);
-  if (bad)
-    for (int i = 0; i < c->nr; i++) r->data[i] = 1e4;
-  return GSL_SUCCESS;
-}
-
-static int lsq_df(const gsl_vector *x, void *params, gsl_matrix *J) {
-  const LsqCtx *c = params;
-  double xs[64];
-  const int nx = (int)x->size;
-  for (int j = 0; j < nx; j++) xs[j] = x->data[j];
-  for (int j = 0; j < nx; j++) {
-    xs[j] = x->data[j] + LSQ_FD_STEP;
-    int bad = c->f(xs, c->rp, c->ctx);
-    xs[j] = x->data[j] - LSQ_FD_STEP;
-    bad |= c->f(xs, c->rm, c->ctx);
-    xs[j] = x->data[j];
-    if (bad) return GSL_EDOM;
-    for (int i = 0; i < c->nr; i++)
-      gsl_matrix_set(J, (size_t)i, (size_t)j, (c->rp[i] - c->rm[i]) / (2 * LSQ_FD_STEP));
-  }
-  return GSL_SUCCESS;
-}
-
-int arm_least_squares(ArmResidualFn f, void *ctx, int nx, int nr, double *x, int max_iter,
-                      double *cov, double *chi2, int *iterations, char *err, int err_sz) {
-  setup_once();
-  if (nr < nx) return arm_errorf(err, err_sz, "least squares: %d residuals for %d unknowns", nr, nx);
-  if (nx > 64) return arm_errorf(err, err_sz, "least squares: more than 64 unknowns");
-  double *scratch = malloc(sizeof(double) * 2 * (size_t)nr);
-  if (!scratch) return arm_errorf(err, err_sz, "least squares: out of memory");
-  LsqCtx c = {f, ctx, nr, scratch, scratch + nr};
-  gsl_multifit_nlinear_fdf fdf = {0};
-  fdf.f = lsq_f;
-  fdf.df = lsq_df;
-  fdf.n = (size_t)nr;
-  fdf.p = (size_t)nx;
-  fdf.params = &c;
-  gsl_multifit_nlinear_parameters par = gsl_multifit_nlinear_default_parameters();
-  par.scale = gsl_multifit_nlinear_scale_more;
-  gsl_multifit_nlinear_workspace *w =
-      gsl_multifit_nlinear_alloc(gsl_multifit_nlinear_trust, &par, (size_t)nr, (size_t)nx);
-  if (!w) {
-    free(scratch);
-    return arm_errorf(err, err_sz, "least squares: out of memory");
-  }
-  gsl_vector_view xv = gsl_vector_view_array(x, (size_t)nx);
-  int info = 0, rc = 0;
-  int status = gsl_multifit_nlinear_init(&xv.vector, &fdf, w);
-  if (status == GSL_SUCCESS)
-    status = gsl_multifit_nlinear_driver((size_t)max_iter, 1e-10, 1e-12, 0.0, NULL, NULL, &info, w);
-  /* no progress means no step lowers |r| any further: at the optimum, to round-off (the
-   * driver reports a first iteration without progress as GSL_EMAXITER, info ENOPROG) */
-  if (status == GSL_EMAXITER && info == GSL_ENOPROG) status = GSL_SUCCESS;
-  if (status != GSL_SUCCESS && status != GSL_ENOPROG) {
-    rc = arm_errorf(err, err_sz, "least squares: %s after %zu iterations", gsl_strerror(status),
-                    gsl_multifit_nlinear_niter(w));
-  }
-  memcpy(x, gsl_multifit_nlinear_position(w)->data, sizeof(double) * (size_t)nx);
-  gsl_vector *r = gsl_multifit_nlinear_residual(w);
-  if (chi2) gsl_blas_ddot(r, r, chi2);
-  if (iterations) *iterations = (int)gsl_multifit_nlinear_niter(w);
-  if (cov) {
-    gsl_matrix_view cv = gsl_matrix_view_array(cov, (size_t)nx, (size_t)nx);
-    gsl_multifit_nlinear_covar(gsl_multifit_nlinear_jac(w), 0.0, &cv.matrix);
-  }
-  gsl_multifit_nlinear_free(w);
-  free(scratch);
-  return rc;
-}
-
-/* --- eigenvalues --- */
-
-int arm_eigen_nonsymm(double *A, int n, double *re, double *im, double *vre, double *vim) {
-  setup_once();
-  gsl_matrix_view a = gsl_matrix_view_array(A, (size_t)n, (size_t)n);
-  gsl_vector_complex *ev = gsl_vector_complex_alloc((size_t)n);
-  gsl_matrix_complex *V = gsl_matrix_complex_alloc((size_t)n, (size_t)n);
-  gsl_eigen_nonsymmv_workspace *w = gsl_eigen_nonsymmv_alloc((size_t)n);
-  int rc = -1;
-  if (ev && V && w && gsl_eigen_nonsymmv(&a.matrix, ev, V, w) == GSL_SUCCESS) {
-    for (int k = 0; k < n; k++) {
-      gsl_complex z = gsl_vector_complex_get(ev, (size_t)k);
-      re[k] = GSL_REAL(z);
-      im[k] = GSL_IMAG(z);
-      for (int j = 0; j < n; j++) {
-        gsl_complex v = gsl_matrix_complex_get(V, (size_t)j, (size_t)k);
-        vre[j * n + k] = GSL_REAL(v);
-        vim[j * n + k] = GSL_IMAG(v);
-      }
+int arm_lu_factor(ArmLU *lu, double *A) {
+  const int n = lu->n;
+  double *col[ARM_DENSE_MAX];
+  for (int i = 0; i < n; i++) /* row major to column major, in place */
+    for (int j = i + 1; j < n; j++) {
+      const double t = A[(size_t)i * n + j];
+      A[(size_t)i * n + j] = A[(size_t)j * n + i];
+      A[(size_t)j * n + i] = t;
     }
-    rc = 0;
-  }
-  gsl_eigen_nonsymmv_free(w);
-  gsl_matrix_complex_free(V);
-  gsl_vector_complex_free(ev);
-  return rc;
+  columns(A, n, col);
+  return SUNDlsMat_denseGETRF(col, n, n, lu->piv) == 0 ? 0 : -1;
 }
 
-const char *arm_gsl_version(void) { return gsl_version; }
+int arm_lu_solve(const ArmLU *lu, const double *A, double *b) {
+  double *col[ARM_DENSE_MAX];
+  columns((double *)A, lu->n, col); /* GETRS reads the factors, it does not write them */
+  SUNDlsMat_denseGETRS(col, lu->n, (int64_t *)lu->piv, b);
+  return 0;
+}

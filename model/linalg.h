@@ -1,9 +1,15 @@
-/* Dense linear algebra, least squares and eigenvalues on GSL (BLAS from OpenBLAS): the
- * one file that uses GSL. Systems up to order ARM_SMALL_DENSE (solver.h) go to SUNDIALS'
- * dense kernels instead, which are faster there. Row-major arrays; the factorizations
- * used by the integrator do not allocate (arm_lu_create does, once). */
+/* Dense linear systems on SUNDIALS' unblocked kernels (sundials_dense.h): the right-hand
+ * side's Cholesky solve and the Newton systems' LU, at every order. Row-major arrays, as
+ * everywhere in model/; nothing allocates but arm_lu_create. Blocked BLAS (OpenBLAS)
+ * was measured faster only from order ~30 up (N = 15); its fixed cost per call, a
+ * buffer under a mutex and a thread pool at load, is paid by every command, so the
+ * model does without it. */
 #ifndef ARM_LINALG_H
 #define ARM_LINALG_H
+
+#include <stdint.h>
+
+#define ARM_DENSE_MAX 400   /* 2 ARM_MAX_MODULES: the largest system the model makes */
 
 /* Solve M x = b for symmetric positive definite M (n x n, overwritten by its Cholesky
  * factor); b is overwritten by x. Returns -1 if M is not positive definite. */
@@ -15,21 +21,5 @@ ArmLU *arm_lu_create(int n);
 void arm_lu_free(ArmLU *lu);
 int arm_lu_factor(ArmLU *lu, double *A);             /* -1 if singular */
 int arm_lu_solve(const ArmLU *lu, const double *A, double *b); /* in place */
-
-/* Unconstrained nonlinear least squares min |r(x)|^2 (GSL multifit_nlinear, trust
- * region with Levenberg-Marquardt steps, finite-difference Jacobian). f returns 0, or
- * nonzero when r cannot be evaluated at x (the step is then rejected as a poor one).
- * On return x is the optimum, cov (nx x nx, may be NULL) is (J^T J)^-1 there and chi2 =
- * |r|^2. Returns 0 on convergence, -1 with the reason in err. Allocates. */
-typedef int (*ArmResidualFn)(const double *x, double *r, void *ctx);
-int arm_least_squares(ArmResidualFn f, void *ctx, int nx, int nr, double *x, int max_iter,
-                      double *cov, double *chi2, int *iterations, char *err, int err_sz);
-
-/* Eigenvalues (re, im) and eigenvectors of a general real n x n matrix A (row major,
- * destroyed). Column k of the eigenvectors is (vre + i vim)[j * n + k]. Allocates. */
-int arm_eigen_nonsymm(double *A, int n, double *re, double *im, double *vre, double *vim);
-
-/* the GSL version this build runs on, e.g. "2.7.1" */
-const char *arm_gsl_version(void);
 
 #endif

@@ -18,11 +18,11 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define ERR(...) (snprintf(err, (size_t)err_sz, __VA_ARGS__), NULL)
+#define ERR(...) (arm_fail(err, "", __VA_ARGS__), NULL)
 
-ArmModel *arm_model_create(const ArmParams *p, char *err, int err_sz) {
+ArmModel *arm_model_create(const ArmParams *p, ArmError *err) {
   ArmParams r = *p;
-  if (arm_params_resolve(&r, err, err_sz) != 0) return NULL;
+  if (arm_params_resolve(&r, err) != 0) return NULL;
   ArmModel *m = calloc(1, sizeof *m);
   if (!m) return ERR("model: out of memory");
   m->par = r;
@@ -73,7 +73,7 @@ ArmData *arm_data_create(const ArmModel *m) {
 
 void arm_data_free(ArmData *d) {
   if (!d) return;
-  arm_integrator_restart(d);
+  if (d->release) d->release(d);
   free(d->block);
   free(d);
 }
@@ -90,18 +90,13 @@ void arm_data_reset(ArmData *d) {
   d->steps = 0;
   d->failed = 0;
   d->error[0] = '\0';
-  arm_integrator_restart(d);
+  if (d->release) d->release(d); /* the integrator starts anew from this state */
 }
 
-int arm_data_set_pressures(ArmData *d, double p1, double p2, char *err, int err_sz) {
-  const ArmParams *p = &d->m->par;
+int arm_data_set_pressures(ArmData *d, double p1, double p2, ArmError *err) {
+  static const char *const names[2] = {"p1", "p2"};
   const double v[2] = {p1, p2};
-  for (int i = 0; i < 2; i++)
-    if (!isfinite(v[i]) || v[i] < p->p_min || v[i] > p->p_max) {
-      snprintf(err, (size_t)err_sz, "p%d: %g kPa is outside [%g, %g] kPa", i + 1, v[i],
-               p->p_min, p->p_max);
-      return -1;
-    }
+  if (arm_params_check_pressures(&d->m->par, v, 2, names, err)) return -1;
   if (p1 != d->p1 || p2 != d->p2) d->pressures_changed = 1;
   d->p1 = p1;
   d->p2 = p2;

@@ -53,7 +53,8 @@ typedef struct ArmData {
   long steps;                 /* integrator steps taken since the last (re)start */
   int failed;                 /* the last integration failed; reset to clear */
   char error[ARM_ERR_SZ];     /* the last solver error, "" if none */
-  void *solver;               /* integrator memory (integrator.c), NULL until first use */
+  void *solver;               /* integrator memory (sundials.c), NULL until first use */
+  void (*release)(struct ArmData *d); /* frees `solver`; set by whoever allocates it */
   double rtol, atol;          /* integrator tolerances */
   /* scratch, allocated once */
   ArmKin kin;
@@ -65,17 +66,19 @@ typedef struct ArmData {
 
 /* Create the constant model from resolved parameters (arm_params_resolve first).
  * Returns NULL and fills err on bad parameters. Free with arm_model_free. */
-ArmModel *arm_model_create(const ArmParams *p, char *err, int err_sz);
+ArmModel *arm_model_create(const ArmParams *p, ArmError *err);
 void arm_model_free(ArmModel *m);
 
-/* Data for one run: straight at rest length, at rest, both pressures p_atm. */
+/* Data for one run: straight at rest length, at rest, both pressures p_atm. Freeing or
+ * resetting it calls its release hook, so that the integrator above this file frees its
+ * memory without model.c knowing it. */
 ArmData *arm_data_create(const ArmModel *m);
 void arm_data_free(ArmData *d);
 void arm_data_reset(ArmData *d);   /* back to the straight rest state at t = 0 */
 
 /* Set the pressures (kPa absolute); they act from the data's current time on. Returns
  * -1 with a message naming the field and the range if outside [p_min, p_max]. */
-int arm_data_set_pressures(ArmData *d, double p1_kpa, double p2_kpa, char *err, int err_sz);
+int arm_data_set_pressures(ArmData *d, double p1_kpa, double p2_kpa, ArmError *err);
 
 /* --- physics, pure functions of (model, state, pressures); scratch lives in d --- */
 
@@ -127,38 +130,5 @@ ArmShape arm_shape(const ArmModel *m, const double *q);
  * toward +x of the unbent arm (0 = centerline, -l/2 = actuator 1, +l/2 = actuator 2). Follows the model's kinematics. */
 int arm_module_polyline(const ArmModel *m, const double *q, int k, double offset,
                         int npts, double *xz);
-
-/* --- integration (sundials.c, SUNDIALS CVODE) --- */
-
-/* Integrate from d->t to t_end (s) under the pressures in force; restarts the
- * integrator when they changed. Returns 0, or -1 with d->error set (d->failed = 1)
- * giving the time and SUNDIALS' reason. Stops exactly at t_end. */
-int arm_integrate(ArmData *d, double t_end);
-/* Drop the integrator state, so that the next arm_integrate starts anew from (q, qd). */
-void arm_integrator_restart(ArmData *d);
-
-/* Counters of the integrator since its last (re)start. */
-typedef struct ArmSolverStats {
-  long steps, rhs_evals, jac_evals, lin_setups, newton_iters, error_test_fails, conv_fails;
-} ArmSolverStats;
-void arm_integrator_stats(const ArmData *d, ArmSolverStats *st);
-/* Which SUNDIALS the build links, e.g. "SUNDIALS 6.4.1, built -O2 from source ..."
- * (benchmarks print it beside their figures) */
-void arm_sundials_build(char *text, int text_sz);
-
-/* --- steady state (equilibrium.c on KINSOL in sundials.c) --- */
-
-typedef struct ArmEquilibrium {
-  double residual;     /* max-norm of Q - dV/dq at the solution, N (or N m) */
-  int iterations;      /* Newton iterations, summed over continuation steps */
-  int continuation;    /* pressure continuation steps used (1 = direct solve) */
-} ArmEquilibrium;
-
-/* Steady state for (p1, p2), from the straight rest state, with pressure continuation
- * when the direct solve fails. Writes q (nq). Returns 0, or -1 with err filled. If
- * q_start is non-NULL it is tried first as the initial guess (warm start). */
-int arm_equilibrium(const ArmModel *m, ArmData *d, double p1_kpa, double p2_kpa,
-                    const double *q_start, double *q, ArmEquilibrium *info, char *err,
-                    int err_sz);
 
 #endif

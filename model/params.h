@@ -1,23 +1,30 @@
 /* armsim parameters: the definition of one arm section, before anything is derived.
  *
- * Usage, Box2D style: start from a preset, change what you need, then validate.
+ * Usage, Box2D style: start from a preset (params_io.h), change what you need, then
+ * validate.
  *
  *   ArmParams p;
- *   arm_params_preset(&p, "consistent", err, sizeof err);
- *   arm_params_set(&p, "stiffness.k0", "300", err, sizeof err);
- *   if (arm_params_resolve(&p, err, sizeof err) != 0) { ... }
+ *   ArmError e;
+ *   arm_params_preset(&p, "consistent", &e);
+ *   arm_params_set(&p, "stiffness.k0", "300", &e);
+ *   if (arm_params_resolve(&p, &e) != 0) { puts(e.message); ... }
+ *
+ * Every key of the parameter document is named once, in the key table of params.c
+ * (arm_param_keys): its kind, its field here, its unit, its allowed range and what it
+ * means. The setters, the range checks, the JSON document in and out, `armsim params
+ * --help` and the README's table are derived from that table.
  *
  * Pressures are absolute, in kPa, as in the paper's tables. Lengths in m, masses in kg.
- * Every function that can fail returns 0 on success and -1 on failure, with a one-line
- * message in err that names the field, the value and the allowed range. */
+ * Every function that can fail returns 0 on success and -1 on failure with an ArmError
+ * (util.h) naming the field, the value and the allowed range. */
 #ifndef ARM_PARAMS_H
 #define ARM_PARAMS_H
 
-#define ARM_MAX_MODULES 200
-#define ARM_ERR_SZ 256
+#include <stddef.h>
 
-/* Fill err (err_sz bytes) like snprintf and return -1: `return arm_errorf(err, sz, ...)`. */
-int arm_errorf(char *err, int err_sz, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
+#include "util.h"
+
+#define ARM_MAX_MODULES 200
 
 typedef enum { ARM_KIN_PAPER, ARM_KIN_ARC } ArmKinematics;   /* eqs. 1-3 | constant-curvature arcs */
 typedef enum { ARM_ACT_PAPER, ARM_ACT_WORK } ArmActuation;   /* eqs. 7-12 | pressure work, eq. 14 */
@@ -42,22 +49,60 @@ typedef struct ArmParams {
   double damping_ratio;        /* 1 = critical axial damping at p_atm; sets damping unless given */
   double p_atm;                /* kPa absolute */
   double p_min, p_max;         /* kPa absolute, working range */
-  /* which lists were given explicitly (the others are derived by arm_params_resolve) */
+  /* which lists were given explicitly (the others are derived by arm_params_resolve),
+   * and how many values each had */
   int masses_given, inertias_given, damping_given;
-  int n_masses, n_inertias, n_damping; /* lengths of the given lists */
+  int masses_n, inertias_n, damping_n;
 } ArmParams;
 
-/* Table I defaults with the preset's switches: "paper" (paper/paper/paper, N = 3) or
- * "consistent" (arc/work/abs), each overlaid with its shipped data/params/NAME.json. */
-int arm_params_preset(ArmParams *p, const char *name, char *err, int err_sz);
+/* --- the key table --- */
+
+typedef enum {
+  ARM_KEY_INT,     /* a whole number (modules) */
+  ARM_KEY_NUM,     /* a finite number */
+  ARM_KEY_LIST,    /* N finite numbers, one per module */
+  ARM_KEY_ENUM,    /* one of `names`, stored as its index */
+  ARM_KEY_NAME     /* one of `names`, stored as the text (preset) */
+} ArmKeyKind;
+
+typedef struct ArmParamKey {
+  const char *key;          /* document key, dotted when nested ("stiffness.k0") */
+  ArmKeyKind kind;
+  size_t offset;            /* of the value in ArmParams */
+  size_t given_offset;      /* lists: the int saying it was given */
+  size_t count_offset;      /* lists: the int holding how many values were given */
+  const char *names;        /* enums and names: the allowed values, "paper|arc" */
+  const char *unit;         /* "" when dimensionless */
+  double lo, hi;            /* allowed range of the value (or of each list element) */
+  int lo_open;              /* 1: lo itself is outside */
+  const char *lo_key;       /* the lower bound is that key's value instead of lo */
+  const char *default_text; /* for the README and --help */
+  const char *meaning;      /* one line */
+} ArmParamKey;
+
+extern const ArmParamKey arm_param_keys[];
+extern const int arm_param_nkeys;
+/* the table's row for a key, NULL if there is none */
+const ArmParamKey *arm_param_key(const char *key);
+/* the number behind a NUM key (for calibrate), NULL for other kinds */
+double *arm_params_number_field(ArmParams *p, const char *key);
 
 /* Set one field from text: KEY is a document key, dotted for nested ones
  * ("stiffness.k0"); list values are comma-separated. Unknown keys are an error. */
-int arm_params_set(ArmParams *p, const char *key, const char *value, char *err, int err_sz);
+int arm_params_set(ArmParams *p, const char *key, const char *value, ArmError *err);
+/* Typed setters (the JSON loader's): a number (INT, NUM), a list, a name (ENUM, NAME). */
+int arm_params_set_number(ArmParams *p, const char *key, double v, ArmError *err);
+int arm_params_set_list(ArmParams *p, const char *key, const double *v, int n, ArmError *err);
+int arm_params_set_name(ArmParams *p, const char *key, const char *v, ArmError *err);
 
 /* Derive the lists that were not given (masses, inertias, damping) and check every
  * field against its range. Call after the last change, before arm_model_create. */
-int arm_params_resolve(ArmParams *p, char *err, int err_sz);
+int arm_params_resolve(ArmParams *p, ArmError *err);
+
+/* Pressures (kPa absolute) against the working range [p_min, p_max]; `names` are the
+ * fields to name in the error ("p1", "p2" or "--p1", ...). The one pressure check. */
+int arm_params_check_pressures(const ArmParams *p, const double *kpa, int n,
+                               const char *const *names, ArmError *err);
 
 /* The paper's mass rule: twice one actuator's 0.18 kg, split evenly, with 0.06 kg more
  * on the first and the last module (0.14, 0.08, 0.14 for N = 3). */
@@ -67,17 +112,7 @@ const char *arm_kinematics_name(ArmKinematics k);
 const char *arm_actuation_name(ArmActuation a);
 const char *arm_rotation_name(ArmRotation r);
 
-/* Read a whole text file (at most max_bytes) into a malloc'd NUL-terminated buffer.
- * NULL with "WHAT: ..." in err if it cannot be opened or read, is larger, or holds a NUL
- * byte. */
-char *arm_read_text_file(const char *what, const char *path, long max_bytes, char *err,
-                         int err_sz);
-
-/* Strict number parsing used by every text input: the whole string, finite. */
-int arm_parse_double(const char *text, double *out);
-int arm_parse_int(const char *text, int *out);
-/* Comma-separated finite numbers, at most max: the count, or -(i + 1) if element i is
- * bad (or is one too many). */
-int arm_parse_list(const char *text, double *out, int max);
+/* The key table as text: a Markdown table (README's) or --help's lines. */
+void arm_params_describe(char *out, size_t out_sz, int markdown);
 
 #endif

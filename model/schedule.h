@@ -21,18 +21,8 @@ typedef struct ArmSchedule {
 
 /* Parse text (NUL-terminated) with pressures checked against m's working range.
  * Returns -1 with "schedule line L: ..." in err on the first bad row. */
-int arm_schedule_parse(const char *text, const ArmModel *m, ArmSchedule *out, char *err,
-                       int err_sz);
-int arm_schedule_load(const char *path, const ArmModel *m, ArmSchedule *out, char *err,
-                      int err_sz);
+int arm_schedule_parse(const char *text, const ArmModel *m, ArmSchedule *out, ArmError *err);
+int arm_schedule_load(const char *path, const ArmModel *m, ArmSchedule *out, ArmError *err);
 void arm_schedule_free(ArmSchedule *s);
-
-/* The next line of *text (which moves past it) into line, trimmed: a pointer into line,
- * or NULL at the end of the text; *too_long is set for a line of line_sz or more
- * characters. Blank lines and '#' comments come back as "". */
-char *arm_csv_next_line(const char **text, char *line, size_t line_sz, int *too_long);
-
-/* Split a CSV line in place into exactly n trimmed fields; -1 on another count. */
-int arm_csv_fields(char *line, char **fields, int n);
 
 #endif

@@ -1,7 +1,6 @@
-/* SUNDIALS 6.4: CVODE for the dynamics, KINSOL for steady states, and its dense kernels
- * for small systems (linalg.c routes them here). The only file that includes SUNDIALS
- * headers. */
-#include "solver.h"
+/* SUNDIALS 6.4: CVODE for the dynamics, KINSOL for steady states. The only file that
+ * uses them (linalg.c calls SUNDIALS' dense kernels for its solves). */
+#include "sundials.h"
 #include "linalg.h"
 
 #include <cvode/cvode.h>
@@ -11,7 +10,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sundials/sundials_dense.h>
 #include <sundials/sundials_version.h>
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
@@ -203,6 +201,7 @@ static SUNLinearSolver reduced_create(Integrator *it, int nq) {
 void arm_integrator_restart(ArmData *d) {
   Integrator *it = d->solver;
   if (!it) return;
+  d->release = NULL;
   CVodeFree(&it->cvode);
   if (it->LS) SUNLinSolFree(it->LS);
   N_VDestroy(it->y);
@@ -227,6 +226,7 @@ static int start(ArmData *d) {
   Integrator *it = calloc(1, sizeof *it);
   if (!it) return fail(d, d->t, "out of memory", CV_MEM_FAIL);
   d->solver = it;
+  d->release = arm_integrator_restart; /* arm_data_free and _reset call it */
   if (SUNContext_Create(NULL, &it->ctx) != 0) return fail(d, d->t, "SUNContext_Create", CV_MEM_FAIL);
   it->d = d;
   it->y = N_VNew_Serial(2 * nq, it->ctx);
@@ -310,44 +310,6 @@ void arm_sundials_build(char *text, int text_sz) {
 #endif
 }
 
-/* --- small dense systems --- */
-
-_Static_assert(sizeof(sunindextype) == sizeof(int64_t), "SUNDIALS built with 64-bit indices");
-
-/* SUNDIALS addresses a matrix by column pointers; n <= ARM_SMALL_DENSE keeps them on
- * the stack */
-static void columns(double *A, int n, double **col) {
-  for (int j = 0; j < n; j++) col[j] = A + (size_t)j * n;
-}
-
-int arm_small_cholesky_solve(double *M, int n, double *b) {
-  double *col[ARM_SMALL_DENSE];
-  if (n > ARM_SMALL_DENSE) return -1;
-  columns(M, n, col); /* symmetric: its rows are its columns */
-  if (SUNDlsMat_densePOTRF(col, n) != 0) return -1;
-  SUNDlsMat_densePOTRS(col, n, b);
-  return 0;
-}
-
-int arm_small_lu_factor(double *A, int n, int64_t *piv) {
-  double *col[ARM_SMALL_DENSE];
-  if (n > ARM_SMALL_DENSE) return -1;
-  for (int i = 0; i < n; i++) /* row major to column major, in place */
-    for (int j = i + 1; j < n; j++) {
-      const double t = A[(size_t)i * n + j];
-      A[(size_t)i * n + j] = A[(size_t)j * n + i];
-      A[(size_t)j * n + i] = t;
-    }
-  columns(A, n, col);
-  return SUNDlsMat_denseGETRF(col, n, n, piv) == 0 ? 0 : -1;
-}
-
-void arm_small_lu_solve(const double *A, int n, const int64_t *piv, double *b) {
-  double *col[ARM_SMALL_DENSE];
-  columns((double *)A, n, col); /* GETRS reads the factors, it does not write them */
-  SUNDlsMat_denseGETRS(col, n, (int64_t *)piv, b);
-}
-
 /* --- KINSOL --- */
 
 typedef struct {
@@ -366,7 +328,7 @@ static int static_residual(N_Vector u, N_Vector f, void *user) {
 }
 
 int arm_kinsol_solve(const ArmModel *m, ArmData *d, double p1, double p2, double *q,
-                     double *residual, int *iterations, char *err, int err_sz) {
+                     double *residual, int *iterations, ArmError *err) {
   const int nq = m->nq;
   StaticProblem sp = {m, d, p1, p2};
   SUNContext ctx = NULL;
@@ -377,7 +339,7 @@ int arm_kinsol_solve(const ArmModel *m, ArmData *d, double p1, double p2, double
   char msg[ARM_ERR_SZ] = "";
   int rc = -1, flag = 0;
   if (SUNContext_Create(NULL, &ctx) != 0) {
-    snprintf(err, (size_t)err_sz, "equilibrium: SUNContext_Create failed");
+    arm_fail(err, "", "equilibrium: SUNContext_Create failed");
     return -1;
   }
   u = N_VNew_Serial(nq, ctx);
@@ -386,7 +348,7 @@ int arm_kinsol_solve(const ArmModel *m, ArmData *d, double p1, double p2, double
   LS = SUNLinSol_Dense(u, A, ctx);
   kin = KINCreate(ctx);
   if (!u || !scale || !A || !LS || !kin) {
-    snprintf(err, (size_t)err_sz, "equilibrium: out of memory");
+    arm_fail(err, "", "equilibrium: out of memory");
     goto done;
   }
   memcpy(N_VGetArrayPointer(u), q, sizeof(double) * (size_t)nq);
@@ -400,7 +362,7 @@ int arm_kinsol_solve(const ArmModel *m, ArmData *d, double p1, double p2, double
       (flag = KINSetNumMaxIters(kin, 200)) != KIN_SUCCESS ||
       (flag = KINSetMaxSetupCalls(kin, 1)) != KIN_SUCCESS) {   /* exact Newton */
     char *name = KINGetReturnFlagName(flag); /* malloc'd by SUNDIALS */
-    snprintf(err, (size_t)err_sz, "equilibrium: KINSOL setup (%s)", name ? name : "?");
+    arm_fail(err, "", "equilibrium: KINSOL setup (%s)", name ? name : "?");
     free(name);
     goto done;
   }
@@ -415,7 +377,7 @@ int arm_kinsol_solve(const ArmModel *m, ArmData *d, double p1, double p2, double
   *residual = r;
   if (flag < 0 || !(r < 1e-8)) {
     char *name = KINGetReturnFlagName(flag); /* malloc'd by SUNDIALS */
-    snprintf(err, (size_t)err_sz, "equilibrium: KINSOL did not converge (%s, residual %.3g)%s%.120s",
+    arm_fail(err, "", "equilibrium: KINSOL did not converge (%s, residual %.3g)%s%.120s",
              name ? name : "?", r, msg[0] ? ": " : "", msg);
     free(name);
     goto done;

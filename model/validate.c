@@ -1,13 +1,12 @@
 /* Measurement tables (CSV), steady-state predictions for them, RMS per table. */
-#include "analysis.h"
-#include "schedule.h"
+#include "validate.h"
 
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
-#define ERR(...) arm_errorf(err, err_sz, __VA_ARGS__)
+#define ERR(...) arm_fail(err, "", __VA_ARGS__)
 #define DEG (180.0 / M_PI)
 
 extern const char arm_paper_tables_csv[];
@@ -23,8 +22,7 @@ static int count_fields(const char *s) {
   return n;
 }
 
-int arm_dataset_parse(const char *text, const char *name, ArmDataset *ds, char *err,
-                      int err_sz) {
+int arm_dataset_parse(const char *text, const char *name, ArmDataset *ds, ArmError *err) {
   ds->rows = NULL;
   ds->n = 0;
   int col[NCOLS], ncol = 0, cap = 0, lineno = 0, rc = -1;
@@ -37,8 +35,8 @@ int arm_dataset_parse(const char *text, const char *name, ArmDataset *ds, char *
     if (too_long) { ERR("%s line %d: longer than %zu characters", name, lineno, sizeof line - 1); goto done; }
     if (!*s) continue;
     int nf = count_fields(s);
-    if (nf > 16) { ERR("%s line %d: %d fields, expected at most %d", name, lineno, nf, NCOLS); goto done; }
-    char *f[16];
+    if (nf > NCOLS) { ERR("%s line %d: %d fields, expected at most %d", name, lineno, nf, NCOLS); goto done; }
+    char *f[NCOLS];
     arm_csv_fields(s, f, nf);
     if (ncol == 0) { /* the header */
       for (int k = 0; k < NCOLS; k++) col[k] = -1;
@@ -86,16 +84,16 @@ done:
   return rc;
 }
 
-int arm_dataset_load(const char *path, ArmDataset *ds, char *err, int err_sz) {
-  char *buf = arm_read_text_file("data", path, 16L << 20, err, err_sz);
+int arm_dataset_load(const char *path, ArmDataset *ds, ArmError *err) {
+  char *buf = arm_read_text_file("data", path, 16L << 20, err);
   if (!buf) return -1;
-  int rc = arm_dataset_parse(buf, path, ds, err, err_sz);
+  int rc = arm_dataset_parse(buf, path, ds, err);
   free(buf);
   return rc;
 }
 
-int arm_dataset_paper(ArmDataset *ds, char *err, int err_sz) {
-  return arm_dataset_parse(arm_paper_tables_csv, "data/paper_tables.csv", ds, err, err_sz);
+int arm_dataset_paper(ArmDataset *ds, ArmError *err) {
+  return arm_dataset_parse(arm_paper_tables_csv, "data/paper_tables.csv", ds, err);
 }
 
 void arm_dataset_free(ArmDataset *ds) {
@@ -110,7 +108,7 @@ void arm_params_for_row(const ArmParams *p, const ArmMeasurement *row, ArmParams
 }
 
 int arm_predict(const ArmParams *p, const ArmDataset *ds, const int *use, double *q_cache,
-                double *s_model, double *theta_model_deg, char *err, int err_sz) {
+                double *s_model, double *theta_model_deg, ArmError *err) {
   ArmModel *models[2] = {NULL, NULL};
   ArmData *data[2] = {NULL, NULL};
   int rc = 0;
@@ -122,26 +120,27 @@ int arm_predict(const ArmParams *p, const ArmDataset *ds, const int *use, double
     if (!models[g]) {
       ArmParams pr;
       arm_params_for_row(p, row, &pr);
-      if (!(models[g] = arm_model_create(&pr, err, err_sz)) ||
+      if (!(models[g] = arm_model_create(&pr, err)) ||
           !(data[g] = arm_data_create(models[g]))) {
         rc = -1;
         break;
       }
     }
     const ArmModel *m = models[g];
-    if (row->p1 < m->par.p_min || row->p1 > m->par.p_max || row->p2 < m->par.p_min ||
-        row->p2 > m->par.p_max) {
-      rc = ERR("data line %d: pressures %g, %g kPa are outside the working range [%g, %g] kPa",
-               row->line, row->p1, row->p2, m->par.p_min, m->par.p_max);
+    static const char *const names[2] = {"p1_kpa", "p2_kpa"};
+    const double press[2] = {row->p1, row->p2};
+    if (arm_params_check_pressures(&m->par, press, 2, names, err)) {
+      arm_error_prefix(err, "data line %d: ", row->line);
+      rc = -1;
       break;
     }
     double q[2 * ARM_MAX_MODULES], *warm = q_cache ? q_cache + (size_t)i * m->nq : NULL;
     /* a cache entry of zeros (never solved) is no warm start */
     if (warm && warm[0] == 0) warm = NULL;
     ArmEquilibrium info;
-    char why[ARM_ERR_SZ];
-    if (arm_equilibrium(m, data[g], row->p1, row->p2, warm, q, &info, why, sizeof why) != 0) {
-      rc = ERR("data line %d: no steady state at %g, %g kPa: %s", row->line, row->p1, row->p2, why);
+    ArmError why;
+    if (arm_equilibrium(m, data[g], row->p1, row->p2, warm, q, &info, &why) != 0) {
+      rc = ERR("data line %d: no steady state at %g, %g kPa: %s", row->line, row->p1, row->p2, why.message);
       break;
     }
     if (q_cache) memcpy(q_cache + (size_t)i * m->nq, q, sizeof(double) * (size_t)m->nq);

@@ -16,14 +16,14 @@ typedef struct ArmGL ArmGL;
 
 #define ARM_GL_MAX_SIZE 4096   /* px, width and height */
 
-ArmGL *arm_gl_create(char *err, int err_sz);
+ArmGL *arm_gl_create(ArmError *err);
 void arm_gl_free(ArmGL *g);
 
 /* Draw the mesh as the camera sees it into rgba (cam->width x cam->height x 4 bytes,
  * rows from the top). samples: 1 (no anti-aliasing) or 4 (4x MSAA). Buffers grow on the
  * first frame of a new size and are reused after. Returns 0, or -1 with err filled. */
 int arm_gl_draw(ArmGL *g, const ArmMesh *mesh, const ArmCamera *cam, int samples,
-                uint8_t *rgba, char *err, int err_sz);
+                uint8_t *rgba, ArmError *err);
 
 /* "Mesa 22.3.6 (llvmpipe ...)": what draws. */
 const char *arm_gl_renderer(ArmGL *g);

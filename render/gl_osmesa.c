@@ -61,7 +61,7 @@ static const char *fs_src =
     "  frag = vec4(v_c.rgb * (0.32 + 0.68 * d) + vec3(0.22 * s), 1.0);\n"
     "}\n";
 
-static GLuint compile(GLenum type, const char *src, char *err, int err_sz) {
+static GLuint compile(GLenum type, const char *src, ArmError *err) {
   GLuint s = glCreateShader(type);
   glShaderSource(s, 1, &src, NULL);
   glCompileShader(s);
@@ -70,35 +70,35 @@ static GLuint compile(GLenum type, const char *src, char *err, int err_sz) {
   if (!ok) {
     char log[256];
     glGetShaderInfoLog(s, sizeof log, NULL, log);
-    arm_errorf(err, err_sz, "render: shader: %s", log);
+    arm_fail(err, "", "render: shader: %s", log);
     glDeleteShader(s);
     return 0;
   }
   return s;
 }
 
-ArmGL *arm_gl_create(char *err, int err_sz) {
+ArmGL *arm_gl_create(ArmError *err) {
   ArmGL *g = calloc(1, sizeof *g);
-  if (!g) { arm_errorf(err, err_sz, "render: out of memory"); return NULL; }
+  if (!g) { arm_fail(err, "", "render: out of memory"); return NULL; }
   static const int attribs[] = {OSMESA_FORMAT, OSMESA_RGBA, OSMESA_DEPTH_BITS, 24,
                                 OSMESA_PROFILE, OSMESA_CORE_PROFILE,
                                 OSMESA_CONTEXT_MAJOR_VERSION, 3,
                                 OSMESA_CONTEXT_MINOR_VERSION, 3, 0};
   g->ctx = OSMesaCreateContextAttribs(attribs, NULL);
   if (!g->ctx) {
-    arm_errorf(err, err_sz, "render: OSMesa could not create a GL 3.3 core context");
+    arm_fail(err, "", "render: OSMesa could not create a GL 3.3 core context");
     free(g);
     return NULL;
   }
   if (!OSMesaMakeCurrent(g->ctx, g->dummy, GL_UNSIGNED_BYTE, 16, 16)) {
-    arm_errorf(err, err_sz, "render: OSMesaMakeCurrent failed");
+    arm_fail(err, "", "render: OSMesaMakeCurrent failed");
     arm_gl_free(g);
     return NULL;
   }
   snprintf(g->renderer, sizeof g->renderer, "%s (%s)", (const char *)glGetString(GL_VERSION),
            (const char *)glGetString(GL_RENDERER));
-  GLuint vs = compile(GL_VERTEX_SHADER, vs_src, err, err_sz);
-  GLuint fs = vs ? compile(GL_FRAGMENT_SHADER, fs_src, err, err_sz) : 0;
+  GLuint vs = compile(GL_VERTEX_SHADER, vs_src, err);
+  GLuint fs = vs ? compile(GL_FRAGMENT_SHADER, fs_src, err) : 0;
   if (!fs) {
     arm_gl_free(g);
     return NULL;
@@ -112,7 +112,7 @@ ArmGL *arm_gl_create(char *err, int err_sz) {
   GLint ok;
   glGetProgramiv(g->prog, GL_LINK_STATUS, &ok);
   if (!ok) {
-    arm_errorf(err, err_sz, "render: shader program did not link");
+    arm_fail(err, "", "render: shader program did not link");
     arm_gl_free(g);
     return NULL;
   }
@@ -170,20 +170,20 @@ static int make_fbo(ArmGL *g, int k, int w, int h, int samples) {
   return glCheckFramebufferStatus(GL_FRAMEBUFFER) == GL_FRAMEBUFFER_COMPLETE ? 0 : -1;
 }
 
-static int ensure_framebuffers(ArmGL *g, int w, int h, char *err, int err_sz) {
+static int ensure_framebuffers(ArmGL *g, int w, int h, ArmError *err) {
   if (g->fb_w == w && g->fb_h == h) return 0;
   free_framebuffers(g);
   g->have_last = 0;
   if (make_fbo(g, 0, w, h, 4) || make_fbo(g, 1, w, h, 0)) {
     free_framebuffers(g);
-    return arm_errorf(err, err_sz, "render: %dx%d framebuffer incomplete", w, h);
+    return arm_fail(err, "", "render: %dx%d framebuffer incomplete", w, h);
   }
   long bytes = 4L * w * h;
   if (bytes > g->readback_bytes) {
     uint8_t *grown = realloc(g->readback, (size_t)bytes);
     if (!grown) {
       free_framebuffers(g);
-      return arm_errorf(err, err_sz, "render: out of memory for %dx%d", w, h);
+      return arm_fail(err, "", "render: out of memory for %dx%d", w, h);
     }
     g->readback = grown;
     g->readback_bytes = bytes;
@@ -230,13 +230,13 @@ static void solids_rect(const ArmMesh *mesh, const ArmCamera *cam, int r[4]) {
 }
 
 int arm_gl_draw(ArmGL *g, const ArmMesh *mesh, const ArmCamera *cam, int samples,
-                uint8_t *rgba, char *err, int err_sz) {
+                uint8_t *rgba, ArmError *err) {
   const int w = cam->width, h = cam->height;
   if (w < 1 || h < 1 || w > ARM_GL_MAX_SIZE || h > ARM_GL_MAX_SIZE)
-    return arm_errorf(err, err_sz, "render: size %dx%d is outside 1..%d", w, h, ARM_GL_MAX_SIZE);
+    return arm_fail(err, "", "render: size %dx%d is outside 1..%d", w, h, ARM_GL_MAX_SIZE);
   if (!OSMesaMakeCurrent(g->ctx, g->dummy, GL_UNSIGNED_BYTE, 16, 16))
-    return arm_errorf(err, err_sz, "render: OSMesaMakeCurrent failed");
-  if (ensure_framebuffers(g, w, h, err, err_sz)) return -1;
+    return arm_fail(err, "", "render: OSMesaMakeCurrent failed");
+  if (ensure_framebuffers(g, w, h, err)) return -1;
   const int ms = samples > 1;
   /* Only the solids move between frames of one camera: outside the rectangle they
    * covered last frame or cover now, both framebuffers already hold the right pixels.
@@ -296,7 +296,7 @@ int arm_gl_draw(ArmGL *g, const ArmMesh *mesh, const ArmCamera *cam, int samples
   glReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, g->readback);
   glBindFramebuffer(GL_FRAMEBUFFER, 0);
   GLenum e = glGetError();
-  if (e != GL_NO_ERROR) return arm_errorf(err, err_sz, "render: GL error 0x%x", e);
+  if (e != GL_NO_ERROR) return arm_fail(err, "", "render: GL error 0x%x", e);
   /* GL rows run bottom-up; images run top-down */
   const size_t row = 4 * (size_t)w;
   for (int y = 0; y < h; y++) memcpy(rgba + row * y, g->readback + row * (h - 1 - y), row);

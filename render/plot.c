@@ -11,11 +11,11 @@
 enum { C_BG, C_INK, C_MEAS, C_PAPER, C_OURS, C_GRID, C_P1, C_P2 };
 
 static int begin(const char *path, char *tmp, int tmp_sz, const char *geometry, int nx, int ny,
-                 char *err, int err_sz) {
+                 ArmError *err) {
   if (snprintf(tmp, (size_t)tmp_sz, "%s.tmp.%d.png", path, (int)getpid()) >= tmp_sz)
-    return arm_errorf(err, err_sz, "out: path too long");
+    return arm_fail(err, "", "out: path too long");
   FILE *probe = fopen(tmp, "wb");
-  if (!probe) return arm_errorf(err, err_sz, "out: cannot write '%s'", path);
+  if (!probe) return arm_fail(err, "", "out: cannot write '%s'", path);
   fclose(probe);
   plsdev("pngcairo");
   plsfnam(tmp);
@@ -34,11 +34,11 @@ static int begin(const char *path, char *tmp, int tmp_sz, const char *geometry, 
   return 0;
 }
 
-static int finish(const char *path, const char *tmp, char *err, int err_sz) {
+static int finish(const char *path, const char *tmp, ArmError *err) {
   plend();
   if (rename(tmp, path) != 0) {
     unlink(tmp);
-    return arm_errorf(err, err_sz, "out: cannot write '%s'", path);
+    return arm_fail(err, "", "out: cannot write '%s'", path);
   }
   return 0;
 }
@@ -74,9 +74,9 @@ static void panel(double x0, double x1, double y0, double y1, const char *xl, co
 }
 
 int arm_plot_time(const char *path, const char *title, const double *t, const double *s,
-                  const double *th, int n, char *err, int err_sz) {
+                  const double *th, int n, ArmError *err) {
   char tmp[4200];
-  if (begin(path, tmp, sizeof tmp, "900x700", 1, 2, err, err_sz)) return -1;
+  if (begin(path, tmp, sizeof tmp, "900x700", 1, 2, err)) return -1;
   double lo, hi;
   range(s, n, &lo, &hi);
   panel(t[0], t[n - 1], lo, hi, "t (s)", "s (m)", title);
@@ -90,7 +90,7 @@ int arm_plot_time(const char *path, const char *title, const double *t, const do
   plwidth(2);
   plline(n, t, th);
   plwidth(1);
-  return finish(path, tmp, err, err_sz);
+  return finish(path, tmp, err);
 }
 
 /* one table's column (s or theta) of measured, paper and ours against the row number */
@@ -137,9 +137,9 @@ static void validation_panel(const ArmDataset *ds, int gravity, int which, const
 }
 
 int arm_plot_validation(const char *path, const char *preset, const ArmDataset *ds,
-                        const double *sm, const double *tm, char *err, int err_sz) {
+                        const double *sm, const double *tm, ArmError *err) {
   char tmp[4200], t[4][96];
-  if (begin(path, tmp, sizeof tmp, "1100x800", 2, 2, err, err_sz)) return -1;
+  if (begin(path, tmp, sizeof tmp, "1100x800", 2, 2, err)) return -1;
   snprintf(t[0], sizeof t[0], "Table II (gravity): s, %s", preset);
   snprintf(t[1], sizeof t[1], "Table II (gravity): #gh, %s", preset);
   snprintf(t[2], sizeof t[2], "Table III (no gravity): s, %s", preset);
@@ -148,13 +148,13 @@ int arm_plot_validation(const char *path, const char *preset, const ArmDataset *
   validation_panel(ds, 1, 1, sm, tm, t[1]);
   validation_panel(ds, 0, 0, sm, tm, t[2]);
   validation_panel(ds, 0, 1, sm, tm, t[3]);
-  return finish(path, tmp, err, err_sz);
+  return finish(path, tmp, err);
 }
 
 int arm_plot_workspace(const char *path, const char *title, const double *tip, int G,
-                       double p_min, double p_max, char *err, int err_sz) {
+                       double p_min, double p_max, ArmError *err) {
   char tmp[4200];
-  if (begin(path, tmp, sizeof tmp, "800x800", 1, 1, err, err_sz)) return -1;
+  if (begin(path, tmp, sizeof tmp, "800x800", 1, 1, err)) return -1;
   double xs[2 * 100 * 100], zs[2 * 100 * 100], lo_x, hi_x, lo_z, hi_z;
   for (int k = 0; k < G * G; k++) {
     xs[k] = tip[2 * k];
@@ -191,5 +191,5 @@ int arm_plot_workspace(const char *path, const char *title, const double *tip, i
            G, G, p_min, p_max);
   plschr(0, 0.7);
   plmtex("b", 6.0, 0.5, 0.5, note);
-  return finish(path, tmp, err, err_sz);
+  return finish(path, tmp, err);
 }

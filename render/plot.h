@@ -4,19 +4,18 @@
 #ifndef ARM_PLOT_H
 #define ARM_PLOT_H
 
-#include "model/analysis.h"
+#include "model/validate.h"
 
 /* s (m) and theta (deg) against t (s), n samples */
 int arm_plot_time(const char *path, const char *title, const double *t, const double *s,
-                  const double *theta_deg, int n, char *err, int err_sz);
+                  const double *theta_deg, int n, ArmError *err);
 
 /* measured vs the paper's model vs ours, for each table in the data */
 int arm_plot_validation(const char *path, const char *preset, const ArmDataset *ds,
-                        const double *s_model, const double *theta_model_deg, char *err,
-                        int err_sz);
+                        const double *s_model, const double *theta_model_deg, ArmError *err);
 
 /* tip positions (x, z in m) on a G x G grid of (p1, p2): tip[2 (i G + j)], p1 index i */
 int arm_plot_workspace(const char *path, const char *title, const double *tip, int grid,
-                       double p_min, double p_max, char *err, int err_sz);
+                       double p_min, double p_max, ArmError *err);
 
 #endif

@@ -46,20 +46,20 @@ static void quiet_error(png_structp png, png_const_charp msg) {
 }
 
 int arm_png_encode(const uint8_t *rgba, int w, int h, ArmPngMode mode, ArmPngBuffer *out,
-                   char *err, int err_sz) {
-  if (w < 1 || h < 1) return arm_errorf(err, err_sz, "png: size %dx%d", w, h);
+                   ArmError *err) {
+  if (w < 1 || h < 1) return arm_fail(err, "", "png: size %dx%d", w, h);
   out->len = 0;
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, NULL, quiet_error, quiet_warning);
   png_infop info = png ? png_create_info_struct(png) : NULL;
   if (!info) {
     png_destroy_write_struct(&png, NULL);
-    return arm_errorf(err, err_sz, "png: out of memory");
+    return arm_fail(err, "", "png: out of memory");
   }
   Sink sink = {out, 0};
   if (setjmp(png_jmpbuf(png))) {
     png_destroy_write_struct(&png, &info);
     out->len = 0;
-    return arm_errorf(err, err_sz, "png: encoding failed%s", sink.failed ? " (out of memory)" : "");
+    return arm_fail(err, "", "png: encoding failed%s", sink.failed ? " (out of memory)" : "");
   }
   png_set_write_fn(png, &sink, sink_write, sink_flush);
   png_set_IHDR(png, info, (png_uint_32)w, (png_uint_32)h, 8, PNG_COLOR_TYPE_RGB,
@@ -83,22 +83,6 @@ void arm_png_buffer_free(ArmPngBuffer *b) {
   memset(b, 0, sizeof *b);
 }
 
-int arm_write_file_atomic(const char *path, const uint8_t *data, size_t len, char *err,
-                          int err_sz) {
-  char tmp[4096];
-  if (snprintf(tmp, sizeof tmp, "%s.tmp.%d", path, (int)getpid()) >= (int)sizeof tmp)
-    return arm_errorf(err, err_sz, "out: path too long");
-  FILE *f = fopen(tmp, "wb");
-  if (!f) return arm_errorf(err, err_sz, "out: cannot write '%s'", path);
-  int ok = fwrite(data, 1, len, f) == len;
-  ok &= fclose(f) == 0;
-  if (!ok || rename(tmp, path) != 0) {
-    unlink(tmp);
-    return arm_errorf(err, err_sz, "out: cannot write '%s'", path);
-  }
-  return 0;
-}
-
 typedef struct {
   const uint8_t *data;
   size_t len, pos;
@@ -111,22 +95,21 @@ static void source_read(png_structp png, png_bytep out, png_size_t n) {
   s->pos += n;
 }
 
-int arm_png_decode(const uint8_t *data, size_t len, uint8_t **rgba, int *w, int *h, char *err,
-                   int err_sz) {
+int arm_png_decode(const uint8_t *data, size_t len, uint8_t **rgba, int *w, int *h, ArmError *err) {
   *rgba = NULL;
-  if (len < 8 || png_sig_cmp(data, 0, 8)) return arm_errorf(err, err_sz, "png: not a PNG");
+  if (len < 8 || png_sig_cmp(data, 0, 8)) return arm_fail(err, "", "png: not a PNG");
   png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, NULL, quiet_error, quiet_warning);
   png_infop info = png ? png_create_info_struct(png) : NULL;
   if (!info) {
     png_destroy_read_struct(&png, NULL, NULL);
-    return arm_errorf(err, err_sz, "png: out of memory");
+    return arm_fail(err, "", "png: out of memory");
   }
   Source src = {data, len, 0};
   uint8_t *volatile img = NULL;
   if (setjmp(png_jmpbuf(png))) {
     png_destroy_read_struct(&png, &info, NULL);
     free(img);
-    return arm_errorf(err, err_sz, "png: corrupt or truncated");
+    return arm_fail(err, "", "png: corrupt or truncated");
   }
   png_set_read_fn(png, &src, source_read);
   png_read_info(png, info);
@@ -149,17 +132,17 @@ int arm_png_decode(const uint8_t *data, size_t len, uint8_t **rgba, int *w, int 
   return 0;
 }
 
-int arm_png_read_file(const char *path, uint8_t **rgba, int *w, int *h, char *err, int err_sz) {
+int arm_png_read_file(const char *path, uint8_t **rgba, int *w, int *h, ArmError *err) {
   FILE *f = fopen(path, "rb");
-  if (!f) return arm_errorf(err, err_sz, "png: cannot open '%s'", path);
+  if (!f) return arm_fail(err, "", "png: cannot open '%s'", path);
   fseek(f, 0, SEEK_END);
   long n = ftell(f);
   fseek(f, 0, SEEK_SET);
   uint8_t *buf = n > 0 ? malloc((size_t)n) : NULL;
   int ok = buf && fread(buf, 1, (size_t)n, f) == (size_t)n;
   fclose(f);
-  int rc = ok ? arm_png_decode(buf, (size_t)n, rgba, w, h, err, err_sz)
-              : arm_errorf(err, err_sz, "png: cannot read '%s'", path);
+  int rc = ok ? arm_png_decode(buf, (size_t)n, rgba, w, h, err)
+              : arm_fail(err, "", "png: cannot read '%s'", path);
   free(buf);
   return rc;
 }

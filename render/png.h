@@ -6,6 +6,8 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "model/util.h"
+
 typedef struct ArmPngBuffer {
   uint8_t *data;               /* grows as needed, reused across frames */
   size_t len, cap;
@@ -17,19 +19,15 @@ typedef enum { ARM_PNG_FAST, ARM_PNG_SMALL } ArmPngMode;
 
 /* Encode an RGBA image (rows from the top) as an 8-bit RGB PNG into out (len set). */
 int arm_png_encode(const uint8_t *rgba, int w, int h, ArmPngMode mode, ArmPngBuffer *out,
-                   char *err, int err_sz);
+                   ArmError *err);
 void arm_png_buffer_free(ArmPngBuffer *b);
 
-/* Write bytes to path through a temporary file renamed into place. */
-int arm_write_file_atomic(const char *path, const uint8_t *data, size_t len, char *err,
-                          int err_sz);
 
 /* Decode a PNG into RGBA (malloc'd, rows from the top). */
-int arm_png_decode(const uint8_t *data, size_t len, uint8_t **rgba, int *w, int *h, char *err,
-                   int err_sz);
+int arm_png_decode(const uint8_t *data, size_t len, uint8_t **rgba, int *w, int *h, ArmError *err);
 /* the libpng version this build runs on, e.g. "1.6.39" */
 const char *arm_png_version(void);
 
-int arm_png_read_file(const char *path, uint8_t **rgba, int *w, int *h, char *err, int err_sz);
+int arm_png_read_file(const char *path, uint8_t **rgba, int *w, int *h, ArmError *err);
 
 #endif

@@ -8,18 +8,18 @@
 
 #include "text.h"
 
-ArmRenderer *arm_renderer_create(int max_modules, char *err, int err_sz) {
+ArmRenderer *arm_renderer_create(int max_modules, ArmError *err) {
   ArmRenderer *r = calloc(1, sizeof *r);
-  if (!r) { arm_errorf(err, err_sz, "render: out of memory"); return NULL; }
+  if (!r) { arm_fail(err, "", "render: out of memory"); return NULL; }
   r->max_modules = max_modules;
   r->scene = arm_scene_create(max_modules, NULL);
   r->mesh = r->scene ? arm_mesh_create(r->scene) : NULL;
   if (!r->mesh) {
-    arm_errorf(err, err_sz, "render: out of memory");
+    arm_fail(err, "", "render: out of memory");
     arm_renderer_free(r);
     return NULL;
   }
-  if (!(r->gl = arm_gl_create(err, err_sz))) {
+  if (!(r->gl = arm_gl_create(err))) {
     arm_renderer_free(r);
     return NULL;
   }
@@ -108,16 +108,16 @@ static void labels(ArmRenderer *r, const ArmModel *m, const double *q, double p1
 }
 
 int arm_render(ArmRenderer *r, const ArmModel *m, const double *q, double p1, double p2,
-               const ArmCamera *cam, const ArmFrameOptions *fo, char *err, int err_sz) {
+               const ArmCamera *cam, const ArmFrameOptions *fo, ArmError *err) {
   if (m->n > r->max_modules)
-    return arm_errorf(err, err_sz, "render: %d modules, the renderer was made for %d", m->n, r->max_modules);
+    return arm_fail(err, "", "render: %d modules, the renderer was made for %d", m->n, r->max_modules);
   const int w = cam->width, h = cam->height;
   if (w < 1 || h < 1 || w > ARM_GL_MAX_SIZE || h > ARM_GL_MAX_SIZE)
-    return arm_errorf(err, err_sz, "render: size %dx%d is outside 1..%d", w, h, ARM_GL_MAX_SIZE);
+    return arm_fail(err, "", "render: size %dx%d is outside 1..%d", w, h, ARM_GL_MAX_SIZE);
   long bytes = 4L * w * h;
   if (bytes > r->rgba_bytes) {
     uint8_t *grown = realloc(r->rgba, (size_t)bytes);
-    if (!grown) return arm_errorf(err, err_sz, "render: out of memory for %dx%d", w, h);
+    if (!grown) return arm_fail(err, "", "render: out of memory for %dx%d", w, h);
     r->rgba = grown;
     r->rgba_bytes = bytes;
   }
@@ -125,12 +125,12 @@ int arm_render(ArmRenderer *r, const ArmModel *m, const double *q, double p1, do
   r->height = h;
   arm_scene_build(r->scene, m, q, p1, p2);
   arm_scene_tessellate(r->scene, r->mesh);
-  if (arm_gl_draw(r->gl, r->mesh, cam, fo->samples, r->rgba, err, err_sz)) return -1;
+  if (arm_gl_draw(r->gl, r->mesh, cam, fo->samples, r->rgba, err)) return -1;
   /* text scales with the frame; the font is (re)made only when that size changes */
   int want_px = h / 30 < 9 ? 9 : h / 30;
   if (fo->labels && (!r->font || r->font_px != want_px)) {
     arm_font_free(r->font);
-    r->font = arm_font_create(NULL, want_px, err, err_sz);
+    r->font = arm_font_create(NULL, want_px, err);
     r->font_px = want_px;
     if (!r->font) return -1;
   }

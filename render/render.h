@@ -1,9 +1,9 @@
 /* armsim renderer: a frame of the arm from a model state, as an RGBA image.
  *
- *   ArmRenderer *r = arm_renderer_create(m->n, err, sizeof err);
+ *   ArmRenderer *r = arm_renderer_create(m->n, &err);
  *   ArmCamera cam;  arm_camera_default(&cam, 640, 480);
  *   ArmFrameOptions fo = {.samples = 4, .labels = 1, .t = NAN};
- *   arm_render(r, m, q, p1, p2, &cam, &fo, err, sizeof err);   // r->rgba
+ *   arm_render(r, m, q, p1, p2, &cam, &fo, &err);   // r->rgba
  *
  * A renderer owns one backend context (gl.h), so it belongs to one thread at a time.
  * After the first frame of a size nothing is allocated. */
@@ -35,13 +35,12 @@ typedef struct ArmRenderer {
   int max_modules;
 } ArmRenderer;
 
-ArmRenderer *arm_renderer_create(int max_modules, char *err, int err_sz);
+ArmRenderer *arm_renderer_create(int max_modules, ArmError *err);
 void arm_renderer_free(ArmRenderer *r);
 
 /* Render state q at pressures p1, p2 (kPa) into r->rgba. */
 int arm_render(ArmRenderer *r, const ArmModel *m, const double *q, double p1_kpa,
-               double p2_kpa, const ArmCamera *cam, const ArmFrameOptions *fo, char *err,
-               int err_sz);
+               double p2_kpa, const ArmCamera *cam, const ArmFrameOptions *fo, ArmError *err);
 
 /* Where the legend's colour bar sits (px): the semantic checks leave it out. */
 void arm_legend_rect(int width, int height, int *x0, int *y0, int *x1, int *y1);

@@ -25,20 +25,20 @@ struct ArmFont {
   int ascent;
 };
 
-ArmFont *arm_font_create(const char *path, int px, char *err, int err_sz) {
+ArmFont *arm_font_create(const char *path, int px, ArmError *err) {
   if (px < 6 || px > 200) {
-    arm_errorf(err, err_sz, "font: size %d px is outside 6..200", px);
+    arm_fail(err, "", "font: size %d px is outside 6..200", px);
     return NULL;
   }
   FT_Library lib;
   FT_Face face;
   if (FT_Init_FreeType(&lib)) {
-    arm_errorf(err, err_sz, "font: FreeType did not initialise");
+    arm_fail(err, "", "font: FreeType did not initialise");
     return NULL;
   }
   if (!path) path = ARM_FONT_DEFAULT;
   if (FT_New_Face(lib, path, 0, &face)) {
-    arm_errorf(err, err_sz, "font: cannot load '%s' (Debian package fonts-dejavu-core)", path);
+    arm_fail(err, "", "font: cannot load '%s' (Debian package fonts-dejavu-core)", path);
     FT_Done_FreeType(lib);
     return NULL;
   }

@@ -12,7 +12,7 @@
 typedef struct ArmFont ArmFont;
 
 /* Load the font at a pixel size (6..200). path NULL means ARM_FONT_DEFAULT. */
-ArmFont *arm_font_create(const char *path, int px, char *err, int err_sz);
+ArmFont *arm_font_create(const char *path, int px, ArmError *err);
 void arm_font_free(ArmFont *f);
 
 /* Draw UTF-8 text with its baseline at row y, starting at column x. Characters outside

@@ -8,7 +8,8 @@
 #include <string.h>
 #include <time.h>
 
-#include "model/json.h"
+#include "documents.h"
+#include "model/params_io.h"
 
 static double now_s(void) {
   struct timespec ts;
@@ -187,7 +188,7 @@ static void session_route(ApiServer *srv, const ApiRequest *req, ApiResponse *re
     api_error(res, 404, NULL, "no session '%s' (expired or deleted)", id);
     return;
   }
-  char field[64] = "", err[ARM_ERR_SZ];
+  ArmError err = {0};
   switch (sub) {
   case 0:
     state_of(res, s, 200);
@@ -196,10 +197,10 @@ static void session_route(ApiServer *srv, const ApiRequest *req, ApiResponse *re
     double p1, p2;
     if (req->body_len == 0) {
       api_error(res, 400, "body", "body: expects {\"p1\": kPa, \"p2\": kPa}");
-    } else if (arm_json_parse_pressures(req->body, &p1, &p2, field, sizeof field, err, sizeof err)) {
-      api_error(res, 400, field, "%s", err);
-    } else if (session_set_pressures(s, p1, p2, field, sizeof field, err, sizeof err)) {
-      api_error(res, 422, field, "%s", err);
+    } else if (arm_json_parse_pressures(req->body, &p1, &p2, &err)) {
+      api_error(res, 400, err.field, "%s", err.message);
+    } else if (session_set_pressures(s, p1, p2, &err)) {
+      api_error(res, 422, err.field, "%s", err.message);
     } else {
       state_of(res, s, 200);
     }
@@ -210,7 +211,7 @@ static void session_route(ApiServer *srv, const ApiRequest *req, ApiResponse *re
     state_of(res, s, 200);
     break;
   case 3:
-    if (session_equilibrium(s, err, sizeof err)) api_error(res, 422, NULL, "no steady state: %s", err);
+    if (session_equilibrium(s, &err)) api_error(res, 422, NULL, "no steady state: %s", err.message);
     else state_of(res, s, 200);
     break;
   case 4:
@@ -278,15 +279,14 @@ void api_handle(ApiServer *srv, const ApiRequest *req, ApiResponse *res) {
     if (!strcmp(r, "sessions")) {
       if (!method_is(req, "POST")) { method_not_allowed(res, "POST", req); return; }
       ArmParams p;
-      char field[64] = "", err[ARM_ERR_SZ];
-      if (arm_json_parse_session(req->body_len ? req->body : NULL, &srv->defaults, &p, field,
-                                 sizeof field, err, sizeof err)) {
-        api_error(res, 400, field, "%s", err);
+      ArmError err = {0};
+      if (arm_json_parse_session(req->body_len ? req->body : NULL, &srv->defaults, &p, &err)) {
+        api_error(res, 400, err.field, "%s", err.message);
         return;
       }
       int status;
-      Session *s = st_create_session(srv->sessions, &p, &status, err, sizeof err);
-      if (!s) { api_error(res, status, status == 503 ? NULL : "params", "%s", err); return; }
+      Session *s = st_create_session(srv->sessions, &p, &status, &err);
+      if (!s) { api_error(res, status, status == 503 ? NULL : "params", "%s", err.message); return; }
       state_of(res, s, 201);
       st_put(srv->sessions, s);
       return;

@@ -11,8 +11,9 @@
 #include <time.h>
 
 #include "api.h"
-#include "model/analysis.h"
-#include "model/json.h"
+#include "documents.h"
+#include "model/params_io.h"
+#include "model/report.h"
 #include "server.h"
 
 struct ArmServer {
@@ -173,7 +174,7 @@ static enum MHD_Result start_frame(Conn *c, Session *s, int w, int h) {
   MHD_suspend_connection(c->mhd);
   if (render_pool_submit(c->srv->api.renders, job) != 0) {
     job->failed = 503;
-    snprintf(job->error, sizeof job->error, "the render queue is full; retry shortly");
+    arm_fail(&job->error, "", "the render queue is full; retry shortly");
     job->done = 1;
     MHD_resume_connection(c->mhd);
   }
@@ -186,7 +187,7 @@ static enum MHD_Result finish_frame(Conn *c) {
     MHD_suspend_connection(c->mhd);
     return MHD_YES;
   }
-  if (job->failed) return send_error(c, job->failed == 503 ? 503 : 500, NULL, job->error);
+  if (job->failed) return send_error(c, job->failed == 503 ? 503 : 500, NULL, job->error.message);
   return send_buffer(c, 200, "image/png", job->png.data, job->png.len, MHD_RESPMEM_MUST_COPY, 1, NULL);
 }
 
@@ -276,7 +277,7 @@ static void mhd_log(void *cls, const char *fmt, va_list ap) {
 
 /* --- start and stop --- */
 
-ArmServer *arm_server_start(const ArmServerConfig *cfg, char *err, int err_sz) {
+ArmServer *arm_server_start(const ArmServerConfig *cfg, ArmError *err) {
   ArmServer *s = calloc(1, sizeof *s);
   if (!s) return NULL;
   s->cfg = *cfg;
@@ -286,9 +287,9 @@ ArmServer *arm_server_start(const ArmServerConfig *cfg, char *err, int err_sz) {
   a->params_json = arm_params_to_json(&cfg->defaults);
   /* the validate document, once: the paper's tables under the server's parameters */
   ArmDataset ds;
-  if (arm_dataset_paper(&ds, err, err_sz) == 0) {
+  if (arm_dataset_paper(&ds, err) == 0) {
     double *sm = malloc(sizeof(double) * 2 * (size_t)ds.n);
-    if (sm && arm_predict(&cfg->defaults, &ds, NULL, NULL, sm, sm + ds.n, err, err_sz) == 0)
+    if (sm && arm_predict(&cfg->defaults, &ds, NULL, NULL, sm, sm + ds.n, err) == 0)
       a->validation_json = arm_json_validation(&cfg->defaults, &ds, sm, sm + ds.n);
     free(sm);
     arm_dataset_free(&ds);
@@ -298,9 +299,9 @@ ArmServer *arm_server_start(const ArmServerConfig *cfg, char *err, int err_sz) {
     fprintf(stderr, "armsim serve: warning: missing %s (run `make deps`); the API still works\n", missing);
   SessionConfig sc = {cfg->max_sessions, cfg->idle_timeout_s, cfg->rate_hz, 30.0, wake};
   a->sessions = st_create(&sc);
-  a->renders = render_pool_create(cfg->render_threads, 64, wake, err, err_sz);
+  a->renders = render_pool_create(cfg->render_threads, 64, wake, err);
   if (!a->sessions || !a->renders || st_start(a->sessions)) {
-    if (a->renders) arm_errorf(err, err_sz, "cannot start the simulation thread");
+    if (a->renders) arm_fail(err, "", "cannot start the simulation thread");
     arm_server_stop(s);
     return NULL;
   }
@@ -309,7 +310,7 @@ ArmServer *arm_server_start(const ArmServerConfig *cfg, char *err, int err_sz) {
   addr.sin_family = AF_INET;
   addr.sin_port = htons((uint16_t)cfg->port);
   if (inet_pton(AF_INET, cfg->host, &addr.sin_addr) != 1) {
-    arm_errorf(err, err_sz, "--host: '%s' is not a numeric IPv4 address", cfg->host);
+    arm_fail(err, "", "--host: '%s' is not a numeric IPv4 address", cfg->host);
     arm_server_stop(s);
     return NULL;
   }
@@ -326,7 +327,7 @@ ArmServer *arm_server_start(const ArmServerConfig *cfg, char *err, int err_sz) {
       MHD_OPTION_NOTIFY_COMPLETED, on_completed, s,
       MHD_OPTION_END);
   if (!s->mhd) {
-    arm_errorf(err, err_sz, "cannot listen on %s:%d (in use, or not an address of this machine)",
+    arm_fail(err, "", "cannot listen on %s:%d (in use, or not an address of this machine)",
                cfg->host, cfg->port);
     arm_server_stop(s);
     return NULL;

@@ -20,8 +20,8 @@ struct RenderPool {
 
 static void *worker(void *arg) {
   RenderPool *p = arg;
-  char err[ARM_ERR_SZ];
-  ArmRenderer *r = arm_renderer_create(ARM_MAX_MODULES, err, sizeof err);
+  ArmError err = {0};
+  ArmRenderer *r = arm_renderer_create(ARM_MAX_MODULES, &err);
   if (r) {
     pthread_mutex_lock(&p->lock);
     if (!p->renderer[0]) snprintf(p->renderer, sizeof p->renderer, "%s", arm_gl_renderer(r->gl));
@@ -45,13 +45,12 @@ static void *worker(void *arg) {
     ArmFrameOptions fo = {4, 1, job->t};
     if (!r) {
       /* no GL context on this worker: every job says why */
-      snprintf(job->error, sizeof job->error, "%s", err);
+      job->error = err;
       job->failed = 1;
     } else {
-      job->failed = arm_render(r, &job->m, job->q, job->p1, job->p2, &cam, &fo, job->error,
-                               sizeof job->error) != 0 ||
+      job->failed = arm_render(r, &job->m, job->q, job->p1, job->p2, &cam, &fo, &job->error) != 0 ||
                     arm_png_encode(r->rgba, job->width, job->height, ARM_PNG_FAST, &job->png,
-                                   job->error, sizeof job->error) != 0;
+                                   &job->error) != 0;
     }
     __atomic_store_n(&job->done, 1, __ATOMIC_RELEASE);
     p->wake(job->conn);
@@ -60,10 +59,9 @@ static void *worker(void *arg) {
   return NULL;
 }
 
-RenderPool *render_pool_create(int threads, int queue_max, void (*wake)(void *conn), char *err,
-                               int err_sz) {
+RenderPool *render_pool_create(int threads, int queue_max, void (*wake)(void *conn), ArmError *err) {
   if (threads < 1 || threads > 16) {
-    arm_errorf(err, err_sz, "render threads: %d is outside 1..16", threads);
+    arm_fail(err, "", "render threads: %d is outside 1..16", threads);
     return NULL;
   }
   RenderPool *p = calloc(1, sizeof *p);
@@ -77,7 +75,7 @@ RenderPool *render_pool_create(int threads, int queue_max, void (*wake)(void *co
     p->nthreads++;
   }
   if (!p->nthreads) {
-    arm_errorf(err, err_sz, "render threads: cannot start");
+    arm_fail(err, "", "render threads: cannot start");
     free(p);
     return NULL;
   }

@@ -17,7 +17,7 @@ typedef struct FrameJob {
   /* filled by the worker */
   ArmPngBuffer png;
   int failed;
-  char error[ARM_ERR_SZ];
+  ArmError error;                /* why it failed */
   volatile int done;
   void *conn;               /* handed to the wake callback */
   struct FrameJob *next;
@@ -26,8 +26,7 @@ typedef struct FrameJob {
 typedef struct RenderPool RenderPool;
 
 /* threads workers, at most queue_max jobs waiting. wake(conn) runs on a worker thread. */
-RenderPool *render_pool_create(int threads, int queue_max, void (*wake)(void *conn), char *err,
-                               int err_sz);
+RenderPool *render_pool_create(int threads, int queue_max, void (*wake)(void *conn), ArmError *err);
 /* 0 queued, -1 when the queue is full (the caller answers 503) */
 int render_pool_submit(RenderPool *p, FrameJob *job);
 void render_pool_free(RenderPool *p);

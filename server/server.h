@@ -21,7 +21,7 @@ typedef struct ArmServerConfig {
 typedef struct ArmServer ArmServer;
 
 /* Start listening and the simulation and render threads. NULL with err filled. */
-ArmServer *arm_server_start(const ArmServerConfig *cfg, char *err, int err_sz);
+ArmServer *arm_server_start(const ArmServerConfig *cfg, ArmError *err);
 int arm_server_port(const ArmServer *s);
 /* End every stream, stop the threads, free every session. */
 void arm_server_stop(ArmServer *s);

@@ -10,9 +10,11 @@
 #include <sys/random.h>
 #include <time.h>
 
-#include "model/json.h"
+#include "documents.h"
+#include "model/equilibrium.h"
+#include "model/params_io.h"
 
-#define ERR(...) arm_errorf(err, err_sz, __VA_ARGS__)
+#define ERR(...) arm_fail(err, "", __VA_ARGS__)
 #define DEG (180.0 / M_PI)
 
 struct Session {
@@ -154,12 +156,11 @@ static void random_id(char *id) {
   for (int i = 0; i < 8; i++) snprintf(id + 2 * i, 3, "%02x", b[i]);
 }
 
-Session *st_create_session(SessionTable *t, const ArmParams *p, int *status, char *err,
-                           int err_sz) {
+Session *st_create_session(SessionTable *t, const ArmParams *p, int *status, ArmError *err) {
   Session *s = calloc(1, sizeof *s);
   if (!s) { *status = 503; ERR("out of memory"); return NULL; }
   pthread_mutex_init(&s->lock, NULL);
-  if (!(s->m = arm_model_create(p, err, err_sz))) {
+  if (!(s->m = arm_model_create(p, err))) {
     *status = 400;
     session_free(s);
     return NULL;
@@ -393,21 +394,10 @@ char *session_state(Session *s, size_t *len) {
   return copy;
 }
 
-int session_set_pressures(Session *s, double p1, double p2, char *field, int field_sz,
-                          char *err, int err_sz) {
+int session_set_pressures(Session *s, double p1, double p2, ArmError *err) {
   pthread_mutex_lock(&s->lock);
-  const ArmParams *p = &s->m->par;
-  int rc = 0;
-  if (!(p1 >= p->p_min && p1 <= p->p_max)) {
-    snprintf(field, (size_t)field_sz, "p1");
-    rc = ERR("p1: %g kPa is outside the working range [%g, %g] kPa", p1, p->p_min, p->p_max);
-  } else if (!(p2 >= p->p_min && p2 <= p->p_max)) {
-    snprintf(field, (size_t)field_sz, "p2");
-    rc = ERR("p2: %g kPa is outside the working range [%g, %g] kPa", p2, p->p_min, p->p_max);
-  } else {
-    arm_data_set_pressures(s->d, p1, p2, err, err_sz);
-    publish(s);
-  }
+  const int rc = arm_data_set_pressures(s->d, p1, p2, err); /* refused: nothing changed */
+  if (rc == 0) publish(s);
   pthread_mutex_unlock(&s->lock);
   return rc;
 }
@@ -415,9 +405,9 @@ int session_set_pressures(Session *s, double p1, double p2, char *field, int fie
 void session_reset(Session *s) {
   pthread_mutex_lock(&s->lock);
   double p1 = s->d->p1, p2 = s->d->p2;
-  char err[ARM_ERR_SZ];
+  ArmError err = {0};
   arm_data_reset(s->d);  /* straight at rest, t = 0, errors cleared */
-  arm_data_set_pressures(s->d, p1, p2, err, sizeof err);
+  arm_data_set_pressures(s->d, p1, p2, &err);
   s->lag = 0;
   s->ring_len = s->ring_head = 0;
   record(s);
@@ -425,11 +415,11 @@ void session_reset(Session *s) {
   pthread_mutex_unlock(&s->lock);
 }
 
-int session_equilibrium(Session *s, char *err, int err_sz) {
+int session_equilibrium(Session *s, ArmError *err) {
   pthread_mutex_lock(&s->lock);
   ArmEquilibrium info;
   double q[2 * ARM_MAX_MODULES];
-  int rc = arm_equilibrium(s->m, s->d, s->d->p1, s->d->p2, s->d->q, q, &info, err, err_sz);
+  int rc = arm_equilibrium(s->m, s->d, s->d->p1, s->d->p2, s->d->q, q, &info, err);
   if (rc == 0) {
     memcpy(s->d->q, q, sizeof(double) * (size_t)s->m->nq);
     memset(s->d->qd, 0, sizeof(double) * (size_t)s->m->nq);

@@ -42,8 +42,7 @@ int st_max(SessionTable *t);
 
 /* A new session with resolved parameters; referenced for the caller. NULL when the table
  * is full (*status 503) or the parameters are refused (*status 400), err says why. */
-Session *st_create_session(SessionTable *t, const ArmParams *p, int *status, char *err,
-                           int err_sz);
+Session *st_create_session(SessionTable *t, const ArmParams *p, int *status, ArmError *err);
 Session *st_get(SessionTable *t, const char *id);   /* referenced, or NULL */
 void st_put(SessionTable *t, Session *s);
 int st_delete(SessionTable *t, const char *id);     /* 0, or -1 if unknown */
@@ -54,10 +53,9 @@ const char *session_id(const Session *s);
 /* the latest state document, malloc'd (len set) */
 char *session_state(Session *s, size_t *len);
 /* pressures in kPa from the session's current time; -1 with the range if outside */
-int session_set_pressures(Session *s, double p1, double p2, char *field, int field_sz,
-                          char *err, int err_sz);
+int session_set_pressures(Session *s, double p1, double p2, ArmError *err);
 void session_reset(Session *s);
-int session_equilibrium(Session *s, char *err, int err_sz);
+int session_equilibrium(Session *s, ArmError *err);
 /* the recorded history as the `simulate` CSV, malloc'd */
 char *session_trajectory_csv(Session *s, size_t *len);
 /* what a frame needs: a copy of the model, the state and the pressures now */

@@ -12,7 +12,8 @@
 #include <signal.h>
 #include <sys/resource.h>
 
-#include "model/model.h"
+#include "model/params_io.h"
+#include "model/sundials.h"
 #include "serve_util.h"
 #include "render/png.h"
 #include "render/render.h"
@@ -26,11 +27,11 @@ static double now_s(void) {
 /* a 10 s step response at 206.841/103.421 kPa, gravity on, rtol 1e-6 */
 static void bench_step_response(int n) {
   ArmParams p;
-  char err[ARM_ERR_SZ];
-  arm_params_preset(&p, "consistent", err, sizeof err);
+  ArmError err = {0};
+  arm_params_preset(&p, "consistent", &err);
   p.modules = n;
-  ArmModel *m = arm_model_create(&p, err, sizeof err);
-  if (!m) { fprintf(stderr, "bench: %s\n", err); return; }
+  ArmModel *m = arm_model_create(&p, &err);
+  if (!m) { fprintf(stderr, "bench: %s\n", err.message); return; }
   const double t_end = 10.0;
   double best = 1e30;
   ArmSolverStats st = {0};
@@ -38,7 +39,7 @@ static void bench_step_response(int n) {
   for (int r = 0; r < reps; r++) {
     ArmData *d = arm_data_create(m);
     d->rtol = 1e-6;
-    arm_data_set_pressures(d, 206.841, 103.421, err, sizeof err);
+    arm_data_set_pressures(d, 206.841, 103.421, &err);
     double t0 = now_s();
     int rc = arm_integrate(d, t_end);
     double el = now_s() - t0;
@@ -67,20 +68,20 @@ typedef struct {
 
 static void *render_worker(void *arg) {
   RenderJob *job = arg;
-  char err[ARM_ERR_SZ];
-  ArmRenderer *r = arm_renderer_create(3, err, sizeof err);
-  if (!r) { fprintf(stderr, "bench: %s\n", err); return NULL; }
+  ArmError err = {0};
+  ArmRenderer *r = arm_renderer_create(3, &err);
+  if (!r) { fprintf(stderr, "bench: %s\n", err.message); return NULL; }
   ArmCamera cam;
   arm_camera_default(&cam, 640, 480);
   ArmPngBuffer png = {0};
   ArmFrameOptions fo = {job->samples, 1, 0};
-  arm_render(r, bench_model, states[0], 344.735, 137.894, &cam, &fo, err, sizeof err); /* warm */
+  arm_render(r, bench_model, states[0], 344.735, 137.894, &cam, &fo, &err); /* warm */
   int frames = 0;
   double t0 = now_s(), el;
   do {
     fo.t = 0.05 * (frames % NSTATES);
-    arm_render(r, bench_model, states[frames % NSTATES], 344.735, 137.894, &cam, &fo, err, sizeof err);
-    if (job->encode) arm_png_encode(r->rgba, 640, 480, ARM_PNG_FAST, &png, err, sizeof err);
+    arm_render(r, bench_model, states[frames % NSTATES], 344.735, 137.894, &cam, &fo, &err);
+    if (job->encode) arm_png_encode(r->rgba, 640, 480, ARM_PNG_FAST, &png, &err);
     frames++;
   } while ((el = now_s() - t0) < job->seconds);
   job->frames = frames;
@@ -118,12 +119,12 @@ static void print_render(const char *how, int workers) {
 
 static void bench_render(void) {
   ArmParams p;
-  char err[ARM_ERR_SZ];
-  arm_params_preset(&p, "consistent", err, sizeof err);
-  arm_params_resolve(&p, err, sizeof err);
-  bench_model = arm_model_create(&p, err, sizeof err);
+  ArmError err = {0};
+  arm_params_preset(&p, "consistent", &err);
+  arm_params_resolve(&p, &err);
+  bench_model = arm_model_create(&p, &err);
   ArmData *d = arm_data_create(bench_model);
-  arm_data_set_pressures(d, 344.735, 137.894, err, sizeof err);
+  arm_data_set_pressures(d, 344.735, 137.894, &err);
   for (int k = 0; k < NSTATES; k++) {
     arm_integrate(d, 0.05 * k);
     memcpy(states[k], d->q, sizeof states[k]);
@@ -138,7 +139,7 @@ static void bench_render(void) {
     if (pid == 0) {
       if (c == 1) setenv("LP_NUM_THREADS", "1", 1);
       if (c == 0) {
-        ArmRenderer *r = arm_renderer_create(3, err, sizeof err);
+        ArmRenderer *r = arm_renderer_create(3, &err);
         if (r) printf("== render: 640x480 frames/s, %s\n", arm_gl_renderer(r->gl));
         arm_renderer_free(r);
       }

@@ -4,16 +4,19 @@
 #include <unistd.h>
 
 #include "harness.h"
+#include "model/calibrate.h"
+#include "model/params_io.h"
+#include "model/report.h"
 #include "model/analysis.h"
-#include "model/json.h"
+#include "model/params_io.h"
 
 #define DEG (180.0 / M_PI)
 
 static ArmParams preset(const char *name) {
   ArmParams p;
-  char err[ARM_ERR_SZ];
-  arm_params_preset(&p, name, err, sizeof err);
-  arm_params_resolve(&p, err, sizeof err);
+  ArmError err = {0};
+  arm_params_preset(&p, name, &err);
+  arm_params_resolve(&p, &err);
   return p;
 }
 
@@ -21,8 +24,8 @@ static ArmParams preset(const char *name) {
  * printed columns (Table II: s 7.4 mm, theta 1.87 deg; Table III: 27.3 mm, 44.4 deg). */
 static void test_paper_tables_reproduce_paper_rms(void) {
   ArmDataset ds;
-  char err[ARM_ERR_SZ];
-  CHECK(arm_dataset_paper(&ds, err, sizeof err) == 0);
+  ArmError err = {0};
+  CHECK(arm_dataset_paper(&ds, &err) == 0);
   CHECK(ds.n == 14);
   ArmTableRms t2 = arm_table_rms(&ds, 1, NULL, NULL), t3 = arm_table_rms(&ds, 0, NULL, NULL);
   CHECK(t2.rows == 7 && t3.rows == 7);
@@ -35,11 +38,11 @@ static void test_paper_tables_reproduce_paper_rms(void) {
 
 static void test_dataset_parser(void) {
   ArmDataset ds;
-  char err[ARM_ERR_SZ];
+  ArmError err = {0};
   /* columns in any order, the paper's optional, comments and blank lines */
   CHECK(arm_dataset_parse("# mine\n\ngravity,p2_kpa,p1_kpa,theta_measured_deg,s_measured_m\n"
                           "1,103.4,206.8,22,0.43\n0, 150, 150, 0, 0.42\n",
-                          "t", &ds, err, sizeof err) == 0);
+                          "t", &ds, &err) == 0);
   CHECK(ds.n == 2 && ds.rows[0].p1 == 206.8 && ds.rows[0].gravity == 1 && isnan(ds.rows[0].s_paper));
   CHECK(ds.rows[1].line == 5);
   arm_dataset_free(&ds);
@@ -56,9 +59,9 @@ static void test_dataset_parser(void) {
       {"# nothing\n", "no header"},
   };
   for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
-    err[0] = '\0';
-    if (arm_dataset_parse(bad[i].text, "t", &ds, err, sizeof err) == 0 || !strstr(err, bad[i].needle)) {
-      fprintf(stderr, "  case %zu: '%s' lacks '%s'\n", i, err, bad[i].needle);
+    err.message[0] = '\0';
+    if (arm_dataset_parse(bad[i].text, "t", &ds, &err) == 0 || !strstr(err.message, bad[i].needle)) {
+      fprintf(stderr, "  case %zu: '%s' lacks '%s'\n", i, err.message, bad[i].needle);
       CHECK(0);
     }
   }
@@ -70,15 +73,15 @@ static void test_calibration_recovers_known_parameters(void) {
   truth.k0 = 120.0;
   truth.k1 = 0.8;
   truth.force_gain = 0.6;
-  char err[ARM_ERR_SZ];
-  CHECK(arm_params_resolve(&truth, err, sizeof err) == 0);
+  ArmError err = {0};
+  CHECK(arm_params_resolve(&truth, &err) == 0);
   static const double pr[][2] = {{150, 150}, {300, 300}, {250, 110}, {400, 200}, {120, 350}, {440, 440}};
   ArmMeasurement rows[12];
   ArmDataset ds = {rows, 12};
   double s[12], th[12];
   for (int i = 0; i < 12; i++)
     rows[i] = (ArmMeasurement){pr[i % 6][0], pr[i % 6][1], i < 6, 0.4, 0, NAN, NAN, i + 1};
-  CHECK(arm_predict(&truth, &ds, NULL, NULL, s, th, err, sizeof err) == 0);
+  CHECK(arm_predict(&truth, &ds, NULL, NULL, s, th, &err) == 0);
   for (int i = 0; i < 12; i++) {
     rows[i].s = s[i];
     rows[i].theta_deg = th[i];
@@ -87,23 +90,23 @@ static void test_calibration_recovers_known_parameters(void) {
   ArmFit fit;
   double q_cache[12 * 6] = {0};
   CHECK(arm_calibrate(&p, "stiffness.k0,stiffness.k1,force_gain", &ds, NULL, q_cache, &fit,
-                      err, sizeof err) == 0);
+                      &err) == 0);
   CHECK(fit.nkeys == 3);
   CHECK_NEAR(p.k0 / truth.k0, 1, 1e-6);
   CHECK_NEAR(p.k1 / truth.k1, 1, 1e-6);
   CHECK_NEAR(p.force_gain / truth.force_gain, 1, 1e-6);
   CHECK(fit.chi2 < 1e-12);
   /* bad key lists are refused before any solve */
-  CHECK(arm_calibrate(&p, "masses", &ds, NULL, NULL, &fit, err, sizeof err) != 0 && strstr(err, "cannot be fitted"));
-  CHECK(arm_calibrate(&p, "force_gain,force_gain", &ds, NULL, NULL, &fit, err, sizeof err) != 0 && strstr(err, "twice"));
+  CHECK(arm_calibrate(&p, "masses", &ds, NULL, NULL, &fit, &err) != 0 && strstr(err.message, "cannot be fitted"));
+  CHECK(arm_calibrate(&p, "force_gain,force_gain", &ds, NULL, NULL, &fit, &err) != 0 && strstr(err.message, "twice"));
 }
 
 /* The issue's target: the consistent preset, fitted once to both tables, predicts each
  * held-out row better than the paper's model agrees with its own prototype. */
 static void test_leave_one_out_beats_the_paper(void) {
   ArmDataset ds;
-  char err[ARM_ERR_SZ];
-  CHECK(arm_dataset_paper(&ds, err, sizeof err) == 0);
+  ArmError err = {0};
+  CHECK(arm_dataset_paper(&ds, &err) == 0);
   const ArmParams base = preset("consistent");
   double q_cache[14 * 6] = {0}, s[14], th[14], s_loo[14], th_loo[14];
   int use[14];
@@ -111,9 +114,9 @@ static void test_leave_one_out_beats_the_paper(void) {
     ArmParams p = base;
     ArmFit fit;
     for (int k = 0; k < ds.n; k++) use[k] = k != i;
-    CHECK(arm_calibrate(&p, "stiffness.k0,stiffness.k1,force_gain", &ds, use, q_cache, &fit, err, sizeof err) == 0);
+    CHECK(arm_calibrate(&p, "stiffness.k0,stiffness.k1,force_gain", &ds, use, q_cache, &fit, &err) == 0);
     for (int k = 0; k < ds.n; k++) use[k] = k == i;
-    CHECK(arm_predict(&p, &ds, use, q_cache, s, th, err, sizeof err) == 0);
+    CHECK(arm_predict(&p, &ds, use, q_cache, s, th, &err) == 0);
     s_loo[i] = s[i];
     th_loo[i] = th[i];
   }
@@ -128,17 +131,17 @@ static void test_leave_one_out_beats_the_paper(void) {
 /* inverse then equilibrium lands on the wanted shape */
 static void test_inverse_round_trips(void) {
   ArmParams p = preset("consistent");
-  char err[ARM_ERR_SZ];
-  ArmModel *m = arm_model_create(&p, err, sizeof err);
+  ArmError err = {0};
+  ArmModel *m = arm_model_create(&p, &err);
   ArmData *d = arm_data_create(m);
   static const double targets[][2] = {{0.43, 20}, {0.45, -30}, {0.42, 5}, {0.46, 0}};
   for (int k = 0; k < 4; k++) {
     double p1, p2, q[6], q2[6];
     ArmShape sh;
-    CHECK(arm_inverse(m, d, targets[k][0], targets[k][1] / DEG, &p1, &p2, q, &sh, err, sizeof err) == 0);
+    CHECK(arm_inverse(m, d, targets[k][0], targets[k][1] / DEG, &p1, &p2, q, &sh, &err) == 0);
     CHECK(p1 >= p.p_min && p1 <= p.p_max && p2 >= p.p_min && p2 <= p.p_max);
     ArmEquilibrium info;
-    CHECK(arm_equilibrium(m, d, p1, p2, NULL, q2, &info, err, sizeof err) == 0);
+    CHECK(arm_equilibrium(m, d, p1, p2, NULL, q2, &info, &err) == 0);
     ArmShape e = arm_shape(m, q2);
     CHECK_NEAR(e.s, targets[k][0], 1e-4);
     CHECK_NEAR(e.theta * DEG, targets[k][1], 0.01);
@@ -147,7 +150,7 @@ static void test_inverse_round_trips(void) {
   /* out of reach: the nearest shape, within the limits */
   double p1, p2, q[6];
   ArmShape sh;
-  CHECK(arm_inverse(m, d, 0.6, 20 / DEG, &p1, &p2, q, &sh, err, sizeof err) == 1);
+  CHECK(arm_inverse(m, d, 0.6, 20 / DEG, &p1, &p2, q, &sh, &err) == 1);
   CHECK(p1 <= p.p_max && p2 <= p.p_max && sh.s < 0.5);
   arm_data_free(d);
   arm_model_free(m);
@@ -161,18 +164,18 @@ static void test_inverse_round_trips(void) {
 /* One module, gravity off, equal pressures: the axial mode is m s'' + 2c s' + 2k(p) s = 0 */
 static void test_modes_single_module_closed_form(void) {
   ArmParams p = preset("consistent");
-  char err[ARM_ERR_SZ];
+  ArmError err = {0};
   p.modules = 1;
   p.gravity = 0;
-  CHECK(arm_params_resolve(&p, err, sizeof err) == 0);
-  ArmModel *m = arm_model_create(&p, err, sizeof err);
+  CHECK(arm_params_resolve(&p, &err) == 0);
+  ArmModel *m = arm_model_create(&p, &err);
   ArmData *d = arm_data_create(m);
   const double pk = 250;
   double q[2];
   ArmEquilibrium info;
   ArmMode modes[4];
-  CHECK(arm_equilibrium(m, d, pk, pk, NULL, q, &info, err, sizeof err) == 0);
-  int n = arm_modes(m, d, q, pk, pk, modes, err, sizeof err);
+  CHECK(arm_equilibrium(m, d, pk, pk, NULL, q, &info, &err) == 0);
+  int n = arm_modes(m, d, q, pk, pk, modes, &err);
   CHECK(n == 2);
   const double k = p.k0 + p.k1 * (pk - p.p_atm), c = p.damping[0], mass = p.masses[0];
   const double wn = sqrt(2 * k / mass), zeta = 2 * c / (2 * sqrt(2 * k * mass));

@@ -4,6 +4,9 @@
 #include <string.h>
 
 #include "harness.h"
+#include "model/calibrate.h"
+#include "model/params_io.h"
+#include "model/report.h"
 #include "model/linalg.h"
 #include "model/model.h"
 
@@ -18,16 +21,16 @@ static double urand(double lo, double hi) { /* deterministic, so failures repeat
 static ArmModel *make_model(const char *preset, int n, const char *kin, const char *act,
                             const char *rot, double gravity) {
   ArmParams p;
-  char err[ARM_ERR_SZ];
-  if (arm_params_preset(&p, preset, err, sizeof err)) return NULL;
+  ArmError err = {0};
+  if (arm_params_preset(&p, preset, &err)) return NULL;
   p.modules = n;
   p.gravity = gravity;
-  if ((kin && arm_params_set(&p, "kinematics", kin, err, sizeof err)) ||
-      (act && arm_params_set(&p, "actuation", act, err, sizeof err)) ||
-      (rot && arm_params_set(&p, "rotation", rot, err, sizeof err)))
+  if ((kin && arm_params_set(&p, "kinematics", kin, &err)) ||
+      (act && arm_params_set(&p, "actuation", act, &err)) ||
+      (rot && arm_params_set(&p, "rotation", rot, &err)))
     return NULL;
-  ArmModel *m = arm_model_create(&p, err, sizeof err);
-  if (!m) fprintf(stderr, "  model: %s\n", err);
+  ArmModel *m = arm_model_create(&p, &err);
+  if (!m) fprintf(stderr, "  model: %s\n", err.message);
   return m;
 }
 
@@ -60,14 +63,14 @@ static double paper_I(int k) { return paper_mass[k] * PAPER_LEVER * PAPER_LEVER;
 /* the paper preset with the numbers above */
 static ArmModel *paper_model(void) {
   ArmParams p;
-  char err[ARM_ERR_SZ];
-  if (arm_params_preset(&p, "paper", err, sizeof err)) return NULL;
+  ArmError err = {0};
+  if (arm_params_preset(&p, "paper", &err)) return NULL;
   p.force_gain = 0.1;
   p.k0 = 250;
   p.k1 = 1.0;
   p.gravity = PAPER_G;
-  ArmModel *m = arm_model_create(&p, err, sizeof err);
-  if (!m) fprintf(stderr, "  model: %s\n", err);
+  ArmModel *m = arm_model_create(&p, &err);
+  if (!m) fprintf(stderr, "  model: %s\n", err.message);
   return m;
 }
 
@@ -202,12 +205,12 @@ static void test_paper_kinematics_is_eqs_1_3(void) {
  * hand for gain 1, k0 = 250 N/m, k1 = 1.0 N/m/kPa. */
 static void test_force_and_stiffness_laws_by_the_numbers(void) {
   ArmParams p;
-  char err[ARM_ERR_SZ];
-  CHECK(arm_params_preset(&p, "consistent", err, sizeof err) == 0);
+  ArmError err = {0};
+  CHECK(arm_params_preset(&p, "consistent", &err) == 0);
   p.force_gain = 1.0;
   p.k0 = 250;
   p.k1 = 1.0;
-  ArmModel *m = arm_model_create(&p, err, sizeof err);
+  ArmModel *m = arm_model_create(&p, &err);
   CHECK(m);
   static const double table[][3] = {/* p (kPa), F (N), k_act (N/m) */
                                     {101.325, 0.0, 250.0},
@@ -241,20 +244,20 @@ static void test_gravity_free_steady_state_closed_form(void) {
   static const int ns[] = {1, 3, 12};
   for (size_t k = 0; k < sizeof ns / sizeof ns[0]; k++) {
     ArmParams p;
-    char err[ARM_ERR_SZ];
-    CHECK(arm_params_preset(&p, "consistent", err, sizeof err) == 0);
+    ArmError err = {0};
+    CHECK(arm_params_preset(&p, "consistent", &err) == 0);
     p.modules = ns[k];
     p.gravity = 0;
     p.force_gain = 1.0;
     p.k0 = 250;
     p.k1 = 1.0;
-    ArmModel *m = arm_model_create(&p, err, sizeof err);
+    ArmModel *m = arm_model_create(&p, &err);
     CHECK(m);
     ArmData *d = arm_data_create(m);
     for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
       double q[NMAX];
       ArmEquilibrium info;
-      CHECK(arm_equilibrium(m, d, cases[c][0], cases[c][1], NULL, q, &info, err, sizeof err) == 0);
+      CHECK(arm_equilibrium(m, d, cases[c][0], cases[c][1], NULL, q, &info, &err) == 0);
       ArmShape sh = arm_shape(m, q);
       /* the residual is below 1e-11 N against springs of >= 250 N/m: 1e-12 m, 1e-10 rad
        * (theta's lever is 0.0127 m), with room for the sums' rounding */
@@ -371,8 +374,8 @@ static double energy_scale(const ArmModel *m, ArmData *d) {
   const double V = arm_potential_energy(m, d, q, d->p1, d->p2);
   ArmParams p = m->par;
   p.gravity = 0;
-  char err[ARM_ERR_SZ];
-  ArmModel *m0 = arm_model_create(&p, err, sizeof err);
+  ArmError err = {0};
+  ArmModel *m0 = arm_model_create(&p, &err);
   ArmData *d0 = arm_data_create(m0);
   const double Vs = arm_potential_energy(m0, d0, q, d->p1, d->p2);
   arm_data_free(d0);
@@ -385,12 +388,12 @@ static void test_energy_conserved_without_damping(void) {
     ArmModel *m = make_model("consistent", 3, kins[c & 1], acts[(c >> 1) & 1], rots[c >> 2], 9.81);
     CHECK(m);
     ArmParams p = m->par;
-    char err[ARM_ERR_SZ];
+    ArmError err = {0};
     p.damping_given = 1;
-    p.n_damping = p.modules;
+    p.damping_n = p.modules;
     for (int i = 0; i < p.modules; i++) p.damping[i] = 0;
     arm_model_free(m);
-    m = arm_model_create(&p, err, sizeof err);
+    m = arm_model_create(&p, &err);
     CHECK(m);
     ArmData *d = arm_data_create(m);
     d->rtol = 1e-11;
@@ -465,8 +468,8 @@ static void test_equal_pressures_never_bend(void) {
     ArmModel *m = make_model(presets[pi], 3, NULL, NULL, NULL, 9.81);
     CHECK(m);
     ArmData *d = arm_data_create(m);
-    char err[ARM_ERR_SZ];
-    CHECK(arm_data_set_pressures(d, 310.261, 310.261, err, sizeof err) == 0);
+    ArmError err = {0};
+    CHECK(arm_data_set_pressures(d, 310.261, 310.261, &err) == 0);
     for (int k = 1; k <= 50; k++) {
       CHECK(arm_integrate(d, 0.05 * k) == 0);
       for (int i = 0; i < m->n; i++) CHECK(fabs(d->q[m->n + i]) < 1e-12);
@@ -482,11 +485,11 @@ static void test_swapping_pressures_mirrors_the_arm(void) {
     ArmModel *m = make_model(presets[pi], 3, NULL, NULL, NULL, 9.81);
     CHECK(m);
     ArmData *a = arm_data_create(m), *b = arm_data_create(m);
-    char err[ARM_ERR_SZ];
+    ArmError err = {0};
     a->rtol = b->rtol = 1e-10;
     a->atol = b->atol = 1e-12;
-    CHECK(arm_data_set_pressures(a, 344.735, 137.894, err, sizeof err) == 0);
-    CHECK(arm_data_set_pressures(b, 137.894, 344.735, err, sizeof err) == 0);
+    CHECK(arm_data_set_pressures(a, 344.735, 137.894, &err) == 0);
+    CHECK(arm_data_set_pressures(b, 137.894, 344.735, &err) == 0);
     for (int k = 1; k <= 20; k++) {
       CHECK(arm_integrate(a, 0.1 * k) == 0 && arm_integrate(b, 0.1 * k) == 0);
       for (int i = 0; i < m->n; i++) {
@@ -510,14 +513,14 @@ static void test_long_simulation_ends_at_equilibrium(void) {
     ArmModel *m = make_model(presets[pi], 3, NULL, NULL, NULL, 9.81);
     CHECK(m);
     ArmData *d = arm_data_create(m);
-    char err[ARM_ERR_SZ];
+    ArmError err = {0};
     double q[NMAX];
     ArmEquilibrium info;
-    CHECK(arm_equilibrium(m, d, 206.841, 103.421, NULL, q, &info, err, sizeof err) == 0);
+    CHECK(arm_equilibrium(m, d, 206.841, 103.421, NULL, q, &info, &err) == 0);
     CHECK(info.residual < 1e-9);
     d->rtol = 1e-9;
     d->atol = 1e-12;
-    CHECK(arm_data_set_pressures(d, 206.841, 103.421, err, sizeof err) == 0);
+    CHECK(arm_data_set_pressures(d, 206.841, 103.421, &err) == 0);
     CHECK(arm_integrate(d, t_end[pi]) == 0);
     for (int i = 0; i < m->nq; i++) CHECK_NEAR(d->q[i], q[i], 1e-6);
     arm_data_free(d);
@@ -539,10 +542,10 @@ static void test_consistent_equilibrium_converges_in_n(void) {
       ArmModel *m = make_model("consistent", ns[k], NULL, NULL, NULL, 9.81);
       CHECK(m);
       ArmData *d = arm_data_create(m);
-      char err[ARM_ERR_SZ];
+      ArmError err = {0};
       double q[NMAX];
       ArmEquilibrium info;
-      CHECK(arm_equilibrium(m, d, P[pc][0], P[pc][1], NULL, q, &info, err, sizeof err) == 0);
+      CHECK(arm_equilibrium(m, d, P[pc][0], P[pc][1], NULL, q, &info, &err) == 0);
       ArmShape sh = arm_shape(m, q);
       s[k] = sh.s;
       th[k] = sh.theta;
@@ -620,10 +623,10 @@ static void test_integrator_stops_exactly_and_restarts_at_steps(void) {
   ArmModel *m = make_model("consistent", 3, NULL, NULL, NULL, 9.81);
   CHECK(m);
   ArmData *a = arm_data_create(m), *b = arm_data_create(m);
-  char err[ARM_ERR_SZ];
+  ArmError err = {0};
   /* the same step response integrated in one call or in many must agree */
-  CHECK(arm_data_set_pressures(a, 206.841, 103.421, err, sizeof err) == 0);
-  CHECK(arm_data_set_pressures(b, 206.841, 103.421, err, sizeof err) == 0);
+  CHECK(arm_data_set_pressures(a, 206.841, 103.421, &err) == 0);
+  CHECK(arm_data_set_pressures(b, 206.841, 103.421, &err) == 0);
   CHECK(arm_integrate(a, 1.0) == 0);
   for (int k = 1; k <= 100; k++) CHECK(arm_integrate(b, 0.01 * k) == 0);
   CHECK(a->t == 1.0 && b->t == 1.0);
@@ -633,7 +636,7 @@ static void test_integrator_stops_exactly_and_restarts_at_steps(void) {
   double q1[NMAX];
   memcpy(q1, a->q, sizeof(double) * m->nq);
   const double bend = arm_shape(m, a->q).theta;
-  CHECK(arm_data_set_pressures(a, 310.261, 310.261, err, sizeof err) == 0);
+  CHECK(arm_data_set_pressures(a, 310.261, 310.261, &err) == 0);
   CHECK(arm_integrate(a, 1.0 + 1e-6) == 0);
   for (int i = 0; i < m->nq; i++) CHECK_NEAR(a->q[i], q1[i], 1e-5);
   CHECK(arm_integrate(a, 200.0) == 0);
@@ -647,8 +650,8 @@ static void test_reset_restores_rest_state(void) {
   ArmModel *m = make_model("consistent", 3, NULL, NULL, NULL, 9.81);
   CHECK(m);
   ArmData *d = arm_data_create(m);
-  char err[ARM_ERR_SZ];
-  CHECK(arm_data_set_pressures(d, 448.15, 101.325, err, sizeof err) == 0);
+  ArmError err = {0};
+  CHECK(arm_data_set_pressures(d, 448.15, 101.325, &err) == 0);
   CHECK(arm_integrate(d, 0.5) == 0);
   arm_data_reset(d);
   CHECK(d->t == 0 && d->p1 == m->par.p_atm && !d->failed);

@@ -4,29 +4,32 @@
 #include <string.h>
 
 #include "harness.h"
-#include "model/json.h"
+#include "model/calibrate.h"
+#include "model/params_io.h"
+#include "model/report.h"
+#include "model/params_io.h"
 #include "model/model.h"
 #include "model/schedule.h"
 
 static ArmParams base(void) {
   ArmParams p;
-  char err[ARM_ERR_SZ];
-  arm_params_preset(&p, "consistent", err, sizeof err);
+  ArmError err = {0};
+  arm_params_preset(&p, "consistent", &err);
   return p;
 }
 
 /* set KEY=VALUE then resolve; expect failure with `field` in the message */
 static int rejects(const char *key, const char *value, const char *field) {
   ArmParams p = base();
-  char err[ARM_ERR_SZ] = "";
-  int rc = arm_params_set(&p, key, value, err, sizeof err);
-  if (rc == 0) rc = arm_params_resolve(&p, err, sizeof err);
+  ArmError err = {0};
+  int rc = arm_params_set(&p, key, value, &err);
+  if (rc == 0) rc = arm_params_resolve(&p, &err);
   if (rc == 0) {
     fprintf(stderr, "  %s=%s was accepted\n", key, value);
     return 0;
   }
-  if (!strstr(err, field)) {
-    fprintf(stderr, "  %s=%s: message '%s' does not name '%s'\n", key, value, err, field);
+  if (!strstr(err.message, field)) {
+    fprintf(stderr, "  %s=%s: message '%s' does not name '%s'\n", key, value, err.message, field);
     return 0;
   }
   return 1;
@@ -34,14 +37,14 @@ static int rejects(const char *key, const char *value, const char *field) {
 
 static int json_rejects(const char *doc, const char *needle) {
   ArmParams p = base();
-  char err[ARM_ERR_SZ] = "";
-  if (arm_params_apply_json(&p, doc, 1, err, sizeof err) == 0 &&
-      arm_params_resolve(&p, err, sizeof err) == 0) {
+  ArmError err = {0};
+  if (arm_params_apply_json(&p, doc, 1, &err) == 0 &&
+      arm_params_resolve(&p, &err) == 0) {
     fprintf(stderr, "  accepted: %s\n", doc);
     return 0;
   }
-  if (!strstr(err, needle)) {
-    fprintf(stderr, "  message '%s' lacks '%s'\n", err, needle);
+  if (!strstr(err.message, needle)) {
+    fprintf(stderr, "  message '%s' lacks '%s'\n", err.message, needle);
     return 0;
   }
   return 1;
@@ -49,20 +52,20 @@ static int json_rejects(const char *doc, const char *needle) {
 
 static void test_presets_resolve(void) {
   ArmParams p;
-  char err[ARM_ERR_SZ];
-  CHECK(arm_params_preset(&p, "paper", err, sizeof err) == 0);
+  ArmError err = {0};
+  CHECK(arm_params_preset(&p, "paper", &err) == 0);
   CHECK(p.kinematics == ARM_KIN_PAPER && p.actuation == ARM_ACT_PAPER && p.rotation == ARM_ROT_PAPER);
   /* Table I (data/params/table1.json) under every preset */
   CHECK(p.modules == 3 && p.rest_length == 0.3937 && p.sleeve_diameter == 0.0127);
   CHECK(p.rod_length == 2 * p.sleeve_diameter && p.p_atm == 101.325);
-  CHECK(arm_params_resolve(&p, err, sizeof err) == 0);
+  CHECK(arm_params_resolve(&p, &err) == 0);
   CHECK(p.masses[0] == 0.14 && fabs(p.masses[1] - 0.08) < 1e-15 && p.masses[2] == 0.14);
   CHECK_NEAR(p.inertias[1], 0.08 * 0.0127 * 0.0127, 1e-18);
   /* critical damping of the module's axial mode: c = ratio sqrt(2 N k0 m) */
   CHECK_NEAR(p.damping[0], sqrt(2 * 3 * p.k0 * 0.14), 1e-12);
-  CHECK(arm_params_preset(&p, "consistent", err, sizeof err) == 0);
+  CHECK(arm_params_preset(&p, "consistent", &err) == 0);
   CHECK(p.kinematics == ARM_KIN_ARC && p.actuation == ARM_ACT_WORK && p.rotation == ARM_ROT_ABS);
-  CHECK(arm_params_preset(&p, "bogus", err, sizeof err) != 0 && strstr(err, "preset"));
+  CHECK(arm_params_preset(&p, "bogus", &err) != 0 && strstr(err.message, "preset"));
 }
 
 static void test_mass_rule_for_any_n(void) {
@@ -78,15 +81,15 @@ static void test_mass_rule_for_any_n(void) {
 
 static void test_document_round_trips(void) {
   ArmParams p = base(), q = base();
-  char err[ARM_ERR_SZ];
-  CHECK(arm_params_set(&p, "modules", "5", err, sizeof err) == 0);
-  CHECK(arm_params_set(&p, "stiffness.k1", "2.5", err, sizeof err) == 0);
-  CHECK(arm_params_set(&p, "masses", "0.1,0.05,0.05,0.05,0.1", err, sizeof err) == 0);
-  CHECK(arm_params_resolve(&p, err, sizeof err) == 0);
+  ArmError err = {0};
+  CHECK(arm_params_set(&p, "modules", "5", &err) == 0);
+  CHECK(arm_params_set(&p, "stiffness.k1", "2.5", &err) == 0);
+  CHECK(arm_params_set(&p, "masses", "0.1,0.05,0.05,0.05,0.1", &err) == 0);
+  CHECK(arm_params_resolve(&p, &err) == 0);
   char *doc = arm_params_to_json(&p);
-  CHECK(arm_params_apply_json(&q, doc, 1, err, sizeof err) == 0);
+  CHECK(arm_params_apply_json(&q, doc, 1, &err) == 0);
   free(doc);
-  CHECK(arm_params_resolve(&q, err, sizeof err) == 0);
+  CHECK(arm_params_resolve(&q, &err) == 0);
   CHECK(q.modules == 5 && q.k1 == 2.5 && q.masses[4] == 0.1 && q.damping[2] == p.damping[2]);
 }
 
@@ -98,10 +101,10 @@ static void test_rejects_modules_out_of_range(void) {
   static const int n[4] = {1, 200, 0, 201};
   for (int k = 0; k < 4; k++) {
     ArmParams p = base();
-    char err[ARM_ERR_SZ] = "";
+    ArmError err = {0};
     p.modules = n[k];
-    const int rc = arm_params_resolve(&p, err, sizeof err);
-    CHECK(k < 2 ? rc == 0 : rc != 0 && strstr(err, "modules"));
+    const int rc = arm_params_resolve(&p, &err);
+    CHECK(k < 2 ? rc == 0 : rc != 0 && strstr(err.message, "modules"));
   }
 }
 
@@ -146,32 +149,32 @@ static void test_rejects_malformed_json_with_position(void) {
 
 static void test_rejects_pressure_outside_range(void) {
   ArmParams p = base();
-  char err[ARM_ERR_SZ];
-  ArmModel *m = arm_model_create(&p, err, sizeof err);
+  ArmError err = {0};
+  ArmModel *m = arm_model_create(&p, &err);
   CHECK(m);
   ArmData *d = arm_data_create(m);
-  CHECK(arm_data_set_pressures(d, 500, 200, err, sizeof err) != 0);
-  CHECK(strstr(err, "p1") && strstr(err, "448.15"));
-  CHECK(arm_data_set_pressures(d, 200, 90, err, sizeof err) != 0 && strstr(err, "p2"));
-  CHECK(arm_data_set_pressures(d, NAN, 200, err, sizeof err) != 0 && strstr(err, "p1"));
+  CHECK(arm_data_set_pressures(d, 500, 200, &err) != 0);
+  CHECK(strstr(err.message, "p1") && strstr(err.message, "448.15"));
+  CHECK(arm_data_set_pressures(d, 200, 90, &err) != 0 && strstr(err.message, "p2"));
+  CHECK(arm_data_set_pressures(d, NAN, 200, &err) != 0 && strstr(err.message, "p1"));
   CHECK(d->p1 == p.p_atm && d->p2 == p.p_atm && !d->pressures_changed); /* nothing changed */
   /* the ends of [p_min, p_max] are in, one ulp beyond either is out */
   const double lo = 101.325, hi = 448.15;
-  CHECK(arm_data_set_pressures(d, nextafter(hi, INFINITY), 200, err, sizeof err) != 0 && strstr(err, "p1"));
-  CHECK(arm_data_set_pressures(d, 200, nextafter(lo, -INFINITY), err, sizeof err) != 0 && strstr(err, "p2"));
+  CHECK(arm_data_set_pressures(d, nextafter(hi, INFINITY), 200, &err) != 0 && strstr(err.message, "p1"));
+  CHECK(arm_data_set_pressures(d, 200, nextafter(lo, -INFINITY), &err) != 0 && strstr(err.message, "p2"));
   CHECK(d->p1 == p.p_atm && d->p2 == p.p_atm);
-  CHECK(arm_data_set_pressures(d, hi, lo, err, sizeof err) == 0 && d->p1 == hi && d->p2 == lo);
+  CHECK(arm_data_set_pressures(d, hi, lo, &err) == 0 && d->p1 == hi && d->p2 == lo);
   arm_data_free(d);
   arm_model_free(m);
 }
 
 static void test_rejects_malformed_schedule_rows(void) {
   ArmParams p = base();
-  char err[ARM_ERR_SZ];
-  ArmModel *m = arm_model_create(&p, err, sizeof err);
+  ArmError err = {0};
+  ArmModel *m = arm_model_create(&p, &err);
   CHECK(m);
   ArmSchedule s;
-  CHECK(arm_schedule_parse("# steps\nt,p1,p2\n0,200,110\n1.5,101.325,300\n", m, &s, err, sizeof err) == 0);
+  CHECK(arm_schedule_parse("# steps\nt,p1,p2\n0,200,110\n1.5,101.325,300\n", m, &s, &err) == 0);
   CHECK(s.n == 2 && s.steps[1].t == 1.5 && s.steps[1].p2 == 300);
   arm_schedule_free(&s);
   const char *bad[][2] = {
@@ -183,9 +186,9 @@ static void test_rejects_malformed_schedule_rows(void) {
       {"# nothing\n", "no rows"},
   };
   for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
-    CHECK(arm_schedule_parse(bad[i][0], m, &s, err, sizeof err) != 0);
-    if (!strstr(err, bad[i][1])) fprintf(stderr, "  '%s' for %s\n", err, bad[i][0]);
-    CHECK(strstr(err, bad[i][1]));
+    CHECK(arm_schedule_parse(bad[i][0], m, &s, &err) != 0);
+    if (!strstr(err.message, bad[i][1])) fprintf(stderr, "  '%s' for %s\n", err.message, bad[i][0]);
+    CHECK(strstr(err.message, bad[i][1]));
   }
   arm_model_free(m);
 }

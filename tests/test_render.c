@@ -5,6 +5,9 @@
 #include <unistd.h>
 
 #include "harness.h"
+#include "model/calibrate.h"
+#include "model/params_io.h"
+#include "model/report.h"
 #include "model/analysis.h"
 #include "render/png.h"
 #include "render/render.h"
@@ -14,37 +17,37 @@
 
 static ArmModel *model(const char *preset, int gravity) {
   ArmParams p;
-  char err[ARM_ERR_SZ];
-  arm_params_preset(&p, preset, err, sizeof err);
+  ArmError err = {0};
+  arm_params_preset(&p, preset, &err);
   if (!gravity) p.gravity = 0;
-  arm_params_resolve(&p, err, sizeof err);
-  return arm_model_create(&p, err, sizeof err);
+  arm_params_resolve(&p, &err);
+  return arm_model_create(&p, &err);
 }
 
 static void steady(const ArmModel *m, double p1, double p2, double *q) {
   ArmData *d = arm_data_create(m);
   ArmEquilibrium info;
-  char err[ARM_ERR_SZ];
-  arm_equilibrium(m, d, p1, p2, NULL, q, &info, err, sizeof err);
+  ArmError err = {0};
+  arm_equilibrium(m, d, p1, p2, NULL, q, &info, &err);
   arm_data_free(d);
 }
 
 /* one shared renderer: a GL context per test would only cost time */
 static ArmRenderer *renderer(void) {
   static ArmRenderer *r = NULL;
-  char err[ARM_ERR_SZ];
-  if (!r && !(r = arm_renderer_create(ARM_MAX_MODULES, err, sizeof err)))
-    fprintf(stderr, "  %s\n", err);
+  ArmError err = {0};
+  if (!r && !(r = arm_renderer_create(ARM_MAX_MODULES, &err)))
+    fprintf(stderr, "  %s\n", err.message);
   return r;
 }
 
 static const uint8_t *frame(const ArmModel *m, const double *q, double p1, double p2,
                             const ArmCamera *cam, int samples) {
   ArmRenderer *r = renderer();
-  char err[ARM_ERR_SZ];
+  ArmError err = {0};
   ArmFrameOptions fo = {samples, 0, NAN};
-  if (!r || arm_render(r, m, q, p1, p2, cam, &fo, err, sizeof err)) {
-    fprintf(stderr, "  render: %s\n", r ? err : "no renderer");
+  if (!r || arm_render(r, m, q, p1, p2, cam, &fo, &err)) {
+    fprintf(stderr, "  render: %s\n", r ? err.message : "no renderer");
     return NULL;
   }
   return r->rgba;
@@ -151,17 +154,17 @@ static void test_png_round_trip(void) {
     img[4 * i + 2] = (uint8_t)(255 - i);
     img[4 * i + 3] = 255;
   }
-  char err[ARM_ERR_SZ];
+  ArmError err = {0};
   for (int mode = 0; mode < 2; mode++) {
     ArmPngBuffer b = {0};
-    CHECK(arm_png_encode(img, 37, 23, mode ? ARM_PNG_SMALL : ARM_PNG_FAST, &b, err, sizeof err) == 0);
+    CHECK(arm_png_encode(img, 37, 23, mode ? ARM_PNG_SMALL : ARM_PNG_FAST, &b, &err) == 0);
     uint8_t *out;
     int w, h;
-    CHECK(arm_png_decode(b.data, b.len, &out, &w, &h, err, sizeof err) == 0);
+    CHECK(arm_png_decode(b.data, b.len, &out, &w, &h, &err) == 0);
     CHECK(w == 37 && h == 23 && memcmp(out, img, sizeof img) == 0);
     free(out);
     /* truncated data is an error, not a crash */
-    CHECK(arm_png_decode(b.data, b.len / 2, &out, &w, &h, err, sizeof err) != 0);
+    CHECK(arm_png_decode(b.data, b.len / 2, &out, &w, &h, &err) != 0);
     arm_png_buffer_free(&b);
   }
 }
@@ -239,13 +242,13 @@ static double frame_diff(const uint8_t *a, const uint8_t *b, int n) {
 static void test_step_response_frames_settle(void) {
   ArmModel *m = model("consistent", 0);
   ArmData *d = arm_data_create(m);
-  char err[ARM_ERR_SZ];
+  ArmError err = {0};
   ArmCamera cam;
   arm_camera_default(&cam, W, H);
   /* the slowest bend decays at 0.06 1/s: 200 s leaves 1e-5 of it */
   static const double times[] = {0, 0.3, 200, 200.5};
   uint8_t *img[4];
-  arm_data_set_pressures(d, 344.735, 137.894, err, sizeof err);
+  arm_data_set_pressures(d, 344.735, 137.894, &err);
   for (int k = 0; k < 4; k++) {
     CHECK(arm_integrate(d, times[k]) == 0);
     const uint8_t *f = frame(m, d->q, d->p1, d->p2, &cam, 1);
@@ -276,11 +279,11 @@ static void test_partial_redraw_matches_full(void) {
   CHECK(after);
   uint8_t *incremental = malloc(W * H * 4);
   memcpy(incremental, after, W * H * 4);
-  char err[ARM_ERR_SZ];
-  ArmRenderer *fresh = arm_renderer_create(3, err, sizeof err);
+  ArmError err = {0};
+  ArmRenderer *fresh = arm_renderer_create(3, &err);
   CHECK(fresh);
   ArmFrameOptions fo = {4, 0, NAN};
-  CHECK(arm_render(fresh, m, qb, 120, 110, &cam, &fo, err, sizeof err) == 0);
+  CHECK(arm_render(fresh, m, qb, 120, 110, &cam, &fo, &err) == 0);
   int differ = 0;
   for (int i = 0; i < W * H * 4; i++) differ += incremental[i] != fresh->rgba[i];
   if (differ) fprintf(stderr, "  %d bytes differ\n", differ);
@@ -325,14 +328,15 @@ static const uint8_t *golden_frame(const Golden *gd) {
 }
 
 int harness_write_goldens(void) {
-  char err[ARM_ERR_SZ], path[256];
+  ArmError err = {0};
+  char path[256];
   for (size_t g = 0; g < NGOLDEN; g++) {
     const uint8_t *img = golden_frame(&goldens[g]);
     ArmPngBuffer b = {0};
     snprintf(path, sizeof path, "tests/golden/%s.png", goldens[g].name);
-    if (!img || arm_png_encode(img, W, H, ARM_PNG_SMALL, &b, err, sizeof err) ||
-        arm_write_file_atomic(path, b.data, b.len, err, sizeof err)) {
-      fprintf(stderr, "golden: %s: %s\n", path, img ? err : "render failed");
+    if (!img || arm_png_encode(img, W, H, ARM_PNG_SMALL, &b, &err) ||
+        arm_write_file_atomic("golden", path, b.data, b.len, &err)) {
+      fprintf(stderr, "golden: %s: %s\n", path, img ? err.message : "render failed");
       arm_png_buffer_free(&b);
       return 1;
     }
@@ -359,7 +363,8 @@ int harness_write_goldens(void) {
 #define TILE_ABS_TOL 12.0
 
 static void test_golden_images(void) {
-  char err[ARM_ERR_SZ], path[256];
+  ArmError err = {0};
+  char path[256];
   for (size_t g = 0; g < NGOLDEN; g++) {
     const Golden *gd = &goldens[g];
     const uint8_t *img = golden_frame(gd);
@@ -367,8 +372,8 @@ static void test_golden_images(void) {
     snprintf(path, sizeof path, "tests/golden/%s.png", gd->name);
     uint8_t *ref;
     int w, h;
-    if (arm_png_read_file(path, &ref, &w, &h, err, sizeof err)) {
-      fprintf(stderr, "  %s (write it with `make golden`)\n", err);
+    if (arm_png_read_file(path, &ref, &w, &h, &err)) {
+      fprintf(stderr, "  %s (write it with `make golden`)\n", err.message);
       CHECK(0);
     }
     CHECK(w == W && h == H);
@@ -411,8 +416,8 @@ static void test_render_cli(void) {
   CHECK(harness_run(args) == 0);
   uint8_t *img;
   int w, h;
-  char err[ARM_ERR_SZ];
-  CHECK(arm_png_read_file(path, &img, &w, &h, err, sizeof err) == 0);
+  ArmError err = {0};
+  CHECK(arm_png_read_file(path, &img, &w, &h, &err) == 0);
   CHECK(w == 200 && h == 150);
   free(img);
   unlink(path);
@@ -450,8 +455,8 @@ static void test_animate_and_plot_cli(void) {
     CHECK(harness_run(args) == 0);
     uint8_t *img;
     int w, h;
-    char err[ARM_ERR_SZ];
-    CHECK(arm_png_read_file(path, &img, &w, &h, err, sizeof err) == 0 && w > 400 && h > 400);
+    ArmError err = {0};
+    CHECK(arm_png_read_file(path, &img, &w, &h, &err) == 0 && w > 400 && h > 400);
     free(img);
     unlink(path);
   }

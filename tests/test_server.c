@@ -13,6 +13,9 @@
 #include <unistd.h>
 
 #include "harness.h"
+#include "model/calibrate.h"
+#include "model/params_io.h"
+#include "model/report.h"
 #include "model/analysis.h"
 #include "render/png.h"
 #include "serve_util.h"
@@ -365,13 +368,13 @@ static void test_frame_and_trajectory(void) {
   CHECK(http("GET", path, NULL) == 200 && strstr(headers.data, "image/png"));
   uint8_t *img;
   int w, h;
-  char err[ARM_ERR_SZ];
-  CHECK(arm_png_decode((uint8_t *)body.data, body.len, &img, &w, &h, err, sizeof err) == 0);
+  ArmError err = {0};
+  CHECK(arm_png_decode((uint8_t *)body.data, body.len, &img, &w, &h, &err) == 0);
   CHECK(w == 200 && h == 150);
   free(img);
   snprintf(path, sizeof path, "/api/sessions/%s/frame.png", id);
   CHECK(http("GET", path, NULL) == 200);
-  CHECK(arm_png_decode((uint8_t *)body.data, body.len, &img, &w, &h, err, sizeof err) == 0 && w == 640 && h == 480);
+  CHECK(arm_png_decode((uint8_t *)body.data, body.len, &img, &w, &h, &err) == 0 && w == 640 && h == 480);
   free(img);
   /* the size limits [16, 1600] px: the ends are served, one pixel beyond is not */
   static const struct { const char *query; int w, h; } ends[] = {{"width=16&height=16", 16, 16},
@@ -380,7 +383,7 @@ static void test_frame_and_trajectory(void) {
   for (size_t i = 0; i < sizeof ends / sizeof ends[0]; i++) {
     snprintf(path, sizeof path, "/api/sessions/%s/frame.png?%s", id, ends[i].query);
     CHECK(http("GET", path, NULL) == 200);
-    CHECK(arm_png_decode((uint8_t *)body.data, body.len, &img, &w, &h, err, sizeof err) == 0);
+    CHECK(arm_png_decode((uint8_t *)body.data, body.len, &img, &w, &h, &err) == 0);
     free(img);
     CHECK(w == ends[i].w && h == ends[i].h);
   }
@@ -425,14 +428,14 @@ static void test_sessions_independent_reset_equilibrium_delete(void) {
   CHECK(http("POST", path, NULL) == 200);
   double theta_api = num(body.data, "theta_deg");
   ArmParams p;
-  char err[ARM_ERR_SZ];
-  arm_params_preset(&p, "consistent", err, sizeof err);
-  arm_params_resolve(&p, err, sizeof err);
-  ArmModel *m = arm_model_create(&p, err, sizeof err);
+  ArmError err = {0};
+  arm_params_preset(&p, "consistent", &err);
+  arm_params_resolve(&p, &err);
+  ArmModel *m = arm_model_create(&p, &err);
   ArmData *d = arm_data_create(m);
   double q[6];
   ArmEquilibrium info;
-  CHECK(arm_equilibrium(m, d, 400, 110, NULL, q, &info, err, sizeof err) == 0);
+  CHECK(arm_equilibrium(m, d, 400, 110, NULL, q, &info, &err) == 0);
   CHECK_NEAR(theta_api, arm_shape(m, q).theta * 180 / M_PI, 1e-6);
   arm_data_free(d);
   arm_model_free(m);

@@ -9,8 +9,7 @@ PKGS=(
   cmake curl xz-utils    # tools/sundials.sh: CVODE, KINSOL at -O2 from Debian's source
   libsundials-dev        # its headers and libraries when that source cannot be fetched
   libcjson-dev           # parameter documents, JSON output
-  libgsl-dev             # dense factorizations, least squares (calibrate), eigenvalues (modes)
-  libopenblas-dev        # the BLAS under GSL
+  libgsl-dev             # least squares (calibrate), eigenvalues (modes)
   libosmesa6-dev         # headless OpenGL (render/gl_osmesa.c)
   libpng-dev             # PNG frames
   libfreetype-dev fonts-dejavu-core   # text on figures

@@ -1,7 +1,7 @@
 /* An HTTP request through api_handle, the function the server calls for every request
  * once libmicrohttpd has parsed it. Input: "METHOD PATH[?QUERY]\n" then the body. */
 #include "fuzz.h"
-#include "model/json.h"
+#include "model/params_io.h"
 #include "server/api.h"
 
 static void no_wake(void *conn) { (void)conn; }
@@ -28,11 +28,11 @@ static const char *query(void *ctx, const char *key) {
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   static ApiServer srv;
   static int ready = 0;
-  char err[ARM_ERR_SZ];
+  ArmError err = {0};
   if (!ready) {
     SessionConfig cfg = {8, 1e9, 30, 1, no_wake};
-    arm_params_preset(&srv.defaults, "consistent", err, sizeof err);
-    arm_params_resolve(&srv.defaults, err, sizeof err);
+    arm_params_preset(&srv.defaults, "consistent", &err);
+    arm_params_resolve(&srv.defaults, &err);
     srv.sessions = st_create(&cfg);
     srv.params_json = arm_params_to_json(&srv.defaults);
     srv.validation_json = "{}";

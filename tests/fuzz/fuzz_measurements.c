@@ -2,19 +2,19 @@
 #include <math.h>
 
 #include "fuzz.h"
-#include "model/analysis.h"
+#include "model/validate.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   char *text = fuzz_text(data, size);
-  char err[ARM_ERR_SZ];
+  ArmError err = {0};
   ArmDataset ds;
-  err[0] = '\0';
-  if (arm_dataset_parse(text, "fuzz", &ds, err, sizeof err) == 0) {
+  err.message[0] = '\0';
+  if (arm_dataset_parse(text, "fuzz", &ds, &err) == 0) {
     for (int i = 0; i < ds.n; i++)
       if (!isfinite(ds.rows[i].p1) || !isfinite(ds.rows[i].s) || (ds.rows[i].gravity & ~1)) abort();
     (void)arm_table_rms(&ds, 1, NULL, NULL);
     arm_dataset_free(&ds);
-  } else if (!err[0]) {
+  } else if (!err.message[0]) {
     abort();  /* a refusal always says why */
   }
   free(text);

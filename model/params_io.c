@@ -1,0 +1,208 @@
+/* Parameter documents over cJSON 1.7, walked by the key table (params.h). */
+#include "params_io.h"
+
+#include <cjson/cJSON.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* the shipped parameter sets, data/params/NAME.json, linked in by model/presets.S */
+extern const char arm_preset_paper_json[];
+extern const char arm_preset_consistent_json[];
+extern const char arm_table1_json[];
+
+const char *arm_cjson_version(void) { return cJSON_Version(); }
+
+static void line_col(const char *text, const char *at, int *line, int *col) {
+  *line = 1;
+  *col = 1;
+  for (const char *c = text; c < at && *c; c++) {
+    if (*c == '\n') { (*line)++; *col = 1; }
+    else (*col)++;
+  }
+}
+
+/* a key as an error names it: an empty key still needs a name */
+static const char *key_name(const char *key) { return *key ? key : "(empty key)"; }
+
+static int apply_value(ArmParams *p, const char *key, const cJSON *v, ArmError *err) {
+  const ArmParamKey *k = arm_param_key(key);
+  if (!k)
+    return arm_fail(err, key_name(key), "%s: unknown parameter key (see 'armsim params --help')",
+                    key_name(key));
+  switch (k->kind) {
+  case ARM_KEY_INT:
+  case ARM_KEY_NUM:
+    if (!cJSON_IsNumber(v)) return arm_fail(err, key, "%s: expects a number", key);
+    /* cJSON turns 1e999 into inf; the setter rejects it */
+    return arm_params_set_number(p, key, v->valuedouble, err);
+  case ARM_KEY_ENUM:
+  case ARM_KEY_NAME:
+    if (!cJSON_IsString(v)) return arm_fail(err, key, "%s: expects a string", key);
+    return arm_params_set_name(p, key, v->valuestring, err);
+  case ARM_KEY_LIST: {
+    if (!cJSON_IsArray(v)) return arm_fail(err, key, "%s: expects a list of numbers", key);
+    double vals[ARM_MAX_MODULES];
+    int n = 0;
+    const cJSON *x;
+    cJSON_ArrayForEach(x, v) {
+      if (n == ARM_MAX_MODULES) return arm_fail(err, key, "%s: more than %d values", key, ARM_MAX_MODULES);
+      if (!cJSON_IsNumber(x)) return arm_fail(err, key, "%s[%d]: expects a number", key, n);
+      vals[n++] = x->valuedouble;
+    }
+    return arm_params_set_list(p, key, vals, n, err);
+  }
+  }
+  return arm_fail(err, key, "%s: unknown parameter key", key);
+}
+
+/* cJSON keeps duplicate keys; a document that says a thing twice is an error */
+static int check_duplicates(const cJSON *obj, const char *prefix, ArmError *err) {
+  for (const cJSON *a = obj->child; a; a = a->next)
+    for (const cJSON *b = a->next; b; b = b->next)
+      if (a->string && b->string && strcmp(a->string, b->string) == 0) {
+        char key[ARM_FIELD_SZ];
+        snprintf(key, sizeof key, "%s%s", prefix, key_name(a->string));
+        return arm_fail(err, key, "%s: duplicate key", key);
+      }
+  return 0;
+}
+
+/* 1 if some key of the table lies under this prefix ("stiffness" of "stiffness.k0") */
+static int is_group(const char *key) {
+  const size_t n = strlen(key);
+  for (int i = 0; i < arm_param_nkeys; i++)
+    if (!strncmp(arm_param_keys[i].key, key, n) && arm_param_keys[i].key[n] == '.') return 1;
+  return 0;
+}
+
+/* the members of obj, nested objects walked with their dotted prefix ("stiffness.") */
+static int apply_object(ArmParams *p, const cJSON *obj, const char *prefix, ArmError *err) {
+  if (check_duplicates(obj, prefix, err)) return -1;
+  for (const cJSON *it = obj->child; it; it = it->next) {
+    char key[ARM_FIELD_SZ];
+    snprintf(key, sizeof key, "%s%s", prefix, it->string);
+    if (!*prefix && !strcmp(key, "preset")) continue;  /* applied first */
+    if (!strchr(it->string, '.') && is_group(key)) {
+      if (!cJSON_IsObject(it)) return arm_fail(err, key, "%s: expects an object of its keys", key);
+      char nested[ARM_FIELD_SZ];
+      snprintf(nested, sizeof nested, "%s.", key);
+      if (apply_object(p, it, nested, err)) return -1;
+    } else if (strchr(it->string, '.') || apply_value(p, key, it, err)) {
+      if (strchr(it->string, '.'))
+        arm_fail(err, key, "%s: unknown parameter key (nest it: {\"a\": {\"b\": ...}})", key);
+      return -1;
+    }
+  }
+  return 0;
+}
+
+int arm_params_apply_json(ArmParams *p, const char *text, int rebase, ArmError *err) {
+  const char *end = NULL;
+  cJSON *root = cJSON_ParseWithOpts(text, &end, 1);
+  int rc = -1;
+  if (!root) {
+    int line, col;
+    line_col(text, end ? end : text, &line, &col);
+    return arm_fail(err, "params", "params: malformed JSON at line %d, column %d", line, col);
+  }
+  if (!cJSON_IsObject(root)) {
+    arm_fail(err, "params", "params: the document must be a JSON object");
+    goto done;
+  }
+  if (check_duplicates(root, "", err)) goto done;
+  const cJSON *preset = cJSON_GetObjectItemCaseSensitive(root, "preset");
+  if (preset) {
+    if (!cJSON_IsString(preset)) { arm_fail(err, "preset", "preset: expects a string"); goto done; }
+    if (rebase && strcmp(preset->valuestring, "custom") != 0) {
+      if (arm_params_preset(p, preset->valuestring, err)) goto done;
+    } else if (arm_params_set_name(p, "preset", preset->valuestring, err)) {
+      goto done;
+    }
+  }
+  rc = apply_object(p, root, "", err);
+done:
+  cJSON_Delete(root);
+  return rc;
+}
+
+int arm_params_load_file(ArmParams *p, const char *path, ArmError *err) {
+  char *buf = arm_read_text_file("params", path, 1 << 20, err);
+  if (!buf) return -1;
+  int rc = arm_params_apply_json(p, buf, 1, err);
+  if (rc) arm_error_prefix(err, "%s: ", path);
+  free(buf);
+  return rc;
+}
+
+/* Table I and the paper's text (data/params/table1.json): muscle length excluding the
+ * terminals, the sleeve's diameter D, l = 2 D, atmospheric to 448 kPa, critical damping.
+ * Table I gives no stiffness or force gain: its k0, k1 and gain are only where
+ * `armsim calibrate` starts; the presets carry the fitted ones. */
+int arm_params_preset(ArmParams *p, const char *name, ArmError *err) {
+  memset(p, 0, sizeof *p);
+  if (arm_params_apply_json(p, arm_table1_json, 0, err)) return -1;
+  const char *doc;
+  if (strcmp(name, "paper") == 0) {
+    p->kinematics = ARM_KIN_PAPER;
+    p->actuation = ARM_ACT_PAPER;
+    p->rotation = ARM_ROT_PAPER;
+    doc = arm_preset_paper_json;
+  } else if (strcmp(name, "consistent") == 0) {
+    doc = arm_preset_consistent_json;
+  } else {
+    return arm_fail(err, "preset", "preset: '%s' is not one of paper, consistent", name);
+  }
+  snprintf(p->preset, sizeof p->preset, "%s", name);
+  /* the shipped document names its preset; apply only its other keys */
+  return arm_params_apply_json(p, doc, 0, err);
+}
+
+/* the object that holds a dotted key's last part, made on the way ("stiffness") */
+static cJSON *parent_of(cJSON *root, const char *key, const char **leaf) {
+  cJSON *o = root;
+  const char *c = key, *dot;
+  while ((dot = strchr(c, '.'))) {
+    char part[ARM_FIELD_SZ];
+    snprintf(part, sizeof part, "%.*s", (int)(dot - c), c);
+    cJSON *next = cJSON_GetObjectItemCaseSensitive(o, part);
+    o = next ? next : cJSON_AddObjectToObject(o, part);
+    c = dot + 1;
+  }
+  *leaf = c;
+  return o;
+}
+
+char *arm_params_to_json(const ArmParams *p) { return arm_params_to_json_ex(p, 1); }
+
+char *arm_params_to_json_ex(const ArmParams *p, int derived_lists) {
+  cJSON *root = cJSON_CreateObject();
+  for (int i = 0; i < arm_param_nkeys; i++) {
+    const ArmParamKey *k = &arm_param_keys[i];
+    const char *leaf;
+    cJSON *o = parent_of(root, k->key, &leaf);
+    const char *at = (const char *)p + k->offset;
+    switch (k->kind) {
+    case ARM_KEY_INT: cJSON_AddNumberToObject(o, leaf, *(const int *)at); break;
+    case ARM_KEY_NUM: cJSON_AddNumberToObject(o, leaf, *(const double *)at); break;
+    case ARM_KEY_NAME: cJSON_AddStringToObject(o, leaf, at); break;
+    case ARM_KEY_ENUM: {
+      /* the index's name among "a|b|c" */
+      const char *c = k->names;
+      for (int n = *(const int *)at; n > 0 && strchr(c, '|'); n--) c = strchr(c, '|') + 1;
+      char name[32];
+      snprintf(name, sizeof name, "%.*s", (int)(strchr(c, '|') ? (size_t)(strchr(c, '|') - c) : strlen(c)), c);
+      cJSON_AddStringToObject(o, leaf, name);
+      break;
+    }
+    case ARM_KEY_LIST:
+      if (derived_lists || *(const int *)((const char *)p + k->given_offset))
+        cJSON_AddItemToObject(o, leaf, cJSON_CreateDoubleArray((const double *)at, p->modules));
+      break;
+    }
+  }
+  char *s = cJSON_Print(root);
+  cJSON_Delete(root);
+  return s;
+}

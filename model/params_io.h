@@ -1,0 +1,29 @@
+/* Parameter documents (JSON, through cJSON): the shipped presets, documents in and out.
+ * Derived from the key table of params.h: a key added there is read and written here
+ * without a change. Strings returned are malloc'd; the caller frees them. */
+#ifndef ARM_PARAMS_IO_H
+#define ARM_PARAMS_IO_H
+
+#include "params.h"
+
+/* Table I defaults with the preset's switches: "paper" (paper/paper/paper, N = 3) or
+ * "consistent" (arc/work/abs), each overlaid with its shipped data/params/NAME.json. */
+int arm_params_preset(ArmParams *p, const char *name, ArmError *err);
+
+/* Overlay a parameter document (text, NUL-terminated) onto p. With rebase = 1 a
+ * "preset" key first resets p to that preset. Rejects malformed JSON (with line and
+ * column), unknown or duplicate keys, wrong types and non-finite numbers. */
+int arm_params_apply_json(ArmParams *p, const char *text, int rebase, ArmError *err);
+/* Read a file and overlay it (rebase = 1); the message starts with the path. */
+int arm_params_load_file(ArmParams *p, const char *path, ArmError *err);
+
+/* The resolved document, pretty-printed, every number as it reads back (%.17g). */
+char *arm_params_to_json(const ArmParams *p);
+/* The same, with the derived lists (masses, inertias, damping) left out unless they were
+ * given: the form of the shipped presets, which hold for any module count. */
+char *arm_params_to_json_ex(const ArmParams *p, int derived_lists);
+
+/* the cJSON version this build runs on, e.g. "1.7.15" */
+const char *arm_cjson_version(void);
+
+#endif

@@ -1,0 +1,123 @@
+/* JSON documents of model results over cJSON 1.7: equilibria, tables, validation,
+ * inverse statics and modes, for the CLI and the server alike. */
+#include "report.h"
+
+#include <cjson/cJSON.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+static cJSON *number_array(const double *v, int n) { return cJSON_CreateDoubleArray(v, n); }
+
+char *arm_json_equilibrium(const ArmModel *m, const double *q, double p1_kpa, double p2_kpa,
+                           const ArmEquilibrium *info) {
+  ArmShape sh = arm_shape(m, q);
+  cJSON *o = cJSON_CreateObject();
+  cJSON_AddNumberToObject(o, "p1", p1_kpa);
+  cJSON_AddNumberToObject(o, "p2", p2_kpa);
+  cJSON_AddItemToObject(o, "q", number_array(q, m->nq));
+  cJSON_AddNumberToObject(o, "s", sh.s);
+  cJSON_AddNumberToObject(o, "theta_deg", sh.theta * 180.0 / M_PI);
+  cJSON_AddItemToObject(o, "tip", number_array(sh.tip, 2));
+  cJSON_AddNumberToObject(o, "residual", info->residual);
+  cJSON_AddNumberToObject(o, "iterations", info->iterations);
+  cJSON_AddNumberToObject(o, "continuation_steps", info->continuation);
+  cJSON *mods = cJSON_AddArrayToObject(o, "modules");
+  for (int i = 0; i < m->n; i++) {
+    cJSON *e = cJSON_CreateObject();
+    cJSON_AddNumberToObject(e, "s", q[i]);
+    cJSON_AddNumberToObject(e, "theta", q[m->n + i]);
+    cJSON_AddNumberToObject(e, "theta_deg", q[m->n + i] * 180.0 / M_PI);
+    cJSON_AddItemToArray(mods, e);
+  }
+  char *s = cJSON_Print(o);
+  cJSON_Delete(o);
+  return s;
+}
+
+char *arm_json_table(const char *const *columns, int ncols, const double *rows, int nrows) {
+  cJSON *o = cJSON_CreateObject();
+  cJSON_AddItemToObject(o, "columns", cJSON_CreateStringArray(columns, ncols));
+  cJSON *r = cJSON_AddArrayToObject(o, "rows");
+  for (int i = 0; i < nrows; i++)
+    cJSON_AddItemToArray(r, number_array(rows + (size_t)i * ncols, ncols));
+  char *s = cJSON_PrintUnformatted(o);
+  cJSON_Delete(o);
+  return s;
+}
+
+static cJSON *rms_object(ArmTableRms r) {
+  cJSON *o = cJSON_CreateObject();
+  cJSON_AddNumberToObject(o, "rows", r.rows);
+  cJSON_AddNumberToObject(o, "rms_s_paper_mm", r.s_paper_mm);
+  cJSON_AddNumberToObject(o, "rms_theta_paper_deg", r.theta_paper_deg);
+  cJSON_AddNumberToObject(o, "rms_s_model_mm", r.s_model_mm);
+  cJSON_AddNumberToObject(o, "rms_theta_model_deg", r.theta_model_deg);
+  return o;
+}
+
+char *arm_json_validation(const ArmParams *p, const ArmDataset *ds, const double *s_model,
+                          const double *theta_model_deg) {
+  cJSON *o = cJSON_CreateObject();
+  cJSON_AddStringToObject(o, "preset", p->preset);
+  cJSON_AddNumberToObject(o, "modules", p->modules);
+  cJSON *rows = cJSON_AddArrayToObject(o, "rows");
+  for (int i = 0; i < ds->n; i++) {
+    const ArmMeasurement *r = &ds->rows[i];
+    cJSON *row = cJSON_CreateObject();
+    cJSON_AddNumberToObject(row, "p1", r->p1);
+    cJSON_AddNumberToObject(row, "p2", r->p2);
+    cJSON_AddNumberToObject(row, "gravity", r->gravity);
+    cJSON_AddNumberToObject(row, "s_measured", r->s);
+    cJSON_AddNumberToObject(row, "theta_measured", r->theta_deg);
+    cJSON_AddNumberToObject(row, "s_paper", r->s_paper);   /* NaN prints as null */
+    cJSON_AddNumberToObject(row, "theta_paper", r->theta_paper_deg);
+    cJSON_AddNumberToObject(row, "s_model", s_model[i]);
+    cJSON_AddNumberToObject(row, "theta_model", theta_model_deg[i]);
+    cJSON_AddItemToArray(rows, row);
+  }
+  cJSON *sum = cJSON_AddObjectToObject(o, "summary");
+  cJSON_AddItemToObject(sum, "table2", rms_object(arm_table_rms(ds, 1, s_model, theta_model_deg)));
+  cJSON_AddItemToObject(sum, "table3", rms_object(arm_table_rms(ds, 0, s_model, theta_model_deg)));
+  char *s = cJSON_Print(o);
+  cJSON_Delete(o);
+  return s;
+}
+
+char *arm_json_inverse(double p1_kpa, double p2_kpa, const ArmShape *reached, int reachable) {
+  cJSON *o = cJSON_CreateObject();
+  cJSON_AddNumberToObject(o, "p1", p1_kpa);
+  cJSON_AddNumberToObject(o, "p2", p2_kpa);
+  cJSON_AddNumberToObject(o, "s", reached->s);
+  cJSON_AddNumberToObject(o, "theta_deg", reached->theta * 180.0 / M_PI);
+  cJSON_AddItemToObject(o, "tip", number_array(reached->tip, 2));
+  cJSON_AddBoolToObject(o, "reachable", reachable);
+  char *s = cJSON_Print(o);
+  cJSON_Delete(o);
+  return s;
+}
+
+char *arm_json_modes(const ArmModel *m, double p1_kpa, double p2_kpa, const ArmMode *modes,
+                     int n) {
+  cJSON *o = cJSON_CreateObject();
+  cJSON_AddNumberToObject(o, "p1", p1_kpa);
+  cJSON_AddNumberToObject(o, "p2", p2_kpa);
+  cJSON *list = cJSON_AddArrayToObject(o, "modes");
+  for (int k = 0; k < n; k++) {
+    cJSON *e = cJSON_CreateObject();
+    double ev[2] = {modes[k].re, modes[k].im};
+    char name[16];
+    cJSON_AddItemToObject(e, "eigenvalue", number_array(ev, 2));
+    cJSON_AddNumberToObject(e, "frequency_hz", modes[k].frequency_hz);
+    cJSON_AddNumberToObject(e, "damping_ratio", modes[k].damping_ratio);
+    /* a real eigenvalue is half of an overdamped pair, not an oscillation */
+    cJSON_AddStringToObject(e, "kind", modes[k].im > 0 ? "oscillatory" : "real");
+    cJSON_AddStringToObject(e, "coordinate", arm_coordinate_name(m, modes[k].coordinate, name, sizeof name));
+    cJSON_AddItemToArray(list, e);
+  }
+  char *s = cJSON_Print(o);
+  cJSON_Delete(o);
+  return s;
+}
+

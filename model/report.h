@@ -1,0 +1,24 @@
+/* JSON documents of model results (the top of model/: it reads every layer below). The
+ * strings returned are malloc'd; the caller frees them. */
+#ifndef ARM_REPORT_H
+#define ARM_REPORT_H
+
+#include "analysis.h"
+#include "equilibrium.h"
+#include "validate.h"
+
+/* Equilibrium result: q, s, theta_deg, tip, residual, modules [{s, theta, theta_deg}]. */
+char *arm_json_equilibrium(const ArmModel *m, const double *q, double p1_kpa, double p2_kpa,
+                           const ArmEquilibrium *info);
+/* A table of numbers: {"columns": [...], "rows": [[...], ...]}. */
+char *arm_json_table(const char *const *columns, int ncols, const double *rows, int nrows);
+/* armsim validate: {"rows": [...], "summary": {"table2": {...}, "table3": {...}}} */
+char *arm_json_validation(const ArmParams *p, const ArmDataset *ds, const double *s_model,
+                          const double *theta_model_deg);
+/* armsim inverse: p1, p2 (kPa), the reached s (m), theta_deg, tip and reachable */
+char *arm_json_inverse(double p1_kpa, double p2_kpa, const ArmShape *reached, int reachable);
+/* armsim modes: {"modes": [{eigenvalue, frequency_hz, damping_ratio, kind, coordinate}]} */
+char *arm_json_modes(const ArmModel *m, double p1_kpa, double p2_kpa, const ArmMode *modes,
+                     int n);
+
+#endif

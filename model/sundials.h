@@ -1,0 +1,30 @@
+/* SUNDIALS: CVODE integrates the dynamics, KINSOL solves the statics. The one file that
+ * uses CVODE and KINSOL (linalg.c uses SUNDIALS' dense kernels alone). */
+#ifndef ARM_SUNDIALS_H
+#define ARM_SUNDIALS_H
+
+#include "model.h"
+
+/* Integrate from d->t to t_end (s) under the pressures in force; restarts the
+ * integrator when they changed. Returns 0, or -1 with d->error set (d->failed = 1)
+ * giving the time and SUNDIALS' reason. Stops exactly at t_end. */
+int arm_integrate(ArmData *d, double t_end);
+/* Drop the integrator state, so that the next arm_integrate starts anew from (q, qd). */
+void arm_integrator_restart(ArmData *d);
+
+/* Counters of the integrator since its last (re)start. */
+typedef struct ArmSolverStats {
+  long steps, rhs_evals, jac_evals, lin_setups, newton_iters, error_test_fails, conv_fails;
+} ArmSolverStats;
+void arm_integrator_stats(const ArmData *d, ArmSolverStats *st);
+/* Which SUNDIALS the build links, e.g. "SUNDIALS 6.4.1, built -O2 from source ..."
+ * (benchmarks print it beside their figures) */
+void arm_sundials_build(char *text, int text_sz);
+
+/* One KINSOL Newton solve (line search) of Q(q, p) - dV/dq = 0 from q (in/out).
+ * Returns 0 on convergence, with the residual max-norm and iterations; -1 otherwise
+ * with KINSOL's reason in err. */
+int arm_kinsol_solve(const ArmModel *m, ArmData *d, double p1_kpa, double p2_kpa, double *q,
+                     double *residual, int *iterations, ArmError *err);
+
+#endif

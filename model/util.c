@@ -1,0 +1,182 @@
+/* Errors, number parsing, files and CSV lines (util.h). */
+#include "util.h"
+
+#include <ctype.h>
+#include <errno.h>
+#include <limits.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+int arm_fail(ArmError *e, const char *field, const char *fmt, ...) {
+  if (!e) return -1;
+  snprintf(e->field, sizeof e->field, "%s", field ? field : "");
+  va_list ap;
+  va_start(ap, fmt);
+  vsnprintf(e->message, sizeof e->message, fmt, ap);
+  va_end(ap);
+  return -1;
+}
+
+void arm_error_prefix(ArmError *e, const char *fmt, ...) {
+  if (!e) return;
+  char head[ARM_ERR_SZ];
+  va_list ap;
+  va_start(ap, fmt);
+  vsnprintf(head, sizeof head, fmt, ap);
+  va_end(ap);
+  /* head, then as much of the old message as still fits */
+  const size_t cap = sizeof e->message - 1, hn = strlen(head) < cap ? strlen(head) : cap;
+  size_t mn = strlen(e->message);
+  if (mn > cap - hn) mn = cap - hn;
+  memmove(e->message + hn, e->message, mn);
+  memcpy(e->message, head, hn);
+  e->message[hn + mn] = '\0';
+}
+
+void arm_error_clear(ArmError *e) {
+  if (e) e->field[0] = e->message[0] = '\0';
+}
+
+int arm_parse_double(const char *text, double *out) {
+  if (!text || !*text) return -1;
+  char *end;
+  errno = 0;
+  double v = strtod(text, &end);
+  if (*end != '\0' || !isfinite(v)) return -1;
+  *out = v;
+  return 0;
+}
+
+int arm_parse_int(const char *text, int *out) {
+  if (!text || !*text) return -1;
+  char *end;
+  errno = 0;
+  long v = strtol(text, &end, 10);
+  if (*end != '\0' || errno || v < INT_MIN || v > INT_MAX) return -1;
+  *out = (int)v;
+  return 0;
+}
+
+int arm_parse_list(const char *text, double *out, int max) {
+  int n = 0;
+  const char *c = text;
+  for (;;) {
+    char tok[64];
+    const char *comma = strchr(c, ',');
+    size_t len = comma ? (size_t)(comma - c) : strlen(c);
+    if (n == max || len >= sizeof tok) return -(n + 1);
+    memcpy(tok, c, len);
+    tok[len] = '\0';
+    if (arm_parse_double(tok, &out[n]) != 0) return -(n + 1);
+    n++;
+    if (!comma) return n;
+    c = comma + 1;
+  }
+}
+
+uint8_t *arm_read_file(const char *path, long max_bytes, size_t *len) {
+  FILE *f = fopen(path, "rb");
+  if (!f) return NULL;
+  long n = -1;
+  if (fseek(f, 0, SEEK_END) == 0) n = ftell(f);
+  if (n < 0 || n > max_bytes || fseek(f, 0, SEEK_SET) != 0) {
+    fclose(f);
+    return NULL;
+  }
+  uint8_t *buf = malloc((size_t)n + 1);
+  size_t got = buf ? fread(buf, 1, (size_t)n, f) : 0;
+  fclose(f);
+  if (!buf || got != (size_t)n) {
+    free(buf);
+    return NULL;
+  }
+  buf[n] = 0;
+  *len = (size_t)n;
+  return buf;
+}
+
+char *arm_read_text_file(const char *what, const char *path, long max_bytes, ArmError *e) {
+  FILE *f = fopen(path, "rb");
+  if (!f) {
+    arm_fail(e, what, "%s: cannot open '%s'", what, path);
+    return NULL;
+  }
+  fclose(f);
+  size_t n;
+  char *buf = (char *)arm_read_file(path, max_bytes, &n);
+  if (!buf) {
+    arm_fail(e, what, "%s: '%s' is not a readable file of at most %ld bytes", what, path, max_bytes);
+    return NULL;
+  }
+  if (strlen(buf) != n) {
+    free(buf);
+    arm_fail(e, what, "%s: '%s' contains a NUL byte", what, path);
+    return NULL;
+  }
+  return buf;
+}
+
+int arm_write_file_atomic(const char *what, const char *path, const void *data, size_t len,
+                          ArmError *e) {
+  char tmp[4096];
+  if (snprintf(tmp, sizeof tmp, "%s.tmp.%d", path, (int)getpid()) >= (int)sizeof tmp)
+    return arm_fail(e, what, "%s: path too long", what);
+  FILE *f = fopen(tmp, "wb");
+  if (!f) return arm_fail(e, what, "%s: cannot write '%s'", what, path);
+  int ok = fwrite(data, 1, len, f) == len;
+  ok &= fclose(f) == 0;
+  if (!ok || rename(tmp, path) != 0) {
+    unlink(tmp);
+    return arm_fail(e, what, "%s: cannot write '%s'", what, path);
+  }
+  return 0;
+}
+
+static char *trim(char *s) {
+  while (isspace((unsigned char)*s)) s++;
+  char *end = s + strlen(s);
+  while (end > s && isspace((unsigned char)end[-1])) *--end = '\0';
+  return s;
+}
+
+char *arm_csv_next_line(const char **text, char *line, size_t line_sz, int *too_long) {
+  const char *c = *text;
+  *too_long = 0;
+  if (!*c) return NULL;
+  const char *nl = strchr(c, '\n');
+  size_t len = nl ? (size_t)(nl - c) : strlen(c);
+  *text = c + len + (nl ? 1 : 0);
+  if (len >= line_sz) {
+    *too_long = 1;
+    len = 0;
+  }
+  memcpy(line, c, len);
+  line[len] = '\0';
+  char *s = trim(line);
+  return *s == '#' ? s + strlen(s) : s;
+}
+
+int arm_csv_fields(char *line, char **fields, int n) {
+  int k = 0;
+  char *p = line;
+  for (;;) {
+    char *comma = strchr(p, ',');
+    if (k == n) return -1;
+    if (comma) *comma = '\0';
+    fields[k++] = trim(p);
+    if (!comma) break;
+    p = comma + 1;
+  }
+  return k == n ? 0 : -1;
+}
+
+double arm_now_s(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}

@@ -1,0 +1,60 @@
+/* What every layer of armsim shares, below the parameters: the structured error, strict
+ * number parsing, whole-file reading and writing, and CSV lines. No third-party library.
+ *
+ * Errors. Every function that can fail returns 0 on success and -1 on failure, filling
+ * an ArmError: the offending field (a parameter key, an option, a column; "" where no
+ * single field is at fault) and a one-line message that begins with it and names the
+ * value and the allowed range. The CLI prints the message; the HTTP API puts both in
+ * its error document. Nothing parses the message to recover the field. */
+#ifndef ARM_UTIL_H
+#define ARM_UTIL_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#define ARM_ERR_SZ 256
+#define ARM_FIELD_SZ 64
+
+typedef struct ArmError {
+  char field[ARM_FIELD_SZ];    /* "" when no one field is at fault */
+  char message[ARM_ERR_SZ];    /* one line, no newline */
+} ArmError;
+
+/* Fill e (which may be NULL) and return -1: `return arm_fail(e, "p1", "p1: ...", ...)`. */
+int arm_fail(ArmError *e, const char *field, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+/* Put "WHAT: " before e's message (a file name, a line), keeping its field. */
+void arm_error_prefix(ArmError *e, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+/* Clear e to "no error". */
+void arm_error_clear(ArmError *e);
+
+/* Strict number parsing used by every text input: the whole string, finite. */
+int arm_parse_double(const char *text, double *out);
+int arm_parse_int(const char *text, int *out);
+/* Comma-separated finite numbers, at most max: the count, or -(i + 1) if element i is
+ * bad (or is one too many). */
+int arm_parse_list(const char *text, double *out, int max);
+
+/* Read a whole text file (at most max_bytes) into a malloc'd NUL-terminated buffer.
+ * NULL with "WHAT: ..." in e (field WHAT) if it cannot be opened or read, is larger,
+ * or holds a NUL byte. */
+char *arm_read_text_file(const char *what, const char *path, long max_bytes, ArmError *e);
+/* Read a whole file of any bytes (at most max_bytes); *len gets its size. */
+uint8_t *arm_read_file(const char *path, long max_bytes, size_t *len);
+
+/* Write data to path whole or not at all: a temporary beside it, renamed over it, so
+ * that readers never see half a file. -1 with "WHAT: cannot write 'PATH'" in e. */
+int arm_write_file_atomic(const char *what, const char *path, const void *data, size_t len,
+                          ArmError *e);
+
+/* The next line of *text (which moves past it) into line, trimmed: a pointer into line,
+ * or NULL at the end of the text; *too_long is set for a line of line_sz or more
+ * characters. Blank lines and '#' comments come back as "". */
+char *arm_csv_next_line(const char **text, char *line, size_t line_sz, int *too_long);
+/* Split a CSV line in place into exactly n trimmed fields; -1 on another count. */
+int arm_csv_fields(char *line, char **fields, int n);
+
+/* Seconds on the monotonic clock. */
+double arm_now_s(void);
+
+#endif

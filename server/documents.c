@@ -1,0 +1,222 @@
+/* The server's JSON documents over cJSON 1.7: the live state, errors and health, and
+ * the request bodies it accepts. */
+#include "documents.h"
+
+#include <cjson/cJSON.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "model/params_io.h"
+
+/* polyline coordinates to the micrometre: shorter text, nothing a canvas can show */
+static double um(double v) { return round(v * 1e6) / 1e6; }
+
+static cJSON *polyline(const ArmModel *m, const double *q, double offset, int ppm) {
+  cJSON *a = cJSON_CreateArray();
+  double xz[2 * 64];
+  for (int k = 0; k < m->n; k++) {
+    arm_module_polyline(m, q, k, offset, ppm, xz);
+    for (int i = k ? 1 : 0; i < ppm; i++) {
+      double pt[2] = {um(xz[2 * i]), um(xz[2 * i + 1])};
+      cJSON_AddItemToArray(a, cJSON_CreateDoubleArray(pt, 2));
+    }
+  }
+  return a;
+}
+
+char *arm_json_state(const ArmModel *m, const double *q, double t, double p1, double p2,
+                     const ArmStateInfo *info) {
+  cJSON *o = cJSON_CreateObject();
+  if (info->id) cJSON_AddStringToObject(o, "id", info->id);
+  cJSON_AddNumberToObject(o, "seq", (double)info->seq);
+  cJSON_AddNumberToObject(o, "t", t);
+  cJSON_AddNumberToObject(o, "p1", p1);
+  cJSON_AddNumberToObject(o, "p2", p2);
+  ArmShape sh = arm_shape(m, q);
+  cJSON_AddNumberToObject(o, "s", sh.s);
+  cJSON_AddNumberToObject(o, "theta_deg", sh.theta * 180.0 / M_PI);
+  double tip[2] = {sh.tip[0], sh.tip[1]};
+  cJSON_AddItemToObject(o, "tip", cJSON_CreateDoubleArray(tip, 2));
+  cJSON *mods = cJSON_AddArrayToObject(o, "modules");
+  for (int i = 0; i < m->n; i++) {
+    cJSON *e = cJSON_CreateObject();
+    cJSON_AddNumberToObject(e, "s", q[i]);
+    cJSON_AddNumberToObject(e, "theta", q[m->n + i]);
+    cJSON_AddItemToArray(mods, e);
+  }
+  /* enough points that arcs look smooth on a canvas, about 100 per polyline at most */
+  int ppm = 96 / m->n + 1;
+  if (ppm > 16) ppm = 16;
+  if (ppm < 2) ppm = 2;
+  cJSON_AddItemToObject(o, "centerline", polyline(m, q, 0, ppm));
+  cJSON *act = cJSON_AddArrayToObject(o, "actuators");
+  cJSON_AddItemToArray(act, polyline(m, q, -m->lever, ppm));
+  cJSON_AddItemToArray(act, polyline(m, q, m->lever, ppm));
+  cJSON *lim = cJSON_AddObjectToObject(o, "limits");
+  cJSON_AddNumberToObject(lim, "p_min", m->par.p_min);
+  cJSON_AddNumberToObject(lim, "p_max", m->par.p_max);
+  cJSON_AddNumberToObject(lim, "p_atm", m->par.p_atm);
+  cJSON *model = cJSON_AddObjectToObject(o, "model");
+  cJSON_AddStringToObject(model, "preset", m->par.preset);
+  cJSON_AddNumberToObject(model, "modules", m->n);
+  cJSON_AddBoolToObject(model, "gravity", m->par.gravity > 0);
+  cJSON_AddNumberToObject(model, "rod_length", m->par.rod_length);
+  cJSON_AddNumberToObject(model, "sleeve_diameter", m->par.sleeve_diameter);
+  cJSON *h = cJSON_AddObjectToObject(o, "solver");
+  cJSON_AddStringToObject(h, "status", info->status ? info->status : "ok");
+  cJSON_AddNumberToObject(h, "realtime_factor", info->realtime_factor);
+  cJSON_AddNumberToObject(h, "lag_s", info->lag_s);
+  if (info->error && *info->error) cJSON_AddStringToObject(h, "last_error", info->error);
+  else cJSON_AddNullToObject(h, "last_error");
+  char *s = cJSON_PrintUnformatted(o);
+  cJSON_Delete(o);
+  return s;
+}
+
+char *arm_json_error(int status, const char *message, const char *field) {
+  cJSON *o = cJSON_CreateObject();
+  cJSON *e = cJSON_AddObjectToObject(o, "error");
+  cJSON_AddNumberToObject(e, "status", status);
+  cJSON_AddStringToObject(e, "message", message);
+  if (field && *field) cJSON_AddStringToObject(e, "field", field);
+  char *s = cJSON_PrintUnformatted(o);
+  cJSON_Delete(o);
+  return s;
+}
+
+char *arm_json_health(int sessions, int max_sessions, double uptime_s, const char *renderer) {
+  cJSON *o = cJSON_CreateObject();
+  cJSON_AddStringToObject(o, "status", "ok");
+  cJSON_AddNumberToObject(o, "sessions", sessions);
+  cJSON_AddNumberToObject(o, "max_sessions", max_sessions);
+  cJSON_AddNumberToObject(o, "uptime_s", uptime_s);
+  cJSON_AddStringToObject(o, "renderer", renderer ? renderer : "");
+  char *s = cJSON_PrintUnformatted(o);
+  cJSON_Delete(o);
+  return s;
+}
+
+/* an empty key still needs a name in an error's field */
+static const char *key_name(const char *key) { return *key ? key : "(empty key)"; }
+
+static void line_col(const char *text, const char *at, int *line, int *col) {
+  *line = 1;
+  *col = 1;
+  for (const char *c = text; c < at && *c; c++) {
+    if (*c == '\n') { (*line)++; *col = 1; }
+    else (*col)++;
+  }
+}
+
+/* an object, no duplicate keys; NULL with the reason (field "body", or the key said
+ * twice) otherwise */
+static cJSON *parse_body(const char *body, ArmError *err) {
+  const char *end = NULL;
+  cJSON *root = cJSON_ParseWithOpts(body, &end, 1);
+  if (!root) {
+    int line, col;
+    line_col(body, end ? end : body, &line, &col);
+    arm_fail(err, "body", "malformed JSON at line %d, column %d", line, col);
+    return NULL;
+  }
+  if (!cJSON_IsObject(root)) {
+    arm_fail(err, "body", "the body must be a JSON object");
+    cJSON_Delete(root);
+    return NULL;
+  }
+  for (const cJSON *a = root->child; a; a = a->next)
+    for (const cJSON *b = a->next; b; b = b->next)
+      if (strcmp(a->string, b->string) == 0) {
+        arm_fail(err, key_name(a->string), "%s: duplicate key", key_name(a->string));
+        cJSON_Delete(root);
+        return NULL;
+      }
+  return root;
+}
+
+int arm_json_parse_pressures(const char *body, double *p1, double *p2, ArmError *err) {
+  cJSON *root = parse_body(body, err);
+  if (!root) return -1;
+  int rc = -1, have[2] = {0, 0};
+  for (const cJSON *it = root->child; it; it = it->next) {
+    const char *key = key_name(it->string);
+    int k = !strcmp(it->string, "p1") ? 0 : !strcmp(it->string, "p2") ? 1 : -1;
+    if (k < 0) { arm_fail(err, key, "%s: unknown key (expected p1, p2)", key); goto done; }
+    if (!cJSON_IsNumber(it) || !isfinite(it->valuedouble)) {
+      arm_fail(err, key, "%s: expects a finite number of kPa", key);
+      goto done;
+    }
+    *(k ? p2 : p1) = it->valuedouble;
+    have[k] = 1;
+  }
+  if (!have[0] || !have[1]) {
+    const char *missing = have[0] ? "p2" : "p1";
+    arm_fail(err, missing, "%s: required (kPa absolute)", missing);
+    goto done;
+  }
+  rc = 0;
+done:
+  cJSON_Delete(root);
+  return rc;
+}
+
+int arm_json_parse_session(const char *body, const ArmParams *defaults, ArmParams *out,
+                           ArmError *err) {
+  *out = *defaults;
+  if (!body || !*body) return 0;
+  cJSON *root = parse_body(body, err);
+  if (!root) return -1;
+  int rc = -1;
+  const cJSON *preset = cJSON_GetObjectItemCaseSensitive(root, "preset");
+  if (preset) {
+    if (!cJSON_IsString(preset)) {
+      arm_fail(err, "preset", "preset: expects a string (paper, consistent)");
+      goto done;
+    }
+    if (arm_params_preset(out, preset->valuestring, err)) goto done;
+  }
+  for (const cJSON *it = root->child; it; it = it->next) {
+    const char *key = key_name(it->string);
+    if (!strcmp(key, "preset")) continue;
+    if (!strcmp(key, "modules")) {
+      if (!cJSON_IsNumber(it) || it->valuedouble != floor(it->valuedouble) ||
+          it->valuedouble < 1 || it->valuedouble > ARM_MAX_MODULES) {
+        arm_fail(err, key, "modules: expects a whole number in 1..%d", ARM_MAX_MODULES);
+        goto done;
+      }
+      out->modules = (int)it->valuedouble;
+    } else if (!strcmp(key, "gravity")) {
+      if (!cJSON_IsBool(it)) { arm_fail(err, key, "gravity: expects true or false"); goto done; }
+      out->gravity = cJSON_IsTrue(it) ? (defaults->gravity > 0 ? defaults->gravity : 9.81) : 0;
+    } else if (!strcmp(key, "params")) {
+      if (!cJSON_IsObject(it)) {
+        arm_fail(err, key, "params: expects an object (a parameter document)");
+        goto done;
+      }
+      char *doc = cJSON_PrintUnformatted(it);
+      int bad = arm_params_apply_json(out, doc, 0, err);
+      free(doc);
+      if (bad) {
+        /* the key inside the document, as the request names it: params.stiffness.k0 */
+        char field[ARM_FIELD_SZ] = "params";
+        if (err->field[0]) {
+          strncat(field, ".", sizeof field - strlen(field) - 1);
+          strncat(field, err->field, sizeof field - strlen(field) - 1);
+        }
+        memcpy(err->field, field, sizeof field);
+        arm_error_prefix(err, "params: ");
+        goto done;
+      }
+    } else {
+      arm_fail(err, key, "%s: unknown key (expected preset, modules, gravity, params)", key);
+      goto done;
+    }
+  }
+  if (arm_params_resolve(out, err)) goto done;  /* the field is the key at fault */
+  rc = 0;
+done:
+  cJSON_Delete(root);
+  return rc;
+}

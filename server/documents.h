@@ -1,0 +1,34 @@
+/* The server's JSON documents: the live state, the error document, health, and the
+ * request bodies (each refusal an ArmError whose field is the key at fault, "body" for
+ * malformed JSON). Strings returned are malloc'd; the caller frees them. */
+#ifndef ARM_SERVER_DOCUMENTS_H
+#define ARM_SERVER_DOCUMENTS_H
+
+#include "model/model.h"
+
+/* What the state document says beyond the model: the session and its solver's health. */
+typedef struct ArmStateInfo {
+  const char *id;            /* session id, or NULL */
+  long seq;                  /* display tick counter */
+  const char *status;        /* "ok" | "error" */
+  const char *error;         /* the last solver error, "" if none */
+  double realtime_factor;    /* simulated s per wall s of computing */
+  double lag_s;              /* s, how far simulated time trails the wall clock */
+} ArmStateInfo;
+
+/* {id, seq, t, p1, p2, s, theta_deg, tip, modules [{s, theta}], centerline [[x, z]...],
+ *  actuators [[[x, z]...], [[x, z]...]], limits, model, solver}, unformatted */
+char *arm_json_state(const ArmModel *m, const double *q, double t, double p1_kpa,
+                     double p2_kpa, const ArmStateInfo *info);
+/* {"error": {"status", "message", "field"}} */
+char *arm_json_error(int status, const char *message, const char *field);
+char *arm_json_health(int sessions, int max_sessions, double uptime_s, const char *renderer);
+
+/* Request bodies: 0, or -1 with err (unknown keys, duplicates, wrong types, NaN and
+ * infinities are refused). */
+int arm_json_parse_pressures(const char *body, double *p1_kpa, double *p2_kpa, ArmError *err);
+/* {"preset", "modules", "gravity": bool, "params": {document}} over defaults; resolved */
+int arm_json_parse_session(const char *body, const ArmParams *defaults, ArmParams *out,
+                           ArmError *err);
+
+#endif
