@@ -116,8 +116,11 @@ int cli_number(const CliCommand *cmd, const CliArgs *a, const char *name, double
   }
   double x;
   if (arm_parse_double(v, &x) != 0 || x < lo || x > hi) {
-    cli_error(cmd, "--%s: '%s' is not a number in [%g, %g]%s%s", name, v, lo, hi,
-              *unit ? " " : "", unit);
+    if (isfinite(lo) || isfinite(hi))
+      cli_error(cmd, "--%s: '%s' is not a number in [%g, %g]%s%s", name, v, lo, hi,
+                *unit ? " " : "", unit);
+    else
+      cli_error(cmd, "--%s: '%s' is not a finite number%s%s", name, v, *unit ? " of " : "", unit);
     return -1;
   }
   *out = x;
@@ -192,10 +195,22 @@ bad:
 
 int cli_pressures(const CliCommand *cmd, const CliArgs *a, const ArmModel *m, double *p1,
                   double *p2) {
-  const ArmParams *p = &m->par;
-  if (cli_required_number(cmd, a, "p1", p->p_min, p->p_max, "kPa", p1) ||
-      cli_required_number(cmd, a, "p2", p->p_min, p->p_max, "kPa", p2))
+  static const char *const names[2] = {"--p1", "--p2"};
+  double v[2];
+  for (int i = 0; i < 2; i++) {
+    if (!cli_has(a, names[i] + 2)) {
+      cli_error(cmd, "%s is required (kPa absolute in [%g, %g])", names[i], m->par.p_min, m->par.p_max);
+      return -1;
+    }
+    if (cli_number(cmd, a, names[i] + 2, 0, -INFINITY, INFINITY, "kPa", &v[i])) return -1;
+  }
+  ArmError err;
+  if (arm_params_check_pressures(&m->par, v, 2, names, &err)) {  /* the model's own check */
+    cli_error(cmd, "%s", err.message);
     return -1;
+  }
+  *p1 = v[0];
+  *p2 = v[1];
   return 0;
 }
 

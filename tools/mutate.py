@@ -119,6 +119,10 @@ def main():
     for f in faults:
         t0 = time.monotonic()
         target = os.path.join(SCRATCH, f["file"])
+        if not os.path.isfile(target):
+            results.append((f, "not applied (no such file)"))
+            print(f"  {f['id']:28s} NOT APPLIED: no file {f['file']}")
+            continue
         with open(target) as fh:
             original = fh.read()
         count = original.count(f["find"])
