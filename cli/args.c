@@ -43,6 +43,11 @@ void cli_print_help(const CliCommand *cmd, FILE *f) {
     print_options(model_options, f);
   }
   fprintf(f, "  %-24s %s\n", "--help", "this text");
+  if (cmd->lists_keys) {
+    static char table[8192];
+    arm_params_describe(table, sizeof table, 0);
+    fprintf(f, "\nparameter keys (--set KEY=VALUE, --params FILE; key, unit, allowed, meaning):\n%s", table);
+  }
 }
 
 static const CliOption *find(const CliOption *o, const char *name) {

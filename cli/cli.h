@@ -23,6 +23,7 @@ typedef struct CliCommand {
   const CliOption *options;   /* NULL-terminated, the command's own */
   int model_options;          /* takes --preset, --modules, --gravity, --params, --set */
   int (*run)(const struct CliCommand *cmd, int argc, char **argv);
+  int lists_keys;             /* its --help lists the parameter keys (the key table) */
 } CliCommand;
 
 /* Parsed options: the last value of each, and every --set in order. */

@@ -20,6 +20,12 @@ int cmd_params(const CliCommand *cmd, int argc, char **argv) {
     cli_error(cmd, "--format: '%s' is not one of json", fmt);
     return EXIT_USAGE;
   }
+  if (cli_has(&a, "keys")) {
+    static char table[8192];
+    arm_params_describe(table, sizeof table, 1);
+    fputs(table, stdout);
+    return EXIT_OK;
+  }
   ArmModel *m = cli_model(cmd, &a);
   if (!m) return EXIT_USAGE;
   char *doc = arm_params_to_json(&m->par);

@@ -11,6 +11,7 @@
 
 static const CliOption params_opts[] = {
     {"format", "json", "output format (default json)"},
+    {"keys", NULL, "print the key table (Markdown, as in README.md) instead of the document"},
     {NULL, NULL, NULL},
 };
 
@@ -129,7 +130,7 @@ static const CliOption serve_opts[] = {
 
 static const CliCommand commands[] = {
     {"params", "Print the resolved parameter document (units in README.md).", "[model options]",
-     params_opts, 1, cmd_params},
+     params_opts, 1, cmd_params, 1},
     {"simulate",
      "Step response from the straight rest state (or --q0), integrated by SUNDIALS CVODE\n"
      "(BDF, Newton, dense). CSV columns: t, s1..sN, theta1..thetaN (rad), sdot1..sdotN,\n"

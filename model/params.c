@@ -303,7 +303,7 @@ void arm_params_describe(char *out, size_t out_sz, int markdown) {
       n += (size_t)snprintf(out + n, out_sz - n, "| `%s` | %s | %s | %s | %s |\n", k->key, k->unit,
                             range, k->default_text, k->meaning);
     else
-      n += (size_t)snprintf(out + n, out_sz - n, "  %-16s %-12s %-22s %s\n", k->key, k->unit, range,
+      n += (size_t)snprintf(out + n, out_sz - n, "  %-16s %-12s %-26s %s\n", k->key, k->unit, range,
                             k->meaning);
   }
 }

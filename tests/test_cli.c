@@ -34,6 +34,29 @@ static void test_params_prints_every_key(void) {
   CHECK(strstr(harness_err, "warning")); /* the paper's actuation at N != 3 */
 }
 
+/* the README's parameter table is the key table, as `params --keys` prints it, and
+ * `params --help` lists every key */
+static void test_readme_parameter_table_is_the_key_table(void) {
+  static char readme[1 << 17];
+  harness_slurp("README.md", readme, sizeof readme);
+  CHECK(harness_run("params --keys") == 0 && lines(harness_out) == 2 + 19);
+  if (!strstr(readme, harness_out))
+    fprintf(stderr, "  README.md lacks `armsim params --keys`' table: paste it in\n");
+  CHECK(strstr(readme, harness_out));
+  static char table[1 << 14];
+  memcpy(table, harness_out, sizeof table - 1);
+  CHECK(harness_run("params --help") == 0);
+  int keys = 0;
+  for (char *row = strstr(table, "\n| `"); row; row = strstr(row + 1, "\n| `"), keys++) {
+    char key[64];
+    CHECK(sscanf(row, "\n| `%63[^`]`", key) == 1);
+    char want[80];
+    snprintf(want, sizeof want, "\n  %s ", key);
+    CHECK(strstr(harness_out, want));
+  }
+  CHECK(keys == 19);
+}
+
 static void test_simulate_csv_columns_and_rows(void) {
   CHECK(harness_run("simulate --p1 206.841 --p2 103.421 --t-end 0.5 --dt 0.1 --modules 2") == 0);
   CHECK(strncmp(harness_out, "t,s1,s2,theta1,theta2,sdot1,sdot2,thetadot1,thetadot2,s,theta_deg,"
@@ -168,6 +191,7 @@ static void test_version_names_the_libraries(void) {
 
 const TestCase cli_tests[] = {
     {"cli: params prints every key", test_params_prints_every_key},
+    {"cli: README's parameter table is the key table", test_readme_parameter_table_is_the_key_table},
     {"cli: simulate CSV columns and rows", test_simulate_csv_columns_and_rows},
     {"cli: simulate JSON and schedules", test_simulate_json_and_schedule},
     {"cli: equilibrium JSON and CSV", test_equilibrium_json},
