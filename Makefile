@@ -30,7 +30,7 @@ LIB_ASM  := model/presets.S
 RENDER_SRC := $(wildcard render/*.c)
 SERVER_SRC := $(wildcard server/*.c)
 CLI_SRC  := $(wildcard cli/*.c)
-TEST_SRC := $(filter-out tests/bench.c tests/load.c,$(wildcard tests/*.c))
+TEST_SRC := $(filter-out tests/bench.c tests/load.c tests/layering.c,$(wildcard tests/*.c))
 BENCH_SRC := tests/bench.c
 
 LIB_OBJ   := $(LIB_SRC:%.c=$(BUILD)/%.o) $(LIB_ASM:%.S=$(BUILD)/%.o)
@@ -133,7 +133,13 @@ test: deps test-bins
 	@bash tests/run.sh $(BUILD)
 
 # what the tests run, built (make mutate rebuilds these after each fault)
-test-bins: $(BUILD)/armsim $(BUILD)/test_armsim $(REPLAYS)
+test-bins: $(BUILD)/armsim $(BUILD)/test_armsim $(REPLAYS) $(BUILD)/test_layering
+
+# the parameter, kinematics and dynamics objects alone, with libm, cJSON and CVODE's
+# library (its dense kernels): a call from them to a higher layer fails this link
+LAYER_BASE := util params params_io model linalg
+$(BUILD)/test_layering: tests/layering.c $(LAYER_BASE:%=$(BUILD)/model/%.o) $(BUILD)/model/presets.o
+	$(CC) $(ALL_CFLAGS) -o $@ $^ -lcjson $(word 1,$(SUNDIALS_LIBS)) -lm
 
 # every C test alone, in a process of its own: none may depend on another having run
 test-alone: deps test-bins

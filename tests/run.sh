@@ -33,6 +33,8 @@ suite() {
 }
 
 suite c "$build/test_armsim" --armsim "$build/armsim"
+suite layering "$build/test_layering"
+suite layers bash tests/layers.sh "$build"
 for t in "${targets[@]}"; do
   suite "fuzz $t" "$build/fuzz_replay_$t" "tests/fuzz/$t" - "build/fuzz/corpus/$t"
 done

@@ -10,7 +10,8 @@ A fault is a block:
     file: model/model.c
     find: one exact line fragment, present exactly once in the file
     replace: what it becomes
-    tests: c "filter" "filter" | fuzz TARGET | page   (several joined by ';')
+    tests: c "filter" "filter" | fuzz TARGET | page   (several joined by ';'),
+           or `build`: the fault must break the build (a call against the layers)
     breaks: what the fault breaks, in words
 """
 import os
@@ -79,6 +80,8 @@ def scratch_tree():
 def test_commands(spec):
     """'c "a" "b"; fuzz set; page' -> argv lists run in the scratch tree"""
     cmds = []
+    if spec.strip() == "build":
+        return []
     for part in spec.split(";"):
         words = shlex.split(part)
         if not words:
@@ -90,8 +93,10 @@ def test_commands(spec):
             cmds.append([f"build/fuzz_replay_{args[0]}", f"tests/fuzz/{args[0]}"])
         elif kind == "page" and not args:
             cmds.append(["node", "tests/page.test.mjs", "build/armsim"])
+        elif kind == "layers" and not args:
+            cmds.append(["bash", "tests/layers.sh", "build"])
         else:
-            raise ValueError(f"tests: '{part.strip()}' is not c FILTER..., fuzz TARGET or page")
+            raise ValueError(f"tests: '{part.strip()}' is not c FILTER..., fuzz TARGET, page or layers")
     return cmds
 
 
@@ -133,7 +138,9 @@ def main():
         with open(target, "w") as fh:
             fh.write(original.replace(f["find"], f["replace"]))
         try:
-            if run(make, SCRATCH) != 0:
+            if f["tests"].strip() == "build":
+                verdict = "caught (no build)" if run(make, SCRATCH) != 0 else "survived"
+            elif run(make, SCRATCH) != 0:
                 verdict = "did not build"
             else:
                 verdict = "survived"
