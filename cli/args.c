@@ -239,21 +239,10 @@ int cli_output_commit(const CliCommand *cmd, CliOutput *o) {
   if (!o->path || strcmp(o->path, "-") == 0) {
     if (fwrite(o->buf, 1, o->len, stdout) != o->len || fflush(stdout) != 0) rc = -1;
   } else {
-    /* a temporary beside the target, renamed over it: readers never see half a file */
-    char tmp[4096];
-    snprintf(tmp, sizeof tmp, "%s.tmp.%ld", o->path, (long)getpid());
-    FILE *f = fopen(tmp, "wb");
-    if (!f) {
-      cli_error(cmd, "--out: cannot write '%s'", o->path);
+    ArmError err;
+    if (arm_write_file_atomic("--out", o->path, o->buf, o->len, &err)) {
+      cli_error(cmd, "%s", err.message);
       rc = -1;
-    } else {
-      int bad = fwrite(o->buf, 1, o->len, f) != o->len;
-      bad |= fclose(f) != 0;
-      if (bad || rename(tmp, o->path) != 0) {
-        unlink(tmp);
-        cli_error(cmd, "--out: cannot write '%s'", o->path);
-        rc = -1;
-      }
     }
   }
   free(o->buf);

@@ -8,6 +8,7 @@
 #include "model/params_io.h"
 #include "model/report.h"
 #include "model/schedule.h"
+#include "model/trajectory.h"
 
 #define DEG (180.0 / M_PI)
 
@@ -33,35 +34,6 @@ int cmd_params(const CliCommand *cmd, int argc, char **argv) {
   free(doc);
   arm_model_free(m);
   return EXIT_OK;
-}
-
-/* the simulate CSV columns: t, s1..sN, theta1..thetaN, sdot.., thetadot.., s, theta_deg,
- * tip_x, tip_z, p1, p2 */
-static int column_names(int n, char names[][24], const char **ptrs) {
-  int c = 0;
-  snprintf(names[c++], 24, "t");
-  const char *stem[4] = {"s", "theta", "sdot", "thetadot"};
-  for (int g = 0; g < 4; g++)
-    for (int i = 0; i < n; i++) snprintf(names[c++], 24, "%s%d", stem[g], i + 1);
-  const char *tail[] = {"s", "theta_deg", "tip_x", "tip_z", "p1", "p2"};
-  for (int i = 0; i < 6; i++) snprintf(names[c++], 24, "%s", tail[i]);
-  for (int i = 0; i < c; i++) ptrs[i] = names[i];
-  return c;
-}
-
-static void state_row(const ArmData *d, double *row) {
-  const ArmModel *m = d->m;
-  int c = 0;
-  row[c++] = d->t;
-  for (int i = 0; i < m->nq; i++) row[c++] = d->q[i];
-  for (int i = 0; i < m->nq; i++) row[c++] = d->qd[i];
-  ArmShape sh = arm_shape(m, d->q);
-  row[c++] = sh.s;
-  row[c++] = sh.theta * DEG;
-  row[c++] = sh.tip[0];
-  row[c++] = sh.tip[1];
-  row[c++] = d->p1;
-  row[c++] = d->p2;
 }
 
 int cmd_simulate(const CliCommand *cmd, int argc, char **argv) {
@@ -118,9 +90,9 @@ int cmd_simulate(const CliCommand *cmd, int argc, char **argv) {
     }
   arm_data_set_pressures(d, p1, p2, &err);
 
-  char names[4 * ARM_MAX_MODULES + 8][24];
-  const char *cols[4 * ARM_MAX_MODULES + 8];
-  const int ncol = column_names(m->n, names, cols);
+  static char names[ARM_TRAJECTORY_MAX_COLS][24];
+  const char *cols[ARM_TRAJECTORY_MAX_COLS];
+  const int ncol = arm_trajectory_columns(m, names, cols);
   const long nrows = (long)steps_out + 1 + (steps_out * dt < t_end * (1 - 1e-12));
   rows = malloc(sizeof(double) * (size_t)ncol * (size_t)nrows);
   if (!rows) {
@@ -137,7 +109,7 @@ int cmd_simulate(const CliCommand *cmd, int argc, char **argv) {
       next++;
     }
     if (arm_integrate(d, t)) goto solver_failed;
-    state_row(d, rows + (size_t)k * ncol);
+    arm_trajectory_row(m, d->t, d->q, d->qd, d->p1, d->p2, rows + (size_t)k * ncol);
   }
 
   FILE *f = cli_output_begin(&out, cli_get(&a, "out"));
@@ -147,10 +119,7 @@ int cmd_simulate(const CliCommand *cmd, int argc, char **argv) {
     fputc('\n', f);
     free(doc);
   } else {
-    for (int c = 0; c < ncol; c++) fprintf(f, "%s%s", cols[c], c + 1 < ncol ? "," : "\n");
-    for (long k = 0; k < nrows; k++)
-      for (int c = 0; c < ncol; c++)
-        fprintf(f, "%.10g%s", rows[(size_t)k * ncol + c], c + 1 < ncol ? "," : "\n");
+    arm_trajectory_write_csv(f, m, rows, nrows);
   }
   rc = cli_output_commit(cmd, &out) ? EXIT_USAGE : EXIT_OK;
   goto done;

@@ -121,20 +121,30 @@ char *arm_read_text_file(const char *what, const char *path, long max_bytes, Arm
   return buf;
 }
 
-int arm_write_file_atomic(const char *what, const char *path, const void *data, size_t len,
-                          ArmError *e) {
-  char tmp[4096];
-  if (snprintf(tmp, sizeof tmp, "%s.tmp.%d", path, (int)getpid()) >= (int)sizeof tmp)
+int arm_temp_path(const char *what, const char *path, const char *suffix, char *tmp,
+                  size_t tmp_sz, ArmError *e) {
+  if (snprintf(tmp, tmp_sz, "%s.tmp.%d%s", path, (int)getpid(), suffix) >= (int)tmp_sz)
     return arm_fail(e, what, "%s: path too long", what);
-  FILE *f = fopen(tmp, "wb");
-  if (!f) return arm_fail(e, what, "%s: cannot write '%s'", what, path);
-  int ok = fwrite(data, 1, len, f) == len;
-  ok &= fclose(f) == 0;
+  return 0;
+}
+
+int arm_temp_commit(const char *what, const char *tmp, const char *path, int ok, ArmError *e) {
   if (!ok || rename(tmp, path) != 0) {
     unlink(tmp);
     return arm_fail(e, what, "%s: cannot write '%s'", what, path);
   }
   return 0;
+}
+
+int arm_write_file_atomic(const char *what, const char *path, const void *data, size_t len,
+                          ArmError *e) {
+  char tmp[4096];
+  if (arm_temp_path(what, path, "", tmp, sizeof tmp, e)) return -1;
+  FILE *f = fopen(tmp, "wb");
+  if (!f) return arm_fail(e, what, "%s: cannot write '%s'", what, path);
+  int ok = fwrite(data, 1, len, f) == len;
+  ok &= fclose(f) == 0;
+  return arm_temp_commit(what, tmp, path, ok, e);
 }
 
 static char *trim(char *s) {

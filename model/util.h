@@ -46,6 +46,12 @@ uint8_t *arm_read_file(const char *path, long max_bytes, size_t *len);
  * that readers never see half a file. -1 with "WHAT: cannot write 'PATH'" in e. */
 int arm_write_file_atomic(const char *what, const char *path, const void *data, size_t len,
                           ArmError *e);
+/* The same in two steps, for a writer that opens the file itself (PLplot): the
+ * temporary's name beside path (ending in `suffix`), then its rename over path (or its
+ * removal when ok is 0). */
+int arm_temp_path(const char *what, const char *path, const char *suffix, char *tmp,
+                  size_t tmp_sz, ArmError *e);
+int arm_temp_commit(const char *what, const char *tmp, const char *path, int ok, ArmError *e);
 
 /* The next line of *text (which moves past it) into line, trimmed: a pointer into line,
  * or NULL at the end of the text; *too_long is set for a line of line_sz or more

@@ -12,10 +12,9 @@ enum { C_BG, C_INK, C_MEAS, C_PAPER, C_OURS, C_GRID, C_P1, C_P2 };
 
 static int begin(const char *path, char *tmp, int tmp_sz, const char *geometry, int nx, int ny,
                  ArmError *err) {
-  if (snprintf(tmp, (size_t)tmp_sz, "%s.tmp.%d.png", path, (int)getpid()) >= tmp_sz)
-    return arm_fail(err, "", "out: path too long");
+  if (arm_temp_path("--out", path, ".png", tmp, (size_t)tmp_sz, err)) return -1;
   FILE *probe = fopen(tmp, "wb");
-  if (!probe) return arm_fail(err, "", "out: cannot write '%s'", path);
+  if (!probe) return arm_fail(err, "--out", "--out: cannot write '%s'", path);
   fclose(probe);
   plsdev("pngcairo");
   plsfnam(tmp);
@@ -36,11 +35,7 @@ static int begin(const char *path, char *tmp, int tmp_sz, const char *geometry, 
 
 static int finish(const char *path, const char *tmp, ArmError *err) {
   plend();
-  if (rename(tmp, path) != 0) {
-    unlink(tmp);
-    return arm_fail(err, "", "out: cannot write '%s'", path);
-  }
-  return 0;
+  return arm_temp_commit("--out", tmp, path, 1, err);
 }
 
 static void range(const double *v, int n, double *lo, double *hi) {

@@ -11,12 +11,6 @@
 #include "documents.h"
 #include "model/params_io.h"
 
-static double now_s(void) {
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
-
 void api_error(ApiResponse *res, int status, const char *field, const char *fmt, ...) {
   char msg[512];
   va_list ap;
@@ -73,20 +67,17 @@ int api_load_static(ApiServer *srv, const char *dir, char *missing, int missing_
     for (int j = 0; j < i; j++) dup |= !strcmp(files[j].file, files[i].file);
     char path[4096];
     snprintf(path, sizeof path, "%s/%s", dir, files[i].file);
-    FILE *f = fopen(path, "rb");
-    if (!f) {
+    size_t len = 0;
+    uint8_t *data = arm_read_file(path, API_STATIC_MAX, &len);
+    if (!data) {
       if (dup) continue;
       size_t used = strlen(missing);
       snprintf(missing + used, (size_t)missing_sz - used, "%s%s", bad ? ", " : "", path);
       bad++;
       continue;
     }
-    fseek(f, 0, SEEK_END);
-    long n = ftell(f);
-    fseek(f, 0, SEEK_SET);
-    files[i].data = malloc(n > 0 ? (size_t)n : 1);
-    files[i].len = files[i].data && n > 0 ? fread(files[i].data, 1, (size_t)n, f) : 0;
-    fclose(f);
+    files[i].data = (char *)data;
+    files[i].len = len;
   }
   return bad;
 }
@@ -261,7 +252,7 @@ void api_handle(ApiServer *srv, const ApiRequest *req, ApiResponse *res) {
     if (!strcmp(r, "health")) {
       if (!get) { method_not_allowed(res, "GET", req); return; }
       json_body(res, 200, arm_json_health(st_count(srv->sessions), st_max(srv->sessions),
-                                          now_s() - srv->started,
+                                          arm_now_s() - srv->started,
                                           srv->renders ? render_pool_renderer(srv->renders) : ""));
       return;
     }

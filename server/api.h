@@ -12,6 +12,7 @@
 
 #define API_MAX_BODY 4096          /* bytes; larger bodies get 413 */
 #define API_FRAME_MAX 1600         /* px, width and height of frame.png */
+#define API_STATIC_MAX (8L << 20)  /* bytes, the largest static file served */
 
 typedef struct StaticFile {
   const char *url, *file, *type;   /* url path, path under the web dir, content type */

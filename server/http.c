@@ -46,12 +46,6 @@ typedef struct Conn {
   double last_send;
 } Conn;
 
-static double now_s(void) {
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
-
 static void wake(void *conn) { MHD_resume_connection(conn); }
 static void suspend(void *conn) { MHD_suspend_connection(conn); }
 
@@ -102,7 +96,7 @@ static ssize_t events_reader(void *cls, uint64_t pos, char *buf, size_t max) {
     c->out_off = c->out_len = 0;
     /* no new state: wait suspended for the next tick, or after 15 s of quiet (a session
      * in its error state publishes nothing) send a heartbeat */
-    const int beat_due = now_s() - c->last_send >= 15;
+    const int beat_due = arm_now_s() - c->last_send >= 15;
     int got = session_next_event(c->session, &c->seq, &json, &len, &c->waiter,
                                  beat_due ? NULL : suspend);
     if (got < 0) return MHD_CONTENT_READER_END_OF_STREAM;
@@ -128,7 +122,7 @@ static ssize_t events_reader(void *cls, uint64_t pos, char *buf, size_t max) {
   if (n > max) n = max;
   memcpy(buf, c->out + c->out_off, n);
   c->out_off += n;
-  c->last_send = now_s();
+  c->last_send = arm_now_s();
   return (ssize_t)n;
 }
 
@@ -143,7 +137,7 @@ static enum MHD_Result start_events(Conn *c, Session *s) {
   c->streaming = 1;
   c->waiter.conn = c->mhd;
   c->seq = 0;
-  c->last_send = now_s();
+  c->last_send = arm_now_s();
   struct MHD_Response *r = MHD_create_response_from_callback(MHD_SIZE_UNKNOWN, 64 * 1024,
                                                              events_reader, c, NULL);
   if (!r) return MHD_NO;
@@ -204,7 +198,7 @@ static enum MHD_Result on_request(void *cls, struct MHD_Connection *mc, const ch
     if (!c) return MHD_NO;
     c->srv = srv;
     c->mhd = mc;
-    c->t0 = now_s();
+    c->t0 = arm_now_s();
     snprintf(c->method, sizeof c->method, "%s", method);
     snprintf(c->path, sizeof c->path, "%s", url);
     *con_cls = c;
@@ -253,7 +247,7 @@ static void on_completed(void *cls, struct MHD_Connection *mc, void **con_cls,
   if (!c) return;
   if (!srv->cfg.quiet)
     fprintf(stderr, "%s %s %d %.1f ms\n", c->method, c->path, c->status ? c->status : 499,
-            1e3 * (now_s() - c->t0));
+            1e3 * (arm_now_s() - c->t0));
   if (c->session) {
     session_unwait(c->session, &c->waiter);
     if (c->streaming) session_stream_attach(c->session, -1);
@@ -283,7 +277,7 @@ ArmServer *arm_server_start(const ArmServerConfig *cfg, ArmError *err) {
   s->cfg = *cfg;
   ApiServer *a = &s->api;
   a->defaults = cfg->defaults;
-  a->started = now_s();
+  a->started = arm_now_s();
   a->params_json = arm_params_to_json(&cfg->defaults);
   /* the validate document, once: the paper's tables under the server's parameters */
   ArmDataset ds;

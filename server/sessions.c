@@ -13,6 +13,7 @@
 #include "documents.h"
 #include "model/equilibrium.h"
 #include "model/params_io.h"
+#include "model/trajectory.h"
 
 #define ERR(...) arm_fail(err, "", __VA_ARGS__)
 #define DEG (180.0 / M_PI)
@@ -49,12 +50,6 @@ struct SessionTable {
   pthread_mutex_t stop_lock;
   pthread_cond_t stop_cond;
 };
-
-static double now_s(void) {
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
 
 SessionTable *st_create(const SessionConfig *cfg) {
   SessionTable *t = calloc(1, sizeof *t);
@@ -130,18 +125,7 @@ static int ensure_json(Session *s) {
 static void record(Session *s) {
   if (!s->ring_cap) return;
   double *row = s->ring + (size_t)s->ring_head * s->row_len;
-  const ArmModel *m = s->m;
-  int c = 0;
-  row[c++] = s->d->t;
-  for (int i = 0; i < m->nq; i++) row[c++] = s->d->q[i];
-  for (int i = 0; i < m->nq; i++) row[c++] = s->d->qd[i];
-  ArmShape sh = arm_shape(m, s->d->q);
-  row[c++] = sh.s;
-  row[c++] = sh.theta * DEG;
-  row[c++] = sh.tip[0];
-  row[c++] = sh.tip[1];
-  row[c++] = s->d->p1;
-  row[c++] = s->d->p2;
+  arm_trajectory_row(s->m, s->d->t, s->d->q, s->d->qd, s->d->p1, s->d->p2, row);
   s->ring_head = (s->ring_head + 1) % s->ring_cap;
   if (s->ring_len < s->ring_cap) s->ring_len++;
 }
@@ -150,7 +134,7 @@ static void random_id(char *id) {
   unsigned char b[8];
   if (getrandom(b, sizeof b, 0) != (ssize_t)sizeof b) {
     /* never expected on Linux; a clock-derived id is still unique per process */
-    unsigned long long v = (unsigned long long)(now_s() * 1e9);
+    unsigned long long v = (unsigned long long)(arm_now_s() * 1e9);
     memcpy(b, &v, sizeof b);
   }
   for (int i = 0; i < 8; i++) snprintf(id + 2 * i, 3, "%02x", b[i]);
@@ -167,7 +151,7 @@ Session *st_create_session(SessionTable *t, const ArmParams *p, int *status, Arm
   }
   s->d = arm_data_create(s->m);
   /* the ring holds history_s at the display rate, at most 4 MiB per session */
-  s->row_len = 4 * s->m->n + 7;
+  s->row_len = arm_trajectory_ncols(s->m);
   long rows = (long)(t->cfg.history_s * t->cfg.rate_hz);
   long max_rows = (4L << 20) / (long)(sizeof(double) * s->row_len);
   s->ring_cap = (int)(rows < max_rows ? rows : max_rows);
@@ -185,7 +169,7 @@ Session *st_create_session(SessionTable *t, const ArmParams *p, int *status, Arm
   random_id(s->id);
   s->table = t;
   s->rtf = 0;
-  s->last_access = now_s();
+  s->last_access = arm_now_s();
   record(s);
   pthread_mutex_lock(&s->lock);
   publish(s);
@@ -217,7 +201,7 @@ Session *st_get(SessionTable *t, const char *id) {
     if (t->slots[i] && !strcmp(t->slots[i]->id, id)) {
       found = t->slots[i];
       found->refs++;
-      found->last_access = now_s();
+      found->last_access = arm_now_s();
       break;
     }
   pthread_mutex_unlock(&t->lock);
@@ -268,14 +252,14 @@ int st_delete(SessionTable *t, const char *id) {
  * that cannot keep up (many modules, a stiff state) falls behind alone. */
 static void step(Session *s, double dt, double budget) {
   ArmData *d = s->d;
-  const double target = d->t + dt, t0 = d->t, w0 = now_s();
+  const double target = d->t + dt, t0 = d->t, w0 = arm_now_s();
   const double chunk = dt / 4;
   while (d->t < target - 1e-12) {
     double next = d->t + chunk < target ? d->t + chunk : target;
     if (arm_integrate(d, next)) break;
-    if (now_s() - w0 > budget) break;
+    if (arm_now_s() - w0 > budget) break;
   }
-  double spent = now_s() - w0, advanced = d->t - t0;
+  double spent = arm_now_s() - w0, advanced = d->t - t0;
   s->lag += dt - advanced;
   if (s->lag < 1e-9) s->lag = 0;
   if (spent > 0) {
@@ -287,12 +271,12 @@ static void step(Session *s, double dt, double budget) {
 static void *sim_thread(void *arg) {
   SessionTable *t = arg;
   const double period = 1.0 / t->cfg.rate_hz;
-  double last = now_s(), next = last + period;
+  double last = arm_now_s(), next = last + period;
   Session **batch = malloc(sizeof *batch * (size_t)t->cfg.max_sessions);
   for (;;) {
     pthread_mutex_lock(&t->stop_lock);
     struct timespec until;
-    double secs = next - now_s();
+    double secs = next - arm_now_s();
     clock_gettime(CLOCK_MONOTONIC, &until);
     if (secs > 0) {
       long ns = until.tv_nsec + (long)(secs * 1e9);
@@ -303,7 +287,7 @@ static void *sim_thread(void *arg) {
     int stop = t->stop;
     pthread_mutex_unlock(&t->stop_lock);
     if (stop) break;
-    double now = now_s(), dt = now - last;
+    double now = arm_now_s(), dt = now - last;
     last = now;
     next += period;
     if (next < now) next = now + period;  /* fell behind: skip, do not burst */
@@ -439,17 +423,12 @@ char *session_trajectory_csv(Session *s, size_t *len) {
   FILE *f = open_memstream(&buf, len);
   if (!f) return NULL;
   pthread_mutex_lock(&s->lock);
-  const int n = s->m->n;
-  fprintf(f, "t");
-  const char *stem[4] = {"s", "theta", "sdot", "thetadot"};
-  for (int g = 0; g < 4; g++)
-    for (int i = 0; i < n; i++) fprintf(f, ",%s%d", stem[g], i + 1);
-  fprintf(f, ",s,theta_deg,tip_x,tip_z,p1,p2\n");
-  for (int k = 0; k < s->ring_len; k++) {
-    int r = (s->ring_head - s->ring_len + k + s->ring_cap) % s->ring_cap;
-    const double *row = s->ring + (size_t)r * s->row_len;
-    for (int c = 0; c < s->row_len; c++) fprintf(f, "%.10g%s", row[c], c + 1 < s->row_len ? "," : "\n");
-  }
+  /* the ring in time order: its older part (from the head) first */
+  const int first = (s->ring_head - s->ring_len + s->ring_cap) % s->ring_cap;
+  const int older = s->ring_len < s->ring_cap - first ? s->ring_len : s->ring_cap - first;
+  arm_trajectory_write_csv(f, s->m, s->ring + (size_t)first * s->row_len, older);
+  for (int k = 0; k < s->ring_len - older; k++)
+    arm_trajectory_write_row(f, s->m, s->ring + (size_t)k * s->row_len);
   pthread_mutex_unlock(&s->lock);
   fclose(f);
   return buf;
@@ -500,7 +479,7 @@ int session_stream_attach(Session *s, int delta) {
   pthread_mutex_lock(&s->table->lock);
   int ok = !(delta > 0 && s->streams >= SESSION_MAX_STREAMS);
   if (ok) s->streams += delta;
-  s->last_access = now_s();  /* idle from when the last stream ends */
+  s->last_access = arm_now_s();  /* idle from when the last stream ends */
   pthread_mutex_unlock(&s->table->lock);
   return ok ? 0 : -1;
 }

@@ -10,7 +10,7 @@ layers=(
   "util presets"
   "params linalg numeric"
   "params_io model"
-  "sundials schedule"
+  "sundials schedule trajectory"
   "equilibrium"
   "validate"
   "analysis calibrate"

@@ -1,0 +1,26 @@
+/* The trajectory table that `simulate` prints and the server's trajectory.csv serves:
+ * one layout, one writer. Columns: t (s), s1..sN (m), theta1..thetaN (rad),
+ * sdot1..sdotN (m/s), thetadot1..thetadotN (rad/s), s (m), theta_deg, tip_x, tip_z (m),
+ * p1, p2 (kPa absolute). */
+#ifndef ARM_TRAJECTORY_H
+#define ARM_TRAJECTORY_H
+
+#include <stdio.h>
+
+#include "model.h"
+
+#define ARM_TRAJECTORY_MAX_COLS (4 * ARM_MAX_MODULES + 7)
+
+/* the number of columns for m */
+int arm_trajectory_ncols(const ArmModel *m);
+/* the column names: names[i] (24 characters each) and ptrs[i] pointing at them; the count */
+int arm_trajectory_columns(const ArmModel *m, char names[][24], const char **ptrs);
+/* one row (arm_trajectory_ncols values) of the state at t under pressures (kPa) */
+void arm_trajectory_row(const ArmModel *m, double t, const double *q, const double *qd,
+                        double p1_kpa, double p2_kpa, double *row);
+/* the header line, then nrows rows of ncols values, as CSV (10 significant digits) */
+void arm_trajectory_write_csv(FILE *f, const ArmModel *m, const double *rows, long nrows);
+/* one row of the table, as a CSV line */
+void arm_trajectory_write_row(FILE *f, const ArmModel *m, const double *row);
+
+#endif
