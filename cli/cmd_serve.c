@@ -33,20 +33,20 @@ int cmd_serve(const CliCommand *cmd, int argc, char **argv) {
   if (r) return r > 0 ? EXIT_OK : EXIT_USAGE;
   ArmModel *m = cli_model(cmd, &a);
   if (!m) return EXIT_USAGE;
-  ArmServerConfig cfg;
-  memset(&cfg, 0, sizeof cfg);
+  ArmServerDef cfg;
+  arm_server_default_def(&cfg);
   cfg.defaults = m->par;
   arm_model_free(m);
   double port, sessions, conns, idle, rate, threads, ctimeout;
-  if (cli_number(cmd, &a, "port", 8080, 0, 65535, "", &port) ||
-      cli_number(cmd, &a, "max-sessions", 64, 1, 4096, "sessions", &sessions) ||
-      cli_number(cmd, &a, "max-connections", 1000, 16, 60000, "connections", &conns) ||
-      cli_number(cmd, &a, "idle-timeout", 600, 1, 1e6, "s", &idle) ||
-      cli_number(cmd, &a, "connection-timeout", 30, 1, 3600, "s", &ctimeout) ||
-      cli_number(cmd, &a, "rate", 30, 1, 120, "Hz", &rate) ||
-      cli_number(cmd, &a, "render-threads", 2, 1, 16, "threads", &threads))
+  if (cli_number(cmd, &a, "port", cfg.port, 0, 65535, "", &port) ||
+      cli_number(cmd, &a, "max-sessions", cfg.max_sessions, 1, 4096, "sessions", &sessions) ||
+      cli_number(cmd, &a, "max-connections", cfg.max_connections, 16, 60000, "connections", &conns) ||
+      cli_number(cmd, &a, "idle-timeout", cfg.idle_timeout_s, 1, 1e6, "s", &idle) ||
+      cli_number(cmd, &a, "connection-timeout", cfg.connection_timeout_s, 1, 3600, "s", &ctimeout) ||
+      cli_number(cmd, &a, "rate", cfg.rate_hz, 1, 120, "Hz", &rate) ||
+      cli_number(cmd, &a, "render-threads", cfg.render_threads, 1, 16, "threads", &threads))
     return EXIT_USAGE;
-  cfg.host = cli_has(&a, "host") ? cli_get(&a, "host") : "127.0.0.1";
+  if (cli_has(&a, "host")) cfg.host = cli_get(&a, "host");
   cfg.port = (int)port;
   cfg.max_sessions = (int)sessions;
   cfg.max_connections = (int)conns;

@@ -11,13 +11,13 @@
 #include "documents.h"
 #include "model/params_io.h"
 
-void api_error(ApiResponse *res, int status, const char *field, const char *fmt, ...) {
+void arm_api_error(ArmApiResponse *res, int status, const char *field, const char *fmt, ...) {
   char msg[512];
   va_list ap;
   va_start(ap, fmt);
   vsnprintf(msg, sizeof msg, fmt, ap);
   va_end(ap);
-  res->action = API_RESPOND;
+  res->action = ARM_API_RESPOND;
   res->status = status;
   res->content_type = "application/json";
   res->body = arm_json_error(status, msg, field);
@@ -26,18 +26,18 @@ void api_error(ApiResponse *res, int status, const char *field, const char *fmt,
   res->no_store = 1;
 }
 
-static void json_body(ApiResponse *res, int status, char *doc) {
-  res->action = API_RESPOND;
+static void json_body(ArmApiResponse *res, int status, char *doc) {
+  res->action = ARM_API_RESPOND;
   res->status = status;
   res->content_type = "application/json";
   res->body = doc;
   res->len = doc ? strlen(doc) : 0;
   res->no_store = 1;
-  if (!doc) api_error(res, 500, NULL, "out of memory");
+  if (!doc) arm_api_error(res, 500, NULL, "out of memory");
 }
 
-static void static_json(ApiResponse *res, const char *doc) {
-  res->action = API_RESPOND;
+static void static_json(ArmApiResponse *res, const char *doc) {
+  res->action = ARM_API_RESPOND;
   res->status = 200;
   res->content_type = "application/json";
   res->body = (char *)doc;
@@ -47,7 +47,7 @@ static void static_json(ApiResponse *res, const char *doc) {
 
 /* --- static files: only these, from the web directory --- */
 
-static StaticFile files[] = {
+static ArmStaticFile files[] = {
     {"/", "index.html", "text/html; charset=utf-8", NULL, 0},
     {"/index.html", "index.html", "text/html; charset=utf-8", NULL, 0},
     {"/app.js", "app.js", "text/javascript; charset=utf-8", NULL, 0},
@@ -56,7 +56,7 @@ static StaticFile files[] = {
     {"/vendor/uPlot.min.css", "node_modules/uplot/dist/uPlot.min.css", "text/css; charset=utf-8", NULL, 0},
 };
 
-int api_load_static(ApiServer *srv, const char *dir, char *missing, int missing_sz) {
+int arm_api_load_static(ArmApiServer *srv, const char *dir, char *missing, int missing_sz) {
   srv->files = files;
   srv->nfiles = (int)(sizeof files / sizeof files[0]);
   int bad = 0;
@@ -68,7 +68,7 @@ int api_load_static(ApiServer *srv, const char *dir, char *missing, int missing_
     char path[4096];
     snprintf(path, sizeof path, "%s/%s", dir, files[i].file);
     size_t len = 0;
-    uint8_t *data = arm_read_file(path, API_STATIC_MAX, &len);
+    uint8_t *data = arm_read_file(path, ARM_API_STATIC_MAX, &len);
     if (!data) {
       if (dup) continue;
       size_t used = strlen(missing);
@@ -82,7 +82,7 @@ int api_load_static(ApiServer *srv, const char *dir, char *missing, int missing_
   return bad;
 }
 
-void api_free_static(ApiServer *srv) {
+void arm_api_free_static(ArmApiServer *srv) {
   for (int i = 0; i < srv->nfiles; i++) {
     free(srv->files[i].data);
     srv->files[i].data = NULL;
@@ -98,15 +98,15 @@ static int is_id(const char *s, size_t n) {
   return 1;
 }
 
-static int method_is(const ApiRequest *r, const char *m) { return !strcmp(r->method, m); }
+static int method_is(const ArmApiRequest *r, const char *m) { return !strcmp(r->method, m); }
 
-static void method_not_allowed(ApiResponse *res, const char *allow, const ApiRequest *req) {
-  api_error(res, 405, NULL, "%s is not allowed on %s (allowed: %s)", req->method, req->path, allow);
+static void method_not_allowed(ArmApiResponse *res, const char *allow, const ArmApiRequest *req) {
+  arm_api_error(res, 405, NULL, "%s is not allowed on %s (allowed: %s)", req->method, req->path, allow);
   res->allow = allow;
 }
 
 /* width or height of frame.png: absent (the default) or a whole number in range */
-static int frame_dim(const ApiRequest *req, const char *key, int def, int *out, ApiResponse *res) {
+static int frame_dim(const ArmApiRequest *req, const char *key, int def, int *out, ArmApiResponse *res) {
   const char *v = req->query ? req->query(req->query_ctx, key) : NULL;
   if (!v) {
     *out = def;
@@ -114,25 +114,25 @@ static int frame_dim(const ApiRequest *req, const char *key, int def, int *out, 
   }
   double d;
   if (arm_parse_double(v, &d) || d != floor(d)) {
-    api_error(res, 400, key, "%s: '%.40s' is not a whole number of pixels", key, v);
+    arm_api_error(res, 400, key, "%s: '%.40s' is not a whole number of pixels", key, v);
     return -1;
   }
-  if (d < 16 || d > API_FRAME_MAX) {
-    api_error(res, 422, key, "%s: %g px is outside [16, %d]", key, d, API_FRAME_MAX);
+  if (d < 16 || d > ARM_API_FRAME_MAX) {
+    arm_api_error(res, 422, key, "%s: %g px is outside [16, %d]", key, d, ARM_API_FRAME_MAX);
     return -1;
   }
   *out = (int)d;
   return 0;
 }
 
-static void state_of(ApiResponse *res, Session *s, int status) {
+static void state_of(ArmApiResponse *res, ArmSession *s, int status) {
   size_t len;
-  char *doc = session_state(s, &len);
+  char *doc = arm_session_state(s, &len);
   json_body(res, status, doc);
 }
 
 /* /api/sessions/{id}[/{what}] */
-static void session_route(ApiServer *srv, const ApiRequest *req, ApiResponse *res,
+static void arm_session_route(ArmApiServer *srv, const ArmApiRequest *req, ArmApiResponse *res,
                           const char *rest) {
   const char *slash = strchr(rest, '/');
   size_t idlen = slash ? (size_t)(slash - rest) : strlen(rest);
@@ -143,7 +143,7 @@ static void session_route(ApiServer *srv, const ApiRequest *req, ApiResponse *re
   for (int i = 0; i < (int)(sizeof subs / sizeof subs[0]); i++)
     if (!strcmp(what, subs[i])) sub = i;
   if (sub < 0 || (slash && !*what)) {
-    api_error(res, 404, NULL, "no route %s", req->path);
+    arm_api_error(res, 404, NULL, "no route %s", req->path);
     return;
   }
   /* the method first: 405 tells what the path takes whether or not the session exists */
@@ -157,26 +157,26 @@ static void session_route(ApiServer *srv, const ApiRequest *req, ApiResponse *re
   }
   char id[17];
   if (!is_id(rest, idlen)) {
-    api_error(res, 404, NULL, "no session '%.*s'", (int)(idlen < 40 ? idlen : 40), rest);
+    arm_api_error(res, 404, NULL, "no session '%.*s'", (int)(idlen < 40 ? idlen : 40), rest);
     return;
   }
   memcpy(id, rest, 16);
   id[16] = '\0';
   if (sub == 0 && method_is(req, "DELETE")) {
-    if (st_delete(srv->sessions, id)) {
-      api_error(res, 404, NULL, "no session '%s'", id);
+    if (arm_sessions_delete(srv->sessions, id)) {
+      arm_api_error(res, 404, NULL, "no session '%s'", id);
       return;
     }
-    res->action = API_RESPOND;
+    res->action = ARM_API_RESPOND;
     res->status = 204;
     res->body = NULL;
     res->len = 0;
     res->no_store = 1;
     return;
   }
-  Session *s = st_get(srv->sessions, id);
+  ArmSession *s = arm_sessions_get(srv->sessions, id);
   if (!s) {
-    api_error(res, 404, NULL, "no session '%s' (expired or deleted)", id);
+    arm_api_error(res, 404, NULL, "no session '%s' (expired or deleted)", id);
     return;
   }
   ArmError err = {0};
@@ -187,33 +187,33 @@ static void session_route(ApiServer *srv, const ApiRequest *req, ApiResponse *re
   case 1: {
     double p1, p2;
     if (req->body_len == 0) {
-      api_error(res, 400, "body", "body: expects {\"p1\": kPa, \"p2\": kPa}");
+      arm_api_error(res, 400, "body", "body: expects {\"p1\": kPa, \"p2\": kPa}");
     } else if (arm_json_parse_pressures(req->body, &p1, &p2, &err)) {
-      api_error(res, 400, err.field, "%s", err.message);
-    } else if (session_set_pressures(s, p1, p2, &err)) {
-      api_error(res, 422, err.field, "%s", err.message);
+      arm_api_error(res, 400, err.field, "%s", err.message);
+    } else if (arm_session_set_pressures(s, p1, p2, &err)) {
+      arm_api_error(res, 422, err.field, "%s", err.message);
     } else {
       state_of(res, s, 200);
     }
     break;
   }
   case 2:
-    session_reset(s);
+    arm_session_reset(s);
     state_of(res, s, 200);
     break;
   case 3:
-    if (session_equilibrium(s, &err)) api_error(res, 422, NULL, "no steady state: %s", err.message);
+    if (arm_session_equilibrium(s, &err)) arm_api_error(res, 422, NULL, "no steady state: %s", err.message);
     else state_of(res, s, 200);
     break;
   case 4:
-    res->action = API_EVENTS;
+    res->action = ARM_API_EVENTS;
     res->status = 200;
     res->session = s;
     return;  /* the caller keeps the reference */
   case 5: {
     int w, h;
     if (frame_dim(req, "width", 640, &w, res) || frame_dim(req, "height", 480, &h, res)) break;
-    res->action = API_FRAME;
+    res->action = ARM_API_FRAME;
     res->status = 200;
     res->session = s;
     res->width = w;
@@ -222,8 +222,8 @@ static void session_route(ApiServer *srv, const ApiRequest *req, ApiResponse *re
   }
   case 6: {
     size_t len;
-    char *csv = session_trajectory_csv(s, &len);
-    res->action = API_RESPOND;
+    char *csv = arm_session_trajectory_csv(s, &len);
+    res->action = ARM_API_RESPOND;
     res->status = csv ? 200 : 500;
     res->content_type = "text/csv; charset=utf-8";
     res->body = csv;
@@ -232,17 +232,17 @@ static void session_route(ApiServer *srv, const ApiRequest *req, ApiResponse *re
     break;
   }
   }
-  st_put(srv->sessions, s);
+  arm_sessions_put(srv->sessions, s);
 }
 
-void api_handle(ApiServer *srv, const ApiRequest *req, ApiResponse *res) {
+void arm_api_handle(ArmApiServer *srv, const ArmApiRequest *req, ArmApiResponse *res) {
   memset(res, 0, sizeof *res);
   if (req->body_too_large) {
-    api_error(res, 413, "body", "body: larger than %d bytes", API_MAX_BODY);
+    arm_api_error(res, 413, "body", "body: larger than %d bytes", ARM_API_MAX_BODY);
     return;
   }
   if (req->body_len && strlen(req->body) != req->body_len) {
-    api_error(res, 400, "body", "body: contains a NUL byte");
+    arm_api_error(res, 400, "body", "body: contains a NUL byte");
     return;
   }
   const char *path = req->path;
@@ -251,9 +251,9 @@ void api_handle(ApiServer *srv, const ApiRequest *req, ApiResponse *res) {
     const char *r = path + 5;
     if (!strcmp(r, "health")) {
       if (!get) { method_not_allowed(res, "GET", req); return; }
-      json_body(res, 200, arm_json_health(st_count(srv->sessions), st_max(srv->sessions),
+      json_body(res, 200, arm_json_health(arm_sessions_count(srv->sessions), arm_sessions_max(srv->sessions),
                                           arm_now_s() - srv->started,
-                                          srv->renders ? render_pool_renderer(srv->renders) : ""));
+                                          srv->renders ? arm_render_pool_renderer(srv->renders) : ""));
       return;
     }
     if (!strcmp(r, "params")) {
@@ -263,7 +263,7 @@ void api_handle(ApiServer *srv, const ApiRequest *req, ApiResponse *res) {
     }
     if (!strcmp(r, "validation")) {
       if (!get) { method_not_allowed(res, "GET", req); return; }
-      if (!srv->validation_json) { api_error(res, 500, NULL, "validation is not available"); return; }
+      if (!srv->validation_json) { arm_api_error(res, 500, NULL, "validation is not available"); return; }
       static_json(res, srv->validation_json);
       return;
     }
@@ -272,25 +272,25 @@ void api_handle(ApiServer *srv, const ApiRequest *req, ApiResponse *res) {
       ArmParams p;
       ArmError err = {0};
       if (arm_json_parse_session(req->body_len ? req->body : NULL, &srv->defaults, &p, &err)) {
-        api_error(res, 400, err.field, "%s", err.message);
+        arm_api_error(res, 400, err.field, "%s", err.message);
         return;
       }
       int status;
-      Session *s = st_create_session(srv->sessions, &p, &status, &err);
-      if (!s) { api_error(res, status, status == 503 ? NULL : "params", "%s", err.message); return; }
+      ArmSession *s = arm_sessions_add(srv->sessions, &p, &status, &err);
+      if (!s) { arm_api_error(res, status, status == 503 ? NULL : "params", "%s", err.message); return; }
       state_of(res, s, 201);
-      st_put(srv->sessions, s);
+      arm_sessions_put(srv->sessions, s);
       return;
     }
-    if (!strncmp(r, "sessions/", 9)) { session_route(srv, req, res, r + 9); return; }
-    api_error(res, 404, NULL, "no route %s", path);
+    if (!strncmp(r, "sessions/", 9)) { arm_session_route(srv, req, res, r + 9); return; }
+    arm_api_error(res, 404, NULL, "no route %s", path);
     return;
   }
   for (int i = 0; i < srv->nfiles; i++)
     if (!strcmp(path, srv->files[i].url)) {
       if (!get) { method_not_allowed(res, "GET", req); return; }
-      if (!srv->files[i].data) { api_error(res, 404, NULL, "%s is not installed (make deps)", path); return; }
-      res->action = API_RESPOND;
+      if (!srv->files[i].data) { arm_api_error(res, 404, NULL, "%s is not installed (make deps)", path); return; }
+      res->action = ARM_API_RESPOND;
       res->status = 200;
       res->content_type = srv->files[i].type;
       res->body = srv->files[i].data;
@@ -298,5 +298,5 @@ void api_handle(ApiServer *srv, const ApiRequest *req, ApiResponse *res) {
       res->body_static = 1;
       return;
     }
-  api_error(res, 404, NULL, "no such file or route");
+  arm_api_error(res, 404, NULL, "no such file or route");
 }

@@ -10,28 +10,28 @@
 #include "render_pool.h"
 #include "sessions.h"
 
-#define API_MAX_BODY 4096          /* bytes; larger bodies get 413 */
-#define API_FRAME_MAX 1600         /* px, width and height of frame.png */
-#define API_STATIC_MAX (8L << 20)  /* bytes, the largest static file served */
+#define ARM_API_MAX_BODY 4096          /* bytes; larger bodies get 413 */
+#define ARM_API_FRAME_MAX 1600         /* px, width and height of frame.png */
+#define ARM_API_STATIC_MAX (8L << 20)  /* bytes, the largest static file served */
 
-typedef struct StaticFile {
+typedef struct ArmStaticFile {
   const char *url, *file, *type;   /* url path, path under the web dir, content type */
   char *data;
   size_t len;
-} StaticFile;
+} ArmStaticFile;
 
-typedef struct ApiServer {
-  SessionTable *sessions;
-  RenderPool *renders;
+typedef struct ArmApiServer {
+  ArmSessionTable *sessions;
+  ArmRenderPool *renders;
   ArmParams defaults;              /* resolved: what sessions start from */
   char *params_json;               /* GET /api/params */
   char *validation_json;           /* GET /api/validation, computed at start */
-  StaticFile *files;
+  ArmStaticFile *files;
   int nfiles;
   double started;                  /* s, monotonic */
-} ApiServer;
+} ArmApiServer;
 
-typedef struct ApiRequest {
+typedef struct ArmApiRequest {
   const char *method;
   const char *path;                /* decoded, without the query string */
   const char *(*query)(void *ctx, const char *key);  /* a query argument, or NULL */
@@ -39,12 +39,12 @@ typedef struct ApiRequest {
   const char *body;                /* NUL-terminated copy */
   size_t body_len;
   int body_too_large;
-} ApiRequest;
+} ArmApiRequest;
 
-typedef enum { API_RESPOND, API_FRAME, API_EVENTS } ApiAction;
+typedef enum { ARM_API_RESPOND, ARM_API_FRAME, ARM_API_EVENTS } ArmApiAction;
 
-typedef struct ApiResponse {
-  ApiAction action;
+typedef struct ArmApiResponse {
+  ArmApiAction action;
   int status;
   const char *content_type;
   char *body;                      /* malloc'd unless body_static */
@@ -52,18 +52,18 @@ typedef struct ApiResponse {
   int body_static;
   const char *allow;               /* for 405 */
   int no_store;                    /* Cache-Control: no-store */
-  /* API_FRAME and API_EVENTS: the session, referenced for the caller */
-  Session *session;
+  /* ARM_API_FRAME and ARM_API_EVENTS: the session, referenced for the caller */
+  ArmSession *session;
   int width, height;
-} ApiResponse;
+} ArmApiResponse;
 
-void api_handle(ApiServer *srv, const ApiRequest *req, ApiResponse *res);
+void arm_api_handle(ArmApiServer *srv, const ArmApiRequest *req, ArmApiResponse *res);
 /* Fill res with {"error": ...}. */
-void api_error(ApiResponse *res, int status, const char *field, const char *fmt, ...)
+void arm_api_error(ArmApiResponse *res, int status, const char *field, const char *fmt, ...)
     __attribute__((format(printf, 4, 5)));
 
 /* Load the listed static files from dir (missing ones are reported, not fatal). */
-int api_load_static(ApiServer *srv, const char *dir, char *missing, int missing_sz);
-void api_free_static(ApiServer *srv);
+int arm_api_load_static(ArmApiServer *srv, const char *dir, char *missing, int missing_sz);
+void arm_api_free_static(ArmApiServer *srv);
 
 #endif

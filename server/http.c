@@ -17,34 +17,34 @@
 #include "server.h"
 
 struct ArmServer {
-  ArmServerConfig cfg;
+  ArmServerDef cfg;
   struct MHD_Daemon *mhd;
-  ApiServer api;
+  ArmApiServer api;
   int port;
 };
 
 /* per request */
-typedef struct Conn {
+typedef struct ArmConn {
   ArmServer *srv;
   struct MHD_Connection *mhd;
   double t0;
   char method[16];
   char path[160];
   int status;
-  char body[API_MAX_BODY + 1];
+  char body[ARM_API_MAX_BODY + 1];
   size_t body_len;
   int too_large;
   /* frame.png */
-  FrameJob *job;
+  ArmFrameJob *job;
   /* event stream */
-  Session *session;
+  ArmSession *session;
   int streaming;
-  Waiter waiter;
+  ArmWaiter waiter;
   long seq;
   char *out;
   size_t out_len, out_off, out_cap;
   double last_send;
-} Conn;
+} ArmConn;
 
 static void wake(void *conn) { MHD_resume_connection(conn); }
 static void suspend(void *conn) { MHD_suspend_connection(conn); }
@@ -53,7 +53,7 @@ static const char *query(void *ctx, const char *key) {
   return MHD_lookup_connection_value(ctx, MHD_GET_ARGUMENT_KIND, key);
 }
 
-static enum MHD_Result send_buffer(Conn *c, int status, const char *type, const void *data,
+static enum MHD_Result send_buffer(ArmConn *c, int status, const char *type, const void *data,
                                    size_t len, enum MHD_ResponseMemoryMode mode, int no_store,
                                    const char *allow) {
   struct MHD_Response *r = MHD_create_response_from_buffer(len, (void *)data, mode);
@@ -68,7 +68,7 @@ static enum MHD_Result send_buffer(Conn *c, int status, const char *type, const 
   return ok;
 }
 
-static enum MHD_Result send_error(Conn *c, int status, const char *field, const char *msg) {
+static enum MHD_Result send_error(ArmConn *c, int status, const char *field, const char *msg) {
   char *doc = arm_json_error(status, msg, field);
   if (!doc) return MHD_NO;
   return send_buffer(c, status, "application/json", doc, strlen(doc), MHD_RESPMEM_MUST_FREE, 1, NULL);
@@ -76,7 +76,7 @@ static enum MHD_Result send_error(Conn *c, int status, const char *field, const 
 
 /* --- event stream --- */
 
-static int out_reserve(Conn *c, size_t n) {
+static int out_reserve(ArmConn *c, size_t n) {
   if (n <= c->out_cap) return 0;
   size_t cap = c->out_cap ? c->out_cap : 8192;
   while (cap < n) cap *= 2;
@@ -89,7 +89,7 @@ static int out_reserve(Conn *c, size_t n) {
 
 static ssize_t events_reader(void *cls, uint64_t pos, char *buf, size_t max) {
   (void)pos;
-  Conn *c = cls;
+  ArmConn *c = cls;
   if (c->out_off == c->out_len) {
     char *json;
     size_t len;
@@ -97,7 +97,7 @@ static ssize_t events_reader(void *cls, uint64_t pos, char *buf, size_t max) {
     /* no new state: wait suspended for the next tick, or after 15 s of quiet (a session
      * in its error state publishes nothing) send a heartbeat */
     const int beat_due = arm_now_s() - c->last_send >= 15;
-    int got = session_next_event(c->session, &c->seq, &json, &len, &c->waiter,
+    int got = arm_session_next_event(c->session, &c->seq, &json, &len, &c->waiter,
                                  beat_due ? NULL : suspend);
     if (got < 0) return MHD_CONTENT_READER_END_OF_STREAM;
     if (got == 0) {
@@ -126,11 +126,11 @@ static ssize_t events_reader(void *cls, uint64_t pos, char *buf, size_t max) {
   return (ssize_t)n;
 }
 
-static enum MHD_Result start_events(Conn *c, Session *s) {
-  if (session_stream_attach(s, +1)) {
-    st_put(c->srv->api.sessions, s);
+static enum MHD_Result start_events(ArmConn *c, ArmSession *s) {
+  if (arm_session_stream_attach(s, +1)) {
+    arm_sessions_put(c->srv->api.sessions, s);
     char msg[96];
-    snprintf(msg, sizeof msg, "the session already has %d event streams", SESSION_MAX_STREAMS);
+    snprintf(msg, sizeof msg, "the session already has %d event streams", ARM_SESSION_MAX_STREAMS);
     return send_error(c, 503, NULL, msg);
   }
   c->session = s;  /* the reference from api_handle, dropped when the request ends */
@@ -152,32 +152,32 @@ static enum MHD_Result start_events(Conn *c, Session *s) {
 
 /* --- frames --- */
 
-static enum MHD_Result start_frame(Conn *c, Session *s, int w, int h) {
-  FrameJob *job = calloc(1, sizeof *job);
+static enum MHD_Result start_frame(ArmConn *c, ArmSession *s, int w, int h) {
+  ArmFrameJob *job = calloc(1, sizeof *job);
   if (!job) {
-    st_put(c->srv->api.sessions, s);
+    arm_sessions_put(c->srv->api.sessions, s);
     return send_error(c, 503, NULL, "out of memory");
   }
-  session_snapshot(s, &job->m, job->q, &job->p1, &job->p2, &job->t);
-  st_put(c->srv->api.sessions, s);
+  arm_session_snapshot(s, &job->m, job->q, &job->p1, &job->p2, &job->t);
+  arm_sessions_put(c->srv->api.sessions, s);
   job->width = w;
   job->height = h;
   job->conn = c->mhd;
   c->job = job;
   /* suspend first: a worker may finish (and resume) before this callback returns */
   MHD_suspend_connection(c->mhd);
-  if (render_pool_submit(c->srv->api.renders, job) != 0) {
+  if (arm_render_pool_submit(c->srv->api.renders, job) != 0) {
     job->failed = 503;
     arm_fail(&job->error, "", "the render queue is full; retry shortly");
-    job->done = 1;
+    atomic_store_explicit(&job->done, 1, memory_order_release);
     MHD_resume_connection(c->mhd);
   }
   return MHD_YES;
 }
 
-static enum MHD_Result finish_frame(Conn *c) {
-  FrameJob *job = c->job;
-  if (!__atomic_load_n(&job->done, __ATOMIC_ACQUIRE)) {  /* a spurious resume */
+static enum MHD_Result finish_frame(ArmConn *c) {
+  ArmFrameJob *job = c->job;
+  if (!atomic_load_explicit(&job->done, memory_order_acquire)) {  /* a spurious resume */
     MHD_suspend_connection(c->mhd);
     return MHD_YES;
   }
@@ -192,7 +192,7 @@ static enum MHD_Result on_request(void *cls, struct MHD_Connection *mc, const ch
                                   const char *upload, size_t *upload_size, void **con_cls) {
   (void)version;
   ArmServer *srv = cls;
-  Conn *c = *con_cls;
+  ArmConn *c = *con_cls;
   if (!c) {
     c = calloc(1, sizeof *c);
     if (!c) return MHD_NO;
@@ -203,16 +203,16 @@ static enum MHD_Result on_request(void *cls, struct MHD_Connection *mc, const ch
     snprintf(c->path, sizeof c->path, "%s", url);
     *con_cls = c;
     const char *cl = MHD_lookup_connection_value(mc, MHD_HEADER_KIND, MHD_HTTP_HEADER_CONTENT_LENGTH);
-    if (cl && strtoull(cl, NULL, 10) > API_MAX_BODY) {
+    if (cl && strtoull(cl, NULL, 10) > ARM_API_MAX_BODY) {
       /* refuse before reading it; MHD closes the connection after this answer */
       char msg[64];
-      snprintf(msg, sizeof msg, "body: larger than %d bytes", API_MAX_BODY);
+      snprintf(msg, sizeof msg, "body: larger than %d bytes", ARM_API_MAX_BODY);
       return send_error(c, 413, "body", msg);
     }
     return MHD_YES;
   }
   if (*upload_size) {
-    if (c->body_len + *upload_size > API_MAX_BODY) c->too_large = 1;
+    if (c->body_len + *upload_size > ARM_API_MAX_BODY) c->too_large = 1;
     else {
       memcpy(c->body + c->body_len, upload, *upload_size);
       c->body_len += *upload_size;
@@ -222,15 +222,15 @@ static enum MHD_Result on_request(void *cls, struct MHD_Connection *mc, const ch
   }
   if (c->job) return finish_frame(c);
   c->body[c->body_len] = '\0';
-  ApiRequest req = {method, url, query, mc, c->body, c->body_len, c->too_large};
-  ApiResponse res;
-  api_handle(&srv->api, &req, &res);
+  ArmApiRequest req = {method, url, query, mc, c->body, c->body_len, c->too_large};
+  ArmApiResponse res;
+  arm_api_handle(&srv->api, &req, &res);
   switch (res.action) {
-  case API_EVENTS:
+  case ARM_API_EVENTS:
     return start_events(c, res.session);
-  case API_FRAME:
+  case ARM_API_FRAME:
     return start_frame(c, res.session, res.width, res.height);
-  case API_RESPOND:
+  case ARM_API_RESPOND:
     break;
   }
   return send_buffer(c, res.status, res.content_type, res.body ? res.body : "", res.len,
@@ -243,15 +243,15 @@ static void on_completed(void *cls, struct MHD_Connection *mc, void **con_cls,
   (void)mc;
   (void)why;
   ArmServer *srv = cls;
-  Conn *c = *con_cls;
+  ArmConn *c = *con_cls;
   if (!c) return;
   if (!srv->cfg.quiet)
     fprintf(stderr, "%s %s %d %.1f ms\n", c->method, c->path, c->status ? c->status : 499,
             1e3 * (arm_now_s() - c->t0));
   if (c->session) {
-    session_unwait(c->session, &c->waiter);
-    if (c->streaming) session_stream_attach(c->session, -1);
-    st_put(srv->api.sessions, c->session);
+    arm_session_unwait(c->session, &c->waiter);
+    if (c->streaming) arm_session_stream_attach(c->session, -1);
+    arm_sessions_put(srv->api.sessions, c->session);
   }
   if (c->job) {
     arm_png_buffer_free(&c->job->png);
@@ -271,11 +271,26 @@ static void mhd_log(void *cls, const char *fmt, va_list ap) {
 
 /* --- start and stop --- */
 
-ArmServer *arm_server_start(const ArmServerConfig *cfg, ArmError *err) {
+int arm_server_default_def(ArmServerDef *def) {
+  memset(def, 0, sizeof *def);
+  def->host = "127.0.0.1";
+  def->port = 8080;
+  def->max_sessions = 64;
+  def->max_connections = 1000;
+  def->idle_timeout_s = 600;
+  def->connection_timeout_s = 30;
+  def->rate_hz = 30;
+  def->render_threads = 2;
+  def->web_dir = "web";
+  ArmError err;
+  return arm_params_preset(&def->defaults, "consistent", &err) || arm_params_resolve(&def->defaults, &err);
+}
+
+ArmServer *arm_server_start(const ArmServerDef *cfg, ArmError *err) {
   ArmServer *s = calloc(1, sizeof *s);
   if (!s) return NULL;
   s->cfg = *cfg;
-  ApiServer *a = &s->api;
+  ArmApiServer *a = &s->api;
   a->defaults = cfg->defaults;
   a->started = arm_now_s();
   a->params_json = arm_params_to_json(&cfg->defaults);
@@ -289,12 +304,16 @@ ArmServer *arm_server_start(const ArmServerConfig *cfg, ArmError *err) {
     arm_dataset_free(&ds);
   }
   char missing[1024];
-  if (api_load_static(a, cfg->web_dir, missing, sizeof missing))
+  if (arm_api_load_static(a, cfg->web_dir, missing, sizeof missing))
     fprintf(stderr, "armsim serve: warning: missing %s (run `make deps`); the API still works\n", missing);
-  SessionConfig sc = {cfg->max_sessions, cfg->idle_timeout_s, cfg->rate_hz, 30.0, wake};
-  a->sessions = st_create(&sc);
-  a->renders = render_pool_create(cfg->render_threads, 64, wake, err);
-  if (!a->sessions || !a->renders || st_start(a->sessions)) {
+  const ArmSessionConfig sc = {.max_sessions = cfg->max_sessions,
+                               .idle_timeout_s = cfg->idle_timeout_s,
+                               .rate_hz = cfg->rate_hz,
+                               .history_s = 30.0,
+                               .wake = wake};
+  a->sessions = arm_sessions_create(&sc);
+  a->renders = arm_render_pool_create(cfg->render_threads, 64, wake, err);
+  if (!a->sessions || !a->renders || arm_sessions_start(a->sessions)) {
     if (a->renders) arm_fail(err, "", "cannot start the simulation thread");
     arm_server_stop(s);
     return NULL;
@@ -335,15 +354,15 @@ int arm_server_port(const ArmServer *s) { return s->port; }
 
 void arm_server_stop(ArmServer *s) {
   if (!s) return;
-  ApiServer *a = &s->api;
+  ArmApiServer *a = &s->api;
   /* streams end first (each resumed to read its end), then frames drain, then the
    * daemon closes what is left */
-  if (a->sessions) st_stop(a->sessions);
-  render_pool_free(a->renders);
+  if (a->sessions) arm_sessions_stop(a->sessions);
+  arm_render_pool_free(a->renders);
   a->renders = NULL;
   if (s->mhd) MHD_stop_daemon(s->mhd);
-  st_free(a->sessions);
-  api_free_static(a);
+  arm_sessions_free(a->sessions);
+  arm_api_free_static(a);
   free(a->params_json);
   free(a->validation_json);
   free(s);

@@ -8,10 +8,10 @@
 
 #include "render/render.h"
 
-struct RenderPool {
+struct ArmRenderPool {
   pthread_mutex_t lock;
   pthread_cond_t cond;
-  FrameJob *head, *tail;
+  ArmFrameJob *head, *tail;
   int queued, queue_max, stop, nthreads;
   pthread_t threads[16];
   void (*wake)(void *conn);
@@ -19,7 +19,7 @@ struct RenderPool {
 };
 
 static void *worker(void *arg) {
-  RenderPool *p = arg;
+  ArmRenderPool *p = arg;
   ArmError err = {0};
   ArmRenderer *r = arm_renderer_create(ARM_MAX_MODULES, &err);
   if (r) {
@@ -34,7 +34,7 @@ static void *worker(void *arg) {
       pthread_mutex_unlock(&p->lock);
       break;
     }
-    FrameJob *job = p->head;
+    ArmFrameJob *job = p->head;
     p->head = job->next;
     if (!p->head) p->tail = NULL;
     p->queued--;
@@ -52,19 +52,19 @@ static void *worker(void *arg) {
                     arm_png_encode(r->rgba, job->width, job->height, ARM_PNG_FAST, &job->png,
                                    &job->error) != 0;
     }
-    __atomic_store_n(&job->done, 1, __ATOMIC_RELEASE);
+    atomic_store_explicit(&job->done, 1, memory_order_release);
     p->wake(job->conn);
   }
   arm_renderer_free(r);
   return NULL;
 }
 
-RenderPool *render_pool_create(int threads, int queue_max, void (*wake)(void *conn), ArmError *err) {
+ArmRenderPool *arm_render_pool_create(int threads, int queue_max, void (*wake)(void *conn), ArmError *err) {
   if (threads < 1 || threads > 16) {
     arm_fail(err, "", "render threads: %d is outside 1..16", threads);
     return NULL;
   }
-  RenderPool *p = calloc(1, sizeof *p);
+  ArmRenderPool *p = calloc(1, sizeof *p);
   if (!p) return NULL;
   pthread_mutex_init(&p->lock, NULL);
   pthread_cond_init(&p->cond, NULL);
@@ -82,14 +82,14 @@ RenderPool *render_pool_create(int threads, int queue_max, void (*wake)(void *co
   return p;
 }
 
-int render_pool_submit(RenderPool *p, FrameJob *job) {
+int arm_render_pool_submit(ArmRenderPool *p, ArmFrameJob *job) {
   pthread_mutex_lock(&p->lock);
   if (p->stop || p->queued >= p->queue_max) {
     pthread_mutex_unlock(&p->lock);
     return -1;
   }
   job->next = NULL;
-  job->done = 0;
+  atomic_store_explicit(&job->done, 0, memory_order_relaxed); /* before the job is shared */
   if (p->tail) p->tail->next = job;
   else p->head = job;
   p->tail = job;
@@ -99,7 +99,7 @@ int render_pool_submit(RenderPool *p, FrameJob *job) {
   return 0;
 }
 
-void render_pool_free(RenderPool *p) {
+void arm_render_pool_free(ArmRenderPool *p) {
   if (!p) return;
   pthread_mutex_lock(&p->lock);
   p->stop = 1;
@@ -111,4 +111,4 @@ void render_pool_free(RenderPool *p) {
   free(p);
 }
 
-const char *render_pool_renderer(RenderPool *p) { return p->renderer; }
+const char *arm_render_pool_renderer(ArmRenderPool *p) { return p->renderer; }

@@ -3,13 +3,14 @@
 #ifndef ARM_RENDER_POOL_H
 #define ARM_RENDER_POOL_H
 
+#include <stdatomic.h>
 #include <stddef.h>
 #include <stdint.h>
 
 #include "model/model.h"
 #include "render/png.h"
 
-typedef struct FrameJob {
+typedef struct ArmFrameJob {
   ArmModel m;               /* a copy: the session may go while the frame renders */
   double q[2 * ARM_MAX_MODULES];
   double p1, p2, t;
@@ -18,19 +19,19 @@ typedef struct FrameJob {
   ArmPngBuffer png;
   int failed;
   ArmError error;                /* why it failed */
-  volatile int done;
+  atomic_int done;               /* set by the worker (release), read by the submitter (acquire) */
   void *conn;               /* handed to the wake callback */
-  struct FrameJob *next;
-} FrameJob;
+  struct ArmFrameJob *next;
+} ArmFrameJob;
 
-typedef struct RenderPool RenderPool;
+typedef struct ArmRenderPool ArmRenderPool;
 
 /* threads workers, at most queue_max jobs waiting. wake(conn) runs on a worker thread. */
-RenderPool *render_pool_create(int threads, int queue_max, void (*wake)(void *conn), ArmError *err);
+ArmRenderPool *arm_render_pool_create(int threads, int queue_max, void (*wake)(void *conn), ArmError *err);
 /* 0 queued, -1 when the queue is full (the caller answers 503) */
-int render_pool_submit(RenderPool *p, FrameJob *job);
-void render_pool_free(RenderPool *p);
+int arm_render_pool_submit(ArmRenderPool *p, ArmFrameJob *job);
+void arm_render_pool_free(ArmRenderPool *p);
 /* "Mesa ... llvmpipe", once a worker has made its context ("" before) */
-const char *render_pool_renderer(RenderPool *p);
+const char *arm_render_pool_renderer(ArmRenderPool *p);
 
 #endif

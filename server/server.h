@@ -4,24 +4,29 @@
 
 #include "model/params.h"
 
-typedef struct ArmServerConfig {
+/* What a server is made from, Box2D style: arm_server_default_def, then change what
+ * differs. The CLI's defaults are these. */
+typedef struct ArmServerDef {
   const char *host;          /* numeric IPv4, default 127.0.0.1 */
-  int port;                  /* 0 picks a free one */
-  int max_sessions;
-  int max_connections;
-  double idle_timeout_s;     /* sessions */
-  double connection_timeout_s;
-  double rate_hz;            /* display ticks (events) per second, 1..120 */
-  int render_threads;
+  int port;                  /* default 8080; 0 picks a free one */
+  int max_sessions;          /* default 64 */
+  int max_connections;       /* default 1000 */
+  double idle_timeout_s;     /* sessions, default 600 s */
+  double connection_timeout_s; /* default 30 s */
+  double rate_hz;            /* display ticks (events) per second, 1..120, default 30 */
+  int render_threads;        /* default 2 */
   int quiet;                 /* no access log */
-  const char *web_dir;
-  ArmParams defaults;        /* resolved */
-} ArmServerConfig;
+  const char *web_dir;       /* default "web" */
+  ArmParams defaults;        /* resolved; the consistent preset by default */
+} ArmServerDef;
+
+/* The defaults above (0 on success; -1 if the shipped preset would not load). */
+int arm_server_default_def(ArmServerDef *def);
 
 typedef struct ArmServer ArmServer;
 
 /* Start listening and the simulation and render threads. NULL with err filled. */
-ArmServer *arm_server_start(const ArmServerConfig *cfg, ArmError *err);
+ArmServer *arm_server_start(const ArmServerDef *cfg, ArmError *err);
 int arm_server_port(const ArmServer *s);
 /* End every stream, stop the threads, free every session. */
 void arm_server_stop(ArmServer *s);

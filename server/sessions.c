@@ -1,4 +1,4 @@
-/* Session table and the simulation thread. */
+/* ArmSession table and the simulation thread. */
 #define _GNU_SOURCE
 #include "sessions.h"
 
@@ -18,9 +18,9 @@
 #define ERR(...) arm_fail(err, "", __VA_ARGS__)
 #define DEG (180.0 / M_PI)
 
-struct Session {
+struct ArmSession {
   char id[17];
-  SessionTable *table;
+  ArmSessionTable *table;
   ArmModel *m;
   ArmData *d;
   pthread_mutex_t lock;
@@ -32,7 +32,7 @@ struct Session {
   char *json;                /* the latest state's document, once built */
   int dirty;                 /* the state moved on since json was built */
   size_t json_len;
-  Waiter *waiters;
+  ArmWaiter *waiters;
   double rtf, lag;           /* solver health */
   double last_kick;          /* s, when idle streams were last woken for a heartbeat */
   /* history ring: rows of the simulate CSV */
@@ -40,10 +40,10 @@ struct Session {
   int ring_cap, ring_len, ring_head, row_len;
 };
 
-struct SessionTable {
-  SessionConfig cfg;
+struct ArmSessionTable {
+  ArmSessionConfig cfg;
   pthread_mutex_t lock;
-  Session **slots;
+  ArmSession **slots;
   int count;
   pthread_t thread;
   int running, stop;
@@ -51,8 +51,8 @@ struct SessionTable {
   pthread_cond_t stop_cond;
 };
 
-SessionTable *st_create(const SessionConfig *cfg) {
-  SessionTable *t = calloc(1, sizeof *t);
+ArmSessionTable *arm_sessions_create(const ArmSessionConfig *cfg) {
+  ArmSessionTable *t = calloc(1, sizeof *t);
   if (!t) return NULL;
   t->cfg = *cfg;
   t->slots = calloc((size_t)cfg->max_sessions, sizeof *t->slots);
@@ -71,18 +71,18 @@ SessionTable *st_create(const SessionConfig *cfg) {
   return t;
 }
 
-int st_count(SessionTable *t) {
+int arm_sessions_count(ArmSessionTable *t) {
   pthread_mutex_lock(&t->lock);
   int n = t->count;
   pthread_mutex_unlock(&t->lock);
   return n;
 }
 
-int st_max(SessionTable *t) { return t->cfg.max_sessions; }
+int arm_sessions_max(ArmSessionTable *t) { return t->cfg.max_sessions; }
 
-const char *session_id(const Session *s) { return s->id; }
+const char *arm_session_id(const ArmSession *s) { return s->id; }
 
-static void session_free(Session *s) {
+static void arm_session_free(ArmSession *s) {
   free(s->json);
   free(s->ring);
   arm_data_free(s->d);
@@ -92,8 +92,8 @@ static void session_free(Session *s) {
 }
 
 /* wake the streams waiting on s (lock held) */
-static void wake_all(Session *s) {
-  for (Waiter *w = s->waiters; w; w = w->next) {
+static void wake_all(ArmSession *s) {
+  for (ArmWaiter *w = s->waiters; w; w = w->next) {
     w->waiting = 0;
     s->table->cfg.wake(w->conn);
   }
@@ -103,14 +103,14 @@ static void wake_all(Session *s) {
 /* A new state (lock held): count the tick and wake the streams waiting for it. The
  * document is built by its first reader (ensure_json), on that reader's thread: a
  * session nobody watches costs no JSON, and the server's threads share the work. */
-static void publish(Session *s) {
+static void publish(ArmSession *s) {
   s->seq++;
   s->dirty = 1;
   wake_all(s);
 }
 
 /* the state document of the latest state (lock held); 0, or -1 out of memory */
-static int ensure_json(Session *s) {
+static int ensure_json(ArmSession *s) {
   if (!s->dirty && s->json) return 0;
   ArmStateInfo info = {s->id, s->seq, s->d->failed ? "error" : "ok", s->d->error, s->rtf, s->lag};
   char *doc = arm_json_state(s->m, s->d->q, s->d->t, s->d->p1, s->d->p2, &info);
@@ -122,7 +122,7 @@ static int ensure_json(Session *s) {
   return 0;
 }
 
-static void record(Session *s) {
+static void record(ArmSession *s) {
   if (!s->ring_cap) return;
   double *row = s->ring + (size_t)s->ring_head * s->row_len;
   arm_trajectory_row(s->m, s->d->t, s->d->q, s->d->qd, s->d->p1, s->d->p2, row);
@@ -140,13 +140,13 @@ static void random_id(char *id) {
   for (int i = 0; i < 8; i++) snprintf(id + 2 * i, 3, "%02x", b[i]);
 }
 
-Session *st_create_session(SessionTable *t, const ArmParams *p, int *status, ArmError *err) {
-  Session *s = calloc(1, sizeof *s);
+ArmSession *arm_sessions_add(ArmSessionTable *t, const ArmParams *p, int *status, ArmError *err) {
+  ArmSession *s = calloc(1, sizeof *s);
   if (!s) { *status = 503; ERR("out of memory"); return NULL; }
   pthread_mutex_init(&s->lock, NULL);
   if (!(s->m = arm_model_create(p, err))) {
     *status = 400;
-    session_free(s);
+    arm_session_free(s);
     return NULL;
   }
   s->d = arm_data_create(s->m);
@@ -160,7 +160,7 @@ Session *st_create_session(SessionTable *t, const ArmParams *p, int *status, Arm
   if (!s->d || !s->ring) {
     *status = 503;
     ERR("out of memory");
-    session_free(s);
+    arm_session_free(s);
     return NULL;
   }
   /* touched now (NAN: no row yet), so that a session's memory is all there from its
@@ -184,7 +184,7 @@ Session *st_create_session(SessionTable *t, const ArmParams *p, int *status, Arm
     *status = 503;
     ERR("the server holds its maximum of %d sessions (--max-sessions); delete one or wait for "
         "idle ones to expire", t->cfg.max_sessions);
-    session_free(s);
+    arm_session_free(s);
     return NULL;
   }
   t->slots[slot] = s;
@@ -194,8 +194,8 @@ Session *st_create_session(SessionTable *t, const ArmParams *p, int *status, Arm
   return s;
 }
 
-Session *st_get(SessionTable *t, const char *id) {
-  Session *found = NULL;
+ArmSession *arm_sessions_get(ArmSessionTable *t, const char *id) {
+  ArmSession *found = NULL;
   pthread_mutex_lock(&t->lock);
   for (int i = 0; i < t->cfg.max_sessions; i++)
     if (t->slots[i] && !strcmp(t->slots[i]->id, id)) {
@@ -208,22 +208,22 @@ Session *st_get(SessionTable *t, const char *id) {
   return found;
 }
 
-void st_put(SessionTable *t, Session *s) {
+void arm_sessions_put(ArmSessionTable *t, ArmSession *s) {
   if (!s) return;
   pthread_mutex_lock(&t->lock);
   int last = --s->refs == 0;
   pthread_mutex_unlock(&t->lock);
-  if (last) session_free(s);
+  if (last) arm_session_free(s);
 }
 
 /* out of the table (table lock held): no new lookups, streams end */
-static Session *unlink_slot(SessionTable *t, int i) {
-  Session *s = t->slots[i];
+static ArmSession *unlink_slot(ArmSessionTable *t, int i) {
+  ArmSession *s = t->slots[i];
   t->slots[i] = NULL;
   t->count--;
   pthread_mutex_lock(&s->lock);
   s->dead = 1;
-  for (Waiter *w = s->waiters; w; w = w->next) {
+  for (ArmWaiter *w = s->waiters; w; w = w->next) {
     w->waiting = 0;
     t->cfg.wake(w->conn);
   }
@@ -232,8 +232,8 @@ static Session *unlink_slot(SessionTable *t, int i) {
   return s;
 }
 
-int st_delete(SessionTable *t, const char *id) {
-  Session *s = NULL;
+int arm_sessions_delete(ArmSessionTable *t, const char *id) {
+  ArmSession *s = NULL;
   pthread_mutex_lock(&t->lock);
   for (int i = 0; i < t->cfg.max_sessions; i++)
     if (t->slots[i] && !strcmp(t->slots[i]->id, id)) {
@@ -242,7 +242,7 @@ int st_delete(SessionTable *t, const char *id) {
     }
   pthread_mutex_unlock(&t->lock);
   if (!s) return -1;
-  st_put(t, s);  /* the table's reference */
+  arm_sessions_put(t, s);  /* the table's reference */
   return 0;
 }
 
@@ -250,7 +250,7 @@ int st_delete(SessionTable *t, const char *id) {
 
 /* Advance one session by dt wall seconds, within a compute budget so that a session
  * that cannot keep up (many modules, a stiff state) falls behind alone. */
-static void step(Session *s, double dt, double budget) {
+static void step(ArmSession *s, double dt, double budget) {
   ArmData *d = s->d;
   const double target = d->t + dt, t0 = d->t, w0 = arm_now_s();
   const double chunk = dt / 4;
@@ -269,10 +269,10 @@ static void step(Session *s, double dt, double budget) {
 }
 
 static void *sim_thread(void *arg) {
-  SessionTable *t = arg;
+  ArmSessionTable *t = arg;
   const double period = 1.0 / t->cfg.rate_hz;
   double last = arm_now_s(), next = last + period;
-  Session **batch = malloc(sizeof *batch * (size_t)t->cfg.max_sessions);
+  ArmSession **batch = malloc(sizeof *batch * (size_t)t->cfg.max_sessions);
   for (;;) {
     pthread_mutex_lock(&t->stop_lock);
     struct timespec until;
@@ -295,11 +295,11 @@ static void *sim_thread(void *arg) {
 
     /* the live sessions, referenced; idle ones expire */
     int n = 0;
-    Session *expired[64];
+    ArmSession *expired[64];
     int nexp = 0;
     pthread_mutex_lock(&t->lock);
     for (int i = 0; i < t->cfg.max_sessions; i++) {
-      Session *s = t->slots[i];
+      ArmSession *s = t->slots[i];
       if (!s) continue;
       if (!s->streams && now - s->last_access > t->cfg.idle_timeout_s && nexp < 64) {
         expired[nexp++] = unlink_slot(t, i);
@@ -309,11 +309,11 @@ static void *sim_thread(void *arg) {
       batch[n++] = s;
     }
     pthread_mutex_unlock(&t->lock);
-    for (int k = 0; k < nexp; k++) st_put(t, expired[k]);
+    for (int k = 0; k < nexp; k++) arm_sessions_put(t, expired[k]);
 
     const double budget = 0.5 * period / (n > 0 ? n : 1) + 0.002;
     for (int k = 0; k < n; k++) {
-      Session *s = batch[k];
+      ArmSession *s = batch[k];
       pthread_mutex_lock(&s->lock);
       if (!s->d->failed) {
         step(s, dt, budget);
@@ -324,20 +324,20 @@ static void *sim_thread(void *arg) {
         s->last_kick = now;
       }
       pthread_mutex_unlock(&s->lock);
-      st_put(t, s);
+      arm_sessions_put(t, s);
     }
   }
   free(batch);
   return NULL;
 }
 
-int st_start(SessionTable *t) {
+int arm_sessions_start(ArmSessionTable *t) {
   if (pthread_create(&t->thread, NULL, sim_thread, t) != 0) return -1;
   t->running = 1;
   return 0;
 }
 
-void st_stop(SessionTable *t) {
+void arm_sessions_stop(ArmSessionTable *t) {
   if (t->running) {
     pthread_mutex_lock(&t->stop_lock);
     t->stop = 1;
@@ -346,18 +346,18 @@ void st_stop(SessionTable *t) {
     pthread_join(t->thread, NULL);
     t->running = 0;
   }
-  Session *all[4096];
+  ArmSession *all[4096];
   int n = 0;
   pthread_mutex_lock(&t->lock);
   for (int i = 0; i < t->cfg.max_sessions; i++)
     if (t->slots[i] && n < 4096) all[n++] = unlink_slot(t, i);
   pthread_mutex_unlock(&t->lock);
-  for (int k = 0; k < n; k++) st_put(t, all[k]);
+  for (int k = 0; k < n; k++) arm_sessions_put(t, all[k]);
 }
 
-void st_free(SessionTable *t) {
+void arm_sessions_free(ArmSessionTable *t) {
   if (!t) return;
-  st_stop(t);
+  arm_sessions_stop(t);
   free(t->slots);
   pthread_mutex_destroy(&t->lock);
   pthread_mutex_destroy(&t->stop_lock);
@@ -367,7 +367,7 @@ void st_free(SessionTable *t) {
 
 /* --- one session --- */
 
-char *session_state(Session *s, size_t *len) {
+char *arm_session_state(ArmSession *s, size_t *len) {
   pthread_mutex_lock(&s->lock);
   char *copy = ensure_json(s) == 0 ? malloc(s->json_len + 1) : NULL;
   if (copy) {
@@ -378,7 +378,7 @@ char *session_state(Session *s, size_t *len) {
   return copy;
 }
 
-int session_set_pressures(Session *s, double p1, double p2, ArmError *err) {
+int arm_session_set_pressures(ArmSession *s, double p1, double p2, ArmError *err) {
   pthread_mutex_lock(&s->lock);
   const int rc = arm_data_set_pressures(s->d, p1, p2, err); /* refused: nothing changed */
   if (rc == 0) publish(s);
@@ -386,7 +386,7 @@ int session_set_pressures(Session *s, double p1, double p2, ArmError *err) {
   return rc;
 }
 
-void session_reset(Session *s) {
+void arm_session_reset(ArmSession *s) {
   pthread_mutex_lock(&s->lock);
   double p1 = s->d->p1, p2 = s->d->p2;
   ArmError err = {0};
@@ -399,7 +399,7 @@ void session_reset(Session *s) {
   pthread_mutex_unlock(&s->lock);
 }
 
-int session_equilibrium(Session *s, ArmError *err) {
+int arm_session_equilibrium(ArmSession *s, ArmError *err) {
   pthread_mutex_lock(&s->lock);
   ArmEquilibrium info;
   double q[2 * ARM_MAX_MODULES];
@@ -417,7 +417,7 @@ int session_equilibrium(Session *s, ArmError *err) {
   return rc;
 }
 
-char *session_trajectory_csv(Session *s, size_t *len) {
+char *arm_session_trajectory_csv(ArmSession *s, size_t *len) {
   char *buf = NULL;
   *len = 0;
   FILE *f = open_memstream(&buf, len);
@@ -434,7 +434,7 @@ char *session_trajectory_csv(Session *s, size_t *len) {
   return buf;
 }
 
-void session_snapshot(Session *s, ArmModel *m, double *q, double *p1, double *p2, double *t) {
+void arm_session_snapshot(ArmSession *s, ArmModel *m, double *q, double *p1, double *p2, double *t) {
   pthread_mutex_lock(&s->lock);
   *m = *s->m;
   memcpy(q, s->d->q, sizeof(double) * (size_t)s->m->nq);
@@ -444,7 +444,7 @@ void session_snapshot(Session *s, ArmModel *m, double *q, double *p1, double *p2
   pthread_mutex_unlock(&s->lock);
 }
 
-int session_next_event(Session *s, long *seq, char **json, size_t *len, Waiter *w,
+int arm_session_next_event(ArmSession *s, long *seq, char **json, size_t *len, ArmWaiter *w,
                        void (*suspend)(void *conn)) {
   int rc;
   pthread_mutex_lock(&s->lock);
@@ -475,19 +475,19 @@ int session_next_event(Session *s, long *seq, char **json, size_t *len, Waiter *
   return rc;
 }
 
-int session_stream_attach(Session *s, int delta) {
+int arm_session_stream_attach(ArmSession *s, int delta) {
   pthread_mutex_lock(&s->table->lock);
-  int ok = !(delta > 0 && s->streams >= SESSION_MAX_STREAMS);
+  int ok = !(delta > 0 && s->streams >= ARM_SESSION_MAX_STREAMS);
   if (ok) s->streams += delta;
   s->last_access = arm_now_s();  /* idle from when the last stream ends */
   pthread_mutex_unlock(&s->table->lock);
   return ok ? 0 : -1;
 }
 
-void session_unwait(Session *s, Waiter *w) {
+void arm_session_unwait(ArmSession *s, ArmWaiter *w) {
   pthread_mutex_lock(&s->lock);
   if (w->waiting) {
-    for (Waiter **p = &s->waiters; *p; p = &(*p)->next)
+    for (ArmWaiter **p = &s->waiters; *p; p = &(*p)->next)
       if (*p == w) {
         *p = w->next;
         break;

@@ -3,7 +3,7 @@
  * event streams. Knows nothing of HTTP: streams wait through an opaque waiter that a
  * callback wakes.
  *
- * Sessions are reference counted: a lookup takes a reference (st_get), st_put drops it.
+ * Sessions are reference counted: a lookup takes a reference (arm_sessions_get), arm_sessions_put drops it.
  * Deleting or expiring a session removes it from the table and ends its streams; the
  * memory goes when the last reference does. Every function here is thread-safe. */
 #ifndef ARM_SESSIONS_H
@@ -13,64 +13,64 @@
 
 #include "model/model.h"
 
-typedef struct Session Session;
-typedef struct SessionTable SessionTable;
+typedef struct ArmSession ArmSession;
+typedef struct ArmSessionTable ArmSessionTable;
 
 /* A stream waiting for the next state; embedded in the caller's connection data. */
-typedef struct Waiter {
+typedef struct ArmWaiter {
   void *conn;            /* handed to the wake callback */
-  struct Waiter *next;
+  struct ArmWaiter *next;
   int waiting;
-} Waiter;
+} ArmWaiter;
 
-typedef void (*WakeFn)(void *conn);
+typedef void (*ArmWakeFn)(void *conn);
 
-typedef struct SessionConfig {
+typedef struct ArmSessionConfig {
   int max_sessions;          /* 1..4096 */
   double idle_timeout_s;     /* expire after this long without a request or a stream */
   double rate_hz;            /* display ticks per second */
   double history_s;          /* s of trajectory kept per session (bounded ring) */
-  WakeFn wake;               /* resumes a waiting stream (from the simulation thread) */
-} SessionConfig;
+  ArmWakeFn wake;               /* resumes a waiting stream (from the simulation thread) */
+} ArmSessionConfig;
 
-SessionTable *st_create(const SessionConfig *cfg);
-int st_start(SessionTable *t);        /* the simulation thread */
-void st_stop(SessionTable *t);        /* stop it, end every stream, drop every session */
-void st_free(SessionTable *t);
-int st_count(SessionTable *t);
-int st_max(SessionTable *t);
+ArmSessionTable *arm_sessions_create(const ArmSessionConfig *cfg);
+int arm_sessions_start(ArmSessionTable *t);        /* the simulation thread */
+void arm_sessions_stop(ArmSessionTable *t);        /* stop it, end every stream, drop every session */
+void arm_sessions_free(ArmSessionTable *t);
+int arm_sessions_count(ArmSessionTable *t);
+int arm_sessions_max(ArmSessionTable *t);
 
 /* A new session with resolved parameters; referenced for the caller. NULL when the table
  * is full (*status 503) or the parameters are refused (*status 400), err says why. */
-Session *st_create_session(SessionTable *t, const ArmParams *p, int *status, ArmError *err);
-Session *st_get(SessionTable *t, const char *id);   /* referenced, or NULL */
-void st_put(SessionTable *t, Session *s);
-int st_delete(SessionTable *t, const char *id);     /* 0, or -1 if unknown */
+ArmSession *arm_sessions_add(ArmSessionTable *t, const ArmParams *p, int *status, ArmError *err);
+ArmSession *arm_sessions_get(ArmSessionTable *t, const char *id);   /* referenced, or NULL */
+void arm_sessions_put(ArmSessionTable *t, ArmSession *s);
+int arm_sessions_delete(ArmSessionTable *t, const char *id);     /* 0, or -1 if unknown */
 
 /* --- one session (each call takes the session's lock) --- */
 
-const char *session_id(const Session *s);
+const char *arm_session_id(const ArmSession *s);
 /* the latest state document, malloc'd (len set) */
-char *session_state(Session *s, size_t *len);
+char *arm_session_state(ArmSession *s, size_t *len);
 /* pressures in kPa from the session's current time; -1 with the range if outside */
-int session_set_pressures(Session *s, double p1, double p2, ArmError *err);
-void session_reset(Session *s);
-int session_equilibrium(Session *s, ArmError *err);
+int arm_session_set_pressures(ArmSession *s, double p1, double p2, ArmError *err);
+void arm_session_reset(ArmSession *s);
+int arm_session_equilibrium(ArmSession *s, ArmError *err);
 /* the recorded history as the `simulate` CSV, malloc'd */
-char *session_trajectory_csv(Session *s, size_t *len);
+char *arm_session_trajectory_csv(ArmSession *s, size_t *len);
 /* what a frame needs: a copy of the model, the state and the pressures now */
-void session_snapshot(Session *s, ArmModel *m, double *q, double *p1, double *p2, double *t);
+void arm_session_snapshot(ArmSession *s, ArmModel *m, double *q, double *p1, double *p2, double *t);
 
 /* Streams. session_next_event copies the next state after *seq (returns 1), or reports
  * the end (returns -1 when the session is gone), or registers w and calls suspend(conn)
  * under the session's lock so that no tick can slip between (returns 0; with suspend
  * NULL nothing is registered). */
-int session_next_event(Session *s, long *seq, char **json, size_t *len, Waiter *w,
+int arm_session_next_event(ArmSession *s, long *seq, char **json, size_t *len, ArmWaiter *w,
                        void (*suspend)(void *conn));
-/* +1 / -1: streams keep a session alive. Attaching beyond SESSION_MAX_STREAMS returns -1
+/* +1 / -1: streams keep a session alive. Attaching beyond ARM_SESSION_MAX_STREAMS returns -1
  * (the caller answers 503) and attaches nothing. */
-#define SESSION_MAX_STREAMS 16
-int session_stream_attach(Session *s, int delta);
-void session_unwait(Session *s, Waiter *w);
+#define ARM_SESSION_MAX_STREAMS 16
+int arm_session_stream_attach(ArmSession *s, int delta);
+void arm_session_unwait(ArmSession *s, ArmWaiter *w);
 
 #endif

@@ -20,7 +20,7 @@
 #include "render/png.h"
 #include "serve_util.h"
 
-#define SESSION_MAX_STREAMS_TEST 16  /* server/sessions.h SESSION_MAX_STREAMS */
+#define SESSION_MAX_STREAMS_TEST 16  /* server/sessions.h ARM_SESSION_MAX_STREAMS */
 
 static pid_t server_pid = 0;
 static char live_id[17];  /* a healthy session the last test streams from */
@@ -139,7 +139,7 @@ static int live_session(void) {
 }
 
 /* the shared server's session count, -1 if health does not answer */
-static int session_count(void) { return alive() ? (int)num(body.data, "sessions") : -1; }
+static int arm_session_count(void) { return alive() ? (int)num(body.data, "sessions") : -1; }
 
 /* the state of session id: its p1 and p2 (kPa), 0 if it does not answer */
 static int pressures_of(const char *id, double *p1, double *p2) {
@@ -209,7 +209,7 @@ static void test_session_state_and_time(void) {
     double p1_, p2_;                                                                  \
     usleep(70000);                                                                    \
     CHECK(pressures_of(id, &p1_, &p2_) && p1_ == (p1_want) && p2_ == (p2_want));      \
-    CHECK(session_count() == (count_want));                                           \
+    CHECK(arm_session_count() == (count_want));                                           \
   } while (0)
 
 static void test_pressures_and_every_error_status(void) {
@@ -217,7 +217,7 @@ static void test_pressures_and_every_error_status(void) {
   CHECK(server());
   CHECK(http("POST", "/api/sessions", "{\"modules\": 3, \"gravity\": true}") == 201);
   id_of(id);
-  const int count = session_count();
+  const int count = arm_session_count();
   CHECK(count >= 1);
   snprintf(path, sizeof path, "/api/sessions/%s/pressures", id);
   CHECK(http("POST", path, "{\"p1\": 300, \"p2\": 120}") == 200 && num(body.data, "p1") == 300 && num(body.data, "p2") == 120);
@@ -255,7 +255,7 @@ static void test_pressures_and_every_error_status(void) {
     CHECK(st == 400 && strstr(body.data, want));
     UNCHANGED(id, 300, 120, count);
   }
-  /* 413: API_MAX_BODY (4096) bytes are read, one more is refused before parsing */
+  /* 413: ARM_API_MAX_BODY (4096) bytes are read, one more is refused before parsing */
   char *big = malloc(4098);
   for (int len = 4096; len <= 4097; len++) {
     memset(big, ' ', (size_t)len);
@@ -305,7 +305,7 @@ static void test_pressures_and_every_error_status(void) {
   }
   snprintf(path, sizeof path, "/api/sessions/%s", id);
   CHECK(http("DELETE", path, NULL) == 204);
-  CHECK(session_count() == count - 1);
+  CHECK(arm_session_count() == count - 1);
 }
 
 /* SSE: events whose t increases */
@@ -498,16 +498,16 @@ static void test_session_limit_503(void) {
   for (int k = 0; k < 3; k++) {
     CHECK(http("POST", "/api/sessions", NULL) == 201);
     id_of(ids[k]);
-    CHECK(session_count() == k + 1);
+    CHECK(arm_session_count() == k + 1);
   }
   for (int k = 0; k < 2; k++) {
     CHECK(http("POST", "/api/sessions", NULL) == 503 && strstr(body.data, "--max-sessions") &&
           strstr(body.data, "3"));
-    CHECK(session_count() == 3 && num(body.data, "max_sessions") == 3);
+    CHECK(arm_session_count() == 3 && num(body.data, "max_sessions") == 3);
   }
   snprintf(path, sizeof path, "/api/sessions/%s", ids[1]);
-  CHECK(http("DELETE", path, NULL) == 204 && session_count() == 2);
-  CHECK(http("POST", "/api/sessions", NULL) == 201 && session_count() == 3);
+  CHECK(http("DELETE", path, NULL) == 204 && arm_session_count() == 2);
+  CHECK(http("POST", "/api/sessions", NULL) == 201 && arm_session_count() == 3);
   CHECK(own_server_stop(pid));
 }
 

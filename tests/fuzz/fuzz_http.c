@@ -26,18 +26,18 @@ static const char *query(void *ctx, const char *key) {
 }
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
-  static ApiServer srv;
+  static ArmApiServer srv;
   static int ready = 0;
   ArmError err = {0};
   if (!ready) {
-    SessionConfig cfg = {8, 1e9, 30, 1, no_wake};
+    const ArmSessionConfig cfg = {.max_sessions = 8, .idle_timeout_s = 1e9, .rate_hz = 30, .history_s = 1, .wake = no_wake};
     arm_params_preset(&srv.defaults, "consistent", &err);
     arm_params_resolve(&srv.defaults, &err);
-    srv.sessions = st_create(&cfg);
+    srv.sessions = arm_sessions_create(&cfg);
     srv.params_json = arm_params_to_json(&srv.defaults);
     srv.validation_json = "{}";
     char missing[512];
-    api_load_static(&srv, "web", missing, sizeof missing);
+    arm_api_load_static(&srv, "web", missing, sizeof missing);
     ready = 1;
   }
   char *text = fuzz_text(data, size);
@@ -53,13 +53,13 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   char *path_copy = strdup(path), *qs = strchr(path_copy, '?');
   if (qs) *qs++ = '\0';
   size_t blen = strlen(body);
-  ApiRequest req = {method, path_copy, query, qs, body, blen, blen > API_MAX_BODY};
-  ApiResponse res;
-  api_handle(&srv, &req, &res);
+  ArmApiRequest req = {method, path_copy, query, qs, body, blen, blen > ARM_API_MAX_BODY};
+  ArmApiResponse res;
+  arm_api_handle(&srv, &req, &res);
   if (res.status < 200 || res.status > 599) abort();
-  if (res.action == API_RESPOND && res.status >= 400 && (!res.body || !strstr(res.body, "\"error\"")))
+  if (res.action == ARM_API_RESPOND && res.status >= 400 && (!res.body || !strstr(res.body, "\"error\"")))
     abort();  /* every error is the documented document */
-  if (res.action != API_RESPOND) st_put(srv.sessions, res.session);
+  if (res.action != ARM_API_RESPOND) arm_sessions_put(srv.sessions, res.session);
   else if (!res.body_static) free(res.body);
   free(path_copy);
   free(text);

@@ -9,24 +9,24 @@
 static void no_wake(void *conn) { (void)conn; }
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
-  static SessionTable *t = NULL;
-  static Session *s = NULL;
+  static ArmSessionTable *t = NULL;
+  static ArmSession *s = NULL;
   ArmError err = {0};
   if (!t) {
-    SessionConfig cfg = {4, 1e9, 30, 1, no_wake};
+    const ArmSessionConfig cfg = {.max_sessions = 4, .idle_timeout_s = 1e9, .rate_hz = 30, .history_s = 1, .wake = no_wake};
     ArmParams p;
     int status;
     arm_params_preset(&p, "consistent", &err);
     arm_params_resolve(&p, &err);
-    t = st_create(&cfg);
-    s = st_create_session(t, &p, &status, &err);
+    t = arm_sessions_create(&cfg);
+    s = arm_sessions_add(t, &p, &status, &err);
   }
   char *text = fuzz_text(data, size);
   double p1, p2;
   arm_error_clear(&err);  /* so that a refusal that names nothing is seen as one */
   if (arm_json_parse_pressures(text, &p1, &p2, &err) == 0) {
     if (!isfinite(p1) || !isfinite(p2)) abort();
-    if (session_set_pressures(s, p1, p2, &err) != 0 &&
+    if (arm_session_set_pressures(s, p1, p2, &err) != 0 &&
         (!err.field[0] || !err.message[0]))
       abort();
   } else if (!err.field[0] || !err.message[0]) {
