@@ -6,7 +6,7 @@ set -euo pipefail
 # build and libraries
 PKGS=(
   build-essential pkg-config
-  cmake curl xz-utils    # tools/sundials.sh: CVODE, KINSOL at -O2 from Debian's source
+  cmake xz-utils         # tools/sundials.sh: CVODE, KINSOL at -O2 from Debian's source (apt-get source)
   libsundials-dev        # its headers and libraries when that source cannot be fetched
   libcjson-dev           # parameter documents, JSON output
   libgsl-dev             # least squares (calibrate), eigenvalues (modes)

@@ -14,26 +14,49 @@ set -euo pipefail
 
 prefix=${1:?usage: tools/sundials.sh PREFIX}
 version=6.4.1
-# the upstream tarball of Debian's source package sundials 6.4.1+dfsg1-3 (bookworm); its
-# checksum is the one in the package's signed .dsc. Debian's patches touch only the
-# build of examples, PETSc and multiarch paths, none of the C sources built here.
-url=http://deb.debian.org/debian/pool/main/s/sundials/sundials_${version}+dfsg1.orig.tar.xz
+package=sundials
+debian_version=6.4.1+dfsg1-3   # bookworm's
+# the upstream tarball's checksum, as the package's signed .dsc gives it. Debian's
+# patches touch only the build of examples, PETSc and multiarch paths, none of the C
+# sources built here.
 sha256=c61157f1d4be06c704bea40cb131eb63ba2dada161989071604d0a0959cdf04a
 
-stamp="$version -O2 from $url"
+stamp="$version -O2 from apt-get source $package=$debian_version"
 [ "$(cat "$prefix/ok" 2>/dev/null)" = "$stamp" ] && exit 0
 work="$prefix.work"
 rm -rf "$work" "$prefix"
-mkdir -p "$work"
-tarball="$work/sundials.orig.tar.xz"
+mkdir -p "$work/apt/sources.list.d" "$work/apt/lists/partial" "$work/apt/cache/archives/partial" "$work/src"
 
-echo "sundials: fetching Debian's source package ($url)" >&2
-if ! curl -fsS --retry 2 -m 300 -o "$tarball" "$url"; then
+# deb-src entries made from this machine's own sources (deb822 files and the classic
+# list), in an apt configuration of our own: the system's is left as it is, and the
+# repository names no archive
+for f in /etc/apt/sources.list.d/*.sources; do
+  [ -f "$f" ] || continue
+  sed -e 's/^Types:.*/Types: deb-src/' "$f" >"$work/apt/sources.list.d/$(basename "$f")"
+done
+for f in /etc/apt/sources.list /etc/apt/sources.list.d/*.list; do
+  [ -f "$f" ] || continue
+  sed -n -e 's/^deb \(.*\)/deb-src \1/p' "$f" >"$work/apt/sources.list.d/$(basename "$f").list"
+done
+apt_opts=(-o "Dir::Etc::SourceList=/dev/null" -o "Dir::Etc::SourceParts=$work/apt/sources.list.d"
+          -o "Dir::State::Lists=$work/apt/lists" -o "Dir::Cache=$work/apt/cache"
+          -o "Debug::NoLocking=1" -o "APT::Sandbox::User=root")
+echo "sundials: fetching Debian's source package $package=$debian_version (apt-get source)" >&2
+if ! apt-get "${apt_opts[@]}" -qq update >"$work/apt.log" 2>&1 ||
+   ! (cd "$work/src" && apt-get "${apt_opts[@]}" -qq source --download-only \
+        "$package=$debian_version") >>"$work/apt.log" 2>&1; then
+  tail -n 5 "$work/apt.log" >&2
   echo "sundials: could not fetch the source" >&2
   exit 1
 fi
-if ! echo "$sha256  $tarball" | sha256sum -c --status; then
-  echo "sundials: checksum mismatch for $url" >&2
+tarball=$(find "$work/src" -maxdepth 1 -name "${package}_${version}*.orig.tar.*" | head -n 1)
+dsc=$(find "$work/src" -maxdepth 1 -name "${package}_*.dsc" | head -n 1)
+# apt checked the files against the signed index; check the tarball against the .dsc
+# and against the checksum pinned above, so that another upload cannot slip in
+if [ -z "$tarball" ] || [ -z "$dsc" ] ||
+   ! grep -q " $sha256 [0-9]* $(basename "$tarball")\$" "$dsc" ||
+   ! echo "$sha256  $tarball" | sha256sum -c --status; then
+  echo "sundials: the source's checksum is not the pinned one ($sha256)" >&2
   exit 1
 fi
 
