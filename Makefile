@@ -15,7 +15,10 @@ PORT     ?= 8080
 # libraries with a pkg-config file, and SUNDIALS, which has none on Debian 12. GSL keeps
 # its own CBLAS: its systems (calibrate, modes) are a few unknowns, and a threaded BLAS
 # would start a pool in every command (model/linalg.h says why the model has none).
-PKGS          := libcjson gsl osmesa libpng freetype2 plplot libmicrohttpd
+MODEL_PKGS    := libcjson gsl
+RENDER_PKGS   := osmesa libpng freetype2 plplot
+SERVER_PKGS   := libmicrohttpd
+PKGS          := $(MODEL_PKGS) $(RENDER_PKGS) $(SERVER_PKGS)
 TEST_PKGS     := libcurl   # the API tests, the benchmarks and the load test only
 # SUNDIALS: CVODE and KINSOL built at -O2 from Debian's source package into
 # build/sundials (tools/sundials.sh says why); Debian's unoptimized binary libraries
@@ -30,7 +33,7 @@ LIB_ASM  := model/presets.S
 RENDER_SRC := $(wildcard render/*.c)
 SERVER_SRC := $(wildcard server/*.c)
 CLI_SRC  := $(wildcard cli/*.c)
-TEST_SRC := $(filter-out tests/bench.c tests/load.c tests/layering.c,$(wildcard tests/*.c))
+TEST_SRC := $(filter-out tests/bench.c tests/load.c tests/layering.c tests/trivial.c,$(wildcard tests/*.c))
 BENCH_SRC := tests/bench.c
 
 LIB_OBJ   := $(LIB_SRC:%.c=$(BUILD)/%.o) $(LIB_ASM:%.S=$(BUILD)/%.o)
@@ -48,7 +51,7 @@ ifneq ($(filter-out $(NO_CONFIG_GOALS),$(or $(MAKECMDGOALS),all)),)
 -include $(CONFIG)
 endif
 
-ALL_CFLAGS = $(CSTD) $(OPT) $(SAN) $(WARN) $(WERROR) -I. $(SUNDIALS_CFLAGS) $(PKG_CFLAGS) -MMD -MP
+ALL_CFLAGS = $(CSTD) $(OPT) $(SAN) $(WARN) $(WERROR) -fPIC -I. $(SUNDIALS_CFLAGS) $(PKG_CFLAGS) -MMD -MP
 ALL_LIBS   = $(PKG_LIBS) $(SUNDIALS_LIBS) -lm -lpthread
 
 FUZZ_TARGETS := params_json set schedule measurements pressures http
@@ -91,6 +94,12 @@ $(CONFIG): tools/deps.sh tools/sundials.sh Makefile
 	fi
 	@echo "PKG_CFLAGS := $$(pkg-config --cflags $(PKGS))" >> $@.tmp
 	@echo "PKG_LIBS := $$(pkg-config --libs $(PKGS))" >> $@.tmp
+	@echo "MODEL_LIBS := $$(pkg-config --libs $(MODEL_PKGS))" >> $@.tmp
+	@echo "RENDER_LIBS := $$(pkg-config --libs $(RENDER_PKGS))" >> $@.tmp
+	@echo "SERVER_LIBS := $$(pkg-config --libs $(SERVER_PKGS))" >> $@.tmp
+	@blas=$$(ls /usr/lib/*/openblas-serial/libopenblas.so.0 2>/dev/null | head -n 1); \
+	  if [ -n "$$blas" ]; then echo "PKG_CFLAGS += -DARM_OPENBLAS_SERIAL='\"$$blas\"'" >> $@.tmp; \
+	  else echo "warning: no serial OpenBLAS; large systems (N > 14) on SUNDIALS' kernels" >&2; fi
 	@echo "TEST_LIBS := $$(pkg-config --libs $(TEST_PKGS))" >> $@.tmp
 	@mv $@.tmp $@
 
@@ -117,8 +126,24 @@ $(BUILD)/libserver.a: $(SERVER_OBJ)
 
 LIBS_ALL := $(BUILD)/libserver.a $(BUILD)/librender.a $(BUILD)/libarmsim.a
 
-$(BUILD)/armsim: $(CLI_OBJ) $(LIBS_ALL)
-	$(CC) $(OPT) $(SAN) -o $@ $^ $(ALL_LIBS)
+# armsim itself holds the CLI and the model; the renderer (OSMesa, PLplot) and the server
+# (libmicrohttpd) are plugins it loads on first use (cli/plugin.c), so that a command
+# that neither renders nor serves starts in milliseconds: libOSMesa alone costs ~65 ms
+# to load. The plugins call the model and the CLI's helpers in the executable (-rdynamic,
+# the whole model archive kept).
+CLI_CORE_OBJ := $(filter-out $(BUILD)/cli/cmd_render.o $(BUILD)/cli/cmd_serve.o,$(CLI_OBJ))
+PLUGINS := $(BUILD)/armsim-render.so $(BUILD)/armsim-serve.so
+
+$(BUILD)/armsim: $(CLI_CORE_OBJ) $(BUILD)/libarmsim.a | $(PLUGINS)
+	$(CC) $(OPT) $(SAN) -rdynamic -o $@ $(CLI_CORE_OBJ) -Wl,--whole-archive $(BUILD)/libarmsim.a \
+	  -Wl,--no-whole-archive $(MODEL_LIBS) $(SUNDIALS_LIBS) -ldl -lm -lpthread
+
+$(BUILD)/armsim-render.so: $(BUILD)/cli/cmd_render.o $(RENDER_OBJ)
+	$(CC) $(OPT) $(SAN) -shared -o $@ $^ $(RENDER_LIBS) -lm
+
+$(BUILD)/armsim-serve.so: $(BUILD)/cli/cmd_serve.o $(SERVER_OBJ) $(BUILD)/armsim-render.so
+	$(CC) $(OPT) $(SAN) -shared -o $@ $(BUILD)/cli/cmd_serve.o $(SERVER_OBJ) \
+	  -L$(BUILD) -l:armsim-render.so -Wl,-rpath,'$$ORIGIN' $(SERVER_LIBS) -lm -lpthread
 
 $(BUILD)/test_armsim: $(TEST_OBJ) $(LIBS_ALL)
 	$(CC) $(OPT) $(SAN) -o $@ $^ $(ALL_LIBS) $(TEST_LIBS)
@@ -178,8 +203,12 @@ $(BUILD)/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz.h $(LIBS_ALL)
 run: deps $(BUILD)/armsim
 	$(BUILD)/armsim serve --port $(PORT)
 
-bench: deps $(BUILD)/bench $(BUILD)/armsim
+bench: deps $(BUILD)/bench $(BUILD)/armsim $(BUILD)/trivial
 	$(BUILD)/bench --armsim $(BUILD)/armsim
+
+# what start-up is measured against: a C program that does nothing
+$(BUILD)/trivial: tests/trivial.c
+	$(CC) -O2 -o $@ $<
 
 # the server under load: 100 streams, 50 clients, LOAD_SECONDS s (tests/load.c)
 $(BUILD)/load: tests/load.c $(BUILD)/tests/serve_util.o $(CONFIG)

@@ -24,7 +24,15 @@ typedef struct CliCommand {
   int model_options;          /* takes --preset, --modules, --gravity, --params, --set */
   int (*run)(const struct CliCommand *cmd, int argc, char **argv);
   int lists_keys;             /* its --help lists the parameter keys (the key table) */
+  const char *plugin;         /* run lives in armsim-PLUGIN.so, as the function `entry` */
+  const char *entry;
 } CliCommand;
+
+/* A symbol of plugin armsim-NAME.so (beside the binary, or in $ARMSIM_PLUGIN_DIR),
+ * loaded on first use; NULL with a one-line reason in why. */
+void *cli_plugin_symbol(const char *plugin, const char *symbol, char *why, size_t why_sz);
+/* The `run` of a command that lives in a plugin. */
+int cli_run_plugin(const CliCommand *cmd, int argc, char **argv);
 
 /* Parsed options: the last value of each, and every --set in order. */
 typedef struct CliArgs {

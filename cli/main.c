@@ -6,8 +6,6 @@
 #include "model/params_io.h"
 #include "model/numeric.h"
 #include "model/sundials.h"
-#include "render/png.h"
-#include "server/server.h"
 
 static const CliOption params_opts[] = {
     {"format", "json", "output format (default json)"},
@@ -166,25 +164,25 @@ static const CliCommand commands[] = {
      "One frame of the arm, headless (OSMesa, llvmpipe): the steady state, or the state at\n"
      "--t of the step response from rest. Front view of the plane of bending by default.",
      "[model options] --p1 KPA --p2 KPA [--t S] [--width W] [--height H] [--camera AZ,EL,DIST] --out FILE.png",
-     render_opts, 1, cmd_render},
+     render_opts, 1, cli_run_plugin, 0, "render", "cmd_render"},
     {"animate",
      "Numbered PNG frames of one simulation at --fps, and DIR/video.mp4 when ffmpeg is\n"
      "installed. A progress bar on stderr for long runs.",
      "[model options] (--p1 KPA --p2 KPA | --schedule FILE.csv) --t-end S [--fps F] --out DIR",
-     animate_opts, 1, cmd_animate},
+     animate_opts, 1, cli_run_plugin, 0, "render", "cmd_animate"},
     {"plot",
      "Figures with PLplot: s(t) and theta(t) of one simulation; --validation: measured vs\n"
      "the paper's model vs ours; --sweep: the reachable workspace.",
      "[model options] (--p1 KPA --p2 KPA | --schedule FILE) --t-end S --out FILE.png\n"
      "       armsim plot [model options] --validation --out FILE.png\n"
      "       armsim plot [model options] --sweep [--grid N] --out FILE.png",
-     plot_opts, 1, cmd_plot},
+     plot_opts, 1, cli_run_plugin, 0, "render", "cmd_plot"},
     {"serve",
      "The live visualiser: a web page whose sliders set the pressures while the server steps\n"
      "each tab's simulation in real time and streams its states (HTTP API in README.md).\n"
      "The first line on stdout is `listening on http://HOST:PORT/`; SIGINT or SIGTERM stop it.",
      "[model options] [--host ADDR] [--port N] [--max-sessions N] [--rate HZ] [--quiet]",
-     serve_opts, 1, cmd_serve},
+     serve_opts, 1, cli_run_plugin, 0, "serve", "cmd_serve"},
 };
 
 static void usage(FILE *f) {
@@ -202,10 +200,16 @@ static void usage(FILE *f) {
 /* the libraries behind the figures, where a bug report or a golden-image difference
  * starts (GET /api/health and make bench name the OpenGL renderer) */
 static void version(void) {
-  char sundials[128];
+  char sundials[128], why[512];
   arm_sundials_build(sundials, (int)sizeof sundials);
-  printf("armsim\n%s\nGSL %s\ncJSON %s\nlibpng %s\nlibmicrohttpd %s\n", sundials,
-         arm_gsl_version(), arm_cjson_version(), arm_png_version(), arm_mhd_version());
+  printf("armsim\n%s\nGSL %s\ncJSON %s\n", sundials, arm_gsl_version(), arm_cjson_version());
+  /* the plugins' libraries, asked of the plugins */
+  static const char *const libs[2][3] = {{"render", "arm_png_version", "libpng"},
+                                         {"serve", "arm_mhd_version", "libmicrohttpd"}};
+  for (int i = 0; i < 2; i++) {
+    const char *(*v)(void) = (const char *(*)(void))cli_plugin_symbol(libs[i][0], libs[i][1], why, sizeof why);
+    printf("%s %s\n", libs[i][2], v ? v() : why);
+  }
 }
 
 int main(int argc, char **argv) {

@@ -1,15 +1,23 @@
-/* Dense linear systems on SUNDIALS' unblocked kernels (sundials_dense.h): the right-hand
- * side's Cholesky solve and the Newton systems' LU, at every order. Row-major arrays, as
- * everywhere in model/; nothing allocates but arm_lu_create. Blocked BLAS (OpenBLAS)
- * was measured faster only from order ~30 up (N = 15); its fixed cost per call, a
- * buffer under a mutex and a thread pool at load, is paid by every command, so the
- * model does without it. */
+/* Dense linear systems: the right-hand side's Cholesky solve and the Newton systems' LU.
+ * Row-major arrays, as everywhere in model/; nothing allocates but arm_lu_create.
+ *
+ * Up to order ARM_SMALL_DENSE they go to SUNDIALS' unblocked kernels: blocked LAPACK's
+ * fixed cost per call outweighs the arithmetic of small systems (the step-response
+ * benchmark's crossover lies between N = 14, 6% faster here, and N = 16). Above it, to
+ * LAPACK from the serial OpenBLAS, loaded with dlopen at the first large solve: a
+ * command that never solves one never loads it, and the serial build starts no threads
+ * (the threaded one starts a pool as it loads). Without it, SUNDIALS' kernels serve
+ * every order, 4x slower at N = 100. */
 #ifndef ARM_LINALG_H
 #define ARM_LINALG_H
 
 #include <stdint.h>
 
 #define ARM_DENSE_MAX 400   /* 2 ARM_MAX_MODULES: the largest system the model makes */
+#define ARM_SMALL_DENSE 28
+
+/* 1 when large systems go to LAPACK (loading it now), 0 when SUNDIALS' kernels serve */
+int arm_linalg_large_path(void);
 
 /* Solve M x = b for symmetric positive definite M (n x n, overwritten by its Cholesky
  * factor); b is overwritten by x. Returns -1 if M is not positive definite. */

@@ -3,6 +3,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <fcntl.h>
 #include <pthread.h>
 #include <sys/wait.h>
 #include <time.h>
@@ -292,6 +293,49 @@ static void bench_server(const char *armsim) {
   curl_global_cleanup();
 }
 
+/* wall time of one run of argv (stdout and stderr to /dev/null), s */
+static double run_once(char *const *argv) {
+  const double t0 = now_s();
+  pid_t pid = fork();
+  if (pid == 0) {
+    int null = open("/dev/null", O_WRONLY);
+    dup2(null, 1);
+    dup2(null, 2);
+    execv(argv[0], argv);
+    _exit(127);
+  }
+  int st;
+  waitpid(pid, &st, 0);
+  return now_s() - t0;
+}
+
+static int cmp_double(const void *a, const void *b) {
+  const double x = *(const double *)a, y = *(const double *)b;
+  return (x > y) - (x < y);
+}
+
+/* start-up: the median of 50 runs of a command, beside a trivial C program started the
+ * same way (fork, exec, wait) */
+static void bench_startup(const char *armsim) {
+  char trivial[4096];
+  snprintf(trivial, sizeof trivial, "%s", armsim);
+  char *slash = strrchr(trivial, '/');
+  snprintf(slash ? slash + 1 : trivial, sizeof trivial - (size_t)(slash ? slash + 1 - trivial : 0), "trivial");
+  char *const runs[][8] = {{trivial, NULL},
+                           {(char *)armsim, "params", NULL},
+                           {(char *)armsim, "equilibrium", "--p1", "206.841", "--p2", "103.421", NULL},
+                           {(char *)armsim, "--version", NULL}};
+  const char *names[] = {"a trivial C program", "armsim params", "armsim equilibrium", "armsim --version"};
+  printf("== start-up: median wall time of 50 runs each (fork, exec, wait)\n");
+  for (int r = 0; r < 4; r++) {
+    double t[50];
+    for (int k = 0; k < 50; k++) t[k] = run_once(runs[r]);
+    qsort(t, 50, sizeof t[0], cmp_double);
+    printf("  %-22s %7.2f ms%s\n", names[r], 1e3 * (t[24] + t[25]) / 2,
+           r == 3 ? "  (loads the render and serve plugins)" : "");
+  }
+}
+
 int main(int argc, char **argv) {
   setvbuf(stdout, NULL, _IOLBF, 0);
   /* hundreds of streams need hundreds of descriptors (the server raises its own) */
@@ -302,8 +346,6 @@ int main(int argc, char **argv) {
   }
   char sundials[128];
   arm_sundials_build(sundials, (int)sizeof sundials);
-  printf("== model: 10 s step response, 206.841/103.421 kPa, gravity on, rtol 1e-6 "
-         "(best of several runs; %s)\n", sundials);
   const int ns[] = {3, 10, 30, 100};
   const char *armsim = "build/armsim";
   if (argc > 2 && !strcmp(argv[1], "--armsim")) {
@@ -315,10 +357,17 @@ int main(int argc, char **argv) {
     bench_server(armsim);
     return 0;
   }
-  if (argc > 1) { /* one N from the command line */
+  if (argc > 1 && strcmp(argv[1], "startup")) { /* one N from the command line */
     bench_step_response(atoi(argv[1]));
     return 0;
   }
+  if (argc > 1 && !strcmp(argv[1], "startup")) {
+    bench_startup(armsim);
+    return 0;
+  }
+  bench_startup(armsim);
+  printf("== model: 10 s step response, 206.841/103.421 kPa, gravity on, rtol 1e-6 "
+         "(best of several runs; %s)\n", sundials);
   for (int i = 0; i < 4; i++) bench_step_response(ns[i]);
   bench_render();
   bench_server(armsim);

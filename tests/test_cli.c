@@ -180,6 +180,24 @@ static void test_help_lists_options_with_units(void) {
   CHECK(harness_run("nosuchcommand") == 2 && strstr(harness_err, "nosuchcommand"));
 }
 
+/* the renderer and the server are plugins: without them, rendering commands say which
+ * file is missing in one line, exit 2 and write nothing; the model's commands run on */
+static void test_missing_plugin_is_one_clear_line(void) {
+  setenv("ARMSIM_PLUGIN_DIR", "/nonexistent", 1);
+  unlink("/tmp/armsim_test_plugin.png");
+  const int rc = harness_run("render --p1 200 --p2 150 --out /tmp/armsim_test_plugin.png");
+  const int serve = harness_run("serve --port 0");
+  const int params = harness_run("params");
+  unsetenv("ARMSIM_PLUGIN_DIR");
+  CHECK(rc == 2 && serve == 2 && params == 0);
+  CHECK(!exists("/tmp/armsim_test_plugin.png"));
+  CHECK(harness_run("render --p1 200 --p2 150 --out /dev/null --width 16 --height 16") == 0);
+  setenv("ARMSIM_PLUGIN_DIR", "/nonexistent", 1);
+  harness_run("plot --validation --out /tmp/armsim_test_plugin.png");
+  unsetenv("ARMSIM_PLUGIN_DIR");
+  CHECK(lines(harness_err) == 1 && strstr(harness_err, "armsim plot: cannot load /nonexistent/armsim-render.so"));
+}
+
 static void test_version_names_the_libraries(void) {
   CHECK(harness_run("--version") == 0);
   /* the SUNDIALS the headers promised is the one linked, and the build says how */
@@ -199,5 +217,6 @@ const TestCase cli_tests[] = {
     {"cli: solver failure exits 3 with SUNDIALS' reason", test_solver_failure_exits_3_with_reason},
     {"cli: help lists options with units", test_help_lists_options_with_units},
     {"cli: --version names the libraries", test_version_names_the_libraries},
+    {"cli: a missing plugin is one clear line", test_missing_plugin_is_one_clear_line},
     {NULL, NULL},
 };

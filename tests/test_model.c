@@ -272,9 +272,11 @@ static void test_gravity_free_steady_state_closed_form(void) {
 }
 
 /* every combination of the three switches */
-/* Both paths of the dense solves (SUNDIALS' small kernels up to order 28, GSL above):
+/* Both paths of the dense solves (SUNDIALS' small kernels up to order 28, LAPACK above):
  * residuals at the edge of each, and a failure reported by each. */
 static void test_dense_solves_on_both_sides_of_the_small_path(void) {
+  /* both sides are there to test: deps install the serial OpenBLAS the large side loads */
+  CHECK(arm_linalg_large_path() == 1);
   static const int sizes[] = {1, 6, 27, 28, 29, 30, 60};
   static double A[60 * 60], S[60 * 60], F[60 * 60], b[60], x[60];
   for (size_t k = 0; k < sizeof sizes / sizeof sizes[0]; k++) {

@@ -10,6 +10,7 @@ PKGS=(
   libsundials-dev        # its headers and libraries when that source cannot be fetched
   libcjson-dev           # parameter documents, JSON output
   libgsl-dev             # least squares (calibrate), eigenvalues (modes)
+  libopenblas0-serial    # LAPACK for large systems, loaded on first use (model/linalg.h)
   libosmesa6-dev         # headless OpenGL (render/gl_osmesa.c)
   libpng-dev             # PNG frames
   libfreetype-dev fonts-dejavu-core   # text on figures

@@ -23,9 +23,11 @@ sha256=c61157f1d4be06c704bea40cb131eb63ba2dada161989071604d0a0959cdf04a
 
 stamp="$version -O2 from apt-get source $package=$debian_version"
 [ "$(cat "$prefix/ok" 2>/dev/null)" = "$stamp" ] && exit 0
-work="$prefix.work"
+mkdir -p "$(dirname "$prefix")"
+work="$(cd "$(dirname "$prefix")" && pwd)/$(basename "$prefix").work"  # apt wants absolute paths
 rm -rf "$work" "$prefix"
 mkdir -p "$work/apt/sources.list.d" "$work/apt/lists/partial" "$work/apt/cache/archives/partial" "$work/src"
+: >"$work/apt/sources.list"
 
 # deb-src entries made from this machine's own sources (deb822 files and the classic
 # list), in an apt configuration of our own: the system's is left as it is, and the
@@ -38,7 +40,7 @@ for f in /etc/apt/sources.list /etc/apt/sources.list.d/*.list; do
   [ -f "$f" ] || continue
   sed -n -e 's/^deb \(.*\)/deb-src \1/p' "$f" >"$work/apt/sources.list.d/$(basename "$f").list"
 done
-apt_opts=(-o "Dir::Etc::SourceList=/dev/null" -o "Dir::Etc::SourceParts=$work/apt/sources.list.d"
+apt_opts=(-o "Dir::Etc::SourceList=$work/apt/sources.list" -o "Dir::Etc::SourceParts=$work/apt/sources.list.d"
           -o "Dir::State::Lists=$work/apt/lists" -o "Dir::Cache=$work/apt/cache"
           -o "Debug::NoLocking=1" -o "APT::Sandbox::User=root")
 echo "sundials: fetching Debian's source package $package=$debian_version (apt-get source)" >&2
