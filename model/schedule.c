@@ -11,15 +11,12 @@ int arm_schedule_parse(const char *text, const ArmModel *m, ArmSchedule *out, Ar
   const ArmParams *p = &m->par;
   out->steps = NULL;
   out->n = 0;
-  int cap = 0, lineno = 0, rc = -1;
-  const char *c = text;
-  char line[1024];
+  int cap = 0, rc = -1, failed = 0;
+  ArmCsvReader rd;
+  arm_csv_begin(&rd, text);
   char *s;
-  int too_long;
-  while ((s = arm_csv_next_line(&c, line, sizeof line, &too_long))) {
-    lineno++;
-    if (too_long) { ERR("schedule line %d: longer than %zu characters", lineno, sizeof line - 1); goto done; }
-    if (!*s) continue;
+  while ((s = arm_csv_next(&rd, "schedule", err, &failed))) {
+    const int lineno = rd.line;
     char *f[3];
     if (arm_csv_fields(s, f, 3) != 0) { ERR("schedule line %d: expects 3 fields t,p1,p2", lineno); goto done; }
     if (out->n == 0 && !strcmp(f[0], "t") && !strcmp(f[1], "p1") && !strcmp(f[2], "p2")) continue;
@@ -46,6 +43,7 @@ int arm_schedule_parse(const char *text, const ArmModel *m, ArmSchedule *out, Ar
     }
     out->steps[out->n++] = st;
   }
+  if (failed) goto done;
   if (out->n == 0) { ERR("schedule: no rows t,p1,p2"); goto done; }
   rc = 0;
 done:

@@ -154,21 +154,29 @@ static char *trim(char *s) {
   return s;
 }
 
-char *arm_csv_next_line(const char **text, char *line, size_t line_sz, int *too_long) {
-  const char *c = *text;
-  *too_long = 0;
-  if (!*c) return NULL;
-  const char *nl = strchr(c, '\n');
-  size_t len = nl ? (size_t)(nl - c) : strlen(c);
-  *text = c + len + (nl ? 1 : 0);
-  if (len >= line_sz) {
-    *too_long = 1;
-    len = 0;
+void arm_csv_begin(ArmCsvReader *r, const char *text) {
+  r->at = text;
+  r->line = 0;
+}
+
+char *arm_csv_next(ArmCsvReader *r, const char *name, ArmError *e, int *failed) {
+  *failed = 0;
+  while (*r->at) {
+    const char *c = r->at, *nl = strchr(c, '\n');
+    const size_t len = nl ? (size_t)(nl - c) : strlen(c);
+    r->at = c + len + (nl ? 1 : 0);
+    r->line++;
+    if (len >= sizeof r->buf) {
+      *failed = 1;
+      arm_fail(e, name, "%s line %d: longer than %zu characters", name, r->line, sizeof r->buf - 1);
+      return NULL;
+    }
+    memcpy(r->buf, c, len);
+    r->buf[len] = '\0';
+    char *s = trim(r->buf);
+    if (*s && *s != '#') return s;
   }
-  memcpy(line, c, len);
-  line[len] = '\0';
-  char *s = trim(line);
-  return *s == '#' ? s + strlen(s) : s;
+  return NULL;
 }
 
 int arm_csv_fields(char *line, char **fields, int n) {

@@ -53,10 +53,17 @@ int arm_temp_path(const char *what, const char *path, const char *suffix, char *
                   size_t tmp_sz, ArmError *e);
 int arm_temp_commit(const char *what, const char *tmp, const char *path, int ok, ArmError *e);
 
-/* The next line of *text (which moves past it) into line, trimmed: a pointer into line,
- * or NULL at the end of the text; *too_long is set for a line of line_sz or more
- * characters. Blank lines and '#' comments come back as "". */
-char *arm_csv_next_line(const char **text, char *line, size_t line_sz, int *too_long);
+/* CSV text line by line: the next line that holds something (blank lines and '#'
+ * comments are skipped), trimmed, in the reader's buffer; NULL at the end, or with
+ * *failed = 1 and "NAME line L: longer than ..." in e for a line too long. `line` is
+ * the line number of the last line returned. */
+typedef struct ArmCsvReader {
+  const char *at;
+  int line;
+  char buf[1024];
+} ArmCsvReader;
+void arm_csv_begin(ArmCsvReader *r, const char *text);
+char *arm_csv_next(ArmCsvReader *r, const char *name, ArmError *e, int *failed);
 /* Split a CSV line in place into exactly n trimmed fields; -1 on another count. */
 int arm_csv_fields(char *line, char **fields, int n);
 

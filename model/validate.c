@@ -25,15 +25,12 @@ static int count_fields(const char *s) {
 int arm_dataset_parse(const char *text, const char *name, ArmDataset *ds, ArmError *err) {
   ds->rows = NULL;
   ds->n = 0;
-  int col[NCOLS], ncol = 0, cap = 0, lineno = 0, rc = -1;
-  const char *c = text;
-  char line[1024];
+  int col[NCOLS], ncol = 0, cap = 0, rc = -1, failed = 0;
+  ArmCsvReader rd;
+  arm_csv_begin(&rd, text);
   char *s;
-  int too_long;
-  while ((s = arm_csv_next_line(&c, line, sizeof line, &too_long))) {
-    lineno++;
-    if (too_long) { ERR("%s line %d: longer than %zu characters", name, lineno, sizeof line - 1); goto done; }
-    if (!*s) continue;
+  while ((s = arm_csv_next(&rd, name, err, &failed))) {
+    const int lineno = rd.line;
     int nf = count_fields(s);
     if (nf > NCOLS) { ERR("%s line %d: %d fields, expected at most %d", name, lineno, nf, NCOLS); goto done; }
     char *f[NCOLS];
@@ -76,6 +73,7 @@ int arm_dataset_parse(const char *text, const char *name, ArmDataset *ds, ArmErr
     ds->rows[ds->n++] = (ArmMeasurement){v[C_P1], v[C_P2], (int)v[C_G], v[C_S], v[C_TH],
                                          v[C_SP], v[C_THP], lineno};
   }
+  if (failed) goto done;
   if (ncol == 0) { ERR("%s: no header line (p1_kpa,p2_kpa,gravity,s_measured_m,theta_measured_deg)", name); goto done; }
   if (ds->n == 0) { ERR("%s: no data rows", name); goto done; }
   rc = 0;

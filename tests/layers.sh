@@ -20,8 +20,11 @@ declare -A layer_of
 for i in "${!layers[@]}"; do
   for f in ${layers[$i]}; do layer_of[$f]=$i; done
 done
+# the objects of the sources there are (a build tree may hold objects of removed ones)
+objects=()
+for src in model/*.c model/*.S; do objects+=("$build/model/$(basename "${src%.*}").o"); done
 declare -A defined_in
-for o in "$build"/model/*.o; do
+for o in "${objects[@]}"; do
   f=$(basename "$o" .o)
   if [ -z "${layer_of[$f]+x}" ]; then
     echo "layers: model/$f is in no layer: add it to tests/layers.sh and the README"
@@ -32,7 +35,7 @@ for o in "$build"/model/*.o; do
 done
 passed=0
 failed=0
-for o in "$build"/model/*.o; do
+for o in "${objects[@]}"; do
   f=$(basename "$o" .o)
   bad=0
   while read -r sym; do
