@@ -264,7 +264,7 @@ int arm_gl_draw(ArmGL *g, const ArmMesh *mesh, const ArmCamera *cam, int samples
   glEnable(GL_SCISSOR_TEST);
   glScissor(rect[0], rect[1], rect[2] - rect[0], rect[3] - rect[1]);
   glEnable(GL_DEPTH_TEST);
-  glClearColor(0.965f, 0.969f, 0.976f, 1.0f);
+  glClearColor(mesh->background.r, mesh->background.g, mesh->background.b, 1.0f);
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
   glUseProgram(g->prog);
   glUniformMatrix4fv(g->u_vp, 1, GL_FALSE, cam->view_proj);

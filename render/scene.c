@@ -49,9 +49,20 @@ void arm_world_from_model(double x, double z, float out[3]) {
 #define GRID_Z -0.04
 #define GRID_LINES (2 * (int)(GRID_X / GRID_STEP + 0.5) + 1 + (int)((GRID_Y_HI - GRID_Y_LO) / GRID_STEP + 0.5) + 1)
 
+const char *arm_tag_name(ArmTag t) {
+  static const char *const names[] = {"actuator1", "actuator2", "rod", "mass", "tip", "base", "gravity", "grid"};
+  return (unsigned)t < sizeof names / sizeof names[0] ? names[t] : "?";
+}
+
+int arm_tag_is_static(ArmTag t) { return t == ARM_TAG_BASE || t == ARM_TAG_GRAVITY || t == ARM_TAG_GRID; }
+
+/* the page's and the PNG's background: the one place it is set */
+static const ArmColor BACKGROUND = {0.965f, 0.969f, 0.976f, 1};
+
 ArmScene *arm_scene_create(int max_modules, const ArmSceneOptions *opt) {
   ArmScene *s = calloc(1, sizeof *s);
   if (!s) return NULL;
+  s->background = BACKGROUND;
   if (opt) s->opt = *opt;
   else arm_scene_options_default(&s->opt);
   if (s->opt.points_per_module < 2) s->opt.points_per_module = 2;
@@ -375,6 +386,7 @@ static void cone(ArmMesh *m, const ArmScene *s, const ArmCone *k) {
 
 void arm_scene_tessellate(const ArmScene *s, ArmMesh *mesh) {
   mesh->nv = 0;
+  mesh->background = s->background;
   /* flat pieces first (grid lines: seen from either side), then the closed solids */
   for (int i = 0; i < s->nboxes; i++)
     if (s->boxes[i].lo[2] == s->boxes[i].hi[2]) box(mesh, &s->boxes[i]);

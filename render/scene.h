@@ -21,6 +21,11 @@ ArmColor arm_colormap(double u);
 
 typedef enum { ARM_TAG_ACTUATOR1, ARM_TAG_ACTUATOR2, ARM_TAG_ROD, ARM_TAG_MASS, ARM_TAG_TIP,
                ARM_TAG_BASE, ARM_TAG_GRAVITY, ARM_TAG_GRID } ArmTag;
+/* "actuator1", ..., "grid": the tag's name in the scene's JSON form */
+const char *arm_tag_name(ArmTag t);
+/* 1 for what does not move with the state (the clamp, the gravity arrow, the grid): the
+ * page receives it once per session, the rest with every state */
+int arm_tag_is_static(ArmTag t);
 
 typedef struct ArmTube {        /* a swept circle along points[first .. first + count) */
   int first, count;
@@ -55,6 +60,7 @@ typedef struct ArmScene {
   int ncones, cap_cones;
   float tip[3];                 /* world position of the tip marker */
   double p_min, p_max;          /* kPa, the colour map's range */
+  ArmColor background;          /* what every backend clears to */
 } ArmScene;
 
 /* A scene with room for models of up to max_modules modules. */
@@ -77,6 +83,7 @@ typedef struct ArmMesh {
   ArmVertex *v;                 /* 3 per triangle, counter-clockwise seen from outside */
   int nv, cap;
   int n_two_sided;              /* the first vertices are flat (grid): no back-face culling */
+  ArmColor background;          /* the scene's */
 } ArmMesh;
 
 /* A mesh big enough for any scene of s (its capacities), allocated once. */

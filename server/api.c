@@ -138,7 +138,7 @@ static void arm_session_route(ArmApiServer *srv, const ArmApiRequest *req, ArmAp
   size_t idlen = slash ? (size_t)(slash - rest) : strlen(rest);
   const char *what = slash ? slash + 1 : "";
   static const char *const subs[] = {"", "pressures", "reset", "equilibrium", "events",
-                                     "frame.png", "trajectory.csv"};
+                                     "frame.png", "trajectory.csv", "scene"};
   int sub = -1;
   for (int i = 0; i < (int)(sizeof subs / sizeof subs[0]); i++)
     if (!strcmp(what, subs[i])) sub = i;
@@ -147,7 +147,7 @@ static void arm_session_route(ArmApiServer *srv, const ArmApiRequest *req, ArmAp
     return;
   }
   /* the method first: 405 tells what the path takes whether or not the session exists */
-  static const char *const allow[] = {"GET, DELETE", "POST", "POST", "POST", "GET", "GET", "GET"};
+  static const char *const allow[] = {"GET, DELETE", "POST", "POST", "POST", "GET", "GET", "GET", "GET"};
   int ok = sub == 0 ? (method_is(req, "GET") || method_is(req, "HEAD") || method_is(req, "DELETE"))
                     : !strcmp(allow[sub], "POST") ? method_is(req, "POST")
                                                   : (method_is(req, "GET") || method_is(req, "HEAD"));
@@ -229,6 +229,12 @@ static void arm_session_route(ArmApiServer *srv, const ArmApiRequest *req, ArmAp
     res->body = csv;
     res->len = csv ? len : 0;
     res->no_store = 1;
+    break;
+  }
+  case 7: {
+    int w, h;
+    if (frame_dim(req, "width", 640, &w, res) || frame_dim(req, "height", 480, &h, res)) break;
+    json_body(res, 200, arm_session_scene(s, w, h));
     break;
   }
   }

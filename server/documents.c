@@ -9,6 +9,7 @@
 #include <string.h>
 
 #include "model/params_io.h"
+#include "render/render.h"
 
 /* polyline coordinates to the micrometre: shorter text, nothing a canvas can show */
 static double um(double v) { return round(v * 1e6) / 1e6; }
@@ -26,8 +27,95 @@ static cJSON *polyline(const ArmModel *m, const double *q, double offset, int pp
   return a;
 }
 
+/* --- the scene, for the page: the renderer's own primitives --- */
+
+static cJSON *color(ArmColor c) {
+  char hex[8];
+  snprintf(hex, sizeof hex, "#%02x%02x%02x", (int)(c.r * 255 + 0.5f), (int)(c.g * 255 + 0.5f),
+           (int)(c.b * 255 + 0.5f));
+  return cJSON_CreateString(hex);
+}
+
+static cJSON *point(const float *p) {
+  const double v[3] = {um(p[0]), um(p[1]), um(p[2])};
+  return cJSON_CreateDoubleArray(v, 3);
+}
+
+static cJSON *primitive(const char *kind, ArmTag tag, ArmColor c) {
+  cJSON *o = cJSON_CreateObject();
+  cJSON_AddStringToObject(o, "kind", kind);
+  cJSON_AddStringToObject(o, "tag", arm_tag_name(tag));
+  cJSON_AddItemToObject(o, "color", color(c));
+  return o;
+}
+
+/* the scene's static primitives (the clamp, the arrow, the grid) or the others, in the
+ * order a painter draws them: flat boxes, solid boxes, tubes, spheres, cones */
+static cJSON *primitives(const ArmScene *s, int want_static) {
+  cJSON *a = cJSON_CreateArray();
+  for (int pass = 0; pass < 2; pass++)
+    for (int i = 0; i < s->nboxes; i++) {
+      const ArmBox *b = &s->boxes[i];
+      if (arm_tag_is_static(b->tag) != want_static || (b->lo[2] == b->hi[2]) != (pass == 0)) continue;
+      cJSON *o = primitive("box", b->tag, b->color);
+      cJSON_AddItemToObject(o, "lo", point(b->lo));
+      cJSON_AddItemToObject(o, "hi", point(b->hi));
+      cJSON_AddItemToArray(a, o);
+    }
+  for (int i = 0; i < s->ntubes; i++) {
+    const ArmTube *t = &s->tubes[i];
+    if (arm_tag_is_static(t->tag) != want_static) continue;
+    cJSON *o = primitive("tube", t->tag, t->color);
+    cJSON_AddNumberToObject(o, "radius", t->radius);
+    cJSON *pts = cJSON_AddArrayToObject(o, "points");
+    for (int k = 0; k < t->count; k++) cJSON_AddItemToArray(pts, point(s->points[t->first + k]));
+    cJSON_AddItemToArray(a, o);
+  }
+  for (int i = 0; i < s->nspheres; i++) {
+    const ArmSphere *sp = &s->spheres[i];
+    if (arm_tag_is_static(sp->tag) != want_static) continue;
+    cJSON *o = primitive("sphere", sp->tag, sp->color);
+    cJSON_AddItemToObject(o, "center", point(sp->center));
+    cJSON_AddNumberToObject(o, "radius", sp->radius);
+    cJSON_AddItemToArray(a, o);
+  }
+  for (int i = 0; i < s->ncones; i++) {
+    const ArmCone *k = &s->cones[i];
+    if (arm_tag_is_static(k->tag) != want_static) continue;
+    cJSON *o = primitive("cone", k->tag, k->color);
+    cJSON_AddItemToObject(o, "base", point(k->base));
+    cJSON_AddItemToObject(o, "apex", point(k->apex));
+    cJSON_AddNumberToObject(o, "radius", k->radius);
+    cJSON_AddItemToArray(a, o);
+  }
+  return a;
+}
+
+char *arm_json_scene(const ArmScene *s, const ArmCamera *cam) {
+  cJSON *o = cJSON_CreateObject();
+  cJSON_AddItemToObject(o, "background", color(s->background));
+  cJSON *c = cJSON_AddObjectToObject(o, "camera");
+  cJSON_AddNumberToObject(c, "width", cam->width);
+  cJSON_AddNumberToObject(c, "height", cam->height);
+  cJSON_AddItemToObject(c, "view_proj", cJSON_CreateFloatArray(cam->view_proj, 16));
+  int x0, y0, x1, y1;
+  arm_legend_rect(cam->width, cam->height, &x0, &y0, &x1, &y1);
+  cJSON *leg = cJSON_AddObjectToObject(o, "legend");
+  const double rect[4] = {x0, y0, x1, y1};
+  cJSON_AddItemToObject(leg, "rect", cJSON_CreateDoubleArray(rect, 4));
+  cJSON_AddNumberToObject(leg, "p_min", s->p_min);
+  cJSON_AddNumberToObject(leg, "p_max", s->p_max);
+  /* the colour map at 33 stops: linear in between, within 0.3/255 of it */
+  cJSON *stops = cJSON_AddArrayToObject(leg, "stops");
+  for (int k = 0; k <= 32; k++) cJSON_AddItemToArray(stops, color(arm_colormap(k / 32.0)));
+  cJSON_AddItemToObject(o, "primitives", primitives(s, 1));
+  char *doc = cJSON_PrintUnformatted(o);
+  cJSON_Delete(o);
+  return doc;
+}
+
 char *arm_json_state(const ArmModel *m, const double *q, double t, double p1, double p2,
-                     const ArmStateInfo *info) {
+                     const ArmStateInfo *info, const ArmScene *scene) {
   cJSON *o = cJSON_CreateObject();
   if (info->id) cJSON_AddStringToObject(o, "id", info->id);
   cJSON_AddNumberToObject(o, "seq", (double)info->seq);
@@ -64,6 +152,13 @@ char *arm_json_state(const ArmModel *m, const double *q, double t, double p1, do
   cJSON_AddBoolToObject(model, "gravity", m->par.gravity > 0);
   cJSON_AddNumberToObject(model, "rod_length", m->par.rod_length);
   cJSON_AddNumberToObject(model, "sleeve_diameter", m->par.sleeve_diameter);
+  if (scene) { /* what moves, as the renderer draws it; the rest is in .../scene */
+    cJSON *sc = cJSON_AddObjectToObject(o, "scene");
+    cJSON_AddItemToObject(sc, "primitives", primitives(scene, 0));
+    const double marks[2] = {(p1 - scene->p_min) / (scene->p_max - scene->p_min),
+                             (p2 - scene->p_min) / (scene->p_max - scene->p_min)};
+    cJSON_AddItemToObject(sc, "legend_marks", cJSON_CreateDoubleArray(marks, 2));
+  }
   cJSON *h = cJSON_AddObjectToObject(o, "solver");
   cJSON_AddStringToObject(h, "status", info->status ? info->status : "ok");
   cJSON_AddNumberToObject(h, "realtime_factor", info->realtime_factor);

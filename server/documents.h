@@ -5,6 +5,7 @@
 #define ARM_SERVER_DOCUMENTS_H
 
 #include "model/model.h"
+#include "render/scene.h"
 
 /* What the state document says beyond the model: the session and its solver's health. */
 typedef struct ArmStateInfo {
@@ -17,9 +18,17 @@ typedef struct ArmStateInfo {
 } ArmStateInfo;
 
 /* {id, seq, t, p1, p2, s, theta_deg, tip, modules [{s, theta}], centerline [[x, z]...],
- *  actuators [[[x, z]...], [[x, z]...]], limits, model, solver}, unformatted */
+ *  actuators [[[x, z]...], [[x, z]...]], limits, model, scene, solver}, unformatted.
+ * scene (when given, built from the same state) holds the primitives that move:
+ * {primitives: [...], legend_marks: [u1, u2]} */
 char *arm_json_state(const ArmModel *m, const double *q, double t, double p1_kpa,
-                     double p2_kpa, const ArmStateInfo *info);
+                     double p2_kpa, const ArmStateInfo *info, const ArmScene *scene);
+/* The scene's part that does not move, for a canvas of cam's size: {background,
+ * camera {width, height, view_proj (16, column major, world to clip)}, legend {rect
+ * [x0, y0, x1, y1] px, p_min, p_max, stops [33 colours, u = 0..1]}, primitives [...]}.
+ * A primitive: {kind: box|tube|sphere|cone, tag, color "#rrggbb", and lo, hi | radius,
+ * points | center, radius | base, apex, radius}, world coordinates in m. */
+char *arm_json_scene(const ArmScene *s, const ArmCamera *cam);
 /* {"error": {"status", "message", "field"}} */
 char *arm_json_error(int status, const char *message, const char *field);
 char *arm_json_health(int sessions, int max_sessions, double uptime_s, const char *renderer);

@@ -35,6 +35,7 @@ struct ArmSession {
   ArmWaiter *waiters;
   double rtf, lag;           /* solver health */
   double last_kick;          /* s, when idle streams were last woken for a heartbeat */
+  ArmScene *scene;           /* the renderer's primitives of the latest state, for the page */
   /* history ring: rows of the simulate CSV */
   double *ring;
   int ring_cap, ring_len, ring_head, row_len;
@@ -84,6 +85,7 @@ const char *arm_session_id(const ArmSession *s) { return s->id; }
 
 static void arm_session_free(ArmSession *s) {
   free(s->json);
+  arm_scene_free(s->scene);
   free(s->ring);
   arm_data_free(s->d);
   arm_model_free(s->m);
@@ -113,7 +115,8 @@ static void publish(ArmSession *s) {
 static int ensure_json(ArmSession *s) {
   if (!s->dirty && s->json) return 0;
   ArmStateInfo info = {s->id, s->seq, s->d->failed ? "error" : "ok", s->d->error, s->rtf, s->lag};
-  char *doc = arm_json_state(s->m, s->d->q, s->d->t, s->d->p1, s->d->p2, &info);
+  arm_scene_build(s->scene, s->m, s->d->q, s->d->p1, s->d->p2);
+  char *doc = arm_json_state(s->m, s->d->q, s->d->t, s->d->p1, s->d->p2, &info, s->scene);
   if (!doc) return -1;
   free(s->json);
   s->json = doc;
@@ -150,6 +153,7 @@ ArmSession *arm_sessions_add(ArmSessionTable *t, const ArmParams *p, int *status
     return NULL;
   }
   s->d = arm_data_create(s->m);
+  s->scene = arm_scene_create(s->m->n, NULL);
   /* the ring holds history_s at the display rate, at most 4 MiB per session */
   s->row_len = arm_trajectory_ncols(s->m);
   long rows = (long)(t->cfg.history_s * t->cfg.rate_hz);
@@ -157,7 +161,7 @@ ArmSession *arm_sessions_add(ArmSessionTable *t, const ArmParams *p, int *status
   s->ring_cap = (int)(rows < max_rows ? rows : max_rows);
   if (s->ring_cap < 2) s->ring_cap = 2;
   s->ring = malloc(sizeof(double) * (size_t)s->ring_cap * s->row_len);
-  if (!s->d || !s->ring) {
+  if (!s->d || !s->ring || !s->scene) {
     *status = 503;
     ERR("out of memory");
     arm_session_free(s);
@@ -415,6 +419,16 @@ int arm_session_equilibrium(ArmSession *s, ArmError *err) {
   }
   pthread_mutex_unlock(&s->lock);
   return rc;
+}
+
+char *arm_session_scene(ArmSession *s, int width, int height) {
+  ArmCamera cam;
+  arm_camera_default(&cam, width, height);
+  pthread_mutex_lock(&s->lock);
+  arm_scene_build(s->scene, s->m, s->d->q, s->d->p1, s->d->p2);
+  char *doc = arm_json_scene(s->scene, &cam);
+  pthread_mutex_unlock(&s->lock);
+  return doc;
 }
 
 char *arm_session_trajectory_csv(ArmSession *s, size_t *len) {

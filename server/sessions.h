@@ -58,6 +58,8 @@ void arm_session_reset(ArmSession *s);
 int arm_session_equilibrium(ArmSession *s, ArmError *err);
 /* the recorded history as the `simulate` CSV, malloc'd */
 char *arm_session_trajectory_csv(ArmSession *s, size_t *len);
+/* The scene's static part for a canvas of width x height px (arm_json_scene), malloc'd */
+char *arm_session_scene(ArmSession *s, int width, int height);
 /* what a frame needs: a copy of the model, the state and the pressures now */
 void arm_session_snapshot(ArmSession *s, ArmModel *m, double *q, double *p1, double *p2, double *t);
 

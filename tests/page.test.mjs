@@ -62,6 +62,51 @@ try {
   const after = await canvasHash(page);
   check(after !== before, 'canvas pixels changed');
 
+  // the canvas draws the renderer's own scene: at a steady state, its features sit where
+  // the server's PNG of the same state and size has them
+  await page.click('#steady');
+  await page.waitForTimeout(500);
+  const cmp = await page.evaluate(async () => {
+    const cv = document.querySelector('[data-testid=arm-canvas]');
+    const W = cv.width, H = cv.height;
+    const id = document.querySelector('#csv').href.split('/')[5];
+    const sc = await (await fetch(`/api/sessions/${id}/scene?width=${W}&height=${H}`)).json();
+    const [lx0, ly0, lx1, ly1] = sc.legend.rect;
+    // arm: saturated pixels (the actuators' colours, the arrow), legend left out; tip: its red
+    const features = (d) => {
+      const f = { arm: [0, 0, 0], tip: [0, 0, 0], box: [W, H, -1, -1] };
+      for (let y = 0; y < H; y++)
+        for (let x = 0; x < W; x++) {
+          if (x >= lx0 - 6 && x < lx1 + 20 && y >= ly0 - 24 && y < ly1 + 24) continue;
+          const i = 4 * (y * W + x), r = d[i], g = d[i + 1], b = d[i + 2];
+          const mx = Math.max(r, g, b), mn = Math.min(r, g, b);
+          if (r > 120 && r > 3 * g && r > 3 * b) { f.tip[0] += x; f.tip[1] += y; f.tip[2]++; }
+          else if (mx - mn > 30) {
+            f.arm[0] += x; f.arm[1] += y; f.arm[2]++;
+            f.box = [Math.min(f.box[0], x), Math.min(f.box[1], y), Math.max(f.box[2], x), Math.max(f.box[3], y)];
+          }
+        }
+      return { arm: [f.arm[0] / f.arm[2], f.arm[1] / f.arm[2], f.arm[2]], tip: [f.tip[0] / f.tip[2], f.tip[1] / f.tip[2], f.tip[2]], box: f.box };
+    };
+    const canvas = features(cv.getContext('2d').getImageData(0, 0, W, H).data);
+    const png = await createImageBitmap(await (await fetch(`/api/sessions/${id}/frame.png?width=${W}&height=${H}`)).blob());
+    const off = new OffscreenCanvas(W, H), og = off.getContext('2d');
+    og.drawImage(png, 0, 0);
+    return { canvas, server: features(og.getImageData(0, 0, W, H).data) };
+  });
+  const d = (a, b) => Math.hypot(a[0] - b[0], a[1] - b[1]);
+  const fmtF = (f) => `arm (${f.arm.map((v) => v.toFixed(1))}) tip (${f.tip.map((v) => v.toFixed(1))}) box ${f.box}`;
+  console.log(`  canvas: ${fmtF(cmp.canvas)}\n  server: ${fmtF(cmp.server)}`);
+  // The canvas strokes flat colours where the renderer shades lit, antialiased tubes, so
+  // the two differ by a constant of style, not by noise: measured 0.2 px between the tips,
+  // 2 px between the arms' centroids (shaded edges fall below the saturation cut), 5% in
+  // area and 3 px at the bounds. The limits are 1.5, 4 px, 15% and 4 px; a bend 2 deg off
+  // moves the tip ~5 px, and tubes 50% too thick change the area by ~40%.
+  check(cmp.canvas.tip[2] > 10 && d(cmp.canvas.tip, cmp.server.tip) <= 1.5, `canvas tip where the PNG's is (${d(cmp.canvas.tip, cmp.server.tip).toFixed(2)} px)`);
+  check(d(cmp.canvas.arm, cmp.server.arm) <= 4, `canvas arm where the PNG's is (${d(cmp.canvas.arm, cmp.server.arm).toFixed(2)} px)`);
+  check(Math.abs(cmp.canvas.arm[2] / cmp.server.arm[2] - 1) < 0.15, `canvas arm as large as the PNG's (${cmp.canvas.arm[2]} vs ${cmp.server.arm[2]} px)`);
+  check(cmp.canvas.box.every((v, i) => Math.abs(v - cmp.server.box[i]) <= 4), `canvas arm's bounds the PNG's (${cmp.canvas.box} vs ${cmp.server.box})`);
+
   // the server-rendered PNG
   await page.click('#tab-frame');
   await page.waitForFunction(() => {

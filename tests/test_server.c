@@ -18,6 +18,8 @@
 #include "model/report.h"
 #include "model/analysis.h"
 #include "render/png.h"
+#include "render/scene.h"
+#include <cjson/cJSON.h>
 #include "serve_util.h"
 
 #define SESSION_MAX_STREAMS_TEST 16  /* server/sessions.h ARM_SESSION_MAX_STREAMS */
@@ -341,6 +343,82 @@ static int read_stream(const char *url, long timeout_ms, Stream *s) {
   free(s->raw.data);
   s->raw.data = NULL;
   return sse;
+}
+
+/* The page draws the renderer's own scene: the state carries the primitives that move
+ * (as arm_scene_build makes them) and the pressures' marks on the legend; .../scene the
+ * rest, with the camera arm_camera_default makes for that size. */
+static void test_scene_documents_are_the_renderers(void) {
+  char id[17], path[128];
+  CHECK(server());
+  CHECK(http("POST", "/api/sessions", NULL) == 201);
+  id_of(id);
+  snprintf(path, sizeof path, "/api/sessions/%s/pressures", id);
+  CHECK(http("POST", path, "{\"p1\": 300, \"p2\": 120}") == 200);
+  snprintf(path, sizeof path, "/api/sessions/%s/equilibrium", id);
+  CHECK(http("POST", path, NULL) == 200);
+  cJSON *st = cJSON_Parse(body.data);
+  CHECK(st);
+  const cJSON *sc = cJSON_GetObjectItem(st, "scene"), *marks = cJSON_GetObjectItem(sc, "legend_marks");
+  const cJSON *prims = cJSON_GetObjectItem(sc, "primitives");
+  const double lo = 101.325, hi = 448.15;
+  /* marks at (p - p_min)/(p_max - p_min); 1e-12: the document's 17 digits */
+  CHECK_NEAR(cJSON_GetArrayItem(marks, 0)->valuedouble, (300 - lo) / (hi - lo), 1e-12);
+  CHECK_NEAR(cJSON_GetArrayItem(marks, 1)->valuedouble, (120 - lo) / (hi - lo), 1e-12);
+  /* the same primitives the renderer builds from that state, none of the static ones */
+  ArmParams p;
+  ArmError err;
+  arm_params_preset(&p, "consistent", &err);
+  ArmModel *m = arm_model_create(&p, &err);
+  const cJSON *qs = cJSON_GetObjectItem(st, "modules");
+  double q[6];
+  for (int i = 0; i < 3; i++) {
+    q[i] = cJSON_GetObjectItem(cJSON_GetArrayItem(qs, i), "s")->valuedouble;
+    q[3 + i] = cJSON_GetObjectItem(cJSON_GetArrayItem(qs, i), "theta")->valuedouble;
+  }
+  ArmScene *s = arm_scene_create(3, NULL);
+  CHECK(arm_scene_build(s, m, q, 300, 120) == 0);
+  int tubes = 0;
+  for (int i = 0; i < s->ntubes; i++) tubes += !arm_tag_is_static(s->tubes[i].tag);
+  CHECK(tubes == 5 && s->nspheres == 4 && cJSON_GetArraySize(prims) == tubes + s->nspheres);
+  const cJSON *a1 = cJSON_GetArrayItem(prims, 0), *pts = cJSON_GetObjectItem(a1, "points");
+  CHECK(!strcmp(cJSON_GetObjectItem(a1, "tag")->valuestring, "actuator1"));
+  CHECK(cJSON_GetArraySize(pts) == s->tubes[0].count);
+  const int last = s->tubes[0].count - 1;
+  for (int k = 0; k < 3; k++) /* to the micrometre the document keeps */
+    CHECK_NEAR(cJSON_GetArrayItem(cJSON_GetArrayItem(pts, last), k)->valuedouble,
+               s->points[s->tubes[0].first + last][k], 1e-6);
+  char hex[8];
+  const ArmColor c = s->tubes[0].color;
+  snprintf(hex, sizeof hex, "#%02x%02x%02x", (int)(c.r * 255 + 0.5f), (int)(c.g * 255 + 0.5f), (int)(c.b * 255 + 0.5f));
+  CHECK(!strcmp(cJSON_GetObjectItem(a1, "color")->valuestring, hex));
+  cJSON_Delete(st);
+  /* the static part: background, camera, legend, and the grid, clamp and arrow */
+  snprintf(path, sizeof path, "/api/sessions/%s/scene?width=320&height=240", id);
+  CHECK(http("GET", path, NULL) == 200);
+  cJSON *doc = cJSON_Parse(body.data);
+  CHECK(doc);
+  ArmCamera cam;
+  arm_camera_default(&cam, 320, 240);
+  const cJSON *vp = cJSON_GetObjectItem(cJSON_GetObjectItem(doc, "camera"), "view_proj");
+  CHECK(cJSON_GetArraySize(vp) == 16);
+  for (int k = 0; k < 16; k++) CHECK_NEAR(cJSON_GetArrayItem(vp, k)->valuedouble, cam.view_proj[k], 1e-6);
+  snprintf(hex, sizeof hex, "#%02x%02x%02x", (int)(s->background.r * 255 + 0.5f),
+           (int)(s->background.g * 255 + 0.5f), (int)(s->background.b * 255 + 0.5f));
+  CHECK(!strcmp(cJSON_GetObjectItem(doc, "background")->valuestring, hex));
+  const cJSON *stat = cJSON_GetObjectItem(doc, "primitives");
+  int statics = 0;
+  for (int i = 0; i < s->ntubes; i++) statics += arm_tag_is_static(s->tubes[i].tag);
+  statics += s->nboxes + s->ncones;
+  CHECK(cJSON_GetArraySize(stat) == statics);
+  CHECK(cJSON_GetArraySize(cJSON_GetObjectItem(cJSON_GetObjectItem(doc, "legend"), "stops")) == 33);
+  cJSON_Delete(doc);
+  snprintf(path, sizeof path, "/api/sessions/%s/scene?width=15", id);
+  CHECK(http("GET", path, NULL) == 422 && strstr(body.data, "\"field\":\"width\""));
+  arm_scene_free(s);
+  arm_model_free(m);
+  snprintf(path, sizeof path, "/api/sessions/%s", id);
+  CHECK(http("DELETE", path, NULL) == 204);
 }
 
 static void test_events_stream(void) {
@@ -744,6 +822,7 @@ const TestCase server_tests[] = {
     {"server: starts on an ephemeral port, read-only routes", test_start_and_read_only_routes},
     {"server: session state advances in real time", test_session_state_and_time},
     {"server: pressures, and every error status", test_pressures_and_every_error_status},
+    {"server: the scene documents are the renderer's", test_scene_documents_are_the_renderers},
     {"server: event stream delivers increasing t", test_events_stream},
     {"server: frame.png sizes, trajectory.csv", test_frame_and_trajectory},
     {"server: independent sessions, reset, equilibrium, delete", test_sessions_independent_reset_equilibrium_delete},

@@ -11,26 +11,8 @@ let last = null;           // latest state
 let view = 'canvas';
 let reconnectTimer = null;
 let drawQueued = false;
+let scene = null;          // the scene's static part for the canvas (GET .../scene)
 const hist = { t: [], s: [], th: [] };
-
-/* viridis, the same polynomial as the renderer (render/scene.c) */
-function viridis(u) {
-  const c = [
-    [0.2777273272234177, 0.005407344544966578, 0.3340998053353061],
-    [0.1050930431085774, 1.404613529898575, 1.384590162594685],
-    [-0.3308618287255563, 0.214847559468213, 0.09509516302823659],
-    [-4.634230498983486, -5.799100973351585, -19.33244095627987],
-    [6.228269936347081, 14.17993336680509, 56.69055260068105],
-    [4.776384997670288, -13.74514537774601, -65.35303263337234],
-    [-5.435455855934631, 4.645852612178535, 26.3124352495832]];
-  u = Math.min(1, Math.max(0, u));
-  const rgb = [0, 1, 2].map((k) => {
-    let v = c[6][k];
-    for (let i = 5; i >= 0; i--) v = c[i][k] + u * v;
-    return Math.round(255 * Math.min(1, Math.max(0, v)));
-  });
-  return `rgb(${rgb[0]},${rgb[1]},${rgb[2]})`;
-}
 
 function setStatus(text, kind) {
   const el = $('status');
@@ -69,6 +51,9 @@ async function newSession() {
   session = st.id;
   if (old) api('DELETE', `/api/sessions/${old}`).catch(() => {});
   hist.t.length = hist.s.length = hist.th.length = 0;
+  const cv = $('arm');
+  scene = await api('GET', `/api/sessions/${session}/scene?width=${cv.width}&height=${cv.height}`);
+  document.documentElement.style.setProperty('--bg', scene.background);
   setLimits(st.limits);
   setSliders(st.p1, st.p2);
   onState(st);
@@ -185,68 +170,84 @@ function onState(st) {
   }
 }
 
-/* --- canvas: the server's default framing (render/scene.c), base at the top --- */
+/* --- canvas: another backend of the renderer's scene (render/scene.c) ---
+ * The server sends the scene's primitives, coloured and sized as the renderer draws
+ * them, and the camera's matrix for this canvas; this draws them flat, in the order
+ * they come (the renderer's painter order: grid, clamp, arrow, then the arm). */
+
+/* world point (m) -> canvas pixel, through the camera's column-major view_proj */
+function project(p) {
+  const m = scene.camera.view_proj, W = scene.camera.width, H = scene.camera.height;
+  const x = m[0] * p[0] + m[4] * p[1] + m[8] * p[2] + m[12];
+  const y = m[1] * p[0] + m[5] * p[1] + m[9] * p[2] + m[13];
+  const w = m[3] * p[0] + m[7] * p[1] + m[11] * p[2] + m[15];
+  return [(x / w + 1) / 2 * W, (1 - y / w) / 2 * H];
+}
+
+/* a world length r (m) at p, in pixels */
+function pixels(p, r) {
+  const a = project(p), b = project([p[0] + r, p[1], p[2]]);
+  return Math.hypot(b[0] - a[0], b[1] - a[1]);
+}
+
+function drawPrimitive(g, q) {
+  g.fillStyle = g.strokeStyle = q.color;
+  if (q.kind === 'box') {
+    const a = project(q.lo), b = project(q.hi);
+    const x0 = Math.min(a[0], b[0]), y0 = Math.min(a[1], b[1]);
+    g.fillRect(x0, y0, Math.max(1, Math.abs(b[0] - a[0])), Math.max(1, Math.abs(b[1] - a[1])));
+  } else if (q.kind === 'tube') {
+    g.lineWidth = Math.max(1, 2 * pixels(q.points[0], q.radius));
+    g.beginPath();
+    q.points.forEach((p, i) => { const [x, y] = project(p); if (i) g.lineTo(x, y); else g.moveTo(x, y); });
+    g.stroke();
+  } else if (q.kind === 'sphere') {
+    const [x, y] = project(q.center);
+    g.beginPath();
+    g.arc(x, y, Math.max(1, pixels(q.center, q.radius)), 0, 2 * Math.PI);
+    g.fill();
+  } else if (q.kind === 'cone') {
+    const b = project(q.base), t = project(q.apex), r = pixels(q.base, q.radius);
+    const len = Math.hypot(t[0] - b[0], t[1] - b[1]) || 1, nx = -(t[1] - b[1]) / len, ny = (t[0] - b[0]) / len;
+    g.beginPath();
+    g.moveTo(b[0] + nx * r, b[1] + ny * r);
+    g.lineTo(b[0] - nx * r, b[1] - ny * r);
+    g.lineTo(t[0], t[1]);
+    g.fill();
+  }
+}
+
+/* the pressure colour bar where the renderer puts it, the actuators' marks on it */
+function drawLegend(g, marks) {
+  const L = scene.legend, [x0, y0, x1, y1] = L.rect, n = L.stops.length - 1;
+  const grad = g.createLinearGradient(0, y1 - 1, 0, y0);
+  L.stops.forEach((c, k) => grad.addColorStop(k / n, c));
+  g.fillStyle = grad;
+  g.fillRect(x0, y0, x1 - x0, y1 - y0);
+  g.fillStyle = '#1f2126';
+  g.font = '12px system-ui, sans-serif';
+  g.textAlign = 'center';
+  g.fillText(`${Math.round(L.p_max)}`, (x0 + x1) / 2, y0 - 6);
+  g.fillText(`${Math.round(L.p_min)} kPa`, (x0 + x1) / 2, y1 + 16);
+  g.textAlign = 'start';
+  marks.forEach((u, a) => {
+    const y = y0 + Math.round((1 - u) * (y1 - y0 - 1));
+    g.fillRect(x0 - 3, y, x1 - x0 + 6, 2);
+    g.fillText(String(a + 1), x1 + 5, y + 4);
+  });
+}
 
 function draw() {
   const st = last;
-  if (!st || view !== 'canvas') return;
+  if (!st || !scene || !st.scene || view !== 'canvas') return;
   const cv = $('arm'), g = cv.getContext('2d');
-  const W = cv.width, H = cv.height, scale = H / 0.62;
-  const X = (x) => W / 2 + x * scale, Y = (z) => (0.09 + z) * scale;
-  g.fillStyle = '#f6f7f9';
-  g.fillRect(0, 0, W, H);
-  g.strokeStyle = '#d0d3d9';
-  g.lineWidth = 1;
-  for (let x = -0.4; x <= 0.4001; x += 0.05) { g.beginPath(); g.moveTo(X(x), Y(-0.05)); g.lineTo(X(x), Y(0.55)); g.stroke(); }
-  for (let z = -0.05; z <= 0.5501; z += 0.05) { g.beginPath(); g.moveTo(X(-0.4), Y(z)); g.lineTo(X(0.4), Y(z)); g.stroke(); }
-  const m = st.model, lim = st.limits, D = m.sleeve_diameter, half = m.rod_length / 2;
-  // clamp
-  g.fillStyle = '#4d4d54';
-  g.fillRect(X(-half - D), Y(-0.02), (2 * half + 2 * D) * scale, 0.02 * scale);
-  // gravity arrow
-  if (m.gravity) {
-    g.strokeStyle = g.fillStyle = '#d9731a';
-    g.lineWidth = 3;
-    g.beginPath(); g.moveTo(X(0), Y(-0.078)); g.lineTo(X(0), Y(-0.048)); g.stroke();
-    g.beginPath(); g.moveTo(X(-0.007), Y(-0.048)); g.lineTo(X(0.007), Y(-0.048)); g.lineTo(X(0), Y(-0.026)); g.fill();
-  }
-  // actuators, coloured by pressure
-  const press = [st.p1, st.p2];
+  g.fillStyle = scene.background;
+  g.fillRect(0, 0, cv.width, cv.height);
   g.lineCap = 'round';
   g.lineJoin = 'round';
-  st.actuators.forEach((pts, a) => {
-    g.strokeStyle = viridis((press[a] - lim.p_min) / (lim.p_max - lim.p_min));
-    g.lineWidth = Math.max(2, D * scale);
-    g.beginPath();
-    pts.forEach(([x, z], i) => (i ? g.lineTo(X(x), Y(z)) : g.moveTo(X(x), Y(z))));
-    g.stroke();
-  });
-  // rods and masses at the module ends
-  const per = (st.centerline.length - 1) / m.modules;
-  g.strokeStyle = '#9ea3ad';
-  g.lineWidth = Math.max(1.5, 0.3 * D * scale);
-  for (let k = 1; k <= m.modules; k++) {
-    const i = Math.round(k * per), a = st.actuators[0][i], b = st.actuators[1][i], c = st.centerline[i];
-    g.beginPath(); g.moveTo(X(a[0]), Y(a[1])); g.lineTo(X(b[0]), Y(b[1])); g.stroke();
-    g.fillStyle = k === m.modules ? '#e31f1a' : '#33383f';
-    g.beginPath(); g.arc(X(c[0]), Y(c[1]), Math.max(2.5, 0.45 * D * scale), 0, 2 * Math.PI); g.fill();
-  }
-  // scale bar and legend
-  g.fillStyle = g.strokeStyle = '#1f2126';
-  g.lineWidth = 2;
-  g.beginPath(); g.moveTo(20, H - 20); g.lineTo(20 + 0.1 * scale, H - 20); g.stroke();
-  g.font = '12px system-ui, sans-serif';
-  g.fillText('10 cm (grid 5 cm)', 20, H - 28);
-  const bx = W - 50, by0 = H * 0.2, by1 = H * 0.8;
-  for (let y = by0; y < by1; y++) { g.fillStyle = viridis(1 - (y - by0) / (by1 - by0)); g.fillRect(bx, y, 12, 1); }
-  g.fillStyle = '#1f2126';
-  g.fillText(`${Math.round(lim.p_max)}`, bx - 4, by0 - 6);
-  g.fillText(`${Math.round(lim.p_min)} kPa`, bx - 14, by1 + 16);
-  press.forEach((p, a) => {
-    const y = by0 + (1 - (p - lim.p_min) / (lim.p_max - lim.p_min)) * (by1 - by0);
-    g.fillRect(bx - 4, y - 1, 20, 2);
-    g.fillText(String(a + 1), bx + 20, y + 4);
-  });
+  for (const q of scene.primitives) drawPrimitive(g, q);
+  for (const q of st.scene.primitives) drawPrimitive(g, q);
+  drawLegend(g, st.scene.legend_marks);
 }
 
 /* --- plots (uPlot) --- */
