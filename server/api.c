@@ -283,7 +283,10 @@ void arm_api_handle(ArmApiServer *srv, const ArmApiRequest *req, ArmApiResponse 
       }
       int status;
       ArmSession *s = arm_sessions_add(srv->sessions, &p, &status, &err);
-      if (!s) { arm_api_error(res, status, status == 503 ? NULL : "params", "%s", err.message); return; }
+      if (!s) {
+        arm_api_error(res, status, status == 503 ? NULL : err.field[0] ? err.field : "params", "%s", err.message);
+        return;
+      }
       state_of(res, s, 201);
       arm_sessions_put(srv->sessions, s);
       return;
