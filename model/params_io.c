@@ -86,7 +86,7 @@ static int apply_object(ArmParams *p, const cJSON *obj, const char *prefix, ArmE
     if (!*prefix && !strcmp(key, "preset")) continue;  /* applied first */
     if (!strchr(it->string, '.') && is_group(key)) {
       if (!cJSON_IsObject(it)) return arm_fail(err, key, "%s: expects an object of its keys", key);
-      char nested[ARM_FIELD_SZ];
+      char nested[ARM_FIELD_SZ + 1]; /* key and its dot */
       snprintf(nested, sizeof nested, "%s.", key);
       if (apply_object(p, it, nested, err)) return -1;
     } else if (strchr(it->string, '.') || apply_value(p, key, it, err)) {
