@@ -4,7 +4,7 @@
 
 #include <stdio.h>
 
-#include "model/model.h"
+#include "model/damping.h"
 
 enum { EXIT_OK = 0, EXIT_USAGE = 2, EXIT_SOLVER = 3 };
 

@@ -242,12 +242,13 @@ int cmd_modes(const CliCommand *cmd, int argc, char **argv) {
     ArmShape sh = arm_shape(m, q);
     printf("linearized at the steady state of p1 = %g, p2 = %g kPa (s = %.4f m, theta = %.2f deg)\n\n",
            p1, p2, sh.s, sh.theta * DEG);
-    printf("%4s %12s %12s %14s %14s  %-9s %s\n", "mode", "Re 1/s", "Im 1/s", "frequency Hz",
-           "damping ratio", "dominant", "kind");
+    printf("%4s %12s %12s %14s %14s  %-9s %-8s %s\n", "mode", "Re 1/s", "Im 1/s", "frequency Hz",
+           "damping ratio", "dominant", "damper", "kind");
     for (int k = 0; k < n; k++)
-      printf("%4d %12.5g %12.5g %14.5g %14.4f  %-9s %s\n", k + 1, modes[k].re, modes[k].im,
+      printf("%4d %12.5g %12.5g %14.5g %14.4f  %-9s %-8s %s\n", k + 1, modes[k].re, modes[k].im,
              modes[k].frequency_hz, modes[k].damping_ratio,
              arm_coordinate_name(m, modes[k].coordinate, name, sizeof name),
+             arm_damper_name(modes[k].damper),
              modes[k].im > 0 ? "oscillatory" : "real (overdamped)");
   }
   rc = EXIT_OK;

@@ -124,6 +124,8 @@ int arm_sweep(const ArmModel *m, ArmData *d, int G, double *rows, ArmError *err)
 
 /* --- modes --- */
 
+const char *arm_damper_name(int damper) { return damper == ARM_DAMPER_BENDING ? "bending" : "struts"; }
+
 static int cmp_mode(const void *a, const void *b) {
   const ArmMode *x = a, *y = b;
   return (x->frequency_hz > y->frequency_hz) - (x->frequency_hz < y->frequency_hz);
@@ -171,6 +173,16 @@ int arm_modes(const ArmModel *m, ArmData *d, const double *q_eq, double p1, doub
     double mag = hypot(re[k], im[k]);
     md->frequency_hz = mag / (2 * M_PI);
     md->damping_ratio = mag > 0 ? -re[k] / mag : 1.0;
+    /* the power each kind of damper takes at the mode's velocities v = qd part:
+     * struts 2 c (|v_s|^2 + (l/2)^2 |v_theta|^2), bending c_b |v_theta|^2 */
+    double struts = 0, bending = 0;
+    for (int i = 0; i < m->n; i++) {
+      const size_t vs = (size_t)(nq + i) * nx + k, vt = (size_t)(nq + m->n + i) * nx + k;
+      const double s2 = vre[vs] * vre[vs] + vim[vs] * vim[vs], t2 = vre[vt] * vre[vt] + vim[vt] * vim[vt];
+      struts += 2 * m->damp[i] * (s2 + m->lever * m->lever * t2);
+      bending += m->bend_damp[i] * t2;
+    }
+    md->damper = bending > struts ? ARM_DAMPER_BENDING : ARM_DAMPER_STRUTS;
     double big = -1;
     md->coordinate = 0;
     for (int i = 0; i < nq; i++) {

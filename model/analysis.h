@@ -28,7 +28,13 @@ typedef struct ArmMode {
   double frequency_hz;    /* natural frequency |lambda| / 2 pi */
   double damping_ratio;   /* -re / |lambda| */
   int coordinate;         /* index into q of the dominant coordinate */
+  int damper;             /* which dampers take most of its energy: ARM_DAMPER_* */
 } ArmMode;
+
+/* The dampers a mode's dissipation comes from: the actuator struts (eq. 6) or the bending
+ * dampers; judged by the power each takes at the mode's velocity shape. */
+enum { ARM_DAMPER_STRUTS, ARM_DAMPER_BENDING };
+const char *arm_damper_name(int damper);
 
 /* Linearize the dynamics at the steady state q_eq of (p1, p2) and return its modes: one
  * per complex-conjugate pair (the one with im > 0) and one per real eigenvalue (an

@@ -3,6 +3,7 @@
 #ifndef ARM_EQUILIBRIUM_H
 #define ARM_EQUILIBRIUM_H
 
+#include "damping.h"
 #include "sundials.h"
 
 typedef struct ArmEquilibrium {

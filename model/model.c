@@ -20,7 +20,7 @@
 
 #define ERR(...) (arm_fail(err, "", __VA_ARGS__), NULL)
 
-ArmModel *arm_model_create(const ArmParams *p, ArmError *err) {
+ArmModel *arm_model_build(const ArmParams *p, ArmError *err) {
   ArmParams r = *p;
   if (arm_params_resolve(&r, err) != 0) return NULL;
   ArmModel *m = calloc(1, sizeof *m);
@@ -35,6 +35,7 @@ ArmModel *arm_model_create(const ArmParams *p, ArmError *err) {
     m->mass[i] = r.masses[i];
     m->inertia[i] = r.inertias[i];
     m->damp[i] = r.damping[i];
+    m->bend_damp[i] = r.bending_damping[i];
   }
   m->mass_suffix[m->n] = m->inertia_suffix[m->n] = 0;
   for (int i = m->n - 1; i >= 0; i--) {
@@ -240,10 +241,10 @@ static void spring_damper(const ArmModel *m, const double *q, const double *qd, 
     const double e1 = q[i] + L * q[n + i] - s0, e2 = q[i] - L * q[n + i] - s0;
     f[i] -= k1 * e1 + k2 * e2;
     f[n + i] -= L * (k1 * e1 - k2 * e2);
-    if (qd) {
+    if (qd) { /* the struts' dampers (eq. 6) and the bending damper */
       const double c = m->damp[i];
       f[i] -= 2 * c * qd[i];
-      f[n + i] -= 2 * c * L * L * qd[n + i];
+      f[n + i] -= (2 * c * L * L + m->bend_damp[i]) * qd[n + i];
     }
   }
 }

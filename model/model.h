@@ -26,6 +26,7 @@ typedef struct ArmModel {
   double mass[ARM_MAX_MODULES];     /* kg */
   double inertia[ARM_MAX_MODULES];  /* kg m^2 */
   double damp[ARM_MAX_MODULES];     /* N s/m per actuator spring */
+  double bend_damp[ARM_MAX_MODULES]; /* N m s/rad on module k's bend rate */
   double mass_suffix[ARM_MAX_MODULES + 1];    /* kg, sum of masses j >= i */
   double inertia_suffix[ARM_MAX_MODULES + 1]; /* kg m^2, sum of inertias j >= i */
 } ArmModel;
@@ -64,9 +65,11 @@ typedef struct ArmData {
   void *block;                /* the one allocation behind all arrays above */
 } ArmData;
 
-/* Create the constant model from resolved parameters (arm_params_resolve first).
- * Returns NULL and fills err on bad parameters. Free with arm_model_free. */
-ArmModel *arm_model_create(const ArmParams *p, ArmError *err);
+/* The constant model from parameters as they are: resolved here (arm_params_resolve),
+ * with the bending dampers as p gives them (0 where not given). arm_model_create
+ * (damping.h) is the usual entry point: it derives their default first. NULL with err
+ * filled on bad parameters. Free with arm_model_free. */
+ArmModel *arm_model_build(const ArmParams *p, ArmError *err);
 void arm_model_free(ArmModel *m);
 
 /* Data for one run: straight at rest length, at rest, both pressures p_atm. Freeing or

@@ -139,4 +139,23 @@ int arm_eigen_nonsymm(double *A, int n, double *re, double *im, double *vre, dou
   return rc;
 }
 
+int arm_eigenvalues(double *A, int n, double *re, double *im) {
+  setup_once();
+  gsl_matrix_view a = gsl_matrix_view_array(A, (size_t)n, (size_t)n);
+  gsl_vector_complex *ev = gsl_vector_complex_alloc((size_t)n);
+  gsl_eigen_nonsymm_workspace *w = gsl_eigen_nonsymm_alloc((size_t)n);
+  int rc = -1;
+  if (ev && w && gsl_eigen_nonsymm(&a.matrix, ev, w) == GSL_SUCCESS) {
+    for (int k = 0; k < n; k++) {
+      gsl_complex z = gsl_vector_complex_get(ev, (size_t)k);
+      re[k] = GSL_REAL(z);
+      im[k] = GSL_IMAG(z);
+    }
+    rc = 0;
+  }
+  gsl_eigen_nonsymm_free(w);
+  gsl_vector_complex_free(ev);
+  return rc;
+}
+
 const char *arm_gsl_version(void) { return gsl_version; }

@@ -16,6 +16,8 @@ int arm_least_squares(ArmResidualFn f, void *ctx, int nx, int nr, double *x, int
 /* Eigenvalues (re, im) and eigenvectors of a general real n x n matrix A (row major,
  * destroyed). Column k of the eigenvectors is (vre + i vim)[j * n + k]. Allocates. */
 int arm_eigen_nonsymm(double *A, int n, double *re, double *im, double *vre, double *vim);
+/* The eigenvalues alone (about 3 times faster). Allocates. */
+int arm_eigenvalues(double *A, int n, double *re, double *im);
 
 /* the GSL version this build runs on, e.g. "2.7.1" */
 const char *arm_gsl_version(void);

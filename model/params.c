@@ -42,6 +42,8 @@ const ArmParamKey arm_param_keys[] = {
     LIST("inertias", inertias, "kg m^2", 0, 1, 1e3, "`m_i (l/2)^2`", "rod inertias"),
     LIST("damping", damping, "N s/m", 0, 0, 1e6, "from `damping_ratio`", "per actuator spring: `ratio * sqrt(2 N k0 m_i)`"),
     NUM("damping_ratio", damping_ratio, "", 0, 0, 100, "1", "1 = critical damping of each module's axial mode at p_atm"),
+    LIST("bending_damping", bending_damping, "N m s/rad", 0, 0, 1e6, "from `bending_damping_ratio`", "per module, on its bend rate: `scale * M_theta_i,theta_i` at the straight rest state"),
+    NUM("bending_damping_ratio", bending_damping_ratio, "", 0, 0, 1, "1", "damping ratio of the straight arm's slowest bend; 1 = critical, the paper's \"critically damped\""),
     NUM("p_atm", p_atm, "kPa", 0, 1, 1e4, "101.325", "atmospheric, absolute"),
     NUM("p_min", p_min, "kPa", 0, 0, 1e4, "101.325", "working range's lower end, absolute"),
     NUM_ABOVE("p_max", p_max, "kPa", "p_min", 1e4, "448.15", "working range's upper end, absolute"),
@@ -260,7 +262,14 @@ int arm_params_resolve(ArmParams *p, ArmError *err) {
   if (!p->damping_given)
     for (int i = 0; i < n; i++)
       p->damping[i] = p->damping_ratio * sqrt(2.0 * n * p->k0 * p->masses[i]);
-  return check_row(p, row_of("damping"), err);
+  if (check_row(p, row_of("damping"), err)) return -1;
+  /* the bending dampers' default needs the dynamics (damping.c, through arm_model_create);
+   * until then they are 0 */
+  if (!p->bending_damping_given && !p->bending_damping_derived)
+    for (int i = 0; i < n; i++) p->bending_damping[i] = 0;
+  /* the range is for values given; a derived default is what the dynamics need (a
+   * nearly slack arm needs huge ones) */
+  return p->bending_damping_given ? check_row(p, row_of("bending_damping"), err) : 0;
 }
 
 int arm_params_check_pressures(const ArmParams *p, const double *kpa, int n,

@@ -47,12 +47,15 @@ typedef struct ArmParams {
   double inertias[ARM_MAX_MODULES]; /* kg m^2, rod k (N values) */
   double damping[ARM_MAX_MODULES];  /* N s/m, per actuator spring of module k (N values) */
   double damping_ratio;        /* 1 = critical axial damping at p_atm; sets damping unless given */
+  double bending_damping[ARM_MAX_MODULES]; /* N m s/rad, on module k's bend rate (N values) */
+  double bending_damping_ratio; /* the straight arm's slowest bend's damping ratio; 1 = critical */
   double p_atm;                /* kPa absolute */
   double p_min, p_max;         /* kPa absolute, working range */
   /* which lists were given explicitly (the others are derived by arm_params_resolve),
    * and how many values each had */
-  int masses_given, inertias_given, damping_given;
-  int masses_n, inertias_n, damping_n;
+  int masses_given, inertias_given, damping_given, bending_damping_given;
+  int masses_n, inertias_n, damping_n, bending_damping_n;
+  int bending_damping_derived; /* set by arm_model_create: the list holds its default */
 } ArmParams;
 
 /* --- the key table --- */

@@ -114,6 +114,7 @@ char *arm_json_modes(const ArmModel *m, double p1_kpa, double p2_kpa, const ArmM
     /* a real eigenvalue is half of an overdamped pair, not an oscillation */
     cJSON_AddStringToObject(e, "kind", modes[k].im > 0 ? "oscillatory" : "real");
     cJSON_AddStringToObject(e, "coordinate", arm_coordinate_name(m, modes[k].coordinate, name, sizeof name));
+    cJSON_AddStringToObject(e, "damper", arm_damper_name(modes[k].damper));
     cJSON_AddItemToArray(list, e);
   }
   char *s = cJSON_Print(o);

@@ -118,7 +118,7 @@ int arm_predict(const ArmParams *p, const ArmDataset *ds, const int *use, double
     if (!models[g]) {
       ArmParams pr;
       arm_params_for_row(p, row, &pr);
-      if (!(models[g] = arm_model_create(&pr, err)) ||
+      if (!(models[g] = arm_model_build(&pr, err)) ||
           !(data[g] = arm_data_create(models[g]))) {
         rc = -1;
         break;

@@ -17,7 +17,7 @@ int main(void) {
     fprintf(stderr, "layering: %s\n", err.message);
     return 1;
   }
-  ArmModel *m = arm_model_create(&p, &err);
+  ArmModel *m = arm_model_build(&p, &err);
   ArmData *d = m ? arm_data_create(m) : NULL;
   double qdd[6];
   /* straight at rest length, pressures p_atm: the springs are slack, so the one force is

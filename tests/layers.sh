@@ -10,7 +10,7 @@ layers=(
   "util presets"
   "params linalg numeric"
   "params_io model"
-  "sundials schedule trajectory"
+  "sundials schedule trajectory damping"
   "equilibrium"
   "validate"
   "analysis calibrate"

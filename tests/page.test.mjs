@@ -56,9 +56,20 @@ try {
   const p1 = await page.$eval('[data-testid=p1]', (e) => Number(e.value));
   const p1max = await page.$eval('[data-testid=p1]', (e) => Number(e.max));
   check(p1 === p1max, `p1 slider at the top of its range (${p1} of ${p1max} kPa)`);
-  await page.waitForTimeout(2500);
+  // critically damped (the paper's): the bend settles instead of swinging on; over the
+  // last 2 s of a 6 s wait theta's readout moves by less than 0.5 deg (with the struts'
+  // dampers alone it swung by +/-6 deg for tens of seconds)
+  await page.waitForTimeout(4000);
+  let lo = Infinity, hi = -Infinity;
+  for (let k = 0; k < 20; k++) {
+    const th = await number(page, 'theta');
+    lo = Math.min(lo, th);
+    hi = Math.max(hi, th);
+    await page.waitForTimeout(100);
+  }
   const theta = await number(page, 'theta');
   check(theta > 10, `theta clearly positive after p1 up (${theta} deg)`);
+  check(hi - lo < 0.5, `theta settles: ${(hi - lo).toFixed(3)} deg over the last 2 s of 6`);
   const after = await canvasHash(page);
   check(after !== before, 'canvas pixels changed');
 

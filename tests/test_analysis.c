@@ -185,12 +185,17 @@ static void test_modes_single_module_closed_form(void) {
   CHECK_NEAR(modes[ax].damping_ratio, zeta, 1e-6);
   arm_data_free(d);
   arm_model_free(m);
-  /* three modules under gravity: the slowest mode is a lightly damped bend */
-  CHECK(harness_run("modes --p1 206.841 --p2 103.421 --format json") == 0);
+  /* three modules under gravity: with the struts' dampers alone the slowest mode is a
+   * lightly damped bend (ratio 0.009); the bending dampers make it real, and say so */
+  CHECK(harness_run("modes --p1 206.841 --p2 103.421 --format json --set bending_damping_ratio=0") == 0);
   CHECK(strstr(harness_out, "\"modes\""));
   const char *first = strstr(harness_out, "\"damping_ratio\":");
-  CHECK(first && atof(first + 16) < 0.1);
-  CHECK(strstr(first, "\"coordinate\":\t\"theta"));
+  CHECK(first && atof(first + 16) < 0.02);
+  CHECK(strstr(first, "\"coordinate\":\t\"theta") && strstr(first, "\"damper\":\t\"struts\""));
+  CHECK(harness_run("modes --p1 206.841 --p2 103.421 --format json") == 0);
+  first = strstr(harness_out, "\"damping_ratio\":");
+  CHECK(first && atof(first + 16) == 1);
+  CHECK(strstr(first, "\"coordinate\":\t\"theta") && strstr(first, "\"damper\":\t\"bending\""));
 }
 
 static void test_validate_and_sweep_cli(void) {

@@ -24,11 +24,16 @@ static void test_params_prints_every_key(void) {
                         "\"rotation\"", "\"gravity\"", "\"rest_length\"", "\"rod_length\"",
                         "\"sleeve_diameter\"", "\"force_gain\"", "\"stiffness\"", "\"k0\"",
                         "\"k1\"", "\"masses\"", "\"inertias\"", "\"damping\"",
-                        "\"damping_ratio\"", "\"p_atm\"", "\"p_min\"", "\"p_max\""};
+                        "\"damping_ratio\"", "\"p_atm\"", "\"p_min\"", "\"p_max\"",
+                        "\"bending_damping\"", "\"bending_damping_ratio\""};
   for (size_t i = 0; i < sizeof keys / sizeof keys[0]; i++) {
     if (!strstr(harness_out, keys[i])) fprintf(stderr, "  missing %s\n", keys[i]);
     CHECK(strstr(harness_out, keys[i]));
   }
+  /* the resolved bending dampers: 3 positive values, the first (the heaviest rotation) the largest */
+  const char *bd = strstr(harness_out, "\"bending_damping\":\t[");
+  double c1, c2, c3;
+  CHECK(bd && sscanf(bd + 20, "%lf, %lf, %lf]", &c1, &c2, &c3) == 3 && c1 > c2 && c2 > c3 && c3 > 0);
   CHECK(harness_run("params --preset paper --gravity off --modules 4") == 0);
   CHECK(strstr(harness_out, "\"gravity\":\t0") && strstr(harness_out, "\"modules\":\t4"));
   CHECK(strstr(harness_err, "warning")); /* the paper's actuation at N != 3 */
@@ -39,7 +44,7 @@ static void test_params_prints_every_key(void) {
 static void test_readme_parameter_table_is_the_key_table(void) {
   static char readme[1 << 17];
   harness_slurp("README.md", readme, sizeof readme);
-  CHECK(harness_run("params --keys") == 0 && lines(harness_out) == 2 + 19);
+  CHECK(harness_run("params --keys") == 0 && lines(harness_out) == 2 + 21);
   if (!strstr(readme, harness_out))
     fprintf(stderr, "  README.md lacks `armsim params --keys`' table: paste it in\n");
   CHECK(strstr(readme, harness_out));
@@ -54,7 +59,7 @@ static void test_readme_parameter_table_is_the_key_table(void) {
     snprintf(want, sizeof want, "\n  %s ", key);
     CHECK(strstr(harness_out, want));
   }
-  CHECK(keys == 19);
+  CHECK(keys == 21);
 }
 
 static void test_simulate_csv_columns_and_rows(void) {
@@ -83,6 +88,7 @@ static void test_simulate_json_and_schedule(void) {
   CHECK(harness_run("simulate --schedule /tmp/armsim_test_schedule.csv --t-end 0.4 --dt 0.1") == 0);
   CHECK(lines(harness_out) == 6);
   const char *row = strchr(harness_out, '\n') + 1;
+  double prev = 0;
   for (int k = 0; k <= 4; k++, row = strchr(row, '\n') + 1) {
     /* t, s1..s3, theta1..3, sdot1..3, thetadot1..3, s, theta_deg, tip_x, tip_z, p1, p2 */
     double v[19];
@@ -97,10 +103,13 @@ static void test_simulate_json_and_schedule(void) {
     CHECK_NEAR(v[0], 0.1 * k, 1e-12);
     const int stepped = k >= 2;
     CHECK(v[17] == (stepped ? 101.325 : 300) && v[18] == (stepped ? 300 : 101.325));
-    /* theta_deg: 0 at rest, then positive; 0.1 s after the reversal it is negative */
+    /* theta_deg: 0 at rest, then positive; after the reversal it swings back, 5 deg a
+     * row at least (measured 15 and 17), and is negative by the last row */
     if (k == 0) CHECK(v[14] == 0);
     if (k == 1 || k == 2) CHECK(v[14] > 5);
-    if (k >= 3) CHECK(v[14] < -5);
+    if (k >= 3) CHECK(v[14] < prev - 5);
+    if (k == 4) CHECK(v[14] < -5);
+    prev = v[14];
   }
   CHECK(harness_run("simulate --schedule /tmp/armsim_test_schedule.csv --t-end 0.4 --dt 0.1 --format json") == 0);
   CHECK(strstr(harness_out, "\"columns\":[\"t\",\"s1\"") && strstr(harness_out, "\"rows\":[["));

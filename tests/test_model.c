@@ -391,9 +391,9 @@ static void test_energy_conserved_without_damping(void) {
     CHECK(m);
     ArmParams p = m->par;
     ArmError err = {0};
-    p.damping_given = 1;
-    p.damping_n = p.modules;
-    for (int i = 0; i < p.modules; i++) p.damping[i] = 0;
+    p.damping_given = p.bending_damping_given = 1;
+    p.damping_n = p.bending_damping_n = p.modules;
+    for (int i = 0; i < p.modules; i++) p.damping[i] = p.bending_damping[i] = 0;
     arm_model_free(m);
     m = arm_model_create(&p, &err);
     CHECK(m);
@@ -416,12 +416,13 @@ static void test_energy_conserved_without_damping(void) {
   }
 }
 
-/* power the dampers take out, W: eq. 6's struts, c (sdot +/- (l/2) thetadot)^2 each */
+/* power the dampers take out, W: eq. 6's struts, c (sdot +/- (l/2) thetadot)^2 each,
+ * and the bending dampers, c_b thetadot^2 */
 static double dissipation_power(const ArmModel *m, const double *qd) {
   double P = 0;
   for (int i = 0; i < m->n; i++) {
     const double a = qd[i] + m->lever * qd[m->n + i], b = qd[i] - m->lever * qd[m->n + i];
-    P += m->damp[i] * (a * a + b * b);
+    P += m->damp[i] * (a * a + b * b) + m->bend_damp[i] * qd[m->n + i] * qd[m->n + i];
   }
   return P;
 }
@@ -457,8 +458,12 @@ static void test_energy_balance_with_damping(void) {
       printf("  %s/%s/%s: balance %.3g of %.3g J, lost %.3g J\n", kins[c & 1], acts[(c >> 1) & 1],
              rots[c >> 2], worst, scale, lost);
     CHECK(lost > 1e-3 * scale); /* the dampers did take energy */
-    /* measured at most 6e-11 of the scale over the 8 switch sets: 1e-9 is 20 times it */
-    CHECK(worst <= 1e-9 * scale);
+    /* measured at most 1.2e-8 of the scale over the 8 switch sets, as the suite runs
+     * (arc kinematics, absolute rotation; the others 3e-10 and below). It is neither the
+     * quadrature nor CVODE: 4 times finer steps and rtol 1e-12 leave it as it is, so the
+     * arc's energy and its dynamics agree to ~1e-8 over these states (noted in README).
+     * 5e-8 is 4 times it; gravity 1e-4 off in the dynamics alone breaks it by 4e-6. */
+    CHECK(worst <= 5e-8 * scale);
     arm_data_free(d);
     arm_model_free(m);
   }
@@ -662,6 +667,165 @@ static void test_reset_restores_rest_state(void) {
   arm_model_free(m);
 }
 
+/* --- the bending dampers (damping.h) --- */
+
+static ArmParams params_for(const char *preset, int n, double gravity, double ratio) {
+  ArmParams p;
+  ArmError err;
+  arm_params_preset(&p, preset, &err);
+  p.modules = n;
+  p.gravity = gravity;
+  p.bending_damping_ratio = ratio;
+  arm_params_resolve(&p, &err);
+  return p;
+}
+
+/* The default (ratio 1) is the smallest scale at which the straight arm's slowest bend
+ * turns real: real at it, complex just below it; followed by continuation from 0
+ * (arm_bend_followed), independently of the search that found it. */
+static void test_bending_default_is_critical(void) {
+  static const int ns[3] = {3, 6, 12};
+  for (int k = 0; k < 3; k++)
+    for (int g = 0; g < 2; g++) {
+      ArmParams p = params_for("consistent", ns[k], g ? 9.81 : 0, 1);
+      ArmError err;
+      ArmBend b, at, below;
+      CHECK(arm_bend_scale(&p, 1, &b, &err) == 0 && b.scale > 0);
+      CHECK(arm_bend_followed(&p, b.scale, &at, &err) == 0);
+      CHECK(arm_bend_followed(&p, b.scale * (1 - 1e-5), &below, &err) == 0);
+      if (getenv("ARMSIM_TEST_VERBOSE"))
+        printf("  N %d gravity %d: scale %.6g 1/s, at it %g%+gi, just below %g%+gi\n", ns[k], g,
+               b.scale, at.re, at.im, below.re, below.im);
+      CHECK(at.real && !below.real && below.zeta > 0.99);
+      /* and the model made by default carries c_b = scale x M_theta,theta at the straight
+       * rest state, here KINSOL's steady state at p_atm (the search uses a closed form);
+       * 1e-9: KINSOL's 1e-11 N residual moves s by ~1e-13 m */
+      ArmModel *m = arm_model_create(&p, &err);
+      CHECK(m);
+      ArmData *d = arm_data_create(m);
+      double q[NMAX], M[NMAX * NMAX];
+      ArmEquilibrium info;
+      CHECK(arm_equilibrium(m, d, p.p_atm, p.p_atm, NULL, q, &info, &err) == 0);
+      arm_kinematics(m, q, NULL, &d->kin);
+      arm_mass_matrix(m, &d->kin, M);
+      for (int i = 0; i < ns[k]; i++) {
+        const double mii = M[(size_t)(ns[k] + i) * m->nq + ns[k] + i];
+        CHECK_NEAR(b.mdiag[i], mii, 1e-9 * mii);
+        CHECK_NEAR(m->bend_damp[i], b.scale * mii, 1e-9 * m->bend_damp[i]);
+      }
+      arm_data_free(d);
+      arm_model_free(m);
+    }
+}
+
+/* A ratio below 1 is that bend's damping ratio, not a loose scale (5e-3, the issue's) */
+static void test_bending_ratio_is_the_damping_ratio(void) {
+  static const double ratios[3] = {0.3, 0.5, 0.8};
+  for (int k = 0; k < 3; k++) {
+    ArmParams p = params_for("consistent", 3, 9.81, ratios[k]);
+    ArmError err;
+    ArmBend b, f;
+    CHECK(arm_bend_scale(&p, ratios[k], &b, &err) == 0);
+    CHECK(arm_bend_followed(&p, b.scale, &f, &err) == 0);
+    CHECK(!f.real);
+    CHECK_NEAR(f.zeta, ratios[k], 5e-3);
+  }
+  /* the struts alone: 0.009, the lightly damped pendulum the paper did not mean */
+  ArmParams p = params_for("consistent", 3, 9.81, 0);
+  ArmError err;
+  ArmBend f;
+  CHECK(arm_bend_followed(&p, 0, &f, &err) == 0 && f.zeta < 0.02 && !f.real);
+}
+
+/* ratio 0 gives back the dynamics from before the bending dampers, exactly: the
+ * accelerations at these states were computed by that code (git 6f77028) and written
+ * here with 17 digits */
+static const struct {
+  const char *preset;
+  double q[6], qd[6], p1, p2, qdd[6];
+} before_bending[] = {
+{"consistent", {0.14316093176012823, 0.12705790700363559, 0.12507998233079806, 0.090870636157431406, 0.34640119948394288, 0.44043087008183412}, {0.057262650565066964, -0.069492403834605448, -0.035204233837380056, -0.87324374158643137, 0.83642833450009446, -1.7962624905265863}, 336.67517105789011, 421.67706201535833, {-185.26219815610349, 209.65010478248846, 470.17723492536805, -1209.8462272835054, -324.47022185611388, 6155.9963695324532}},
+{"consistent", {0.13289156887957868, 0.13392390055083636, 0.1531158619764961, -0.46078948144850024, -0.011317384917580275, -0.19557456943837226}, {0.078656046310427552, 0.010140884527020722, 0.087301891285293809, -1.8667101780599462, 0.11532247753873337, 0.69408575857196819}, 139.43777855859867, 271.24004073381667, {-0.65827811581991214, 266.05021594999079, -317.05038243666309, 562.82415915535523, -1893.4858965207493, 2550.1959256699424}},
+{"paper", {0.14356312857348494, 0.12428399200403643, 0.13061762793407608, 0.10896238738074226, -0.30323172230909595, -0.056009713173491571}, {-0.078821508814186383, 0.12308783072756713, -0.026028074385409022, 1.2973465500680534, 0.63434115852958906, 0.51878300421136636}, 129.5664065817837, 361.0273719446285, {-6.9058073887053952, 35.711505554218554, -6.3158650169311903, -9.5313909410486097, -45.296202806595872, -446.35163032088127}},
+{"paper", {0.13665726804418971, 0.13008078355078601, 0.15693257229283883, -0.21361010155738008, 0.12667119065947474, -0.086184852491906438}, {-0.098529451997843506, 0.012952984151422015, 0.15526523323447905, 1.4699880760901021, 1.5562009546876521, 0.41749038800539884}, 319.88513886243936, 289.44751855418195, {14.433764511436017, 143.18008953699405, -207.54222238228658, 120.45584731823459, -113.7159820889249, 114.80548393980824}}
+};
+
+static void test_bending_ratio_zero_is_the_old_dynamics(void) {
+  for (size_t c = 0; c < sizeof before_bending / sizeof before_bending[0]; c++) {
+    ArmParams p;
+    ArmError err;
+    arm_params_preset(&p, before_bending[c].preset, &err);
+    p.bending_damping_ratio = 0;
+    ArmModel *m = arm_model_create(&p, &err);
+    CHECK(m);
+    ArmData *d = arm_data_create(m);
+    double q[6], qd[6], qdd[6];
+    memcpy(q, before_bending[c].q, sizeof q);
+    memcpy(qd, before_bending[c].qd, sizeof qd);
+    CHECK(arm_accel(m, d, q, qd, before_bending[c].p1, before_bending[c].p2, qdd) == 0);
+    /* the same arithmetic in the same order: equal to the last bit, 1e-13 for safety */
+    for (int i = 0; i < 6; i++)
+      CHECK_NEAR(qdd[i], before_bending[c].qdd[i], 1e-13 * fabs(before_bending[c].qdd[i]));
+    arm_data_free(d);
+    arm_model_free(m);
+  }
+}
+
+/* A step from rest to 206.841/103.421 kPa (N = 3, gravity on), as `simulate` runs it:
+ * no more than 2% overshoot of the final bend, within 1% of it after 3 s (the struts
+ * alone: 25% overshoot, +/-6% after 30 s) */
+static void test_bending_step_response_settles(void) {
+  ArmParams p;
+  ArmError err;
+  arm_params_preset(&p, "consistent", &err);
+  ArmModel *m = arm_model_create(&p, &err);
+  CHECK(m);
+  ArmData *d = arm_data_create(m);
+  double q[NMAX];
+  ArmEquilibrium info;
+  CHECK(arm_equilibrium(m, d, 206.841, 103.421, NULL, q, &info, &err) == 0);
+  const double final = arm_shape(m, q).theta;
+  CHECK(arm_data_set_pressures(d, 206.841, 103.421, &err) == 0);
+  double peak = 0, after3 = 0;
+  for (int k = 1; k <= 1000; k++) {
+    CHECK(arm_integrate(d, 0.01 * k) == 0);
+    const double th = arm_shape(m, d->q).theta;
+    peak = fmax(peak, th);
+    if (k >= 300) after3 = fmax(after3, fabs(th - final));
+  }
+  if (getenv("ARMSIM_TEST_VERBOSE"))
+    printf("  final %.4f deg, peak %.4f deg, worst after 3 s %.4f deg\n", final * 180 / M_PI,
+           peak * 180 / M_PI, after3 * 180 / M_PI);
+  CHECK(peak <= 1.02 * final);
+  CHECK(after3 <= 0.01 * final);
+  arm_data_free(d);
+  arm_model_free(m);
+}
+
+/* Damping does not enter statics: the steady states (and so the validation tables and
+ * the calibration) are the same to the last bit with any bending damping */
+static void test_bending_leaves_statics_alone(void) {
+  static const double P[3][2] = {{206.841, 103.421}, {344.735, 137.894}, {448.15, 101.325}};
+  for (int g = 0; g < 2; g++) {
+    ArmParams a = params_for("consistent", 3, g ? 9.81 : 0, 1), b = params_for("consistent", 3, g ? 9.81 : 0, 0);
+    ArmError err;
+    ArmModel *ma = arm_model_create(&a, &err), *mb = arm_model_create(&b, &err);
+    CHECK(ma && mb && ma->bend_damp[0] > 0 && mb->bend_damp[0] == 0);
+    ArmData *da = arm_data_create(ma), *db = arm_data_create(mb);
+    for (int c = 0; c < 3; c++) {
+      double qa[NMAX], qb[NMAX];
+      ArmEquilibrium ia, ib;
+      CHECK(arm_equilibrium(ma, da, P[c][0], P[c][1], NULL, qa, &ia, &err) == 0);
+      CHECK(arm_equilibrium(mb, db, P[c][0], P[c][1], NULL, qb, &ib, &err) == 0);
+      CHECK(memcmp(qa, qb, sizeof(double) * 6) == 0);
+    }
+    arm_data_free(da);
+    arm_data_free(db);
+    arm_model_free(ma);
+    arm_model_free(mb);
+  }
+}
+
 const TestCase model_tests[] = {
     {"model: paper forces equal eqs. 7-12", test_paper_forces_equal_eqs_7_12},
     {"model: paper mass matrix is the Hessian of eq. 4", test_paper_mass_matrix_is_hessian_of_eq_4},
@@ -680,5 +844,10 @@ const TestCase model_tests[] = {
     {"model: integrator stops exactly, restarts at steps", test_integrator_stops_exactly_and_restarts_at_steps},
     {"model: reset restores the rest state", test_reset_restores_rest_state},
     {"model: dense solves on both sides of the small path", test_dense_solves_on_both_sides_of_the_small_path},
+    {"model: bending dampers: the default is critical (N = 3, 6, 12)", test_bending_default_is_critical},
+    {"model: bending dampers: a ratio is that bend's damping ratio", test_bending_ratio_is_the_damping_ratio},
+    {"model: bending dampers: ratio 0 is the old dynamics, exactly", test_bending_ratio_zero_is_the_old_dynamics},
+    {"model: bending dampers: a step response settles", test_bending_step_response_settles},
+    {"model: bending dampers leave the statics alone", test_bending_leaves_statics_alone},
     {NULL, NULL},
 };

@@ -63,8 +63,10 @@ static void test_presets_resolve(void) {
   CHECK_NEAR(p.inertias[1], 0.08 * 0.0127 * 0.0127, 1e-18);
   /* critical damping of the module's axial mode: c = ratio sqrt(2 N k0 m) */
   CHECK_NEAR(p.damping[0], sqrt(2 * 3 * p.k0 * 0.14), 1e-12);
+  CHECK(p.bending_damping_ratio == 1); /* critically damped, as the paper says */
   CHECK(arm_params_preset(&p, "consistent", &err) == 0);
   CHECK(p.kinematics == ARM_KIN_ARC && p.actuation == ARM_ACT_WORK && p.rotation == ARM_ROT_ABS);
+  CHECK(p.bending_damping_ratio == 1);
   CHECK(arm_params_preset(&p, "bogus", &err) != 0 && strstr(err.message, "preset"));
 }
 

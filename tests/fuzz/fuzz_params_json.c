@@ -1,7 +1,7 @@
 /* The parameter document loader (--params, the "params" of POST /api/sessions). */
 #include "fuzz.h"
 #include "model/params_io.h"
-#include "model/model.h"
+#include "model/damping.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   char *text = fuzz_text(data, size);

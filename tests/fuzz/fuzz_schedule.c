@@ -1,6 +1,7 @@
 /* The pressure schedule CSV (--schedule). */
 #include "fuzz.h"
 #include "model/params_io.h"
+#include "model/damping.h"
 #include "model/schedule.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {

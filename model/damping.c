@@ -1,0 +1,272 @@
+/* The bending dampers' default (damping.h): the linearized bending dynamics of the
+ * straight arm at rest, and a one-dimensional search over the dampers' scale. */
+#include "damping.h"
+
+#include <math.h>
+#include <pthread.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "linalg.h"
+#include "numeric.h"
+#include "params_io.h"
+
+/* the bending part of the linearization at the straight rest state:
+ * M thetadd + (C0 + scale diag(mdiag)) thetad + K theta = 0, kept as M^-1 K, M^-1 C0
+ * and M^-1 diag(mdiag) (N x N, row major), with scratch for the 2N x 2N first-order
+ * matrix and its eigenvalues */
+typedef struct Bend {
+  int n;
+  double *MK, *MC0, *MD, *A, *re, *im;
+  double mdiag[ARM_MAX_MODULES];
+} Bend;
+
+/* the straight equilibrium at p_atm: no pressure force, each module's two springs
+ * (N k0 each) carry the weight below it, g M_i: s_i = s0 + g M_i / (2 N k0), theta = 0 */
+static void straight_rest(const ArmModel *m, double *q) {
+  const double k = m->n * arm_actuator_stiffness(m, m->par.p_atm);
+  for (int i = 0; i < m->n; i++) {
+    q[i] = m->s0 + m->par.gravity * m->mass_suffix[i] / (2 * k);
+    q[m->n + i] = 0;
+  }
+}
+
+static int bend_setup(const ArmParams *r, Bend *b, ArmError *err) {
+  const int n = r->modules, nq = 2 * n;
+  memset(b, 0, sizeof *b);
+  b->n = n;
+  ArmParams z = *r; /* the strut dampers only */
+  z.bending_damping_given = 1;
+  z.bending_damping_n = n;
+  for (int i = 0; i < n; i++) z.bending_damping[i] = 0;
+  ArmModel *m = arm_model_build(&z, err);
+  if (!m) return -1;
+  ArmData *d = arm_data_create(m);
+  /* MK, MC0, MD; A; re, im; then M, K, Minv (N x N), Mfull (nq x nq), q, gradients */
+  const size_t nn = (size_t)n * n;
+  double *blk = malloc(sizeof(double) * (6 * nn + 4 * nn + 4 * (size_t)n + (size_t)nq * nq + 3 * (size_t)nq + n));
+  if (!d || !blk) {
+    free(blk);
+    arm_data_free(d);
+    arm_model_free(m);
+    return arm_fail(err, "bending_damping", "bending_damping: out of memory");
+  }
+  b->MK = blk;
+  b->MC0 = b->MK + nn;
+  b->MD = b->MC0 + nn;
+  b->A = b->MD + nn;                 /* 4 nn */
+  b->re = b->A + 4 * nn;             /* 2 n */
+  b->im = b->re + 2 * n;             /* 2 n */
+  double *M = b->im + 2 * n, *K = M + nn, *Minv = K + nn, *Mfull = Minv + nn;
+  double *q = Mfull + (size_t)nq * nq, *gp = q + nq, *gm = gp + nq, *x = gm + nq;
+  const double pa = m->par.p_atm;
+  straight_rest(m, q);
+  arm_kinematics(m, q, NULL, &d->kin);
+  arm_mass_matrix(m, &d->kin, Mfull);
+  for (int i = 0; i < n; i++)
+    for (int j = 0; j < n; j++) M[i * n + j] = Mfull[(size_t)(n + i) * nq + n + j];
+  for (int i = 0; i < n; i++) b->mdiag[i] = M[i * n + i];
+  /* K = d(dV/dtheta)/dtheta by central differences: V is smooth, so the step's error
+   * (h^2) and rounding (eps/h) both sit near 1e-10 of K */
+  const double h = 1e-5;
+  for (int j = 0; j < n; j++) {
+    const double t = q[n + j];
+    q[n + j] = t + h;
+    arm_potential_gradient(m, d, q, pa, pa, gp);
+    q[n + j] = t - h;
+    arm_potential_gradient(m, d, q, pa, pa, gm);
+    q[n + j] = t;
+    for (int i = 0; i < n; i++) K[i * n + j] = (gp[n + i] - gm[n + i]) / (2 * h);
+  }
+  /* M^-1, column by column (M is symmetric: Minv's rows are its columns) */
+  int rc = 0;
+  for (int j = 0; j < n && rc == 0; j++) {
+    double *F = b->A; /* scratch for the factor */
+    memcpy(F, M, sizeof(double) * nn);
+    for (int i = 0; i < n; i++) x[i] = i == j;
+    rc = arm_cholesky_solve(F, n, x);
+    for (int i = 0; i < n; i++) Minv[j * n + i] = x[i];
+  }
+  const double L = m->lever;
+  for (int i = 0; i < n && rc == 0; i++)
+    for (int j = 0; j < n; j++) {
+      double s = 0;
+      for (int k = 0; k < n; k++) s += Minv[i * n + k] * K[k * n + j];
+      b->MK[i * n + j] = s;
+      b->MC0[i * n + j] = Minv[i * n + j] * 2 * m->damp[j] * L * L;
+      b->MD[i * n + j] = Minv[i * n + j] * b->mdiag[j];
+    }
+  arm_data_free(d);
+  arm_model_free(m);
+  if (rc) {
+    free(blk);
+    b->MK = NULL;
+    return arm_fail(err, "bending_damping", "bending_damping: the mass matrix at rest is not positive definite");
+  }
+  return 0;
+}
+
+static void bend_free(Bend *b) { free(b->MK); }
+
+/* the eigenvalue at `scale` nearest to *w (im >= 0), into *w; *real when it is real */
+static int follow(Bend *b, double scale, double *wre, double *wim, int *real) {
+  const int n = b->n, n2 = 2 * n;
+  memset(b->A, 0, sizeof(double) * (size_t)n2 * n2);
+  for (int i = 0; i < n; i++) b->A[(size_t)i * n2 + n + i] = 1;
+  for (int i = 0; i < n; i++)
+    for (int j = 0; j < n; j++) {
+      b->A[(size_t)(n + i) * n2 + j] = -b->MK[i * n + j];
+      b->A[(size_t)(n + i) * n2 + n + j] = -(b->MC0[i * n + j] + scale * b->MD[i * n + j]);
+    }
+  if (arm_eigenvalues(b->A, n2, b->re, b->im)) return -1;
+  int best = -1;
+  double dist = INFINITY;
+  for (int k = 0; k < n2; k++) {
+    if (b->im[k] < 0) continue;
+    const double dk = hypot(b->re[k] - *wre, b->im[k] - *wim);
+    if (dk < dist) dist = dk, best = k;
+  }
+  if (best < 0) return -1;
+  *wre = b->re[best];
+  *wim = b->im[best];
+  *real = !(*wim > 1e-9 * hypot(*wre, *wim));
+  return 0;
+}
+
+static void report(double scale, double re, double im, int real, const Bend *b, ArmBend *out) {
+  out->scale = scale;
+  out->re = re;
+  out->im = real ? 0 : im;
+  out->real = real;
+  out->zeta = real ? 1 : -re / hypot(re, im);
+  memcpy(out->mdiag, b->mdiag, sizeof(double) * (size_t)b->n);
+}
+
+/* the slowest complex pair with the struts alone; 0 if there is none */
+static int slowest_pair(Bend *b, double *wre, double *wim) {
+  double re = 0, im = 0;
+  int real;
+  if (follow(b, 0, &re, &im, &real)) return -1;  /* fills b->re, b->im */
+  double best = INFINITY;
+  *wre = *wim = 0;
+  for (int k = 0; k < 2 * b->n; k++)
+    if (b->im[k] > 1e-9 * hypot(b->re[k], b->im[k]) && hypot(b->re[k], b->im[k]) < best) {
+      best = hypot(b->re[k], b->im[k]);
+      *wre = b->re[k];
+      *wim = b->im[k];
+    }
+  return best < INFINITY;
+}
+
+int arm_bend_followed(const ArmParams *r, double scale, ArmBend *out, ArmError *err) {
+  Bend b;
+  if (bend_setup(r, &b, err)) return -1;
+  double re, im;
+  int real = 1, rc = slowest_pair(&b, &re, &im);
+  if (rc > 0) /* continuation from 0, in steps small against the pair's motion */
+    for (int k = 1; k <= 64 && rc >= 0; k++) rc = follow(&b, scale * k / 64, &re, &im, &real);
+  if (rc < 0) {
+    bend_free(&b);
+    return arm_fail(err, "bending_damping", "bending_damping: the eigenvalues did not converge");
+  }
+  report(scale, re, im, real, &b, out);
+  bend_free(&b);
+  return 0;
+}
+
+int arm_bend_scale(const ArmParams *r, double ratio, ArmBend *out, ArmError *err) {
+  Bend b;
+  if (bend_setup(r, &b, err)) return -1;
+  double lre, lim;
+  int real = 1, rc = slowest_pair(&b, &lre, &lim);
+  if (rc <= 0 || -lre / hypot(lre, lim) >= ratio) { /* damped enough by the struts */
+    report(0, lre, lim, rc <= 0, &b, out);
+    bend_free(&b);
+    return rc < 0 ? arm_fail(err, "bending_damping", "bending_damping: the eigenvalues did not converge") : 0;
+  }
+  /* march the scale up, each step aimed (by the slope of zeta so far) a little past the
+   * target and at most 4 times the last, until the followed pair is damped enough (real,
+   * for ratio 1); then bisect the last step. One degree of freedom would need 2 omega
+   * (ratio - zeta0): the first step is a quarter of that. */
+  const double zeta0 = -lre / hypot(lre, lim), omega = hypot(lre, lim);
+  double lo = 0, hi = 0, zlo = zeta0, step = 0.5 * omega * (ratio - zeta0), re = lre, im = lim;
+  int found = 0;
+  for (int k = 0; k < 200 && !found && rc >= 0; k++) {
+    hi = lo + step;
+    re = lre, im = lim;
+    rc = follow(&b, hi, &re, &im, &real);
+    const double z = real ? 1 : -re / hypot(re, im);
+    found = real || (ratio < 1 && z >= ratio);
+    if (found) break;
+    const double slope = (z - zlo) / (hi - lo);
+    const double aim = slope > 0 ? 1.1 * (ratio - z) / slope + 1e-3 * hi : 4 * step;
+    step = fmin(fmax(aim, 0.1 * step), 4 * (hi - lo));
+    lo = hi, zlo = z, lre = re, lim = im;
+  }
+  for (int k = 0; k < 40 && found && rc >= 0 && hi - lo > 1e-8 * hi; k++) {
+    const double mid = 0.5 * (lo + hi);
+    re = lre, im = lim;
+    rc = follow(&b, mid, &re, &im, &real);
+    if (real || (ratio < 1 && -re / hypot(re, im) >= ratio)) hi = mid;
+    else lo = mid, lre = re, lim = im;
+  }
+  if (rc < 0 || !found) {
+    bend_free(&b);
+    return arm_fail(err, "bending_damping_ratio",
+                    "bending_damping_ratio: no scale of the bending dampers reaches %g", ratio);
+  }
+  /* ratio 1: the smallest scale at which the pair is real, so the real side */
+  const double scale = ratio >= 1 ? hi : 0.5 * (lo + hi);
+  re = lre, im = lim;
+  follow(&b, scale, &re, &im, &real);
+  report(scale, re, im, real, &b, out);
+  bend_free(&b);
+  return 0;
+}
+
+/* The last few solved parameter sets: a server makes many sessions of one set, and the
+ * search costs ~0.4 s at N = 100 (its eigenvalues grow as N^3). Keyed by the resolved
+ * parameters' document, whose bending dampers are still 0 there. */
+#define CACHE_SIZE 8
+static struct {
+  char *key;
+  double bending[ARM_MAX_MODULES];
+} cache[CACHE_SIZE];
+static int cache_next;
+static pthread_mutex_t cache_lock = PTHREAD_MUTEX_INITIALIZER;
+
+ArmModel *arm_model_create(const ArmParams *p, ArmError *err) {
+  ArmParams r = *p;
+  if (arm_params_resolve(&r, err)) return NULL;
+  if (!r.bending_damping_given && r.bending_damping_ratio > 0) {
+    char *key = arm_params_to_json(&r);
+    int hit = 0;
+    pthread_mutex_lock(&cache_lock);
+    for (int c = 0; c < CACHE_SIZE && !hit && key; c++)
+      if (cache[c].key && !strcmp(cache[c].key, key)) {
+        memcpy(r.bending_damping, cache[c].bending, sizeof r.bending_damping);
+        hit = 1;
+      }
+    pthread_mutex_unlock(&cache_lock);
+    if (!hit) {
+      ArmBend b;
+      if (arm_bend_scale(&r, r.bending_damping_ratio, &b, err)) {
+        free(key);
+        return NULL;
+      }
+      for (int i = 0; i < r.modules; i++) r.bending_damping[i] = b.scale * b.mdiag[i];
+      if (key) {
+        pthread_mutex_lock(&cache_lock);
+        free(cache[cache_next].key);
+        cache[cache_next].key = key;
+        key = NULL;
+        memcpy(cache[cache_next].bending, r.bending_damping, sizeof r.bending_damping);
+        cache_next = (cache_next + 1) % CACHE_SIZE;
+        pthread_mutex_unlock(&cache_lock);
+      }
+    }
+    free(key);
+    r.bending_damping_derived = 1;
+  }
+  return arm_model_build(&r, err);
+}
