@@ -133,6 +133,28 @@ static int follow(Bend *b, double scale, double *wre, double *wim, int *real) {
   return 0;
 }
 
+/* how far the followed pair is from its target at `scale`, continuous through the
+ * target: for ratio < 1, zeta - ratio; for ratio 1, the discriminant of the pair, -im^2
+ * while complex and ((r1 - r2)/2)^2 once split into r1 (the one followed) and r2 (the
+ * real one nearest it); *w, *real as follow's */
+static int distance(Bend *b, double scale, double ratio, double *wre, double *wim, int *real,
+                    double *g) {
+  if (follow(b, scale, wre, wim, real)) return -1;
+  if (ratio < 1) {
+    *g = (*real ? 1 : -*wre / hypot(*wre, *wim)) - ratio;
+  } else if (!*real) {
+    *g = -*wim * *wim;
+  } else {
+    double partner = NAN, best = INFINITY;
+    for (int k = 0; k < 2 * b->n; k++) {
+      const double dk = fabs(b->re[k] - *wre);
+      if (b->im[k] == 0 && dk > 0 && dk < best) best = dk, partner = b->re[k];
+    }
+    *g = isfinite(partner) ? 0.25 * (*wre - partner) * (*wre - partner) : 0;
+  }
+  return 0;
+}
+
 static void report(double scale, double re, double im, int real, const Bend *b, ArmBend *out) {
   out->scale = scale;
   out->re = re;
@@ -203,12 +225,31 @@ int arm_bend_scale(const ArmParams *r, double ratio, ArmBend *out, ArmError *err
     step = fmin(fmax(aim, 0.1 * step), 4 * (hi - lo));
     lo = hi, zlo = z, lre = re, lim = im;
   }
-  for (int k = 0; k < 40 && found && rc >= 0 && hi - lo > 1e-8 * hi; k++) {
-    const double mid = 0.5 * (lo + hi);
+  /* then regula falsi (Illinois) on that distance, which is close to linear in the
+   * scale near the target (the discriminant at a split), between the last two points */
+  double glo = 0, ghi = 0;
+  int side = 0;
+  if (found && rc >= 0) {
+    double r0 = lre, i0 = lim;
+    rc = distance(&b, lo, ratio, &r0, &i0, &real, &glo);
+    r0 = lre, i0 = lim;
+    if (rc >= 0) rc = distance(&b, hi, ratio, &r0, &i0, &real, &ghi);
+  }
+  for (int k = 0; k < 60 && found && rc >= 0 && hi - lo > 1e-9 * hi; k++) {
+    double s = ghi > glo ? hi - ghi * (hi - lo) / (ghi - glo) : 0.5 * (lo + hi);
+    if (!(s > lo && s < hi)) s = 0.5 * (lo + hi);
+    double g;
     re = lre, im = lim;
-    rc = follow(&b, mid, &re, &im, &real);
-    if (real || (ratio < 1 && -re / hypot(re, im) >= ratio)) hi = mid;
-    else lo = mid, lre = re, lim = im;
+    rc = distance(&b, s, ratio, &re, &im, &real, &g);
+    if (g >= 0) {
+      hi = s, ghi = g;
+      if (side == 1) glo *= 0.5;
+      side = 1;
+    } else {
+      lo = s, glo = g, lre = re, lim = im;
+      if (side == -1) ghi *= 0.5;
+      side = -1;
+    }
   }
   if (rc < 0 || !found) {
     bend_free(&b);

@@ -14,6 +14,7 @@
 #include <sys/resource.h>
 
 #include "model/params_io.h"
+#include "model/damping.h"
 #include "model/sundials.h"
 #include "serve_util.h"
 #include "render/png.h"
