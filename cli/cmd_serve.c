@@ -46,6 +46,27 @@ int cmd_serve(const CliCommand *cmd, int argc, char **argv) {
       cli_number(cmd, &a, "rate", cfg.rate_hz, 1, 120, "Hz", &rate) ||
       cli_number(cmd, &a, "render-threads", cfg.render_threads, 1, 16, "threads", &threads))
     return EXIT_USAGE;
+  double client_sessions, client_streams;
+  if (cli_number(cmd, &a, "client-max-sessions", cfg.client_max_sessions, 1, 4096, "sessions", &client_sessions) ||
+      cli_number(cmd, &a, "client-max-streams", cfg.client_max_streams, 1, 4096, "streams", &client_streams))
+    return EXIT_USAGE;
+  cfg.client_max_sessions = (int)client_sessions;
+  cfg.client_max_streams = (int)client_streams;
+  /* --allow-host may be given several times: every one counts */
+  for (int i = 0; i + 1 < argc; i++)
+    if (!strcmp(argv[i], "--allow-host")) {
+      if (cfg.nallow == 16) {
+        cli_error(cmd, "--allow-host: at most 16 names");
+        return EXIT_USAGE;
+      }
+      cfg.allow_hosts[cfg.nallow++] = argv[++i];
+    }
+  cfg.token = cli_has(&a, "token") ? cli_get(&a, "token") : getenv("ARMSIM_TOKEN");
+  cfg.no_token = cli_has(&a, "no-token");
+  if (cfg.no_token && cli_has(&a, "token")) {
+    cli_error(cmd, "--no-token: not with --token");
+    return EXIT_USAGE;
+  }
   if (cli_has(&a, "host")) cfg.host = cli_get(&a, "host");
   cfg.port = (int)port;
   cfg.max_sessions = (int)sessions;
@@ -59,9 +80,9 @@ int cmd_serve(const CliCommand *cmd, int argc, char **argv) {
   if (cli_has(&a, "web")) snprintf(web, sizeof web, "%s", cli_get(&a, "web"));
   else default_web_dir(web, sizeof web);
   cfg.web_dir = web;
-  if (strcmp(cfg.host, "127.0.0.1") && strncmp(cfg.host, "127.", 4))
-    fprintf(stderr, "armsim serve: warning: listening on %s; the API has no authentication, "
-                    "anyone who can reach this address can use it\n", cfg.host);
+  if (strncmp(cfg.host, "127.", 4) && cfg.no_token)
+    fprintf(stderr, "armsim serve: WARNING: --no-token on %s: ANYONE WHO CAN REACH THIS PORT CAN "
+                    "DRIVE EVERY SESSION. Use it on a trusted network only.\n", cfg.host);
   /* Several renderers side by side beat one llvmpipe context with several rasterizer
    * threads on this kind of machine (make bench); the user's setting wins. */
   setenv("LP_NUM_THREADS", "1", 0);
@@ -86,7 +107,9 @@ int cmd_serve(const CliCommand *cmd, int argc, char **argv) {
     cli_error(cmd, "%s", err.message);
     return EXIT_USAGE;
   }
-  printf("listening on http://%s:%d/\n", cfg.host, arm_server_port(srv));
+  const char *token = arm_server_token(srv);
+  if (*token) printf("listening on http://%s:%d/?token=%s\n", cfg.host, arm_server_port(srv), token);
+  else printf("listening on http://%s:%d/\n", cfg.host, arm_server_port(srv));
   fflush(stdout);
   int sig = 0;
   sigwait(&sigs, &sig);

@@ -113,7 +113,12 @@ static const CliOption plot_opts[] = {
 };
 
 static const CliOption serve_opts[] = {
-    {"host", "ADDR", "numeric IPv4 address to listen on (default 127.0.0.1; others warn: no authentication)"},
+    {"host", "ADDR", "numeric IPv4 address to listen on (default 127.0.0.1; any other needs the token)"},
+    {"allow-host", "NAME", "a Host name to answer besides localhost, 127.0.0.1, [::1] (repeatable)"},
+    {"token", "TOKEN", "require it on every API request (default: $ARMSIM_TOKEN, or random off loopback)"},
+    {"no-token", NULL, "no token even off loopback: anyone who reaches the port drives the server"},
+    {"client-max-sessions", "N", "sessions one client address may hold (default 8); more get 429"},
+    {"client-max-streams", "N", "event streams one client address may hold (default 32); more get 429"},
     {"port", "N", "TCP port, 0 picks a free one (default 8080)"},
     {"max-sessions", "N", "live simulations at most, 1..4096 (default 64); more get 503"},
     {"max-connections", "N", "open connections at most (default 1000)"},
@@ -181,7 +186,7 @@ static const CliCommand commands[] = {
      "The live visualiser: a web page whose sliders set the pressures while the server steps\n"
      "each tab's simulation in real time and streams its states (HTTP API in README.md).\n"
      "The first line on stdout is `listening on http://HOST:PORT/`; SIGINT or SIGTERM stop it.",
-     "[model options] [--host ADDR] [--port N] [--max-sessions N] [--rate HZ] [--quiet]",
+     "[model options] [--host ADDR] [--port N] [--token T | --no-token] [--allow-host NAME]... [--quiet]",
      serve_opts, 1, cli_run_plugin, 0, "serve", "cmd_serve"},
 };
 

@@ -6,6 +6,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
 #include <time.h>
 
 #include "documents.h"
@@ -241,8 +242,112 @@ static void arm_session_route(ArmApiServer *srv, const ArmApiRequest *req, ArmAp
   arm_sessions_put(srv->sessions, s);
 }
 
+/* --- the guard: who may drive the server --- */
+
+int arm_api_equal_secret(const char *a, const char *b) {
+  const size_t na = strlen(a), nb = strlen(b);
+  unsigned char diff = (unsigned char)(na != nb);
+  for (size_t i = 0; i < na; i++) diff |= (unsigned char)(a[i] ^ b[i % (nb ? nb : 1)]);
+  return diff == 0;
+}
+
+void arm_api_cookie(const ArmApiServer *srv, char *out, size_t out_sz) {
+  snprintf(out, out_sz, "armsim_token=%s; HttpOnly; SameSite=Strict; Path=/", srv->guard.token);
+}
+
+/* host (a Host header's value) names this server: NAME or NAME:PORT, NAME one of the
+ * loopback names or an allowed one */
+static int host_allowed(const ArmApiGuard *g, const char *host, int loopback_names) {
+  char name[256];
+  const char *colon = host[0] == '[' ? strstr(host, "]:") : strrchr(host, ':');
+  size_t len = colon ? (size_t)(colon - host) + (host[0] == '[') : strlen(host);
+  if (len >= sizeof name) return 0;
+  memcpy(name, host, len);
+  name[len] = '\0';
+  if (colon) {
+    const char *port = colon + 1 + (host[0] == '[');
+    char *end;
+    const long p = strtol(port, &end, 10);
+    if (*end || p != g->port) return 0;
+  }
+  static const char *const loopback[] = {"localhost", "127.0.0.1", "[::1]"};
+  for (int i = 0; loopback_names && i < 3; i++)
+    if (!strcasecmp(name, loopback[i])) return 1;
+  for (int i = 0; i < g->nallow; i++)
+    if (!strcasecmp(name, g->allow_hosts[i])) return 1;
+  return 0;
+}
+
+/* the token the request carries: ?token=, the cookie, or Authorization: Bearer */
+static const char *token_of(const ArmApiRequest *req, char *buf, size_t buf_sz) {
+  const char *q = req->query ? req->query(req->query_ctx, "token") : NULL;
+  if (q) return q;
+  if (req->authorization && !strncmp(req->authorization, "Bearer ", 7)) return req->authorization + 7;
+  for (const char *c = req->cookie; c && *c;) {
+    while (*c == ' ' || *c == ';') c++;
+    const char *end = strchr(c, ';');
+    const size_t len = end ? (size_t)(end - c) : strlen(c);
+    if (len > 13 && !strncmp(c, "armsim_token=", 13) && len - 13 < buf_sz) {
+      memcpy(buf, c + 13, len - 13);
+      buf[len - 13] = '\0';
+      return buf;
+    }
+    c += len;
+  }
+  return NULL;
+}
+
+/* 0 when the request may go on; otherwise res holds the refusal */
+static int guard(ArmApiServer *srv, const ArmApiRequest *req, ArmApiResponse *res) {
+  const ArmApiGuard *g = &srv->guard;
+  const int api = !strncmp(req->path, "/api/", 5);
+  /* the Host check: on loopback, a page of another name (DNS rebinding) reaches nothing */
+  if (g->loopback || g->nallow) {
+    if (!req->host || !host_allowed(g, req->host, g->loopback)) {
+      arm_api_error(res, 403, "Host", "Host: '%.80s' is not this server (localhost, 127.0.0.1, [::1]%s)",
+                    req->host ? req->host : "", g->nallow ? " or an --allow-host name" : "");
+      return -1;
+    }
+  }
+  /* state changes and streams from a browser come from the page's own origin */
+  const int changes = !strcmp(req->method, "POST") || !strcmp(req->method, "DELETE") ||
+                      !strcmp(req->method, "PUT") || !strcmp(req->method, "PATCH");
+  const size_t plen = strlen(req->path);
+  const int stream = plen >= 7 && !strcmp(req->path + plen - 7, "/events");
+  if ((changes || stream) && req->origin) {
+    char own[300];
+    snprintf(own, sizeof own, "http://%s", req->host ? req->host : "");
+    if (!req->host || strcasecmp(req->origin, own)) {
+      arm_api_error(res, 403, "Origin", "Origin: '%.80s' is not this server's page (%s)", req->origin, own);
+      return -1;
+    }
+  }
+  /* bodies are JSON: a cross-site form (text/plain, form-urlencoded) cannot post */
+  if (changes && api && req->content_type) {
+    const char *ct = req->content_type;
+    if (strncasecmp(ct, "application/json", 16) || (ct[16] && ct[16] != ';' && ct[16] != ' ')) {
+      arm_api_error(res, 415, "Content-Type", "Content-Type: '%.60s' is not application/json", ct);
+      return -1;
+    }
+  }
+  /* the token, when the server has one */
+  if (g->token[0]) {
+    char buf[ARM_API_TOKEN_MAX];
+    const char *t = token_of(req, buf, sizeof buf);
+    const int ok = t && arm_api_equal_secret(t, g->token);
+    if (api && !ok) {
+      arm_api_error(res, 401, "token", "token: missing or wrong (the URL armsim serve printed, "
+                                       "the cookie it set, or Authorization: Bearer TOKEN)");
+      return -1;
+    }
+    if (ok && req->query && req->query(req->query_ctx, "token")) res->set_cookie = 1;
+  }
+  return 0;
+}
+
 void arm_api_handle(ArmApiServer *srv, const ArmApiRequest *req, ArmApiResponse *res) {
   memset(res, 0, sizeof *res);
+  if (guard(srv, req, res)) return;
   if (req->body_too_large) {
     arm_api_error(res, 413, "body", "body: larger than %d bytes", ARM_API_MAX_BODY);
     return;
@@ -282,9 +387,10 @@ void arm_api_handle(ArmApiServer *srv, const ArmApiRequest *req, ArmApiResponse 
         return;
       }
       int status;
-      ArmSession *s = arm_sessions_add(srv->sessions, &p, &status, &err);
+      ArmSession *s = arm_sessions_add(srv->sessions, &p, req->client, srv->guard.client_max_sessions,
+                                       &status, &err);
       if (!s) {
-        arm_api_error(res, status, status == 503 ? NULL : err.field[0] ? err.field : "params", "%s", err.message);
+        arm_api_error(res, status, status >= 429 ? NULL : err.field[0] ? err.field : "params", "%s", err.message);
         return;
       }
       state_of(res, s, 201);

@@ -20,7 +20,24 @@ typedef struct ArmStaticFile {
   size_t len;
 } ArmStaticFile;
 
+#define ARM_API_MAX_HOSTS 16
+#define ARM_API_TOKEN_MAX 128
+
+/* Who may drive the server (README, "Who can drive the server"): on a loopback bind only
+ * requests addressed to localhost, 127.0.0.1, [::1] or an allowed name; anywhere, state
+ * changes and streams only from the page's own origin, JSON bodies only; and, when a
+ * token is set, every API request carrying it. */
+typedef struct ArmApiGuard {
+  int loopback;                    /* bound to a loopback address: the Host check applies */
+  int port;                        /* the server's, for Host and Origin */
+  const char *allow_hosts[ARM_API_MAX_HOSTS]; /* --allow-host names */
+  int nallow;
+  char token[ARM_API_TOKEN_MAX];   /* "" for none */
+  int client_max_sessions, client_max_streams; /* per client address */
+} ArmApiGuard;
+
 typedef struct ArmApiServer {
+  ArmApiGuard guard;
   ArmSessionTable *sessions;
   ArmRenderPool *renders;
   ArmParams defaults;              /* resolved: what sessions start from */
@@ -39,6 +56,9 @@ typedef struct ArmApiRequest {
   const char *body;                /* NUL-terminated copy */
   size_t body_len;
   int body_too_large;
+  /* what the guard reads (NULL when absent) */
+  const char *host, *origin, *content_type, *authorization, *cookie;
+  const char *client;              /* the peer's address, e.g. "127.0.0.2" */
 } ArmApiRequest;
 
 typedef enum { ARM_API_RESPOND, ARM_API_FRAME, ARM_API_EVENTS } ArmApiAction;
@@ -52,12 +72,17 @@ typedef struct ArmApiResponse {
   int body_static;
   const char *allow;               /* for 405 */
   int no_store;                    /* Cache-Control: no-store */
+  int set_cookie;                  /* Set-Cookie: the token (a first visit with ?token=) */
   /* ARM_API_FRAME and ARM_API_EVENTS: the session, referenced for the caller */
   ArmSession *session;
   int width, height;
 } ArmApiResponse;
 
 void arm_api_handle(ArmApiServer *srv, const ArmApiRequest *req, ArmApiResponse *res);
+/* The cookie that carries the token: "armsim_token=TOKEN; HttpOnly; SameSite=Strict; Path=/" */
+void arm_api_cookie(const ArmApiServer *srv, char *out, size_t out_sz);
+/* Equal in time that does not depend on where they differ (tokens, session ids). */
+int arm_api_equal_secret(const char *a, const char *b);
 /* Fill res with {"error": ...}. */
 void arm_api_error(ArmApiResponse *res, int status, const char *field, const char *fmt, ...)
     __attribute__((format(printf, 4, 5)));

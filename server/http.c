@@ -8,6 +8,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/random.h>
 #include <time.h>
 
 #include "api.h"
@@ -28,6 +29,9 @@ typedef struct ArmConn {
   ArmServer *srv;
   struct MHD_Connection *mhd;
   double t0;
+  char client[ARM_CLIENT_SZ];  /* the peer's address */
+  int client_stream;           /* counted among its client's streams */
+  int set_cookie;              /* the response sets the token's cookie */
   char method[16];
   char path[160];
   int status;
@@ -62,6 +66,11 @@ static enum MHD_Result send_buffer(ArmConn *c, int status, const char *type, con
   if (no_store) MHD_add_response_header(r, MHD_HTTP_HEADER_CACHE_CONTROL, "no-store");
   if (allow) MHD_add_response_header(r, MHD_HTTP_HEADER_ALLOW, allow);
   MHD_add_response_header(r, "X-Content-Type-Options", "nosniff");
+  if (c->set_cookie) {
+    char cookie[ARM_API_TOKEN_MAX + 80];
+    arm_api_cookie(&c->srv->api, cookie, sizeof cookie);
+    MHD_add_response_header(r, MHD_HTTP_HEADER_SET_COOKIE, cookie);
+  }
   c->status = status;
   enum MHD_Result ok = MHD_queue_response(c->mhd, (unsigned)status, r);
   MHD_destroy_response(r);
@@ -127,6 +136,15 @@ static ssize_t events_reader(void *cls, uint64_t pos, char *buf, size_t max) {
 }
 
 static enum MHD_Result start_events(ArmConn *c, ArmSession *s) {
+  const int per_client = c->srv->api.guard.client_max_streams;
+  if (arm_sessions_client_streams(c->srv->api.sessions, c->client, +1, per_client)) {
+    arm_sessions_put(c->srv->api.sessions, s);
+    char msg[160];
+    snprintf(msg, sizeof msg, "the client %s has its maximum of %d event streams (--client-max-streams)",
+             c->client, per_client);
+    return send_error(c, 429, NULL, msg);
+  }
+  c->client_stream = 1;
   if (arm_session_stream_attach(s, +1)) {
     arm_sessions_put(c->srv->api.sessions, s);
     char msg[96];
@@ -201,6 +219,9 @@ static enum MHD_Result on_request(void *cls, struct MHD_Connection *mc, const ch
     c->t0 = arm_now_s();
     snprintf(c->method, sizeof c->method, "%s", method);
     snprintf(c->path, sizeof c->path, "%s", url);
+    const union MHD_ConnectionInfo *ci = MHD_get_connection_info(mc, MHD_CONNECTION_INFO_CLIENT_ADDRESS);
+    if (ci && ci->client_addr && ci->client_addr->sa_family == AF_INET)
+      inet_ntop(AF_INET, &((const struct sockaddr_in *)ci->client_addr)->sin_addr, c->client, sizeof c->client);
     *con_cls = c;
     const char *cl = MHD_lookup_connection_value(mc, MHD_HEADER_KIND, MHD_HTTP_HEADER_CONTENT_LENGTH);
     if (cl && strtoull(cl, NULL, 10) > ARM_API_MAX_BODY) {
@@ -222,9 +243,16 @@ static enum MHD_Result on_request(void *cls, struct MHD_Connection *mc, const ch
   }
   if (c->job) return finish_frame(c);
   c->body[c->body_len] = '\0';
-  ArmApiRequest req = {method, url, query, mc, c->body, c->body_len, c->too_large};
+  ArmApiRequest req = {method, url, query, mc, c->body, c->body_len, c->too_large,
+                       MHD_lookup_connection_value(mc, MHD_HEADER_KIND, MHD_HTTP_HEADER_HOST),
+                       MHD_lookup_connection_value(mc, MHD_HEADER_KIND, "Origin"),
+                       MHD_lookup_connection_value(mc, MHD_HEADER_KIND, MHD_HTTP_HEADER_CONTENT_TYPE),
+                       MHD_lookup_connection_value(mc, MHD_HEADER_KIND, MHD_HTTP_HEADER_AUTHORIZATION),
+                       MHD_lookup_connection_value(mc, MHD_HEADER_KIND, MHD_HTTP_HEADER_COOKIE),
+                       c->client[0] ? c->client : NULL};
   ArmApiResponse res;
   arm_api_handle(&srv->api, &req, &res);
+  c->set_cookie = res.set_cookie;
   switch (res.action) {
   case ARM_API_EVENTS:
     return start_events(c, res.session);
@@ -248,6 +276,7 @@ static void on_completed(void *cls, struct MHD_Connection *mc, void **con_cls,
   if (!srv->cfg.quiet)
     fprintf(stderr, "%s %s %d %.1f ms\n", c->method, c->path, c->status ? c->status : 499,
             1e3 * (arm_now_s() - c->t0));
+  if (c->client_stream) arm_sessions_client_streams(srv->api.sessions, c->client, -1, 0);
   if (c->session) {
     arm_session_unwait(c->session, &c->waiter);
     if (c->streaming) arm_session_stream_attach(c->session, -1);
@@ -282,6 +311,8 @@ int arm_server_default_def(ArmServerDef *def) {
   def->rate_hz = 30;
   def->render_threads = 2;
   def->web_dir = "web";
+  def->client_max_sessions = 8;
+  def->client_max_streams = 32;
   ArmError err;
   return arm_params_preset(&def->defaults, "consistent", &err) || arm_params_resolve(&def->defaults, &err);
 }
@@ -293,6 +324,28 @@ ArmServer *arm_server_start(const ArmServerDef *cfg, ArmError *err) {
   ArmApiServer *a = &s->api;
   a->defaults = cfg->defaults;
   a->started = arm_now_s();
+  /* the guard: the Host check on loopback; a token off it, unless --no-token */
+  ArmApiGuard *g = &a->guard;
+  g->loopback = !strncmp(cfg->host, "127.", 4);
+  for (int i = 0; i < cfg->nallow && i < ARM_API_MAX_HOSTS; i++) g->allow_hosts[g->nallow++] = cfg->allow_hosts[i];
+  g->client_max_sessions = cfg->client_max_sessions;
+  g->client_max_streams = cfg->client_max_streams;
+  if (cfg->token && *cfg->token) {
+    if (strlen(cfg->token) >= sizeof g->token) {
+      arm_fail(err, "--token", "--token: longer than %d characters", (int)sizeof g->token - 1);
+      free(s);
+      return NULL;
+    }
+    snprintf(g->token, sizeof g->token, "%s", cfg->token);
+  } else if (!g->loopback && !cfg->no_token) {
+    unsigned char b[16]; /* 128 bits from the OS */
+    if (getrandom(b, sizeof b, 0) != (ssize_t)sizeof b) {
+      arm_fail(err, "--token", "--token: the OS gave no random bytes for one");
+      free(s);
+      return NULL;
+    }
+    for (int i = 0; i < 16; i++) snprintf(g->token + 2 * i, 3, "%02x", b[i]);
+  }
   a->params_json = arm_params_to_json(&cfg->defaults);
   /* the validate document, once: the paper's tables under the server's parameters */
   ArmDataset ds;
@@ -347,10 +400,13 @@ ArmServer *arm_server_start(const ArmServerDef *cfg, ArmError *err) {
   }
   const union MHD_DaemonInfo *info = MHD_get_daemon_info(s->mhd, MHD_DAEMON_INFO_BIND_PORT);
   s->port = info ? info->port : cfg->port;
+  a->guard.port = s->port;
   return s;
 }
 
 int arm_server_port(const ArmServer *s) { return s->port; }
+
+const char *arm_server_token(const ArmServer *s) { return s->api.guard.token; }
 
 void arm_server_stop(ArmServer *s) {
   if (!s) return;

@@ -18,6 +18,13 @@ typedef struct ArmServerDef {
   int quiet;                 /* no access log */
   const char *web_dir;       /* default "web" */
   ArmParams defaults;        /* resolved; the consistent preset by default */
+  /* who may drive it (README, "Who can drive the server") */
+  const char *allow_hosts[16]; /* --allow-host names, besides the loopback ones */
+  int nallow;
+  const char *token;         /* NULL: a random one when the bind is not loopback */
+  int no_token;              /* --no-token: none even then (a trusted network) */
+  int client_max_sessions;   /* per client address, default 8 */
+  int client_max_streams;    /* per client address, default 32 */
 } ArmServerDef;
 
 /* The defaults above (0 on success; -1 if the shipped preset would not load). */
@@ -28,6 +35,8 @@ typedef struct ArmServer ArmServer;
 /* Start listening and the simulation and render threads. NULL with err filled. */
 ArmServer *arm_server_start(const ArmServerDef *cfg, ArmError *err);
 int arm_server_port(const ArmServer *s);
+/* The token every API request must carry, "" when there is none. */
+const char *arm_server_token(const ArmServer *s);
 /* End every stream, stop the threads, free every session. */
 void arm_server_stop(ArmServer *s);
 /* the libmicrohttpd version this build runs on, e.g. "0.9.76" */

@@ -20,6 +20,7 @@
 
 struct ArmSession {
   char id[17];
+  char client[ARM_CLIENT_SZ];  /* the address that made it */
   ArmSessionTable *table;
   ArmModel *m;
   ArmData *d;
@@ -50,6 +51,8 @@ struct ArmSessionTable {
   int running, stop;
   pthread_mutex_t stop_lock;
   pthread_cond_t stop_cond;
+  /* event streams per client address (under lock) */
+  struct { char addr[ARM_CLIENT_SZ]; int streams; } clients[256];
 };
 
 ArmSessionTable *arm_sessions_create(const ArmSessionConfig *cfg) {
@@ -133,6 +136,14 @@ static void record(ArmSession *s) {
   if (s->ring_len < s->ring_cap) s->ring_len++;
 }
 
+/* ids compared in time that does not depend on where they differ */
+static int same_id(const char *a, const char *b) {
+  if (strlen(b) != 16) return 0; /* the length is no secret */
+  unsigned char d = 0;
+  for (int i = 0; i < 16; i++) d |= (unsigned char)(a[i] ^ b[i]);
+  return d == 0;
+}
+
 static void random_id(char *id) {
   unsigned char b[8];
   if (getrandom(b, sizeof b, 0) != (ssize_t)sizeof b) {
@@ -143,7 +154,8 @@ static void random_id(char *id) {
   for (int i = 0; i < 8; i++) snprintf(id + 2 * i, 3, "%02x", b[i]);
 }
 
-ArmSession *arm_sessions_add(ArmSessionTable *t, const ArmParams *p, int *status, ArmError *err) {
+ArmSession *arm_sessions_add(ArmSessionTable *t, const ArmParams *p, const char *client,
+                             int client_max, int *status, ArmError *err) {
   ArmSession *s = calloc(1, sizeof *s);
   if (!s) { *status = 503; ERR("out of memory"); return NULL; }
   pthread_mutex_init(&s->lock, NULL);
@@ -179,10 +191,21 @@ ArmSession *arm_sessions_add(ArmSessionTable *t, const ArmParams *p, int *status
   publish(s);
   pthread_mutex_unlock(&s->lock);
 
+  snprintf(s->client, sizeof s->client, "%s", client ? client : "");
   pthread_mutex_lock(&t->lock);
-  int slot = -1;
-  for (int i = 0; i < t->cfg.max_sessions && slot < 0; i++)
-    if (!t->slots[i]) slot = i;
+  int slot = -1, mine = 0;
+  for (int i = 0; i < t->cfg.max_sessions; i++) {
+    if (!t->slots[i] && slot < 0) slot = i;
+    mine += t->slots[i] && client && !strcmp(t->slots[i]->client, client);
+  }
+  if (client && client_max > 0 && mine >= client_max) {
+    pthread_mutex_unlock(&t->lock);
+    *status = 429;
+    ERR("the client %s holds its maximum of %d sessions (--client-max-sessions); delete one",
+        client, client_max);
+    arm_session_free(s);
+    return NULL;
+  }
   if (slot < 0) {
     pthread_mutex_unlock(&t->lock);
     *status = 503;
@@ -202,7 +225,7 @@ ArmSession *arm_sessions_get(ArmSessionTable *t, const char *id) {
   ArmSession *found = NULL;
   pthread_mutex_lock(&t->lock);
   for (int i = 0; i < t->cfg.max_sessions; i++)
-    if (t->slots[i] && !strcmp(t->slots[i]->id, id)) {
+    if (t->slots[i] && same_id(t->slots[i]->id, id)) {
       found = t->slots[i];
       found->refs++;
       found->last_access = arm_now_s();
@@ -240,7 +263,7 @@ int arm_sessions_delete(ArmSessionTable *t, const char *id) {
   ArmSession *s = NULL;
   pthread_mutex_lock(&t->lock);
   for (int i = 0; i < t->cfg.max_sessions; i++)
-    if (t->slots[i] && !strcmp(t->slots[i]->id, id)) {
+    if (t->slots[i] && same_id(t->slots[i]->id, id)) {
       s = unlink_slot(t, i);
       break;
     }
@@ -487,6 +510,26 @@ int arm_session_next_event(ArmSession *s, long *seq, char **json, size_t *len, A
   }
   pthread_mutex_unlock(&s->lock);
   return rc;
+}
+
+int arm_sessions_client_streams(ArmSessionTable *t, const char *client, int delta, int max) {
+  if (!client || !*client) return 0;
+  pthread_mutex_lock(&t->lock);
+  int slot = -1, free_slot = -1;
+  for (int i = 0; i < 256 && slot < 0; i++) {
+    if (t->clients[i].streams && !strcmp(t->clients[i].addr, client)) slot = i;
+    else if (!t->clients[i].streams && free_slot < 0) free_slot = i;
+  }
+  int ok = 1;
+  if (slot < 0 && delta > 0) {
+    slot = free_slot;
+    if (slot >= 0) snprintf(t->clients[slot].addr, sizeof t->clients[slot].addr, "%s", client);
+  }
+  if (slot < 0) ok = delta < 0; /* 256 clients streaming: refuse a 257th */
+  else if (delta > 0 && max > 0 && t->clients[slot].streams >= max) ok = 0;
+  else t->clients[slot].streams += delta;
+  pthread_mutex_unlock(&t->lock);
+  return ok ? 0 : -1;
 }
 
 int arm_session_stream_attach(ArmSession *s, int delta) {

@@ -13,6 +13,8 @@
 
 #include "model/model.h"
 
+#define ARM_CLIENT_SZ 64  /* a client address as text */
+
 typedef struct ArmSession ArmSession;
 typedef struct ArmSessionTable ArmSessionTable;
 
@@ -42,7 +44,12 @@ int arm_sessions_max(ArmSessionTable *t);
 
 /* A new session with resolved parameters; referenced for the caller. NULL when the table
  * is full (*status 503) or the parameters are refused (*status 400), err says why. */
-ArmSession *arm_sessions_add(ArmSessionTable *t, const ArmParams *p, int *status, ArmError *err);
+/* A new session for client (its address; NULL for none), which may hold client_max (0:
+ * any) at once: NULL with *status 429 past that, 503 past --max-sessions. */
+ArmSession *arm_sessions_add(ArmSessionTable *t, const ArmParams *p, const char *client,
+                             int client_max, int *status, ArmError *err);
+/* Count an event stream of client in (+1) or out (-1); -1 when it would pass max. */
+int arm_sessions_client_streams(ArmSessionTable *t, const char *client, int delta, int max);
 ArmSession *arm_sessions_get(ArmSessionTable *t, const char *id);   /* referenced, or NULL */
 void arm_sessions_put(ArmSessionTable *t, ArmSession *s);
 int arm_sessions_delete(ArmSessionTable *t, const char *id);     /* 0, or -1 if unknown */

@@ -10,19 +10,32 @@ const armsim = process.argv[2] || 'build/armsim';
 const CHROMIUM = process.env.CHROMIUM || '/usr/bin/chromium';
 let failures = 0, passes = 0;
 const check = (ok, what) => {
-  console.log(`${ok ? 'PASS' : 'FAIL'} page: ${what}`);
+  console.log(`${ok ? 'PASS' : 'FAIL'} page${exposed ? ' (token)' : ''}: ${what}`);
   if (ok) passes++;
   else failures++;
 };
 
+// --exposed: the server listens on every address and needs its token; the page is
+// opened through loopback with the URL the server printed (the cookie does the rest)
+const exposed = process.argv[3] === '--exposed';
+let token = null;
+
 function startServer(port = '0') {
-  const proc = spawn(armsim, ['serve', '--port', port, '--quiet'], { stdio: ['ignore', 'pipe', 'inherit'] });
+  const args = ['serve', '--port', port, '--quiet'];
+  if (exposed) args.push('--host', '0.0.0.0', ...(token ? ['--token', token] : []));
+  const proc = spawn(armsim, args, { stdio: ['ignore', 'pipe', 'inherit'] });
   return new Promise((resolve, reject) => {
     const rl = createInterface({ input: proc.stdout });
     rl.once('line', (line) => {
       const m = /^listening on (http:\/\/\S+)$/.exec(line);
-      if (m) resolve({ proc, url: m[1] });
-      else reject(new Error(`unexpected first line: ${line}`));
+      if (!m) return reject(new Error(`unexpected first line: ${line}`));
+      const url = new URL(m[1]);
+      if (exposed) {
+        token = url.searchParams.get('token');
+        if (!token) return reject(new Error(`no token in ${line}`));
+        url.hostname = '127.0.0.1';
+      }
+      resolve({ proc, url: url.href });
     });
     proc.once('exit', (code) => reject(new Error(`armsim serve exited with ${code}`)));
   });
@@ -156,5 +169,5 @@ try {
   await browser.close();
   proc.kill('SIGTERM');
 }
-console.log(`page: ${passes} passed, ${failures} failed`);
+console.log(`page${exposed ? '-token' : ''}: ${passes} passed, ${failures} failed`);
 process.exit(failures ? 1 : 0);

@@ -39,6 +39,7 @@ for t in "${targets[@]}"; do
   suite "fuzz $t" "$build/fuzz_replay_$t" "tests/fuzz/$t" - "build/fuzz/corpus/$t"
 done
 suite page node tests/page.test.mjs "$build/armsim"
+suite page-token node tests/page.test.mjs "$build/armsim" --exposed
 
 echo "$passed passed, $failed failed"
 [ "$failed" -eq 0 ]

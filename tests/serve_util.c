@@ -8,6 +8,8 @@
 #include <sys/prctl.h>
 #include <unistd.h>
 
+char serve_token[128];
+
 size_t buf_collect(char *p, size_t sz, size_t n, void *ud) {
   Buf *b = ud;
   size_t add = sz * n;
@@ -57,10 +59,18 @@ pid_t serve_spawn(const char *armsim, const char *const *extra, char *base, size
   close(fds[1]);
   FILE *f = fdopen(fds[0], "r");
   char line[256] = "", url[256] = "";
+  serve_token[0] = '\0';
   if (f && fgets(line, sizeof line, f) && sscanf(line, "listening on %255s", url) == 1) {
+    char *tok = strstr(url, "/?token=");
+    if (tok) {
+      snprintf(serve_token, sizeof serve_token, "%s", tok + 8);
+      *tok = '\0';
+    }
     size_t n = strlen(url);
     if (n && url[n - 1] == '/') url[n - 1] = '\0';
-    snprintf(base, base_sz, "%s", url);
+    /* a server on every address is reached here through loopback */
+    if (!strncmp(url, "http://0.0.0.0:", 15)) snprintf(base, base_sz, "http://127.0.0.1:%s", url + 15);
+    else snprintf(base, base_sz, "%s", url);
   } else {
     fprintf(stderr, "  armsim serve said: '%s'\n", line);
   }

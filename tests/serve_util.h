@@ -19,7 +19,9 @@ size_t buf_collect(char *p, size_t sz, size_t n, void *ud);
 int sse_take(Buf *b, char *ev, size_t cap);
 
 /* `ARMSIM serve --port 0 --quiet EXTRA...` (extra NULL-terminated); base receives
- * "http://127.0.0.1:PORT" (no slash), "" if it did not start. Returns the pid. */
+ * "http://127.0.0.1:PORT" (no slash, loopback also for a server on 0.0.0.0), "" if it did
+ * not start; serve_token the token its first line printed ("" for none). Returns the pid. */
+extern char serve_token[128];
 pid_t serve_spawn(const char *armsim, const char *const *extra, char *base, size_t base_sz);
 
 /* resident memory of a process, kB; -1 if unknown */

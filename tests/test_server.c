@@ -8,6 +8,7 @@
 #include <sys/socket.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
 #include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
@@ -40,6 +41,10 @@ static void print_last_exchange(void) {
           body.data ? body.data : "");
 }
 
+/* what the next requests carry besides (set by the guard's tests, cleared after) */
+static const char *extra_headers[4];
+static const char *from_address; /* a loopback source address, e.g. "127.0.0.2" */
+
 static long http(const char *method, const char *path, const char *data) {
   char url[512];
   snprintf(url, sizeof url, "%s%s", base, path);
@@ -59,12 +64,18 @@ static long http(const char *method, const char *path, const char *data) {
   curl_easy_setopt(curl, CURLOPT_PATH_AS_IS, 1L);  /* send ../ as written */
   if (!strcmp(method, "HEAD")) curl_easy_setopt(curl, CURLOPT_NOBODY, 1L);
   struct curl_slist *h = NULL;
+  int typed = 0;
+  for (int i = 0; i < 4 && extra_headers[i]; i++) {
+    h = curl_slist_append(h, extra_headers[i]);
+    typed |= !strncasecmp(extra_headers[i], "Content-Type:", 13);
+  }
   if (data) {
-    h = curl_slist_append(h, "Content-Type: application/json");
-    curl_easy_setopt(curl, CURLOPT_HTTPHEADER, h);
+    if (!typed) h = curl_slist_append(h, "Content-Type: application/json");
     curl_easy_setopt(curl, CURLOPT_POSTFIELDS, data);
     curl_easy_setopt(curl, CURLOPT_POSTFIELDSIZE, (long)strlen(data));
   }
+  if (h) curl_easy_setopt(curl, CURLOPT_HTTPHEADER, h);
+  if (from_address) curl_easy_setopt(curl, CURLOPT_INTERFACE, from_address);
   CURLcode rc = curl_easy_perform(curl);
   curl_slist_free_all(h);
   status = -1;
@@ -141,7 +152,7 @@ static int live_session(void) {
 }
 
 /* the shared server's session count, -1 if health does not answer */
-static int arm_session_count(void) { return alive() ? (int)num(body.data, "sessions") : -1; }
+static int count_sessions(void) { return alive() ? (int)num(body.data, "sessions") : -1; }
 
 /* the state of session id: its p1 and p2 (kPa), 0 if it does not answer */
 static int pressures_of(const char *id, double *p1, double *p2) {
@@ -211,7 +222,7 @@ static void test_session_state_and_time(void) {
     double p1_, p2_;                                                                  \
     usleep(70000);                                                                    \
     CHECK(pressures_of(id, &p1_, &p2_) && p1_ == (p1_want) && p2_ == (p2_want));      \
-    CHECK(arm_session_count() == (count_want));                                           \
+    CHECK(count_sessions() == (count_want));                                           \
   } while (0)
 
 static void test_pressures_and_every_error_status(void) {
@@ -219,7 +230,7 @@ static void test_pressures_and_every_error_status(void) {
   CHECK(server());
   CHECK(http("POST", "/api/sessions", "{\"modules\": 3, \"gravity\": true}") == 201);
   id_of(id);
-  const int count = arm_session_count();
+  const int count = count_sessions();
   CHECK(count >= 1);
   snprintf(path, sizeof path, "/api/sessions/%s/pressures", id);
   CHECK(http("POST", path, "{\"p1\": 300, \"p2\": 120}") == 200 && num(body.data, "p1") == 300 && num(body.data, "p2") == 120);
@@ -307,7 +318,7 @@ static void test_pressures_and_every_error_status(void) {
   }
   snprintf(path, sizeof path, "/api/sessions/%s", id);
   CHECK(http("DELETE", path, NULL) == 204);
-  CHECK(arm_session_count() == count - 1);
+  CHECK(count_sessions() == count - 1);
 }
 
 /* SSE: events whose t increases */
@@ -576,16 +587,16 @@ static void test_session_limit_503(void) {
   for (int k = 0; k < 3; k++) {
     CHECK(http("POST", "/api/sessions", NULL) == 201);
     id_of(ids[k]);
-    CHECK(arm_session_count() == k + 1);
+    CHECK(count_sessions() == k + 1);
   }
   for (int k = 0; k < 2; k++) {
     CHECK(http("POST", "/api/sessions", NULL) == 503 && strstr(body.data, "--max-sessions") &&
           strstr(body.data, "3"));
-    CHECK(arm_session_count() == 3 && num(body.data, "max_sessions") == 3);
+    CHECK(count_sessions() == 3 && num(body.data, "max_sessions") == 3);
   }
   snprintf(path, sizeof path, "/api/sessions/%s", ids[1]);
-  CHECK(http("DELETE", path, NULL) == 204 && arm_session_count() == 2);
-  CHECK(http("POST", "/api/sessions", NULL) == 201 && arm_session_count() == 3);
+  CHECK(http("DELETE", path, NULL) == 204 && count_sessions() == 2);
+  CHECK(http("POST", "/api/sessions", NULL) == 201 && count_sessions() == 3);
   CHECK(own_server_stop(pid));
 }
 
@@ -644,10 +655,20 @@ static void test_idle_sessions_expire(void) {
 
 /* --- raw sockets: clients that misbehave --- */
 
-static int tcp_connect(int rcvbuf) {
+/* a connection to the server in base, from a loopback source address (NULL: the usual) */
+static int tcp_connect_from(int rcvbuf, const char *from) {
   int port = atoi(strrchr(base, ':') + 1);
   int fd = socket(AF_INET, SOCK_STREAM, 0);
   if (rcvbuf) setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &rcvbuf, sizeof rcvbuf);
+  if (from) {
+    struct sockaddr_in src = {0};
+    src.sin_family = AF_INET;
+    inet_pton(AF_INET, from, &src.sin_addr);
+    if (bind(fd, (struct sockaddr *)&src, sizeof src) != 0) {
+      close(fd);
+      return -1;
+    }
+  }
   struct sockaddr_in a = {0};
   a.sin_family = AF_INET;
   a.sin_port = htons((uint16_t)port);
@@ -658,6 +679,8 @@ static int tcp_connect(int rcvbuf) {
   }
   return fd;
 }
+
+static int tcp_connect(int rcvbuf) { return tcp_connect_from(rcvbuf, NULL); }
 
 static double wall(void) {
   struct timespec ts;
@@ -718,7 +741,7 @@ static void test_slow_and_broken_clients(void) {
 
   /* an event stream that is never read (a 4 KiB receive buffer fills at once) */
   char req[256], line[256];
-  snprintf(req, sizeof req, "GET /api/sessions/%s/events HTTP/1.1\r\nHost: x\r\n\r\n", live_id);
+  snprintf(req, sizeof req, "GET /api/sessions/%s/events HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n", live_id);
   int stuck = tcp_connect(4096);
   CHECK(stuck >= 0 && send(stuck, req, strlen(req), MSG_NOSIGNAL) > 0);
   usleep(1500000);
@@ -732,7 +755,7 @@ static void test_slow_and_broken_clients(void) {
   /* bodies cut off mid-way, twenty times */
   for (int k = 0; k < 20; k++) {
     int fd = tcp_connect(0);
-    snprintf(req, sizeof req, "POST /api/sessions/%s/pressures HTTP/1.1\r\nHost: x\r\n"
+    snprintf(req, sizeof req, "POST /api/sessions/%s/pressures HTTP/1.1\r\nHost: 127.0.0.1\r\n"
              "Content-Type: application/json\r\nContent-Length: 1000\r\n\r\n{\"p1\": 2", live_id);
     send(fd, req, strlen(req), MSG_NOSIGNAL);
     close(fd);
@@ -753,7 +776,7 @@ static void test_stream_cap(void) {
   CHECK(server());
   CHECK(http("POST", "/api/sessions", NULL) == 201);
   id_of(id);
-  snprintf(req, sizeof req, "GET /api/sessions/%s/events HTTP/1.1\r\nHost: x\r\n\r\n", id);
+  snprintf(req, sizeof req, "GET /api/sessions/%s/events HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n", id);
   int fds[SESSION_MAX_STREAMS_TEST + 1];
   int ok = 0;
   for (int i = 0; i <= SESSION_MAX_STREAMS_TEST; i++) {
@@ -818,6 +841,148 @@ static void test_solver_stress(void) {
   CHECK(alive());
 }
 
+/* --- who may drive the server --- */
+
+/* a request with these headers (NULL-terminated list), then the others cleared */
+static long http_with(const char *method, const char *path, const char *data, const char *h1,
+                      const char *h2, const char *h3) {
+  extra_headers[0] = h1, extra_headers[1] = h2, extra_headers[2] = h3, extra_headers[3] = NULL;
+  const long st = http(method, path, data);
+  extra_headers[0] = extra_headers[1] = extra_headers[2] = NULL;
+  return st;
+}
+
+/* an error document of this status naming this field */
+static int refused(long st, long want, const char *field) {
+  char f[64];
+  snprintf(f, sizeof f, "\"field\":\"%s\"", field);
+  return st == want && strstr(body.data, "\"error\"") && strstr(body.data, f);
+}
+
+/* Hostile requests (a page elsewhere posting a form, or reading through DNS rebinding)
+ * get their status and the error document, and change nothing */
+static void test_hostile_requests_change_nothing(void) {
+  char id[17], path[128], own[96];
+  CHECK(server());
+  CHECK(http("POST", "/api/sessions", NULL) == 201);
+  id_of(id);
+  snprintf(path, sizeof path, "/api/sessions/%s/pressures", id);
+  CHECK(http("POST", path, "{\"p1\": 300, \"p2\": 120}") == 200);
+  const int count = count_sessions();
+  /* the cross-site form of the issue: text/plain, another Host and Origin */
+  CHECK(refused(http_with("POST", "/api/sessions", "x", "Host: evil.example", "Origin: http://evil.example",
+                          "Content-Type: text/plain"), 403, "Host"));
+  UNCHANGED(id, 300, 120, count);
+  /* this server's Host, another page's Origin */
+  CHECK(refused(http_with("POST", "/api/sessions", "{}", "Origin: http://evil.example", NULL, NULL), 403, "Origin"));
+  UNCHANGED(id, 300, 120, count);
+  CHECK(refused(http_with("POST", path, "{\"p1\": 400, \"p2\": 120}", "Origin: http://evil.example", NULL, NULL), 403, "Origin"));
+  UNCHANGED(id, 300, 120, count);
+  snprintf(path, sizeof path, "/api/sessions/%s", id);
+  CHECK(refused(http_with("DELETE", path, NULL, "Origin: http://evil.example", NULL, NULL), 403, "Origin"));
+  UNCHANGED(id, 300, 120, count);
+  snprintf(path, sizeof path, "/api/sessions/%s/events", id);
+  CHECK(refused(http_with("GET", path, NULL, "Origin: http://evil.example", NULL, NULL), 403, "Origin"));
+  /* no Origin, but not JSON: what a form sends */
+  CHECK(refused(http_with("POST", "/api/sessions", "{\"modules\": 3}", "Content-Type: text/plain", NULL, NULL), 415, "Content-Type"));
+  UNCHANGED(id, 300, 120, count);
+  snprintf(path, sizeof path, "/api/sessions/%s/pressures", id);
+  CHECK(refused(http_with("POST", path, "p1=400&p2=120", "Content-Type: application/x-www-form-urlencoded", NULL, NULL), 415, "Content-Type"));
+  UNCHANGED(id, 300, 120, count);
+  /* the page's own origin is welcome */
+  snprintf(own, sizeof own, "Origin: %s", base);
+  CHECK(http_with("POST", path, "{\"p1\": 310, \"p2\": 120}", own, NULL, NULL) == 200);
+  UNCHANGED(id, 310, 120, count);
+  /* rebinding: a Host that is not this server's is refused on every route, static files
+   * included; so is this address on another port */
+  static const char *const routes[] = {"/", "/index.html", "/app.js", "/style.css", "/vendor/uPlot.min.css",
+                                       "/api/health", "/api/params", "/api/validation", "", "/frame.png",
+                                       "/events", "/trajectory.csv", "/scene", "/nothing"};
+  for (size_t i = 0; i < sizeof routes / sizeof routes[0]; i++) {
+    if (routes[i][0] == '/') snprintf(path, sizeof path, "%s", routes[i]);
+    else snprintf(path, sizeof path, "/api/sessions/%s%s", id, routes[i]);
+    if (i >= 8) snprintf(path, sizeof path, "/api/sessions/%s%s", id, routes[i]);
+    const long st = http_with("GET", path, NULL, "Host: attacker.example", NULL, NULL);
+    if (!refused(st, 403, "Host")) fprintf(stderr, "  %s: %ld\n", path, st);
+    CHECK(refused(st, 403, "Host") && !strstr(body.data, "armsim page"));
+    CHECK(refused(http_with("GET", path, NULL, "Host: 127.0.0.1:1", NULL, NULL), 403, "Host"));
+  }
+  CHECK(http_with("GET", "/api/health", NULL, "Host: localhost", NULL, NULL) == 200);
+  snprintf(path, sizeof path, "/api/sessions/%s/reset", id);
+  CHECK(refused(http_with("POST", path, NULL, "Host: attacker.example", NULL, NULL), 403, "Host"));
+  UNCHANGED(id, 310, 120, count);
+  snprintf(path, sizeof path, "/api/sessions/%s", id);
+  CHECK(http("DELETE", path, NULL) == 204);
+}
+
+/* Off loopback, every API request needs the token the first line printed: in the URL,
+ * as the cookie the page gets, or as a Bearer header */
+static void test_token_when_exposed(void) {
+  pid_t pid = own_server("--host", "0.0.0.0");
+  CHECK(pid > 0 && base[0]);
+  CHECK(strlen(serve_token) == 32);
+  char path[256], auth[200], wrong[200], cookie[200];
+  snprintf(auth, sizeof auth, "Authorization: Bearer %s", serve_token);
+  snprintf(cookie, sizeof cookie, "Cookie: armsim_token=%s", serve_token);
+  snprintf(wrong, sizeof wrong, "Authorization: Bearer %.31s%c", serve_token, serve_token[31] == '0' ? '1' : '0');
+  static const char *const api[][2] = {{"GET", "/api/health"}, {"GET", "/api/params"}, {"GET", "/api/validation"},
+                                       {"POST", "/api/sessions"}, {"GET", "/api/sessions/0123456789abcdef"},
+                                       {"POST", "/api/sessions/0123456789abcdef/pressures"},
+                                       {"GET", "/api/sessions/0123456789abcdef/events"}, {"GET", "/api/nothing"}};
+  for (size_t i = 0; i < sizeof api / sizeof api[0]; i++) {
+    CHECK(refused(http(api[i][0], api[i][1], NULL), 401, "token"));
+    CHECK(refused(http_with(api[i][0], api[i][1], NULL, wrong, NULL, NULL), 401, "token"));
+  }
+  CHECK(http_with("GET", "/api/health", NULL, auth, NULL, NULL) == 200 && num(body.data, "sessions") == 0);
+  snprintf(path, sizeof path, "/api/health?token=%s", serve_token);
+  CHECK(http("GET", path, NULL) == 200);
+  CHECK(http_with("GET", "/api/health", NULL, cookie, NULL, NULL) == 200);
+  /* the page loads without it (its files are no secret), and its first visit with the
+   * printed URL sets the cookie the page's requests then carry */
+  CHECK(http("GET", "/", NULL) == 200);
+  snprintf(path, sizeof path, "/?token=%s", serve_token);
+  CHECK(http("GET", path, NULL) == 200 && strstr(headers.data, "armsim_token=") &&
+        strstr(headers.data, "HttpOnly") && strstr(headers.data, "SameSite=Strict"));
+  /* refused creations made nothing */
+  CHECK(http_with("GET", "/api/health", NULL, auth, NULL, NULL) == 200 && num(body.data, "sessions") == 0);
+  CHECK(http_with("POST", "/api/sessions", NULL, auth, NULL, NULL) == 201);
+  CHECK(http_with("GET", "/api/health", NULL, auth, NULL, NULL) == 200 && num(body.data, "sessions") == 1);
+  CHECK(own_server_stop(pid));
+}
+
+/* One client address cannot take every session or stream: past its cap it gets 429
+ * naming the limit, while another address is still served */
+static void test_client_limits(void) {
+  CHECK(server());
+  const char *const extra[] = {"--client-max-sessions", "2", "--client-max-streams", "2", NULL};
+  pid_t pid = serve_spawn(harness_armsim, extra, base, sizeof base);
+  CHECK(pid > 0 && base[0]);
+  char id[17];
+  from_address = "127.0.0.2";
+  CHECK(http("POST", "/api/sessions", NULL) == 201);
+  id_of(id);
+  CHECK(http("POST", "/api/sessions", NULL) == 201);
+  CHECK(http("POST", "/api/sessions", NULL) == 429 && strstr(body.data, "--client-max-sessions") &&
+        strstr(body.data, "127.0.0.2"));
+  from_address = "127.0.0.3";
+  CHECK(http("POST", "/api/sessions", NULL) == 201);
+  from_address = NULL;
+  CHECK(count_sessions() == 3);
+  /* streams: two from 127.0.0.2 are served, the third is not; 127.0.0.3 still is */
+  char req[256], line[256];
+  snprintf(req, sizeof req, "GET /api/sessions/%s/events HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n", id);
+  int fds[4];
+  for (int i = 0; i < 4; i++) {
+    fds[i] = tcp_connect_from(0, i < 3 ? "127.0.0.2" : "127.0.0.3");
+    CHECK(fds[i] >= 0 && send(fds[i], req, strlen(req), MSG_NOSIGNAL) > 0);
+    status_line(fds[i], line, sizeof line, 2000);
+    if (i == 2) CHECK(strstr(line, " 429") != NULL);
+    else CHECK(strstr(line, " 200") != NULL);
+  }
+  for (int i = 0; i < 4; i++) close(fds[i]);
+  CHECK(own_server_stop(pid));
+}
+
 const TestCase server_tests[] = {
     {"server: starts on an ephemeral port, read-only routes", test_start_and_read_only_routes},
     {"server: session state advances in real time", test_session_state_and_time},
@@ -833,5 +998,8 @@ const TestCase server_tests[] = {
     {"server: 503 past --max-sessions", test_session_limit_503},
     {"server: SIGTERM shuts down cleanly", test_sigterm_stops_cleanly},
     {"server: idle sessions expire", test_idle_sessions_expire},
+    {"server: hostile requests are refused and change nothing", test_hostile_requests_change_nothing},
+    {"server: off loopback every API request needs the token", test_token_when_exposed},
+    {"server: per-client limits leave room for others", test_client_limits},
     {NULL, NULL},
 };

@@ -1,5 +1,11 @@
 /* An HTTP request through api_handle, the function the server calls for every request
- * once libmicrohttpd has parsed it. Input: "METHOD PATH[?QUERY]\n" then the body. */
+ * once libmicrohttpd has parsed it. Input: "METHOD PATH[?QUERY]\n", then header lines
+ * "Name: value\n" (Host, Origin, Content-Type, Authorization, Cookie, X-Client for the
+ * peer's address) while they look like one, then the body. The guard's server has a
+ * token, on loopback, with per-client limits. */
+#include <stdio.h>
+#include <strings.h>
+
 #include "fuzz.h"
 #include "model/params_io.h"
 #include "server/api.h"
@@ -38,12 +44,32 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     srv.validation_json = "{}";
     char missing[512];
     arm_api_load_static(&srv, "web", missing, sizeof missing);
+    /* loopback with a token and per-client limits: every check of the guard runs */
+    srv.guard.loopback = 1;
+    srv.guard.port = 8080;
+    snprintf(srv.guard.token, sizeof srv.guard.token, "0123456789abcdef0123456789abcdef");
+    srv.guard.client_max_sessions = 4;
+    srv.guard.client_max_streams = 4;
     ready = 1;
   }
   char *text = fuzz_text(data, size);
   char *nl = strchr(text, '\n');
   char *body = nl ? nl + 1 : text + strlen(text);
   if (nl) *nl = '\0';
+  /* header lines: a name of letters and dashes, ": ", a value */
+  const char *hv[6] = {NULL};
+  static const char *const names[6] = {"Host", "Origin", "Content-Type", "Authorization", "Cookie", "X-Client"};
+  for (;;) {
+    char *colon = strstr(body, ": "), *end = strchr(body, '\n');
+    if (!colon || !end || colon > end || colon == body) break;
+    int name_ok = 1;
+    for (const char *c = body; c < colon; c++) name_ok &= (*c >= 'A' && *c <= 'Z') || (*c >= 'a' && *c <= 'z') || *c == '-';
+    if (!name_ok) break;
+    *colon = *end = '\0';
+    for (int i = 0; i < 6; i++)
+      if (!strcasecmp(body, names[i])) hv[i] = colon + 2;
+    body = end + 1;
+  }
   char *sp = strchr(text, ' ');
   const char *method = text, *path = "/";
   if (sp) {
@@ -53,7 +79,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   char *path_copy = strdup(path), *qs = strchr(path_copy, '?');
   if (qs) *qs++ = '\0';
   size_t blen = strlen(body);
-  ArmApiRequest req = {method, path_copy, query, qs, body, blen, blen > ARM_API_MAX_BODY};
+  ArmApiRequest req = {method, path_copy, query, qs, body, blen, blen > ARM_API_MAX_BODY,
+                       hv[0], hv[1], hv[2], hv[3], hv[4], hv[5]};
   ArmApiResponse res;
   arm_api_handle(&srv, &req, &res);
   if (res.status < 200 || res.status > 599) abort();
