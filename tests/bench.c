@@ -157,7 +157,9 @@ static void bench_render(void) {
 /* --- the server, over loopback: wrk for requests/s, libcurl for event streams --- */
 
 static pid_t serve(const char *armsim, char *base, size_t base_sz) {
-  static const char *const extra[] = {"--max-sessions", "1000", "--max-connections", "4000", NULL};
+  /* the load comes from one address: no per-client caps */
+  static const char *const extra[] = {"--max-sessions", "1000", "--max-connections", "4000",
+                                      "--client-max-sessions", "4096", "--client-max-streams", "4096", NULL};
   return serve_spawn(armsim, extra, base, base_sz);
 }
 
@@ -169,9 +171,13 @@ static int new_session(const char *base, char *id) {
   curl_easy_setopt(c, CURLOPT_URL, url);
   curl_easy_setopt(c, CURLOPT_POST, 1L);
   curl_easy_setopt(c, CURLOPT_POSTFIELDS, "");
+  /* curl would call an empty body a form, which the server refuses (415) */
+  struct curl_slist *json = curl_slist_append(NULL, "Content-Type: application/json");
+  curl_easy_setopt(c, CURLOPT_HTTPHEADER, json);
   curl_easy_setopt(c, CURLOPT_WRITEFUNCTION, buf_collect);
   curl_easy_setopt(c, CURLOPT_WRITEDATA, &t);
   int ok = curl_easy_perform(c) == CURLE_OK && t.data && strstr(t.data, "\"id\":\"");
+  curl_slist_free_all(json);
   if (ok) {
     memcpy(id, strstr(t.data, "\"id\":\"") + 6, 16);
     id[16] = '\0';

@@ -142,7 +142,9 @@ int main(int argc, char **argv) {
   }
   curl_global_init(CURL_GLOBAL_DEFAULT);
   char base[256];
-  const char *const extra[] = {"--max-sessions", "200", NULL};
+  /* every simulated client comes from 127.0.0.1: no per-client caps */
+  const char *const extra[] = {"--max-sessions", "200", "--client-max-sessions", "4096",
+                               "--client-max-streams", "4096", NULL};
   pid_t pid = serve_spawn(armsim, extra, base, sizeof base);
   if (pid < 0 || !base[0]) {
     fprintf(stderr, "load: the server did not start\n");
@@ -157,6 +159,9 @@ int main(int argc, char **argv) {
     snprintf(url, sizeof url, "%s/api/sessions", base);
     curl_easy_setopt(h, CURLOPT_URL, url);
     curl_easy_setopt(h, CURLOPT_POSTFIELDS, "");
+    /* curl would call an empty body a form, which the server refuses (415) */
+    struct curl_slist *json = curl_slist_append(NULL, "Content-Type: application/json");
+    curl_easy_setopt(h, CURLOPT_HTTPHEADER, json);
     curl_easy_setopt(h, CURLOPT_WRITEFUNCTION, buf_collect);
     curl_easy_setopt(h, CURLOPT_WRITEDATA, &b);
     const char *at;
@@ -167,6 +172,7 @@ int main(int argc, char **argv) {
     memcpy(ids[i], at + 6, 16);
     free(b.data);
     curl_easy_cleanup(h);
+    curl_slist_free_all(json);
     streams[i].h = curl_easy_init();
     snprintf(url, sizeof url, "%s/api/sessions/%.16s/events", base, ids[i]);
     curl_easy_setopt(streams[i].h, CURLOPT_URL, url);
