@@ -407,10 +407,13 @@ static void test_energy_conserved_without_damping(void) {
       CHECK(arm_integrate(d, 0.1 * k) == 0);
       worst = fmax(worst, fabs(total_energy(m, d) - E0));
     }
-    if (!(worst <= 1e-6 * scale))
+    /* measured 1e-9 to 8.9e-9 of the scale over the 8 switch sets in 2 s: BDF is not
+     * symplectic, and at rtol 1e-11 its error accumulates by that much. 5e-8 is 5 times
+     * the largest; gravity 1e-4 off in the dynamics alone drifts by ~1e-5 */
+    if (!(worst <= 5e-8 * scale) || getenv("ARMSIM_TEST_VERBOSE"))
       fprintf(stderr, "  switches %s/%s/%s: drift %.3g of %.3g J\n", kins[c & 1],
               acts[(c >> 1) & 1], rots[c >> 2], worst, scale);
-    CHECK(worst <= 1e-6 * scale);
+    CHECK(worst <= 5e-8 * scale);
     arm_data_free(d);
     arm_model_free(m);
   }
