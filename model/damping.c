@@ -42,9 +42,10 @@ static int bend_setup(const ArmParams *r, Bend *b, ArmError *err) {
   ArmModel *m = arm_model_build(&z, err);
   if (!m) return -1;
   ArmData *d = arm_data_create(m);
-  /* MK, MC0, MD; A; re, im; then M, K, Minv (N x N), Mfull (nq x nq), q, gradients */
+  /* one block: MK, MC0, MD, M, K, Minv (N x N each), A (2N x 2N), Mfull (nq x nq),
+   * re, im (2N each), q, gp, gm (nq each), x (N) */
   const size_t nn = (size_t)n * n;
-  double *blk = malloc(sizeof(double) * (6 * nn + 4 * nn + 4 * (size_t)n + (size_t)nq * nq + 3 * (size_t)nq + n));
+  double *blk = malloc(sizeof(double) * (6 * nn + 4 * nn + (size_t)nq * nq + 4 * (size_t)n + 3 * (size_t)nq + n));
   if (!d || !blk) {
     free(blk);
     arm_data_free(d);

@@ -63,6 +63,13 @@ double *arm_params_number_field(ArmParams *p, const char *key) {
   return k && k->kind == ARM_KEY_NUM ? FIELD_AT(p, k->offset, double) : NULL;
 }
 
+/* how many names k has ("a|b|c": 3) */
+static int name_count(const ArmParamKey *k) {
+  int count = 1;
+  for (const char *c = k->names; *c; c++) count += *c == '|';
+  return count;
+}
+
 /* the index of v among k's names ("a|b|c"), -1 if it is not one */
 static int name_index(const ArmParamKey *k, const char *v) {
   const char *c = k->names;
@@ -225,10 +232,8 @@ static int check_row(const ArmParams *p, const ArmParamKey *k, ArmError *err) {
     return 0;
   }
   case ARM_KEY_ENUM: {
-    int count = 1;
-    for (const char *c = k->names; *c; c++) count += *c == '|';
     const int v = *FIELD_AT(p, k->offset, int);
-    return v >= 0 && v < count ? 0 : arm_fail(err, k->key, "%s: value %d is not one of its names", k->key, v);
+    return v >= 0 && v < name_count(k) ? 0 : arm_fail(err, k->key, "%s: value %d is not one of its names", k->key, v);
   }
   case ARM_KEY_NAME:
     return name_index(k, FIELD_AT(p, k->offset, char)) >= 0
