@@ -545,18 +545,24 @@ static void test_sessions_independent_reset_equilibrium_delete(void) {
 static void test_solver_fault_isolated(void) {
   char bad[17], good[17], path[128];
   CHECK(server());
-  CHECK(http("POST", "/api/sessions", "{\"params\": {\"force_gain\": 1000}}") == 201);
+  /* featherweight tips (1e-30 kg): the axial period 2 pi (m/k)^1/2 is about 1e-15 s, so
+   * the arm holds at rest but a pressure step leaves CVODE out of steps (CV_TOO_MUCH_WORK)
+   * within 1e-12 s of it, whatever the server's chunks. (A runaway, force_gain 1000,
+   * fails at a time that depends on the chunks, and now and then settles folded once
+   * damped: seen surviving 10 s under ASan.) */
+  CHECK(http("POST", "/api/sessions", "{\"params\": {\"masses\": [1e-30, 1e-30, 1e-30]}}") == 201);
   id_of(bad);
   CHECK(http("POST", "/api/sessions", NULL) == 201);
   id_of(good);
+  snprintf(path, sizeof path, "/api/sessions/%s", bad);
+  usleep(200000);
+  CHECK(http("GET", path, NULL) == 200 && strstr(body.data, "\"status\":\"ok\""));
   snprintf(path, sizeof path, "/api/sessions/%s/pressures", bad);
   CHECK(http("POST", path, "{\"p1\": 448, \"p2\": 101.325}") == 200);
   snprintf(path, sizeof path, "/api/sessions/%s", bad);
-  /* the arm runs away, and CVODE gives up when its step falls below hmin. When depends
-   * on the state at the pressure change and on the server's chunks: seen 0 to 2.1 s of
-   * simulated time, so allow 10 s */
+  /* the next tick or two; 5 s leaves room for a stalled machine */
   int failed = 0;
-  for (int k = 0; k < 200 && !failed; k++) {
+  for (int k = 0; k < 100 && !failed; k++) {
     usleep(50000);
     CHECK(http("GET", path, NULL) == 200);
     failed = strstr(body.data, "\"status\":\"error\"") != NULL;
@@ -704,14 +710,14 @@ static int status_line(int fd, char *line, size_t cap, int timeout_ms) {
 
 typedef struct { int fds[20]; volatile int stop; } Slowloris;
 
-/* a byte of a request's headers to each connection every 20 ms, never the end */
+/* a byte of a request's headers to each connection every 200 ms, never the end */
 static void *slowloris(void *arg) {
   Slowloris *s = arg;
   static const char req[] = "GET /api/health HTTP/1.1\r\nHost: 127.0.0.1\r\nX-Slow: aaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaa";
   for (size_t k = 0; k < sizeof req - 1 && !s->stop; k++) {
     for (int i = 0; i < 20; i++)
       if (s->fds[i] >= 0) send(s->fds[i], req + k, 1, MSG_NOSIGNAL);
-    usleep(20000);
+    for (int w = 0; w < 20 && !s->stop; w++) usleep(10000);
   }
   return NULL;
 }
@@ -734,10 +740,10 @@ static void test_slow_and_broken_clients(void) {
   pthread_join(th, NULL);
   for (int i = 0; i < 20; i++) close(sl.fds[i]);
   printf("  slowest health check beside 20 byte-by-byte clients: %.1f ms\n", 1e3 * worst);
-  /* measured 0.3 ms (2.6 ms under ASan). A server that served the slow clients in turn
-   * would wait for their next byte, 20 ms away; 10 ms is half that, and leaves room for
-   * a scheduler tick or two (4 ms each) on a loaded 2-core machine */
-  CHECK(worst < 0.010);
+  /* measured 0.3 ms, 2.6 to 16 ms under ASan. A server that served the slow clients in
+   * turn would wait for their next byte, 200 ms away; 100 ms is half that, and six times
+   * the worst seen under ASan on a loaded 2-core machine */
+  CHECK(worst < 0.100);
 
   /* an event stream that is never read (a 4 KiB receive buffer fills at once) */
   char req[256], line[256];
@@ -749,7 +755,9 @@ static void test_slow_and_broken_clients(void) {
   char path[64];
   snprintf(path, sizeof path, "/api/sessions/%s", live_id);
   CHECK(http("GET", path, NULL) == 200 && alive());
-  CHECK(wall() - t0 < 0.010);  /* as above: two requests, neither waits for the stuck one */
+  /* two requests, neither waiting for the stuck stream, which would be forever: 100 ms,
+   * as above, is room for a stall under ASan */
+  CHECK(wall() - t0 < 0.100);
   close(stuck);
 
   /* bodies cut off mid-way, twenty times */
