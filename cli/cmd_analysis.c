@@ -228,8 +228,8 @@ int cmd_modes(const CliCommand *cmd, int argc, char **argv) {
   ArmEquilibrium info;
   if (cli_pressures(cmd, &a, m, &p1, &p2)) goto done;
   int n;
-  if (arm_equilibrium(m, d, p1, p2, NULL, q, &info, &err) ||
-      (n = arm_modes(m, d, q, p1, p2, modes, &err)) < 0) {
+  if (arm_equilibrium(m, d, (const double[]){p1, p2}, NULL, q, &info, &err) ||
+      (n = arm_modes(m, d, q, (const double[]){p1, p2}, modes, &err)) < 0) {
     cli_error(cmd, "%s", err.message);
     rc = EXIT_SOLVER;
     goto done;

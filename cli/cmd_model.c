@@ -109,7 +109,7 @@ int cmd_simulate(const CliCommand *cmd, int argc, char **argv) {
       next++;
     }
     if (arm_integrate(d, t)) goto solver_failed;
-    arm_trajectory_row(m, d->t, d->q, d->qd, d->p1, d->p2, rows + (size_t)k * ncol);
+    arm_trajectory_row(m, d->t, d->q, d->qd, d->p[0], d->p[1], rows + (size_t)k * ncol);
   }
 
   FILE *f = cli_output_begin(&out, cli_get(&a, "out"));
@@ -151,7 +151,7 @@ int cmd_equilibrium(const CliCommand *cmd, int argc, char **argv) {
   ArmEquilibrium info;
   if (cli_pressures(cmd, &a, m, &p1, &p2)) goto done;
   d = arm_data_create(m);
-  if (arm_equilibrium(m, d, p1, p2, NULL, q, &info, &err)) {
+  if (arm_equilibrium(m, d, (const double[]){p1, p2}, NULL, q, &info, &err)) {
     cli_error(cmd, "%s", err.message);
     rc = EXIT_SOLVER;
     goto done;

@@ -103,7 +103,7 @@ int cmd_render(const CliCommand *cmd, int argc, char **argv) {
     }
   } else {
     ArmEquilibrium info;
-    if (arm_equilibrium(m, d, p1, p2, NULL, d->q, &info, &err)) {
+    if (arm_equilibrium(m, d, (const double[]){p1, p2}, NULL, d->q, &info, &err)) {
       cli_error(cmd, "%s", err.message);
       rc = EXIT_SOLVER;
       goto done;
@@ -195,7 +195,7 @@ int cmd_animate(const CliCommand *cmd, int argc, char **argv) {
       goto done;
     }
     snprintf(path, sizeof path, "%s/frame_%05ld.png", dir, k);
-    if (arm_render(ren, m, d->q, d->p1, d->p2, &cam, &fo, &err) ||
+    if (arm_render(ren, m, d->q, d->p[0], d->p[1], &cam, &fo, &err) ||
         arm_png_encode(ren->rgba, cam.width, cam.height, ARM_PNG_SMALL, &png, &err) ||
         arm_write_file_atomic("--out", path, png.data, png.len, &err)) {
       cli_error(cmd, "%s", err.message);
@@ -256,7 +256,7 @@ static int plot_time(const CliCommand *cmd, const CliArgs *a, ArmModel *m, const
   }
   char title[160];
   if (sched.n) snprintf(title, sizeof title, "%s, %d modules, schedule %s", m->par.preset, m->n, cli_get(a, "schedule"));
-  else snprintf(title, sizeof title, "%s, %d modules, step to p1 = %.1f, p2 = %.1f kPa", m->par.preset, m->n, d->p1, d->p2);
+  else snprintf(title, sizeof title, "%s, %d modules, step to p1 = %.1f, p2 = %.1f kPa", m->par.preset, m->n, d->p[0], d->p[1]);
   if (arm_plot_time(out, title, t, s, th, n, &err)) {
     cli_error(cmd, "%s", err.message);
     goto done;

@@ -39,7 +39,7 @@ static int inv_solve(InvCtx *c, double p1, double p2, ArmShape *sh) {
   ArmEquilibrium info;
   ArmError err = {0};
   double q[2 * ARM_MAX_MODULES];
-  if (arm_equilibrium(c->m, c->d, p1, p2, c->have_q ? c->q : NULL, q, &info, &err))
+  if (arm_equilibrium(c->m, c->d, (const double[]){p1, p2}, c->have_q ? c->q : NULL, q, &info, &err))
     return -1;
   memcpy(c->q, q, sizeof(double) * (size_t)c->m->nq);
   c->have_q = 1;
@@ -106,7 +106,7 @@ int arm_sweep(const ArmModel *m, ArmData *d, int G, double *rows, ArmError *err)
       double p2 = p->p_min + (p->p_max - p->p_min) * j / (G - 1);
       ArmEquilibrium info;
       ArmError why;
-      if (arm_equilibrium(m, d, p1, p2, have_prev ? prev : NULL, q, &info, &why))
+      if (arm_equilibrium(m, d, (const double[]){p1, p2}, have_prev ? prev : NULL, q, &info, &why))
         return ERR("p1 = %g, p2 = %g kPa: %s", p1, p2, why.message);
       memcpy(prev, q, sizeof(double) * (size_t)m->nq);
       have_prev = 1;
@@ -131,7 +131,7 @@ static int cmp_mode(const void *a, const void *b) {
   return (x->frequency_hz > y->frequency_hz) - (x->frequency_hz < y->frequency_hz);
 }
 
-int arm_modes(const ArmModel *m, ArmData *d, const double *q_eq, double p1, double p2,
+int arm_modes(const ArmModel *m, ArmData *d, const double *q_eq, const double *p,
               ArmMode *modes, ArmError *err) {
   const int nq = m->nq, nx = 2 * nq;
   double *A = calloc((size_t)nx * nx * 3 + 5 * (size_t)nx, sizeof(double));
@@ -147,7 +147,7 @@ int arm_modes(const ArmModel *m, ArmData *d, const double *q_eq, double p1, doub
     for (int side = 0; side < 2; side++) {
       memcpy(y, x, sizeof(double) * (size_t)nx);
       y[j] += side ? -h : h;
-      if (arm_accel(m, d, y, y + nq, p1, p2, acc + side * nq) != 0) {
+      if (arm_accel(m, d, y, y + nq, p, acc + side * nq) != 0) {
         ERR("modes: the mass matrix is not positive definite at the steady state");
         goto done;
       }

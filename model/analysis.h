@@ -40,7 +40,7 @@ const char *arm_damper_name(int damper);
  * per complex-conjugate pair (the one with im > 0) and one per real eigenvalue (an
  * overdamped pair gives two), sorted by natural frequency. modes has room for 2 nq. Returns the count, or
  * -1 with err filled. */
-int arm_modes(const ArmModel *m, ArmData *d, const double *q_eq, double p1, double p2,
+int arm_modes(const ArmModel *m, ArmData *d, const double *q_eq, const double *p_kpa,
               ArmMode *modes, ArmError *err);
 
 /* Name of coordinate i of q ("s1", "theta3"), into buf. */

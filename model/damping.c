@@ -73,9 +73,9 @@ static int bend_setup(const ArmParams *r, Bend *b, ArmError *err) {
   for (int j = 0; j < n; j++) {
     const double t = q[n + j];
     q[n + j] = t + h;
-    arm_potential_gradient(m, d, q, pa, pa, gp);
+    arm_potential_gradient(m, d, q, (const double[]){pa, pa}, gp);
     q[n + j] = t - h;
-    arm_potential_gradient(m, d, q, pa, pa, gm);
+    arm_potential_gradient(m, d, q, (const double[]){pa, pa}, gm);
     q[n + j] = t;
     for (int i = 0; i < n; i++) K[i * n + j] = (gp[n + i] - gm[n + i]) / (2 * h);
   }

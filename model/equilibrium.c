@@ -4,25 +4,22 @@
 #include <stdio.h>
 #include <string.h>
 
-int arm_equilibrium(const ArmModel *m, ArmData *d, double p1, double p2, const double *q_start,
+int arm_equilibrium(const ArmModel *m, ArmData *d, const double *p, const double *q_start,
                     double *q, ArmEquilibrium *info, ArmError *err) {
-  const int n = m->n, nq = m->nq;
+  const int nq = m->nq;
   const double pa = m->par.p_atm;
-  double guess[2 * ARM_MAX_MODULES], rest[2 * ARM_MAX_MODULES];
+  double guess[ARM_MAX_Q], rest[ARM_MAX_Q], pf[ARM_MAX_PRESSURES];
   ArmError why = {0};
   int it = 0;
   info->iterations = 0;
   info->continuation = 1;
-  for (int i = 0; i < n; i++) {
-    rest[i] = m->s0;
-    rest[n + i] = 0;
-  }
+  arm_rest_state(m, rest);
   /* warm start, then the straight rest state */
   const double *starts[2] = {q_start, rest};
   for (int s = 0; s < 2; s++) {
     if (!starts[s]) continue;
     memcpy(guess, starts[s], sizeof(double) * (size_t)nq);
-    if (arm_kinsol_solve(m, d, p1, p2, guess, &info->residual, &it, &why) == 0) {
+    if (arm_kinsol_solve(m, d, p, guess, &info->residual, &it, &why) == 0) {
       info->iterations += it;
       memcpy(q, guess, sizeof(double) * (size_t)nq);
       return 0;
@@ -35,7 +32,8 @@ int arm_equilibrium(const ArmModel *m, ArmData *d, double p1, double p2, const d
     int ok = 1;
     for (int k = 1; k <= steps && ok; k++) {
       const double f = (double)k / steps;
-      ok = arm_kinsol_solve(m, d, pa + f * (p1 - pa), pa + f * (p2 - pa), guess,
+      for (int i = 0; i < m->np; i++) pf[i] = pa + f * (p[i] - pa);
+      ok = arm_kinsol_solve(m, d, pf, guess,
                             &info->residual, &it, &why) == 0;
       info->iterations += it;
     }

@@ -15,7 +15,7 @@ typedef struct ArmEquilibrium {
 /* Steady state for (p1, p2), from the straight rest state, with pressure continuation
  * when the direct solve fails. Writes q (nq). Returns 0, or -1 with err filled. If
  * q_start is non-NULL it is tried first as the initial guess (warm start). */
-int arm_equilibrium(const ArmModel *m, ArmData *d, double p1_kpa, double p2_kpa,
+int arm_equilibrium(const ArmModel *m, ArmData *d, const double *p_kpa,
                     const double *q_start, double *q, ArmEquilibrium *info, ArmError *err);
 
 #endif

@@ -12,6 +12,7 @@
  * J^T f in O(N), so nothing here is worse than the Cholesky solve. */
 #include "model.h"
 #include "linalg.h"
+#include "spatial.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -26,6 +27,44 @@ ArmModel *arm_model_build(const ArmParams *p, ArmError *err) {
   ArmModel *m = calloc(1, sizeof *m);
   if (!m) return ERR("model: out of memory");
   m->par = r;
+  m->arm = r.arm;
+  if (r.arm != ARM_ARM_PLANAR) {
+    /* the sections' modules one after the other; pressures section by section */
+    int k = 0, np = 0;
+    m->nsec = r.nsections;
+    for (int j = 0; j < r.nsections; j++) {
+      const ArmSectionParams *sp = &r.sections[j];
+      ArmSectionModel *S = &m->sec[j];
+      S->n = sp->modules;
+      S->first = k;
+      S->actuators = sp->actuators;
+      S->planar = sp->actuators == 2;
+      S->p0 = np;
+      S->radius = sp->actuator_radius;
+      S->s0 = sp->rest_length / sp->modules;
+      S->area = M_PI * sp->sleeve_diameter * sp->sleeve_diameter / 4;
+      for (int a = 0; a < sp->actuators; a++) {
+        S->cos_psi[a] = cos(sp->actuator_angles_deg[a] * M_PI / 180);
+        S->sin_psi[a] = sin(sp->actuator_angles_deg[a] * M_PI / 180);
+      }
+      for (int i = 0; i < sp->modules; i++, k++) {
+        m->section_of[k] = (unsigned char)j;
+        m->mass[k] = sp->masses[i];
+        m->inertia[k] = sp->inertias[i];
+        m->damp[k] = sp->damping[i];
+        m->bend_damp[k] = sp->bending_damping[i];
+      }
+      np += sp->actuators;
+    }
+    m->n = k;
+    m->nq = 3 * k;
+    m->np = np;
+    m->s0 = m->sec[0].s0;
+    m->area = m->sec[0].area;
+    m->lever = m->sec[0].radius;
+    return m;
+  }
+  m->np = 2;
   m->n = r.modules;
   m->nq = 2 * r.modules;
   m->s0 = r.rest_length / r.modules;
@@ -51,8 +90,10 @@ ArmData *arm_data_create(const ArmModel *m) {
   ArmData *d = calloc(1, sizeof *d);
   if (!d) return NULL;
   int n = m->n, nq = m->nq;
-  /* one block: q, qd, 9 kinematic arrays of 2N, mass matrix, force, work */
-  size_t count = (size_t)2 * nq + 9 * 2 * n + (size_t)nq * nq + nq + 8 * n + 8;
+  /* one block: q, qd, 9 kinematic arrays of 2N, mass matrix, force, work, and the
+   * spatial arms' scratch */
+  const size_t spatial = m->arm != ARM_ARM_PLANAR ? (size_t)arm_spatial_scratch(n) : 0;
+  size_t count = (size_t)2 * nq + 9 * 2 * n + (size_t)nq * nq + nq + 8 * n + 8 + spatial;
   double *b = calloc(count, sizeof *b);
   if (!b) { free(d); return NULL; }
   d->block = b;
@@ -65,7 +106,8 @@ ArmData *arm_data_create(const ArmModel *m) {
   for (size_t i = 0; i < sizeof kin / sizeof kin[0]; i++) { *kin[i] = b; b += 2 * n; }
   d->mass_matrix = b; b += (size_t)nq * nq;
   d->force = b; b += nq;
-  d->work = b;
+  d->work = b; b += 8 * n + 8;
+  d->spatial = spatial ? b : NULL;
   d->rtol = 1e-6;
   d->atol = 1e-9;
   arm_data_reset(d);
@@ -79,29 +121,65 @@ void arm_data_free(ArmData *d) {
   free(d);
 }
 
+void arm_rest_state(const ArmModel *m, double *q) {
+  if (m->arm != ARM_ARM_PLANAR) {
+    for (int j = 0; j < m->nsec; j++)
+      for (int i = 0; i < m->sec[j].n; i++) {
+        double *qk = q + 3 * (m->sec[j].first + i);
+        qk[0] = m->sec[j].s0;
+        qk[1] = qk[2] = 0;
+      }
+    return;
+  }
+  for (int i = 0; i < m->n; i++) {
+    q[i] = m->s0;
+    q[m->n + i] = 0;
+  }
+}
+
 void arm_data_reset(ArmData *d) {
   const ArmModel *m = d->m;
-  for (int i = 0; i < m->n; i++) {
-    d->q[i] = m->s0;
-    d->q[m->n + i] = 0;
-  }
+  arm_rest_state(m, d->q);
   memset(d->qd, 0, sizeof(double) * (size_t)m->nq);
   d->t = 0;
-  d->p1 = d->p2 = m->par.p_atm;
+  for (int i = 0; i < m->np; i++) d->p[i] = m->par.p_atm;
   d->steps = 0;
   d->failed = 0;
   d->error[0] = '\0';
   if (d->release) d->release(d); /* the integrator starts anew from this state */
 }
 
-int arm_data_set_pressures(ArmData *d, double p1, double p2, ArmError *err) {
-  static const char *const names[2] = {"p1", "p2"};
-  const double v[2] = {p1, p2};
-  if (arm_params_check_pressures(&d->m->par, v, 2, names, err)) return -1;
-  if (p1 != d->p1 || p2 != d->p2) d->pressures_changed = 1;
-  d->p1 = p1;
-  d->p2 = p2;
+void arm_pressure_name(const ArmModel *m, int i, char *out, size_t out_sz) {
+  if (m->arm == ARM_ARM_PLANAR) {
+    snprintf(out, out_sz, "p%d", i + 1);
+    return;
+  }
+  int j = 0;
+  while (j + 1 < m->nsec && i >= m->sec[j + 1].p0) j++;
+  snprintf(out, out_sz, "p_%d_%d", j + 1, i - m->sec[j].p0 + 1);
+}
+
+int arm_data_set_pressure_vector(ArmData *d, const double *p, int np, ArmError *err) {
+  const ArmModel *m = d->m;
+  if (np != m->np)
+    return arm_fail(err, "pressures", "pressures: %d values given, this arm has %d", np, m->np);
+  char names[ARM_MAX_PRESSURES][16];
+  const char *ptr[ARM_MAX_PRESSURES] = {0};
+  for (int i = 0; i < np; i++) {
+    arm_pressure_name(m, i, names[i], sizeof names[i]);
+    ptr[i] = names[i];
+  }
+  if (arm_params_check_pressures(&m->par, p, np, ptr, err)) return -1;
+  for (int i = 0; i < np; i++) {
+    if (p[i] != d->p[i]) d->pressures_changed = 1;
+    d->p[i] = p[i];
+  }
   return 0;
+}
+
+int arm_data_set_pressures(ArmData *d, double p1, double p2, ArmError *err) {
+  const double v[2] = {p1, p2};
+  return arm_data_set_pressure_vector(d, v, 2, err);
 }
 
 double arm_force(const ArmModel *m, double p_kpa) {
@@ -232,9 +310,10 @@ void arm_mass_matrix(const ArmModel *m, const ArmKin *k, double *M) {
 }
 
 /* springs and dampers of module i: actuator lengths s +/- (l/2) theta */
-static void spring_damper(const ArmModel *m, const double *q, const double *qd, double p1,
-                          double p2, double *f) {
+static void spring_damper(const ArmModel *m, const double *q, const double *qd, const double *p,
+                          double *f) {
   const int n = m->n;
+  const double p1 = p[0], p2 = p[1];
   const double k1 = n * arm_actuator_stiffness(m, p1), k2 = n * arm_actuator_stiffness(m, p2);
   const double L = m->lever, s0 = m->s0;
   for (int i = 0; i < n; i++) {
@@ -249,9 +328,10 @@ static void spring_damper(const ArmModel *m, const double *q, const double *qd, 
   }
 }
 
-void arm_actuation_force(const ArmModel *m, const ArmKin *k, double p1, double p2, double *Q,
+void arm_actuation_force(const ArmModel *m, const ArmKin *k, const double *p, double *Q,
                          double *work) {
   const int n = m->n;
+  const double p1 = p[0], p2 = p[1];
   const double F1 = arm_force(m, p1), F2 = arm_force(m, p2), L = m->lever;
   if (m->par.actuation == ARM_ACT_WORK) {
     for (int i = 0; i < n; i++) {
@@ -272,7 +352,7 @@ void arm_actuation_force(const ArmModel *m, const ArmKin *k, double p1, double p
 }
 
 void arm_generalized_force(const ArmModel *m, const ArmKin *k, const double *q,
-                           const double *qd, double p1, double p2, double *f, double *work) {
+                           const double *qd, const double *p, double *f, double *work) {
   const int n = m->n;
   /* gravity and velocity-product terms act through the mass points: m_j (g z - bias_j) */
   double *fm = work, *Q = work + 2 * n;
@@ -282,14 +362,19 @@ void arm_generalized_force(const ArmModel *m, const ArmKin *k, const double *q,
     fm[2 * i + 1] = m->mass[i] * (g - (qd ? k->bias[2 * i + 1] : 0));
   }
   jacobian_transpose(m, k, fm, f);
-  spring_damper(m, q, qd, p1, p2, f);
-  arm_actuation_force(m, k, p1, p2, Q, work + 4 * n);
+  spring_damper(m, q, qd, p, f);
+  arm_actuation_force(m, k, p, Q, work + 4 * n);
   for (int i = 0; i < m->nq; i++) f[i] += Q[i];
 }
 
-void arm_potential_gradient(const ArmModel *m, ArmData *d, const double *q, double p1,
-                            double p2, double *dV) {
+void arm_potential_gradient(const ArmModel *m, ArmData *d, const double *q, const double *p,
+                            double *dV) {
   const int n = m->n;
+  if (m->arm != ARM_ARM_PLANAR) {
+    arm_spatial_static_residual(m, d, q, p, dV);
+    for (int i = 0; i < m->nq; i++) dV[i] = -dV[i];
+    return;
+  }
   double *fm = d->work;
   arm_kinematics(m, q, NULL, &d->kin);
   for (int i = 0; i < n; i++) {
@@ -297,24 +382,38 @@ void arm_potential_gradient(const ArmModel *m, ArmData *d, const double *q, doub
     fm[2 * i + 1] = m->mass[i] * m->par.gravity;
   }
   jacobian_transpose(m, &d->kin, fm, dV); /* the gravity force, -dV_g/dq */
-  spring_damper(m, q, NULL, p1, p2, dV);
+  spring_damper(m, q, NULL, p, dV);
   for (int i = 0; i < m->nq; i++) dV[i] = -dV[i];
 }
 
 /* Forward dynamics: M(q) qdd = f(q, qd), M formed in O(N^2) and factored by Cholesky.
  * (An O(N) articulated-body recursion was tried: the rods' tiny inertias make it lose
  * digits exponentially with N, 1e-3 relative at N = 20. M stays well conditioned.) */
-int arm_accel(const ArmModel *m, ArmData *d, const double *q, const double *qd, double p1,
-              double p2, double *qdd) {
+void arm_mass(const ArmModel *m, ArmData *d, const double *q, double *M) {
+  if (m->arm != ARM_ARM_PLANAR) {
+    arm_spatial_mass_matrix(m, d, q, M);
+    return;
+  }
+  arm_kinematics(m, q, NULL, &d->kin);
+  arm_mass_matrix(m, &d->kin, M);
+}
+
+int arm_accel(const ArmModel *m, ArmData *d, const double *q, const double *qd, const double *p,
+              double *qdd) {
+  if (m->arm != ARM_ARM_PLANAR) return arm_spatial_accel(m, d, q, qd, p, qdd);
   arm_kinematics(m, q, qd, &d->kin);
   arm_mass_matrix(m, &d->kin, d->mass_matrix);
-  arm_generalized_force(m, &d->kin, q, qd, p1, p2, qdd, d->work);
+  arm_generalized_force(m, &d->kin, q, qd, p, qdd, d->work);
   return arm_cholesky_solve(d->mass_matrix, m->nq, qdd);
 }
 
 void arm_inverse_dynamics(const ArmModel *m, ArmData *d, const double *q, const double *qd,
-                          const double *qdd, double p1, double p2, double *r) {
+                          const double *qdd, const double *p, double *r) {
   const int n = m->n;
+  if (m->arm != ARM_ARM_PLANAR) {
+    arm_spatial_inverse_dynamics(m, d, q, qd, qdd, p, r);
+    return;
+  }
   ArmKin *k = &d->kin;
   /* M qdd = sum_j m_j J_j^T (J_j qdd) + rods: the velocity recursion run on qdd gives J_j qdd */
   arm_kinematics(m, q, qdd, k);
@@ -335,17 +434,22 @@ void arm_inverse_dynamics(const ArmModel *m, ArmData *d, const double *q, const 
   }
   for (int i = 0; i < m->nq; i++) r[i] = Mq[i];
   arm_kinematics(m, q, qd, k);
-  arm_generalized_force(m, k, q, qd, p1, p2, d->force, d->work);
+  arm_generalized_force(m, k, q, qd, p, d->force, d->work);
   for (int i = 0; i < m->nq; i++) r[i] -= d->force[i];
 }
 
-void arm_static_residual(const ArmModel *m, ArmData *d, const double *q, double p1,
-                         double p2, double *res) {
+void arm_static_residual(const ArmModel *m, ArmData *d, const double *q, const double *p,
+                         double *res) {
+  if (m->arm != ARM_ARM_PLANAR) {
+    arm_spatial_static_residual(m, d, q, p, res);
+    return;
+  }
   arm_kinematics(m, q, NULL, &d->kin);
-  arm_generalized_force(m, &d->kin, q, NULL, p1, p2, res, d->work);
+  arm_generalized_force(m, &d->kin, q, NULL, p, res, d->work);
 }
 
 double arm_kinetic_energy(const ArmModel *m, ArmData *d, const double *q, const double *qd) {
+  if (m->arm != ARM_ARM_PLANAR) return arm_spatial_kinetic_energy(m, d, q, qd);
   arm_kinematics(m, q, qd, &d->kin);
   double T = 0, omega = 0, sq = 0;
   for (int i = 0; i < m->n; i++) {
@@ -358,9 +462,10 @@ double arm_kinetic_energy(const ArmModel *m, ArmData *d, const double *q, const 
   return T;
 }
 
-double arm_potential_energy(const ArmModel *m, ArmData *d, const double *q, double p1,
-                            double p2) {
+double arm_potential_energy(const ArmModel *m, ArmData *d, const double *q, const double *p) {
+  if (m->arm != ARM_ARM_PLANAR) return arm_spatial_potential_energy(m, d, q, p);
   const int n = m->n;
+  const double p1 = p[0], p2 = p[1];
   arm_kinematics(m, q, NULL, &d->kin);
   const double k1 = n * arm_actuator_stiffness(m, p1), k2 = n * arm_actuator_stiffness(m, p2);
   double V = 0;

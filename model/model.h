@@ -16,10 +16,27 @@
 
 #include "params.h"
 
+/* one spatial section, derived (spatial.h) */
+typedef struct ArmSectionModel {
+  int n, first;               /* its modules, and the first one's index in the arm */
+  int actuators;              /* A */
+  int planar;                 /* A = 2: by held at 0 */
+  int p0;                     /* its first pressure's index in the pressure vector */
+  double radius;              /* m, r */
+  double s0;                  /* m, module rest length */
+  double area;                /* m^2, pi D^2 / 4 */
+  double cos_psi[ARM_MAX_ACTUATORS], sin_psi[ARM_MAX_ACTUATORS];
+} ArmSectionModel;
+
 typedef struct ArmModel {
   ArmParams par;              /* resolved copy */
-  int n;                      /* modules N */
-  int nq;                     /* coordinates, 2N */
+  ArmKind arm;                /* planar: q = (s_1..s_N, theta_1..theta_N); else spatial.h */
+  int n;                      /* modules N (all sections' for a spatial arm) */
+  int nq;                     /* coordinates, 2N (planar) or 3N (spatial) */
+  int np;                     /* pressures: 2, or the sections' actuators */
+  int nsec;                   /* spatial sections (0 for planar) */
+  ArmSectionModel sec[ARM_MAX_SECTIONS];
+  unsigned char section_of[ARM_MAX_MODULES]; /* spatial: the section of module k */
   double s0;                  /* m, module rest length rest_length/N */
   double lever;               /* m, l/2 */
   double area;                /* m^2, pi D^2 / 4 */
@@ -48,7 +65,8 @@ typedef struct ArmData {
   const ArmModel *m;
   double t;                   /* s */
   double *q, *qd;             /* nq each */
-  double p1, p2;              /* kPa absolute, the pressures in force now */
+  double p[ARM_MAX_PRESSURES]; /* kPa absolute, the pressures in force now (np; p1, p2
+                               * for the planar arm) */
   int pressures_changed;      /* the integrator must restart at t */
   /* solver health */
   long steps;                 /* integrator steps taken since the last (re)start */
@@ -62,6 +80,7 @@ typedef struct ArmData {
   double *mass_matrix;        /* nq x nq, row major */
   double *force;              /* nq */
   double *work;               /* 8 N + 8 */
+  double *spatial;            /* spatial arms' per-module scratch (spatial.h), else NULL */
   void *block;                /* the one allocation behind all arrays above */
 } ArmData;
 
@@ -78,10 +97,16 @@ void arm_model_free(ArmModel *m);
 ArmData *arm_data_create(const ArmModel *m);
 void arm_data_free(ArmData *d);
 void arm_data_reset(ArmData *d);   /* back to the straight rest state at t = 0 */
+/* the straight arm at its rest lengths, q (nq) */
+void arm_rest_state(const ArmModel *m, double *q);
 
 /* Set the pressures (kPa absolute); they act from the data's current time on. Returns
- * -1 with a message naming the field and the range if outside [p_min, p_max]. */
+ * -1 with a message naming the field and the range if outside [p_min, p_max], and
+ * changes nothing then. The vector form takes the model's np values (names: p_J_A). */
 int arm_data_set_pressures(ArmData *d, double p1_kpa, double p2_kpa, ArmError *err);
+int arm_data_set_pressure_vector(ArmData *d, const double *p_kpa, int np, ArmError *err);
+/* the name of pressure i: "p1", "p2" (planar) or "p_J_A" (1-based section, actuator) */
+void arm_pressure_name(const ArmModel *m, int i, char *out, size_t out_sz);
 
 /* --- physics, pure functions of (model, state, pressures); scratch lives in d --- */
 
@@ -94,31 +119,34 @@ double arm_actuator_stiffness(const ArmModel *m, double p_kpa);
 void arm_kinematics(const ArmModel *m, const double *q, const double *qd, ArmKin *k);
 /* Mass matrix M(q), nq x nq row major (after arm_kinematics). */
 void arm_mass_matrix(const ArmModel *m, const ArmKin *k, double *M);
-/* Generalized force Q - h - dV/dq - dD/dqd at (q, qd, p1, p2), into f (nq). */
+/* The pressures p_kpa below are the model's np values, kPa absolute (planar: p1, p2). */
+
+/* Planar: generalized force Q - h - dV/dq - dD/dqd at (q, qd, p), into f (nq). */
 void arm_generalized_force(const ArmModel *m, const ArmKin *k, const double *q,
-                           const double *qd, double p1_kpa, double p2_kpa, double *f,
-                           double *work);
-/* Actuator generalized forces Q(q, p) alone (nq), after arm_kinematics; work: 2N. */
-void arm_actuation_force(const ArmModel *m, const ArmKin *k, double p1_kpa, double p2_kpa,
-                         double *Q, double *work);
-/* dV/dq (nq): gravity and springs at the given pressures. */
-void arm_potential_gradient(const ArmModel *m, ArmData *d, const double *q, double p1_kpa,
-                            double p2_kpa, double *dV);
+                           const double *qd, const double *p_kpa, double *f, double *work);
+/* Planar: actuator generalized forces Q(q, p) alone (nq), after arm_kinematics; work: 2N. */
+void arm_actuation_force(const ArmModel *m, const ArmKin *k, const double *p_kpa, double *Q,
+                         double *work);
+
+/* Any arm from here on. dV/dq (nq): gravity and springs at the given pressures. */
+void arm_potential_gradient(const ArmModel *m, ArmData *d, const double *q, const double *p_kpa,
+                            double *dV);
+/* The mass matrix M(q), nq x nq row major. */
+void arm_mass(const ArmModel *m, ArmData *d, const double *q, double *M);
 /* Accelerations qdd (nq) at (q, qd): M qdd = f by Cholesky. Returns 0, or -1 if M is
  * not positive definite. */
 int arm_accel(const ArmModel *m, ArmData *d, const double *q, const double *qd,
-              double p1_kpa, double p2_kpa, double *qdd);
+              const double *p_kpa, double *qdd);
 /* Inverse dynamics r = M(q) qdd - f(q, qd) (nq) in O(N): zero on a trajectory. */
 void arm_inverse_dynamics(const ArmModel *m, ArmData *d, const double *q, const double *qd,
-                          const double *qdd, double p1_kpa, double p2_kpa, double *r);
-/* Static residual Q(q, p) - dV/dq at rest (N for s rows, N m for theta rows). */
-void arm_static_residual(const ArmModel *m, ArmData *d, const double *q, double p1_kpa,
-                         double p2_kpa, double *res);
+                          const double *qdd, const double *p_kpa, double *r);
+/* Static residual Q(q, p) - dV/dq at rest (N for s rows, N m for bend rows). */
+void arm_static_residual(const ArmModel *m, ArmData *d, const double *q, const double *p_kpa,
+                         double *res);
 
 /* Kinetic energy T and potential V (gravity + springs at the current pressures), J. */
 double arm_kinetic_energy(const ArmModel *m, ArmData *d, const double *q, const double *qd);
-double arm_potential_energy(const ArmModel *m, ArmData *d, const double *q, double p1_kpa,
-                            double p2_kpa);
+double arm_potential_energy(const ArmModel *m, ArmData *d, const double *q, const double *p_kpa);
 
 /* Summary of a state: total arc length s (m), total bend (rad), tip position (m). */
 typedef struct ArmShape {

@@ -12,21 +12,30 @@
  * NUM(key, field, unit, lo, lo_open, hi, default, meaning) and friends expand to one
  * row each, with offsetof for the fields (MuJoCo's mjxmacro.h pattern). To add a key:
  * one line here, a field in ArmParams, and its physics. */
-#define ROW(key, kind, field, given, count, names, unit, lo, lo_open, hi, lo_key, def, meaning) \
-  {key, kind, offsetof(ArmParams, field), given, count, names, unit, lo, hi, lo_open, lo_key, def, meaning}
-#define NAME(key, field, names, def, meaning) ROW(key, ARM_KEY_NAME, field, 0, 0, names, "", 0, 0, 0, NULL, def, meaning)
-#define ENUM(key, field, names, def, meaning) ROW(key, ARM_KEY_ENUM, field, 0, 0, names, "", 0, 0, 0, NULL, def, meaning)
-#define INT(key, field, lo, hi, def, meaning) ROW(key, ARM_KEY_INT, field, 0, 0, NULL, "", lo, 0, hi, NULL, def, meaning)
+#define ROW(T, key, kind, field, given, count, names, unit, lo, lo_open, hi, lo_key, def, meaning, n) \
+  {key, kind, offsetof(T, field), given, count, names, unit, lo, hi, lo_open, lo_key, def, meaning, SCOPE, n}
+#define NAME(key, field, names, def, meaning) ROW(BASE, key, ARM_KEY_NAME, field, 0, 0, names, "", 0, 0, 0, NULL, def, meaning, 0)
+#define ENUM(key, field, names, def, meaning) ROW(BASE, key, ARM_KEY_ENUM, field, 0, 0, names, "", 0, 0, 0, NULL, def, meaning, 0)
+#define INT(key, field, lo, hi, def, meaning) ROW(BASE, key, ARM_KEY_INT, field, 0, 0, NULL, "", lo, 0, hi, NULL, def, meaning, 0)
 #define NUM(key, field, unit, lo, lo_open, hi, def, meaning) \
-  ROW(key, ARM_KEY_NUM, field, 0, 0, NULL, unit, lo, lo_open, hi, NULL, def, meaning)
+  ROW(BASE, key, ARM_KEY_NUM, field, 0, 0, NULL, unit, lo, lo_open, hi, NULL, def, meaning, 0)
 #define NUM_ABOVE(key, field, unit, lo_key, hi, def, meaning) \
-  ROW(key, ARM_KEY_NUM, field, 0, 0, NULL, unit, 0, 1, hi, lo_key, def, meaning)
-#define LIST(key, field, unit, lo, lo_open, hi, def, meaning)                                    \
-  ROW(key, ARM_KEY_LIST, field, offsetof(ArmParams, field##_given), offsetof(ArmParams, field##_n), \
-      NULL, unit, lo, lo_open, hi, NULL, def, meaning)
+  ROW(BASE, key, ARM_KEY_NUM, field, 0, 0, NULL, unit, 0, 1, hi, lo_key, def, meaning, 0)
+/* n values: 0, one per module; -1, one per actuator; else exactly n (ARM_KEY_VEC) */
+#define LISTN(kind, key, field, unit, lo, lo_open, hi, def, meaning, n)                              \
+  ROW(BASE, key, kind, field, offsetof(BASE, field##_given), offsetof(BASE, field##_n), NULL, unit, lo, \
+      lo_open, hi, NULL, def, meaning, n)
+#define LIST(key, field, unit, lo, lo_open, hi, def, meaning) \
+  LISTN(ARM_KEY_LIST, key, field, unit, lo, lo_open, hi, def, meaning, 0)
+#define VEC(key, field, unit, lo, hi, n, def, meaning) LISTN(ARM_KEY_VEC, key, field, unit, lo, 0, hi, def, meaning, n)
 
+#define BASE ArmParams
 const ArmParamKey arm_param_keys[] = {
+#define SCOPE ARM_SCOPE_ALL
     NAME("preset", preset, "paper|consistent|custom", "`consistent`", "which shipped set the document starts from (a label once changed)"),
+    ENUM("arm", arm, "planar|section|octarm", "`planar`", "the paper's planar section, one spatial section, or Octarm VI's sections in series (`sections`)"),
+#undef SCOPE
+#define SCOPE ARM_SCOPE_PLANAR
     INT("modules", modules, 1, ARM_MAX_MODULES, "3", "N, modules in series"),
     ENUM("kinematics", kinematics, "paper|arc", "preset", "straight segments (eqs. 1-3) or constant-curvature arcs"),
     ENUM("actuation", actuation, "paper|work", "preset", "eqs. 7-12 as printed, or the pressure work of eq. 14"),
@@ -35,20 +44,58 @@ const ArmParamKey arm_param_keys[] = {
     NUM("rest_length", rest_length, "m", 0, 1, 10, "0.3937", "whole actuator (Table I, excluding terminals); each module rests at rest_length/N"),
     NUM("rod_length", rod_length, "m", 0, 1, 1, "0.0254", "l, twice the sleeve diameter; springs at +/- l/2"),
     NUM("sleeve_diameter", sleeve_diameter, "m", 0, 1, 1, "0.0127", "D in the force law F = gain pi D^2/4 (p - p_atm)"),
+#undef SCOPE
+#define SCOPE ARM_SCOPE_ALL
     NUM("force_gain", force_gain, "", 0, 0, 1e3, "preset (0.5435; paper 0.0304)", "scales F; fitted by `calibrate`"),
     NUM("stiffness.k0", k0, "N/m", 0, 1, 1e7, "preset (90.60; paper 35.94)", "actuator stiffness at p_atm; fitted"),
     NUM("stiffness.k1", k1, "N/m per kPa", -1e5, 0, 1e5, "preset (0.6334; paper 0.0898)", "its slope in pressure; fitted (k0 + k1 (p - p_atm) > 0 over the working range)"),
+#undef SCOPE
+#define SCOPE ARM_SCOPE_PLANAR
     LIST("masses", masses, "kg", 0, 1, 1e3, "0.14, 0.08, 0.14", "lumped at the module tips: `(0.36 - 0.12)/N` each, +0.06 on the first and last"),
     LIST("inertias", inertias, "kg m^2", 0, 1, 1e3, "`m_i (l/2)^2`", "rod inertias"),
     LIST("damping", damping, "N s/m", 0, 0, 1e6, "from `damping_ratio`", "per actuator spring: `ratio * sqrt(2 N k0 m_i)`"),
     NUM("damping_ratio", damping_ratio, "", 0, 0, 100, "1", "1 = critical damping of each module's axial mode at p_atm"),
     LIST("bending_damping", bending_damping, "N m s/rad", 0, 0, 1e6, "from `bending_damping_ratio`", "per module, on its bend rate: `scale * M_theta_i,theta_i` at the straight rest state"),
     NUM("bending_damping_ratio", bending_damping_ratio, "", 0, 0, 1, "1", "damping ratio of the straight arm's slowest bend; 1 = critical, the paper's \"critically damped\""),
+#undef SCOPE
+#define SCOPE ARM_SCOPE_ALL
     NUM("p_atm", p_atm, "kPa", 0, 1, 1e4, "101.325", "atmospheric, absolute"),
     NUM("p_min", p_min, "kPa", 0, 0, 1e4, "101.325", "working range's lower end, absolute"),
     NUM_ABOVE("p_max", p_max, "kPa", "p_min", 1e4, "448.15", "working range's upper end, absolute"),
+#undef SCOPE
+#define SCOPE ARM_SCOPE_SPATIAL
+    VEC("gravity_vector", gravity_vector, "m/s^2", -100, 100, 3, "0, 0, 9.81", "gravity in the base frame (z along the unbent arm: hanging); 0 when off"),
+#undef SCOPE
 };
 const int arm_param_nkeys = (int)(sizeof arm_param_keys / sizeof arm_param_keys[0]);
+#undef BASE
+
+/* one spatial section; lists are per module of the section, angles per actuator */
+#define BASE ArmSectionParams
+#define SCOPE ARM_SCOPE_SPATIAL
+const ArmParamKey arm_section_keys[] = {
+    INT("modules", modules, 1, ARM_MAX_SECTION_MODULES, "3", "N, modules of the section"),
+    NUM("rest_length", rest_length, "m", 0, 1, 10, "0.3937", "whole actuator; each module rests at rest_length/N"),
+    NUM("sleeve_diameter", sleeve_diameter, "m", 0, 1, 1, "0.0127", "D of its actuators' force law"),
+    INT("actuators", actuators, 2, ARM_MAX_ACTUATORS, "3", "A, actuators around the centerline (2: planar, by held at 0)"),
+    LISTN(ARM_KEY_LIST, "actuator_angles_deg", actuator_angles_deg, "deg", -360, 0, 360, "90, 210, 330 (A = 3)", "psi_a, each actuator's direction from the x axis (A = 2: 180, 0; 4: 90, 180, 270, 0)", -1),
+    NUM("actuator_radius", actuator_radius, "m", 0, 1, 1, "l/2 = 0.0127", "r, the actuators' distance from the centerline (touching tubes: D/sqrt(3))"),
+    LIST("masses", masses, "kg", 0, 1, 1e3, "A/2 x the planar rule", "lumped at the module tips (the planar rule for two actuators, scaled by A/2)"),
+    LIST("inertias", inertias, "kg m^2", 0, 1, 1e3, "`m_i r^2 / 2`", "I of each tip plate, diag(I, I, 2I) in its frame"),
+    LIST("damping", damping, "N s/m", 0, 0, 1e6, "from `damping_ratio`", "per actuator spring: `ratio * 2 sqrt(N k0 m_i / A)`"),
+    NUM("damping_ratio", damping_ratio, "", 0, 0, 100, "1", "1 = critical damping of each module's axial mode at p_atm"),
+    LIST("bending_damping", bending_damping, "N m s/rad", 0, 0, 1e6, "from `bending_damping_ratio`", "per module, on (bxdot, bydot): `scale * M_bx_i,bx_i` at the straight rest state"),
+    NUM("bending_damping_ratio", bending_damping_ratio, "", 0, 0, 1, "1", "damping ratio of the straight arm's slowest bend (one scale for the arm: the first section's)"),
+};
+#undef SCOPE
+#undef BASE
+const int arm_section_nkeys = (int)(sizeof arm_section_keys / sizeof arm_section_keys[0]);
+
+const ArmParamKey *arm_section_key(const char *key) {
+  for (int i = 0; i < arm_section_nkeys; i++)
+    if (strcmp(arm_section_keys[i].key, key) == 0) return &arm_section_keys[i];
+  return NULL;
+}
 
 const ArmParamKey *arm_param_key(const char *key) {
   for (int i = 0; i < arm_param_nkeys; i++)
@@ -100,7 +147,8 @@ static const char *kind_text(ArmKeyKind kind) {
   switch (kind) {
   case ARM_KEY_INT: return "a whole number";
   case ARM_KEY_NUM: return "a number";
-  case ARM_KEY_LIST: return "a list of numbers";
+  case ARM_KEY_LIST:
+  case ARM_KEY_VEC: return "a list of numbers";
   default: return "a name";
   }
 }
@@ -110,80 +158,217 @@ static int unknown(const char *key, ArmError *err) {
   return arm_fail(err, name, "%s: unknown parameter key (see 'armsim params --help')", name);
 }
 
-static int wrong_kind(const ArmParamKey *k, ArmError *err) {
-  return arm_fail(err, k->key, "%s: expects %s", k->key, kind_text(k->kind));
+static int wrong_kind(const ArmParamKey *k, const char *name, ArmError *err) {
+  return arm_fail(err, name, "%s: expects %s", name, kind_text(k->kind));
+}
+
+/* the setters on a row k of a table whose fields live at base; `name` is the key as
+ * the caller spells it (sections.2.masses) */
+static int set_number(const ArmParamKey *k, void *base, const char *name, double v, ArmError *err) {
+  if (k->kind != ARM_KEY_INT && k->kind != ARM_KEY_NUM) return wrong_kind(k, name, err);
+  if (!isfinite(v)) return arm_fail(err, name, "%s: value is not a finite number", name);
+  if (k->kind == ARM_KEY_INT) {
+    if (v != floor(v) || v < k->lo || v > k->hi)
+      return arm_fail(err, name, "%s: %g is outside %g..%g (a whole number)", name, v, k->lo, k->hi);
+    *FIELD_AT(base, k->offset, int) = (int)v;
+  } else {
+    *FIELD_AT(base, k->offset, double) = v;
+  }
+  if (k->given_offset) *FIELD_AT(base, k->given_offset, int) = 1;
+  return 0;
+}
+
+static int set_list(const ArmParamKey *k, void *base, const char *name, const double *v, int n,
+                    ArmError *err) {
+  if (k->kind != ARM_KEY_LIST && k->kind != ARM_KEY_VEC) return wrong_kind(k, name, err);
+  const int cap = k->kind == ARM_KEY_VEC ? k->count
+                  : k->count < 0         ? ARM_MAX_ACTUATORS
+                  : base == NULL         ? 0
+                                         : k->scope == ARM_SCOPE_SPATIAL ? ARM_MAX_SECTION_MODULES : ARM_MAX_MODULES;
+  if (k->kind == ARM_KEY_VEC ? n != cap : n < 1 || n > cap)
+    return k->kind == ARM_KEY_VEC
+               ? arm_fail(err, name, "%s: %d values given, expects %d", name, n, cap)
+               : arm_fail(err, name, "%s: %d values given, allowed 1..%d", name, n, cap);
+  double *dst = FIELD_AT(base, k->offset, double);
+  for (int i = 0; i < n; i++) {
+    if (!isfinite(v[i])) return arm_fail(err, name, "%s[%d]: value is not a finite number", name, i);
+    dst[i] = v[i];
+  }
+  *FIELD_AT(base, k->given_offset, int) = 1;
+  *FIELD_AT(base, k->count_offset, int) = n;
+  return 0;
+}
+
+static int set_text(const ArmParamKey *k, void *base, const char *name, const char *value,
+                    ArmError *err) {
+  switch (k->kind) {
+  case ARM_KEY_ENUM:
+  case ARM_KEY_NAME: {
+    const int i = name_index(k, value);
+    if (i < 0) {
+      char names[128];
+      names_list(k, names, sizeof names);
+      return arm_fail(err, name, "%s: '%s' is not one of %s", name, value, names);
+    }
+    if (k->kind == ARM_KEY_ENUM) *FIELD_AT(base, k->offset, int) = i;
+    else snprintf(FIELD_AT(base, k->offset, char), sizeof ((ArmParams *)0)->preset, "%s", value);
+    return 0;
+  }
+  case ARM_KEY_INT:
+  case ARM_KEY_NUM: {
+    double v;
+    if (arm_parse_double(value, &v) != 0)
+      return arm_fail(err, name, "%s: '%s' is not a finite number", name, value);
+    return set_number(k, base, name, v, err);
+  }
+  case ARM_KEY_LIST:
+  case ARM_KEY_VEC: {
+    double v[ARM_MAX_MODULES];
+    int n = arm_parse_list(value, v, ARM_MAX_MODULES);
+    if (n < 0)
+      return arm_fail(err, name, "%s[%d]: not a finite number (at most %d, separated by commas)", name,
+                      -n - 1, ARM_MAX_MODULES);
+    return set_list(k, base, name, v, n, err);
+  }
+  }
+  return unknown(name, err);
 }
 
 int arm_params_set_number(ArmParams *p, const char *key, double v, ArmError *err) {
   const ArmParamKey *k = arm_param_key(key);
   if (!k) return unknown(key, err);
-  if (k->kind != ARM_KEY_INT && k->kind != ARM_KEY_NUM) return wrong_kind(k, err);
-  if (!isfinite(v)) return arm_fail(err, key, "%s: value is not a finite number", key);
-  if (k->kind == ARM_KEY_INT) {
-    if (v != floor(v) || v < k->lo || v > k->hi)
-      return arm_fail(err, key, "%s: %g is outside %g..%g (a whole number)", key, v, k->lo, k->hi);
-    *FIELD_AT(p, k->offset, int) = (int)v;
-  } else {
-    *FIELD_AT(p, k->offset, double) = v;
-  }
+  if (set_number(k, p, key, v, err)) return -1;
+  if (!strcmp(key, "modules") && p->arm != ARM_ARM_PLANAR) arm_params_set_section_modules(p, (int)v);
   return 0;
 }
 
 int arm_params_set_list(ArmParams *p, const char *key, const double *v, int n, ArmError *err) {
   const ArmParamKey *k = arm_param_key(key);
-  if (!k) return unknown(key, err);
-  if (k->kind != ARM_KEY_LIST) return wrong_kind(k, err);
-  if (n < 1 || n > ARM_MAX_MODULES)
-    return arm_fail(err, key, "%s: %d values given, allowed 1..%d", key, n, ARM_MAX_MODULES);
-  double *dst = FIELD_AT(p, k->offset, double);
-  for (int i = 0; i < n; i++) {
-    if (!isfinite(v[i])) return arm_fail(err, key, "%s[%d]: value is not a finite number", key, i);
-    dst[i] = v[i];
-  }
-  *FIELD_AT(p, k->given_offset, int) = 1;
-  *FIELD_AT(p, k->count_offset, int) = n;
-  return 0;
+  return k ? set_list(k, p, key, v, n, err) : unknown(key, err);
 }
 
 int arm_params_set_name(ArmParams *p, const char *key, const char *v, ArmError *err) {
   const ArmParamKey *k = arm_param_key(key);
   if (!k) return unknown(key, err);
-  if (k->kind != ARM_KEY_ENUM && k->kind != ARM_KEY_NAME) return wrong_kind(k, err);
-  const int i = name_index(k, v);
-  if (i < 0) {
-    char names[128];
-    names_list(k, names, sizeof names);
-    return arm_fail(err, key, "%s: '%s' is not one of %s", key, v, names);
+  if (k->kind != ARM_KEY_ENUM && k->kind != ARM_KEY_NAME) return wrong_kind(k, key, err);
+  if (!strcmp(key, "arm")) { /* the arm fills its sections from the keys in force */
+    const int i = name_index(k, v);
+    if (i < 0) return set_text(k, p, key, v, err);
+    return (ArmKind)i == p->arm ? 0 : arm_params_set_arm(p, (ArmKind)i, i == ARM_ARM_OCTARM ? 3 : 1, err);
   }
-  if (k->kind == ARM_KEY_ENUM) *FIELD_AT(p, k->offset, int) = i;
-  else snprintf(FIELD_AT(p, k->offset, char), sizeof p->preset, "%s", v);
-  return 0;
+  return set_text(k, p, key, v, err);
+}
+
+/* sections.J.KEY, J 1-based: the section's index (0-based) and its key, -1 if not one */
+static int section_path(const char *key, const char **leaf) {
+  if (strncmp(key, "sections.", 9) != 0) return -1;
+  char *end;
+  long j = strtol(key + 9, &end, 10);
+  if (end == key + 9 || *end != '.' || j < 1 || j > ARM_MAX_SECTIONS) return -1;
+  *leaf = end + 1;
+  return (int)j - 1;
+}
+
+static int section_target(ArmParams *p, int j, const char *key, char *name, size_t name_sz,
+                          const ArmParamKey **k, ArmError *err) {
+  snprintf(name, name_sz, "sections.%d.%s", j + 1, key);
+  if (p->arm == ARM_ARM_PLANAR)
+    return arm_fail(err, name, "%s: the planar arm has no sections (set arm first)", name);
+  if (j < 0 || j >= p->nsections)
+    return arm_fail(err, name, "%s: section %d of %d (1..%d)", name, j + 1, p->nsections, p->nsections);
+  *k = arm_section_key(key);
+  return *k ? 0 : unknown(name, err);
+}
+
+int arm_params_set_section(ArmParams *p, int j, const char *key, const char *value, ArmError *err) {
+  char name[ARM_FIELD_SZ];
+  const ArmParamKey *k;
+  if (section_target(p, j, key, name, sizeof name, &k, err)) return -1;
+  return set_text(k, &p->sections[j], name, value, err);
+}
+
+int arm_params_set_section_number(ArmParams *p, int j, const char *key, double v, ArmError *err) {
+  char name[ARM_FIELD_SZ];
+  const ArmParamKey *k;
+  if (section_target(p, j, key, name, sizeof name, &k, err)) return -1;
+  return set_number(k, &p->sections[j], name, v, err);
+}
+
+int arm_params_set_section_list(ArmParams *p, int j, const char *key, const double *v, int n,
+                                ArmError *err) {
+  char name[ARM_FIELD_SZ];
+  const ArmParamKey *k;
+  if (section_target(p, j, key, name, sizeof name, &k, err)) return -1;
+  return set_list(k, &p->sections[j], name, v, n, err);
 }
 
 int arm_params_set(ArmParams *p, const char *key, const char *value, ArmError *err) {
+  const char *leaf;
+  const int j = section_path(key, &leaf);
+  if (j >= 0) return arm_params_set_section(p, j, leaf, value, err);
   const ArmParamKey *k = arm_param_key(key);
   if (!k) return unknown(key, err);
-  switch (k->kind) {
-  case ARM_KEY_ENUM:
-  case ARM_KEY_NAME:
-    return arm_params_set_name(p, key, value, err);
-  case ARM_KEY_INT:
-  case ARM_KEY_NUM: {
-    double v;
-    if (arm_parse_double(value, &v) != 0)
-      return arm_fail(err, key, "%s: '%s' is not a finite number", key, value);
-    return arm_params_set_number(p, key, v, err);
+  if (k->kind == ARM_KEY_ENUM || k->kind == ARM_KEY_NAME) return arm_params_set_name(p, key, value, err);
+  if (set_text(k, p, key, value, err)) return -1;
+  if (!strcmp(key, "modules") && p->arm != ARM_ARM_PLANAR) arm_params_set_section_modules(p, p->modules);
+  return 0;
+}
+
+const char *arm_kind_name(ArmKind a) {
+  return a == ARM_ARM_PLANAR ? "planar" : a == ARM_ARM_SECTION ? "section" : "octarm";
+}
+
+void arm_section_default_angles(int actuators, double *deg) {
+  static const double a2[] = {180, 0}, a3[] = {90, 210, 330}, a4[] = {90, 180, 270, 0};
+  const double *src = actuators == 2 ? a2 : actuators == 4 ? a4 : a3;
+  for (int i = 0; i < actuators; i++) deg[i] = src[i];
+}
+
+void arm_params_set_section_modules(ArmParams *p, int modules) {
+  for (int j = 0; j < p->nsections; j++) {
+    ArmSectionParams *s = &p->sections[j];
+    s->modules = modules;
+    /* per-module lists given for another count no longer fit: derive them again */
+    s->masses_given = s->inertias_given = s->damping_given = s->bending_damping_given = 0;
   }
-  case ARM_KEY_LIST: {
-    double v[ARM_MAX_MODULES];
-    int n = arm_parse_list(value, v, ARM_MAX_MODULES);
-    if (n < 0)
-      return arm_fail(err, key, "%s[%d]: not a finite number (at most %d, separated by commas)", key,
-                      -n - 1, ARM_MAX_MODULES);
-    return arm_params_set_list(p, key, v, n, err);
+}
+
+int arm_params_set_arm(ArmParams *p, ArmKind arm, int sections, ArmError *err) {
+  if (arm != ARM_ARM_PLANAR && (sections < 1 || sections > ARM_MAX_SECTIONS))
+    return arm_fail(err, "sections", "sections: %d is outside 1..%d", sections, ARM_MAX_SECTIONS);
+  p->arm = arm;
+  if (arm == ARM_ARM_PLANAR) { p->nsections = 0; return 0; }
+  p->nsections = sections;
+  if (!p->gravity_vector_given) {
+    p->gravity_vector[0] = p->gravity_vector[1] = 0;
+    p->gravity_vector[2] = p->gravity;
   }
+  for (int j = 0; j < sections; j++) {
+    ArmSectionParams *s = &p->sections[j];
+    memset(s, 0, sizeof *s);
+    s->modules = p->modules <= ARM_MAX_SECTION_MODULES ? p->modules : 3;
+    s->rest_length = p->rest_length;
+    s->sleeve_diameter = p->sleeve_diameter;
+    s->actuators = 3;
+    s->actuator_radius = p->rod_length / 2; /* the validated prototype's lever */
+    s->damping_ratio = p->damping_ratio;
+    s->bending_damping_ratio = p->bending_damping_ratio;
   }
-  return unknown(key, err);
+  return 0;
+}
+
+int arm_params_modules_total(const ArmParams *p) {
+  if (p->arm == ARM_ARM_PLANAR) return p->modules;
+  int n = 0;
+  for (int j = 0; j < p->nsections; j++) n += p->sections[j].modules;
+  return n;
+}
+
+int arm_params_pressure_count(const ArmParams *p) {
+  if (p->arm == ARM_ARM_PLANAR) return 2;
+  int n = 0;
+  for (int j = 0; j < p->nsections; j++) n += p->sections[j].actuators;
+  return n;
 }
 
 const char *arm_kinematics_name(ArmKinematics k) { return k == ARM_KIN_PAPER ? "paper" : "arc"; }
@@ -203,52 +388,96 @@ void arm_params_default_masses(int n, double *masses_kg) {
 
 static int check_value(const ArmParamKey *k, const char *name, double v, double lo, ArmError *err) {
   if (!isfinite(v) || (k->lo_open ? v <= lo : v < lo) || v > k->hi)
-    return arm_fail(err, k->key, "%s: %g is outside %c%g, %g]%s%s", name, v, k->lo_open ? '(' : '[', lo,
+    return arm_fail(err, name, "%s: %g is outside %c%g, %g]%s%s", name, v, k->lo_open ? '(' : '[', lo,
                     k->hi, k->unit[0] ? " " : "", k->unit);
   return 0;
 }
 
-static int check_row(const ArmParams *p, const ArmParamKey *k, ArmError *err) {
+/* row k of a table at base; prefix names the section ("sections.2."), n the values a
+ * list must have (its modules, or its actuators) */
+static int check_row(const ArmParams *p, const ArmParamKey *k, const void *base, const char *prefix,
+                     int n, ArmError *err) {
   const double lo = k->lo_key ? *FIELD_AT(p, arm_param_key(k->lo_key)->offset, double) : k->lo;
+  char key[ARM_FIELD_SZ];
+  snprintf(key, sizeof key, "%s%s", prefix, k->key);
   switch (k->kind) {
   case ARM_KEY_INT: {
-    const int v = *FIELD_AT(p, k->offset, int);
-    if (v < k->lo || v > k->hi)
-      return arm_fail(err, k->key, "%s: %d is outside %g..%g", k->key, v, k->lo, k->hi);
+    const int v = *FIELD_AT(base, k->offset, int);
+    if (v < k->lo || v > k->hi) return arm_fail(err, key, "%s: %d is outside %g..%g", key, v, k->lo, k->hi);
     return 0;
   }
   case ARM_KEY_NUM:
-    return check_value(k, k->key, *FIELD_AT(p, k->offset, double), lo, err);
-  case ARM_KEY_LIST: {
-    const int given = *FIELD_AT(p, k->given_offset, int), count = *FIELD_AT(p, k->count_offset, int);
-    if (given && count != p->modules)
-      return arm_fail(err, k->key, "%s: %d values given, modules = %d needs %d", k->key, count,
-                      p->modules, p->modules);
-    for (int i = 0; i < p->modules; i++) {
-      char name[48];
-      snprintf(name, sizeof name, "%s[%d]", k->key, i);
-      if (check_value(k, name, FIELD_AT(p, k->offset, double)[i], lo, err)) return -1;
+    return check_value(k, key, *FIELD_AT(base, k->offset, double), lo, err);
+  case ARM_KEY_LIST:
+  case ARM_KEY_VEC: {
+    const int given = *FIELD_AT(base, k->given_offset, int), count = *FIELD_AT(base, k->count_offset, int);
+    if (k->kind == ARM_KEY_VEC) n = k->count;
+    if (given && count != n)
+      return arm_fail(err, key, "%s: %d values given, %s = %d needs %d", key, count,
+                      k->count < 0 ? "actuators" : "modules", n, n);
+    for (int i = 0; i < n; i++) {
+      char name[ARM_FIELD_SZ + 16];
+      snprintf(name, sizeof name, "%s[%d]", key, i);
+      if (check_value(k, name, FIELD_AT(base, k->offset, double)[i], lo, err)) return -1;
     }
     return 0;
   }
   case ARM_KEY_ENUM: {
-    const int v = *FIELD_AT(p, k->offset, int);
-    return v >= 0 && v < name_count(k) ? 0 : arm_fail(err, k->key, "%s: value %d is not one of its names", k->key, v);
+    const int v = *FIELD_AT(base, k->offset, int);
+    return v >= 0 && v < name_count(k) ? 0 : arm_fail(err, key, "%s: value %d is not one of its names", key, v);
   }
   case ARM_KEY_NAME:
-    return name_index(k, FIELD_AT(p, k->offset, char)) >= 0
-               ? 0 : arm_fail(err, k->key, "%s: '%s' is not one of its names", k->key,
-                              FIELD_AT(p, k->offset, char));
+    return name_index(k, FIELD_AT(base, k->offset, char)) >= 0
+               ? 0 : arm_fail(err, key, "%s: '%s' is not one of its names", key, FIELD_AT(base, k->offset, char));
   }
   return 0;
 }
 
 static const ArmParamKey *row_of(const char *key) { return arm_param_key(key); }
+#define CHECK_TOP(key) check_row(p, row_of(key), p, "", n, err)
+
+/* a spatial section's lists: the planar rules with A actuators at radius r */
+static int resolve_section(ArmParams *p, int j, ArmError *err) {
+  ArmSectionParams *s = &p->sections[j];
+  char prefix[24];
+  snprintf(prefix, sizeof prefix, "sections.%d.", j + 1);
+  for (int i = 0; i < arm_section_nkeys; i++) {
+    const ArmParamKey *k = &arm_section_keys[i];
+    if (k->kind != ARM_KEY_LIST && check_row(p, k, s, prefix, 0, err)) return -1;
+  }
+  const int n = s->modules, a = s->actuators;
+#define CHECK_SEC(key, count) check_row(p, arm_section_key(key), s, prefix, count, err)
+  if (!s->actuator_angles_deg_given) arm_section_default_angles(a, s->actuator_angles_deg);
+  if (CHECK_SEC("actuator_angles_deg", a)) return -1;
+  /* the planar rule is for two actuators (0.18 kg each) */
+  if (!s->masses_given) {
+    arm_params_default_masses(n, s->masses);
+    for (int i = 0; i < n; i++) s->masses[i] *= a / 2.0;
+  }
+  if (CHECK_SEC("masses", n)) return -1;
+  const double r = s->actuator_radius;
+  if (!s->inertias_given)
+    for (int i = 0; i < n; i++) s->inertias[i] = s->masses[i] * r * r / 2;
+  if (CHECK_SEC("inertias", n)) return -1;
+  /* critical damping of the axial mode: m x'' + A c x' + A N k0 x = 0 */
+  if (!s->damping_given)
+    for (int i = 0; i < n; i++) s->damping[i] = s->damping_ratio * 2 * sqrt(n * p->k0 * s->masses[i] / a);
+  if (CHECK_SEC("damping", n)) return -1;
+  if (!s->bending_damping_given && !p->bending_damping_derived)
+    for (int i = 0; i < n; i++) s->bending_damping[i] = 0;
+  return s->bending_damping_given ? CHECK_SEC("bending_damping", n) : 0;
+#undef CHECK_SEC
+}
 
 int arm_params_resolve(ArmParams *p, ArmError *err) {
+  const int spatial = p->arm != ARM_ARM_PLANAR;
+  int n = p->modules;
   /* the scalars first: the lists' defaults are derived from them */
-  for (int i = 0; i < arm_param_nkeys; i++)
-    if (arm_param_keys[i].kind != ARM_KEY_LIST && check_row(p, &arm_param_keys[i], err)) return -1;
+  for (int i = 0; i < arm_param_nkeys; i++) {
+    const ArmParamKey *k = &arm_param_keys[i];
+    if (k->kind != ARM_KEY_LIST && (k->kind != ARM_KEY_VEC || spatial) && check_row(p, k, p, "", n, err))
+      return -1;
+  }
   /* the spring must stay a spring over the whole working range */
   const double k_lo = p->k0 + p->k1 * (p->p_min - p->p_atm);
   const double k_hi = p->k0 + p->k1 * (p->p_max - p->p_atm);
@@ -256,26 +485,37 @@ int arm_params_resolve(ArmParams *p, ArmError *err) {
     return arm_fail(err, "stiffness.k1",
                     "stiffness.k1: %g makes the actuator stiffness k0 + k1 (p - p_atm) <= 0 "
                     "inside [%g, %g] kPa", p->k1, p->p_min, p->p_max);
-  const int n = p->modules;
+  if (spatial) {
+    if (p->nsections < 1 || p->nsections > ARM_MAX_SECTIONS)
+      return arm_fail(err, "sections", "sections: %d is outside 1..%d", p->nsections, ARM_MAX_SECTIONS);
+    for (int j = 0; j < p->nsections; j++)
+      if (resolve_section(p, j, err)) return -1;
+    const int total = arm_params_modules_total(p);
+    if (total > ARM_MAX_SPATIAL_MODULES)
+      return arm_fail(err, "sections", "sections: %d modules in all, at most %d (3 coordinates each)",
+                      total, ARM_MAX_SPATIAL_MODULES);
+    return 0;
+  }
   if (!p->masses_given) arm_params_default_masses(n, p->masses);
-  if (check_row(p, row_of("masses"), err)) return -1;
+  if (CHECK_TOP("masses")) return -1;
   const double lever = p->rod_length / 2;
   if (!p->inertias_given)
     for (int i = 0; i < n; i++) p->inertias[i] = p->masses[i] * lever * lever;
-  if (check_row(p, row_of("inertias"), err)) return -1;
+  if (CHECK_TOP("inertias")) return -1;
   /* critical damping of each module's axial mode at p_atm: m x'' + 2c x' + 2 k x = 0 */
   if (!p->damping_given)
     for (int i = 0; i < n; i++)
       p->damping[i] = p->damping_ratio * sqrt(2.0 * n * p->k0 * p->masses[i]);
-  if (check_row(p, row_of("damping"), err)) return -1;
+  if (CHECK_TOP("damping")) return -1;
   /* the bending dampers' default needs the dynamics (damping.c, through arm_model_create);
    * until then they are 0 */
   if (!p->bending_damping_given && !p->bending_damping_derived)
     for (int i = 0; i < n; i++) p->bending_damping[i] = 0;
   /* the range is for values given; a derived default is what the dynamics need (a
    * nearly slack arm needs huge ones) */
-  return p->bending_damping_given ? check_row(p, row_of("bending_damping"), err) : 0;
+  return p->bending_damping_given ? CHECK_TOP("bending_damping") : 0;
 }
+#undef CHECK_TOP
 
 int arm_params_check_pressures(const ArmParams *p, const double *kpa, int n,
                                const char *const *names, ArmError *err) {
@@ -300,8 +540,28 @@ static void range_text(const ArmParamKey *k, char *out, size_t out_sz) {
   default:
     if (k->lo_key) snprintf(out, out_sz, "(%s, %g]", k->lo_key, k->hi);
     else snprintf(out, out_sz, "%c%g, %g]%s", k->lo_open ? '(' : '[', k->lo, k->hi,
-                  k->kind == ARM_KEY_LIST ? " each, N values" : "");
+                  k->kind == ARM_KEY_VEC ? " each, 3 values"
+                  : k->kind != ARM_KEY_LIST ? ""
+                  : k->count < 0 ? " each, A values" : " each, N values");
   }
+}
+
+static size_t describe_rows(const ArmParamKey *keys, int nkeys, const char *prefix, char *out,
+                            size_t out_sz, int markdown) {
+  size_t n = 0;
+  for (int i = 0; i < nkeys && n < out_sz; i++) {
+    const ArmParamKey *k = &keys[i];
+    char range[160], key[64];
+    range_text(k, range, sizeof range);
+    snprintf(key, sizeof key, "%s%s", prefix, k->key);
+    if (markdown)
+      n += (size_t)snprintf(out + n, out_sz - n, "| `%s` | %s | %s | %s | %s |\n", key, k->unit,
+                            range, k->default_text, k->meaning);
+    else
+      n += (size_t)snprintf(out + n, out_sz - n, "  %-16s %-12s %-26s %s\n", key, k->unit, range,
+                            k->meaning);
+  }
+  return n < out_sz ? n : out_sz;
 }
 
 void arm_params_describe(char *out, size_t out_sz, int markdown) {
@@ -309,15 +569,7 @@ void arm_params_describe(char *out, size_t out_sz, int markdown) {
   if (markdown)
     n += (size_t)snprintf(out + n, out_sz - n, "| key | unit | allowed | default | meaning |\n"
                                                "|---|---|---|---|---|\n");
-  for (int i = 0; i < arm_param_nkeys && n < out_sz; i++) {
-    const ArmParamKey *k = &arm_param_keys[i];
-    char range[160];
-    range_text(k, range, sizeof range);
-    if (markdown)
-      n += (size_t)snprintf(out + n, out_sz - n, "| `%s` | %s | %s | %s | %s |\n", k->key, k->unit,
-                            range, k->default_text, k->meaning);
-    else
-      n += (size_t)snprintf(out + n, out_sz - n, "  %-16s %-12s %-26s %s\n", k->key, k->unit, range,
-                            k->meaning);
-  }
+  n += describe_rows(arm_param_keys, arm_param_nkeys, "", out + n, out_sz - n, markdown);
+  if (n < out_sz)
+    describe_rows(arm_section_keys, arm_section_nkeys, "sections[].", out + n, out_sz - n, markdown);
 }

@@ -25,13 +25,45 @@
 #include "util.h"
 
 #define ARM_MAX_MODULES 200
+/* the spatial arms: sections of (s, bx, by) modules, A actuators each */
+#define ARM_MAX_SECTIONS 8
+#define ARM_MAX_SECTION_MODULES 64
+#define ARM_MAX_ACTUATORS 4
+#define ARM_MAX_PRESSURES (ARM_MAX_SECTIONS * ARM_MAX_ACTUATORS)
+/* coordinates of a spatial arm, 3 per module: the dense solvers' size (linalg.h) */
+#define ARM_MAX_SPATIAL_MODULES 133
+/* coordinates of any arm: 2 per planar module, 3 per spatial one */
+#define ARM_MAX_Q (2 * ARM_MAX_MODULES)
 
 typedef enum { ARM_KIN_PAPER, ARM_KIN_ARC } ArmKinematics;   /* eqs. 1-3 | constant-curvature arcs */
 typedef enum { ARM_ACT_PAPER, ARM_ACT_WORK } ArmActuation;   /* eqs. 7-12 | pressure work, eq. 14 */
 typedef enum { ARM_ROT_PAPER, ARM_ROT_ABS } ArmRotation;     /* eq. 4 as printed | absolute rod rate */
 
+/* planar: the paper's section of two actuators, q = (s, theta) per module; section: one
+ * spatial section; octarm: Octarm VI's sections in series (q = (s, bx, by) per module) */
+typedef enum { ARM_ARM_PLANAR, ARM_ARM_SECTION, ARM_ARM_OCTARM } ArmKind;
+
+/* one spatial section's keys (the section key table, arm_section_keys) */
+typedef struct ArmSectionParams {
+  int modules;                 /* N of this section, 1..ARM_MAX_SECTION_MODULES */
+  double rest_length;          /* m, whole actuator */
+  double sleeve_diameter;      /* D, m */
+  int actuators;               /* A, 2..4 */
+  double actuator_angles_deg[ARM_MAX_ACTUATORS]; /* psi_a, deg, around the centerline */
+  double actuator_radius;      /* r, m, of the actuators' circle */
+  double masses[ARM_MAX_SECTION_MODULES];          /* kg, at module tips */
+  double inertias[ARM_MAX_SECTION_MODULES];        /* kg m^2, I of each tip plate diag(I, I, 2I) */
+  double damping[ARM_MAX_SECTION_MODULES];         /* N s/m per actuator spring */
+  double damping_ratio;
+  double bending_damping[ARM_MAX_SECTION_MODULES]; /* N m s/rad on (bxdot, bydot) */
+  double bending_damping_ratio;
+  int actuator_angles_deg_given, masses_given, inertias_given, damping_given, bending_damping_given;
+  int actuator_angles_deg_n, masses_n, inertias_n, damping_n, bending_damping_n;
+} ArmSectionParams;
+
 typedef struct ArmParams {
   char preset[16];             /* "paper" | "consistent" | "custom" (label only) */
+  ArmKind arm;                 /* planar (the keys below) or spatial (sections[]) */
   int modules;                 /* N, 1..ARM_MAX_MODULES */
   ArmKinematics kinematics;
   ArmActuation actuation;
@@ -51,6 +83,10 @@ typedef struct ArmParams {
   double bending_damping_ratio; /* the straight arm's slowest bend's damping ratio; 1 = critical */
   double p_atm;                /* kPa absolute */
   double p_min, p_max;         /* kPa absolute, working range */
+  double gravity_vector[3];    /* m/s^2 in the base frame, spatial arms (default 0, 0, 9.81) */
+  int gravity_vector_given, gravity_vector_n;
+  int nsections;               /* spatial arms: sections in series */
+  ArmSectionParams sections[ARM_MAX_SECTIONS];
   /* which lists were given explicitly (the others are derived by arm_params_resolve),
    * and how many values each had */
   int masses_given, inertias_given, damping_given, bending_damping_given;
@@ -65,8 +101,12 @@ typedef enum {
   ARM_KEY_NUM,     /* a finite number */
   ARM_KEY_LIST,    /* N finite numbers, one per module */
   ARM_KEY_ENUM,    /* one of `names`, stored as its index */
-  ARM_KEY_NAME     /* one of `names`, stored as the text (preset) */
+  ARM_KEY_NAME,    /* one of `names`, stored as the text (preset) */
+  ARM_KEY_VEC      /* a fixed count of finite numbers (hi of count_offset's row: `count`) */
 } ArmKeyKind;
+
+/* which arms a key belongs to: the planar document's, the spatial's, or both */
+typedef enum { ARM_SCOPE_ALL, ARM_SCOPE_PLANAR, ARM_SCOPE_SPATIAL } ArmKeyScope;
 
 typedef struct ArmParamKey {
   const char *key;          /* document key, dotted when nested ("stiffness.k0") */
@@ -81,10 +121,32 @@ typedef struct ArmParamKey {
   const char *lo_key;       /* the lower bound is that key's value instead of lo */
   const char *default_text; /* for the README and --help */
   const char *meaning;      /* one line */
+  ArmKeyScope scope;
+  int count;                /* VEC: how many values; section lists: 0 (one per module) */
 } ArmParamKey;
 
 extern const ArmParamKey arm_param_keys[];
 extern const int arm_param_nkeys;
+/* the keys of one section object ("sections": [{...}, ...]), fields of ArmSectionParams;
+ * `armsim --set` names them sections.J.KEY (J 1-based) */
+extern const ArmParamKey arm_section_keys[];
+extern const int arm_section_nkeys;
+const ArmParamKey *arm_section_key(const char *key);
+/* a section key's setter, as arm_params_set; j is 0-based */
+int arm_params_set_section(ArmParams *p, int j, const char *key, const char *value, ArmError *err);
+int arm_params_set_section_number(ArmParams *p, int j, const char *key, double v, ArmError *err);
+int arm_params_set_section_list(ArmParams *p, int j, const char *key, const double *v, int n,
+                                ArmError *err);
+/* Choose the arm: planar, or `sections` spatial sections (section: 1, octarm: 3 by
+ * default), each filled from the planar keys in force (the prototype's actuator data)
+ * with `modules` modules and A = 3 actuators, its lists derived. */
+int arm_params_set_arm(ArmParams *p, ArmKind arm, int sections, ArmError *err);
+/* every section's modules at once (the CLI's --modules on a spatial arm) */
+void arm_params_set_section_modules(ArmParams *p, int modules);
+const char *arm_kind_name(ArmKind a);
+/* total modules and pressures of the arm the parameters describe */
+int arm_params_modules_total(const ArmParams *p);
+int arm_params_pressure_count(const ArmParams *p);
 /* the table's row for a key, NULL if there is none */
 const ArmParamKey *arm_param_key(const char *key);
 /* the number behind a NUM key (for calibrate), NULL for other kinds */
@@ -114,6 +176,8 @@ void arm_params_default_masses(int n, double *masses_kg);
 const char *arm_kinematics_name(ArmKinematics k);
 const char *arm_actuation_name(ArmActuation a);
 const char *arm_rotation_name(ArmRotation r);
+/* The section's default angles (deg): A = 2: 180, 0; 3: 90, 210, 330; 4: 90, 180, 270, 0 */
+void arm_section_default_angles(int actuators, double *deg);
 
 /* The key table as text: a Markdown table (README's) or --help's lines. */
 void arm_params_describe(char *out, size_t out_sz, int markdown);

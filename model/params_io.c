@@ -26,35 +26,42 @@ static void line_col(const char *text, const char *at, int *line, int *col) {
 /* a key as an error names it: an empty key still needs a name */
 static const char *key_name(const char *key) { return *key ? key : "(empty key)"; }
 
-static int apply_value(ArmParams *p, const char *key, const cJSON *v, ArmError *err) {
-  const ArmParamKey *k = arm_param_key(key);
-  if (!k)
-    return arm_fail(err, key_name(key), "%s: unknown parameter key (see 'armsim params --help')",
-                    key_name(key));
+/* one value onto row k of a table at base (the arm's keys, or a section's), through the
+ * typed setters; `name` is the key as errors spell it */
+static int apply_value(ArmParams *p, int section, const char *key, const cJSON *v, ArmError *err) {
+  const ArmParamKey *k = section >= 0 ? arm_section_key(key) : arm_param_key(key);
+  char name[ARM_FIELD_SZ];
+  if (section >= 0) snprintf(name, sizeof name, "sections.%d.%s", section + 1, key_name(key));
+  else snprintf(name, sizeof name, "%s", key_name(key));
+  if (!k) return arm_fail(err, name, "%s: unknown parameter key (see 'armsim params --help')", name);
   switch (k->kind) {
   case ARM_KEY_INT:
   case ARM_KEY_NUM:
-    if (!cJSON_IsNumber(v)) return arm_fail(err, key, "%s: expects a number", key);
+    if (!cJSON_IsNumber(v)) return arm_fail(err, name, "%s: expects a number", name);
     /* cJSON turns 1e999 into inf; the setter rejects it */
-    return arm_params_set_number(p, key, v->valuedouble, err);
+    return section >= 0 ? arm_params_set_section_number(p, section, key, v->valuedouble, err)
+                        : arm_params_set_number(p, key, v->valuedouble, err);
   case ARM_KEY_ENUM:
   case ARM_KEY_NAME:
-    if (!cJSON_IsString(v)) return arm_fail(err, key, "%s: expects a string", key);
-    return arm_params_set_name(p, key, v->valuestring, err);
-  case ARM_KEY_LIST: {
-    if (!cJSON_IsArray(v)) return arm_fail(err, key, "%s: expects a list of numbers", key);
+    if (!cJSON_IsString(v)) return arm_fail(err, name, "%s: expects a string", name);
+    return section >= 0 ? arm_params_set_section(p, section, key, v->valuestring, err)
+                        : arm_params_set_name(p, key, v->valuestring, err);
+  case ARM_KEY_LIST:
+  case ARM_KEY_VEC: {
+    if (!cJSON_IsArray(v)) return arm_fail(err, name, "%s: expects a list of numbers", name);
     double vals[ARM_MAX_MODULES];
     int n = 0;
     const cJSON *x;
     cJSON_ArrayForEach(x, v) {
-      if (n == ARM_MAX_MODULES) return arm_fail(err, key, "%s: more than %d values", key, ARM_MAX_MODULES);
-      if (!cJSON_IsNumber(x)) return arm_fail(err, key, "%s[%d]: expects a number", key, n);
+      if (n == ARM_MAX_MODULES) return arm_fail(err, name, "%s: more than %d values", name, ARM_MAX_MODULES);
+      if (!cJSON_IsNumber(x)) return arm_fail(err, name, "%s[%d]: expects a number", name, n);
       vals[n++] = x->valuedouble;
     }
-    return arm_params_set_list(p, key, vals, n, err);
+    return section >= 0 ? arm_params_set_section_list(p, section, key, vals, n, err)
+                        : arm_params_set_list(p, key, vals, n, err);
   }
   }
-  return arm_fail(err, key, "%s: unknown parameter key", key);
+  return arm_fail(err, name, "%s: unknown parameter key", name);
 }
 
 /* cJSON keeps duplicate keys; a document that says a thing twice is an error */
@@ -77,19 +84,49 @@ static int is_group(const char *key) {
   return 0;
 }
 
+/* "sections": [{...}, ...], one object of section keys each; their count sets the arm's */
+static int apply_sections(ArmParams *p, const cJSON *arr, ArmError *err) {
+  if (p->arm == ARM_ARM_PLANAR)
+    return arm_fail(err, "sections", "sections: the planar arm has none (set \"arm\": \"section\" or \"octarm\")");
+  const int n = cJSON_GetArraySize(arr);
+  if (!cJSON_IsArray(arr) || n < 1 || n > ARM_MAX_SECTIONS)
+    return arm_fail(err, "sections", "sections: expects a list of 1..%d section objects", ARM_MAX_SECTIONS);
+  if (p->arm == ARM_ARM_SECTION && n != 1)
+    return arm_fail(err, "sections", "sections: the section arm has one (%d given; use octarm)", n);
+  if (n != p->nsections) { /* more sections: each new one as the first was made */
+    for (int j = p->nsections; j < n; j++) p->sections[j] = p->sections[0];
+    p->nsections = n;
+  }
+  int j = 0;
+  for (const cJSON *sec = arr->child; sec; sec = sec->next, j++) {
+    char prefix[24];
+    snprintf(prefix, sizeof prefix, "sections.%d.", j + 1);
+    if (!cJSON_IsObject(sec)) return arm_fail(err, prefix, "sections.%d: expects an object of section keys", j + 1);
+    if (check_duplicates(sec, prefix, err)) return -1;
+    /* modules first: the lists are counted against it */
+    const cJSON *mods = cJSON_GetObjectItemCaseSensitive(sec, "modules");
+    if (mods && apply_value(p, j, "modules", mods, err)) return -1;
+    for (const cJSON *it = sec->child; it; it = it->next)
+      if (strcmp(it->string, "modules") && apply_value(p, j, it->string, it, err)) return -1;
+  }
+  return 0;
+}
+
 /* the members of obj, nested objects walked with their dotted prefix ("stiffness.") */
 static int apply_object(ArmParams *p, const cJSON *obj, const char *prefix, ArmError *err) {
   if (check_duplicates(obj, prefix, err)) return -1;
   for (const cJSON *it = obj->child; it; it = it->next) {
     char key[ARM_FIELD_SZ];
     snprintf(key, sizeof key, "%s%s", prefix, it->string);
-    if (!*prefix && !strcmp(key, "preset")) continue;  /* applied first */
-    if (!strchr(it->string, '.') && is_group(key)) {
+    if (!*prefix && (!strcmp(key, "preset") || !strcmp(key, "arm"))) continue; /* applied first */
+    if (!*prefix && !strcmp(key, "sections")) {
+      if (apply_sections(p, it, err)) return -1;
+    } else if (!strchr(it->string, '.') && is_group(key)) {
       if (!cJSON_IsObject(it)) return arm_fail(err, key, "%s: expects an object of its keys", key);
       char nested[ARM_FIELD_SZ + 1]; /* key and its dot */
       snprintf(nested, sizeof nested, "%s.", key);
       if (apply_object(p, it, nested, err)) return -1;
-    } else if (strchr(it->string, '.') || apply_value(p, key, it, err)) {
+    } else if (strchr(it->string, '.') || apply_value(p, -1, key, it, err)) {
       if (strchr(it->string, '.'))
         arm_fail(err, key, "%s: unknown parameter key (nest it: {\"a\": {\"b\": ...}})", key);
       return -1;
@@ -120,6 +157,16 @@ int arm_params_apply_json(ArmParams *p, const char *text, int rebase, ArmError *
     } else if (arm_params_set_name(p, "preset", preset->valuestring, err)) {
       goto done;
     }
+  }
+  const cJSON *arm = cJSON_GetObjectItemCaseSensitive(root, "arm");
+  if (arm) {
+    if (!cJSON_IsString(arm)) { arm_fail(err, "arm", "arm: expects a string (planar, section, octarm)"); goto done; }
+    const cJSON *secs = cJSON_GetObjectItemCaseSensitive(root, "sections");
+    const int nsec = cJSON_IsArray(secs) ? cJSON_GetArraySize(secs) : 0;
+    if (arm_params_set_name(p, "arm", arm->valuestring, err)) goto done;
+    if (p->arm == ARM_ARM_OCTARM && nsec >= 1 && nsec <= ARM_MAX_SECTIONS && nsec != p->nsections &&
+        arm_params_set_arm(p, p->arm, nsec, err))
+      goto done;
   }
   rc = apply_object(p, root, "", err);
 done:
@@ -176,30 +223,52 @@ static cJSON *parent_of(cJSON *root, const char *key, const char **leaf) {
 
 char *arm_params_to_json(const ArmParams *p) { return arm_params_to_json_ex(p, 1); }
 
+/* one row's value into o under `leaf` (lists: `count` values, when given or derived_lists) */
+static void add_value(cJSON *o, const char *leaf, const ArmParamKey *k, const void *base, int count,
+                      int derived_lists) {
+  const char *at = (const char *)base + k->offset;
+  switch (k->kind) {
+  case ARM_KEY_INT: cJSON_AddNumberToObject(o, leaf, *(const int *)at); break;
+  case ARM_KEY_NUM: cJSON_AddNumberToObject(o, leaf, *(const double *)at); break;
+  case ARM_KEY_NAME: cJSON_AddStringToObject(o, leaf, at); break;
+  case ARM_KEY_ENUM: {
+    /* the index's name among "a|b|c" */
+    const char *c = k->names;
+    for (int n = *(const int *)at; n > 0 && strchr(c, '|'); n--) c = strchr(c, '|') + 1;
+    char name[32];
+    snprintf(name, sizeof name, "%.*s", (int)(strchr(c, '|') ? (size_t)(strchr(c, '|') - c) : strlen(c)), c);
+    cJSON_AddStringToObject(o, leaf, name);
+    break;
+  }
+  case ARM_KEY_LIST:
+  case ARM_KEY_VEC:
+    if (derived_lists || *(const int *)((const char *)base + k->given_offset))
+      cJSON_AddItemToObject(o, leaf, cJSON_CreateDoubleArray((const double *)at, count));
+    break;
+  }
+}
+
 char *arm_params_to_json_ex(const ArmParams *p, int derived_lists) {
   cJSON *root = cJSON_CreateObject();
+  const int spatial = p->arm != ARM_ARM_PLANAR;
   for (int i = 0; i < arm_param_nkeys; i++) {
     const ArmParamKey *k = &arm_param_keys[i];
+    if (k->scope != ARM_SCOPE_ALL && (k->scope == ARM_SCOPE_SPATIAL) != spatial) continue;
     const char *leaf;
     cJSON *o = parent_of(root, k->key, &leaf);
-    const char *at = (const char *)p + k->offset;
-    switch (k->kind) {
-    case ARM_KEY_INT: cJSON_AddNumberToObject(o, leaf, *(const int *)at); break;
-    case ARM_KEY_NUM: cJSON_AddNumberToObject(o, leaf, *(const double *)at); break;
-    case ARM_KEY_NAME: cJSON_AddStringToObject(o, leaf, at); break;
-    case ARM_KEY_ENUM: {
-      /* the index's name among "a|b|c" */
-      const char *c = k->names;
-      for (int n = *(const int *)at; n > 0 && strchr(c, '|'); n--) c = strchr(c, '|') + 1;
-      char name[32];
-      snprintf(name, sizeof name, "%.*s", (int)(strchr(c, '|') ? (size_t)(strchr(c, '|') - c) : strlen(c)), c);
-      cJSON_AddStringToObject(o, leaf, name);
-      break;
-    }
-    case ARM_KEY_LIST:
-      if (derived_lists || *(const int *)((const char *)p + k->given_offset))
-        cJSON_AddItemToObject(o, leaf, cJSON_CreateDoubleArray((const double *)at, p->modules));
-      break;
+    add_value(o, leaf, k, p, k->kind == ARM_KEY_VEC ? k->count : p->modules, derived_lists || k->kind == ARM_KEY_VEC);
+    if (spatial && !strcmp(k->key, "arm")) {
+      cJSON *secs = cJSON_AddArrayToObject(root, "sections");
+      for (int j = 0; j < p->nsections; j++) {
+        const ArmSectionParams *sec = &p->sections[j];
+        cJSON *so = cJSON_CreateObject();
+        for (int r = 0; r < arm_section_nkeys; r++) {
+          const ArmParamKey *sk = &arm_section_keys[r];
+          add_value(so, sk->key, sk, sec, sk->count < 0 ? sec->actuators : sec->modules,
+                    derived_lists || sk->count < 0);
+        }
+        cJSON_AddItemToArray(secs, so);
+      }
     }
   }
   char *s = cJSON_Print(root);

@@ -40,7 +40,7 @@ typedef struct Integrator {
   SUNLinearSolver LS;
   Reduced red;
   ArmData *d;
-  double p1, p2;            /* kPa, the pressures the right-hand side uses */
+  double p[ARM_MAX_PRESSURES]; /* kPa, the pressures the right-hand side uses */
   char msg[ARM_ERR_SZ];     /* the last message SUNDIALS reported */
 } Integrator;
 
@@ -65,7 +65,7 @@ static int rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *user) {
   for (int i = 0; i < 2 * nq; i++)
     if (!isfinite(yv[i])) return 1; /* recoverable: CVODE retries with a smaller step */
   memcpy(yd, yv + nq, sizeof(double) * (size_t)nq);
-  if (arm_accel(m, d, yv, yv + nq, it->p1, it->p2, yd + nq) != 0) return 1;
+  if (arm_accel(m, d, yv, yv + nq, it->p, yd + nq) != 0) return 1;
   return 0;
 }
 
@@ -77,15 +77,14 @@ static int reduced_jacobian(Integrator *it, const double *y) {
   const int nq = r->nq;
   memcpy(r->y, y, sizeof(double) * 2 * (size_t)nq);
   double *q = r->y, *qd = r->y + nq;
-  if (arm_accel(m, d, q, qd, it->p1, it->p2, r->qdd0) != 0) return 1;
-  arm_kinematics(m, q, qd, &d->kin);
-  arm_mass_matrix(m, &d->kin, r->M);
-  arm_inverse_dynamics(m, d, q, qd, r->qdd0, it->p1, it->p2, r->r0);
+  if (arm_accel(m, d, q, qd, it->p, r->qdd0) != 0) return 1;
+  arm_mass(m, d, q, r->M);
+  arm_inverse_dynamics(m, d, q, qd, r->qdd0, it->p, r->r0);
   for (int j = 0; j < 2 * nq; j++) {
     const double keep = r->y[j];
     r->y[j] = keep + 1.5e-8 * fmax(fabs(keep), 1e-2);
     const double h = r->y[j] - keep; /* the step actually taken */
-    arm_inverse_dynamics(m, d, q, qd, r->qdd0, it->p1, it->p2, r->r);
+    arm_inverse_dynamics(m, d, q, qd, r->qdd0, it->p, r->r);
     r->y[j] = keep;
     double *R = j < nq ? r->Rq : r->Rv;
     const int c = j < nq ? j : j - nq;
@@ -244,8 +243,7 @@ static int start(ArmData *d) {
       (flag = CVodeSetLinearSolver(it->cvode, it->LS, NULL)) != CV_SUCCESS ||
       (flag = CVodeSetMaxNumSteps(it->cvode, 200000)) != CV_SUCCESS)
     return fail(d, d->t, "setup", flag);
-  it->p1 = d->p1;
-  it->p2 = d->p2;
+  memcpy(it->p, d->p, sizeof it->p);
   d->pressures_changed = 0;
   return 0;
 }
@@ -265,8 +263,7 @@ int arm_integrate(ArmData *d, double t_end) {
     memcpy(y + nq, d->qd, sizeof(double) * (size_t)nq);
     int flag = CVodeReInit(it->cvode, d->t, it->y);
     if (flag != CV_SUCCESS) return fail(d, d->t, "reinit", flag);
-    it->p1 = d->p1;
-    it->p2 = d->p2;
+    memcpy(it->p, d->p, sizeof it->p);
     d->pressures_changed = 0;
   }
   double tret = d->t;
@@ -315,7 +312,7 @@ void arm_sundials_build(char *text, int text_sz) {
 typedef struct {
   const ArmModel *m;
   ArmData *d;
-  double p1, p2;
+  const double *p;
 } StaticProblem;
 
 static int static_residual(N_Vector u, N_Vector f, void *user) {
@@ -323,14 +320,14 @@ static int static_residual(N_Vector u, N_Vector f, void *user) {
   const double *q = N_VGetArrayPointer(u);
   for (int i = 0; i < sp->m->nq; i++)
     if (!isfinite(q[i])) return 1;
-  arm_static_residual(sp->m, sp->d, q, sp->p1, sp->p2, N_VGetArrayPointer(f));
+  arm_static_residual(sp->m, sp->d, q, sp->p, N_VGetArrayPointer(f));
   return 0;
 }
 
-int arm_kinsol_solve(const ArmModel *m, ArmData *d, double p1, double p2, double *q,
+int arm_kinsol_solve(const ArmModel *m, ArmData *d, const double *p, double *q,
                      double *residual, int *iterations, ArmError *err) {
   const int nq = m->nq;
-  StaticProblem sp = {m, d, p1, p2};
+  StaticProblem sp = {m, d, p};
   SUNContext ctx = NULL;
   void *kin = NULL;
   N_Vector u = NULL, scale = NULL;
@@ -372,7 +369,7 @@ int arm_kinsol_solve(const ArmModel *m, ArmData *d, double p1, double p2, double
   *iterations = (int)nni;
   /* measure the residual ourselves: KIN_STEP_LT_STPTOL can stop short of a root */
   double *qs = N_VGetArrayPointer(u), *res = d->force, r = 0;
-  arm_static_residual(m, d, qs, p1, p2, res);
+  arm_static_residual(m, d, qs, p, res);
   for (int i = 0; i < nq; i++) r = fmax(r, fabs(res[i]));
   *residual = r;
   if (flag < 0 || !(r < 1e-8)) {

@@ -24,7 +24,7 @@ void arm_sundials_build(char *text, int text_sz);
 /* One KINSOL Newton solve (line search) of Q(q, p) - dV/dq = 0 from q (in/out).
  * Returns 0 on convergence, with the residual max-norm and iterations; -1 otherwise
  * with KINSOL's reason in err. */
-int arm_kinsol_solve(const ArmModel *m, ArmData *d, double p1_kpa, double p2_kpa, double *q,
+int arm_kinsol_solve(const ArmModel *m, ArmData *d, const double *p_kpa, double *q,
                      double *residual, int *iterations, ArmError *err);
 
 #endif

@@ -137,7 +137,7 @@ int arm_predict(const ArmParams *p, const ArmDataset *ds, const int *use, double
     if (warm && warm[0] == 0) warm = NULL;
     ArmEquilibrium info;
     ArmError why;
-    if (arm_equilibrium(m, data[g], row->p1, row->p2, warm, q, &info, &why) != 0) {
+    if (arm_equilibrium(m, data[g], press, warm, q, &info, &why) != 0) {
       rc = ERR("data line %d: no steady state at %g, %g kPa: %s", row->line, row->p1, row->p2, why.message);
       break;
     }

@@ -118,8 +118,8 @@ static void publish(ArmSession *s) {
 static int ensure_json(ArmSession *s) {
   if (!s->dirty && s->json) return 0;
   ArmStateInfo info = {s->id, s->seq, s->d->failed ? "error" : "ok", s->d->error, s->rtf, s->lag};
-  arm_scene_build(s->scene, s->m, s->d->q, s->d->p1, s->d->p2);
-  char *doc = arm_json_state(s->m, s->d->q, s->d->t, s->d->p1, s->d->p2, &info, s->scene);
+  arm_scene_build(s->scene, s->m, s->d->q, s->d->p[0], s->d->p[1]);
+  char *doc = arm_json_state(s->m, s->d->q, s->d->t, s->d->p[0], s->d->p[1], &info, s->scene);
   if (!doc) return -1;
   free(s->json);
   s->json = doc;
@@ -131,7 +131,7 @@ static int ensure_json(ArmSession *s) {
 static void record(ArmSession *s) {
   if (!s->ring_cap) return;
   double *row = s->ring + (size_t)s->ring_head * s->row_len;
-  arm_trajectory_row(s->m, s->d->t, s->d->q, s->d->qd, s->d->p1, s->d->p2, row);
+  arm_trajectory_row(s->m, s->d->t, s->d->q, s->d->qd, s->d->p[0], s->d->p[1], row);
   s->ring_head = (s->ring_head + 1) % s->ring_cap;
   if (s->ring_len < s->ring_cap) s->ring_len++;
 }
@@ -415,7 +415,7 @@ int arm_session_set_pressures(ArmSession *s, double p1, double p2, ArmError *err
 
 void arm_session_reset(ArmSession *s) {
   pthread_mutex_lock(&s->lock);
-  double p1 = s->d->p1, p2 = s->d->p2;
+  double p1 = s->d->p[0], p2 = s->d->p[1];
   ArmError err = {0};
   arm_data_reset(s->d);  /* straight at rest, t = 0, errors cleared */
   arm_data_set_pressures(s->d, p1, p2, &err);
@@ -430,7 +430,7 @@ int arm_session_equilibrium(ArmSession *s, ArmError *err) {
   pthread_mutex_lock(&s->lock);
   ArmEquilibrium info;
   double q[2 * ARM_MAX_MODULES];
-  int rc = arm_equilibrium(s->m, s->d, s->d->p1, s->d->p2, s->d->q, q, &info, err);
+  int rc = arm_equilibrium(s->m, s->d, s->d->p, s->d->q, q, &info, err);
   if (rc == 0) {
     memcpy(s->d->q, q, sizeof(double) * (size_t)s->m->nq);
     memset(s->d->qd, 0, sizeof(double) * (size_t)s->m->nq);
@@ -448,7 +448,7 @@ char *arm_session_scene(ArmSession *s, int width, int height) {
   ArmCamera cam;
   arm_camera_default(&cam, width, height);
   pthread_mutex_lock(&s->lock);
-  arm_scene_build(s->scene, s->m, s->d->q, s->d->p1, s->d->p2);
+  arm_scene_build(s->scene, s->m, s->d->q, s->d->p[0], s->d->p[1]);
   char *doc = arm_json_scene(s->scene, &cam);
   pthread_mutex_unlock(&s->lock);
   return doc;
@@ -475,8 +475,8 @@ void arm_session_snapshot(ArmSession *s, ArmModel *m, double *q, double *p1, dou
   pthread_mutex_lock(&s->lock);
   *m = *s->m;
   memcpy(q, s->d->q, sizeof(double) * (size_t)s->m->nq);
-  *p1 = s->d->p1;
-  *p2 = s->d->p2;
+  *p1 = s->d->p[0];
+  *p2 = s->d->p[1];
   *t = s->d->t;
   pthread_mutex_unlock(&s->lock);
 }

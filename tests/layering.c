@@ -23,7 +23,7 @@ int main(void) {
   /* straight at rest length, pressures p_atm: the springs are slack, so the one force is
    * gravity along +z and every mass falls freely at first: sdot'_1 = g, the others 0,
    * and no bend */
-  if (!d || arm_accel(m, d, d->q, d->qd, p.p_atm, p.p_atm, qdd) != 0) {
+  if (!d || arm_accel(m, d, d->q, d->qd, (const double[]){p.p_atm, p.p_atm}, qdd) != 0) {
     fprintf(stderr, "layering: no right-hand side\n");
     failed = 1;
   } else {

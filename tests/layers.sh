@@ -9,7 +9,8 @@ build=${1:-build}
 layers=(
   "util presets"
   "params linalg numeric"
-  "params_io model"
+  "params_io spatial"
+  "model"
   "sundials schedule trajectory damping"
   "equilibrium"
   "validate"

@@ -141,7 +141,7 @@ static void test_inverse_round_trips(void) {
     CHECK(arm_inverse(m, d, targets[k][0], targets[k][1] / DEG, &p1, &p2, q, &sh, &err) == 0);
     CHECK(p1 >= p.p_min && p1 <= p.p_max && p2 >= p.p_min && p2 <= p.p_max);
     ArmEquilibrium info;
-    CHECK(arm_equilibrium(m, d, p1, p2, NULL, q2, &info, &err) == 0);
+    CHECK(arm_equilibrium(m, d, (const double[]){p1, p2}, NULL, q2, &info, &err) == 0);
     ArmShape e = arm_shape(m, q2);
     CHECK_NEAR(e.s, targets[k][0], 1e-4);
     CHECK_NEAR(e.theta * DEG, targets[k][1], 0.01);
@@ -174,8 +174,8 @@ static void test_modes_single_module_closed_form(void) {
   double q[2];
   ArmEquilibrium info;
   ArmMode modes[4];
-  CHECK(arm_equilibrium(m, d, pk, pk, NULL, q, &info, &err) == 0);
-  int n = arm_modes(m, d, q, pk, pk, modes, &err);
+  CHECK(arm_equilibrium(m, d, (const double[]){pk, pk}, NULL, q, &info, &err) == 0);
+  int n = arm_modes(m, d, q, (const double[]){pk, pk}, modes, &err);
   CHECK(n == 2);
   const double k = p.k0 + p.k1 * (pk - p.p_atm), c = p.damping[0], mass = p.masses[0];
   const double wn = sqrt(2 * k / mass), zeta = 2 * c / (2 * sqrt(2 * k * mass));

@@ -124,7 +124,7 @@ static void test_paper_forces_equal_eqs_7_12(void) {
     random_state(m, q, NULL, 1.2);
     const double p1 = urand(101.325, 448.15), p2 = urand(101.325, 448.15);
     arm_kinematics(m, q, NULL, &d->kin);
-    arm_actuation_force(m, &d->kin, p1, p2, Q, d->work);
+    arm_actuation_force(m, &d->kin, (const double[]){p1, p2}, Q, d->work);
     eq7_12_forces(m, q, p1, p2, Qp);
     for (int i = 0; i < 6; i++) CHECK_NEAR(Q[i], Qp[i], 1e-12 * (1 + fabs(Qp[i])));
   }
@@ -168,8 +168,8 @@ static void test_paper_potential_gradient_is_eq_5(void) {
     double q[6], dV[6];
     random_state(m, q, NULL, 1.2);
     const double p1 = urand(101.325, 448.15), p2 = urand(101.325, 448.15);
-    arm_potential_gradient(m, d, q, p1, p2, dV);
-    CHECK_NEAR(arm_potential_energy(m, d, q, p1, p2), eq5_potential(m, q, p1, p2), 1e-12);
+    arm_potential_gradient(m, d, q, (const double[]){p1, p2}, dV);
+    CHECK_NEAR(arm_potential_energy(m, d, q, (const double[]){p1, p2}), eq5_potential(m, q, p1, p2), 1e-12);
     for (int i = 0; i < 6; i++) {
       const double h = 1e-6;
       double qp[6], qm[6];
@@ -257,7 +257,7 @@ static void test_gravity_free_steady_state_closed_form(void) {
     for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
       double q[NMAX];
       ArmEquilibrium info;
-      CHECK(arm_equilibrium(m, d, cases[c][0], cases[c][1], NULL, q, &info, &err) == 0);
+      CHECK(arm_equilibrium(m, d, (const double[]){cases[c][0], cases[c][1]}, NULL, q, &info, &err) == 0);
       ArmShape sh = arm_shape(m, q);
       /* the residual is below 1e-11 N against springs of >= 250 N/m: 1e-12 m, 1e-10 rad
        * (theta's lever is 0.0127 m), with room for the sums' rounding */
@@ -337,10 +337,10 @@ static void test_dynamics_solve_mass_matrix(void) {
         double q[NMAX], qd[NMAX], qdd[NMAX], f[NMAX];
         random_state(m, q, qd, 0.8);
         const double p1 = urand(101.325, 448.15), p2 = urand(101.325, 448.15);
-        CHECK(arm_accel(m, d, q, qd, p1, p2, qdd) == 0);
+        CHECK(arm_accel(m, d, q, qd, (const double[]){p1, p2}, qdd) == 0);
         arm_kinematics(m, q, qd, &d->kin);
         arm_mass_matrix(m, &d->kin, M);
-        arm_generalized_force(m, &d->kin, q, qd, p1, p2, f, d->work);
+        arm_generalized_force(m, &d->kin, q, qd, (const double[]){p1, p2}, f, d->work);
         double scale = 0;
         for (int i = 0; i < nq; i++) scale = fmax(scale, fabs(f[i]));
         for (int i = 0; i < nq; i++) {
@@ -350,7 +350,7 @@ static void test_dynamics_solve_mass_matrix(void) {
         }
         /* the O(N) inverse dynamics (the Jacobian is differenced from it) vanish there */
         double r[NMAX];
-        arm_inverse_dynamics(m, d, q, qd, qdd, p1, p2, r);
+        arm_inverse_dynamics(m, d, q, qd, qdd, (const double[]){p1, p2}, r);
         for (int i = 0; i < nq; i++) CHECK_NEAR(r[i], 0, 1e-10 * scale);
       }
       free(M);
@@ -363,7 +363,7 @@ static double total_energy(const ArmModel *m, ArmData *d) {
   double q[NMAX], qd[NMAX];
   memcpy(q, d->q, sizeof(double) * m->nq);
   memcpy(qd, d->qd, sizeof(double) * m->nq);
-  return arm_kinetic_energy(m, d, q, qd) + arm_potential_energy(m, d, q, d->p1, d->p2);
+  return arm_kinetic_energy(m, d, q, qd) + arm_potential_energy(m, d, q, d->p);
 }
 
 /* the energy scale: kinetic plus the gravity and spring parts of V, each taken positive
@@ -373,13 +373,13 @@ static double energy_scale(const ArmModel *m, ArmData *d) {
   memcpy(q, d->q, sizeof(double) * m->nq);
   memcpy(qd, d->qd, sizeof(double) * m->nq);
   const double T = arm_kinetic_energy(m, d, q, qd);
-  const double V = arm_potential_energy(m, d, q, d->p1, d->p2);
+  const double V = arm_potential_energy(m, d, q, d->p);
   ArmParams p = m->par;
   p.gravity = 0;
   ArmError err = {0};
   ArmModel *m0 = arm_model_create(&p, &err);
   ArmData *d0 = arm_data_create(m0);
-  const double Vs = arm_potential_energy(m0, d0, q, d->p1, d->p2);
+  const double Vs = arm_potential_energy(m0, d0, q, d->p);
   arm_data_free(d0);
   arm_model_free(m0);
   return T + Vs + fabs(V - Vs);
@@ -526,7 +526,7 @@ static void test_long_simulation_ends_at_equilibrium(void) {
     ArmError err = {0};
     double q[NMAX];
     ArmEquilibrium info;
-    CHECK(arm_equilibrium(m, d, 206.841, 103.421, NULL, q, &info, &err) == 0);
+    CHECK(arm_equilibrium(m, d, (const double[]){206.841, 103.421}, NULL, q, &info, &err) == 0);
     CHECK(info.residual < 1e-9);
     d->rtol = 1e-9;
     d->atol = 1e-12;
@@ -555,7 +555,7 @@ static void test_consistent_equilibrium_converges_in_n(void) {
       ArmError err = {0};
       double q[NMAX];
       ArmEquilibrium info;
-      CHECK(arm_equilibrium(m, d, P[pc][0], P[pc][1], NULL, q, &info, &err) == 0);
+      CHECK(arm_equilibrium(m, d, (const double[]){P[pc][0], P[pc][1]}, NULL, q, &info, &err) == 0);
       ArmShape sh = arm_shape(m, q);
       s[k] = sh.s;
       th[k] = sh.theta;
@@ -664,7 +664,7 @@ static void test_reset_restores_rest_state(void) {
   CHECK(arm_data_set_pressures(d, 448.15, 101.325, &err) == 0);
   CHECK(arm_integrate(d, 0.5) == 0);
   arm_data_reset(d);
-  CHECK(d->t == 0 && d->p1 == m->par.p_atm && !d->failed);
+  CHECK(d->t == 0 && d->p[0] == m->par.p_atm && !d->failed);
   for (int i = 0; i < m->n; i++) CHECK(d->q[i] == m->s0 && d->q[m->n + i] == 0);
   arm_data_free(d);
   arm_model_free(m);
@@ -708,7 +708,7 @@ static void test_bending_default_is_critical(void) {
       ArmData *d = arm_data_create(m);
       double q[NMAX], M[NMAX * NMAX];
       ArmEquilibrium info;
-      CHECK(arm_equilibrium(m, d, p.p_atm, p.p_atm, NULL, q, &info, &err) == 0);
+      CHECK(arm_equilibrium(m, d, (const double[]){p.p_atm, p.p_atm}, NULL, q, &info, &err) == 0);
       arm_kinematics(m, q, NULL, &d->kin);
       arm_mass_matrix(m, &d->kin, M);
       for (int i = 0; i < ns[k]; i++) {
@@ -765,7 +765,7 @@ static void test_bending_ratio_zero_is_the_old_dynamics(void) {
     double q[6], qd[6], qdd[6];
     memcpy(q, before_bending[c].q, sizeof q);
     memcpy(qd, before_bending[c].qd, sizeof qd);
-    CHECK(arm_accel(m, d, q, qd, before_bending[c].p1, before_bending[c].p2, qdd) == 0);
+    CHECK(arm_accel(m, d, q, qd, (const double[]){before_bending[c].p1, before_bending[c].p2}, qdd) == 0);
     /* the same arithmetic in the same order: equal to the last bit, 1e-13 for safety */
     for (int i = 0; i < 6; i++)
       CHECK_NEAR(qdd[i], before_bending[c].qdd[i], 1e-13 * fabs(before_bending[c].qdd[i]));
@@ -786,7 +786,7 @@ static void test_bending_step_response_settles(void) {
   ArmData *d = arm_data_create(m);
   double q[NMAX];
   ArmEquilibrium info;
-  CHECK(arm_equilibrium(m, d, 206.841, 103.421, NULL, q, &info, &err) == 0);
+  CHECK(arm_equilibrium(m, d, (const double[]){206.841, 103.421}, NULL, q, &info, &err) == 0);
   const double final = arm_shape(m, q).theta;
   CHECK(arm_data_set_pressures(d, 206.841, 103.421, &err) == 0);
   double peak = 0, after3 = 0;
@@ -818,8 +818,8 @@ static void test_bending_leaves_statics_alone(void) {
     for (int c = 0; c < 3; c++) {
       double qa[NMAX], qb[NMAX];
       ArmEquilibrium ia, ib;
-      CHECK(arm_equilibrium(ma, da, P[c][0], P[c][1], NULL, qa, &ia, &err) == 0);
-      CHECK(arm_equilibrium(mb, db, P[c][0], P[c][1], NULL, qb, &ib, &err) == 0);
+      CHECK(arm_equilibrium(ma, da, (const double[]){P[c][0], P[c][1]}, NULL, qa, &ia, &err) == 0);
+      CHECK(arm_equilibrium(mb, db, (const double[]){P[c][0], P[c][1]}, NULL, qb, &ib, &err) == 0);
       CHECK(memcmp(qa, qb, sizeof(double) * 6) == 0);
     }
     arm_data_free(da);

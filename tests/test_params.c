@@ -159,13 +159,13 @@ static void test_rejects_pressure_outside_range(void) {
   CHECK(strstr(err.message, "p1") && strstr(err.message, "448.15"));
   CHECK(arm_data_set_pressures(d, 200, 90, &err) != 0 && strstr(err.message, "p2"));
   CHECK(arm_data_set_pressures(d, NAN, 200, &err) != 0 && strstr(err.message, "p1"));
-  CHECK(d->p1 == p.p_atm && d->p2 == p.p_atm && !d->pressures_changed); /* nothing changed */
+  CHECK(d->p[0] == p.p_atm && d->p[1] == p.p_atm && !d->pressures_changed); /* nothing changed */
   /* the ends of [p_min, p_max] are in, one ulp beyond either is out */
   const double lo = 101.325, hi = 448.15;
   CHECK(arm_data_set_pressures(d, nextafter(hi, INFINITY), 200, &err) != 0 && strstr(err.message, "p1"));
   CHECK(arm_data_set_pressures(d, 200, nextafter(lo, -INFINITY), &err) != 0 && strstr(err.message, "p2"));
-  CHECK(d->p1 == p.p_atm && d->p2 == p.p_atm);
-  CHECK(arm_data_set_pressures(d, hi, lo, &err) == 0 && d->p1 == hi && d->p2 == lo);
+  CHECK(d->p[0] == p.p_atm && d->p[1] == p.p_atm);
+  CHECK(arm_data_set_pressures(d, hi, lo, &err) == 0 && d->p[0] == hi && d->p[1] == lo);
   arm_data_free(d);
   arm_model_free(m);
 }

@@ -28,7 +28,7 @@ static void steady(const ArmModel *m, double p1, double p2, double *q) {
   ArmData *d = arm_data_create(m);
   ArmEquilibrium info;
   ArmError err = {0};
-  arm_equilibrium(m, d, p1, p2, NULL, q, &info, &err);
+  arm_equilibrium(m, d, (const double[]){p1, p2}, NULL, q, &info, &err);
   arm_data_free(d);
 }
 
@@ -251,7 +251,7 @@ static void test_step_response_frames_settle(void) {
   arm_data_set_pressures(d, 344.735, 137.894, &err);
   for (int k = 0; k < 4; k++) {
     CHECK(arm_integrate(d, times[k]) == 0);
-    const uint8_t *f = frame(m, d->q, d->p1, d->p2, &cam, 1);
+    const uint8_t *f = frame(m, d->q, d->p[0], d->p[1], &cam, 1);
     CHECK(f);
     img[k] = malloc(W * H * 4);
     memcpy(img[k], f, W * H * 4);

@@ -524,7 +524,7 @@ static void test_sessions_independent_reset_equilibrium_delete(void) {
   ArmData *d = arm_data_create(m);
   double q[6];
   ArmEquilibrium info;
-  CHECK(arm_equilibrium(m, d, 400, 110, NULL, q, &info, &err) == 0);
+  CHECK(arm_equilibrium(m, d, (const double[]){400, 110}, NULL, q, &info, &err) == 0);
   CHECK_NEAR(theta_api, arm_shape(m, q).theta * 180 / M_PI, 1e-6);
   arm_data_free(d);
   arm_model_free(m);
