@@ -11,7 +11,9 @@
 
 static const CliOption model_options[] = {
     {"preset", "NAME", "paper | consistent (default consistent)"},
-    {"modules", "N", "number of modules, 1..200 (default 3)"},
+    {"arm", "KIND", "planar | section | octarm: the paper's planar section, one spatial section of 3 actuators, Octarm VI's 3 in series (default planar)"},
+    {"sections", "S", "spatial arms: sections in series, 1..8 (default: section 1, octarm 3)"},
+    {"modules", "N", "number of modules, 1..200 (default 3); spatial arms: per section, 1..64"},
     {"gravity", "on|off", "gravity along +z, 9.81 m/s^2, or none (default on)"},
     {"params", "FILE", "parameter document (JSON) laid over the preset"},
     {"set", "KEY=VALUE", "set one parameter, repeatable (e.g. stiffness.k0=300, masses=0.1,0.1)"},
@@ -142,10 +144,10 @@ int cli_required_number(const CliCommand *cmd, const CliArgs *a, const char *nam
 }
 
 int cli_list(const CliCommand *cmd, const CliArgs *a, const char *name, int n, double *out) {
-  double v[2 * ARM_MAX_MODULES];
-  const int k = arm_parse_list(cli_get(a, name), v, 2 * ARM_MAX_MODULES);
+  double v[ARM_MAX_Q];
+  const int k = arm_parse_list(cli_get(a, name), v, ARM_MAX_Q);
   if (k != n) {
-    cli_error(cmd, "--%s: expects %d finite numbers (2 x modules) separated by commas", name, n);
+    cli_error(cmd, "--%s: expects %d finite numbers (one per coordinate of q) separated by commas", name, n);
     return -1;
   }
   memcpy(out, v, sizeof(double) * (size_t)n);
@@ -159,14 +161,49 @@ ArmModel *cli_model(const CliCommand *cmd, const CliArgs *a) {
   if (arm_params_preset(&p, preset ? preset : "consistent", &err) != 0) goto bad;
   const char *file = cli_get(a, "params");
   if (file && arm_params_load_file(&p, file, &err) != 0) goto bad;
+  const char *arm = cli_get(a, "arm"), *secs = cli_get(a, "sections");
+  if (arm || secs) {
+    int kind = p.arm, ns = 0;
+    if (arm) {
+      if (!strcmp(arm, "planar")) kind = ARM_ARM_PLANAR;
+      else if (!strcmp(arm, "section")) kind = ARM_ARM_SECTION;
+      else if (!strcmp(arm, "octarm")) kind = ARM_ARM_OCTARM;
+      else {
+        arm_fail(&err, "--arm", "--arm: '%s' is not one of planar, section, octarm", arm);
+        goto bad;
+      }
+    }
+    if (secs && (arm_parse_int(secs, &ns) != 0 || ns < 1 || ns > ARM_MAX_SECTIONS)) {
+      arm_fail(&err, "--sections", "--sections: '%s' is outside 1..%d", secs, ARM_MAX_SECTIONS);
+      goto bad;
+    }
+    if (secs && kind == ARM_ARM_PLANAR) {
+      arm_fail(&err, "--sections", "--sections: the planar arm has none (with --arm section or octarm)");
+      goto bad;
+    }
+    if (kind == ARM_ARM_SECTION && ns > 1) {
+      arm_fail(&err, "--sections", "--sections: the section arm has one (use --arm octarm)");
+      goto bad;
+    }
+    if (!ns) ns = kind == ARM_ARM_OCTARM ? ((int)p.arm == kind ? p.nsections : 3) : 1;
+    if ((kind != (int)p.arm || ns != p.nsections) && arm_params_set_arm(&p, (ArmKind)kind, ns, &err)) goto bad;
+  }
+  if (p.arm != ARM_ARM_PLANAR && cmd->model_options < 2) {
+    arm_fail(&err, "--arm", "--arm: %s takes the planar arm only (the spatial arms run in params, "
+             "equilibrium and simulate)", cmd->name);
+    goto bad;
+  }
   const char *mods = cli_get(a, "modules");
   if (mods) {
     int n;
-    if (arm_parse_int(mods, &n) != 0 || n < 1 || n > ARM_MAX_MODULES) {
-      arm_fail(&err, "--modules", "--modules: '%s' is outside 1..%d", mods, ARM_MAX_MODULES);
+    const int hi = p.arm == ARM_ARM_PLANAR ? ARM_MAX_MODULES : ARM_MAX_SECTION_MODULES;
+    if (arm_parse_int(mods, &n) != 0 || n < 1 || n > hi) {
+      arm_fail(&err, "--modules", "--modules: '%s' is outside 1..%d%s", mods, hi,
+               p.arm == ARM_ARM_PLANAR ? "" : " (per section)");
       goto bad;
     }
     p.modules = n;
+    if (p.arm != ARM_ARM_PLANAR) arm_params_set_section_modules(&p, n);
   }
   const char *grav = cli_get(a, "gravity");
   if (grav) {
@@ -176,6 +213,9 @@ ArmModel *cli_model(const CliCommand *cmd, const CliArgs *a) {
       arm_fail(&err, "--gravity", "--gravity: '%s' is not one of on, off", grav);
       goto bad;
     }
+    /* the spatial arms' vector: hanging, or none */
+    p.gravity_vector[0] = p.gravity_vector[1] = 0;
+    p.gravity_vector[2] = p.gravity;
   }
   for (int i = 0; i < a->nsets; i++) {
     const char *eq = strchr(a->sets[i], '=');
@@ -196,6 +236,37 @@ ArmModel *cli_model(const CliCommand *cmd, const CliArgs *a) {
 bad:
   cli_error(cmd, "%s", err.message);
   return NULL;
+}
+
+int cli_pressure_vector(const CliCommand *cmd, const CliArgs *a, const ArmModel *m, double *p) {
+  if (!cli_has(a, "pressures")) {
+    if (m->arm == ARM_ARM_PLANAR) return cli_pressures(cmd, a, m, &p[0], &p[1]);
+    cli_error(cmd, "--pressures is required (%d values p_1_1,...,p_%d_%d, kPa absolute in [%g, %g])",
+              m->np, m->nsec, m->sec[m->nsec - 1].actuators, m->par.p_min, m->par.p_max);
+    return -1;
+  }
+  double v[ARM_MAX_PRESSURES + 1];
+  const int k = arm_parse_list(cli_get(a, "pressures"), v, ARM_MAX_PRESSURES + 1);
+  if (k != m->np) {
+    cli_error(cmd, "--pressures: expects %d finite numbers (kPa, %s), separated by commas", m->np,
+              m->arm == ARM_ARM_PLANAR ? "p1,p2" : "p_1_1,...: each section's actuators in turn");
+    return -1;
+  }
+  char names[ARM_MAX_PRESSURES][32];
+  const char *ptr[ARM_MAX_PRESSURES] = {0};
+  for (int i = 0; i < k; i++) {
+    char name[16];
+    arm_pressure_name(m, i, name, sizeof name);
+    snprintf(names[i], sizeof names[i], "--pressures %s", name);
+    ptr[i] = names[i];
+  }
+  ArmError err;
+  if (arm_params_check_pressures(&m->par, v, k, ptr, &err)) {
+    cli_error(cmd, "%s", err.message);
+    return -1;
+  }
+  memcpy(p, v, sizeof(double) * (size_t)k);
+  return 0;
 }
 
 int cli_pressures(const CliCommand *cmd, const CliArgs *a, const ArmModel *m, double *p1,

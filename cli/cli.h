@@ -21,7 +21,8 @@ typedef struct CliCommand {
   const char *summary;
   const char *usage;
   const CliOption *options;   /* NULL-terminated, the command's own */
-  int model_options;          /* takes --preset, --modules, --gravity, --params, --set */
+  int model_options;          /* takes --preset, --modules, --gravity, --params, --set
+                               * (1), and the spatial arms' --arm, --sections (2) */
   int (*run)(const struct CliCommand *cmd, int argc, char **argv);
   int lists_keys;             /* its --help lists the parameter keys (the key table) */
   const char *plugin;         /* run lives in armsim-PLUGIN.so, as the function `entry` */
@@ -83,6 +84,9 @@ void cli_error(const CliCommand *cmd, const char *fmt, ...) __attribute__((forma
 void cli_print_help(const CliCommand *cmd, FILE *f);
 
 /* pressures against the model's working range */
+/* The pressure vector (m->np values, kPa): --pressures, or --p1/--p2 for the planar
+ * arm; checked against the working range. Returns -1 after printing. */
+int cli_pressure_vector(const CliCommand *cmd, const CliArgs *a, const ArmModel *m, double *p);
 int cli_pressures(const CliCommand *cmd, const CliArgs *a, const ArmModel *m, double *p1,
                   double *p2);
 

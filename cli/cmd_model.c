@@ -55,22 +55,25 @@ int cmd_simulate(const CliCommand *cmd, int argc, char **argv) {
   int json = fmt && !strcmp(fmt, "json");
   if (!(m = cli_model(cmd, &a))) goto done;
   const ArmParams *p = &m->par;
-  double t_end, dt, rtol, atol, p1 = p->p_atm, p2 = p->p_atm;
+  double t_end, dt, rtol, atol, p0[ARM_MAX_PRESSURES];
+  for (int i = 0; i < m->np; i++) p0[i] = p->p_atm;
   if (cli_number(cmd, &a, "t-end", 2.0, 1e-9, 1e6, "s", &t_end) ||
       cli_number(cmd, &a, "dt", 0.01, 1e-9, 1e6, "s", &dt) ||
       cli_number(cmd, &a, "rtol", 1e-6, 1e-14, 1e-1, "", &rtol) ||
       cli_number(cmd, &a, "atol", 1e-9, 1e-16, 1e-1, "", &atol))
     goto done;
   if (cli_has(&a, "schedule")) {
+    /* the pressures before the first row: p_atm unless given */
+    if (cli_has(&a, "pressures") && cli_pressure_vector(cmd, &a, m, p0)) goto done;
     if ((cli_has(&a, "p1") || cli_has(&a, "p2")) &&
-        (cli_number(cmd, &a, "p1", p->p_atm, p->p_min, p->p_max, "kPa", &p1) ||
-         cli_number(cmd, &a, "p2", p->p_atm, p->p_min, p->p_max, "kPa", &p2)))
+        (cli_number(cmd, &a, "p1", p->p_atm, p->p_min, p->p_max, "kPa", &p0[0]) ||
+         cli_number(cmd, &a, "p2", p->p_atm, p->p_min, p->p_max, "kPa", &p0[1])))
       goto done;
     if (arm_schedule_load(cli_get(&a, "schedule"), m, &sched, &err)) {
       cli_error(cmd, "%s", err.message);
       goto done;
     }
-  } else if (cli_pressures(cmd, &a, m, &p1, &p2)) {
+  } else if (cli_pressure_vector(cmd, &a, m, p0)) {
     goto done;
   }
   const double steps_out = floor(t_end / dt * (1 + 1e-12));
@@ -83,12 +86,14 @@ int cmd_simulate(const CliCommand *cmd, int argc, char **argv) {
   d->atol = atol;
   if (cli_has(&a, "q0") && cli_list(cmd, &a, "q0", m->nq, d->q)) goto done;
   if (cli_has(&a, "qd0") && cli_list(cmd, &a, "qd0", m->nq, d->qd)) goto done;
-  for (int i = 0; i < m->n; i++)
-    if (!(d->q[i] > 0)) {
-      cli_error(cmd, "--q0: s%d = %g m must be > 0", i + 1, d->q[i]);
+  for (int i = 0; i < m->n; i++) {
+    const double s = m->arm == ARM_ARM_PLANAR ? d->q[i] : d->q[3 * i];
+    if (!(s > 0)) {
+      cli_error(cmd, "--q0: the length of module %d, %g m, must be > 0", i + 1, s);
       goto done;
     }
-  arm_data_set_pressures(d, p1, p2, &err);
+  }
+  arm_data_set_pressure_vector(d, p0, m->np, &err);
 
   static char names[ARM_TRAJECTORY_MAX_COLS][24];
   const char *cols[ARM_TRAJECTORY_MAX_COLS];
@@ -105,11 +110,11 @@ int cmd_simulate(const CliCommand *cmd, int argc, char **argv) {
     /* steps at or before this row: stop exactly at each, then switch */
     while (next < sched.n && sched.steps[next].t <= t) {
       if (arm_integrate(d, sched.steps[next].t)) goto solver_failed;
-      arm_data_set_pressures(d, sched.steps[next].p1, sched.steps[next].p2, &err);
+      arm_data_set_pressure_vector(d, sched.steps[next].p, m->np, &err);
       next++;
     }
     if (arm_integrate(d, t)) goto solver_failed;
-    arm_trajectory_row(m, d->t, d->q, d->qd, d->p[0], d->p[1], rows + (size_t)k * ncol);
+    arm_trajectory_row(m, d->t, d->q, d->qd, d->p, rows + (size_t)k * ncol);
   }
 
   FILE *f = cli_output_begin(&out, cli_get(&a, "out"));
@@ -146,19 +151,34 @@ int cmd_equilibrium(const CliCommand *cmd, int argc, char **argv) {
   ArmModel *m = cli_model(cmd, &a);
   if (!m) return EXIT_USAGE;
   ArmData *d = NULL;
-  double p1, p2, q[2 * ARM_MAX_MODULES];
+  double p[ARM_MAX_PRESSURES], q[ARM_MAX_Q];
   ArmError err = {0};
   ArmEquilibrium info;
-  if (cli_pressures(cmd, &a, m, &p1, &p2)) goto done;
+  if (cli_pressure_vector(cmd, &a, m, p)) goto done;
   d = arm_data_create(m);
-  if (arm_equilibrium(m, d, (const double[]){p1, p2}, NULL, q, &info, &err)) {
+  if (arm_equilibrium(m, d, p, NULL, q, &info, &err)) {
     cli_error(cmd, "%s", err.message);
     rc = EXIT_SOLVER;
     goto done;
   }
   CliOutput out;
   FILE *f = cli_output_begin(&out, cli_get(&a, "out"));
-  if (fmt && !strcmp(fmt, "csv")) {
+  if (fmt && !strcmp(fmt, "csv") && m->arm != ARM_ARM_PLANAR) {
+    /* the trajectory table's layout at rest, one row, and the residual */
+    static char names[ARM_TRAJECTORY_MAX_COLS][24];
+    const char *cols[ARM_TRAJECTORY_MAX_COLS];
+    double row[ARM_TRAJECTORY_MAX_COLS], zero[ARM_MAX_Q] = {0};
+    const int ncol = arm_trajectory_columns(m, names, cols);
+    arm_trajectory_row(m, 0, q, zero, p, row);
+    fprintf(f, "residual");
+    for (int c = 1; c < ncol; c++)
+      if (!strstr(cols[c], "dot_")) fprintf(f, ",%s", cols[c]);
+    fprintf(f, "\n%.3g", info.residual);
+    for (int c = 1; c < ncol; c++)
+      if (!strstr(cols[c], "dot_")) fprintf(f, ",%.12g", row[c]);
+    fputc('\n', f);
+  } else if (fmt && !strcmp(fmt, "csv")) {
+    const double p1 = p[0], p2 = p[1];
     ArmShape sh = arm_shape(m, q);
     fprintf(f, "p1,p2,s,theta_deg,tip_x,tip_z,residual");
     for (int i = 0; i < m->n; i++) fprintf(f, ",s%d", i + 1);
@@ -168,7 +188,7 @@ int cmd_equilibrium(const CliCommand *cmd, int argc, char **argv) {
     for (int i = 0; i < m->nq; i++) fprintf(f, ",%.10g", q[i]);
     fputc('\n', f);
   } else {
-    char *doc = arm_json_equilibrium(m, q, p1, p2, &info);
+    char *doc = arm_json_equilibrium(m, q, p, &info);
     fprintf(f, "%s\n", doc);
     free(doc);
   }

@@ -50,7 +50,7 @@ static int advance(ArmData *d, const ArmSchedule *sched, int *next, double t) {
   ArmError err = {0};
   while (*next < sched->n && sched->steps[*next].t <= t) {
     if (arm_integrate(d, sched->steps[*next].t)) return -1;
-    arm_data_set_pressures(d, sched->steps[*next].p1, sched->steps[*next].p2, &err);
+    arm_data_set_pressure_vector(d, sched->steps[*next].p, d->m->np, &err);
     (*next)++;
   }
   return arm_integrate(d, t);

@@ -16,11 +16,12 @@ static const CliOption params_opts[] = {
 static const CliOption simulate_opts[] = {
     {"p1", "KPA", "pressure of actuator 1, kPa absolute (required without --schedule)"},
     {"p2", "KPA", "pressure of actuator 2, kPa absolute (required without --schedule)"},
+    {"pressures", "LIST", "every actuator's pressure, kPa absolute: p_1_1,p_1_2,...,p_S_A (spatial arms; planar: p1,p2)"},
     {"t-end", "S", "simulated time, s (default 2)"},
     {"dt", "S", "output interval, s (default 0.01)"},
-    {"q0", "LIST", "initial q = s1..sN (m), theta1..thetaN (rad) (default straight at rest)"},
+    {"q0", "LIST", "initial q = s1..sN (m), theta1..thetaN (rad); spatial: s, bx, by per module (default straight at rest)"},
     {"qd0", "LIST", "initial dq/dt, m/s and rad/s (default 0)"},
-    {"schedule", "FILE", "CSV rows t,p1,p2 (s, kPa): a pressure step at each row"},
+    {"schedule", "FILE", "CSV rows t,p1,p2 (spatial: t,p_1_1,...) (s, kPa): a pressure step at each row"},
     {"rtol", "R", "CVODE relative tolerance (default 1e-6)"},
     {"atol", "A", "CVODE absolute tolerance (default 1e-9)"},
     {"format", "csv|json", "output format (default csv)"},
@@ -31,6 +32,7 @@ static const CliOption simulate_opts[] = {
 static const CliOption equilibrium_opts[] = {
     {"p1", "KPA", "pressure of actuator 1, kPa absolute (required)"},
     {"p2", "KPA", "pressure of actuator 2, kPa absolute (required)"},
+    {"pressures", "LIST", "every actuator's pressure, kPa absolute: p_1_1,p_1_2,...,p_S_A (spatial arms; planar: p1,p2)"},
     {"format", "json|csv", "output format (default json)"},
     {"out", "FILE", "write here instead of stdout"},
     {NULL, NULL, NULL},
@@ -133,16 +135,16 @@ static const CliOption serve_opts[] = {
 
 static const CliCommand commands[] = {
     {"params", "Print the resolved parameter document (units in README.md).", "[model options]",
-     params_opts, 1, cmd_params, 1},
+     params_opts, 2, cmd_params, 1},
     {"simulate",
      "Step response from the straight rest state (or --q0), integrated by SUNDIALS CVODE\n"
      "(BDF, Newton, dense). CSV columns: t, s1..sN, theta1..thetaN (rad), sdot1..sdotN,\n"
      "thetadot1..thetadotN, s (m), theta_deg, tip_x, tip_z (m), p1, p2 (kPa).",
-     "--p1 KPA --p2 KPA [options]", simulate_opts, 1, cmd_simulate},
+     "--p1 KPA --p2 KPA [options]", simulate_opts, 2, cmd_simulate},
     {"equilibrium",
      "Steady state for constant pressures by SUNDIALS KINSOL (Newton, line search, pressure\n"
      "continuation when needed), from the straight rest state.",
-     "--p1 KPA --p2 KPA [options]", equilibrium_opts, 1, cmd_equilibrium},
+     "--p1 KPA --p2 KPA [options]", equilibrium_opts, 2, cmd_equilibrium},
     {"validate",
      "Steady states for every row of a measurement table (default: the paper's Tables II\n"
      "and III) beside the measurements and the paper's own simulation; RMS per table.",

@@ -21,26 +21,61 @@ typedef struct Bend {
   double mdiag[ARM_MAX_MODULES];
 } Bend;
 
-/* the straight equilibrium at p_atm: no pressure force, each module's two springs
- * (N k0 each) carry the weight below it, g M_i: s_i = s0 + g M_i / (2 N k0), theta = 0 */
+/* the straight equilibrium at p_atm: no pressure force, each module's springs (A of
+ * them, N k0 each) carry the weight below it, g M_i: s_i = s0 + g M_i / (A N k0),
+ * theta = 0. A spatial arm takes gravity's axial part (all of it, hanging). */
 static void straight_rest(const ArmModel *m, double *q) {
-  const double k = m->n * arm_actuator_stiffness(m, m->par.p_atm);
-  for (int i = 0; i < m->n; i++) {
-    q[i] = m->s0 + m->par.gravity * m->mass_suffix[i] / (2 * k);
-    q[m->n + i] = 0;
+  const double k0 = arm_actuator_stiffness(m, m->par.p_atm);
+  if (m->arm == ARM_ARM_PLANAR) {
+    for (int i = 0; i < m->n; i++) {
+      q[i] = m->s0 + m->par.gravity * m->mass_suffix[i] / (2 * m->n * k0);
+      q[m->n + i] = 0;
+    }
+    return;
+  }
+  double below = 0;
+  for (int k = m->n - 1; k >= 0; k--) {
+    const ArmSectionModel *S = &m->sec[m->section_of[k]];
+    below += m->mass[k];
+    q[3 * k] = S->s0 + m->par.gravity_vector[2] * below / (S->actuators * S->n * k0);
+    q[3 * k + 1] = q[3 * k + 2] = 0;
+  }
+}
+
+/* the coordinate of module i's bend: theta_i, or bx_i (by's block is the same by
+ * symmetry, or held) */
+static int bend_row(const ArmModel *m, int i) { return m->arm == ARM_ARM_PLANAR ? m->n + i : 3 * i + 1; }
+
+/* the strut dampers' part on that bend: sum_a c (dL_a/dbend)^2 */
+static double strut_bend_damping(const ArmModel *m, int i) {
+  if (m->arm == ARM_ARM_PLANAR) return 2 * m->damp[i] * m->lever * m->lever;
+  const ArmSectionModel *S = &m->sec[m->section_of[i]];
+  double c2 = 0;
+  for (int a = 0; a < S->actuators; a++) c2 += S->cos_psi[a] * S->cos_psi[a];
+  return m->damp[i] * S->radius * S->radius * c2;
+}
+
+/* the parameters with every bending damper 0 (given) */
+static void without_bending(ArmParams *z) {
+  z->bending_damping_given = 1;
+  z->bending_damping_n = z->modules;
+  for (int i = 0; i < z->modules; i++) z->bending_damping[i] = 0;
+  for (int j = 0; j < z->nsections; j++) {
+    ArmSectionParams *s = &z->sections[j];
+    s->bending_damping_given = 1;
+    s->bending_damping_n = s->modules;
+    for (int i = 0; i < s->modules; i++) s->bending_damping[i] = 0;
   }
 }
 
 static int bend_setup(const ArmParams *r, Bend *b, ArmError *err) {
-  const int n = r->modules, nq = 2 * n;
-  memset(b, 0, sizeof *b);
-  b->n = n;
   ArmParams z = *r; /* the strut dampers only */
-  z.bending_damping_given = 1;
-  z.bending_damping_n = n;
-  for (int i = 0; i < n; i++) z.bending_damping[i] = 0;
+  without_bending(&z);
   ArmModel *m = arm_model_build(&z, err);
   if (!m) return -1;
+  const int n = m->n, nq = m->nq;
+  memset(b, 0, sizeof *b);
+  b->n = n;
   ArmData *d = arm_data_create(m);
   /* one block: MK, MC0, MD, M, K, Minv (N x N each), A (2N x 2N), Mfull (nq x nq),
    * re, im (2N each), q, gp, gm (nq each), x (N) */
@@ -60,24 +95,25 @@ static int bend_setup(const ArmParams *r, Bend *b, ArmError *err) {
   b->im = b->re + 2 * n;             /* 2 n */
   double *M = b->im + 2 * n, *K = M + nn, *Minv = K + nn, *Mfull = Minv + nn;
   double *q = Mfull + (size_t)nq * nq, *gp = q + nq, *gm = gp + nq, *x = gm + nq;
-  const double pa = m->par.p_atm;
+  double pa[ARM_MAX_PRESSURES];
+  for (int i = 0; i < m->np; i++) pa[i] = m->par.p_atm;
   straight_rest(m, q);
-  arm_kinematics(m, q, NULL, &d->kin);
-  arm_mass_matrix(m, &d->kin, Mfull);
+  arm_mass(m, d, q, Mfull);
   for (int i = 0; i < n; i++)
-    for (int j = 0; j < n; j++) M[i * n + j] = Mfull[(size_t)(n + i) * nq + n + j];
+    for (int j = 0; j < n; j++) M[i * n + j] = Mfull[(size_t)bend_row(m, i) * nq + bend_row(m, j)];
   for (int i = 0; i < n; i++) b->mdiag[i] = M[i * n + i];
   /* K = d(dV/dtheta)/dtheta by central differences: V is smooth, so the step's error
    * (h^2) and rounding (eps/h) both sit near 1e-10 of K */
   const double h = 1e-5;
   for (int j = 0; j < n; j++) {
-    const double t = q[n + j];
-    q[n + j] = t + h;
-    arm_potential_gradient(m, d, q, (const double[]){pa, pa}, gp);
-    q[n + j] = t - h;
-    arm_potential_gradient(m, d, q, (const double[]){pa, pa}, gm);
-    q[n + j] = t;
-    for (int i = 0; i < n; i++) K[i * n + j] = (gp[n + i] - gm[n + i]) / (2 * h);
+    const int c = bend_row(m, j);
+    const double t = q[c];
+    q[c] = t + h;
+    arm_potential_gradient(m, d, q, pa, gp);
+    q[c] = t - h;
+    arm_potential_gradient(m, d, q, pa, gm);
+    q[c] = t;
+    for (int i = 0; i < n; i++) K[i * n + j] = (gp[bend_row(m, i)] - gm[bend_row(m, i)]) / (2 * h);
   }
   /* M^-1, column by column (M is symmetric: Minv's rows are its columns) */
   int rc = 0;
@@ -88,13 +124,12 @@ static int bend_setup(const ArmParams *r, Bend *b, ArmError *err) {
     rc = arm_cholesky_solve(F, n, x);
     for (int i = 0; i < n; i++) Minv[j * n + i] = x[i];
   }
-  const double L = m->lever;
   for (int i = 0; i < n && rc == 0; i++)
     for (int j = 0; j < n; j++) {
       double s = 0;
       for (int k = 0; k < n; k++) s += Minv[i * n + k] * K[k * n + j];
       b->MK[i * n + j] = s;
-      b->MC0[i * n + j] = Minv[i * n + j] * 2 * m->damp[j] * L * L;
+      b->MC0[i * n + j] = Minv[i * n + j] * strut_bend_damping(m, j);
       b->MD[i * n + j] = Minv[i * n + j] * b->mdiag[j];
     }
   arm_data_free(d);
@@ -280,7 +315,11 @@ static pthread_mutex_t cache_lock = PTHREAD_MUTEX_INITIALIZER;
 ArmModel *arm_model_create(const ArmParams *p, ArmError *err) {
   ArmParams r = *p;
   if (arm_params_resolve(&r, err)) return NULL;
-  if (!r.bending_damping_given && r.bending_damping_ratio > 0) {
+  const int spatial = r.arm != ARM_ARM_PLANAR;
+  /* a spatial arm: one scale for all its sections, the first section's ratio */
+  const int given = spatial ? r.sections[0].bending_damping_given : r.bending_damping_given;
+  const double ratio = spatial ? r.sections[0].bending_damping_ratio : r.bending_damping_ratio;
+  if (!given && ratio > 0) {
     char *key = arm_params_to_json(&r);
     int hit = 0;
     pthread_mutex_lock(&cache_lock);
@@ -292,11 +331,12 @@ ArmModel *arm_model_create(const ArmParams *p, ArmError *err) {
     pthread_mutex_unlock(&cache_lock);
     if (!hit) {
       ArmBend b;
-      if (arm_bend_scale(&r, r.bending_damping_ratio, &b, err)) {
+      if (arm_bend_scale(&r, ratio, &b, err)) {
         free(key);
         return NULL;
       }
-      for (int i = 0; i < r.modules; i++) r.bending_damping[i] = b.scale * b.mdiag[i];
+      const int n = arm_params_modules_total(&r);
+      for (int i = 0; i < n; i++) r.bending_damping[i] = b.scale * b.mdiag[i];
       if (key) {
         pthread_mutex_lock(&cache_lock);
         free(cache[cache_next].key);
@@ -309,6 +349,9 @@ ArmModel *arm_model_create(const ArmParams *p, ArmError *err) {
     }
     free(key);
     r.bending_damping_derived = 1;
+    if (spatial) /* the arm's list, module by module, into its sections' */
+      for (int j = 0, k = 0; j < r.nsections; j++)
+        for (int i = 0; i < r.sections[j].modules; i++, k++) r.sections[j].bending_damping[i] = r.bending_damping[k];
   }
   return arm_model_build(&r, err);
 }

@@ -1,6 +1,7 @@
 /* JSON documents of model results over cJSON 1.7: equilibria, tables, validation,
  * inverse statics and modes, for the CLI and the server alike. */
 #include "report.h"
+#include "spatial.h"
 
 #include <cjson/cJSON.h>
 #include <math.h>
@@ -10,12 +11,41 @@
 
 static cJSON *number_array(const double *v, int n) { return cJSON_CreateDoubleArray(v, n); }
 
-char *arm_json_equilibrium(const ArmModel *m, const double *q, double p1_kpa, double p2_kpa,
+/* a spatial arm's steady state: pressures, q, the tip, each section's Fig. 3 parameters */
+static char *spatial_equilibrium(const ArmModel *m, const double *q, const double *p,
+                                 const ArmEquilibrium *info) {
+  ArmSectionShape sh[ARM_MAX_SECTIONS];
+  arm_section_shapes(m, q, sh);
+  cJSON *o = cJSON_CreateObject();
+  cJSON_AddStringToObject(o, "arm", arm_kind_name(m->arm));
+  cJSON_AddItemToObject(o, "pressures", number_array(p, m->np));
+  cJSON_AddItemToObject(o, "q", number_array(q, m->nq));
+  cJSON_AddItemToObject(o, "tip", number_array(sh[m->nsec - 1].tip, 3));
+  cJSON_AddNumberToObject(o, "residual", info->residual);
+  cJSON_AddNumberToObject(o, "iterations", info->iterations);
+  cJSON_AddNumberToObject(o, "continuation_steps", info->continuation);
+  cJSON *secs = cJSON_AddArrayToObject(o, "sections");
+  for (int j = 0; j < m->nsec; j++) {
+    cJSON *e = cJSON_CreateObject();
+    cJSON_AddNumberToObject(e, "s", sh[j].s);
+    cJSON_AddNumberToObject(e, "kappa", sh[j].kappa);
+    cJSON_AddNumberToObject(e, "phi_deg", sh[j].phi * 180.0 / M_PI);
+    cJSON_AddNumberToObject(e, "theta_deg", sh[j].theta * 180.0 / M_PI);
+    cJSON_AddItemToObject(e, "tip", number_array(sh[j].tip, 3));
+    cJSON_AddItemToArray(secs, e);
+  }
+  char *s = cJSON_Print(o);
+  cJSON_Delete(o);
+  return s;
+}
+
+char *arm_json_equilibrium(const ArmModel *m, const double *q, const double *p,
                            const ArmEquilibrium *info) {
+  if (m->arm != ARM_ARM_PLANAR) return spatial_equilibrium(m, q, p, info);
   ArmShape sh = arm_shape(m, q);
   cJSON *o = cJSON_CreateObject();
-  cJSON_AddNumberToObject(o, "p1", p1_kpa);
-  cJSON_AddNumberToObject(o, "p2", p2_kpa);
+  cJSON_AddNumberToObject(o, "p1", p[0]);
+  cJSON_AddNumberToObject(o, "p2", p[1]);
   cJSON_AddItemToObject(o, "q", number_array(q, m->nq));
   cJSON_AddNumberToObject(o, "s", sh.s);
   cJSON_AddNumberToObject(o, "theta_deg", sh.theta * 180.0 / M_PI);

@@ -8,7 +8,7 @@
 #include "validate.h"
 
 /* Equilibrium result: q, s, theta_deg, tip, residual, modules [{s, theta, theta_deg}]. */
-char *arm_json_equilibrium(const ArmModel *m, const double *q, double p1_kpa, double p2_kpa,
+char *arm_json_equilibrium(const ArmModel *m, const double *q, const double *p_kpa,
                            const ArmEquilibrium *info);
 /* A table of numbers: {"columns": [...], "rows": [[...], ...]}. */
 char *arm_json_table(const char *const *columns, int ncols, const double *rows, int nrows);

@@ -16,20 +16,31 @@ int arm_schedule_parse(const char *text, const ArmModel *m, ArmSchedule *out, Ar
   arm_csv_begin(&rd, text);
   char *s;
   while ((s = arm_csv_next(&rd, "schedule", err, &failed))) {
-    const int lineno = rd.line;
-    char *f[3];
-    if (arm_csv_fields(s, f, 3) != 0) { ERR("schedule line %d: expects 3 fields t,p1,p2", lineno); goto done; }
-    if (out->n == 0 && !strcmp(f[0], "t") && !strcmp(f[1], "p1") && !strcmp(f[2], "p2")) continue;
+    const int lineno = rd.line, np = m->np;
+    char *f[1 + ARM_MAX_PRESSURES];
+    char names[ARM_MAX_PRESSURES][16];
+    const char *ptr[ARM_MAX_PRESSURES] = {0};
+    for (int k = 0; k < np; k++) {
+      arm_pressure_name(m, k, names[k], sizeof names[k]);
+      ptr[k] = names[k];
+    }
+    if (arm_csv_fields(s, f, 1 + np) != 0) {
+      ERR("schedule line %d: expects %d fields t,%s%s", lineno, 1 + np, names[0], np > 2 ? ",..." : ",p2");
+      goto done;
+    }
+    if (out->n == 0 && !strcmp(f[0], "t")) {
+      int header = 1;
+      for (int k = 0; k < np; k++) header &= !strcmp(f[1 + k], names[k]);
+      if (header) continue;
+    }
     ArmStep st;
     if (arm_parse_double(f[0], &st.t) || st.t < 0 || st.t > 1e6) { ERR("schedule line %d: t '%s' is not a time in [0, 1e6] s", lineno, f[0]); goto done; }
-    static const char *const names[2] = {"p1", "p2"};
-    for (int k = 0; k < 2; k++)
-      if (arm_parse_double(f[1 + k], k ? &st.p2 : &st.p1)) {
+    for (int k = 0; k < np; k++)
+      if (arm_parse_double(f[1 + k], &st.p[k])) {
         arm_fail(err, names[k], "schedule line %d: %s '%s' is not a number of kPa", lineno, names[k], f[1 + k]);
         goto done;
       }
-    const double press[2] = {st.p1, st.p2};
-    if (arm_params_check_pressures(p, press, 2, names, err)) {
+    if (arm_params_check_pressures(p, st.p, np, ptr, err)) {
       arm_error_prefix(err, "schedule line %d: ", lineno);
       goto done;
     }
@@ -44,7 +55,7 @@ int arm_schedule_parse(const char *text, const ArmModel *m, ArmSchedule *out, Ar
     out->steps[out->n++] = st;
   }
   if (failed) goto done;
-  if (out->n == 0) { ERR("schedule: no rows t,p1,p2"); goto done; }
+  if (out->n == 0) { ERR("schedule: no rows t,%s", m->np > 2 ? "p_1_1,..." : "p1,p2"); goto done; }
   rc = 0;
 done:
   if (rc) arm_schedule_free(out);

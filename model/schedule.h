@@ -1,5 +1,6 @@
 /* Piecewise-constant pressure schedules: CSV rows `t,p1,p2` (s, kPa absolute), a step
- * at each row. '#' comments, blank lines and a `t,p1,p2` header are allowed. */
+ * at each row; a spatial arm's rows are `t,p_1_1,p_1_2,...`, its np pressures in the
+ * order of the pressure vector. '#' comments, blank lines and that header are allowed. */
 #ifndef ARM_SCHEDULE_H
 #define ARM_SCHEDULE_H
 
@@ -9,7 +10,7 @@
 
 typedef struct ArmStep {
   double t;        /* s, when the step happens */
-  double p1, p2;   /* kPa absolute, from t on */
+  double p[ARM_MAX_PRESSURES]; /* kPa absolute, from t on (the model's np) */
 } ArmStep;
 
 typedef struct ArmSchedule {

@@ -448,3 +448,29 @@ void arm_spatial_module_point(const double *q, double f, double *p, double *R) {
   if (R)
     for (int i = 0; i < 9; i++) R[i] = Rj[i].c[0];
 }
+
+void arm_section_shapes(const ArmModel *m, const double *q, ArmSectionShape *out) {
+  double P[3] = {0, 0, 0}, R[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+  for (int j = 0; j < m->nsec; j++) {
+    const ArmSectionModel *S = &m->sec[j];
+    double s = 0, bx = 0, by = 0;
+    for (int i = 0; i < S->n; i++) {
+      const double *qk = q + 3 * (S->first + i);
+      double lp[3], lR[9], rp[3], Rn[9];
+      arm_spatial_module_point(qk, 1, lp, lR);
+      matvec(R, lp, rp);
+      for (int c = 0; c < 3; c++) P[c] += rp[c];
+      matmul(R, lR, Rn);
+      memcpy(R, Rn, sizeof R);
+      s += qk[0];
+      bx += qk[1];
+      by += qk[2];
+    }
+    ArmSectionShape *o = &out[j];
+    o->s = s;
+    o->theta = hypot(bx, by);
+    o->phi = atan2(by, bx);
+    o->kappa = o->theta / s;
+    memcpy(o->tip, P, sizeof P);
+  }
+}

@@ -34,4 +34,17 @@ void arm_spatial_frames(const ArmModel *m, ArmData *d, const double *q, double *
  * module's base frame (q: that module's s, bx, by) */
 void arm_spatial_module_point(const double *q, double f, double *p, double *R);
 
+/* The paper's Fig. 3 parameters of each section, from the sum of its modules' bends:
+ * theta = |sum b|, phi = atan2(sum by, sum bx), kappa = theta / s, s = sum s_i (exact when
+ * the section bends in one plane); and the tip of its last module (m, base frame). */
+typedef struct ArmSectionShape {
+  double s;          /* m */
+  double theta;      /* rad */
+  double phi;        /* rad, direction of the bend from the section's base x axis */
+  double kappa;      /* 1/m */
+  double tip[3];     /* m */
+} ArmSectionShape;
+/* fills one per section; the arm's tip is the last section's. Pure: no scratch. */
+void arm_section_shapes(const ArmModel *m, const double *q, ArmSectionShape *out);
+
 #endif

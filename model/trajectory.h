@@ -1,7 +1,9 @@
 /* The trajectory table that `simulate` prints and the server's trajectory.csv serves:
  * one layout, one writer. Columns: t (s), s1..sN (m), theta1..thetaN (rad),
  * sdot1..sdotN (m/s), thetadot1..thetadotN (rad/s), s (m), theta_deg, tip_x, tip_z (m),
- * p1, p2 (kPa absolute). */
+ * p1, p2 (kPa absolute). A spatial arm's: t, s_J_I, bx_J_I, by_J_I (section J, module I,
+ * 1-based; m, rad), sdot_J_I, bxdot_J_I, bydot_J_I, then per section s_J (m), kappa_J
+ * (1/m), phi_deg_J, then tip_x, tip_y, tip_z (m), then the pressures p_J_A (kPa). */
 #ifndef ARM_TRAJECTORY_H
 #define ARM_TRAJECTORY_H
 
@@ -9,7 +11,7 @@
 
 #include "model.h"
 
-#define ARM_TRAJECTORY_MAX_COLS (4 * ARM_MAX_MODULES + 7)
+#define ARM_TRAJECTORY_MAX_COLS (4 * ARM_MAX_MODULES + 7 + 3 * ARM_MAX_SECTIONS + ARM_MAX_PRESSURES)
 
 /* the number of columns for m */
 int arm_trajectory_ncols(const ArmModel *m);
@@ -17,8 +19,8 @@ int arm_trajectory_ncols(const ArmModel *m);
 int arm_trajectory_columns(const ArmModel *m, char names[][24], const char **ptrs);
 /* one row (arm_trajectory_ncols values) of the state at t under pressures (kPa) */
 void arm_trajectory_row(const ArmModel *m, double t, const double *q, const double *qd,
-                        double p1_kpa, double p2_kpa, double *row);
-/* the header line, then nrows rows of ncols values, as CSV (10 significant digits) */
+                        const double *p_kpa, double *row);
+/* the header line, then nrows rows of ncols values, as CSV (12 significant digits) */
 void arm_trajectory_write_csv(FILE *f, const ArmModel *m, const double *rows, long nrows);
 /* one row of the table, as a CSV line */
 void arm_trajectory_write_row(FILE *f, const ArmModel *m, const double *row);

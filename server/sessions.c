@@ -131,7 +131,7 @@ static int ensure_json(ArmSession *s) {
 static void record(ArmSession *s) {
   if (!s->ring_cap) return;
   double *row = s->ring + (size_t)s->ring_head * s->row_len;
-  arm_trajectory_row(s->m, s->d->t, s->d->q, s->d->qd, s->d->p[0], s->d->p[1], row);
+  arm_trajectory_row(s->m, s->d->t, s->d->q, s->d->qd, s->d->p, row);
   s->ring_head = (s->ring_head + 1) % s->ring_cap;
   if (s->ring_len < s->ring_cap) s->ring_len++;
 }

@@ -177,7 +177,7 @@ static void test_rejects_malformed_schedule_rows(void) {
   CHECK(m);
   ArmSchedule s;
   CHECK(arm_schedule_parse("# steps\nt,p1,p2\n0,200,110\n1.5,101.325,300\n", m, &s, &err) == 0);
-  CHECK(s.n == 2 && s.steps[1].t == 1.5 && s.steps[1].p2 == 300);
+  CHECK(s.n == 2 && s.steps[1].t == 1.5 && s.steps[1].p[1] == 300);
   arm_schedule_free(&s);
   const char *bad[][2] = {
       {"0,200\n", "line 1"},                 /* field count */

@@ -20,8 +20,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     for (int i = 1; i < s.n; i++)
       if (!(s.steps[i].t > s.steps[i - 1].t)) abort();  /* times strictly increase */
     for (int i = 0; i < s.n; i++)                        /* within the working range */
-      if (!(s.steps[i].p1 >= m->par.p_min && s.steps[i].p1 <= m->par.p_max &&
-            s.steps[i].p2 >= m->par.p_min && s.steps[i].p2 <= m->par.p_max))
+      if (!(s.steps[i].p[0] >= m->par.p_min && s.steps[i].p[0] <= m->par.p_max &&
+            s.steps[i].p[1] >= m->par.p_min && s.steps[i].p[1] <= m->par.p_max))
         abort();
     arm_schedule_free(&s);
   } else if (!err.message[0]) {
