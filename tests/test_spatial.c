@@ -1,0 +1,318 @@
+/* The spatial arms (model/spatial.c): the planar model recovered exactly, energy,
+ * symmetry, steady states as the potential's minimum, convergence with N. */
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "harness.h"
+#include "model/equilibrium.h"
+#include "model/linalg.h"
+#include "model/params_io.h"
+#include "model/spatial.h"
+#include "model/sundials.h"
+
+#define PA 101.325
+
+/* a spatial arm: `sections` of `modules`, from the consistent preset */
+static ArmModel *spatial(ArmKind arm, int sections, int modules, int damped, ArmError *err) {
+  ArmParams p;
+  arm_params_preset(&p, "consistent", err);
+  p.modules = modules;
+  if (!damped) p.damping_ratio = p.bending_damping_ratio = 0;
+  arm_params_set_arm(&p, arm, sections, err);
+  return arm_model_create(&p, err);
+}
+
+static double urand(double lo, double hi) { return lo + (hi - lo) * (rand() / (double)RAND_MAX); }
+
+/* The planar consistent model is the spatial one with A = 2 actuators at 180 and 0 deg,
+ * r = l/2 and the same lists: accelerations at random states, a steady state and a
+ * trajectory agree within 1e-9, with by = 0 throughout */
+static void test_planar_from_spatial(void) {
+  ArmError err = {0};
+  ArmParams pp;
+  arm_params_preset(&pp, "consistent", &err);
+  pp.modules = 4;
+  ArmModel *mp = arm_model_create(&pp, &err);
+  CHECK(mp);
+  ArmParams ps = mp->par; /* the planar lists, derived, handed to the section as given */
+  arm_params_set_arm(&ps, ARM_ARM_SECTION, 1, &err);
+  ArmSectionParams *sec = &ps.sections[0];
+  CHECK(arm_params_set_section(&ps, 0, "actuators", "2", &err) == 0);
+  CHECK(arm_params_set_section_list(&ps, 0, "inertias", mp->par.inertias, 4, &err) == 0);
+  CHECK(arm_params_set_section_list(&ps, 0, "bending_damping", mp->par.bending_damping, 4, &err) == 0);
+  CHECK(arm_params_set_section_list(&ps, 0, "masses", mp->par.masses, 4, &err) == 0);
+  CHECK(arm_params_set_section_list(&ps, 0, "damping", mp->par.damping, 4, &err) == 0);
+  ArmModel *ms = arm_model_create(&ps, &err);
+  CHECK(ms && ms->nq == 12 && ms->np == 2 && sec->actuator_radius == mp->lever);
+  ArmData *dp = arm_data_create(mp), *ds = arm_data_create(ms);
+  srand(7);
+  double worst = 0;
+  for (int trial = 0; trial < 20; trial++) {
+    double q[8], qd[8], qs[12], qds[12], ap[8], as[12];
+    const double pr[2] = {urand(PA, 448), urand(PA, 448)};
+    for (int i = 0; i < 4; i++) {
+      q[i] = urand(0.08, 0.15);
+      q[4 + i] = urand(-0.8, 0.8);
+      qd[i] = urand(-0.5, 0.5);
+      qd[4 + i] = urand(-3, 3);
+      qs[3 * i] = q[i], qs[3 * i + 1] = q[4 + i], qs[3 * i + 2] = 0;
+      qds[3 * i] = qd[i], qds[3 * i + 1] = qd[4 + i], qds[3 * i + 2] = 0;
+    }
+    CHECK(arm_accel(mp, dp, q, qd, pr, ap) == 0 && arm_accel(ms, ds, qs, qds, pr, as) == 0);
+    for (int i = 0; i < 4; i++) {
+      worst = fmax(worst, fabs(as[3 * i] - ap[i]) / (1 + fabs(ap[i])));
+      worst = fmax(worst, fabs(as[3 * i + 1] - ap[4 + i]) / (1 + fabs(ap[4 + i])));
+      CHECK(as[3 * i + 2] == 0);
+    }
+  }
+  printf("  accelerations: worst relative difference %.2g\n", worst);
+  CHECK(worst < 1e-9); /* two different recursions: rounding, ~1e-13 */
+  /* a steady state */
+  const double pr[2] = {350, 150};
+  double qe[8], qes[12];
+  ArmEquilibrium info;
+  CHECK(arm_equilibrium(mp, dp, pr, NULL, qe, &info, &err) == 0);
+  CHECK(arm_equilibrium(ms, ds, pr, NULL, qes, &info, &err) == 0);
+  for (int i = 0; i < 4; i++) {
+    CHECK_NEAR(qes[3 * i], qe[i], 1e-9);
+    CHECK_NEAR(qes[3 * i + 1], qe[4 + i], 1e-9);
+    CHECK(qes[3 * i + 2] == 0);
+  }
+  /* a step response, integrated tightly enough that both solutions are within 1e-10 of
+   * the exact one */
+  dp->rtol = ds->rtol = 1e-11;
+  dp->atol = ds->atol = 1e-13;
+  arm_data_set_pressures(dp, pr[0], pr[1], &err);
+  CHECK(arm_data_set_pressure_vector(ds, pr, 2, &err) == 0);
+  for (int k = 1; k <= 4; k++) {
+    CHECK(arm_integrate(dp, 0.25 * k) == 0 && arm_integrate(ds, 0.25 * k) == 0);
+    for (int i = 0; i < 4; i++) {
+      CHECK_NEAR(ds->q[3 * i], dp->q[i], 1e-9);
+      CHECK_NEAR(ds->q[3 * i + 1], dp->q[4 + i], 1e-9);
+      CHECK(ds->q[3 * i + 2] == 0 && ds->qd[3 * i + 2] == 0);
+    }
+  }
+  arm_data_free(dp);
+  arm_data_free(ds);
+  arm_model_free(mp);
+  arm_model_free(ms);
+}
+
+/* total energy T + V - W: the pressures' work is conservative while they stay */
+static double energy(const ArmModel *m, ArmData *d, const double *p) {
+  return arm_kinetic_energy(m, d, d->q, d->qd) + arm_potential_energy(m, d, d->q, p) -
+         arm_spatial_pressure_work(m, d->q, p);
+}
+
+/* Without damping the energy stays within 1e-6 of its scale over 2 s, from random
+ * states (section and octarm); with damping it never rises */
+static void test_spatial_energy(void) {
+  ArmError err = {0};
+  srand(11);
+  for (int damped = 0; damped < 2; damped++)
+    for (int arm = ARM_ARM_SECTION; arm <= ARM_ARM_OCTARM; arm++) {
+      ArmModel *m = spatial((ArmKind)arm, arm == ARM_ARM_OCTARM ? 3 : 1, 3, damped, &err);
+      CHECK(m);
+      ArmData *d = arm_data_create(m);
+      double p[ARM_MAX_PRESSURES];
+      for (int i = 0; i < m->np; i++) p[i] = urand(PA, 448);
+      for (int k = 0; k < m->n; k++) {
+        d->q[3 * k] *= urand(0.9, 1.1);
+        d->q[3 * k + 1] = urand(-0.3, 0.3);
+        d->q[3 * k + 2] = urand(-0.3, 0.3);
+        for (int c = 0; c < 3; c++) d->qd[3 * k + c] = urand(-0.5, 0.5);
+      }
+      CHECK(arm_data_set_pressure_vector(d, p, m->np, &err) == 0);
+      d->rtol = 1e-10;
+      d->atol = 1e-12;
+      const double E0 = energy(m, d, p);
+      /* the scale: the largest of T, the springs' and gravity's energy at the start */
+      const double scale = fmax(fabs(arm_kinetic_energy(m, d, d->q, d->qd)), fabs(arm_potential_energy(m, d, d->q, p)));
+      double drift = 0, last = E0, rise = 0;
+      for (int k = 1; k <= 40; k++) {
+        CHECK(arm_integrate(d, 0.05 * k) == 0);
+        const double E = energy(m, d, p);
+        drift = fmax(drift, fabs(E - E0));
+        rise = fmax(rise, E - last);
+        last = E;
+      }
+      printf("  %s, %s: energy %s %.2g of %.3g J\n", arm_kind_name(m->arm), damped ? "damped" : "undamped",
+             damped ? "rose at most" : "drifted", damped ? rise : drift, scale);
+      if (damped) CHECK(rise <= 1e-9 * scale && last < E0); /* the integrator's noise, 1e-10 */
+      else CHECK(drift <= 1e-6 * scale);
+      arm_data_free(d);
+      arm_model_free(m);
+    }
+}
+
+static ArmSectionShape steady_shape(const ArmModel *m, ArmData *d, const double *p, double *q) {
+  ArmEquilibrium info;
+  ArmError err = {0};
+  ArmSectionShape sh[ARM_MAX_SECTIONS];
+  memset(sh, 0, sizeof sh);
+  if (arm_equilibrium(m, d, p, NULL, q, &info, &err) != 0) {
+    fprintf(stderr, "  %s\n", err.message);
+    sh[0].s = NAN;
+    return sh[0];
+  }
+  arm_section_shapes(m, q, sh);
+  return sh[m->nsec - 1];
+}
+
+/* Equal pressures give no bend; the pressure pattern turned by one actuator turns phi
+ * by 120 deg and keeps theta and s */
+static void test_spatial_symmetry(void) {
+  ArmError err = {0};
+  ArmModel *m = spatial(ARM_ARM_SECTION, 1, 3, 1, &err);
+  CHECK(m);
+  ArmData *d = arm_data_create(m);
+  double q[ARM_MAX_Q];
+  const double eq[3] = {300, 300, 300};
+  ArmSectionShape a = steady_shape(m, d, eq, q);
+  CHECK(a.s > 0.3937 && a.theta < 1e-12);
+  const double p0[3] = {350, 200, PA}, p1[3] = {PA, 350, 200}, p2[3] = {200, PA, 350};
+  a = steady_shape(m, d, p0, q);
+  ArmSectionShape b = steady_shape(m, d, p1, q), c = steady_shape(m, d, p2, q);
+  printf("  theta %.4f deg, phi %.4f, %.4f, %.4f deg\n", a.theta * 180 / M_PI, a.phi * 180 / M_PI,
+         b.phi * 180 / M_PI, c.phi * 180 / M_PI);
+  CHECK(a.theta > 0.1);
+  /* the bend points away from the highest pressure (actuator 1 at 90 deg): near -90 */
+  CHECK(cos(a.phi - (-M_PI / 2)) > 0.8);
+  CHECK_NEAR(b.theta, a.theta, 1e-9);
+  CHECK_NEAR(c.theta, a.theta, 1e-9);
+  CHECK_NEAR(b.s, a.s, 1e-11);
+  CHECK_NEAR(remainder(b.phi - a.phi - 2 * M_PI / 3, 2 * M_PI), 0, 1e-9);
+  CHECK_NEAR(remainder(c.phi - a.phi + 2 * M_PI / 3, 2 * M_PI), 0, 1e-9);
+  arm_data_free(d);
+  arm_model_free(m);
+}
+
+/* total potential U = springs + gravity - pressure work, from positions alone */
+static double potential(const ArmModel *m, ArmData *d, const double *q, const double *p) {
+  return arm_potential_energy(m, d, q, p) - arm_spatial_pressure_work(m, q, p);
+}
+
+/* The steady state (KINSOL on the generalized forces) is where an independent Newton
+ * minimization of U, on its finite-difference gradient and Hessian, lands; the Hessian
+ * there is positive definite (a minimum) */
+static void test_equilibrium_minimizes_potential(void) {
+  ArmError err = {0};
+  ArmModel *m = spatial(ARM_ARM_OCTARM, 2, 2, 1, &err);
+  CHECK(m && m->nq == 12);
+  ArmData *d = arm_data_create(m);
+  const double p[6] = {330, 120, 200, PA, 400, 250};
+  double qk[ARM_MAX_Q], x[12], g[12], H[144];
+  ArmEquilibrium info;
+  CHECK(arm_equilibrium(m, d, p, NULL, qk, &info, &err) == 0);
+  arm_rest_state(m, x);
+  const int n = 12;
+  int chol = -1;
+  for (int it = 0; it < 30; it++) {
+    const double h = 1e-4; /* U is smooth: central differences err by h^2 U''' ~ 1e-8 */
+    for (int i = 0; i < n; i++) {
+      double xp[12], xm[12];
+      memcpy(xp, x, sizeof xp);
+      memcpy(xm, x, sizeof xm);
+      xp[i] += h, xm[i] -= h;
+      g[i] = (potential(m, d, xp, p) - potential(m, d, xm, p)) / (2 * h);
+      for (int j = 0; j <= i; j++) {
+        double a[12], b[12], c[12], e[12];
+        memcpy(a, x, sizeof a), memcpy(b, x, sizeof b), memcpy(c, x, sizeof c), memcpy(e, x, sizeof e);
+        a[i] += h, a[j] += h;
+        b[i] += h, b[j] -= h;
+        c[i] -= h, c[j] += h;
+        e[i] -= h, e[j] -= h;
+        H[i * n + j] = H[j * n + i] = (potential(m, d, a, p) - potential(m, d, b, p) -
+                                       potential(m, d, c, p) + potential(m, d, e, p)) / (4 * h * h);
+      }
+    }
+    for (int i = 0; i < n; i++) g[i] = -g[i];
+    chol = arm_cholesky_solve(H, n, g);
+    if (chol) break;
+    double step = 0;
+    for (int i = 0; i < n; i++) x[i] += g[i], step = fmax(step, fabs(g[i]));
+    if (step < 1e-12) break;
+  }
+  CHECK(chol == 0); /* positive definite all the way: a minimum */
+  double worst = 0;
+  for (int i = 0; i < n; i++) worst = fmax(worst, fabs(x[i] - qk[i]));
+  printf("  KINSOL vs Newton on U: %.2g (m, rad)\n", worst);
+  /* the difference gradient's error (h^2 U''' / 6 ~ 1e-9 N) over the stiffness (~10 N m) */
+  CHECK(worst < 1e-7);
+  arm_data_free(d);
+  arm_model_free(m);
+}
+
+/* The steady tip converges with the modules per section: 3, 6, 12, 24 */
+static void test_spatial_convergence(void) {
+  ArmError err = {0};
+  const double p[3] = {330, 200, PA};
+  double tip[4][3];
+  const int ns[4] = {3, 6, 12, 24};
+  for (int k = 0; k < 4; k++) {
+    ArmModel *m = spatial(ARM_ARM_SECTION, 1, ns[k], 1, &err);
+    CHECK(m);
+    ArmData *d = arm_data_create(m);
+    double q[ARM_MAX_Q];
+    ArmSectionShape sh = steady_shape(m, d, p, q);
+    CHECK(isfinite(sh.s));
+    memcpy(tip[k], sh.tip, sizeof tip[k]);
+    arm_data_free(d);
+    arm_model_free(m);
+  }
+  double diff[3];
+  for (int k = 0; k < 3; k++)
+    diff[k] = hypot(hypot(tip[k + 1][0] - tip[k][0], tip[k + 1][1] - tip[k][1]), tip[k + 1][2] - tip[k][2]);
+  printf("  tip changes 3->6->12->24: %.3g, %.3g, %.3g m (ratios %.3f, %.3f)\n", diff[0], diff[1],
+         diff[2], diff[1] / diff[0], diff[2] / diff[1]);
+  /* first order in 1/N: each change about half the one before */
+  CHECK(diff[0] > 1e-5);
+  CHECK(diff[1] / diff[0] > 0.35 && diff[1] / diff[0] < 0.6);
+  CHECK(diff[2] / diff[1] > 0.35 && diff[2] / diff[1] < 0.6);
+}
+
+/* the document: params --arm octarm reads back unchanged; errors name sections.J.KEY */
+static void test_spatial_document(void) {
+  static char first[1 << 16];
+  char path[64], cmd[128];
+  snprintf(path, sizeof path, "/tmp/armsim_octarm.%d.json", (int)getpid());
+  CHECK(harness_run("params --arm octarm") == 0);
+  memcpy(first, harness_out, sizeof first - 1);
+  first[sizeof first - 1] = 0;
+  FILE *f = fopen(path, "w");
+  CHECK(f && fputs(first, f) >= 0 && fclose(f) == 0);
+  snprintf(cmd, sizeof cmd, "params --params %s", path);
+  const int rc = harness_run(cmd);
+  unlink(path);
+  CHECK(rc == 0 && strcmp(first, harness_out) == 0);
+  CHECK(strstr(first, "\"arm\":\t\"octarm\"") && strstr(first, "\"gravity_vector\""));
+  CHECK(harness_run("params --arm octarm --set sections.2.actuator_radius=2") == 2);
+  CHECK(strstr(harness_err, "sections.2.actuator_radius: 2 is outside (0, 1] m"));
+  CHECK(harness_run("params --arm octarm --set sections.4.modules=2") == 2);
+  CHECK(strstr(harness_err, "sections.4.modules: section 4 of 3"));
+  CHECK(harness_run("equilibrium --arm octarm --pressures 300,101.325") == 2);
+  CHECK(strstr(harness_err, "--pressures: expects 9 finite numbers"));
+  CHECK(harness_run("equilibrium --arm section --pressures 300,101.325,500") == 2);
+  CHECK(strstr(harness_err, "--pressures p_1_3: 500 kPa is outside the working range [101.325, 448.15] kPa"));
+  CHECK(harness_run("render --arm octarm --out build/x.png") == 2);
+  CHECK(strstr(harness_err, "--arm: render takes the planar arm only"));
+  /* simulate's columns, in the names */
+  CHECK(harness_run("simulate --arm octarm --modules 2 --pressures 300,101.325,101.325,101.325,101.325,101.325,"
+                    "101.325,101.325,101.325 --t-end 0.1 --dt 0.05") == 0);
+  CHECK(!strncmp(harness_out, "t,s_1_1,bx_1_1,by_1_1,s_1_2,", 28));
+  CHECK(strstr(harness_out, ",by_3_2,sdot_1_1,bxdot_1_1,bydot_1_1,"));
+  CHECK(strstr(harness_out, ",bydot_3_2,s_1,kappa_1,phi_deg_1,s_2,kappa_2,phi_deg_2,s_3,kappa_3,phi_deg_3,"
+                            "tip_x,tip_y,tip_z,p_1_1,p_1_2,p_1_3,p_2_1,"));
+  CHECK(strstr(harness_out, ",p_3_3\n"));
+}
+
+const TestCase spatial_tests[] = {
+    {"spatial: the planar model is its A = 2 section", test_planar_from_spatial},
+    {"spatial: energy without damping, dissipation with", test_spatial_energy},
+    {"spatial: equal pressures, turned patterns", test_spatial_symmetry},
+    {"spatial: steady state is the potential's minimum", test_equilibrium_minimizes_potential},
+    {"spatial: steady tip converges with N", test_spatial_convergence},
+    {"spatial: the document, the CLI's names and errors", test_spatial_document},
+    {NULL, NULL},
+};
