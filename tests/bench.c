@@ -1,5 +1,6 @@
 /* make bench: real-time factors of the model (simulated seconds per wall second).
  * Benchmarks measure; they assert nothing. */
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -15,6 +16,7 @@
 
 #include "model/params_io.h"
 #include "model/damping.h"
+#include "model/spatial.h"
 #include "model/sundials.h"
 #include "serve_util.h"
 #include "render/png.h"
@@ -53,6 +55,59 @@ static void bench_step_response(int n) {
   printf("step response N=%-4d  %9.1fx real time  (%.4f s wall for %.0f s; steps %ld, rhs %ld, "
          "jac %ld, setups %ld, newton %ld)\n", n, t_end / best, best, t_end, st.steps,
          st.rhs_evals, st.jac_evals, st.lin_setups, st.newton_iters);
+  arm_model_free(m);
+}
+
+/* Octarm VI (3 sections of n modules, 9 pressures) under a schedule that steps every
+ * 10 s to new pressures (a fixed pseudo-random sequence in the working range), 60 s of
+ * it at rtol 1e-6; the accuracy beside it: the tip's largest distance over the steps'
+ * ends from the same run at rtol 1e-10 */
+static double octarm_run(const ArmModel *m, double rtol, double *tips, double *wall) {
+  ArmData *d = arm_data_create(m);
+  ArmError err = {0};
+  d->rtol = rtol;
+  d->atol = rtol * 1e-3;
+  unsigned seed = 12345;
+  double t0 = now_s();
+  for (int k = 0; k < 6; k++) {
+    double p[ARM_MAX_PRESSURES];
+    for (int i = 0; i < m->np; i++) {
+      seed = seed * 1103515245u + 12345u;
+      p[i] = m->par.p_min + (m->par.p_max - m->par.p_min) * ((seed >> 8) & 0xffff) / 65535.0;
+    }
+    arm_data_set_pressure_vector(d, p, m->np, &err);
+    if (arm_integrate(d, 10.0 * (k + 1))) { fprintf(stderr, "bench: %s\n", d->error); break; }
+    ArmSectionShape sh[ARM_MAX_SECTIONS];
+    arm_section_shapes(m, d->q, sh);
+    memcpy(tips + 3 * k, sh[m->nsec - 1].tip, 3 * sizeof *tips);
+  }
+  *wall = now_s() - t0;
+  const double t = d->t;
+  arm_data_free(d);
+  return t;
+}
+
+static void bench_octarm(int n) {
+  ArmParams p;
+  ArmError err = {0};
+  arm_params_preset(&p, "consistent", &err);
+  p.modules = n;
+  arm_params_set_arm(&p, ARM_ARM_OCTARM, 3, &err);
+  ArmModel *m = arm_model_create(&p, &err);
+  if (!m) { fprintf(stderr, "bench: %s\n", err.message); return; }
+  double tips[18], ref[18], wall, best = 1e30, w;
+  for (int r = 0; r < (n <= 3 ? 5 : 1); r++) {
+    const double t = octarm_run(m, 1e-6, tips, &wall);
+    if (t < 60) { arm_model_free(m); return; }
+    best = fmin(best, wall);
+  }
+  octarm_run(m, 1e-10, ref, &w);
+  double err_m = 0;
+  for (int k = 0; k < 6; k++)
+    err_m = fmax(err_m, hypot(hypot(tips[3 * k] - ref[3 * k], tips[3 * k + 1] - ref[3 * k + 1]),
+                              tips[3 * k + 2] - ref[3 * k + 2]));
+  printf("octarm 3 x %-2d modules %9.1fx real time  (%.4f s wall for 60 s, a step every 10 s; "
+         "tip within %.2g mm of rtol 1e-10)\n", n, 60 / best, best, 1e3 * err_m);
   arm_model_free(m);
 }
 
@@ -364,6 +419,11 @@ int main(int argc, char **argv) {
     bench_server(armsim);
     return 0;
   }
+  if (argc > 1 && !strcmp(argv[1], "octarm")) {
+    bench_octarm(3);
+    bench_octarm(20);
+    return 0;
+  }
   if (argc > 1 && strcmp(argv[1], "startup")) { /* one N from the command line */
     bench_step_response(atoi(argv[1]));
     return 0;
@@ -376,6 +436,8 @@ int main(int argc, char **argv) {
   printf("== model: 10 s step response, 206.841/103.421 kPa, gravity on, rtol 1e-6 "
          "(best of several runs; %s)\n", sundials);
   for (int i = 0; i < 4; i++) bench_step_response(ns[i]);
+  bench_octarm(3);
+  bench_octarm(20);
   bench_render();
   bench_server(armsim);
   return 0;
