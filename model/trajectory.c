@@ -18,10 +18,10 @@ static int spatial_columns(const ArmModel *m, char names[][24]) {
   for (int g = 0; g < 2; g++)
     for (int j = 0; j < m->nsec; j++)
       for (int i = 0; i < m->sec[j].n; i++)
-        for (int v = 0; v < 3; v++) snprintf(names[c++], 24, "%s_%d_%d", stem[g][v], j + 1, i + 1);
+        for (int v = 0; v < 3; v++) snprintf(names[c++], 24, "%s_%u_%u", stem[g][v], (unsigned char)(j + 1), (unsigned char)(i + 1));
   static const char *const shape[3] = {"s", "kappa", "phi_deg"};
   for (int j = 0; j < m->nsec; j++)
-    for (int v = 0; v < 3; v++) snprintf(names[c++], 24, "%s_%d", shape[v], j + 1);
+    for (int v = 0; v < 3; v++) snprintf(names[c++], 24, "%s_%u", shape[v], (unsigned char)(j + 1));
   static const char *const tip[3] = {"tip_x", "tip_y", "tip_z"};
   for (int v = 0; v < 3; v++) snprintf(names[c++], 24, "%s", tip[v]);
   for (int i = 0; i < m->np; i++) arm_pressure_name(m, i, names[c++], 24);
