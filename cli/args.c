@@ -162,31 +162,22 @@ ArmModel *cli_model(const CliCommand *cmd, const CliArgs *a) {
   const char *file = cli_get(a, "params");
   if (file && arm_params_load_file(&p, file, &err) != 0) goto bad;
   const char *arm = cli_get(a, "arm"), *secs = cli_get(a, "sections");
-  if (arm || secs) {
-    int kind = p.arm, ns = 0;
-    if (arm) {
-      if (!strcmp(arm, "planar")) kind = ARM_ARM_PLANAR;
-      else if (!strcmp(arm, "section")) kind = ARM_ARM_SECTION;
-      else if (!strcmp(arm, "octarm")) kind = ARM_ARM_OCTARM;
-      else {
-        arm_fail(&err, "--arm", "--arm: '%s' is not one of planar, section, octarm", arm);
-        goto bad;
-      }
-    }
-    if (secs && (arm_parse_int(secs, &ns) != 0 || ns < 1 || ns > ARM_MAX_SECTIONS)) {
+  if (arm && arm_params_set_name(&p, "arm", arm, &err)) { /* the key table's names */
+    arm_error_prefix(&err, "--");
+    goto bad;
+  }
+  if (secs) {
+    int ns;
+    if (arm_parse_int(secs, &ns) != 0 || ns < 1 || ns > ARM_MAX_SECTIONS) {
       arm_fail(&err, "--sections", "--sections: '%s' is outside 1..%d", secs, ARM_MAX_SECTIONS);
       goto bad;
     }
-    if (secs && kind == ARM_ARM_PLANAR) {
-      arm_fail(&err, "--sections", "--sections: the planar arm has none (with --arm section or octarm)");
+    if (p.arm != ARM_ARM_OCTARM && !(p.arm == ARM_ARM_SECTION && ns == 1)) {
+      arm_fail(&err, "--sections", "--sections: %s (with --arm octarm)",
+               p.arm == ARM_ARM_PLANAR ? "the planar arm has none" : "the section arm has one");
       goto bad;
     }
-    if (kind == ARM_ARM_SECTION && ns > 1) {
-      arm_fail(&err, "--sections", "--sections: the section arm has one (use --arm octarm)");
-      goto bad;
-    }
-    if (!ns) ns = kind == ARM_ARM_OCTARM ? ((int)p.arm == kind ? p.nsections : 3) : 1;
-    if ((kind != (int)p.arm || ns != p.nsections) && arm_params_set_arm(&p, (ArmKind)kind, ns, &err)) goto bad;
+    if (ns != p.nsections && arm_params_set_arm(&p, p.arm, ns, &err)) goto bad;
   }
   if (p.arm != ARM_ARM_PLANAR && cmd->model_options < 2) {
     arm_fail(&err, "--arm", "--arm: %s takes the planar arm only (the spatial arms run in params, "

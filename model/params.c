@@ -181,10 +181,10 @@ static int set_number(const ArmParamKey *k, void *base, const char *name, double
 static int set_list(const ArmParamKey *k, void *base, const char *name, const double *v, int n,
                     ArmError *err) {
   if (k->kind != ARM_KEY_LIST && k->kind != ARM_KEY_VEC) return wrong_kind(k, name, err);
-  const int cap = k->kind == ARM_KEY_VEC ? k->count
-                  : k->count < 0         ? ARM_MAX_ACTUATORS
-                  : base == NULL         ? 0
-                                         : k->scope == ARM_SCOPE_SPATIAL ? ARM_MAX_SECTION_MODULES : ARM_MAX_MODULES;
+  const int cap = k->kind == ARM_KEY_VEC           ? k->count
+                  : k->count < 0                  ? ARM_MAX_ACTUATORS
+                  : k->scope == ARM_SCOPE_SPATIAL ? ARM_MAX_SECTION_MODULES
+                                                  : ARM_MAX_MODULES;
   if (k->kind == ARM_KEY_VEC ? n != cap : n < 1 || n > cap)
     return k->kind == ARM_KEY_VEC
                ? arm_fail(err, name, "%s: %d values given, expects %d", name, n, cap)
@@ -234,12 +234,16 @@ static int set_text(const ArmParamKey *k, void *base, const char *name, const ch
   return unknown(name, err);
 }
 
+/* after a top-level key changed: `modules` on a spatial arm is every section's */
+static int after_set(ArmParams *p, const char *key) {
+  if (!strcmp(key, "modules") && p->arm != ARM_ARM_PLANAR) arm_params_set_section_modules(p, p->modules);
+  return 0;
+}
+
 int arm_params_set_number(ArmParams *p, const char *key, double v, ArmError *err) {
   const ArmParamKey *k = arm_param_key(key);
   if (!k) return unknown(key, err);
-  if (set_number(k, p, key, v, err)) return -1;
-  if (!strcmp(key, "modules") && p->arm != ARM_ARM_PLANAR) arm_params_set_section_modules(p, (int)v);
-  return 0;
+  return set_number(k, p, key, v, err) ? -1 : after_set(p, key);
 }
 
 int arm_params_set_list(ArmParams *p, const char *key, const double *v, int n, ArmError *err) {
@@ -309,9 +313,7 @@ int arm_params_set(ArmParams *p, const char *key, const char *value, ArmError *e
   const ArmParamKey *k = arm_param_key(key);
   if (!k) return unknown(key, err);
   if (k->kind == ARM_KEY_ENUM || k->kind == ARM_KEY_NAME) return arm_params_set_name(p, key, value, err);
-  if (set_text(k, p, key, value, err)) return -1;
-  if (!strcmp(key, "modules") && p->arm != ARM_ARM_PLANAR) arm_params_set_section_modules(p, p->modules);
-  return 0;
+  return set_text(k, p, key, value, err) ? -1 : after_set(p, key);
 }
 
 const char *arm_kind_name(ArmKind a) {

@@ -161,12 +161,8 @@ int arm_params_apply_json(ArmParams *p, const char *text, int rebase, ArmError *
   const cJSON *arm = cJSON_GetObjectItemCaseSensitive(root, "arm");
   if (arm) {
     if (!cJSON_IsString(arm)) { arm_fail(err, "arm", "arm: expects a string (planar, section, octarm)"); goto done; }
-    const cJSON *secs = cJSON_GetObjectItemCaseSensitive(root, "sections");
-    const int nsec = cJSON_IsArray(secs) ? cJSON_GetArraySize(secs) : 0;
+    /* the sections' count, if given, follows from "sections" (apply_sections) */
     if (arm_params_set_name(p, "arm", arm->valuestring, err)) goto done;
-    if (p->arm == ARM_ARM_OCTARM && nsec >= 1 && nsec <= ARM_MAX_SECTIONS && nsec != p->nsections &&
-        arm_params_set_arm(p, p->arm, nsec, err))
-      goto done;
   }
   rc = apply_object(p, root, "", err);
 done:

@@ -295,10 +295,6 @@ static void local_forces(const ArmModel *m, const double *q, const double *qd, c
   }
 }
 
-static void neg_gravity(const ArmModel *m, double *a) {
-  for (int i = 0; i < 3; i++) a[i] = -m->par.gravity_vector[i];
-}
-
 /* M(q) by composite inertias at the world origin: for coordinates j, l with l in the
  * later (or same) module c, M_jl = v_j . L_l + omega_j . N_l, where (L_l, N_l) is the
  * momentum of the bodies from c on moving with l's twist. Held coordinates: identity. */
@@ -336,16 +332,24 @@ static void mass_matrix(const ArmModel *m, const double *sc, double *M) {
   }
 }
 
+/* f = Q(q, p) - dV_springs/dq - dD/dqd - (the bodies' inertial and gravity forces at
+ * qdd: M qdd + h - G), into f (nq): the one pass behind the forward dynamics (qdd NULL),
+ * the inverse dynamics (-f) and the statics (qd, qdd NULL). Leaves the frames for M. */
+static void net_force(const ArmModel *m, ArmData *d, const double *q, const double *qd,
+                      const double *qdd, const double *p, double *f) {
+  double g[3];
+  for (int i = 0; i < 3; i++) g[i] = -m->par.gravity_vector[i]; /* the base accelerates up */
+  double *tau = tau_of(m, d);
+  forward(m, d->spatial, q, qd, qdd, g);
+  backward(m, d->spatial, tau);
+  local_forces(m, q, qd, p, f);
+  for (int i = 0; i < m->nq; i++) f[i] -= tau[i];
+}
+
 int arm_spatial_accel(const ArmModel *m, ArmData *d, const double *q, const double *qd,
                       const double *p, double *qdd) {
-  double g[3];
-  neg_gravity(m, g);
-  forward(m, d->spatial, q, qd, NULL, g);
+  net_force(m, d, q, qd, NULL, p, qdd);
   mass_matrix(m, d->spatial, d->mass_matrix);
-  double *tau = tau_of(m, d);
-  backward(m, d->spatial, tau);
-  local_forces(m, q, qd, p, qdd);
-  for (int i = 0; i < m->nq; i++) qdd[i] -= tau[i];
   return arm_cholesky_solve(d->mass_matrix, m->nq, qdd);
 }
 
@@ -357,26 +361,15 @@ void arm_spatial_mass_matrix(const ArmModel *m, ArmData *d, const double *q, dou
 
 void arm_spatial_inverse_dynamics(const ArmModel *m, ArmData *d, const double *q, const double *qd,
                                   const double *qdd, const double *p, double *r) {
-  double g[3];
-  neg_gravity(m, g);
-  forward(m, d->spatial, q, qd, qdd, g);
-  double *f = tau_of(m, d);
-  backward(m, d->spatial, r);
-  local_forces(m, q, qd, p, f);
-  for (int i = 0; i < m->nq; i++) r[i] -= f[i];
+  net_force(m, d, q, qd, qdd, p, r);
+  for (int i = 0; i < m->nq; i++) r[i] = -r[i];
   for (int k = 0; k < m->n; k++)
     if (held(m, k, 2)) r[3 * k + 2] = qdd[3 * k + 2];
 }
 
 void arm_spatial_static_residual(const ArmModel *m, ArmData *d, const double *q, const double *p,
                                  double *res) {
-  double g[3];
-  neg_gravity(m, g);
-  forward(m, d->spatial, q, NULL, NULL, g);
-  double *tau = tau_of(m, d);
-  backward(m, d->spatial, tau);
-  local_forces(m, q, NULL, p, res);
-  for (int i = 0; i < m->nq; i++) res[i] -= tau[i];
+  net_force(m, d, q, NULL, NULL, p, res);
   for (int k = 0; k < m->n; k++)
     if (held(m, k, 2)) res[3 * k + 2] = -q[3 * k + 2]; /* rad: by held at 0 */
 }
