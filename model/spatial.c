@@ -39,6 +39,8 @@ static void gfun(double u, double g0[3], double g1[3]) {
     g0[0] = g0[1] = g0[2] = g1[0] = g1[1] = g1[2] = 0;
     double um1 = 0, um2 = 0; /* u^(k-1), u^(k-2) */
     for (int k = 0; k < 14; k++) {
+      /* the terms left are below 1e-17 of the values (and their derivatives') */
+      if (k > 3 && fabs(c0) * um2 < 1e-18) break;
       g0[0] += c0 * up;
       g1[0] += c1 * up;
       if (k >= 1) { g0[1] += k * c0 * um1; g1[1] += k * c1 * um1; }
@@ -72,13 +74,13 @@ static Jet jcompose(const double g[3], Jet u) { /* g(u(t)) */
   return (Jet){{g[0], g[1] * u.c[1], g[1] * u.c[2] + 0.5 * g[2] * u.c[1] * u.c[1]}};
 }
 
-/* The module map along q(t) = q + t dq: p (3 jets) and R (9 jets, row major) */
-static void module_map(const double *q, const double *dq, Jet p[3], Jet R[9]) {
+/* The module map along q(t) = q + t dq: p (3 jets) and R (9 jets, row major); g0v, g1v
+ * are gfun at q's u (one call serves every direction) */
+static void module_map(const double *q, const double *dq, const double *g0v, const double *g1v,
+                       Jet p[3], Jet R[9]) {
   const Jet s = {{q[0], dq[0], 0}}, bx = {{q[1], dq[1], 0}}, by = {{q[2], dq[2], 0}};
   const Jet u = {{q[1] * q[1] + q[2] * q[2], 2 * (q[1] * dq[1] + q[2] * dq[2]),
                   dq[1] * dq[1] + dq[2] * dq[2]}};
-  double g0v[3], g1v[3];
-  gfun(u.c[0], g0v, g1v);
   const Jet g0 = jcompose(g0v, u), g1 = jcompose(g1v, u);
   const Jet g1bx = jmul(g1, bx), g1by = jmul(g1, by), g0bx = jmul(g0, bx), g0by = jmul(g0, by);
   p[0] = jmul(s, g1bx);
@@ -112,10 +114,11 @@ static void vee_abt(const double *A, const double *B, double *w) {
 static void module_local(const double *q, const double *qd, double *lp, double *lR, double *Jp,
                          double *Jw, double *bp, double *ba) {
   Jet p[3], R[9];
-  double R0[9], R1[9], R2[9];
+  double R0[9], R1[9], R2[9], g0v[3], g1v[3];
+  gfun(q[1] * q[1] + q[2] * q[2], g0v, g1v);
   for (int j = 0; j < 3; j++) {
     const double e[3] = {j == 0, j == 1, j == 2};
-    module_map(q, e, p, R);
+    module_map(q, e, g0v, g1v, p, R);
     for (int i = 0; i < 9; i++) { R0[i] = R[i].c[0]; R1[i] = R[i].c[1]; }
     double w[3];
     vee_abt(R1, R0, w);
@@ -130,7 +133,7 @@ static void module_local(const double *q, const double *qd, double *lp, double *
     bp[0] = bp[1] = bp[2] = ba[0] = ba[1] = ba[2] = 0;
     return;
   }
-  module_map(q, qd, p, R);
+  module_map(q, qd, g0v, g1v, p, R);
   for (int i = 0; i < 9; i++) { R1[i] = R[i].c[1]; R2[i] = 2 * R[i].c[2]; }
   /* alpha = vee(Rdd R^T + Rd Rd^T); Rd Rd^T is symmetric, so only Rdd R^T counts; the
    * Jacobian part (Jw qdd) is added by the caller */
@@ -436,7 +439,9 @@ void arm_spatial_module_point(const double *q, double f, double *p, double *R) {
   /* the arc's point at fraction f: the same map with (f s, f b) */
   const double qf[3] = {f * q[0], f * q[1], f * q[2]}, zero[3] = {0, 0, 0};
   Jet pj[3], Rj[9];
-  module_map(qf, zero, pj, Rj);
+  double g0v[3], g1v[3];
+  gfun(qf[1] * qf[1] + qf[2] * qf[2], g0v, g1v);
+  module_map(qf, zero, g0v, g1v, pj, Rj);
   for (int i = 0; i < 3; i++) p[i] = pj[i].c[0];
   if (R)
     for (int i = 0; i < 9; i++) R[i] = Rj[i].c[0];

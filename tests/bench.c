@@ -62,7 +62,7 @@ static void bench_step_response(int n) {
  * 10 s to new pressures (a fixed pseudo-random sequence in the working range), 60 s of
  * it at rtol 1e-6; the accuracy beside it: the tip's largest distance over the steps'
  * ends from the same run at rtol 1e-10 */
-static double octarm_run(const ArmModel *m, double rtol, double *tips, double *wall) {
+static double octarm_run(const ArmModel *m, double rtol, double *tips, double *wall, long *steps) {
   ArmData *d = arm_data_create(m);
   ArmError err = {0};
   d->rtol = rtol;
@@ -77,6 +77,9 @@ static double octarm_run(const ArmModel *m, double rtol, double *tips, double *w
     }
     arm_data_set_pressure_vector(d, p, m->np, &err);
     if (arm_integrate(d, 10.0 * (k + 1))) { fprintf(stderr, "bench: %s\n", d->error); break; }
+    ArmSolverStats st;
+    arm_integrator_stats(d, &st);
+    *steps += st.steps; /* counted since the last restart: one per pressure step */
     ArmSectionShape sh[ARM_MAX_SECTIONS];
     arm_section_shapes(m, d->q, sh);
     memcpy(tips + 3 * k, sh[m->nsec - 1].tip, 3 * sizeof *tips);
@@ -96,18 +99,20 @@ static void bench_octarm(int n) {
   ArmModel *m = arm_model_create(&p, &err);
   if (!m) { fprintf(stderr, "bench: %s\n", err.message); return; }
   double tips[18], ref[18], wall, best = 1e30, w;
+  long steps = 0, ref_steps = 0;
   for (int r = 0; r < (n <= 3 ? 5 : 1); r++) {
-    const double t = octarm_run(m, 1e-6, tips, &wall);
+    steps = 0;
+    const double t = octarm_run(m, 1e-6, tips, &wall, &steps);
     if (t < 60) { arm_model_free(m); return; }
     best = fmin(best, wall);
   }
-  octarm_run(m, 1e-10, ref, &w);
+  octarm_run(m, 1e-10, ref, &w, &ref_steps);
   double err_m = 0;
   for (int k = 0; k < 6; k++)
     err_m = fmax(err_m, hypot(hypot(tips[3 * k] - ref[3 * k], tips[3 * k + 1] - ref[3 * k + 1]),
                               tips[3 * k + 2] - ref[3 * k + 2]));
-  printf("octarm 3 x %-2d modules %9.1fx real time  (%.4f s wall for 60 s, a step every 10 s; "
-         "tip within %.2g mm of rtol 1e-10)\n", n, 60 / best, best, 1e3 * err_m);
+  printf("octarm 3 x %-2d modules %9.1fx real time  (%.4f s wall for 60 s, a step every 10 s, "
+         "%ld CVODE steps; tip within %.2g mm of rtol 1e-10)\n", n, 60 / best, best, steps, 1e3 * err_m);
   arm_model_free(m);
 }
 
