@@ -18,8 +18,8 @@
 #define DEG (180.0 / M_PI)
 
 /* --width, --height (16..4096) and --camera azimuth,elevation,distance */
-static int frame_setup(const CliCommand *cmd, const CliArgs *a, ArmCamera *cam, int def_w,
-                       int def_h) {
+static int frame_setup(const CliCommand *cmd, const CliArgs *a, const ArmModel *m, ArmCamera *cam,
+                       int def_w, int def_h) {
   double w, h;
   if (cli_number(cmd, a, "width", def_w, 16, ARM_GL_MAX_SIZE, "px", &w) ||
       cli_number(cmd, a, "height", def_h, 16, ARM_GL_MAX_SIZE, "px", &h))
@@ -28,7 +28,7 @@ static int frame_setup(const CliCommand *cmd, const CliArgs *a, ArmCamera *cam, 
     cli_error(cmd, "--width, --height: whole numbers of pixels in [16, %d]", ARM_GL_MAX_SIZE);
     return -1;
   }
-  arm_camera_default(cam, (int)w, (int)h);
+  arm_camera_for_model(cam, m, (int)w, (int)h);
   if (cli_has(a, "camera")) {
     double v[3];
     if (cli_list(cmd, a, "camera", 3, v)) return -1;
@@ -60,16 +60,17 @@ static int advance(ArmData *d, const ArmSchedule *sched, int *next, double t) {
 static int inputs(const CliCommand *cmd, const CliArgs *a, const ArmModel *m, ArmData *d,
                   ArmSchedule *sched) {
   ArmError err = {0};
-  double p1 = m->par.p_atm, p2 = m->par.p_atm;
+  double p[ARM_MAX_PRESSURES];
+  for (int i = 0; i < m->np; i++) p[i] = m->par.p_atm;
   if (cli_has(a, "schedule")) {
     if (arm_schedule_load(cli_get(a, "schedule"), m, sched, &err)) {
       cli_error(cmd, "%s", err.message);
       return -1;
     }
-  } else if (cli_pressures(cmd, a, m, &p1, &p2)) {
+  } else if (cli_pressure_vector(cmd, a, m, p)) {
     return -1;
   }
-  arm_data_set_pressures(d, p1, p2, &err);
+  arm_data_set_pressure_vector(d, p, m->np, &err);
   return 0;
 }
 
@@ -90,11 +91,11 @@ int cmd_render(const CliCommand *cmd, int argc, char **argv) {
   ArmPngBuffer png = {0};
   ArmCamera cam;
   ArmError err = {0};
-  double p1, p2, t = NAN;
-  if (cli_pressures(cmd, &a, m, &p1, &p2) || frame_setup(cmd, &a, &cam, 640, 480) ||
+  double p[ARM_MAX_PRESSURES], t = NAN;
+  if (cli_pressure_vector(cmd, &a, m, p) || frame_setup(cmd, &a, m, &cam, 640, 480) ||
       (cli_has(&a, "t") && cli_number(cmd, &a, "t", 0, 0, 1e5, "s", &t)))
     goto done;
-  arm_data_set_pressures(d, p1, p2, &err);
+  arm_data_set_pressure_vector(d, p, m->np, &err);
   if (!isnan(t)) {
     if (arm_integrate(d, t)) {
       cli_error(cmd, "%s", d->error);
@@ -103,7 +104,7 @@ int cmd_render(const CliCommand *cmd, int argc, char **argv) {
     }
   } else {
     ArmEquilibrium info;
-    if (arm_equilibrium(m, d, (const double[]){p1, p2}, NULL, d->q, &info, &err)) {
+    if (arm_equilibrium(m, d, p, NULL, d->q, &info, &err)) {
       cli_error(cmd, "%s", err.message);
       rc = EXIT_SOLVER;
       goto done;
@@ -115,7 +116,7 @@ int cmd_render(const CliCommand *cmd, int argc, char **argv) {
     goto done;
   }
   ArmFrameOptions fo = {cli_has(&a, "no-aa") ? 1 : 4, !cli_has(&a, "no-labels"), t};
-  if (arm_render(ren, m, d->q, p1, p2, &cam, &fo, &err) ||
+  if (arm_render(ren, m, d->q, p, &cam, &fo, &err) ||
       arm_png_encode(ren->rgba, cam.width, cam.height, ARM_PNG_SMALL, &png, &err) ||
       arm_write_file_atomic("--out", cli_get(&a, "out"), png.data, png.len, &err)) {
     cli_error(cmd, "%s", err.message);
@@ -167,7 +168,7 @@ int cmd_animate(const CliCommand *cmd, int argc, char **argv) {
   if (inputs(cmd, &a, m, d, &sched) ||
       cli_required_number(cmd, &a, "t-end", 1e-3, 1e4, "s", &t_end) ||
       cli_number(cmd, &a, "fps", 30, 1, 240, "frames/s", &fps) ||
-      frame_setup(cmd, &a, &cam, 640, 480))
+      frame_setup(cmd, &a, m, &cam, 640, 480))
     goto done;
   const long frames = (long)floor(t_end * fps + 1e-9) + 1;
   if (frames > 100000) {
@@ -195,7 +196,7 @@ int cmd_animate(const CliCommand *cmd, int argc, char **argv) {
       goto done;
     }
     snprintf(path, sizeof path, "%s/frame_%05ld.png", dir, k);
-    if (arm_render(ren, m, d->q, d->p[0], d->p[1], &cam, &fo, &err) ||
+    if (arm_render(ren, m, d->q, d->p, &cam, &fo, &err) ||
         arm_png_encode(ren->rgba, cam.width, cam.height, ARM_PNG_SMALL, &png, &err) ||
         arm_write_file_atomic("--out", path, png.data, png.len, &err)) {
       cli_error(cmd, "%s", err.message);

@@ -84,6 +84,7 @@ static const CliOption sweep_opts[] = {
 static const CliOption render_opts[] = {
     {"p1", "KPA", "pressure of actuator 1, kPa absolute (required)"},
     {"p2", "KPA", "pressure of actuator 2, kPa absolute (required)"},
+    {"pressures", "LIST", "every actuator's pressure, kPa absolute: p_1_1,...,p_S_A (spatial arms)"},
     {"t", "S", "the state at t s of the step response from rest (default: the steady state)"},
     FRAME_OPTS,
     {"out", "FILE.png", "the image (required)"},
@@ -93,7 +94,8 @@ static const CliOption render_opts[] = {
 static const CliOption animate_opts[] = {
     {"p1", "KPA", "pressure of actuator 1, kPa absolute (a step at t = 0)"},
     {"p2", "KPA", "pressure of actuator 2, kPa absolute"},
-    {"schedule", "FILE", "CSV rows t,p1,p2 (s, kPa) instead of --p1/--p2"},
+    {"pressures", "LIST", "every actuator's pressure, kPa absolute: p_1_1,...,p_S_A (spatial arms)"},
+    {"schedule", "FILE", "CSV rows t,p1,p2 (spatial: t,p_1_1,...) (s, kPa) instead of --p1/--p2"},
     {"t-end", "S", "simulated time, s (required)"},
     {"fps", "F", "frames per simulated second, 1..240 (default 30)"},
     FRAME_OPTS,
@@ -169,14 +171,15 @@ static const CliCommand commands[] = {
      "[model options] [--grid N] [--format csv|json] [--out FILE]", sweep_opts, 1, cmd_sweep},
     {"render",
      "One frame of the arm, headless (OSMesa, llvmpipe): the steady state, or the state at\n"
-     "--t of the step response from rest. Front view of the plane of bending by default.",
-     "[model options] --p1 KPA --p2 KPA [--t S] [--width W] [--height H] [--camera AZ,EL,DIST] --out FILE.png",
-     render_opts, 1, cli_run_plugin, 0, "render", "cmd_render"},
+     "--t of the step response from rest. Front view of the plane of bending by default;\n"
+     "a spatial arm (--arm section|octarm, --pressures) from an oblique view of its reach.",
+     "[model options] (--p1 KPA --p2 KPA | --pressures LIST) [--t S] [--width W] [--height H] [--camera AZ,EL,DIST] --out FILE.png",
+     render_opts, 2, cli_run_plugin, 0, "render", "cmd_render"},
     {"animate",
      "Numbered PNG frames of one simulation at --fps, and DIR/video.mp4 when ffmpeg is\n"
      "installed. A progress bar on stderr for long runs.",
-     "[model options] (--p1 KPA --p2 KPA | --schedule FILE.csv) --t-end S [--fps F] --out DIR",
-     animate_opts, 1, cli_run_plugin, 0, "render", "cmd_animate"},
+     "[model options] (--p1 KPA --p2 KPA | --pressures LIST | --schedule FILE.csv) --t-end S [--fps F] --out DIR",
+     animate_opts, 2, cli_run_plugin, 0, "render", "cmd_animate"},
     {"plot",
      "Figures with PLplot: s(t) and theta(t) of one simulation; --validation: measured vs\n"
      "the paper's model vs ours; --sweep: the reachable workspace.",

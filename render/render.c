@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "text.h"
+#include "model/spatial.h"
 
 ArmRenderer *arm_renderer_create(int max_modules, ArmError *err) {
   ArmRenderer *r = calloc(1, sizeof *r);
@@ -56,8 +57,9 @@ static void fill(uint8_t *img, int w, int h, int x0, int y0, int x1, int y1, Arm
 
 static const ArmColor INK = {0.12f, 0.13f, 0.16f, 1};
 
-/* the colour bar of the pressure map, with the two actuators' pressures marked */
-static void legend(ArmRenderer *r, const ArmModel *m, double p1, double p2, int labels) {
+/* the colour bar of the pressure map, with every actuator's pressure marked (labelled
+ * 1 and 2 on the planar arm) */
+static void legend(ArmRenderer *r, const ArmModel *m, const double *press, int labels) {
   const int w = r->width, h = r->height;
   int x0, y0, x1, y1;
   arm_legend_rect(w, h, &x0, &y0, &x1, &y1);
@@ -66,11 +68,10 @@ static void legend(ArmRenderer *r, const ArmModel *m, double p1, double p2, int 
     fill(r->rgba, w, h, x0, y, x1, y + 1, arm_colormap(u));
   }
   const double lo = m->par.p_min, hi = m->par.p_max;
-  const double press[2] = {p1, p2};
-  for (int a = 0; a < 2; a++) {
+  for (int a = 0; a < m->np; a++) {
     int y = y0 + (int)lround((1.0 - (press[a] - lo) / (hi - lo)) * (y1 - y0 - 1));
     fill(r->rgba, w, h, x0 - 3, y, x1 + 3, y + 1 + h / 240, INK);
-    if (labels && r->font) {
+    if (labels && r->font && m->arm == ARM_ARM_PLANAR) {
       char s[16];
       snprintf(s, sizeof s, "%d", a + 1);
       arm_font_draw(r->font, r->rgba, w, h, x1 + 5, y + arm_font_ascent(r->font) / 2, s, INK);
@@ -87,17 +88,49 @@ static void legend(ArmRenderer *r, const ArmModel *m, double p1, double p2, int 
   }
 }
 
-static void labels(ArmRenderer *r, const ArmModel *m, const double *q, double p1, double p2,
+/* a spatial arm's text: each section's pressures and bend, the tip */
+static void spatial_labels(ArmRenderer *r, const ArmModel *m, const double *q, const double *p,
+                           int x, int y, int lh) {
+  const int w = r->width, h = r->height;
+  char s[160];
+  ArmSectionShape sh[ARM_MAX_SECTIONS];
+  arm_section_shapes(m, q, sh);
+  for (int j = 0; j < m->nsec; j++) {
+    const ArmSectionModel *S = &m->sec[j];
+    int n = snprintf(s, sizeof s, "%d: ", j + 1);
+    for (int a = 0; a < S->actuators && n < (int)sizeof s; a++)
+      n += snprintf(s + n, sizeof s - (size_t)n, "%.0f ", p[S->p0 + a]);
+    if (n < (int)sizeof s)
+      snprintf(s + n, sizeof s - (size_t)n, "kPa  \xce\xb8 %.1f\xc2\xb0 \xcf\x86 %.0f\xc2\xb0",
+               sh[j].theta * 180.0 / M_PI, sh[j].phi * 180.0 / M_PI);
+    arm_font_draw(r->font, r->rgba, w, h, x, y, s, INK);
+    y += lh;
+  }
+  const double *tip = sh[m->nsec - 1].tip;
+  snprintf(s, sizeof s, "tip %.3f, %.3f, %.3f m", tip[0], tip[1], tip[2]);
+  arm_font_draw(r->font, r->rgba, w, h, x, y, s, INK);
+  snprintf(s, sizeof s, "%s, %d sections, %d modules, %s", arm_kind_name(m->arm), m->nsec, m->n,
+           m->par.gravity_vector[2] != 0 || m->par.gravity_vector[0] != 0 || m->par.gravity_vector[1] != 0
+               ? "gravity on" : "gravity off");
+  arm_font_draw(r->font, r->rgba, w, h, x, h - r->font_px / 2, s, INK);
+}
+
+static void labels(ArmRenderer *r, const ArmModel *m, const double *q, const double *press,
                    double t) {
   const int w = r->width, h = r->height, lh = r->font_px * 5 / 4, x = r->font_px / 2;
   int y = lh;
   char s[128];
-  ArmShape sh = arm_shape(m, q);
   if (!isnan(t)) {
     snprintf(s, sizeof s, "t = %.3f s", t);
     arm_font_draw(r->font, r->rgba, w, h, x, y, s, INK);
     y += lh;
   }
+  if (m->arm != ARM_ARM_PLANAR) {
+    spatial_labels(r, m, q, press, x, y, lh);
+    return;
+  }
+  const double p1 = press[0], p2 = press[1];
+  ArmShape sh = arm_shape(m, q);
   snprintf(s, sizeof s, "p1 = %.1f kPa   p2 = %.1f kPa", p1, p2);
   arm_font_draw(r->font, r->rgba, w, h, x, y, s, INK);
   y += lh;
@@ -107,7 +140,7 @@ static void labels(ArmRenderer *r, const ArmModel *m, const double *q, double p1
   arm_font_draw(r->font, r->rgba, w, h, x, h - r->font_px / 2, s, INK);
 }
 
-int arm_render(ArmRenderer *r, const ArmModel *m, const double *q, double p1, double p2,
+int arm_render(ArmRenderer *r, const ArmModel *m, const double *q, const double *p,
                const ArmCamera *cam, const ArmFrameOptions *fo, ArmError *err) {
   if (m->n > r->max_modules)
     return arm_fail(err, "", "render: %d modules, the renderer was made for %d", m->n, r->max_modules);
@@ -123,7 +156,8 @@ int arm_render(ArmRenderer *r, const ArmModel *m, const double *q, double p1, do
   }
   r->width = w;
   r->height = h;
-  arm_scene_build(r->scene, m, q, p1, p2);
+  if (arm_scene_build(r->scene, m, q, p))
+    return arm_fail(err, "", "render: the scene has no room for this arm");
   arm_scene_tessellate(r->scene, r->mesh);
   if (arm_gl_draw(r->gl, r->mesh, cam, fo->samples, r->rgba, err)) return -1;
   /* text scales with the frame; the font is (re)made only when that size changes */
@@ -134,7 +168,7 @@ int arm_render(ArmRenderer *r, const ArmModel *m, const double *q, double p1, do
     r->font_px = want_px;
     if (!r->font) return -1;
   }
-  legend(r, m, p1, p2, fo->labels);
-  if (fo->labels) labels(r, m, q, p1, p2, fo->t);
+  legend(r, m, p, fo->labels);
+  if (fo->labels) labels(r, m, q, p, fo->t);
   return 0;
 }

@@ -3,7 +3,7 @@
  *   ArmRenderer *r = arm_renderer_create(m->n, &err);
  *   ArmCamera cam;  arm_camera_default(&cam, 640, 480);
  *   ArmFrameOptions fo = {.samples = 4, .labels = 1, .t = NAN};
- *   arm_render(r, m, q, p1, p2, &cam, &fo, &err);   // r->rgba
+ *   arm_render(r, m, q, p, &cam, &fo, &err);   // r->rgba; p: the model's np pressures
  *
  * A renderer owns one backend context (gl.h), so it belongs to one thread at a time.
  * After the first frame of a size nothing is allocated. */
@@ -38,9 +38,9 @@ typedef struct ArmRenderer {
 ArmRenderer *arm_renderer_create(int max_modules, ArmError *err);
 void arm_renderer_free(ArmRenderer *r);
 
-/* Render state q at pressures p1, p2 (kPa) into r->rgba. */
-int arm_render(ArmRenderer *r, const ArmModel *m, const double *q, double p1_kpa,
-               double p2_kpa, const ArmCamera *cam, const ArmFrameOptions *fo, ArmError *err);
+/* Render state q at pressures p (kPa, the model's np) into r->rgba. */
+int arm_render(ArmRenderer *r, const ArmModel *m, const double *q, const double *p_kpa,
+               const ArmCamera *cam, const ArmFrameOptions *fo, ArmError *err);
 
 /* Where the legend's colour bar sits (px): the semantic checks leave it out. */
 void arm_legend_rect(int width, int height, int *x0, int *y0, int *x1, int *y1);

@@ -1,6 +1,8 @@
 /* Scene building, tessellation and the camera: plain C, no GL. */
 #include "scene.h"
 
+#include "model/spatial.h"
+
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -35,6 +37,12 @@ void arm_scene_options_default(ArmSceneOptions *o) {
   o->gravity_arrow = 1;
 }
 
+void arm_world_from_model3(const double *xyz, float out[3]) {
+  out[0] = (float)xyz[0];
+  out[1] = (float)-xyz[2];
+  out[2] = (float)xyz[1];
+}
+
 void arm_world_from_model(double x, double z, float out[3]) {
   out[0] = (float)x;
   out[1] = (float)-z;
@@ -50,7 +58,8 @@ void arm_world_from_model(double x, double z, float out[3]) {
 #define GRID_LINES (2 * (int)(GRID_X / GRID_STEP + 0.5) + 1 + (int)((GRID_Y_HI - GRID_Y_LO) / GRID_STEP + 0.5) + 1)
 
 const char *arm_tag_name(ArmTag t) {
-  static const char *const names[] = {"actuator1", "actuator2", "rod", "mass", "tip", "base", "gravity", "grid"};
+  static const char *const names[] = {"actuator1", "actuator2", "rod", "mass", "tip", "base", "gravity", "grid",
+                                      "actuator", "plate"};
   return (unsigned)t < sizeof names / sizeof names[0] ? names[t] : "?";
 }
 
@@ -68,8 +77,10 @@ ArmScene *arm_scene_create(int max_modules, const ArmSceneOptions *opt) {
   if (s->opt.points_per_module < 2) s->opt.points_per_module = 2;
   if (s->opt.tube_sides < 3) s->opt.tube_sides = 3;
   const int ppm = s->opt.points_per_module;
-  s->cap_points = 2 * (max_modules * (ppm - 1) + 1) + 2 * (max_modules + 1) + 2;
-  s->cap_tubes = 2 + (max_modules + 1) + 1;   /* actuators, rods, arrow shaft */
+  /* room for the planar arm, or a spatial one: up to 4 actuators a section, a plate at
+   * each module tip */
+  s->cap_points = ARM_MAX_ACTUATORS * (max_modules * (ppm - 1) + ARM_MAX_SECTIONS) + 2 * (max_modules + 1) + 2;
+  s->cap_tubes = ARM_MAX_ACTUATORS * ARM_MAX_SECTIONS + (max_modules + 1) + 1; /* actuators, rods or plates, arrow */
   s->cap_spheres = max_modules + 1;           /* masses, tip marker */
   s->cap_boxes = 1 + GRID_LINES;              /* clamp, grid */
   s->cap_cones = 1;
@@ -105,18 +116,128 @@ static void add_box(ArmScene *s, float x0, float y0, float z0, float x1, float y
   s->boxes[s->nboxes++] = (ArmBox){{x0, y0, z0}, {x1, y1, z1}, c, tag};
 }
 
-int arm_scene_build(ArmScene *s, const ArmModel *m, const double *q, double p1, double p2) {
+/* the gravity arrow above the clamp, pointing the way the arm hangs */
+static void gravity_arrow(ArmScene *s) {
+  ArmTube *t = &s->tubes[s->ntubes++];
+  t->first = s->npoints;
+  t->count = 2;
+  float a[3] = {0, 0.078f, 0}, b[3] = {0, 0.048f, 0};
+  memcpy(s->points[s->npoints++], a, sizeof a);
+  memcpy(s->points[s->npoints++], b, sizeof b);
+  t->radius = 0.0025f;
+  t->color = ARROW;
+  t->tag = ARM_TAG_GRAVITY;
+  s->cones[s->ncones++] = (ArmCone){{0, 0.048f, 0}, {0, 0.026f, 0}, 0.007f, ARROW, ARM_TAG_GRAVITY};
+}
+
+static const ArmColor SECTION_END = {0.25f, 0.27f, 0.31f, 1};
+
+/* a point of module k's arc at fraction f, offset (ox, oy) in its cross-section, in
+ * the arm's base frame: the module's base frame (P, R) applied to the arc's point */
+static void arc_point(const double *qk, const double *P, const double *R, double f, double ox,
+                      double oy, double *out, double *Rf) {
+  double lp[3], lR[9];
+  arm_spatial_module_point(qk, f, lp, lR);
+  const double local[3] = {lp[0] + lR[0] * ox + lR[1] * oy, lp[1] + lR[3] * ox + lR[4] * oy,
+                           lp[2] + lR[6] * ox + lR[7] * oy};
+  for (int i = 0; i < 3; i++)
+    out[i] = P[i] + R[3 * i] * local[0] + R[3 * i + 1] * local[1] + R[3 * i + 2] * local[2];
+  if (Rf)
+    for (int i = 0; i < 3; i++)
+      for (int j = 0; j < 3; j++)
+        Rf[3 * i + j] = R[3 * i] * lR[j] + R[3 * i + 1] * lR[3 + j] + R[3 * i + 2] * lR[6 + j];
+}
+
+static int spatial_scene(ArmScene *s, const ArmModel *m, const double *q, const double *p) {
+  const int ppm = s->opt.points_per_module;
+  int need = 2 * (m->n + 1) + 2;
+  for (int j = 0; j < m->nsec; j++) need += m->sec[j].actuators * (m->sec[j].n * (ppm - 1) + 1);
+  if (need > s->cap_points || m->n + 1 > s->cap_spheres) return -1;
+  /* each module's base frame, walking the chain; the actuators' tubes section by section */
+  double P[3] = {0, 0, 0}, R[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+  double D = 0;
+  for (int j = 0; j < m->nsec; j++) {
+    const ArmSectionModel *S = &m->sec[j];
+    D = 2 * sqrt(S->area / M_PI);
+    for (int a = 0; a < S->actuators; a++) {
+      ArmTube *t = &s->tubes[s->ntubes++];
+      t->first = s->npoints;
+      double Pk[3], Rk[9], next[3], Rn[9];
+      memcpy(Pk, P, sizeof Pk);
+      memcpy(Rk, R, sizeof Rk);
+      for (int i = 0; i < S->n; i++) {
+        const double *qk = q + 3 * (S->first + i);
+        for (int c = i ? 1 : 0; c < ppm; c++) {
+          double x[3];
+          arc_point(qk, Pk, Rk, (double)c / (ppm - 1), S->radius * S->cos_psi[a], S->radius * S->sin_psi[a], x, NULL);
+          arm_world_from_model3(x, s->points[s->npoints++]);
+        }
+        arc_point(qk, Pk, Rk, 1, 0, 0, next, Rn);
+        memcpy(Pk, next, sizeof Pk);
+        memcpy(Rk, Rn, sizeof Rk);
+      }
+      t->count = s->npoints - t->first;
+      t->radius = (float)(D / 2);
+      t->color = arm_colormap((p[S->p0 + a] - s->p_min) / (s->p_max - s->p_min));
+      t->tag = ARM_TAG_ACTUATOR;
+    }
+    /* the plates at the module tips, and the lumped masses */
+    for (int i = 0; i < S->n; i++) {
+      const int k = S->first + i;
+      double tip[3], Rt[9];
+      arc_point(q + 3 * k, P, R, 1, 0, 0, tip, Rt);
+      const int end = i == S->n - 1;
+      if (k < m->n - 1) { /* the arm's last plate is the tip marker's place */
+        const double half = (end ? 0.6 : 0.3) * D; /* along the tip's axis */
+        ArmTube *t = &s->tubes[s->ntubes++];
+        t->first = s->npoints;
+        t->count = 2;
+        for (int e = 0; e < 2; e++) {
+          double x[3];
+          for (int c = 0; c < 3; c++) x[c] = tip[c] + (e ? half : -half) * Rt[3 * c + 2];
+          arm_world_from_model3(x, s->points[s->npoints++]);
+        }
+        t->radius = (float)(S->radius + (end ? 1.0 : 0.7) * D);
+        t->color = end ? SECTION_END : ROD;
+        t->tag = ARM_TAG_PLATE;
+      }
+      ArmSphere *sp = &s->spheres[s->nspheres++];
+      arm_world_from_model3(tip, sp->center);
+      sp->radius = (float)fmin(0.008, fmax(0.003, 0.0045 * cbrt(m->mass[k] / 0.14)));
+      sp->color = MASS;
+      sp->tag = ARM_TAG_MASS;
+      memcpy(P, tip, sizeof P);
+      memcpy(R, Rt, sizeof R);
+    }
+  }
+  /* the tip marker just past the arm's end, along its axis, where no actuator hides it */
+  const double rad = 0.45 * D + m->sec[m->nsec - 1].radius, past[3] = {P[0] + rad * R[2], P[1] + rad * R[5], P[2] + rad * R[8]};
+  arm_world_from_model3(past, s->tip);
+  ArmSphere *tip = &s->spheres[s->nspheres++];
+  memcpy(tip->center, s->tip, sizeof s->tip);
+  tip->radius = (float)rad;
+  tip->color = TIP;
+  tip->tag = ARM_TAG_TIP;
+  const float w = (float)(m->sec[0].radius + 2 * D);
+  add_box(s, -w, 0.0f, -w, w, 0.02f, w, CLAMP, ARM_TAG_BASE);
+  const double *g = m->par.gravity_vector;
+  if (s->opt.gravity_arrow && g[0] == 0 && g[1] == 0 && g[2] > 0) gravity_arrow(s);
+  return 0;
+}
+
+int arm_scene_build(ArmScene *s, const ArmModel *m, const double *q, const double *press) {
   const int n = m->n, ppm = s->opt.points_per_module;
-  if (2 * (n * (ppm - 1) + 1) + 2 * (n + 1) + 2 > s->cap_points || n + 1 > s->cap_spheres)
-    return -1;
   s->npoints = s->ntubes = s->nspheres = s->nboxes = s->ncones = 0;
   s->p_min = m->par.p_min;
   s->p_max = m->par.p_max;
+  if (m->arm != ARM_ARM_PLANAR) return spatial_scene(s, m, q, press);
+  if (2 * (n * (ppm - 1) + 1) + 2 * (n + 1) + 2 > s->cap_points || n + 1 > s->cap_spheres)
+    return -1;
   const double half = m->lever, D = m->par.sleeve_diameter;
   double xz[2 * 64];
   const int pts = ppm <= 64 ? ppm : 64;
   /* the two actuators, one tube each from the clamp to the tip */
-  const double press[2] = {p1, p2}, offset[2] = {-half, half};
+  const double offset[2] = {-half, half};
   for (int a = 0; a < 2; a++) {
     ArmTube *t = &s->tubes[s->ntubes++];
     t->first = s->npoints;
@@ -169,19 +290,7 @@ int arm_scene_build(ArmScene *s, const ArmModel *m, const double *q, double p1, 
   /* the clamp the section hangs from */
   add_box(s, (float)(-half - D), 0.0f, (float)-D, (float)(half + D), 0.02f, (float)D, CLAMP,
           ARM_TAG_BASE);
-  /* gravity: an arrow above the clamp, pointing the way the arm hangs */
-  if (s->opt.gravity_arrow && m->par.gravity > 0) {
-    ArmTube *t = &s->tubes[s->ntubes++];
-    t->first = s->npoints;
-    t->count = 2;
-    float a[3] = {0, 0.078f, 0}, b[3] = {0, 0.048f, 0};
-    memcpy(s->points[s->npoints++], a, sizeof a);
-    memcpy(s->points[s->npoints++], b, sizeof b);
-    t->radius = 0.0025f;
-    t->color = ARROW;
-    t->tag = ARM_TAG_GRAVITY;
-    s->cones[s->ncones++] = (ArmCone){{0, 0.048f, 0}, {0, 0.026f, 0}, 0.007f, ARROW, ARM_TAG_GRAVITY};
-  }
+  if (s->opt.gravity_arrow && m->par.gravity > 0) gravity_arrow(s);
   /* the backdrop grid, every 5 cm, behind the plane */
   if (s->opt.grid) {
     const float w = 0.0006f, z = (float)GRID_Z;
@@ -412,6 +521,22 @@ void arm_camera_default(ArmCamera *c, int width, int height) {
   double half_h = 0.31, aspect = (double)width / height;
   if (aspect < 0.83 / 0.62) half_h = 0.415 / aspect;  /* narrow images: fit the width */
   c->distance_m = half_h / tan(c->fov_deg * M_PI / 360);
+  arm_camera_update(c);
+}
+
+void arm_camera_for_model(ArmCamera *c, const ArmModel *m, int width, int height) {
+  arm_camera_default(c, width, height);
+  if (m->arm == ARM_ARM_PLANAR) return;
+  /* the reachable region: within the arm's length at full extension (about 1.25 x rest,
+   * the prototype's) of the clamp, hanging below it */
+  double L = 0;
+  for (int j = 0; j < m->nsec; j++) L += 1.25 * m->sec[j].s0 * m->sec[j].n;
+  c->azimuth_deg = 30;
+  c->elevation_deg = 20;
+  c->target[1] = -0.5 * L;
+  double half_h = 0.62 * L, aspect = (double)width / height;
+  if (aspect < 1) half_h /= aspect;
+  c->distance_m = half_h / tan(c->fov_deg * M_PI / 360) + 0.5 * L;
   arm_camera_update(c);
 }
 

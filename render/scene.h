@@ -20,7 +20,7 @@ typedef struct ArmColor { float r, g, b, a; } ArmColor;
 ArmColor arm_colormap(double u);
 
 typedef enum { ARM_TAG_ACTUATOR1, ARM_TAG_ACTUATOR2, ARM_TAG_ROD, ARM_TAG_MASS, ARM_TAG_TIP,
-               ARM_TAG_BASE, ARM_TAG_GRAVITY, ARM_TAG_GRID } ArmTag;
+               ARM_TAG_BASE, ARM_TAG_GRAVITY, ARM_TAG_GRID, ARM_TAG_ACTUATOR, ARM_TAG_PLATE } ArmTag;
 /* "actuator1", ..., "grid": the tag's name in the scene's JSON form */
 const char *arm_tag_name(ArmTag t);
 /* 1 for what does not move with the state (the clamp, the gravity arrow, the grid): the
@@ -58,7 +58,8 @@ typedef struct ArmScene {
   int nboxes, cap_boxes;
   ArmCone *cones;
   int ncones, cap_cones;
-  float tip[3];                 /* world position of the tip marker */
+  float tip[3];                 /* world position of the tip marker (in front of the planar
+                                 * arm's tip; a spatial arm's: past it along its axis) */
   double p_min, p_max;          /* kPa, the colour map's range */
   ArmColor background;          /* what every backend clears to */
 } ArmScene;
@@ -67,13 +68,16 @@ typedef struct ArmScene {
 ArmScene *arm_scene_create(int max_modules, const ArmSceneOptions *opt);
 void arm_scene_free(ArmScene *s);
 
-/* Fill the scene from state q at pressures (kPa). -1 if the model has more modules than
- * the scene was made for. */
-int arm_scene_build(ArmScene *s, const ArmModel *m, const double *q, double p1_kpa,
-                    double p2_kpa);
+/* Fill the scene from state q at pressures (kPa, the model's np). -1 if the model has
+ * more modules than the scene was made for. A spatial arm: each actuator of each
+ * section as a tube along its own arc, coloured by its pressure, a plate at every
+ * module tip (the section ends darker and wider), the clamp and the gravity arrow. */
+int arm_scene_build(ArmScene *s, const ArmModel *m, const double *q, const double *p_kpa);
 
 /* world point of a model point (x, z) in m */
 void arm_world_from_model(double x, double z, float out[3]);
+/* world point of a spatial model point (x, y, z), m: (x, -z, y) */
+void arm_world_from_model3(const double *xyz, float out[3]);
 
 /* --- triangles --- */
 
@@ -106,6 +110,9 @@ typedef struct ArmCamera {
 
 /* Front view of the plane of bending with the whole working range in frame. */
 void arm_camera_default(ArmCamera *c, int width, int height);
+/* The default for model m: the planar view above, or for a spatial arm an oblique view
+ * (azimuth 30, elevation 20 deg) framing the sphere it can reach */
+void arm_camera_for_model(ArmCamera *c, const ArmModel *m, int width, int height);
 /* Recompute eye and view_proj after changing the fields. */
 void arm_camera_update(ArmCamera *c);
 /* Pixel (column x from the left, row y from the top, continuous) where a world point

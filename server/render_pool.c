@@ -48,7 +48,7 @@ static void *worker(void *arg) {
       job->error = err;
       job->failed = 1;
     } else {
-      job->failed = arm_render(r, &job->m, job->q, job->p1, job->p2, &cam, &fo, &job->error) != 0 ||
+      job->failed = arm_render(r, &job->m, job->q, (const double[]){job->p1, job->p2}, &cam, &fo, &job->error) != 0 ||
                     arm_png_encode(r->rgba, job->width, job->height, ARM_PNG_FAST, &job->png,
                                    &job->error) != 0;
     }

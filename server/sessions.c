@@ -118,7 +118,7 @@ static void publish(ArmSession *s) {
 static int ensure_json(ArmSession *s) {
   if (!s->dirty && s->json) return 0;
   ArmStateInfo info = {s->id, s->seq, s->d->failed ? "error" : "ok", s->d->error, s->rtf, s->lag};
-  arm_scene_build(s->scene, s->m, s->d->q, s->d->p[0], s->d->p[1]);
+  arm_scene_build(s->scene, s->m, s->d->q, s->d->p);
   char *doc = arm_json_state(s->m, s->d->q, s->d->t, s->d->p[0], s->d->p[1], &info, s->scene);
   if (!doc) return -1;
   free(s->json);
@@ -448,7 +448,7 @@ char *arm_session_scene(ArmSession *s, int width, int height) {
   ArmCamera cam;
   arm_camera_default(&cam, width, height);
   pthread_mutex_lock(&s->lock);
-  arm_scene_build(s->scene, s->m, s->d->q, s->d->p[0], s->d->p[1]);
+  arm_scene_build(s->scene, s->m, s->d->q, s->d->p);
   char *doc = arm_json_scene(s->scene, &cam);
   pthread_mutex_unlock(&s->lock);
   return doc;

@@ -137,12 +137,12 @@ static void *render_worker(void *arg) {
   arm_camera_default(&cam, 640, 480);
   ArmPngBuffer png = {0};
   ArmFrameOptions fo = {job->samples, 1, 0};
-  arm_render(r, bench_model, states[0], 344.735, 137.894, &cam, &fo, &err); /* warm */
+  arm_render(r, bench_model, states[0], (const double[]){344.735, 137.894}, &cam, &fo, &err); /* warm */
   int frames = 0;
   double t0 = now_s(), el;
   do {
     fo.t = 0.05 * (frames % NSTATES);
-    arm_render(r, bench_model, states[frames % NSTATES], 344.735, 137.894, &cam, &fo, &err);
+    arm_render(r, bench_model, states[frames % NSTATES], (const double[]){344.735, 137.894}, &cam, &fo, &err);
     if (job->encode) arm_png_encode(r->rgba, 640, 480, ARM_PNG_FAST, &png, &err);
     frames++;
   } while ((el = now_s() - t0) < job->seconds);

@@ -9,6 +9,8 @@
 #include "model/params_io.h"
 #include "model/report.h"
 #include "model/analysis.h"
+#include "model/equilibrium.h"
+#include "model/spatial.h"
 #include "render/png.h"
 #include "render/render.h"
 
@@ -46,7 +48,7 @@ static const uint8_t *frame(const ArmModel *m, const double *q, double p1, doubl
   ArmRenderer *r = renderer();
   ArmError err = {0};
   ArmFrameOptions fo = {samples, 0, NAN};
-  if (!r || arm_render(r, m, q, p1, p2, cam, &fo, &err)) {
+  if (!r || arm_render(r, m, q, (const double[]){p1, p2}, cam, &fo, &err)) {
     fprintf(stderr, "  render: %s\n", r ? err.message : "no renderer");
     return NULL;
   }
@@ -85,7 +87,7 @@ static void test_scene_without_gl(void) {
   double q[6];
   steady(m, 300, 300, q);
   ArmScene *s = arm_scene_create(3, NULL);
-  CHECK(arm_scene_build(s, m, q, 300, 300) == 0);
+  CHECK(arm_scene_build(s, m, q, (const double[]){300, 300}) == 0);
   /* two actuators, three rods, the gravity arrow's shaft */
   CHECK(s->ntubes == 2 + 3 + 1 && s->tubes[0].tag == ARM_TAG_ACTUATOR1);
   const ArmTube *a = &s->tubes[0], *b = &s->tubes[1];
@@ -107,7 +109,7 @@ static void test_scene_without_gl(void) {
   /* tubes start at the clamp at +/- l/2 */
   CHECK_NEAR(s->points[a->first][0], -m->lever, 1e-7);
   /* unequal pressures: each actuator its own colour */
-  CHECK(arm_scene_build(s, m, q, 448.15, 101.325) == 0);
+  CHECK(arm_scene_build(s, m, q, (const double[]){448.15, 101.325}) == 0);
   ArmColor top = arm_colormap(1), bottom = arm_colormap(0);
   CHECK(s->tubes[0].color.r == top.r && s->tubes[0].color.g == top.g && s->tubes[0].color.b == top.b);
   CHECK(s->tubes[1].color.r == bottom.r && s->tubes[1].color.g == bottom.g && s->tubes[1].color.b == bottom.b);
@@ -122,7 +124,7 @@ static void test_scene_without_gl(void) {
         s->points[shaft->first + 1][1] >= cone->base[1] - 1e-6f);
   /* no gravity, no arrow */
   ArmModel *m0 = model("consistent", 0);
-  CHECK(arm_scene_build(s, m0, q, 300, 300) == 0 && s->ncones == 0);
+  CHECK(arm_scene_build(s, m0, q, (const double[]){300, 300}) == 0 && s->ncones == 0);
   /* the mesh holds any scene the scene can hold */
   ArmMesh *mesh = arm_mesh_create(s);
   arm_scene_tessellate(s, mesh);
@@ -233,6 +235,67 @@ static void test_bend_side_and_tip_pixel(void) {
   arm_model_free(m);
 }
 
+/* A spatial section: one actuator at p_max bends it away from that actuator, toward the
+ * lower-pressure side. Seen from the front (image x = model x) and from the side (image
+ * x = model -y), the arm's pixels lie on that side of the axis, and the tip marker's
+ * pixels sit where the camera projects the model's tip */
+static void test_spatial_bend_side(void) {
+  ArmParams par;
+  ArmError err = {0};
+  arm_params_preset(&par, "consistent", &err);
+  arm_params_set_arm(&par, ARM_ARM_SECTION, 1, &err);
+  ArmModel *m = arm_model_create(&par, &err);
+  CHECK(m && m->np == 3);
+  ArmData *d = arm_data_create(m);
+  for (int a = 0; a < 3; a++) {
+    double p[3] = {101.325, 101.325, 101.325}, q[ARM_MAX_Q];
+    p[a] = 448.15;
+    ArmEquilibrium info;
+    CHECK(arm_equilibrium(m, d, p, NULL, q, &info, &err) == 0);
+    const double psi = m->par.sections[0].actuator_angles_deg[a] * M_PI / 180;
+    /* the bend's direction in the model: away from actuator a */
+    const double bx = -cos(psi), by = -sin(psi);
+    for (int view = 0; view < 2; view++) {
+      const double along = view ? -by : bx; /* the image's x component of the bend */
+      if (fabs(along) < 0.5) continue;
+      ArmCamera cam;
+      arm_camera_for_model(&cam, m, 2 * W, 2 * H);
+      cam.azimuth_deg = view ? 90 : 0;
+      cam.elevation_deg = 0;
+      arm_camera_update(&cam);
+      double axis_x, axis_y, cx, cy, tx, ty, px, py;
+      const float origin[3] = {0, -0.2f, 0};
+      arm_camera_project(&cam, origin, &axis_x, &axis_y);
+      ArmRenderer *r = renderer();
+      ArmFrameOptions fo = {4, 0, NAN};
+      CHECK(r && arm_render(r, m, q, p, &cam, &fo, &err) == 0);
+      CHECK(centroid(r->rgba, 2 * W, 2 * H, arm_pixel, &cx, &cy) > 50);
+      printf("  actuator %d at p_max, %s view: arm centroid %+.2f px (bend %+.2f)\n", a + 1,
+             view ? "side" : "front", cx - axis_x, along);
+      CHECK(along > 0 ? cx > axis_x + 0.5 : cx < axis_x - 0.5);
+      CHECK(centroid(r->rgba, 2 * W, 2 * H, tip_pixel, &tx, &ty) >= 3);
+      arm_camera_project(&cam, r->scene->tip, &px, &py);
+      /* front views only: the light is fixed in the world and shades half the marker
+       * seen from the side, which moves its red pixels' centroid ~3 px */
+      if (!view) {
+        CHECK_NEAR(tx, px, 1.0);
+        CHECK_NEAR(ty, py, 1.0);
+      }
+      /* and the marker is the model's tip, one marker radius past it along the arm */
+      ArmSectionShape sh;
+      arm_section_shapes(m, q, &sh);
+      float world[3];
+      arm_world_from_model3(sh.tip, world);
+      const ArmSphere *mk = &r->scene->spheres[r->scene->nspheres - 1];
+      const double gap = hypot(hypot(r->scene->tip[0] - world[0], r->scene->tip[1] - world[1]), r->scene->tip[2] - world[2]);
+      CHECK(mk->tag == ARM_TAG_TIP);
+      CHECK_NEAR(gap, mk->radius, 1e-6);
+    }
+  }
+  arm_data_free(d);
+  arm_model_free(m);
+}
+
 static double frame_diff(const uint8_t *a, const uint8_t *b, int n) {
   double s = 0;
   for (int i = 0; i < n; i++) s += abs(a[i] - b[i]);
@@ -283,7 +346,7 @@ static void test_partial_redraw_matches_full(void) {
   ArmRenderer *fresh = arm_renderer_create(3, &err);
   CHECK(fresh);
   ArmFrameOptions fo = {4, 0, NAN};
-  CHECK(arm_render(fresh, m, qb, 120, 110, &cam, &fo, &err) == 0);
+  CHECK(arm_render(fresh, m, qb, (const double[]){120, 110}, &cam, &fo, &err) == 0);
   int differ = 0;
   for (int i = 0; i < W * H * 4; i++) differ += incremental[i] != fresh->rgba[i];
   if (differ) fprintf(stderr, "  %d bytes differ\n", differ);
@@ -299,30 +362,52 @@ static void test_partial_redraw_matches_full(void) {
 typedef struct {
   const char *name, *preset;
   int gravity;
-  double p1, p2, az, el, dist;  /* dist 0: the default camera */
+  ArmKind arm;                  /* planar: p[0], p[1]; octarm: 9 pressures */
+  double p[9], az, el, dist;    /* dist 0: the model's default camera */
 } Golden;
 
+#define ATM 101.325
 static const Golden goldens[] = {
-    {"rest", "consistent", 1, 101.325, 101.325, 0, 0, 0},
-    {"bend_front", "consistent", 1, 344.735, 137.894, 0, 0, 0},
-    {"curl_3d", "consistent", 0, 448.15, 101.325, 35, 20, 1.3},
-    {"paper_preset", "paper", 1, 206.841, 103.421, 0, 0, 0},
+    {"rest", "consistent", 1, ARM_ARM_PLANAR, {101.325, 101.325}, 0, 0, 0},
+    {"bend_front", "consistent", 1, ARM_ARM_PLANAR, {344.735, 137.894}, 0, 0, 0},
+    {"curl_3d", "consistent", 0, ARM_ARM_PLANAR, {448.15, 101.325}, 35, 20, 1.3},
+    {"paper_preset", "paper", 1, ARM_ARM_PLANAR, {206.841, 103.421}, 0, 0, 0},
+    /* Octarm VI: at rest, its first section bent, and an S of its three sections */
+    {"octarm_rest", "consistent", 1, ARM_ARM_OCTARM, {ATM, ATM, ATM, ATM, ATM, ATM, ATM, ATM, ATM}, 0, 0, 0},
+    {"octarm_one", "consistent", 1, ARM_ARM_OCTARM, {448.15, ATM, ATM, ATM, ATM, ATM, ATM, ATM, ATM}, 0, 0, 0},
+    {"octarm_s", "consistent", 0, ARM_ARM_OCTARM, {448.15, ATM, ATM, ATM, 448.15, 448.15, 448.15, ATM, ATM}, 0, 0, 0},
 };
 #define NGOLDEN (sizeof goldens / sizeof goldens[0])
 
+static ArmModel *golden_model(const Golden *gd) {
+  ArmParams p;
+  ArmError err = {0};
+  arm_params_preset(&p, gd->preset, &err);
+  if (!gd->gravity) p.gravity = 0;
+  if (gd->arm != ARM_ARM_PLANAR) arm_params_set_arm(&p, gd->arm, 3, &err);
+  return arm_model_create(&p, &err);
+}
+
 static const uint8_t *golden_frame(const Golden *gd) {
-  ArmModel *m = model(gd->preset, gd->gravity);
-  double q[6];
-  steady(m, gd->p1, gd->p2, q);
+  ArmModel *m = golden_model(gd);
+  ArmData *d = arm_data_create(m);
+  double q[ARM_MAX_Q];
+  ArmEquilibrium info;
+  ArmError err = {0};
+  arm_equilibrium(m, d, gd->p, NULL, q, &info, &err);
+  arm_data_free(d);
   ArmCamera cam;
-  arm_camera_default(&cam, W, H);
+  arm_camera_for_model(&cam, m, W, H);
   if (gd->dist > 0) {
     cam.azimuth_deg = gd->az;
     cam.elevation_deg = gd->el;
     cam.distance_m = gd->dist;
     arm_camera_update(&cam);
   }
-  const uint8_t *img = frame(m, q, gd->p1, gd->p2, &cam, 4);
+  ArmRenderer *r = renderer();
+  ArmFrameOptions fo = {4, 0, NAN};
+  const uint8_t *img = r && arm_render(r, m, q, gd->p, &cam, &fo, &err) == 0 ? r->rgba : NULL;
+  if (!img) fprintf(stderr, "  render: %s\n", r ? err.message : "no renderer");
   arm_model_free(m);
   return img;
 }
@@ -468,6 +553,7 @@ const TestCase render_tests[] = {
     {"render: PNG round-trips through libpng", test_png_round_trip},
     {"render: p1 = p2 renders mirror-symmetric", test_symmetric_state_renders_symmetric},
     {"render: bend side, tip pixel where the camera projects it", test_bend_side_and_tip_pixel},
+    {"render: a spatial section bends away from its pressed actuator", test_spatial_bend_side},
     {"render: step response frames change, then settle", test_step_response_frames_settle},
     {"render: partial redraw matches a full one", test_partial_redraw_matches_full},
     {"render: golden images, tile by tile", test_golden_images},

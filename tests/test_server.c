@@ -388,7 +388,7 @@ static void test_scene_documents_are_the_renderers(void) {
     q[3 + i] = cJSON_GetObjectItem(cJSON_GetArrayItem(qs, i), "theta")->valuedouble;
   }
   ArmScene *s = arm_scene_create(3, NULL);
-  CHECK(arm_scene_build(s, m, q, 300, 120) == 0);
+  CHECK(arm_scene_build(s, m, q, (const double[]){300, 120}) == 0);
   int tubes = 0;
   for (int i = 0; i < s->ntubes; i++) tubes += !arm_tag_is_static(s->tubes[i].tag);
   CHECK(tubes == 5 && s->nspheres == 4 && cJSON_GetArraySize(prims) == tubes + s->nspheres);

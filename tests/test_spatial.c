@@ -295,8 +295,11 @@ static void test_spatial_document(void) {
   CHECK(strstr(harness_err, "--pressures: expects 9 finite numbers"));
   CHECK(harness_run("equilibrium --arm section --pressures 300,101.325,500") == 2);
   CHECK(strstr(harness_err, "--pressures p_1_3: 500 kPa is outside the working range [101.325, 448.15] kPa"));
-  CHECK(harness_run("render --arm octarm --out build/x.png") == 2);
-  CHECK(strstr(harness_err, "--arm: render takes the planar arm only"));
+  CHECK(harness_run("sweep --arm octarm") == 2);
+  CHECK(strstr(harness_err, "--arm: sweep takes the planar arm only"));
+  CHECK(harness_run("render --arm octarm --out /tmp/armsim_never.png") == 2);
+  CHECK(strstr(harness_err, "--pressures is required (9 values"));
+  CHECK(access("/tmp/armsim_never.png", F_OK) != 0); /* refused: nothing written */
   /* simulate's columns, in the names */
   CHECK(harness_run("simulate --arm octarm --modules 2 --pressures 300,101.325,101.325,101.325,101.325,101.325,"
                     "101.325,101.325,101.325 --t-end 0.1 --dt 0.05") == 0);
