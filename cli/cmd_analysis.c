@@ -1,6 +1,8 @@
 /* armsim validate | calibrate | inverse | modes | sweep */
 #include "cli.h"
 
+#include "model/spatial.h"
+
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -222,26 +224,32 @@ int cmd_modes(const CliCommand *cmd, int argc, char **argv) {
   rc = EXIT_USAGE;
   ArmData *d = arm_data_create(m);
   ArmMode *modes = malloc(sizeof *modes * 2 * (size_t)m->nq);
-  double p1, p2, q[2 * ARM_MAX_MODULES];
+  double p[ARM_MAX_PRESSURES], q[ARM_MAX_Q];
   ArmError err = {0};
   char name[16];
   ArmEquilibrium info;
-  if (cli_pressures(cmd, &a, m, &p1, &p2)) goto done;
+  if (cli_pressure_vector(cmd, &a, m, p)) goto done;
   int n;
-  if (arm_equilibrium(m, d, (const double[]){p1, p2}, NULL, q, &info, &err) ||
-      (n = arm_modes(m, d, q, (const double[]){p1, p2}, modes, &err)) < 0) {
+  if (arm_equilibrium(m, d, p, NULL, q, &info, &err) || (n = arm_modes(m, d, q, p, modes, &err)) < 0) {
     cli_error(cmd, "%s", err.message);
     rc = EXIT_SOLVER;
     goto done;
   }
   if (!strcmp(fmt, "json")) {
-    char *doc = arm_json_modes(m, p1, p2, modes, n);
+    char *doc = arm_json_modes(m, p, modes, n);
     printf("%s\n", doc);
     free(doc);
   } else {
-    ArmShape sh = arm_shape(m, q);
-    printf("linearized at the steady state of p1 = %g, p2 = %g kPa (s = %.4f m, theta = %.2f deg)\n\n",
-           p1, p2, sh.s, sh.theta * DEG);
+    if (m->arm == ARM_ARM_PLANAR) {
+      ArmShape sh = arm_shape(m, q);
+      printf("linearized at the steady state of p1 = %g, p2 = %g kPa (s = %.4f m, theta = %.2f deg)\n\n",
+             p[0], p[1], sh.s, sh.theta * DEG);
+    } else {
+      ArmSectionShape sh[ARM_MAX_SECTIONS];
+      arm_section_shapes(m, q, sh);
+      printf("linearized at the steady state of the %s (tip %.4f, %.4f, %.4f m)\n\n", arm_kind_name(m->arm),
+             sh[m->nsec - 1].tip[0], sh[m->nsec - 1].tip[1], sh[m->nsec - 1].tip[2]);
+    }
     printf("%4s %12s %12s %14s %14s  %-9s %-8s %s\n", "mode", "Re 1/s", "Im 1/s", "frequency Hz",
            "damping ratio", "dominant", "damper", "kind");
     for (int k = 0; k < n; k++)

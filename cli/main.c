@@ -63,6 +63,7 @@ static const CliOption inverse_opts[] = {
 static const CliOption modes_opts[] = {
     {"p1", "KPA", "pressure of actuator 1, kPa absolute (required)"},
     {"p2", "KPA", "pressure of actuator 2, kPa absolute (required)"},
+    {"pressures", "LIST", "every actuator's pressure, kPa absolute: p_1_1,...,p_S_A (spatial arms)"},
     {"format", "text|json", "output format (default text)"},
     {NULL, NULL, NULL},
 };
@@ -164,7 +165,7 @@ static const CliCommand commands[] = {
     {"modes",
      "Linearized dynamics at the steady state: every mode's eigenvalue, natural frequency,\n"
      "damping ratio and dominant coordinate, sorted by frequency (GSL nonsymmetric eigensolver).",
-     "[model options] --p1 KPA --p2 KPA [--format text|json]", modes_opts, 1, cmd_modes},
+     "[model options] --p1 KPA --p2 KPA [--format text|json]", modes_opts, 2, cmd_modes},
     {"sweep",
      "Steady states over an N x N grid of (p1, p2) across the working range: the reachable\n"
      "workspace. Columns p1, p2 (kPa), s (m), theta_deg, tip_x, tip_z (m).",

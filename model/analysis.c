@@ -11,6 +11,13 @@
 #define ERR(...) arm_fail(err, "", __VA_ARGS__)
 
 const char *arm_coordinate_name(const ArmModel *m, int i, char *buf, int buf_sz) {
+  if (m->arm != ARM_ARM_PLANAR) { /* s_J_I, bx_J_I, by_J_I */
+    static const char *const stem[3] = {"s", "bx", "by"};
+    const int k = i / 3, j = m->section_of[k];
+    snprintf(buf, (size_t)buf_sz, "%s_%u_%u", stem[i % 3], (unsigned char)(j + 1),
+             (unsigned char)(k - m->sec[j].first + 1));
+    return buf;
+  }
   if (i < m->n) snprintf(buf, (size_t)buf_sz, "s%d", i + 1);
   else snprintf(buf, (size_t)buf_sz, "theta%d", i - m->n + 1);
   return buf;
@@ -131,6 +138,28 @@ static int cmp_mode(const void *a, const void *b) {
   return (x->frequency_hz > y->frequency_hz) - (x->frequency_hz < y->frequency_hz);
 }
 
+/* adds the power the struts' dampers (sum_a c dL_a/dt^2) and the bending dampers
+ * (c_b |bend rate|^2) take at velocities v (nq) */
+static void damper_powers(const ArmModel *m, const double *v, double *struts, double *bending) {
+  if (m->arm == ARM_ARM_PLANAR) {
+    for (int i = 0; i < m->n; i++) {
+      const double vs = v[i], vt = v[m->n + i];
+      *struts += 2 * m->damp[i] * (vs * vs + m->lever * m->lever * vt * vt);
+      *bending += m->bend_damp[i] * vt * vt;
+    }
+    return;
+  }
+  for (int k = 0; k < m->n; k++) {
+    const ArmSectionModel *S = &m->sec[m->section_of[k]];
+    const double *vk = v + 3 * k;
+    for (int a = 0; a < S->actuators; a++) {
+      const double Ld = vk[0] - S->radius * (S->cos_psi[a] * vk[1] + S->sin_psi[a] * vk[2]);
+      *struts += m->damp[k] * Ld * Ld;
+    }
+    *bending += m->bend_damp[k] * (vk[1] * vk[1] + vk[2] * vk[2]);
+  }
+}
+
 int arm_modes(const ArmModel *m, ArmData *d, const double *q_eq, const double *p,
               ArmMode *modes, ArmError *err) {
   const int nq = m->nq, nx = 2 * nq;
@@ -158,8 +187,7 @@ int arm_modes(const ArmModel *m, ArmData *d, const double *q_eq, const double *p
     }
   }
   /* the mass matrix diagonal weighs the eigenvector's coordinates by kinetic energy */
-  arm_kinematics(m, q_eq, x + nq, &d->kin);
-  arm_mass_matrix(m, &d->kin, d->mass_matrix);
+  arm_mass(m, d, q_eq, d->mass_matrix);
   if (arm_eigen_nonsymm(A, nx, re, im, vre, vim) != 0) {
     ERR("modes: the eigenvalue solver did not converge");
     goto done;
@@ -173,14 +201,12 @@ int arm_modes(const ArmModel *m, ArmData *d, const double *q_eq, const double *p
     double mag = hypot(re[k], im[k]);
     md->frequency_hz = mag / (2 * M_PI);
     md->damping_ratio = mag > 0 ? -re[k] / mag : 1.0;
-    /* the power each kind of damper takes at the mode's velocities v = qd part:
-     * struts 2 c (|v_s|^2 + (l/2)^2 |v_theta|^2), bending c_b |v_theta|^2 */
+    /* the power each kind of damper takes at the mode's velocities (the qd part) */
     double struts = 0, bending = 0;
-    for (int i = 0; i < m->n; i++) {
-      const size_t vs = (size_t)(nq + i) * nx + k, vt = (size_t)(nq + m->n + i) * nx + k;
-      const double s2 = vre[vs] * vre[vs] + vim[vs] * vim[vs], t2 = vre[vt] * vre[vt] + vim[vt] * vim[vt];
-      struts += 2 * m->damp[i] * (s2 + m->lever * m->lever * t2);
-      bending += m->bend_damp[i] * t2;
+    for (int part = 0; part < 2; part++) {
+      const double *v = part ? vim : vre;
+      for (int i = 0; i < nq; i++) x[nq + i] = v[(size_t)(nq + i) * nx + k];
+      damper_powers(m, x + nq, &struts, &bending);
     }
     md->damper = bending > struts ? ARM_DAMPER_BENDING : ARM_DAMPER_STRUTS;
     double big = -1;

@@ -144,8 +144,8 @@ static int bend_setup(const ArmParams *r, Bend *b, ArmError *err) {
 
 static void bend_free(Bend *b) { free(b->MK); }
 
-/* the eigenvalue at `scale` nearest to *w (im >= 0), into *w; *real when it is real */
-static int follow(Bend *b, double scale, double *wre, double *wim, int *real) {
+/* the first-order bending system's eigenvalues at `scale`, into b->re, b->im */
+static int bend_eigenvalues(Bend *b, double scale) {
   const int n = b->n, n2 = 2 * n;
   memset(b->A, 0, sizeof(double) * (size_t)n2 * n2);
   for (int i = 0; i < n; i++) b->A[(size_t)i * n2 + n + i] = 1;
@@ -154,7 +154,21 @@ static int follow(Bend *b, double scale, double *wre, double *wim, int *real) {
       b->A[(size_t)(n + i) * n2 + j] = -b->MK[i * n + j];
       b->A[(size_t)(n + i) * n2 + n + j] = -(b->MC0[i * n + j] + scale * b->MD[i * n + j]);
     }
-  if (arm_eigenvalues(b->A, n2, b->re, b->im)) return -1;
+  return arm_eigenvalues(b->A, n2, b->re, b->im);
+}
+
+/* the slowest decay rate (1/s) of all bends at `scale`: min over eigenvalues of -re */
+static int slowest_rate(Bend *b, double scale, double *rate) {
+  if (bend_eigenvalues(b, scale)) return -1;
+  *rate = INFINITY;
+  for (int k = 0; k < 2 * b->n; k++) *rate = fmin(*rate, -b->re[k]);
+  return 0;
+}
+
+/* the eigenvalue at `scale` nearest to *w (im >= 0), into *w; *real when it is real */
+static int follow(Bend *b, double scale, double *wre, double *wim, int *real) {
+  const int n2 = 2 * b->n;
+  if (bend_eigenvalues(b, scale)) return -1;
   int best = -1;
   double dist = INFINITY;
   for (int k = 0; k < n2; k++) {
@@ -301,6 +315,49 @@ int arm_bend_scale(const ArmParams *r, double ratio, ArmBend *out, ArmError *err
   return 0;
 }
 
+int arm_bend_scale_settling(const ArmParams *r, ArmBend *out, ArmError *err) {
+  /* the followed pair's critical scale first: the planar rule, and the search's range */
+  if (arm_bend_scale(r, 1, out, err)) return -1;
+  const double sc = out->scale;
+  if (!(sc > 0)) return 0;
+  Bend b;
+  if (bend_setup(r, &b, err)) return -1;
+  /* a scan in log scale from 1e-3 to 3 times it, then golden sections around the best */
+  enum { SCAN = 36 };
+  double best = -INFINITY, at = 0, rate;
+  int kbest = 0, rc = 0;
+  for (int k = 0; k <= SCAN && rc == 0; k++) {
+    const double x = -3 + 3.5 * k / SCAN;
+    rc = slowest_rate(&b, sc * pow(10, x), &rate);
+    if (rc == 0 && rate > best) best = rate, at = x, kbest = k;
+  }
+  double lo = -3 + 3.5 * (kbest - 1) / SCAN, hi = -3 + 3.5 * (kbest + 1) / SCAN;
+  const double g = 0.5 * (sqrt(5.0) - 1);
+  double x1 = hi - g * (hi - lo), x2 = lo + g * (hi - lo), f1, f2;
+  if (rc == 0) rc = slowest_rate(&b, sc * pow(10, x1), &f1);
+  if (rc == 0) rc = slowest_rate(&b, sc * pow(10, x2), &f2);
+  for (int it = 0; it < 40 && rc == 0 && hi - lo > 1e-7; it++) {
+    if (f1 > f2) {
+      hi = x2, x2 = x1, f2 = f1, x1 = hi - g * (hi - lo);
+      rc = slowest_rate(&b, sc * pow(10, x1), &f1);
+    } else {
+      lo = x1, x1 = x2, f1 = f2, x2 = lo + g * (hi - lo);
+      rc = slowest_rate(&b, sc * pow(10, x2), &f2);
+    }
+  }
+  if (rc == 0 && fmax(f1, f2) > best) at = f1 > f2 ? x1 : x2, best = fmax(f1, f2);
+  const double scale = sc * pow(10, at);
+  if (rc == 0) rc = slowest_rate(&b, scale, &rate);
+  if (rc) {
+    bend_free(&b);
+    return arm_fail(err, "bending_damping", "bending_damping: the eigenvalues did not converge");
+  }
+  report(scale, -rate, 0, 1, &b, out);
+  out->zeta = 1;
+  bend_free(&b);
+  return 0;
+}
+
 /* The last few solved parameter sets: a server makes many sessions of one set, and the
  * search costs ~0.4 s at N = 100 (its eigenvalues grow as N^3). Keyed by the resolved
  * parameters' document, whose bending dampers are still 0 there. */
@@ -331,7 +388,9 @@ ArmModel *arm_model_create(const ArmParams *p, ArmError *err) {
     pthread_mutex_unlock(&cache_lock);
     if (!hit) {
       ArmBend b;
-      if (arm_bend_scale(&r, ratio, &b, err)) {
+      /* a spatial arm's many coupled bends: at ratio 1, the scale at which the slowest
+       * of them settles fastest (the planar rule's point where it has one slowest pair) */
+      if (spatial && ratio >= 1 ? arm_bend_scale_settling(&r, &b, err) : arm_bend_scale(&r, ratio, &b, err)) {
         free(key);
         return NULL;
       }

@@ -39,4 +39,10 @@ int arm_bend_followed(const ArmParams *r, double scale, ArmBend *out, ArmError *
 /* The scale for a ratio in [0, 1] (out->scale; out the pair there). */
 int arm_bend_scale(const ArmParams *r, double ratio, ArmBend *out, ArmError *err);
 
+/* The scale at which the slowest of all bends decays fastest (out->scale; out->re that
+ * rate, negated). Where one pair is the slowest, as on the planar arm, this is the
+ * pair's critical point above; a spatial arm's coupled sections split its bends into
+ * overdamped creeps there, so its default (ratio 1) is this scale. */
+int arm_bend_scale_settling(const ArmParams *r, ArmBend *out, ArmError *err);
+
 #endif

@@ -128,11 +128,15 @@ char *arm_json_inverse(double p1_kpa, double p2_kpa, const ArmShape *reached, in
   return s;
 }
 
-char *arm_json_modes(const ArmModel *m, double p1_kpa, double p2_kpa, const ArmMode *modes,
-                     int n) {
+char *arm_json_modes(const ArmModel *m, const double *p, const ArmMode *modes, int n) {
   cJSON *o = cJSON_CreateObject();
-  cJSON_AddNumberToObject(o, "p1", p1_kpa);
-  cJSON_AddNumberToObject(o, "p2", p2_kpa);
+  if (m->arm == ARM_ARM_PLANAR) {
+    cJSON_AddNumberToObject(o, "p1", p[0]);
+    cJSON_AddNumberToObject(o, "p2", p[1]);
+  } else {
+    cJSON_AddStringToObject(o, "arm", arm_kind_name(m->arm));
+    cJSON_AddItemToObject(o, "pressures", number_array(p, m->np));
+  }
   cJSON *list = cJSON_AddArrayToObject(o, "modes");
   for (int k = 0; k < n; k++) {
     cJSON *e = cJSON_CreateObject();

@@ -18,7 +18,6 @@ char *arm_json_validation(const ArmParams *p, const ArmDataset *ds, const double
 /* armsim inverse: p1, p2 (kPa), the reached s (m), theta_deg, tip and reachable */
 char *arm_json_inverse(double p1_kpa, double p2_kpa, const ArmShape *reached, int reachable);
 /* armsim modes: {"modes": [{eigenvalue, frequency_hz, damping_ratio, kind, coordinate}]} */
-char *arm_json_modes(const ArmModel *m, double p1_kpa, double p2_kpa, const ArmMode *modes,
-                     int n);
+char *arm_json_modes(const ArmModel *m, const double *p_kpa, const ArmMode *modes, int n);
 
 #endif

@@ -282,10 +282,10 @@ static void test_spatial_bend_side(void) {
         CHECK_NEAR(ty, py, 1.0);
       }
       /* and the marker is the model's tip, one marker radius past it along the arm */
-      ArmSectionShape sh;
-      arm_section_shapes(m, q, &sh);
+      ArmSectionShape sh[ARM_MAX_SECTIONS];
+      arm_section_shapes(m, q, sh);
       float world[3];
-      arm_world_from_model3(sh.tip, world);
+      arm_world_from_model3(sh[0].tip, world);
       const ArmSphere *mk = &r->scene->spheres[r->scene->nspheres - 1];
       const double gap = hypot(hypot(r->scene->tip[0] - world[0], r->scene->tip[1] - world[1]), r->scene->tip[2] - world[2]);
       CHECK(mk->tag == ARM_TAG_TIP);

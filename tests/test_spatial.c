@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include "harness.h"
+#include "model/analysis.h"
 #include "model/equilibrium.h"
 #include "model/linalg.h"
 #include "model/params_io.h"
@@ -310,12 +311,76 @@ static void test_spatial_document(void) {
   CHECK(strstr(harness_out, ",p_3_3\n"));
 }
 
+/* slowest decay rate (1/s) of the full linearized dynamics at the steady state of p */
+static double slowest_decay(const ArmModel *m, const double *p) {
+  ArmData *d = arm_data_create(m);
+  double q[ARM_MAX_Q];
+  ArmEquilibrium info;
+  ArmError err = {0};
+  ArmMode *modes = malloc(sizeof *modes * 2 * (size_t)m->nq);
+  double rate = NAN;
+  int n;
+  if (arm_equilibrium(m, d, p, NULL, q, &info, &err) == 0 && (n = arm_modes(m, d, q, p, modes, &err)) > 0) {
+    rate = INFINITY;
+    for (int k = 0; k < n; k++) rate = fmin(rate, -modes[k].re);
+  }
+  free(modes);
+  arm_data_free(d);
+  return rate;
+}
+
+/* The bending dampers' default on Octarm VI: the scale at which its slowest motion
+ * decays fastest (0.8 and 1.25 times it are both slower, by the full dynamics' modes,
+ * independently of the search's reduced bending system), and a step settles: the
+ * section's curvature within 1% of its steady value after 15 s */
+static void test_octarm_damping_default(void) {
+  ArmError err = {0};
+  ArmModel *m = spatial(ARM_ARM_OCTARM, 3, 3, 1, &err);
+  CHECK(m);
+  double p[9];
+  for (int i = 0; i < 9; i++) p[i] = PA;
+  const double best = slowest_decay(m, p);
+  double other[2];
+  for (int side = 0; side < 2; side++) {
+    ArmParams q = m->par;
+    for (int j = 0; j < 3; j++) {
+      double c[ARM_MAX_SECTION_MODULES];
+      for (int i = 0; i < 3; i++) c[i] = q.sections[j].bending_damping[i] * (side ? 1.25 : 0.8);
+      CHECK(arm_params_set_section_list(&q, j, "bending_damping", c, 3, &err) == 0);
+    }
+    ArmModel *mm = arm_model_create(&q, &err);
+    CHECK(mm);
+    other[side] = slowest_decay(mm, p);
+    arm_model_free(mm);
+  }
+  printf("  slowest decay: %.4f 1/s at the default, %.4f at 0.8x, %.4f at 1.25x\n", best, other[0], other[1]);
+  CHECK(best > other[0] && best > other[1]);
+  CHECK(best > 0.1); /* settles in seconds, not the minutes of an overdamped creep */
+  /* a step on the first section's first actuator */
+  p[0] = 300;
+  ArmData *d = arm_data_create(m);
+  double qe[ARM_MAX_Q];
+  ArmSectionShape now[ARM_MAX_SECTIONS], want[ARM_MAX_SECTIONS];
+  steady_shape(m, d, p, qe);
+  arm_section_shapes(m, qe, want);
+  arm_data_reset(d);
+  CHECK(arm_data_set_pressure_vector(d, p, 9, &err) == 0);
+  if (arm_integrate(d, 15)) fprintf(stderr, "  %s\n", d->error);
+  CHECK(!d->failed);
+  arm_section_shapes(m, d->q, now);
+  printf("  kappa_1 after 15 s: %.5f of %.5f 1/m\n", now[0].kappa, want[0].kappa);
+  CHECK(fabs(now[0].kappa - want[0].kappa) < 0.01 * want[0].kappa);
+  arm_data_free(d);
+  arm_model_free(m);
+}
+
 const TestCase spatial_tests[] = {
     {"spatial: the planar model is its A = 2 section", test_planar_from_spatial},
     {"spatial: energy without damping, dissipation with", test_spatial_energy},
     {"spatial: equal pressures, turned patterns", test_spatial_symmetry},
     {"spatial: steady state is the potential's minimum", test_equilibrium_minimizes_potential},
     {"spatial: steady tip converges with N", test_spatial_convergence},
+    {"spatial: Octarm's bends settle fastest at the default dampers", test_octarm_damping_default},
     {"spatial: the document, the CLI's names and errors", test_spatial_document},
     {NULL, NULL},
 };
