@@ -172,6 +172,68 @@ done:
 
 /* --- inverse --- */
 
+/* --arm section: --s, --kappa, --phi for section 1; --arm octarm: --tip X,Y,Z */
+static int inverse_spatial(const CliCommand *cmd, const CliArgs *a, const ArmModel *m, ArmData *d,
+                           const char *fmt) {
+  const int tip = m->arm == ARM_ARM_OCTARM;
+  double target[3], p[ARM_MAX_PRESSURES], q[ARM_MAX_Q], got[3];
+  ArmError err = {0};
+  if (tip) {
+    if (!cli_has(a, "tip")) {
+      cli_error(cmd, "--tip is required (X,Y,Z in m, the arm's base frame; z down along the unbent arm)");
+      return EXIT_USAGE;
+    }
+    if (cli_list(cmd, a, "tip", 3, target)) return EXIT_USAGE;
+  } else {
+    double s_t, kappa, phi;
+    if (cli_required_number(cmd, a, "s", 1e-3, 10, "m", &s_t) ||
+        cli_required_number(cmd, a, "kappa", 0, 1000, "1/m", &kappa) ||
+        cli_number(cmd, a, "phi", 0, -360, 360, "deg", &phi))
+      return EXIT_USAGE;
+    target[0] = s_t;
+    target[1] = kappa * s_t * cos(phi / DEG);
+    target[2] = kappa * s_t * sin(phi / DEG);
+  }
+  const int got_rc = arm_inverse_spatial(m, d, tip, target, p, q, got, &err);
+  if (got_rc < 0) {
+    cli_error(cmd, "%s", err.message);
+    return EXIT_SOLVER;
+  }
+  char names[256] = "";
+  size_t n = 0;
+  for (int i = 0; i < m->np && n < sizeof names; i++) {
+    char name[16];
+    arm_pressure_name(m, i, name, sizeof name);
+    n += (size_t)snprintf(names + n, sizeof names - n, "%s%s = %.3f", i ? ", " : "", name, p[i]);
+  }
+  const double th = hypot(got[1], got[2]);
+  if (got_rc == 1) {
+    if (tip)
+      cli_error(cmd, "tip (%g, %g, %g) m is out of reach within [%g, %g] kPa; nearest: (%.4f, %.4f, "
+                "%.4f) m at %s kPa", target[0], target[1], target[2], m->par.p_min, m->par.p_max, got[0],
+                got[1], got[2], names);
+    else
+      cli_error(cmd, "s = %g m, kappa = %g 1/m, phi = %g deg is out of reach within [%g, %g] kPa; nearest: "
+                "s = %.4f m, kappa = %.4f 1/m, phi = %.2f deg at %s kPa", target[0],
+                hypot(target[1], target[2]) / target[0], atan2(target[2], target[1]) * DEG, m->par.p_min,
+                m->par.p_max, got[0], th / got[0], atan2(got[2], got[1]) * DEG, names);
+    return EXIT_USAGE;
+  }
+  if (!strcmp(fmt, "json")) {
+    ArmEquilibrium info = {0};
+    char *doc = arm_json_equilibrium(m, q, p, &info);
+    printf("%s\n", doc);
+    free(doc);
+  } else {
+    printf("%s kPa%s\n", names, tip && m->np > 3 ? "  (of the pressures that reach it, the least "
+                                                     "sum of (p - p_atm)^2)" : "");
+    if (tip) printf("  ->  tip = (%.5f, %.5f, %.5f) m\n", got[0], got[1], got[2]);
+    else printf("  ->  s = %.6f m, kappa = %.5f 1/m, phi = %.3f deg\n", got[0], th / got[0],
+                atan2(got[2], got[1]) * DEG);
+  }
+  return EXIT_OK;
+}
+
 int cmd_inverse(const CliCommand *cmd, int argc, char **argv) {
   CliArgs a;
   const char *fmt;
@@ -180,6 +242,12 @@ int cmd_inverse(const CliCommand *cmd, int argc, char **argv) {
   if (!m) return rc;
   rc = EXIT_USAGE;
   ArmData *d = arm_data_create(m);
+  if (m->arm != ARM_ARM_PLANAR) {
+    rc = inverse_spatial(cmd, &a, m, d, fmt);
+    arm_data_free(d);
+    arm_model_free(m);
+    return rc;
+  }
   double s_t, th_t, p1, p2, q[2 * ARM_MAX_MODULES];
   ArmError err = {0};
   ArmShape sh;

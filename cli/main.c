@@ -54,8 +54,11 @@ static const CliOption calibrate_opts[] = {
 };
 
 static const CliOption inverse_opts[] = {
-    {"s", "M", "wanted total arc length, m (required)"},
+    {"s", "M", "wanted total arc length, m (required; --arm section: the section's)"},
     {"theta", "DEG", "wanted total bend, deg (required; > 0 bends toward +x, p1 > p2)"},
+    {"kappa", "K", "--arm section: wanted curvature, 1/m (required)"},
+    {"phi", "DEG", "--arm section: wanted bend direction from the x axis, deg (default 0)"},
+    {"tip", "X,Y,Z", "--arm octarm: wanted tip position, m (required; of the pressures that reach it, the least sum of (p - p_atm)^2)"},
     {"format", "text|json", "output format (default text)"},
     {NULL, NULL, NULL},
 };
@@ -161,7 +164,7 @@ static const CliCommand commands[] = {
     {"inverse",
      "Pressures within [p_min, p_max] whose steady state has the given arc length and bend.\n"
      "Exit 2 with the nearest reachable shape when the target is out of reach.",
-     "[model options] --s M --theta DEG [--format text|json]", inverse_opts, 1, cmd_inverse},
+     "[model options] --s M --theta DEG [--format text|json]", inverse_opts, 2, cmd_inverse},
     {"modes",
      "Linearized dynamics at the steady state: every mode's eigenvalue, natural frequency,\n"
      "damping ratio and dominant coordinate, sorted by frequency (GSL nonsymmetric eigensolver).",

@@ -1,6 +1,7 @@
 /* Inverse statics (pressures for a wanted shape) and modal analysis at a steady state. */
 #include "analysis.h"
 #include "numeric.h"
+#include "spatial.h"
 #include "validate.h"
 
 #include <math.h>
@@ -97,6 +98,103 @@ int arm_inverse(const ArmModel *m, ArmData *d, double s_target, double theta_tar
   if (inv_solve(&c, *p1, *p2, reached)) return ERR("inverse: no steady state at the optimum");
   memcpy(q, c.q, sizeof(double) * (size_t)m->nq);
   return fabs(reached->s - s_target) < 1e-6 && fabs(reached->theta - theta_target) < 1e-5 ? 0 : 1;
+}
+
+/* --- inverse statics of the spatial arms --- */
+
+typedef struct {
+  const ArmModel *m;
+  ArmData *d;
+  int tip;                /* 1: the arm's tip at target (m); 0: section 1's s, bend vector */
+  double target[3];       /* tip: x, y, z (m); section: s (m), theta cos phi, theta sin phi (rad) */
+  double eps;             /* weight of the pressures' least-squares term */
+  double q[ARM_MAX_Q];
+  int have_q;
+} SpatialInv;
+
+static void spatial_reached(const SpatialInv *c, const double *q, double *got) {
+  ArmSectionShape sh[ARM_MAX_SECTIONS];
+  arm_section_shapes(c->m, q, sh);
+  if (c->tip) {
+    memcpy(got, sh[c->m->nsec - 1].tip, 3 * sizeof *got);
+    return;
+  }
+  got[0] = sh[0].s;
+  got[1] = sh[0].theta * cos(sh[0].phi);
+  got[2] = sh[0].theta * sin(sh[0].phi);
+}
+
+/* the targets' misses in their scales (tip: 1 mm; section: the calibration's 5 mm and
+ * 5 deg), then eps (p - p_atm)/(p_max - p_min) per pressure: the least sum of squares
+ * among the pressures that reach it, for a redundant arm */
+static int spatial_residuals(const double *u, double *r, void *ctx) {
+  SpatialInv *c = ctx;
+  const ArmModel *m = c->m;
+  double p[ARM_MAX_PRESSURES], q[ARM_MAX_Q], got[3];
+  for (int i = 0; i < m->np; i++) p[i] = u_to_p(m, u[i]);
+  ArmEquilibrium info;
+  ArmError err = {0};
+  if (arm_equilibrium(m, c->d, p, c->have_q ? c->q : NULL, q, &info, &err)) return -1;
+  memcpy(c->q, q, sizeof(double) * (size_t)m->nq);
+  c->have_q = 1;
+  spatial_reached(c, q, got);
+  for (int k = 0; k < 3; k++) {
+    const double scale = c->tip ? 1e-3 : k == 0 ? ARM_FIT_SCALE_S_M : ARM_FIT_SCALE_THETA_DEG * M_PI / 180;
+    r[k] = (got[k] - c->target[k]) / scale;
+  }
+  for (int i = 0; i < m->np; i++) r[3 + i] = c->eps * (p[i] - m->par.p_atm) / (m->par.p_max - m->par.p_min);
+  return 0;
+}
+
+static double miss(const double *r) { return r[0] * r[0] + r[1] * r[1] + r[2] * r[2]; }
+
+int arm_inverse_spatial(const ArmModel *m, ArmData *d, int tip, const double *target, double *p,
+                        double *q, double *reached, ArmError *err) {
+  if (m->arm == ARM_ARM_PLANAR) return ERR("inverse: the spatial inverse needs a spatial arm");
+  SpatialInv c = {m, d, tip, {target[0], target[1], target[2]}, 0, {0}, 0};
+  const int np = m->np, nr = 3 + np;
+  /* redundant (more pressures than the 3 targets): continuation on the pressures'
+   * weight; exactly determined: no weight */
+  const int redundant = np > 3;
+  double u[ARM_MAX_PRESSURES], best_u[ARM_MAX_PRESSURES], r[3 + ARM_MAX_PRESSURES], best = INFINITY;
+  /* starts: each section pressed on the side away from the target's direction (a bend
+   * goes away from its high pressures), at two levels, and the middle of the range */
+  const double dir = tip ? atan2(target[1], target[0]) : atan2(target[2], target[1]);
+  for (int start = 0; start < 3; start++) {
+    for (int j = 0; j < m->nsec; j++)
+      for (int a = 0; a < m->sec[j].actuators; a++) {
+        const double psi = atan2(m->sec[j].sin_psi[a], m->sec[j].cos_psi[a]);
+        const double f = start == 2 ? 0.5 : (start ? 0.8 : 0.4) * fmax(0, -cos(psi - dir));
+        u[m->sec[j].p0 + a] = p_to_u(m, m->par.p_min + f * (m->par.p_max - m->par.p_min));
+      }
+    for (int i = 0; i < np; i++) u[i] = fmax(-1.4, fmin(1.4, u[i]));
+    c.have_q = 0;
+    if (spatial_residuals(u, r, &c) == 0 && miss(r) < best) {
+      best = miss(r);
+      memcpy(best_u, u, sizeof(double) * (size_t)np);
+    }
+  }
+  if (!isfinite(best)) return ERR("inverse: no steady state at any start");
+  memcpy(u, best_u, sizeof(double) * (size_t)np);
+  static const double weights[] = {1e-1, 1e-2, 1e-3, 1e-4};
+  for (int k = 0; k < (redundant ? 4 : 1); k++) {
+    c.eps = redundant ? weights[k] : 0;
+    double chi2;
+    int it;
+    ArmError why;
+    /* a stage that runs out of iterations still hands on its best point; whether the
+     * target is reached is judged below, by the steady state itself */
+    arm_least_squares(spatial_residuals, &c, np, nr, u, 500, NULL, &chi2, &it, &why);
+  }
+  for (int i = 0; i < np; i++) p[i] = u_to_p(m, u[i]);
+  ArmEquilibrium info;
+  ArmError why = {0};
+  if (arm_equilibrium(m, d, p, NULL, q, &info, &why)) return ERR("inverse: no steady state at the optimum");
+  spatial_reached(&c, q, reached);
+  /* reached: within 0.1 mm (tip), or 1e-6 m and 1e-5 rad (section) */
+  double worst = 0;
+  for (int k = 0; k < 3; k++) worst = fmax(worst, fabs(reached[k] - target[k]) / (tip ? 1e-4 : k ? 1e-5 : 1e-6));
+  return worst <= 1 ? 0 : 1;
 }
 
 /* --- workspace --- */

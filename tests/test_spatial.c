@@ -374,6 +374,49 @@ static void test_octarm_damping_default(void) {
   arm_model_free(m);
 }
 
+/* The inverse: a section's shape gives back the pressures that made it (3 for 3, so
+ * unique); Octarm's tip is reached within 0.1 mm with no more sum of (p - p_atm)^2 than
+ * the pressures that made it; a point out of reach exits 2 with the nearest */
+static void test_spatial_inverse(void) {
+  ArmError err = {0};
+  ArmModel *m = spatial(ARM_ARM_SECTION, 1, 3, 1, &err);
+  CHECK(m);
+  ArmData *d = arm_data_create(m);
+  const double made[3] = {320, 140, 210};
+  double q[ARM_MAX_Q], p[ARM_MAX_PRESSURES], got[3];
+  ArmSectionShape sh = steady_shape(m, d, made, q);
+  const double target[3] = {sh.s, sh.theta * cos(sh.phi), sh.theta * sin(sh.phi)};
+  CHECK(arm_inverse_spatial(m, d, 0, target, p, q, got, &err) == 0);
+  /* KINSOL's 1e-11 N residual and the least squares' tolerance: 1e-6 kPa measured */
+  for (int a = 0; a < 3; a++) CHECK_NEAR(p[a], made[a], 1e-3);
+  arm_data_free(d);
+  arm_model_free(m);
+
+  m = spatial(ARM_ARM_OCTARM, 3, 3, 1, &err);
+  CHECK(m);
+  d = arm_data_create(m);
+  const double made9[9] = {101.325, 300, 101.325, 101.325, 300, 101.325, 101.325, 300, 101.325};
+  sh = steady_shape(m, d, made9, q);
+  CHECK(arm_inverse_spatial(m, d, 1, sh.tip, p, q, got, &err) == 0);
+  double norm_made = 0, norm_got = 0, dist = 0;
+  for (int i = 0; i < 9; i++) {
+    norm_made += (made9[i] - PA) * (made9[i] - PA);
+    norm_got += (p[i] - PA) * (p[i] - PA);
+  }
+  for (int k = 0; k < 3; k++) dist = fmax(dist, fabs(got[k] - sh.tip[k]));
+  printf("  octarm tip within %.2g m; sum (p - p_atm)^2 %.0f kPa^2, the pressures that made it %.0f\n", dist,
+         norm_got, norm_made);
+  CHECK(dist < 1e-4);
+  CHECK(norm_got < norm_made);
+  arm_data_free(d);
+  arm_model_free(m);
+  /* the CLI's names, out of reach */
+  CHECK(harness_run("inverse --arm octarm --tip 0,0,3") == 2);
+  CHECK(strstr(harness_err, "tip (0, 0, 3) m is out of reach within [101.325, 448.15] kPa; nearest: ("));
+  CHECK(harness_run("inverse --arm section --s 0.45 --kappa 1 --phi 30") == 0);
+  CHECK(strstr(harness_out, "s = 0.450000 m, kappa = 1.00000 1/m, phi = 30.000 deg"));
+}
+
 const TestCase spatial_tests[] = {
     {"spatial: the planar model is its A = 2 section", test_planar_from_spatial},
     {"spatial: energy without damping, dissipation with", test_spatial_energy},
@@ -381,6 +424,7 @@ const TestCase spatial_tests[] = {
     {"spatial: steady state is the potential's minimum", test_equilibrium_minimizes_potential},
     {"spatial: steady tip converges with N", test_spatial_convergence},
     {"spatial: Octarm's bends settle fastest at the default dampers", test_octarm_damping_default},
+    {"spatial: inverse statics, a section's shape and Octarm's tip", test_spatial_inverse},
     {"spatial: the document, the CLI's names and errors", test_spatial_document},
     {NULL, NULL},
 };
