@@ -337,6 +337,49 @@ done:
 
 /* --- sweep --- */
 
+/* a spatial arm's grid: G^np steady states, each row the pressures, the tip and every
+ * section's s, kappa, phi_deg */
+static int sweep_spatial(const CliCommand *cmd, const CliArgs *a, const ArmModel *m, ArmData *d, int G,
+                         const char *fmt) {
+  const double total = pow(G, m->np);
+  if (total > ARM_SWEEP_MAX_POINTS) {
+    cli_error(cmd, "--grid: %d^%d = %.0f steady states, more than one machine's %d (about a "
+              "millisecond each); lower --grid", G, m->np, total, ARM_SWEEP_MAX_POINTS);
+    return EXIT_USAGE;
+  }
+  const int nc = arm_sweep_columns(m), n = (int)total;
+  static char names[ARM_MAX_PRESSURES + 3 + 3 * ARM_MAX_SECTIONS][24];
+  const char *cols[ARM_MAX_PRESSURES + 3 + 3 * ARM_MAX_SECTIONS];
+  int c = 0;
+  for (int i = 0; i < m->np; i++) arm_pressure_name(m, i, names[c++], 24);
+  static const char *const tip[3] = {"tip_x", "tip_y", "tip_z"}, *const shape[3] = {"s", "kappa", "phi_deg"};
+  for (int k = 0; k < 3; k++) snprintf(names[c++], 24, "%s", tip[k]);
+  for (int j = 0; j < m->nsec; j++)
+    for (int k = 0; k < 3; k++) snprintf(names[c++], 24, "%s_%u", shape[k], (unsigned char)(j + 1));
+  for (int i = 0; i < c; i++) cols[i] = names[i];
+  double *rows = malloc(sizeof(double) * (size_t)nc * (size_t)n);
+  ArmError err = {0};
+  CliOutput out = {0};
+  int rc = EXIT_SOLVER;
+  if (!rows) cli_error(cmd, "out of memory for %d rows", n);
+  else if (arm_sweep_spatial(m, d, G, rows, &err)) cli_error(cmd, "%s", err.message);
+  else {
+    FILE *f = cli_output_begin(&out, cli_get(a, "out"));
+    if (!strcmp(fmt, "json")) {
+      char *doc = arm_json_table(cols, nc, rows, n);
+      fprintf(f, "%s\n", doc);
+      free(doc);
+    } else {
+      for (int i = 0; i < nc; i++) fprintf(f, "%s%s", cols[i], i + 1 < nc ? "," : "\n");
+      for (int k = 0; k < n; k++)
+        for (int i = 0; i < nc; i++) fprintf(f, "%.12g%s", rows[(size_t)k * nc + i], i + 1 < nc ? "," : "\n");
+    }
+    rc = cli_output_commit(cmd, &out) ? EXIT_USAGE : EXIT_OK;
+  }
+  free(rows);
+  return rc;
+}
+
 int cmd_sweep(const CliCommand *cmd, int argc, char **argv) {
   CliArgs a;
   const char *fmt;
@@ -348,12 +391,17 @@ int cmd_sweep(const CliCommand *cmd, int argc, char **argv) {
   double grid, *rows = NULL;
   ArmError err = {0};
   CliOutput out = {0};
-  if (cli_number(cmd, &a, "grid", 11, 2, 200, "points per pressure", &grid)) goto done;
+  if (cli_number(cmd, &a, "grid", m->arm == ARM_ARM_PLANAR ? 11 : 3, 2, 200, "points per pressure", &grid))
+    goto done;
   if (grid != floor(grid)) {
     cli_error(cmd, "--grid: %g is not a whole number in [2, 200]", grid);
     goto done;
   }
   const int G = (int)grid;
+  if (m->arm != ARM_ARM_PLANAR) {
+    rc = sweep_spatial(cmd, &a, m, d, G, fmt);
+    goto done;
+  }
   rows = malloc(sizeof(double) * 6 * (size_t)G * G);
   if (arm_sweep(m, d, G, rows, &err)) {
     cli_error(cmd, "%s", err.message);

@@ -72,7 +72,7 @@ static const CliOption modes_opts[] = {
 };
 
 static const CliOption sweep_opts[] = {
-    {"grid", "N", "points per pressure across [p_min, p_max], 2..200 (default 11)"},
+    {"grid", "N", "points per pressure across [p_min, p_max], 2..200 (default 11; spatial arms 3, at most 200000 points in all)"},
     {"format", "csv|json", "output format (default csv)"},
     {"out", "FILE", "write here instead of stdout"},
     {NULL, NULL, NULL},
@@ -172,7 +172,7 @@ static const CliCommand commands[] = {
     {"sweep",
      "Steady states over an N x N grid of (p1, p2) across the working range: the reachable\n"
      "workspace. Columns p1, p2 (kPa), s (m), theta_deg, tip_x, tip_z (m).",
-     "[model options] [--grid N] [--format csv|json] [--out FILE]", sweep_opts, 1, cmd_sweep},
+     "[model options] [--grid N] [--format csv|json] [--out FILE]", sweep_opts, 2, cmd_sweep},
     {"render",
      "One frame of the arm, headless (OSMesa, llvmpipe): the steady state, or the state at\n"
      "--t of the step response from rest. Front view of the plane of bending by default;\n"

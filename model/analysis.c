@@ -227,6 +227,53 @@ int arm_sweep(const ArmModel *m, ArmData *d, int G, double *rows, ArmError *err)
   return 0;
 }
 
+int arm_sweep_columns(const ArmModel *m) { return m->np + 3 + 3 * m->nsec; }
+
+int arm_sweep_spatial(const ArmModel *m, ArmData *d, int G, double *rows, ArmError *err) {
+  const int np = m->np, nc = arm_sweep_columns(m);
+  double total = pow(G, np);
+  if (G < 2) return ERR("sweep: grid %d is below 2", G);
+  if (total > ARM_SWEEP_MAX_POINTS)
+    return ERR("sweep: %d^%d = %.0f steady states; at most %d", G, np, total, ARM_SWEEP_MAX_POINTS);
+  double q[ARM_MAX_Q], prev[ARM_MAX_Q], p[ARM_MAX_PRESSURES];
+  int have_prev = 0;
+  /* a boustrophedon walk of the grid: each point one step of one pressure from the
+   * last, so each solve warm-starts the next; rows in lexicographic order */
+  for (long k = 0; k < (long)total; k++) {
+    int digit[ARM_MAX_PRESSURES];
+    long rest = k;
+    for (int i = np - 1; i >= 0; i--) digit[i] = (int)(rest % G), rest /= G;
+    int parity = 0;
+    long index = 0;
+    for (int i = 0; i < np; i++) {
+      const int dgt = parity % 2 ? G - 1 - digit[i] : digit[i];
+      parity += digit[i];
+      index = index * G + dgt;
+      p[i] = m->par.p_min + (m->par.p_max - m->par.p_min) * dgt / (G - 1);
+    }
+    ArmEquilibrium info;
+    ArmError why;
+    if (arm_equilibrium(m, d, p, have_prev ? prev : NULL, q, &info, &why)) {
+      char name[16];
+      arm_pressure_name(m, 0, name, sizeof name);
+      return ERR("sweep: no steady state at %s = %g kPa, ...: %s", name, p[0], why.message);
+    }
+    memcpy(prev, q, sizeof(double) * (size_t)m->nq);
+    have_prev = 1;
+    ArmSectionShape sh[ARM_MAX_SECTIONS];
+    arm_section_shapes(m, q, sh);
+    double *row = rows + (size_t)index * nc;
+    memcpy(row, p, sizeof(double) * (size_t)np);
+    memcpy(row + np, sh[m->nsec - 1].tip, 3 * sizeof *row);
+    for (int j = 0; j < m->nsec; j++) {
+      row[np + 3 + 3 * j] = sh[j].s;
+      row[np + 4 + 3 * j] = sh[j].kappa;
+      row[np + 5 + 3 * j] = sh[j].phi * (180.0 / M_PI);
+    }
+  }
+  return 0;
+}
+
 /* --- modes --- */
 
 const char *arm_damper_name(int damper) { return damper == ARM_DAMPER_BENDING ? "bending" : "struts"; }

@@ -31,6 +31,14 @@ int arm_inverse_spatial(const ArmModel *m, ArmData *d, int tip, const double *ta
  * tip_x, tip_z (m), row i G + j for p1 index i, p2 index j. -1 with err on a failure. */
 int arm_sweep(const ArmModel *m, ArmData *d, int grid, double *rows, ArmError *err);
 
+/* The same for a spatial arm, over a grid of G values of every pressure (G^np steady
+ * states, at most ARM_SWEEP_MAX_POINTS). Rows of arm_sweep_columns values: the
+ * pressures (kPa), tip_x, tip_y, tip_z (m), then s_J (m), kappa_J (1/m), phi_deg_J per
+ * section; in lexicographic order of the pressures' grid indices (the last fastest). */
+#define ARM_SWEEP_MAX_POINTS 200000
+int arm_sweep_columns(const ArmModel *m);
+int arm_sweep_spatial(const ArmModel *m, ArmData *d, int grid, double *rows, ArmError *err);
+
 /* --- modes --- */
 
 typedef struct ArmMode {

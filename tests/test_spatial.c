@@ -296,8 +296,29 @@ static void test_spatial_document(void) {
   CHECK(strstr(harness_err, "--pressures: expects 9 finite numbers"));
   CHECK(harness_run("equilibrium --arm section --pressures 300,101.325,500") == 2);
   CHECK(strstr(harness_err, "--pressures p_1_3: 500 kPa is outside the working range [101.325, 448.15] kPa"));
-  CHECK(harness_run("sweep --arm octarm") == 2);
-  CHECK(strstr(harness_err, "--arm: sweep takes the planar arm only"));
+  CHECK(harness_run("calibrate --arm octarm") == 2);
+  CHECK(strstr(harness_err, "--arm: calibrate takes the planar arm only"));
+  /* sweep: 3^3 rows in lexicographic order; equal pressures do not bend, and turning a
+   * pattern by one actuator keeps kappa (rows 1 = (0,0,1) and 3 = (0,1,0) of the grid) */
+  CHECK(harness_run("sweep --arm section --grid 3") == 0);
+  CHECK(!strncmp(harness_out, "p_1_1,p_1_2,p_1_3,tip_x,tip_y,tip_z,s_1,kappa_1,phi_deg_1\n", 57));
+  double row[27][9];
+  const char *line = strchr(harness_out, '\n') + 1;
+  int rows = 0;
+  for (; rows < 27 && *line; rows++) {
+    for (int c = 0; c < 9; c++) {
+      char *end;
+      row[rows][c] = strtod(line, &end);
+      line = end + 1;
+    }
+  }
+  CHECK(rows == 27 && *line == 0);
+  CHECK(row[13][1] == row[13][0] && fabs(row[13][7]) < 1e-9); /* the middle point, all equal */
+  CHECK_NEAR(row[1][7], row[3][7], 1e-9);
+  CHECK_NEAR(remainder(row[3][8] - row[1][8] + 120, 360), 0, 1e-6);
+  CHECK(harness_run("sweep --arm octarm --grid 5 --out /tmp/armsim_never.csv") == 2);
+  CHECK(strstr(harness_err, "--grid: 5^9 = 1953125 steady states, more than one machine's 200000"));
+  CHECK(access("/tmp/armsim_never.csv", F_OK) != 0);
   CHECK(harness_run("render --arm octarm --out /tmp/armsim_never.png") == 2);
   CHECK(strstr(harness_err, "--pressures is required (9 values"));
   CHECK(access("/tmp/armsim_never.png", F_OK) != 0); /* refused: nothing written */
