@@ -186,12 +186,14 @@ static void arm_session_route(ArmApiServer *srv, const ArmApiRequest *req, ArmAp
     state_of(res, s, 200);
     break;
   case 1: {
-    double p1, p2;
+    double p[ARM_MAX_PRESSURES];
+    const int np = arm_session_pressure_count(s);
     if (req->body_len == 0) {
-      arm_api_error(res, 400, "body", "body: expects {\"p1\": kPa, \"p2\": kPa}");
-    } else if (arm_json_parse_pressures(req->body, &p1, &p2, &err)) {
+      arm_api_error(res, 400, "body", np == 2 ? "body: expects {\"p1\": kPa, \"p2\": kPa}"
+                                              : "body: expects {\"pressures\": [kPa, ...]}");
+    } else if (arm_json_parse_pressures(req->body, np, p, &err)) {
       arm_api_error(res, 400, err.field, "%s", err.message);
-    } else if (arm_session_set_pressures(s, p1, p2, &err)) {
+    } else if (arm_session_set_pressures(s, p, np, &err)) {
       arm_api_error(res, 422, err.field, "%s", err.message);
     } else {
       state_of(res, s, 200);

@@ -9,6 +9,7 @@
 #include <string.h>
 
 #include "model/params_io.h"
+#include "model/spatial.h"
 #include "render/render.h"
 
 /* polyline coordinates to the micrometre: shorter text, nothing a canvas can show */
@@ -114,12 +115,52 @@ char *arm_json_scene(const ArmScene *s, const ArmCamera *cam) {
   return doc;
 }
 
-char *arm_json_state(const ArmModel *m, const double *q, double t, double p1, double p2,
+/* the parts of a spatial arm's state: pressures, tip, each section's readouts, q */
+static void spatial_state(cJSON *o, const ArmModel *m, const double *q, const double *p) {
+  ArmSectionShape sh[ARM_MAX_SECTIONS];
+  arm_section_shapes(m, q, sh);
+  cJSON_AddStringToObject(o, "arm", arm_kind_name(m->arm));
+  cJSON_AddItemToObject(o, "pressures", cJSON_CreateDoubleArray(p, m->np));
+  cJSON_AddItemToObject(o, "tip", cJSON_CreateDoubleArray(sh[m->nsec - 1].tip, 3));
+  cJSON *secs = cJSON_AddArrayToObject(o, "sections");
+  for (int j = 0; j < m->nsec; j++) {
+    cJSON *e = cJSON_CreateObject();
+    cJSON_AddNumberToObject(e, "s", sh[j].s);
+    cJSON_AddNumberToObject(e, "kappa", sh[j].kappa);
+    cJSON_AddNumberToObject(e, "phi_deg", sh[j].phi * 180.0 / M_PI);
+    cJSON_AddNumberToObject(e, "theta_deg", sh[j].theta * 180.0 / M_PI);
+    cJSON_AddItemToObject(e, "tip", cJSON_CreateDoubleArray(sh[j].tip, 3));
+    cJSON_AddItemToArray(secs, e);
+  }
+  cJSON_AddItemToObject(o, "q", cJSON_CreateDoubleArray(q, m->nq));
+  cJSON *model = cJSON_AddObjectToObject(o, "model");
+  cJSON_AddStringToObject(model, "arm", arm_kind_name(m->arm));
+  cJSON_AddStringToObject(model, "preset", m->par.preset);
+  cJSON_AddNumberToObject(model, "modules", m->n);
+  const double *g = m->par.gravity_vector;
+  cJSON_AddBoolToObject(model, "gravity", g[0] != 0 || g[1] != 0 || g[2] != 0);
+  cJSON *ms = cJSON_AddArrayToObject(model, "sections");
+  for (int j = 0; j < m->nsec; j++) {
+    cJSON *e = cJSON_CreateObject();
+    cJSON_AddNumberToObject(e, "modules", m->sec[j].n);
+    cJSON_AddNumberToObject(e, "actuators", m->sec[j].actuators);
+    cJSON_AddItemToObject(e, "actuator_angles_deg",
+                          cJSON_CreateDoubleArray(m->par.sections[j].actuator_angles_deg, m->sec[j].actuators));
+    cJSON_AddItemToArray(ms, e);
+  }
+}
+
+char *arm_json_state(const ArmModel *m, const double *q, double t, const double *p,
                      const ArmStateInfo *info, const ArmScene *scene) {
   cJSON *o = cJSON_CreateObject();
   if (info->id) cJSON_AddStringToObject(o, "id", info->id);
   cJSON_AddNumberToObject(o, "seq", (double)info->seq);
   cJSON_AddNumberToObject(o, "t", t);
+  if (m->arm != ARM_ARM_PLANAR) {
+    spatial_state(o, m, q, p);
+    goto common;
+  }
+  const double p1 = p[0], p2 = p[1];
   cJSON_AddNumberToObject(o, "p1", p1);
   cJSON_AddNumberToObject(o, "p2", p2);
   ArmShape sh = arm_shape(m, q);
@@ -142,22 +183,23 @@ char *arm_json_state(const ArmModel *m, const double *q, double t, double p1, do
   cJSON *act = cJSON_AddArrayToObject(o, "actuators");
   cJSON_AddItemToArray(act, polyline(m, q, -m->lever, ppm));
   cJSON_AddItemToArray(act, polyline(m, q, m->lever, ppm));
-  cJSON *lim = cJSON_AddObjectToObject(o, "limits");
-  cJSON_AddNumberToObject(lim, "p_min", m->par.p_min);
-  cJSON_AddNumberToObject(lim, "p_max", m->par.p_max);
-  cJSON_AddNumberToObject(lim, "p_atm", m->par.p_atm);
   cJSON *model = cJSON_AddObjectToObject(o, "model");
   cJSON_AddStringToObject(model, "preset", m->par.preset);
   cJSON_AddNumberToObject(model, "modules", m->n);
   cJSON_AddBoolToObject(model, "gravity", m->par.gravity > 0);
   cJSON_AddNumberToObject(model, "rod_length", m->par.rod_length);
   cJSON_AddNumberToObject(model, "sleeve_diameter", m->par.sleeve_diameter);
+common:;
+  cJSON *lim = cJSON_AddObjectToObject(o, "limits");
+  cJSON_AddNumberToObject(lim, "p_min", m->par.p_min);
+  cJSON_AddNumberToObject(lim, "p_max", m->par.p_max);
+  cJSON_AddNumberToObject(lim, "p_atm", m->par.p_atm);
   if (scene) { /* what moves, as the renderer draws it; the rest is in .../scene */
     cJSON *sc = cJSON_AddObjectToObject(o, "scene");
     cJSON_AddItemToObject(sc, "primitives", primitives(scene, 0));
-    const double marks[2] = {(p1 - scene->p_min) / (scene->p_max - scene->p_min),
-                             (p2 - scene->p_min) / (scene->p_max - scene->p_min)};
-    cJSON_AddItemToObject(sc, "legend_marks", cJSON_CreateDoubleArray(marks, 2));
+    double marks[ARM_MAX_PRESSURES];
+    for (int i = 0; i < m->np; i++) marks[i] = (p[i] - scene->p_min) / (scene->p_max - scene->p_min);
+    cJSON_AddItemToObject(sc, "legend_marks", cJSON_CreateDoubleArray(marks, m->np));
   }
   cJSON *h = cJSON_AddObjectToObject(o, "solver");
   cJSON_AddStringToObject(h, "status", info->status ? info->status : "ok");
@@ -231,23 +273,44 @@ static cJSON *parse_body(const char *body, ArmError *err) {
   return root;
 }
 
-int arm_json_parse_pressures(const char *body, double *p1, double *p2, ArmError *err) {
+int arm_json_parse_pressures(const char *body, int np, double *p, ArmError *err) {
   cJSON *root = parse_body(body, err);
   if (!root) return -1;
-  int rc = -1, have[2] = {0, 0};
+  int rc = -1, have[2] = {0, 0}, vector = 0;
   for (const cJSON *it = root->child; it; it = it->next) {
     const char *key = key_name(it->string);
-    int k = !strcmp(it->string, "p1") ? 0 : !strcmp(it->string, "p2") ? 1 : -1;
+    if (!strcmp(it->string, "pressures")) {
+      if (!cJSON_IsArray(it) || cJSON_GetArraySize(it) != np) {
+        arm_fail(err, key, "pressures: expects a list of %d numbers of kPa", np);
+        goto done;
+      }
+      int i = 0;
+      for (const cJSON *x = it->child; x; x = x->next, i++) {
+        if (!cJSON_IsNumber(x) || !isfinite(x->valuedouble)) {
+          arm_fail(err, key, "pressures[%d]: expects a finite number of kPa", i);
+          goto done;
+        }
+        p[i] = x->valuedouble;
+      }
+      vector = 1;
+      continue;
+    }
+    int k = np != 2 ? -1 : !strcmp(it->string, "p1") ? 0 : !strcmp(it->string, "p2") ? 1 : -1;
+    if (k < 0 && np != 2) { arm_fail(err, key, "%s: unknown key (expected pressures)", key); goto done; }
     if (k < 0) { arm_fail(err, key, "%s: unknown key (expected p1, p2)", key); goto done; }
     if (!cJSON_IsNumber(it) || !isfinite(it->valuedouble)) {
       arm_fail(err, key, "%s: expects a finite number of kPa", key);
       goto done;
     }
-    *(k ? p2 : p1) = it->valuedouble;
+    p[k] = it->valuedouble;
     have[k] = 1;
   }
-  if (!have[0] || !have[1]) {
-    const char *missing = have[0] ? "p2" : "p1";
+  if (vector && (have[0] || have[1])) {
+    arm_fail(err, "pressures", "pressures: give either p1, p2 or pressures");
+    goto done;
+  }
+  if (!vector && (!have[0] || !have[1])) {
+    const char *missing = np != 2 ? "pressures" : have[0] ? "p2" : "p1";
     arm_fail(err, missing, "%s: required (kPa absolute)", missing);
     goto done;
   }
@@ -272,19 +335,42 @@ int arm_json_parse_session(const char *body, const ArmParams *defaults, ArmParam
     }
     if (arm_params_preset(out, preset->valuestring, err)) goto done;
   }
+  /* the arm and its sections next: the modules and the parameters are laid over them */
+  const cJSON *arm = cJSON_GetObjectItemCaseSensitive(root, "arm");
+  if (arm) {
+    if (!cJSON_IsString(arm)) {
+      arm_fail(err, "arm", "arm: expects a string (planar, section, octarm)");
+      goto done;
+    }
+    if (arm_params_set_name(out, "arm", arm->valuestring, err)) goto done;
+  }
+  const cJSON *secs = cJSON_GetObjectItemCaseSensitive(root, "sections");
+  if (secs) {
+    const int hi = out->arm == ARM_ARM_OCTARM ? ARM_MAX_SECTIONS : 1;
+    if (out->arm == ARM_ARM_PLANAR || !cJSON_IsNumber(secs) || secs->valuedouble != floor(secs->valuedouble) ||
+        secs->valuedouble < 1 || secs->valuedouble > hi) {
+      arm_fail(err, "sections", "sections: expects a whole number in 1..%d (with arm section or octarm)", hi);
+      goto done;
+    }
+    if (arm_params_set_arm(out, out->arm, (int)secs->valuedouble, err)) goto done;
+  }
   for (const cJSON *it = root->child; it; it = it->next) {
     const char *key = key_name(it->string);
-    if (!strcmp(key, "preset")) continue;
+    if (!strcmp(key, "preset") || !strcmp(key, "arm") || !strcmp(key, "sections")) continue;
     if (!strcmp(key, "modules")) {
+      const int hi = out->arm == ARM_ARM_PLANAR ? ARM_MAX_MODULES : ARM_MAX_SECTION_MODULES;
       if (!cJSON_IsNumber(it) || it->valuedouble != floor(it->valuedouble) ||
-          it->valuedouble < 1 || it->valuedouble > ARM_MAX_MODULES) {
-        arm_fail(err, key, "modules: expects a whole number in 1..%d", ARM_MAX_MODULES);
+          it->valuedouble < 1 || it->valuedouble > hi) {
+        arm_fail(err, key, "modules: expects a whole number in 1..%d", hi);
         goto done;
       }
       out->modules = (int)it->valuedouble;
+      if (out->arm != ARM_ARM_PLANAR) arm_params_set_section_modules(out, out->modules);
     } else if (!strcmp(key, "gravity")) {
       if (!cJSON_IsBool(it)) { arm_fail(err, key, "gravity: expects true or false"); goto done; }
       out->gravity = cJSON_IsTrue(it) ? (defaults->gravity > 0 ? defaults->gravity : 9.81) : 0;
+      out->gravity_vector[0] = out->gravity_vector[1] = 0;
+      out->gravity_vector[2] = out->gravity;
     } else if (!strcmp(key, "params")) {
       if (!cJSON_IsObject(it)) {
         arm_fail(err, key, "params: expects an object (a parameter document)");
@@ -305,7 +391,7 @@ int arm_json_parse_session(const char *body, const ArmParams *defaults, ArmParam
         goto done;
       }
     } else {
-      arm_fail(err, key, "%s: unknown key (expected preset, modules, gravity, params)", key);
+      arm_fail(err, key, "%s: unknown key (expected preset, arm, sections, modules, gravity, params)", key);
       goto done;
     }
   }

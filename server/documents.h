@@ -19,10 +19,13 @@ typedef struct ArmStateInfo {
 
 /* {id, seq, t, p1, p2, s, theta_deg, tip, modules [{s, theta}], centerline [[x, z]...],
  *  actuators [[[x, z]...], [[x, z]...]], limits, model, scene, solver}, unformatted.
+ * A spatial arm's: {id, seq, t, arm, pressures [np], tip [x, y, z], sections [{s, kappa,
+ * phi_deg, theta_deg, tip}], q, limits, model {arm, preset, sections [{modules,
+ * actuators, actuator_angles_deg}]}, scene, solver}.
  * scene (when given, built from the same state) holds the primitives that move:
- * {primitives: [...], legend_marks: [u1, u2]} */
-char *arm_json_state(const ArmModel *m, const double *q, double t, double p1_kpa,
-                     double p2_kpa, const ArmStateInfo *info, const ArmScene *scene);
+ * {primitives: [...], legend_marks: [u per pressure]} */
+char *arm_json_state(const ArmModel *m, const double *q, double t, const double *p_kpa,
+                     const ArmStateInfo *info, const ArmScene *scene);
 /* The scene's part that does not move, for a canvas of cam's size: {background,
  * camera {width, height, view_proj (16, column major, world to clip)}, legend {rect
  * [x0, y0, x1, y1] px, p_min, p_max, stops [33 colours, u = 0..1]}, primitives [...]}.
@@ -35,8 +38,10 @@ char *arm_json_health(int sessions, int max_sessions, double uptime_s, const cha
 
 /* Request bodies: 0, or -1 with err (unknown keys, duplicates, wrong types, NaN and
  * infinities are refused). */
-int arm_json_parse_pressures(const char *body, double *p1_kpa, double *p2_kpa, ArmError *err);
-/* {"preset", "modules", "gravity": bool, "params": {document}} over defaults; resolved */
+/* {"p1": kPa, "p2": kPa} (np = 2), or {"pressures": [np values]} for any arm */
+int arm_json_parse_pressures(const char *body, int np, double *p_kpa, ArmError *err);
+/* {"preset", "arm": planar|section|octarm, "sections": S, "modules" (per section on a
+ * spatial arm), "gravity": bool, "params": {document}} over defaults; resolved */
 int arm_json_parse_session(const char *body, const ArmParams *defaults, ArmParams *out,
                            ArmError *err);
 

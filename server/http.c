@@ -176,7 +176,7 @@ static enum MHD_Result start_frame(ArmConn *c, ArmSession *s, int w, int h) {
     arm_sessions_put(c->srv->api.sessions, s);
     return send_error(c, 503, NULL, "out of memory");
   }
-  arm_session_snapshot(s, &job->m, job->q, &job->p1, &job->p2, &job->t);
+  arm_session_snapshot(s, &job->m, job->q, job->p, &job->t);
   arm_sessions_put(c->srv->api.sessions, s);
   job->width = w;
   job->height = h;

@@ -41,14 +41,14 @@ static void *worker(void *arg) {
     pthread_mutex_unlock(&p->lock);
 
     ArmCamera cam;
-    arm_camera_default(&cam, job->width, job->height);
+    arm_camera_for_model(&cam, &job->m, job->width, job->height);
     ArmFrameOptions fo = {4, 1, job->t};
     if (!r) {
       /* no GL context on this worker: every job says why */
       job->error = err;
       job->failed = 1;
     } else {
-      job->failed = arm_render(r, &job->m, job->q, (const double[]){job->p1, job->p2}, &cam, &fo, &job->error) != 0 ||
+      job->failed = arm_render(r, &job->m, job->q, job->p, &cam, &fo, &job->error) != 0 ||
                     arm_png_encode(r->rgba, job->width, job->height, ARM_PNG_FAST, &job->png,
                                    &job->error) != 0;
     }

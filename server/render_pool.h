@@ -12,8 +12,8 @@
 
 typedef struct ArmFrameJob {
   ArmModel m;               /* a copy: the session may go while the frame renders */
-  double q[2 * ARM_MAX_MODULES];
-  double p1, p2, t;
+  double q[ARM_MAX_Q];
+  double p[ARM_MAX_PRESSURES], t; /* kPa (the model's np), s */
   int width, height;
   /* filled by the worker */
   ArmPngBuffer png;

@@ -119,7 +119,7 @@ static int ensure_json(ArmSession *s) {
   if (!s->dirty && s->json) return 0;
   ArmStateInfo info = {s->id, s->seq, s->d->failed ? "error" : "ok", s->d->error, s->rtf, s->lag};
   arm_scene_build(s->scene, s->m, s->d->q, s->d->p);
-  char *doc = arm_json_state(s->m, s->d->q, s->d->t, s->d->p[0], s->d->p[1], &info, s->scene);
+  char *doc = arm_json_state(s->m, s->d->q, s->d->t, s->d->p, &info, s->scene);
   if (!doc) return -1;
   free(s->json);
   s->json = doc;
@@ -405,9 +405,11 @@ char *arm_session_state(ArmSession *s, size_t *len) {
   return copy;
 }
 
-int arm_session_set_pressures(ArmSession *s, double p1, double p2, ArmError *err) {
+int arm_session_pressure_count(ArmSession *s) { return s->m->np; }
+
+int arm_session_set_pressures(ArmSession *s, const double *p, int np, ArmError *err) {
   pthread_mutex_lock(&s->lock);
-  const int rc = arm_data_set_pressures(s->d, p1, p2, err); /* refused: nothing changed */
+  const int rc = arm_data_set_pressure_vector(s->d, p, np, err); /* refused: nothing changed */
   if (rc == 0) publish(s);
   pthread_mutex_unlock(&s->lock);
   return rc;
@@ -415,10 +417,11 @@ int arm_session_set_pressures(ArmSession *s, double p1, double p2, ArmError *err
 
 void arm_session_reset(ArmSession *s) {
   pthread_mutex_lock(&s->lock);
-  double p1 = s->d->p[0], p2 = s->d->p[1];
+  double p[ARM_MAX_PRESSURES];
+  memcpy(p, s->d->p, sizeof p);
   ArmError err = {0};
   arm_data_reset(s->d);  /* straight at rest, t = 0, errors cleared */
-  arm_data_set_pressures(s->d, p1, p2, &err);
+  arm_data_set_pressure_vector(s->d, p, s->m->np, &err);
   s->lag = 0;
   s->ring_len = s->ring_head = 0;
   record(s);
@@ -429,7 +432,7 @@ void arm_session_reset(ArmSession *s) {
 int arm_session_equilibrium(ArmSession *s, ArmError *err) {
   pthread_mutex_lock(&s->lock);
   ArmEquilibrium info;
-  double q[2 * ARM_MAX_MODULES];
+  double q[ARM_MAX_Q];
   int rc = arm_equilibrium(s->m, s->d, s->d->p, s->d->q, q, &info, err);
   if (rc == 0) {
     memcpy(s->d->q, q, sizeof(double) * (size_t)s->m->nq);
@@ -446,7 +449,7 @@ int arm_session_equilibrium(ArmSession *s, ArmError *err) {
 
 char *arm_session_scene(ArmSession *s, int width, int height) {
   ArmCamera cam;
-  arm_camera_default(&cam, width, height);
+  arm_camera_for_model(&cam, s->m, width, height);
   pthread_mutex_lock(&s->lock);
   arm_scene_build(s->scene, s->m, s->d->q, s->d->p);
   char *doc = arm_json_scene(s->scene, &cam);
@@ -471,12 +474,11 @@ char *arm_session_trajectory_csv(ArmSession *s, size_t *len) {
   return buf;
 }
 
-void arm_session_snapshot(ArmSession *s, ArmModel *m, double *q, double *p1, double *p2, double *t) {
+void arm_session_snapshot(ArmSession *s, ArmModel *m, double *q, double *p, double *t) {
   pthread_mutex_lock(&s->lock);
   *m = *s->m;
   memcpy(q, s->d->q, sizeof(double) * (size_t)s->m->nq);
-  *p1 = s->d->p[0];
-  *p2 = s->d->p[1];
+  memcpy(p, s->d->p, sizeof(double) * (size_t)s->m->np);
   *t = s->d->t;
   pthread_mutex_unlock(&s->lock);
 }

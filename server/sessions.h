@@ -59,8 +59,11 @@ int arm_sessions_delete(ArmSessionTable *t, const char *id);     /* 0, or -1 if 
 const char *arm_session_id(const ArmSession *s);
 /* the latest state document, malloc'd (len set) */
 char *arm_session_state(ArmSession *s, size_t *len);
-/* pressures in kPa from the session's current time; -1 with the range if outside */
-int arm_session_set_pressures(ArmSession *s, double p1, double p2, ArmError *err);
+/* pressures in kPa (np of them) from the session's current time; -1 with the range if
+ * outside, and nothing changed */
+int arm_session_set_pressures(ArmSession *s, const double *p, int np, ArmError *err);
+/* the session's model's pressure count */
+int arm_session_pressure_count(ArmSession *s);
 void arm_session_reset(ArmSession *s);
 int arm_session_equilibrium(ArmSession *s, ArmError *err);
 /* the recorded history as the `simulate` CSV, malloc'd */
@@ -68,7 +71,7 @@ char *arm_session_trajectory_csv(ArmSession *s, size_t *len);
 /* The scene's static part for a canvas of width x height px (arm_json_scene), malloc'd */
 char *arm_session_scene(ArmSession *s, int width, int height);
 /* what a frame needs: a copy of the model, the state and the pressures now */
-void arm_session_snapshot(ArmSession *s, ArmModel *m, double *q, double *p1, double *p2, double *t);
+void arm_session_snapshot(ArmSession *s, ArmModel *m, double *q, double *p, double *t);
 
 /* Streams. session_next_event copies the next state after *seq (returns 1), or reports
  * the end (returns -1 when the session is gone), or registers w and calls suspend(conn)

@@ -991,10 +991,73 @@ static void test_client_limits(void) {
   CHECK(own_server_stop(pid));
 }
 
+/* the "pressures" list of a state document, into p; how many */
+static int pressure_list(const char *doc, double *p, int cap) {
+  const char *at = strstr(doc, "\"pressures\":[");
+  if (!at) return 0;
+  at += strlen("\"pressures\":[");
+  int n = 0;
+  while (n < cap && *at && *at != ']') {
+    char *end;
+    p[n++] = strtod(at, &end);
+    at = *end == ',' ? end + 1 : end;
+  }
+  return n;
+}
+
+/* An Octarm VI session: nine pressures in, each section's readouts and the 3D scene
+ * out; refused bodies change nothing; frames and the scene from the spatial camera */
+static void test_spatial_sessions(void) {
+  char id[17], path[128];
+  CHECK(server());
+  const int count = count_sessions();
+  CHECK(http("POST", "/api/sessions", "{\"arm\": \"octarm\", \"modules\": 2}") == 201);
+  id_of(id);
+  CHECK(strstr(body.data, "\"arm\":\"octarm\"") && strstr(body.data, "\"sections\":[{\"s\":"));
+  CHECK(strstr(body.data, "\"model\":{\"arm\":\"octarm\",\"preset\":\"consistent\",\"modules\":6,"));
+  snprintf(path, sizeof path, "/api/sessions/%s/pressures", id);
+  CHECK(http("POST", path, "{\"pressures\": [448.15, 101.325, 101.325, 101.325, 101.325, 101.325, 101.325, "
+                           "101.325, 101.325]}") == 200);
+  double p[16];
+  CHECK(pressure_list(body.data, p, 16) == 9 && p[0] == 448.15 && p[8] == 101.325);
+  /* refused: the planar keys, a list of 8, one past p_max; nothing changes */
+  CHECK(refused(http("POST", path, "{\"p1\": 300, \"p2\": 120}"), 400, "p1"));
+  CHECK(strstr(body.data, "p1: unknown key (expected pressures)"));
+  CHECK(refused(http("POST", path, "{\"pressures\": [300, 300, 300, 300, 300, 300, 300, 300]}"), 400, "pressures"));
+  CHECK(refused(http("POST", path, "{\"pressures\": [101.325, 101.325, 101.325, 101.325, 101.325, 101.325, "
+                                   "101.325, 101.325, 448.16]}"), 422, "p_3_3"));
+  usleep(70000);
+  snprintf(path, sizeof path, "/api/sessions/%s", id);
+  CHECK(http("GET", path, NULL) == 200 && pressure_list(body.data, p, 16) == 9 && p[0] == 448.15 && p[8] == 101.325);
+  /* the first section bends away from its first actuator (at 90 deg): phi near -90 */
+  usleep(500000);
+  CHECK(http("GET", path, NULL) == 200);
+  const char *sec = strstr(body.data, "\"sections\":[{");
+  CHECK(sec && num(sec, "theta_deg") > 1 && fabs(num(sec, "phi_deg") + 90) < 30);
+  CHECK(strstr(body.data, "\"legend_marks\":[1,0,0,0,0,0,0,0,0]"));
+  snprintf(path, sizeof path, "/api/sessions/%s/frame.png?width=320&height=240", id);
+  CHECK(http("GET", path, NULL) == 200 && body.len > 8 && !memcmp(body.data, "\x89PNG", 4));
+  snprintf(path, sizeof path, "/api/sessions/%s/scene?width=320&height=240", id);
+  CHECK(http("GET", path, NULL) == 200 && strstr(body.data, "\"view_proj\":["));
+  /* the sections' count: 1..8 for octarm, 1 for section, none for planar */
+  CHECK(refused(http("POST", "/api/sessions", "{\"arm\": \"section\", \"sections\": 2}"), 400, "sections"));
+  CHECK(refused(http("POST", "/api/sessions", "{\"sections\": 2}"), 400, "sections"));
+  CHECK(refused(http("POST", "/api/sessions", "{\"arm\": \"octopus\"}"), 400, "arm"));
+  CHECK(count_sessions() == count + 1);
+  CHECK(http("POST", "/api/sessions", "{\"arm\": \"section\"}") == 201 && strstr(body.data, "\"pressures\":[101.325,101.325,101.325]"));
+  char id2[17];
+  id_of(id2);
+  snprintf(path, sizeof path, "/api/sessions/%s", id2);
+  CHECK(http("DELETE", path, NULL) == 204);
+  snprintf(path, sizeof path, "/api/sessions/%s", id);
+  CHECK(http("DELETE", path, NULL) == 204);
+}
+
 const TestCase server_tests[] = {
     {"server: starts on an ephemeral port, read-only routes", test_start_and_read_only_routes},
     {"server: session state advances in real time", test_session_state_and_time},
     {"server: pressures, and every error status", test_pressures_and_every_error_status},
+    {"server: Octarm VI sessions: nine pressures, sections, frames", test_spatial_sessions},
     {"server: the scene documents are the renderer's", test_scene_documents_are_the_renderers},
     {"server: event stream delivers increasing t", test_events_stream},
     {"server: frame.png sizes, trajectory.csv", test_frame_and_trajectory},

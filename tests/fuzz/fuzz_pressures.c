@@ -22,11 +22,11 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     s = arm_sessions_add(t, &p, NULL, 0, &status, &err);
   }
   char *text = fuzz_text(data, size);
-  double p1, p2;
+  double p[2];
   arm_error_clear(&err);  /* so that a refusal that names nothing is seen as one */
-  if (arm_json_parse_pressures(text, &p1, &p2, &err) == 0) {
-    if (!isfinite(p1) || !isfinite(p2)) abort();
-    if (arm_session_set_pressures(s, p1, p2, &err) != 0 &&
+  if (arm_json_parse_pressures(text, 2, p, &err) == 0) {
+    if (!isfinite(p[0]) || !isfinite(p[1])) abort();
+    if (arm_session_set_pressures(s, p, 2, &err) != 0 &&
         (!err.field[0] || !err.message[0]))
       abort();
   } else if (!err.field[0] || !err.message[0]) {
