@@ -194,7 +194,8 @@ static int inverse_spatial(const CliCommand *cmd, const CliArgs *a, const ArmMod
     target[1] = kappa * s_t * cos(phi / DEG);
     target[2] = kappa * s_t * sin(phi / DEG);
   }
-  const int got_rc = arm_inverse_spatial(m, d, tip, target, p, q, got, &err);
+  for (int i = 0; i < m->np; i++) p[i] = m->par.p_atm; /* the held ones (section: none) */
+  const int got_rc = arm_inverse_spatial(m, d, tip ? -1 : 0, target, p, q, got, &err);
   if (got_rc < 0) {
     cli_error(cmd, "%s", err.message);
     return EXIT_SOLVER;

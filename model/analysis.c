@@ -105,7 +105,10 @@ int arm_inverse(const ArmModel *m, ArmData *d, double s_target, double theta_tar
 typedef struct {
   const ArmModel *m;
   ArmData *d;
-  int tip;                /* 1: the arm's tip at target (m); 0: section 1's s, bend vector */
+  int tip;                /* 1: the arm's tip at target (m); 0: section sec's s, bend vector */
+  int sec;                /* the section solved for (tip: all of them) */
+  int first, count;       /* the pressures solved for: p[first .. first + count) */
+  double p[ARM_MAX_PRESSURES]; /* the others', held */
   double target[3];       /* tip: x, y, z (m); section: s (m), theta cos phi, theta sin phi (rad) */
   double eps;             /* weight of the pressures' least-squares term */
   double q[ARM_MAX_Q];
@@ -119,9 +122,10 @@ static void spatial_reached(const SpatialInv *c, const double *q, double *got) {
     memcpy(got, sh[c->m->nsec - 1].tip, 3 * sizeof *got);
     return;
   }
-  got[0] = sh[0].s;
-  got[1] = sh[0].theta * cos(sh[0].phi);
-  got[2] = sh[0].theta * sin(sh[0].phi);
+  const ArmSectionShape *s = &sh[c->sec];
+  got[0] = s->s;
+  got[1] = s->theta * cos(s->phi);
+  got[2] = s->theta * sin(s->phi);
 }
 
 /* the targets' misses in their scales (tip: 1 mm; section: the calibration's 5 mm and
@@ -131,7 +135,8 @@ static int spatial_residuals(const double *u, double *r, void *ctx) {
   SpatialInv *c = ctx;
   const ArmModel *m = c->m;
   double p[ARM_MAX_PRESSURES], q[ARM_MAX_Q], got[3];
-  for (int i = 0; i < m->np; i++) p[i] = u_to_p(m, u[i]);
+  memcpy(p, c->p, sizeof p);
+  for (int i = 0; i < c->count; i++) p[c->first + i] = u_to_p(m, u[i]);
   ArmEquilibrium info;
   ArmError err = {0};
   if (arm_equilibrium(m, c->d, p, c->have_q ? c->q : NULL, q, &info, &err)) return -1;
@@ -142,20 +147,25 @@ static int spatial_residuals(const double *u, double *r, void *ctx) {
     const double scale = c->tip ? 1e-3 : k == 0 ? ARM_FIT_SCALE_S_M : ARM_FIT_SCALE_THETA_DEG * M_PI / 180;
     r[k] = (got[k] - c->target[k]) / scale;
   }
-  for (int i = 0; i < m->np; i++) r[3 + i] = c->eps * (p[i] - m->par.p_atm) / (m->par.p_max - m->par.p_min);
+  for (int i = 0; i < c->count; i++)
+    r[3 + i] = c->eps * (p[c->first + i] - m->par.p_atm) / (m->par.p_max - m->par.p_min);
   return 0;
 }
 
 static double miss(const double *r) { return r[0] * r[0] + r[1] * r[1] + r[2] * r[2]; }
 
-int arm_inverse_spatial(const ArmModel *m, ArmData *d, int tip, const double *target, double *p,
+int arm_inverse_spatial(const ArmModel *m, ArmData *d, int section, const double *target, double *p,
                         double *q, double *reached, ArmError *err) {
   if (m->arm == ARM_ARM_PLANAR) return ERR("inverse: the spatial inverse needs a spatial arm");
-  SpatialInv c = {m, d, tip, {target[0], target[1], target[2]}, 0, {0}, 0};
-  const int np = m->np, nr = 3 + np;
+  if (section < -1 || section >= m->nsec) return ERR("inverse: section %d of %d", section + 1, m->nsec);
+  const int tip = section < 0;
+  SpatialInv c = {m, d, tip, tip ? 0 : section, tip ? 0 : m->sec[section].p0,
+                  tip ? m->np : m->sec[section].actuators, {0}, {target[0], target[1], target[2]}, 0, {0}, 0};
+  memcpy(c.p, p, sizeof(double) * (size_t)m->np);
+  const int n = c.count, nr = 3 + n;
   /* redundant (more pressures than the 3 targets): continuation on the pressures'
    * weight; exactly determined: no weight */
-  const int redundant = np > 3;
+  const int redundant = n > 3;
   double u[ARM_MAX_PRESSURES], best_u[ARM_MAX_PRESSURES], r[3 + ARM_MAX_PRESSURES], best = INFINITY;
   /* starts: each section pressed on the side away from the target's direction (a bend
    * goes away from its high pressures), at two levels, and the middle of the range */
@@ -163,19 +173,20 @@ int arm_inverse_spatial(const ArmModel *m, ArmData *d, int tip, const double *ta
   for (int start = 0; start < 3; start++) {
     for (int j = 0; j < m->nsec; j++)
       for (int a = 0; a < m->sec[j].actuators; a++) {
+        const int i = m->sec[j].p0 + a - c.first;
+        if (i < 0 || i >= n) continue;
         const double psi = atan2(m->sec[j].sin_psi[a], m->sec[j].cos_psi[a]);
         const double f = start == 2 ? 0.5 : (start ? 0.8 : 0.4) * fmax(0, -cos(psi - dir));
-        u[m->sec[j].p0 + a] = p_to_u(m, m->par.p_min + f * (m->par.p_max - m->par.p_min));
+        u[i] = fmax(-1.4, fmin(1.4, p_to_u(m, m->par.p_min + f * (m->par.p_max - m->par.p_min))));
       }
-    for (int i = 0; i < np; i++) u[i] = fmax(-1.4, fmin(1.4, u[i]));
     c.have_q = 0;
     if (spatial_residuals(u, r, &c) == 0 && miss(r) < best) {
       best = miss(r);
-      memcpy(best_u, u, sizeof(double) * (size_t)np);
+      memcpy(best_u, u, sizeof(double) * (size_t)n);
     }
   }
   if (!isfinite(best)) return ERR("inverse: no steady state at any start");
-  memcpy(u, best_u, sizeof(double) * (size_t)np);
+  memcpy(u, best_u, sizeof(double) * (size_t)n);
   static const double weights[] = {1e-1, 1e-2, 1e-3, 1e-4};
   for (int k = 0; k < (redundant ? 4 : 1); k++) {
     c.eps = redundant ? weights[k] : 0;
@@ -184,9 +195,9 @@ int arm_inverse_spatial(const ArmModel *m, ArmData *d, int tip, const double *ta
     ArmError why;
     /* a stage that runs out of iterations still hands on its best point; whether the
      * target is reached is judged below, by the steady state itself */
-    arm_least_squares(spatial_residuals, &c, np, nr, u, 500, NULL, &chi2, &it, &why);
+    arm_least_squares(spatial_residuals, &c, n, nr, u, 500, NULL, &chi2, &it, &why);
   }
-  for (int i = 0; i < np; i++) p[i] = u_to_p(m, u[i]);
+  for (int i = 0; i < n; i++) p[c.first + i] = u_to_p(m, u[i]);
   ArmEquilibrium info;
   ArmError why = {0};
   if (arm_equilibrium(m, d, p, NULL, q, &info, &why)) return ERR("inverse: no steady state at the optimum");

@@ -14,14 +14,16 @@
 int arm_inverse(const ArmModel *m, ArmData *d, double s_target, double theta_target,
                 double *p1, double *p2, double *q, ArmShape *reached, ArmError *err);
 
-/* Pressures (np, kPa) whose steady state puts a spatial arm where wanted: tip = 1, the
- * arm's tip at target (x, y, z, m); tip = 0, section 1's shape: target = (s (m),
- * theta cos phi, theta sin phi (rad)), its summed bend vector. When there are more
- * pressures than targets (Octarm's 9 for a tip), the one of least sum of (p - p_atm)^2
- * (weighted into the least squares, the weight taken down to 1e-4). Returns 0 when
+/* Pressures (kPa) whose steady state puts a spatial arm where wanted. section = -1:
+ * the arm's tip at target (x, y, z, m), from all np pressures; section = J (0-based):
+ * that section's shape, target = (s (m), theta cos phi, theta sin phi (rad)), its
+ * summed bend vector, from its own pressures, the others held at p's values. When
+ * there are more pressures than targets (Octarm's 9 for a tip), the one of least sum of
+ * (p - p_atm)^2 (weighted into the least squares, the weight taken down to 1e-4).
+ * p (np) holds the held pressures on entry and the answer on return. Returns 0 when
  * reached (tip within 0.1 mm; section within 1e-6 m and 1e-5 rad), 1 when not (p, q
  * and reached then the nearest found), -1 on a solver failure. reached: as target. */
-int arm_inverse_spatial(const ArmModel *m, ArmData *d, int tip, const double *target, double *p,
+int arm_inverse_spatial(const ArmModel *m, ArmData *d, int section, const double *target, double *p,
                         double *q, double *reached, ArmError *err);
 
 /* --- workspace --- */

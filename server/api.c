@@ -126,6 +126,27 @@ static int frame_dim(const ArmApiRequest *req, const char *key, int def, int *ou
   return 0;
 }
 
+/* ?camera=az,el,dist: azimuth in [-360, 360] deg, elevation in [-89, 89] deg, distance
+ * in [0.05, 100] m, as `render --camera` */
+static int frame_camera(const ArmApiRequest *req, ArmApiResponse *res) {
+  const char *v = req->query ? req->query(req->query_ctx, "camera") : NULL;
+  res->has_camera = 0;
+  if (!v) return 0;
+  double c[3];
+  if (arm_parse_list(v, c, 3) != 3) {
+    arm_api_error(res, 400, "camera", "camera: '%.40s' is not az,el,dist (deg, deg, m)", v);
+    return -1;
+  }
+  if (fabs(c[0]) > 360 || fabs(c[1]) > 89 || !(c[2] >= 0.05 && c[2] <= 100)) {
+    arm_api_error(res, 422, "camera", "camera: azimuth %g in [-360, 360] deg, elevation %g in [-89, 89] "
+                  "deg, distance %g in [0.05, 100] m", c[0], c[1], c[2]);
+    return -1;
+  }
+  res->has_camera = 1;
+  memcpy(res->camera, c, sizeof c);
+  return 0;
+}
+
 static void state_of(ArmApiResponse *res, ArmSession *s, int status) {
   size_t len;
   char *doc = arm_session_state(s, &len);
@@ -139,7 +160,7 @@ static void arm_session_route(ArmApiServer *srv, const ArmApiRequest *req, ArmAp
   size_t idlen = slash ? (size_t)(slash - rest) : strlen(rest);
   const char *what = slash ? slash + 1 : "";
   static const char *const subs[] = {"", "pressures", "reset", "equilibrium", "events",
-                                     "frame.png", "trajectory.csv", "scene"};
+                                     "frame.png", "trajectory.csv", "scene", "inverse"};
   int sub = -1;
   for (int i = 0; i < (int)(sizeof subs / sizeof subs[0]); i++)
     if (!strcmp(what, subs[i])) sub = i;
@@ -148,7 +169,7 @@ static void arm_session_route(ArmApiServer *srv, const ArmApiRequest *req, ArmAp
     return;
   }
   /* the method first: 405 tells what the path takes whether or not the session exists */
-  static const char *const allow[] = {"GET, DELETE", "POST", "POST", "POST", "GET", "GET", "GET", "GET"};
+  static const char *const allow[] = {"GET, DELETE", "POST", "POST", "POST", "GET", "GET", "GET", "GET", "POST"};
   int ok = sub == 0 ? (method_is(req, "GET") || method_is(req, "HEAD") || method_is(req, "DELETE"))
                     : !strcmp(allow[sub], "POST") ? method_is(req, "POST")
                                                   : (method_is(req, "GET") || method_is(req, "HEAD"));
@@ -215,7 +236,9 @@ static void arm_session_route(ArmApiServer *srv, const ArmApiRequest *req, ArmAp
     return;  /* the caller keeps the reference */
   case 5: {
     int w, h;
-    if (frame_dim(req, "width", 640, &w, res) || frame_dim(req, "height", 480, &h, res)) break;
+    if (frame_dim(req, "width", 640, &w, res) || frame_dim(req, "height", 480, &h, res) ||
+        frame_camera(req, res))
+      break;
     res->action = ARM_API_FRAME;
     res->status = 200;
     res->session = s;
@@ -238,6 +261,23 @@ static void arm_session_route(ArmApiServer *srv, const ArmApiRequest *req, ArmAp
     int w, h;
     if (frame_dim(req, "width", 640, &w, res) || frame_dim(req, "height", 480, &h, res)) break;
     json_body(res, 200, arm_session_scene(s, w, h));
+    break;
+  }
+  case 8: {
+    int section;
+    double target[3], p[ARM_MAX_PRESSURES], reached[3];
+    int got;
+    if (arm_session_sections(s) == 0) {
+      arm_api_error(res, 422, "tip", "tip: the planar arm's inverse is `armsim inverse --s --theta`");
+    } else if (req->body_len == 0) {
+      arm_api_error(res, 400, "body", "body: expects {\"tip\": [x, y, z]} or {\"section\", \"s\", \"kappa\", \"phi_deg\"}");
+    } else if (arm_json_parse_inverse(req->body, arm_session_sections(s), &section, target, &err)) {
+      arm_api_error(res, 400, err.field, "%s", err.message);
+    } else if ((got = arm_session_inverse(s, section, target, p, reached, &err)) < 0) {
+      arm_api_error(res, 422, err.field, "%s", err.message);
+    } else {
+      json_body(res, 200, arm_json_inverse_answer(got == 0, reached, p, arm_session_pressure_count(s)));
+    }
     break;
   }
   }

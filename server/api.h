@@ -76,6 +76,8 @@ typedef struct ArmApiResponse {
   /* ARM_API_FRAME and ARM_API_EVENTS: the session, referenced for the caller */
   ArmSession *session;
   int width, height;
+  int has_camera;                  /* frame.png?camera=az,el,dist (deg, deg, m) */
+  double camera[3];
 } ArmApiResponse;
 
 void arm_api_handle(ArmApiServer *srv, const ArmApiRequest *req, ArmApiResponse *res);

@@ -99,6 +99,12 @@ char *arm_json_scene(const ArmScene *s, const ArmCamera *cam) {
   cJSON_AddNumberToObject(c, "width", cam->width);
   cJSON_AddNumberToObject(c, "height", cam->height);
   cJSON_AddItemToObject(c, "view_proj", cJSON_CreateFloatArray(cam->view_proj, 16));
+  /* the same camera as parameters, for a page that orbits it (and asks frame.png?camera=) */
+  cJSON_AddNumberToObject(c, "azimuth_deg", cam->azimuth_deg);
+  cJSON_AddNumberToObject(c, "elevation_deg", cam->elevation_deg);
+  cJSON_AddNumberToObject(c, "distance_m", cam->distance_m);
+  cJSON_AddNumberToObject(c, "fov_deg", cam->fov_deg);
+  cJSON_AddItemToObject(c, "target", cJSON_CreateDoubleArray(cam->target, 3));
   int x0, y0, x1, y1;
   arm_legend_rect(cam->width, cam->height, &x0, &y0, &x1, &y1);
   cJSON *leg = cJSON_AddObjectToObject(o, "legend");
@@ -318,6 +324,80 @@ int arm_json_parse_pressures(const char *body, int np, double *p, ArmError *err)
 done:
   cJSON_Delete(root);
   return rc;
+}
+
+int arm_json_parse_inverse(const char *body, int nsec, int *section, double *target, ArmError *err) {
+  cJSON *root = parse_body(body, err);
+  if (!root) return -1;
+  int rc = -1, have = 0, shape = 0;
+  double s = NAN, kappa = NAN, phi = 0;
+  *section = -1;
+  for (const cJSON *it = root->child; it; it = it->next) {
+    const char *key = key_name(it->string);
+    if (!strcmp(it->string, "tip")) {
+      if (!cJSON_IsArray(it) || cJSON_GetArraySize(it) != 3) {
+        arm_fail(err, key, "tip: expects [x, y, z] in m");
+        goto done;
+      }
+      int i = 0;
+      for (const cJSON *x = it->child; x; x = x->next, i++) {
+        if (!cJSON_IsNumber(x) || !isfinite(x->valuedouble) || fabs(x->valuedouble) > 100) {
+          arm_fail(err, key, "tip[%d]: expects a finite number of m in [-100, 100]", i);
+          goto done;
+        }
+        target[i] = x->valuedouble;
+      }
+      have = 1;
+      continue;
+    }
+    double *dst = !strcmp(it->string, "s") ? &s : !strcmp(it->string, "kappa") ? &kappa
+                : !strcmp(it->string, "phi_deg") ? &phi : NULL;
+    const int is_section = !strcmp(it->string, "section");
+    if (!dst && !is_section) {
+      arm_fail(err, key, "%s: unknown key (expected tip, or section, s, kappa, phi_deg)", key);
+      goto done;
+    }
+    if (!cJSON_IsNumber(it) || !isfinite(it->valuedouble)) {
+      arm_fail(err, key, "%s: expects a finite number", key);
+      goto done;
+    }
+    if (is_section) {
+      if (it->valuedouble != floor(it->valuedouble) || it->valuedouble < 1 || it->valuedouble > nsec) {
+        arm_fail(err, key, "section: expects a whole number in 1..%d", nsec);
+        goto done;
+      }
+      *section = (int)it->valuedouble - 1;
+    } else {
+      *dst = it->valuedouble;
+    }
+    shape = 1;
+  }
+  if (have == shape) {
+    arm_fail(err, "tip", "tip: give either tip, or section with s and kappa");
+    goto done;
+  }
+  if (shape) {
+    if (*section < 0) { arm_fail(err, "section", "section: required (1..%d)", nsec); goto done; }
+    if (!(s > 1e-3 && s <= 10)) { arm_fail(err, "s", "s: required, m in (0.001, 10]"); goto done; }
+    if (!(kappa >= 0 && kappa <= 1000)) { arm_fail(err, "kappa", "kappa: required, 1/m in [0, 1000]"); goto done; }
+    target[0] = s;
+    target[1] = kappa * s * cos(phi * M_PI / 180);
+    target[2] = kappa * s * sin(phi * M_PI / 180);
+  }
+  rc = 0;
+done:
+  cJSON_Delete(root);
+  return rc;
+}
+
+char *arm_json_inverse_answer(int reachable, const double *reached, const double *p, int np) {
+  cJSON *o = cJSON_CreateObject();
+  cJSON_AddBoolToObject(o, "reachable", reachable);
+  cJSON_AddItemToObject(o, "reached", cJSON_CreateDoubleArray(reached, 3));
+  cJSON_AddItemToObject(o, "pressures", cJSON_CreateDoubleArray(p, np));
+  char *s = cJSON_PrintUnformatted(o);
+  cJSON_Delete(o);
+  return s;
 }
 
 int arm_json_parse_session(const char *body, const ArmParams *defaults, ArmParams *out,

@@ -40,6 +40,12 @@ char *arm_json_health(int sessions, int max_sessions, double uptime_s, const cha
  * infinities are refused). */
 /* {"p1": kPa, "p2": kPa} (np = 2), or {"pressures": [np values]} for any arm */
 int arm_json_parse_pressures(const char *body, int np, double *p_kpa, ArmError *err);
+/* POST .../inverse: {"tip": [x, y, z]} (m, the arm's base frame: *section = -1), or
+ * {"section": J (1..nsec), "s": m, "kappa": 1/m, "phi_deg": deg} (*section = J - 1;
+ * target = s, theta cos phi, theta sin phi as arm_inverse_spatial takes it) */
+int arm_json_parse_inverse(const char *body, int nsec, int *section, double *target, ArmError *err);
+/* its answer: {"reachable", "reached": [3], "pressures": [np]} */
+char *arm_json_inverse_answer(int reachable, const double *reached, const double *p, int np);
 /* {"preset", "arm": planar|section|octarm, "sections": S, "modules" (per section on a
  * spatial arm), "gravity": bool, "params": {document}} over defaults; resolved */
 int arm_json_parse_session(const char *body, const ArmParams *defaults, ArmParams *out,

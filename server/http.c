@@ -170,7 +170,7 @@ static enum MHD_Result start_events(ArmConn *c, ArmSession *s) {
 
 /* --- frames --- */
 
-static enum MHD_Result start_frame(ArmConn *c, ArmSession *s, int w, int h) {
+static enum MHD_Result start_frame(ArmConn *c, ArmSession *s, const ArmApiResponse *res) {
   ArmFrameJob *job = calloc(1, sizeof *job);
   if (!job) {
     arm_sessions_put(c->srv->api.sessions, s);
@@ -178,8 +178,10 @@ static enum MHD_Result start_frame(ArmConn *c, ArmSession *s, int w, int h) {
   }
   arm_session_snapshot(s, &job->m, job->q, job->p, &job->t);
   arm_sessions_put(c->srv->api.sessions, s);
-  job->width = w;
-  job->height = h;
+  job->width = res->width;
+  job->height = res->height;
+  job->has_camera = res->has_camera;
+  memcpy(job->camera, res->camera, sizeof job->camera);
   job->conn = c->mhd;
   c->job = job;
   /* suspend first: a worker may finish (and resume) before this callback returns */
@@ -257,7 +259,7 @@ static enum MHD_Result on_request(void *cls, struct MHD_Connection *mc, const ch
   case ARM_API_EVENTS:
     return start_events(c, res.session);
   case ARM_API_FRAME:
-    return start_frame(c, res.session, res.width, res.height);
+    return start_frame(c, res.session, &res);
   case ARM_API_RESPOND:
     break;
   }

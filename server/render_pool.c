@@ -42,6 +42,12 @@ static void *worker(void *arg) {
 
     ArmCamera cam;
     arm_camera_for_model(&cam, &job->m, job->width, job->height);
+    if (job->has_camera) {
+      cam.azimuth_deg = job->camera[0];
+      cam.elevation_deg = job->camera[1];
+      cam.distance_m = job->camera[2];
+      arm_camera_update(&cam);
+    }
     ArmFrameOptions fo = {4, 1, job->t};
     if (!r) {
       /* no GL context on this worker: every job says why */

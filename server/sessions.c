@@ -2,6 +2,8 @@
 #define _GNU_SOURCE
 #include "sessions.h"
 
+#include "model/analysis.h"
+
 #include <math.h>
 #include <pthread.h>
 #include <stdio.h>
@@ -412,6 +414,27 @@ int arm_session_set_pressures(ArmSession *s, const double *p, int np, ArmError *
   const int rc = arm_data_set_pressure_vector(s->d, p, np, err); /* refused: nothing changed */
   if (rc == 0) publish(s);
   pthread_mutex_unlock(&s->lock);
+  return rc;
+}
+
+int arm_session_sections(ArmSession *s) { return s->m->nsec; }
+
+int arm_session_inverse(ArmSession *s, int section, const double *target, double *p, double *reached,
+                        ArmError *err) {
+  const ArmModel *m = s->m; /* constant for the session's life */
+  if (m->arm == ARM_ARM_PLANAR)
+    return arm_fail(err, "tip", "tip: the planar arm's inverse is `armsim inverse --s --theta`");
+  ArmData *d = arm_data_create(m);
+  if (!d) return arm_fail(err, "", "inverse: out of memory");
+  double q[ARM_MAX_Q];
+  pthread_mutex_lock(&s->lock);
+  memcpy(p, s->d->p, sizeof(double) * (size_t)m->np);
+  pthread_mutex_unlock(&s->lock);
+  int rc = arm_inverse_spatial(m, d, section, target, p, q, reached, err);
+  arm_data_free(d);
+  if (rc < 0) return -1;
+  ArmError why = {0};
+  if (arm_session_set_pressures(s, p, m->np, &why)) return arm_fail(err, why.field, "%s", why.message);
   return rc;
 }
 

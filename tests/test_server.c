@@ -1037,13 +1037,38 @@ static void test_spatial_sessions(void) {
   CHECK(strstr(body.data, "\"legend_marks\":[1,0,0,0,0,0,0,0,0]"));
   snprintf(path, sizeof path, "/api/sessions/%s/frame.png?width=320&height=240", id);
   CHECK(http("GET", path, NULL) == 200 && body.len > 8 && !memcmp(body.data, "\x89PNG", 4));
+  snprintf(path, sizeof path, "/api/sessions/%s/frame.png?camera=90,10,3", id);
+  CHECK(http("GET", path, NULL) == 200 && !memcmp(body.data, "\x89PNG", 4));
+  snprintf(path, sizeof path, "/api/sessions/%s/frame.png?camera=90,100,3", id);
+  CHECK(refused(http("GET", path, NULL), 422, "camera"));
   snprintf(path, sizeof path, "/api/sessions/%s/scene?width=320&height=240", id);
-  CHECK(http("GET", path, NULL) == 200 && strstr(body.data, "\"view_proj\":["));
+  CHECK(http("GET", path, NULL) == 200 && strstr(body.data, "\"view_proj\":[") &&
+        strstr(body.data, "\"azimuth_deg\":30,\"elevation_deg\":20,"));
+  /* the inverse: a reachable tip is reached and its pressures applied; a bad section
+   * changes nothing */
+  snprintf(path, sizeof path, "/api/sessions/%s/inverse", id);
+  CHECK(refused(http("POST", path, "{\"section\": 4, \"s\": 0.45, \"kappa\": 0.5}"), 400, "section"));
+  CHECK(strstr(body.data, "section: expects a whole number in 1..3"));
+  snprintf(path, sizeof path, "/api/sessions/%s", id);
+  CHECK(http("GET", path, NULL) == 200 && pressure_list(body.data, p, 16) == 9 && p[0] == 448.15 && p[8] == 101.325);
+  snprintf(path, sizeof path, "/api/sessions/%s/inverse", id);
+  CHECK(http("POST", path, "{\"tip\": [0.02, 0.01, 1.33]}") == 200 && strstr(body.data, "\"reachable\":true"));
+  double want[16];
+  CHECK(pressure_list(body.data, want, 16) == 9);
+  snprintf(path, sizeof path, "/api/sessions/%s", id);
+  CHECK(http("GET", path, NULL) == 200 && pressure_list(body.data, p, 16) == 9 && !memcmp(p, want, sizeof(double) * 9));
   /* the sections' count: 1..8 for octarm, 1 for section, none for planar */
   CHECK(refused(http("POST", "/api/sessions", "{\"arm\": \"section\", \"sections\": 2}"), 400, "sections"));
   CHECK(refused(http("POST", "/api/sessions", "{\"sections\": 2}"), 400, "sections"));
   CHECK(refused(http("POST", "/api/sessions", "{\"arm\": \"octopus\"}"), 400, "arm"));
   CHECK(count_sessions() == count + 1);
+  CHECK(http("POST", "/api/sessions", NULL) == 201);
+  char planar[17];
+  id_of(planar);
+  snprintf(path, sizeof path, "/api/sessions/%s/inverse", planar);
+  CHECK(refused(http("POST", path, "{\"tip\": [0, 0, 0.4]}"), 422, "tip"));
+  snprintf(path, sizeof path, "/api/sessions/%s", planar);
+  CHECK(http("DELETE", path, NULL) == 204);
   CHECK(http("POST", "/api/sessions", "{\"arm\": \"section\"}") == 201 && strstr(body.data, "\"pressures\":[101.325,101.325,101.325]"));
   char id2[17];
   id_of(id2);

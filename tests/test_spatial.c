@@ -407,6 +407,7 @@ static void test_spatial_inverse(void) {
   double q[ARM_MAX_Q], p[ARM_MAX_PRESSURES], got[3];
   ArmSectionShape sh = steady_shape(m, d, made, q);
   const double target[3] = {sh.s, sh.theta * cos(sh.phi), sh.theta * sin(sh.phi)};
+  for (int i = 0; i < 3; i++) p[i] = PA;
   CHECK(arm_inverse_spatial(m, d, 0, target, p, q, got, &err) == 0);
   /* KINSOL's 1e-11 N residual and the least squares' tolerance: 1e-6 kPa measured */
   for (int a = 0; a < 3; a++) CHECK_NEAR(p[a], made[a], 1e-3);
@@ -418,7 +419,8 @@ static void test_spatial_inverse(void) {
   d = arm_data_create(m);
   const double made9[9] = {101.325, 300, 101.325, 101.325, 300, 101.325, 101.325, 300, 101.325};
   sh = steady_shape(m, d, made9, q);
-  CHECK(arm_inverse_spatial(m, d, 1, sh.tip, p, q, got, &err) == 0);
+  for (int i = 0; i < 9; i++) p[i] = PA;
+  CHECK(arm_inverse_spatial(m, d, -1, sh.tip, p, q, got, &err) == 0);
   double norm_made = 0, norm_got = 0, dist = 0;
   for (int i = 0; i < 9; i++) {
     norm_made += (made9[i] - PA) * (made9[i] - PA);
