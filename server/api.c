@@ -53,6 +53,8 @@ static ArmStaticFile files[] = {
     {"/index.html", "index.html", "text/html; charset=utf-8", NULL, 0},
     {"/app.js", "app.js", "text/javascript; charset=utf-8", NULL, 0},
     {"/style.css", "style.css", "text/css; charset=utf-8", NULL, 0},
+    {"/view3d.js", "view3d.js", "text/javascript; charset=utf-8", NULL, 0},
+    {"/vendor/three.module.min.js", "node_modules/three/build/three.module.min.js", "text/javascript; charset=utf-8", NULL, 0},
     {"/vendor/uPlot.iife.min.js", "node_modules/uplot/dist/uPlot.iife.min.js", "text/javascript; charset=utf-8", NULL, 0},
     {"/vendor/uPlot.min.css", "node_modules/uplot/dist/uPlot.min.css", "text/css; charset=utf-8", NULL, 0},
 };

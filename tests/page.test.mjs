@@ -50,7 +50,8 @@ const canvasHash = (page) => page.$eval('[data-testid=arm-canvas]', (c) => {
 const number = async (page, id) => parseFloat((await page.textContent(`[data-testid=${id}]`)).replace(/[^0-9.eE+-]/g, ''));
 
 let { proc, url } = await startServer();
-const browser = await chromium.launch({ executablePath: CHROMIUM, args: ['--headless', '--no-sandbox', '--disable-gpu'] });
+// WebGL (the 3D view) through SwiftShader, Chromium's software GL
+const browser = await chromium.launch({ executablePath: CHROMIUM, args: ['--headless', '--no-sandbox', '--use-angle=swiftshader', '--enable-unsafe-swiftshader'] });
 try {
   const page = await browser.newPage({ viewport: { width: 1280, height: 900 } });
   const errors = [];
@@ -149,6 +150,60 @@ try {
   mkdirSync('build', { recursive: true });
   await page.click('#tab-canvas');
   await page.screenshot({ path: 'build/page.png', fullPage: true });
+
+  // Octarm VI: a slider per actuator, the 3D view (three.js, WebGL), each section's readouts
+  await page.selectOption('[data-testid=arm-select]', 'octarm');
+  await page.waitForSelector('[data-testid=p-3-3]', { timeout: 10000 });
+  await page.waitForFunction(() => !document.querySelector('[data-testid=arm-3d]').hidden && window.armView3d, null, { timeout: 10000 });
+  const sliders = await page.$$eval('input[type=range][data-testid^=p-]', (l) => l.map((e) => e.dataset.testid));
+  check(sliders.length === 9 && sliders[0] === 'p-1-1' && sliders[8] === 'p-3-3', `nine pressure sliders p-S-A (${sliders.join(' ')})`);
+  const hash3d = () => page.$eval('[data-testid=arm-3d]', (c) => {
+    const o = new OffscreenCanvas(c.width, c.height), g = o.getContext('2d');
+    g.drawImage(c, 0, 0);
+    const d = g.getImageData(0, 0, c.width, c.height).data;
+    let h = 0, ink = 0;
+    for (let i = 0; i < d.length; i += 4) {
+      h = (h * 31 + d[i] + 7 * d[i + 1] + 13 * d[i + 2]) >>> 0;
+      ink += Math.max(d[i], d[i + 1], d[i + 2]) - Math.min(d[i], d[i + 1], d[i + 2]) > 30;
+    }
+    return [h, ink];
+  });
+  await page.waitForTimeout(1000);
+  const [h0, ink0] = await hash3d();
+  check(ink0 > 200, `the 3D view draws the arm (${ink0} coloured px)`);
+  const bend0 = await number(page, 'bend-1');
+  check(Math.abs(bend0) < 0.5, `section 1 starts straight (bend ${bend0} deg)`);
+  await page.focus('[data-testid=p-1-1]');
+  await page.keyboard.press('End');
+  await page.waitForTimeout(5000);
+  const bend1 = await number(page, 'bend-1'), phi1 = await number(page, 'phi-1');
+  // Octarm's 1.2 m hang keeps its first section to ~4 deg at p_max; it bends away from
+  // actuator 1 (at 90 deg): phi near -90
+  check(bend1 > 2, `bend-1 clearly positive after p-1-1 up (${bend1} deg)`);
+  check(Math.abs(phi1 + 90) < 30, `phi-1 away from actuator 1 (${phi1} deg)`);
+  const [h1] = await hash3d();
+  check(h1 !== h0, '3D view changed');
+  // click-to-target: a point 3 cm to the right of the tip on the screen
+  const tipOf = async () => (await page.textContent('[data-testid=tip]')).match(/-?[0-9.]+/g).map(Number);
+  const tip0 = await tipOf();
+  const target = await page.evaluate(([t]) => {
+    const v = window.armView3d, w = [t[0], -t[2], t[1]], px = v.project([w[0] + 0.03, w[1], w[2]]);
+    const hit = v.pick(px[0], px[1], w);
+    return { px, model: [hit[0], hit[2], -hit[1]] };
+  }, [tip0]);
+  const box = await page.$eval('[data-testid=arm-3d]', (c) => { const r = c.getBoundingClientRect(); return [r.left, r.top]; });
+  await page.mouse.click(box[0] + target.px[0], box[1] + target.px[1]);
+  await page.waitForTimeout(6000);
+  const tip1 = await tipOf();
+  const dist = (a, b) => Math.hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
+  check(dist(tip1, target.model) < 0.5 * dist(tip0, target.model),
+        `click-to-target moves the tip toward the point (${(1e3 * dist(tip0, target.model)).toFixed(1)} -> ${(1e3 * dist(tip1, target.model)).toFixed(1)} mm)`);
+  // the server's PNG with the 3D view's camera
+  await page.click('#tab-frame');
+  await page.waitForFunction(() => /camera=/.test(document.querySelector('[data-testid=server-frame]').src), null, { timeout: 10000 });
+  check(true, 'server frame asked for with the 3D view\'s camera');
+  await page.click('#tab-canvas');
+  await page.screenshot({ path: 'build/page-octarm.png', fullPage: true });
 
   // the server goes away: "connection lost"; it comes back on the same port: live again,
   // in a new session (the old one died with the server)

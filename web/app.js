@@ -1,5 +1,8 @@
 /* armsim page: one session per tab, its state streamed by Server-Sent Events and drawn
- * on a canvas; sliders post pressures; uPlot draws s and theta over the last seconds. */
+ * on a canvas; sliders post pressures; uPlot draws s and theta over the last seconds.
+ * A spatial arm (section, Octarm VI) gets a slider per actuator, a bend pad and an
+ * extension slider per section (through the server's section inverse), and a 3D view
+ * (view3d.js, three.js) that orbits and sends the tip where it is clicked. */
 'use strict';
 
 const $ = (id) => document.getElementById(id);
@@ -40,22 +43,38 @@ async function api(method, path, body) {
 
 /* --- session and stream --- */
 
+let spatial = false;       // the session's arm is a spatial one
+
 async function newSession() {
+  const arm = $('arm-kind').value;
   const body = {
     preset: $('preset').value,
     modules: Number($('modules').value),
     gravity: $('gravity').checked,
   };
+  if (arm !== 'planar') {
+    body.arm = arm;
+    body.modules = Math.min(64, body.modules);
+  }
   const old = session;
   const st = await api('POST', '/api/sessions', body);
   session = st.id;
+  spatial = !!st.arm;
   if (old) api('DELETE', `/api/sessions/${old}`).catch(() => {});
   hist.t.length = hist.s.length = hist.th.length = 0;
-  const cv = $('arm');
+  const cv = spatial ? $('arm3d') : $('arm');
   scene = await api('GET', `/api/sessions/${session}/scene?width=${cv.width}&height=${cv.height}`);
   document.documentElement.style.setProperty('--bg', scene.background);
-  setLimits(st.limits);
-  setSliders(st.p1, st.p2);
+  $('planar-controls').hidden = spatial;
+  $('spatial-controls').hidden = !spatial;
+  if (spatial) {
+    buildSpatialControls(st);
+    start3d();
+  } else {
+    setLimits(st.limits);
+    setSliders(st.p1, st.p2);
+  }
+  setView(view);
   onState(st);
   $('csv').href = `/api/sessions/${session}/trajectory.csv`;
   connect();
@@ -122,7 +141,7 @@ function setSliders(p1, p2) {
 
 /* latest values win: at most one request in flight */
 async function sendPressures() {
-  pending = { p1: Number($('p1').value), p2: Number($('p2').value) };
+  pending = spatial ? { pressures: spatialPressures() } : { p1: Number($('p1').value), p2: Number($('p2').value) };
   if (inflight || !session) return;
   inflight = true;
   while (pending) {
@@ -154,6 +173,7 @@ function fmt(v, d) { return Number.isFinite(v) ? v.toFixed(d) : '–'; }
 
 function onState(st) {
   last = st;
+  if (st.arm) return onSpatialState(st);
   $('t').textContent = fmt(st.t, 2);
   $('s').textContent = fmt(st.s, 4);
   $('theta').textContent = fmt(st.theta_deg, 2);
@@ -250,6 +270,181 @@ function draw() {
   drawLegend(g, st.scene.legend_marks);
 }
 
+/* --- the spatial arms --- */
+
+let sections = [];         // per section: {actuators, angles}
+
+function el(tag, attrs, ...kids) {
+  const e = document.createElement(tag);
+  for (const [k, v] of Object.entries(attrs || {})) {
+    if (k === 'text') e.textContent = v;
+    else e.setAttribute(k, v);
+  }
+  for (const k of kids) e.append(k);
+  return e;
+}
+
+/* per section: a slider and a number box per actuator (p-S-A), a bend pad and an
+ * extension slider (through the section inverse), and its readouts */
+function buildSpatialControls(st) {
+  const box = $('spatial-controls'), lim = st.limits;
+  box.replaceChildren();
+  sections = st.model.sections.map((s) => ({ actuators: s.actuators, angles: s.actuator_angles_deg }));
+  const step = String((lim.p_max - lim.p_min) / 400);
+  sections.forEach((sec, j) => {
+    const S = j + 1, fs = el('fieldset', { class: 'section' }, el('legend', { text: `Section ${S} (kPa absolute)` }));
+    for (let a = 0; a < sec.actuators; a++) {
+      const A = a + 1, id = `p-${S}-${A}`;
+      const range = el('input', { type: 'range', id, 'data-testid': id, min: lim.p_min, max: lim.p_max, step, value: st.pressures[spatialIndex(j, a)] });
+      const num = el('input', { type: 'number', id: `${id}n`, 'aria-label': `${id} in kPa`, min: lim.p_min, max: lim.p_max, step: 'any', value: range.value });
+      range.addEventListener('input', () => { num.value = range.value; sendPressures(); });
+      num.addEventListener('change', () => {
+        const v = Math.min(lim.p_max, Math.max(lim.p_min, Number(num.value)));
+        num.value = v;
+        range.value = v;
+        sendPressures();
+      });
+      fs.append(el('label', { for: id, text: `p${S}.${A} ` }, el('span', { class: 'hint', text: `at ${sec.angles[a]}°` })),
+                el('div', { class: 'pair' }, range, num));
+    }
+    const pad = el('canvas', { id: `bendpad-${S}`, 'data-testid': `bendpad-${S}`, width: 120, height: 120, class: 'bendpad',
+                              'aria-label': `section ${S}: drag for the bend (direction and size)` });
+    const ext = el('input', { type: 'range', id: `extension-${S}`, 'data-testid': `extension-${S}`, min: st.sections[j].s, max: (st.sections[j].s * 1.25).toFixed(4), step: 'any', value: st.sections[j].s });
+    wirePad(pad, ext, j);
+    fs.append(el('div', { class: 'bendbox' }, pad, el('label', { for: ext.id, text: 'extension, m ' }, ext)));
+    fs.append(el('dl', { class: 'readouts' },
+      el('dt', { text: 'bend' }), el('dd', {}, el('span', { id: `bend-${S}`, 'data-testid': `bend-${S}`, text: '–' }), ' deg'),
+      el('dt', { text: 'direction' }), el('dd', {}, el('span', { id: `phi-${S}`, 'data-testid': `phi-${S}`, text: '–' }), ' deg'),
+      el('dt', { text: 'length' }), el('dd', {}, el('span', { id: `length-${S}`, 'data-testid': `length-${S}`, text: '–' }), ' m')));
+    box.append(fs);
+  });
+}
+
+function spatialIndex(j, a) {
+  let i = 0;
+  for (let k = 0; k < j; k++) i += sections[k].actuators;
+  return i + a;
+}
+
+function spatialPressures() {
+  const p = [];
+  sections.forEach((sec, j) => { for (let a = 0; a < sec.actuators; a++) p.push(Number($(`p-${j + 1}-${a + 1}`).value)); });
+  return p;
+}
+
+function setSpatialSliders(p) {
+  sections.forEach((sec, j) => {
+    for (let a = 0; a < sec.actuators; a++) {
+      const id = `p-${j + 1}-${a + 1}`, v = p[spatialIndex(j, a)];
+      $(id).value = v;
+      $(`${id}n`).value = Number(v).toFixed(3);
+    }
+  });
+}
+
+/* the inverse on the server; its pressures are applied there and shown here */
+async function inverse(body) {
+  try {
+    const r = await api('POST', `/api/sessions/${session}/inverse`, body);
+    setSpatialSliders(r.pressures);
+    setStatus(r.reachable ? 'live' : 'out of reach: the nearest the arm gets', r.reachable ? 'ok' : 'lost');
+  } catch (e) {
+    setStatus(e.message, 'lost');
+  }
+}
+
+const PAD_MAX_DEG = 90;  // the pad's edge
+
+/* the pad: its centre straight, the direction of a point the bend's (x right, y up),
+ * its distance the bend up to 90 deg; drawn with the section's bend now */
+function wirePad(pad, ext, j) {
+  let busy = false, down = false;
+  const send = async (e) => {
+    if (busy) return;
+    const r = pad.width / 2, dx = e.offsetX - r, dy = r - e.offsetY;
+    const th = Math.min(1, Math.hypot(dx, dy) / r) * PAD_MAX_DEG * Math.PI / 180, s = Number(ext.value);
+    busy = true;
+    await inverse({ section: j + 1, s, kappa: th / s, phi_deg: Math.atan2(dy, dx) * 180 / Math.PI });
+    busy = false;
+  };
+  pad.addEventListener('pointerdown', (e) => { down = true; send(e); });
+  pad.addEventListener('pointermove', (e) => { if (down) send(e); });
+  window.addEventListener('pointerup', () => { down = false; });
+  ext.addEventListener('change', () => {
+    const st = last && last.sections && last.sections[j];
+    if (st) inverse({ section: j + 1, s: Number(ext.value), kappa: st.theta_deg * Math.PI / 180 / Number(ext.value), phi_deg: st.phi_deg });
+  });
+}
+
+function drawPad(j, sec) {
+  const pad = $(`bendpad-${j + 1}`);
+  if (!pad) return;
+  const g = pad.getContext('2d'), r = pad.width / 2;
+  g.clearRect(0, 0, pad.width, pad.height);
+  g.strokeStyle = '#c8ccd4';
+  g.beginPath();
+  g.arc(r, r, r - 1, 0, 2 * Math.PI);
+  g.moveTo(0, r); g.lineTo(2 * r, r); g.moveTo(r, 0); g.lineTo(r, 2 * r);
+  g.stroke();
+  const f = Math.min(1, sec.theta_deg / PAD_MAX_DEG) * (r - 4), phi = sec.phi_deg * Math.PI / 180;
+  g.fillStyle = '#e0301e';
+  g.beginPath();
+  g.arc(r + f * Math.cos(phi), r - f * Math.sin(phi), 4, 0, 2 * Math.PI);
+  g.fill();
+}
+
+function onSpatialState(st) {
+  $('t').textContent = fmt(st.t, 2);
+  let s = 0;
+  st.sections.forEach((sec, j) => {
+    s += sec.s;
+    const S = j + 1;
+    if (!$(`bend-${S}`)) return;
+    $(`bend-${S}`).textContent = fmt(sec.theta_deg, 2);
+    $(`phi-${S}`).textContent = fmt(sec.phi_deg, 1);
+    $(`length-${S}`).textContent = fmt(sec.s, 4);
+    drawPad(j, sec);
+  });
+  $('s').textContent = fmt(s, 4);
+  $('theta').textContent = fmt(st.sections[0].theta_deg, 2);
+  $('tip').textContent = `(${fmt(st.tip[0], 4)}, ${fmt(st.tip[1], 4)}, ${fmt(st.tip[2], 4)}) m`;
+  $('rtf').textContent = st.solver.realtime_factor > 0 ? `${Math.round(st.solver.realtime_factor)}x` : '–';
+  $('solver').textContent = st.solver.status === 'ok' ? 'ok' : `error: ${st.solver.last_error}`;
+  const n = hist.t.length;
+  if (n && st.t < hist.t[n - 1]) { hist.t.length = hist.s.length = hist.th.length = 0; }
+  hist.t.push(st.t); hist.s.push(s); hist.th.push(st.sections[0].theta_deg);
+  while (hist.t.length && hist.t[0] < st.t - PLOT_WINDOW_S) { hist.t.shift(); hist.s.shift(); hist.th.shift(); }
+  if (!drawQueued) {
+    drawQueued = true;
+    requestAnimationFrame(() => {
+      drawQueued = false;
+      if (window.armView3d && last && last.scene) window.armView3d.update(last.scene.primitives);
+      updatePlots();
+    });
+  }
+}
+
+/* the 3D view, once view3d.js (a module, loaded after this script) is there */
+function start3d() {
+  const go = () => {
+    const ok = window.armView3d.init($('arm3d'), () => { if (view === 'frame') refreshFrame(); }, pickTip);
+    if (!ok) { setStatus('no WebGL here: the 3D view is off; the server frame tab still works', 'lost'); return; }
+    window.armView3d.setScene(scene);
+    if (last && last.scene) window.armView3d.update(last.scene.primitives);
+  };
+  if (window.armView3d) go();
+  else window.addEventListener('armview3d', go, { once: true });
+}
+
+/* a click in the 3D view: the point on the plane through the tip, facing the camera,
+ * to the arm inverse (world X, Y, Z -> the arm's x = X, y = Z, z = -Y) */
+function pickTip(x, y) {
+  if (!last || !last.scene) return;
+  const tipWorld = [last.tip[0], -last.tip[2], last.tip[1]];
+  const w = window.armView3d.pick(x, y, tipWorld);
+  if (w) inverse({ tip: [w[0], w[2], -w[1]] });
+}
+
 /* --- plots (uPlot) --- */
 
 let plotS = null, plotTh = null, lastPlot = 0;
@@ -280,7 +475,10 @@ let frameTimer = null;
 function refreshFrame() {
   if (view !== 'frame' || !session) return;
   const img = $('frame');
-  const url = `/api/sessions/${session}/frame.png?width=640&height=480&t=${Date.now()}`;
+  /* a spatial arm's PNG from the 3D view's camera */
+  const o = spatial && window.armView3d ? window.armView3d.orbit : null;
+  const cam = o ? `&camera=${o.az.toFixed(3)},${o.el.toFixed(3)},${o.dist.toFixed(4)}` : '';
+  const url = `/api/sessions/${session}/frame.png?width=640&height=480${cam}&t=${Date.now()}`;
   img.onload = () => { frameTimer = setTimeout(refreshFrame, 100); };
   img.onerror = () => { frameTimer = setTimeout(refreshFrame, 1000); };
   img.src = url;
@@ -313,7 +511,8 @@ function setView(v) {
   view = v;
   for (const [name, id] of [['canvas', 'tab-canvas'], ['frame', 'tab-frame'], ['validation', 'tab-validation']])
     $(id).setAttribute('aria-selected', String(name === v));
-  $('arm').hidden = v !== 'canvas';
+  $('arm').hidden = v !== 'canvas' || spatial;
+  $('arm3d').hidden = v !== 'canvas' || !spatial;
   $('frame').hidden = v !== 'frame';
   $('validation').hidden = v !== 'validation';
   clearTimeout(frameTimer);
@@ -330,6 +529,7 @@ function init() {
   $('reset').onclick = () => session && api('POST', `/api/sessions/${session}/reset`).then(onState).catch((e) => setStatus(e.message, 'lost'));
   $('steady').onclick = () => session && api('POST', `/api/sessions/${session}/equilibrium`).then(onState).catch((e) => setStatus(e.message, 'lost'));
   $('apply').onclick = () => newSession().catch((e) => setStatus(e.message, 'lost'));
+  $('arm-kind').onchange = () => newSession().catch((e) => setStatus(e.message, 'lost'));
   $('tab-canvas').onclick = () => setView('canvas');
   $('tab-frame').onclick = () => setView('frame');
   $('tab-validation').onclick = () => setView('validation');
