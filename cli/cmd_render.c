@@ -11,6 +11,7 @@
 #include "model/analysis.h"
 #include "model/validate.h"
 #include "model/schedule.h"
+#include "model/spatial.h"
 #include "render/plot.h"
 #include "render/png.h"
 #include "render/render.h"
@@ -251,12 +252,23 @@ static int plot_time(const CliCommand *cmd, const CliArgs *a, ArmModel *m, const
       rc = EXIT_SOLVER;
       goto done;
     }
+    if (m->arm != ARM_ARM_PLANAR) { /* the arm's length, and the first section's bend */
+      ArmSectionShape sh[ARM_MAX_SECTIONS];
+      arm_section_shapes(m, d->q, sh);
+      s[k] = 0;
+      for (int j = 0; j < m->nsec; j++) s[k] += sh[j].s;
+      th[k] = sh[0].theta * DEG;
+      continue;
+    }
     ArmShape sh = arm_shape(m, d->q);
     s[k] = sh.s;
     th[k] = sh.theta * DEG;
   }
   char title[160];
-  if (sched.n) snprintf(title, sizeof title, "%s, %d modules, schedule %s", m->par.preset, m->n, cli_get(a, "schedule"));
+  if (m->arm != ARM_ARM_PLANAR)
+    snprintf(title, sizeof title, "%s, %d sections of %d modules, %s (theta: section 1)", arm_kind_name(m->arm),
+             m->nsec, m->sec[0].n, sched.n ? "schedule" : "a pressure step");
+  else if (sched.n) snprintf(title, sizeof title, "%s, %d modules, schedule %s", m->par.preset, m->n, cli_get(a, "schedule"));
   else snprintf(title, sizeof title, "%s, %d modules, step to p1 = %.1f, p2 = %.1f kPa", m->par.preset, m->n, d->p[0], d->p[1]);
   if (arm_plot_time(out, title, t, s, th, n, &err)) {
     cli_error(cmd, "%s", err.message);
@@ -345,6 +357,12 @@ int cmd_plot(const CliCommand *cmd, int argc, char **argv) {
   }
   ArmModel *m = cli_model(cmd, &a);
   if (!m) return EXIT_USAGE;
+  if (m->arm != ARM_ARM_PLANAR && (cli_has(&a, "validation") || cli_has(&a, "sweep"))) {
+    cli_error(cmd, "--%s: the planar arm's (the paper's tables, its p1 x p2 grid); a spatial arm plots s(t) and theta(t)",
+              cli_has(&a, "validation") ? "validation" : "sweep");
+    arm_model_free(m);
+    return EXIT_USAGE;
+  }
   int rc = cli_has(&a, "validation") ? plot_validation(cmd, &a, m, out)
            : cli_has(&a, "sweep")    ? plot_sweep(cmd, &a, m, out)
                                      : plot_time(cmd, &a, m, out);

@@ -110,6 +110,7 @@ static const CliOption animate_opts[] = {
 static const CliOption plot_opts[] = {
     {"p1", "KPA", "pressure of actuator 1, kPa absolute (time plot)"},
     {"p2", "KPA", "pressure of actuator 2, kPa absolute (time plot)"},
+    {"pressures", "LIST", "every actuator's pressure, kPa absolute: p_1_1,...,p_S_A (spatial arms, time plot)"},
     {"schedule", "FILE", "CSV rows t,p1,p2 instead of --p1/--p2 (time plot)"},
     {"t-end", "S", "simulated time, s (time plot)"},
     {"validation", NULL, "measured vs the paper's model vs ours, Tables II and III"},
@@ -190,7 +191,7 @@ static const CliCommand commands[] = {
      "[model options] (--p1 KPA --p2 KPA | --schedule FILE) --t-end S --out FILE.png\n"
      "       armsim plot [model options] --validation --out FILE.png\n"
      "       armsim plot [model options] --sweep [--grid N] --out FILE.png",
-     plot_opts, 1, cli_run_plugin, 0, "render", "cmd_plot"},
+     plot_opts, 2, cli_run_plugin, 0, "render", "cmd_plot"},
     {"serve",
      "The live visualiser: a web page whose sliders set the pressures while the server steps\n"
      "each tab's simulation in real time and streams its states (HTTP API in README.md).\n"

@@ -276,7 +276,7 @@ static void test_spatial_convergence(void) {
 /* the document: params --arm octarm reads back unchanged; errors name sections.J.KEY */
 static void test_spatial_document(void) {
   static char first[1 << 16];
-  char path[64], cmd[128];
+  char path[64], cmd[256];
   snprintf(path, sizeof path, "/tmp/armsim_octarm.%d.json", (int)getpid());
   CHECK(harness_run("params --arm octarm") == 0);
   memcpy(first, harness_out, sizeof first - 1);
@@ -296,6 +296,17 @@ static void test_spatial_document(void) {
   CHECK(strstr(harness_err, "--pressures: expects 9 finite numbers"));
   CHECK(harness_run("equilibrium --arm section --pressures 300,101.325,500") == 2);
   CHECK(strstr(harness_err, "--pressures p_1_3: 500 kPa is outside the working range [101.325, 448.15] kPa"));
+  /* plot: s(t) and section 1's theta(t) of a spatial arm; the tables' plots refused */
+  snprintf(cmd, sizeof cmd, "plot --arm section --pressures 300,101.325,101.325 --t-end 1 --out %s.png", path);
+  CHECK(harness_run(cmd) == 0);
+  char png_path[80];
+  snprintf(png_path, sizeof png_path, "%s.png", path);
+  static char png[1 << 16];
+  harness_slurp(png_path, png, sizeof png);
+  unlink(png_path);
+  CHECK(!memcmp(png, "\x89PNG", 4));
+  CHECK(harness_run("plot --arm octarm --validation --out /tmp/armsim_never.png") == 2);
+  CHECK(strstr(harness_err, "--validation: the planar arm's"));
   CHECK(harness_run("calibrate --arm octarm") == 2);
   CHECK(strstr(harness_err, "--arm: calibrate takes the planar arm only"));
   /* sweep: 3^3 rows in lexicographic order; equal pressures do not bend, and turning a
