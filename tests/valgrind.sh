@@ -22,4 +22,8 @@ run equilibrium --p1 344.735 --p2 137.894
 run validate --format json
 run render --p1 300 --p2 120 --width 160 --height 120 --out "$out/frame.png"
 run render --p1 300 --p2 120 --t 0.5 --width 320 --height 240 --no-aa --out "$out/frame2.png"
+# the spatial arms: dynamics, steady state, the inverse and a frame
+run simulate --arm octarm --modules 2 --pressures 300,101.325,101.325,101.325,250,101.325,101.325,101.325,200 --t-end 0.5 --dt 0.1
+run inverse --arm octarm --modules 2 --tip 0.02,0.01,1.33
+run render --arm section --pressures 300,101.325,101.325 --width 160 --height 120 --out "$out/frame3.png"
 exit $fail
