@@ -177,7 +177,7 @@ static int spatial_scene(ArmScene *s, const ArmModel *m, const double *q, const 
         memcpy(Rk, Rn, sizeof Rk);
       }
       t->count = s->npoints - t->first;
-      t->radius = (float)(D / 2);
+      t->radius = (float)(0.5 * D);
       t->color = arm_colormap((p[S->p0 + a] - s->p_min) / (s->p_max - s->p_min));
       t->tag = ARM_TAG_ACTUATOR;
     }
