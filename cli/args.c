@@ -243,16 +243,8 @@ int cli_pressure_vector(const CliCommand *cmd, const CliArgs *a, const ArmModel 
               m->arm == ARM_ARM_PLANAR ? "p1,p2" : "p_1_1,...: each section's actuators in turn");
     return -1;
   }
-  char names[ARM_MAX_PRESSURES][32];
-  const char *ptr[ARM_MAX_PRESSURES] = {0};
-  for (int i = 0; i < k; i++) {
-    char name[16];
-    arm_pressure_name(m, i, name, sizeof name);
-    snprintf(names[i], sizeof names[i], "--pressures %s", name);
-    ptr[i] = names[i];
-  }
   ArmError err;
-  if (arm_params_check_pressures(&m->par, v, k, ptr, &err)) {
+  if (arm_check_pressure_vector(m, v, "--pressures ", &err)) {
     cli_error(cmd, "%s", err.message);
     return -1;
   }

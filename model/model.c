@@ -159,17 +159,23 @@ void arm_pressure_name(const ArmModel *m, int i, char *out, size_t out_sz) {
   snprintf(out, out_sz, "p_%d_%d", j + 1, i - m->sec[j].p0 + 1);
 }
 
+int arm_check_pressure_vector(const ArmModel *m, const double *p, const char *prefix, ArmError *err) {
+  for (int i = 0; i < m->np; i++) {
+    if (p[i] >= m->par.p_min && p[i] <= m->par.p_max) continue; /* NaN falls through */
+    char name[16], field[48];
+    arm_pressure_name(m, i, name, sizeof name);
+    snprintf(field, sizeof field, "%s%s", prefix, name);
+    const char *names[1] = {field};
+    return arm_params_check_pressures(&m->par, p + i, 1, names, err);
+  }
+  return 0;
+}
+
 int arm_data_set_pressure_vector(ArmData *d, const double *p, int np, ArmError *err) {
   const ArmModel *m = d->m;
   if (np != m->np)
     return arm_fail(err, "pressures", "pressures: %d values given, this arm has %d", np, m->np);
-  char names[ARM_MAX_PRESSURES][16];
-  const char *ptr[ARM_MAX_PRESSURES] = {0};
-  for (int i = 0; i < np; i++) {
-    arm_pressure_name(m, i, names[i], sizeof names[i]);
-    ptr[i] = names[i];
-  }
-  if (arm_params_check_pressures(&m->par, p, np, ptr, err)) return -1;
+  if (arm_check_pressure_vector(m, p, "", err)) return -1;
   for (int i = 0; i < np; i++) {
     if (p[i] != d->p[i]) d->pressures_changed = 1;
     d->p[i] = p[i];

@@ -107,6 +107,10 @@ int arm_data_set_pressures(ArmData *d, double p1_kpa, double p2_kpa, ArmError *e
 int arm_data_set_pressure_vector(ArmData *d, const double *p_kpa, int np, ArmError *err);
 /* the name of pressure i: "p1", "p2" (planar) or "p_J_A" (1-based section, actuator) */
 void arm_pressure_name(const ArmModel *m, int i, char *out, size_t out_sz);
+/* The model's np pressures (kPa) against the working range: arm_params_check_pressures
+ * with each named as above after `prefix` ("--pressures "), the name made only for the
+ * one refused. */
+int arm_check_pressure_vector(const ArmModel *m, const double *p, const char *prefix, ArmError *err);
 
 /* --- physics, pure functions of (model, state, pressures); scratch lives in d --- */
 

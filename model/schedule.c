@@ -8,7 +8,6 @@
 #define ERR(...) arm_fail(err, "", __VA_ARGS__)
 
 int arm_schedule_parse(const char *text, const ArmModel *m, ArmSchedule *out, ArmError *err) {
-  const ArmParams *p = &m->par;
   out->steps = NULL;
   out->n = 0;
   int cap = 0, rc = -1, failed = 0;
@@ -17,30 +16,28 @@ int arm_schedule_parse(const char *text, const ArmModel *m, ArmSchedule *out, Ar
   char *s;
   while ((s = arm_csv_next(&rd, "schedule", err, &failed))) {
     const int lineno = rd.line, np = m->np;
-    char *f[1 + ARM_MAX_PRESSURES];
-    char names[ARM_MAX_PRESSURES][16];
-    const char *ptr[ARM_MAX_PRESSURES] = {0};
-    for (int k = 0; k < np; k++) {
-      arm_pressure_name(m, k, names[k], sizeof names[k]);
-      ptr[k] = names[k];
-    }
+    char *f[1 + ARM_MAX_PRESSURES], name[16];
     if (arm_csv_fields(s, f, 1 + np) != 0) {
-      ERR("schedule line %d: expects %d fields t,%s%s", lineno, 1 + np, names[0], np > 2 ? ",..." : ",p2");
+      ERR("schedule line %d: expects %d fields t,%s", lineno, 1 + np, np > 2 ? "p_1_1,..." : "p1,p2");
       goto done;
     }
-    if (out->n == 0 && !strcmp(f[0], "t")) {
+    if (out->n == 0 && !strcmp(f[0], "t")) { /* the header, named as the columns */
       int header = 1;
-      for (int k = 0; k < np; k++) header &= !strcmp(f[1 + k], names[k]);
+      for (int k = 0; k < np; k++) {
+        arm_pressure_name(m, k, name, sizeof name);
+        header &= !strcmp(f[1 + k], name);
+      }
       if (header) continue;
     }
     ArmStep st;
     if (arm_parse_double(f[0], &st.t) || st.t < 0 || st.t > 1e6) { ERR("schedule line %d: t '%s' is not a time in [0, 1e6] s", lineno, f[0]); goto done; }
     for (int k = 0; k < np; k++)
       if (arm_parse_double(f[1 + k], &st.p[k])) {
-        arm_fail(err, names[k], "schedule line %d: %s '%s' is not a number of kPa", lineno, names[k], f[1 + k]);
+        arm_pressure_name(m, k, name, sizeof name);
+        arm_fail(err, name, "schedule line %d: %s '%s' is not a number of kPa", lineno, name, f[1 + k]);
         goto done;
       }
-    if (arm_params_check_pressures(p, st.p, np, ptr, err)) {
+    if (arm_check_pressure_vector(m, st.p, "", err)) {
       arm_error_prefix(err, "schedule line %d: ", lineno);
       goto done;
     }
