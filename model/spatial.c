@@ -8,8 +8,11 @@
  * second-order Taylor jets of this map along a direction of q: along a unit vector they
  * give the module's Jacobian (dp/dq and the angular velocity's coefficients), along qd
  * its velocity and the velocity-product accelerations. With those, the chain is a tree
- * of rigid frames and the usual recursions apply (Featherstone's RNEA for the bias and
- * for inverse dynamics in O(N), composite inertias for M in O(N^2)). */
+ * of rigid frames and the usual recursions apply, all three in O(N) per pass or entry:
+ * Featherstone's articulated-body algorithm for the forward dynamics, RNEA for the
+ * inverse dynamics and the statics, composite inertias for M (O(N^2), for the Newton
+ * systems and the modes). Spatial vectors are (angular; linear) in the base frame at its
+ * origin, so no transforms pass between bodies. */
 #include "spatial.h"
 
 #include <math.h>
@@ -21,7 +24,9 @@
  * world twists of its 3 coordinates (omega_j, v_O,j: 6 each), local Jacobians Jp, Jw
  * (9 each), local bias accelerations (pdd, alphadd: 3 each), local p (3), local R (9) */
 enum { O_P = 0, O_R = 3, O_W = 12, O_V = 15, O_A = 18, O_AL = 21, O_TW = 24, O_JP = 42, O_JW = 51,
-       O_BP = 60, O_BA = 63, O_LP = 66, O_LR = 69, ARM_SPATIAL_STRIDE_ = 78 };
+       O_BP = 60, O_BA = 63, O_LP = 66, O_LR = 69,
+       /* the articulated-body pass's: D^-1 U^T (3x6), D^-1 u (3), the bias acceleration c (6) */
+       O_DU = 78, O_DI = 96, O_C = 99, ARM_SPATIAL_STRIDE_ = 105 };
 
 /* after the modules' blocks: the bodies' generalized forces (3 per module) */
 int arm_spatial_scratch(int modules) { return modules * (ARM_SPATIAL_STRIDE_ + 3); }
@@ -349,11 +354,165 @@ static void net_force(const ArmModel *m, ArmData *d, const double *q, const doub
   for (int i = 0; i < m->nq; i++) f[i] -= tau[i];
 }
 
+/* --- the articulated-body algorithm, in spatial vectors (angular; linear) at the base
+ * frame's origin: a body's motion (omega, v_O) with v_O = v - omega x P the velocity of
+ * its point passing the origin, a force (moment about the origin, force) --- */
+
+/* a body's spatial inertia (6x6, row major): mass m at P with the plate's inertia
+ * J = I (1 + r3 r3^T), [[J - m [P]x^2, m [P]x], [-m [P]x, m 1]] */
+static void body_inertia(double mk, double I, const double *P, const double *R, double *X) {
+  const double pp = dot(P, P);
+  const double Px[9] = {0, -P[2], P[1], P[2], 0, -P[0], -P[1], P[0], 0};
+  for (int i = 0; i < 3; i++)
+    for (int j = 0; j < 3; j++) {
+      X[6 * i + j] = I * ((i == j) + R[3 * i + 2] * R[3 * j + 2]) + mk * ((i == j) * pp - P[i] * P[j]);
+      X[6 * i + 3 + j] = mk * Px[3 * i + j];
+      X[6 * (3 + i) + j] = -mk * Px[3 * i + j];
+      X[6 * (3 + i) + 3 + j] = mk * (i == j);
+    }
+}
+
+/* a body's spatial acceleration (alpha, a_O) from the forward pass's tip acceleration
+ * a, alpha, velocity v and omega: a_O = d/dt (v - omega x P) = a - alpha x P - omega x v */
+static void spatial_accel(const double *b, double *A) {
+  double t1[3], t2[3];
+  cross(b + O_AL, b + O_P, t1);
+  cross(b + O_W, b + O_V, t2);
+  for (int i = 0; i < 3; i++) {
+    A[i] = b[O_AL + i];
+    A[3 + i] = b[O_A + i] - t1[i] - t2[i];
+  }
+}
+
+/* X (3 rows of nc) := D^-1 X for a symmetric positive definite 3x3 D; -1 when it is not.
+ * Inline: it runs once per module per right-hand side. */
+static int cholesky3_solve(const double *D, double *X, int nc) {
+  const double l00 = D[0], l10 = D[3], l20 = D[6];
+  if (!(l00 > 0)) return -1;
+  const double a = sqrt(l00), b = l10 / a, c = l20 / a;
+  const double d2 = D[4] - b * b;
+  if (!(d2 > 0)) return -1;
+  const double d = sqrt(d2), e = (D[7] - c * b) / d;
+  const double f2 = D[8] - c * c - e * e;
+  if (!(f2 > 0)) return -1;
+  const double f = sqrt(f2);
+  for (int j = 0; j < nc; j++) { /* L y = x, then L^T z = y */
+    const double y0 = X[j] / a, y1 = (X[nc + j] - b * y0) / d, y2 = (X[2 * nc + j] - c * y0 - e * y1) / f;
+    const double z2 = y2 / f, z1 = (y1 - e * z2) / d, z0 = (y0 - b * z1 - c * z2) / a;
+    X[j] = z0;
+    X[nc + j] = z1;
+    X[2 * nc + j] = z2;
+  }
+  return 0;
+}
+
+/* Forward dynamics after forward() at qdd = 0 (the frames, the twists S and the bias
+ * accelerations, with the base accelerating at a_base): tau (nq) in, qdd (nq) out, may
+ * be the same array. Per module, the joint's three coordinates (a held one has S = 0 and
+ * gets D = 1, u = 0: its qdd is exactly 0). -1 when a D is not positive definite. */
+static int articulated(const ArmModel *m, double *sc, const double *a_base, const double *tau,
+                       double *qdd) {
+  double Ia[36] = {0}, pa[6] = {0}; /* the child's articulated inertia and bias, passed on */
+  for (int k = m->n - 1; k >= 0; k--) {
+    double *b = sc + (size_t)k * ARM_SPATIAL_STRIDE_;
+    const double mk = m->mass[k], *P = b + O_P, *w = b + O_W;
+    double IA[36], pA[6];
+    body_inertia(mk, m->inertia[k], P, b + O_R, IA);
+    /* the velocity-product force v x* (I v): with h = m v_tip, L = J w + P x h,
+     * v x* (L, h) = (w x L + v_O x h, w x h) */
+    double h[3], L[3], vO[3], t1[3], t2[3];
+    for (int i = 0; i < 3; i++) h[i] = mk * b[O_V + i];
+    plate_inertia(b + O_R, m->inertia[k], w, L);
+    cross(P, h, t1);
+    for (int i = 0; i < 3; i++) L[i] += t1[i];
+    cross(w, P, t1);
+    for (int i = 0; i < 3; i++) vO[i] = b[O_V + i] - t1[i];
+    cross(w, L, t1);
+    cross(vO, h, t2);
+    for (int i = 0; i < 3; i++) pA[i] = t1[i] + t2[i] + pa[i];
+    cross(w, h, t1);
+    for (int i = 0; i < 3; i++) pA[3 + i] = t1[i] + pa[3 + i];
+    for (int i = 0; i < 36; i++) IA[i] += Ia[i];
+    /* U = IA S (6x3), D = S^T U, u = tau - S^T pA */
+    const double *S = b + O_TW; /* column c at S + 6 c */
+    double U[18], D[9], u[3];
+    for (int i = 0; i < 6; i++)
+      for (int c = 0; c < 3; c++) {
+        double e = 0;
+        for (int j = 0; j < 6; j++) e += IA[6 * i + j] * S[6 * c + j];
+        U[3 * i + c] = e;
+      }
+    for (int c = 0; c < 3; c++) {
+      double e = 0;
+      for (int j = 0; j < 6; j++) e += S[6 * c + j] * pA[j];
+      u[c] = tau[3 * k + c] - e;
+      for (int l = 0; l < 3; l++) {
+        double f = 0;
+        for (int j = 0; j < 6; j++) f += S[6 * c + j] * U[3 * j + l];
+        D[3 * c + l] = f;
+      }
+    }
+    for (int c = 0; c < 3; c++)
+      if (held(m, k, c)) {
+        for (int l = 0; l < 3; l++) D[3 * c + l] = D[3 * l + c] = 0;
+        D[4 * c] = 1;
+        u[c] = 0;
+      }
+    /* D^-1 [U^T u] by the 3x3 Cholesky factor */
+    double *DU = b + O_DU, *Du = b + O_DI;
+    double X[3][7];
+    for (int c = 0; c < 3; c++) {
+      for (int j = 0; j < 6; j++) X[c][j] = U[3 * j + c];
+      X[c][6] = u[c];
+    }
+    if (cholesky3_solve(D, &X[0][0], 7) != 0) return -1;
+    for (int c = 0; c < 3; c++) {
+      for (int j = 0; j < 6; j++) DU[6 * c + j] = X[c][j];
+      Du[c] = X[c][6];
+    }
+    /* c = A_k - A_{k-1} at qdd = 0 */
+    double Ak[6], Ap[6] = {0, 0, 0, a_base[0], a_base[1], a_base[2]};
+    spatial_accel(b, Ak);
+    if (k > 0) spatial_accel(b - ARM_SPATIAL_STRIDE_, Ap);
+    double *C = b + O_C;
+    for (int i = 0; i < 6; i++) C[i] = Ak[i] - Ap[i];
+    if (k == 0) break;
+    /* passed on: Ia = IA - U D^-1 U^T, pa = pA + Ia c + U D^-1 u */
+    for (int i = 0; i < 6; i++)
+      for (int j = 0; j < 6; j++)
+        Ia[6 * i + j] = IA[6 * i + j] - U[3 * i] * DU[j] - U[3 * i + 1] * DU[6 + j] - U[3 * i + 2] * DU[12 + j];
+    for (int i = 0; i < 6; i++) {
+      double e = pA[i] + U[3 * i] * Du[0] + U[3 * i + 1] * Du[1] + U[3 * i + 2] * Du[2];
+      for (int j = 0; j < 6; j++) e += Ia[6 * i + j] * C[j];
+      pa[i] = e;
+    }
+  }
+  /* outward: a' = a_parent + c, qdd = D^-1 u - D^-1 U^T a', a = a' + S qdd */
+  double a[6] = {0, 0, 0, a_base[0], a_base[1], a_base[2]};
+  for (int k = 0; k < m->n; k++) {
+    const double *b = sc + (size_t)k * ARM_SPATIAL_STRIDE_, *S = b + O_TW;
+    for (int i = 0; i < 6; i++) a[i] += b[O_C + i];
+    double x[3];
+    for (int c = 0; c < 3; c++) {
+      double e = b[O_DI + c];
+      for (int j = 0; j < 6; j++) e -= b[O_DU + 6 * c + j] * a[j];
+      x[c] = e;
+    }
+    for (int c = 0; c < 3; c++) {
+      qdd[3 * k + c] = x[c];
+      for (int i = 0; i < 6; i++) a[i] += S[6 * c + i] * x[c];
+    }
+  }
+  return 0;
+}
+
 int arm_spatial_accel(const ArmModel *m, ArmData *d, const double *q, const double *qd,
                       const double *p, double *qdd) {
-  net_force(m, d, q, qd, NULL, p, qdd);
-  mass_matrix(m, d->spatial, d->mass_matrix);
-  return arm_cholesky_solve(d->mass_matrix, m->nq, qdd);
+  double g[3];
+  for (int i = 0; i < 3; i++) g[i] = -m->par.gravity_vector[i]; /* the base accelerates up */
+  forward(m, d->spatial, q, qd, NULL, g);
+  local_forces(m, q, qd, p, qdd);
+  return articulated(m, d->spatial, g, qdd, qdd);
 }
 
 void arm_spatial_mass_matrix(const ArmModel *m, ArmData *d, const double *q, double *M) {

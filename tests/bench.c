@@ -424,9 +424,12 @@ int main(int argc, char **argv) {
     bench_server(armsim);
     return 0;
   }
-  if (argc > 1 && !strcmp(argv[1], "octarm")) {
-    bench_octarm(3);
-    bench_octarm(20);
+  if (argc > 1 && !strcmp(argv[1], "octarm")) { /* octarm [N]: both figures, or one N */
+    if (argc > 2) bench_octarm(atoi(argv[2]));
+    else {
+      bench_octarm(3);
+      bench_octarm(20);
+    }
     return 0;
   }
   if (argc > 1 && strcmp(argv[1], "startup")) { /* one N from the command line */

@@ -451,7 +451,68 @@ static void test_spatial_inverse(void) {
   CHECK(strstr(harness_out, "s = 0.450000 m, kappa = 1.00000 1/m, phi = 30.000 deg"));
 }
 
+/* The articulated-body forward dynamics against the composite-inertia mass matrix: at
+ * random states of Octarm (A = 3), a four-actuator and a planar (A = 2, by held) section
+ * under a tilted gravity, qdd = M^-1 (Q - h - G - dV/dq - dD/dqd) as a dense Cholesky
+ * solve gives it, and r(q, qd, qdd) = 0 for the inverse dynamics (RNEA) */
+static void test_articulated_body(void) {
+  ArmError err = {0};
+  srand(23);
+  for (int kind = 0; kind < 3; kind++) {
+    ArmParams p;
+    arm_params_preset(&p, "consistent", &err);
+    p.modules = 4;
+    p.gravity_vector[0] = 3.0, p.gravity_vector[1] = -2.0, p.gravity_vector[2] = 9.0; /* m/s^2 */
+    arm_params_set_arm(&p, kind == 0 ? ARM_ARM_OCTARM : ARM_ARM_SECTION, kind == 0 ? 3 : 1, &err);
+    if (kind == 1) CHECK(arm_params_set_section(&p, 0, "actuators", "4", &err) == 0);
+    if (kind == 2) CHECK(arm_params_set_section(&p, 0, "actuators", "2", &err) == 0);
+    ArmModel *m = arm_model_create(&p, &err);
+    CHECK(m);
+    ArmData *d = arm_data_create(m);
+    const int nq = m->nq;
+    double *M = malloc(sizeof(double) * (size_t)nq * nq), q[ARM_MAX_Q], qd[ARM_MAX_Q], aba[ARM_MAX_Q],
+           f[ARM_MAX_Q], r[ARM_MAX_Q], zero[ARM_MAX_Q] = {0}, pr[ARM_MAX_PRESSURES];
+    double worst = 0, worst_r = 0;
+    for (int trial = 0; trial < 10; trial++) {
+      for (int i = 0; i < m->np; i++) pr[i] = urand(PA, 448);
+      for (int k = 0; k < m->n; k++) {
+        const int planar = kind == 2;
+        q[3 * k] = urand(0.08, 0.15);
+        q[3 * k + 1] = urand(-0.9, 0.9);
+        q[3 * k + 2] = planar ? 0 : urand(-0.9, 0.9);
+        qd[3 * k] = urand(-0.5, 0.5);
+        qd[3 * k + 1] = urand(-3, 3);
+        qd[3 * k + 2] = planar ? 0 : urand(-3, 3);
+      }
+      CHECK(arm_accel(m, d, q, qd, pr, aba) == 0);
+      arm_inverse_dynamics(m, d, q, qd, zero, pr, f); /* M 0 - f */
+      double fmax_ = 0;
+      for (int i = 0; i < nq; i++) f[i] = -f[i], fmax_ = fmax(fmax_, fabs(f[i]));
+      arm_mass(m, d, q, M);
+      CHECK(arm_cholesky_solve(M, nq, f) == 0);
+      arm_inverse_dynamics(m, d, q, qd, aba, pr, r);
+      double qmax = 0;
+      for (int i = 0; i < nq; i++) qmax = fmax(qmax, fabs(f[i]));
+      for (int i = 0; i < nq; i++) {
+        worst = fmax(worst, fabs(aba[i] - f[i]) / qmax);
+        worst_r = fmax(worst_r, fabs(r[i]) / fmax_);
+      }
+      if (kind == 2)
+        for (int k = 0; k < m->n; k++) CHECK(aba[3 * k + 2] == 0);
+    }
+    printf("  %s, %d actuators: qdd within %.2g of M^-1 f (of its largest), residual %.2g of the "
+           "largest force\n", arm_kind_name(m->arm), m->sec[0].actuators, worst, worst_r);
+    /* both are rounding: the two solutions' residuals are ~1e-13 of the forces, and M
+     * (axial against bending inertias) amplifies them by its conditioning, ~1e3 */
+    CHECK(worst < 1e-9 && worst_r < 1e-10);
+    free(M);
+    arm_data_free(d);
+    arm_model_free(m);
+  }
+}
+
 const TestCase spatial_tests[] = {
+    {"spatial: articulated-body dynamics solve M qdd = f", test_articulated_body},
     {"spatial: the planar model is its A = 2 section", test_planar_from_spatial},
     {"spatial: energy without damping, dissipation with", test_spatial_energy},
     {"spatial: equal pressures, turned patterns", test_spatial_symmetry},
