@@ -114,32 +114,48 @@ static void vee_abt(const double *A, const double *B, double *w) {
   w[2] = 0.5 * (S[3] - S[1]);
 }
 
+/* g2(u) = (theta - sin theta)/theta^3 = (1 - g0)/u, the left Jacobian's third
+ * coefficient; series below u = 1 as gfun's (terms fall as u^k/(2k+3)!) */
+static double g2fun(double u, double g0) {
+  if (u >= 1) return (1 - g0) / u;
+  double c = 1.0 / 6, up = 1, g2 = 0;
+  for (int k = 0; k < 12 && fabs(c) * up > 1e-19; k++) {
+    g2 += c * up;
+    up *= u;
+    c *= -1.0 / ((2 * k + 4) * (2 * k + 5));
+  }
+  return g2;
+}
+
 /* local map at q: p, R, and Jacobians Jp, Jw (3x3, column j = coordinate j); with qd,
- * also the local velocity-product accelerations pdd and alphadd */
+ * also the local velocity-product accelerations pdd and alphadd. The Jacobians in closed
+ * form: dp/dq from p = s (g1 bx, g1 by, g0), and omega = J_l(w) wdot with SO(3)'s left
+ * Jacobian J_l = 1 + g1 [w]x + g2 [w]x^2, which for w, wdot in the xy plane is
+ *   omega = g0 wdot + g1 (w x wdot) + g2 (w . wdot) w,  w = (-by, bx, 0). */
 static void module_local(const double *q, const double *qd, double *lp, double *lR, double *Jp,
                          double *Jw, double *bp, double *ba) {
   Jet p[3], R[9];
-  double R0[9], R1[9], R2[9], g0v[3], g1v[3];
-  gfun(q[1] * q[1] + q[2] * q[2], g0v, g1v);
-  for (int j = 0; j < 3; j++) {
-    const double e[3] = {j == 0, j == 1, j == 2};
-    module_map(q, e, g0v, g1v, p, R);
-    for (int i = 0; i < 9; i++) { R0[i] = R[i].c[0]; R1[i] = R[i].c[1]; }
-    double w[3];
-    vee_abt(R1, R0, w);
-    for (int i = 0; i < 3; i++) {
-      Jp[3 * i + j] = p[i].c[1];
-      Jw[3 * i + j] = w[i];
-    }
-  }
+  double R0[9], R2[9], g0v[3], g1v[3];
+  const double s = q[0], bx = q[1], by = q[2], u = bx * bx + by * by;
+  gfun(u, g0v, g1v);
+  const double g0 = g0v[0], g1 = g1v[0], g2 = g2fun(u, g0), d0 = 2 * g0v[1], d1 = 2 * g1v[1];
+  /* columns s, bx, by; d0, d1: dg/du times du/db's factor 2 */
+  Jp[0] = g1 * bx, Jp[1] = s * (g1 + d1 * bx * bx), Jp[2] = s * d1 * bx * by;
+  Jp[3] = g1 * by, Jp[4] = s * d1 * bx * by,        Jp[5] = s * (g1 + d1 * by * by);
+  Jp[6] = g0,      Jp[7] = s * d0 * bx,             Jp[8] = s * d0 * by;
+  Jw[0] = 0, Jw[1] = -g2 * bx * by,     Jw[2] = -g0 - g2 * by * by;
+  Jw[3] = 0, Jw[4] = g0 + g2 * bx * bx, Jw[5] = g2 * bx * by;
+  Jw[6] = 0, Jw[7] = -g1 * by,          Jw[8] = g1 * bx;
+  const double zero[3] = {0, 0, 0};
+  module_map(q, qd ? qd : zero, g0v, g1v, p, R);
   for (int i = 0; i < 3; i++) lp[i] = p[i].c[0];
+  for (int i = 0; i < 9; i++) R0[i] = R[i].c[0];
   memcpy(lR, R0, sizeof R0);
   if (!qd) {
     bp[0] = bp[1] = bp[2] = ba[0] = ba[1] = ba[2] = 0;
     return;
   }
-  module_map(q, qd, g0v, g1v, p, R);
-  for (int i = 0; i < 9; i++) { R1[i] = R[i].c[1]; R2[i] = 2 * R[i].c[2]; }
+  for (int i = 0; i < 9; i++) R2[i] = 2 * R[i].c[2];
   /* alpha = vee(Rdd R^T + Rd Rd^T); Rd Rd^T is symmetric, so only Rdd R^T counts; the
    * Jacobian part (Jw qdd) is added by the caller */
   vee_abt(R2, R0, ba);
