@@ -107,6 +107,11 @@ $(BUILD)/%.o: %.c $(CONFIG)
 	@mkdir -p $(@D)
 	$(CC) $(ALL_CFLAGS) -c $< -o $@
 
+# the spatial recursions' small fixed loops (6x6, 3x6) want unrolling: -O3 there runs
+# Octarm VI 1.25x faster than -O2 (make bench); same results, since neither reassociates
+# floating point. Only over the default -O2: asan and the others keep their own level.
+$(BUILD)/model/spatial.o: ALL_CFLAGS += $(patsubst -O2,-O3,$(filter -O2,$(OPT)))
+
 # the preset documents are linked in; rebuild when they change
 $(BUILD)/model/presets.o: model/presets.S data/params/paper.json data/params/consistent.json \
                           data/params/table1.json data/paper_tables.csv

@@ -462,10 +462,10 @@ static int articulated(const ArmModel *m, double *sc, const double *a_base, cons
       double e = 0;
       for (int j = 0; j < 6; j++) e += S[6 * c + j] * pA[j];
       u[c] = tau[3 * k + c] - e;
-      for (int l = 0; l < 3; l++) {
+      for (int l = c; l < 3; l++) {
         double f = 0;
         for (int j = 0; j < 6; j++) f += S[6 * c + j] * U[3 * j + l];
-        D[3 * c + l] = f;
+        D[3 * c + l] = D[3 * l + c] = f;
       }
     }
     for (int c = 0; c < 3; c++)
@@ -494,9 +494,10 @@ static int articulated(const ArmModel *m, double *sc, const double *a_base, cons
     for (int i = 0; i < 6; i++) C[i] = Ak[i] - Ap[i];
     if (k == 0) break;
     /* passed on: Ia = IA - U D^-1 U^T, pa = pA + Ia c + U D^-1 u */
-    for (int i = 0; i < 6; i++)
-      for (int j = 0; j < 6; j++)
-        Ia[6 * i + j] = IA[6 * i + j] - U[3 * i] * DU[j] - U[3 * i + 1] * DU[6 + j] - U[3 * i + 2] * DU[12 + j];
+    for (int i = 0; i < 6; i++) /* symmetric: the upper triangle, mirrored */
+      for (int j = i; j < 6; j++)
+        Ia[6 * i + j] = Ia[6 * j + i] =
+            IA[6 * i + j] - U[3 * i] * DU[j] - U[3 * i + 1] * DU[6 + j] - U[3 * i + 2] * DU[12 + j];
     for (int i = 0; i < 6; i++) {
       double e = pA[i] + U[3 * i] * Du[0] + U[3 * i + 1] * Du[1] + U[3 * i + 2] * Du[2];
       for (int j = 0; j < 6; j++) e += Ia[6 * i + j] * C[j];
