@@ -108,7 +108,7 @@ $(BUILD)/%.o: %.c $(CONFIG)
 	$(CC) $(ALL_CFLAGS) -c $< -o $@
 
 # the spatial recursions' small fixed loops (6x6, 3x6) want unrolling: -O3 there runs
-# Octarm VI 1.25x faster than -O2 (make bench); same results, since neither reassociates
+# Octarm VI 1.3x faster than -O2 (make bench); same results, since neither reassociates
 # floating point. Only over the default -O2: asan and the others keep their own level.
 $(BUILD)/model/spatial.o: ALL_CFLAGS += $(patsubst -O2,-O3,$(filter -O2,$(OPT)))
 
