@@ -11,19 +11,10 @@
 
 static cJSON *number_array(const double *v, int n) { return cJSON_CreateDoubleArray(v, n); }
 
-/* a spatial arm's steady state: pressures, q, the tip, each section's Fig. 3 parameters */
-static char *spatial_equilibrium(const ArmModel *m, const double *q, const double *p,
-                                 const ArmEquilibrium *info) {
+void arm_json_add_sections(cJSON *o, const ArmModel *m, const double *q) {
   ArmSectionShape sh[ARM_MAX_SECTIONS];
   arm_section_shapes(m, q, sh);
-  cJSON *o = cJSON_CreateObject();
-  cJSON_AddStringToObject(o, "arm", arm_kind_name(m->arm));
-  cJSON_AddItemToObject(o, "pressures", number_array(p, m->np));
-  cJSON_AddItemToObject(o, "q", number_array(q, m->nq));
   cJSON_AddItemToObject(o, "tip", number_array(sh[m->nsec - 1].tip, 3));
-  cJSON_AddNumberToObject(o, "residual", info->residual);
-  cJSON_AddNumberToObject(o, "iterations", info->iterations);
-  cJSON_AddNumberToObject(o, "continuation_steps", info->continuation);
   cJSON *secs = cJSON_AddArrayToObject(o, "sections");
   for (int j = 0; j < m->nsec; j++) {
     cJSON *e = cJSON_CreateObject();
@@ -34,6 +25,19 @@ static char *spatial_equilibrium(const ArmModel *m, const double *q, const doubl
     cJSON_AddItemToObject(e, "tip", number_array(sh[j].tip, 3));
     cJSON_AddItemToArray(secs, e);
   }
+}
+
+/* a spatial arm's steady state: pressures, q, the tip, each section's Fig. 3 parameters */
+static char *spatial_equilibrium(const ArmModel *m, const double *q, const double *p,
+                                 const ArmEquilibrium *info) {
+  cJSON *o = cJSON_CreateObject();
+  cJSON_AddStringToObject(o, "arm", arm_kind_name(m->arm));
+  cJSON_AddItemToObject(o, "pressures", number_array(p, m->np));
+  cJSON_AddItemToObject(o, "q", number_array(q, m->nq));
+  cJSON_AddNumberToObject(o, "residual", info->residual);
+  cJSON_AddNumberToObject(o, "iterations", info->iterations);
+  cJSON_AddNumberToObject(o, "continuation_steps", info->continuation);
+  arm_json_add_sections(o, m, q);
   char *s = cJSON_Print(o);
   cJSON_Delete(o);
   return s;

@@ -10,6 +10,11 @@
 /* Equilibrium result: q, s, theta_deg, tip, residual, modules [{s, theta, theta_deg}]. */
 char *arm_json_equilibrium(const ArmModel *m, const double *q, const double *p_kpa,
                            const ArmEquilibrium *info);
+/* A spatial arm's shape into object o: "tip" [x, y, z] (m) and "sections" [{s (m), kappa
+ * (1/m), phi_deg, theta_deg, tip}], the paper's Fig. 3 parameters of each (the
+ * equilibrium document's and the server's state's) */
+struct cJSON;
+void arm_json_add_sections(struct cJSON *o, const ArmModel *m, const double *q);
 /* A table of numbers: {"columns": [...], "rows": [[...], ...]}. */
 char *arm_json_table(const char *const *columns, int ncols, const double *rows, int nrows);
 /* armsim validate: {"rows": [...], "summary": {"table2": {...}, "table3": {...}}} */

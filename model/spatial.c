@@ -429,6 +429,8 @@ static int cholesky3_solve(const double *D, double *X, int nc) {
 static int articulated(const ArmModel *m, double *sc, const double *a_base, const double *tau,
                        double *qdd) {
   double Ia[36] = {0}, pa[6] = {0}; /* the child's articulated inertia and bias, passed on */
+  double Ak[6];                      /* this body's spatial bias acceleration, then its parent's */
+  spatial_accel(sc + (size_t)(m->n - 1) * ARM_SPATIAL_STRIDE_, Ak);
   for (int k = m->n - 1; k >= 0; k--) {
     double *b = sc + (size_t)k * ARM_SPATIAL_STRIDE_;
     const double mk = m->mass[k], *P = b + O_P, *w = b + O_W;
@@ -487,11 +489,10 @@ static int articulated(const ArmModel *m, double *sc, const double *a_base, cons
       Du[c] = X[c][6];
     }
     /* c = A_k - A_{k-1} at qdd = 0 */
-    double Ak[6], Ap[6] = {0, 0, 0, a_base[0], a_base[1], a_base[2]};
-    spatial_accel(b, Ak);
+    double Ap[6] = {0, 0, 0, a_base[0], a_base[1], a_base[2]};
     if (k > 0) spatial_accel(b - ARM_SPATIAL_STRIDE_, Ap);
     double *C = b + O_C;
-    for (int i = 0; i < 6; i++) C[i] = Ak[i] - Ap[i];
+    for (int i = 0; i < 6; i++) C[i] = Ak[i] - Ap[i], Ak[i] = Ap[i];
     if (k == 0) break;
     /* passed on: Ia = IA - U D^-1 U^T, pa = pA + Ia c + U D^-1 u */
     for (int i = 0; i < 6; i++) /* symmetric: the upper triangle, mirrored */

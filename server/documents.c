@@ -9,7 +9,7 @@
 #include <string.h>
 
 #include "model/params_io.h"
-#include "model/spatial.h"
+#include "model/report.h"
 #include "render/render.h"
 
 /* polyline coordinates to the micrometre: shorter text, nothing a canvas can show */
@@ -123,21 +123,9 @@ char *arm_json_scene(const ArmScene *s, const ArmCamera *cam) {
 
 /* the parts of a spatial arm's state: pressures, tip, each section's readouts, q */
 static void spatial_state(cJSON *o, const ArmModel *m, const double *q, const double *p) {
-  ArmSectionShape sh[ARM_MAX_SECTIONS];
-  arm_section_shapes(m, q, sh);
   cJSON_AddStringToObject(o, "arm", arm_kind_name(m->arm));
   cJSON_AddItemToObject(o, "pressures", cJSON_CreateDoubleArray(p, m->np));
-  cJSON_AddItemToObject(o, "tip", cJSON_CreateDoubleArray(sh[m->nsec - 1].tip, 3));
-  cJSON *secs = cJSON_AddArrayToObject(o, "sections");
-  for (int j = 0; j < m->nsec; j++) {
-    cJSON *e = cJSON_CreateObject();
-    cJSON_AddNumberToObject(e, "s", sh[j].s);
-    cJSON_AddNumberToObject(e, "kappa", sh[j].kappa);
-    cJSON_AddNumberToObject(e, "phi_deg", sh[j].phi * 180.0 / M_PI);
-    cJSON_AddNumberToObject(e, "theta_deg", sh[j].theta * 180.0 / M_PI);
-    cJSON_AddItemToObject(e, "tip", cJSON_CreateDoubleArray(sh[j].tip, 3));
-    cJSON_AddItemToArray(secs, e);
-  }
+  arm_json_add_sections(o, m, q);
   cJSON_AddItemToObject(o, "q", cJSON_CreateDoubleArray(q, m->nq));
   cJSON *model = cJSON_AddObjectToObject(o, "model");
   cJSON_AddStringToObject(model, "arm", arm_kind_name(m->arm));
