@@ -35,6 +35,7 @@ suite() {
 suite c "$build/test_armsim" --armsim "$build/armsim"
 suite layering "$build/test_layering"
 suite layers bash tests/layers.sh "$build"
+suite reference python3 tests/reference.py "$build/armsim"
 for t in "${targets[@]}"; do
   suite "fuzz $t" "$build/fuzz_replay_$t" "tests/fuzz/$t" - "build/fuzz/corpus/$t"
 done

@@ -1,0 +1,373 @@
+#!/usr/bin/env python3
+"""Today's outputs, held: every case below ran on the model as it stood before the
+one-chain rewrite (commit 5d94605) and its output is stored in tests/reference/today.json.
+`make test` runs each case again and compares.
+
+  static  equilibria, validation, parameters (the derived dampers), inverse statics,
+          sweeps: every number within 1e-9 of its own size (KINSOL stops at a residual
+          of 1e-11 N, 1e-13 of the springs' forces, so a rounding change in the model moves
+          a steady state by far less)
+  modes   eigenvalues by central differences of the dynamics; see MODES_TOL below
+  traj    trajectories at rtol 1e-10: every value within 1e-7 of its column's largest (a
+          rounding change moves an adaptive integrator's path by about its tolerance)
+
+The text around the numbers (keys, column names, units, words) must be the same
+exactly. Keys that report the solver's own work, not the model (iterations,
+continuation steps, the residual), are compared only for being there.
+
+Usage: tests/reference.py [--capture] [--only SUBSTRING] ARMSIM
+"""
+import json
+import math
+import os
+import re
+import subprocess
+import sys
+import tempfile
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+STORE = os.path.join(HERE, "reference", "today.json")
+SCHEDULE = os.path.join(HERE, "reference", "schedule_planar.csv")
+SCHEDULE_OCTARM = os.path.join(HERE, "reference", "schedule_octarm.csv")
+
+STATIC_TOL = 1e-9
+TRAJ_TOL = 1e-7
+# The modes come from central differences of qdd with a step of 1e-6 of each
+# coordinate (1e-8 rad for a bend near 0): a change in the last bit of qdd moves an
+# entry of the linearization by eps |qdd| / h, and the slow modes' eigenvalues by up to
+# ~1e-8 of themselves. Held to 1e-9 of the largest eigenvalue's size plus 1e-7 of each.
+MODES_TOL_REL = 1e-7
+MODES_TOL_SCALE = 1e-9
+SOLVER_KEYS = {"iterations", "continuation_steps", "residual"}
+
+P_EQ = "--p1 206.841 --p2 103.421"
+OCT9 = "--pressures 300,101.325,101.325,101.325,250,101.325,101.325,101.325,200"
+
+
+def cases():
+    out = []
+
+    def add(name, kind, args):
+        out.append((name, kind, args))
+
+    for preset in ("consistent", "paper"):
+        for kin in ("paper", "arc"):
+            for act in ("paper", "work"):
+                for rot in ("paper", "abs"):
+                    tag = f"{preset}-k{kin}-a{act}-r{rot}"
+                    sw = f"--preset {preset} --set kinematics={kin} --set actuation={act} --set rotation={rot}"
+                    add(f"params {tag}", "static", f"params {sw}")
+                    add(f"equilibrium {tag}", "static", f"equilibrium {sw} {P_EQ}")
+                    add(f"equilibrium big {tag}", "static", f"equilibrium {sw} --p1 448.15 --p2 101.325 --gravity off")
+                    add(f"validate {tag}", "static", f"validate {sw} --format json")
+                    add(f"modes {tag}", "modes", f"modes {sw} {P_EQ} --format json")
+                    add(f"simulate {tag}", "traj",
+                        f"simulate {sw} --p1 300 --p2 150 --t-end 1 --dt 0.05 --rtol 1e-10 --atol 1e-12")
+    for n in (1, 2, 7, 30, 100):
+        add(f"equilibrium N={n}", "static", f"equilibrium --modules {n} {P_EQ}")
+        add(f"params N={n}", "static", f"params --modules {n}")
+    for n in (1, 7, 20):
+        add(f"simulate N={n}", "traj", f"simulate --modules {n} --p1 350 --p2 120 --t-end 0.6 --dt 0.03 --rtol 1e-10 --atol 1e-12")
+        add(f"modes N={n}", "modes", f"modes --modules {n} {P_EQ} --format json")
+    add("simulate schedule", "traj",
+        f"simulate --schedule {SCHEDULE} --t-end 1.5 --dt 0.05 --rtol 1e-10 --atol 1e-12")
+    add("simulate q0 qd0", "traj",
+        "simulate --p1 101.325 --p2 101.325 --q0 0.14,0.13,0.12,0.1,-0.2,0.3 --qd0 0,0.1,0,1,0,-1 "
+        "--t-end 0.5 --dt 0.025 --rtol 1e-10 --atol 1e-12")
+    add("simulate json", "traj", "simulate --p1 250 --p2 120 --t-end 0.3 --dt 0.05 --rtol 1e-10 --atol 1e-12 --format json")
+    add("simulate no bending dampers", "traj",
+        "simulate --set bending_damping_ratio=0 --p1 300 --p2 101.325 --t-end 1 --dt 0.05 --rtol 1e-10 --atol 1e-12")
+    add("simulate half ratio", "traj",
+        "simulate --set bending_damping_ratio=0.5 --set damping_ratio=0.3 --p1 300 --p2 101.325 --t-end 1 --dt 0.05 --rtol 1e-10 --atol 1e-12")
+    add("params half ratio", "static", "params --set bending_damping_ratio=0.5 --set damping_ratio=0.3")
+    add("equilibrium csv", "static", f"equilibrium {P_EQ} --format csv")
+    add("equilibrium given lists", "static",
+        f"equilibrium --set masses=0.1,0.2,0.3 --set inertias=1e-5,2e-5,3e-5 --set rod_length=0.03 {P_EQ}")
+    add("inverse planar", "static", "inverse --s 0.42 --theta 40 --format json")
+    add("inverse planar paper", "static", "inverse --preset paper --s 0.43 --theta 25 --format json")
+    add("sweep planar", "static", "sweep --grid 4")
+    add("sweep planar json", "static", "sweep --grid 3 --format json --preset paper")
+    # the spatial arms
+    add("params section", "static", "params --arm section")
+    add("equilibrium section", "static", "equilibrium --arm section --pressures 300,200,101.325 --format json")
+    add("modes section", "modes", "modes --arm section --pressures 300,200,101.325 --format json")
+    add("simulate section", "traj",
+        "simulate --arm section --modules 4 --pressures 350,200,101.325 --t-end 0.8 --dt 0.04 --rtol 1e-10 --atol 1e-12")
+    for a in (2, 4):
+        pr = "300,150" if a == 2 else "300,150,101.325,200"
+        sw = f"--arm section --set sections.1.actuators={a}"
+        add(f"params section A={a}", "static", f"params {sw}")
+        add(f"equilibrium section A={a}", "static", f"equilibrium {sw} --pressures {pr} --format json")
+        add(f"modes section A={a}", "modes", f"modes {sw} --pressures {pr} --format json")
+        add(f"simulate section A={a}", "traj",
+            f"simulate {sw} --pressures {pr} --t-end 0.6 --dt 0.03 --rtol 1e-10 --atol 1e-12")
+    add("params octarm", "static", "params --arm octarm")
+    add("equilibrium octarm", "static", f"equilibrium --arm octarm {OCT9} --format json")
+    add("modes octarm", "modes", f"modes --arm octarm {OCT9} --format json")
+    add("simulate octarm", "traj",
+        f"simulate --arm octarm {OCT9} --t-end 0.6 --dt 0.03 --rtol 1e-10 --atol 1e-12")
+    add("simulate octarm schedule", "traj",
+        f"simulate --arm octarm --schedule {SCHEDULE_OCTARM} --t-end 1 --dt 0.05 --rtol 1e-10 --atol 1e-12")
+    add("equilibrium octarm 5", "static", f"equilibrium --arm octarm --modules 5 {OCT9} --format json")
+    add("equilibrium octarm tilted", "static",
+        f"equilibrium --arm octarm --set gravity_vector=3,-2,9 {OCT9} --format json")
+    add("simulate octarm tilted", "traj",
+        f"simulate --arm octarm --set gravity_vector=3,-2,9 {OCT9} --t-end 0.4 --dt 0.04 --rtol 1e-10 --atol 1e-12")
+    add("equilibrium octarm no gravity", "static", f"equilibrium --arm octarm --gravity off {OCT9} --format json")
+    add("equilibrium octarm 2 sections", "static",
+        "equilibrium --arm octarm --sections 2 --pressures 300,101.325,101.325,101.325,250,101.325 --format json")
+    add("equilibrium octarm 20", "static", f"equilibrium --arm octarm --modules 20 {OCT9} --format json")
+    add("inverse section", "static", "inverse --arm section --s 0.45 --kappa 1 --phi 30 --format json")
+    add("inverse octarm", "static", "inverse --arm octarm --tip 0.02,0.01,1.33 --format json")
+    add("sweep section", "static", "sweep --arm section --grid 3")
+    return out
+
+
+NUM = re.compile(r"(?<![A-Za-z_0-9.])[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?(?![A-Za-z_0-9])")
+
+
+def skeleton(text):
+    return NUM.sub("#", text), [float(x) for x in NUM.findall(text)]
+
+
+def run(armsim, args):
+    cmd = [armsim] + args.split()
+    r = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+    return r.returncode, r.stdout, r.stderr
+
+
+def compare_json(a, b, path, kind, scale, errs):
+    if isinstance(a, dict):
+        if not isinstance(b, dict) or list(a.keys()) != list(b.keys()):
+            errs.append(f"{path}: keys {list(a.keys()) if isinstance(a, dict) else a} vs {list(b.keys()) if isinstance(b, dict) else b}")
+            return
+        for k in a:
+            if k in SOLVER_KEYS:
+                continue
+            compare_json(a[k], b[k], f"{path}.{k}", kind, scale, errs)
+    elif isinstance(a, list):
+        if not isinstance(b, list) or len(a) != len(b):
+            errs.append(f"{path}: length {len(a)} vs {len(b) if isinstance(b, list) else b}")
+            return
+        for i, (x, y) in enumerate(zip(a, b)):
+            compare_json(x, y, f"{path}[{i}]", kind, scale, errs)
+    elif isinstance(a, (int, float)) and not isinstance(a, bool):
+        if not isinstance(b, (int, float)) or isinstance(b, bool):
+            errs.append(f"{path}: {a} vs {b}")
+            return
+        if not close(a, b, kind, scale):
+            errs.append(f"{path}: {a!r} vs {b!r} (diff {abs(a - b):.3g})")
+    elif a != b:
+        errs.append(f"{path}: {a!r} vs {b!r}")
+
+
+def close(a, b, kind, scale):
+    if a == b:
+        return True
+    if kind == "modes":
+        tol = MODES_TOL_REL * max(abs(a), abs(b)) + MODES_TOL_SCALE * scale
+    else:
+        tol = STATIC_TOL * max(abs(a), abs(b)) + 1e-15
+    return abs(a - b) <= tol
+
+
+def max_abs(doc):
+    if isinstance(doc, dict):
+        return max([max_abs(v) for v in doc.values()] + [0])
+    if isinstance(doc, list):
+        return max([max_abs(v) for v in doc] + [0])
+    if isinstance(doc, (int, float)) and not isinstance(doc, bool):
+        return abs(doc)
+    return 0
+
+
+def eigen_scale(doc):
+    try:
+        return max(math.hypot(*m["eigenvalue"]) for m in doc["modes"])
+    except (KeyError, TypeError, ValueError):
+        return max_abs(doc)
+
+
+def compare_table(old_rows, new_rows, errs):
+    """rows of numbers (lists); each value within TRAJ_TOL of its column's largest"""
+    if len(old_rows) != len(new_rows):
+        errs.append(f"rows: {len(old_rows)} vs {len(new_rows)}")
+        return
+    ncol = len(old_rows[0]) if old_rows else 0
+    colmax = [max(abs(r[c]) for r in old_rows) for c in range(ncol)]
+    for i, (ro, rn) in enumerate(zip(old_rows, new_rows)):
+        if len(ro) != len(rn):
+            errs.append(f"row {i}: {len(ro)} vs {len(rn)} values")
+            return
+        for c in range(ncol):
+            if abs(ro[c] - rn[c]) > TRAJ_TOL * colmax[c] + 1e-15:
+                errs.append(f"row {i} col {c}: {ro[c]!r} vs {rn[c]!r} (diff {abs(ro[c] - rn[c]):.3g}, column max {colmax[c]:.3g})")
+
+
+def compare(kind, old, new):
+    errs = []
+    if old["rc"] != new["rc"]:
+        errs.append(f"exit status {old['rc']} vs {new['rc']}")
+    if old["err"] or new["err"]:  # messages: the same words, numbers as the kind's
+        errs += [f"stderr: {e}" for e in compare_text("static", old["err"], new["err"])]
+    a, b = old["out"], new["out"]
+    try:
+        ja, jb = json.loads(a), json.loads(b)
+    except ValueError:
+        ja = jb = None
+    if ja is not None and jb is not None:
+        if kind == "traj":
+            if ja.get("columns") != jb.get("columns"):
+                errs.append("columns differ")
+            else:
+                compare_table(ja["rows"], jb["rows"], errs)
+        else:
+            compare_json(ja, jb, "$", kind, eigen_scale(ja), errs)
+        return errs
+    return errs + compare_text(kind, a, b)
+
+
+def compare_text(kind, a, b):
+    errs = []
+    sa, na = skeleton(a)
+    sb, nb = skeleton(b)
+    if sa != sb:
+        la, lb = sa.splitlines(), sb.splitlines()
+        for i, (x, y) in enumerate(zip(la, lb)):
+            if x != y:
+                errs.append(f"text differs at line {i + 1}: {x[:120]!r} vs {y[:120]!r}")
+                break
+        else:
+            errs.append(f"text differs: {len(la)} vs {len(lb)} lines")
+        return errs
+    if kind == "traj":
+        lines = [l for l in a.splitlines()[1:] if l]
+        ncol = len(lines[0].split(",")) if lines else 0
+        compare_table([na[i:i + ncol] for i in range(0, len(na), ncol)],
+                      [nb[i:i + ncol] for i in range(0, len(nb), ncol)], errs)
+    else:
+        scale = max([abs(x) for x in na] + [0])
+        for i, (x, y) in enumerate(zip(na, nb)):
+            if not close(x, y, kind, scale):
+                errs.append(f"number {i}: {x!r} vs {y!r} (diff {abs(x - y):.3g})")
+    return errs
+
+
+def shape(doc):
+    """a JSON document's shape: keys in order, list lengths, value types"""
+    if isinstance(doc, dict):
+        return {k: shape(v) for k, v in doc.items()}
+    if isinstance(doc, list):
+        return [shape(v) for v in doc]
+    if isinstance(doc, bool) or doc is None:
+        return doc
+    if isinstance(doc, (int, float)):
+        return 0
+    return "s"
+
+
+def server_shapes(armsim):
+    """the server's documents for the planar arm and Octarm VI: their shapes (the numbers
+    are the CLI cases' above; a session steps in real time, so its values drift)"""
+    import socket
+    import time
+    import urllib.request
+    sock = socket.socket()
+    sock.bind(("127.0.0.1", 0))
+    port = sock.getsockname()[1]
+    sock.close()
+    srv = subprocess.Popen([armsim, "serve", "--port", str(port), "--no-token", "--quiet"],
+                           stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
+    try:
+        srv.stdout.readline()
+        base = f"http://127.0.0.1:{port}/api"
+
+        def call(method, path, body=None):
+            data = json.dumps(body).encode() if body is not None else None
+            req = urllib.request.Request(base + path, data=data, method=method,
+                                         headers={"Content-Type": "application/json"})
+            try:
+                with urllib.request.urlopen(req, timeout=30) as r:
+                    return r.status, json.loads(r.read())
+            except urllib.error.HTTPError as e:
+                return e.code, json.loads(e.read())
+
+        out = {}
+        for arm, body, pressures in (("planar", {}, {"p1": 300, "p2": 150}),
+                                     ("octarm", {"arm": "octarm"}, {"pressures": [300] + [101.325] * 8}),
+                                     ("section", {"arm": "section", "modules": 4}, {"pressures": [300, 200, 101.325]})):
+            st, doc = call("POST", "/sessions", body)
+            sid = doc["id"]
+            out[f"{arm} create"] = (st, shape(doc))
+            out[f"{arm} pressures"] = call("POST", f"/sessions/{sid}/pressures", pressures)[0]
+            st, doc = call("POST", f"/sessions/{sid}/equilibrium")
+            out[f"{arm} equilibrium"] = (st, shape(doc))
+            st, doc = call("GET", f"/sessions/{sid}/scene")
+            out[f"{arm} scene"] = (st, shape(doc))
+            st, doc = call("POST", f"/sessions/{sid}/pressures", {"p1": 1e9, "p2": 0} if arm == "planar"
+                           else {"pressures": [1e9] + [101.325] * (len(pressures["pressures"]) - 1)})
+            out[f"{arm} refused"] = (st, doc)
+            if arm != "planar":
+                st, doc = call("POST", f"/sessions/{sid}/inverse", {"section": 1, "s": 0.42, "kappa": 0.5, "phi_deg": 10})
+                out[f"{arm} inverse"] = (st, shape(doc))
+        return out
+    finally:
+        srv.terminate()
+        srv.wait()
+
+
+def main():
+    args = sys.argv[1:]
+    capture = "--capture" in args
+    only = None
+    if "--only" in args:
+        only = args[args.index("--only") + 1]
+        args = [a for a in args if a not in ("--only", only)]
+    args = [a for a in args if a != "--capture"]
+    armsim = args[0] if args else "build/armsim"
+    todo = [c for c in cases() if only is None or only in c[0]]
+    if capture:
+        store = {}
+        for name, kind, cmdline in todo:
+            rc, out, err = run(armsim, cmdline)
+            store[name] = {"kind": kind, "args": cmdline.replace(HERE, "tests"), "rc": rc, "out": out, "err": err}
+            print(f"captured {name} (exit {rc}, {len(out)} bytes)")
+        if only is None:
+            store["server shapes"] = json.loads(json.dumps(server_shapes(armsim)))
+        with open(STORE, "w") as f:
+            json.dump(store, f, indent=1, sort_keys=True)
+        return 0
+    with open(STORE) as f:
+        store = json.load(f)
+    passed = failed = 0
+    for name, kind, cmdline in todo:
+        old = store.get(name)
+        if old is None:
+            print(f"FAIL reference: {name}: not stored")
+            failed += 1
+            continue
+        rc, out, err = run(armsim, cmdline)
+        errs = compare(kind, old, {"rc": rc, "out": out, "err": err})
+        if errs:
+            failed += 1
+            print(f"FAIL reference: {name}: {len(errs)} differences; first: {errs[0]}")
+            for e in errs[1:4]:
+                print(f"    {e}")
+        else:
+            passed += 1
+            print(f"PASS reference: {name}")
+    if only is None:
+        new = json.loads(json.dumps(server_shapes(armsim)))
+        for k, v in store["server shapes"].items():
+            if new.get(k) == v:
+                passed += 1
+                print(f"PASS reference: server {k}")
+            else:
+                failed += 1
+                print(f"FAIL reference: server {k}: {json.dumps(new.get(k))[:300]} vs {json.dumps(v)[:300]}")
+    print(f"reference: {passed} passed, {failed} failed")
+    return 0 if failed == 0 else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
