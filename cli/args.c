@@ -12,8 +12,8 @@
 static const CliOption model_options[] = {
     {"preset", "NAME", "paper | consistent (default consistent)"},
     {"arm", "KIND", "planar | section | octarm: the paper's planar section, one spatial section of 3 actuators, Octarm VI's 3 in series (default planar)"},
-    {"sections", "S", "spatial arms: sections in series, 1..8 (default: section 1, octarm 3)"},
-    {"modules", "N", "number of modules, 1..200 (default 3); spatial arms: per section, 1..64"},
+    {"sections", "S", "sections in series, 1..8 with --arm octarm (default: octarm 3, the others 1)"},
+    {"modules", "N", "modules of each section, 1..200 (default 3)"},
     {"gravity", "on|off", "gravity along +z, 9.81 m/s^2, or none (default on)"},
     {"params", "FILE", "parameter document (JSON) laid over the preset"},
     {"set", "KEY=VALUE", "set one parameter, repeatable (e.g. stiffness.k0=300, masses=0.1,0.1)"},
@@ -144,8 +144,8 @@ int cli_required_number(const CliCommand *cmd, const CliArgs *a, const char *nam
 }
 
 int cli_list(const CliCommand *cmd, const CliArgs *a, const char *name, int n, double *out) {
-  double v[ARM_MAX_Q];
-  const int k = arm_parse_list(cli_get(a, name), v, ARM_MAX_Q);
+  double v[ARM_MAX_COORD_NAMES + 1];
+  const int k = arm_parse_list(cli_get(a, name), v, ARM_MAX_COORD_NAMES + 1);
   if (k != n) {
     cli_error(cmd, "--%s: expects %d finite numbers (one per coordinate of q) separated by commas", name, n);
     return -1;
@@ -161,52 +161,33 @@ ArmModel *cli_model(const CliCommand *cmd, const CliArgs *a) {
   if (arm_params_preset(&p, preset ? preset : "consistent", &err) != 0) goto bad;
   const char *file = cli_get(a, "params");
   if (file && arm_params_load_file(&p, file, &err) != 0) goto bad;
-  const char *arm = cli_get(a, "arm"), *secs = cli_get(a, "sections");
+  const char *arm = cli_get(a, "arm"), *secs = cli_get(a, "sections"), *mods = cli_get(a, "modules");
   if (arm && arm_params_set_name(&p, "arm", arm, &err)) { /* the key table's names */
     arm_error_prefix(&err, "--");
     goto bad;
   }
-  if (secs) {
-    int ns;
-    if (arm_parse_int(secs, &ns) != 0 || ns < 1 || ns > ARM_MAX_SECTIONS) {
-      arm_fail(&err, "--sections", "--sections: '%s' is outside 1..%d", secs, ARM_MAX_SECTIONS);
-      goto bad;
-    }
-    if (p.arm != ARM_ARM_OCTARM && !(p.arm == ARM_ARM_SECTION && ns == 1)) {
-      arm_fail(&err, "--sections", "--sections: %s (with --arm octarm)",
-               p.arm == ARM_ARM_PLANAR ? "the planar arm has none" : "the section arm has one");
-      goto bad;
-    }
-    if (ns != p.nsections && arm_params_set_arm(&p, p.arm, ns, &err)) goto bad;
-  }
-  if (p.arm != ARM_ARM_PLANAR && cmd->model_options < 2) {
-    arm_fail(&err, "--arm", "--arm: %s takes the planar arm only (the spatial arms run in params, "
-             "equilibrium and simulate)", cmd->name);
+  int n;
+  if (secs && (arm_parse_int(secs, &n) != 0 || arm_params_set_sections(&p, n, &err))) {
+    if (!err.message[0]) arm_fail(&err, "sections", "sections: '%s' is not a whole number", secs);
+    arm_error_prefix(&err, "--");
     goto bad;
   }
-  const char *mods = cli_get(a, "modules");
   if (mods) {
-    int n;
-    const int hi = p.arm == ARM_ARM_PLANAR ? ARM_MAX_MODULES : ARM_MAX_SECTION_MODULES;
-    if (arm_parse_int(mods, &n) != 0 || n < 1 || n > hi) {
-      arm_fail(&err, "--modules", "--modules: '%s' is outside 1..%d%s", mods, hi,
-               p.arm == ARM_ARM_PLANAR ? "" : " (per section)");
+    if (arm_parse_int(mods, &n) != 0 || n < 1 || n > ARM_MAX_SECTION_MODULES) {
+      arm_fail(&err, "--modules", "--modules: '%s' is outside 1..%d (modules of each section)", mods,
+               ARM_MAX_SECTION_MODULES);
       goto bad;
     }
-    p.modules = n;
-    if (p.arm != ARM_ARM_PLANAR) arm_params_set_section_modules(&p, n);
+    arm_params_set_section_modules(&p, n);
   }
   const char *grav = cli_get(a, "gravity");
-  if (grav) {
-    if (strcmp(grav, "on") == 0) p.gravity = 9.81;
-    else if (strcmp(grav, "off") == 0) p.gravity = 0;
-    else {
+  if (grav) { /* hanging, or none */
+    if (strcmp(grav, "on") && strcmp(grav, "off")) {
       arm_fail(&err, "--gravity", "--gravity: '%s' is not one of on, off", grav);
       goto bad;
     }
-    /* the spatial arms' vector: hanging, or none */
     p.gravity_vector[0] = p.gravity_vector[1] = 0;
-    p.gravity_vector[2] = p.gravity;
+    p.gravity_vector[2] = strcmp(grav, "on") ? 0 : 9.81;
   }
   for (int i = 0; i < a->nsets; i++) {
     const char *eq = strchr(a->sets[i], '=');
@@ -219,7 +200,7 @@ ArmModel *cli_model(const CliCommand *cmd, const CliArgs *a) {
     key[eq - a->sets[i]] = '\0';
     if (arm_params_set(&p, key, eq + 1, &err) != 0) goto bad;
   }
-  if (strcmp(p.preset, "paper") == 0 && p.actuation == ARM_ACT_PAPER && p.modules != 3)
+  if (strcmp(p.preset, "paper") == 0 && p.actuation == ARM_ACT_PAPER && p.sections[0].modules != 3)
     fprintf(stderr, "armsim %s: warning: the paper's actuation (eqs. 7-12) is not consistent "
                     "across N; its force scaling was made for 3 modules\n", cmd->name);
   ArmModel *m = arm_model_create(&p, &err);
@@ -230,25 +211,28 @@ bad:
 }
 
 int cli_pressure_vector(const CliCommand *cmd, const CliArgs *a, const ArmModel *m, double *p) {
+  const ArmView *v = &m->view;
+  char names[64];
+  snprintf(names, sizeof names, m->np == 2 ? "%s,%s" : "%s,...,%s: each section's actuators in turn",
+           v->pressure[0], v->pressure[m->np - 1]);
   if (!cli_has(a, "pressures")) {
-    if (m->arm == ARM_ARM_PLANAR) return cli_pressures(cmd, a, m, &p[0], &p[1]);
-    cli_error(cmd, "--pressures is required (%d values p_1_1,...,p_%d_%d, kPa absolute in [%g, %g])",
-              m->np, m->nsec, m->sec[m->nsec - 1].actuators, m->par.p_min, m->par.p_max);
+    if (m->np == 2) return cli_pressures(cmd, a, m, &p[0], &p[1]);
+    cli_error(cmd, "--pressures is required (%d values %s, kPa absolute in [%g, %g])", m->np, names,
+              m->par.p_min, m->par.p_max);
     return -1;
   }
-  double v[ARM_MAX_PRESSURES + 1];
-  const int k = arm_parse_list(cli_get(a, "pressures"), v, ARM_MAX_PRESSURES + 1);
+  double x[ARM_MAX_PRESSURES + 1];
+  const int k = arm_parse_list(cli_get(a, "pressures"), x, ARM_MAX_PRESSURES + 1);
   if (k != m->np) {
-    cli_error(cmd, "--pressures: expects %d finite numbers (kPa, %s), separated by commas", m->np,
-              m->arm == ARM_ARM_PLANAR ? "p1,p2" : "p_1_1,...: each section's actuators in turn");
+    cli_error(cmd, "--pressures: expects %d finite numbers (kPa, %s), separated by commas", m->np, names);
     return -1;
   }
   ArmError err;
-  if (arm_check_pressure_vector(m, v, "--pressures ", &err)) {
+  if (arm_check_pressure_vector(m, x, "--pressures ", &err)) {
     cli_error(cmd, "%s", err.message);
     return -1;
   }
-  memcpy(p, v, sizeof(double) * (size_t)k);
+  memcpy(p, x, sizeof(double) * (size_t)k);
   return 0;
 }
 

@@ -1,7 +1,7 @@
 /* armsim validate | calibrate | inverse | modes | sweep */
 #include "cli.h"
 
-#include "model/spatial.h"
+#include "model/model.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -21,6 +21,14 @@ static int load_data(const CliCommand *cmd, const CliArgs *a, ArmDataset *ds) {
     return -1;
   }
   return 0;
+}
+
+/* the measurement tables give two pressures a row (p1_kpa, p2_kpa) */
+static int two_pressures(const CliCommand *cmd, const ArmModel *m) {
+  if (m->np == 2) return 0;
+  cli_error(cmd, "--arm: %s compares steady states with measurements of two pressures (p1_kpa, "
+            "p2_kpa); this arm has %d", cmd->name, m->np);
+  return -1;
 }
 
 static void print_rms(FILE *f, const char *label, const ArmDataset *ds, const double *s,
@@ -49,7 +57,7 @@ int cmd_validate(const CliCommand *cmd, int argc, char **argv) {
   ArmDataset ds = {0};
   double *s = NULL, *th = NULL;
   ArmError err = {0};
-  if (load_data(cmd, &a, &ds)) goto done;
+  if (two_pressures(cmd, m) || load_data(cmd, &a, &ds)) goto done;
   s = malloc(sizeof(double) * 2 * (size_t)ds.n);
   th = s + ds.n;
   if (arm_predict(&m->par, &ds, NULL, NULL, s, th, &err)) {
@@ -110,7 +118,7 @@ int cmd_calibrate(const CliCommand *cmd, int argc, char **argv) {
   ArmError err = {0};
   CliOutput out = {0};
   const char *keys = cli_has(&a, "fit") ? cli_get(&a, "fit") : "stiffness.k0,stiffness.k1,force_gain";
-  if (load_data(cmd, &a, &ds)) goto done;
+  if (two_pressures(cmd, m) || load_data(cmd, &a, &ds)) goto done;
   const int nq = m->nq, n = ds.n;
   buf = calloc((size_t)n * (nq + 4), sizeof(double));
   use = calloc((size_t)n, sizeof(int));
@@ -172,41 +180,45 @@ done:
 
 /* --- inverse --- */
 
-/* --arm section: --s, --kappa, --phi for section 1; --arm octarm: --tip X,Y,Z */
-static int inverse_spatial(const CliCommand *cmd, const CliArgs *a, const ArmModel *m, ArmData *d,
-                           const char *fmt) {
-  const int tip = m->arm == ARM_ARM_OCTARM;
-  double target[3], p[ARM_MAX_PRESSURES], q[ARM_MAX_Q], got[3];
+/* the pressures named, "p1 = 1.234, p2 = ..." */
+static void pressure_list(const ArmModel *m, const double *p, int digits, char *out, size_t out_sz) {
+  size_t n = 0;
+  out[0] = '\0';
+  for (int i = 0; i < m->np && n < out_sz; i++)
+    n += (size_t)snprintf(out + n, out_sz - n, "%s%s = %.*f", i ? ", " : "", m->view.pressure[i], digits, p[i]);
+}
+
+/* --tip X,Y,Z: the arm's tip; --s, --kappa, --phi [--section J]: a section's shape; */
+static int inverse_reach(const CliCommand *cmd, const CliArgs *a, const ArmModel *m, ArmData *d,
+                         const char *fmt) {
+  const int tip = cli_has(a, "tip");
+  double target[3], p[ARM_MAX_PRESSURES], q[ARM_MAX_Q], got[3], sec = 1;
   ArmError err = {0};
   if (tip) {
-    if (!cli_has(a, "tip")) {
-      cli_error(cmd, "--tip is required (X,Y,Z in m, the arm's base frame; z down along the unbent arm)");
-      return EXIT_USAGE;
-    }
     if (cli_list(cmd, a, "tip", 3, target)) return EXIT_USAGE;
   } else {
     double s_t, kappa, phi;
     if (cli_required_number(cmd, a, "s", 1e-3, 10, "m", &s_t) ||
         cli_required_number(cmd, a, "kappa", 0, 1000, "1/m", &kappa) ||
-        cli_number(cmd, a, "phi", 0, -360, 360, "deg", &phi))
+        cli_number(cmd, a, "phi", 0, -360, 360, "deg", &phi) ||
+        cli_number(cmd, a, "section", 1, 1, m->nsec, "", &sec))
       return EXIT_USAGE;
+    if (sec != floor(sec)) {
+      cli_error(cmd, "--section: %g is not a whole number in [1, %d]", sec, m->nsec);
+      return EXIT_USAGE;
+    }
     target[0] = s_t;
     target[1] = kappa * s_t * cos(phi / DEG);
     target[2] = kappa * s_t * sin(phi / DEG);
   }
-  for (int i = 0; i < m->np; i++) p[i] = m->par.p_atm; /* the held ones (section: none) */
-  const int got_rc = arm_inverse_spatial(m, d, tip ? -1 : 0, target, p, q, got, &err);
+  for (int i = 0; i < m->np; i++) p[i] = m->par.p_atm; /* the held ones (section: the others') */
+  const int got_rc = arm_inverse_reach(m, d, tip ? -1 : (int)sec - 1, target, p, q, got, &err);
   if (got_rc < 0) {
     cli_error(cmd, "%s", err.message);
     return EXIT_SOLVER;
   }
-  char names[256] = "";
-  size_t n = 0;
-  for (int i = 0; i < m->np && n < sizeof names; i++) {
-    char name[16];
-    arm_pressure_name(m, i, name, sizeof name);
-    n += (size_t)snprintf(names + n, sizeof names - n, "%s%s = %.3f", i ? ", " : "", name, p[i]);
-  }
+  char names[512];
+  pressure_list(m, p, 3, names, sizeof names);
   const double th = hypot(got[1], got[2]);
   if (got_rc == 1) {
     if (tip)
@@ -235,48 +247,57 @@ static int inverse_spatial(const CliCommand *cmd, const CliArgs *a, const ArmMod
   return EXIT_OK;
 }
 
-int cmd_inverse(const CliCommand *cmd, int argc, char **argv) {
-  CliArgs a;
-  const char *fmt;
-  int rc;
-  ArmModel *m = cli_start(cmd, argc, argv, &a, "text|json", &fmt, &rc);
-  if (!m) return rc;
-  rc = EXIT_USAGE;
-  ArmData *d = arm_data_create(m);
-  if (m->arm != ARM_ARM_PLANAR) {
-    rc = inverse_spatial(cmd, &a, m, d, fmt);
-    arm_data_free(d);
-    arm_model_free(m);
-    return rc;
-  }
-  double s_t, th_t, p1, p2, q[2 * ARM_MAX_MODULES];
+/* --s, --theta: the arm's arc length and its bend in its x-z plane, from two pressures */
+static int inverse_bend(const CliCommand *cmd, const CliArgs *a, const ArmModel *m, ArmData *d,
+                        const char *fmt) {
+  double s_t, th_t, p1, p2, q[ARM_MAX_Q];
   ArmError err = {0};
   ArmShape sh;
-  if (cli_required_number(cmd, &a, "s", 1e-3, 10, "m", &s_t) ||
-      cli_required_number(cmd, &a, "theta", -720, 720, "deg", &th_t))
-    goto done;
+  if (m->np != 2) {
+    cli_error(cmd, "--theta: the bend of an arm of two pressures; this arm has %d (--s --kappa --phi "
+              "for a section's shape, --tip for the tip)", m->np);
+    return EXIT_USAGE;
+  }
+  if (cli_required_number(cmd, a, "s", 1e-3, 10, "m", &s_t) ||
+      cli_required_number(cmd, a, "theta", -720, 720, "deg", &th_t))
+    return EXIT_USAGE;
   int got = arm_inverse(m, d, s_t, th_t / DEG, &p1, &p2, q, &sh, &err);
   if (got < 0) {
     cli_error(cmd, "%s", err.message);
-    rc = EXIT_SOLVER;
-    goto done;
+    return EXIT_SOLVER;
   }
   if (got == 1) {
     cli_error(cmd, "s = %g m, theta = %g deg is out of reach within [%g, %g] kPa; nearest: "
-              "s = %.4f m, theta = %.2f deg at p1 = %.3f, p2 = %.3f kPa",
-              s_t, th_t, m->par.p_min, m->par.p_max, sh.s, sh.theta * DEG, p1, p2);
-    goto done;
+              "s = %.4f m, theta = %.2f deg at %s = %.3f, %s = %.3f kPa", s_t, th_t, m->par.p_min,
+              m->par.p_max, sh.s, sh.theta * DEG, m->view.pressure[0], p1, m->view.pressure[1], p2);
+    return EXIT_USAGE;
   }
   if (!strcmp(fmt, "json")) {
     char *doc = arm_json_inverse(p1, p2, &sh, 1);
     printf("%s\n", doc);
     free(doc);
   } else {
-    printf("p1 = %.4f kPa, p2 = %.4f kPa  ->  s = %.6f m, theta = %.4f deg, tip = (%.4f, %.4f) m\n",
-           p1, p2, sh.s, sh.theta * DEG, sh.tip[0], sh.tip[1]);
+    printf("%s = %.4f kPa, %s = %.4f kPa  ->  s = %.6f m, theta = %.4f deg, tip = (%.4f, %.4f) m\n",
+           m->view.pressure[0], p1, m->view.pressure[1], p2, sh.s, sh.theta * DEG, sh.tip[0], sh.tip[1]);
   }
-  rc = EXIT_OK;
-done:
+  return EXIT_OK;
+}
+
+int cmd_inverse(const CliCommand *cmd, int argc, char **argv) {
+  CliArgs a;
+  const char *fmt;
+  int rc;
+  ArmModel *m = cli_start(cmd, argc, argv, &a, "text|json", &fmt, &rc);
+  if (!m) return rc;
+  ArmData *d = arm_data_create(m);
+  /* the target the options name: the tip, a section's shape, or the bend of two pressures */
+  if (cli_has(&a, "tip") || cli_has(&a, "kappa")) rc = inverse_reach(cmd, &a, m, d, fmt);
+  else if (cli_has(&a, "theta")) rc = inverse_bend(cmd, &a, m, d, fmt);
+  else {
+    cli_error(cmd, "a target is required: --tip X,Y,Z (m), --s M --kappa K [--phi DEG] [--section J], "
+              "or --s M --theta DEG (an arm of two pressures)");
+    rc = EXIT_USAGE;
+  }
   arm_data_free(d);
   arm_model_free(m);
   return rc;
@@ -309,16 +330,14 @@ int cmd_modes(const CliCommand *cmd, int argc, char **argv) {
     printf("%s\n", doc);
     free(doc);
   } else {
-    if (m->arm == ARM_ARM_PLANAR) {
-      ArmShape sh = arm_shape(m, q);
-      printf("linearized at the steady state of p1 = %g, p2 = %g kPa (s = %.4f m, theta = %.2f deg)\n\n",
-             p[0], p[1], sh.s, sh.theta * DEG);
-    } else {
-      ArmSectionShape sh[ARM_MAX_SECTIONS];
-      arm_section_shapes(m, q, sh);
-      printf("linearized at the steady state of the %s (tip %.4f, %.4f, %.4f m)\n\n", arm_kind_name(m->arm),
-             sh[m->nsec - 1].tip[0], sh[m->nsec - 1].tip[1], sh[m->nsec - 1].tip[2]);
-    }
+    /* where: the pressures and the view's readouts */
+    char names[512];
+    double read[ARM_MAX_READOUTS];
+    pressure_list(m, p, 3, names, sizeof names);
+    arm_readouts(m, q, read);
+    printf("linearized at the steady state of %s kPa:\n ", names);
+    for (int r = 0; r < m->view.nread; r++) printf(" %s = %.4g", m->view.read[r].name, read[r]);
+    printf("\n\n");
     printf("%4s %12s %12s %14s %14s  %-9s %-8s %s\n", "mode", "Re 1/s", "Im 1/s", "frequency Hz",
            "damping ratio", "dominant", "damper", "kind");
     for (int k = 0; k < n; k++)
@@ -338,49 +357,6 @@ done:
 
 /* --- sweep --- */
 
-/* a spatial arm's grid: G^np steady states, each row the pressures, the tip and every
- * section's s, kappa, phi_deg */
-static int sweep_spatial(const CliCommand *cmd, const CliArgs *a, const ArmModel *m, ArmData *d, int G,
-                         const char *fmt) {
-  const double total = pow(G, m->np);
-  if (total > ARM_SWEEP_MAX_POINTS) {
-    cli_error(cmd, "--grid: %d^%d = %.0f steady states, more than one machine's %d (about a "
-              "millisecond each); lower --grid", G, m->np, total, ARM_SWEEP_MAX_POINTS);
-    return EXIT_USAGE;
-  }
-  const int nc = arm_sweep_columns(m), n = (int)total;
-  static char names[ARM_MAX_PRESSURES + 3 + 3 * ARM_MAX_SECTIONS][24];
-  const char *cols[ARM_MAX_PRESSURES + 3 + 3 * ARM_MAX_SECTIONS];
-  int c = 0;
-  for (int i = 0; i < m->np; i++) arm_pressure_name(m, i, names[c++], 24);
-  static const char *const tip[3] = {"tip_x", "tip_y", "tip_z"}, *const shape[3] = {"s", "kappa", "phi_deg"};
-  for (int k = 0; k < 3; k++) snprintf(names[c++], 24, "%s", tip[k]);
-  for (int j = 0; j < m->nsec; j++)
-    for (int k = 0; k < 3; k++) snprintf(names[c++], 24, "%s_%u", shape[k], (unsigned char)(j + 1));
-  for (int i = 0; i < c; i++) cols[i] = names[i];
-  double *rows = malloc(sizeof(double) * (size_t)nc * (size_t)n);
-  ArmError err = {0};
-  CliOutput out = {0};
-  int rc = EXIT_SOLVER;
-  if (!rows) cli_error(cmd, "out of memory for %d rows", n);
-  else if (arm_sweep_spatial(m, d, G, rows, &err)) cli_error(cmd, "%s", err.message);
-  else {
-    FILE *f = cli_output_begin(&out, cli_get(a, "out"));
-    if (!strcmp(fmt, "json")) {
-      char *doc = arm_json_table(cols, nc, rows, n);
-      fprintf(f, "%s\n", doc);
-      free(doc);
-    } else {
-      for (int i = 0; i < nc; i++) fprintf(f, "%s%s", cols[i], i + 1 < nc ? "," : "\n");
-      for (int k = 0; k < n; k++)
-        for (int i = 0; i < nc; i++) fprintf(f, "%.12g%s", rows[(size_t)k * nc + i], i + 1 < nc ? "," : "\n");
-    }
-    rc = cli_output_commit(cmd, &out) ? EXIT_USAGE : EXIT_OK;
-  }
-  free(rows);
-  return rc;
-}
-
 int cmd_sweep(const CliCommand *cmd, int argc, char **argv) {
   CliArgs a;
   const char *fmt;
@@ -392,35 +368,43 @@ int cmd_sweep(const CliCommand *cmd, int argc, char **argv) {
   double grid, *rows = NULL;
   ArmError err = {0};
   CliOutput out = {0};
-  if (cli_number(cmd, &a, "grid", m->arm == ARM_ARM_PLANAR ? 11 : 3, 2, 200, "points per pressure", &grid))
-    goto done;
+  /* a fine map of two pressures, a coarse one of more */
+  if (cli_number(cmd, &a, "grid", m->np <= 2 ? 11 : 3, 2, 200, "points per pressure", &grid)) goto done;
   if (grid != floor(grid)) {
     cli_error(cmd, "--grid: %g is not a whole number in [2, 200]", grid);
     goto done;
   }
   const int G = (int)grid;
-  if (m->arm != ARM_ARM_PLANAR) {
-    rc = sweep_spatial(cmd, &a, m, d, G, fmt);
+  const double total = pow(G, m->np);
+  if (total > ARM_SWEEP_MAX_POINTS) {
+    cli_error(cmd, "--grid: %d^%d = %.0f steady states, more than one machine's %d (about a "
+              "millisecond each); lower --grid", G, m->np, total, ARM_SWEEP_MAX_POINTS);
     goto done;
   }
-  rows = malloc(sizeof(double) * 6 * (size_t)G * G);
+  /* the pressures, then the view's readouts */
+  const int nc = arm_sweep_columns(m), n = (int)total;
+  const char *cols[ARM_MAX_PRESSURES + ARM_MAX_READOUTS];
+  for (int i = 0; i < m->np; i++) cols[i] = m->view.pressure[i];
+  for (int r = 0; r < m->view.nread; r++) cols[m->np + r] = m->view.read[r].name;
+  rows = malloc(sizeof(double) * (size_t)nc * (size_t)n);
+  if (!rows) {
+    cli_error(cmd, "out of memory for %d rows", n);
+    goto done;
+  }
   if (arm_sweep(m, d, G, rows, &err)) {
     cli_error(cmd, "%s", err.message);
     rc = EXIT_SOLVER;
     goto done;
   }
-  static const char *const cols[6] = {"p1", "p2", "s", "theta_deg", "tip_x", "tip_z"};
   FILE *f = cli_output_begin(&out, cli_get(&a, "out"));
   if (!strcmp(fmt, "json")) {
-    char *doc = arm_json_table(cols, 6, rows, G * G);
+    char *doc = arm_json_table(cols, nc, rows, n);
     fprintf(f, "%s\n", doc);
     free(doc);
   } else {
-    fprintf(f, "p1,p2,s,theta_deg,tip_x,tip_z\n");
-    for (int k = 0; k < G * G; k++) {
-      const double *row = rows + 6 * (size_t)k;
-      fprintf(f, "%.6f,%.6f,%.9g,%.9g,%.9g,%.9g\n", row[0], row[1], row[2], row[3], row[4], row[5]);
-    }
+    for (int i = 0; i < nc; i++) fprintf(f, "%s%s", cols[i], i + 1 < nc ? "," : "\n");
+    for (int k = 0; k < n; k++)
+      for (int i = 0; i < nc; i++) fprintf(f, "%.12g%s", rows[(size_t)k * nc + i], i + 1 < nc ? "," : "\n");
   }
   rc = cli_output_commit(cmd, &out) ? EXIT_USAGE : EXIT_OK;
 done:

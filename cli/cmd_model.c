@@ -10,8 +10,6 @@
 #include "model/schedule.h"
 #include "model/trajectory.h"
 
-#define DEG (180.0 / M_PI)
-
 int cmd_params(const CliCommand *cmd, int argc, char **argv) {
   CliArgs a;
   int r = cli_parse(cmd, argc, argv, &a);
@@ -84,12 +82,22 @@ int cmd_simulate(const CliCommand *cmd, int argc, char **argv) {
   d = arm_data_create(m);
   d->rtol = rtol;
   d->atol = atol;
-  if (cli_has(&a, "q0") && cli_list(cmd, &a, "q0", m->nq, d->q)) goto done;
-  if (cli_has(&a, "qd0") && cli_list(cmd, &a, "qd0", m->nq, d->qd)) goto done;
-  for (int i = 0; i < m->n; i++) {
-    const double s = m->arm == ARM_ARM_PLANAR ? d->q[i] : d->q[3 * i];
+  /* --q0, --qd0 name the view's coordinates (s1..sN, theta1..thetaN; s_J_I, bx_J_I, by_J_I) */
+  static const char *const initial[2] = {"q0", "qd0"};
+  for (int i = 0; i < 2; i++) {
+    double v[ARM_MAX_COORD_NAMES];
+    char field[8];
+    snprintf(field, sizeof field, "--%s", initial[i]);
+    if (cli_has(&a, initial[i]) && (cli_list(cmd, &a, initial[i], m->view.ncoord, v) ||
+                                    arm_q_from_view(m, v, m->view.ncoord, field, i ? d->qd : d->q, &err))) {
+      if (err.message[0]) cli_error(cmd, "%s", err.message);
+      goto done;
+    }
+  }
+  for (int k = 0; k < m->n; k++) {
+    const double s = d->q[m->qadr[k]];
     if (!(s > 0)) {
-      cli_error(cmd, "--q0: the length of module %d, %g m, must be > 0", i + 1, s);
+      cli_error(cmd, "--q0: the length of module %d, %g m, must be > 0", k + 1, s);
       goto done;
     }
   }
@@ -163,29 +171,21 @@ int cmd_equilibrium(const CliCommand *cmd, int argc, char **argv) {
   }
   CliOutput out;
   FILE *f = cli_output_begin(&out, cli_get(&a, "out"));
-  if (fmt && !strcmp(fmt, "csv") && m->arm != ARM_ARM_PLANAR) {
-    /* the trajectory table's layout at rest, one row, and the residual */
-    static char names[ARM_TRAJECTORY_MAX_COLS][24];
-    const char *cols[ARM_TRAJECTORY_MAX_COLS];
-    double row[ARM_TRAJECTORY_MAX_COLS], zero[ARM_MAX_Q] = {0};
-    const int ncol = arm_trajectory_columns(m, names, cols);
-    arm_trajectory_row(m, 0, q, zero, p, row);
+  if (fmt && !strcmp(fmt, "csv")) {
+    /* the pressures, the readouts, the residual, the coordinates: one row */
+    const ArmView *v = &m->view;
+    double read[ARM_MAX_READOUTS], user[ARM_MAX_COORD_NAMES];
+    arm_readouts(m, q, read);
+    arm_q_to_view(m, q, user);
+    for (int i = 0; i < m->np; i++) fprintf(f, "%s,", v->pressure[i]);
+    for (int k = 0; k < v->nread; k++) fprintf(f, "%s,", v->read[k].name);
     fprintf(f, "residual");
-    for (int c = 1; c < ncol; c++)
-      if (!strstr(cols[c], "dot_")) fprintf(f, ",%s", cols[c]);
-    fprintf(f, "\n%.3g", info.residual);
-    for (int c = 1; c < ncol; c++)
-      if (!strstr(cols[c], "dot_")) fprintf(f, ",%.12g", row[c]);
+    for (int u = 0; u < v->ncoord; u++) fprintf(f, ",%s", v->coord[u].name);
     fputc('\n', f);
-  } else if (fmt && !strcmp(fmt, "csv")) {
-    const double p1 = p[0], p2 = p[1];
-    ArmShape sh = arm_shape(m, q);
-    fprintf(f, "p1,p2,s,theta_deg,tip_x,tip_z,residual");
-    for (int i = 0; i < m->n; i++) fprintf(f, ",s%d", i + 1);
-    for (int i = 0; i < m->n; i++) fprintf(f, ",theta%d", i + 1);
-    fprintf(f, "\n%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.3g", p1, p2, sh.s, sh.theta * DEG,
-            sh.tip[0], sh.tip[1], info.residual);
-    for (int i = 0; i < m->nq; i++) fprintf(f, ",%.10g", q[i]);
+    for (int i = 0; i < m->np; i++) fprintf(f, "%.12g,", p[i]);
+    for (int k = 0; k < v->nread; k++) fprintf(f, "%.12g,", read[k]);
+    fprintf(f, "%.3g", info.residual);
+    for (int u = 0; u < v->ncoord; u++) fprintf(f, ",%.12g", user[u]);
     fputc('\n', f);
   } else {
     char *doc = arm_json_equilibrium(m, q, p, &info);

@@ -11,7 +11,7 @@
 #include "model/analysis.h"
 #include "model/validate.h"
 #include "model/schedule.h"
-#include "model/spatial.h"
+#include "model/model.h"
 #include "render/plot.h"
 #include "render/png.h"
 #include "render/render.h"
@@ -252,24 +252,22 @@ static int plot_time(const CliCommand *cmd, const CliArgs *a, ArmModel *m, const
       rc = EXIT_SOLVER;
       goto done;
     }
-    if (m->arm != ARM_ARM_PLANAR) { /* the arm's length, and the first section's bend */
-      ArmSectionShape sh[ARM_MAX_SECTIONS];
-      arm_section_shapes(m, d->q, sh);
-      s[k] = 0;
-      for (int j = 0; j < m->nsec; j++) s[k] += sh[j].s;
-      th[k] = sh[0].theta * DEG;
-      continue;
-    }
-    ArmShape sh = arm_shape(m, d->q);
-    s[k] = sh.s;
-    th[k] = sh.theta * DEG;
+    /* the arm's length, and section 1's bend: signed in the plane of a two-actuator
+     * section, its size for a wider one */
+    ArmSectionShape sh[ARM_MAX_SECTIONS];
+    arm_section_shapes(m, d->q, sh);
+    s[k] = 0;
+    for (int j = 0; j < m->nsec; j++) s[k] += sh[j].s;
+    th[k] = (m->sec[0].planar ? sh[0].bend : sh[0].theta) * DEG;
   }
-  char title[160];
-  if (m->arm != ARM_ARM_PLANAR)
-    snprintf(title, sizeof title, "%s, %d sections of %d modules, %s (theta: section 1)", arm_kind_name(m->arm),
-             m->nsec, m->sec[0].n, sched.n ? "schedule" : "a pressure step");
-  else if (sched.n) snprintf(title, sizeof title, "%s, %d modules, schedule %s", m->par.preset, m->n, cli_get(a, "schedule"));
-  else snprintf(title, sizeof title, "%s, %d modules, step to p1 = %.1f, p2 = %.1f kPa", m->par.preset, m->n, d->p[0], d->p[1]);
+  char title[160], step[96] = "a pressure step";
+  if (sched.n) snprintf(step, sizeof step, "schedule %s", cli_get(a, "schedule"));
+  else if (m->np == 2)
+    snprintf(step, sizeof step, "step to %s = %.1f, %s = %.1f kPa", m->view.pressure[0], d->p[0],
+             m->view.pressure[1], d->p[1]);
+  if (m->nsec > 1) snprintf(title, sizeof title, "%s, %d sections of %d modules, %s (theta: section 1)",
+                            arm_kind_name(m->arm), m->nsec, m->sec[0].n, step);
+  else snprintf(title, sizeof title, "%s, %d modules, %s", m->par.preset, m->n, step);
   if (arm_plot_time(out, title, t, s, th, n, &err)) {
     cli_error(cmd, "%s", err.message);
     goto done;
@@ -314,23 +312,30 @@ static int plot_sweep(const CliCommand *cmd, const CliArgs *a, ArmModel *m, cons
     cli_error(cmd, "--grid: %g is not a whole number in [2, 100]", grid);
     return EXIT_USAGE;
   }
-  const int G = (int)grid;
+  const int G = (int)grid, nc = arm_sweep_columns(m);
   ArmData *d = arm_data_create(m);
-  double *rows = malloc(sizeof(double) * 6 * (size_t)G * G);
+  double *rows = malloc(sizeof(double) * (size_t)nc * (size_t)G * G);
   double *tip = malloc(sizeof(double) * 2 * (size_t)G * G);
   int rc = EXIT_OK;
   const ArmParams *p = &m->par;
+  /* the tip's x and z among the readouts */
+  int cx = 0, cz = 0;
+  for (int r = 0; r < m->view.nread; r++)
+    if (m->view.read[r].kind == ARM_READ_TIP) {
+      if (m->view.read[r].axis == 0) cx = m->np + r;
+      if (m->view.read[r].axis == 2) cz = m->np + r;
+    }
   if (arm_sweep(m, d, G, rows, &err)) {
     cli_error(cmd, "%s", err.message);
     rc = EXIT_SOLVER;
   } else {
     for (int k = 0; k < G * G; k++) {
-      tip[2 * k] = rows[6 * k + 4];
-      tip[2 * k + 1] = rows[6 * k + 5];
+      tip[2 * k] = rows[(size_t)nc * k + cx];
+      tip[2 * k + 1] = rows[(size_t)nc * k + cz];
     }
     char title[128];
     snprintf(title, sizeof title, "reachable tip positions, %s, %d modules, gravity %s",
-             p->preset, m->n, p->gravity > 0 ? "on" : "off");
+             p->preset, m->n, m->gravity[2] > 0 ? "on" : "off");
     if (arm_plot_workspace(out, title, tip, G, p->p_min, p->p_max, &err)) {
       cli_error(cmd, "%s", err.message);
       rc = EXIT_USAGE;
@@ -357,9 +362,9 @@ int cmd_plot(const CliCommand *cmd, int argc, char **argv) {
   }
   ArmModel *m = cli_model(cmd, &a);
   if (!m) return EXIT_USAGE;
-  if (m->arm != ARM_ARM_PLANAR && (cli_has(&a, "validation") || cli_has(&a, "sweep"))) {
-    cli_error(cmd, "--%s: the planar arm's (the paper's tables, its p1 x p2 grid); a spatial arm plots s(t) and theta(t)",
-              cli_has(&a, "validation") ? "validation" : "sweep");
+  if (m->np != 2 && (cli_has(&a, "validation") || cli_has(&a, "sweep"))) {
+    cli_error(cmd, "--%s: an arm of two pressures (the paper's tables, their p1 x p2 grid); this arm has %d "
+              "and plots s(t) and theta(t)", cli_has(&a, "validation") ? "validation" : "sweep", m->np);
     arm_model_free(m);
     return EXIT_USAGE;
   }

@@ -1,7 +1,7 @@
 /* Inverse statics (pressures for a wanted shape) and modal analysis at a steady state. */
 #include "analysis.h"
 #include "numeric.h"
-#include "spatial.h"
+#include "model.h"
 #include "validate.h"
 
 #include <math.h>
@@ -12,15 +12,12 @@
 #define ERR(...) arm_fail(err, "", __VA_ARGS__)
 
 const char *arm_coordinate_name(const ArmModel *m, int i, char *buf, int buf_sz) {
-  if (m->arm != ARM_ARM_PLANAR) { /* s_J_I, bx_J_I, by_J_I */
-    static const char *const stem[3] = {"s", "bx", "by"};
-    const int k = i / 3, j = m->section_of[k];
-    snprintf(buf, (size_t)buf_sz, "%s_%u_%u", stem[i % 3], (unsigned char)(j + 1),
-             (unsigned char)(k - m->sec[j].first + 1));
-    return buf;
-  }
-  if (i < m->n) snprintf(buf, (size_t)buf_sz, "s%d", i + 1);
-  else snprintf(buf, (size_t)buf_sz, "theta%d", i - m->n + 1);
+  for (int u = 0; u < m->view.ncoord; u++)
+    if (m->view.coord[u].q == i) {
+      snprintf(buf, (size_t)buf_sz, "%s", m->view.coord[u].name);
+      return buf;
+    }
+  snprintf(buf, (size_t)buf_sz, "q%d", i + 1);
   return buf;
 }
 
@@ -30,7 +27,7 @@ typedef struct {
   const ArmModel *m;
   ArmData *d;
   double s, theta;        /* target: m, rad */
-  double q[2 * ARM_MAX_MODULES];  /* last steady state, the next solve's warm start */
+  double q[ARM_MAX_Q];    /* last steady state, the next solve's warm start */
   int have_q;
 } InvCtx;
 
@@ -46,7 +43,7 @@ static double p_to_u(const ArmModel *m, double p) {
 static int inv_solve(InvCtx *c, double p1, double p2, ArmShape *sh) {
   ArmEquilibrium info;
   ArmError err = {0};
-  double q[2 * ARM_MAX_MODULES];
+  double q[ARM_MAX_Q];
   if (arm_equilibrium(c->m, c->d, (const double[]){p1, p2}, c->have_q ? c->q : NULL, q, &info, &err))
     return -1;
   memcpy(c->q, q, sizeof(double) * (size_t)c->m->nq);
@@ -100,7 +97,7 @@ int arm_inverse(const ArmModel *m, ArmData *d, double s_target, double theta_tar
   return fabs(reached->s - s_target) < 1e-6 && fabs(reached->theta - theta_target) < 1e-5 ? 0 : 1;
 }
 
-/* --- inverse statics of the spatial arms --- */
+/* --- inverse statics: a section's shape or the arm's tip --- */
 
 typedef struct {
   const ArmModel *m;
@@ -154,9 +151,8 @@ static int spatial_residuals(const double *u, double *r, void *ctx) {
 
 static double miss(const double *r) { return r[0] * r[0] + r[1] * r[1] + r[2] * r[2]; }
 
-int arm_inverse_spatial(const ArmModel *m, ArmData *d, int section, const double *target, double *p,
-                        double *q, double *reached, ArmError *err) {
-  if (m->arm == ARM_ARM_PLANAR) return ERR("inverse: the spatial inverse needs a spatial arm");
+int arm_inverse_reach(const ArmModel *m, ArmData *d, int section, const double *target, double *p,
+                      double *q, double *reached, ArmError *err) {
   if (section < -1 || section >= m->nsec) return ERR("inverse: section %d of %d", section + 1, m->nsec);
   const int tip = section < 0;
   SpatialInv c = {m, d, tip, tip ? 0 : section, tip ? 0 : m->sec[section].p0,
@@ -210,37 +206,9 @@ int arm_inverse_spatial(const ArmModel *m, ArmData *d, int section, const double
 
 /* --- workspace --- */
 
+int arm_sweep_columns(const ArmModel *m) { return m->np + m->view.nread; }
+
 int arm_sweep(const ArmModel *m, ArmData *d, int G, double *rows, ArmError *err) {
-  const ArmParams *p = &m->par;
-  double q[2 * ARM_MAX_MODULES], prev[2 * ARM_MAX_MODULES];
-  int have_prev = 0;
-  if (G < 2) return ERR("sweep: grid %d is below 2", G);
-  for (int i = 0; i < G; i++)
-    for (int jj = 0; jj < G; jj++) {
-      int j = i % 2 ? G - 1 - jj : jj;  /* serpentine, so each solve warm-starts the next */
-      double p1 = p->p_min + (p->p_max - p->p_min) * i / (G - 1);
-      double p2 = p->p_min + (p->p_max - p->p_min) * j / (G - 1);
-      ArmEquilibrium info;
-      ArmError why;
-      if (arm_equilibrium(m, d, (const double[]){p1, p2}, have_prev ? prev : NULL, q, &info, &why))
-        return ERR("p1 = %g, p2 = %g kPa: %s", p1, p2, why.message);
-      memcpy(prev, q, sizeof(double) * (size_t)m->nq);
-      have_prev = 1;
-      ArmShape sh = arm_shape(m, q);
-      double *row = rows + 6 * ((size_t)i * G + j);
-      row[0] = p1;
-      row[1] = p2;
-      row[2] = sh.s;
-      row[3] = sh.theta * (180.0 / M_PI);
-      row[4] = sh.tip[0];
-      row[5] = sh.tip[1];
-    }
-  return 0;
-}
-
-int arm_sweep_columns(const ArmModel *m) { return m->np + 3 + 3 * m->nsec; }
-
-int arm_sweep_spatial(const ArmModel *m, ArmData *d, int G, double *rows, ArmError *err) {
   const int np = m->np, nc = arm_sweep_columns(m);
   double total = pow(G, np);
   if (G < 2) return ERR("sweep: grid %d is below 2", G);
@@ -265,22 +233,17 @@ int arm_sweep_spatial(const ArmModel *m, ArmData *d, int G, double *rows, ArmErr
     ArmEquilibrium info;
     ArmError why;
     if (arm_equilibrium(m, d, p, have_prev ? prev : NULL, q, &info, &why)) {
-      char name[16];
-      arm_pressure_name(m, 0, name, sizeof name);
-      return ERR("sweep: no steady state at %s = %g kPa, ...: %s", name, p[0], why.message);
+      char at[160];
+      int n = 0;
+      for (int i = 0; i < np && n < (int)sizeof at - 24; i++)
+        n += snprintf(at + n, sizeof at - (size_t)n, "%s%s = %g", i ? ", " : "", m->view.pressure[i], p[i]);
+      return ERR("sweep: no steady state at %s kPa: %s", at, why.message);
     }
     memcpy(prev, q, sizeof(double) * (size_t)m->nq);
     have_prev = 1;
-    ArmSectionShape sh[ARM_MAX_SECTIONS];
-    arm_section_shapes(m, q, sh);
     double *row = rows + (size_t)index * nc;
     memcpy(row, p, sizeof(double) * (size_t)np);
-    memcpy(row + np, sh[m->nsec - 1].tip, 3 * sizeof *row);
-    for (int j = 0; j < m->nsec; j++) {
-      row[np + 3 + 3 * j] = sh[j].s;
-      row[np + 4 + 3 * j] = sh[j].kappa;
-      row[np + 5 + 3 * j] = sh[j].phi * (180.0 / M_PI);
-    }
+    arm_readouts(m, q, row + np);
   }
   return 0;
 }
@@ -297,22 +260,14 @@ static int cmp_mode(const void *a, const void *b) {
 /* adds the power the struts' dampers (sum_a c dL_a/dt^2) and the bending dampers
  * (c_b |bend rate|^2) take at velocities v (nq) */
 static void damper_powers(const ArmModel *m, const double *v, double *struts, double *bending) {
-  if (m->arm == ARM_ARM_PLANAR) {
-    for (int i = 0; i < m->n; i++) {
-      const double vs = v[i], vt = v[m->n + i];
-      *struts += 2 * m->damp[i] * (vs * vs + m->lever * m->lever * vt * vt);
-      *bending += m->bend_damp[i] * vt * vt;
-    }
-    return;
-  }
   for (int k = 0; k < m->n; k++) {
     const ArmSectionModel *S = &m->sec[m->section_of[k]];
-    const double *vk = v + 3 * k;
+    const double *vk = v + m->qadr[k], vy = m->nv[k] > 2 ? vk[2] : 0;
     for (int a = 0; a < S->actuators; a++) {
-      const double Ld = vk[0] - S->radius * (S->cos_psi[a] * vk[1] + S->sin_psi[a] * vk[2]);
+      const double Ld = vk[0] - S->radius * (S->cos_psi[a] * vk[1] + S->sin_psi[a] * vy);
       *struts += m->damp[k] * Ld * Ld;
     }
-    *bending += m->bend_damp[k] * (vk[1] * vk[1] + vk[2] * vk[2]);
+    *bending += m->bend_damp[k] * (vk[1] * vk[1] + vy * vy);
   }
 }
 

@@ -14,7 +14,7 @@
 int arm_inverse(const ArmModel *m, ArmData *d, double s_target, double theta_target,
                 double *p1, double *p2, double *q, ArmShape *reached, ArmError *err);
 
-/* Pressures (kPa) whose steady state puts a spatial arm where wanted. section = -1:
+/* Pressures (kPa) whose steady state puts the arm where wanted. section = -1:
  * the arm's tip at target (x, y, z, m), from all np pressures; section = J (0-based):
  * that section's shape, target = (s (m), theta cos phi, theta sin phi (rad)), its
  * summed bend vector, from its own pressures, the others held at p's values. When
@@ -23,23 +23,20 @@ int arm_inverse(const ArmModel *m, ArmData *d, double s_target, double theta_tar
  * p (np) holds the held pressures on entry and the answer on return. Returns 0 when
  * reached (tip within 0.1 mm; section within 1e-6 m and 1e-5 rad), 1 when not (p, q
  * and reached then the nearest found), -1 on a solver failure. reached: as target. */
-int arm_inverse_spatial(const ArmModel *m, ArmData *d, int section, const double *target, double *p,
-                        double *q, double *reached, ArmError *err);
+int arm_inverse_reach(const ArmModel *m, ArmData *d, int section, const double *target, double *p,
+                      double *q, double *reached, ArmError *err);
 
 /* --- workspace --- */
 
-/* Steady states over a G x G grid of (p1, p2) spanning [p_min, p_max], each solve
- * warm-started from its neighbour. rows (6 G^2): p1, p2 (kPa), s (m), theta (deg),
- * tip_x, tip_z (m), row i G + j for p1 index i, p2 index j. -1 with err on a failure. */
-int arm_sweep(const ArmModel *m, ArmData *d, int grid, double *rows, ArmError *err);
-
-/* The same for a spatial arm, over a grid of G values of every pressure (G^np steady
- * states, at most ARM_SWEEP_MAX_POINTS). Rows of arm_sweep_columns values: the
- * pressures (kPa), tip_x, tip_y, tip_z (m), then s_J (m), kappa_J (1/m), phi_deg_J per
- * section; in lexicographic order of the pressures' grid indices (the last fastest). */
+/* Steady states over a grid of G values of every pressure across [p_min, p_max] (G^np
+ * of them, at most ARM_SWEEP_MAX_POINTS), each solve warm-started from its neighbour on
+ * a boustrophedon walk. Rows of arm_sweep_columns values: the pressures (kPa), then the
+ * view's readouts (m->view.read: the planar arm's s, theta_deg, tip_x, tip_z; the
+ * others' s_J, kappa_J, phi_deg_J, tip_x, tip_y, tip_z), in lexicographic order of the
+ * pressures' grid indices (the last fastest). -1 with err on a failure. */
 #define ARM_SWEEP_MAX_POINTS 200000
 int arm_sweep_columns(const ArmModel *m);
-int arm_sweep_spatial(const ArmModel *m, ArmData *d, int grid, double *rows, ArmError *err);
+int arm_sweep(const ArmModel *m, ArmData *d, int grid, double *rows, ArmError *err);
 
 /* --- modes --- */
 

@@ -34,7 +34,8 @@ typedef struct {
 static int params_at(const FitCtx *c, const double *x, ArmParams *p) {
   ArmError err = {0};
   *p = *c->base;
-  for (int j = 0; j < c->fit->nkeys; j++) *arm_params_number_field(p, c->fit->keys[j]) = exp(x[j]);
+  for (int j = 0; j < c->fit->nkeys; j++)
+    if (arm_params_set_number(p, c->fit->keys[j], exp(x[j]), &err)) return -1;
   return arm_params_resolve(p, &err);
 }
 
@@ -73,7 +74,7 @@ int arm_calibrate(ArmParams *p, const char *keys, const ArmDataset *ds, const in
                  "rod_length, sleeve_diameter, rest_length)", k);
     for (int j = 0; j < fit->nkeys; j++)
       if (!strcmp(fit->keys[j], k)) return ERR("fit: '%s' is named twice", k);
-    if (!(*arm_params_number_field(p, k) > 0)) return ERR("fit: %s must start positive, not %g", k, *arm_params_number_field(p, k));
+    if (!(arm_params_number(p, k) > 0)) return ERR("fit: %s must start positive, not %g", k, arm_params_number(p, k));
     fit->nkeys++;
     if (!comma) break;
     c = comma + 1;
@@ -89,7 +90,7 @@ int arm_calibrate(ArmParams *p, const char *keys, const ArmDataset *ds, const in
   if (!scratch) return ERR("fit: out of memory");
   FitCtx ctx = {p, fit, ds, use, q_cache, scratch, scratch + ds->n, nr};
   double x[ARM_FIT_MAX_KEYS], cov[ARM_FIT_MAX_KEYS * ARM_FIT_MAX_KEYS];
-  for (int j = 0; j < fit->nkeys; j++) x[j] = log(*arm_params_number_field(p, fit->keys[j]));
+  for (int j = 0; j < fit->nkeys; j++) x[j] = log(arm_params_number(p, fit->keys[j]));
   /* the start must be evaluable, or the reason would be lost in the trust region */
   double *r0 = malloc(sizeof(double) * (size_t)nr);
   ArmParams start;

@@ -22,33 +22,24 @@ typedef struct Bend {
 } Bend;
 
 /* the straight equilibrium at p_atm: no pressure force, each module's springs (A of
- * them, N k0 each) carry the weight below it, g M_i: s_i = s0 + g M_i / (A N k0),
- * theta = 0. A spatial arm takes gravity's axial part (all of it, hanging). */
+ * them, N k0 each) carry the weight below it along the axis, g_z M_i: s_i = s0 +
+ * g_z M_i / (A N k0), no bend */
 static void straight_rest(const ArmModel *m, double *q) {
-  const double k0 = arm_actuator_stiffness(m, m->par.p_atm);
-  if (m->arm == ARM_ARM_PLANAR) {
-    for (int i = 0; i < m->n; i++) {
-      q[i] = m->s0 + m->par.gravity * m->mass_suffix[i] / (2 * m->n * k0);
-      q[m->n + i] = 0;
-    }
-    return;
-  }
+  const double k0 = arm_law_stiffness(&m->par, m->par.p_atm);
   double below = 0;
+  arm_rest_state(m, q);
   for (int k = m->n - 1; k >= 0; k--) {
     const ArmSectionModel *S = &m->sec[m->section_of[k]];
     below += m->mass[k];
-    q[3 * k] = S->s0 + m->par.gravity_vector[2] * below / (S->actuators * S->n * k0);
-    q[3 * k + 1] = q[3 * k + 2] = 0;
+    q[m->qadr[k]] = S->s0 + m->gravity[2] * below / (S->actuators * S->n * k0);
   }
 }
 
-/* the coordinate of module i's bend: theta_i, or bx_i (by's block is the same by
- * symmetry, or held) */
-static int bend_row(const ArmModel *m, int i) { return m->arm == ARM_ARM_PLANAR ? m->n + i : 3 * i + 1; }
+/* the coordinate of module i's bend: its bx (by's block is the same by symmetry) */
+static int bend_row(const ArmModel *m, int i) { return m->qadr[i] + 1; }
 
-/* the strut dampers' part on that bend: sum_a c (dL_a/dbend)^2 */
+/* the strut dampers' part on that bend: sum_a c (dL_a/dbx)^2 */
 static double strut_bend_damping(const ArmModel *m, int i) {
-  if (m->arm == ARM_ARM_PLANAR) return 2 * m->damp[i] * m->lever * m->lever;
   const ArmSectionModel *S = &m->sec[m->section_of[i]];
   double c2 = 0;
   for (int a = 0; a < S->actuators; a++) c2 += S->cos_psi[a] * S->cos_psi[a];
@@ -57,9 +48,6 @@ static double strut_bend_damping(const ArmModel *m, int i) {
 
 /* the parameters with every bending damper 0 (given) */
 static void without_bending(ArmParams *z) {
-  z->bending_damping_given = 1;
-  z->bending_damping_n = z->modules;
-  for (int i = 0; i < z->modules; i++) z->bending_damping[i] = 0;
   for (int j = 0; j < z->nsections; j++) {
     ArmSectionParams *s = &z->sections[j];
     s->bending_damping_given = 1;
@@ -316,7 +304,7 @@ int arm_bend_scale(const ArmParams *r, double ratio, ArmBend *out, ArmError *err
 }
 
 int arm_bend_scale_settling(const ArmParams *r, ArmBend *out, ArmError *err) {
-  /* the followed pair's critical scale first: the planar rule, and the search's range */
+  /* the followed pair's critical scale first: the search's range */
   if (arm_bend_scale(r, 1, out, err)) return -1;
   const double sc = out->scale;
   if (!(sc > 0)) return 0;
@@ -372,45 +360,46 @@ static pthread_mutex_t cache_lock = PTHREAD_MUTEX_INITIALIZER;
 ArmModel *arm_model_create(const ArmParams *p, ArmError *err) {
   ArmParams r = *p;
   if (arm_params_resolve(&r, err)) return NULL;
-  const int spatial = r.arm != ARM_ARM_PLANAR;
-  /* a spatial arm: one scale for all its sections, the first section's ratio */
-  const int given = spatial ? r.sections[0].bending_damping_given : r.bending_damping_given;
-  const double ratio = spatial ? r.sections[0].bending_damping_ratio : r.bending_damping_ratio;
+  /* one scale for the whole arm: the first section's ratio, unless lists are given */
+  const int given = r.sections[0].bending_damping_given;
+  const double ratio = r.sections[0].bending_damping_ratio;
   if (!given && ratio > 0) {
     char *key = arm_params_to_json(&r);
     int hit = 0;
+    double bending[ARM_MAX_MODULES];
     pthread_mutex_lock(&cache_lock);
     for (int c = 0; c < CACHE_SIZE && !hit && key; c++)
       if (cache[c].key && !strcmp(cache[c].key, key)) {
-        memcpy(r.bending_damping, cache[c].bending, sizeof r.bending_damping);
+        memcpy(bending, cache[c].bending, sizeof bending);
         hit = 1;
       }
     pthread_mutex_unlock(&cache_lock);
     if (!hit) {
       ArmBend b;
-      /* a spatial arm's many coupled bends: at ratio 1, the scale at which the slowest
-       * of them settles fastest (the planar rule's point where it has one slowest pair) */
-      if (spatial && ratio >= 1 ? arm_bend_scale_settling(&r, &b, err) : arm_bend_scale(&r, ratio, &b, err)) {
+      /* the rule's scale: settling (at ratio 1), the one at which the slowest bend
+       * decays fastest; else the one that gives the followed pair the ratio */
+      if (ratio >= 1 && r.bending_rule == ARM_BEND_SETTLING ? arm_bend_scale_settling(&r, &b, err)
+                                                            : arm_bend_scale(&r, ratio, &b, err)) {
         free(key);
         return NULL;
       }
       const int n = arm_params_modules_total(&r);
-      for (int i = 0; i < n; i++) r.bending_damping[i] = b.scale * b.mdiag[i];
+      for (int i = 0; i < n; i++) bending[i] = b.scale * b.mdiag[i];
       if (key) {
         pthread_mutex_lock(&cache_lock);
         free(cache[cache_next].key);
         cache[cache_next].key = key;
         key = NULL;
-        memcpy(cache[cache_next].bending, r.bending_damping, sizeof r.bending_damping);
+        memcpy(cache[cache_next].bending, bending, sizeof bending);
         cache_next = (cache_next + 1) % CACHE_SIZE;
         pthread_mutex_unlock(&cache_lock);
       }
     }
     free(key);
     r.bending_damping_derived = 1;
-    if (spatial) /* the arm's list, module by module, into its sections' */
-      for (int j = 0, k = 0; j < r.nsections; j++)
-        for (int i = 0; i < r.sections[j].modules; i++, k++) r.sections[j].bending_damping[i] = r.bending_damping[k];
+    /* the arm's list, module by module, into its sections' */
+    for (int j = 0, k = 0; j < r.nsections; j++)
+      for (int i = 0; i < r.sections[j].modules; i++, k++) r.sections[j].bending_damping[i] = bending[k];
   }
   return arm_model_build(&r, err);
 }

@@ -12,8 +12,10 @@
  * NUM(key, field, unit, lo, lo_open, hi, default, meaning) and friends expand to one
  * row each, with offsetof for the fields (MuJoCo's mjxmacro.h pattern). To add a key:
  * one line here, a field in ArmParams, and its physics. */
+#define ROW_K(T, key, kind, field, given, count, names, unit, lo, lo_open, hi, lo_key, def, meaning, n, k) \
+  {key, kind, offsetof(T, field), given, count, names, unit, lo, hi, lo_open, lo_key, def, meaning, SCOPE, n, k}
 #define ROW(T, key, kind, field, given, count, names, unit, lo, lo_open, hi, lo_key, def, meaning, n) \
-  {key, kind, offsetof(T, field), given, count, names, unit, lo, hi, lo_open, lo_key, def, meaning, SCOPE, n}
+  ROW_K(T, key, kind, field, given, count, names, unit, lo, lo_open, hi, lo_key, def, meaning, n, 0)
 #define NAME(key, field, names, def, meaning) ROW(BASE, key, ARM_KEY_NAME, field, 0, 0, names, "", 0, 0, 0, NULL, def, meaning, 0)
 #define ENUM(key, field, names, def, meaning) ROW(BASE, key, ARM_KEY_ENUM, field, 0, 0, names, "", 0, 0, 0, NULL, def, meaning, 0)
 #define INT(key, field, lo, hi, def, meaning) ROW(BASE, key, ARM_KEY_INT, field, 0, 0, NULL, "", lo, 0, hi, NULL, def, meaning, 0)
@@ -28,22 +30,27 @@
 #define LIST(key, field, unit, lo, lo_open, hi, def, meaning) \
   LISTN(ARM_KEY_LIST, key, field, unit, lo, lo_open, hi, def, meaning, 0)
 #define VEC(key, field, unit, lo, hi, n, def, meaning) LISTN(ARM_KEY_VEC, key, field, unit, lo, 0, hi, def, meaning, n)
+/* a number whose document value is k times its field's */
+#define NUM_SCALED(key, field, k, unit, lo, lo_open, hi, def, meaning) \
+  ROW_K(BASE, key, ARM_KEY_NUM, field, 0, 0, NULL, unit, lo, lo_open, hi, NULL, def, meaning, 0, k)
 
 #define BASE ArmParams
+/* the planar document's keys are section 1's (one storage, two spellings) */
+#define S1(f) sections[0].f
 const ArmParamKey arm_param_keys[] = {
 #define SCOPE ARM_SCOPE_ALL
     NAME("preset", preset, "paper|consistent|custom", "`consistent`", "which shipped set the document starts from (a label once changed)"),
     ENUM("arm", arm, "planar|section|octarm", "`planar`", "the paper's planar section, one spatial section, or Octarm VI's sections in series (`sections`)"),
 #undef SCOPE
 #define SCOPE ARM_SCOPE_PLANAR
-    INT("modules", modules, 1, ARM_MAX_MODULES, "3", "N, modules in series"),
+    INT("modules", S1(modules), 1, ARM_MAX_MODULES, "3", "N, modules in series"),
     ENUM("kinematics", kinematics, "paper|arc", "preset", "straight segments (eqs. 1-3) or constant-curvature arcs"),
     ENUM("actuation", actuation, "paper|work", "preset", "eqs. 7-12 as printed, or the pressure work of eq. 14"),
     ENUM("rotation", rotation, "paper|abs", "preset", "eq. 4's rod rates as printed, or absolute"),
-    NUM("gravity", gravity, "m/s^2", 0, 0, 100, "9.81", "along +z (hanging); 0 when off (`--gravity off`)"),
-    NUM("rest_length", rest_length, "m", 0, 1, 10, "0.3937", "whole actuator (Table I, excluding terminals); each module rests at rest_length/N"),
-    NUM("rod_length", rod_length, "m", 0, 1, 1, "0.0254", "l, twice the sleeve diameter; springs at +/- l/2"),
-    NUM("sleeve_diameter", sleeve_diameter, "m", 0, 1, 1, "0.0127", "D in the force law F = gain pi D^2/4 (p - p_atm)"),
+    NUM("gravity", gravity_vector[2], "m/s^2", 0, 0, 100, "9.81", "along +z (hanging); 0 when off (`--gravity off`)"),
+    NUM("rest_length", S1(rest_length), "m", 0, 1, 10, "0.3937", "whole actuator (Table I, excluding terminals); each module rests at rest_length/N"),
+    NUM_SCALED("rod_length", S1(actuator_radius), 2, "m", 0, 1, 1, "0.0254", "l, twice the sleeve diameter; springs at +/- l/2"),
+    NUM("sleeve_diameter", S1(sleeve_diameter), "m", 0, 1, 1, "0.0127", "D in the force law F = gain pi D^2/4 (p - p_atm)"),
 #undef SCOPE
 #define SCOPE ARM_SCOPE_ALL
     NUM("force_gain", force_gain, "", 0, 0, 1e3, "preset (0.5435; paper 0.0304)", "scales F; fitted by `calibrate`"),
@@ -51,22 +58,25 @@ const ArmParamKey arm_param_keys[] = {
     NUM("stiffness.k1", k1, "N/m per kPa", -1e5, 0, 1e5, "preset (0.6334; paper 0.0898)", "its slope in pressure; fitted (k0 + k1 (p - p_atm) > 0 over the working range)"),
 #undef SCOPE
 #define SCOPE ARM_SCOPE_PLANAR
-    LIST("masses", masses, "kg", 0, 1, 1e3, "0.14, 0.08, 0.14", "lumped at the module tips: `(0.36 - 0.12)/N` each, +0.06 on the first and last"),
-    LIST("inertias", inertias, "kg m^2", 0, 1, 1e3, "`m_i (l/2)^2`", "rod inertias"),
-    LIST("damping", damping, "N s/m", 0, 0, 1e6, "from `damping_ratio`", "per actuator spring: `ratio * sqrt(2 N k0 m_i)`"),
-    NUM("damping_ratio", damping_ratio, "", 0, 0, 100, "1", "1 = critical damping of each module's axial mode at p_atm"),
-    LIST("bending_damping", bending_damping, "N m s/rad", 0, 0, 1e6, "from `bending_damping_ratio`", "per module, on its bend rate: `scale * M_theta_i,theta_i` at the straight rest state"),
-    NUM("bending_damping_ratio", bending_damping_ratio, "", 0, 0, 1, "1", "damping ratio of the straight arm's slowest bend; 1 = critical, the paper's \"critically damped\""),
+    LIST("masses", S1(masses), "kg", 0, 1, 1e3, "0.14, 0.08, 0.14", "lumped at the module tips: `(0.36 - 0.12)/N` each, +0.06 on the first and last"),
+    LIST("inertias", S1(inertias), "kg m^2", 0, 1, 1e3, "`m_i (l/2)^2`", "rod inertias"),
+    LIST("damping", S1(damping), "N s/m", 0, 0, 1e6, "from `damping_ratio`", "per actuator spring: `ratio * sqrt(2 N k0 m_i)`"),
+    NUM("damping_ratio", S1(damping_ratio), "", 0, 0, 100, "1", "1 = critical damping of each module's axial mode at p_atm"),
+    LIST("bending_damping", S1(bending_damping), "N m s/rad", 0, 0, 1e6, "from `bending_damping_ratio`", "per module, on its bend rate: `scale * M_theta_i,theta_i` at the straight rest state"),
+    NUM("bending_damping_ratio", S1(bending_damping_ratio), "", 0, 0, 1, "1", "damping ratio of the straight arm's slowest bend; 1 = critical, the paper's \"critically damped\""),
 #undef SCOPE
 #define SCOPE ARM_SCOPE_ALL
     NUM("p_atm", p_atm, "kPa", 0, 1, 1e4, "101.325", "atmospheric, absolute"),
     NUM("p_min", p_min, "kPa", 0, 0, 1e4, "101.325", "working range's lower end, absolute"),
     NUM_ABOVE("p_max", p_max, "kPa", "p_min", 1e4, "448.15", "working range's upper end, absolute"),
+    ENUM("bending_damping_rule", bending_rule, "critical|settling", "planar: `critical`; else `settling`",
+         "at ratio 1, the scale that makes the straight arm's slowest bend pair critical, or the one at which its slowest bend settles fastest"),
 #undef SCOPE
 #define SCOPE ARM_SCOPE_SPATIAL
     VEC("gravity_vector", gravity_vector, "m/s^2", -100, 100, 3, "0, 0, 9.81", "gravity in the base frame (z along the unbent arm: hanging); 0 when off"),
 #undef SCOPE
 };
+#undef S1
 const int arm_param_nkeys = (int)(sizeof arm_param_keys / sizeof arm_param_keys[0]);
 #undef BASE
 
@@ -105,9 +115,15 @@ const ArmParamKey *arm_param_key(const char *key) {
 
 #define FIELD_AT(p, off, type) ((type *)((char *)(p) + (off)))
 
-double *arm_params_number_field(ArmParams *p, const char *key) {
+/* the document's value of a NUM row's field at base (scaled rows: k x the field) */
+static double num_value(const ArmParamKey *k, const void *base) {
+  const double v = *FIELD_AT(base, k->offset, double);
+  return k->scale ? k->scale * v : v;
+}
+
+double arm_params_number(const ArmParams *p, const char *key) {
   const ArmParamKey *k = arm_param_key(key);
-  return k && k->kind == ARM_KEY_NUM ? FIELD_AT(p, k->offset, double) : NULL;
+  return k && k->kind == ARM_KEY_NUM ? num_value(k, p) : NAN;
 }
 
 /* how many names k has ("a|b|c": 3) */
@@ -172,7 +188,7 @@ static int set_number(const ArmParamKey *k, void *base, const char *name, double
       return arm_fail(err, name, "%s: %g is outside %g..%g (a whole number)", name, v, k->lo, k->hi);
     *FIELD_AT(base, k->offset, int) = (int)v;
   } else {
-    *FIELD_AT(base, k->offset, double) = v;
+    *FIELD_AT(base, k->offset, double) = k->scale ? v / k->scale : v;
   }
   if (k->given_offset) *FIELD_AT(base, k->given_offset, int) = 1;
   return 0;
@@ -234,9 +250,10 @@ static int set_text(const ArmParamKey *k, void *base, const char *name, const ch
   return unknown(name, err);
 }
 
-/* after a top-level key changed: `modules` on a spatial arm is every section's */
+/* after a top-level key changed: `modules` on a spatial arm is every section's (the
+ * planar document's is section 1's, its lists still counted against it) */
 static int after_set(ArmParams *p, const char *key) {
-  if (!strcmp(key, "modules") && p->arm != ARM_ARM_PLANAR) arm_params_set_section_modules(p, p->modules);
+  if (!strcmp(key, "modules") && p->arm != ARM_ARM_PLANAR) arm_params_set_section_modules(p, p->sections[0].modules);
   return 0;
 }
 
@@ -327,6 +344,10 @@ void arm_section_default_angles(int actuators, double *deg) {
 }
 
 void arm_params_set_section_modules(ArmParams *p, int modules) {
+  if (p->arm == ARM_ARM_PLANAR) { /* the planar document's modules: its lists counted against it */
+    p->sections[0].modules = modules;
+    return;
+  }
   for (int j = 0; j < p->nsections; j++) {
     ArmSectionParams *s = &p->sections[j];
     s->modules = modules;
@@ -338,36 +359,51 @@ void arm_params_set_section_modules(ArmParams *p, int modules) {
 int arm_params_set_arm(ArmParams *p, ArmKind arm, int sections, ArmError *err) {
   if (arm != ARM_ARM_PLANAR && (sections < 1 || sections > ARM_MAX_SECTIONS))
     return arm_fail(err, "sections", "sections: %d is outside 1..%d", sections, ARM_MAX_SECTIONS);
+  /* each section made like the first in force: the prototype's actuators */
+  const ArmSectionParams first = p->sections[0];
   p->arm = arm;
-  if (arm == ARM_ARM_PLANAR) { p->nsections = 0; return 0; }
-  p->nsections = sections;
-  if (!p->gravity_vector_given) {
-    p->gravity_vector[0] = p->gravity_vector[1] = 0;
-    p->gravity_vector[2] = p->gravity;
-  }
-  for (int j = 0; j < sections; j++) {
+  p->nsections = arm == ARM_ARM_PLANAR ? 1 : sections;
+  for (int j = 0; j < p->nsections; j++) {
     ArmSectionParams *s = &p->sections[j];
     memset(s, 0, sizeof *s);
-    s->modules = p->modules <= ARM_MAX_SECTION_MODULES ? p->modules : 3;
-    s->rest_length = p->rest_length;
-    s->sleeve_diameter = p->sleeve_diameter;
-    s->actuators = 3;
-    s->actuator_radius = p->rod_length / 2; /* the validated prototype's lever */
-    s->damping_ratio = p->damping_ratio;
-    s->bending_damping_ratio = p->bending_damping_ratio;
+    s->modules = first.modules;
+    s->rest_length = first.rest_length;
+    s->sleeve_diameter = first.sleeve_diameter;
+    s->actuators = arm == ARM_ARM_PLANAR ? 2 : 3;
+    s->actuator_radius = first.actuator_radius; /* the validated prototype's lever */
+    s->damping_ratio = first.damping_ratio;
+    s->bending_damping_ratio = first.bending_damping_ratio;
   }
+  if (arm == ARM_ARM_PLANAR) { /* the planar document's gravity is along +z */
+    p->gravity_vector[0] = p->gravity_vector[1] = 0;
+    p->gravity_vector_given = 0;
+  }
+  /* a spatial arm's coupled bends split into slow creeps at the pair's critical point */
+  p->bending_rule = arm == ARM_ARM_PLANAR ? ARM_BEND_CRITICAL : ARM_BEND_SETTLING;
   return 0;
 }
 
+int arm_params_set_sections(ArmParams *p, int sections, ArmError *err) {
+  const int hi = p->arm == ARM_ARM_OCTARM ? ARM_MAX_SECTIONS : 1;
+  if (sections < 1 || sections > hi)
+    return arm_fail(err, "sections", "sections: %d is outside 1..%d (%s)", sections, hi,
+                    p->arm == ARM_ARM_OCTARM ? "sections in series" : "one section; arm octarm for more");
+  return sections == p->nsections ? 0 : arm_params_set_arm(p, p->arm, sections, err);
+}
+
 int arm_params_modules_total(const ArmParams *p) {
-  if (p->arm == ARM_ARM_PLANAR) return p->modules;
   int n = 0;
   for (int j = 0; j < p->nsections; j++) n += p->sections[j].modules;
   return n;
 }
 
+int arm_params_coordinates(const ArmParams *p) {
+  int n = 0;
+  for (int j = 0; j < p->nsections; j++) n += p->sections[j].modules * (p->sections[j].actuators == 2 ? 2 : 3);
+  return n;
+}
+
 int arm_params_pressure_count(const ArmParams *p) {
-  if (p->arm == ARM_ARM_PLANAR) return 2;
   int n = 0;
   for (int j = 0; j < p->nsections; j++) n += p->sections[j].actuators;
   return n;
@@ -409,7 +445,7 @@ static int check_row(const ArmParams *p, const ArmParamKey *k, const void *base,
     return 0;
   }
   case ARM_KEY_NUM:
-    return check_value(k, key, *FIELD_AT(base, k->offset, double), lo, err);
+    return check_value(k, key, num_value(k, base), lo, err);
   case ARM_KEY_LIST:
   case ARM_KEY_VEC: {
     const int given = *FIELD_AT(base, k->given_offset, int), count = *FIELD_AT(base, k->count_offset, int);
@@ -435,50 +471,62 @@ static int check_row(const ArmParams *p, const ArmParamKey *k, const void *base,
   return 0;
 }
 
-static const ArmParamKey *row_of(const char *key) { return arm_param_key(key); }
-#define CHECK_TOP(key) check_row(p, row_of(key), p, "", n, err)
-
-/* a spatial section's lists: the planar rules with A actuators at radius r */
-static int resolve_section(ArmParams *p, int j, ArmError *err) {
+/* a section's lists: the planar rules (two actuators) with A actuators at radius r; the
+ * planar document's (planar = 1) names them as its own keys, and gives its rods the
+ * inertia of two masses at +/- r about the bending axis */
+static int resolve_section(ArmParams *p, int j, int planar, ArmError *err) {
   ArmSectionParams *s = &p->sections[j];
   char prefix[24];
   snprintf(prefix, sizeof prefix, "sections.%d.", j + 1);
-  for (int i = 0; i < arm_section_nkeys; i++) {
-    const ArmParamKey *k = &arm_section_keys[i];
-    if (k->kind != ARM_KEY_LIST && check_row(p, k, s, prefix, 0, err)) return -1;
-  }
+  if (!planar)
+    for (int i = 0; i < arm_section_nkeys; i++) {
+      const ArmParamKey *k = &arm_section_keys[i];
+      if (k->kind != ARM_KEY_LIST && check_row(p, k, s, prefix, 0, err)) return -1;
+    }
   const int n = s->modules, a = s->actuators;
-#define CHECK_SEC(key, count) check_row(p, arm_section_key(key), s, prefix, count, err)
+#define CHECK_LIST(key, count) \
+  (planar ? check_row(p, arm_param_key(key), p, "", count, err) : check_row(p, arm_section_key(key), s, prefix, count, err))
   if (!s->actuator_angles_deg_given) arm_section_default_angles(a, s->actuator_angles_deg);
-  if (CHECK_SEC("actuator_angles_deg", a)) return -1;
+  if (!planar && CHECK_LIST("actuator_angles_deg", a)) return -1;
   /* the planar rule is for two actuators (0.18 kg each) */
   if (!s->masses_given) {
     arm_params_default_masses(n, s->masses);
     for (int i = 0; i < n; i++) s->masses[i] *= a / 2.0;
   }
-  if (CHECK_SEC("masses", n)) return -1;
+  if (CHECK_LIST("masses", n)) return -1;
   const double r = s->actuator_radius;
   if (!s->inertias_given)
-    for (int i = 0; i < n; i++) s->inertias[i] = s->masses[i] * r * r / 2;
-  if (CHECK_SEC("inertias", n)) return -1;
-  /* critical damping of the axial mode: m x'' + A c x' + A N k0 x = 0 */
+    for (int i = 0; i < n; i++) s->inertias[i] = planar ? s->masses[i] * r * r : s->masses[i] * r * r / 2;
+  if (CHECK_LIST("inertias", n)) return -1;
+  /* critical damping of the axial mode: m x'' + A c x' + A N k0 x = 0 (A = 2: c =
+   * sqrt(2 N k0 m), the planar form's) */
   if (!s->damping_given)
-    for (int i = 0; i < n; i++) s->damping[i] = s->damping_ratio * 2 * sqrt(n * p->k0 * s->masses[i] / a);
-  if (CHECK_SEC("damping", n)) return -1;
+    for (int i = 0; i < n; i++)
+      s->damping[i] = planar ? s->damping_ratio * sqrt(2.0 * n * p->k0 * s->masses[i])
+                             : s->damping_ratio * 2 * sqrt(n * p->k0 * s->masses[i] / a);
+  if (CHECK_LIST("damping", n)) return -1;
+  /* the bending dampers' default needs the dynamics (damping.c, through
+   * arm_model_create); until then they are 0. The range is for values given: a derived
+   * default is what the dynamics need (a nearly slack arm needs huge ones) */
   if (!s->bending_damping_given && !p->bending_damping_derived)
     for (int i = 0; i < n; i++) s->bending_damping[i] = 0;
-  return s->bending_damping_given ? CHECK_SEC("bending_damping", n) : 0;
-#undef CHECK_SEC
+  return s->bending_damping_given ? CHECK_LIST("bending_damping", n) : 0;
+#undef CHECK_LIST
 }
 
 int arm_params_resolve(ArmParams *p, ArmError *err) {
-  const int spatial = p->arm != ARM_ARM_PLANAR;
-  int n = p->modules;
-  /* the scalars first: the lists' defaults are derived from them */
+  const int planar = p->arm == ARM_ARM_PLANAR;
+  if (planar) { /* the paper's section: two actuators at 180 and 0 deg, gravity along +z */
+    p->nsections = 1;
+    p->sections[0].actuators = 2;
+    p->sections[0].actuator_angles_deg_given = 0;
+    p->gravity_vector[0] = p->gravity_vector[1] = 0;
+  }
+  /* the scalars of the document's form first: the lists' defaults are derived from them */
   for (int i = 0; i < arm_param_nkeys; i++) {
     const ArmParamKey *k = &arm_param_keys[i];
-    if (k->kind != ARM_KEY_LIST && (k->kind != ARM_KEY_VEC || spatial) && check_row(p, k, p, "", n, err))
-      return -1;
+    if (k->scope != ARM_SCOPE_ALL && (k->scope == ARM_SCOPE_PLANAR) != planar) continue;
+    if (k->kind != ARM_KEY_LIST && check_row(p, k, p, "", p->sections[0].modules, err)) return -1;
   }
   /* the spring must stay a spring over the whole working range */
   const double k_lo = p->k0 + p->k1 * (p->p_min - p->p_atm);
@@ -487,37 +535,16 @@ int arm_params_resolve(ArmParams *p, ArmError *err) {
     return arm_fail(err, "stiffness.k1",
                     "stiffness.k1: %g makes the actuator stiffness k0 + k1 (p - p_atm) <= 0 "
                     "inside [%g, %g] kPa", p->k1, p->p_min, p->p_max);
-  if (spatial) {
-    if (p->nsections < 1 || p->nsections > ARM_MAX_SECTIONS)
-      return arm_fail(err, "sections", "sections: %d is outside 1..%d", p->nsections, ARM_MAX_SECTIONS);
-    for (int j = 0; j < p->nsections; j++)
-      if (resolve_section(p, j, err)) return -1;
-    const int total = arm_params_modules_total(p);
-    if (total > ARM_MAX_SPATIAL_MODULES)
-      return arm_fail(err, "sections", "sections: %d modules in all, at most %d (3 coordinates each)",
-                      total, ARM_MAX_SPATIAL_MODULES);
-    return 0;
-  }
-  if (!p->masses_given) arm_params_default_masses(n, p->masses);
-  if (CHECK_TOP("masses")) return -1;
-  const double lever = p->rod_length / 2;
-  if (!p->inertias_given)
-    for (int i = 0; i < n; i++) p->inertias[i] = p->masses[i] * lever * lever;
-  if (CHECK_TOP("inertias")) return -1;
-  /* critical damping of each module's axial mode at p_atm: m x'' + 2c x' + 2 k x = 0 */
-  if (!p->damping_given)
-    for (int i = 0; i < n; i++)
-      p->damping[i] = p->damping_ratio * sqrt(2.0 * n * p->k0 * p->masses[i]);
-  if (CHECK_TOP("damping")) return -1;
-  /* the bending dampers' default needs the dynamics (damping.c, through arm_model_create);
-   * until then they are 0 */
-  if (!p->bending_damping_given && !p->bending_damping_derived)
-    for (int i = 0; i < n; i++) p->bending_damping[i] = 0;
-  /* the range is for values given; a derived default is what the dynamics need (a
-   * nearly slack arm needs huge ones) */
-  return p->bending_damping_given ? CHECK_TOP("bending_damping") : 0;
+  if (p->nsections < 1 || p->nsections > ARM_MAX_SECTIONS)
+    return arm_fail(err, "sections", "sections: %d is outside 1..%d", p->nsections, ARM_MAX_SECTIONS);
+  for (int j = 0; j < p->nsections; j++)
+    if (resolve_section(p, j, planar, err)) return -1;
+  const int total = arm_params_modules_total(p), nq = arm_params_coordinates(p);
+  if (total > ARM_MAX_MODULES || nq > ARM_MAX_Q)
+    return arm_fail(err, "sections", "sections: %d modules, %d coordinates in all, at most %d and %d",
+                    total, nq, ARM_MAX_MODULES, ARM_MAX_Q);
+  return 0;
 }
-#undef CHECK_TOP
 
 int arm_params_check_pressures(const ArmParams *p, const double *kpa, int n,
                                const char *const *names, ArmError *err) {

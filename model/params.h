@@ -24,38 +24,44 @@
 
 #include "util.h"
 
-#define ARM_MAX_MODULES 200
-/* the spatial arms: sections of (s, bx, by) modules, A actuators each */
+/* An arm is a chain of 1..ARM_MAX_SECTIONS sections in series, each of A actuators
+ * (2..ARM_MAX_ACTUATORS) around its centerline and N modules. */
+#define ARM_MAX_MODULES 200            /* in all, and in one section */
+#define ARM_MAX_SECTION_MODULES ARM_MAX_MODULES
 #define ARM_MAX_SECTIONS 8
-#define ARM_MAX_SECTION_MODULES 64
 #define ARM_MAX_ACTUATORS 4
 #define ARM_MAX_PRESSURES (ARM_MAX_SECTIONS * ARM_MAX_ACTUATORS)
-/* coordinates of a spatial arm, 3 per module: the dense solvers' size (linalg.h) */
-#define ARM_MAX_SPATIAL_MODULES 133
-/* coordinates of any arm: 2 per planar module, 3 per spatial one */
+/* coordinates of any arm, 2 a module of a two-actuator section (its bend held in its
+ * plane), 3 a module of a wider one: the dense solvers' size (linalg.h) */
 #define ARM_MAX_Q (2 * ARM_MAX_MODULES)
 
 typedef enum { ARM_KIN_PAPER, ARM_KIN_ARC } ArmKinematics;   /* eqs. 1-3 | constant-curvature arcs */
 typedef enum { ARM_ACT_PAPER, ARM_ACT_WORK } ArmActuation;   /* eqs. 7-12 | pressure work, eq. 14 */
 typedef enum { ARM_ROT_PAPER, ARM_ROT_ABS } ArmRotation;     /* eq. 4 as printed | absolute rod rate */
 
-/* planar: the paper's section of two actuators, q = (s, theta) per module; section: one
- * spatial section; octarm: Octarm VI's sections in series (q = (s, bx, by) per module) */
+/* the bending dampers' default scale at bending_damping_ratio 1 (damping.h): the
+ * followed pair's critical point, or the scale at which the slowest bend settles fastest */
+typedef enum { ARM_BEND_CRITICAL, ARM_BEND_SETTLING } ArmBendRule;
+
+/* How a document names the arm. Every arm is a chain of sections (sections[]); the
+ * planar one is the paper's section, one section of two actuators at 180 and 0 deg,
+ * whose document names section 1's keys without the "sections" list (modules,
+ * rest_length, rod_length = 2 actuator_radius, masses, ...) and gravity along +z. */
 typedef enum { ARM_ARM_PLANAR, ARM_ARM_SECTION, ARM_ARM_OCTARM } ArmKind;
 
-/* one spatial section's keys (the section key table, arm_section_keys) */
+/* one section's keys (the section key table, arm_section_keys) */
 typedef struct ArmSectionParams {
   int modules;                 /* N of this section, 1..ARM_MAX_SECTION_MODULES */
   double rest_length;          /* m, whole actuator */
   double sleeve_diameter;      /* D, m */
   int actuators;               /* A, 2..4 */
   double actuator_angles_deg[ARM_MAX_ACTUATORS]; /* psi_a, deg, around the centerline */
-  double actuator_radius;      /* r, m, of the actuators' circle */
+  double actuator_radius;      /* r, m, of the actuators' circle (the planar arm's l/2) */
   double masses[ARM_MAX_SECTION_MODULES];          /* kg, at module tips */
   double inertias[ARM_MAX_SECTION_MODULES];        /* kg m^2, I of each tip plate diag(I, I, 2I) */
   double damping[ARM_MAX_SECTION_MODULES];         /* N s/m per actuator spring */
   double damping_ratio;
-  double bending_damping[ARM_MAX_SECTION_MODULES]; /* N m s/rad on (bxdot, bydot) */
+  double bending_damping[ARM_MAX_SECTION_MODULES]; /* N m s/rad on each bend rate */
   double bending_damping_ratio;
   int actuator_angles_deg_given, masses_given, inertias_given, damping_given, bending_damping_given;
   int actuator_angles_deg_n, masses_n, inertias_n, damping_n, bending_damping_n;
@@ -63,35 +69,22 @@ typedef struct ArmSectionParams {
 
 typedef struct ArmParams {
   char preset[16];             /* "paper" | "consistent" | "custom" (label only) */
-  ArmKind arm;                 /* planar (the keys below) or spatial (sections[]) */
-  int modules;                 /* N, 1..ARM_MAX_MODULES */
-  ArmKinematics kinematics;
+  ArmKind arm;                 /* the document's form (above) */
+  ArmKinematics kinematics;    /* the modules' map, every section's */
   ArmActuation actuation;
   ArmRotation rotation;
-  double gravity;              /* m/s^2 along +z (hanging arm), 0 when off */
-  double rest_length;          /* m, whole actuator; each module rests at rest_length/N */
-  double rod_length;           /* l, m; the springs sit at +/- l/2 */
-  double sleeve_diameter;      /* D, m; force F = gain * pi D^2/4 * (p - p_atm) */
-  double force_gain;           /* 1 */
+  double force_gain;           /* 1; F = gain * pi D^2/4 * (p - p_atm) */
   double k0;                   /* N/m, actuator stiffness at p_atm */
   double k1;                   /* N/m per kPa; k_act(p) = k0 + k1 (p - p_atm); module spring N k_act */
-  double masses[ARM_MAX_MODULES];   /* kg, lumped at module tips (N values) */
-  double inertias[ARM_MAX_MODULES]; /* kg m^2, rod k (N values) */
-  double damping[ARM_MAX_MODULES];  /* N s/m, per actuator spring of module k (N values) */
-  double damping_ratio;        /* 1 = critical axial damping at p_atm; sets damping unless given */
-  double bending_damping[ARM_MAX_MODULES]; /* N m s/rad, on module k's bend rate (N values) */
-  double bending_damping_ratio; /* the straight arm's slowest bend's damping ratio; 1 = critical */
   double p_atm;                /* kPa absolute */
   double p_min, p_max;         /* kPa absolute, working range */
-  double gravity_vector[3];    /* m/s^2 in the base frame, spatial arms (default 0, 0, 9.81) */
+  ArmBendRule bending_rule;    /* the default: critical for the planar form, else settling */
+  double gravity_vector[3];    /* m/s^2 in the base frame (0, 0, 9.81: hanging); the planar
+                                * document's `gravity` is its z, x and y 0 */
   int gravity_vector_given, gravity_vector_n;
-  int nsections;               /* spatial arms: sections in series */
+  int nsections;               /* sections in series (the planar arm: 1) */
   ArmSectionParams sections[ARM_MAX_SECTIONS];
-  /* which lists were given explicitly (the others are derived by arm_params_resolve),
-   * and how many values each had */
-  int masses_given, inertias_given, damping_given, bending_damping_given;
-  int masses_n, inertias_n, damping_n, bending_damping_n;
-  int bending_damping_derived; /* set by arm_model_create: the list holds its default */
+  int bending_damping_derived; /* set by arm_model_create: the lists hold their default */
 } ArmParams;
 
 /* --- the key table --- */
@@ -105,7 +98,8 @@ typedef enum {
   ARM_KEY_VEC      /* a fixed count of finite numbers (hi of count_offset's row: `count`) */
 } ArmKeyKind;
 
-/* which arms a key belongs to: the planar document's, the spatial's, or both */
+/* which documents name a key: every arm's, the planar one's (section 1's keys there), or
+ * the others' */
 typedef enum { ARM_SCOPE_ALL, ARM_SCOPE_PLANAR, ARM_SCOPE_SPATIAL } ArmKeyScope;
 
 typedef struct ArmParamKey {
@@ -123,6 +117,7 @@ typedef struct ArmParamKey {
   const char *meaning;      /* one line */
   ArmKeyScope scope;
   int count;                /* VEC: how many values; section lists: 0 (one per module) */
+  double scale;             /* the document's value is scale x the field (0: 1): rod_length */
 } ArmParamKey;
 
 extern const ArmParamKey arm_param_keys[];
@@ -137,20 +132,25 @@ int arm_params_set_section(ArmParams *p, int j, const char *key, const char *val
 int arm_params_set_section_number(ArmParams *p, int j, const char *key, double v, ArmError *err);
 int arm_params_set_section_list(ArmParams *p, int j, const char *key, const double *v, int n,
                                 ArmError *err);
-/* Choose the arm: planar, or `sections` spatial sections (section: 1, octarm: 3 by
- * default), each filled from the planar keys in force (the prototype's actuator data)
- * with `modules` modules and A = 3 actuators, its lists derived. */
+/* Choose the arm's form: planar (one section of two actuators), or `sections` sections
+ * (section: 1, octarm: 3 by default), each made like the first in force (the
+ * prototype's actuator data, its modules, its ratios) with A = 3 actuators, its lists
+ * derived. */
 int arm_params_set_arm(ArmParams *p, ArmKind arm, int sections, ArmError *err);
-/* every section's modules at once (the CLI's --modules on a spatial arm) */
+/* How many sections: 1 for the planar and the section arm, 1..ARM_MAX_SECTIONS for
+ * octarm; a new count makes them anew (arm_params_set_arm). */
+int arm_params_set_sections(ArmParams *p, int sections, ArmError *err);
+/* every section's modules at once (the CLI's --modules, the planar document's modules) */
 void arm_params_set_section_modules(ArmParams *p, int modules);
 const char *arm_kind_name(ArmKind a);
-/* total modules and pressures of the arm the parameters describe */
+/* total modules, coordinates and pressures of the arm the parameters describe */
 int arm_params_modules_total(const ArmParams *p);
+int arm_params_coordinates(const ArmParams *p);
 int arm_params_pressure_count(const ArmParams *p);
 /* the table's row for a key, NULL if there is none */
 const ArmParamKey *arm_param_key(const char *key);
-/* the number behind a NUM key (for calibrate), NULL for other kinds */
-double *arm_params_number_field(ArmParams *p, const char *key);
+/* the document's value of a NUM key (for calibrate), NAN for other kinds */
+double arm_params_number(const ArmParams *p, const char *key);
 
 /* Set one field from text: KEY is a document key, dotted for nested ones
  * ("stiffness.k0"); list values are comma-separated. Unknown keys are an error. */

@@ -185,6 +185,8 @@ int arm_params_load_file(ArmParams *p, const char *path, ArmError *err) {
  * `armsim calibrate` starts; the presets carry the fitted ones. */
 int arm_params_preset(ArmParams *p, const char *name, ArmError *err) {
   memset(p, 0, sizeof *p);
+  p->nsections = 1; /* the planar arm: one section of two actuators */
+  p->sections[0].actuators = 2;
   if (arm_params_apply_json(p, arm_table1_json, 0, err)) return -1;
   const char *doc;
   if (strcmp(name, "paper") == 0) {
@@ -225,7 +227,7 @@ static void add_value(cJSON *o, const char *leaf, const ArmParamKey *k, const vo
   const char *at = (const char *)base + k->offset;
   switch (k->kind) {
   case ARM_KEY_INT: cJSON_AddNumberToObject(o, leaf, *(const int *)at); break;
-  case ARM_KEY_NUM: cJSON_AddNumberToObject(o, leaf, *(const double *)at); break;
+  case ARM_KEY_NUM: cJSON_AddNumberToObject(o, leaf, k->scale ? k->scale * *(const double *)at : *(const double *)at); break;
   case ARM_KEY_NAME: cJSON_AddStringToObject(o, leaf, at); break;
   case ARM_KEY_ENUM: {
     /* the index's name among "a|b|c" */
@@ -252,7 +254,8 @@ char *arm_params_to_json_ex(const ArmParams *p, int derived_lists) {
     if (k->scope != ARM_SCOPE_ALL && (k->scope == ARM_SCOPE_SPATIAL) != spatial) continue;
     const char *leaf;
     cJSON *o = parent_of(root, k->key, &leaf);
-    add_value(o, leaf, k, p, k->kind == ARM_KEY_VEC ? k->count : p->modules, derived_lists || k->kind == ARM_KEY_VEC);
+    add_value(o, leaf, k, p, k->kind == ARM_KEY_VEC ? k->count : p->sections[0].modules,
+              derived_lists || k->kind == ARM_KEY_VEC);
     if (spatial && !strcmp(k->key, "arm")) {
       cJSON *secs = cJSON_AddArrayToObject(root, "sections");
       for (int j = 0; j < p->nsections; j++) {

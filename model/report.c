@@ -1,7 +1,6 @@
 /* JSON documents of model results over cJSON 1.7: equilibria, tables, validation,
  * inverse statics and modes, for the CLI and the server alike. */
 #include "report.h"
-#include "spatial.h"
 
 #include <cjson/cJSON.h>
 #include <math.h>
@@ -11,10 +10,33 @@
 
 static cJSON *number_array(const double *v, int n) { return cJSON_CreateDoubleArray(v, n); }
 
-void arm_json_add_sections(cJSON *o, const ArmModel *m, const double *q) {
+void arm_json_add_arm(cJSON *o, const ArmModel *m, const double *q, const double *p) {
+  const ArmView *v = &m->view;
   ArmSectionShape sh[ARM_MAX_SECTIONS];
   arm_section_shapes(m, q, sh);
-  cJSON_AddItemToObject(o, "tip", number_array(sh[m->nsec - 1].tip, 3));
+  double user[ARM_MAX_COORD_NAMES], tip[3];
+  arm_q_to_view(m, q, user);
+  for (int i = 0; i < v->ntip; i++) tip[i] = sh[m->nsec - 1].tip[v->tip_axis[i]];
+  cJSON_AddStringToObject(o, "arm", arm_kind_name(m->arm));
+  cJSON_AddItemToObject(o, "pressures", number_array(p, m->np));
+  if (v->planar) /* the paper's names for the planar arm's pressures */
+    for (int i = 0; i < m->np; i++) cJSON_AddNumberToObject(o, v->pressure[i], p[i]);
+  cJSON_AddItemToObject(o, "q", number_array(user, v->ncoord));
+  cJSON_AddItemToObject(o, "tip", number_array(tip, v->ntip));
+  if (v->planar) { /* its readouts, and each module's (s, theta) */
+    const ArmShape a = arm_shape(m, q);
+    cJSON_AddNumberToObject(o, "s", a.s);
+    cJSON_AddNumberToObject(o, "theta_deg", a.theta * 180.0 / M_PI);
+    cJSON *mods = cJSON_AddArrayToObject(o, "modules");
+    for (int k = 0; k < m->n; k++) {
+      cJSON *e = cJSON_CreateObject();
+      const double *qk = q + m->qadr[k];
+      cJSON_AddNumberToObject(e, "s", qk[0]);
+      cJSON_AddNumberToObject(e, "theta", qk[1]);
+      cJSON_AddNumberToObject(e, "theta_deg", qk[1] * 180.0 / M_PI);
+      cJSON_AddItemToArray(mods, e);
+    }
+  }
   cJSON *secs = cJSON_AddArrayToObject(o, "sections");
   for (int j = 0; j < m->nsec; j++) {
     cJSON *e = cJSON_CreateObject();
@@ -27,44 +49,13 @@ void arm_json_add_sections(cJSON *o, const ArmModel *m, const double *q) {
   }
 }
 
-/* a spatial arm's steady state: pressures, q, the tip, each section's Fig. 3 parameters */
-static char *spatial_equilibrium(const ArmModel *m, const double *q, const double *p,
-                                 const ArmEquilibrium *info) {
-  cJSON *o = cJSON_CreateObject();
-  cJSON_AddStringToObject(o, "arm", arm_kind_name(m->arm));
-  cJSON_AddItemToObject(o, "pressures", number_array(p, m->np));
-  cJSON_AddItemToObject(o, "q", number_array(q, m->nq));
-  cJSON_AddNumberToObject(o, "residual", info->residual);
-  cJSON_AddNumberToObject(o, "iterations", info->iterations);
-  cJSON_AddNumberToObject(o, "continuation_steps", info->continuation);
-  arm_json_add_sections(o, m, q);
-  char *s = cJSON_Print(o);
-  cJSON_Delete(o);
-  return s;
-}
-
 char *arm_json_equilibrium(const ArmModel *m, const double *q, const double *p,
                            const ArmEquilibrium *info) {
-  if (m->arm != ARM_ARM_PLANAR) return spatial_equilibrium(m, q, p, info);
-  ArmShape sh = arm_shape(m, q);
   cJSON *o = cJSON_CreateObject();
-  cJSON_AddNumberToObject(o, "p1", p[0]);
-  cJSON_AddNumberToObject(o, "p2", p[1]);
-  cJSON_AddItemToObject(o, "q", number_array(q, m->nq));
-  cJSON_AddNumberToObject(o, "s", sh.s);
-  cJSON_AddNumberToObject(o, "theta_deg", sh.theta * 180.0 / M_PI);
-  cJSON_AddItemToObject(o, "tip", number_array(sh.tip, 2));
+  arm_json_add_arm(o, m, q, p);
   cJSON_AddNumberToObject(o, "residual", info->residual);
   cJSON_AddNumberToObject(o, "iterations", info->iterations);
   cJSON_AddNumberToObject(o, "continuation_steps", info->continuation);
-  cJSON *mods = cJSON_AddArrayToObject(o, "modules");
-  for (int i = 0; i < m->n; i++) {
-    cJSON *e = cJSON_CreateObject();
-    cJSON_AddNumberToObject(e, "s", q[i]);
-    cJSON_AddNumberToObject(e, "theta", q[m->n + i]);
-    cJSON_AddNumberToObject(e, "theta_deg", q[m->n + i] * 180.0 / M_PI);
-    cJSON_AddItemToArray(mods, e);
-  }
   char *s = cJSON_Print(o);
   cJSON_Delete(o);
   return s;
@@ -95,7 +86,7 @@ char *arm_json_validation(const ArmParams *p, const ArmDataset *ds, const double
                           const double *theta_model_deg) {
   cJSON *o = cJSON_CreateObject();
   cJSON_AddStringToObject(o, "preset", p->preset);
-  cJSON_AddNumberToObject(o, "modules", p->modules);
+  cJSON_AddNumberToObject(o, "modules", p->sections[0].modules);
   cJSON *rows = cJSON_AddArrayToObject(o, "rows");
   for (int i = 0; i < ds->n; i++) {
     const ArmMeasurement *r = &ds->rows[i];
@@ -134,13 +125,10 @@ char *arm_json_inverse(double p1_kpa, double p2_kpa, const ArmShape *reached, in
 
 char *arm_json_modes(const ArmModel *m, const double *p, const ArmMode *modes, int n) {
   cJSON *o = cJSON_CreateObject();
-  if (m->arm == ARM_ARM_PLANAR) {
-    cJSON_AddNumberToObject(o, "p1", p[0]);
-    cJSON_AddNumberToObject(o, "p2", p[1]);
-  } else {
-    cJSON_AddStringToObject(o, "arm", arm_kind_name(m->arm));
-    cJSON_AddItemToObject(o, "pressures", number_array(p, m->np));
-  }
+  cJSON_AddStringToObject(o, "arm", arm_kind_name(m->arm));
+  cJSON_AddItemToObject(o, "pressures", number_array(p, m->np));
+  if (m->view.planar)
+    for (int i = 0; i < m->np; i++) cJSON_AddNumberToObject(o, m->view.pressure[i], p[i]);
   cJSON *list = cJSON_AddArrayToObject(o, "modes");
   for (int k = 0; k < n; k++) {
     cJSON *e = cJSON_CreateObject();

@@ -7,14 +7,17 @@
 #include "equilibrium.h"
 #include "validate.h"
 
-/* Equilibrium result: q, s, theta_deg, tip, residual, modules [{s, theta, theta_deg}]. */
+/* The arm at q under pressures p into object o, for the equilibrium document and the
+ * server's state alike: "arm", "pressures" (kPa), "q" (the view's coordinates), "tip"
+ * (m; the view's axes: x, z for the planar arm, else x, y, z), "sections" [{s (m),
+ * kappa (1/m), phi_deg, theta_deg, tip [x, y, z]}], the paper's Fig. 3 parameters of
+ * each; the planar arm's view adds its names: "p1", "p2", "s", "theta_deg", "modules"
+ * [{s, theta, theta_deg}]. */
+struct cJSON;
+void arm_json_add_arm(struct cJSON *o, const ArmModel *m, const double *q, const double *p_kpa);
+/* Equilibrium result: the arm (above), then residual, iterations, continuation_steps. */
 char *arm_json_equilibrium(const ArmModel *m, const double *q, const double *p_kpa,
                            const ArmEquilibrium *info);
-/* A spatial arm's shape into object o: "tip" [x, y, z] (m) and "sections" [{s (m), kappa
- * (1/m), phi_deg, theta_deg, tip}], the paper's Fig. 3 parameters of each (the
- * equilibrium document's and the server's state's) */
-struct cJSON;
-void arm_json_add_sections(struct cJSON *o, const ArmModel *m, const double *q);
 /* A table of numbers: {"columns": [...], "rows": [[...], ...]}. */
 char *arm_json_table(const char *const *columns, int ncols, const double *rows, int nrows);
 /* armsim validate: {"rows": [...], "summary": {"table2": {...}, "table3": {...}}} */
@@ -22,7 +25,8 @@ char *arm_json_validation(const ArmParams *p, const ArmDataset *ds, const double
                           const double *theta_model_deg);
 /* armsim inverse: p1, p2 (kPa), the reached s (m), theta_deg, tip and reachable */
 char *arm_json_inverse(double p1_kpa, double p2_kpa, const ArmShape *reached, int reachable);
-/* armsim modes: {"modes": [{eigenvalue, frequency_hz, damping_ratio, kind, coordinate}]} */
+/* armsim modes: {"arm", "pressures" (the planar arm's also as p1, p2), "modes":
+ * [{eigenvalue, frequency_hz, damping_ratio, kind, coordinate, damper}]} */
 char *arm_json_modes(const ArmModel *m, const double *p_kpa, const ArmMode *modes, int n);
 
 #endif

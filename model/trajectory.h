@@ -1,9 +1,10 @@
 /* The trajectory table that `simulate` prints and the server's trajectory.csv serves:
- * one layout, one writer. Columns: t (s), s1..sN (m), theta1..thetaN (rad),
- * sdot1..sdotN (m/s), thetadot1..thetadotN (rad/s), s (m), theta_deg, tip_x, tip_z (m),
- * p1, p2 (kPa absolute). A spatial arm's: t, s_J_I, bx_J_I, by_J_I (section J, module I,
- * 1-based; m, rad), sdot_J_I, bxdot_J_I, bydot_J_I, then per section s_J (m), kappa_J
- * (1/m), phi_deg_J, then tip_x, tip_y, tip_z (m), then the pressures p_J_A (kPa). */
+ * one layout, one writer, its names the model's view (model.h): t (s), the coordinates
+ * (m, rad), their rates (m/s, rad/s), the readouts, the pressures (kPa absolute).
+ * The planar arm: t, s1..sN, theta1..thetaN, sdot1..sdotN, thetadot1..thetadotN, s (m),
+ * theta_deg, tip_x, tip_z (m), p1, p2. Any other: t, s_J_I, bx_J_I, by_J_I (section J,
+ * module I, 1-based), sdot_J_I, bxdot_J_I, bydot_J_I, then per section s_J (m), kappa_J
+ * (1/m), phi_deg_J, then tip_x, tip_y, tip_z (m), then the pressures p_J_A. */
 #ifndef ARM_TRAJECTORY_H
 #define ARM_TRAJECTORY_H
 
@@ -11,7 +12,7 @@
 
 #include "model.h"
 
-#define ARM_TRAJECTORY_MAX_COLS (4 * ARM_MAX_MODULES + 7 + 3 * ARM_MAX_SECTIONS + ARM_MAX_PRESSURES)
+#define ARM_TRAJECTORY_MAX_COLS (1 + 2 * ARM_MAX_COORD_NAMES + ARM_MAX_READOUTS + ARM_MAX_PRESSURES)
 
 /* the number of columns for m */
 int arm_trajectory_ncols(const ArmModel *m);

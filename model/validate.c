@@ -102,7 +102,8 @@ void arm_dataset_free(ArmDataset *ds) {
 
 void arm_params_for_row(const ArmParams *p, const ArmMeasurement *row, ArmParams *out) {
   *out = *p;
-  out->gravity = row->gravity ? (p->gravity > 0 ? p->gravity : 9.81) : 0.0;
+  /* the row's gravity along +z, the arm's own when it has one */
+  out->gravity_vector[2] = row->gravity ? (p->gravity_vector[2] > 0 ? p->gravity_vector[2] : 9.81) : 0.0;
 }
 
 int arm_predict(const ArmParams *p, const ArmDataset *ds, const int *use, double *q_cache,
@@ -132,7 +133,7 @@ int arm_predict(const ArmParams *p, const ArmDataset *ds, const int *use, double
       rc = -1;
       break;
     }
-    double q[2 * ARM_MAX_MODULES], *warm = q_cache ? q_cache + (size_t)i * m->nq : NULL;
+    double q[ARM_MAX_Q], *warm = q_cache ? q_cache + (size_t)i * m->nq : NULL;
     /* a cache entry of zeros (never solved) is no warm start */
     if (warm && warm[0] == 0) warm = NULL;
     ArmEquilibrium info;

@@ -7,7 +7,7 @@
 #include <string.h>
 
 #include "text.h"
-#include "model/spatial.h"
+#include "model/model.h"
 
 ArmRenderer *arm_renderer_create(int max_modules, ArmError *err) {
   ArmRenderer *r = calloc(1, sizeof *r);
@@ -71,7 +71,7 @@ static void legend(ArmRenderer *r, const ArmModel *m, const double *press, int l
   for (int a = 0; a < m->np; a++) {
     int y = y0 + (int)lround((1.0 - (press[a] - lo) / (hi - lo)) * (y1 - y0 - 1));
     fill(r->rgba, w, h, x0 - 3, y, x1 + 3, y + 1 + h / 240, INK);
-    if (labels && r->font && m->arm == ARM_ARM_PLANAR) {
+    if (labels && r->font && m->np == 2) { /* the paper's two actuators, by number */
       char s[16];
       snprintf(s, sizeof s, "%d", a + 1);
       arm_font_draw(r->font, r->rgba, w, h, x1 + 5, y + arm_font_ascent(r->font) / 2, s, INK);
@@ -88,55 +88,42 @@ static void legend(ArmRenderer *r, const ArmModel *m, const double *press, int l
   }
 }
 
-/* a spatial arm's text: each section's pressures and bend, the tip */
-static void spatial_labels(ArmRenderer *r, const ArmModel *m, const double *q, const double *p,
-                           int x, int y, int lh) {
-  const int w = r->width, h = r->height;
-  char s[160];
+/* the text: the time, each section's pressures and shape (a two-actuator section's bend
+ * signed in its plane, a wider one's with its direction), the tip, the arm */
+static void labels(ArmRenderer *r, const ArmModel *m, const double *q, const double *p, double t) {
+  const int w = r->width, h = r->height, lh = r->font_px * 5 / 4, x = r->font_px / 2;
+  int y = lh;
+  char s[192];
+  if (!isnan(t)) {
+    snprintf(s, sizeof s, "t = %.3f s", t);
+    arm_font_draw(r->font, r->rgba, w, h, x, y, s, INK);
+    y += lh;
+  }
   ArmSectionShape sh[ARM_MAX_SECTIONS];
   arm_section_shapes(m, q, sh);
   for (int j = 0; j < m->nsec; j++) {
     const ArmSectionModel *S = &m->sec[j];
     int n = snprintf(s, sizeof s, "%d: ", j + 1);
     for (int a = 0; a < S->actuators && n < (int)sizeof s; a++)
-      n += snprintf(s + n, sizeof s - (size_t)n, "%.0f ", p[S->p0 + a]);
+      n += snprintf(s + n, sizeof s - (size_t)n, "%.1f ", p[S->p0 + a]);
     if (n < (int)sizeof s)
-      snprintf(s + n, sizeof s - (size_t)n, "kPa  \xce\xb8 %.1f\xc2\xb0 \xcf\x86 %.0f\xc2\xb0",
-               sh[j].theta * 180.0 / M_PI, sh[j].phi * 180.0 / M_PI);
+      n += snprintf(s + n, sizeof s - (size_t)n, "kPa   s = %.4f m   \xce\xb8 = %.2f\xc2\xb0", sh[j].s,
+                    (S->planar ? sh[j].bend : sh[j].theta) * 180.0 / M_PI);
+    if (!S->planar && n < (int)sizeof s)
+      snprintf(s + n, sizeof s - (size_t)n, "   \xcf\x86 = %.0f\xc2\xb0", sh[j].phi * 180.0 / M_PI);
     arm_font_draw(r->font, r->rgba, w, h, x, y, s, INK);
     y += lh;
   }
   const double *tip = sh[m->nsec - 1].tip;
-  snprintf(s, sizeof s, "tip %.3f, %.3f, %.3f m", tip[0], tip[1], tip[2]);
+  int n = snprintf(s, sizeof s, "tip");
+  for (int i = 0; i < m->view.ntip; i++)
+    n += snprintf(s + n, sizeof s - (size_t)n, "%s %.3f", i ? "," : "", tip[m->view.tip_axis[i]]);
+  snprintf(s + n, sizeof s - (size_t)n, " m");
   arm_font_draw(r->font, r->rgba, w, h, x, y, s, INK);
-  snprintf(s, sizeof s, "%s, %d sections, %d modules, %s", arm_kind_name(m->arm), m->nsec, m->n,
-           m->par.gravity_vector[2] != 0 || m->par.gravity_vector[0] != 0 || m->par.gravity_vector[1] != 0
-               ? "gravity on" : "gravity off");
-  arm_font_draw(r->font, r->rgba, w, h, x, h - r->font_px / 2, s, INK);
-}
-
-static void labels(ArmRenderer *r, const ArmModel *m, const double *q, const double *press,
-                   double t) {
-  const int w = r->width, h = r->height, lh = r->font_px * 5 / 4, x = r->font_px / 2;
-  int y = lh;
-  char s[128];
-  if (!isnan(t)) {
-    snprintf(s, sizeof s, "t = %.3f s", t);
-    arm_font_draw(r->font, r->rgba, w, h, x, y, s, INK);
-    y += lh;
-  }
-  if (m->arm != ARM_ARM_PLANAR) {
-    spatial_labels(r, m, q, press, x, y, lh);
-    return;
-  }
-  const double p1 = press[0], p2 = press[1];
-  ArmShape sh = arm_shape(m, q);
-  snprintf(s, sizeof s, "p1 = %.1f kPa   p2 = %.1f kPa", p1, p2);
-  arm_font_draw(r->font, r->rgba, w, h, x, y, s, INK);
-  y += lh;
-  snprintf(s, sizeof s, "s = %.4f m   \xce\xb8 = %.2f\xc2\xb0", sh.s, sh.theta * 180.0 / M_PI);
-  arm_font_draw(r->font, r->rgba, w, h, x, y, s, INK);
-  snprintf(s, sizeof s, "grid 5 cm, %d modules, %s", m->n, m->par.gravity > 0 ? "gravity on" : "gravity off");
+  const double *g = m->gravity;
+  snprintf(s, sizeof s, "%s, %d section%s, %d modules, %s%s", arm_kind_name(m->arm), m->nsec,
+           m->nsec > 1 ? "s" : "", m->n, g[0] != 0 || g[1] != 0 || g[2] != 0 ? "gravity on" : "gravity off",
+           m->dim == 3 ? ", grid 5 cm" : "");
   arm_font_draw(r->font, r->rgba, w, h, x, h - r->font_px / 2, s, INK);
 }
 

@@ -1,7 +1,7 @@
 /* Scene building, tessellation and the camera: plain C, no GL. */
 #include "scene.h"
 
-#include "model/spatial.h"
+#include "model/model.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -132,74 +132,72 @@ static void gravity_arrow(ArmScene *s) {
 
 static const ArmColor SECTION_END = {0.25f, 0.27f, 0.31f, 1};
 
-/* a point of module k's arc at fraction f, offset (ox, oy) in its cross-section, in
- * the arm's base frame: the module's base frame (P, R) applied to the arc's point */
-static void arc_point(const double *qk, const double *P, const double *R, double f, double ox,
-                      double oy, double *out, double *Rf) {
-  double lp[3], lR[9];
-  arm_spatial_module_point(qk, f, lp, lR);
-  const double local[3] = {lp[0] + lR[0] * ox + lR[1] * oy, lp[1] + lR[3] * ox + lR[4] * oy,
-                           lp[2] + lR[6] * ox + lR[7] * oy};
-  for (int i = 0; i < 3; i++)
-    out[i] = P[i] + R[3 * i] * local[0] + R[3 * i + 1] * local[1] + R[3 * i + 2] * local[2];
-  if (Rf)
-    for (int i = 0; i < 3; i++)
-      for (int j = 0; j < 3; j++)
-        Rf[3 * i + j] = R[3 * i] * lR[j] + R[3 * i + 1] * lR[3 + j] + R[3 * i + 2] * lR[6 + j];
+/* a tube of two points, a to b (world) */
+static void segment(ArmScene *s, const double *a, const double *b, float radius, ArmColor c, ArmTag tag) {
+  ArmTube *t = &s->tubes[s->ntubes++];
+  t->first = s->npoints;
+  t->count = 2;
+  arm_world_from_model3(a, s->points[s->npoints++]);
+  arm_world_from_model3(b, s->points[s->npoints++]);
+  t->radius = radius;
+  t->color = c;
+  t->tag = tag;
 }
 
-static int spatial_scene(ArmScene *s, const ArmModel *m, const double *q, const double *p) {
+int arm_scene_build(ArmScene *s, const ArmModel *m, const double *q, const double *p) {
   const int ppm = s->opt.points_per_module;
+  s->npoints = s->ntubes = s->nspheres = s->nboxes = s->ncones = 0;
+  s->p_min = m->par.p_min;
+  s->p_max = m->par.p_max;
   int need = 2 * (m->n + 1) + 2;
   for (int j = 0; j < m->nsec; j++) need += m->sec[j].actuators * (m->sec[j].n * (ppm - 1) + 1);
   if (need > s->cap_points || m->n + 1 > s->cap_spheres) return -1;
   /* each module's base frame, walking the chain; the actuators' tubes section by section */
-  double P[3] = {0, 0, 0}, R[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
-  double D = 0;
+  double P[3] = {0, 0, 0}, R[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1}, D = 0;
   for (int j = 0; j < m->nsec; j++) {
     const ArmSectionModel *S = &m->sec[j];
     D = 2 * sqrt(S->area / M_PI);
     for (int a = 0; a < S->actuators; a++) {
       ArmTube *t = &s->tubes[s->ntubes++];
       t->first = s->npoints;
-      double Pk[3], Rk[9], next[3], Rn[9];
+      double Pk[3], Rk[9];
       memcpy(Pk, P, sizeof Pk);
       memcpy(Rk, R, sizeof Rk);
       for (int i = 0; i < S->n; i++) {
-        const double *qk = q + 3 * (S->first + i);
+        const int k = S->first + i;
         for (int c = i ? 1 : 0; c < ppm; c++) {
           double x[3];
-          arc_point(qk, Pk, Rk, (double)c / (ppm - 1), S->radius * S->cos_psi[a], S->radius * S->sin_psi[a], x, NULL);
+          arm_module_point(m, q, k, Pk, Rk, (double)c / (ppm - 1), S->radius * S->cos_psi[a],
+                           S->radius * S->sin_psi[a], x, NULL);
           arm_world_from_model3(x, s->points[s->npoints++]);
         }
-        arc_point(qk, Pk, Rk, 1, 0, 0, next, Rn);
+        double next[3], Rn[9];
+        arm_module_point(m, q, k, Pk, Rk, 1, 0, 0, next, Rn);
         memcpy(Pk, next, sizeof Pk);
         memcpy(Rk, Rn, sizeof Rk);
       }
       t->count = s->npoints - t->first;
       t->radius = (float)(0.5 * D);
       t->color = arm_colormap((p[S->p0 + a] - s->p_min) / (s->p_max - s->p_min));
-      t->tag = ARM_TAG_ACTUATOR;
+      /* the paper's two actuators keep their names */
+      t->tag = S->actuators == 2 ? (a ? ARM_TAG_ACTUATOR2 : ARM_TAG_ACTUATOR1) : ARM_TAG_ACTUATOR;
     }
-    /* the plates at the module tips, and the lumped masses */
+    /* a plate at each module tip: across the pair of a two-actuator section (a rod past
+     * both actuators' axes), around the actuators of a wider one (the section ends
+     * darker and wider; the arm's last is the tip marker's place); the lumped masses */
     for (int i = 0; i < S->n; i++) {
-      const int k = S->first + i;
+      const int k = S->first + i, end = i == S->n - 1;
       double tip[3], Rt[9];
-      arc_point(q + 3 * k, P, R, 1, 0, 0, tip, Rt);
-      const int end = i == S->n - 1;
-      if (k < m->n - 1) { /* the arm's last plate is the tip marker's place */
+      arm_module_point(m, q, k, P, R, 1, 0, 0, tip, Rt);
+      if (S->actuators == 2) {
+        const double ext = S->radius + 0.8 * D, a[3] = {tip[0] - ext * Rt[0], tip[1] - ext * Rt[3], tip[2] - ext * Rt[6]},
+                     b[3] = {tip[0] + ext * Rt[0], tip[1] + ext * Rt[3], tip[2] + ext * Rt[6]};
+        segment(s, a, b, (float)(0.16 * D), ROD, ARM_TAG_ROD);
+      } else if (k < m->n - 1) {
         const double half = (end ? 0.6 : 0.3) * D; /* along the tip's axis */
-        ArmTube *t = &s->tubes[s->ntubes++];
-        t->first = s->npoints;
-        t->count = 2;
-        for (int e = 0; e < 2; e++) {
-          double x[3];
-          for (int c = 0; c < 3; c++) x[c] = tip[c] + (e ? half : -half) * Rt[3 * c + 2];
-          arm_world_from_model3(x, s->points[s->npoints++]);
-        }
-        t->radius = (float)(S->radius + (end ? 1.0 : 0.7) * D);
-        t->color = end ? SECTION_END : ROD;
-        t->tag = ARM_TAG_PLATE;
+        const double a[3] = {tip[0] - half * Rt[2], tip[1] - half * Rt[5], tip[2] - half * Rt[8]},
+                     b[3] = {tip[0] + half * Rt[2], tip[1] + half * Rt[5], tip[2] + half * Rt[8]};
+        segment(s, a, b, (float)(S->radius + (end ? 1.0 : 0.7) * D), end ? SECTION_END : ROD, ARM_TAG_PLATE);
       }
       ArmSphere *sp = &s->spheres[s->nspheres++];
       arm_world_from_model3(tip, sp->center);
@@ -215,89 +213,21 @@ static int spatial_scene(ArmScene *s, const ArmModel *m, const double *q, const 
   arm_world_from_model3(past, s->tip);
   ArmSphere *tip = &s->spheres[s->nspheres++];
   memcpy(tip->center, s->tip, sizeof s->tip);
-  tip->radius = (float)rad;
-  tip->color = TIP;
-  tip->tag = ARM_TAG_TIP;
-  const float w = (float)(m->sec[0].radius + 2 * D);
-  add_box(s, -w, 0.0f, -w, w, 0.02f, w, CLAMP, ARM_TAG_BASE);
-  const double *g = m->par.gravity_vector;
-  if (s->opt.gravity_arrow && g[0] == 0 && g[1] == 0 && g[2] > 0) gravity_arrow(s);
-  return 0;
-}
-
-int arm_scene_build(ArmScene *s, const ArmModel *m, const double *q, const double *press) {
-  const int n = m->n, ppm = s->opt.points_per_module;
-  s->npoints = s->ntubes = s->nspheres = s->nboxes = s->ncones = 0;
-  s->p_min = m->par.p_min;
-  s->p_max = m->par.p_max;
-  if (m->arm != ARM_ARM_PLANAR) return spatial_scene(s, m, q, press);
-  if (2 * (n * (ppm - 1) + 1) + 2 * (n + 1) + 2 > s->cap_points || n + 1 > s->cap_spheres)
-    return -1;
-  const double half = m->lever, D = m->par.sleeve_diameter;
-  double xz[2 * 64];
-  const int pts = ppm <= 64 ? ppm : 64;
-  /* the two actuators, one tube each from the clamp to the tip */
-  const double offset[2] = {-half, half};
-  for (int a = 0; a < 2; a++) {
-    ArmTube *t = &s->tubes[s->ntubes++];
-    t->first = s->npoints;
-    for (int k = 0; k < n; k++) {
-      arm_module_polyline(m, q, k, offset[a], pts, xz);
-      for (int i = k ? 1 : 0; i < pts; i++)
-        arm_world_from_model(xz[2 * i], xz[2 * i + 1], s->points[s->npoints++]);
-    }
-    t->count = s->npoints - t->first;
-    t->radius = (float)(D / 2);
-    t->color = arm_colormap((press[a] - s->p_min) / (s->p_max - s->p_min));
-    t->tag = a ? ARM_TAG_ACTUATOR2 : ARM_TAG_ACTUATOR1;
-  }
-  /* rigid rods across the module ends and the lumped masses at the tips */
-  for (int k = 0; k < n; k++) {
-    double e[2][2], c[2];
-    arm_module_polyline(m, q, k, -half, 2, xz);
-    e[0][0] = xz[2], e[0][1] = xz[3];
-    arm_module_polyline(m, q, k, half, 2, xz);
-    e[1][0] = xz[2], e[1][1] = xz[3];
-    arm_module_polyline(m, q, k, 0, 2, xz);
-    c[0] = xz[2], c[1] = xz[3];
-    ArmTube *t = &s->tubes[s->ntubes++];
-    t->first = s->npoints;
-    t->count = 2;
-    for (int j = 0; j < 2; j++) {
-      /* past the actuators' axes so the rod shows as a bar across both */
-      const double ext = (half + 0.8 * D) / half;
-      double x = c[0] + (e[j][0] - c[0]) * ext, z = c[1] + (e[j][1] - c[1]) * ext;
-      arm_world_from_model(x, z, s->points[s->npoints++]);
-    }
-    t->radius = (float)(0.16 * D);
-    t->color = ROD;
-    t->tag = ARM_TAG_ROD;
-    ArmSphere *sp = &s->spheres[s->nspheres++];
-    arm_world_from_model(c[0], c[1], sp->center);
-    sp->radius = (float)fmin(0.008, fmax(0.003, 0.0045 * cbrt(m->mass[k] / 0.14)));
-    sp->color = MASS;
-    sp->tag = ARM_TAG_MASS;
-    if (k == n - 1) memcpy(s->tip, sp->center, sizeof s->tip);
-  }
-  /* the tip marker, in front of the plane so every view of the front sees it */
-  ArmSphere *tip = &s->spheres[s->nspheres++];
-  memcpy(tip->center, s->tip, sizeof s->tip);
-  tip->center[2] = (float)(0.9 * D);
   tip->radius = (float)(0.45 * D);
   tip->color = TIP;
   tip->tag = ARM_TAG_TIP;
-  s->tip[2] = tip->center[2];
-  /* the clamp the section hangs from */
-  add_box(s, (float)(-half - D), 0.0f, (float)-D, (float)(half + D), 0.02f, (float)D, CLAMP,
-          ARM_TAG_BASE);
-  if (s->opt.gravity_arrow && m->par.gravity > 0) gravity_arrow(s);
-  /* the backdrop grid, every 5 cm, behind the plane */
-  if (s->opt.grid) {
-    const float w = 0.0006f, z = (float)GRID_Z;
+  /* the clamp the arm hangs from, the gravity arrow when it hangs */
+  const float w = (float)(m->sec[0].radius + 2 * D);
+  add_box(s, -w, 0.0f, -w, w, 0.02f, w, CLAMP, ARM_TAG_BASE);
+  const double *g = m->gravity;
+  if (s->opt.gravity_arrow && g[0] == 0 && g[1] == 0 && g[2] > 0) gravity_arrow(s);
+  /* an arm in its x-z plane: the backdrop grid, every 5 cm, behind the plane */
+  if (s->opt.grid && m->dim == 3) {
+    const float gw = 0.0006f, z = (float)GRID_Z;
     for (double x = -GRID_X; x <= GRID_X + 1e-9; x += GRID_STEP)
-      add_box(s, (float)x - w, (float)GRID_Y_LO, z, (float)x + w, (float)GRID_Y_HI, z, GRID, ARM_TAG_GRID);
+      add_box(s, (float)x - gw, (float)GRID_Y_LO, z, (float)x + gw, (float)GRID_Y_HI, z, GRID, ARM_TAG_GRID);
     for (double y = GRID_Y_LO; y <= GRID_Y_HI + 1e-9; y += GRID_STEP)
-      add_box(s, (float)-GRID_X, (float)y - w, z, (float)GRID_X, (float)y + w, z, GRID, ARM_TAG_GRID);
+      add_box(s, (float)-GRID_X, (float)y - gw, z, (float)GRID_X, (float)y + gw, z, GRID, ARM_TAG_GRID);
   }
   return 0;
 }
@@ -526,7 +456,7 @@ void arm_camera_default(ArmCamera *c, int width, int height) {
 
 void arm_camera_for_model(ArmCamera *c, const ArmModel *m, int width, int height) {
   arm_camera_default(c, width, height);
-  if (m->arm == ARM_ARM_PLANAR) return;
+  if (m->dim == 3) return; /* an arm in its x-z plane: the front view of that plane */
   /* the reachable region: within the arm's length at full extension (about 1.25 x rest,
    * the prototype's) of the clamp, hanging below it */
   double L = 0;

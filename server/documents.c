@@ -15,15 +15,22 @@
 /* polyline coordinates to the micrometre: shorter text, nothing a canvas can show */
 static double um(double v) { return round(v * 1e6) / 1e6; }
 
+/* a line along the arm in its x-z plane, offset across it by `offset` m (toward actuator
+ * 2's side): ppm points a module, (x, z) each */
 static cJSON *polyline(const ArmModel *m, const double *q, double offset, int ppm) {
   cJSON *a = cJSON_CreateArray();
-  double xz[2 * 64];
+  double P[3] = {0, 0, 0}, R[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
   for (int k = 0; k < m->n; k++) {
-    arm_module_polyline(m, q, k, offset, ppm, xz);
     for (int i = k ? 1 : 0; i < ppm; i++) {
-      double pt[2] = {um(xz[2 * i]), um(xz[2 * i + 1])};
+      double x[3];
+      arm_module_point(m, q, k, P, R, (double)i / (ppm - 1), offset, 0, x, NULL);
+      double pt[2] = {um(x[0]), um(x[2])};
       cJSON_AddItemToArray(a, cJSON_CreateDoubleArray(pt, 2));
     }
+    double tip[3], Rt[9];
+    arm_module_point(m, q, k, P, R, 1, 0, 0, tip, Rt);
+    memcpy(P, tip, sizeof P);
+    memcpy(R, Rt, sizeof R);
   }
   return a;
 }
@@ -121,17 +128,30 @@ char *arm_json_scene(const ArmScene *s, const ArmCamera *cam) {
   return doc;
 }
 
-/* the parts of a spatial arm's state: pressures, tip, each section's readouts, q */
-static void spatial_state(cJSON *o, const ArmModel *m, const double *q, const double *p) {
-  cJSON_AddStringToObject(o, "arm", arm_kind_name(m->arm));
-  cJSON_AddItemToObject(o, "pressures", cJSON_CreateDoubleArray(p, m->np));
-  arm_json_add_sections(o, m, q);
-  cJSON_AddItemToObject(o, "q", cJSON_CreateDoubleArray(q, m->nq));
+char *arm_json_state(const ArmModel *m, const double *q, double t, const double *p,
+                     const ArmStateInfo *info, const ArmScene *scene) {
+  cJSON *o = cJSON_CreateObject();
+  if (info->id) cJSON_AddStringToObject(o, "id", info->id);
+  cJSON_AddNumberToObject(o, "seq", (double)info->seq);
+  cJSON_AddNumberToObject(o, "t", t);
+  arm_json_add_arm(o, m, q, p);
+  const int planar = m->view.planar;
+  if (planar) { /* the planar arm's lines in its plane: the centerline and the two actuators */
+    /* enough points that arcs look smooth on a canvas, about 100 per polyline at most */
+    int ppm = 96 / m->n + 1;
+    if (ppm > 16) ppm = 16;
+    if (ppm < 2) ppm = 2;
+    const double r = m->sec[0].radius;
+    cJSON_AddItemToObject(o, "centerline", polyline(m, q, 0, ppm));
+    cJSON *act = cJSON_AddArrayToObject(o, "actuators");
+    cJSON_AddItemToArray(act, polyline(m, q, -r, ppm));
+    cJSON_AddItemToArray(act, polyline(m, q, r, ppm));
+  }
   cJSON *model = cJSON_AddObjectToObject(o, "model");
   cJSON_AddStringToObject(model, "arm", arm_kind_name(m->arm));
   cJSON_AddStringToObject(model, "preset", m->par.preset);
   cJSON_AddNumberToObject(model, "modules", m->n);
-  const double *g = m->par.gravity_vector;
+  const double *g = m->gravity;
   cJSON_AddBoolToObject(model, "gravity", g[0] != 0 || g[1] != 0 || g[2] != 0);
   cJSON *ms = cJSON_AddArrayToObject(model, "sections");
   for (int j = 0; j < m->nsec; j++) {
@@ -142,48 +162,10 @@ static void spatial_state(cJSON *o, const ArmModel *m, const double *q, const do
                           cJSON_CreateDoubleArray(m->par.sections[j].actuator_angles_deg, m->sec[j].actuators));
     cJSON_AddItemToArray(ms, e);
   }
-}
-
-char *arm_json_state(const ArmModel *m, const double *q, double t, const double *p,
-                     const ArmStateInfo *info, const ArmScene *scene) {
-  cJSON *o = cJSON_CreateObject();
-  if (info->id) cJSON_AddStringToObject(o, "id", info->id);
-  cJSON_AddNumberToObject(o, "seq", (double)info->seq);
-  cJSON_AddNumberToObject(o, "t", t);
-  if (m->arm != ARM_ARM_PLANAR) {
-    spatial_state(o, m, q, p);
-    goto common;
+  if (planar) { /* the planar document's names */
+    cJSON_AddNumberToObject(model, "rod_length", 2 * m->sec[0].radius);
+    cJSON_AddNumberToObject(model, "sleeve_diameter", m->par.sections[0].sleeve_diameter);
   }
-  const double p1 = p[0], p2 = p[1];
-  cJSON_AddNumberToObject(o, "p1", p1);
-  cJSON_AddNumberToObject(o, "p2", p2);
-  ArmShape sh = arm_shape(m, q);
-  cJSON_AddNumberToObject(o, "s", sh.s);
-  cJSON_AddNumberToObject(o, "theta_deg", sh.theta * 180.0 / M_PI);
-  double tip[2] = {sh.tip[0], sh.tip[1]};
-  cJSON_AddItemToObject(o, "tip", cJSON_CreateDoubleArray(tip, 2));
-  cJSON *mods = cJSON_AddArrayToObject(o, "modules");
-  for (int i = 0; i < m->n; i++) {
-    cJSON *e = cJSON_CreateObject();
-    cJSON_AddNumberToObject(e, "s", q[i]);
-    cJSON_AddNumberToObject(e, "theta", q[m->n + i]);
-    cJSON_AddItemToArray(mods, e);
-  }
-  /* enough points that arcs look smooth on a canvas, about 100 per polyline at most */
-  int ppm = 96 / m->n + 1;
-  if (ppm > 16) ppm = 16;
-  if (ppm < 2) ppm = 2;
-  cJSON_AddItemToObject(o, "centerline", polyline(m, q, 0, ppm));
-  cJSON *act = cJSON_AddArrayToObject(o, "actuators");
-  cJSON_AddItemToArray(act, polyline(m, q, -m->lever, ppm));
-  cJSON_AddItemToArray(act, polyline(m, q, m->lever, ppm));
-  cJSON *model = cJSON_AddObjectToObject(o, "model");
-  cJSON_AddStringToObject(model, "preset", m->par.preset);
-  cJSON_AddNumberToObject(model, "modules", m->n);
-  cJSON_AddBoolToObject(model, "gravity", m->par.gravity > 0);
-  cJSON_AddNumberToObject(model, "rod_length", m->par.rod_length);
-  cJSON_AddNumberToObject(model, "sleeve_diameter", m->par.sleeve_diameter);
-common:;
   cJSON *lim = cJSON_AddObjectToObject(o, "limits");
   cJSON_AddNumberToObject(lim, "p_min", m->par.p_min);
   cJSON_AddNumberToObject(lim, "p_max", m->par.p_max);
@@ -414,31 +396,27 @@ int arm_json_parse_session(const char *body, const ArmParams *defaults, ArmParam
   }
   const cJSON *secs = cJSON_GetObjectItemCaseSensitive(root, "sections");
   if (secs) {
-    const int hi = out->arm == ARM_ARM_OCTARM ? ARM_MAX_SECTIONS : 1;
-    if (out->arm == ARM_ARM_PLANAR || !cJSON_IsNumber(secs) || secs->valuedouble != floor(secs->valuedouble) ||
-        secs->valuedouble < 1 || secs->valuedouble > hi) {
-      arm_fail(err, "sections", "sections: expects a whole number in 1..%d (with arm section or octarm)", hi);
+    if (!cJSON_IsNumber(secs) || secs->valuedouble != floor(secs->valuedouble) || fabs(secs->valuedouble) > 1e6) {
+      arm_fail(err, "sections", "sections: expects a whole number (1..%d with arm octarm)", ARM_MAX_SECTIONS);
       goto done;
     }
-    if (arm_params_set_arm(out, out->arm, (int)secs->valuedouble, err)) goto done;
+    if (arm_params_set_sections(out, (int)secs->valuedouble, err)) goto done;
   }
   for (const cJSON *it = root->child; it; it = it->next) {
     const char *key = key_name(it->string);
     if (!strcmp(key, "preset") || !strcmp(key, "arm") || !strcmp(key, "sections")) continue;
     if (!strcmp(key, "modules")) {
-      const int hi = out->arm == ARM_ARM_PLANAR ? ARM_MAX_MODULES : ARM_MAX_SECTION_MODULES;
       if (!cJSON_IsNumber(it) || it->valuedouble != floor(it->valuedouble) ||
-          it->valuedouble < 1 || it->valuedouble > hi) {
-        arm_fail(err, key, "modules: expects a whole number in 1..%d", hi);
+          it->valuedouble < 1 || it->valuedouble > ARM_MAX_SECTION_MODULES) {
+        arm_fail(err, key, "modules: expects a whole number in 1..%d (of each section)", ARM_MAX_SECTION_MODULES);
         goto done;
       }
-      out->modules = (int)it->valuedouble;
-      if (out->arm != ARM_ARM_PLANAR) arm_params_set_section_modules(out, out->modules);
-    } else if (!strcmp(key, "gravity")) {
+      arm_params_set_section_modules(out, (int)it->valuedouble);
+    } else if (!strcmp(key, "gravity")) { /* hanging (the defaults' own, when they hang), or none */
       if (!cJSON_IsBool(it)) { arm_fail(err, key, "gravity: expects true or false"); goto done; }
-      out->gravity = cJSON_IsTrue(it) ? (defaults->gravity > 0 ? defaults->gravity : 9.81) : 0;
+      const double g = defaults->gravity_vector[2];
       out->gravity_vector[0] = out->gravity_vector[1] = 0;
-      out->gravity_vector[2] = out->gravity;
+      out->gravity_vector[2] = cJSON_IsTrue(it) ? (g > 0 ? g : 9.81) : 0;
     } else if (!strcmp(key, "params")) {
       if (!cJSON_IsObject(it)) {
         arm_fail(err, key, "params: expects an object (a parameter document)");

@@ -422,15 +422,13 @@ int arm_session_sections(ArmSession *s) { return s->m->nsec; }
 int arm_session_inverse(ArmSession *s, int section, const double *target, double *p, double *reached,
                         ArmError *err) {
   const ArmModel *m = s->m; /* constant for the session's life */
-  if (m->arm == ARM_ARM_PLANAR)
-    return arm_fail(err, "tip", "tip: the planar arm's inverse is `armsim inverse --s --theta`");
   ArmData *d = arm_data_create(m);
   if (!d) return arm_fail(err, "", "inverse: out of memory");
   double q[ARM_MAX_Q];
   pthread_mutex_lock(&s->lock);
   memcpy(p, s->d->p, sizeof(double) * (size_t)m->np);
   pthread_mutex_unlock(&s->lock);
-  int rc = arm_inverse_spatial(m, d, section, target, p, q, reached, err);
+  int rc = arm_inverse_reach(m, d, section, target, p, q, reached, err);
   arm_data_free(d);
   if (rc < 0) return -1;
   ArmError why = {0};

@@ -65,13 +65,13 @@ int arm_session_set_pressures(ArmSession *s, const double *p, int np, ArmError *
 /* the session's model's pressure count */
 int arm_session_pressure_count(ArmSession *s);
 void arm_session_reset(ArmSession *s);
-/* The spatial inverse (arm_inverse_spatial) from the session's pressures, solved on a
- * copy outside the session's lock (so the simulation keeps stepping), then applied:
- * 0 reached, 1 the nearest applied, -1 with err (a planar session, a solver failure:
- * nothing changed). p (np) and reached (3) receive the answer. */
+/* The inverse statics (arm_inverse_reach: the tip, or a section's shape) from the
+ * session's pressures, solved on a copy outside the session's lock (so the simulation
+ * keeps stepping), then applied: 0 reached, 1 the nearest applied, -1 with err (a
+ * solver failure: nothing changed). p (np) and reached (3) receive the answer. */
 int arm_session_inverse(ArmSession *s, int section, const double *target, double *p, double *reached,
                         ArmError *err);
-/* the session's spatial sections (0 for the planar arm) */
+/* the session's arm's sections (the planar arm: 1) */
 int arm_session_sections(ArmSession *s);
 int arm_session_equilibrium(ArmSession *s, ArmError *err);
 /* the recorded history as the `simulate` CSV, malloc'd */

@@ -9,7 +9,8 @@ build=${1:-build}
 layers=(
   "util presets"
   "params linalg numeric"
-  "params_io spatial"
+  "params_io joint"
+  "chain"
   "model"
   "sundials schedule trajectory damping"
   "equilibrium"

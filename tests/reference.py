@@ -11,9 +11,10 @@ one-chain rewrite (commit 5d94605) and its output is stored in tests/reference/t
   traj    trajectories at rtol 1e-10: every value within 1e-7 of its column's largest (a
           rounding change moves an adaptive integrator's path by about its tolerance)
 
-The text around the numbers (keys, column names, units, words) must be the same
-exactly. Keys that report the solver's own work, not the model (iterations,
-continuation steps, the residual), are compared only for being there.
+The text around the numbers (column names, units, words) must be the same exactly; a
+JSON document must have every key it had (new keys may join, in any order). Keys that
+report the solver's own work, not the model (iterations, continuation steps, the
+residual), are compared only for being there.
 
 Usage: tests/reference.py [--capture] [--only SUBSTRING] ARMSIM
 """
@@ -138,8 +139,10 @@ def run(armsim, args):
 
 def compare_json(a, b, path, kind, scale, errs):
     if isinstance(a, dict):
-        if not isinstance(b, dict) or list(a.keys()) != list(b.keys()):
-            errs.append(f"{path}: keys {list(a.keys()) if isinstance(a, dict) else a} vs {list(b.keys()) if isinstance(b, dict) else b}")
+        # every key of today's document is there (in any order); new keys may join it
+        missing = [k for k in a if not isinstance(b, dict) or k not in b]
+        if missing:
+            errs.append(f"{path}: keys {missing} are gone")
             return
         for k in a:
             if k in SOLVER_KEYS:
@@ -188,8 +191,9 @@ def eigen_scale(doc):
         return max_abs(doc)
 
 
-def compare_table(old_rows, new_rows, errs):
-    """rows of numbers (lists); each value within TRAJ_TOL of its column's largest"""
+def compare_table(old_rows, new_rows, errs, tol=TRAJ_TOL, digits=None):
+    """rows of numbers (lists); each value within tol of its column's largest (and of
+    half the last digit today's text printed, digits: a row of decimal places)"""
     if len(old_rows) != len(new_rows):
         errs.append(f"rows: {len(old_rows)} vs {len(new_rows)}")
         return
@@ -200,11 +204,31 @@ def compare_table(old_rows, new_rows, errs):
             errs.append(f"row {i}: {len(ro)} vs {len(rn)} values")
             return
         for c in range(ncol):
-            if abs(ro[c] - rn[c]) > TRAJ_TOL * colmax[c] + 1e-15:
+            printed = 0.5 * 10 ** -digits[i][c] if digits else 0
+            if abs(ro[c] - rn[c]) > max(tol * colmax[c], printed) + 1e-15:
                 errs.append(f"row {i} col {c}: {ro[c]!r} vs {rn[c]!r} (diff {abs(ro[c] - rn[c]):.3g}, column max {colmax[c]:.3g})")
 
 
-def compare(kind, old, new):
+# what the one-chain model changed on purpose, case by case: the old output as the new
+# model must reproduce it
+def expected(name, kind, doc):
+    if name == "modes section A=2":
+        # a two-actuator section's by is no coordinate now: today's modes of the held by
+        # (eigenvalues 0 up to 1e-8, from its identity rows) are gone; the others stay
+        doc["modes"] = [m for m in doc["modes"] if not m["coordinate"].startswith("by_")]
+    return doc
+
+
+def by_name(cols_old, cols_new, rows_new):
+    """the new table's columns in the old order, when only the order changed (the
+    sweep of a spatial arm lists the readouts as every table does now)"""
+    if cols_old == cols_new or sorted(cols_old) != sorted(cols_new):
+        return rows_new
+    idx = [cols_new.index(c) for c in cols_old]
+    return [[r[i] for i in idx] for r in rows_new]
+
+
+def compare(kind, old, new, name=""):
     errs = []
     if old["rc"] != new["rc"]:
         errs.append(f"exit status {old['rc']} vs {new['rc']}")
@@ -216,15 +240,43 @@ def compare(kind, old, new):
     except ValueError:
         ja = jb = None
     if ja is not None and jb is not None:
-        if kind == "traj":
-            if ja.get("columns") != jb.get("columns"):
+        ja = expected(name, kind, ja)
+        if isinstance(ja, dict) and "columns" in ja and "rows" in ja:  # a table: by column
+            if sorted(ja["columns"]) != sorted(jb.get("columns", [])):
                 errs.append("columns differ")
             else:
-                compare_table(ja["rows"], jb["rows"], errs)
+                compare_table(ja["rows"], by_name(ja["columns"], jb["columns"], jb["rows"]), errs,
+                              TRAJ_TOL if kind == "traj" else STATIC_TOL)
         else:
             compare_json(ja, jb, "$", kind, eigen_scale(ja), errs)
         return errs
+    if "\n" in a and "," in a.split("\n")[0] and not NUM.search(a.split("\n")[0]):
+        return errs + compare_csv(kind, a, b)
     return errs + compare_text(kind, a, b)
+
+
+def decimals(token):
+    """decimal places a number's text shows (12.5e-3: 4)"""
+    mant, _, exp = token.lower().partition("e")
+    places = len(mant.split(".")[1]) if "." in mant else 0
+    return places - (int(exp) if exp else 0)
+
+
+def compare_csv(kind, a, b):
+    """a CSV table: the same column names (in any order), each value within the kind's
+    tolerance of its column's largest (and of the text's printed precision)"""
+    la = [l for l in a.splitlines() if l]
+    lb = [l for l in b.splitlines() if l]
+    ca, cb = la[0].split(","), lb[0].split(",")
+    if sorted(ca) != sorted(cb):
+        return [f"columns differ: {la[0][:120]!r} vs {lb[0][:120]!r}"]
+    ta = [l.split(",") for l in la[1:]]
+    rows_a = [[float(x) for x in r] for r in ta]
+    rows_b = by_name(ca, cb, [[float(x) for x in l.split(",")] for l in lb[1:]])
+    errs = []
+    compare_table(rows_a, rows_b, errs, TRAJ_TOL if kind == "traj" else STATIC_TOL,
+                  [[decimals(x) for x in r] for r in ta])
+    return errs
 
 
 def compare_text(kind, a, b):
@@ -264,6 +316,15 @@ def shape(doc):
     if isinstance(doc, (int, float)):
         return 0
     return "s"
+
+
+def within(old, new):
+    """old's shape is in new's: the same lists, every key (new ones may join)"""
+    if isinstance(old, dict):
+        return isinstance(new, dict) and all(k in new and within(v, new[k]) for k, v in old.items())
+    if isinstance(old, list):
+        return isinstance(new, list) and len(old) == len(new) and all(within(a, b) for a, b in zip(old, new))
+    return old == new
 
 
 def server_shapes(armsim):
@@ -347,7 +408,7 @@ def main():
             failed += 1
             continue
         rc, out, err = run(armsim, cmdline)
-        errs = compare(kind, old, {"rc": rc, "out": out, "err": err})
+        errs = compare(kind, old, {"rc": rc, "out": out, "err": err}, name)
         if errs:
             failed += 1
             print(f"FAIL reference: {name}: {len(errs)} differences; first: {errs[0]}")
@@ -359,7 +420,7 @@ def main():
     if only is None:
         new = json.loads(json.dumps(server_shapes(armsim)))
         for k, v in store["server shapes"].items():
-            if new.get(k) == v:
+            if within(v, new.get(k)):
                 passed += 1
                 print(f"PASS reference: server {k}")
             else:

@@ -1,0 +1,435 @@
+/* The algorithms over the chain (chain.h): kinematics, RNEA, the articulated bodies,
+ * composite inertias, energies. Each module's map comes from joint.h; the bodies'
+ * scratch is an array of ArmBody in the data. */
+#include "chain.h"
+
+#include <math.h>
+#include <string.h>
+
+#include "joint.h"
+
+/* --- small vector algebra --- */
+static void cross(const double *a, const double *b, double *c) {
+  const double x = a[1] * b[2] - a[2] * b[1], y = a[2] * b[0] - a[0] * b[2], z = a[0] * b[1] - a[1] * b[0];
+  c[0] = x; c[1] = y; c[2] = z;
+}
+static double dot(const double *a, const double *b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+static void matvec(const double *R, const double *x, double *y) {
+  const double a = R[0] * x[0] + R[1] * x[1] + R[2] * x[2], b = R[3] * x[0] + R[4] * x[1] + R[5] * x[2],
+               c = R[6] * x[0] + R[7] * x[1] + R[8] * x[2];
+  y[0] = a; y[1] = b; y[2] = c;
+}
+static void matmul(const double *A, const double *B, double *C) {
+  for (int i = 0; i < 3; i++)
+    for (int j = 0; j < 3; j++)
+      C[3 * i + j] = A[3 * i] * B[j] + A[3 * i + 1] * B[3 + j] + A[3 * i + 2] * B[6 + j];
+}
+/* the plate's inertia in the base frame, R diag(I, I, 2I) R^T x */
+static void plate_inertia(const double *R, double I, const double *x, double *y) {
+  double b[3] = {R[0] * x[0] + R[3] * x[1] + R[6] * x[2], R[1] * x[0] + R[4] * x[1] + R[7] * x[2],
+                 R[2] * x[0] + R[5] * x[1] + R[8] * x[2]};
+  b[0] *= I; b[1] *= I; b[2] *= 2 * I;
+  matvec(R, b, y);
+}
+
+size_t arm_chain_scratch(const ArmModel *m) { return (size_t)m->n * sizeof(ArmBody); }
+
+static ArmBody *bodies(ArmData *d) { return d->bodies; }
+
+/* the base's acceleration for the gravity-including recursions: the base accelerates
+ * up, against gravity */
+static void base_up(const ArmModel *m, double *a) {
+  for (int i = 0; i < 3; i++) a[i] = -m->gravity[i];
+}
+
+void arm_kinematics(const ArmModel *m, ArmData *d, const double *q, const double *qd,
+                    const double *qdd, const double *a_base) {
+  ArmBody *B = bodies(d);
+  double Pp[3] = {0, 0, 0}, Rp[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1}, wp[3] = {0, 0, 0}, vp[3] = {0, 0, 0};
+  double ap[3] = {a_base[0], a_base[1], a_base[2]}, alp[3] = {0, 0, 0};
+  for (int k = 0; k < m->n; k++) {
+    ArmBody *b = &B[k];
+    const int nv = m->nv[k], o = m->qadr[k];
+    ArmJoint j;
+    arm_joint_map(m->map, nv, q + o, qd ? qd + o : NULL, &j);
+    double qdl[3] = {0, 0, 0}, qddl[3] = {0, 0, 0};
+    for (int c = 0; c < nv; c++) {
+      if (qd) qdl[c] = qd[o + c];
+      if (qdd) qddl[c] = qdd[o + c];
+    }
+    double pd[3], wl[3], pdd[3], all[3];
+    matvec(j.Jp, qdl, pd);
+    matvec(j.Jw, qdl, wl);
+    matvec(j.Jp, qddl, pdd);
+    matvec(j.Jw, qddl, all);
+    for (int i = 0; i < 3; i++) { pdd[i] += j.bp[i]; all[i] += j.ba[i]; }
+    double rp[3], Rwl[3], Rpd[3], Rpdd[3], Rall[3], t1[3], t2[3];
+    matvec(Rp, j.p, rp);
+    matvec(Rp, wl, Rwl);
+    matvec(Rp, pd, Rpd);
+    matvec(Rp, pdd, Rpdd);
+    matvec(Rp, all, Rall);
+    for (int i = 0; i < 3; i++) b->P[i] = Pp[i] + rp[i];
+    matmul(Rp, j.R, b->R);
+    for (int i = 0; i < 3; i++) b->w[i] = wp[i] + Rwl[i];
+    cross(wp, rp, t1);
+    for (int i = 0; i < 3; i++) b->v[i] = vp[i] + t1[i] + Rpd[i];
+    cross(wp, Rwl, t1);
+    for (int i = 0; i < 3; i++) b->al[i] = alp[i] + t1[i] + Rall[i];
+    /* a = a_p + alpha_p x r + w_p x (w_p x r) + 2 w_p x (R pd) + R pdd */
+    cross(alp, rp, t1);
+    cross(wp, rp, t2);
+    double t3[3], t4[3];
+    cross(wp, t2, t3);
+    cross(wp, Rpd, t4);
+    for (int i = 0; i < 3; i++) b->a[i] = ap[i] + t1[i] + t3[i] + 2 * t4[i] + Rpdd[i];
+    b->zb[0] = Rp[2], b->zb[1] = Rp[5], b->zb[2] = Rp[8];
+    /* the coordinates' twists at the origin: omega_c = R_p Jw_c, v_O,c = R_p Jp_c - omega_c x P */
+    for (int c = 0; c < nv; c++) {
+      double *tw = b->S[c];
+      const double jw[3] = {j.Jw[c], j.Jw[3 + c], j.Jw[6 + c]};
+      const double jp[3] = {j.Jp[c], j.Jp[3 + c], j.Jp[6 + c]};
+      matvec(Rp, jw, tw);
+      matvec(Rp, jp, tw + 3);
+      cross(tw, b->P, t1);
+      for (int i = 0; i < 3; i++) tw[3 + i] -= t1[i];
+    }
+    memcpy(Pp, b->P, sizeof Pp);
+    memcpy(Rp, b->R, sizeof Rp);
+    memcpy(wp, b->w, sizeof wp);
+    memcpy(vp, b->v, sizeof vp);
+    memcpy(ap, b->a, sizeof ap);
+    memcpy(alp, b->al, sizeof alp);
+  }
+}
+
+/* --- forces --- */
+
+/* the actuators' springs, pressure work and dampers and the bending dampers, local to
+ * each module and linear in its q: L_a = s - r (bx cos psi_a + by sin psi_a); adds the
+ * chosen parts to f */
+static void module_forces(const ArmModel *m, const double *q, const double *qd, const double *p,
+                          int parts, double *f) {
+  const int pressure = (parts & ARM_F_PRESSURE) && !m->follower;
+  const int springs = parts & ARM_F_SPRINGS, dampers = (parts & ARM_F_DAMPERS) && qd;
+  for (int j = 0; j < m->nsec; j++) {
+    const ArmSectionModel *S = &m->sec[j];
+    double kk[ARM_MAX_ACTUATORS], F[ARM_MAX_ACTUATORS];
+    for (int a = 0; a < S->actuators; a++) {
+      kk[a] = S->n * arm_law_stiffness(&m->par, p[S->p0 + a]);
+      F[a] = arm_law_force(&m->par, S->area, p[S->p0 + a]);
+    }
+    for (int i = 0; i < S->n; i++) {
+      const int k = S->first + i, o = m->qadr[k], nv = m->nv[k];
+      const double *qk = q + o, *qdk = qd ? qd + o : NULL;
+      const double c = m->damp[k], by = nv > 2 ? qk[2] : 0, byd = nv > 2 && qd ? qdk[2] : 0;
+      double f0 = 0, f1 = 0, f2 = 0;
+      for (int a = 0; a < S->actuators; a++) {
+        const double gx = -S->radius * S->cos_psi[a], gy = -S->radius * S->sin_psi[a];
+        double t = pressure ? F[a] : 0;
+        if (springs) t -= kk[a] * (qk[0] + gx * qk[1] + gy * by - S->s0);
+        if (dampers) t -= c * (qdk[0] + gx * qdk[1] + gy * byd);
+        f0 += t;
+        f1 += t * gx;
+        f2 += t * gy;
+      }
+      if (dampers) {
+        f1 -= m->bend_damp[k] * qdk[1];
+        f2 -= m->bend_damp[k] * byd;
+      }
+      f[o] += f0;
+      f[o + 1] += f1;
+      if (nv > 2) f[o + 2] += f2;
+    }
+  }
+}
+
+/* actuation paper: each module's pressure forces as a load on its body (after the
+ * kinematics): sum_a F_a along its base axis at its tip, and the torque of each force
+ * about the centerline, sum_a r F_a (sin psi_a, -cos psi_a, 0) in the base frame */
+static void follower_loads(const ArmModel *m, ArmBody *B, const double *p) {
+  for (int j = 0; j < m->nsec; j++) {
+    const ArmSectionModel *S = &m->sec[j];
+    double Ft = 0, tl[3] = {0, 0, 0};
+    for (int a = 0; a < S->actuators; a++) {
+      const double F = arm_law_force(&m->par, S->area, p[S->p0 + a]);
+      Ft += F;
+      tl[0] += S->radius * F * S->sin_psi[a];
+      tl[1] -= S->radius * F * S->cos_psi[a];
+    }
+    for (int i = 0; i < S->n; i++) {
+      const int k = S->first + i;
+      ArmBody *b = &B[k];
+      static const double I3[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+      const double *Rb = k ? B[k - 1].R : I3; /* the module's base frame */
+      double f[3] = {Ft * b->zb[0], Ft * b->zb[1], Ft * b->zb[2]}, tau[3], pf[3];
+      matvec(Rb, tl, tau);
+      cross(b->P, f, pf);
+      for (int c = 0; c < 3; c++) {
+        b->fext[c] = pf[c] + tau[c];
+        b->fext[3 + c] = f[c];
+      }
+    }
+  }
+}
+
+/* RNEA's backward pass after the kinematics: the generalized forces of the bodies'
+ * inertial forces m a and moments J alpha + w x J w (bodies = 1) less their loads
+ * (loads = 1), into each body's tau */
+static void backward(const ArmModel *m, ArmBody *B, int inertia, int loads) {
+  double F[3] = {0, 0, 0}, N[3] = {0, 0, 0};
+  for (int k = m->n - 1; k >= 0; k--) {
+    ArmBody *b = &B[k];
+    if (inertia) {
+      const double mk = m->mass[k], Ik = m->inertia[k];
+      double f[3], Iw[3], Ia[3], t[3], pf[3];
+      for (int i = 0; i < 3; i++) f[i] = mk * b->a[i];
+      plate_inertia(b->R, Ik, b->w, Iw);
+      plate_inertia(b->R, Ik, b->al, Ia);
+      cross(b->w, Iw, t);
+      cross(b->P, f, pf);
+      for (int i = 0; i < 3; i++) {
+        F[i] += f[i];
+        N[i] += pf[i] + Ia[i] + t[i];
+      }
+    }
+    if (loads)
+      for (int i = 0; i < 3; i++) {
+        N[i] -= b->fext[i];
+        F[i] -= b->fext[3 + i];
+      }
+    for (int c = 0; c < m->nv[k]; c++) b->tau[c] = dot(b->S[c] + 3, F) + dot(b->S[c], N);
+  }
+}
+
+void arm_forces(const ArmModel *m, ArmData *d, const double *q, const double *qd,
+                const double *qdd, const double *p, int parts, double *f) {
+  ArmBody *B = bodies(d);
+  const int inertia = parts & ARM_F_BODIES, loads = m->follower && (parts & ARM_F_PRESSURE);
+  memset(f, 0, sizeof(double) * (size_t)m->nq);
+  if (inertia || loads) {
+    double g[3] = {0, 0, 0};
+    if (inertia) base_up(m, g);
+    arm_kinematics(m, d, q, inertia ? qd : NULL, inertia ? qdd : NULL, g);
+    if (loads) follower_loads(m, B, p);
+    backward(m, B, inertia, loads);
+    for (int k = 0; k < m->n; k++)
+      for (int c = 0; c < m->nv[k]; c++) f[m->qadr[k] + c] = -B[k].tau[c];
+    if (inertia && qdd) /* the armature's share of M qdd */
+      for (int k = 0; k < m->n; k++)
+        for (int c = 1; c < m->nv[k]; c++) f[m->qadr[k] + c] -= m->armature[k] * qdd[m->qadr[k] + c];
+  }
+  module_forces(m, q, qd, p, parts, f);
+}
+
+void arm_inverse_dynamics(const ArmModel *m, ArmData *d, const double *q, const double *qd,
+                          const double *qdd, const double *p, double *r) {
+  arm_forces(m, d, q, qd, qdd, p, ARM_F_ALL, r);
+  for (int i = 0; i < m->nq; i++) r[i] = -r[i];
+}
+
+void arm_static_residual(const ArmModel *m, ArmData *d, const double *q, const double *p,
+                         double *res) {
+  arm_forces(m, d, q, NULL, NULL, p, ARM_F_PRESSURE | ARM_F_SPRINGS | ARM_F_BODIES, res);
+}
+
+void arm_potential_gradient(const ArmModel *m, ArmData *d, const double *q, const double *p,
+                            double *dV) {
+  arm_forces(m, d, q, NULL, NULL, p, ARM_F_SPRINGS | ARM_F_BODIES, dV);
+  for (int i = 0; i < m->nq; i++) dV[i] = -dV[i];
+}
+
+/* --- the articulated bodies --- */
+
+/* a body's spatial acceleration (alpha, a_O) from its tip acceleration a, alpha, velocity
+ * v and omega: a_O = d/dt (v - omega x P) = a - alpha x P - omega x v */
+static void spatial_accel(const ArmBody *b, double *A) {
+  double t1[3], t2[3];
+  cross(b->al, b->P, t1);
+  cross(b->w, b->v, t2);
+  for (int i = 0; i < 3; i++) {
+    A[i] = b->al[i];
+    A[3 + i] = b->a[i] - t1[i] - t2[i];
+  }
+}
+
+/* the velocity-product force v x* (I v) of a body: with h = m v_tip, L = J w + P x h,
+ * v x* (L, h) = (w x L + v_O x h, w x h) */
+static void velocity_force(const ArmModel *m, int k, const ArmBody *b, double *pA) {
+  const double mk = m->mass[k], *P = b->P, *w = b->w;
+  double h[3], L[3], vO[3], t1[3], t2[3];
+  for (int i = 0; i < 3; i++) h[i] = mk * b->v[i];
+  plate_inertia(b->R, m->inertia[k], w, L);
+  cross(P, h, t1);
+  for (int i = 0; i < 3; i++) L[i] += t1[i];
+  cross(w, P, t1);
+  for (int i = 0; i < 3; i++) vO[i] = b->v[i] - t1[i];
+  cross(w, L, t1);
+  cross(vO, h, t2);
+  for (int i = 0; i < 3; i++) pA[i] = t1[i] + t2[i];
+  cross(w, h, t1);
+  for (int i = 0; i < 3; i++) pA[3 + i] = t1[i];
+}
+
+/* X (n rows of nc) := D^-1 X for a symmetric positive definite n x n D, n = 2 or 3; -1
+ * when it is not. Inline: it runs once per module per right-hand side. */
+static int cholesky_small(int n, const double *D, double *X, int nc) {
+  const double l00 = D[0];
+  if (!(l00 > 0)) return -1;
+  const double a = sqrt(l00), b = D[3] / a;
+  const double d2 = D[4] - b * b;
+  if (!(d2 > 0)) return -1;
+  const double d = sqrt(d2);
+  if (n == 2) {
+    for (int j = 0; j < nc; j++) {
+      const double y0 = X[j] / a, y1 = (X[nc + j] - b * y0) / d;
+      const double z1 = y1 / d, z0 = (y0 - b * z1) / a;
+      X[j] = z0;
+      X[nc + j] = z1;
+    }
+    return 0;
+  }
+  const double c = D[6] / a, e = (D[7] - c * b) / d;
+  const double f2 = D[8] - c * c - e * e;
+  if (!(f2 > 0)) return -1;
+  const double f = sqrt(f2);
+  for (int j = 0; j < nc; j++) { /* L y = x, then L^T z = y */
+    const double y0 = X[j] / a, y1 = (X[nc + j] - b * y0) / d, y2 = (X[2 * nc + j] - c * y0 - e * y1) / f;
+    const double z2 = y2 / f, z1 = (y1 - e * z2) / d, z0 = (y0 - b * z1 - c * z2) / a;
+    X[j] = z0;
+    X[nc + j] = z1;
+    X[2 * nc + j] = z2;
+  }
+  return 0;
+}
+
+/* The pass itself, over spatial vectors of D components: D = 6, or D = 3 for an arm in
+ * its x-z plane, whose vectors' other components are 0 (planar vectors: omega_y, v_x,
+ * v_z, components 1, 3, 5 of the six) */
+#define D 6
+#include "chain_aba.h"
+#undef D
+#define D 3
+#include "chain_aba.h"
+#undef D
+
+int arm_accel(const ArmModel *m, ArmData *d, const double *q, const double *qd, const double *p,
+              double *qdd) {
+  ArmBody *B = bodies(d);
+  double g[3];
+  base_up(m, g);
+  arm_kinematics(m, d, q, qd, NULL, g);
+  if (m->follower) follower_loads(m, B, p);
+  memset(qdd, 0, sizeof(double) * (size_t)m->nq);
+  module_forces(m, q, qd, p, ARM_F_PRESSURE | ARM_F_SPRINGS | ARM_F_DAMPERS, qdd);
+  return m->dim == 3 ? articulated_3(m, B, g, qdd, qdd) : articulated_6(m, B, g, qdd, qdd);
+}
+
+/* --- composite inertias --- */
+
+/* M(q) at the origin: for coordinates j, l with l in the later (or same) module c,
+ * M_jl = v_j . L_l + omega_j . N_l, where (L_l, N_l) is the momentum of the bodies from c
+ * on moving with l's twist; plus the armature on the bend rates' diagonal */
+void arm_mass(const ArmModel *m, ArmData *d, const double *q, double *M) {
+  ArmBody *B = bodies(d);
+  const double zero[3] = {0, 0, 0};
+  const int nq = m->nq;
+  arm_kinematics(m, d, q, NULL, NULL, zero);
+  double mc = 0, H[3] = {0, 0, 0}, J[9] = {0};
+  for (int c = m->n - 1; c >= 0; c--) {
+    const ArmBody *b = &B[c];
+    const double mk = m->mass[c], *P = b->P, *R = b->R, I = m->inertia[c];
+    mc += mk;
+    const double pp = dot(P, P);
+    for (int i = 0; i < 3; i++) {
+      H[i] += mk * P[i];
+      for (int j = 0; j < 3; j++) {
+        /* R diag(I, I, 2I) R^T = I (1 + r3 r3^T) with r3 the frame's third column */
+        J[3 * i + j] += I * ((i == j) + R[3 * i + 2] * R[3 * j + 2]) + mk * ((i == j) * pp - P[i] * P[j]);
+      }
+    }
+    for (int cl = 0; cl < m->nv[c]; cl++) {
+      const int l = m->qadr[c] + cl;
+      const double *w = b->S[cl], *v = b->S[cl] + 3;
+      double L[3], N[3], t[3];
+      cross(w, H, t);
+      for (int i = 0; i < 3; i++) L[i] = mc * v[i] + t[i];
+      cross(H, v, t);
+      matvec(J, w, N);
+      for (int i = 0; i < 3; i++) N[i] += t[i];
+      for (int kk = 0; kk <= c; kk++)
+        for (int cj = 0; cj < m->nv[kk]; cj++) {
+          const int jj = m->qadr[kk] + cj;
+          if (jj > l) break;
+          const double *tw = B[kk].S[cj];
+          const double e = dot(tw + 3, L) + dot(tw, N);
+          M[(size_t)jj * nq + l] = M[(size_t)l * nq + jj] = e;
+        }
+      if (cl > 0) M[(size_t)l * nq + l] += m->armature[c];
+    }
+  }
+}
+
+/* --- energies and frames --- */
+
+double arm_kinetic_energy(const ArmModel *m, ArmData *d, const double *q, const double *qd) {
+  ArmBody *B = bodies(d);
+  const double zero[3] = {0, 0, 0};
+  arm_kinematics(m, d, q, qd, NULL, zero);
+  double T = 0;
+  for (int k = 0; k < m->n; k++) {
+    const ArmBody *b = &B[k];
+    double Iw[3];
+    plate_inertia(b->R, m->inertia[k], b->w, Iw);
+    T += 0.5 * m->mass[k] * dot(b->v, b->v) + 0.5 * dot(b->w, Iw);
+    for (int c = 1; c < m->nv[k]; c++) T += 0.5 * m->armature[k] * qd[m->qadr[k] + c] * qd[m->qadr[k] + c];
+  }
+  return T;
+}
+
+/* the length of actuator a of module k from its rest length, L_a - s0, m */
+static double stretch(const ArmModel *m, const ArmSectionModel *S, int k, int a, const double *q) {
+  const double *qk = q + m->qadr[k];
+  const double by = m->nv[k] > 2 ? qk[2] : 0;
+  return qk[0] - S->radius * (S->cos_psi[a] * qk[1] + S->sin_psi[a] * by) - S->s0;
+}
+
+double arm_potential_energy(const ArmModel *m, ArmData *d, const double *q, const double *p) {
+  ArmBody *B = bodies(d);
+  const double zero[3] = {0, 0, 0};
+  arm_kinematics(m, d, q, NULL, NULL, zero);
+  double V = 0;
+  for (int j = 0; j < m->nsec; j++) {
+    const ArmSectionModel *S = &m->sec[j];
+    for (int i = 0; i < S->n; i++) {
+      const int k = S->first + i;
+      V -= m->mass[k] * dot(m->gravity, B[k].P);
+      for (int a = 0; a < S->actuators; a++) {
+        const double kk = S->n * arm_law_stiffness(&m->par, p[S->p0 + a]), e = stretch(m, S, k, a, q);
+        V += 0.5 * kk * e * e;
+      }
+    }
+  }
+  return V;
+}
+
+double arm_pressure_work(const ArmModel *m, const double *q, const double *p) {
+  double W = 0;
+  for (int j = 0; j < m->nsec; j++) {
+    const ArmSectionModel *S = &m->sec[j];
+    for (int i = 0; i < S->n; i++)
+      for (int a = 0; a < S->actuators; a++)
+        W += arm_law_force(&m->par, S->area, p[S->p0 + a]) * stretch(m, S, S->first + i, a, q);
+  }
+  return W;
+}
+
+void arm_frames(const ArmModel *m, ArmData *d, const double *q, double *P, double *R) {
+  const ArmBody *B = bodies(d);
+  const double zero[3] = {0, 0, 0};
+  arm_kinematics(m, d, q, NULL, NULL, zero);
+  for (int k = 0; k < m->n; k++) {
+    if (P) memcpy(P + 3 * k, B[k].P, 3 * sizeof *P);
+    if (R) memcpy(R + 9 * k, B[k].R, 9 * sizeof *R);
+  }
+}

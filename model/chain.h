@@ -1,0 +1,96 @@
+/* The algorithms over the chain of modules, each once, for every arm (Pinocchio's
+ * shape: one model, one data, an algorithm per quantity):
+ *
+ *   kinematics   frames, velocities, accelerations and the coordinates' twists, O(N)
+ *   forces       the generalized force f(q, qd, qdd, p) and its parts, by RNEA, O(N)
+ *   accel        forward dynamics qdd = M^-1 f, Featherstone's articulated bodies, O(N)
+ *   mass         M(q) by composite inertias, O(N^2) (Newton systems, modes)
+ *   energies     kinetic, potential, the pressure forces' work
+ *
+ * A module's body is its tip plate: its lumped mass m at the tip P and the inertia
+ * diag(I, I, 2I) in the tip frame, plus an armature on each bend rate (the paper's
+ * rotation, model.h). Its generalized forces of its own are the actuators' springs
+ * (N k_act(p_a) on L_a - s0), their dampers (c on dL_a/dt) and the bending dampers
+ * (c_b on the bend rates), with L_a = s - r (bx cos psi_a + by sin psi_a), and, under
+ * actuation work, the pressure forces' work F_a dL_a; under actuation paper the pressure
+ * forces act instead as loads on the bodies: sum F_a along the module's base axis at
+ * its tip and the torque sum_a r F_a (sin psi_a, -cos psi_a, 0) (base frame), eqs. 7-12.
+ *
+ * Spatial vectors are (angular; linear) in the base frame at its origin, so no
+ * transforms pass between bodies; an arm whose sections are all two-actuator ones moves
+ * in its x-z plane, and the articulated-body pass then works on planar vectors
+ * (rotation about y, translation in x and z), three components instead of six.
+ *
+ * Pressures p are the model's np values, kPa absolute. Everything runs in the data's
+ * scratch: nothing allocates. */
+#ifndef ARM_CHAIN_H
+#define ARM_CHAIN_H
+
+#include <stddef.h>
+
+#include "arm.h"
+
+/* per-module scratch of the recursions, in the base frame */
+typedef struct ArmBody {
+  double P[3], R[9];         /* m, the tip; its frame, row major */
+  double w[3], v[3];         /* rad/s, m/s: angular velocity, the tip's velocity */
+  double al[3], a[3];        /* rad/s^2, m/s^2: their rates (at the given qdd, or 0) */
+  double S[3][6];            /* the twist of each coordinate at the origin (omega; v_O) */
+  double zb[3];              /* the module's base axis (its parent's z) */
+  double fext[6];            /* N m, N: the loads on the body, moment about the origin and
+                              * force (the pressure forces under actuation paper) */
+  double c[6];               /* the articulated pass's: the body's bias acceleration
+                              * relative to its parent's */
+  double DU[3][6], Du[3];    /* and D^-1 U^T, D^-1 u */
+  double tau[3];             /* the bodies' generalized forces (RNEA) */
+} ArmBody;
+
+/* bytes of scratch the data needs for the model */
+size_t arm_chain_scratch(const ArmModel *m);
+
+/* Frames, velocities (qd may be NULL: at rest), accelerations at qdd (NULL: the
+ * velocity-product part only) and twists, the base accelerating at a_base (m/s^2;
+ * minus gravity puts gravity into the inertial forces) */
+void arm_kinematics(const ArmModel *m, ArmData *d, const double *q, const double *qd,
+                    const double *qdd, const double *a_base);
+
+/* The parts of the generalized force, to combine */
+enum {
+  ARM_F_PRESSURE = 1,        /* Q(q, p): the pressure forces */
+  ARM_F_SPRINGS = 2,         /* -dV_springs/dq at the pressures' stiffness */
+  ARM_F_DAMPERS = 4,         /* -dD/dqd: struts and bending dampers */
+  ARM_F_BODIES = 8,          /* G - M qdd - h: gravity and the bodies' inertia */
+  ARM_F_ALL = 15
+};
+/* f (nq) = the chosen parts at (q, qd, qdd, p); qd and qdd may be NULL (0) */
+void arm_forces(const ArmModel *m, ArmData *d, const double *q, const double *qd,
+                const double *qdd, const double *p_kpa, int parts, double *f);
+
+/* Forward dynamics: qdd (nq) with M qdd = f(q, qd, 0, p). 0, or -1 if an articulated
+ * inertia is not positive definite. */
+int arm_accel(const ArmModel *m, ArmData *d, const double *q, const double *qd,
+              const double *p_kpa, double *qdd);
+/* Inverse dynamics r = M(q) qdd - f(q, qd, 0, p) (nq): zero on a trajectory. */
+void arm_inverse_dynamics(const ArmModel *m, ArmData *d, const double *q, const double *qd,
+                          const double *qdd, const double *p_kpa, double *r);
+/* Static residual Q(q, p) - dV/dq at rest (N for length rows, N m for bend rows). */
+void arm_static_residual(const ArmModel *m, ArmData *d, const double *q, const double *p_kpa,
+                         double *res);
+/* dV/dq (nq): gravity and the springs, at the pressures' stiffness; the pressure forces
+ * are arm_forces(..., ARM_F_PRESSURE, ...) */
+void arm_potential_gradient(const ArmModel *m, ArmData *d, const double *q, const double *p_kpa,
+                            double *dV);
+/* The mass matrix M(q), nq x nq row major. */
+void arm_mass(const ArmModel *m, ArmData *d, const double *q, double *M);
+
+/* Kinetic energy T, potential V (gravity + springs at the pressures' stiffness) and the
+ * pressure forces' work from the rest lengths sum_a F_a (L_a - s0) (actuation work), J */
+double arm_kinetic_energy(const ArmModel *m, ArmData *d, const double *q, const double *qd);
+double arm_potential_energy(const ArmModel *m, ArmData *d, const double *q, const double *p_kpa);
+double arm_pressure_work(const ArmModel *m, const double *q, const double *p_kpa);
+
+/* every module's tip (3 each, m) and tip frame (9 each, row major), base frame; either
+ * may be NULL */
+void arm_frames(const ArmModel *m, ArmData *d, const double *q, double *P, double *R);
+
+#endif
