@@ -88,43 +88,77 @@ static void legend(ArmRenderer *r, const ArmModel *m, const double *press, int l
   }
 }
 
+/* how many pixels of the frame, as drawn, in the box show the arm (its tubes, spheres,
+ * clamp and gravity arrow): those far from both the background and the grid's colour */
+static int covered(const ArmRenderer *r, int x0, int y0, int x1, int y1) {
+  const ArmColor bg = r->scene->background, grid = arm_grid_color();
+  int n = 0;
+  for (int y = y0 < 0 ? 0 : y0; y < y1 && y < r->height; y++)
+    for (int x = x0 < 0 ? 0 : x0; x < x1 && x < r->width; x++) {
+      const uint8_t *c = r->rgba + 4 * ((size_t)y * r->width + x);
+      const double v[3] = {c[0] / 255.0, c[1] / 255.0, c[2] / 255.0};
+      const double dbg = fabs(v[0] - bg.r) + fabs(v[1] - bg.g) + fabs(v[2] - bg.b);
+      const double dgrid = fabs(v[0] - grid.r) + fabs(v[1] - grid.g) + fabs(v[2] - grid.b);
+      n += dbg > 0.25 && dgrid > 0.25;
+    }
+  return n;
+}
+
 /* the text: the time, each section's pressures and shape (a two-actuator section's bend
- * signed in its plane, a wider one's with its direction), the tip, the arm */
+ * signed in its plane, a wider one's with its direction), the tip; and the arm. Each
+ * block goes to the corner (of the free ones, the first) where it hides least of the
+ * arm, so that an arm framed to its extent stays in sight */
+#define MAX_LINES (2 * ARM_MAX_SECTIONS + 2)
 static void labels(ArmRenderer *r, const ArmModel *m, const double *q, const double *p, double t) {
-  const int w = r->width, h = r->height, lh = r->font_px * 5 / 4, x = r->font_px / 2;
-  int y = lh;
-  char s[192];
-  if (!isnan(t)) {
-    snprintf(s, sizeof s, "t = %.3f s", t);
-    arm_font_draw(r->font, r->rgba, w, h, x, y, s, INK);
-    y += lh;
-  }
+  const int w = r->width, h = r->height, lh = r->font_px * 5 / 4, pad = r->font_px / 2;
+  char lines[MAX_LINES][192];
+  int n = 0;
+  if (!isnan(t)) snprintf(lines[n++], sizeof lines[0], "t = %.3f s", t);
   ArmSectionShape sh[ARM_MAX_SECTIONS];
   arm_section_shapes(m, q, sh);
-  for (int j = 0; j < m->nsec; j++) {
+  for (int j = 0; j < m->nsec; j++) { /* its pressures, then its shape, indented */
     const ArmSectionModel *S = &m->sec[j];
-    int n = snprintf(s, sizeof s, "%d: ", j + 1);
-    for (int a = 0; a < S->actuators && n < (int)sizeof s; a++)
-      n += snprintf(s + n, sizeof s - (size_t)n, "%.1f ", p[S->p0 + a]);
-    if (n < (int)sizeof s)
-      n += snprintf(s + n, sizeof s - (size_t)n, "kPa   s = %.4f m   \xce\xb8 = %.2f\xc2\xb0", sh[j].s,
-                    (S->planar ? sh[j].bend : sh[j].theta) * 180.0 / M_PI);
-    if (!S->planar && n < (int)sizeof s)
-      snprintf(s + n, sizeof s - (size_t)n, "   \xcf\x86 = %.0f\xc2\xb0", sh[j].phi * 180.0 / M_PI);
-    arm_font_draw(r->font, r->rgba, w, h, x, y, s, INK);
-    y += lh;
+    const size_t sz = sizeof lines[0];
+    char *s = lines[n++];
+    int k = snprintf(s, sz, "%d: ", j + 1);
+    for (int a = 0; a < S->actuators && k < (int)sz; a++) k += snprintf(s + k, sz - (size_t)k, "%.1f ", p[S->p0 + a]);
+    if (k < (int)sz) snprintf(s + k, sz - (size_t)k, "kPa");
+    s = lines[n++];
+    k = snprintf(s, sz, "    s %.4f m  \xce\xb8 %.2f\xc2\xb0", sh[j].s, (S->planar ? sh[j].bend : sh[j].theta) * 180.0 / M_PI);
+    if (!S->planar && k < (int)sz) snprintf(s + k, sz - (size_t)k, "  \xcf\x86 %.0f\xc2\xb0", sh[j].phi * 180.0 / M_PI);
   }
   const double *tip = sh[m->nsec - 1].tip;
-  int n = snprintf(s, sizeof s, "tip");
+  int k = snprintf(lines[n], sizeof lines[0], "tip");
   for (int i = 0; i < m->view.ntip; i++)
-    n += snprintf(s + n, sizeof s - (size_t)n, "%s %.3f", i ? "," : "", tip[m->view.tip_axis[i]]);
-  snprintf(s + n, sizeof s - (size_t)n, " m");
-  arm_font_draw(r->font, r->rgba, w, h, x, y, s, INK);
+    k += snprintf(lines[n] + k, sizeof lines[0] - (size_t)k, "%s %.3f", i ? "," : "", tip[m->view.tip_axis[i]]);
+  snprintf(lines[n++] + k, sizeof lines[0] - (size_t)k, " m");
   const double *g = m->gravity;
-  snprintf(s, sizeof s, "%s, %d section%s, %d modules, %s%s", arm_kind_name(m->arm), m->nsec,
+  char foot[160];
+  snprintf(foot, sizeof foot, "%s, %d section%s, %d modules, %s%s", arm_kind_name(m->arm), m->nsec,
            m->nsec > 1 ? "s" : "", m->n, g[0] != 0 || g[1] != 0 || g[2] != 0 ? "gravity on" : "gravity off",
-           m->dim == 3 ? ", grid 5 cm" : "");
-  arm_font_draw(r->font, r->rgba, w, h, x, h - r->font_px / 2, s, INK);
+           m->dim == 3 && r->scene->opt.grid ? ", grid 5 cm" : "");
+  /* the block's size, and the corners it may take: top left, bottom left, top right and
+   * bottom right of what the legend leaves */
+  int bw = 0, lx0, ly0, lx1, ly1;
+  for (int i = 0; i < n; i++) bw = fmax(bw, arm_font_width(r->font, lines[i]));
+  const int bh = n * lh, fw = arm_font_width(r->font, foot);
+  arm_legend_rect(w, h, &lx0, &ly0, &lx1, &ly1);
+  const int right = lx0 - 3 * pad;
+  const int cx[4] = {pad, pad, right - bw, right - bw}, cy[4] = {0, h - lh - bh - pad, 0, h - lh - bh - pad};
+  int best = 0, least = -1;
+  for (int c = 0; c < 4; c++) {
+    if (cx[c] < 0 || cy[c] < 0) continue;
+    const int hidden = covered(r, cx[c] - pad, cy[c], cx[c] + bw + pad, cy[c] + bh + pad);
+    if (least < 0 || hidden < least) least = hidden, best = c;
+    if (!hidden) break;
+  }
+  for (int i = 0; i < n; i++) arm_font_draw(r->font, r->rgba, w, h, cx[best], cy[best] + (i + 1) * lh, lines[i], INK);
+  /* the footer at the bottom, left or right, wherever the block is not */
+  const int fy = h - r->font_px / 2, fx_right = right - fw;
+  const int left_hides = covered(r, 0, fy - lh, pad + fw + pad, h);
+  const int right_hides = fx_right > 0 ? covered(r, fx_right - pad, fy - lh, right, h) : left_hides;
+  const int fx = (best == 1 || right_hides < left_hides) && fx_right > 0 && best != 3 ? fx_right : pad;
+  arm_font_draw(r->font, r->rgba, w, h, fx, fy, foot, INK);
 }
 
 int arm_render(ArmRenderer *r, const ArmModel *m, const double *q, const double *p,

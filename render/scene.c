@@ -110,6 +110,8 @@ static const ArmColor ROD = {0.62f, 0.64f, 0.68f, 1}, MASS = {0.20f, 0.22f, 0.26
                       TIP = {0.90f, 0.12f, 0.10f, 1}, CLAMP = {0.30f, 0.30f, 0.33f, 1},
                       ARROW = {0.85f, 0.45f, 0.10f, 1}, GRID = {0.80f, 0.82f, 0.86f, 1};
 
+ArmColor arm_grid_color(void) { return GRID; }
+
 static void add_box(ArmScene *s, float x0, float y0, float z0, float x1, float y1, float z1,
                     ArmColor c, ArmTag tag) {
   if (s->nboxes == s->cap_boxes) return;
@@ -209,15 +211,16 @@ int arm_scene_build(ArmScene *s, const ArmModel *m, const double *q, const doubl
     }
   }
   /* the tip marker just past the arm's end, along its axis, where no actuator hides it */
-  const double rad = 0.45 * D + m->sec[m->nsec - 1].radius, past[3] = {P[0] + rad * R[2], P[1] + rad * R[5], P[2] + rad * R[8]};
+  const double rad = 0.6 * D, past[3] = {P[0] + rad * R[2], P[1] + rad * R[5], P[2] + rad * R[8]};
   arm_world_from_model3(past, s->tip);
   ArmSphere *tip = &s->spheres[s->nspheres++];
   memcpy(tip->center, s->tip, sizeof s->tip);
-  tip->radius = (float)(0.45 * D);
+  tip->radius = (float)rad;
   tip->color = TIP;
   tip->tag = ARM_TAG_TIP;
-  /* the clamp the arm hangs from, the gravity arrow when it hangs */
-  const float w = (float)(m->sec[0].radius + 2 * D);
+  /* the clamp the arm hangs from, just wider than its first section's actuators; the
+   * gravity arrow when it hangs */
+  const float w = (float)(m->sec[0].radius + D);
   add_box(s, -w, 0.0f, -w, w, 0.02f, w, CLAMP, ARM_TAG_BASE);
   const double *g = m->gravity;
   if (s->opt.gravity_arrow && g[0] == 0 && g[1] == 0 && g[2] > 0) gravity_arrow(s);

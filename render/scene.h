@@ -18,6 +18,8 @@ typedef struct ArmColor { float r, g, b, a; } ArmColor;
 
 /* perceptual colour map (viridis) at u in [0, 1] */
 ArmColor arm_colormap(double u);
+/* the backdrop grid's colour (the overlay keeps clear of everything else) */
+ArmColor arm_grid_color(void);
 
 typedef enum { ARM_TAG_ACTUATOR1, ARM_TAG_ACTUATOR2, ARM_TAG_ROD, ARM_TAG_MASS, ARM_TAG_TIP,
                ARM_TAG_BASE, ARM_TAG_GRAVITY, ARM_TAG_GRID, ARM_TAG_ACTUATOR, ARM_TAG_PLATE } ArmTag;

@@ -16,7 +16,7 @@ typedef struct Glyph {
 } Glyph;
 
 /* printable ASCII, then the few others the labels use */
-static const uint32_t extra[] = {0x00B0 /* degree */, 0x00B1, 0x00B5, 0x03B1, 0x03B8, 0x03C9, 0x2212};
+static const uint32_t extra[] = {0x00B0 /* degree */, 0x00B1, 0x00B5, 0x03B1, 0x03B8, 0x03BA, 0x03C6, 0x03C9, 0x2212};
 #define NASCII 95
 #define NGLYPHS (NASCII + (int)(sizeof extra / sizeof extra[0]))
 

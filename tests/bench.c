@@ -16,7 +16,7 @@
 
 #include "model/params_io.h"
 #include "model/damping.h"
-#include "model/spatial.h"
+#include "model/model.h"
 #include "model/sundials.h"
 #include "serve_util.h"
 #include "render/png.h"
@@ -33,7 +33,7 @@ static void bench_step_response(int n) {
   ArmParams p;
   ArmError err = {0};
   arm_params_preset(&p, "consistent", &err);
-  p.modules = n;
+  arm_params_set_section_modules(&p, n);
   ArmModel *m = arm_model_create(&p, &err);
   if (!m) { fprintf(stderr, "bench: %s\n", err.message); return; }
   const double t_end = 10.0;
@@ -94,7 +94,7 @@ static void bench_octarm(int n) {
   ArmParams p;
   ArmError err = {0};
   arm_params_preset(&p, "consistent", &err);
-  p.modules = n;
+  arm_params_set_section_modules(&p, n);
   arm_params_set_arm(&p, ARM_ARM_OCTARM, 3, &err);
   ArmModel *m = arm_model_create(&p, &err);
   if (!m) { fprintf(stderr, "bench: %s\n", err.message); return; }

@@ -165,8 +165,8 @@ static void test_inverse_round_trips(void) {
 static void test_modes_single_module_closed_form(void) {
   ArmParams p = preset("consistent");
   ArmError err = {0};
-  p.modules = 1;
-  p.gravity = 0;
+  arm_params_set_section_modules(&p, 1);
+  p.gravity_vector[2] = 0;
   CHECK(arm_params_resolve(&p, &err) == 0);
   ArmModel *m = arm_model_create(&p, &err);
   ArmData *d = arm_data_create(m);
@@ -177,7 +177,7 @@ static void test_modes_single_module_closed_form(void) {
   CHECK(arm_equilibrium(m, d, (const double[]){pk, pk}, NULL, q, &info, &err) == 0);
   int n = arm_modes(m, d, q, (const double[]){pk, pk}, modes, &err);
   CHECK(n == 2);
-  const double k = p.k0 + p.k1 * (pk - p.p_atm), c = p.damping[0], mass = p.masses[0];
+  const double k = p.k0 + p.k1 * (pk - p.p_atm), c = p.sections[0].damping[0], mass = p.sections[0].masses[0];
   const double wn = sqrt(2 * k / mass), zeta = 2 * c / (2 * sqrt(2 * k * mass));
   int ax = modes[0].coordinate == 0 ? 0 : 1;
   CHECK(modes[ax].coordinate == 0);

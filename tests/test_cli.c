@@ -44,7 +44,7 @@ static void test_params_prints_every_key(void) {
 static void test_readme_parameter_table_is_the_key_table(void) {
   static char readme[1 << 17];
   harness_slurp("README.md", readme, sizeof readme);
-  CHECK(harness_run("params --keys") == 0 && lines(harness_out) == 2 + 23 + 12); /* the arm's keys, a section's */
+  CHECK(harness_run("params --keys") == 0 && lines(harness_out) == 2 + 24 + 12); /* the arm's keys, a section's */
   if (!strstr(readme, harness_out))
     fprintf(stderr, "  README.md lacks `armsim params --keys`' table: paste it in\n");
   CHECK(strstr(readme, harness_out));

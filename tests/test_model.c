@@ -8,6 +8,7 @@
 #include "model/params_io.h"
 #include "model/report.h"
 #include "model/linalg.h"
+#include "model/joint.h"
 #include "model/model.h"
 
 #define NMAX (2 * ARM_MAX_MODULES)
@@ -23,8 +24,8 @@ static ArmModel *make_model(const char *preset, int n, const char *kin, const ch
   ArmParams p;
   ArmError err = {0};
   if (arm_params_preset(&p, preset, &err)) return NULL;
-  p.modules = n;
-  p.gravity = gravity;
+  arm_params_set_section_modules(&p, n);
+  p.gravity_vector[2] = gravity;
   if ((kin && arm_params_set(&p, "kinematics", kin, &err)) ||
       (act && arm_params_set(&p, "actuation", act, &err)) ||
       (rot && arm_params_set(&p, "rotation", rot, &err)))
@@ -34,15 +35,35 @@ static ArmModel *make_model(const char *preset, int n, const char *kin, const ch
   return m;
 }
 
-static void random_state(const ArmModel *m, double *q, double *qd, double th_max) {
+/* the planar arm's q in the paper's order (s1..sN, theta1..thetaN) from and to the
+ * model's (s, theta per module): the view's coordinates */
+static void from_paper(const ArmModel *m, const double *pq, double *q) {
+  ArmError err;
+  arm_q_from_view(m, pq, m->view.ncoord, "q", q, &err);
+}
+static void to_paper(const ArmModel *m, const double *q, double *pq) { arm_q_to_view(m, q, pq); }
+/* module i's length and bend in the model's q */
+#define S_OF(m, q, i) ((q)[(m)->qadr[i]])
+#define TH_OF(m, q, i) ((q)[(m)->qadr[i] + 1])
+
+/* a random state in the paper's order */
+static void random_paper_state(const ArmModel *m, double *q, double *qd, double th_max) {
   for (int i = 0; i < m->n; i++) {
-    q[i] = m->s0 * urand(0.8, 1.3);
+    q[i] = m->sec[0].s0 * urand(0.8, 1.3);
     q[m->n + i] = urand(-th_max, th_max);
     if (qd) {
       qd[i] = urand(-0.2, 0.2);
       qd[m->n + i] = urand(-2, 2);
     }
   }
+}
+
+/* the same in the model's q */
+static void random_state(const ArmModel *m, double *q, double *qd, double th_max) {
+  double pq[NMAX], pqd[NMAX];
+  random_paper_state(m, pq, qd ? pqd : NULL, th_max);
+  from_paper(m, pq, q);
+  if (qd) from_paper(m, pqd, qd);
 }
 
 /* --- the paper's equations for N = 3, as printed (lever read as l/2, module 1's sign fixed) ---
@@ -68,7 +89,7 @@ static ArmModel *paper_model(void) {
   p.force_gain = 0.1;
   p.k0 = 250;
   p.k1 = 1.0;
-  p.gravity = PAPER_G;
+  p.gravity_vector[2] = PAPER_G;
   ArmModel *m = arm_model_create(&p, &err);
   if (!m) fprintf(stderr, "  model: %s\n", err.message);
   return m;
@@ -120,12 +141,13 @@ static void test_paper_forces_equal_eqs_7_12(void) {
   CHECK(m);
   ArmData *d = arm_data_create(m);
   for (int trial = 0; trial < 50; trial++) {
-    double q[6], Q[6], Qp[6];
-    random_state(m, q, NULL, 1.2);
+    double pq[6], q[6], Qm[6], Q[6], Qp[6];
+    random_paper_state(m, pq, NULL, 1.2);
+    from_paper(m, pq, q);
     const double p1 = urand(101.325, 448.15), p2 = urand(101.325, 448.15);
-    arm_kinematics(m, q, NULL, &d->kin);
-    arm_actuation_force(m, &d->kin, (const double[]){p1, p2}, Q, d->work);
-    eq7_12_forces(m, q, p1, p2, Qp);
+    arm_forces(m, d, q, NULL, NULL, (const double[]){p1, p2}, ARM_F_PRESSURE, Qm);
+    to_paper(m, Qm, Q);
+    eq7_12_forces(m, pq, p1, p2, Qp);
     for (int i = 0; i < 6; i++) CHECK_NEAR(Q[i], Qp[i], 1e-12 * (1 + fabs(Qp[i])));
   }
   arm_data_free(d);
@@ -136,12 +158,14 @@ static void test_paper_mass_matrix_is_hessian_of_eq_4(void) {
   ArmModel *m = paper_model();
   CHECK(m);
   ArmData *d = arm_data_create(m);
-  double M[36];
+  double Mm[36], M[36];
   for (int trial = 0; trial < 20; trial++) {
-    double q[6], zero[6] = {0};
-    random_state(m, q, NULL, 1.2);
-    arm_kinematics(m, q, zero, &d->kin);
-    arm_mass_matrix(m, &d->kin, M);
+    double pq[6], q[6];
+    random_paper_state(m, pq, NULL, 1.2);
+    from_paper(m, pq, q);
+    arm_mass(m, d, q, Mm);
+    for (int i = 0; i < 6; i++) /* in the paper's order */
+      for (int j = 0; j < 6; j++) M[i * 6 + j] = Mm[m->view.coord[i].q * 6 + m->view.coord[j].q];
     /* T is quadratic in qd: the central second difference with unit steps is exact */
     for (int i = 0; i < 6; i++)
       for (int j = 0; j < 6; j++) {
@@ -151,7 +175,7 @@ static void test_paper_mass_matrix_is_hessian_of_eq_4(void) {
           memset(v, 0, sizeof v);
           v[i] += si[c];
           v[j] += sj[c];
-          h += si[c] * sj[c] * eq4_kinetic(m, q, v);
+          h += si[c] * sj[c] * eq4_kinetic(m, pq, v);
         }
         CHECK_NEAR(M[i * 6 + j], h / 4, 1e-12);
       }
@@ -165,16 +189,18 @@ static void test_paper_potential_gradient_is_eq_5(void) {
   CHECK(m);
   ArmData *d = arm_data_create(m);
   for (int trial = 0; trial < 20; trial++) {
-    double q[6], dV[6];
-    random_state(m, q, NULL, 1.2);
+    double pq[6], q[6], dVm[6], dV[6];
+    random_paper_state(m, pq, NULL, 1.2);
+    from_paper(m, pq, q);
     const double p1 = urand(101.325, 448.15), p2 = urand(101.325, 448.15);
-    arm_potential_gradient(m, d, q, (const double[]){p1, p2}, dV);
-    CHECK_NEAR(arm_potential_energy(m, d, q, (const double[]){p1, p2}), eq5_potential(m, q, p1, p2), 1e-12);
+    arm_potential_gradient(m, d, q, (const double[]){p1, p2}, dVm);
+    to_paper(m, dVm, dV);
+    CHECK_NEAR(arm_potential_energy(m, d, q, (const double[]){p1, p2}), eq5_potential(m, pq, p1, p2), 1e-12);
     for (int i = 0; i < 6; i++) {
       const double h = 1e-6;
       double qp[6], qm[6];
-      memcpy(qp, q, sizeof q);
-      memcpy(qm, q, sizeof q);
+      memcpy(qp, pq, sizeof pq);
+      memcpy(qm, pq, sizeof pq);
       qp[i] += h;
       qm[i] -= h;
       const double fd = (eq5_potential(m, qp, p1, p2) - eq5_potential(m, qm, p1, p2)) / (2 * h);
@@ -189,13 +215,18 @@ static void test_paper_kinematics_is_eqs_1_3(void) {
   ArmModel *m = paper_model();
   CHECK(m);
   ArmData *d = arm_data_create(m);
-  double q[6];
-  random_state(m, q, NULL, 1.5);
-  arm_kinematics(m, q, NULL, &d->kin);
-  const double s1 = q[0], s2 = q[1], s3 = q[2], t1 = q[3], t2 = q[4];
+  double pq[6], q[6], tips[9];
+  random_paper_state(m, pq, NULL, 1.5);
+  from_paper(m, pq, q);
+  arm_frames(m, d, q, tips, NULL);
+  const double s1 = pq[0], s2 = pq[1], s3 = pq[2], t1 = pq[3], t2 = pq[4];
   const double P[6] = {0, s1, s2 * sin(t1), s1 + s2 * cos(t1), s2 * sin(t1) + s3 * sin(t1 + t2),
                        s1 + s2 * cos(t1) + s3 * cos(t1 + t2)};
-  for (int i = 0; i < 6; i++) CHECK_NEAR(d->kin.pos[i], P[i], 1e-15);
+  for (int k = 0; k < 3; k++) { /* (x, z) in the plane, y 0 */
+    CHECK_NEAR(tips[3 * k], P[2 * k], 1e-15);
+    CHECK(tips[3 * k + 1] == 0);
+    CHECK_NEAR(tips[3 * k + 2], P[2 * k + 1], 1e-15);
+  }
   arm_data_free(d);
   arm_model_free(m);
 }
@@ -220,13 +251,13 @@ static void test_force_and_stiffness_laws_by_the_numbers(void) {
                                     {448.15, 43.93470535949741, 596.825}};
   for (size_t i = 0; i < sizeof table / sizeof table[0]; i++) {
     /* 1e-13 relative: a few ulps of the products above */
-    CHECK_NEAR(arm_force(m, table[i][0]), table[i][1], 1e-13 * table[i][1] + 1e-15);
-    CHECK_NEAR(arm_actuator_stiffness(m, table[i][0]), table[i][2], 1e-12);
+    CHECK_NEAR(arm_law_force(&m->par, m->sec[0].area, table[i][0]), table[i][1], 1e-13 * table[i][1] + 1e-15);
+    CHECK_NEAR(arm_law_stiffness(&m->par, table[i][0]), table[i][2], 1e-12);
   }
   /* the paper preset's own gain is the printed 0.1 scaled by its fit */
   ArmModel *pm = paper_model();
   CHECK(pm);
-  CHECK_NEAR(arm_force(pm, 206.841), 1.3366436591112891, 1e-14);
+  CHECK_NEAR(arm_law_force(&pm->par, pm->sec[0].area, 206.841), 1.3366436591112891, 1e-14);
   arm_model_free(pm);
   arm_model_free(m);
 }
@@ -246,8 +277,8 @@ static void test_gravity_free_steady_state_closed_form(void) {
     ArmParams p;
     ArmError err = {0};
     CHECK(arm_params_preset(&p, "consistent", &err) == 0);
-    p.modules = ns[k];
-    p.gravity = 0;
+    arm_params_set_section_modules(&p, ns[k]);
+    p.gravity_vector[2] = 0;
     p.force_gain = 1.0;
     p.k0 = 250;
     p.k1 = 1.0;
@@ -264,7 +295,7 @@ static void test_gravity_free_steady_state_closed_form(void) {
       CHECK_NEAR(sh.s, cases[c][2], 1e-11);
       CHECK_NEAR(sh.theta, cases[c][3], 1e-9);
       /* and every module takes the same share */
-      for (int i = 1; i < m->n; i++) CHECK_NEAR(q[m->n + i], q[m->n], 1e-10);
+      for (int i = 1; i < m->n; i++) CHECK_NEAR(TH_OF(m, q, i), TH_OF(m, q, 0), 1e-10);
     }
     arm_data_free(d);
     arm_model_free(m);
@@ -338,9 +369,8 @@ static void test_dynamics_solve_mass_matrix(void) {
         random_state(m, q, qd, 0.8);
         const double p1 = urand(101.325, 448.15), p2 = urand(101.325, 448.15);
         CHECK(arm_accel(m, d, q, qd, (const double[]){p1, p2}, qdd) == 0);
-        arm_kinematics(m, q, qd, &d->kin);
-        arm_mass_matrix(m, &d->kin, M);
-        arm_generalized_force(m, &d->kin, q, qd, (const double[]){p1, p2}, f, d->work);
+        arm_mass(m, d, q, M);
+        arm_forces(m, d, q, qd, NULL, (const double[]){p1, p2}, ARM_F_ALL, f);
         double scale = 0;
         for (int i = 0; i < nq; i++) scale = fmax(scale, fabs(f[i]));
         for (int i = 0; i < nq; i++) {
@@ -375,7 +405,7 @@ static double energy_scale(const ArmModel *m, ArmData *d) {
   const double T = arm_kinetic_energy(m, d, q, qd);
   const double V = arm_potential_energy(m, d, q, d->p);
   ArmParams p = m->par;
-  p.gravity = 0;
+  p.gravity_vector[2] = 0;
   ArmError err = {0};
   ArmModel *m0 = arm_model_create(&p, &err);
   ArmData *d0 = arm_data_create(m0);
@@ -391,9 +421,9 @@ static void test_energy_conserved_without_damping(void) {
     CHECK(m);
     ArmParams p = m->par;
     ArmError err = {0};
-    p.damping_given = p.bending_damping_given = 1;
-    p.damping_n = p.bending_damping_n = p.modules;
-    for (int i = 0; i < p.modules; i++) p.damping[i] = p.bending_damping[i] = 0;
+    p.sections[0].damping_given = p.sections[0].bending_damping_given = 1;
+    p.sections[0].damping_n = p.sections[0].bending_damping_n = p.sections[0].modules;
+    for (int i = 0; i < p.sections[0].modules; i++) p.sections[0].damping[i] = p.sections[0].bending_damping[i] = 0;
     arm_model_free(m);
     m = arm_model_create(&p, &err);
     CHECK(m);
@@ -424,8 +454,9 @@ static void test_energy_conserved_without_damping(void) {
 static double dissipation_power(const ArmModel *m, const double *qd) {
   double P = 0;
   for (int i = 0; i < m->n; i++) {
-    const double a = qd[i] + m->lever * qd[m->n + i], b = qd[i] - m->lever * qd[m->n + i];
-    P += m->damp[i] * (a * a + b * b) + m->bend_damp[i] * qd[m->n + i] * qd[m->n + i];
+    const double sd = S_OF(m, qd, i), td = TH_OF(m, qd, i), L = m->sec[0].radius;
+    const double a = sd + L * td, b = sd - L * td;
+    P += m->damp[i] * (a * a + b * b) + m->bend_damp[i] * td * td;
   }
   return P;
 }
@@ -482,7 +513,7 @@ static void test_equal_pressures_never_bend(void) {
     CHECK(arm_data_set_pressures(d, 310.261, 310.261, &err) == 0);
     for (int k = 1; k <= 50; k++) {
       CHECK(arm_integrate(d, 0.05 * k) == 0);
-      for (int i = 0; i < m->n; i++) CHECK(fabs(d->q[m->n + i]) < 1e-12);
+      for (int i = 0; i < m->n; i++) CHECK(fabs(TH_OF(m, d->q, i)) < 1e-12);
     }
     arm_data_free(d);
     arm_model_free(m);
@@ -503,11 +534,11 @@ static void test_swapping_pressures_mirrors_the_arm(void) {
     for (int k = 1; k <= 20; k++) {
       CHECK(arm_integrate(a, 0.1 * k) == 0 && arm_integrate(b, 0.1 * k) == 0);
       for (int i = 0; i < m->n; i++) {
-        CHECK_NEAR(a->q[i], b->q[i], 1e-9);
-        CHECK_NEAR(a->q[m->n + i], -b->q[m->n + i], 1e-8);
+        CHECK_NEAR(S_OF(m, a->q, i), S_OF(m, b->q, i), 1e-9);
+        CHECK_NEAR(TH_OF(m, a->q, i), -TH_OF(m, b->q, i), 1e-8);
       }
     }
-    CHECK(fabs(a->q[m->n]) > 1e-3); /* it did bend */
+    CHECK(fabs(TH_OF(m, a->q, 0)) > 1e-3); /* it did bend */
     arm_data_free(a);
     arm_data_free(b);
     arm_model_free(m);
@@ -581,50 +612,46 @@ static void test_arc_kinematics_smooth_at_zero_bend(void) {
   ArmModel *m = make_model("consistent", 2, NULL, NULL, NULL, 9.81);
   CHECK(m);
   ArmData *d = arm_data_create(m);
-  /* across the series/closed-form switch and through zero, positions and Jacobians are smooth */
-  const double th[] = {0, 1e-9, -1e-9, 0.399999, 0.4, 0.400001, 1e-4};
-  double ref_pos[4] = {0}, ref_w[4] = {0};
+  /* across the series/closed-form switch (theta = 1, u = theta^2 = 1) and through zero,
+   * positions, Jacobians and the velocity-product terms are smooth */
+  const double th[] = {0, 1e-9, -1e-9, 0.999999, 1.0, 1.000001, 1e-4};
+  double ref_pos[6] = {0}, below_pos[6] = {0};
   for (size_t t = 0; t < sizeof th / sizeof th[0]; t++) {
-    double q[4] = {0.2, 0.2, th[t], th[t]}, qd[4] = {0.1, 0.1, 1, 1};
-    arm_kinematics(m, q, qd, &d->kin);
-    for (int i = 0; i < 4; i++) CHECK(isfinite(d->kin.pos[i]) && isfinite(d->kin.bias[i]));
+    const double pq[4] = {0.2, 0.2, th[t], th[t]}, pqd[4] = {0.1, 0.1, 1, 1};
+    double q[4], qd[4], pos[6];
+    from_paper(m, pq, q);
+    from_paper(m, pqd, qd);
+    arm_frames(m, d, q, pos, NULL);
+    ArmJoint j;
+    arm_joint_map(ARM_MAP_ARC, 2, q, qd, &j);
+    for (int i = 0; i < 3; i++) CHECK(isfinite(pos[i]) && isfinite(j.bp[i]) && isfinite(j.Jp[3 * i + 1]));
     if (t == 0) {
-      memcpy(ref_pos, d->kin.pos, sizeof ref_pos);
-      memcpy(ref_w, d->kin.w, sizeof ref_w);
+      memcpy(ref_pos, pos, sizeof ref_pos);
       /* straight: the tip at 0.4 m along z, a bend moves it sideways by s/2 per rad */
-      CHECK_NEAR(ref_pos[3], 0.4, 1e-15);
-      CHECK_NEAR(ref_w[0], 0.1, 1e-15);
+      CHECK_NEAR(ref_pos[5], 0.4, 1e-15);
+      CHECK_NEAR(j.Jp[1], 0.1, 1e-15);
     } else if (t < 3) {
-      for (int i = 0; i < 4; i++) CHECK_NEAR(d->kin.pos[i], ref_pos[i], 1e-9);
+      for (int i = 0; i < 6; i++) CHECK_NEAR(pos[i], ref_pos[i], 1e-9);
     }
-    if (t == 4 || t == 5) { /* compare with the neighbouring point below the switch */
-      double q2[4] = {0.2, 0.2, 0.399999, 0.399999};
-      ArmKin k2 = d->kin;
-      double pos[4];
-      memcpy(pos, d->kin.pos, sizeof pos);
-      arm_kinematics(m, q2, qd, &k2);
-      for (int i = 0; i < 4; i++) CHECK_NEAR(pos[i], d->kin.pos[i], 1e-6);
-    }
+    if (t == 3) memcpy(below_pos, pos, sizeof below_pos);
+    if (t == 4 || t == 5) /* against the neighbouring point below the switch */
+      for (int i = 0; i < 6; i++) CHECK_NEAR(pos[i], below_pos[i], 1e-6);
   }
   /* and the arc's exact geometry, series and closed form alike: the tip of an arc of
    * length s and bend theta is s ((1 - cos theta)/theta, sin theta/theta), and its
    * theta-derivative s ((theta sin theta - 1 + cos theta), (theta cos theta - sin theta))
    * / theta^2. Evaluated here in closed form, whose cancellation costs ~1e-16/theta^2:
    * 4e-14 at 0.05 rad, so 1e-13 m */
-  ArmModel *m1 = make_model("consistent", 1, NULL, NULL, NULL, 9.81);
-  ArmData *d1 = arm_data_create(m1);
-  static const double bends[] = {0.05, 0.1, 0.2, 0.3, 0.399, 0.41, 1.0, -0.25};
+  static const double bends[] = {0.05, 0.1, 0.2, 0.3, 0.399, 0.41, 0.999, 1.0, 1.001, 2.0, -0.25};
   for (size_t b = 0; b < sizeof bends / sizeof bends[0]; b++) {
-    const double s = 0.3, t = bends[b];
-    double q[2] = {s, t};
-    arm_kinematics(m1, q, NULL, &d1->kin);
-    CHECK_NEAR(d1->kin.pos[0], s * (1 - cos(t)) / t, 1e-13);
-    CHECK_NEAR(d1->kin.pos[1], s * sin(t) / t, 1e-13);
-    CHECK_NEAR(d1->kin.w[0], s * (t * sin(t) - 1 + cos(t)) / (t * t), 1e-13);
-    CHECK_NEAR(d1->kin.w[1], s * (t * cos(t) - sin(t)) / (t * t), 1e-13);
+    const double s = 0.3, t = bends[b], q[2] = {s, t};
+    ArmJoint j;
+    arm_joint_map(ARM_MAP_ARC, 2, q, NULL, &j);
+    CHECK_NEAR(j.p[0], s * (1 - cos(t)) / t, 1e-13);
+    CHECK_NEAR(j.p[2], s * sin(t) / t, 1e-13);
+    CHECK_NEAR(j.Jp[1], s * (t * sin(t) - 1 + cos(t)) / (t * t), 1e-13);
+    CHECK_NEAR(j.Jp[7], s * (t * cos(t) - sin(t)) / (t * t), 1e-13);
   }
-  arm_data_free(d1);
-  arm_model_free(m1);
   arm_data_free(d);
   arm_model_free(m);
 }
@@ -665,7 +692,7 @@ static void test_reset_restores_rest_state(void) {
   CHECK(arm_integrate(d, 0.5) == 0);
   arm_data_reset(d);
   CHECK(d->t == 0 && d->p[0] == m->par.p_atm && !d->failed);
-  for (int i = 0; i < m->n; i++) CHECK(d->q[i] == m->s0 && d->q[m->n + i] == 0);
+  for (int i = 0; i < m->n; i++) CHECK(S_OF(m, d->q, i) == m->sec[0].s0 && TH_OF(m, d->q, i) == 0);
   arm_data_free(d);
   arm_model_free(m);
 }
@@ -676,9 +703,9 @@ static ArmParams params_for(const char *preset, int n, double gravity, double ra
   ArmParams p;
   ArmError err;
   arm_params_preset(&p, preset, &err);
-  p.modules = n;
-  p.gravity = gravity;
-  p.bending_damping_ratio = ratio;
+  arm_params_set_section_modules(&p, n);
+  p.gravity_vector[2] = gravity;
+  p.sections[0].bending_damping_ratio = ratio;
   arm_params_resolve(&p, &err);
   return p;
 }
@@ -709,10 +736,10 @@ static void test_bending_default_is_critical(void) {
       double q[NMAX], M[NMAX * NMAX];
       ArmEquilibrium info;
       CHECK(arm_equilibrium(m, d, (const double[]){p.p_atm, p.p_atm}, NULL, q, &info, &err) == 0);
-      arm_kinematics(m, q, NULL, &d->kin);
-      arm_mass_matrix(m, &d->kin, M);
+      arm_mass(m, d, q, M);
       for (int i = 0; i < ns[k]; i++) {
-        const double mii = M[(size_t)(ns[k] + i) * m->nq + ns[k] + i];
+        const int b_i = m->qadr[i] + 1; /* module i's bend */
+        const double mii = M[(size_t)b_i * m->nq + b_i];
         CHECK_NEAR(b.mdiag[i], mii, 1e-9 * mii);
         CHECK_NEAR(m->bend_damp[i], b.scale * mii, 1e-9 * m->bend_damp[i]);
       }
@@ -758,17 +785,19 @@ static void test_bending_ratio_zero_is_the_old_dynamics(void) {
     ArmParams p;
     ArmError err;
     arm_params_preset(&p, before_bending[c].preset, &err);
-    p.bending_damping_ratio = 0;
+    p.sections[0].bending_damping_ratio = 0;
     ArmModel *m = arm_model_create(&p, &err);
     CHECK(m);
     ArmData *d = arm_data_create(m);
-    double q[6], qd[6], qdd[6];
-    memcpy(q, before_bending[c].q, sizeof q);
-    memcpy(qd, before_bending[c].qd, sizeof qd);
-    CHECK(arm_accel(m, d, q, qd, (const double[]){before_bending[c].p1, before_bending[c].p2}, qdd) == 0);
-    /* the same arithmetic in the same order: equal to the last bit, 1e-13 for safety */
-    for (int i = 0; i < 6; i++)
-      CHECK_NEAR(qdd[i], before_bending[c].qdd[i], 1e-13 * fabs(before_bending[c].qdd[i]));
+    double q[6], qd[6], qddm[6], qdd[6], big = 0;
+    from_paper(m, before_bending[c].q, q);
+    from_paper(m, before_bending[c].qd, qd);
+    CHECK(arm_accel(m, d, q, qd, (const double[]){before_bending[c].p1, before_bending[c].p2}, qddm) == 0);
+    to_paper(m, qddm, qdd);
+    for (int i = 0; i < 6; i++) big = fmax(big, fabs(before_bending[c].qdd[i]));
+    /* that code solved M qdd = f by Cholesky, this one by the articulated bodies: the
+     * same to 1e-10 of the largest acceleration (measured: below 1e-12) */
+    for (int i = 0; i < 6; i++) CHECK_NEAR(qdd[i], before_bending[c].qdd[i], 1e-10 * big);
     arm_data_free(d);
     arm_model_free(m);
   }

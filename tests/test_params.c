@@ -56,17 +56,17 @@ static void test_presets_resolve(void) {
   CHECK(arm_params_preset(&p, "paper", &err) == 0);
   CHECK(p.kinematics == ARM_KIN_PAPER && p.actuation == ARM_ACT_PAPER && p.rotation == ARM_ROT_PAPER);
   /* Table I (data/params/table1.json) under every preset */
-  CHECK(p.modules == 3 && p.rest_length == 0.3937 && p.sleeve_diameter == 0.0127);
-  CHECK(p.rod_length == 2 * p.sleeve_diameter && p.p_atm == 101.325);
+  CHECK(p.sections[0].modules == 3 && p.sections[0].rest_length == 0.3937 && p.sections[0].sleeve_diameter == 0.0127);
+  CHECK((2 * p.sections[0].actuator_radius) == 2 * p.sections[0].sleeve_diameter && p.p_atm == 101.325);
   CHECK(arm_params_resolve(&p, &err) == 0);
-  CHECK(p.masses[0] == 0.14 && fabs(p.masses[1] - 0.08) < 1e-15 && p.masses[2] == 0.14);
-  CHECK_NEAR(p.inertias[1], 0.08 * 0.0127 * 0.0127, 1e-18);
+  CHECK(p.sections[0].masses[0] == 0.14 && fabs(p.sections[0].masses[1] - 0.08) < 1e-15 && p.sections[0].masses[2] == 0.14);
+  CHECK_NEAR(p.sections[0].inertias[1], 0.08 * 0.0127 * 0.0127, 1e-18);
   /* critical damping of the module's axial mode: c = ratio sqrt(2 N k0 m) */
-  CHECK_NEAR(p.damping[0], sqrt(2 * 3 * p.k0 * 0.14), 1e-12);
-  CHECK(p.bending_damping_ratio == 1); /* critically damped, as the paper says */
+  CHECK_NEAR(p.sections[0].damping[0], sqrt(2 * 3 * p.k0 * 0.14), 1e-12);
+  CHECK(p.sections[0].bending_damping_ratio == 1); /* critically damped, as the paper says */
   CHECK(arm_params_preset(&p, "consistent", &err) == 0);
   CHECK(p.kinematics == ARM_KIN_ARC && p.actuation == ARM_ACT_WORK && p.rotation == ARM_ROT_ABS);
-  CHECK(p.bending_damping_ratio == 1);
+  CHECK(p.sections[0].bending_damping_ratio == 1);
   CHECK(arm_params_preset(&p, "bogus", &err) != 0 && strstr(err.message, "preset"));
 }
 
@@ -92,7 +92,7 @@ static void test_document_round_trips(void) {
   CHECK(arm_params_apply_json(&q, doc, 1, &err) == 0);
   free(doc);
   CHECK(arm_params_resolve(&q, &err) == 0);
-  CHECK(q.modules == 5 && q.k1 == 2.5 && q.masses[4] == 0.1 && q.damping[2] == p.damping[2]);
+  CHECK(q.sections[0].modules == 5 && q.k1 == 2.5 && q.sections[0].masses[4] == 0.1 && q.sections[0].damping[2] == p.sections[0].damping[2]);
 }
 
 static void test_rejects_modules_out_of_range(void) {
@@ -104,7 +104,7 @@ static void test_rejects_modules_out_of_range(void) {
   for (int k = 0; k < 4; k++) {
     ArmParams p = base();
     ArmError err = {0};
-    p.modules = n[k];
+    arm_params_set_section_modules(&p, n[k]);
     const int rc = arm_params_resolve(&p, &err);
     CHECK(k < 2 ? rc == 0 : rc != 0 && strstr(err.message, "modules"));
   }

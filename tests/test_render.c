@@ -10,7 +10,7 @@
 #include "model/report.h"
 #include "model/analysis.h"
 #include "model/equilibrium.h"
-#include "model/spatial.h"
+#include "model/model.h"
 #include "render/png.h"
 #include "render/render.h"
 
@@ -21,7 +21,7 @@ static ArmModel *model(const char *preset, int gravity) {
   ArmParams p;
   ArmError err = {0};
   arm_params_preset(&p, preset, &err);
-  if (!gravity) p.gravity = 0;
+  if (!gravity) p.gravity_vector[2] = 0;
   arm_params_resolve(&p, &err);
   return arm_model_create(&p, &err);
 }
@@ -102,12 +102,15 @@ static void test_scene_without_gl(void) {
   const ArmColor c300 = arm_colormap((300 - 101.325) / (448.15 - 101.325));
   CHECK(a->color.r == c300.r && a->color.g == c300.g && a->color.b == c300.b && a->color.a == 1);
   CHECK(b->color.r == c300.r && b->color.g == c300.g && b->color.b == c300.b && b->color.a == 1);
-  /* the tip marker sits on the model's tip */
+  /* the tip marker sits just past the model's tip along its axis (straight: down), by
+   * its own radius, 0.6 D */
   ArmShape sh = arm_shape(m, q);
+  const double rad = 0.6 * 0.0127;
   CHECK_NEAR(s->tip[0], sh.tip[0], 1e-6);
-  CHECK_NEAR(s->tip[1], -sh.tip[1], 1e-6);
+  CHECK_NEAR(s->tip[1], -sh.tip[1] - rad, 1e-6);
+  CHECK_NEAR(s->spheres[s->nspheres - 1].radius, rad, 1e-7);
   /* tubes start at the clamp at +/- l/2 */
-  CHECK_NEAR(s->points[a->first][0], -m->lever, 1e-7);
+  CHECK_NEAR(s->points[a->first][0], -m->sec[0].radius, 1e-7);
   /* unequal pressures: each actuator its own colour */
   CHECK(arm_scene_build(s, m, q, (const double[]){448.15, 101.325}) == 0);
   ArmColor top = arm_colormap(1), bottom = arm_colormap(0);
@@ -383,7 +386,7 @@ static ArmModel *golden_model(const Golden *gd) {
   ArmParams p;
   ArmError err = {0};
   arm_params_preset(&p, gd->preset, &err);
-  if (!gd->gravity) p.gravity = 0;
+  if (!gd->gravity) p.gravity_vector[2] = 0;
   if (gd->arm != ARM_ARM_PLANAR) arm_params_set_arm(&p, gd->arm, 3, &err);
   return arm_model_create(&p, &err);
 }

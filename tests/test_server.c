@@ -382,11 +382,12 @@ static void test_scene_documents_are_the_renderers(void) {
   arm_params_preset(&p, "consistent", &err);
   ArmModel *m = arm_model_create(&p, &err);
   const cJSON *qs = cJSON_GetObjectItem(st, "modules");
-  double q[6];
+  double pq[6], q[6]; /* the paper's order (s1..s3, theta1..theta3), the model's */
   for (int i = 0; i < 3; i++) {
-    q[i] = cJSON_GetObjectItem(cJSON_GetArrayItem(qs, i), "s")->valuedouble;
-    q[3 + i] = cJSON_GetObjectItem(cJSON_GetArrayItem(qs, i), "theta")->valuedouble;
+    pq[i] = cJSON_GetObjectItem(cJSON_GetArrayItem(qs, i), "s")->valuedouble;
+    pq[3 + i] = cJSON_GetObjectItem(cJSON_GetArrayItem(qs, i), "theta")->valuedouble;
   }
+  CHECK(arm_q_from_view(m, pq, 6, "q", q, &err) == 0);
   ArmScene *s = arm_scene_create(3, NULL);
   CHECK(arm_scene_build(s, m, q, (const double[]){300, 120}) == 0);
   int tubes = 0;
@@ -1057,7 +1058,7 @@ static void test_spatial_sessions(void) {
   CHECK(pressure_list(body.data, want, 16) == 9);
   snprintf(path, sizeof path, "/api/sessions/%s", id);
   CHECK(http("GET", path, NULL) == 200 && pressure_list(body.data, p, 16) == 9 && !memcmp(p, want, sizeof(double) * 9));
-  /* the sections' count: 1..8 for octarm, 1 for section, none for planar */
+  /* the sections' count: 1..8 for octarm, 1 for section and planar */
   CHECK(refused(http("POST", "/api/sessions", "{\"arm\": \"section\", \"sections\": 2}"), 400, "sections"));
   CHECK(refused(http("POST", "/api/sessions", "{\"sections\": 2}"), 400, "sections"));
   CHECK(refused(http("POST", "/api/sessions", "{\"arm\": \"octopus\"}"), 400, "arm"));
@@ -1065,8 +1066,13 @@ static void test_spatial_sessions(void) {
   CHECK(http("POST", "/api/sessions", NULL) == 201);
   char planar[17];
   id_of(planar);
+  /* the planar arm is one section of the chain: its shape is reached the same way, and
+   * a tip out of its plane is not */
   snprintf(path, sizeof path, "/api/sessions/%s/inverse", planar);
-  CHECK(refused(http("POST", path, "{\"tip\": [0, 0, 0.4]}"), 422, "tip"));
+  CHECK(http("POST", path, "{\"section\": 1, \"s\": 0.42, \"kappa\": 0.5, \"phi_deg\": 0}") == 200 &&
+        strstr(body.data, "\"reachable\":true"));
+  CHECK(pressure_list(body.data, p, 16) == 2 && p[0] > p[1]); /* bent toward +x: p1 above p2 */
+  CHECK(http("POST", path, "{\"tip\": [0.05, 0.1, 0.4]}") == 200 && strstr(body.data, "\"reachable\":false"));
   snprintf(path, sizeof path, "/api/sessions/%s", planar);
   CHECK(http("DELETE", path, NULL) == 204);
   CHECK(http("POST", "/api/sessions", "{\"arm\": \"section\"}") == 201 && strstr(body.data, "\"pressures\":[101.325,101.325,101.325]"));

@@ -1,5 +1,6 @@
-/* The spatial arms (model/spatial.c): the planar model recovered exactly, energy,
- * symmetry, steady states as the potential's minimum, convergence with N. */
+/* The spatial arms (chain.h over sections of three and four actuators): the planar arm
+ * as the two-actuator section, energy, symmetry, steady states as the potential's
+ * minimum, convergence with N. */
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
@@ -9,7 +10,7 @@
 #include "model/equilibrium.h"
 #include "model/linalg.h"
 #include "model/params_io.h"
-#include "model/spatial.h"
+#include "model/model.h"
 #include "model/sundials.h"
 
 #define PA 101.325
@@ -18,68 +19,64 @@
 static ArmModel *spatial(ArmKind arm, int sections, int modules, int damped, ArmError *err) {
   ArmParams p;
   arm_params_preset(&p, "consistent", err);
-  p.modules = modules;
-  if (!damped) p.damping_ratio = p.bending_damping_ratio = 0;
+  arm_params_set_section_modules(&p, modules);
+  if (!damped) p.sections[0].damping_ratio = p.sections[0].bending_damping_ratio = 0;
   arm_params_set_arm(&p, arm, sections, err);
   return arm_model_create(&p, err);
 }
 
 static double urand(double lo, double hi) { return lo + (hi - lo) * (rand() / (double)RAND_MAX); }
 
-/* The planar consistent model is the spatial one with A = 2 actuators at 180 and 0 deg,
- * r = l/2 and the same lists: accelerations at random states, a steady state and a
- * trajectory agree within 1e-9, with by = 0 throughout */
+/* The planar arm's document and a section of A = 2 actuators at 180 and 0 deg, r = l/2,
+ * with the same lists describe one chain: the same coordinates (s, b per module), the
+ * same accelerations at random states, steady state and trajectory, seen through two
+ * views (s1..sN, theta1..thetaN and p1, p2; s_1_I, bx_1_I, by_1_I = 0 and p_1_A) */
 static void test_planar_from_spatial(void) {
   ArmError err = {0};
   ArmParams pp;
   arm_params_preset(&pp, "consistent", &err);
-  pp.modules = 4;
+  arm_params_set_section_modules(&pp, 4);
   ArmModel *mp = arm_model_create(&pp, &err);
   CHECK(mp);
   ArmParams ps = mp->par; /* the planar lists, derived, handed to the section as given */
+  const ArmSectionParams planar = mp->par.sections[0];
   arm_params_set_arm(&ps, ARM_ARM_SECTION, 1, &err);
   ArmSectionParams *sec = &ps.sections[0];
   CHECK(arm_params_set_section(&ps, 0, "actuators", "2", &err) == 0);
-  CHECK(arm_params_set_section_list(&ps, 0, "inertias", mp->par.inertias, 4, &err) == 0);
-  CHECK(arm_params_set_section_list(&ps, 0, "bending_damping", mp->par.bending_damping, 4, &err) == 0);
-  CHECK(arm_params_set_section_list(&ps, 0, "masses", mp->par.masses, 4, &err) == 0);
-  CHECK(arm_params_set_section_list(&ps, 0, "damping", mp->par.damping, 4, &err) == 0);
+  CHECK(arm_params_set_section_list(&ps, 0, "inertias", planar.inertias, 4, &err) == 0);
+  CHECK(arm_params_set_section_list(&ps, 0, "bending_damping", planar.bending_damping, 4, &err) == 0);
+  CHECK(arm_params_set_section_list(&ps, 0, "masses", planar.masses, 4, &err) == 0);
+  CHECK(arm_params_set_section_list(&ps, 0, "damping", planar.damping, 4, &err) == 0);
   ArmModel *ms = arm_model_create(&ps, &err);
-  CHECK(ms && ms->nq == 12 && ms->np == 2 && sec->actuator_radius == mp->lever);
+  CHECK(ms && ms->nq == 8 && mp->nq == 8 && ms->np == 2 && sec->actuator_radius == mp->sec[0].radius);
+  CHECK(ms->dim == 3 && mp->dim == 3);
+  CHECK(mp->view.ncoord == 8 && !strcmp(mp->view.coord[4].name, "theta1") && mp->view.coord[4].q == 1);
+  CHECK(ms->view.ncoord == 12 && !strcmp(ms->view.coord[2].name, "by_1_1") && ms->view.coord[2].q == -1);
+  CHECK(!strcmp(mp->view.pressure[1], "p2") && !strcmp(ms->view.pressure[1], "p_1_2"));
   ArmData *dp = arm_data_create(mp), *ds = arm_data_create(ms);
   srand(7);
   double worst = 0;
   for (int trial = 0; trial < 20; trial++) {
-    double q[8], qd[8], qs[12], qds[12], ap[8], as[12];
+    double q[8], qd[8], ap[8], as[8];
     const double pr[2] = {urand(PA, 448), urand(PA, 448)};
     for (int i = 0; i < 4; i++) {
-      q[i] = urand(0.08, 0.15);
-      q[4 + i] = urand(-0.8, 0.8);
-      qd[i] = urand(-0.5, 0.5);
-      qd[4 + i] = urand(-3, 3);
-      qs[3 * i] = q[i], qs[3 * i + 1] = q[4 + i], qs[3 * i + 2] = 0;
-      qds[3 * i] = qd[i], qds[3 * i + 1] = qd[4 + i], qds[3 * i + 2] = 0;
+      q[2 * i] = urand(0.08, 0.15);
+      q[2 * i + 1] = urand(-0.8, 0.8);
+      qd[2 * i] = urand(-0.5, 0.5);
+      qd[2 * i + 1] = urand(-3, 3);
     }
-    CHECK(arm_accel(mp, dp, q, qd, pr, ap) == 0 && arm_accel(ms, ds, qs, qds, pr, as) == 0);
-    for (int i = 0; i < 4; i++) {
-      worst = fmax(worst, fabs(as[3 * i] - ap[i]) / (1 + fabs(ap[i])));
-      worst = fmax(worst, fabs(as[3 * i + 1] - ap[4 + i]) / (1 + fabs(ap[4 + i])));
-      CHECK(as[3 * i + 2] == 0);
-    }
+    CHECK(arm_accel(mp, dp, q, qd, pr, ap) == 0 && arm_accel(ms, ds, q, qd, pr, as) == 0);
+    for (int i = 0; i < 8; i++) worst = fmax(worst, fabs(as[i] - ap[i]) / (1 + fabs(ap[i])));
   }
   printf("  accelerations: worst relative difference %.2g\n", worst);
-  CHECK(worst < 1e-9); /* two different recursions: rounding, ~1e-13 */
+  CHECK(worst < 1e-12); /* one chain: the lists' derivations round alike, ~1e-16 */
   /* a steady state */
   const double pr[2] = {350, 150};
-  double qe[8], qes[12];
+  double qe[8], qes[8];
   ArmEquilibrium info;
   CHECK(arm_equilibrium(mp, dp, pr, NULL, qe, &info, &err) == 0);
   CHECK(arm_equilibrium(ms, ds, pr, NULL, qes, &info, &err) == 0);
-  for (int i = 0; i < 4; i++) {
-    CHECK_NEAR(qes[3 * i], qe[i], 1e-9);
-    CHECK_NEAR(qes[3 * i + 1], qe[4 + i], 1e-9);
-    CHECK(qes[3 * i + 2] == 0);
-  }
+  for (int i = 0; i < 8; i++) CHECK_NEAR(qes[i], qe[i], 1e-12);
   /* a step response, integrated tightly enough that both solutions are within 1e-10 of
    * the exact one */
   dp->rtol = ds->rtol = 1e-11;
@@ -88,11 +85,7 @@ static void test_planar_from_spatial(void) {
   CHECK(arm_data_set_pressure_vector(ds, pr, 2, &err) == 0);
   for (int k = 1; k <= 4; k++) {
     CHECK(arm_integrate(dp, 0.25 * k) == 0 && arm_integrate(ds, 0.25 * k) == 0);
-    for (int i = 0; i < 4; i++) {
-      CHECK_NEAR(ds->q[3 * i], dp->q[i], 1e-9);
-      CHECK_NEAR(ds->q[3 * i + 1], dp->q[4 + i], 1e-9);
-      CHECK(ds->q[3 * i + 2] == 0 && ds->qd[3 * i + 2] == 0);
-    }
+    for (int i = 0; i < 8; i++) CHECK_NEAR(ds->q[i], dp->q[i], 1e-9);
   }
   arm_data_free(dp);
   arm_data_free(ds);
@@ -103,7 +96,7 @@ static void test_planar_from_spatial(void) {
 /* total energy T + V - W: the pressures' work is conservative while they stay */
 static double energy(const ArmModel *m, ArmData *d, const double *p) {
   return arm_kinetic_energy(m, d, d->q, d->qd) + arm_potential_energy(m, d, d->q, p) -
-         arm_spatial_pressure_work(m, d->q, p);
+         arm_pressure_work(m, d->q, p);
 }
 
 /* Without damping the energy stays within 1e-6 of its scale over 2 s, from random
@@ -119,10 +112,10 @@ static void test_spatial_energy(void) {
       double p[ARM_MAX_PRESSURES];
       for (int i = 0; i < m->np; i++) p[i] = urand(PA, 448);
       for (int k = 0; k < m->n; k++) {
-        d->q[3 * k] *= urand(0.9, 1.1);
-        d->q[3 * k + 1] = urand(-0.3, 0.3);
-        d->q[3 * k + 2] = urand(-0.3, 0.3);
-        for (int c = 0; c < 3; c++) d->qd[3 * k + c] = urand(-0.5, 0.5);
+        double *qk = d->q + m->qadr[k], *qdk = d->qd + m->qadr[k];
+        qk[0] *= urand(0.9, 1.1);
+        for (int c = 1; c < m->nv[k]; c++) qk[c] = urand(-0.3, 0.3);
+        for (int c = 0; c < m->nv[k]; c++) qdk[c] = urand(-0.5, 0.5);
       }
       CHECK(arm_data_set_pressure_vector(d, p, m->np, &err) == 0);
       d->rtol = 1e-10;
@@ -191,7 +184,7 @@ static void test_spatial_symmetry(void) {
 
 /* total potential U = springs + gravity - pressure work, from positions alone */
 static double potential(const ArmModel *m, ArmData *d, const double *q, const double *p) {
-  return arm_potential_energy(m, d, q, p) - arm_spatial_pressure_work(m, q, p);
+  return arm_potential_energy(m, d, q, p) - arm_pressure_work(m, q, p);
 }
 
 /* The steady state (KINSOL on the generalized forces) is where an independent Newton
@@ -306,13 +299,13 @@ static void test_spatial_document(void) {
   unlink(png_path);
   CHECK(!memcmp(png, "\x89PNG", 4));
   CHECK(harness_run("plot --arm octarm --validation --out /tmp/armsim_never.png") == 2);
-  CHECK(strstr(harness_err, "--validation: the planar arm's"));
+  CHECK(strstr(harness_err, "--validation: an arm of two pressures"));
   CHECK(harness_run("calibrate --arm octarm") == 2);
-  CHECK(strstr(harness_err, "--arm: calibrate takes the planar arm only"));
+  CHECK(strstr(harness_err, "--arm: calibrate compares steady states with measurements of two pressures"));
   /* sweep: 3^3 rows in lexicographic order; equal pressures do not bend, and turning a
    * pattern by one actuator keeps kappa (rows 1 = (0,0,1) and 3 = (0,1,0) of the grid) */
   CHECK(harness_run("sweep --arm section --grid 3") == 0);
-  CHECK(!strncmp(harness_out, "p_1_1,p_1_2,p_1_3,tip_x,tip_y,tip_z,s_1,kappa_1,phi_deg_1\n", 57));
+  CHECK(!strncmp(harness_out, "p_1_1,p_1_2,p_1_3,s_1,kappa_1,phi_deg_1,tip_x,tip_y,tip_z\n", 57));
   double row[27][9];
   const char *line = strchr(harness_out, '\n') + 1;
   int rows = 0;
@@ -324,9 +317,9 @@ static void test_spatial_document(void) {
     }
   }
   CHECK(rows == 27 && *line == 0);
-  CHECK(row[13][1] == row[13][0] && fabs(row[13][7]) < 1e-9); /* the middle point, all equal */
-  CHECK_NEAR(row[1][7], row[3][7], 1e-9);
-  CHECK_NEAR(remainder(row[3][8] - row[1][8] + 120, 360), 0, 1e-6);
+  CHECK(row[13][1] == row[13][0] && fabs(row[13][4]) < 1e-9); /* the middle point, all equal */
+  CHECK_NEAR(row[1][4], row[3][4], 1e-9);
+  CHECK_NEAR(remainder(row[3][5] - row[1][5] + 120, 360), 0, 1e-6);
   CHECK(harness_run("sweep --arm octarm --grid 5 --out /tmp/armsim_never.csv") == 2);
   CHECK(strstr(harness_err, "--grid: 5^9 = 1953125 steady states, more than one machine's 200000"));
   CHECK(access("/tmp/armsim_never.csv", F_OK) != 0);
@@ -419,7 +412,7 @@ static void test_spatial_inverse(void) {
   ArmSectionShape sh = steady_shape(m, d, made, q);
   const double target[3] = {sh.s, sh.theta * cos(sh.phi), sh.theta * sin(sh.phi)};
   for (int i = 0; i < 3; i++) p[i] = PA;
-  CHECK(arm_inverse_spatial(m, d, 0, target, p, q, got, &err) == 0);
+  CHECK(arm_inverse_reach(m, d, 0, target, p, q, got, &err) == 0);
   /* KINSOL's 1e-11 N residual and the least squares' tolerance: 1e-6 kPa measured */
   for (int a = 0; a < 3; a++) CHECK_NEAR(p[a], made[a], 1e-3);
   arm_data_free(d);
@@ -431,7 +424,7 @@ static void test_spatial_inverse(void) {
   const double made9[9] = {101.325, 300, 101.325, 101.325, 300, 101.325, 101.325, 300, 101.325};
   sh = steady_shape(m, d, made9, q);
   for (int i = 0; i < 9; i++) p[i] = PA;
-  CHECK(arm_inverse_spatial(m, d, -1, sh.tip, p, q, got, &err) == 0);
+  CHECK(arm_inverse_reach(m, d, -1, sh.tip, p, q, got, &err) == 0);
   double norm_made = 0, norm_got = 0, dist = 0;
   for (int i = 0; i < 9; i++) {
     norm_made += (made9[i] - PA) * (made9[i] - PA);
@@ -452,7 +445,7 @@ static void test_spatial_inverse(void) {
 }
 
 /* The articulated-body forward dynamics against the composite-inertia mass matrix: at
- * random states of Octarm (A = 3), a four-actuator and a planar (A = 2, by held) section
+ * random states of Octarm (A = 3), a four-actuator and a planar (A = 2) section
  * under a tilted gravity, qdd = M^-1 (Q - h - G - dV/dq - dD/dqd) as a dense Cholesky
  * solve gives it, and r(q, qd, qdd) = 0 for the inverse dynamics (RNEA) */
 static void test_articulated_body(void) {
@@ -461,7 +454,7 @@ static void test_articulated_body(void) {
   for (int kind = 0; kind < 3; kind++) {
     ArmParams p;
     arm_params_preset(&p, "consistent", &err);
-    p.modules = 4;
+    arm_params_set_section_modules(&p, 4);
     p.gravity_vector[0] = 3.0, p.gravity_vector[1] = -2.0, p.gravity_vector[2] = 9.0; /* m/s^2 */
     arm_params_set_arm(&p, kind == 0 ? ARM_ARM_OCTARM : ARM_ARM_SECTION, kind == 0 ? 3 : 1, &err);
     if (kind == 1) CHECK(arm_params_set_section(&p, 0, "actuators", "4", &err) == 0);
@@ -476,13 +469,10 @@ static void test_articulated_body(void) {
     for (int trial = 0; trial < 10; trial++) {
       for (int i = 0; i < m->np; i++) pr[i] = urand(PA, 448);
       for (int k = 0; k < m->n; k++) {
-        const int planar = kind == 2;
-        q[3 * k] = urand(0.08, 0.15);
-        q[3 * k + 1] = urand(-0.9, 0.9);
-        q[3 * k + 2] = planar ? 0 : urand(-0.9, 0.9);
-        qd[3 * k] = urand(-0.5, 0.5);
-        qd[3 * k + 1] = urand(-3, 3);
-        qd[3 * k + 2] = planar ? 0 : urand(-3, 3);
+        double *qk = q + m->qadr[k], *qdk = qd + m->qadr[k];
+        qk[0] = urand(0.08, 0.15);
+        qdk[0] = urand(-0.5, 0.5);
+        for (int c = 1; c < m->nv[k]; c++) qk[c] = urand(-0.9, 0.9), qdk[c] = urand(-3, 3);
       }
       CHECK(arm_accel(m, d, q, qd, pr, aba) == 0);
       arm_inverse_dynamics(m, d, q, qd, zero, pr, f); /* M 0 - f */
@@ -497,8 +487,6 @@ static void test_articulated_body(void) {
         worst = fmax(worst, fabs(aba[i] - f[i]) / qmax);
         worst_r = fmax(worst_r, fabs(r[i]) / fmax_);
       }
-      if (kind == 2)
-        for (int k = 0; k < m->n; k++) CHECK(aba[3 * k + 2] == 0);
     }
     printf("  %s, %d actuators: qdd within %.2g of M^-1 f (of its largest), residual %.2g of the "
            "largest force\n", arm_kind_name(m->arm), m->sec[0].actuators, worst, worst_r);
