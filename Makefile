@@ -107,11 +107,11 @@ $(BUILD)/%.o: %.c $(CONFIG)
 	@mkdir -p $(@D)
 	$(CC) $(ALL_CFLAGS) -c $< -o $@
 
-# the chain's recursions and the modules' maps have small fixed loops (6x6, 3x6) that
+# the chain's recursions and the modules' maps (joint.h, inline) have small fixed loops (6x6, 3x6) that
 # want unrolling: -O3 there runs Octarm VI 1.3x faster than -O2 (make bench); same
 # results, since neither reassociates floating point. Only over the default -O2: asan
 # and the others keep their own level.
-$(BUILD)/model/chain.o $(BUILD)/model/joint.o: ALL_CFLAGS += $(patsubst -O2,-O3,$(filter -O2,$(OPT)))
+$(BUILD)/model/chain.o: ALL_CFLAGS += $(patsubst -O2,-O3,$(filter -O2,$(OPT)))
 
 # the preset documents are linked in; rebuild when they change
 $(BUILD)/model/presets.o: model/presets.S data/params/paper.json data/params/consistent.json \
@@ -168,7 +168,7 @@ test-bins: $(BUILD)/armsim $(BUILD)/test_armsim $(REPLAYS) $(BUILD)/test_layerin
 
 # the parameter, kinematics and dynamics objects alone, with libm, cJSON and CVODE's
 # library (its dense kernels): a call from them to a higher layer fails this link
-LAYER_BASE := util params params_io joint chain model linalg
+LAYER_BASE := util params params_io chain model linalg
 $(BUILD)/test_layering: tests/layering.c $(LAYER_BASE:%=$(BUILD)/model/%.o) $(BUILD)/model/presets.o
 	$(CC) $(ALL_CFLAGS) -o $@ $^ -lcjson $(word 1,$(SUNDIALS_LIBS)) -lm
 

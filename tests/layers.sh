@@ -9,7 +9,7 @@ build=${1:-build}
 layers=(
   "util presets"
   "params linalg numeric"
-  "params_io joint"
+  "params_io"
   "chain"
   "model"
   "sundials schedule trajectory damping"

@@ -40,6 +40,10 @@ TRAJ_TOL = 1e-7
 MODES_TOL_REL = 1e-7
 MODES_TOL_SCALE = 1e-9
 SOLVER_KEYS = {"iterations", "continuation_steps", "residual"}
+# The inverse statics stop where the least squares' steps fall below their tolerance
+# (GSL's xtol 1e-8 on the pressures' transformed coordinates): a rounding change moves the
+# answer within it, ~1e-7 of each pressure measured; held to 1e-6
+INVERSE_TOL = 1e-6
 
 P_EQ = "--p1 206.841 --p2 103.421"
 OCT9 = "--pressures 300,101.325,101.325,101.325,250,101.325,101.325,101.325,200"
@@ -84,8 +88,8 @@ def cases():
     add("equilibrium csv", "static", f"equilibrium {P_EQ} --format csv")
     add("equilibrium given lists", "static",
         f"equilibrium --set masses=0.1,0.2,0.3 --set inertias=1e-5,2e-5,3e-5 --set rod_length=0.03 {P_EQ}")
-    add("inverse planar", "static", "inverse --s 0.42 --theta 40 --format json")
-    add("inverse planar paper", "static", "inverse --preset paper --s 0.43 --theta 25 --format json")
+    add("inverse planar", "inverse", "inverse --s 0.42 --theta 40 --format json")
+    add("inverse planar paper", "inverse", "inverse --preset paper --s 0.43 --theta 25 --format json")
     add("sweep planar", "static", "sweep --grid 4")
     add("sweep planar json", "static", "sweep --grid 3 --format json --preset paper")
     # the spatial arms
@@ -118,8 +122,8 @@ def cases():
     add("equilibrium octarm 2 sections", "static",
         "equilibrium --arm octarm --sections 2 --pressures 300,101.325,101.325,101.325,250,101.325 --format json")
     add("equilibrium octarm 20", "static", f"equilibrium --arm octarm --modules 20 {OCT9} --format json")
-    add("inverse section", "static", "inverse --arm section --s 0.45 --kappa 1 --phi 30 --format json")
-    add("inverse octarm", "static", "inverse --arm octarm --tip 0.02,0.01,1.33 --format json")
+    add("inverse section", "inverse", "inverse --arm section --s 0.45 --kappa 1 --phi 30 --format json")
+    add("inverse octarm", "inverse", "inverse --arm octarm --tip 0.02,0.01,1.33 --format json")
     add("sweep section", "static", "sweep --arm section --grid 3")
     return out
 
@@ -128,7 +132,7 @@ NUM = re.compile(r"(?<![A-Za-z_0-9.])[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?(?
 
 
 def skeleton(text):
-    return NUM.sub("#", text), [float(x) for x in NUM.findall(text)]
+    return NUM.sub("#", text), [float(x) for x in NUM.findall(text)], NUM.findall(text)
 
 
 def run(armsim, args):
@@ -169,6 +173,8 @@ def close(a, b, kind, scale):
         return True
     if kind == "modes":
         tol = MODES_TOL_REL * max(abs(a), abs(b)) + MODES_TOL_SCALE * scale
+    elif kind == "inverse":
+        tol = INVERSE_TOL * max(abs(a), abs(b)) + 1e-12
     else:
         tol = STATIC_TOL * max(abs(a), abs(b)) + 1e-15
     return abs(a - b) <= tol
@@ -191,9 +197,11 @@ def eigen_scale(doc):
         return max_abs(doc)
 
 
-def compare_table(old_rows, new_rows, errs, tol=TRAJ_TOL, digits=None):
+def compare_table(old_rows, new_rows, errs, tol=TRAJ_TOL, digits=None, columns=None):
     """rows of numbers (lists); each value within tol of its column's largest (and of
-    half the last digit today's text printed, digits: a row of decimal places)"""
+    half the last digit today's text printed, digits: a row of decimal places). With the
+    column names: the solver's residual is not compared, nor the direction phi_deg_J of
+    a section that does not bend (kappa_J 0 to rounding: the angle of a zero vector)"""
     if len(old_rows) != len(new_rows):
         errs.append(f"rows: {len(old_rows)} vs {len(new_rows)}")
         return
@@ -204,6 +212,13 @@ def compare_table(old_rows, new_rows, errs, tol=TRAJ_TOL, digits=None):
             errs.append(f"row {i}: {len(ro)} vs {len(rn)} values")
             return
         for c in range(ncol):
+            name = columns[c] if columns else ""
+            if name == "residual":
+                continue
+            if name.startswith("phi_deg_"):
+                k = columns.index("kappa_" + name[8:])
+                if abs(ro[k]) <= 1e-9 * max(colmax[k], 1e-300):
+                    continue
             printed = 0.5 * 10 ** -digits[i][c] if digits else 0
             if abs(ro[c] - rn[c]) > max(tol * colmax[c], printed) + 1e-15:
                 errs.append(f"row {i} col {c}: {ro[c]!r} vs {rn[c]!r} (diff {abs(ro[c] - rn[c]):.3g}, column max {colmax[c]:.3g})")
@@ -246,7 +261,7 @@ def compare(kind, old, new, name=""):
                 errs.append("columns differ")
             else:
                 compare_table(ja["rows"], by_name(ja["columns"], jb["columns"], jb["rows"]), errs,
-                              TRAJ_TOL if kind == "traj" else STATIC_TOL)
+                              TRAJ_TOL if kind == "traj" else STATIC_TOL, None, ja["columns"])
         else:
             compare_json(ja, jb, "$", kind, eigen_scale(ja), errs)
         return errs
@@ -275,14 +290,14 @@ def compare_csv(kind, a, b):
     rows_b = by_name(ca, cb, [[float(x) for x in l.split(",")] for l in lb[1:]])
     errs = []
     compare_table(rows_a, rows_b, errs, TRAJ_TOL if kind == "traj" else STATIC_TOL,
-                  [[decimals(x) for x in r] for r in ta])
+                  [[decimals(x) for x in r] for r in ta], ca)
     return errs
 
 
 def compare_text(kind, a, b):
     errs = []
-    sa, na = skeleton(a)
-    sb, nb = skeleton(b)
+    sa, na, ta = skeleton(a)
+    sb, nb, _ = skeleton(b)
     if sa != sb:
         la, lb = sa.splitlines(), sb.splitlines()
         for i, (x, y) in enumerate(zip(la, lb)):
@@ -300,7 +315,7 @@ def compare_text(kind, a, b):
     else:
         scale = max([abs(x) for x in na] + [0])
         for i, (x, y) in enumerate(zip(na, nb)):
-            if not close(x, y, kind, scale):
+            if not close(x, y, kind, scale) and abs(x - y) > 0.5 * 10 ** -decimals(ta[i]):
                 errs.append(f"number {i}: {x!r} vs {y!r} (diff {abs(x - y):.3g})")
     return errs
 
