@@ -42,65 +42,23 @@ static void base_up(const ArmModel *m, double *a) {
   for (int i = 0; i < 3; i++) a[i] = -m->gravity[i];
 }
 
+/* --- the passes over spatial vectors of D components: D = 6, or D = 3 for an arm in its
+ * x-z plane, whose vectors' other components are 0 (planar vectors: omega_y, v_x, v_z,
+ * components 1, 3, 5 of the six) --- */
+static void spatial_accel(const ArmBody *b, double *A);
+static void velocity_force(const ArmModel *m, int k, const ArmBody *b, double *pA);
+static int cholesky_small(int n, const double *D, double *X, int nc);
+#define D 6
+#include "chain_dim.h"
+#undef D
+#define D 3
+#include "chain_dim.h"
+#undef D
+
 void arm_kinematics(const ArmModel *m, ArmData *d, const double *q, const double *qd,
                     const double *qdd, const double *a_base) {
-  ArmBody *B = bodies(d);
-  double Pp[3] = {0, 0, 0}, Rp[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1}, wp[3] = {0, 0, 0}, vp[3] = {0, 0, 0};
-  double ap[3] = {a_base[0], a_base[1], a_base[2]}, alp[3] = {0, 0, 0};
-  for (int k = 0; k < m->n; k++) {
-    ArmBody *b = &B[k];
-    const int nv = m->nv[k], o = m->qadr[k];
-    ArmJoint j;
-    arm_joint_map(m->map, nv, q + o, qd ? qd + o : NULL, &j);
-    double qdl[3] = {0, 0, 0}, qddl[3] = {0, 0, 0};
-    for (int c = 0; c < nv; c++) {
-      if (qd) qdl[c] = qd[o + c];
-      if (qdd) qddl[c] = qdd[o + c];
-    }
-    double pd[3], wl[3], pdd[3], all[3];
-    matvec(j.Jp, qdl, pd);
-    matvec(j.Jw, qdl, wl);
-    matvec(j.Jp, qddl, pdd);
-    matvec(j.Jw, qddl, all);
-    for (int i = 0; i < 3; i++) { pdd[i] += j.bp[i]; all[i] += j.ba[i]; }
-    double rp[3], Rwl[3], Rpd[3], Rpdd[3], Rall[3], t1[3], t2[3];
-    matvec(Rp, j.p, rp);
-    matvec(Rp, wl, Rwl);
-    matvec(Rp, pd, Rpd);
-    matvec(Rp, pdd, Rpdd);
-    matvec(Rp, all, Rall);
-    for (int i = 0; i < 3; i++) b->P[i] = Pp[i] + rp[i];
-    matmul(Rp, j.R, b->R);
-    for (int i = 0; i < 3; i++) b->w[i] = wp[i] + Rwl[i];
-    cross(wp, rp, t1);
-    for (int i = 0; i < 3; i++) b->v[i] = vp[i] + t1[i] + Rpd[i];
-    cross(wp, Rwl, t1);
-    for (int i = 0; i < 3; i++) b->al[i] = alp[i] + t1[i] + Rall[i];
-    /* a = a_p + alpha_p x r + w_p x (w_p x r) + 2 w_p x (R pd) + R pdd */
-    cross(alp, rp, t1);
-    cross(wp, rp, t2);
-    double t3[3], t4[3];
-    cross(wp, t2, t3);
-    cross(wp, Rpd, t4);
-    for (int i = 0; i < 3; i++) b->a[i] = ap[i] + t1[i] + t3[i] + 2 * t4[i] + Rpdd[i];
-    b->zb[0] = Rp[2], b->zb[1] = Rp[5], b->zb[2] = Rp[8];
-    /* the coordinates' twists at the origin: omega_c = R_p Jw_c, v_O,c = R_p Jp_c - omega_c x P */
-    for (int c = 0; c < nv; c++) {
-      double *tw = b->S[c];
-      const double jw[3] = {j.Jw[c], j.Jw[3 + c], j.Jw[6 + c]};
-      const double jp[3] = {j.Jp[c], j.Jp[3 + c], j.Jp[6 + c]};
-      matvec(Rp, jw, tw);
-      matvec(Rp, jp, tw + 3);
-      cross(tw, b->P, t1);
-      for (int i = 0; i < 3; i++) tw[3 + i] -= t1[i];
-    }
-    memcpy(Pp, b->P, sizeof Pp);
-    memcpy(Rp, b->R, sizeof Rp);
-    memcpy(wp, b->w, sizeof wp);
-    memcpy(vp, b->v, sizeof vp);
-    memcpy(ap, b->a, sizeof ap);
-    memcpy(alp, b->al, sizeof alp);
-  }
+  if (m->dim == 3) kinematics_3(m, bodies(d), q, qd, qdd, a_base);
+  else kinematics_6(m, bodies(d), q, qd, qdd, a_base);
 }
 
 /* --- forces --- */
@@ -303,15 +261,6 @@ static int cholesky_small(int n, const double *D, double *X, int nc) {
   return 0;
 }
 
-/* The pass itself, over spatial vectors of D components: D = 6, or D = 3 for an arm in
- * its x-z plane, whose vectors' other components are 0 (planar vectors: omega_y, v_x,
- * v_z, components 1, 3, 5 of the six) */
-#define D 6
-#include "chain_aba.h"
-#undef D
-#define D 3
-#include "chain_aba.h"
-#undef D
 
 int arm_accel(const ArmModel *m, ArmData *d, const double *q, const double *qd, const double *p,
               double *qdd) {

@@ -162,39 +162,52 @@ static inline void arm_arc_spatial_(const double *q, const double *qd, double *l
   for (int i = 0; i < 3; i++) bp[i] = 2 * p[i].c[2];
 }
 
+/* A two-actuator section's module in its x-z plane: what the planar passes read */
+typedef struct ArmJointPlane {
+  double x, z;               /* m, the tip in the base frame */
+  double c, s;               /* the tip frame's turn about y: cos b, sin b */
+  double xs, xb, zs, zb;     /* dp/ds, dp/db: dx/ds, dx/db, dz/ds, dz/db */
+  double bx, bz;             /* m/s^2, d^2p/dt^2 at qdd = 0 (0 without qd) */
+} ArmJointPlane;
+
 /* the plane's map (by = 0): R turns about y by b, omega = bdot about y exactly; for
  * the arc p = s (g1 b, 0, g0), whose velocity-product terms are those of x = s F(b),
  * F = g1(b^2) b, and z = s G(b), G = g0(b^2) */
-static inline void arm_joint_planar_(ArmModuleMap map, const double *q, const double *qd, ArmJoint *o) {
+static inline void arm_joint_plane(ArmModuleMap map, const double *q, const double *qd, ArmJointPlane *o) {
   const double s = q[0], b = q[1], u = b * b;
   double g0[3], g1[3];
   arm_gfun_(u, g0, g1);
-  memset(o, 0, sizeof *o);
-  const double c = 1 - g1[0] * u, sn = g0[0] * b;
-  o->R[0] = c, o->R[2] = sn, o->R[4] = 1, o->R[6] = -sn, o->R[8] = c;
-  o->Jw[4] = 1;
+  o->c = 1 - g1[0] * u, o->s = g0[0] * b;
+  o->bx = o->bz = 0;
   if (map == ARM_MAP_STRAIGHT) {
-    o->p[2] = s;
-    o->Jp[6] = 1;
+    o->x = 0, o->z = s;
+    o->xs = o->xb = o->zb = 0, o->zs = 1;
     return;
   }
   const double F1 = g1[0] + 2 * u * g1[1], G1 = 2 * b * g0[1]; /* dF/db, dG/db */
-  o->p[0] = s * g1[0] * b;
-  o->p[2] = s * g0[0];
-  o->Jp[0] = g1[0] * b, o->Jp[1] = s * F1;
-  o->Jp[6] = g0[0], o->Jp[7] = s * G1;
+  o->x = s * g1[0] * b;
+  o->z = s * g0[0];
+  o->xs = g1[0] * b, o->xb = s * F1;
+  o->zs = g0[0], o->zb = s * G1;
   if (!qd) return;
   const double sd = qd[0], bd = qd[1];
   const double F2 = 6 * b * g1[1] + 4 * u * b * g1[2], G2 = 2 * g0[1] + 4 * u * g0[2];
-  o->bp[0] = 2 * sd * F1 * bd + s * F2 * bd * bd;
-  o->bp[2] = 2 * sd * G1 * bd + s * G2 * bd * bd;
+  o->bx = 2 * sd * F1 * bd + s * F2 * bd * bd;
+  o->bz = 2 * sd * G1 * bd + s * G2 * bd * bd;
 }
 
 /* the map at q (nv values), with its velocity-product terms at qd (NULL: none); inline:
  * it runs once per module per right-hand side */
 static inline void arm_joint_map(ArmModuleMap map, int nv, const double *q, const double *qd, ArmJoint *o) {
-  if (nv == 2) {
-    arm_joint_planar_(map, q, qd, o);
+  if (nv == 2) { /* the plane's, in three dimensions */
+    ArmJointPlane j;
+    arm_joint_plane(map, q, qd, &j);
+    memset(o, 0, sizeof *o);
+    o->p[0] = j.x, o->p[2] = j.z;
+    o->R[0] = j.c, o->R[2] = j.s, o->R[4] = 1, o->R[6] = -j.s, o->R[8] = j.c;
+    o->Jp[0] = j.xs, o->Jp[1] = j.xb, o->Jp[6] = j.zs, o->Jp[7] = j.zb;
+    o->Jw[4] = 1;
+    o->bp[0] = j.bx, o->bp[2] = j.bz;
     return;
   }
   arm_arc_spatial_(q, qd, o->p, o->R, o->Jp, o->Jw, o->bp, o->ba);
