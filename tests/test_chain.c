@@ -1,0 +1,130 @@
+/* The chain's algorithms against each other (chain.h): the articulated bodies against
+ * the composite-inertia mass matrix solved densely, at every size the issue names and
+ * every switch combination, and which side's rounding is the larger. */
+#include <stdlib.h>
+#include <string.h>
+
+#include "harness.h"
+#include "model/damping.h"
+#include "model/linalg.h"
+#include "model/params_io.h"
+
+static unsigned rng = 4242;
+static double urand(double lo, double hi) { /* deterministic, so failures repeat */
+  rng = rng * 1103515245u + 12345u;
+  return lo + (hi - lo) * ((rng >> 8) & 0xffffff) / (double)0xffffff;
+}
+
+/* x = M^-1 f in long double (Cholesky on the same M and f, 64-bit mantissa): the
+ * solution of the double M and f that both sides approximate */
+static void solve_long(const double *M, const double *f, int n, long double *x) {
+  long double *L = malloc(sizeof *L * (size_t)n * n);
+  for (int i = 0; i < n * n; i++) L[i] = M[i];
+  for (int j = 0; j < n; j++) {
+    long double d = L[j * n + j];
+    for (int k = 0; k < j; k++) d -= L[j * n + k] * L[j * n + k];
+    d = sqrtl(d);
+    L[j * n + j] = d;
+    for (int i = j + 1; i < n; i++) {
+      long double e = L[i * n + j];
+      for (int k = 0; k < j; k++) e -= L[i * n + k] * L[j * n + k];
+      L[i * n + j] = e / d;
+    }
+  }
+  for (int i = 0; i < n; i++) { /* L y = f, then L^T x = y */
+    long double e = f[i];
+    for (int k = 0; k < i; k++) e -= L[i * n + k] * x[k];
+    x[i] = e / L[i * n + i];
+  }
+  for (int i = n - 1; i >= 0; i--) {
+    long double e = x[i];
+    for (int k = i + 1; k < n; k++) e -= L[k * n + i] * x[k];
+    x[i] = e / L[i * n + i];
+  }
+  free(L);
+}
+
+/* one arm: every switch combination, random states; the worst differences (of the
+ * largest acceleration) between the two routes and of each against the long-double
+ * solve */
+static void compare(ArmKind arm, int modules, const char *label) {
+  double worst = 0, worst_aba = 0, worst_dense = 0;
+  for (int sw = 0; sw < 8; sw++) {
+    ArmParams p;
+    ArmError err = {0};
+    arm_params_preset(&p, "consistent", &err);
+    arm_params_set_section_modules(&p, modules);
+    if (arm != ARM_ARM_PLANAR) arm_params_set_arm(&p, arm, 3, &err);
+    /* the switches are the chain's, whatever the arm; dampers given, so that no search
+     * runs (the dynamics are what is compared) */
+    p.kinematics = sw & 1 ? ARM_KIN_ARC : ARM_KIN_PAPER;
+    p.actuation = sw & 2 ? ARM_ACT_WORK : ARM_ACT_PAPER;
+    p.rotation = sw & 4 ? ARM_ROT_ABS : ARM_ROT_PAPER;
+    p.gravity_vector[0] = arm == ARM_ARM_PLANAR ? 0 : 2.5; /* a tilted gravity on the spatial arm */
+    for (int j = 0; j < p.nsections; j++) p.sections[j].bending_damping_ratio = 0;
+    ArmModel *m = arm_model_create(&p, &err);
+    CHECK(m);
+    ArmData *d = arm_data_create(m);
+    const int nq = m->nq;
+    double *M = malloc(sizeof(double) * (size_t)nq * nq), *q = malloc(sizeof(double) * 5 * (size_t)nq);
+    double *qd = q + nq, *aba = qd + nq, *f = aba + nq, *dense = f + nq;
+    long double *x = malloc(sizeof *x * (size_t)nq);
+    double pr[ARM_MAX_PRESSURES];
+    for (int trial = 0; trial < 3; trial++) {
+      for (int i = 0; i < m->np; i++) pr[i] = urand(101.325, 448.15);
+      arm_rest_state(m, q);
+      /* bends of up to 1 rad over the arm, whatever N: a module's share of it */
+      const double bend = 1.0 / m->n;
+      for (int k = 0; k < m->n; k++) {
+        double *qk = q + m->qadr[k], *qdk = qd + m->qadr[k];
+        qk[0] *= urand(0.8, 1.3);
+        qdk[0] = urand(-0.3, 0.3) * qk[0];
+        for (int c = 1; c < m->nv[k]; c++) qk[c] = urand(-bend, bend) * (1 + 3 * urand(0, 1)), qdk[c] = urand(-2, 2);
+      }
+      CHECK(arm_accel(m, d, q, qd, pr, aba) == 0);
+      arm_forces(m, d, q, qd, NULL, pr, ARM_F_ALL, f);
+      arm_mass(m, d, q, M);
+      solve_long(M, f, nq, x);
+      memcpy(dense, f, sizeof(double) * (size_t)nq);
+      double *F = malloc(sizeof(double) * (size_t)nq * nq);
+      memcpy(F, M, sizeof(double) * (size_t)nq * nq);
+      CHECK(arm_cholesky_solve(F, nq, dense) == 0);
+      free(F);
+      double big = 0;
+      for (int i = 0; i < nq; i++) big = fmax(big, fabs((double)x[i]));
+      for (int i = 0; i < nq; i++) {
+        worst = fmax(worst, fabs(aba[i] - dense[i]) / big);
+        worst_aba = fmax(worst_aba, (double)fabsl(aba[i] - x[i]) / big);
+        worst_dense = fmax(worst_dense, (double)fabsl(dense[i] - x[i]) / big);
+      }
+    }
+    free(x);
+    free(q);
+    free(M);
+    arm_data_free(d);
+    arm_model_free(m);
+  }
+  printf("  %-22s articulated vs dense %.2g; against the long-double solve: articulated %.2g, dense %.2g\n",
+         label, worst, worst_aba, worst_dense);
+  /* Both sides round. Measured (this machine, every switch set): at N = 3 both within
+   * 1e-13 of the long-double solve; from N = 30 on the dense solve's error is the larger
+   * (planar N = 200: dense 6e-10, articulated 2e-10; Octarm 3 x 20: 7e-10 and 5e-10),
+   * growing about as M's conditioning. 1e-8 is the issue's bound, 15 times the worst. */
+  CHECK(worst < 1e-8);
+}
+
+static void test_articulated_at_every_size(void) {
+  static const int ns[4] = {3, 30, 100, 200};
+  char label[48];
+  for (int k = 0; k < 4; k++) {
+    snprintf(label, sizeof label, "planar N = %d:", ns[k]);
+    compare(ARM_ARM_PLANAR, ns[k], label);
+  }
+  compare(ARM_ARM_OCTARM, 3, "Octarm VI 3 x 3:");
+  compare(ARM_ARM_OCTARM, 20, "Octarm VI 3 x 20:");
+}
+
+const TestCase chain_tests[] = {
+    {"chain: articulated bodies = dense M^-1 f at every size, every switch set", test_articulated_at_every_size},
+    {NULL, NULL},
+};
