@@ -21,8 +21,8 @@ typedef struct CliCommand {
   const char *summary;
   const char *usage;
   const CliOption *options;   /* NULL-terminated, the command's own */
-  int model_options;          /* takes --preset, --modules, --gravity, --params, --set
-                               * (1), and the spatial arms' --arm, --sections (2) */
+  int model_options;          /* takes --preset, --arm, --sections, --modules, --gravity,
+                               * --params, --set */
   int (*run)(const struct CliCommand *cmd, int argc, char **argv);
   int lists_keys;             /* its --help lists the parameter keys (the key table) */
   const char *plugin;         /* run lives in armsim-PLUGIN.so, as the function `entry` */

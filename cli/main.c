@@ -7,6 +7,16 @@
 #include "model/numeric.h"
 #include "model/sundials.h"
 
+/* the pressures, as every command that takes them names them: --p1, --p2 for an arm of
+ * two (the planar arm's names), --pressures for any (the view's order: each section's
+ * actuators in turn, kPa absolute) */
+#define PRESSURE_OPTS                                                                                 \
+  {"p1", "KPA", "pressure of actuator 1, kPa absolute (an arm of two pressures)"},                   \
+      {"p2", "KPA", "pressure of actuator 2, kPa absolute"},                                          \
+      {"pressures", "LIST", "every actuator's pressure, kPa absolute: p1,p2 (planar) or p_1_1,...,p_S_A"}
+#define SCHEDULE_OPT \
+  {"schedule", "FILE", "CSV rows t,p1,p2 (or t,p_1_1,...) (s, kPa): a pressure step at each row"}
+
 static const CliOption params_opts[] = {
     {"format", "json", "output format (default json)"},
     {"keys", NULL, "print the key table (Markdown, as in README.md) instead of the document"},
@@ -14,14 +24,12 @@ static const CliOption params_opts[] = {
 };
 
 static const CliOption simulate_opts[] = {
-    {"p1", "KPA", "pressure of actuator 1, kPa absolute (required without --schedule)"},
-    {"p2", "KPA", "pressure of actuator 2, kPa absolute (required without --schedule)"},
-    {"pressures", "LIST", "every actuator's pressure, kPa absolute: p_1_1,p_1_2,...,p_S_A (spatial arms; planar: p1,p2)"},
+    PRESSURE_OPTS,
     {"t-end", "S", "simulated time, s (default 2)"},
     {"dt", "S", "output interval, s (default 0.01)"},
-    {"q0", "LIST", "initial q = s1..sN (m), theta1..thetaN (rad); spatial: s, bx, by per module (default straight at rest)"},
+    {"q0", "LIST", "initial q as the CSV names it: s1..sN (m), theta1..thetaN (rad) (planar) or s, bx, by per module (default straight at rest)"},
     {"qd0", "LIST", "initial dq/dt, m/s and rad/s (default 0)"},
-    {"schedule", "FILE", "CSV rows t,p1,p2 (spatial: t,p_1_1,...) (s, kPa): a pressure step at each row"},
+    SCHEDULE_OPT,
     {"rtol", "R", "CVODE relative tolerance (default 1e-6)"},
     {"atol", "A", "CVODE absolute tolerance (default 1e-9)"},
     {"format", "csv|json", "output format (default csv)"},
@@ -30,9 +38,7 @@ static const CliOption simulate_opts[] = {
 };
 
 static const CliOption equilibrium_opts[] = {
-    {"p1", "KPA", "pressure of actuator 1, kPa absolute (required)"},
-    {"p2", "KPA", "pressure of actuator 2, kPa absolute (required)"},
-    {"pressures", "LIST", "every actuator's pressure, kPa absolute: p_1_1,p_1_2,...,p_S_A (spatial arms; planar: p1,p2)"},
+    PRESSURE_OPTS,
     {"format", "json|csv", "output format (default json)"},
     {"out", "FILE", "write here instead of stdout"},
     {NULL, NULL, NULL},
@@ -54,19 +60,18 @@ static const CliOption calibrate_opts[] = {
 };
 
 static const CliOption inverse_opts[] = {
-    {"s", "M", "wanted total arc length, m (required; --arm section: the section's)"},
-    {"theta", "DEG", "wanted total bend, deg (required; > 0 bends toward +x, p1 > p2)"},
-    {"kappa", "K", "--arm section: wanted curvature, 1/m (required)"},
-    {"phi", "DEG", "--arm section: wanted bend direction from the x axis, deg (default 0)"},
-    {"tip", "X,Y,Z", "--arm octarm: wanted tip position, m (required; of the pressures that reach it, the least sum of (p - p_atm)^2)"},
+    {"s", "M", "wanted arc length, m: the arm's with --theta, the section's with --kappa"},
+    {"theta", "DEG", "with --s: the arm's total bend in its x-z plane, deg (> 0 bends toward +x, p1 > p2; two pressures)"},
+    {"kappa", "K", "with --s: a section's wanted curvature, 1/m"},
+    {"phi", "DEG", "with --kappa: the section's wanted bend direction from its x axis, deg (default 0)"},
+    {"section", "J", "the section --kappa and --phi shape, 1..sections (default 1; the others' pressures stay p_atm)"},
+    {"tip", "X,Y,Z", "wanted tip position, m (of the pressures that reach it, the least sum of (p - p_atm)^2)"},
     {"format", "text|json", "output format (default text)"},
     {NULL, NULL, NULL},
 };
 
 static const CliOption modes_opts[] = {
-    {"p1", "KPA", "pressure of actuator 1, kPa absolute (required)"},
-    {"p2", "KPA", "pressure of actuator 2, kPa absolute (required)"},
-    {"pressures", "LIST", "every actuator's pressure, kPa absolute: p_1_1,...,p_S_A (spatial arms)"},
+    PRESSURE_OPTS,
     {"format", "text|json", "output format (default text)"},
     {NULL, NULL, NULL},
 };
@@ -86,9 +91,7 @@ static const CliOption sweep_opts[] = {
       {"no-aa", NULL, "no anti-aliasing (default 4x MSAA)"}
 
 static const CliOption render_opts[] = {
-    {"p1", "KPA", "pressure of actuator 1, kPa absolute (required)"},
-    {"p2", "KPA", "pressure of actuator 2, kPa absolute (required)"},
-    {"pressures", "LIST", "every actuator's pressure, kPa absolute: p_1_1,...,p_S_A (spatial arms)"},
+    PRESSURE_OPTS,
     {"t", "S", "the state at t s of the step response from rest (default: the steady state)"},
     FRAME_OPTS,
     {"out", "FILE.png", "the image (required)"},
@@ -96,10 +99,8 @@ static const CliOption render_opts[] = {
 };
 
 static const CliOption animate_opts[] = {
-    {"p1", "KPA", "pressure of actuator 1, kPa absolute (a step at t = 0)"},
-    {"p2", "KPA", "pressure of actuator 2, kPa absolute"},
-    {"pressures", "LIST", "every actuator's pressure, kPa absolute: p_1_1,...,p_S_A (spatial arms)"},
-    {"schedule", "FILE", "CSV rows t,p1,p2 (spatial: t,p_1_1,...) (s, kPa) instead of --p1/--p2"},
+    PRESSURE_OPTS,
+    SCHEDULE_OPT,
     {"t-end", "S", "simulated time, s (required)"},
     {"fps", "F", "frames per simulated second, 1..240 (default 30)"},
     FRAME_OPTS,
@@ -108,10 +109,8 @@ static const CliOption animate_opts[] = {
 };
 
 static const CliOption plot_opts[] = {
-    {"p1", "KPA", "pressure of actuator 1, kPa absolute (time plot)"},
-    {"p2", "KPA", "pressure of actuator 2, kPa absolute (time plot)"},
-    {"pressures", "LIST", "every actuator's pressure, kPa absolute: p_1_1,...,p_S_A (spatial arms, time plot)"},
-    {"schedule", "FILE", "CSV rows t,p1,p2 instead of --p1/--p2 (time plot)"},
+    PRESSURE_OPTS,
+    SCHEDULE_OPT,
     {"t-end", "S", "simulated time, s (time plot)"},
     {"validation", NULL, "measured vs the paper's model vs ours, Tables II and III"},
     {"data", "FILE", "measurements CSV for --validation (default: the paper's tables)"},
@@ -142,16 +141,18 @@ static const CliOption serve_opts[] = {
 
 static const CliCommand commands[] = {
     {"params", "Print the resolved parameter document (units in README.md).", "[model options]",
-     params_opts, 2, cmd_params, 1},
+     params_opts, 1, cmd_params, 1},
     {"simulate",
      "Step response from the straight rest state (or --q0), integrated by SUNDIALS CVODE\n"
-     "(BDF, Newton, dense). CSV columns: t, s1..sN, theta1..thetaN (rad), sdot1..sdotN,\n"
-     "thetadot1..thetadotN, s (m), theta_deg, tip_x, tip_z (m), p1, p2 (kPa).",
-     "--p1 KPA --p2 KPA [options]", simulate_opts, 2, cmd_simulate},
+     "(BDF, Newton, dense). CSV columns: t, the coordinates, their rates, the readouts, the\n"
+     "pressures: the planar arm's t, s1..sN, theta1..thetaN (rad), sdot1.., thetadot1..,\n"
+     "s (m), theta_deg, tip_x, tip_z (m), p1, p2 (kPa); the others' s_J_I, bx_J_I, by_J_I,\n"
+     "..., s_J, kappa_J, phi_deg_J, tip_x, tip_y, tip_z, p_J_A.",
+     "(--p1 KPA --p2 KPA | --pressures LIST | --schedule FILE) [options]", simulate_opts, 1, cmd_simulate},
     {"equilibrium",
      "Steady state for constant pressures by SUNDIALS KINSOL (Newton, line search, pressure\n"
      "continuation when needed), from the straight rest state.",
-     "--p1 KPA --p2 KPA [options]", equilibrium_opts, 2, cmd_equilibrium},
+     "(--p1 KPA --p2 KPA | --pressures LIST) [options]", equilibrium_opts, 1, cmd_equilibrium},
     {"validate",
      "Steady states for every row of a measurement table (default: the paper's Tables II\n"
      "and III) beside the measurements and the paper's own simulation; RMS per table.",
@@ -163,35 +164,38 @@ static const CliCommand commands[] = {
      "[model options] [--data FILE] [--fit KEYS] [--loo] [--out FILE.json]", calibrate_opts, 1,
      cmd_calibrate},
     {"inverse",
-     "Pressures within [p_min, p_max] whose steady state has the given arc length and bend.\n"
+     "Pressures within [p_min, p_max] whose steady state reaches a target: the arm's arc\n"
+     "length and bend (--s --theta), a section's shape (--s --kappa --phi), or the tip (--tip).\n"
      "Exit 2 with the nearest reachable shape when the target is out of reach.",
-     "[model options] --s M --theta DEG [--format text|json]", inverse_opts, 2, cmd_inverse},
+     "[model options] (--s M --theta DEG | --s M --kappa K [--phi DEG] | --tip X,Y,Z) [--format text|json]",
+     inverse_opts, 1, cmd_inverse},
     {"modes",
      "Linearized dynamics at the steady state: every mode's eigenvalue, natural frequency,\n"
      "damping ratio and dominant coordinate, sorted by frequency (GSL nonsymmetric eigensolver).",
-     "[model options] --p1 KPA --p2 KPA [--format text|json]", modes_opts, 2, cmd_modes},
+     "[model options] (--p1 KPA --p2 KPA | --pressures LIST) [--format text|json]", modes_opts, 1, cmd_modes},
     {"sweep",
-     "Steady states over an N x N grid of (p1, p2) across the working range: the reachable\n"
-     "workspace. Columns p1, p2 (kPa), s (m), theta_deg, tip_x, tip_z (m).",
-     "[model options] [--grid N] [--format csv|json] [--out FILE]", sweep_opts, 2, cmd_sweep},
+     "Steady states over a grid of every pressure across the working range (G^np of them):\n"
+     "the reachable workspace. Columns: the pressures (kPa), then the readouts (planar:\n"
+     "s (m), theta_deg, tip_x, tip_z (m); else s_J, kappa_J, phi_deg_J, tip_x, tip_y, tip_z).",
+     "[model options] [--grid N] [--format csv|json] [--out FILE]", sweep_opts, 1, cmd_sweep},
     {"render",
      "One frame of the arm, headless (OSMesa, llvmpipe): the steady state, or the state at\n"
-     "--t of the step response from rest. Front view of the plane of bending by default;\n"
-     "a spatial arm (--arm section|octarm, --pressures) from an oblique view of its reach.",
+     "--t of the step response from rest. An arm that bends in its x-z plane (every section\n"
+     "of two actuators) from the front of that plane by default, any other obliquely.",
      "[model options] (--p1 KPA --p2 KPA | --pressures LIST) [--t S] [--width W] [--height H] [--camera AZ,EL,DIST] --out FILE.png",
-     render_opts, 2, cli_run_plugin, 0, "render", "cmd_render"},
+     render_opts, 1, cli_run_plugin, 0, "render", "cmd_render"},
     {"animate",
      "Numbered PNG frames of one simulation at --fps, and DIR/video.mp4 when ffmpeg is\n"
      "installed. A progress bar on stderr for long runs.",
      "[model options] (--p1 KPA --p2 KPA | --pressures LIST | --schedule FILE.csv) --t-end S [--fps F] --out DIR",
-     animate_opts, 2, cli_run_plugin, 0, "render", "cmd_animate"},
+     animate_opts, 1, cli_run_plugin, 0, "render", "cmd_animate"},
     {"plot",
      "Figures with PLplot: s(t) and theta(t) of one simulation; --validation: measured vs\n"
      "the paper's model vs ours; --sweep: the reachable workspace.",
      "[model options] (--p1 KPA --p2 KPA | --schedule FILE) --t-end S --out FILE.png\n"
      "       armsim plot [model options] --validation --out FILE.png\n"
      "       armsim plot [model options] --sweep [--grid N] --out FILE.png",
-     plot_opts, 2, cli_run_plugin, 0, "render", "cmd_plot"},
+     plot_opts, 1, cli_run_plugin, 0, "render", "cmd_plot"},
     {"serve",
      "The live visualiser: a web page whose sliders set the pressures while the server steps\n"
      "each tab's simulation in real time and streams its states (HTTP API in README.md).\n"

@@ -17,6 +17,7 @@
 #include "model/params_io.h"
 #include "model/damping.h"
 #include "model/model.h"
+#include "model/linalg.h"
 #include "model/sundials.h"
 #include "serve_util.h"
 #include "render/png.h"
@@ -28,7 +29,32 @@ static double now_s(void) {
   return ts.tv_sec + 1e-9 * ts.tv_nsec;
 }
 
-/* a 10 s step response at 206.841/103.421 kPa, gravity on, rtol 1e-6 */
+/* seconds per call, the least over 5 windows of enough calls to take about 10 ms each
+ * (a window the other core's work slowed does not count) */
+#define UNIT_COST(result, call)                                      \
+  do {                                                              \
+    long reps_ = 1;                                                 \
+    double el_, best_ = 1e30;                                       \
+    for (int w_ = 0; w_ < 5;) {                                     \
+      const double t0_ = now_s();                                   \
+      for (long r_ = 0; r_ < reps_; r_++) { call; }                 \
+      el_ = now_s() - t0_;                                          \
+      if (el_ > 0.01 || reps_ > (1L << 24)) {                       \
+        best_ = fmin(best_, el_ / reps_);                           \
+        w_++;                                                       \
+      } else {                                                      \
+        reps_ *= 4;                                                 \
+      }                                                             \
+    }                                                               \
+    (result) = best_;                                               \
+  } while (0)
+
+/* A 10 s step response at 206.841/103.421 kPa, gravity on, rtol 1e-6, best of 5; the
+ * accuracy beside it (the tip's largest distance, at 0.1 s intervals, from the same run
+ * at rtol 1e-10); and what the time went to: CVODE's counts per simulated second, each
+ * times the unit cost of its kind measured alone at the final state (a right-hand side,
+ * a Newton matrix from 2 nq inverse dynamics and M, its LU factorization, a linear
+ * solve), the rest CVODE's own */
 static void bench_step_response(int n) {
   ArmParams p;
   ArmError err = {0};
@@ -37,24 +63,67 @@ static void bench_step_response(int n) {
   ArmModel *m = arm_model_create(&p, &err);
   if (!m) { fprintf(stderr, "bench: %s\n", err.message); return; }
   const double t_end = 10.0;
-  double best = 1e30;
+  double best = 1e30, tips[101][2], ref[101][2];
   ArmSolverStats st = {0};
-  int reps = n <= 10 ? 20 : (n <= 30 ? 3 : 1);
-  for (int r = 0; r < reps; r++) {
+  for (int r = 0; r < 6; r++) { /* 5 at rtol 1e-6, then the reference */
     ArmData *d = arm_data_create(m);
-    d->rtol = 1e-6;
+    d->rtol = r < 5 ? 1e-6 : 1e-10;
+    d->atol = r < 5 ? 1e-9 : 1e-13;
     arm_data_set_pressures(d, 206.841, 103.421, &err);
+    double (*tip)[2] = r < 5 ? tips : ref;
     double t0 = now_s();
-    int rc = arm_integrate(d, t_end);
+    int rc = 0;
+    for (int k = 1; k <= 100 && !rc; k++) {
+      rc = arm_integrate(d, 0.1 * k);
+      const ArmShape sh = arm_shape(m, d->q);
+      tip[k][0] = sh.tip[0], tip[k][1] = sh.tip[1];
+    }
     double el = now_s() - t0;
-    if (rc) { fprintf(stderr, "bench: %s\n", d->error); arm_data_free(d); break; }
-    if (el < best) best = el;
-    arm_integrator_stats(d, &st);
+    if (rc) { fprintf(stderr, "bench: %s\n", d->error); arm_data_free(d); arm_model_free(m); return; }
+    if (r < 5) {
+      if (el < best) best = el;
+      arm_integrator_stats(d, &st);
+    }
+    if (r == 5) { /* the unit costs, at the final state */
+      const int nq = m->nq;
+      double *M = malloc(sizeof(double) * (size_t)nq * nq * 2), *qdd = malloc(sizeof(double) * 2 * (size_t)nq);
+      double c_rhs, c_id, c_mass, c_lu, c_solve;
+      UNIT_COST(c_rhs, arm_accel(m, d, d->q, d->qd, d->p, qdd));
+      UNIT_COST(c_id, arm_inverse_dynamics(m, d, d->q, d->qd, qdd, d->p, qdd + nq));
+      UNIT_COST(c_mass, arm_mass(m, d, d->q, M));
+      ArmLU *lu = arm_lu_create(nq);
+      for (int i = 0; i < nq; i++) M[(size_t)i * nq + i] += 1; /* M + gamma R: nonsingular */
+      UNIT_COST(c_lu, memcpy(M + (size_t)nq * nq, M, sizeof(double) * (size_t)nq * nq); arm_lu_factor(lu, M + (size_t)nq * nq));
+      /* a solve: the right side M b_v - gamma R_q b_q (two mat-vecs), then the LU's */
+      volatile double sink = 0;
+      UNIT_COST(c_solve, {
+        for (int i = 0; i < nq; i++) {
+          const double *Mi = M + (size_t)i * nq;
+          double e = 0;
+          for (int j = 0; j < nq; j++) e += Mi[j] * qdd[j] - 0.5 * Mi[j] * qdd[nq + j];
+          qdd[nq + i] = 0.5 * e;
+        }
+        sink += qdd[nq];
+        arm_lu_solve(lu, M + (size_t)nq * nq, qdd);
+      });
+      (void)sink;
+      arm_lu_free(lu);
+      free(qdd);
+      free(M);
+      const double c_jac = c_rhs + c_mass + (2 * nq + 1) * c_id;
+      double worst = 0;
+      for (int k = 1; k <= 100; k++) worst = fmax(worst, hypot(tips[k][0] - ref[k][0], tips[k][1] - ref[k][1]));
+      const double t_rhs = st.rhs_evals * c_rhs, t_jac = st.jac_evals * c_jac, t_lu = st.lin_setups * c_lu;
+      const double t_solve = st.newton_iters * c_solve;
+      const double rest = best - t_rhs - t_jac - t_lu - t_solve;
+      printf("N = %-4d %10.1fx  %8.2g mm | %6.0f %7.0f %5.1f %6.1f %7.0f | %4.0f%% %4.0f%% %4.0f%% %4.0f%% %4.0f%% | %7.3g %7.3g %7.3g %7.3g\n",
+             n, t_end / best, 1e3 * worst, st.steps / t_end, st.rhs_evals / t_end, st.jac_evals / t_end,
+             st.lin_setups / t_end, st.newton_iters / t_end, 100 * t_rhs / best, 100 * t_jac / best,
+             100 * t_lu / best, 100 * t_solve / best, 100 * rest / best, 1e6 * c_rhs, 1e6 * c_jac,
+             1e6 * c_lu, 1e6 * c_solve);
+    }
     arm_data_free(d);
   }
-  printf("step response N=%-4d  %9.1fx real time  (%.4f s wall for %.0f s; steps %ld, rhs %ld, "
-         "jac %ld, setups %ld, newton %ld)\n", n, t_end / best, best, t_end, st.steps,
-         st.rhs_evals, st.jac_evals, st.lin_setups, st.newton_iters);
   arm_model_free(m);
 }
 
@@ -403,6 +472,13 @@ static void bench_startup(const char *armsim) {
   }
 }
 
+static void step_header(const char *sundials) {
+  printf("== model, planar arm: 10 s step response, 206.841/103.421 kPa, gravity on, rtol 1e-6, best of 5 (%s)\n"
+         "   real time | tip vs rtol 1e-10 | per simulated s: steps, right-hand sides, Newton matrices, "
+         "factorizations, linear solves | time in: rhs, matrices, LU, solves, CVODE's own | us per: rhs, "
+         "matrix, LU, solve\n", sundials);
+}
+
 int main(int argc, char **argv) {
   setvbuf(stdout, NULL, _IOLBF, 0);
   /* hundreds of streams need hundreds of descriptors (the server raises its own) */
@@ -413,7 +489,7 @@ int main(int argc, char **argv) {
   }
   char sundials[128];
   arm_sundials_build(sundials, (int)sizeof sundials);
-  const int ns[] = {3, 10, 30, 100};
+  const int ns[] = {3, 10, 30, 100, 200};
   const char *armsim = "build/armsim";
   if (argc > 2 && !strcmp(argv[1], "--armsim")) {
     armsim = argv[2];
@@ -433,6 +509,7 @@ int main(int argc, char **argv) {
     return 0;
   }
   if (argc > 1 && strcmp(argv[1], "startup")) { /* one N from the command line */
+    step_header(sundials);
     bench_step_response(atoi(argv[1]));
     return 0;
   }
@@ -441,9 +518,8 @@ int main(int argc, char **argv) {
     return 0;
   }
   bench_startup(armsim);
-  printf("== model: 10 s step response, 206.841/103.421 kPa, gravity on, rtol 1e-6 "
-         "(best of several runs; %s)\n", sundials);
-  for (int i = 0; i < 4; i++) bench_step_response(ns[i]);
+  step_header(sundials);
+  for (int i = 0; i < 5; i++) bench_step_response(ns[i]);
   bench_octarm(3);
   bench_octarm(20);
   bench_render();
