@@ -302,18 +302,15 @@ void arm_api_cookie(const ArmApiServer *srv, char *out, size_t out_sz) {
 /* host (a Host header's value) names this server: NAME or NAME:PORT, NAME one of the
  * loopback names or an allowed one */
 static int host_allowed(const ArmApiGuard *g, const char *host, int loopback_names) {
-  char name[256];
+  char name[256], port[16];
   const char *colon = host[0] == '[' ? strstr(host, "]:") : strrchr(host, ':');
   size_t len = colon ? (size_t)(colon - host) + (host[0] == '[') : strlen(host);
   if (len >= sizeof name) return 0;
   memcpy(name, host, len);
   name[len] = '\0';
-  if (colon) {
-    const char *port = colon + 1 + (host[0] == '[');
-    char *end;
-    const long p = strtol(port, &end, 10);
-    if (*end || p != g->port) return 0;
-  }
+  /* the port as written, this one: strtol would also take "+8080", " 8080", "08080" */
+  snprintf(port, sizeof port, "%d", g->port);
+  if (colon && strcmp(colon + 1 + (host[0] == '['), port)) return 0;
   static const char *const loopback[] = {"localhost", "127.0.0.1", "[::1]"};
   for (int i = 0; loopback_names && i < 3; i++)
     if (!strcasecmp(name, loopback[i])) return 1;
@@ -359,10 +356,11 @@ static int guard(ArmApiServer *srv, const ArmApiRequest *req, ArmApiResponse *re
   const size_t plen = strlen(req->path);
   const int stream = plen >= 7 && !strcmp(req->path + plen - 7, "/events");
   if ((changes || stream) && req->origin) {
-    char own[300];
-    snprintf(own, sizeof own, "http://%s", req->host ? req->host : "");
-    if (!req->host || strcasecmp(req->origin, own)) {
-      arm_api_error(res, 403, "Origin", "Origin: '%.80s' is not this server's page (%s)", req->origin, own);
+    /* "http://" + Host, compared whole: a copy into a buffer would cut a long Host short
+     * and let a prefix of it through */
+    if (!req->host || strncasecmp(req->origin, "http://", 7) || strcasecmp(req->origin + 7, req->host)) {
+      arm_api_error(res, 403, "Origin", "Origin: '%.80s' is not this server's page (http://%.80s)", req->origin,
+                    req->host ? req->host : "");
       return -1;
     }
   }

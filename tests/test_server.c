@@ -1,5 +1,6 @@
 /* HTTP API against a real `armsim serve` on an ephemeral port, through libcurl. */
 #include <arpa/inet.h>
+#include <ctype.h>
 #include <curl/curl.h>
 #include <netinet/in.h>
 #include <poll.h>
@@ -958,6 +959,330 @@ static void test_token_when_exposed(void) {
   CHECK(own_server_stop(pid));
 }
 
+/* --- the guards' boundaries: each refusal has its status and field, and changes nothing --- */
+
+/* a request carrying tok the way carrier says: 0 ?token=, 1 the cookie, 2 a Bearer header */
+static const char *const carrier_names[] = {"?token=", "the cookie", "Authorization: Bearer"};
+static long with_token(int carrier, const char *method, const char *path, const char *data, const char *tok) {
+  char url[300], h[300];
+  if (carrier == 0) {
+    snprintf(url, sizeof url, "%s%stoken=%s", path, strchr(path, '?') ? "&" : "?", tok);
+    return http(method, url, data);
+  }
+  snprintf(h, sizeof h, carrier == 1 ? "Cookie: armsim_token=%s" : "Authorization: Bearer %s", tok);
+  return http_with(method, path, data, h, NULL, NULL);
+}
+
+/* A request written by hand, for what curl will not send (no Host, an empty one); its
+ * status, the answer's body in body */
+static long raw_http(const char *req) {
+  snprintf(last_request, sizeof last_request, "%.*s", (int)strcspn(req, "\r"), req);
+  body.len = 0;
+  if (body.data) body.data[0] = '\0';
+  status = -1;
+  char ans[8192];
+  size_t n = 0;
+  int fd = tcp_connect(0);
+  if (fd < 0) return -1;
+  if (send(fd, req, strlen(req), MSG_NOSIGNAL) == (ssize_t)strlen(req)) {
+    struct pollfd p = {fd, POLLIN, 0};
+    ssize_t got = 1;
+    /* the request says Connection: close; the timeout only ends a hang */
+    while (n + 1 < sizeof ans && got > 0 && poll(&p, 1, 10000) == 1)
+      if ((got = recv(fd, ans + n, sizeof ans - 1 - n, 0)) > 0) n += (size_t)got;
+  }
+  close(fd);
+  ans[n] = '\0';
+  char *sep = strstr(ans, "\r\n\r\n");
+  if (!strncmp(ans, "HTTP/1.", 7) && sep) {
+    status = atol(ans + 9);
+    buf_collect(sep + 4, 1, strlen(sep + 4), &body);
+  }
+  if (!body.data) buf_collect("", 0, 0, &body);
+  return status;
+}
+
+/* The token's boundaries, in each of its three carriers: empty, prefixes, one character
+ * off at the start, middle and end, one character more (also the token's first, which a
+ * comparison that wraps around would take), the token twice, another case: each 401
+ * naming `token`, and neither a session made nor a pressure set. A fixed token, so that
+ * it has letters of both cases. */
+static void test_token_boundaries(void) {
+  static const char token[] = "Xq7m-T2ka-9RpZ-4vWb";
+  CHECK(server());
+  const char *const extra[] = {"--host", "0.0.0.0", "--token", token, NULL};
+  pid_t pid = serve_spawn(harness_armsim, extra, base, sizeof base);
+  CHECK(pid > 0 && base[0] && !strcmp(serve_token, token));
+  char id[17], path[128], wrong[12][64], h[160];
+  const size_t n = strlen(token);
+  int nw = 0;
+  snprintf(wrong[nw++], sizeof wrong[0], "%s", "");
+  snprintf(wrong[nw++], sizeof wrong[0], "%.1s", token);
+  snprintf(wrong[nw++], sizeof wrong[0], "%.*s", (int)n - 1, token);
+  const size_t off[] = {0, n / 2, n - 1};
+  for (int i = 0; i < 3; i++) {
+    snprintf(wrong[nw], sizeof wrong[0], "%s", token);
+    wrong[nw][off[i]] = token[off[i]] == '7' ? '8' : '7'; /* a digit: no case to fold */
+    nw++;
+  }
+  snprintf(wrong[nw++], sizeof wrong[0], "%sx", token);
+  snprintf(wrong[nw++], sizeof wrong[0], "%s%c", token, token[0]);
+  snprintf(wrong[nw++], sizeof wrong[0], "%s%s", token, token);
+  for (int up = 0; up < 2; up++, nw++)
+    for (size_t i = 0; i <= n; i++) wrong[nw][i] = (char)(up ? toupper(token[i]) : tolower(token[i]));
+  CHECK(with_token(2, "POST", "/api/sessions", NULL, token) == 201);
+  id_of(id);
+  snprintf(path, sizeof path, "/api/sessions/%s/pressures", id);
+  CHECK(with_token(2, "POST", path, "{\"p1\": 300, \"p2\": 120}", token) == 200);
+  for (int w = 0; w < nw; w++)
+    for (int c = 0; c < 3; c++) {
+      const int ok = refused(with_token(c, "GET", "/api/health", NULL, wrong[w]), 401, "token") &&
+                     refused(with_token(c, "POST", "/api/sessions", NULL, wrong[w]), 401, "token") &&
+                     refused(with_token(c, "POST", path, "{\"p1\": 400, \"p2\": 120}", wrong[w]), 401, "token");
+      if (!ok) fprintf(stderr, "  token '%s' in %s: %ld\n", wrong[w], carrier_names[c], status);
+      CHECK(ok);
+    }
+  /* what each carrier accepts around the token: the cookie among others, but not another
+   * cookie's name nor its value cut at a ';'; a Bearer header, not another scheme; the
+   * query argument token, not one whose name only contains it */
+  static const char *const around[] = {"Cookie: xarmsim_token=%s", "Cookie: ARMSIM_TOKEN=%s", "Cookie: armsim_token_=%s",
+                                       "Cookie: armsim=%s", "Cookie: token=%s", "Authorization: Basic %s",
+                                       "Authorization: %s", "Authorization: BearerX%s", "Authorization: Token %s"};
+  for (size_t i = 0; i < sizeof around / sizeof around[0]; i++) {
+    snprintf(h, sizeof h, around[i], token);
+    const int ok = refused(http_with("GET", "/api/health", NULL, h, NULL, NULL), 401, "token") &&
+                   refused(http_with("POST", "/api/sessions", NULL, h, NULL, NULL), 401, "token");
+    if (!ok) fprintf(stderr, "  %s: %ld\n", h, status);
+    CHECK(ok);
+  }
+  snprintf(h, sizeof h, "Cookie: armsim_token=%.*s; x=%s", (int)n - 1, token, token + n - 1);
+  CHECK(refused(http_with("POST", "/api/sessions", NULL, h, NULL, NULL), 401, "token"));
+  snprintf(h, sizeof h, "/api/sessions?xtoken=%s", token);
+  CHECK(refused(http("POST", h, NULL), 401, "token"));
+  snprintf(h, sizeof h, "/api/sessions?tokens=%s", token);
+  CHECK(refused(http("POST", h, NULL), 401, "token"));
+  /* nothing changed */
+  CHECK(with_token(2, "GET", "/api/health", NULL, token) == 200 && num(body.data, "sessions") == 1);
+  snprintf(path, sizeof path, "/api/sessions/%s", id);
+  CHECK(with_token(2, "GET", path, NULL, token) == 200 && num(body.data, "p1") == 300 && num(body.data, "p2") == 120);
+  /* the token itself, in each carrier, and the cookie among others */
+  for (int c = 0; c < 3; c++) CHECK(with_token(c, "GET", "/api/health", NULL, token) == 200);
+  snprintf(h, sizeof h, "Cookie: theme=dark; armsim_token=%s; lang=en", token);
+  CHECK(http_with("GET", "/api/health", NULL, h, NULL, NULL) == 200);
+  snprintf(path, sizeof path, "/api/sessions/%s/pressures", id);
+  CHECK(http_with("POST", path, "{\"p1\": 310, \"p2\": 120}", h, NULL, NULL) == 200 && num(body.data, "p1") == 310);
+  CHECK(own_server_stop(pid));
+}
+
+/* a host or origin pattern and the number it is formatted with (the port, mostly) */
+typedef struct {
+  const char *fmt;
+  int n;
+} Pattern;
+
+/* The Host check's boundaries on the shared (loopback) server: its names in any case,
+ * with its port or none, are served; a prefix of a name, a name extending or ending with
+ * one, another port, a port's prefix or extension, an empty or non-numeric port, IPv6
+ * forms without their bracket, an empty Host and none: each 403 naming `Host`, and
+ * neither a session made nor a pressure set */
+static void test_host_boundaries(void) {
+  char id[17], path[128], host[128], h[160], req[512];
+  CHECK(server());
+  const int port = atoi(strrchr(base, ':') + 1);
+  CHECK(http("POST", "/api/sessions", NULL) == 201);
+  id_of(id);
+  snprintf(path, sizeof path, "/api/sessions/%s/pressures", id);
+  CHECK(http("POST", path, "{\"p1\": 300, \"p2\": 120}") == 200);
+  const int count = count_sessions();
+  const Pattern bad[] = {
+      /* prefixes of a name */
+      {"localhos:%d", port}, {"l:%d", port}, {"127.0.0:%d", port}, {"127.0.0.:%d", port}, {"[::1:%d", port},
+      {"[::1", 0}, {"[:", 0},
+      /* names that extend, end with or contain one */
+      {"localhostx:%d", port}, {"localhost.evil:%d", port}, {"localhost.evil", 0}, {"evil-localhost:%d", port},
+      {"xlocalhost", 0}, {"a.localhost:%d", port}, {"127.0.0.10:%d", port}, {"127.0.0.1.evil:%d", port},
+      {"1127.0.0.1:%d", port}, {"[::10]:%d", port}, {"[::1]x:%d", port}, {"x[::1]:%d", port}, {"::1:%d", port},
+      /* ports: another, its digits' prefix or extension, empty, not a number, signed,
+       * spaced, zero-padded, trailing text */
+      {"localhost:%d", port + 1}, {"localhost:%d", port - 1}, {"localhost:%d", port / 10}, {"localhost:%d0", port},
+      {"localhost:", 0}, {"localhost::%d", port}, {"localhost:abc", 0}, {"localhost:%dabc", port},
+      {"localhost:%d.evil", port}, {"localhost:+%d", port}, {"localhost: %d", port}, {"localhost:0%d", port},
+      {"localhost:%d ", port}, {"127.0.0.1:%d", port + 1}, {"127.0.0.1:", 0}, {"127.0.0.1:+%d", port},
+      {"[::1]:", 0}, {"[::1]:%d", port + 1}, {"[::1]:%d0", port}, {"[::1]:+%d", port}, {"[::1]%d", port},
+      {"[::1]::%d", port},
+  };
+  for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+    snprintf(host, sizeof host, bad[i].fmt, bad[i].n);
+    snprintf(h, sizeof h, "Host: %s", host);
+    const int ok = refused(http_with("GET", "/api/health", NULL, h, NULL, NULL), 403, "Host") &&
+                   refused(http_with("POST", "/api/sessions", NULL, h, NULL, NULL), 403, "Host") &&
+                   refused(http_with("POST", path, "{\"p1\": 400, \"p2\": 120}", h, NULL, NULL), 403, "Host");
+    if (!ok) fprintf(stderr, "  Host '%s': %ld\n", host, status);
+    CHECK(ok);
+  }
+  /* an empty Host and none at all (curl drops an empty one: written by hand) */
+  static const char *const raw[] = {"GET /api/health HTTP/1.1\r\nHost: \r\n", "GET /api/health HTTP/1.1\r\n",
+                                    "GET /api/health HTTP/1.0\r\n", "POST /api/sessions HTTP/1.1\r\nHost: \r\n",
+                                    "POST /api/sessions HTTP/1.1\r\n", "POST /api/sessions HTTP/1.0\r\n"};
+  for (size_t i = 0; i < sizeof raw / sizeof raw[0]; i++) {
+    snprintf(req, sizeof req, "%sContent-Length: 0\r\nConnection: close\r\n\r\n", raw[i]);
+    CHECK(refused(raw_http(req), 403, "Host"));
+  }
+  CHECK(count_sessions() == count);
+  double p1, p2;
+  CHECK(pressures_of(id, &p1, &p2) && p1 == 300 && p2 == 120);
+  /* its names, in any case, with this port or none, for reading and for changing */
+  const Pattern good[] = {{"localhost", 0},    {"localhost:%d", port}, {"LOCALHOST:%d", port}, {"LocalHost", 0},
+                          {"127.0.0.1", 0},    {"127.0.0.1:%d", port}, {"[::1]", 0},           {"[::1]:%d", port}};
+  for (size_t i = 0; i < sizeof good / sizeof good[0]; i++) {
+    snprintf(host, sizeof host, good[i].fmt, good[i].n);
+    snprintf(h, sizeof h, "Host: %s", host);
+    char p[40];
+    snprintf(p, sizeof p, "{\"p1\": %d, \"p2\": 120}", 301 + (int)i);
+    const int ok = http_with("GET", "/api/health", NULL, h, NULL, NULL) == 200 &&
+                   http_with("POST", path, p, h, NULL, NULL) == 200 && num(body.data, "p1") == 301 + (int)i;
+    if (!ok) fprintf(stderr, "  Host '%s': %ld\n", host, status);
+    CHECK(ok);
+  }
+  CHECK(count_sessions() == count);
+  snprintf(path, sizeof path, "/api/sessions/%s", id);
+  CHECK(http("DELETE", path, NULL) == 204);
+}
+
+/* --allow-host NAME: the name (given in any case) is served in any case, with this port
+ * or none; a prefix of it, a name extending or ending with it, another port are not,
+ * nor does the name make another page's Origin welcome */
+static void test_allow_host_boundaries(void) {
+  char host[128], h[160], origin[160];
+  CHECK(server());
+  const char *const extra[] = {"--allow-host", "Armsim.Example", "--allow-host", "lab", NULL};
+  pid_t pid = serve_spawn(harness_armsim, extra, base, sizeof base);
+  CHECK(pid > 0 && base[0]);
+  const int port = atoi(strrchr(base, ':') + 1);
+  const Pattern bad[] = {{"armsim.exampl:%d", port},     {"armsim:%d", port},          {"armsim.example.evil:%d", port},
+                         {"armsim.example.evil", 0},    {"armsim.examplex", 0},       {"evil-armsim.example:%d", port},
+                         {"x.armsim.example:%d", port}, {"armsim.example:%d", port + 1}, {"armsim.example:", 0},
+                         {"armsim.example:+%d", port},  {"armsim.example:%d0", port}, {"la:%d", port},
+                         {"labs:%d", port},             {"lab.evil", 0},              {"evil-lab", 0},
+                         {"l", 0},                      {"attacker.example", 0}};
+  for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+    snprintf(host, sizeof host, bad[i].fmt, bad[i].n);
+    snprintf(h, sizeof h, "Host: %s", host);
+    const int ok = refused(http_with("GET", "/api/health", NULL, h, NULL, NULL), 403, "Host") &&
+                   refused(http_with("POST", "/api/sessions", NULL, h, NULL, NULL), 403, "Host");
+    if (!ok) fprintf(stderr, "  Host '%s': %ld\n", host, status);
+    CHECK(ok);
+  }
+  CHECK(alive() && num(body.data, "sessions") == 0);
+  const Pattern good[] = {{"armsim.example", 0}, {"armsim.example:%d", port}, {"ARMSIM.EXAMPLE:%d", port},
+                          {"Armsim.Example", 0}, {"lab:%d", port},            {"LAB", 0},
+                          {"localhost:%d", port}};
+  for (size_t i = 0; i < sizeof good / sizeof good[0]; i++) {
+    snprintf(host, sizeof host, good[i].fmt, good[i].n);
+    snprintf(h, sizeof h, "Host: %s", host);
+    const int ok = http_with("GET", "/api/health", NULL, h, NULL, NULL) == 200;
+    if (!ok) fprintf(stderr, "  Host '%s': %ld\n", host, status);
+    CHECK(ok);
+  }
+  /* the proxied page posts from its own origin; a page of another allowed name may not */
+  snprintf(h, sizeof h, "Host: armsim.example:%d", port);
+  snprintf(origin, sizeof origin, "Origin: http://localhost:%d", port);
+  CHECK(refused(http_with("POST", "/api/sessions", NULL, h, origin, NULL), 403, "Origin"));
+  snprintf(origin, sizeof origin, "Origin: http://lab:%d", port);
+  CHECK(refused(http_with("POST", "/api/sessions", NULL, h, origin, NULL), 403, "Origin"));
+  CHECK(alive() && num(body.data, "sessions") == 0);
+  snprintf(origin, sizeof origin, "Origin: http://armsim.example:%d", port);
+  CHECK(http_with("POST", "/api/sessions", NULL, h, origin, NULL) == 201);
+  CHECK(alive() && num(body.data, "sessions") == 1);
+  CHECK(own_server_stop(pid));
+}
+
+/* The Origin check's boundaries: "http://" + this request's Host, whole. Its prefixes,
+ * it extended, names ending with it, another port or scheme, none, an empty or "null"
+ * Origin: each 403 naming `Origin` on a creation, a pressure change, a deletion and a
+ * stream, and nothing changes. Case does not count (scheme and names are
+ * case-insensitive). A Host too long for any buffer is compared whole. */
+static void test_origin_boundaries(void) {
+  char id[17], path[128], sess[128], events[128], origin[200], h[220];
+  CHECK(server());
+  const int port = atoi(strrchr(base, ':') + 1); /* curl's Host: 127.0.0.1:PORT */
+  CHECK(http("POST", "/api/sessions", NULL) == 201);
+  id_of(id);
+  snprintf(path, sizeof path, "/api/sessions/%s/pressures", id);
+  snprintf(sess, sizeof sess, "/api/sessions/%s", id);
+  snprintf(events, sizeof events, "/api/sessions/%s/events", id);
+  CHECK(http("POST", path, "{\"p1\": 300, \"p2\": 120}") == 200);
+  const int count = count_sessions();
+  const Pattern bad[] = {
+      /* prefixes of http://127.0.0.1:PORT */
+      {"http://127.0.0.1", 0}, {"http://127.0.0.1:", 0}, {"http://127.0.0.1:%d", port / 10}, {"http://127.0.0", 0},
+      {"http://", 0}, {"http", 0}, {"", 0},
+      /* it extended, or other names ending with it */
+      {"http://127.0.0.1:%d0", port}, {"http://127.0.0.1:%d/", port}, {"http://127.0.0.1:%d.evil.example", port},
+      {"http://127.0.0.1:%d@evil.example", port}, {"http://evil-127.0.0.1:%d", port}, {"http://x127.0.0.1:%d", port},
+      {"http://http://127.0.0.1:%d", port},
+      /* another port, scheme, or none */
+      {"http://127.0.0.1:%d", port + 1}, {"http://127.0.0.1:%d", port - 1}, {"https://127.0.0.1:%d", port},
+      {"ws://127.0.0.1:%d", port}, {"httpx://127.0.0.1:%d", port}, {"127.0.0.1:%d", port}, {"//127.0.0.1:%d", port},
+      /* another of its names (not this request's Host), an opaque origin */
+      {"http://localhost:%d", port}, {"http://[::1]:%d", port}, {"null", 0},
+  };
+  for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+    snprintf(origin, sizeof origin, bad[i].fmt, bad[i].n);
+    /* "Origin;" is how curl sends an empty header */
+    snprintf(h, sizeof h, origin[0] ? "Origin: %s" : "Origin;%s", origin);
+    const int ok = refused(http_with("POST", "/api/sessions", NULL, h, NULL, NULL), 403, "Origin") &&
+                   refused(http_with("POST", path, "{\"p1\": 400, \"p2\": 120}", h, NULL, NULL), 403, "Origin") &&
+                   refused(http_with("DELETE", sess, NULL, h, NULL, NULL), 403, "Origin") &&
+                   refused(http_with("GET", events, NULL, h, NULL, NULL), 403, "Origin");
+    if (!ok) fprintf(stderr, "  Origin '%s': %ld\n", origin, status);
+    CHECK(ok);
+  }
+  double p1, p2;
+  CHECK(pressures_of(id, &p1, &p2) && p1 == 300 && p2 == 120);
+  CHECK(count_sessions() == count);
+  /* the page's own origin, in any case, under each of the server's names */
+  const struct {
+    const char *host, *origin;
+  } good[] = {{"127.0.0.1:%d", "http://127.0.0.1:%d"}, {"127.0.0.1:%d", "HTTP://127.0.0.1:%d"},
+              {"LOCALHOST:%d", "http://localhost:%d"}, {"localhost:%d", "http://LocalHost:%d"},
+              {"[::1]:%d", "http://[::1]:%d"}};
+  for (size_t i = 0; i < sizeof good / sizeof good[0]; i++) {
+    char hh[64], hosth[80], p[40];
+    snprintf(hh, sizeof hh, good[i].host, port);
+    snprintf(hosth, sizeof hosth, "Host: %s", hh);
+    snprintf(origin, sizeof origin, good[i].origin, port);
+    snprintf(h, sizeof h, "Origin: %s", origin);
+    snprintf(p, sizeof p, "{\"p1\": %d, \"p2\": 120}", 301 + (int)i);
+    const int ok = http_with("POST", path, p, hosth, h, NULL) == 200 && num(body.data, "p1") == 301 + (int)i;
+    if (!ok) fprintf(stderr, "  Host '%s', Origin '%s': %ld\n", hh, origin, status);
+    CHECK(ok);
+  }
+  CHECK(count_sessions() == count);
+  CHECK(http("DELETE", sess, NULL) == 204);
+  /* a Host of 400 characters (off loopback nothing checks it but the token): an Origin
+   * that is its first 292 (what a 300-byte copy of "http://" + Host kept) or all but its
+   * last character is not its page */
+  const char *const extra[] = {"--host", "0.0.0.0", "--token", "Xq7m-T2ka-9RpZ-4vWb", NULL};
+  pid_t pid = serve_spawn(harness_armsim, extra, base, sizeof base);
+  CHECK(pid > 0 && base[0]);
+  char longhost[401], hosthdr[420], originhdr[440];
+  memset(longhost, 'a', 400);
+  longhost[400] = '\0';
+  snprintf(hosthdr, sizeof hosthdr, "Host: %s", longhost);
+  snprintf(h, sizeof h, "Authorization: Bearer %s", serve_token);
+  const int cut[] = {292, 399, 401}; /* 401: the Host and one character more */
+  for (int i = 0; i < 3; i++) {
+    snprintf(originhdr, sizeof originhdr, "Origin: http://%.*s%s", cut[i] < 400 ? cut[i] : 400, longhost,
+             cut[i] > 400 ? "a" : "");
+    CHECK(refused(http_with("POST", "/api/sessions", NULL, hosthdr, originhdr, h), 403, "Origin"));
+  }
+  CHECK(http_with("GET", "/api/health", NULL, h, NULL, NULL) == 200 && num(body.data, "sessions") == 0);
+  snprintf(originhdr, sizeof originhdr, "Origin: http://%s", longhost);
+  CHECK(http_with("POST", "/api/sessions", NULL, hosthdr, originhdr, h) == 201);
+  CHECK(own_server_stop(pid));
+}
+
 /* One client address cannot take every session or stream: past its cap it gets 429
  * naming the limit, while another address is still served */
 static void test_client_limits(void) {
@@ -1096,6 +1421,10 @@ const TestCase server_tests[] = {
     {"server: idle sessions expire", test_idle_sessions_expire},
     {"server: hostile requests are refused and change nothing", test_hostile_requests_change_nothing},
     {"server: off loopback every API request needs the token", test_token_when_exposed},
+    {"server: token boundaries: empty, prefix, one off, longer, case, each carrier", test_token_boundaries},
+    {"server: Host boundaries: prefix, suffix, case, ports, IPv6, none", test_host_boundaries},
+    {"server: --allow-host boundaries: the name in any case, this port", test_allow_host_boundaries},
+    {"server: Origin boundaries: prefix, suffix, port, scheme, long Host", test_origin_boundaries},
     {"server: per-client limits leave room for others", test_client_limits},
     {NULL, NULL},
 };
