@@ -173,6 +173,22 @@ static void test_bad_input_exits_2_naming_the_field(void) {
   unlink("/tmp/armsim_test_bad.csv");
 }
 
+/* --q0 and --qd0 name the view's coordinates (the CSV's): the planar arm's s1..sN,
+ * theta1..thetaN; a section's s, bx, by per module, a two-actuator section's by held at
+ * 0 (refused otherwise, naming it); the first row of the table is what was given */
+static void test_initial_state_in_the_views_names(void) {
+  CHECK(harness_run("simulate --p1 200 --p2 200 --modules 2 --q0 0.2,0.19,0.1,-0.05 --t-end 0.01 --dt 0.01") == 0);
+  CHECK(strstr(harness_out, "\n0,0.2,0.19,0.1,-0.05,"));
+  CHECK(harness_run("simulate --arm section --set sections.1.actuators=2 --modules 2 --pressures 200,200 "
+                    "--q0 0.2,0.1,0,0.19,-0.05,0 --t-end 0.01 --dt 0.01") == 0);
+  CHECK(strstr(harness_out, "\n0,0.2,0.1,0,0.19,-0.05,0,"));
+  CHECK(usage_error("simulate --arm section --set sections.1.actuators=2 --modules 2 --pressures 200,200 "
+                    "--q0 0.2,0.1,0.3,0.19,-0.05,0 --out /tmp/armsim_never.csv", "--q0"));
+  CHECK(strstr(harness_err, "by_1_1 is 0.3, but a two-actuator section bends in its x-z plane"));
+  CHECK(access("/tmp/armsim_never.csv", F_OK) != 0);
+  CHECK(usage_error("simulate --arm section --modules 2 --pressures 200,200,200 --qd0 0,1,2", "--qd0"));
+}
+
 static void test_solver_failure_exits_3_with_reason(void) {
   unlink("/tmp/armsim_test_partial.csv");
   int rc = harness_run("simulate --set force_gain=1000 --p1 448 --p2 101.325 --t-end 1 "
@@ -223,6 +239,7 @@ const TestCase cli_tests[] = {
     {"cli: simulate JSON and schedules", test_simulate_json_and_schedule},
     {"cli: equilibrium JSON and CSV", test_equilibrium_json},
     {"cli: bad input exits 2 naming the field, no file", test_bad_input_exits_2_naming_the_field},
+    {"cli: --q0 and --qd0 in the view's coordinates", test_initial_state_in_the_views_names},
     {"cli: solver failure exits 3 with SUNDIALS' reason", test_solver_failure_exits_3_with_reason},
     {"cli: help lists options with units", test_help_lists_options_with_units},
     {"cli: --version names the libraries", test_version_names_the_libraries},

@@ -551,6 +551,46 @@ static void test_animate_and_plot_cli(void) {
   CHECK(harness_run("plot --validation --sweep --out /tmp/x.png") == 2);
 }
 
+/* The overlay's text keeps clear of the arm: an arm curled up into the top left corner,
+ * where the text would go first, is drawn the same with its labels as without them
+ * (the text moved to a corner the arm leaves free); the legend aside */
+static void test_overlay_clear_of_the_arm(void) {
+  ArmParams pp;
+  ArmError perr = {0};
+  arm_params_preset(&pp, "consistent", &perr);
+  pp.gravity_vector[2] = 0;
+  pp.k0 = 50; /* soft: curled 200 deg toward -x, its tip over the clamp's left */
+  ArmModel *m = arm_model_create(&pp, &perr);
+  CHECK(m);
+  double q[6];
+  steady(m, 101.325, 448.15, q);
+  ArmRenderer *r = renderer();
+  CHECK(r);
+  ArmCamera cam;
+  arm_camera_for_model(&cam, m, 640, 480);
+  ArmError err = {0};
+  const double p[2] = {101.325, 448.15};
+  ArmFrameOptions bare = {1, 0, NAN}, text = {1, 1, NAN};
+  static uint8_t without[640 * 480 * 4];
+  CHECK(arm_render(r, m, q, p, &cam, &bare, &err) == 0);
+  memcpy(without, r->rgba, sizeof without);
+  CHECK(arm_render(r, m, q, p, &cam, &text, &err) == 0);
+  int lx0, ly0, lx1, ly1, arm = 0, hidden = 0, top_left = 0;
+  arm_legend_rect(640, 480, &lx0, &ly0, &lx1, &ly1);
+  for (int y = 0; y < 480; y++)
+    for (int x = 0; x < lx0 - 40; x++) {
+      const uint8_t *a = without + 4 * (y * 640 + x), *b = r->rgba + 4 * (y * 640 + x);
+      if (!arm_pixel(a)) continue;
+      arm++;
+      hidden += memcmp(a, b, 3) != 0;
+      top_left += x < 200 && y < 100;
+    }
+  printf("  %d arm pixels, %d of them in the top left, %d under the text\n", arm, top_left, hidden);
+  CHECK(top_left > 50); /* the case is the one it means to be: the arm is where text went */
+  CHECK(hidden == 0);
+  arm_model_free(m);
+}
+
 const TestCase render_tests[] = {
     {"render: scene built without GL", test_scene_without_gl},
     {"render: PNG round-trips through libpng", test_png_round_trip},
@@ -560,6 +600,7 @@ const TestCase render_tests[] = {
     {"render: step response frames change, then settle", test_step_response_frames_settle},
     {"render: partial redraw matches a full one", test_partial_redraw_matches_full},
     {"render: golden images, tile by tile", test_golden_images},
+    {"render: the overlay keeps clear of the arm", test_overlay_clear_of_the_arm},
     {"render: render CLI sizes and errors", test_render_cli},
     {"render: animate frames and PLplot figures", test_animate_and_plot_cli},
     {NULL, NULL},
