@@ -43,12 +43,6 @@ void arm_world_from_model3(const double *xyz, float out[3]) {
   out[2] = (float)xyz[1];
 }
 
-void arm_world_from_model(double x, double z, float out[3]) {
-  out[0] = (float)x;
-  out[1] = (float)-z;
-  out[2] = 0.0f;
-}
-
 /* fixed layout of the backdrop and the gravity arrow (m, world) */
 #define GRID_X 0.40
 #define GRID_Y_LO -0.55

@@ -76,9 +76,7 @@ void arm_scene_free(ArmScene *s);
  * module tip (the section ends darker and wider), the clamp and the gravity arrow. */
 int arm_scene_build(ArmScene *s, const ArmModel *m, const double *q, const double *p_kpa);
 
-/* world point of a model point (x, z) in m */
-void arm_world_from_model(double x, double z, float out[3]);
-/* world point of a spatial model point (x, y, z), m: (x, -z, y) */
+/* world point of a model point (x, y, z), m: (x, -z, y) */
 void arm_world_from_model3(const double *xyz, float out[3]);
 
 /* --- triangles --- */

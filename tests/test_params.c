@@ -28,8 +28,8 @@ static int rejects(const char *key, const char *value, const char *field) {
     fprintf(stderr, "  %s=%s was accepted\n", key, value);
     return 0;
   }
-  if (!strstr(err.message, field)) {
-    fprintf(stderr, "  %s=%s: message '%s' does not name '%s'\n", key, value, err.message, field);
+  if (strncmp(err.message, field, strlen(field)) != 0) { /* a message begins with its field */
+    fprintf(stderr, "  %s=%s: message '%s' does not begin with '%s'\n", key, value, err.message, field);
     return 0;
   }
   return 1;
@@ -106,7 +106,8 @@ static void test_rejects_modules_out_of_range(void) {
     ArmError err = {0};
     arm_params_set_section_modules(&p, n[k]);
     const int rc = arm_params_resolve(&p, &err);
-    CHECK(k < 2 ? rc == 0 : rc != 0 && strstr(err.message, "modules"));
+    /* refused naming the key itself (not the arm's totals, checked after it) */
+    CHECK(k < 2 ? rc == 0 : rc != 0 && !strcmp(err.field, "modules") && !strncmp(err.message, "modules: ", 9));
   }
 }
 

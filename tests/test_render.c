@@ -125,6 +125,10 @@ static void test_scene_without_gl(void) {
   CHECK(shaft->tag == ARM_TAG_GRAVITY && shaft->count == 2);
   CHECK(s->points[shaft->first][1] > s->points[shaft->first + 1][1] &&
         s->points[shaft->first + 1][1] >= cone->base[1] - 1e-6f);
+  /* an arm in its plane: the grid behind it */
+  int grid = 0;
+  for (int i = 0; i < s->nboxes; i++) grid += s->boxes[i].tag == ARM_TAG_GRID;
+  CHECK(grid > 10);
   /* no gravity, no arrow */
   ArmModel *m0 = model("consistent", 0);
   CHECK(arm_scene_build(s, m0, q, (const double[]){300, 300}) == 0 && s->ncones == 0);
@@ -221,11 +225,19 @@ static void test_bend_side_and_tip_pixel(void) {
       if (getenv("ARMSIM_TEST_VERBOSE")) printf("  p1 %g p2 %g: arm centroid %+.2f px\n", p1, p2, cx - axis_x);
       /* p1 > p2 bends toward +x: the arm's pixels right of the axis */
       CHECK(side == 0 ? cx > axis_x + 0.5 : cx < axis_x - 0.5);
-      /* the tip marker's pixels are where the camera projects the model's tip */
+      /* the tip marker's pixels are where the camera projects the point just past the
+       * model's tip along its axis (0.6 D, the marker's radius) */
       CHECK(centroid(img, 2 * W, 2 * H, tip_pixel, &tx, &ty) >= 3);
       ArmScene *s = renderer()->scene;
-      double px, py;
-      arm_camera_project(&cam, s->tip, &px, &py);
+      double P[9], R[27], past[3], px, py;
+      ArmData *d = arm_data_create(m);
+      arm_frames(m, d, q, P, R);
+      arm_data_free(d);
+      for (int i = 0; i < 3; i++) past[i] = P[6 + i] + 0.6 * 0.0127 * R[18 + 3 * i + 2];
+      float want[3];
+      arm_world_from_model3(past, want);
+      for (int i = 0; i < 3; i++) CHECK_NEAR(s->tip[i], want[i], 1e-6);
+      arm_camera_project(&cam, want, &px, &py);
       CHECK_NEAR(tx, px, 1.0);
       CHECK_NEAR(ty, py, 1.0);
       /* a larger bend moves the tip pixel further from the axis */
@@ -255,6 +267,12 @@ static void test_spatial_bend_side(void) {
     p[a] = 448.15;
     ArmEquilibrium info;
     CHECK(arm_equilibrium(m, d, p, NULL, q, &info, &err) == 0);
+    if (a == 0) { /* a spatial arm has no plane to put the backdrop grid behind */
+      ArmScene *sc = arm_scene_create(m->n, NULL);
+      CHECK(sc && arm_scene_build(sc, m, q, p) == 0);
+      for (int i = 0; i < sc->nboxes; i++) CHECK(sc->boxes[i].tag != ARM_TAG_GRID);
+      arm_scene_free(sc);
+    }
     const double psi = m->par.sections[0].actuator_angles_deg[a] * M_PI / 180;
     /* the bend's direction in the model: away from actuator a */
     const double bx = -cos(psi), by = -sin(psi);
