@@ -2,19 +2,28 @@
  * the motion a user sees.
  *
  * Dampers on the actuator struts alone, set critical for the axial modes, leave the
- * slowest bend almost undamped (a bend moves a strut by (l/2) theta only). So each module
- * also has a damper on its bend rate, c_b,i (N m s/rad), shaped like the mass: c_b,i =
- * scale x M_theta_i,theta_i, the theta_i diagonal of the mass matrix at the straight rest
- * state (mass-proportional, as classical Rayleigh damping, so that no light module is
- * overdamped into a creep). One scale (1/s) is solved for: follow the complex pair of
- * the straight arm's slowest bend at rest, with the strut dampers only, as the scale
- * grows from 0. bending_damping_ratio < 1 is the scale that gives that pair that damping
- * ratio; 1 (the default) is the smallest scale at which the pair turns real. Explicit
- * bending_damping values win.
+ * slowest bend almost undamped (a bend moves a strut by r theta only). So each module
+ * also has a damper on its bend rates, c_b,i (N m s/rad), shaped like the mass: c_b,i =
+ * scale x M_b_i,b_i, the diagonal of the mass matrix at module i's bend (its bx) at the
+ * straight rest state (mass-proportional, as classical Rayleigh damping, so that no light
+ * module is overdamped into a creep). One scale (1/s) for the arm, from the first
+ * section's bending_damping_ratio, by the arm's bending_damping_rule:
+ *   ratio < 1           the scale at which the straight arm's slowest complex bend pair,
+ *                       followed from scale 0 with the strut dampers only, has that
+ *                       damping ratio
+ *   ratio 1, critical   the smallest scale at which that pair turns real (the planar
+ *                       arm's default: its followed pair, the pendulum-like bend)
+ *   ratio 1, settling   the scale at which the slowest of all bends decays fastest (the
+ *                       other arms' default: their coupled bends split into creeps of
+ *                       two minutes at the pair's critical point)
+ * The two rules are different points: on the planar arm (N = 3) the pair turns real at
+ * 45.8 1/s, where a creep decays at 0.35 1/s, while the slowest bend decays fastest at
+ * 7.5 1/s (2.1 1/s, the pair at a damping ratio of 0.32). Explicit bending_damping values
+ * win.
  *
- * At the straight rest state (both pressures p_atm) the linearized dynamics split into
- * axial and bending parts by symmetry, so only the bending part, N x N, is solved: its
- * 2N eigenvalues (GSL) once per step of the search. */
+ * At the straight rest state (every pressure p_atm) the linearized dynamics split into
+ * axial and bending parts by symmetry, so only the bending part in bx, N x N, is solved:
+ * its 2N eigenvalues (GSL) once per step of the search. */
 #ifndef ARM_DAMPING_H
 #define ARM_DAMPING_H
 
@@ -32,7 +41,7 @@ typedef struct ArmBend {
   double re, im;          /* eigenvalue, 1/s (im >= 0) */
   int real;               /* the pair has split into two real eigenvalues */
   double scale;           /* 1/s */
-  double mdiag[ARM_MAX_MODULES]; /* kg m^2, the theta diagonal of M at the straight rest state */
+  double mdiag[ARM_MAX_MODULES]; /* kg m^2, the bends' diagonal of M at the straight rest state */
 } ArmBend;
 int arm_bend_followed(const ArmParams *r, double scale, ArmBend *out, ArmError *err);
 
@@ -40,9 +49,7 @@ int arm_bend_followed(const ArmParams *r, double scale, ArmBend *out, ArmError *
 int arm_bend_scale(const ArmParams *r, double ratio, ArmBend *out, ArmError *err);
 
 /* The scale at which the slowest of all bends decays fastest (out->scale; out->re that
- * rate, negated). Where one pair is the slowest, as on the planar arm, this is the
- * pair's critical point above; a spatial arm's coupled sections split its bends into
- * overdamped creeps there, so its default (ratio 1) is this scale. */
+ * rate, negated): the settling rule's. */
 int arm_bend_scale_settling(const ArmParams *r, ArmBend *out, ArmError *err);
 
 #endif

@@ -62,7 +62,7 @@ const ArmParamKey arm_param_keys[] = {
     LIST("inertias", S1(inertias), "kg m^2", 0, 1, 1e3, "`m_i (l/2)^2`", "rod inertias"),
     LIST("damping", S1(damping), "N s/m", 0, 0, 1e6, "from `damping_ratio`", "per actuator spring: `ratio * sqrt(2 N k0 m_i)`"),
     NUM("damping_ratio", S1(damping_ratio), "", 0, 0, 100, "1", "1 = critical damping of each module's axial mode at p_atm"),
-    LIST("bending_damping", S1(bending_damping), "N m s/rad", 0, 0, 1e6, "from `bending_damping_ratio`", "per module, on its bend rate: `scale * M_theta_i,theta_i` at the straight rest state"),
+    LIST("bending_damping", S1(bending_damping), "N m s/rad", 0, 0, 1e6, "from `bending_damping_ratio`", "per module, on its bend rate: `scale * M_theta_i,theta_i` at the straight rest state (`bending_damping_rule`)"),
     NUM("bending_damping_ratio", S1(bending_damping_ratio), "", 0, 0, 1, "1", "damping ratio of the straight arm's slowest bend; 1 = critical, the paper's \"critically damped\""),
 #undef SCOPE
 #define SCOPE ARM_SCOPE_ALL
@@ -87,7 +87,7 @@ const ArmParamKey arm_section_keys[] = {
     INT("modules", modules, 1, ARM_MAX_SECTION_MODULES, "3", "N, modules of the section"),
     NUM("rest_length", rest_length, "m", 0, 1, 10, "0.3937", "whole actuator; each module rests at rest_length/N"),
     NUM("sleeve_diameter", sleeve_diameter, "m", 0, 1, 1, "0.0127", "D of its actuators' force law"),
-    INT("actuators", actuators, 2, ARM_MAX_ACTUATORS, "3", "A, actuators around the centerline (2: planar, by held at 0)"),
+    INT("actuators", actuators, 2, ARM_MAX_ACTUATORS, "3", "A, actuators around the centerline (2: the section bends in its x-z plane, by = 0)"),
     LISTN(ARM_KEY_LIST, "actuator_angles_deg", actuator_angles_deg, "deg", -360, 0, 360, "90, 210, 330 (A = 3)", "psi_a, each actuator's direction from the x axis (A = 2: 180, 0; 4: 90, 180, 270, 0)", -1),
     NUM("actuator_radius", actuator_radius, "m", 0, 1, 1, "l/2 = 0.0127", "r, the actuators' distance from the centerline (touching tubes: D/sqrt(3))"),
     LIST("masses", masses, "kg", 0, 1, 1e3, "A/2 x the planar rule", "lumped at the module tips (the planar rule for two actuators, scaled by A/2)"),
