@@ -269,9 +269,7 @@ static void arm_session_route(ArmApiServer *srv, const ArmApiRequest *req, ArmAp
     int section;
     double target[3], p[ARM_MAX_PRESSURES], reached[3];
     int got;
-    if (arm_session_sections(s) == 0) {
-      arm_api_error(res, 422, "tip", "tip: the planar arm's inverse is `armsim inverse --s --theta`");
-    } else if (req->body_len == 0) {
+    if (req->body_len == 0) {
       arm_api_error(res, 400, "body", "body: expects {\"tip\": [x, y, z]} or {\"section\", \"s\", \"kappa\", \"phi_deg\"}");
     } else if (arm_json_parse_inverse(req->body, arm_session_sections(s), &section, target, &err)) {
       arm_api_error(res, 400, err.field, "%s", err.message);
