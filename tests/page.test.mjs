@@ -132,14 +132,75 @@ try {
   check(Math.abs(cmp.canvas.arm[2] / cmp.server.arm[2] - 1) < 0.15, `canvas arm as large as the PNG's (${cmp.canvas.arm[2]} vs ${cmp.server.arm[2]} px)`);
   check(cmp.canvas.box.every((v, i) => Math.abs(v - cmp.server.box[i]) <= 4), `canvas arm's bounds the PNG's (${cmp.canvas.box} vs ${cmp.server.box})`);
 
-  // the server-rendered PNG
+  // the server-rendered PNG; its size is read in the same step as the condition (the page
+  // reloads the frame every 100 ms: a second look may see another one)
   await page.click('#tab-frame');
-  await page.waitForFunction(() => {
+  const size = await (await page.waitForFunction(() => {
     const img = document.querySelector('[data-testid=server-frame]');
-    return img && !img.hidden && img.complete && img.naturalWidth > 0;
-  }, null, { timeout: 10000 });
-  const size = await page.$eval('[data-testid=server-frame]', (i) => [i.naturalWidth, i.naturalHeight]);
+    return img && !img.hidden && img.complete && img.naturalWidth > 0 && [img.naturalWidth, img.naturalHeight];
+  }, null, { timeout: 10000 })).jsonValue();
   check(size[0] === 640 && size[1] === 480, `server frame loaded (${size.join('x')})`);
+  // while it reloads, the frame on screen is always a whole one (a reload loads off
+  // screen and takes its place when it has come): 3 s of reads every few ms, at least 4
+  // frames shown (the img loading in place had no size for the time of each load)
+  const watch = await page.evaluate(async () => {
+    const srcs = new Set();
+    let reads = 0, empty = 0;
+    const t0 = performance.now();
+    while ((performance.now() - t0 < 3000 || srcs.size < 4) && performance.now() - t0 < 20000) {
+      const i = document.querySelector('[data-testid=server-frame]');
+      reads++;
+      if (!i || i.hidden || !i.complete || !(i.naturalWidth > 0)) empty++;
+      else srcs.add(i.src);
+      await new Promise((r) => setTimeout(r, 3));
+    }
+    return { reads, empty, frames: srcs.size };
+  });
+  check(watch.frames >= 4 && watch.empty === 0,
+        `the frame on screen keeps its size while it reloads (${watch.frames} frames shown, ${watch.empty} of ${watch.reads} reads without one)`);
+  // a reload that fails (the server busy: 503) leaves the last good frame on screen, with
+  // its size and pixels, says so, and the reloads resume when frames come again
+  const failedUrls = [];
+  let onFailed = () => {};
+  const frameRoute = (u) => u.pathname.endsWith('/frame.png');
+  await page.route(frameRoute, async (r) => {
+    failedUrls.push(r.request().url());
+    await r.fulfill({ status: 503, contentType: 'application/json', body: '{"error": {"status": 503, "message": "render queue full"}}' });
+    onFailed();
+  });
+  // resolves once `n` more reloads have failed (or after 10 s, which the check then sees)
+  const moreFailures = (n) => {
+    const want = failedUrls.length + n;
+    return Promise.race([new Promise((res) => { onFailed = () => { if (failedUrls.length >= want) res(); }; }),
+                         new Promise((res) => setTimeout(res, 10000))]);
+  };
+  await page.waitForFunction(() => !document.querySelector('[data-testid=frame-note]').hidden, null, { timeout: 10000 });
+  const frameLook = () => page.$eval('[data-testid=server-frame]', (i) => {
+    let h = 0, ink = 0;
+    if (i.complete && i.naturalWidth > 0) {
+      const o = new OffscreenCanvas(i.naturalWidth, i.naturalHeight), g = o.getContext('2d');
+      g.drawImage(i, 0, 0);
+      const d = g.getImageData(0, 0, o.width, o.height).data;
+      for (let k = 0; k < d.length; k += 4) {
+        h = (h * 31 + d[k] + 7 * d[k + 1] + 13 * d[k + 2]) >>> 0;
+        ink += Math.max(d[k], d[k + 1], d[k + 2]) - Math.min(d[k], d[k + 1], d[k + 2]) > 30;
+      }
+    }
+    return { src: i.src, size: [i.naturalWidth, i.naturalHeight], shown: !i.hidden && i.getBoundingClientRect().width > 0, h, ink };
+  });
+  const kept0 = await frameLook(), failed0 = failedUrls.length;
+  await moreFailures(2);
+  const kept1 = await frameLook();
+  const note = await page.textContent('[data-testid=frame-note]');
+  check(failedUrls.length >= failed0 + 2 && kept1.src === kept0.src && !failedUrls.includes(kept1.src) &&
+        kept1.size[0] === 640 && kept1.size[1] === 480 && kept1.shown && kept1.h === kept0.h && kept1.ink > 200,
+        `a failed reload keeps the last good frame (${failedUrls.length} reloads failed; shown ${kept1.size.join('x')}, ${kept1.ink} coloured px, the same pixels: ${kept1.h === kept0.h}; "${note}")`);
+  await page.unroute(frameRoute);
+  await page.waitForFunction((old) => {
+    const i = document.querySelector('[data-testid=server-frame]');
+    return i.src !== old && i.complete && i.naturalWidth > 0 && document.querySelector('[data-testid=frame-note]').hidden;
+  }, kept1.src, { timeout: 10000 });
+  check(true, 'frames come again after the failures, the note gone');
 
   // the validation view fills its tables
   await page.click('#tab-validation');
@@ -203,7 +264,132 @@ try {
   await page.waitForFunction(() => /camera=/.test(document.querySelector('[data-testid=server-frame]').src), null, { timeout: 10000 });
   check(true, 'server frame asked for with the 3D view\'s camera');
   await page.click('#tab-canvas');
+
+  // Octarm VI coiled (gravity off, actuator 1 of every section at p_max): the 3D view
+  // frames the arm as it is, by default (it fitted the hanging arm above as well)
+  const sessionId = () => page.$eval('#csv', (a) => a.href.split('/')[5]);
+  const oldId = await sessionId();
+  await page.uncheck('#gravity');
+  await page.click('#apply');
+  await page.waitForFunction((old) => document.querySelector('#csv').href.split('/')[5] !== old &&
+    document.querySelector('[data-testid=p-1-1]') && Number(document.querySelector('[data-testid=p-1-1]').value) < 102 &&
+    parseFloat(document.querySelector('[data-testid=t]').textContent) > 0.2, oldId, { timeout: 10000 });
+  const pressEnd = async (id, key = 'End') => { await page.focus(`[data-testid=${id}]`); await page.keyboard.press(key); };
+  const bendsAll = (cmp, deg, sections = [1, 2, 3]) => page.waitForFunction(([c, d, ss]) => ss.every((S) => {
+    const b = parseFloat(document.querySelector(`[data-testid=bend-${S}]`).textContent);
+    return c === '>' ? b > d : b < d;
+  }), [cmp, deg, sections], { timeout: 30000 });
+  for (const S of [1, 2, 3]) await pressEnd(`p-${S}-1`);
+  await bendsAll('>', 150);
+  const bends = await Promise.all([1, 2, 3].map((S) => number(page, `bend-${S}`)));
+  // the arm's pixels in the 3D view (saturated: the actuators' colours, the tip; the clamp,
+  // plates and grid are grey): their bounding box's share of the view and its centre
+  const look3d = (fitFirst = false) => page.$eval('[data-testid=arm-3d]', (c, fitFirst) => {
+    if (fitFirst) document.querySelector('[data-testid=view-fit]').click();  // and look before the next state
+    const W = c.width, H = c.height, o = new OffscreenCanvas(W, H), g = o.getContext('2d');
+    g.drawImage(c, 0, 0);
+    const d = g.getImageData(0, 0, W, H).data;
+    let x0 = W, y0 = H, x1 = -1, y1 = -1, ink = 0;
+    for (let y = 0; y < H; y++)
+      for (let x = 0; x < W; x++) {
+        const i = 4 * (y * W + x);
+        if (Math.max(d[i], d[i + 1], d[i + 2]) - Math.min(d[i], d[i + 1], d[i + 2]) <= 30) continue;
+        ink++;
+        x0 = Math.min(x0, x); x1 = Math.max(x1, x); y0 = Math.min(y0, y); y1 = Math.max(y1, y);
+      }
+    const o3 = window.armView3d.orbit;
+    return { ink, box: [x0, y0, x1, y1], fill: Math.max((x1 - x0 + 1) / W, (y1 - y0 + 1) / H),
+             off: [((x0 + x1) / 2 - W / 2) / W, ((y0 + y1) / 2 - H / 2) / H],
+             orbit: JSON.stringify([o3.az, o3.el, o3.dist, o3.target]) };
+  }, fitFirst);
+  const framed = (v) => v.ink > 2000 && v.fill >= 0.6 && Math.abs(v.off[0]) <= 0.06 && Math.abs(v.off[1]) <= 0.06;
+  const fmtV = (v) => `box ${v.box}, ${(100 * v.fill).toFixed(0)}% of the view, centre off by (${v.off.map((x) => (100 * x).toFixed(1)).join(', ')})%`;
+  // the camera follows the arm with each state (moving or not)
+  const coiled = await look3d();
+  check(framed(coiled), `the 3D view frames the coiled Octarm (bends ${bends.join(', ')} deg): ${fmtV(coiled)}`);
+  // the server's PNG: same direction, a distance about the server's own target (the page
+  // cannot pass a target yet) at which it holds what the 3D view shows: the arm in frame
+  // (a frame asked for after the tab opened: until it comes the last one stays, here the
+  // hanging arm's of the session before)
+  const since = await page.evaluate(() => Date.now());
+  await page.click('#tab-frame');
+  const png = await (await page.waitForFunction(([id, since]) => {
+    const img = document.querySelector('[data-testid=server-frame]');
+    const m = /camera=([-0-9.]+),([-0-9.]+),([0-9.]+)&t=([0-9]+)/.exec(img.src);
+    if (!img.complete || !(img.naturalWidth > 0) || !m || !img.src.includes(`/sessions/${id}/`) || Number(m[4]) < since) return false;
+    const o = window.armView3d.orbit, cam = m.slice(1, 4).map(Number);
+    if (Math.abs(cam[0] - o.az) > 1e-3 || Math.abs(cam[1] - o.el) > 1e-3 || cam[2] < o.dist - 1e-3) return false;  // (the URL has 4 decimals)
+    const W = img.naturalWidth, H = img.naturalHeight, c = new OffscreenCanvas(W, H), g = c.getContext('2d');
+    g.drawImage(img, 0, 0);
+    const d = g.getImageData(0, 0, W, H).data, lx = W - W / 12 - W / 48 - 8;  // the legend bar's left, less its marks
+    let x0 = W, y0 = H, x1 = -1, y1 = -1, ink = 0;
+    for (let y = 0; y < H; y++)
+      for (let x = 0; x < lx; x++) {
+        const i = 4 * (y * W + x);
+        if (Math.max(d[i], d[i + 1], d[i + 2]) - Math.min(d[i], d[i + 1], d[i + 2]) <= 30) continue;
+        ink++;
+        x0 = Math.min(x0, x); x1 = Math.max(x1, x); y0 = Math.min(y0, y); y1 = Math.max(y1, y);
+      }
+    return { cam, ink, box: [x0, y0, x1, y1], W, H };
+  }, [await sessionId(), since], { timeout: 10000 })).jsonValue();
+  check(png.ink > 200 && png.box[0] > 0 && png.box[1] > 0 && png.box[2] < png.W - 1 && png.box[3] < png.H - 1,
+        `the server's PNG of the coiled arm holds it (camera ${png.cam.join(',')}: box ${png.box}, ${png.ink} coloured px)`);
+  await page.click('#tab-canvas');
+
+  // a zoom (here 6 presses of -) holds the camera, and the arm shrinks in the view
+  await page.focus('[data-testid=arm-3d]');
+  for (let k = 0; k < 6; k++) await page.keyboard.press('-');
+  const zoomed = await look3d();
+  const heldBox = await page.isChecked('[data-testid=view-hold]');
+  check(heldBox && zoomed.fill < 0.75 * coiled.fill, `zooming holds the camera (view-hold ${heldBox}); the arm ${fmtV(zoomed)}`);
+  // held, the camera stays while the arm uncoils (sections 2 and 3 back to p_atm)
+  const heldOrbit = zoomed.orbit;
+  await pressEnd('p-2-1', 'Home');
+  await pressEnd('p-3-1', 'Home');
+  await bendsAll('<', 60, [2, 3]);
+  const moved = await look3d();
+  check(moved.orbit === heldOrbit && moved.box.join() !== zoomed.box.join(),
+        `view-hold: the camera stays while the arm uncoils (${moved.orbit === heldOrbit ? 'unchanged' : 'moved'}; the arm ${fmtV(moved)})`);
+  // view-fit frames it again, and the camera stays held: a click on it moves the camera;
+  // the arm is still uncoiling, and held, the camera is not refitted as it moves: the
+  // framing is looked at as the button draws it (clicked in the page, then read at once)
+  await page.click('[data-testid=view-fit]');
+  const fitOrbit = await page.evaluate(() => JSON.stringify([window.armView3d.orbit.az, window.armView3d.orbit.el, window.armView3d.orbit.dist, window.armView3d.orbit.target]));
+  const refit = await look3d(true);
+  check(fitOrbit !== heldOrbit && framed(refit) && await page.isChecked('[data-testid=view-hold]'),
+        `view-fit frames the arm again (${fmtV(refit)}), still held`);
+  // released, the camera follows the arm again: coiled once more, it is framed again
+  await page.uncheck('[data-testid=view-hold]');
+  await pressEnd('p-2-1');
+  await pressEnd('p-3-1');
+  await bendsAll('>', 150);
+  const recoiled = await look3d();
+  check(framed(recoiled) && recoiled.orbit !== refit.orbit, `released, the view follows the arm (${fmtV(recoiled)})`);
   await page.screenshot({ path: 'build/page-octarm.png', fullPage: true });
+
+  // the view stays in sight while the section-3 sliders scroll into reach, on a
+  // 1280x800 window and narrower ones (side by side; one column with the view on top)
+  for (const [w, h] of [[1280, 800], [1024, 700], [800, 800], [560, 700]]) {
+    await page.setViewportSize({ width: w, height: h });
+    const seen = [];
+    for (const id of ['p-3-1', 'p-3-2', 'p-3-3']) {
+      await page.locator(`[data-testid=${id}]`).scrollIntoViewIfNeeded();
+      await page.focus(`[data-testid=${id}]`);
+      seen.push(await page.evaluate((sid) => {
+        const inside = (r) => r.left >= -1 && r.top >= -1 && r.right <= innerWidth + 1 && r.bottom <= innerHeight + 1 && r.width > 0;
+        const onTop = (el) => { const r = el.getBoundingClientRect(); return document.elementFromPoint((r.left + r.right) / 2, (r.top + r.bottom) / 2) === el; };
+        const v = document.querySelector('[data-testid=arm-3d]'), sl = document.querySelector(`[data-testid=${sid}]`);
+        const rv = v.getBoundingClientRect();
+        const rs = sl.getBoundingClientRect();
+        return { view: inside(rv) && onTop(v) && rv.width >= 200, slider: inside(rs) && onTop(sl),
+                 rect: [rv.left, rv.top, rv.right, rv.bottom].map(Math.round), srect: [rs.left, rs.top, rs.right, rs.bottom].map(Math.round) };
+      }, id));
+    }
+    check(seen.every((x) => x.view && x.slider),
+          `${w}x${h}: the 3D view stays in sight (${seen[2].rect}) beside the section-3 sliders scrolled into reach (${seen.map((x) => `${x.view ? 'view' : 'NO VIEW'}/${x.slider ? 'slider' : 'NO SLIDER'} ${x.srect}`).join(' ')})`);
+    await page.screenshot({ path: `build/page-octarm-${w}x${h}.png` });
+  }
+  await page.setViewportSize({ width: 1280, height: 900 });
 
   // the server goes away: "connection lost"; it comes back on the same port: live again,
   // in a new session (the old one died with the server)

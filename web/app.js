@@ -2,7 +2,8 @@
  * on a canvas; sliders post pressures; uPlot draws s and theta over the last seconds.
  * A spatial arm (section, Octarm VI) gets a slider per actuator, a bend pad and an
  * extension slider per section (through the server's section inverse), and a 3D view
- * (view3d.js, three.js) that orbits and sends the tip where it is clicked. */
+ * (view3d.js, three.js) that frames the arm, orbits and sends the tip where it is
+ * clicked. The server frame tab reloads its PNG off screen (the last good one stays). */
 'use strict';
 
 const $ = (id) => document.getElementById(id);
@@ -427,7 +428,8 @@ function onSpatialState(st) {
 /* the 3D view, once view3d.js (a module, loaded after this script) is there */
 function start3d() {
   const go = () => {
-    const ok = window.armView3d.init($('arm3d'), () => { if (view === 'frame') refreshFrame(); }, pickTip);
+    const ok = window.armView3d.init($('arm3d'), () => { if (view === 'frame') refreshFrame(); }, pickTip,
+                                     (held) => { $('view-hold').checked = held; });
     if (!ok) { setStatus('no WebGL here: the 3D view is off; the server frame tab still works', 'lost'); return; }
     window.armView3d.setScene(scene);
     if (last && last.scene) window.armView3d.update(last.scene.primitives);
@@ -470,18 +472,56 @@ function updatePlots() {
 
 /* --- views --- */
 
+/* The server frame reloads every 100 ms after the last one arrived (1 s after one
+ * failed). Each frame loads into an off-screen Image and takes the visible one's place
+ * only once it has loaded and decoded, so the page never shows a half-loaded or broken
+ * frame: while a reload is in flight, and after one failed, the last good frame stays
+ * (with its natural size), and a note says a reload failed. One load at a time; a
+ * camera change during one asks for another right after it. */
 let frameTimer = null;
+let frameLoading = null;   // the Image in flight
+let frameAgain = false;    // something changed while it loaded: load again at once
+
+function frameUrl() {
+  /* a spatial arm's PNG from the 3D view's camera (the server's target: see view3d.js) */
+  const c = spatial && window.armView3d ? window.armView3d.serverCamera() : null;
+  const cam = c ? `&camera=${c.az.toFixed(3)},${c.el.toFixed(3)},${c.dist.toFixed(4)}` : '';
+  return `/api/sessions/${session}/frame.png?width=640&height=480${cam}&t=${Date.now()}`;
+}
 
 function refreshFrame() {
+  clearTimeout(frameTimer);
+  frameTimer = null;
   if (view !== 'frame' || !session) return;
-  const img = $('frame');
-  /* a spatial arm's PNG from the 3D view's camera */
-  const o = spatial && window.armView3d ? window.armView3d.orbit : null;
-  const cam = o ? `&camera=${o.az.toFixed(3)},${o.el.toFixed(3)},${o.dist.toFixed(4)}` : '';
-  const url = `/api/sessions/${session}/frame.png?width=640&height=480${cam}&t=${Date.now()}`;
-  img.onload = () => { frameTimer = setTimeout(refreshFrame, 100); };
-  img.onerror = () => { frameTimer = setTimeout(refreshFrame, 1000); };
-  img.src = url;
+  if (frameLoading) { frameAgain = true; return; }
+  const url = frameUrl(), next = new Image();
+  frameLoading = next;
+  /* a frame that does not come within 10 s is given up (and counts as failed) */
+  const watchdog = setTimeout(() => { done(false); next.src = ''; }, 10000);
+  const done = (ok) => {
+    if (frameLoading !== next) return;
+    clearTimeout(watchdog);
+    frameLoading = null;
+    if (ok) showFrame(next, url);
+    const note = $('frame-note');
+    note.hidden = ok || view !== 'frame';
+    note.textContent = ok ? '' : 'a frame failed to load: showing the last good one, retrying';
+    const again = frameAgain;
+    frameAgain = false;
+    if (view !== 'frame') return;
+    if (again) refreshFrame();
+    else frameTimer = setTimeout(refreshFrame, ok ? 100 : 1000);
+  };
+  next.src = url;
+  next.decode().then(() => done(true), () => done(false));
+}
+
+/* the loaded frame in the visible one's place, as that element (id, test id, size) */
+function showFrame(next, url) {
+  const cur = $('frame');
+  for (const a of ['id', 'data-testid', 'alt', 'width', 'height']) next.setAttribute(a, cur.getAttribute(a));
+  next.hidden = cur.hidden;
+  cur.replaceWith(next);
   $('png').href = url;
 }
 
@@ -514,7 +554,9 @@ function setView(v) {
   $('arm').hidden = v !== 'canvas' || spatial;
   $('arm3d').hidden = v !== 'canvas' || !spatial;
   $('frame').hidden = v !== 'frame';
+  $('frame-note').hidden = v !== 'frame' || !$('frame-note').textContent;
   $('validation').hidden = v !== 'validation';
+  $('view-camera').hidden = !spatial || v === 'validation';
   clearTimeout(frameTimer);
   if (v === 'frame') refreshFrame();
   if (v === 'validation') showValidation();
@@ -533,6 +575,8 @@ function init() {
   $('tab-canvas').onclick = () => setView('canvas');
   $('tab-frame').onclick = () => setView('frame');
   $('tab-validation').onclick = () => setView('validation');
+  $('view-fit').onclick = () => window.armView3d && window.armView3d.fit();
+  $('view-hold').onchange = () => window.armView3d && window.armView3d.hold($('view-hold').checked);
   $('png').addEventListener('click', () => { if (session) $('png').href = `/api/sessions/${session}/frame.png?width=1280&height=960`; });
   window.addEventListener('pagehide', () => {
     if (session) fetch(`/api/sessions/${session}`, { method: 'DELETE', keepalive: true });

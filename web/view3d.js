@@ -2,13 +2,21 @@
  * streams (the renderer's primitives, in its world frame: X right, Y up, Z toward the
  * default camera; m). The camera is the renderer's orbit camera (azimuth, elevation,
  * distance about a target, vertical field of view), so the server's PNG can be asked for
- * with the same one (frame.png?camera=az,el,dist). app.js drives it through
+ * with the same one (frame.png?camera=az,el,dist). By default the camera is fitted to the
+ * arm's current extent (its target and distance, at the orbit's azimuth and elevation)
+ * with every state; held, it stays where it is. app.js drives it through
  * window.armView3d. */
 import * as THREE from '/vendor/three.module.min.js';
 
 let renderer = null, scene = null, camera = null, staticGroup = null, movingGroup = null, light = null;
 const orbit = { az: 30, el: 20, dist: 3, target: [0, -0.5, 0], fov: 30 };
-let onOrbit = () => {}, onPick = () => {};
+let onOrbit = () => {}, onPick = () => {}, onHold = () => {};
+let held = false;          // the camera held: no automatic fit
+let samples = [];          // the arm's extent: [x, y, z, r] per point of the moving primitives
+let server = null;         // the server's camera for frame.png: {target, fov, aspect}
+
+/* the arm spans this fraction of the view's half-size in its tighter direction */
+const FILL = 0.8;
 
 function material(color) { return new THREE.MeshLambertMaterial({ color }); }
 
@@ -54,13 +62,93 @@ function fill(group, primitives) {
   }
 }
 
-/* the renderer's camera: eye = target - dist f, f = (-sin az cos el, -sin el, -cos az cos el) */
-function place() {
-  const az = orbit.az * Math.PI / 180, el = orbit.el * Math.PI / 180;
+/* the points of the moving primitives, each with its radius: the arm's extent */
+function extent(primitives) {
+  const out = [];
+  for (const q of primitives) {
+    if (q.kind === 'tube') for (const p of q.points) out.push([p[0], p[1], p[2], q.radius]);
+    else if (q.kind === 'sphere') out.push([...q.center, q.radius]);
+    else if (q.kind === 'box') {
+      for (let k = 0; k < 8; k++) out.push([(k & 1 ? q.hi : q.lo)[0], (k & 2 ? q.hi : q.lo)[1], (k & 4 ? q.hi : q.lo)[2], 0]);
+    } else if (q.kind === 'cone') out.push([...q.base, q.radius], [...q.apex, 0]);
+  }
+  return out.filter((p) => p.every(Number.isFinite));
+}
+
+const dot = (a, b) => a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+
+/* the renderer's camera axes: f = (-sin az cos el, -sin el, -cos az cos el) from the eye
+ * to the target, r = f x up, u = r x f; eye = target - dist f */
+function axes(az_deg, el_deg) {
+  const az = az_deg * Math.PI / 180, el = el_deg * Math.PI / 180;
   const f = [-Math.sin(az) * Math.cos(el), -Math.sin(el), -Math.cos(az) * Math.cos(el)];
+  const rl = Math.hypot(f[2], f[0]);
+  const r = [-f[2] / rl, 0, f[0] / rl];
+  const u = [r[1] * f[2] - r[2] * f[1], r[2] * f[0] - r[0] * f[2], r[0] * f[1] - r[1] * f[0]];
+  return { f, r, u };
+}
+
+function aspect() { return camera ? camera.aspect : 4 / 3; }
+
+/* the least distance from a target (c, camera-axis coordinates) at which every point of
+ * P (the same, with its radius) is within FILL of the view's half-size (tan of half the
+ * field, vertical tv and horizontal th) and in front of the near plane (0.05 d) */
+function reach(P, c, tv, th) {
+  let d = 1e-3;
+  for (const [x, y, z, rad] of P) {
+    const depth = z - c[2];
+    d = Math.max(d, (Math.abs(x - c[0]) + rad) / (FILL * th) - depth, (Math.abs(y - c[1]) + rad) / (FILL * tv) - depth,
+                 (rad - depth) / 0.9);
+  }
+  return d;
+}
+
+/* the target and distance that frame the points at the orbit's azimuth and elevation:
+ * every point (with its radius) within FILL of the view's half-size, the points'
+ * projected extent centred (a few rounds: the perspective moves the centre) */
+function fitted(pts) {
+  const { f, r, u } = axes(orbit.az, orbit.el);
+  const tv = Math.tan(orbit.fov * Math.PI / 360), th = tv * aspect();
+  const P = pts.map((p) => [dot(p, r), dot(p, u), dot(p, f), p[3]]);  // camera-axis coordinates
+  const lo = [Infinity, Infinity, Infinity], hi = [-Infinity, -Infinity, -Infinity];
+  for (const p of P)
+    for (let i = 0; i < 3; i++) { lo[i] = Math.min(lo[i], p[i] - p[3]); hi[i] = Math.max(hi[i], p[i] + p[3]); }
+  const c = [0, 1, 2].map((i) => (lo[i] + hi[i]) / 2);
+  let d = 0;
+  for (let round = 0; round < 4; round++) {
+    d = reach(P, c, tv, th);
+    /* the projected extent, in units of the view's half-size, and its centre's shift */
+    let x0 = Infinity, x1 = -Infinity, y0 = Infinity, y1 = -Infinity;
+    for (const [x, y, z, rad] of P) {
+      const w = d + z - c[2];
+      x0 = Math.min(x0, (x - rad - c[0]) / (w * th)); x1 = Math.max(x1, (x + rad - c[0]) / (w * th));
+      y0 = Math.min(y0, (y - rad - c[1]) / (w * tv)); y1 = Math.max(y1, (y + rad - c[1]) / (w * tv));
+    }
+    c[0] += (x0 + x1) / 2 * d * th;
+    c[1] += (y0 + y1) / 2 * d * tv;
+  }
+  const target = [0, 1, 2].map((i) => c[0] * r[i] + c[1] * u[i] + c[2] * f[i]);
+  return { target, dist: Math.max(0.05, Math.min(100, d)) };
+}
+
+/* the camera to the arm's current extent; false when there is no arm yet */
+function fitNow() {
+  if (!samples.length) return false;
+  const fit = fitted(samples);
+  orbit.target = fit.target;
+  orbit.dist = fit.dist;
+  return true;
+}
+
+function place() {
+  const { f } = axes(orbit.az, orbit.el);
   camera.position.set(...orbit.target.map((t, i) => t - orbit.dist * f[i]));
   camera.up.set(0, 1, 0);
   camera.lookAt(...orbit.target);
+  /* as the renderer: near and far from the distance */
+  camera.near = Math.max(0.005, orbit.dist * 0.05);
+  camera.far = orbit.dist * 10 + 2;
+  camera.updateProjectionMatrix();
   light.position.copy(camera.position);
 }
 
@@ -70,12 +158,47 @@ function render() {
   renderer.render(scene, camera);
 }
 
+/* a user's orbit: drag and arrow keys turn it (refitted unless held), the wheel and +/-
+ * zoom it (which holds the camera: the user chose that distance) */
 function setOrbit(az, el, dist) {
   orbit.az = ((az + 540) % 360) - 180;
   orbit.el = Math.max(-89, Math.min(89, el));
+  if (dist !== orbit.dist) setHold(true);
   orbit.dist = Math.max(0.05, Math.min(100, dist));
+  if (!held) fitNow();
   render();
   onOrbit(orbit);
+}
+
+function setHold(h) {
+  h = !!h;
+  if (h === held) return;
+  held = h;
+  if (!held && fitNow()) { render(); onOrbit(orbit); }
+  onHold(held);
+}
+
+/* the camera for the server's frame.png, which takes az,el,dist about its own target
+ * (the scene document's camera.target) and no target of ours: the same direction, and
+ * the least distance at which the server's view holds all the 3D view shows (the
+ * rectangle through our target, its half-sizes dist tan(fov/2) by the aspect) and the
+ * whole arm (as the fit frames it); with our target at the server's, our distance */
+function serverCamera() {
+  const cam = { az: orbit.az, el: orbit.el, dist: orbit.dist };
+  if (!server) return cam;
+  const { f, r, u } = axes(orbit.az, orbit.el);
+  const D = orbit.target.map((t, i) => t - server.target[i]);
+  const tv = Math.tan(orbit.fov * Math.PI / 360), hv = orbit.dist * tv, hh = hv * aspect();
+  const sv = Math.tan(server.fov * Math.PI / 360), sh = sv * server.aspect;
+  const dx = Math.abs(dot(D, r)), dy = Math.abs(dot(D, u)), dz = dot(D, f);
+  if (dx < 1e-6 && dy < 1e-6 && Math.abs(dz) < 1e-6) return cam;
+  let d = Math.max((dy + hv) / sv, (dx + hh) / sh) - dz;
+  if (samples.length) {
+    const S = [dot(server.target, r), dot(server.target, u), dot(server.target, f)];
+    d = Math.max(d, reach(samples.map((p) => [dot(p, r), dot(p, u), dot(p, f), p[3]]), S, sv, sh));
+  }
+  cam.dist = Math.max(0.05, Math.min(100, d));
+  return cam;
 }
 
 /* the world point under pixel (x, y) on the plane through `through`, facing the camera */
@@ -117,10 +240,12 @@ function wire(canvas) {
 }
 
 window.armView3d = {
-  /* the canvas; callbacks for a changed orbit and a click (canvas pixels) */
-  init(canvas, orbitChanged, picked) {
+  /* the canvas; callbacks for a changed orbit (by the user, a fit or the scene), a
+   * click (canvas pixels) and a changed hold (a zoom holds the camera) */
+  init(canvas, orbitChanged, picked, holdChanged) {
     onOrbit = orbitChanged;
     onPick = picked;
+    onHold = holdChanged || (() => {});
     if (renderer) return true;
     try {
       renderer = new THREE.WebGLRenderer({ canvas, antialias: true, preserveDrawingBuffer: true });
@@ -139,12 +264,17 @@ window.armView3d = {
     wire(canvas);
     return true;
   },
-  /* the scene's static part (GET .../scene): background, camera, clamp and arrow */
+  /* the scene's static part (GET .../scene): background, camera, clamp and arrow; a new
+   * session starts from the server's camera (unless held), then the fit takes over */
   setScene(doc) {
     if (!renderer) return;
     scene.background = new THREE.Color(doc.background);
     const c = doc.camera;
-    Object.assign(orbit, { az: c.azimuth_deg, el: c.elevation_deg, dist: c.distance_m, target: c.target, fov: c.fov_deg });
+    server = { target: c.target.slice(), fov: c.fov_deg, aspect: c.width / c.height };
+    /* held, the camera stays as it is, also across sessions */
+    if (!held) Object.assign(orbit, { az: c.azimuth_deg, el: c.elevation_deg, dist: c.distance_m, target: c.target.slice() });
+    orbit.fov = c.fov_deg;
+    samples = [];
     camera.fov = c.fov_deg;
     camera.aspect = c.width / c.height;
     camera.updateProjectionMatrix();
@@ -152,13 +282,25 @@ window.armView3d = {
     render();
     onOrbit(orbit);
   },
-  /* what moves, with every state */
+  /* what moves, with every state; the camera follows the arm's extent unless held */
   update(primitives) {
     if (!renderer) return;
     fill(movingGroup, primitives);
+    samples = extent(primitives);
+    if (!held) fitNow();  // follow the arm
     render();
   },
+  /* fit the camera to the arm now (held or not) */
+  fit() {
+    if (!renderer || !fitNow()) return;
+    render();
+    onOrbit(orbit);
+  },
+  /* hold the camera (no automatic fit), or let it follow the arm again */
+  hold: setHold,
+  get held() { return held; },
   orbit,
+  serverCamera,
   pick,
   /* the canvas pixel of a world point */
   project(p) {
