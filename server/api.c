@@ -134,9 +134,11 @@ static int frame_camera(const ArmApiRequest *req, ArmApiResponse *res) {
   const char *v = req->query ? req->query(req->query_ctx, "camera") : NULL;
   res->has_camera = 0;
   if (!v) return 0;
-  double c[3];
-  if (arm_parse_list(v, c, 3) != 3) {
-    arm_api_error(res, 400, "camera", "camera: '%.40s' is not az,el,dist (deg, deg, m)", v);
+  double c[6];
+  const int n = arm_parse_list(v, c, 6);
+  if (n != 3 && n != 6) {
+    arm_api_error(res, 400, "camera", "camera: '%.40s' is not az,el,dist (deg, deg, m), or that and a "
+                  "target tx,ty,tz (m)", v);
     return -1;
   }
   if (fabs(c[0]) > 360 || fabs(c[1]) > 89 || !(c[2] >= 0.05 && c[2] <= 100)) {
@@ -144,8 +146,13 @@ static int frame_camera(const ArmApiRequest *req, ArmApiResponse *res) {
                   "deg, distance %g in [0.05, 100] m", c[0], c[1], c[2]);
     return -1;
   }
-  res->has_camera = 1;
-  memcpy(res->camera, c, sizeof c);
+  for (int i = 3; i < n; i++)
+    if (fabs(c[i]) > 100) {
+      arm_api_error(res, 422, "camera", "camera: target %g is outside [-100, 100] m", c[i]);
+      return -1;
+    }
+  res->has_camera = n;
+  memcpy(res->camera, c, sizeof(double) * (size_t)n);
   return 0;
 }
 

@@ -76,8 +76,8 @@ typedef struct ArmApiResponse {
   /* ARM_API_FRAME and ARM_API_EVENTS: the session, referenced for the caller */
   ArmSession *session;
   int width, height;
-  int has_camera;                  /* frame.png?camera=az,el,dist (deg, deg, m) */
-  double camera[3];
+  int has_camera;                  /* frame.png?camera=az,el,dist[,tx,ty,tz]: 3, or 6 values */
+  double camera[6];                /* deg, deg, m, and the target (m, world frame) */
 } ArmApiResponse;
 
 void arm_api_handle(ArmApiServer *srv, const ArmApiRequest *req, ArmApiResponse *res);

@@ -153,6 +153,10 @@ char *arm_json_state(const ArmModel *m, const double *q, double t, const double 
   cJSON_AddNumberToObject(model, "modules", m->n);
   const double *g = m->gravity;
   cJSON_AddBoolToObject(model, "gravity", g[0] != 0 || g[1] != 0 || g[2] != 0);
+  /* the pressures' names, in the order of "pressures": p1, p2 or p_J_A */
+  const char *names[ARM_MAX_PRESSURES];
+  for (int i = 0; i < m->np; i++) names[i] = m->view.pressure[i];
+  cJSON_AddItemToObject(model, "pressure_names", cJSON_CreateStringArray(names, m->np));
   cJSON *ms = cJSON_AddArrayToObject(model, "sections");
   for (int j = 0; j < m->nsec; j++) {
     cJSON *e = cJSON_CreateObject();

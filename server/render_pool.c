@@ -46,6 +46,7 @@ static void *worker(void *arg) {
       cam.azimuth_deg = job->camera[0];
       cam.elevation_deg = job->camera[1];
       cam.distance_m = job->camera[2];
+      if (job->has_camera == 6) memcpy(cam.target, job->camera + 3, sizeof cam.target);
       arm_camera_update(&cam);
     }
     ArmFrameOptions fo = {4, 1, job->t};

@@ -83,9 +83,23 @@ try {
   }
   const theta = await number(page, 'theta');
   check(theta > 10, `theta clearly positive after p1 up (${theta} deg)`);
+  // one path for every arm: the planar arm's section readouts are there too, and its
+  // theta is section 1's bend, signed in its plane
+  const bendP = await number(page, 'bend-1'), phiP = await number(page, 'phi-1');
+  check(Math.abs(bendP - Math.abs(theta)) < 0.5 && Math.abs(phiP) < 1e-6, `the planar arm's section 1: bend ${bendP} deg, direction ${phiP} deg`);
   check(hi - lo < 0.5, `theta settles: ${(hi - lo).toFixed(3)} deg over the last 2 s of 6`);
   const after = await canvasHash(page);
   check(after !== before, 'canvas pixels changed');
+  // the other way: p2 up, p1 down bends toward -x, theta negative (signed in the plane)
+  await page.focus('[data-testid=p1]');
+  await page.keyboard.press('Home');
+  await page.focus('[data-testid=p2]');
+  await page.keyboard.press('End');
+  const thetaNeg = await (await page.waitForFunction(() => {
+    const v = parseFloat(document.querySelector('[data-testid=theta]').textContent);
+    return v < -10 && v;
+  }, null, { timeout: 10000 }).catch(() => null))?.jsonValue();
+  check(thetaNeg < -10, `theta clearly negative after p2 up and p1 down (${thetaNeg} deg)`);
 
   // the canvas draws the renderer's own scene: at a steady state, its features sit where
   // the server's PNG of the same state and size has them
@@ -307,18 +321,19 @@ try {
   // the camera follows the arm with each state (moving or not)
   const coiled = await look3d();
   check(framed(coiled), `the 3D view frames the coiled Octarm (bends ${bends.join(', ')} deg): ${fmtV(coiled)}`);
-  // the server's PNG: same direction, a distance about the server's own target (the page
-  // cannot pass a target yet) at which it holds what the 3D view shows: the arm in frame
+  // the server's PNG with the 3D view's camera, its target included: the arm in frame
   // (a frame asked for after the tab opened: until it comes the last one stays, here the
   // hanging arm's of the session before)
   const since = await page.evaluate(() => Date.now());
   await page.click('#tab-frame');
   const png = await (await page.waitForFunction(([id, since]) => {
     const img = document.querySelector('[data-testid=server-frame]');
-    const m = /camera=([-0-9.]+),([-0-9.]+),([0-9.]+)&t=([0-9]+)/.exec(img.src);
-    if (!img.complete || !(img.naturalWidth > 0) || !m || !img.src.includes(`/sessions/${id}/`) || Number(m[4]) < since) return false;
-    const o = window.armView3d.orbit, cam = m.slice(1, 4).map(Number);
-    if (Math.abs(cam[0] - o.az) > 1e-3 || Math.abs(cam[1] - o.el) > 1e-3 || cam[2] < o.dist - 1e-3) return false;  // (the URL has 4 decimals)
+    const m = /camera=([-0-9.]+),([-0-9.]+),([0-9.]+),([-0-9.]+),([-0-9.]+),([-0-9.]+)&t=([0-9]+)/.exec(img.src);
+    if (!img.complete || !(img.naturalWidth > 0) || !m || !img.src.includes(`/sessions/${id}/`) || Number(m[7]) < since) return false;
+    const o = window.armView3d.orbit, cam = m.slice(1, 7).map(Number);
+    /* the 3D view's camera as it is now (the URL has 3 and 4 decimals) */
+    if (Math.abs(cam[0] - o.az) > 1e-3 || Math.abs(cam[1] - o.el) > 1e-3 || Math.abs(cam[2] - o.dist) > 1e-3 ||
+        o.target.some((t, i) => Math.abs(cam[3 + i] - t) > 1e-3)) return false;
     const W = img.naturalWidth, H = img.naturalHeight, c = new OffscreenCanvas(W, H), g = c.getContext('2d');
     g.drawImage(img, 0, 0);
     const d = g.getImageData(0, 0, W, H).data, lx = W - W / 12 - W / 48 - 8;  // the legend bar's left, less its marks

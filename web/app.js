@@ -1,9 +1,13 @@
-/* armsim page: one session per tab, its state streamed by Server-Sent Events and drawn
- * on a canvas; sliders post pressures; uPlot draws s and theta over the last seconds.
- * A spatial arm (section, Octarm VI) gets a slider per actuator, a bend pad and an
- * extension slider per section (through the server's section inverse), and a 3D view
- * (view3d.js, three.js) that frames the arm, orbits and sends the tip where it is
- * clicked. The server frame tab reloads its PNG off screen (the last good one stays). */
+/* armsim page: one session per tab, its state streamed by Server-Sent Events. Every arm
+ * is a chain of sections and the page has one path for all of them: per section a
+ * slider and a number box per actuator (named as the server names the pressures: p1, p2
+ * for the planar arm, p_J_A otherwise; test ids p1, p-J-A), a bend pad and an extension
+ * slider (through the server's section inverse), and its readouts; the arm's readouts
+ * and uPlot's s and theta over the last seconds. An arm that bends in its x-z plane
+ * (every section of two actuators) is drawn on a canvas from the front of that plane;
+ * any other in a 3D view (view3d.js, three.js) that frames the arm, orbits and sends
+ * the tip where it is clicked. The server frame tab reloads its PNG off screen (the
+ * last good one stays), seen as the arm view sees it. */
 'use strict';
 
 const $ = (id) => document.getElementById(id);
@@ -44,37 +48,26 @@ async function api(method, path, body) {
 
 /* --- session and stream --- */
 
-let spatial = false;       // the session's arm is a spatial one
+let flat = true;           // the arm bends in its x-z plane: drawn on the canvas, from the front
 
 async function newSession() {
-  const arm = $('arm-kind').value;
   const body = {
     preset: $('preset').value,
+    arm: $('arm-kind').value,
     modules: Number($('modules').value),
     gravity: $('gravity').checked,
   };
-  if (arm !== 'planar') {
-    body.arm = arm;
-    body.modules = Math.min(64, body.modules);
-  }
   const old = session;
   const st = await api('POST', '/api/sessions', body);
   session = st.id;
-  spatial = !!st.arm;
+  flat = st.model.sections.every((sec) => sec.actuators === 2);
   if (old) api('DELETE', `/api/sessions/${old}`).catch(() => {});
   hist.t.length = hist.s.length = hist.th.length = 0;
-  const cv = spatial ? $('arm3d') : $('arm');
+  const cv = flat ? $('arm') : $('arm3d');
   scene = await api('GET', `/api/sessions/${session}/scene?width=${cv.width}&height=${cv.height}`);
   document.documentElement.style.setProperty('--bg', scene.background);
-  $('planar-controls').hidden = spatial;
-  $('spatial-controls').hidden = !spatial;
-  if (spatial) {
-    buildSpatialControls(st);
-    start3d();
-  } else {
-    setLimits(st.limits);
-    setSliders(st.p1, st.p2);
-  }
+  buildControls(st);
+  if (!flat) start3d();
   setView(view);
   onState(st);
   $('csv').href = `/api/sessions/${session}/trajectory.csv`;
@@ -125,24 +118,9 @@ function scheduleReconnect() {
 let pending = null;
 let inflight = false;
 
-/* 400 slider steps span the range exactly, so End reaches p_max */
-function setLimits(lim) {
-  const step = (lim.p_max - lim.p_min) / 400;
-  for (const id of ['p1', 'p2', 'p1n', 'p2n']) {
-    $(id).min = lim.p_min;
-    $(id).max = lim.p_max;
-    $(id).step = id.endsWith('n') ? 'any' : String(step);
-  }
-}
-
-function setSliders(p1, p2) {
-  $('p1').value = p1; $('p1n').value = p1;
-  $('p2').value = p2; $('p2n').value = p2;
-}
-
 /* latest values win: at most one request in flight */
 async function sendPressures() {
-  pending = spatial ? { pressures: spatialPressures() } : { p1: Number($('p1').value), p2: Number($('p2').value) };
+  pending = { pressures: sliderPressures() };
   if (inflight || !session) return;
   inflight = true;
   while (pending) {
@@ -157,37 +135,45 @@ async function sendPressures() {
   inflight = false;
 }
 
-function wireSlider(id) {
-  const range = $(id), num = $(id + 'n');
-  range.addEventListener('input', () => { num.value = range.value; sendPressures(); });
-  num.addEventListener('change', () => {
-    const v = Math.min(Number(num.max), Math.max(Number(num.min), Number(num.value)));
-    num.value = v;
-    range.value = v;
-    sendPressures();
-  });
-}
-
 /* --- state --- */
 
 function fmt(v, d) { return Number.isFinite(v) ? v.toFixed(d) : '–'; }
 
+/* The arm's readouts for every arm: its length (the sections' sum), its first section's
+ * bend (signed in its plane for a two-actuator section: the planar arm's theta), the
+ * tip (the view's axes); each section's bend, direction and length */
 function onState(st) {
   last = st;
-  if (st.arm) return onSpatialState(st);
+  let s = 0;
+  st.sections.forEach((sec, j) => {
+    s += sec.s;
+    const S = j + 1;
+    if (!$(`bend-${S}`)) return;
+    $(`bend-${S}`).textContent = fmt(sec.theta_deg, 2);
+    $(`phi-${S}`).textContent = fmt(sec.phi_deg, 1);
+    $(`length-${S}`).textContent = fmt(sec.s, 4);
+    drawPad(j, sec);
+  });
+  const first = st.sections[0], inPlane = st.model.sections[0].actuators === 2;
+  const theta = first.theta_deg * (inPlane && Math.cos(first.phi_deg * Math.PI / 180) < 0 ? -1 : 1);
   $('t').textContent = fmt(st.t, 2);
-  $('s').textContent = fmt(st.s, 4);
-  $('theta').textContent = fmt(st.theta_deg, 2);
-  $('tip').textContent = `(${fmt(st.tip[0], 4)}, ${fmt(st.tip[1], 4)}) m`;
+  $('s').textContent = fmt(s, 4);
+  $('theta').textContent = fmt(theta, 2);
+  $('tip').textContent = `(${st.tip.map((v) => fmt(v, 4)).join(', ')}) m`;
   $('rtf').textContent = st.solver.realtime_factor > 0 ? `${Math.round(st.solver.realtime_factor)}x` : '–';
   $('solver').textContent = st.solver.status === 'ok' ? 'ok' : `error: ${st.solver.last_error}`;
   const n = hist.t.length;
   if (n && st.t < hist.t[n - 1]) { hist.t.length = hist.s.length = hist.th.length = 0; } // reset
-  hist.t.push(st.t); hist.s.push(st.s); hist.th.push(st.theta_deg);
+  hist.t.push(st.t); hist.s.push(s); hist.th.push(theta);
   while (hist.t.length && hist.t[0] < st.t - PLOT_WINDOW_S) { hist.t.shift(); hist.s.shift(); hist.th.shift(); }
   if (!drawQueued) {
     drawQueued = true;
-    requestAnimationFrame(() => { drawQueued = false; draw(); updatePlots(); });
+    requestAnimationFrame(() => {
+      drawQueued = false;
+      if (flat) draw();
+      else if (window.armView3d && last && last.scene) window.armView3d.update(last.scene.primitives);
+      updatePlots();
+    });
   }
 }
 
@@ -251,16 +237,16 @@ function drawLegend(g, marks) {
   g.fillText(`${Math.round(L.p_max)}`, (x0 + x1) / 2, y0 - 6);
   g.fillText(`${Math.round(L.p_min)} kPa`, (x0 + x1) / 2, y1 + 16);
   g.textAlign = 'start';
-  marks.forEach((u, a) => {
+  marks.forEach((u, a) => { /* numbered, as the renderer does, for an arm of two */
     const y = y0 + Math.round((1 - u) * (y1 - y0 - 1));
     g.fillRect(x0 - 3, y, x1 - x0 + 6, 2);
-    g.fillText(String(a + 1), x1 + 5, y + 4);
+    if (marks.length === 2) g.fillText(String(a + 1), x1 + 5, y + 4);
   });
 }
 
 function draw() {
   const st = last;
-  if (!st || !scene || !st.scene || view !== 'canvas') return;
+  if (!st || !scene || !st.scene || view !== 'canvas' || !flat) return;
   const cv = $('arm'), g = cv.getContext('2d');
   g.fillStyle = scene.background;
   g.fillRect(0, 0, cv.width, cv.height);
@@ -271,9 +257,10 @@ function draw() {
   drawLegend(g, st.scene.legend_marks);
 }
 
-/* --- the spatial arms --- */
+/* --- the controls: per section, its actuators' sliders, a bend pad, its readouts --- */
 
 let sections = [];         // per section: {actuators, angles}
+let pressureIds = [];      // the sliders' ids, in the order of the pressures
 
 function el(tag, attrs, ...kids) {
   const e = document.createElement(tag);
@@ -285,19 +272,23 @@ function el(tag, attrs, ...kids) {
   return e;
 }
 
-/* per section: a slider and a number box per actuator (p-S-A), a bend pad and an
- * extension slider (through the section inverse), and its readouts */
-function buildSpatialControls(st) {
-  const box = $('spatial-controls'), lim = st.limits;
+/* per section: a slider and a number box per actuator (400 slider steps span the range
+ * exactly, so End reaches p_max), a bend pad and an extension slider (through the
+ * section inverse), and its readouts */
+function buildControls(st) {
+  const box = $('pressure-controls'), lim = st.limits, names = st.model.pressure_names;
   box.replaceChildren();
-  sections = st.model.sections.map((s) => ({ actuators: s.actuators, angles: s.actuator_angles_deg }));
+  sections = st.model.sections.map((sec) => ({ actuators: sec.actuators, angles: sec.actuator_angles_deg }));
+  pressureIds = names.map((n) => n.replace(/_/g, '-'));
   const step = String((lim.p_max - lim.p_min) / 400);
+  let i = 0;
   sections.forEach((sec, j) => {
-    const S = j + 1, fs = el('fieldset', { class: 'section' }, el('legend', { text: `Section ${S} (kPa absolute)` }));
-    for (let a = 0; a < sec.actuators; a++) {
-      const A = a + 1, id = `p-${S}-${A}`;
-      const range = el('input', { type: 'range', id, 'data-testid': id, min: lim.p_min, max: lim.p_max, step, value: st.pressures[spatialIndex(j, a)] });
-      const num = el('input', { type: 'number', id: `${id}n`, 'aria-label': `${id} in kPa`, min: lim.p_min, max: lim.p_max, step: 'any', value: range.value });
+    const S = j + 1, legend = sections.length > 1 ? `Section ${S} (kPa absolute)` : 'Pressures (kPa absolute)';
+    const fs = el('fieldset', { class: 'section' }, el('legend', { text: legend }));
+    for (let a = 0; a < sec.actuators; a++, i++) {
+      const id = pressureIds[i];
+      const range = el('input', { type: 'range', id, 'data-testid': id, min: lim.p_min, max: lim.p_max, step, value: st.pressures[i] });
+      const num = el('input', { type: 'number', id: `${id}n`, 'aria-label': `${names[i]} in kPa`, min: lim.p_min, max: lim.p_max, step: 'any', value: range.value });
       range.addEventListener('input', () => { num.value = range.value; sendPressures(); });
       num.addEventListener('change', () => {
         const v = Math.min(lim.p_max, Math.max(lim.p_min, Number(num.value)));
@@ -305,7 +296,7 @@ function buildSpatialControls(st) {
         range.value = v;
         sendPressures();
       });
-      fs.append(el('label', { for: id, text: `p${S}.${A} ` }, el('span', { class: 'hint', text: `at ${sec.angles[a]}°` })),
+      fs.append(el('label', { for: id, text: `${names[i]} ` }, el('span', { class: 'hint', text: `actuator ${a + 1}, at ${sec.angles[a]}°` })),
                 el('div', { class: 'pair' }, range, num));
     }
     const pad = el('canvas', { id: `bendpad-${S}`, 'data-testid': `bendpad-${S}`, width: 120, height: 120, class: 'bendpad',
@@ -321,25 +312,12 @@ function buildSpatialControls(st) {
   });
 }
 
-function spatialIndex(j, a) {
-  let i = 0;
-  for (let k = 0; k < j; k++) i += sections[k].actuators;
-  return i + a;
-}
+function sliderPressures() { return pressureIds.map((id) => Number($(id).value)); }
 
-function spatialPressures() {
-  const p = [];
-  sections.forEach((sec, j) => { for (let a = 0; a < sec.actuators; a++) p.push(Number($(`p-${j + 1}-${a + 1}`).value)); });
-  return p;
-}
-
-function setSpatialSliders(p) {
-  sections.forEach((sec, j) => {
-    for (let a = 0; a < sec.actuators; a++) {
-      const id = `p-${j + 1}-${a + 1}`, v = p[spatialIndex(j, a)];
-      $(id).value = v;
-      $(`${id}n`).value = Number(v).toFixed(3);
-    }
+function setSliders(p) {
+  pressureIds.forEach((id, i) => {
+    $(id).value = p[i];
+    $(`${id}n`).value = Number(p[i]).toFixed(3);
   });
 }
 
@@ -347,7 +325,7 @@ function setSpatialSliders(p) {
 async function inverse(body) {
   try {
     const r = await api('POST', `/api/sessions/${session}/inverse`, body);
-    setSpatialSliders(r.pressures);
+    setSliders(r.pressures);
     setStatus(r.reachable ? 'live' : 'out of reach: the nearest the arm gets', r.reachable ? 'ok' : 'lost');
   } catch (e) {
     setStatus(e.message, 'lost');
@@ -392,37 +370,6 @@ function drawPad(j, sec) {
   g.beginPath();
   g.arc(r + f * Math.cos(phi), r - f * Math.sin(phi), 4, 0, 2 * Math.PI);
   g.fill();
-}
-
-function onSpatialState(st) {
-  $('t').textContent = fmt(st.t, 2);
-  let s = 0;
-  st.sections.forEach((sec, j) => {
-    s += sec.s;
-    const S = j + 1;
-    if (!$(`bend-${S}`)) return;
-    $(`bend-${S}`).textContent = fmt(sec.theta_deg, 2);
-    $(`phi-${S}`).textContent = fmt(sec.phi_deg, 1);
-    $(`length-${S}`).textContent = fmt(sec.s, 4);
-    drawPad(j, sec);
-  });
-  $('s').textContent = fmt(s, 4);
-  $('theta').textContent = fmt(st.sections[0].theta_deg, 2);
-  $('tip').textContent = `(${fmt(st.tip[0], 4)}, ${fmt(st.tip[1], 4)}, ${fmt(st.tip[2], 4)}) m`;
-  $('rtf').textContent = st.solver.realtime_factor > 0 ? `${Math.round(st.solver.realtime_factor)}x` : '–';
-  $('solver').textContent = st.solver.status === 'ok' ? 'ok' : `error: ${st.solver.last_error}`;
-  const n = hist.t.length;
-  if (n && st.t < hist.t[n - 1]) { hist.t.length = hist.s.length = hist.th.length = 0; }
-  hist.t.push(st.t); hist.s.push(s); hist.th.push(st.sections[0].theta_deg);
-  while (hist.t.length && hist.t[0] < st.t - PLOT_WINDOW_S) { hist.t.shift(); hist.s.shift(); hist.th.shift(); }
-  if (!drawQueued) {
-    drawQueued = true;
-    requestAnimationFrame(() => {
-      drawQueued = false;
-      if (window.armView3d && last && last.scene) window.armView3d.update(last.scene.primitives);
-      updatePlots();
-    });
-  }
 }
 
 /* the 3D view, once view3d.js (a module, loaded after this script) is there */
@@ -483,9 +430,11 @@ let frameLoading = null;   // the Image in flight
 let frameAgain = false;    // something changed while it loaded: load again at once
 
 function frameUrl() {
-  /* a spatial arm's PNG from the 3D view's camera (the server's target: see view3d.js) */
-  const c = spatial && window.armView3d ? window.armView3d.serverCamera() : null;
-  const cam = c ? `&camera=${c.az.toFixed(3)},${c.el.toFixed(3)},${c.dist.toFixed(4)}` : '';
+  /* seen as the arm view sees it: the canvas draws the scene's own camera (the server's
+   * default), the 3D view its orbit, target included */
+  const c = !flat && window.armView3d ? window.armView3d.orbit : null;
+  const cam = c ? `&camera=${[c.az, c.el].map((v) => v.toFixed(3)).join(',')},${c.dist.toFixed(4)},` +
+                  `${c.target.map((v) => v.toFixed(4)).join(',')}` : '';
   return `/api/sessions/${session}/frame.png?width=640&height=480${cam}&t=${Date.now()}`;
 }
 
@@ -551,12 +500,12 @@ function setView(v) {
   view = v;
   for (const [name, id] of [['canvas', 'tab-canvas'], ['frame', 'tab-frame'], ['validation', 'tab-validation']])
     $(id).setAttribute('aria-selected', String(name === v));
-  $('arm').hidden = v !== 'canvas' || spatial;
-  $('arm3d').hidden = v !== 'canvas' || !spatial;
+  $('arm').hidden = v !== 'canvas' || !flat;
+  $('arm3d').hidden = v !== 'canvas' || flat;
   $('frame').hidden = v !== 'frame';
   $('frame-note').hidden = v !== 'frame' || !$('frame-note').textContent;
   $('validation').hidden = v !== 'validation';
-  $('view-camera').hidden = !spatial || v === 'validation';
+  $('view-camera').hidden = flat || v === 'validation';
   clearTimeout(frameTimer);
   if (v === 'frame') refreshFrame();
   if (v === 'validation') showValidation();
@@ -566,8 +515,6 @@ function setView(v) {
 /* --- start --- */
 
 function init() {
-  wireSlider('p1');
-  wireSlider('p2');
   $('reset').onclick = () => session && api('POST', `/api/sessions/${session}/reset`).then(onState).catch((e) => setStatus(e.message, 'lost'));
   $('steady').onclick = () => session && api('POST', `/api/sessions/${session}/equilibrium`).then(onState).catch((e) => setStatus(e.message, 'lost'));
   $('apply').onclick = () => newSession().catch((e) => setStatus(e.message, 'lost'));

@@ -1,8 +1,8 @@
-/* armsim page: the spatial arm in 3D with three.js (WebGL), from the scene the server
- * streams (the renderer's primitives, in its world frame: X right, Y up, Z toward the
- * default camera; m). The camera is the renderer's orbit camera (azimuth, elevation,
- * distance about a target, vertical field of view), so the server's PNG can be asked for
- * with the same one (frame.png?camera=az,el,dist). By default the camera is fitted to the
+/* armsim page: the arm in 3D with three.js (WebGL), from the scene the server streams
+ * (the renderer's primitives, in its world frame: X right, Y up, Z toward the default
+ * camera; m). The camera is the renderer's orbit camera (azimuth, elevation, distance
+ * about a target, vertical field of view), so the server's PNG can be asked for with the
+ * same one (frame.png?camera=az,el,dist,tx,ty,tz). By default the camera is fitted to the
  * arm's current extent (its target and distance, at the orbit's azimuth and elevation)
  * with every state; held, it stays where it is. app.js drives it through
  * window.armView3d. */
@@ -13,7 +13,6 @@ const orbit = { az: 30, el: 20, dist: 3, target: [0, -0.5, 0], fov: 30 };
 let onOrbit = () => {}, onPick = () => {}, onHold = () => {};
 let held = false;          // the camera held: no automatic fit
 let samples = [];          // the arm's extent: [x, y, z, r] per point of the moving primitives
-let server = null;         // the server's camera for frame.png: {target, fov, aspect}
 
 /* the arm spans this fraction of the view's half-size in its tighter direction */
 const FILL = 0.8;
@@ -178,29 +177,6 @@ function setHold(h) {
   onHold(held);
 }
 
-/* the camera for the server's frame.png, which takes az,el,dist about its own target
- * (the scene document's camera.target) and no target of ours: the same direction, and
- * the least distance at which the server's view holds all the 3D view shows (the
- * rectangle through our target, its half-sizes dist tan(fov/2) by the aspect) and the
- * whole arm (as the fit frames it); with our target at the server's, our distance */
-function serverCamera() {
-  const cam = { az: orbit.az, el: orbit.el, dist: orbit.dist };
-  if (!server) return cam;
-  const { f, r, u } = axes(orbit.az, orbit.el);
-  const D = orbit.target.map((t, i) => t - server.target[i]);
-  const tv = Math.tan(orbit.fov * Math.PI / 360), hv = orbit.dist * tv, hh = hv * aspect();
-  const sv = Math.tan(server.fov * Math.PI / 360), sh = sv * server.aspect;
-  const dx = Math.abs(dot(D, r)), dy = Math.abs(dot(D, u)), dz = dot(D, f);
-  if (dx < 1e-6 && dy < 1e-6 && Math.abs(dz) < 1e-6) return cam;
-  let d = Math.max((dy + hv) / sv, (dx + hh) / sh) - dz;
-  if (samples.length) {
-    const S = [dot(server.target, r), dot(server.target, u), dot(server.target, f)];
-    d = Math.max(d, reach(samples.map((p) => [dot(p, r), dot(p, u), dot(p, f), p[3]]), S, sv, sh));
-  }
-  cam.dist = Math.max(0.05, Math.min(100, d));
-  return cam;
-}
-
 /* the world point under pixel (x, y) on the plane through `through`, facing the camera */
 function pick(x, y, through) {
   const w = renderer.domElement.clientWidth || renderer.domElement.width;
@@ -270,7 +246,6 @@ window.armView3d = {
     if (!renderer) return;
     scene.background = new THREE.Color(doc.background);
     const c = doc.camera;
-    server = { target: c.target.slice(), fov: c.fov_deg, aspect: c.width / c.height };
     /* held, the camera stays as it is, also across sessions */
     if (!held) Object.assign(orbit, { az: c.azimuth_deg, el: c.elevation_deg, dist: c.distance_m, target: c.target.slice() });
     orbit.fov = c.fov_deg;
@@ -300,7 +275,6 @@ window.armView3d = {
   hold: setHold,
   get held() { return held; },
   orbit,
-  serverCamera,
   pick,
   /* the canvas pixel of a world point */
   project(p) {
