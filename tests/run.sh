@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# make test: the C suite, the fuzz replays and the page test, each to its end even when
-# one fails, then one closing line summing them all: "N passed, N failed".
+# make test: the C suite, the layering checks, today's outputs held (reference), the
+# documentation's examples, the fuzz replays and the page test, each to its end even
+# when one fails, then one closing line summing them all: "N passed, N failed".
 # Usage: bash tests/run.sh [BUILD_DIR]   (default build)
 set -u
 cd "$(dirname "$0")/.."
@@ -36,6 +37,7 @@ suite c "$build/test_armsim" --armsim "$build/armsim"
 suite layering "$build/test_layering"
 suite layers bash tests/layers.sh "$build"
 suite reference python3 tests/reference.py "$build/armsim"
+suite examples bash tests/examples.sh "$build"
 for t in "${targets[@]}"; do
   suite "fuzz $t" "$build/fuzz_replay_$t" "tests/fuzz/$t" - "build/fuzz/corpus/$t"
 done

@@ -39,15 +39,15 @@ static void test_params_prints_every_key(void) {
   CHECK(strstr(harness_err, "warning")); /* the paper's actuation at N != 3 */
 }
 
-/* the README's parameter table is the key table, as `params --keys` prints it, and
+/* docs/parameters.md's table is the key table, as `params --keys` prints it, and
  * `params --help` lists every key */
-static void test_readme_parameter_table_is_the_key_table(void) {
-  static char readme[1 << 17];
-  harness_slurp("README.md", readme, sizeof readme);
+static void test_parameters_doc_table_is_the_key_table(void) {
+  static char doc[1 << 17];
+  harness_slurp("docs/parameters.md", doc, sizeof doc);
   CHECK(harness_run("params --keys") == 0 && lines(harness_out) == 2 + 24 + 12); /* the arm's keys, a section's */
-  if (!strstr(readme, harness_out))
-    fprintf(stderr, "  README.md lacks `armsim params --keys`' table: paste it in\n");
-  CHECK(strstr(readme, harness_out));
+  if (!strstr(doc, harness_out))
+    fprintf(stderr, "  docs/parameters.md lacks `armsim params --keys`' table: paste it in\n");
+  CHECK(strstr(doc, harness_out));
   static char table[1 << 14];
   memcpy(table, harness_out, sizeof table - 1);
   CHECK(harness_run("params --help") == 0);
@@ -59,7 +59,7 @@ static void test_readme_parameter_table_is_the_key_table(void) {
     snprintf(want, sizeof want, "\n  %s ", key);
     CHECK(strstr(harness_out, want));
   }
-  CHECK(keys == 23 + 12);
+  CHECK(keys == 24 + 12);
 }
 
 static void test_simulate_csv_columns_and_rows(void) {
@@ -234,7 +234,7 @@ static void test_version_names_the_libraries(void) {
 
 const TestCase cli_tests[] = {
     {"cli: params prints every key", test_params_prints_every_key},
-    {"cli: README's parameter table is the key table", test_readme_parameter_table_is_the_key_table},
+    {"cli: docs/parameters.md's table is the key table", test_parameters_doc_table_is_the_key_table},
     {"cli: simulate CSV columns and rows", test_simulate_csv_columns_and_rows},
     {"cli: simulate JSON and schedules", test_simulate_json_and_schedule},
     {"cli: equilibrium JSON and CSV", test_equilibrium_json},
