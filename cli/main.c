@@ -19,7 +19,7 @@
 
 static const CliOption params_opts[] = {
     {"format", "json", "output format (default json)"},
-    {"keys", NULL, "print the key table (Markdown, as in README.md) instead of the document"},
+    {"keys", NULL, "print the key table (Markdown, as in docs/parameters.md) instead of the document"},
     {NULL, NULL, NULL},
 };
 
@@ -86,7 +86,7 @@ static const CliOption sweep_opts[] = {
 #define FRAME_OPTS                                                                          \
   {"width", "W", "image width, px, 16..4096 (default 640)"},                                \
       {"height", "H", "image height, px, 16..4096 (default 480)"},                          \
-      {"camera", "AZ,EL,DIST", "azimuth (deg), elevation (deg), distance (m) (default 0,0: front view)"}, \
+      {"camera", "AZ,EL,DIST", "azimuth (deg), elevation (deg), distance (m) (default: an arm in its x-z plane from the front; any other at 30,20 and a distance that holds its reach)"}, \
       {"no-labels", NULL, "no text on the frame"},                                          \
       {"no-aa", NULL, "no anti-aliasing (default 4x MSAA)"}
 
@@ -140,7 +140,7 @@ static const CliOption serve_opts[] = {
 };
 
 static const CliCommand commands[] = {
-    {"params", "Print the resolved parameter document (units in README.md).", "[model options]",
+    {"params", "Print the resolved parameter document (keys and units in docs/parameters.md).", "[model options]",
      params_opts, 1, cmd_params, 1},
     {"simulate",
      "Step response from the straight rest state (or --q0), integrated by SUNDIALS CVODE\n"
@@ -192,13 +192,13 @@ static const CliCommand commands[] = {
     {"plot",
      "Figures with PLplot: s(t) and theta(t) of one simulation; --validation: measured vs\n"
      "the paper's model vs ours; --sweep: the reachable workspace.",
-     "[model options] (--p1 KPA --p2 KPA | --schedule FILE) --t-end S --out FILE.png\n"
+     "[model options] (--p1 KPA --p2 KPA | --pressures LIST | --schedule FILE) --t-end S --out FILE.png\n"
      "       armsim plot [model options] --validation --out FILE.png\n"
      "       armsim plot [model options] --sweep [--grid N] --out FILE.png",
      plot_opts, 1, cli_run_plugin, 0, "render", "cmd_plot"},
     {"serve",
      "The live visualiser: a web page whose sliders set the pressures while the server steps\n"
-     "each tab's simulation in real time and streams its states (HTTP API in README.md).\n"
+     "each tab's simulation in real time and streams its states (HTTP API in docs/http-api.md).\n"
      "The first line on stdout is `listening on http://HOST:PORT/`; SIGINT or SIGTERM stop it.",
      "[model options] [--host ADDR] [--port N] [--token T | --no-token] [--allow-host NAME]... [--quiet]",
      serve_opts, 1, cli_run_plugin, 0, "serve", "cmd_serve"},
@@ -207,10 +207,28 @@ static const CliCommand commands[] = {
 static void usage(FILE *f) {
   fprintf(f, "usage: armsim COMMAND [options]   (armsim COMMAND --help for its options)\n\n"
              "commands:\n");
+  /* each command's first sentence, its line breaks rejoined and wrapped under it */
   for (size_t i = 0; i < sizeof commands / sizeof commands[0]; i++) {
-    const char *nl = strchr(commands[i].summary, '\n');
-    int len = nl ? (int)(nl - commands[i].summary) : (int)strlen(commands[i].summary);
-    fprintf(f, "  %-12s %.*s\n", commands[i].name, len, commands[i].summary);
+    const char *c = commands[i].summary;
+    fprintf(f, "  %-12s", commands[i].name);
+    int col = 14;
+    while (*c) {
+      const char *w = c;
+      while (*w && *w != ' ' && *w != '\n') w++;
+      const int len = (int)(w - c);
+      if (col + 1 + len > 92) {
+        fprintf(f, "\n%15s", "");
+        col = 15;
+      } else {
+        fputc(' ', f);
+        col++;
+      }
+      fprintf(f, "%.*s", len, c);
+      col += len;
+      if (len && c[len - 1] == '.') break; /* the sentence's end */
+      c = *w ? w + 1 : w;
+    }
+    fputc('\n', f);
   }
   fprintf(f, "\nexit codes: 0 success, 2 bad usage or input, 3 solver failure\n"
              "armsim --version names the libraries it runs on\n");

@@ -44,9 +44,15 @@ const ArmParamKey arm_param_keys[] = {
 #undef SCOPE
 #define SCOPE ARM_SCOPE_PLANAR
     INT("modules", S1(modules), 1, ARM_MAX_MODULES, "3", "N, modules in series"),
-    ENUM("kinematics", kinematics, "paper|arc", "preset", "straight segments (eqs. 1-3) or constant-curvature arcs"),
-    ENUM("actuation", actuation, "paper|work", "preset", "eqs. 7-12 as printed, or the pressure work of eq. 14"),
-    ENUM("rotation", rotation, "paper|abs", "preset", "eq. 4's rod rates as printed, or absolute"),
+#undef SCOPE
+#define SCOPE ARM_SCOPE_ALL
+    /* the paper's variants, options of every arm's chain; an arm of sections starts from
+     * arc, work, abs (arm_params_set_arm) */
+    ENUM("kinematics", kinematics, "paper|arc", "preset (spatial arms: `arc`)", "straight segments (eqs. 1-3) or constant-curvature arcs"),
+    ENUM("actuation", actuation, "paper|work", "preset (spatial arms: `work`)", "eqs. 7-12 as printed, or the pressure work of eq. 14"),
+    ENUM("rotation", rotation, "paper|abs", "preset (spatial arms: `abs`)", "eq. 4's rod rates as printed, or absolute"),
+#undef SCOPE
+#define SCOPE ARM_SCOPE_PLANAR
     NUM("gravity", gravity_vector[2], "m/s^2", 0, 0, 100, "9.81", "along +z (hanging); 0 when off (`--gravity off`)"),
     NUM("rest_length", S1(rest_length), "m", 0, 1, 10, "0.3937", "whole actuator (Table I, excluding terminals); each module rests at rest_length/N"),
     NUM_SCALED("rod_length", S1(actuator_radius), 2, "m", 0, 1, 1, "0.0254", "l, twice the sleeve diameter; springs at +/- l/2"),
@@ -174,6 +180,34 @@ static int unknown(const char *key, ArmError *err) {
   return arm_fail(err, name, "%s: unknown parameter key (see 'armsim params --help')", name);
 }
 
+/* a top-level key of this arm's document, or NULL and why: the planar document's
+ * section keys are its section 1's, which an arm of sections names sections.J.KEY
+ * (`modules` and `gravity` excepted: every section's, and gravity along +z) */
+static const ArmParamKey *top_key(const ArmParams *p, const char *key, ArmError *err) {
+  const ArmParamKey *k = arm_param_key(key);
+  if (!k) {
+    unknown(key, err);
+    return NULL;
+  }
+  const int planar = p->arm == ARM_ARM_PLANAR;
+  if (k->scope == ARM_SCOPE_PLANAR && !planar && strcmp(key, "modules") && strcmp(key, "gravity")) {
+    if (!strcmp(key, "rod_length"))
+      arm_fail(err, key, "rod_length: a key of the planar arm; this %s arm's sections give half of it "
+               "(sections.J.actuator_radius)", arm_kind_name(p->arm));
+    else if (arm_section_key(key))
+      arm_fail(err, key, "%s: a key of the planar arm; this %s arm's sections name theirs (sections.J.%s)",
+               key, arm_kind_name(p->arm), key);
+    else
+      arm_fail(err, key, "%s: a key of the planar arm, not of the %s arm", key, arm_kind_name(p->arm));
+    return NULL;
+  }
+  if (k->scope == ARM_SCOPE_SPATIAL && planar) {
+    arm_fail(err, key, "%s: not a key of the planar arm (its gravity is `gravity`, along +z)", key);
+    return NULL;
+  }
+  return k;
+}
+
 static int wrong_kind(const ArmParamKey *k, const char *name, ArmError *err) {
   return arm_fail(err, name, "%s: expects %s", name, kind_text(k->kind));
 }
@@ -258,19 +292,19 @@ static int after_set(ArmParams *p, const char *key) {
 }
 
 int arm_params_set_number(ArmParams *p, const char *key, double v, ArmError *err) {
-  const ArmParamKey *k = arm_param_key(key);
-  if (!k) return unknown(key, err);
+  const ArmParamKey *k = top_key(p, key, err);
+  if (!k) return -1;
   return set_number(k, p, key, v, err) ? -1 : after_set(p, key);
 }
 
 int arm_params_set_list(ArmParams *p, const char *key, const double *v, int n, ArmError *err) {
-  const ArmParamKey *k = arm_param_key(key);
-  return k ? set_list(k, p, key, v, n, err) : unknown(key, err);
+  const ArmParamKey *k = top_key(p, key, err);
+  return k ? set_list(k, p, key, v, n, err) : -1;
 }
 
 int arm_params_set_name(ArmParams *p, const char *key, const char *v, ArmError *err) {
-  const ArmParamKey *k = arm_param_key(key);
-  if (!k) return unknown(key, err);
+  const ArmParamKey *k = top_key(p, key, err);
+  if (!k) return -1;
   if (k->kind != ARM_KEY_ENUM && k->kind != ARM_KEY_NAME) return wrong_kind(k, key, err);
   if (!strcmp(key, "arm")) { /* the arm fills its sections from the keys in force */
     const int i = name_index(k, v);
@@ -327,8 +361,8 @@ int arm_params_set(ArmParams *p, const char *key, const char *value, ArmError *e
   const char *leaf;
   const int j = section_path(key, &leaf);
   if (j >= 0) return arm_params_set_section(p, j, leaf, value, err);
-  const ArmParamKey *k = arm_param_key(key);
-  if (!k) return unknown(key, err);
+  const ArmParamKey *k = top_key(p, key, err);
+  if (!k) return -1;
   if (k->kind == ARM_KEY_ENUM || k->kind == ARM_KEY_NAME) return arm_params_set_name(p, key, value, err);
   return set_text(k, p, key, value, err) ? -1 : after_set(p, key);
 }
@@ -380,6 +414,12 @@ int arm_params_set_arm(ArmParams *p, ArmKind arm, int sections, ArmError *err) {
   }
   /* a spatial arm's coupled bends split into slow creeps at the pair's critical point */
   p->bending_rule = arm == ARM_ARM_PLANAR ? ARM_BEND_CRITICAL : ARM_BEND_SETTLING;
+  /* The paper's variants are of its planar section: an arm of sections starts from the
+   * consistent ones, the planar arm from its preset's (keys set after this choose). */
+  const int paper = arm == ARM_ARM_PLANAR && !strcmp(p->preset, "paper");
+  p->kinematics = paper ? ARM_KIN_PAPER : ARM_KIN_ARC;
+  p->actuation = paper ? ARM_ACT_PAPER : ARM_ACT_WORK;
+  p->rotation = paper ? ARM_ROT_PAPER : ARM_ROT_ABS;
   return 0;
 }
 

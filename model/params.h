@@ -12,7 +12,7 @@
  * Every key of the parameter document is named once, in the key table of params.c
  * (arm_param_keys): its kind, its field here, its unit, its allowed range and what it
  * means. The setters, the range checks, the JSON document in and out, `armsim params
- * --help` and the README's table are derived from that table.
+ * --help` and docs/parameters.md's table are derived from that table.
  *
  * Pressures are absolute, in kPa, as in the paper's tables. Lengths in m, masses in kg.
  * Every function that can fail returns 0 on success and -1 on failure with an ArmError
@@ -113,7 +113,7 @@ typedef struct ArmParamKey {
   double lo, hi;            /* allowed range of the value (or of each list element) */
   int lo_open;              /* 1: lo itself is outside */
   const char *lo_key;       /* the lower bound is that key's value instead of lo */
-  const char *default_text; /* for the README and --help */
+  const char *default_text; /* for docs/parameters.md and --help */
   const char *meaning;      /* one line */
   ArmKeyScope scope;
   int count;                /* VEC: how many values; section lists: 0 (one per module) */
@@ -179,7 +179,7 @@ const char *arm_rotation_name(ArmRotation r);
 /* The section's default angles (deg): A = 2: 180, 0; 3: 90, 210, 330; 4: 90, 180, 270, 0 */
 void arm_section_default_angles(int actuators, double *deg);
 
-/* The key table as text: a Markdown table (README's) or --help's lines. */
+/* The key table as text: a Markdown table (docs/parameters.md's) or --help's lines. */
 void arm_params_describe(char *out, size_t out_sz, int markdown);
 
 #endif

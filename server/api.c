@@ -421,7 +421,12 @@ void arm_api_handle(ArmApiServer *srv, const ArmApiRequest *req, ArmApiResponse 
     }
     if (!strcmp(r, "validation")) {
       if (!get) { method_not_allowed(res, "GET", req); return; }
-      if (!srv->validation_json) { arm_api_error(res, 500, NULL, "validation is not available"); return; }
+      if (!srv->validation_json) {
+        const ArmError *e = &srv->validation_error;
+        if (!strcmp(e->field, "arm")) arm_api_error(res, 409, "arm", "%s", e->message);
+        else arm_api_error(res, 500, NULL, "validation is not available: %s", e->message[0] ? e->message : "no memory");
+        return;
+      }
       static_json(res, srv->validation_json);
       return;
     }

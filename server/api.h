@@ -23,7 +23,7 @@ typedef struct ArmStaticFile {
 #define ARM_API_MAX_HOSTS 16
 #define ARM_API_TOKEN_MAX 128
 
-/* Who may drive the server (README, "Who can drive the server"): on a loopback bind only
+/* Who may drive the server (docs/http-api.md, "Who can drive the server"): on a loopback bind only
  * requests addressed to localhost, 127.0.0.1, [::1] or an allowed name; anywhere, state
  * changes and streams only from the page's own origin, JSON bodies only; and, when a
  * token is set, every API request carrying it. */
@@ -43,6 +43,7 @@ typedef struct ArmApiServer {
   ArmParams defaults;              /* resolved: what sessions start from */
   char *params_json;               /* GET /api/params */
   char *validation_json;           /* GET /api/validation, computed at start */
+  ArmError validation_error;       /* why validation_json is NULL */
   ArmStaticFile *files;
   int nfiles;
   double started;                  /* s, monotonic */

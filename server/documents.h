@@ -17,11 +17,13 @@ typedef struct ArmStateInfo {
   double lag_s;              /* s, how far simulated time trails the wall clock */
 } ArmStateInfo;
 
-/* {id, seq, t, p1, p2, s, theta_deg, tip, modules [{s, theta}], centerline [[x, z]...],
- *  actuators [[[x, z]...], [[x, z]...]], limits, model, scene, solver}, unformatted.
- * A spatial arm's: {id, seq, t, arm, pressures [np], tip [x, y, z], sections [{s, kappa,
- * phi_deg, theta_deg, tip}], q, limits, model {arm, preset, sections [{modules,
- * actuators, actuator_angles_deg}]}, scene, solver}.
+/* One document for every arm, unformatted: {id, seq, t, then the arm as
+ * arm_json_add_arm gives it (arm, pressures [np], q, tip, sections [{s, kappa, phi_deg,
+ * theta_deg, tip}], and the planar arm's p1, p2, s, theta_deg, modules), limits, model
+ * {arm, preset, modules, gravity, pressure_names, sections [{modules, actuators,
+ * actuator_angles_deg}]}, scene, solver}; the planar arm's view adds its outline
+ * for the canvas: centerline [[x, z]...], actuators [[[x, z]...] x 2], model.rod_length and
+ * model.sleeve_diameter.
  * scene (when given, built from the same state) holds the primitives that move:
  * {primitives: [...], legend_marks: [u per pressure]} */
 char *arm_json_state(const ArmModel *m, const double *q, double t, const double *p_kpa,

@@ -351,9 +351,14 @@ ArmServer *arm_server_start(const ArmServerDef *cfg, ArmError *err) {
   a->params_json = arm_params_to_json(&cfg->defaults);
   /* the validate document, once: the paper's tables under the server's parameters */
   ArmDataset ds;
-  if (arm_dataset_paper(&ds, err) == 0) {
+  ArmError *verr = &a->validation_error;
+  const int np = arm_params_pressure_count(&cfg->defaults);
+  if (np != 2) /* as `armsim validate`: the tables give two pressures a row */
+    arm_fail(verr, "arm", "arm: validation compares steady states with measurements of two pressures "
+             "(p1_kpa, p2_kpa); this server's arm has %d", np);
+  else if (arm_dataset_paper(&ds, verr) == 0) {
     double *sm = malloc(sizeof(double) * 2 * (size_t)ds.n);
-    if (sm && arm_predict(&cfg->defaults, &ds, NULL, NULL, sm, sm + ds.n, err) == 0)
+    if (sm && arm_predict(&cfg->defaults, &ds, NULL, NULL, sm, sm + ds.n, verr) == 0)
       a->validation_json = arm_json_validation(&cfg->defaults, &ds, sm, sm + ds.n);
     free(sm);
     arm_dataset_free(&ds);

@@ -18,7 +18,7 @@ typedef struct ArmServerDef {
   int quiet;                 /* no access log */
   const char *web_dir;       /* default "web" */
   ArmParams defaults;        /* resolved; the consistent preset by default */
-  /* who may drive it (README, "Who can drive the server") */
+  /* who may drive it (docs/http-api.md, "Who can drive the server") */
   const char *allow_hosts[16]; /* --allow-host names, besides the loopback ones */
   int nallow;
   const char *token;         /* NULL: a random one when the bind is not loopback */

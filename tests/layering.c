@@ -1,6 +1,6 @@
 /* Built from the parameter, kinematics and dynamics objects alone (util, params,
- * params_io, presets, model, linalg) with only libm, cJSON and SUNDIALS' CVODE library
- * (for its dense kernels): a call from these files up into the integrator, the
+ * params_io, presets, chain, model, linalg) with only libm, cJSON and SUNDIALS' CVODE
+ * library (for its dense kernels): a call from these files up into the integrator, the
  * analyses, the renderer or the server is an undefined symbol, and the build breaks.
  * It then runs one right-hand side and checks it against gravity. */
 #include <math.h>

@@ -29,7 +29,7 @@ declare -A defined_in
 for o in "${objects[@]}"; do
   f=$(basename "$o" .o)
   if [ -z "${layer_of[$f]+x}" ]; then
-    echo "layers: model/$f is in no layer: add it to tests/layers.sh and the README"
+    echo "layers: model/$f is in no layer: add it to tests/layers.sh and docs/tests.md#layers"
     echo "layers: 0 passed, 1 failed"
     exit 1
   fi

@@ -125,6 +125,12 @@ def cases():
     add("inverse section", "inverse", "inverse --arm section --s 0.45 --kappa 1 --phi 30 --format json")
     add("inverse octarm", "inverse", "inverse --arm octarm --tip 0.02,0.01,1.33 --format json")
     add("sweep section", "static", "sweep --arm section --grid 3")
+    # the paper's preset on the spatial arms: its constants, the consistent chain
+    add("params section paper", "static", "params --arm section --preset paper")
+    add("equilibrium section paper", "static", "equilibrium --preset paper --arm section --pressures 300,200,101.325 --format json")
+    add("equilibrium octarm paper", "static", f"equilibrium --arm octarm --preset paper {OCT9} --format json")
+    add("simulate section paper", "traj",
+        "simulate --preset paper --arm section --pressures 350,200,101.325 --t-end 0.6 --dt 0.03 --rtol 1e-10 --atol 1e-12")
     return out
 
 
@@ -403,7 +409,11 @@ def main():
     armsim = args[0] if args else "build/armsim"
     todo = [c for c in cases() if only is None or only in c[0]]
     if capture:
+        # --only adds its cases to the store; a full capture makes it anew
         store = {}
+        if only is not None:
+            with open(STORE) as f:
+                store = json.load(f)
         for name, kind, cmdline in todo:
             rc, out, err = run(armsim, cmdline)
             store[name] = {"kind": kind, "args": cmdline.replace(HERE, "tests"), "rc": rc, "out": out, "err": err}

@@ -62,6 +62,24 @@ static void test_parameters_doc_table_is_the_key_table(void) {
   CHECK(keys == 24 + 12);
 }
 
+/* docs/cli.md shows each command's --help (its own part; the model options once) and
+ * the command list as the binary prints them (tools/cli_doc.py refreshes the page) */
+static void test_cli_doc_is_the_help(void) {
+  static char doc[1 << 17];
+  harness_slurp("docs/cli.md", doc, sizeof doc);
+  static const char *const cmds[] = {"", "params", "simulate", "equilibrium", "validate", "calibrate", "inverse",
+                                     "modes", "sweep", "render", "animate", "plot", "serve"};
+  for (size_t i = 0; i < sizeof cmds / sizeof cmds[0]; i++) {
+    char args[64];
+    snprintf(args, sizeof args, "%s --help", cmds[i]);
+    CHECK(harness_run(args) == 0);
+    char *own = strstr(harness_out, "\nmodel options:\n");
+    if (own) own[1] = '\0'; /* the page lists them once */
+    if (!strstr(doc, harness_out)) fprintf(stderr, "  docs/cli.md lacks `armsim %s`: run tools/cli_doc.py\n", args);
+    CHECK(strstr(doc, harness_out));
+  }
+}
+
 static void test_simulate_csv_columns_and_rows(void) {
   CHECK(harness_run("simulate --p1 206.841 --p2 103.421 --t-end 0.5 --dt 0.1 --modules 2") == 0);
   CHECK(strncmp(harness_out, "t,s1,s2,theta1,theta2,sdot1,sdot2,thetadot1,thetadot2,s,theta_deg,"
@@ -235,6 +253,7 @@ static void test_version_names_the_libraries(void) {
 const TestCase cli_tests[] = {
     {"cli: params prints every key", test_params_prints_every_key},
     {"cli: docs/parameters.md's table is the key table", test_parameters_doc_table_is_the_key_table},
+    {"cli: docs/cli.md shows every --help", test_cli_doc_is_the_help},
     {"cli: simulate CSV columns and rows", test_simulate_csv_columns_and_rows},
     {"cli: simulate JSON and schedules", test_simulate_json_and_schedule},
     {"cli: equilibrium JSON and CSV", test_equilibrium_json},

@@ -495,7 +495,7 @@ static void test_energy_balance_with_damping(void) {
     /* measured at most 1.2e-8 of the scale over the 8 switch sets, as the suite runs
      * (arc kinematics, absolute rotation; the others 3e-10 and below). It is neither the
      * quadrature nor CVODE: 4 times finer steps and rtol 1e-12 leave it as it is, so the
-     * arc's energy and its dynamics agree to ~1e-8 over these states (noted in README).
+     * arc's energy and its dynamics agree to ~1e-8 over these states (noted in docs/tests.md).
      * 5e-8 is 4 times it; gravity 1e-4 off in the dynamics alone breaks it by 4e-6. */
     CHECK(worst <= 5e-8 * scale);
     arm_data_free(d);
@@ -805,7 +805,7 @@ static void test_bending_ratio_zero_is_the_old_dynamics(void) {
 
 /* A step from rest to 206.841/103.421 kPa (N = 3, gravity on), as `simulate` runs it:
  * no more than 2% overshoot of the final bend, within 1% of it after 3 s (the struts
- * alone: 25% overshoot, +/-6% after 30 s) */
+ * alone: 28% overshoot, +/-6% after 30 s) */
 static void test_bending_step_response_settles(void) {
   ArmParams p;
   ArmError err;

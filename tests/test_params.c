@@ -145,6 +145,54 @@ static void test_rejects_unknown_keys(void) {
   CHECK(json_rejects("{\"modules\": \"3\"}", "modules"));
 }
 
+/* Each form's document has its own keys: the planar one's section keys are section 1's,
+ * which an arm of sections names sections.J.KEY; gravity_vector is not the planar arm's.
+ * Each refusal names the key and leaves the parameters as they were. */
+static void test_rejects_the_other_forms_keys(void) {
+  ArmError err = {0};
+  ArmParams p = base(), before;
+  CHECK(arm_params_set(&p, "gravity_vector", "1,0,9", &err) == -1 && !strcmp(err.field, "gravity_vector") &&
+        strstr(err.message, "not a key of the planar arm"));
+  CHECK(arm_params_set_name(&p, "arm", "section", &err) == 0);
+  before = p;
+  static const char *const keys[][2] = {{"rest_length", "0.5"}, {"masses", "0.1,0.1,0.1"},
+                                        {"rod_length", "0.03"}, {"sleeve_diameter", "0.01"},
+                                        {"damping_ratio", "0.5"}, {"bending_damping", "1,1,1"}};
+  for (int i = 0; i < 6; i++) {
+    CHECK(arm_params_set(&p, keys[i][0], keys[i][1], &err) == -1 && !strcmp(err.field, keys[i][0]) &&
+          strstr(err.message, "a key of the planar arm") && strstr(err.message, "sections.J."));
+    CHECK(!memcmp(&p, &before, sizeof p));
+  }
+  CHECK(json_rejects("{\"arm\": \"octarm\", \"rest_length\": 0.5}", "rest_length: a key of the planar arm"));
+  CHECK(json_rejects("{\"arm\": \"planar\", \"gravity_vector\": [0, 0, 9]}", "gravity_vector"));
+  /* modules and gravity stay every arm's: every section's modules, gravity along +z */
+  CHECK(arm_params_set(&p, "modules", "4", &err) == 0 && p.sections[0].modules == 4);
+  CHECK(arm_params_set(&p, "gravity", "5", &err) == 0 && p.gravity_vector[2] == 5);
+  CHECK(arm_params_set(&p, "sections.1.rest_length", "0.5", &err) == 0 && p.sections[0].rest_length == 0.5);
+}
+
+/* The paper's variants are options of every arm; an arm of sections starts from the
+ * consistent ones (the paper's are of its planar section), so `--preset paper --arm
+ * section` keeps the numbers it gave before they were the chain's options */
+static void test_switches_follow_the_arm(void) {
+  ArmParams p;
+  ArmError err = {0};
+  CHECK(arm_params_preset(&p, "paper", &err) == 0 && p.kinematics == ARM_KIN_PAPER);
+  CHECK(arm_params_set_name(&p, "arm", "octarm", &err) == 0);
+  CHECK(p.kinematics == ARM_KIN_ARC && p.actuation == ARM_ACT_WORK && p.rotation == ARM_ROT_ABS);
+  CHECK(p.force_gain > 0.0304 && p.force_gain < 0.0305); /* the preset's constants stay */
+  CHECK(arm_params_set(&p, "kinematics", "paper", &err) == 0 && p.kinematics == ARM_KIN_PAPER);
+  CHECK(arm_params_set(&p, "rotation", "paper", &err) == 0 && p.rotation == ARM_ROT_PAPER);
+  char *doc = arm_params_to_json(&p);
+  CHECK(doc && strstr(doc, "\"kinematics\":\t\"paper\"") && strstr(doc, "\"actuation\":\t\"work\""));
+  ArmParams q = base();
+  CHECK(doc && arm_params_apply_json(&q, doc, 1, &err) == 0 && q.kinematics == ARM_KIN_PAPER &&
+        q.rotation == ARM_ROT_PAPER && q.actuation == ARM_ACT_WORK && q.arm == ARM_ARM_OCTARM);
+  free(doc);
+  CHECK(arm_params_set_name(&p, "arm", "planar", &err) == 0); /* back to the preset's */
+  CHECK(p.kinematics == ARM_KIN_PAPER && p.actuation == ARM_ACT_PAPER && p.rotation == ARM_ROT_PAPER);
+}
+
 static void test_rejects_malformed_json_with_position(void) {
   CHECK(json_rejects("{\n  \"modules\": 3,\n  \"gravity\": ,\n}", "line 3"));
   CHECK(json_rejects("[1, 2]", "object"));
@@ -205,6 +253,8 @@ const TestCase params_tests[] = {
     {"params: rejects non-positive masses, stiffness, lengths", test_rejects_nonpositive_masses_stiffness_lengths},
     {"params: rejects wrong list lengths", test_rejects_wrong_list_lengths},
     {"params: rejects unknown keys and wrong types", test_rejects_unknown_keys},
+    {"params: rejects the other form's keys, changing nothing", test_rejects_the_other_forms_keys},
+    {"params: the paper's variants follow the arm", test_switches_follow_the_arm},
     {"params: rejects malformed JSON with its line", test_rejects_malformed_json_with_position},
     {"params: rejects pressures outside the range", test_rejects_pressure_outside_range},
     {"params: rejects malformed schedule rows", test_rejects_malformed_schedule_rows},

@@ -188,7 +188,7 @@ static void test_start_and_read_only_routes(void) {
   CHECK(alive());
   CHECK(http("GET", "/api/params", NULL) == 200 && strstr(body.data, "\"stiffness\"") && strstr(body.data, "\"p_max\""));
   CHECK(http("GET", "/api/validation", NULL) == 200 && strstr(body.data, "\"summary\"") && strstr(body.data, "\"rms_s_model_mm\""));
-  CHECK(http("GET", "/", NULL) == 200 && strstr(headers.data, "text/html") && strstr(body.data, "data-testid=\"p1\""));
+  CHECK(http("GET", "/", NULL) == 200 && strstr(headers.data, "text/html") && strstr(body.data, "data-testid=\"arm-select\"") && strstr(body.data, "data-testid=\"server-frame\""));
   CHECK(http("GET", "/app.js", NULL) == 200 && strstr(headers.data, "javascript"));
   CHECK(http("HEAD", "/api/health", NULL) == 200);
 }
@@ -1409,6 +1409,20 @@ static void test_spatial_sessions(void) {
   CHECK(http("DELETE", path, NULL) == 204);
 }
 
+/* A server whose own arm is Octarm VI: its sessions start as that arm, and the paper's
+ * validation (two pressures a row) is refused with 409 naming why, not a bare 500 */
+static void test_spatial_server(void) {
+  pid_t pid = own_server("--arm", "octarm");
+  CHECK(pid > 0 && base[0]);
+  CHECK(refused(http("GET", "/api/validation", NULL), 409, "arm"));
+  CHECK(strstr(body.data, "two pressures") && strstr(body.data, "has 9"));
+  CHECK(alive());
+  CHECK(http("GET", "/api/params", NULL) == 200 && strstr(body.data, "\"arm\":\t\"octarm\""));
+  CHECK(http("POST", "/api/sessions", NULL) == 201 && strstr(body.data, "\"arm\":\"octarm\"") &&
+        strstr(body.data, "\"pressures\":[101.325,101.325,101.325,101.325,101.325,101.325,101.325,101.325,101.325]"));
+  CHECK(own_server_stop(pid));
+}
+
 const TestCase server_tests[] = {
     {"server: starts on an ephemeral port, read-only routes", test_start_and_read_only_routes},
     {"server: session state advances in real time", test_session_state_and_time},
@@ -1432,5 +1446,6 @@ const TestCase server_tests[] = {
     {"server: --allow-host boundaries: the name in any case, this port", test_allow_host_boundaries},
     {"server: Origin boundaries: prefix, suffix, port, scheme, long Host", test_origin_boundaries},
     {"server: per-client limits leave room for others", test_client_limits},
+    {"server: a server of Octarm VI: its sessions, validation refused", test_spatial_server},
     {NULL, NULL},
 };
