@@ -117,6 +117,8 @@ typedef struct ArmData {
   void *solver;               /* integrator memory (sundials.c), NULL until first use */
   void (*release)(struct ArmData *d); /* frees `solver`; set by whoever allocates it */
   double rtol, atol;          /* integrator tolerances */
+  int profile;                /* 1: the integrator times its parts (arm_integrator_stats);
+                               * two clock reads a call, for benchmarks */
   /* scratch, allocated once */
   double *mass_matrix;        /* nq x nq, row major */
   double *force;              /* nq */

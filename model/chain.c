@@ -42,6 +42,9 @@ static void base_up(const ArmModel *m, double *a) {
   for (int i = 0; i < 3; i++) a[i] = -m->gravity[i];
 }
 
+/* a pass's per-module work, inlined into a call with its coordinate count a constant */
+#define ARM_ALWAYS_INLINE static inline __attribute__((always_inline))
+
 /* --- the passes over spatial vectors of D components: D = 6, or D = 3 for an arm in its
  * x-z plane, whose vectors' other components are 0 (planar vectors: omega_y, v_x, v_z,
  * components 1, 3, 5 of the six) --- */
@@ -229,31 +232,36 @@ static void velocity_force(const ArmModel *m, int k, const ArmBody *b, double *p
   for (int i = 0; i < 3; i++) pA[3 + i] = t1[i];
 }
 
-/* X (n rows of nc) := D^-1 X for a symmetric positive definite n x n D, n = 2 or 3; -1
- * when it is not. Inline: it runs once per module per right-hand side. */
+/* X (n rows of nc) := D^-1 X for a symmetric positive definite n x n D (row major, 3
+ * columns), n = 2 or 3; -1 when it is not. It runs once per module per right-hand side,
+ * so with one division per pivot, not per entry: n = 2 by the adjugate over the
+ * determinant (D's leading entry and determinant positive: positive definite), n = 3
+ * by its Cholesky factor's reciprocal pivots. */
 static int cholesky_small(int n, const double *D, double *X, int nc) {
-  const double l00 = D[0];
-  if (!(l00 > 0)) return -1;
-  const double a = sqrt(l00), b = D[3] / a;
-  const double d2 = D[4] - b * b;
-  if (!(d2 > 0)) return -1;
-  const double d = sqrt(d2);
   if (n == 2) {
+    const double d00 = D[0], d01 = D[1], d11 = D[4], det = d00 * d11 - d01 * d01;
+    if (!(d00 > 0) || !(det > 0)) return -1;
+    const double inv = 1 / det;
     for (int j = 0; j < nc; j++) {
-      const double y0 = X[j] / a, y1 = (X[nc + j] - b * y0) / d;
-      const double z1 = y1 / d, z0 = (y0 - b * z1) / a;
-      X[j] = z0;
-      X[nc + j] = z1;
+      const double x0 = X[j], x1 = X[nc + j];
+      X[j] = (d11 * x0 - d01 * x1) * inv;
+      X[nc + j] = (d00 * x1 - d01 * x0) * inv;
     }
     return 0;
   }
-  const double c = D[6] / a, e = (D[7] - c * b) / d;
+  const double l00 = D[0];
+  if (!(l00 > 0)) return -1;
+  const double a = sqrt(l00), ia = 1 / a, b = D[3] * ia;
+  const double d2 = D[4] - b * b;
+  if (!(d2 > 0)) return -1;
+  const double d = sqrt(d2), id = 1 / d;
+  const double c = D[6] * ia, e = (D[7] - c * b) * id;
   const double f2 = D[8] - c * c - e * e;
   if (!(f2 > 0)) return -1;
-  const double f = sqrt(f2);
+  const double iff = 1 / sqrt(f2);
   for (int j = 0; j < nc; j++) { /* L y = x, then L^T z = y */
-    const double y0 = X[j] / a, y1 = (X[nc + j] - b * y0) / d, y2 = (X[2 * nc + j] - c * y0 - e * y1) / f;
-    const double z2 = y2 / f, z1 = (y1 - e * z2) / d, z0 = (y0 - b * z1 - c * z2) / a;
+    const double y0 = X[j] * ia, y1 = (X[nc + j] - b * y0) * id, y2 = (X[2 * nc + j] - c * y0 - e * y1) * iff;
+    const double z2 = y2 * iff, z1 = (y1 - e * z2) * id, z0 = (y0 - b * z1 - c * z2) * ia;
     X[j] = z0;
     X[nc + j] = z1;
     X[2 * nc + j] = z2;

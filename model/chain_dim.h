@@ -16,63 +16,70 @@
 /* The forward pass: frames, velocities, accelerations (qdd may be NULL: bias only) and
  * the coordinates' twists, the base accelerating at a_base. */
 #if D == 6
+/* one module: its frame, velocities and accelerations from its parent's (P, R, w, v, a,
+ * alpha) and its nv coordinates (q, qd, qdd at the module's; qd, qdd may be NULL).
+ * Inlined with nv a constant (2 or 3), so that its small loops unroll. */
+ARM_ALWAYS_INLINE void FN(kinematics_body)(ArmModuleMap map, const int nv, const double *q, const double *qd,
+                                            const double *qdd, const double *Pp, const double *Rp,
+                                            const double *wp, const double *vp, const double *ap,
+                                            const double *alp, ArmBody *b) {
+  ArmJoint j;
+  arm_joint_map(map, nv, q, qd, &j);
+  double qdl[3] = {0, 0, 0}, qddl[3] = {0, 0, 0};
+  for (int c = 0; c < nv; c++) {
+    if (qd) qdl[c] = qd[c];
+    if (qdd) qddl[c] = qdd[c];
+  }
+  double pd[3], wl[3], pdd[3], all[3];
+  matvec(j.Jp, qdl, pd);
+  matvec(j.Jw, qdl, wl);
+  matvec(j.Jp, qddl, pdd);
+  matvec(j.Jw, qddl, all);
+  for (int i = 0; i < 3; i++) { pdd[i] += j.bp[i]; all[i] += j.ba[i]; }
+  double rp[3], Rwl[3], Rpd[3], Rpdd[3], Rall[3], t1[3], t2[3];
+  matvec(Rp, j.p, rp);
+  matvec(Rp, wl, Rwl);
+  matvec(Rp, pd, Rpd);
+  matvec(Rp, pdd, Rpdd);
+  matvec(Rp, all, Rall);
+  for (int i = 0; i < 3; i++) b->P[i] = Pp[i] + rp[i];
+  matmul(Rp, j.R, b->R);
+  for (int i = 0; i < 3; i++) b->w[i] = wp[i] + Rwl[i];
+  cross(wp, rp, t1);
+  for (int i = 0; i < 3; i++) b->v[i] = vp[i] + t1[i] + Rpd[i];
+  cross(wp, Rwl, t1);
+  for (int i = 0; i < 3; i++) b->al[i] = alp[i] + t1[i] + Rall[i];
+  /* a = a_p + alpha_p x r + w_p x (w_p x r) + 2 w_p x (R pd) + R pdd */
+  cross(alp, rp, t1);
+  cross(wp, rp, t2);
+  double t3[3], t4[3];
+  cross(wp, t2, t3);
+  cross(wp, Rpd, t4);
+  for (int i = 0; i < 3; i++) b->a[i] = ap[i] + t1[i] + t3[i] + 2 * t4[i] + Rpdd[i];
+  b->zb[0] = Rp[2], b->zb[1] = Rp[5], b->zb[2] = Rp[8];
+  /* the coordinates' twists at the origin: omega_c = R_p Jw_c, v_O,c = R_p Jp_c - omega_c x P */
+  for (int c = 0; c < nv; c++) {
+    double *tw = b->S[c];
+    const double jw[3] = {j.Jw[c], j.Jw[3 + c], j.Jw[6 + c]};
+    const double jp[3] = {j.Jp[c], j.Jp[3 + c], j.Jp[6 + c]};
+    matvec(Rp, jw, tw);
+    matvec(Rp, jp, tw + 3);
+    cross(tw, b->P, t1);
+    for (int i = 0; i < 3; i++) tw[3 + i] -= t1[i];
+  }
+}
+
 static void FN(kinematics)(const ArmModel *m, ArmBody *B, const double *q, const double *qd,
                           const double *qdd, const double *a_base) {
-  double Pp[3] = {0, 0, 0}, Rp[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1}, wp[3] = {0, 0, 0}, vp[3] = {0, 0, 0};
-  double ap[3] = {a_base[0], a_base[1], a_base[2]}, alp[3] = {0, 0, 0};
+  static const double zero[3] = {0, 0, 0}, one[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+  const double *Pp = zero, *Rp = one, *wp = zero, *vp = zero, *ap = a_base, *alp = zero;
   for (int k = 0; k < m->n; k++) {
     ArmBody *b = &B[k];
-    const int nv = m->nv[k], o = m->qadr[k];
-    ArmJoint j;
-    arm_joint_map(m->map, nv, q + o, qd ? qd + o : NULL, &j);
-    double qdl[3] = {0, 0, 0}, qddl[3] = {0, 0, 0};
-    for (int c = 0; c < nv; c++) {
-      if (qd) qdl[c] = qd[o + c];
-      if (qdd) qddl[c] = qdd[o + c];
-    }
-    double pd[3], wl[3], pdd[3], all[3];
-    matvec(j.Jp, qdl, pd);
-    matvec(j.Jw, qdl, wl);
-    matvec(j.Jp, qddl, pdd);
-    matvec(j.Jw, qddl, all);
-    for (int i = 0; i < 3; i++) { pdd[i] += j.bp[i]; all[i] += j.ba[i]; }
-    double rp[3], Rwl[3], Rpd[3], Rpdd[3], Rall[3], t1[3], t2[3];
-    matvec(Rp, j.p, rp);
-    matvec(Rp, wl, Rwl);
-    matvec(Rp, pd, Rpd);
-    matvec(Rp, pdd, Rpdd);
-    matvec(Rp, all, Rall);
-    for (int i = 0; i < 3; i++) b->P[i] = Pp[i] + rp[i];
-    matmul(Rp, j.R, b->R);
-    for (int i = 0; i < 3; i++) b->w[i] = wp[i] + Rwl[i];
-    cross(wp, rp, t1);
-    for (int i = 0; i < 3; i++) b->v[i] = vp[i] + t1[i] + Rpd[i];
-    cross(wp, Rwl, t1);
-    for (int i = 0; i < 3; i++) b->al[i] = alp[i] + t1[i] + Rall[i];
-    /* a = a_p + alpha_p x r + w_p x (w_p x r) + 2 w_p x (R pd) + R pdd */
-    cross(alp, rp, t1);
-    cross(wp, rp, t2);
-    double t3[3], t4[3];
-    cross(wp, t2, t3);
-    cross(wp, Rpd, t4);
-    for (int i = 0; i < 3; i++) b->a[i] = ap[i] + t1[i] + t3[i] + 2 * t4[i] + Rpdd[i];
-    b->zb[0] = Rp[2], b->zb[1] = Rp[5], b->zb[2] = Rp[8];
-    /* the coordinates' twists at the origin: omega_c = R_p Jw_c, v_O,c = R_p Jp_c - omega_c x P */
-    for (int c = 0; c < nv; c++) {
-      double *tw = b->S[c];
-      const double jw[3] = {j.Jw[c], j.Jw[3 + c], j.Jw[6 + c]};
-      const double jp[3] = {j.Jp[c], j.Jp[3 + c], j.Jp[6 + c]};
-      matvec(Rp, jw, tw);
-      matvec(Rp, jp, tw + 3);
-      cross(tw, b->P, t1);
-      for (int i = 0; i < 3; i++) tw[3 + i] -= t1[i];
-    }
-    memcpy(Pp, b->P, sizeof Pp);
-    memcpy(Rp, b->R, sizeof Rp);
-    memcpy(wp, b->w, sizeof wp);
-    memcpy(vp, b->v, sizeof vp);
-    memcpy(ap, b->a, sizeof ap);
-    memcpy(alp, b->al, sizeof alp);
+    const int o = m->qadr[k];
+    const double *qk = q + o, *qdk = qd ? qd + o : NULL, *qddk = qdd ? qdd + o : NULL;
+    if (m->nv[k] == 3) FN(kinematics_body)(m->map, 3, qk, qdk, qddk, Pp, Rp, wp, vp, ap, alp, b);
+    else FN(kinematics_body)(m->map, 2, qk, qdk, qddk, Pp, Rp, wp, vp, ap, alp, b);
+    Pp = b->P, Rp = b->R, wp = b->w, vp = b->v, ap = b->a, alp = b->al;
   }
 }
 #else
@@ -162,90 +169,107 @@ static void FN(velocity_force)(const ArmModel *m, int k, const ArmBody *b, doubl
 #endif
 }
 
+/* One body of the articulated pass inward (nv a constant, inlined): its articulated
+ * inertia IA and bias pA from its own and the child's passed on (Ia, pa, updated in place
+ * for its parent); U D^-1, D^-1 u and c kept in the body for the pass outward. Ak is the
+ * body's spatial bias acceleration in, its parent's out. -1 when D is not positive
+ * definite. */
+ARM_ALWAYS_INLINE int FN(articulated_body)(const ArmModel *m, ArmBody *b, int k, const int nv,
+                                            const double *a_base, const double *tau, double *Ia,
+                                            double *pa, double *Ak) {
+  double IA[D * D], pA[D], fv[D];
+  FN(body_inertia)(m->mass[k], m->inertia[k], b->P, b->R, IA);
+  FN(velocity_force)(m, k, b, fv);
+  for (int i = 0; i < D; i++) pA[i] = fv[i] - b->fext[SIX(i)] + pa[i];
+  for (int i = 0; i < D * D; i++) IA[i] += Ia[i];
+  /* U = IA S (D x nv), D = S^T U, u = tau - S^T pA */
+  double U[D * 3], Dm[9], u[3]; /* Dm: 3 x 3 row major, nv x nv used */
+  for (int i = 0; i < D; i++)
+    for (int c = 0; c < nv; c++) {
+      double e = 0;
+      for (int j = 0; j < D; j++) e += IA[D * i + j] * b->S[c][SIX(j)];
+      U[3 * i + c] = e;
+    }
+  for (int c = 0; c < nv; c++) {
+    double e = 0;
+    for (int j = 0; j < D; j++) e += b->S[c][SIX(j)] * pA[j];
+    u[c] = tau[c] - e;
+    for (int l = c; l < nv; l++) {
+      double f = 0;
+      for (int j = 0; j < D; j++) f += b->S[c][SIX(j)] * U[3 * j + l];
+      Dm[3 * c + l] = Dm[3 * l + c] = f;
+    }
+    if (c > 0) Dm[4 * c] += m->armature[k];
+  }
+  /* D^-1 [U^T u] by its Cholesky factor */
+  double X[3 * (D + 1)];
+  for (int c = 0; c < nv; c++) {
+    for (int j = 0; j < D; j++) X[(D + 1) * c + j] = U[3 * j + c];
+    X[(D + 1) * c + D] = u[c];
+  }
+  if (cholesky_small(nv, Dm, X, D + 1) != 0) return -1;
+  for (int c = 0; c < nv; c++) {
+    for (int j = 0; j < D; j++) b->DU[c][j] = X[(D + 1) * c + j];
+    b->Du[c] = X[(D + 1) * c + D];
+  }
+  /* c = A_k - A_{k-1} at qdd = 0 */
+  double Ap[6] = {0, 0, 0, a_base[0], a_base[1], a_base[2]};
+  if (k > 0) spatial_accel(b - 1, Ap);
+  for (int i = 0; i < 6; i++) b->c[i] = Ak[i] - Ap[i], Ak[i] = Ap[i];
+  if (k == 0) return 0;
+  /* passed on: Ia = IA - U D^-1 U^T, pa = pA + Ia c + U D^-1 u */
+  for (int i = 0; i < D; i++) /* symmetric: the upper triangle, mirrored */
+    for (int j = i; j < D; j++) {
+      double e = IA[D * i + j];
+      for (int c = 0; c < nv; c++) e -= U[3 * i + c] * b->DU[c][j];
+      Ia[D * i + j] = Ia[D * j + i] = e;
+    }
+  for (int i = 0; i < D; i++) {
+    double e = pA[i];
+    for (int c = 0; c < nv; c++) e += U[3 * i + c] * b->Du[c];
+    for (int j = 0; j < D; j++) e += Ia[D * i + j] * b->c[SIX(j)];
+    pa[i] = e;
+  }
+  return 0;
+}
+
+/* outward, one body: a' = a_parent + c, qdd = D^-1 u - D^-1 U^T a', a = a' + S qdd */
+ARM_ALWAYS_INLINE void FN(articulated_out)(const ArmBody *b, const int nv, double *a, double *qdd) {
+  for (int i = 0; i < D; i++) a[i] += b->c[SIX(i)];
+  double x[3];
+  for (int c = 0; c < nv; c++) {
+    double e = b->Du[c];
+    for (int j = 0; j < D; j++) e -= b->DU[c][j] * a[j];
+    x[c] = e;
+  }
+  for (int c = 0; c < nv; c++) {
+    qdd[c] = x[c];
+    for (int i = 0; i < D; i++) a[i] += b->S[c][SIX(i)] * x[c];
+  }
+}
+
 /* Forward dynamics after arm_kinematics at qdd = 0 (the frames, the twists S and the bias
  * accelerations, the base accelerating at a_base) and the loads: tau (nq) in, qdd (nq)
- * out, may be the same array. Per module, its nv coordinates; an armature adds to D's
- * bend diagonal. -1 when a D is not positive definite. */
+ * out, may be the same array. Per module, its nv coordinates (2 in the plane); an
+ * armature adds to D's bend diagonal. -1 when a D is not positive definite. */
 static int FN(articulated)(const ArmModel *m, ArmBody *B, const double *a_base, const double *tau,
                            double *qdd) {
   double Ia[D * D] = {0}, pa[D] = {0}; /* the child's articulated inertia and bias, passed on */
   double Ak[6];                        /* this body's spatial bias acceleration, then its parent's */
   spatial_accel(&B[m->n - 1], Ak);
   for (int k = m->n - 1; k >= 0; k--) {
-    ArmBody *b = &B[k];
-    const int nv = m->nv[k], o = m->qadr[k];
-    double IA[D * D], pA[D], fv[D];
-    FN(body_inertia)(m->mass[k], m->inertia[k], b->P, b->R, IA);
-    FN(velocity_force)(m, k, b, fv);
-    for (int i = 0; i < D; i++) pA[i] = fv[i] - b->fext[SIX(i)] + pa[i];
-    for (int i = 0; i < D * D; i++) IA[i] += Ia[i];
-    /* U = IA S (D x nv), D = S^T U, u = tau - S^T pA */
-    double U[D * 3], Dm[9], u[3]; /* Dm: 3 x 3 row major, nv x nv used */
-    for (int i = 0; i < D; i++)
-      for (int c = 0; c < nv; c++) {
-        double e = 0;
-        for (int j = 0; j < D; j++) e += IA[D * i + j] * b->S[c][SIX(j)];
-        U[3 * i + c] = e;
-      }
-    for (int c = 0; c < nv; c++) {
-      double e = 0;
-      for (int j = 0; j < D; j++) e += b->S[c][SIX(j)] * pA[j];
-      u[c] = tau[o + c] - e;
-      for (int l = c; l < nv; l++) {
-        double f = 0;
-        for (int j = 0; j < D; j++) f += b->S[c][SIX(j)] * U[3 * j + l];
-        Dm[3 * c + l] = Dm[3 * l + c] = f;
-      }
-      if (c > 0) Dm[4 * c] += m->armature[k];
-    }
-    /* D^-1 [U^T u] by its Cholesky factor */
-    double X[3 * (D + 1)];
-    for (int c = 0; c < nv; c++) {
-      for (int j = 0; j < D; j++) X[(D + 1) * c + j] = U[3 * j + c];
-      X[(D + 1) * c + D] = u[c];
-    }
-    if (cholesky_small(nv, Dm, X, D + 1) != 0) return -1;
-    for (int c = 0; c < nv; c++) {
-      for (int j = 0; j < D; j++) b->DU[c][j] = X[(D + 1) * c + j];
-      b->Du[c] = X[(D + 1) * c + D];
-    }
-    /* c = A_k - A_{k-1} at qdd = 0 */
-    double Ap[6] = {0, 0, 0, a_base[0], a_base[1], a_base[2]};
-    if (k > 0) spatial_accel(b - 1, Ap);
-    for (int i = 0; i < 6; i++) b->c[i] = Ak[i] - Ap[i], Ak[i] = Ap[i];
-    if (k == 0) break;
-    /* passed on: Ia = IA - U D^-1 U^T, pa = pA + Ia c + U D^-1 u */
-    for (int i = 0; i < D; i++) /* symmetric: the upper triangle, mirrored */
-      for (int j = i; j < D; j++) {
-        double e = IA[D * i + j];
-        for (int c = 0; c < nv; c++) e -= U[3 * i + c] * b->DU[c][j];
-        Ia[D * i + j] = Ia[D * j + i] = e;
-      }
-    for (int i = 0; i < D; i++) {
-      double e = pA[i];
-      for (int c = 0; c < nv; c++) e += U[3 * i + c] * b->Du[c];
-      for (int j = 0; j < D; j++) e += Ia[D * i + j] * b->c[SIX(j)];
-      pa[i] = e;
-    }
+    const int o = m->qadr[k];
+    const int rc = D == 6 && m->nv[k] == 3 ? FN(articulated_body)(m, &B[k], k, 3, a_base, tau + o, Ia, pa, Ak)
+                                           : FN(articulated_body)(m, &B[k], k, 2, a_base, tau + o, Ia, pa, Ak);
+    if (rc) return -1;
   }
-  /* outward: a' = a_parent + c, qdd = D^-1 u - D^-1 U^T a', a = a' + S qdd */
   const double base[6] = {0, 0, 0, a_base[0], a_base[1], a_base[2]};
   double a[D];
   for (int i = 0; i < D; i++) a[i] = base[SIX(i)];
   for (int k = 0; k < m->n; k++) {
-    const ArmBody *b = &B[k];
-    const int nv = m->nv[k], o = m->qadr[k];
-    for (int i = 0; i < D; i++) a[i] += b->c[SIX(i)];
-    double x[3];
-    for (int c = 0; c < nv; c++) {
-      double e = b->Du[c];
-      for (int j = 0; j < D; j++) e -= b->DU[c][j] * a[j];
-      x[c] = e;
-    }
-    for (int c = 0; c < nv; c++) {
-      qdd[o + c] = x[c];
-      for (int i = 0; i < D; i++) a[i] += b->S[c][SIX(i)] * x[c];
-    }
+    const int o = m->qadr[k];
+    if (D == 6 && m->nv[k] == 3) FN(articulated_out)(&B[k], 3, a, qdd + o);
+    else FN(articulated_out)(&B[k], 2, a, qdd + o);
   }
   return 0;
 }

@@ -35,12 +35,23 @@ typedef struct ArmJoint {
 
 /* --- the module map's scalar functions --- */
 
+/* the six rows of gfun's series by Horner's rule, K terms each (K a constant where it
+ * is inlined, so the loops unroll) */
+static inline __attribute__((always_inline)) void arm_horner_(const double C[6][11], const int K, double u,
+                                                              double *v) {
+  for (int r = 0; r < 6; r++) {
+    double e = C[r][K - 1];
+    for (int k = K - 2; k >= 0; k--) e = e * u + C[r][k];
+    v[r] = e;
+  }
+}
+
 /* g0, g1 and their first two derivatives in u: series below u = 1, closed forms above */
 static inline void arm_gfun_(double u, double g0[3], double g1[3]) {
   if (u < 1) {
-    /* g0 = sum (-u)^k/(2k+1)!, g1 = sum (-u)^k/(2k+2)! and their derivatives, 11 terms
-     * each by Horner's rule (what is left is below 1e-20 of each at u = 1): rows g0, g0',
-     * g0'', g1, g1', g1'' */
+    /* g0 = sum (-u)^k/(2k+1)!, g1 = sum (-u)^k/(2k+2)! and their derivatives, up to 11
+     * terms each (what is left is below 1e-20 of each at u = 1): rows g0, g0', g0'', g1,
+     * g1', g1'' */
     static const double C[6][11] = {
       {1, -0.16666666666666666, 0.0083333333333333332, -0.00019841269841269841, 2.7557319223985893e-06, -2.505210838544172e-08, 1.6059043836821613e-10, -7.6471637318198164e-13, 2.8114572543455206e-15, -8.2206352466243295e-18, 1.9572941063391263e-20},
       {-0.16666666666666666, 0.016666666666666666, -0.00059523809523809529, 1.1022927689594357e-05, -1.2526054192720859e-07, 9.6354263020929685e-10, -5.3530146122738714e-12, 2.2491658034764165e-14, -7.3985717219618967e-17, 1.9572941063391261e-19, -4.2549871876937527e-22},
@@ -48,12 +59,13 @@ static inline void arm_gfun_(double u, double g0[3], double g1[3]) {
       {0.5, -0.041666666666666664, 0.0013888888888888889, -2.4801587301587302e-05, 2.7557319223985888e-07, -2.08767569878681e-09, 1.1470745597729725e-11, -4.7794773323873853e-14, 1.5619206968586225e-16, -4.1103176233121648e-19, 8.8967913924505741e-22},
       {-0.041666666666666664, 0.0027777777777777779, -7.4404761904761911e-05, 1.1022927689594355e-06, -1.043837849393405e-08, 6.882447358637835e-11, -3.3456341326711696e-13, 1.249536557486898e-15, -3.6992858609809485e-18, 8.8967913924505745e-21, -1.7729113282057301e-23},
       {0.0027777777777777779, -0.00014880952380952382, 3.3068783068783066e-06, -4.17535139757362e-08, 3.4412236793189173e-10, -2.0073804796027017e-12, 8.746755902408286e-15, -2.9594286887847588e-17, 8.007112253205517e-20, -1.7729113282057302e-22, 3.2730670674567329e-25}};
+    /* as many terms as u needs: the first left out, C[r][K] u^K, is below 1e-19 of
+     * each row's value for K = 6 at u < 0.04 (|b| < 0.2 rad, a module's usual bend) and
+     * K = 8 at u < 0.25 */
     double v[6];
-    for (int r = 0; r < 6; r++) {
-      double e = C[r][10];
-      for (int k = 9; k >= 0; k--) e = e * u + C[r][k];
-      v[r] = e;
-    }
+    if (u < 0.04) arm_horner_(C, 6, u, v);
+    else if (u < 0.25) arm_horner_(C, 8, u, v);
+    else arm_horner_(C, 11, u, v);
     g0[0] = v[0], g0[1] = v[1], g0[2] = v[2];
     g1[0] = v[3], g1[1] = v[4], g1[2] = v[5];
     return;

@@ -33,6 +33,11 @@ typedef struct Reduced {
   long jac_evals, setups;
 } Reduced;
 
+/* where an integration's time goes, s (ArmData.profile) */
+typedef struct Profile {
+  double rhs, jacobian, factor, solve, total;
+} Profile;
+
 typedef struct Integrator {
   SUNContext ctx;
   void *cvode;
@@ -41,6 +46,7 @@ typedef struct Integrator {
   Reduced red;
   ArmData *d;
   double p[ARM_MAX_PRESSURES]; /* kPa, the pressures the right-hand side uses */
+  Profile prof;
   char msg[ARM_ERR_SZ];     /* the last message SUNDIALS reported */
 } Integrator;
 
@@ -58,15 +64,17 @@ static int rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *user) {
   (void)t;
   ArmData *d = user;
   const ArmModel *m = d->m;
-  const Integrator *it = d->solver;
+  Integrator *it = d->solver;
   const double *yv = N_VGetArrayPointer(y);
   double *yd = N_VGetArrayPointer(ydot);
   const int nq = m->nq;
   for (int i = 0; i < 2 * nq; i++)
     if (!isfinite(yv[i])) return 1; /* recoverable: CVODE retries with a smaller step */
   memcpy(yd, yv + nq, sizeof(double) * (size_t)nq);
-  if (arm_accel(m, d, yv, yv + nq, it->p, yd + nq) != 0) return 1;
-  return 0;
+  const double t0 = d->profile ? arm_now_s() : 0;
+  const int bad = arm_accel(m, d, yv, yv + nq, it->p, yd + nq) != 0;
+  if (d->profile) it->prof.rhs += arm_now_s() - t0;
+  return bad;
 }
 
 /* M, R_q and R_v at y by forward differences of the inverse dynamics */
@@ -117,17 +125,26 @@ static int reduced_refresh(Integrator *it) {
                        fabs(gamma / r->gamma - 1) > 0.3;
   r->ncf = ncf;
   if (!refactor) return 0;
+  const int prof = it->d->profile;
+  double t0 = prof ? arm_now_s() : 0;
   if (new_jac) {
     if (reduced_jacobian(it, N_VGetArrayPointer(ypred)) != 0) return 1;
     r->have_jac = 1;
     r->nst_jac = nst;
+    if (prof) {
+      const double t1 = arm_now_s();
+      it->prof.jacobian += t1 - t0;
+      t0 = t1;
+    }
   }
   r->nst_setup = nst;
   r->gamma = gamma;
   r->setups++;
   const size_t nn = (size_t)nq * nq;
   for (size_t i = 0; i < nn; i++) r->S[i] = r->M[i] + gamma * r->Rv[i] + gamma * gamma * r->Rq[i];
-  return arm_lu_factor(r->lu, r->S) == 0 ? 0 : 1;
+  const int bad = arm_lu_factor(r->lu, r->S) != 0;
+  if (prof) it->prof.factor += arm_now_s() - t0;
+  return bad;
 }
 
 static int reduced_solve(SUNLinearSolver LS, SUNMatrix unused, N_Vector x, N_Vector b,
@@ -138,6 +155,7 @@ static int reduced_solve(SUNLinearSolver LS, SUNMatrix unused, N_Vector x, N_Vec
   Reduced *r = &it->red;
   const int nq = r->nq;
   if (reduced_refresh(it) != 0) return 1; /* recoverable: CVODE cuts the step */
+  const double t0 = it->d->profile ? arm_now_s() : 0;
   const double *bv = N_VGetArrayPointer(b);
   double *xv = N_VGetArrayPointer(x), *rhs = r->rhs;
   const double g = r->gamma;
@@ -157,6 +175,7 @@ static int reduced_solve(SUNLinearSolver LS, SUNMatrix unused, N_Vector x, N_Vec
     xv[nq + i] = scale * rhs[i];
     xv[i] = scale * (bv[i] + g * rhs[i]);
   }
+  if (it->d->profile) it->prof.solve += arm_now_s() - t0;
   return 0;
 }
 static int reduced_free(SUNLinearSolver LS) {
@@ -267,12 +286,14 @@ int arm_integrate(ArmData *d, double t_end) {
     d->pressures_changed = 0;
   }
   double tret = d->t;
+  const double t0 = d->profile ? arm_now_s() : 0;
   while (tret < t_end) {
     /* SUNDIALS 6.4 keeps a reached stop time in force: set it before every call */
     CVodeSetStopTime(it->cvode, t_end);
     int flag = CVode(it->cvode, t_end, it->y, &tret, CV_NORMAL);
-      if (flag < 0) return fail(d, tret, "CVode", flag);
+    if (flag < 0) return fail(d, tret, "CVode", flag);
   }
+  if (d->profile) it->prof.total += arm_now_s() - t0;
   long steps = 0;
   CVodeGetNumSteps(it->cvode, &steps);
   d->steps = steps;
@@ -295,6 +316,12 @@ void arm_integrator_stats(const ArmData *d, ArmSolverStats *st) {
   CVodeGetNumNonlinSolvIters(it->cvode, &st->newton_iters);
   CVodeGetNumErrTestFails(it->cvode, &st->error_test_fails);
   CVodeGetNumNonlinSolvConvFails(it->cvode, &st->conv_fails);
+  const Profile *pr = &it->prof;
+  st->time_rhs_s = pr->rhs;
+  st->time_jacobian_s = pr->jacobian;
+  st->time_factor_s = pr->factor;
+  st->time_solve_s = pr->solve;
+  st->time_total_s = pr->total;
 }
 
 void arm_sundials_build(char *text, int text_sz) {

@@ -12,9 +12,13 @@ int arm_integrate(ArmData *d, double t_end);
 /* Drop the integrator state, so that the next arm_integrate starts anew from (q, qd). */
 void arm_integrator_restart(ArmData *d);
 
-/* Counters of the integrator since its last (re)start. */
+/* Counters of the integrator since its last (re)start. With d->profile set, where the
+ * time inside arm_integrate went (s): CVODE's right-hand sides, the Newton matrices (M
+ * and the inverse dynamics' differences; their right-hand side counted there, not in
+ * time_rhs_s), their LU factorizations, the linear solves; the rest is CVODE's own. */
 typedef struct ArmSolverStats {
   long steps, rhs_evals, jac_evals, lin_setups, newton_iters, error_test_fails, conv_fails;
+  double time_rhs_s, time_jacobian_s, time_factor_s, time_solve_s, time_total_s;
 } ArmSolverStats;
 void arm_integrator_stats(const ArmData *d, ArmSolverStats *st);
 /* Which SUNDIALS the build links, e.g. "SUNDIALS 6.4.1, built -O2 from source ..."

@@ -29,32 +29,12 @@ static double now_s(void) {
   return ts.tv_sec + 1e-9 * ts.tv_nsec;
 }
 
-/* seconds per call, the least over 5 windows of enough calls to take about 10 ms each
- * (a window the other core's work slowed does not count) */
-#define UNIT_COST(result, call)                                      \
-  do {                                                              \
-    long reps_ = 1;                                                 \
-    double el_, best_ = 1e30;                                       \
-    for (int w_ = 0; w_ < 5;) {                                     \
-      const double t0_ = now_s();                                   \
-      for (long r_ = 0; r_ < reps_; r_++) { call; }                 \
-      el_ = now_s() - t0_;                                          \
-      if (el_ > 0.01 || reps_ > (1L << 24)) {                       \
-        best_ = fmin(best_, el_ / reps_);                           \
-        w_++;                                                       \
-      } else {                                                      \
-        reps_ *= 4;                                                 \
-      }                                                             \
-    }                                                               \
-    (result) = best_;                                               \
-  } while (0)
-
 /* A 10 s step response at 206.841/103.421 kPa, gravity on, rtol 1e-6, best of 5; the
  * accuracy beside it (the tip's largest distance, at 0.1 s intervals, from the same run
- * at rtol 1e-10); and what the time went to: CVODE's counts per simulated second, each
- * times the unit cost of its kind measured alone at the final state (a right-hand side,
- * a Newton matrix from 2 nq inverse dynamics and M, its LU factorization, a linear
- * solve), the rest CVODE's own */
+ * at rtol 1e-10); CVODE's counts per simulated second; and where the time goes, timed
+ * inside a sixth run (ArmData.profile: the integrator's right-hand sides, Newton
+ * matrices, factorizations and solves, the rest CVODE's own), with that run's time
+ * against the best (the clock reads' own cost, and the noise) */
 static void bench_step_response(int n) {
   ArmParams p;
   ArmError err = {0};
@@ -64,13 +44,14 @@ static void bench_step_response(int n) {
   if (!m) { fprintf(stderr, "bench: %s\n", err.message); return; }
   const double t_end = 10.0;
   double best = 1e30, tips[101][2], ref[101][2];
-  ArmSolverStats st = {0};
-  for (int r = 0; r < 6; r++) { /* 5 at rtol 1e-6, then the reference */
+  ArmSolverStats st = {0}, prof = {0};
+  for (int r = 0; r < 7; r++) { /* 5 at rtol 1e-6, one profiled, then the reference */
     ArmData *d = arm_data_create(m);
-    d->rtol = r < 5 ? 1e-6 : 1e-10;
-    d->atol = r < 5 ? 1e-9 : 1e-13;
+    d->rtol = r < 6 ? 1e-6 : 1e-10;
+    d->atol = r < 6 ? 1e-9 : 1e-13;
+    d->profile = r == 5;
     arm_data_set_pressures(d, 206.841, 103.421, &err);
-    double (*tip)[2] = r < 5 ? tips : ref;
+    double (*tip)[2] = r < 6 ? tips : ref;
     double t0 = now_s();
     int rc = 0;
     for (int k = 1; k <= 100 && !rc; k++) {
@@ -80,60 +61,38 @@ static void bench_step_response(int n) {
     }
     double el = now_s() - t0;
     if (rc) { fprintf(stderr, "bench: %s\n", d->error); arm_data_free(d); arm_model_free(m); return; }
-    if (r < 5) {
-      if (el < best) best = el;
-      arm_integrator_stats(d, &st);
-    }
-    if (r == 5) { /* the unit costs, at the final state */
-      const int nq = m->nq;
-      double *M = malloc(sizeof(double) * (size_t)nq * nq * 2), *qdd = malloc(sizeof(double) * 2 * (size_t)nq);
-      double c_rhs, c_id, c_mass, c_lu, c_solve;
-      UNIT_COST(c_rhs, arm_accel(m, d, d->q, d->qd, d->p, qdd));
-      UNIT_COST(c_id, arm_inverse_dynamics(m, d, d->q, d->qd, qdd, d->p, qdd + nq));
-      UNIT_COST(c_mass, arm_mass(m, d, d->q, M));
-      ArmLU *lu = arm_lu_create(nq);
-      for (int i = 0; i < nq; i++) M[(size_t)i * nq + i] += 1; /* M + gamma R: nonsingular */
-      UNIT_COST(c_lu, memcpy(M + (size_t)nq * nq, M, sizeof(double) * (size_t)nq * nq); arm_lu_factor(lu, M + (size_t)nq * nq));
-      /* a solve: the right side M b_v - gamma R_q b_q (two mat-vecs), then the LU's */
-      volatile double sink = 0;
-      UNIT_COST(c_solve, {
-        for (int i = 0; i < nq; i++) {
-          const double *Mi = M + (size_t)i * nq;
-          double e = 0;
-          for (int j = 0; j < nq; j++) e += Mi[j] * qdd[j] - 0.5 * Mi[j] * qdd[nq + j];
-          qdd[nq + i] = 0.5 * e;
-        }
-        sink += qdd[nq];
-        arm_lu_solve(lu, M + (size_t)nq * nq, qdd);
-      });
-      (void)sink;
-      arm_lu_free(lu);
-      free(qdd);
-      free(M);
-      const double c_jac = c_rhs + c_mass + (2 * nq + 1) * c_id;
-      double worst = 0;
-      for (int k = 1; k <= 100; k++) worst = fmax(worst, hypot(tips[k][0] - ref[k][0], tips[k][1] - ref[k][1]));
-      const double t_rhs = st.rhs_evals * c_rhs, t_jac = st.jac_evals * c_jac, t_lu = st.lin_setups * c_lu;
-      const double t_solve = st.newton_iters * c_solve;
-      const double rest = best - t_rhs - t_jac - t_lu - t_solve;
-      printf("N = %-4d %10.1fx  %8.2g mm | %6.0f %7.0f %5.1f %6.1f %7.0f | %4.0f%% %4.0f%% %4.0f%% %4.0f%% %4.0f%% | %7.3g %7.3g %7.3g %7.3g\n",
-             n, t_end / best, 1e3 * worst, st.steps / t_end, st.rhs_evals / t_end, st.jac_evals / t_end,
-             st.lin_setups / t_end, st.newton_iters / t_end, 100 * t_rhs / best, 100 * t_jac / best,
-             100 * t_lu / best, 100 * t_solve / best, 100 * rest / best, 1e6 * c_rhs, 1e6 * c_jac,
-             1e6 * c_lu, 1e6 * c_solve);
-    }
+    if (r < 5 && el < best) best = el;
+    if (r < 5) arm_integrator_stats(d, &st);
+    if (r == 5) arm_integrator_stats(d, &prof);
     arm_data_free(d);
   }
+  double worst = 0;
+  for (int k = 1; k <= 100; k++) worst = fmax(worst, hypot(tips[k][0] - ref[k][0], tips[k][1] - ref[k][1]));
+  const double tot = prof.time_total_s;
+  const double own = tot - prof.time_rhs_s - prof.time_jacobian_s - prof.time_factor_s - prof.time_solve_s;
+  const long cvode_rhs = prof.rhs_evals - prof.jac_evals * (2L * m->nq + 1); /* the rest are the matrices' */
+  printf("N = %-4d %10.1fx  %8.2g mm | %6.0f %7.0f %5.1f %6.1f %7.0f | %4.0f%% %4.0f%% %4.0f%% %4.0f%% %4.0f%% "
+         "(%4.2f) | %7.3g %7.3g %7.3g %7.3g\n",
+         n, t_end / best, 1e3 * worst, st.steps / t_end, st.rhs_evals / t_end, st.jac_evals / t_end,
+         st.lin_setups / t_end, st.newton_iters / t_end, 100 * prof.time_rhs_s / tot,
+         100 * prof.time_jacobian_s / tot, 100 * prof.time_factor_s / tot, 100 * prof.time_solve_s / tot,
+         100 * own / tot, tot / best, 1e6 * prof.time_rhs_s / (double)(cvode_rhs > 0 ? cvode_rhs : 1),
+         1e6 * prof.time_jacobian_s / (double)(prof.jac_evals ? prof.jac_evals : 1),
+         1e6 * prof.time_factor_s / (double)(prof.lin_setups ? prof.lin_setups : 1),
+         1e6 * prof.time_solve_s / (double)(prof.newton_iters ? prof.newton_iters : 1));
   arm_model_free(m);
 }
 
 /* Octarm VI (3 sections of n modules, 9 pressures) under a schedule that steps every
  * 10 s to new pressures (a fixed pseudo-random sequence in the working range), 60 s of
- * it at rtol 1e-6; the accuracy beside it: the tip's largest distance over the steps'
- * ends from the same run at rtol 1e-10 */
-static double octarm_run(const ArmModel *m, double rtol, double *tips, double *wall, long *steps) {
+ * it at rtol 1e-6, best of 5; the accuracy beside it: the tip's largest distance over
+ * the steps' ends from the same run at rtol 1e-10; where the time goes, timed inside a
+ * sixth run (prof) */
+static double octarm_run(const ArmModel *m, double rtol, double *tips, double *wall, long *steps,
+                         ArmSolverStats *prof) {
   ArmData *d = arm_data_create(m);
   ArmError err = {0};
+  d->profile = prof != NULL;
   d->rtol = rtol;
   d->atol = rtol * 1e-3;
   unsigned seed = 12345;
@@ -155,6 +114,7 @@ static double octarm_run(const ArmModel *m, double rtol, double *tips, double *w
   }
   *wall = now_s() - t0;
   const double t = d->t;
+  if (prof) arm_integrator_stats(d, prof); /* the times are the whole run's */
   arm_data_free(d);
   return t;
 }
@@ -169,19 +129,27 @@ static void bench_octarm(int n) {
   if (!m) { fprintf(stderr, "bench: %s\n", err.message); return; }
   double tips[18], ref[18], wall, best = 1e30, w;
   long steps = 0, ref_steps = 0;
-  for (int r = 0; r < (n <= 3 ? 5 : 1); r++) {
+  for (int r = 0; r < 5; r++) {
     steps = 0;
-    const double t = octarm_run(m, 1e-6, tips, &wall, &steps);
+    const double t = octarm_run(m, 1e-6, tips, &wall, &steps, NULL);
     if (t < 60) { arm_model_free(m); return; }
     best = fmin(best, wall);
   }
-  octarm_run(m, 1e-10, ref, &w, &ref_steps);
+  ArmSolverStats pr;
+  long prof_steps = 0;
+  octarm_run(m, 1e-6, ref, &w, &prof_steps, &pr);
+  octarm_run(m, 1e-10, ref, &w, &ref_steps, NULL);
   double err_m = 0;
   for (int k = 0; k < 6; k++)
     err_m = fmax(err_m, hypot(hypot(tips[3 * k] - ref[3 * k], tips[3 * k + 1] - ref[3 * k + 1]),
                               tips[3 * k + 2] - ref[3 * k + 2]));
   printf("octarm 3 x %-2d modules %9.1fx real time  (%.4f s wall for 60 s, a step every 10 s, "
          "%ld CVODE steps; tip within %.2g mm of rtol 1e-10)\n", n, 60 / best, best, steps, 1e3 * err_m);
+  const double tot = pr.time_total_s;
+  printf("              time in: rhs %.0f%%, Newton matrices %.0f%%, LU %.0f%%, solves %.0f%%, CVODE's own %.0f%% "
+         "(timed inside a sixth run, %.2f x the best)\n", 100 * pr.time_rhs_s / tot, 100 * pr.time_jacobian_s / tot,
+         100 * pr.time_factor_s / tot, 100 * pr.time_solve_s / tot,
+         100 * (tot - pr.time_rhs_s - pr.time_jacobian_s - pr.time_factor_s - pr.time_solve_s) / tot, tot / best);
   arm_model_free(m);
 }
 
@@ -475,8 +443,8 @@ static void bench_startup(const char *armsim) {
 static void step_header(const char *sundials) {
   printf("== model, planar arm: 10 s step response, 206.841/103.421 kPa, gravity on, rtol 1e-6, best of 5 (%s)\n"
          "   real time | tip vs rtol 1e-10 | per simulated s: steps, right-hand sides, Newton matrices, "
-         "factorizations, linear solves | time in: rhs, matrices, LU, solves, CVODE's own | us per: rhs, "
-         "matrix, LU, solve\n", sundials);
+         "factorizations, linear solves | time in (timed inside a sixth run): rhs, Newton matrices, LU, "
+         "solves, CVODE's own (that run's time / the best) | us per: rhs, matrix, LU, solve\n", sundials);
 }
 
 int main(int argc, char **argv) {
