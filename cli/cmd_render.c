@@ -41,6 +41,7 @@ static int frame_setup(const CliCommand *cmd, const CliArgs *a, const ArmModel *
     cam->azimuth_deg = v[0];
     cam->elevation_deg = v[1];
     cam->distance_m = v[2];
+    cam->fit_extent = 0; /* the camera asked for, as it is */
     arm_camera_update(cam);
   }
   return 0;
@@ -117,7 +118,7 @@ int cmd_render(const CliCommand *cmd, int argc, char **argv) {
     goto done;
   }
   ArmFrameOptions fo = {cli_has(&a, "no-aa") ? 1 : 4, !cli_has(&a, "no-labels"), t};
-  if (arm_render(ren, m, d->q, p, &cam, &fo, &err) ||
+  if (arm_render_fit(ren, m, d->q, p, &cam, &fo, &err) || arm_render(ren, m, d->q, p, &cam, &fo, &err) ||
       arm_png_encode(ren->rgba, cam.width, cam.height, ARM_PNG_SMALL, &png, &err) ||
       arm_write_file_atomic("--out", cli_get(&a, "out"), png.data, png.len, &err)) {
     cli_error(cmd, "%s", err.message);
@@ -171,6 +172,7 @@ int cmd_animate(const CliCommand *cmd, int argc, char **argv) {
       cli_number(cmd, &a, "fps", 30, 1, 240, "frames/s", &fps) ||
       frame_setup(cmd, &a, m, &cam, 640, 480))
     goto done;
+  cam.fit_extent = 0; /* an animation's camera holds still: the arm's reach, not each frame's extent */
   const long frames = (long)floor(t_end * fps + 1e-9) + 1;
   if (frames > 100000) {
     cli_error(cmd, "--t-end, --fps: %ld frames; at most 100000", frames);

@@ -86,7 +86,7 @@ static const CliOption sweep_opts[] = {
 #define FRAME_OPTS                                                                          \
   {"width", "W", "image width, px, 16..4096 (default 640)"},                                \
       {"height", "H", "image height, px, 16..4096 (default 480)"},                          \
-      {"camera", "AZ,EL,DIST", "azimuth (deg), elevation (deg), distance (m) (default: an arm in its x-z plane from the front; any other at 30,20 and a distance that holds its reach)"}, \
+      {"camera", "AZ,EL,DIST", "azimuth (deg), elevation (deg), distance (m) (default: an arm in its x-z plane from the front; any other at 30,20, render framing it as it is, animate its reach)"}, \
       {"no-labels", NULL, "no text on the frame"},                                          \
       {"no-aa", NULL, "no anti-aliasing (default 4x MSAA)"}
 

@@ -528,6 +528,16 @@ static int resolve_section(ArmParams *p, int j, int planar, ArmError *err) {
   (planar ? check_row(p, arm_param_key(key), p, "", count, err) : check_row(p, arm_section_key(key), s, prefix, count, err))
   if (!s->actuator_angles_deg_given) arm_section_default_angles(a, s->actuator_angles_deg);
   if (!planar && CHECK_LIST("actuator_angles_deg", a)) return -1;
+  /* two actuators bend the section in its x-z plane only (by is held): they must lie on
+   * the x axis, or the part of their pull along y would be lost */
+  for (int i = 0; a == 2 && i < 2; i++)
+    if (fmod(fabs(s->actuator_angles_deg[i]), 180) != 0) {
+      char field[ARM_FIELD_SZ];
+      snprintf(field, sizeof field, "%sactuator_angles_deg", prefix);
+      return arm_fail(err, field, "%s[%d]: %g deg is off the x axis; a section of 2 actuators bends in its "
+                      "x-z plane (by held): 0 or 180 deg (3 or 4 actuators for other directions)", field, i,
+                      s->actuator_angles_deg[i]);
+    }
   /* the planar rule is for two actuators (0.18 kg each) */
   if (!s->masses_given) {
     arm_params_default_masses(n, s->masses);

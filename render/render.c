@@ -109,39 +109,55 @@ static int covered(const ArmRenderer *r, int x0, int y0, int x1, int y1) {
  * block goes to the corner (of the free ones, the first) where it hides least of the
  * arm, so that an arm framed to its extent stays in sight */
 #define MAX_LINES (2 * ARM_MAX_SECTIONS + 2)
-static void labels(ArmRenderer *r, const ArmModel *m, const double *q, const double *p, double t) {
-  const int w = r->width, h = r->height, lh = r->font_px * 5 / 4, pad = r->font_px / 2;
+typedef struct LabelBlock {
   char lines[MAX_LINES][192];
+  int n;
+  char foot[160];
+  int bw, bh, lh, pad, fw; /* px: the block's size, a line's height, the margin, the footer's width */
+} LabelBlock;
+
+static void label_text(const ArmRenderer *r, const ArmModel *m, const double *q, const double *p, double t,
+                       LabelBlock *L) {
+  L->lh = r->font_px * 5 / 4, L->pad = r->font_px / 2;
   int n = 0;
-  if (!isnan(t)) snprintf(lines[n++], sizeof lines[0], "t = %.3f s", t);
+  if (!isnan(t)) snprintf(L->lines[n++], sizeof L->lines[0], "t = %.3f s", t);
   ArmSectionShape sh[ARM_MAX_SECTIONS];
   arm_section_shapes(m, q, sh);
   for (int j = 0; j < m->nsec; j++) { /* its pressures, then its shape, indented */
     const ArmSectionModel *S = &m->sec[j];
-    const size_t sz = sizeof lines[0];
-    char *s = lines[n++];
+    const size_t sz = sizeof L->lines[0];
+    char *s = L->lines[n++];
     int k = snprintf(s, sz, "%d: ", j + 1);
     for (int a = 0; a < S->actuators && k < (int)sz; a++) k += snprintf(s + k, sz - (size_t)k, "%.1f ", p[S->p0 + a]);
     if (k < (int)sz) snprintf(s + k, sz - (size_t)k, "kPa");
-    s = lines[n++];
+    s = L->lines[n++];
     k = snprintf(s, sz, "    s %.4f m  \xce\xb8 %.2f\xc2\xb0", sh[j].s, (S->planar ? sh[j].bend : sh[j].theta) * 180.0 / M_PI);
     if (!S->planar && k < (int)sz) snprintf(s + k, sz - (size_t)k, "  \xcf\x86 %.0f\xc2\xb0", sh[j].phi * 180.0 / M_PI);
   }
   const double *tip = sh[m->nsec - 1].tip;
-  int k = snprintf(lines[n], sizeof lines[0], "tip");
+  int k = snprintf(L->lines[n], sizeof L->lines[0], "tip");
   for (int i = 0; i < m->view.ntip; i++)
-    k += snprintf(lines[n] + k, sizeof lines[0] - (size_t)k, "%s %.3f", i ? "," : "", tip[m->view.tip_axis[i]]);
-  snprintf(lines[n++] + k, sizeof lines[0] - (size_t)k, " m");
+    k += snprintf(L->lines[n] + k, sizeof L->lines[0] - (size_t)k, "%s %.3f", i ? "," : "", tip[m->view.tip_axis[i]]);
+  snprintf(L->lines[n++] + k, sizeof L->lines[0] - (size_t)k, " m");
+  L->n = n;
   const double *g = m->gravity;
-  char foot[160];
-  snprintf(foot, sizeof foot, "%s, %d section%s, %d modules, %s%s", arm_kind_name(m->arm), m->nsec,
+  snprintf(L->foot, sizeof L->foot, "%s, %d section%s, %d modules, %s%s", arm_kind_name(m->arm), m->nsec,
            m->nsec > 1 ? "s" : "", m->n, g[0] != 0 || g[1] != 0 || g[2] != 0 ? "gravity on" : "gravity off",
            m->dim == 3 && r->scene->opt.grid ? ", grid 5 cm" : "");
-  /* the block's size, and the corners it may take: top left, bottom left, top right and
-   * bottom right of what the legend leaves */
-  int bw = 0, lx0, ly0, lx1, ly1;
-  for (int i = 0; i < n; i++) bw = fmax(bw, arm_font_width(r->font, lines[i]));
-  const int bh = n * lh, fw = arm_font_width(r->font, foot);
+  L->bw = 0;
+  for (int i = 0; i < n; i++) L->bw = fmax(L->bw, arm_font_width(r->font, L->lines[i]));
+  L->bh = n * L->lh;
+  L->fw = arm_font_width(r->font, L->foot);
+}
+
+static void labels(ArmRenderer *r, const ArmModel *m, const double *q, const double *p, double t) {
+  const int w = r->width, h = r->height;
+  LabelBlock L;
+  label_text(r, m, q, p, t, &L);
+  const int lh = L.lh, pad = L.pad, bw = L.bw, bh = L.bh, fw = L.fw;
+  /* the corners the block may take: top left, bottom left, top right and bottom right of
+   * what the legend leaves */
+  int lx0, ly0, lx1, ly1;
   arm_legend_rect(w, h, &lx0, &ly0, &lx1, &ly1);
   const int right = lx0 - 3 * pad;
   const int cx[4] = {pad, pad, right - bw, right - bw}, cy[4] = {0, h - lh - bh - pad, 0, h - lh - bh - pad};
@@ -152,13 +168,57 @@ static void labels(ArmRenderer *r, const ArmModel *m, const double *q, const dou
     if (least < 0 || hidden < least) least = hidden, best = c;
     if (!hidden) break;
   }
-  for (int i = 0; i < n; i++) arm_font_draw(r->font, r->rgba, w, h, cx[best], cy[best] + (i + 1) * lh, lines[i], INK);
+  for (int i = 0; i < L.n; i++) arm_font_draw(r->font, r->rgba, w, h, cx[best], cy[best] + (i + 1) * lh, L.lines[i], INK);
   /* the footer at the bottom, left or right, wherever the block is not */
   const int fy = h - r->font_px / 2, fx_right = right - fw;
   const int left_hides = covered(r, 0, fy - lh, pad + fw + pad, h);
   const int right_hides = fx_right > 0 ? covered(r, fx_right - pad, fy - lh, right, h) : left_hides;
   const int fx = (best == 1 || right_hides < left_hides) && fx_right > 0 && best != 3 ? fx_right : pad;
-  arm_font_draw(r->font, r->rgba, w, h, fx, fy, foot, INK);
+  arm_font_draw(r->font, r->rgba, w, h, fx, fy, L.foot, INK);
+}
+
+/* the font for a frame of height h, (re)made only when that size changes */
+static int frame_font(ArmRenderer *r, int h, ArmError *err) {
+  const int want_px = h / 30 < 9 ? 9 : h / 30;
+  if (r->font && r->font_px == want_px) return 0;
+  arm_font_free(r->font);
+  r->font = arm_font_create(NULL, want_px, err);
+  r->font_px = want_px;
+  return r->font ? 0 : -1;
+}
+
+int arm_render_fit(ArmRenderer *r, const ArmModel *m, const double *q, const double *p, ArmCamera *cam,
+                   const ArmFrameOptions *fo, ArmError *err) {
+  if (!cam->fit_extent) return 0;
+  if (m->n > r->max_modules || arm_scene_build(r->scene, m, q, p))
+    return arm_fail(err, "", "render: the scene has no room for this arm");
+  /* the part of the frame the overlay leaves: left of the legend, above the footer, and
+   * beside or below the text block in its first corner (whichever holds the arm larger) */
+  const int w = cam->width, h = cam->height;
+  int lx0, ly0, lx1, ly1;
+  arm_legend_rect(w, h, &lx0, &ly0, &lx1, &ly1);
+  double box[2][4] = {{0, 0, lx0, h}, {0, 0, lx0, h}};
+  int nbox = 1;
+  if (fo->labels) {
+    if (frame_font(r, h, err)) return -1;
+    LabelBlock L;
+    label_text(r, m, q, p, fo->t, &L);
+    const double right = lx0 - 3 * L.pad, bottom = h - L.lh - L.pad;
+    const double bx = L.pad + L.bw + L.pad, by = L.bh + L.pad;
+    box[0][0] = bx, box[0][2] = right, box[0][3] = bottom;   /* beside the block */
+    box[1][1] = by, box[1][2] = right, box[1][3] = bottom;   /* below it */
+    nbox = 2;
+  }
+  ArmCamera best = *cam;
+  double best_d = INFINITY;
+  for (int b = 0; b < nbox; b++) {
+    if (box[b][2] - box[b][0] < 0.2 * w || box[b][3] - box[b][1] < 0.2 * h) continue;
+    ArmCamera c = *cam;
+    arm_camera_fit_box(&c, r->scene, box[b]);
+    if (c.distance_m < best_d) best_d = c.distance_m, best = c;
+  }
+  *cam = best;
+  return 0;
 }
 
 int arm_render(ArmRenderer *r, const ArmModel *m, const double *q, const double *p,
@@ -181,14 +241,8 @@ int arm_render(ArmRenderer *r, const ArmModel *m, const double *q, const double 
     return arm_fail(err, "", "render: the scene has no room for this arm");
   arm_scene_tessellate(r->scene, r->mesh);
   if (arm_gl_draw(r->gl, r->mesh, cam, fo->samples, r->rgba, err)) return -1;
-  /* text scales with the frame; the font is (re)made only when that size changes */
-  int want_px = h / 30 < 9 ? 9 : h / 30;
-  if (fo->labels && (!r->font || r->font_px != want_px)) {
-    arm_font_free(r->font);
-    r->font = arm_font_create(NULL, want_px, err);
-    r->font_px = want_px;
-    if (!r->font) return -1;
-  }
+  /* text scales with the frame */
+  if (fo->labels && frame_font(r, h, err)) return -1;
   legend(r, m, p, fo->labels);
   if (fo->labels) labels(r, m, q, p, fo->t);
   return 0;

@@ -42,6 +42,12 @@ void arm_renderer_free(ArmRenderer *r);
 int arm_render(ArmRenderer *r, const ArmModel *m, const double *q, const double *p_kpa,
                const ArmCamera *cam, const ArmFrameOptions *fo, ArmError *err);
 
+/* When cam->fit_extent is set, aim cam at the arm at state q, in the part of the frame
+ * fo's overlay leaves (arm_camera_fit_box, through the renderer's own scene): a still's
+ * default framing. 0, or -1 when the scene has no room for the arm. */
+int arm_render_fit(ArmRenderer *r, const ArmModel *m, const double *q, const double *p_kpa,
+                   ArmCamera *cam, const ArmFrameOptions *fo, ArmError *err);
+
 /* Where the legend's colour bar sits (px): the semantic checks leave it out. */
 void arm_legend_rect(int width, int height, int *x0, int *y0, int *x1, int *y1);
 

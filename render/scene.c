@@ -464,7 +464,133 @@ void arm_camera_for_model(ArmCamera *c, const ArmModel *m, int width, int height
   double half_h = 0.62 * L, aspect = (double)width / height;
   if (aspect < 1) half_h /= aspect;
   c->distance_m = half_h / tan(c->fov_deg * M_PI / 360) + 0.5 * L;
+  /* a still of an arm out of its plane frames the arm as it is (a coil is small in the
+   * sphere it can reach) */
+  c->fit_extent = 1;
   arm_camera_update(c);
+}
+
+/* the camera's axes as arm_camera_update makes them: f from the eye to the target, r =
+ * f x up, u = r x f */
+static void camera_axes(const ArmCamera *c, double *f, double *r, double *u) {
+  const double el = fmax(-89.0, fmin(89.0, c->elevation_deg)) * M_PI / 180, az = c->azimuth_deg * M_PI / 180;
+  f[0] = -sin(az) * cos(el), f[1] = -sin(el), f[2] = -cos(az) * cos(el);
+  const double rl = hypot(f[2], f[0]);
+  r[0] = -f[2] / rl, r[1] = 0, r[2] = f[0] / rl;
+  u[0] = r[1] * f[2] - r[2] * f[1];
+  u[1] = r[2] * f[0] - r[0] * f[2];
+  u[2] = r[0] * f[1] - r[1] * f[0];
+}
+
+/* The moving primitives' points with their radii (tubes' points, spheres' centres,
+ * cones' bases and apexes; boxes' corners), in camera-axis coordinates (along r, u, f),
+ * one at a time to fn: the arm's extent, without the clamp, the grid or the arrow. */
+typedef void (*ExtentFn)(void *ctx, const double *p, double rad);
+static void scene_extent(const ArmScene *s, const double *f, const double *r, const double *u,
+                         ExtentFn fn, void *ctx) {
+#define EXTENT_POINT(w, rad)                                                              \
+  do {                                                                                    \
+    const double P_[3] = {r[0] * (w)[0] + r[1] * (w)[1] + r[2] * (w)[2],                  \
+                          u[0] * (w)[0] + u[1] * (w)[1] + u[2] * (w)[2],                  \
+                          f[0] * (w)[0] + f[1] * (w)[1] + f[2] * (w)[2]};                 \
+    fn(ctx, P_, rad);                                                                     \
+  } while (0)
+  for (int i = 0; i < s->ntubes; i++) {
+    const ArmTube *t = &s->tubes[i];
+    if (arm_tag_is_static(t->tag)) continue;
+    for (int k = 0; k < t->count; k++) EXTENT_POINT(s->points[t->first + k], t->radius);
+  }
+  for (int i = 0; i < s->nspheres; i++)
+    if (!arm_tag_is_static(s->spheres[i].tag)) EXTENT_POINT(s->spheres[i].center, s->spheres[i].radius);
+  for (int i = 0; i < s->ncones; i++)
+    if (!arm_tag_is_static(s->cones[i].tag)) {
+      EXTENT_POINT(s->cones[i].base, s->cones[i].radius);
+      EXTENT_POINT(s->cones[i].apex, 0.0);
+    }
+  for (int i = 0; i < s->nboxes; i++) {
+    const ArmBox *b = &s->boxes[i];
+    if (arm_tag_is_static(b->tag)) continue;
+    for (int k = 0; k < 8; k++) {
+      const float w[3] = {(k & 1 ? b->hi : b->lo)[0], (k & 2 ? b->hi : b->lo)[1], (k & 4 ? b->hi : b->lo)[2]};
+      EXTENT_POINT(w, 0.0);
+    }
+  }
+#undef EXTENT_POINT
+}
+
+enum { FIT_BOX, FIT_REACH, FIT_SPAN };
+typedef struct FitPass {
+  int what;
+  double c[3], tv, th, d;    /* the target (camera axes), tan of the half fields, the distance */
+  double lo[3], hi[3];       /* FIT_BOX: the points' box */
+  double x0, x1, y0, y1;     /* FIT_SPAN: the projected extent, in half-sizes of the view */
+  int n;
+} FitPass;
+
+/* the share of the view's half-size the arm may fill, as the page's 3D view (FILL) */
+#define FIT_FILL 0.8
+
+static void fit_point(void *ctx, const double *P, double rad) {
+  FitPass *a = ctx;
+  a->n++;
+  const double depth = P[2] - a->c[2];
+  switch (a->what) {
+  case FIT_BOX:
+    for (int i = 0; i < 3; i++) a->lo[i] = fmin(a->lo[i], P[i] - rad), a->hi[i] = fmax(a->hi[i], P[i] + rad);
+    break;
+  case FIT_REACH: /* the least distance holding it within FILL, in front of the near plane */
+    a->d = fmax(a->d, fmax(fmax((fabs(P[0] - a->c[0]) + rad) / (FIT_FILL * a->th) - depth,
+                                (fabs(P[1] - a->c[1]) + rad) / (FIT_FILL * a->tv) - depth),
+                           (rad - depth) / 0.9));
+    break;
+  case FIT_SPAN: {
+    const double w = a->d + depth;
+    a->x0 = fmin(a->x0, (P[0] - rad - a->c[0]) / (w * a->th));
+    a->x1 = fmax(a->x1, (P[0] + rad - a->c[0]) / (w * a->th));
+    a->y0 = fmin(a->y0, (P[1] - rad - a->c[1]) / (w * a->tv));
+    a->y1 = fmax(a->y1, (P[1] + rad - a->c[1]) / (w * a->tv));
+    break;
+  }
+  }
+}
+
+void arm_camera_fit_box(ArmCamera *c, const ArmScene *s, const double *box) {
+  double f[3], r[3], u[3];
+  camera_axes(c, f, r, u);
+  /* the box in the view's units (x right, y up, -1..1), its centre and half-sizes */
+  const double X0 = 2 * box[0] / c->width - 1, X1 = 2 * box[2] / c->width - 1;
+  const double Y0 = 1 - 2 * box[3] / c->height, Y1 = 1 - 2 * box[1] / c->height;
+  const double Xc = 0.5 * (X0 + X1), Yc = 0.5 * (Y0 + Y1);
+  FitPass a = {.what = FIT_BOX, .lo = {INFINITY, INFINITY, INFINITY}, .hi = {-INFINITY, -INFINITY, -INFINITY}};
+  const double tv = tan(c->fov_deg * M_PI / 360), th = tv * c->width / c->height;
+  a.th = th * 0.5 * (X1 - X0); /* the arm is framed as in a view the box's size, about c */
+  a.tv = tv * 0.5 * (Y1 - Y0);
+  scene_extent(s, f, r, u, fit_point, &a);
+  if (!a.n || !(a.th > 0) || !(a.tv > 0)) return; /* nothing moves, or no room: as it is */
+  for (int i = 0; i < 3; i++) a.c[i] = 0.5 * (a.lo[i] + a.hi[i]);
+  /* the distance that holds the points, then the projected extent centred; a few rounds,
+   * since the perspective moves the centre */
+  for (int round = 0; round < 4; round++) {
+    a.what = FIT_REACH;
+    a.d = 1e-3;
+    scene_extent(s, f, r, u, fit_point, &a);
+    a.what = FIT_SPAN;
+    a.x0 = a.y0 = INFINITY;
+    a.x1 = a.y1 = -INFINITY;
+    scene_extent(s, f, r, u, fit_point, &a);
+    a.c[0] += 0.5 * (a.x0 + a.x1) * a.d * a.th;
+    a.c[1] += 0.5 * (a.y0 + a.y1) * a.d * a.tv;
+  }
+  /* the target off the arm's centre, so that the centre lands on the box's */
+  const double t[3] = {a.c[0] - Xc * a.d * th, a.c[1] - Yc * a.d * tv, a.c[2]};
+  for (int i = 0; i < 3; i++) c->target[i] = t[0] * r[i] + t[1] * u[i] + t[2] * f[i];
+  c->distance_m = fmax(0.05, fmin(100, a.d));
+  arm_camera_update(c);
+}
+
+void arm_camera_fit(ArmCamera *c, const ArmScene *s) {
+  const double whole[4] = {0, 0, c->width, c->height};
+  arm_camera_fit_box(c, s, whole);
 }
 
 void arm_camera_update(ArmCamera *c) {

@@ -104,6 +104,9 @@ typedef struct ArmCamera {
   double target[3];             /* m, world point at the image centre */
   double fov_deg;               /* vertical field of view */
   int width, height;            /* px */
+  int fit_extent;               /* 1: a still frames the arm's current extent (arm_camera_fit,
+                                 * its azimuth and elevation kept); the default of an arm
+                                 * out of its plane */
   double eye[3];                /* derived */
   float view_proj[16];          /* derived, column major (GL) */
 } ArmCamera;
@@ -111,8 +114,17 @@ typedef struct ArmCamera {
 /* Front view of the plane of bending with the whole working range in frame. */
 void arm_camera_default(ArmCamera *c, int width, int height);
 /* The default for model m: the planar view above, or for a spatial arm an oblique view
- * (azimuth 30, elevation 20 deg) framing the sphere it can reach */
+ * (azimuth 30, elevation 20 deg) framing the sphere it can reach, with fit_extent set
+ * (a still frames the arm as it is: arm_render_fit) */
 void arm_camera_for_model(ArmCamera *c, const ArmModel *m, int width, int height);
+/* Aim c at the arm scene s shows (what moves: the actuators, plates and tip, not the
+ * clamp, grid or gravity arrow): its target and distance chosen so that all of it lies
+ * within 80% of the view's half-size, centred, at c's azimuth, elevation and field, as
+ * the page's 3D view fits its camera (web/view3d.js). No allocation. */
+void arm_camera_fit(ArmCamera *c, const ArmScene *s);
+/* The same within box = {x0, y0, x1, y1} px of the frame (from its top left): the arm
+ * centred there, within 80% of the box's half-size (what an overlay leaves free). */
+void arm_camera_fit_box(ArmCamera *c, const ArmScene *s, const double *box);
 /* Recompute eye and view_proj after changing the fields. */
 void arm_camera_update(ArmCamera *c);
 /* Pixel (column x from the left, row y from the top, continuous) where a world point

@@ -42,11 +42,12 @@ static void *worker(void *arg) {
 
     ArmCamera cam;
     arm_camera_for_model(&cam, &job->m, job->width, job->height);
-    if (job->has_camera) {
+    if (job->has_camera) { /* the caller's camera, as it is */
       cam.azimuth_deg = job->camera[0];
       cam.elevation_deg = job->camera[1];
       cam.distance_m = job->camera[2];
       if (job->has_camera == 6) memcpy(cam.target, job->camera + 3, sizeof cam.target);
+      cam.fit_extent = 0;
       arm_camera_update(&cam);
     }
     ArmFrameOptions fo = {4, 1, job->t};
@@ -55,7 +56,8 @@ static void *worker(void *arg) {
       job->error = err;
       job->failed = 1;
     } else {
-      job->failed = arm_render(r, &job->m, job->q, job->p, &cam, &fo, &job->error) != 0 ||
+      job->failed = arm_render_fit(r, &job->m, job->q, job->p, &cam, &fo, &job->error) != 0 ||
+                    arm_render(r, &job->m, job->q, job->p, &cam, &fo, &job->error) != 0 ||
                     arm_png_encode(r->rgba, job->width, job->height, ARM_PNG_FAST, &job->png,
                                    &job->error) != 0;
     }

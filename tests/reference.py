@@ -125,6 +125,10 @@ def cases():
     add("inverse section", "inverse", "inverse --arm section --s 0.45 --kappa 1 --phi 30 --format json")
     add("inverse octarm", "inverse", "inverse --arm octarm --tip 0.02,0.01,1.33 --format json")
     add("sweep section", "static", "sweep --arm section --grid 3")
+    add("equilibrium section csv", "static", "equilibrium --arm section --pressures 300,200,101.325 --format csv")
+    add("equilibrium octarm csv", "static", f"equilibrium --arm octarm {OCT9} --format csv")
+    add("modes planar text", "modes", f"modes {P_EQ}")
+    add("modes octarm text", "modes", f"modes --arm octarm {OCT9}")
     # the paper's preset on the spatial arms: its constants, the consistent chain
     add("params section paper", "static", "params --arm section --preset paper")
     add("equilibrium section paper", "static", "equilibrium --preset paper --arm section --pressures 300,200,101.325 --format json")
@@ -240,16 +244,36 @@ def expected(name, kind, doc):
     return doc
 
 
+# The one layout every arm's tables have now (pressures, readouts, residual,
+# coordinates) is the planar arm's; the spatial arms' had others. These cases alone may
+# list the same columns in another order; every other table keeps its order exactly.
+REORDERED = {"sweep section", "equilibrium section csv", "equilibrium octarm csv"}
+CASE = [""]  # the case being compared
+
+
 def by_name(cols_old, cols_new, rows_new):
-    """the new table's columns in the old order, when only the order changed (the
-    sweep of a spatial arm lists the readouts as every table does now)"""
-    if cols_old == cols_new or sorted(cols_old) != sorted(cols_new):
+    """the new table's columns in the old order, for the cases in REORDERED"""
+    if cols_old == cols_new or sorted(cols_old) != sorted(cols_new) or CASE[0] not in REORDERED:
         return rows_new
     idx = [cols_new.index(c) for c in cols_old]
     return [[r[i] for i in idx] for r in rows_new]
 
 
+# `modes`' text opens with one line for every arm now, naming every pressure and readout
+# (today's said p1, p2, s and theta for the planar arm, the tip for the others): that
+# line must still open the same way; the table under it is compared as it stands
+HEADER_CHANGED = {"modes planar text", "modes octarm text"}
+HEADER = "linearized at the steady state of "
+
+
 def compare(kind, old, new, name=""):
+    CASE[0] = name
+    if name in HEADER_CHANGED:
+        oa, nb = old["out"].split("\n", 1), new["out"].split("\n", 1)
+        if len(oa) < 2 or len(nb) < 2 or not nb[0].startswith(HEADER):
+            return [f"no '{HEADER}...' line: {new['out'][:80]!r}"]
+        old = dict(old, out=oa[1].lstrip("\n"))
+        new = dict(new, out=nb[1].split("\n", 1)[1].lstrip("\n") if nb[1].startswith(" ") else nb[1].lstrip("\n"))
     errs = []
     if old["rc"] != new["rc"]:
         errs.append(f"exit status {old['rc']} vs {new['rc']}")
@@ -263,8 +287,9 @@ def compare(kind, old, new, name=""):
     if ja is not None and jb is not None:
         ja = expected(name, kind, ja)
         if isinstance(ja, dict) and "columns" in ja and "rows" in ja:  # a table: by column
-            if sorted(ja["columns"]) != sorted(jb.get("columns", [])):
-                errs.append("columns differ")
+            if sorted(ja["columns"]) != sorted(jb.get("columns", [])) or (
+                    ja["columns"] != jb.get("columns") and name not in REORDERED):
+                errs.append(f"columns differ: {ja['columns'][:8]} vs {jb.get('columns', [])[:8]}")
             else:
                 compare_table(ja["rows"], by_name(ja["columns"], jb["columns"], jb["rows"]), errs,
                               TRAJ_TOL if kind == "traj" else STATIC_TOL, None, ja["columns"])
@@ -284,12 +309,12 @@ def decimals(token):
 
 
 def compare_csv(kind, a, b):
-    """a CSV table: the same column names (in any order), each value within the kind's
+    """a CSV table: the same column names in the same order (REORDERED: any), each value within the kind's
     tolerance of its column's largest (and of the text's printed precision)"""
     la = [l for l in a.splitlines() if l]
     lb = [l for l in b.splitlines() if l]
     ca, cb = la[0].split(","), lb[0].split(",")
-    if sorted(ca) != sorted(cb):
+    if sorted(ca) != sorted(cb) or (ca != cb and CASE[0] not in REORDERED):
         return [f"columns differ: {la[0][:120]!r} vs {lb[0][:120]!r}"]
     ta = [l.split(",") for l in la[1:]]
     rows_a = [[float(x) for x in r] for r in ta]

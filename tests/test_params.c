@@ -169,6 +169,12 @@ static void test_rejects_the_other_forms_keys(void) {
   CHECK(arm_params_set(&p, "modules", "4", &err) == 0 && p.sections[0].modules == 4);
   CHECK(arm_params_set(&p, "gravity", "5", &err) == 0 && p.gravity_vector[2] == 5);
   CHECK(arm_params_set(&p, "sections.1.rest_length", "0.5", &err) == 0 && p.sections[0].rest_length == 0.5);
+  /* a section of two actuators bends in its x-z plane: its actuators on the x axis */
+  CHECK(arm_params_set(&p, "sections.1.actuators", "2", &err) == 0);
+  CHECK(arm_params_set(&p, "sections.1.actuator_angles_deg", "90,270", &err) == 0);
+  CHECK(arm_params_resolve(&p, &err) == -1 && !strcmp(err.field, "sections.1.actuator_angles_deg") &&
+        strstr(err.message, "[0]: 90 deg is off the x axis"));
+  CHECK(arm_params_set(&p, "sections.1.actuator_angles_deg", "0,-180", &err) == 0 && arm_params_resolve(&p, &err) == 0);
 }
 
 /* The paper's variants are options of every arm; an arm of sections starts from the

@@ -20,6 +20,7 @@
 #include "model/report.h"
 #include "model/analysis.h"
 #include "render/png.h"
+#include "render/render.h"
 #include "render/scene.h"
 #include <cjson/cJSON.h>
 #include "serve_util.h"
@@ -1409,6 +1410,73 @@ static void test_spatial_sessions(void) {
   CHECK(http("DELETE", path, NULL) == 204);
 }
 
+/* the box (x0, y0, x1, y1) of a frame's coloured pixels left of the legend (the arm's
+ * actuators: saturated colours, where the background, grid, plates and text are grey);
+ * how many there are */
+static int coloured_box(const uint8_t *img, int w, int h, int *box) {
+  int lx0, ly0, lx1, ly1, n = 0;
+  arm_legend_rect(w, h, &lx0, &ly0, &lx1, &ly1);
+  box[0] = w, box[1] = h, box[2] = box[3] = -1;
+  for (int y = 0; y < h; y++)
+    for (int x = 0; x < lx0 - 8; x++) {
+      const uint8_t *c = img + 4 * ((size_t)y * w + x);
+      const int hi = c[0] > c[1] ? (c[0] > c[2] ? c[0] : c[2]) : (c[1] > c[2] ? c[1] : c[2]);
+      const int lo = c[0] < c[1] ? (c[0] < c[2] ? c[0] : c[2]) : (c[1] < c[2] ? c[1] : c[2]);
+      if (hi - lo <= 30) continue;
+      n++;
+      if (x < box[0]) box[0] = x;
+      if (y < box[1]) box[1] = y;
+      if (x > box[2]) box[2] = x;
+      if (y > box[3]) box[3] = y;
+    }
+  return n;
+}
+
+/* frame.png without a camera frames an arm out of its plane as it is: Octarm VI coiled
+ * (gravity off, the first actuator of each section at p_max) fills the frame, clear of
+ * the text block in the top left; with the reach camera it would be a squiggle in the
+ * top quarter */
+static void test_frame_fits_the_arm(void) {
+  char id[17], path[128];
+  CHECK(server());
+  CHECK(http("POST", "/api/sessions", "{\"arm\": \"octarm\", \"gravity\": false}") == 201);
+  id_of(id);
+  snprintf(path, sizeof path, "/api/sessions/%s/pressures", id);
+  CHECK(http("POST", path, "{\"pressures\": [448.15, 101.325, 101.325, 448.15, 101.325, 101.325, 448.15, "
+                           "101.325, 101.325]}") == 200);
+  snprintf(path, sizeof path, "/api/sessions/%s/equilibrium", id);
+  CHECK(http("POST", path, NULL) == 200);
+  snprintf(path, sizeof path, "/api/sessions/%s/frame.png", id);
+  CHECK(http("GET", path, NULL) == 200);
+  uint8_t *img = NULL;
+  int w = 0, h = 0, box[4];
+  ArmError err = {0};
+  CHECK(arm_png_decode((uint8_t *)body.data, body.len, &img, &w, &h, &err) == 0 && w == 640 && h == 480);
+  const int n = img ? coloured_box(img, w, h, box) : 0;
+  if (getenv("ARMSIM_TEST_VERBOSE")) printf("  fitted: %d px, box %d %d %d %d\n", n, box[0], box[1], box[2], box[3]);
+  /* the arm spans most of the height (the fit holds it within 80% of the free part's) */
+  CHECK(n > 2000 && box[3] - box[1] > 0.55 * h && box[1] > 0 && box[3] < h - 1);
+  /* clear of the text block (7 lines, 265 px wide at this size) in the top left */
+  int under_text = 0;
+  for (int y = 0; img && y < h / 4; y++)
+    for (int x = 0; x < 2 * w / 5; x++) {
+      const uint8_t *c = img + 4 * ((size_t)y * w + x);
+      under_text += abs(c[0] - c[2]) > 30 || abs(c[1] - c[2]) > 30;
+    }
+  CHECK(under_text == 0);
+  free(img);
+  /* a camera given is the camera used: the reach camera shows the coil small */
+  snprintf(path, sizeof path, "/api/sessions/%s/frame.png?camera=30,20,4.3", id);
+  CHECK(http("GET", path, NULL) == 200);
+  img = NULL;
+  CHECK(arm_png_decode((uint8_t *)body.data, body.len, &img, &w, &h, &err) == 0);
+  const int n2 = img ? coloured_box(img, w, h, box) : 0;
+  CHECK(n2 > 0 && n2 < n / 4 && box[3] - box[1] < 0.3 * h);
+  free(img);
+  snprintf(path, sizeof path, "/api/sessions/%s", id);
+  CHECK(http("DELETE", path, NULL) == 204);
+}
+
 /* A server whose own arm is Octarm VI: its sessions start as that arm, and the paper's
  * validation (two pressures a row) is refused with 409 naming why, not a bare 500 */
 static void test_spatial_server(void) {
@@ -1447,5 +1515,6 @@ const TestCase server_tests[] = {
     {"server: Origin boundaries: prefix, suffix, port, scheme, long Host", test_origin_boundaries},
     {"server: per-client limits leave room for others", test_client_limits},
     {"server: a server of Octarm VI: its sessions, validation refused", test_spatial_server},
+    {"server: frame.png frames an arm out of its plane as it is", test_frame_fits_the_arm},
     {NULL, NULL},
 };
