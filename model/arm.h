@@ -65,9 +65,13 @@ typedef struct ArmReadout {
 #define ARM_MAX_READOUTS (4 * ARM_MAX_SECTIONS + 3)
 
 typedef struct ArmView {
-  /* the paper's planar section, named as the paper does: pressures p1, p2, coordinates
-   * s1..sN then theta1..thetaN, readouts s and theta_deg, the tip in its x-z plane */
-  int planar;
+  /* The names are made with the model (the one place that asks which form the document
+   * has): the paper's planar section as the paper names it (pressures p1, p2,
+   * coordinates s1..sN then theta1..thetaN, readouts s and theta_deg, the tip in its x-z
+   * plane), every other arm by section and module. Everything that shows the arm reads
+   * them, and never asks the arm's kind. */
+  char stem[3][8];            /* a module's coordinates without their index: s, theta | s, bx, by */
+  int nstem;
   int ncoord;
   ArmCoordName coord[ARM_MAX_COORD_NAMES];
   char pressure[ARM_MAX_PRESSURES][12]; /* "p1" | "p_J_A", J section, A actuator, 1-based */

@@ -15,11 +15,12 @@
 static void build_view(ArmModel *m) {
   ArmView *v = &m->view;
   memset(v, 0, sizeof *v);
-  v->planar = m->arm == ARM_ARM_PLANAR;
   int c = 0, r = 0;
-  if (v->planar) {
+  if (m->arm == ARM_ARM_PLANAR) {
     const ArmSectionModel *S = &m->sec[0];
     static const char *const stem[2] = {"s", "theta"};
+    v->nstem = 2;
+    for (int g = 0; g < 2; g++) snprintf(v->stem[g], sizeof v->stem[g], "%s", stem[g]);
     for (int g = 0; g < 2; g++)
       for (int i = 0; i < S->n; i++, c++) {
         v->coord[c].q = m->qadr[i] + g;
@@ -32,6 +33,8 @@ static void build_view(ArmModel *m) {
     v->read[r++] = (ArmReadout){"theta_deg", ARM_READ_BEND_DEG, 0, 0};
   } else {
     static const char *const stem[3] = {"s", "bx", "by"};
+    v->nstem = 3;
+    for (int g = 0; g < 3; g++) snprintf(v->stem[g], sizeof v->stem[g], "%s", stem[g]);
     for (int j = 0; j < m->nsec; j++) {
       const ArmSectionModel *S = &m->sec[j];
       for (int i = 0; i < S->n; i++)

@@ -14,28 +14,33 @@ void arm_json_add_arm(cJSON *o, const ArmModel *m, const double *q, const double
   const ArmView *v = &m->view;
   ArmSectionShape sh[ARM_MAX_SECTIONS];
   arm_section_shapes(m, q, sh);
-  double user[ARM_MAX_COORD_NAMES], tip[3];
+  double user[ARM_MAX_COORD_NAMES], tip[3], read[ARM_MAX_READOUTS];
   arm_q_to_view(m, q, user);
+  arm_readouts(m, q, read);
   for (int i = 0; i < v->ntip; i++) tip[i] = sh[m->nsec - 1].tip[v->tip_axis[i]];
   cJSON_AddStringToObject(o, "arm", arm_kind_name(m->arm));
   cJSON_AddItemToObject(o, "pressures", number_array(p, m->np));
-  if (v->planar) /* the paper's names for the planar arm's pressures */
-    for (int i = 0; i < m->np; i++) cJSON_AddNumberToObject(o, v->pressure[i], p[i]);
+  /* each pressure and readout under its own name too, as the tables name them: p1, s,
+   * theta_deg (the planar arm) | p_J_A, s_J, kappa_J, phi_deg_J; tip_x ... */
+  for (int i = 0; i < m->np; i++) cJSON_AddNumberToObject(o, v->pressure[i], p[i]);
+  for (int r = 0; r < v->nread; r++) cJSON_AddNumberToObject(o, v->read[r].name, read[r]);
   cJSON_AddItemToObject(o, "q", number_array(user, v->ncoord));
   cJSON_AddItemToObject(o, "tip", number_array(tip, v->ntip));
-  if (v->planar) { /* its readouts, and each module's (s, theta) */
-    const ArmShape a = arm_shape(m, q);
-    cJSON_AddNumberToObject(o, "s", a.s);
-    cJSON_AddNumberToObject(o, "theta_deg", a.theta * 180.0 / M_PI);
-    cJSON *mods = cJSON_AddArrayToObject(o, "modules");
-    for (int k = 0; k < m->n; k++) {
-      cJSON *e = cJSON_CreateObject();
-      const double *qk = q + m->qadr[k];
-      cJSON_AddNumberToObject(e, "s", qk[0]);
-      cJSON_AddNumberToObject(e, "theta", qk[1]);
-      cJSON_AddNumberToObject(e, "theta_deg", qk[1] * 180.0 / M_PI);
-      cJSON_AddItemToArray(mods, e);
+  /* each module's coordinates by their stems, its angles in degrees too */
+  cJSON *mods = cJSON_AddArrayToObject(o, "modules");
+  for (int k = 0; k < m->n; k++) {
+    cJSON *e = cJSON_CreateObject();
+    const double *qk = q + m->qadr[k];
+    for (int g = 0; g < v->nstem; g++) {
+      const double x = g < m->nv[k] ? qk[g] : 0; /* a two-actuator section's by: 0 */
+      cJSON_AddNumberToObject(e, v->stem[g], x);
+      if (g > 0) {
+        char deg[16];
+        snprintf(deg, sizeof deg, "%s_deg", v->stem[g]);
+        cJSON_AddNumberToObject(e, deg, x * 180.0 / M_PI);
+      }
     }
+    cJSON_AddItemToArray(mods, e);
   }
   cJSON *secs = cJSON_AddArrayToObject(o, "sections");
   for (int j = 0; j < m->nsec; j++) {
@@ -127,8 +132,7 @@ char *arm_json_modes(const ArmModel *m, const double *p, const ArmMode *modes, i
   cJSON *o = cJSON_CreateObject();
   cJSON_AddStringToObject(o, "arm", arm_kind_name(m->arm));
   cJSON_AddItemToObject(o, "pressures", number_array(p, m->np));
-  if (m->view.planar)
-    for (int i = 0; i < m->np; i++) cJSON_AddNumberToObject(o, m->view.pressure[i], p[i]);
+  for (int i = 0; i < m->np; i++) cJSON_AddNumberToObject(o, m->view.pressure[i], p[i]); /* by name too */
   cJSON *list = cJSON_AddArrayToObject(o, "modes");
   for (int k = 0; k < n; k++) {
     cJSON *e = cJSON_CreateObject();

@@ -8,11 +8,12 @@
 #include "validate.h"
 
 /* The arm at q under pressures p into object o, for the equilibrium document and the
- * server's state alike: "arm", "pressures" (kPa), "q" (the view's coordinates), "tip"
- * (m; the view's axes: x, z for the planar arm, else x, y, z), "sections" [{s (m),
- * kappa (1/m), phi_deg, theta_deg, tip [x, y, z]}], the paper's Fig. 3 parameters of
- * each; the planar arm's view adds its names: "p1", "p2", "s", "theta_deg", "modules"
- * [{s, theta, theta_deg}]. */
+ * server's state alike: "arm", "pressures" (kPa), each pressure and readout under its
+ * view name ("p1", "s", "theta_deg", "tip_x" | "p_J_A", "s_J", "kappa_J", ...), "q"
+ * (the view's coordinates), "tip" (m; the view's axes: x, z for the planar arm, else x,
+ * y, z), "modules" [{the module's coordinates by stem, its angles also in deg: s, theta,
+ * theta_deg | s, bx, bx_deg, by, by_deg}], "sections" [{s (m), kappa (1/m), phi_deg,
+ * theta_deg, tip [x, y, z]}], the paper's Fig. 3 parameters of each. */
 struct cJSON;
 void arm_json_add_arm(struct cJSON *o, const ArmModel *m, const double *q, const double *p_kpa);
 /* Equilibrium result: the arm (above), then residual, iterations, continuation_steps. */

@@ -17,13 +17,14 @@ static double um(double v) { return round(v * 1e6) / 1e6; }
 
 /* a line along the arm in its x-z plane, offset across it by `offset` m (toward actuator
  * 2's side): ppm points a module, (x, z) each */
-static cJSON *polyline(const ArmModel *m, const double *q, double offset, int ppm) {
+/* a line along the arm in its x-z plane, offset by side x each module's radius */
+static cJSON *polyline(const ArmModel *m, const double *q, double side, int ppm) {
   cJSON *a = cJSON_CreateArray();
   double P[3] = {0, 0, 0}, R[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
   for (int k = 0; k < m->n; k++) {
     for (int i = k ? 1 : 0; i < ppm; i++) {
       double x[3];
-      arm_module_point(m, q, k, P, R, (double)i / (ppm - 1), offset, 0, x, NULL);
+      arm_module_point(m, q, k, P, R, (double)i / (ppm - 1), side * m->sec[m->section_of[k]].radius, 0, x, NULL);
       double pt[2] = {um(x[0]), um(x[2])};
       cJSON_AddItemToArray(a, cJSON_CreateDoubleArray(pt, 2));
     }
@@ -135,17 +136,15 @@ char *arm_json_state(const ArmModel *m, const double *q, double t, const double 
   cJSON_AddNumberToObject(o, "seq", (double)info->seq);
   cJSON_AddNumberToObject(o, "t", t);
   arm_json_add_arm(o, m, q, p);
-  const int planar = m->view.planar;
-  if (planar) { /* the planar arm's lines in its plane: the centerline and the two actuators */
+  if (m->dim == 3) { /* an arm in its x-z plane: its centerline and its two sides' actuators */
     /* enough points that arcs look smooth on a canvas, about 100 per polyline at most */
     int ppm = 96 / m->n + 1;
     if (ppm > 16) ppm = 16;
     if (ppm < 2) ppm = 2;
-    const double r = m->sec[0].radius;
     cJSON_AddItemToObject(o, "centerline", polyline(m, q, 0, ppm));
     cJSON *act = cJSON_AddArrayToObject(o, "actuators");
-    cJSON_AddItemToArray(act, polyline(m, q, -r, ppm));
-    cJSON_AddItemToArray(act, polyline(m, q, r, ppm));
+    cJSON_AddItemToArray(act, polyline(m, q, -1, ppm));
+    cJSON_AddItemToArray(act, polyline(m, q, 1, ppm));
   }
   cJSON *model = cJSON_AddObjectToObject(o, "model");
   cJSON_AddStringToObject(model, "arm", arm_kind_name(m->arm));
@@ -164,12 +163,13 @@ char *arm_json_state(const ArmModel *m, const double *q, double t, const double 
     cJSON_AddNumberToObject(e, "actuators", m->sec[j].actuators);
     cJSON_AddItemToObject(e, "actuator_angles_deg",
                           cJSON_CreateDoubleArray(m->par.sections[j].actuator_angles_deg, m->sec[j].actuators));
+    cJSON_AddNumberToObject(e, "actuator_radius", m->sec[j].radius);
+    cJSON_AddNumberToObject(e, "sleeve_diameter", m->par.sections[j].sleeve_diameter);
     cJSON_AddItemToArray(ms, e);
   }
-  if (planar) { /* the planar document's names */
-    cJSON_AddNumberToObject(model, "rod_length", 2 * m->sec[0].radius);
-    cJSON_AddNumberToObject(model, "sleeve_diameter", m->par.sections[0].sleeve_diameter);
-  }
+  /* the first section's under the planar document's names (l = 2 r, D) */
+  cJSON_AddNumberToObject(model, "rod_length", 2 * m->sec[0].radius);
+  cJSON_AddNumberToObject(model, "sleeve_diameter", m->par.sections[0].sleeve_diameter);
   cJSON *lim = cJSON_AddObjectToObject(o, "limits");
   cJSON_AddNumberToObject(lim, "p_min", m->par.p_min);
   cJSON_AddNumberToObject(lim, "p_max", m->par.p_max);

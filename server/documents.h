@@ -18,12 +18,13 @@ typedef struct ArmStateInfo {
 } ArmStateInfo;
 
 /* One document for every arm, unformatted: {id, seq, t, then the arm as
- * arm_json_add_arm gives it (arm, pressures [np], q, tip, sections [{s, kappa, phi_deg,
- * theta_deg, tip}], and the planar arm's p1, p2, s, theta_deg, modules), limits, model
- * {arm, preset, modules, gravity, pressure_names, sections [{modules, actuators,
- * actuator_angles_deg}]}, scene, solver}; the planar arm's view adds its outline
- * for the canvas: centerline [[x, z]...], actuators [[[x, z]...] x 2], model.rod_length and
- * model.sleeve_diameter.
+ * arm_json_add_arm gives it (arm, pressures [np] and each by name, the readouts by name,
+ * q, tip, modules, sections [{s, kappa, phi_deg, theta_deg, tip}]), limits, model {arm,
+ * preset, modules, gravity, pressure_names, sections [{modules, actuators,
+ * actuator_angles_deg, actuator_radius, sleeve_diameter}], rod_length and
+ * sleeve_diameter (the first section's)}, scene, solver}; an arm in its x-z plane adds
+ * its outline for a canvas: centerline [[x, z]...], actuators [[[x, z]...] x 2] (at -r
+ * and +r of each module's axis).
  * scene (when given, built from the same state) holds the primitives that move:
  * {primitives: [...], legend_marks: [u per pressure]} */
 char *arm_json_state(const ArmModel *m, const double *q, double t, const double *p_kpa,

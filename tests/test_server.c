@@ -1342,6 +1342,10 @@ static void test_spatial_sessions(void) {
   id_of(id);
   CHECK(strstr(body.data, "\"arm\":\"octarm\"") && strstr(body.data, "\"sections\":[{\"s\":"));
   CHECK(strstr(body.data, "\"model\":{\"arm\":\"octarm\",\"preset\":\"consistent\",\"modules\":6,"));
+  /* each pressure and readout by its name, each module by its stems; no planar outline */
+  CHECK(strstr(body.data, "\"p_3_3\":101.325") && strstr(body.data, "\"s_1\":") && strstr(body.data, "\"kappa_3\":") &&
+        strstr(body.data, "\"phi_deg_2\":") && strstr(body.data, "\"tip_y\":") &&
+        strstr(body.data, "\"modules\":[{\"s\":") && strstr(body.data, "\"bx_deg\":") && !strstr(body.data, "\"centerline\""));
   snprintf(path, sizeof path, "/api/sessions/%s/pressures", id);
   CHECK(http("POST", path, "{\"pressures\": [448.15, 101.325, 101.325, 101.325, 101.325, 101.325, 101.325, "
                            "101.325, 101.325]}") == 200);
