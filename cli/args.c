@@ -315,3 +315,17 @@ ArmModel *cli_start(const CliCommand *cmd, int argc, char **argv, CliArgs *a,
   }
   return cli_model(cmd, a);
 }
+
+int cli_run_model(const CliCommand *cmd, int argc, char **argv, const char *formats, CliModelBody body) {
+  CliArgs a;
+  const char *fmt = NULL;
+  int rc;
+  ArmModel *m = cli_start(cmd, argc, argv, &a, formats, &fmt, &rc);
+  if (!m) return rc;
+  ArmData *d = arm_data_create(m);
+  rc = d ? body(cmd, &a, fmt, m, d) : EXIT_SOLVER;
+  if (!d) cli_error(cmd, "out of memory for the model's data");
+  arm_data_free(d);
+  arm_model_free(m);
+  return rc;
+}

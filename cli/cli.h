@@ -68,6 +68,12 @@ ArmModel *cli_model(const CliCommand *cmd, const CliArgs *a);
 ArmModel *cli_start(const CliCommand *cmd, int argc, char **argv, CliArgs *a,
                     const char *formats, const char **fmt, int *rc);
 
+/* A command on a model: cli_start, a data for the model, then body (its exit code),
+ * the model and data freed whatever it returns. fmt is NULL without formats. */
+typedef int (*CliModelBody)(const CliCommand *cmd, const CliArgs *a, const char *fmt, const ArmModel *m,
+                            ArmData *d);
+int cli_run_model(const CliCommand *cmd, int argc, char **argv, const char *formats, CliModelBody body);
+
 /* Output that appears whole or not at all: stdout, or FILE written to a temporary
  * name and renamed on success. */
 typedef struct CliOutput {

@@ -47,17 +47,14 @@ static void print_rms(FILE *f, const char *label, const ArmDataset *ds, const do
 
 /* --- validate --- */
 
-int cmd_validate(const CliCommand *cmd, int argc, char **argv) {
-  CliArgs a;
-  const char *fmt;
-  int rc;
-  ArmModel *m = cli_start(cmd, argc, argv, &a, "text|json", &fmt, &rc);
-  if (!m) return rc;
-  rc = EXIT_USAGE;
+static int validate_body(const CliCommand *cmd, const CliArgs *a, const char *fmt, const ArmModel *m,
+                         ArmData *d) {
+  (void)d;
+  int rc = EXIT_USAGE;
   ArmDataset ds = {0};
   double *s = NULL, *th = NULL;
   ArmError err = {0};
-  if (two_pressures(cmd, m) || load_data(cmd, &a, &ds)) goto done;
+  if (two_pressures(cmd, m) || load_data(cmd, a, &ds)) goto done;
   s = malloc(sizeof(double) * 2 * (size_t)ds.n);
   th = s + ds.n;
   if (arm_predict(&m->par, &ds, NULL, NULL, s, th, &err)) {
@@ -66,7 +63,7 @@ int cmd_validate(const CliCommand *cmd, int argc, char **argv) {
     goto done;
   }
   CliOutput out;
-  FILE *f = cli_output_begin(&out, cli_get(&a, "out"));
+  FILE *f = cli_output_begin(&out, cli_get(a, "out"));
   if (!strcmp(fmt, "json")) {
     char *doc = arm_json_validation(&m->par, &ds, s, th);
     fprintf(f, "%s\n", doc);
@@ -93,8 +90,11 @@ int cmd_validate(const CliCommand *cmd, int argc, char **argv) {
 done:
   free(s);
   arm_dataset_free(&ds);
-  arm_model_free(m);
   return rc;
+}
+
+int cmd_validate(const CliCommand *cmd, int argc, char **argv) {
+  return cli_run_model(cmd, argc, argv, "text|json", validate_body);
 }
 
 /* --- calibrate --- */
@@ -106,19 +106,18 @@ static void print_fit(FILE *f, const ArmFit *fit) {
           ARM_FIT_SCALE_S_M * 1e3, ARM_FIT_SCALE_THETA_DEG, fit->iterations);
 }
 
-int cmd_calibrate(const CliCommand *cmd, int argc, char **argv) {
-  CliArgs a;
-  int rc;
-  ArmModel *m = cli_start(cmd, argc, argv, &a, NULL, NULL, &rc);
-  if (!m) return rc;
-  rc = EXIT_USAGE;
+static int calibrate_body(const CliCommand *cmd, const CliArgs *a, const char *fmt, const ArmModel *m,
+                          ArmData *d) {
+  (void)d;
+  (void)fmt;
+  int rc = EXIT_USAGE;
   ArmDataset ds = {0};
   double *buf = NULL;
   int *use = NULL;
   ArmError err = {0};
   CliOutput out = {0};
-  const char *keys = cli_has(&a, "fit") ? cli_get(&a, "fit") : "stiffness.k0,stiffness.k1,force_gain";
-  if (two_pressures(cmd, m) || load_data(cmd, &a, &ds)) goto done;
+  const char *keys = cli_has(a, "fit") ? cli_get(a, "fit") : "stiffness.k0,stiffness.k1,force_gain";
+  if (two_pressures(cmd, m) || load_data(cmd, a, &ds)) goto done;
   const int nq = m->nq, n = ds.n;
   buf = calloc((size_t)n * (nq + 4), sizeof(double));
   use = calloc((size_t)n, sizeof(int));
@@ -132,12 +131,12 @@ int cmd_calibrate(const CliCommand *cmd, int argc, char **argv) {
   }
   arm_predict(&p, &ds, NULL, q_cache, s, th, &err);
   printf("calibrated %s (%d modules) to %d rows of %s\n", m->par.preset, m->n, n,
-         cli_has(&a, "data") ? cli_get(&a, "data") : "the paper's Tables II and III");
+         cli_has(a, "data") ? cli_get(a, "data") : "the paper's Tables II and III");
   print_fit(stdout, &fit);
   printf("\nRMS in the fit (rows seen):\n");
   print_rms(stdout, "fitted", &ds, s, th);
 
-  if (cli_has(&a, "loo")) {
+  if (cli_has(a, "loo")) {
     /* each row predicted by a fit to all the others, started from the full fit */
     for (int i = 0; i < n; i++) {
       ArmParams pi = p;
@@ -161,21 +160,24 @@ int cmd_calibrate(const CliCommand *cmd, int argc, char **argv) {
     print_rms(stdout, "held out", &ds, s_loo, th_loo);
   }
 
-  if (cli_has(&a, "out")) {
-    FILE *f = cli_output_begin(&out, cli_get(&a, "out"));
+  if (cli_has(a, "out")) {
+    FILE *f = cli_output_begin(&out, cli_get(a, "out"));
     char *doc = arm_params_to_json_ex(&p, 0);
     fprintf(f, "%s\n", doc);
     free(doc);
     if (cli_output_commit(cmd, &out)) goto done;
-    printf("\nwrote %s\n", cli_get(&a, "out"));
+    printf("\nwrote %s\n", cli_get(a, "out"));
   }
   rc = EXIT_OK;
 done:
   free(use);
   free(buf);
   arm_dataset_free(&ds);
-  arm_model_free(m);
   return rc;
+}
+
+int cmd_calibrate(const CliCommand *cmd, int argc, char **argv) {
+  return cli_run_model(cmd, argc, argv, NULL, calibrate_body);
 }
 
 /* --- inverse --- */
@@ -283,42 +285,35 @@ static int inverse_bend(const CliCommand *cmd, const CliArgs *a, const ArmModel 
   return EXIT_OK;
 }
 
-int cmd_inverse(const CliCommand *cmd, int argc, char **argv) {
-  CliArgs a;
-  const char *fmt;
+static int inverse_body(const CliCommand *cmd, const CliArgs *a, const char *fmt, const ArmModel *m,
+                        ArmData *d) {
   int rc;
-  ArmModel *m = cli_start(cmd, argc, argv, &a, "text|json", &fmt, &rc);
-  if (!m) return rc;
-  ArmData *d = arm_data_create(m);
   /* the target the options name: the tip, a section's shape, or the bend of two pressures */
-  if (cli_has(&a, "tip") || cli_has(&a, "kappa")) rc = inverse_reach(cmd, &a, m, d, fmt);
-  else if (cli_has(&a, "theta")) rc = inverse_bend(cmd, &a, m, d, fmt);
+  if (cli_has(a, "tip") || cli_has(a, "kappa")) rc = inverse_reach(cmd, a, m, d, fmt);
+  else if (cli_has(a, "theta")) rc = inverse_bend(cmd, a, m, d, fmt);
   else {
     cli_error(cmd, "a target is required: --tip X,Y,Z (m), --s M --kappa K [--phi DEG] [--section J], "
               "or --s M --theta DEG (an arm of two pressures)");
     rc = EXIT_USAGE;
   }
-  arm_data_free(d);
-  arm_model_free(m);
   return rc;
+}
+
+int cmd_inverse(const CliCommand *cmd, int argc, char **argv) {
+  return cli_run_model(cmd, argc, argv, "text|json", inverse_body);
 }
 
 /* --- modes --- */
 
-int cmd_modes(const CliCommand *cmd, int argc, char **argv) {
-  CliArgs a;
-  const char *fmt;
-  int rc;
-  ArmModel *m = cli_start(cmd, argc, argv, &a, "text|json", &fmt, &rc);
-  if (!m) return rc;
-  rc = EXIT_USAGE;
-  ArmData *d = arm_data_create(m);
+static int modes_body(const CliCommand *cmd, const CliArgs *a, const char *fmt, const ArmModel *m,
+                      ArmData *d) {
+  int rc = EXIT_USAGE;
   ArmMode *modes = malloc(sizeof *modes * 2 * (size_t)m->nq);
   double p[ARM_MAX_PRESSURES], q[ARM_MAX_Q];
   ArmError err = {0};
   char name[16];
   ArmEquilibrium info;
-  if (cli_pressure_vector(cmd, &a, m, p)) goto done;
+  if (cli_pressure_vector(cmd, a, m, p)) goto done;
   int n;
   if (arm_equilibrium(m, d, p, NULL, q, &info, &err) || (n = arm_modes(m, d, q, p, modes, &err)) < 0) {
     cli_error(cmd, "%s", err.message);
@@ -350,26 +345,23 @@ int cmd_modes(const CliCommand *cmd, int argc, char **argv) {
   rc = EXIT_OK;
 done:
   free(modes);
-  arm_data_free(d);
-  arm_model_free(m);
   return rc;
+}
+
+int cmd_modes(const CliCommand *cmd, int argc, char **argv) {
+  return cli_run_model(cmd, argc, argv, "text|json", modes_body);
 }
 
 /* --- sweep --- */
 
-int cmd_sweep(const CliCommand *cmd, int argc, char **argv) {
-  CliArgs a;
-  const char *fmt;
-  int rc;
-  ArmModel *m = cli_start(cmd, argc, argv, &a, "csv|json", &fmt, &rc);
-  if (!m) return rc;
-  rc = EXIT_USAGE;
-  ArmData *d = arm_data_create(m);
+static int sweep_body(const CliCommand *cmd, const CliArgs *a, const char *fmt, const ArmModel *m,
+                      ArmData *d) {
+  int rc = EXIT_USAGE;
   double grid, *rows = NULL;
   ArmError err = {0};
   CliOutput out = {0};
   /* a fine map of two pressures, a coarse one of more */
-  if (cli_number(cmd, &a, "grid", m->np <= 2 ? 11 : 3, 2, 200, "points per pressure", &grid)) goto done;
+  if (cli_number(cmd, a, "grid", m->np <= 2 ? 11 : 3, 2, 200, "points per pressure", &grid)) goto done;
   if (grid != floor(grid)) {
     cli_error(cmd, "--grid: %g is not a whole number in [2, 200]", grid);
     goto done;
@@ -396,7 +388,7 @@ int cmd_sweep(const CliCommand *cmd, int argc, char **argv) {
     rc = EXIT_SOLVER;
     goto done;
   }
-  FILE *f = cli_output_begin(&out, cli_get(&a, "out"));
+  FILE *f = cli_output_begin(&out, cli_get(a, "out"));
   if (!strcmp(fmt, "json")) {
     char *doc = arm_json_table(cols, nc, rows, n);
     fprintf(f, "%s\n", doc);
@@ -409,7 +401,9 @@ int cmd_sweep(const CliCommand *cmd, int argc, char **argv) {
   rc = cli_output_commit(cmd, &out) ? EXIT_USAGE : EXIT_OK;
 done:
   free(rows);
-  arm_data_free(d);
-  arm_model_free(m);
   return rc;
+}
+
+int cmd_sweep(const CliCommand *cmd, int argc, char **argv) {
+  return cli_run_model(cmd, argc, argv, "csv|json", sweep_body);
 }

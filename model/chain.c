@@ -36,6 +36,14 @@ size_t arm_chain_scratch(const ArmModel *m) { return (size_t)m->n * sizeof(ArmBo
 
 static ArmBody *bodies(ArmData *d) { return d->bodies; }
 
+/* the bodies at (q, qd) (qd NULL: at rest), the base still: what the mass matrix, the
+ * energies and the frames read */
+static ArmBody *bodies_at(const ArmModel *m, ArmData *d, const double *q, const double *qd) {
+  static const double still[3] = {0, 0, 0};
+  arm_kinematics(m, d, q, qd, NULL, still);
+  return bodies(d);
+}
+
 /* the base's acceleration for the gravity-including recursions: the base accelerates
  * up, against gravity */
 static void base_up(const ArmModel *m, double *a) {
@@ -288,10 +296,8 @@ int arm_accel(const ArmModel *m, ArmData *d, const double *q, const double *qd, 
  * M_jl = v_j . L_l + omega_j . N_l, where (L_l, N_l) is the momentum of the bodies from c
  * on moving with l's twist; plus the armature on the bend rates' diagonal */
 void arm_mass(const ArmModel *m, ArmData *d, const double *q, double *M) {
-  ArmBody *B = bodies(d);
-  const double zero[3] = {0, 0, 0};
+  ArmBody *B = bodies_at(m, d, q, NULL);
   const int nq = m->nq;
-  arm_kinematics(m, d, q, NULL, NULL, zero);
   double mc = 0, H[3] = {0, 0, 0}, J[9] = {0};
   for (int c = m->n - 1; c >= 0; c--) {
     const ArmBody *b = &B[c];
@@ -330,9 +336,7 @@ void arm_mass(const ArmModel *m, ArmData *d, const double *q, double *M) {
 /* --- energies and frames --- */
 
 double arm_kinetic_energy(const ArmModel *m, ArmData *d, const double *q, const double *qd) {
-  ArmBody *B = bodies(d);
-  const double zero[3] = {0, 0, 0};
-  arm_kinematics(m, d, q, qd, NULL, zero);
+  const ArmBody *B = bodies_at(m, d, q, qd);
   double T = 0;
   for (int k = 0; k < m->n; k++) {
     const ArmBody *b = &B[k];
@@ -352,9 +356,7 @@ static double stretch(const ArmModel *m, const ArmSectionModel *S, int k, int a,
 }
 
 double arm_potential_energy(const ArmModel *m, ArmData *d, const double *q, const double *p) {
-  ArmBody *B = bodies(d);
-  const double zero[3] = {0, 0, 0};
-  arm_kinematics(m, d, q, NULL, NULL, zero);
+  const ArmBody *B = bodies_at(m, d, q, NULL);
   double V = 0;
   for (int j = 0; j < m->nsec; j++) {
     const ArmSectionModel *S = &m->sec[j];
@@ -382,9 +384,7 @@ double arm_pressure_work(const ArmModel *m, const double *q, const double *p) {
 }
 
 void arm_frames(const ArmModel *m, ArmData *d, const double *q, double *P, double *R) {
-  const ArmBody *B = bodies(d);
-  const double zero[3] = {0, 0, 0};
-  arm_kinematics(m, d, q, NULL, NULL, zero);
+  const ArmBody *B = bodies_at(m, d, q, NULL);
   for (int k = 0; k < m->n; k++) {
     if (P) memcpy(P + 3 * k, B[k].P, 3 * sizeof *P);
     if (R) memcpy(R + 9 * k, B[k].R, 9 * sizeof *R);
