@@ -13,7 +13,7 @@
 
 #include <stdint.h>
 
-#define ARM_DENSE_MAX 400   /* 2 ARM_MAX_MODULES: the largest system the model makes */
+#define ARM_DENSE_MAX 600   /* ARM_MAX_Q (params.h): the largest system the model makes */
 #define ARM_SMALL_DENSE 28
 
 /* 1 when large systems go to LAPACK (loading it now), 0 when SUNDIALS' kernels serve */

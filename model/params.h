@@ -26,14 +26,16 @@
 
 /* An arm is a chain of 1..ARM_MAX_SECTIONS sections in series, each of A actuators
  * (2..ARM_MAX_ACTUATORS) around its centerline and N modules. */
-#define ARM_MAX_MODULES 200            /* in all, and in one section */
+#define ARM_MAX_MODULES 200            /* in all, and so in one section: the dense Newton
+                                        * matrices grow as the square of the coordinates */
 #define ARM_MAX_SECTION_MODULES ARM_MAX_MODULES
 #define ARM_MAX_SECTIONS 8
 #define ARM_MAX_ACTUATORS 4
 #define ARM_MAX_PRESSURES (ARM_MAX_SECTIONS * ARM_MAX_ACTUATORS)
 /* coordinates of any arm, 2 a module of a two-actuator section (its bend held in its
- * plane), 3 a module of a wider one: the dense solvers' size (linalg.h) */
-#define ARM_MAX_Q (2 * ARM_MAX_MODULES)
+ * plane), 3 a module of a wider one (a section of 200 such: 600): the dense solvers'
+ * size (linalg.h) */
+#define ARM_MAX_Q (3 * ARM_MAX_MODULES)
 
 typedef enum { ARM_KIN_PAPER, ARM_KIN_ARC } ArmKinematics;   /* eqs. 1-3 | constant-curvature arcs */
 typedef enum { ARM_ACT_PAPER, ARM_ACT_WORK } ArmActuation;   /* eqs. 7-12 | pressure work, eq. 14 */

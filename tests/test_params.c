@@ -95,6 +95,21 @@ static void test_document_round_trips(void) {
   CHECK(q.sections[0].modules == 5 && q.k1 == 2.5 && q.sections[0].masses[4] == 0.1 && q.sections[0].damping[2] == p.sections[0].damping[2]);
 }
 
+/* a section of any width holds up to 200 modules (600 coordinates at three a module);
+ * the arm at most 200 in all */
+static void test_section_of_200_modules(void) {
+  ArmParams p = base();
+  ArmError err = {0};
+  CHECK(arm_params_set_name(&p, "arm", "section", &err) == 0);
+  arm_params_set_section_modules(&p, 200);
+  CHECK(arm_params_resolve(&p, &err) == 0 && arm_params_coordinates(&p) == 600);
+  CHECK(arm_params_set_name(&p, "arm", "octarm", &err) == 0);
+  arm_params_set_section_modules(&p, 67);
+  CHECK(arm_params_resolve(&p, &err) == -1 && !strcmp(err.field, "sections") && strstr(err.message, "201 modules"));
+  arm_params_set_section_modules(&p, 66);
+  CHECK(arm_params_resolve(&p, &err) == 0 && arm_params_coordinates(&p) == 594);
+}
+
 static void test_rejects_modules_out_of_range(void) {
   CHECK(rejects("modules", "0", "modules"));
   CHECK(rejects("modules", "201", "modules"));
@@ -255,6 +270,7 @@ const TestCase params_tests[] = {
     {"params: mass rule for any N", test_mass_rule_for_any_n},
     {"params: document round-trips", test_document_round_trips},
     {"params: rejects modules out of range", test_rejects_modules_out_of_range},
+    {"params: a section of 200 modules, 200 in all", test_section_of_200_modules},
     {"params: rejects NaN and inf", test_rejects_nan_and_inf},
     {"params: rejects non-positive masses, stiffness, lengths", test_rejects_nonpositive_masses_stiffness_lengths},
     {"params: rejects wrong list lengths", test_rejects_wrong_list_lengths},
