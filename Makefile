@@ -1,4 +1,4 @@
-# armsim: a lumped-element pneumatic continuum arm section, simulated, rendered, served.
+# armsim: a lumped-element pneumatic continuum arm (the paper's section and Octarm VI), simulated, rendered, served.
 # `make run` and `make test` are all a fresh Debian 12 machine needs (see README.md).
 
 # --- settings ---------------------------------------------------------------
