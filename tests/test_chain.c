@@ -8,6 +8,8 @@
 #include "model/damping.h"
 #include "model/linalg.h"
 #include "model/params_io.h"
+#include "model/joint.h"
+#include "model/chain.h"
 
 static unsigned rng = 4242;
 static double urand(double lo, double hi) { /* deterministic, so failures repeat */
@@ -124,7 +126,84 @@ static void test_articulated_at_every_size(void) {
   compare(ARM_ARM_OCTARM, 20, "Octarm VI 3 x 20:");
 }
 
+/* An arm in its x-z plane has passes of its own (three-component vectors, the plane's
+ * module map): against the spatial ones on the same arm. The maps: the plane's closed
+ * forms against the spatial map's jets at by = 0, for both maps and random (s, b, sd,
+ * bd). The passes: a planar arm's accelerations and inverse dynamics with its model's
+ * dim 3 against the same model run through the six-component passes. */
+static void test_planar_passes_are_the_spatial_ones(void) {
+  double worst_map = 0;
+  for (int map = 0; map < 2; map++)
+    for (int trial = 0; trial < 50; trial++) {
+      const double q[3] = {urand(0.05, 0.2), urand(-2, 2), 0}, qd[3] = {urand(-1, 1), urand(-5, 5), 0};
+      ArmJointPlane pl;
+      ArmJoint sp;
+      arm_joint_plane((ArmModuleMap)map, q, qd, &pl);
+      arm_arc_spatial_(q, qd, sp.p, sp.R, sp.Jp, sp.Jw, sp.bp, sp.ba);
+      if (map == ARM_MAP_STRAIGHT) { /* the straight map: the same turn, the tip up the axis */
+        memset(sp.p, 0, sizeof sp.p), memset(sp.bp, 0, sizeof sp.bp);
+        for (int i = 0; i < 9; i++) sp.Jp[i] = i == 6;
+        sp.p[2] = q[0];
+      }
+      const double pairs[][2] = {{pl.x, sp.p[0]},   {pl.z, sp.p[2]},    {pl.c, sp.R[0]},  {pl.s, sp.R[2]},
+                                 {-pl.s, sp.R[6]},  {pl.c, sp.R[8]},    {pl.xs, sp.Jp[0]}, {pl.xb, sp.Jp[1]},
+                                 {pl.zs, sp.Jp[6]}, {pl.zb, sp.Jp[7]},  {pl.bx, sp.bp[0]}, {pl.bz, sp.bp[2]},
+                                 {1, sp.Jw[4]},     {0, sp.Jw[1]},      {0, sp.Jw[7]},     {0, sp.ba[0]},
+                                 {0, sp.ba[1]},     {0, sp.ba[2]},      {0, sp.p[1]},      {0, sp.bp[1]}};
+      for (size_t i = 0; i < sizeof pairs / sizeof pairs[0]; i++)
+        worst_map = fmax(worst_map, fabs(pairs[i][0] - pairs[i][1]) / (1 + fabs(pairs[i][0])));
+    }
+  double worst = 0;
+  for (int sw = 0; sw < 8; sw++) {
+    ArmParams p;
+    ArmError err = {0};
+    arm_params_preset(&p, "consistent", &err);
+    arm_params_set_section_modules(&p, 7);
+    p.kinematics = sw & 1 ? ARM_KIN_ARC : ARM_KIN_PAPER;
+    p.actuation = sw & 2 ? ARM_ACT_WORK : ARM_ACT_PAPER;
+    p.rotation = sw & 4 ? ARM_ROT_ABS : ARM_ROT_PAPER;
+    p.sections[0].bending_damping_ratio = 0;
+    ArmModel *m = arm_model_create(&p, &err);
+    CHECK(m && m->dim == 3);
+    if (!m) return;
+    ArmModel *m6 = malloc(sizeof *m6);
+    *m6 = *m;
+    m6->dim = 6; /* the same arm through the six-component passes */
+    ArmData *d = arm_data_create(m), *d6 = arm_data_create(m6);
+    double q[ARM_MAX_Q], qd[ARM_MAX_Q], a3[ARM_MAX_Q], a6[ARM_MAX_Q], r3[ARM_MAX_Q], r6[ARM_MAX_Q];
+    const double pr[2] = {urand(101.325, 448.15), urand(101.325, 448.15)};
+    arm_rest_state(m, q);
+    for (int i = 0; i < m->nq; i++) qd[i] = urand(-1, 1), q[i] += i % 2 ? urand(-0.4, 0.4) : 0;
+    CHECK(arm_accel(m, d, q, qd, pr, a3) == 0 && arm_accel(m6, d6, q, qd, pr, a6) == 0);
+    arm_inverse_dynamics(m, d, q, qd, a3, pr, r3);
+    arm_inverse_dynamics(m6, d6, q, qd, a3, pr, r6);
+    double big = 0;
+    for (int i = 0; i < m->nq; i++) big = fmax(big, fabs(a3[i]));
+    for (int i = 0; i < m->nq; i++)
+      worst = fmax(worst, fabs(a3[i] - a6[i]) / big);
+    double rworst = 0; /* the residual of a3 in both: rounding of the forces, about eps of them */
+    for (int i = 0; i < m->nq; i++) rworst = fmax(rworst, fabs(r3[i] - r6[i]));
+    double fbig = 0, f[ARM_MAX_Q];
+    arm_forces(m, d, q, qd, NULL, pr, ARM_F_ALL, f);
+    for (int i = 0; i < m->nq; i++) fbig = fmax(fbig, fabs(f[i]));
+    worst = fmax(worst, rworst / fbig);
+    arm_data_free(d6);
+    arm_data_free(d);
+    free(m6);
+    arm_model_free(m);
+  }
+  if (getenv("ARMSIM_TEST_VERBOSE"))
+    printf("  maps: worst %.2g; passes: accelerations and inverse dynamics within %.2g\n", worst_map, worst);
+  /* the maps: the plane's closed forms and the spatial map's jets round differently,
+   * measured 1.4e-14; the passes measured identical to the last bit (the six-component
+   * sums add exact zeros to the same terms in the same order), held to 1e-11 so that a
+   * compiler contracting them differently does not fail the suite */
+  CHECK(worst_map < 1e-12);
+  CHECK(worst < 1e-11);
+}
+
 const TestCase chain_tests[] = {
     {"chain: articulated bodies = dense M^-1 f at every size, every switch set", test_articulated_at_every_size},
+    {"chain: an arm in its plane: the planar passes and map = the spatial ones", test_planar_passes_are_the_spatial_ones},
     {NULL, NULL},
 };
