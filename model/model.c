@@ -24,8 +24,8 @@ static void build_view(ArmModel *m) {
     for (int g = 0; g < 2; g++)
       for (int i = 0; i < S->n; i++, c++) {
         v->coord[c].q = m->qadr[i] + g;
-        snprintf(v->coord[c].name, sizeof v->coord[c].name, "%s%d", stem[g], i + 1);
-        snprintf(v->coord[c].rate, sizeof v->coord[c].rate, "%sdot%d", stem[g], i + 1);
+        snprintf(v->coord[c].name, sizeof v->coord[c].name, "%s%u", stem[g], (unsigned)(unsigned char)(i + 1));
+        snprintf(v->coord[c].rate, sizeof v->coord[c].rate, "%sdot%u", stem[g], (unsigned)(unsigned char)(i + 1));
       }
     for (int i = 0; i < 2; i++) snprintf(v->pressure[i], sizeof v->pressure[i], "p%u", (unsigned char)(i + 1));
     v->ntip = 2, v->tip_axis[0] = 0, v->tip_axis[1] = 2;
@@ -41,15 +41,17 @@ static void build_view(ArmModel *m) {
         for (int g = 0; g < 3; g++, c++) {
           const int k = S->first + i;
           v->coord[c].q = g < m->nv[k] ? m->qadr[k] + g : -1;
-          snprintf(v->coord[c].name, sizeof v->coord[c].name, "%s_%d_%d", stem[g], j + 1, i + 1);
-          snprintf(v->coord[c].rate, sizeof v->coord[c].rate, "%sdot_%d_%d", stem[g], j + 1, i + 1);
+          /* j < 8, i < 200: the casts tell the compiler the names fit */
+          const unsigned J = (unsigned char)(j + 1), I = (unsigned char)(i + 1);
+          snprintf(v->coord[c].name, sizeof v->coord[c].name, "%s_%u_%u", stem[g], J, I);
+          snprintf(v->coord[c].rate, sizeof v->coord[c].rate, "%sdot_%u_%u", stem[g], J, I);
         }
       for (int a = 0; a < S->actuators; a++)
         snprintf(v->pressure[S->p0 + a], sizeof v->pressure[0], "p_%u_%u", (unsigned char)(j + 1), (unsigned char)(a + 1));
       static const char *const shape[3] = {"s", "kappa", "phi_deg"};
       static const ArmReadKind kind[3] = {ARM_READ_S, ARM_READ_KAPPA, ARM_READ_PHI_DEG};
       for (int g = 0; g < 3; g++, r++) {
-        snprintf(v->read[r].name, sizeof v->read[r].name, "%s_%d", shape[g], j + 1);
+        snprintf(v->read[r].name, sizeof v->read[r].name, "%s_%u", shape[g], (unsigned)(unsigned char)(j + 1));
         v->read[r].kind = kind[g];
         v->read[r].section = j;
       }
