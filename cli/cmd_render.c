@@ -260,7 +260,7 @@ static int plot_time(const CliCommand *cmd, const CliArgs *a, ArmModel *m, const
     arm_section_shapes(m, d->q, sh);
     s[k] = 0;
     for (int j = 0; j < m->nsec; j++) s[k] += sh[j].s;
-    th[k] = (m->sec[0].planar ? sh[0].bend : sh[0].theta) * DEG;
+    th[k] = sh[0].shown_bend * DEG;
   }
   char title[160], step[96] = "a pressure step";
   if (sched.n) snprintf(step, sizeof step, "schedule %s", cli_get(a, "schedule"));

@@ -269,6 +269,7 @@ void arm_section_shapes(const ArmModel *m, const double *q, ArmSectionShape *out
     o->phi = atan2(by, bx);
     o->kappa = o->theta / s;
     o->bend = bx;
+    o->shown_bend = S->planar ? bx : o->theta;
     memcpy(o->tip, P, sizeof P);
   }
 }

@@ -69,6 +69,8 @@ typedef struct ArmSectionShape {
   double phi;        /* rad, direction of the bend from the section's base x axis */
   double kappa;      /* 1/m */
   double bend;       /* rad, sum bx: the bend in the section's x-z plane, signed */
+  double shown_bend; /* rad, what labels and plots show: a two-actuator section's signed
+                      * bend in its plane, a wider one's theta */
   double tip[3];     /* m */
 } ArmSectionShape;
 /* fills one per section; the arm's tip is the last section's */

@@ -131,7 +131,7 @@ static void label_text(const ArmRenderer *r, const ArmModel *m, const double *q,
     for (int a = 0; a < S->actuators && k < (int)sz; a++) k += snprintf(s + k, sz - (size_t)k, "%.1f ", p[S->p0 + a]);
     if (k < (int)sz) snprintf(s + k, sz - (size_t)k, "kPa");
     s = L->lines[n++];
-    k = snprintf(s, sz, "    s %.4f m  \xce\xb8 %.2f\xc2\xb0", sh[j].s, (S->planar ? sh[j].bend : sh[j].theta) * 180.0 / M_PI);
+    k = snprintf(s, sz, "    s %.4f m  \xce\xb8 %.2f\xc2\xb0", sh[j].s, sh[j].shown_bend * 180.0 / M_PI);
     if (!S->planar && k < (int)sz) snprintf(s + k, sz - (size_t)k, "  \xcf\x86 %.0f\xc2\xb0", sh[j].phi * 180.0 / M_PI);
   }
   const double *tip = sh[m->nsec - 1].tip;

@@ -128,19 +128,21 @@ static int frame_dim(const ArmApiRequest *req, const char *key, int def, int *ou
   return 0;
 }
 
-/* ?camera=az,el,dist: azimuth in [-360, 360] deg, elevation in [-89, 89] deg, distance
- * in [0.05, 100] m, as `render --camera` */
+/* ?camera=az,el[,dist[,tx,ty,tz]]: azimuth in [-360, 360] deg, elevation in [-89, 89]
+ * deg, distance in [0.05, 100] m (as `render --camera`), the target in [-100, 100] m;
+ * with the direction alone the server frames the arm as it is */
 static int frame_camera(const ArmApiRequest *req, ArmApiResponse *res) {
   const char *v = req->query ? req->query(req->query_ctx, "camera") : NULL;
   res->has_camera = 0;
   if (!v) return 0;
   double c[6];
   const int n = arm_parse_list(v, c, 6);
-  if (n != 3 && n != 6) {
-    arm_api_error(res, 400, "camera", "camera: '%.40s' is not az,el,dist (deg, deg, m), or that and a "
-                  "target tx,ty,tz (m)", v);
+  if (n != 2 && n != 3 && n != 6) {
+    arm_api_error(res, 400, "camera", "camera: '%.40s' is not az,el (deg: the arm framed from there), "
+                  "az,el,dist (deg, deg, m), or that and a target tx,ty,tz (m)", v);
     return -1;
   }
+  if (n == 2) c[2] = 1; /* no distance given: the fit chooses it */
   if (fabs(c[0]) > 360 || fabs(c[1]) > 89 || !(c[2] >= 0.05 && c[2] <= 100)) {
     arm_api_error(res, 422, "camera", "camera: azimuth %g in [-360, 360] deg, elevation %g in [-89, 89] "
                   "deg, distance %g in [0.05, 100] m", c[0], c[1], c[2]);

@@ -77,7 +77,7 @@ typedef struct ArmApiResponse {
   /* ARM_API_FRAME and ARM_API_EVENTS: the session, referenced for the caller */
   ArmSession *session;
   int width, height;
-  int has_camera;                  /* frame.png?camera=az,el,dist[,tx,ty,tz]: 3, or 6 values */
+  int has_camera;                  /* frame.png?camera=az,el[,dist[,tx,ty,tz]]: 2 (framed), 3 or 6 values */
   double camera[6];                /* deg, deg, m, and the target (m, world frame) */
 } ArmApiResponse;
 

@@ -15,9 +15,8 @@
 /* polyline coordinates to the micrometre: shorter text, nothing a canvas can show */
 static double um(double v) { return round(v * 1e6) / 1e6; }
 
-/* a line along the arm in its x-z plane, offset across it by `offset` m (toward actuator
- * 2's side): ppm points a module, (x, z) each */
-/* a line along the arm in its x-z plane, offset by side x each module's radius */
+/* a line along the arm in its x-z plane, offset across it by side x each module's radius
+ * (+1: toward the planar arm's actuator 2): ppm points a module, (x, z) each */
 static cJSON *polyline(const ArmModel *m, const double *q, double side, int ppm) {
   cJSON *a = cJSON_CreateArray();
   double P[3] = {0, 0, 0}, R[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};

@@ -42,12 +42,12 @@ static void *worker(void *arg) {
 
     ArmCamera cam;
     arm_camera_for_model(&cam, &job->m, job->width, job->height);
-    if (job->has_camera) { /* the caller's camera, as it is */
+    if (job->has_camera) { /* the caller's camera: its direction, framed; or as it is */
       cam.azimuth_deg = job->camera[0];
       cam.elevation_deg = job->camera[1];
-      cam.distance_m = job->camera[2];
+      cam.fit_extent = job->has_camera == 2;
+      if (job->has_camera > 2) cam.distance_m = job->camera[2];
       if (job->has_camera == 6) memcpy(cam.target, job->camera + 3, sizeof cam.target);
-      cam.fit_extent = 0;
       arm_camera_update(&cam);
     }
     ArmFrameOptions fo = {4, 1, job->t};

@@ -15,8 +15,8 @@ typedef struct ArmFrameJob {
   double q[ARM_MAX_Q];
   double p[ARM_MAX_PRESSURES], t; /* kPa (the model's np), s */
   int width, height;
-  int has_camera;           /* the caller's azimuth, elevation (deg) and distance (m): 3;
-                             * and its target (m, world frame): 6 */
+  int has_camera;           /* the caller's azimuth and elevation (deg), the arm framed: 2;
+                             * and its distance (m): 3; and its target (m, world frame): 6 */
   double camera[6];
   /* filled by the worker */
   ArmPngBuffer png;

@@ -324,31 +324,39 @@ try {
   // the server's PNG with the 3D view's camera, its target included: the arm in frame
   // (a frame asked for after the tab opened: until it comes the last one stays, here the
   // hanging arm's of the session before)
-  const since = await page.evaluate(() => Date.now());
-  await page.click('#tab-frame');
-  const png = await (await page.waitForFunction(([id, since]) => {
+  // the server's PNG as the tab shows it, asked for after `since`: following the arm, with
+  // the 3D view's direction alone (the server frames the arm, clear of its text); held,
+  // with its camera as it is. Its coloured pixels' box, and those under the text block
+  // (7 lines, 265 px wide at 640x480, in the top left)
+  const serverPng = async (since, held) => (await page.waitForFunction(([id, since, held]) => {
     const img = document.querySelector('[data-testid=server-frame]');
-    const m = /camera=([-0-9.]+),([-0-9.]+),([0-9.]+),([-0-9.]+),([-0-9.]+),([-0-9.]+)&t=([0-9]+)/.exec(img.src);
-    if (!img.complete || !(img.naturalWidth > 0) || !m || !img.src.includes(`/sessions/${id}/`) || Number(m[7]) < since) return false;
-    const o = window.armView3d.orbit, cam = m.slice(1, 7).map(Number);
+    const m = held ? /camera=([-0-9.]+),([-0-9.]+),([0-9.]+),([-0-9.]+),([-0-9.]+),([-0-9.]+)&t=([0-9]+)/.exec(img.src)
+                   : /camera=([-0-9.]+),([-0-9.]+)&t=([0-9]+)/.exec(img.src);
+    if (!img.complete || !(img.naturalWidth > 0) || !m || !img.src.includes(`/sessions/${id}/`) || Number(m[m.length - 1]) < since) return false;
+    const o = window.armView3d.orbit, cam = m.slice(1, m.length - 1).map(Number);
     /* the 3D view's camera as it is now (the URL has 3 and 4 decimals) */
-    if (Math.abs(cam[0] - o.az) > 1e-3 || Math.abs(cam[1] - o.el) > 1e-3 || Math.abs(cam[2] - o.dist) > 1e-3 ||
-        o.target.some((t, i) => Math.abs(cam[3 + i] - t) > 1e-3)) return false;
+    if (Math.abs(cam[0] - o.az) > 1e-3 || Math.abs(cam[1] - o.el) > 1e-3) return false;
+    if (held && (Math.abs(cam[2] - o.dist) > 1e-3 || o.target.some((t, i) => Math.abs(cam[3 + i] - t) > 1e-3))) return false;
     const W = img.naturalWidth, H = img.naturalHeight, c = new OffscreenCanvas(W, H), g = c.getContext('2d');
     g.drawImage(img, 0, 0);
     const d = g.getImageData(0, 0, W, H).data, lx = W - W / 12 - W / 48 - 8;  // the legend bar's left, less its marks
-    let x0 = W, y0 = H, x1 = -1, y1 = -1, ink = 0;
+    let x0 = W, y0 = H, x1 = -1, y1 = -1, ink = 0, under = 0;
     for (let y = 0; y < H; y++)
       for (let x = 0; x < lx; x++) {
         const i = 4 * (y * W + x);
         if (Math.max(d[i], d[i + 1], d[i + 2]) - Math.min(d[i], d[i + 1], d[i + 2]) <= 30) continue;
         ink++;
+        if (x < 0.4 * W && y < 0.25 * H) under++;
         x0 = Math.min(x0, x); x1 = Math.max(x1, x); y0 = Math.min(y0, y); y1 = Math.max(y1, y);
       }
-    return { cam, ink, box: [x0, y0, x1, y1], W, H };
-  }, [await sessionId(), since], { timeout: 10000 })).jsonValue();
-  check(png.ink > 200 && png.box[0] > 0 && png.box[1] > 0 && png.box[2] < png.W - 1 && png.box[3] < png.H - 1,
-        `the server's PNG of the coiled arm holds it (camera ${png.cam.join(',')}: box ${png.box}, ${png.ink} coloured px)`);
+    return { cam, ink, under, box: [x0, y0, x1, y1], W, H };
+  }, [await sessionId(), since, held], { timeout: 10000 })).jsonValue();
+  const inFrame = (p) => p.ink > 200 && p.box[0] > 0 && p.box[1] > 0 && p.box[2] < p.W - 1 && p.box[3] < p.H - 1;
+  let since = await page.evaluate(() => Date.now());
+  await page.click('#tab-frame');
+  const png = await serverPng(since, false);
+  check(inFrame(png) && png.under === 0 && png.box[3] - png.box[1] > 0.5 * png.H,
+        `the server's PNG of the coiled arm frames it clear of its text (camera ${png.cam.join(',')}: box ${png.box}, ${png.ink} coloured px, ${png.under} under the text)`);
   await page.click('#tab-canvas');
 
   // a zoom (here 6 presses of -) holds the camera, and the arm shrinks in the view
@@ -373,6 +381,13 @@ try {
   const refit = await look3d(true);
   check(fitOrbit !== heldOrbit && framed(refit) && await page.isChecked('[data-testid=view-hold]'),
         `view-fit frames the arm again (${fmtV(refit)}), still held`);
+  // held, the server's PNG is asked for with the view's camera as it is, target included
+  // (the arm still uncoils, so where it lies in that frame is not the point)
+  since = await page.evaluate(() => Date.now());
+  await page.click('#tab-frame');
+  const heldPng = await serverPng(since, true);
+  check(heldPng.ink > 200, `held, the server's PNG has the view's camera (${heldPng.cam.join(',')}: ${heldPng.ink} coloured px)`);
+  await page.click('#tab-canvas');
   // released, the camera follows the arm again: coiled once more, it is framed again
   await page.uncheck('[data-testid=view-hold]');
   await pressEnd('p-2-1');

@@ -90,6 +90,9 @@ def cases():
         f"equilibrium --set masses=0.1,0.2,0.3 --set inertias=1e-5,2e-5,3e-5 --set rod_length=0.03 {P_EQ}")
     add("inverse planar", "inverse", "inverse --s 0.42 --theta 40 --format json")
     add("inverse planar paper", "inverse", "inverse --preset paper --s 0.43 --theta 25 --format json")
+    add("inverse planar reached", "inverse", "inverse --s 0.4315 --theta 21.7 --format json")
+    add("inverse planar reached text", "inverse", "inverse --s 0.4315 --theta 21.7")
+    add("inverse planar paper reached", "inverse", "inverse --preset paper --s 0.432 --theta 4.9 --format json")
     add("sweep planar", "static", "sweep --grid 4")
     add("sweep planar json", "static", "sweep --grid 3 --format json --preset paper")
     # the spatial arms

@@ -858,7 +858,41 @@ static void test_bending_leaves_statics_alone(void) {
   }
 }
 
+/* What labels and plots show of a section's bend: a two-actuator section's signed in its
+ * plane (the planar arm bent toward -x by p2 > p1 reads negative, as theta_deg does), a
+ * wider one's theta (never negative) */
+static void test_shown_bend(void) {
+  ArmParams p;
+  ArmError err = {0};
+  arm_params_preset(&p, "consistent", &err);
+  ArmModel *m = arm_model_create(&p, &err);
+  ArmData *d = m ? arm_data_create(m) : NULL;
+  CHECK(d);
+  if (!d) return;
+  double q[NMAX];
+  ArmEquilibrium info;
+  ArmSectionShape sh[ARM_MAX_SECTIONS];
+  CHECK(arm_equilibrium(m, d, (const double[]){103.421, 206.841}, NULL, q, &info, &err) == 0);
+  arm_section_shapes(m, q, sh);
+  CHECK(sh[0].shown_bend < -0.1 && sh[0].shown_bend == sh[0].bend && sh[0].theta == -sh[0].bend);
+  CHECK(fabs(sh[0].shown_bend - arm_shape(m, q).theta) < 1e-15);
+  arm_data_free(d);
+  arm_model_free(m);
+  arm_params_preset(&p, "consistent", &err);
+  CHECK(arm_params_set_name(&p, "arm", "section", &err) == 0);
+  m = arm_model_create(&p, &err);
+  d = m ? arm_data_create(m) : NULL;
+  CHECK(d);
+  if (!d) return;
+  CHECK(arm_equilibrium(m, d, (const double[]){101.325, 300, 101.325}, NULL, q, &info, &err) == 0);
+  arm_section_shapes(m, q, sh);
+  CHECK(sh[0].theta > 0.1 && sh[0].shown_bend == sh[0].theta);
+  arm_data_free(d);
+  arm_model_free(m);
+}
+
 const TestCase model_tests[] = {
+    {"model: the bend labels and plots show, signed in a plane", test_shown_bend},
     {"model: paper forces equal eqs. 7-12", test_paper_forces_equal_eqs_7_12},
     {"model: paper mass matrix is the Hessian of eq. 4", test_paper_mass_matrix_is_hessian_of_eq_4},
     {"model: paper dV/dq is eq. 5 (sign fixed)", test_paper_potential_gradient_is_eq_5},

@@ -1469,6 +1469,19 @@ static void test_frame_fits_the_arm(void) {
     }
   CHECK(under_text == 0);
   free(img);
+  /* a direction alone: the arm framed from there, as clear of the text */
+  snprintf(path, sizeof path, "/api/sessions/%s/frame.png?camera=-60,10", id);
+  CHECK(http("GET", path, NULL) == 200);
+  img = NULL;
+  CHECK(arm_png_decode((uint8_t *)body.data, body.len, &img, &w, &h, &err) == 0);
+  const int n1 = img ? coloured_box(img, w, h, box) : 0;
+  /* face on, the round coil is held by the free part's width (beside the text) */
+  CHECK(n1 > 2000 && box[3] - box[1] > 0.45 * h && box[1] > 0 && box[3] < h - 1 && box[0] > 2 * w / 5);
+  free(img);
+  snprintf(path, sizeof path, "/api/sessions/%s/frame.png?camera=-60", id);
+  CHECK(refused(http("GET", path, NULL), 400, "camera"));
+  snprintf(path, sizeof path, "/api/sessions/%s/frame.png?camera=-60,10,3,0", id);
+  CHECK(refused(http("GET", path, NULL), 400, "camera"));
   /* a camera given is the camera used: the reach camera shows the coil small */
   snprintf(path, sizeof path, "/api/sessions/%s/frame.png?camera=30,20,4.3", id);
   CHECK(http("GET", path, NULL) == 200);

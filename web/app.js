@@ -431,10 +431,12 @@ let frameAgain = false;    // something changed while it loaded: load again at o
 
 function frameUrl() {
   /* seen as the arm view sees it: the canvas draws the scene's own camera (the server's
-   * default), the 3D view its orbit, target included */
-  const c = !flat && window.armView3d ? window.armView3d.orbit : null;
-  const cam = c ? `&camera=${[c.az, c.el].map((v) => v.toFixed(3)).join(',')},${c.dist.toFixed(4)},` +
-                  `${c.target.map((v) => v.toFixed(4)).join(',')}` : '';
+   * default); the 3D view, following the arm, its direction (the server frames the arm
+   * as it is, clear of the frame's text), and held, its camera as it is, target included */
+  const v3 = !flat && window.armView3d, c = v3 ? v3.orbit : null;
+  const dir = c ? [c.az, c.el].map((v) => v.toFixed(3)).join(',') : '';
+  const cam = !c ? '' : !v3.held ? `&camera=${dir}`
+    : `&camera=${dir},${c.dist.toFixed(4)},${c.target.map((v) => v.toFixed(4)).join(',')}`;
   return `/api/sessions/${session}/frame.png?width=640&height=480${cam}&t=${Date.now()}`;
 }
 
