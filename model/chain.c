@@ -59,6 +59,10 @@ static void base_up(const ArmModel *m, double *a) {
 static void spatial_accel(const ArmBody *b, double *A);
 static void velocity_force(const ArmModel *m, int k, const ArmBody *b, double *pA);
 static int cholesky_small(int n, const double *D, double *X, int nc);
+/* a module's share of the factored M + B (arm_mass_factor); D components used of 6 */
+typedef struct ArmFactorBody {
+  double S[3][6], U[6][3], DU[3][6], Dinv[9];
+} ArmFactorBody;
 #define D 6
 #include "chain_dim.h"
 #undef D
@@ -389,4 +393,41 @@ void arm_frames(const ArmModel *m, ArmData *d, const double *q, double *P, doubl
     if (P) memcpy(P + 3 * k, B[k].P, 3 * sizeof *P);
     if (R) memcpy(R + 9 * k, B[k].R, 9 * sizeof *R);
   }
+}
+
+/* --- the Newton matrix of an implicit step --- */
+
+void arm_module_stiffness(const ArmModel *m, const double *p, double *K, double *C) {
+  for (int j = 0; j < m->nsec; j++) {
+    const ArmSectionModel *S = &m->sec[j];
+    for (int i = 0; i < S->n; i++) {
+      const int k = S->first + i, nv = m->nv[k];
+      double *Kk = K + 9 * k, *Ck = C + 9 * k;
+      memset(Kk, 0, 9 * sizeof *Kk);
+      memset(Ck, 0, 9 * sizeof *Ck);
+      for (int a = 0; a < S->actuators; a++) {
+        /* dL_a/dq = (1, -r cos psi_a, -r sin psi_a) */
+        const double g[3] = {1, -S->radius * S->cos_psi[a], -S->radius * S->sin_psi[a]};
+        const double ka = S->n * arm_law_stiffness(&m->par, p[S->p0 + a]);
+        for (int r = 0; r < nv; r++)
+          for (int c = 0; c < nv; c++) {
+            Kk[3 * r + c] += ka * g[r] * g[c];
+            Ck[3 * r + c] += m->damp[k] * g[r] * g[c];
+          }
+      }
+      for (int c = 1; c < nv; c++) Ck[4 * c] += m->bend_damp[k];
+    }
+  }
+}
+
+size_t arm_mass_factor_size(const ArmModel *m) { return (size_t)m->n * sizeof(ArmFactorBody); }
+
+int arm_mass_factor(const ArmModel *m, ArmData *d, const double *q, const double *B, void *F) {
+  const ArmBody *bo = bodies_at(m, d, q, NULL);
+  return m->dim == 3 ? mass_factor_3(m, bo, B, F) : mass_factor_6(m, bo, B, F);
+}
+
+void arm_mass_solve(const ArmModel *m, const void *F, double *x) {
+  if (m->dim == 3) mass_solve_3(m, F, x);
+  else mass_solve_6(m, F, x);
 }

@@ -89,6 +89,25 @@ double arm_kinetic_energy(const ArmModel *m, ArmData *d, const double *q, const 
 double arm_potential_energy(const ArmModel *m, ArmData *d, const double *q, const double *p_kpa);
 double arm_pressure_work(const ArmModel *m, const double *q, const double *p_kpa);
 
+/* --- the Newton matrix of an implicit step, in O(N) ---
+ * An implicit step's matrix M + gamma R_v + gamma^2 R_q is dense, but its stiff part is
+ * each module's own springs and dampers, block diagonal; the rest (gravity, the
+ * bodies' velocity terms, follower loads) moves slowly. M + B with B block diagonal is
+ * what the articulated pass inverts (as it does the armature), so it factors in O(N)
+ * and solves in O(N). */
+
+/* Each module's springs and dampers: K = -df/dq and C = -df/dqd of their forces at the
+ * pressures p (kPa), constant in q (L_a is linear in q); module k's nv x nv blocks at
+ * K + 9k, C + 9k (3 x 3 row major, nv x nv used) */
+void arm_module_stiffness(const ArmModel *m, const double *p_kpa, double *K, double *C);
+/* bytes of a factor of M(q) + B */
+size_t arm_mass_factor_size(const ArmModel *m);
+/* M(q) + B into F (arm_mass_factor_size bytes), B block diagonal as above (9 per
+ * module); 0, or -1 if not positive definite. Uses the data's scratch. */
+int arm_mass_factor(const ArmModel *m, ArmData *d, const double *q, const double *B, void *F);
+/* x (nq) := (M + B)^-1 x */
+void arm_mass_solve(const ArmModel *m, const void *F, double *x);
+
 /* every module's tip (3 each, m) and tip frame (9 each, row major), base frame; either
  * may be NULL */
 void arm_frames(const ArmModel *m, ArmData *d, const double *q, double *P, double *R);

@@ -274,6 +274,89 @@ static int FN(articulated)(const ArmModel *m, ArmBody *B, const double *a_base, 
   return 0;
 }
 
+/* M(q) + B factored by the articulated pass at rest (no bias, no loads): per module,
+ * its twists S, U = IA S, D = S^T U + armature + B_k, D^-1 and D^-1 U^T, the articulated
+ * inertia passed on IA - U D^-1 U^T. After arm_kinematics at q (at rest). -1 when a D
+ * is not positive definite. */
+static int FN(mass_factor)(const ArmModel *m, const ArmBody *B, const double *Bl, ArmFactorBody *F) {
+  double Ia[D * D] = {0};
+  for (int k = m->n - 1; k >= 0; k--) {
+    const int nv = m->nv[k];
+    const ArmBody *b = &B[k];
+    ArmFactorBody *f = &F[k];
+    double IA[D * D], Dm[9], X[3 * (D + 3)];
+    FN(body_inertia)(m->mass[k], m->inertia[k], b->P, b->R, IA);
+    for (int i = 0; i < D * D; i++) IA[i] += Ia[i];
+    for (int c = 0; c < nv; c++)
+      for (int i = 0; i < D; i++) f->S[c][i] = b->S[c][SIX(i)];
+    for (int i = 0; i < D; i++)
+      for (int c = 0; c < nv; c++) {
+        double e = 0;
+        for (int j = 0; j < D; j++) e += IA[D * i + j] * f->S[c][j];
+        f->U[i][c] = e;
+      }
+    const int nc = D + nv;
+    for (int c = 0; c < nv; c++) {
+      for (int l = 0; l < nv; l++) {
+        double e = Bl[9 * k + 3 * c + l];
+        for (int j = 0; j < D; j++) e += f->S[c][j] * f->U[j][l];
+        Dm[3 * c + l] = e;
+        X[nc * c + D + l] = c == l;
+      }
+      if (c > 0) Dm[4 * c] += m->armature[k];
+      for (int j = 0; j < D; j++) X[nc * c + j] = f->U[j][c];
+    }
+    if (cholesky_small(nv, Dm, X, nc) != 0) return -1;
+    for (int c = 0; c < nv; c++) {
+      for (int j = 0; j < D; j++) f->DU[c][j] = X[nc * c + j];
+      for (int l = 0; l < nv; l++) f->Dinv[3 * c + l] = X[nc * c + D + l];
+    }
+    if (k == 0) break;
+    for (int i = 0; i < D; i++)
+      for (int j = i; j < D; j++) {
+        double e = IA[D * i + j];
+        for (int c = 0; c < nv; c++) e -= f->U[i][c] * f->DU[c][j];
+        Ia[D * i + j] = Ia[D * j + i] = e;
+      }
+  }
+  return 0;
+}
+
+/* x := (M + B)^-1 x by the factor: inward u = x - S^T pa, D^-1 u, pa += U D^-1 u;
+ * outward x = D^-1 u - D^-1 U^T a, a += S x */
+static void FN(mass_solve)(const ArmModel *m, const ArmFactorBody *F, double *x) {
+  double pa[D] = {0}, a[D] = {0};
+  for (int k = m->n - 1; k >= 0; k--) {
+    const ArmFactorBody *f = &F[k];
+    const int nv = m->nv[k];
+    double *xk = x + m->qadr[k], u[3];
+    for (int c = 0; c < nv; c++) {
+      double e = xk[c];
+      for (int i = 0; i < D; i++) e -= f->S[c][i] * pa[i];
+      u[c] = e;
+    }
+    for (int c = 0; c < nv; c++) {
+      double e = 0;
+      for (int l = 0; l < nv; l++) e += f->Dinv[3 * c + l] * u[l];
+      xk[c] = e;
+    }
+    for (int i = 0; i < D; i++)
+      for (int c = 0; c < nv; c++) pa[i] += f->U[i][c] * xk[c];
+  }
+  for (int k = 0; k < m->n; k++) {
+    const ArmFactorBody *f = &F[k];
+    const int nv = m->nv[k];
+    double *xk = x + m->qadr[k];
+    for (int c = 0; c < nv; c++) {
+      double e = xk[c];
+      for (int j = 0; j < D; j++) e -= f->DU[c][j] * a[j];
+      xk[c] = e;
+    }
+    for (int c = 0; c < nv; c++)
+      for (int i = 0; i < D; i++) a[i] += f->S[c][i] * xk[c];
+  }
+}
+
 #undef SIX
 #undef FN
 #undef ABA_CAT

@@ -46,11 +46,68 @@ static void solve_long(const double *M, const double *f, int n, long double *x) 
   free(L);
 }
 
+/* The modules' own springs and dampers and the factored M + gamma C + gamma^2 K
+ * (chain.h). K and C against differences of those forces (they are linear in q and
+ * qd, so a difference has rounding error only: ~1e-16 f / h of K, h = 1e-4 gives 1e-10
+ * of the largest, held to 1e-8); the factor's solve of a random right-hand side against
+ * the dense Cholesky solve of M plus the blocks, at gamma 1e-3 s (a typical step).
+ * The solve's worst difference of the largest value into *worst. */
+static void newton_matrix(const ArmModel *m, ArmData *d, const double *q, const double *qd,
+                          const double *pr, double *M, double *x, double *worst_out) {
+  const int nq = m->nq, n = m->n;
+  double *K = malloc(sizeof(double) * 18 * (size_t)n), *C = K + 9 * (size_t)n;
+  double *f0 = malloc(sizeof(double) * 4 * (size_t)nq), *f1 = f0 + nq, *qq = f1 + nq, *dense = qq + nq;
+  arm_module_stiffness(m, pr, K, C);
+  /* K, C against differences of the springs and the dampers */
+  double kworst = 0, kbig = 0;
+  for (int k = 0; k < n; k++)
+    for (int i = 0; i < 9; i++) kbig = fmax(kbig, fmax(fabs(K[9 * k + i]), fabs(C[9 * k + i])));
+  for (int part = 0; part < 2; part++)
+    for (int j = 0; j < nq; j++) {
+      const int parts = part ? ARM_F_DAMPERS : ARM_F_SPRINGS;
+      memcpy(qq, part ? qd : q, sizeof(double) * (size_t)nq);
+      const double h = 1e-4;
+      arm_forces(m, d, part ? q : qq, part ? qq : qd, NULL, pr, parts, f0);
+      qq[j] += h;
+      arm_forces(m, d, part ? q : qq, part ? qq : qd, NULL, pr, parts, f1);
+      for (int i = 0; i < nq; i++) {
+        int ki = -1;
+        for (int k = 0; k < n; k++)
+          if (i >= m->qadr[k] && i < m->qadr[k] + m->nv[k]) ki = k;
+        const int r = i - m->qadr[ki], c = j - m->qadr[ki];
+        const double *B = part ? C : K;
+        const double want = c >= 0 && c < m->nv[ki] ? B[9 * ki + 3 * r + c] : 0;
+        kworst = fmax(kworst, fabs(-(f1[i] - f0[i]) / h - want));
+      }
+    }
+  CHECK(kworst < 1e-8 * kbig);
+  const double gamma = 1e-3;
+  double *B = malloc(sizeof(double) * 9 * (size_t)n);
+  for (int i = 0; i < 9 * n; i++) B[i] = gamma * C[i] + gamma * gamma * K[i];
+  void *F = malloc(arm_mass_factor_size(m));
+  CHECK(arm_mass_factor(m, d, q, B, F) == 0);
+  arm_mass(m, d, q, M);
+  for (int k = 0; k < n; k++)
+    for (int r = 0; r < m->nv[k]; r++)
+      for (int c = 0; c < m->nv[k]; c++) M[(size_t)(m->qadr[k] + r) * nq + m->qadr[k] + c] += B[9 * k + 3 * r + c];
+  for (int i = 0; i < nq; i++) x[i] = dense[i] = urand(-1, 1);
+  arm_mass_solve(m, F, x);
+  CHECK(arm_cholesky_solve(M, nq, dense) == 0);
+  double worst = 0, big = 0;
+  for (int i = 0; i < nq; i++) big = fmax(big, fabs(dense[i]));
+  for (int i = 0; i < nq; i++) worst = fmax(worst, fabs(x[i] - dense[i]) / big);
+  free(F);
+  free(B);
+  free(f0);
+  free(K);
+  *worst_out = fmax(*worst_out, worst);
+}
+
 /* one arm: every switch combination, random states; the worst differences (of the
  * largest acceleration) between the two routes and of each against the long-double
  * solve */
 static void compare(ArmKind arm, int modules, const char *label) {
-  double worst = 0, worst_aba = 0, worst_dense = 0;
+  double worst = 0, worst_aba = 0, worst_dense = 0, worst_newton = 0;
   for (int sw = 0; sw < 8; sw++) {
     ArmParams p;
     ArmError err = {0};
@@ -99,6 +156,7 @@ static void compare(ArmKind arm, int modules, const char *label) {
         worst_aba = fmax(worst_aba, (double)fabsl(aba[i] - x[i]) / big);
         worst_dense = fmax(worst_dense, (double)fabsl(dense[i] - x[i]) / big);
       }
+      newton_matrix(m, d, q, qd, pr, M, f, &worst_newton);
     }
     free(x);
     free(q);
@@ -113,6 +171,11 @@ static void compare(ArmKind arm, int modules, const char *label) {
    * (planar N = 200: dense 6e-10, articulated 2e-10; Octarm 3 x 20: 7e-10 and 5e-10),
    * growing about as M's conditioning. 1e-8 is the issue's bound, 15 times the worst. */
   CHECK(worst < 1e-8);
+  /* the factored Newton matrix against the dense solve of the same matrix: the same
+   * rounding as the accelerations' (the matrix is M plus well-conditioned blocks) */
+  printf("  %-22s Newton matrix M + gamma C + gamma^2 K factored by the articulated pass vs dense %.2g\n",
+         label, worst_newton);
+  CHECK(worst_newton < 1e-8);
 }
 
 static void test_articulated_at_every_size(void) {
