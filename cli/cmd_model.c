@@ -51,6 +51,11 @@ int cmd_simulate(const CliCommand *cmd, int argc, char **argv) {
     goto done;
   }
   int json = fmt && !strcmp(fmt, "json");
+  const char *nw = cli_get(&a, "newton");
+  if (nw && strcmp(nw, "auto") && strcmp(nw, "chain") && strcmp(nw, "dense")) {
+    cli_error(cmd, "--newton: '%s' is not one of auto, chain, dense", nw);
+    goto done;
+  }
   if (!(m = cli_model(cmd, &a))) goto done;
   const ArmParams *p = &m->par;
   double t_end, dt, rtol, atol, p0[ARM_MAX_PRESSURES];
@@ -82,6 +87,7 @@ int cmd_simulate(const CliCommand *cmd, int argc, char **argv) {
   d = arm_data_create(m);
   d->rtol = rtol;
   d->atol = atol;
+  d->newton = !nw || !strcmp(nw, "auto") ? ARM_NEWTON_AUTO : !strcmp(nw, "chain") ? ARM_NEWTON_CHAIN : ARM_NEWTON_DENSE;
   /* --q0, --qd0 name the view's coordinates (s1..sN, theta1..thetaN; s_J_I, bx_J_I, by_J_I) */
   static const char *const initial[2] = {"q0", "qd0"};
   for (int i = 0; i < 2; i++) {

@@ -32,6 +32,7 @@ static const CliOption simulate_opts[] = {
     SCHEDULE_OPT,
     {"rtol", "R", "CVODE relative tolerance (default 1e-6)"},
     {"atol", "A", "CVODE absolute tolerance (default 1e-9)"},
+    {"newton", "auto|chain|dense", "Newton matrix of CVODE's steps: the chain's O(N) one, the dense exact one (the reference), auto: dense up to 8 coordinates (default auto)"},
     {"format", "csv|json", "output format (default csv)"},
     {"out", "FILE", "write here instead of stdout (whole or not at all)"},
     {NULL, NULL, NULL},

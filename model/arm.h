@@ -108,6 +108,15 @@ typedef struct ArmModel {
   ArmView view;
 } ArmModel;
 
+/* the Newton matrix of the integrator's implicit steps: the chain's O(N) one (M plus
+ * the modules' own spring and damper blocks, chain.h), or the dense reduced one with
+ * every term by differences, O(N^3), exact, the reference; auto: dense up to
+ * ARM_NEWTON_DENSE_MAX_Q coordinates, where its exactness saves more steps than it
+ * costs (make bench: planar N = 3 takes 55 steps a simulated second dense, 70 on the
+ * chain's; from N = 5 on the chain's is the faster) */
+typedef enum { ARM_NEWTON_AUTO = 0, ARM_NEWTON_CHAIN = 1, ARM_NEWTON_DENSE = 2 } ArmNewton;
+#define ARM_NEWTON_DENSE_MAX_Q 8
+
 typedef struct ArmData {
   const ArmModel *m;
   double t;                   /* s */
@@ -121,6 +130,7 @@ typedef struct ArmData {
   void *solver;               /* integrator memory (sundials.c), NULL until first use */
   void (*release)(struct ArmData *d); /* frees `solver`; set by whoever allocates it */
   double rtol, atol;          /* integrator tolerances */
+  ArmNewton newton;           /* the implicit steps' Newton matrix (default auto) */
   int profile;                /* 1: the integrator times its parts (arm_integrator_stats);
                                * two clock reads a call, for benchmarks */
   /* scratch, allocated once */

@@ -23,6 +23,9 @@
  * "matrix-embedded": CVODE sees no matrix. */
 typedef struct Reduced {
   int nq;
+  int chain;                /* ARM_NEWTON_CHAIN: M + gamma C + gamma^2 K, factored in O(N) */
+  void *factor;             /* its factor (chain.h) */
+  double *K, *C, *B;        /* the modules' blocks, 9 each */
   double *M, *Rq, *Rv, *S;  /* nq x nq, row major; S holds its LU factors */
   double *y, *qdd0, *r0, *r, *rhs; /* scratch */
   ArmLU *lu;
@@ -127,6 +130,19 @@ static int reduced_refresh(Integrator *it) {
   if (!refactor) return 0;
   const int prof = it->d->profile;
   double t0 = prof ? arm_now_s() : 0;
+  if (r->chain) { /* O(N): the blocks at the pressures in force, M at the predicted q */
+    const ArmModel *m = it->d->m;
+    arm_module_stiffness(m, it->p, r->K, r->C);
+    for (int i = 0; i < 9 * m->n; i++) r->B[i] = gamma * r->C[i] + gamma * gamma * r->K[i];
+    const int bad = arm_mass_factor(m, it->d, N_VGetArrayPointer(ypred), r->B, r->factor) != 0;
+    r->have_jac = 1;
+    r->nst_jac = r->nst_setup = nst;
+    r->gamma = gamma;
+    r->setups++;
+    r->jac_evals++;
+    if (prof) it->prof.factor += arm_now_s() - t0;
+    return bad;
+  }
   if (new_jac) {
     if (reduced_jacobian(it, N_VGetArrayPointer(ypred)) != 0) return 1;
     r->have_jac = 1;
@@ -159,6 +175,23 @@ static int reduced_solve(SUNLinearSolver LS, SUNMatrix unused, N_Vector x, N_Vec
   const double *bv = N_VGetArrayPointer(b);
   double *xv = N_VGetArrayPointer(x), *rhs = r->rhs;
   const double g = r->gamma;
+  if (r->chain) {
+    /* x_v = b_v - S^-1 [g C b_v + g K (g b_v + b_q)], S = M + g C + g^2 K: S x_v is then
+     * M b_v - g K b_q, the reduced system with R_v = C, R_q = K */
+    const ArmModel *m = it->d->m;
+    for (int k = 0; k < m->n; k++) {
+      const int o = m->qadr[k], nv = m->nv[k];
+      const double *Kk = r->K + 9 * k, *Ck = r->C + 9 * k;
+      for (int i = 0; i < nv; i++) {
+        double e = 0;
+        for (int j = 0; j < nv; j++)
+          e += g * Ck[3 * i + j] * bv[nq + o + j] + g * Kk[3 * i + j] * (g * bv[nq + o + j] + bv[o + j]);
+        rhs[o + i] = e;
+      }
+    }
+    arm_mass_solve(m, r->factor, rhs);
+    for (int i = 0; i < nq; i++) rhs[i] = bv[nq + i] - rhs[i];
+  } else {
   for (int i = 0; i < nq; i++) {
     const double *Mi = r->M + (size_t)i * nq, *Ri = r->Rq + (size_t)i * nq;
     double s = 0;
@@ -166,6 +199,7 @@ static int reduced_solve(SUNLinearSolver LS, SUNMatrix unused, N_Vector x, N_Vec
     rhs[i] = s;
   }
   if (arm_lu_solve(r->lu, r->S, rhs) != 0) return 1;
+  }
   /* the matrix was factored for gamma at setup: scale as CVODE does for matrix-based
    * BDF solvers (it leaves embedded ones to themselves) */
   double gamma;
@@ -182,6 +216,7 @@ static int reduced_free(SUNLinearSolver LS) {
   Integrator *it = LS->content;
   arm_lu_free(it->red.lu);
   free(it->red.M);
+  free(it->red.factor);
   LS->content = NULL;
   SUNLinSolFreeEmpty(LS);
   return 0;
@@ -189,14 +224,18 @@ static int reduced_free(SUNLinearSolver LS) {
 
 static SUNLinearSolver reduced_create(Integrator *it, int nq) {
   Reduced *r = &it->red;
-  const size_t nn = (size_t)nq * nq;
+  const ArmModel *m = it->d->m;
+  r->chain = it->d->newton == ARM_NEWTON_CHAIN || (it->d->newton == ARM_NEWTON_AUTO && nq > ARM_NEWTON_DENSE_MAX_Q);
+  const size_t nn = r->chain ? 0 : (size_t)nq * nq; /* the chain's needs no dense matrices */
   r->nq = nq;
-  /* one block: M, Rq, Rv, S, then y (2nq), qdd0, r0, r, rhs */
-  r->M = calloc(4 * nn + 6 * (size_t)nq, sizeof(double));
-  r->lu = arm_lu_create(nq);
+  /* one block: M, Rq, Rv, S, then y (2nq), qdd0, r0, r, rhs, then K, C, B */
+  r->M = calloc(4 * nn + 6 * (size_t)nq + 27 * (size_t)m->n, sizeof(double));
+  r->lu = r->chain ? NULL : arm_lu_create(nq);
+  r->factor = r->chain ? malloc(arm_mass_factor_size(m)) : NULL;
   SUNLinearSolver LS = SUNLinSolNewEmpty(it->ctx);
-  if (!r->M || !r->lu || !LS) {
+  if (!r->M || (r->chain ? !r->factor : !r->lu) || !LS) {
     free(r->M);
+    free(r->factor);
     arm_lu_free(r->lu);
     if (LS) SUNLinSolFreeEmpty(LS);
     return NULL;
@@ -209,6 +248,9 @@ static SUNLinearSolver reduced_create(Integrator *it, int nq) {
   r->r0 = r->qdd0 + nq;
   r->r = r->r0 + nq;
   r->rhs = r->r + nq;
+  r->K = r->rhs + nq;
+  r->C = r->K + 9 * (size_t)m->n;
+  r->B = r->C + 9 * (size_t)m->n;
   LS->content = it;
   LS->ops->gettype = reduced_type;
   LS->ops->solve = reduced_solve;
@@ -311,7 +353,7 @@ void arm_integrator_stats(const ArmData *d, ArmSolverStats *st) {
   CVodeGetNumSteps(it->cvode, &st->steps);
   CVodeGetNumRhsEvals(it->cvode, &st->rhs_evals);
   st->jac_evals = it->red.jac_evals;
-  st->rhs_evals += it->red.jac_evals * (2 * it->red.nq + 1); /* difference columns */
+  if (!it->red.chain) st->rhs_evals += it->red.jac_evals * (2 * it->red.nq + 1); /* difference columns */
   st->lin_setups = it->red.setups;
   CVodeGetNumNonlinSolvIters(it->cvode, &st->newton_iters);
   CVodeGetNumErrTestFails(it->cvode, &st->error_test_fails);

@@ -35,6 +35,8 @@ static double now_s(void) {
  * inside a sixth run (ArmData.profile: the integrator's right-hand sides, Newton
  * matrices, factorizations and solves, the rest CVODE's own), with that run's time
  * against the best (the clock reads' own cost, and the noise) */
+static ArmNewton bench_newton = ARM_NEWTON_AUTO; /* --newton chain|dense */
+
 static void bench_step_response(int n) {
   ArmParams p;
   ArmError err = {0};
@@ -47,6 +49,7 @@ static void bench_step_response(int n) {
   ArmSolverStats st = {0}, prof = {0};
   for (int r = 0; r < 7; r++) { /* 5 at rtol 1e-6, one profiled, then the reference */
     ArmData *d = arm_data_create(m);
+    d->newton = bench_newton;
     d->rtol = r < 6 ? 1e-6 : 1e-10;
     d->atol = r < 6 ? 1e-9 : 1e-13;
     d->profile = r == 5;
@@ -70,11 +73,14 @@ static void bench_step_response(int n) {
   for (int k = 1; k <= 100; k++) worst = fmax(worst, hypot(tips[k][0] - ref[k][0], tips[k][1] - ref[k][1]));
   const double tot = prof.time_total_s;
   const double own = tot - prof.time_rhs_s - prof.time_jacobian_s - prof.time_factor_s - prof.time_solve_s;
-  const long cvode_rhs = prof.rhs_evals - prof.jac_evals * (2L * m->nq + 1); /* the rest are the matrices' */
-  printf("N = %-4d %10.1fx  %8.2g mm | %6.0f %7.0f %5.1f %6.1f %7.0f | %4.0f%% %4.0f%% %4.0f%% %4.0f%% %4.0f%% "
+  /* the dense matrices' difference columns are counted among the right-hand sides */
+  const int dense = bench_newton == ARM_NEWTON_DENSE || (bench_newton == ARM_NEWTON_AUTO && m->nq <= ARM_NEWTON_DENSE_MAX_Q);
+  const long cvode_rhs = prof.rhs_evals - (dense ? prof.jac_evals * (2L * m->nq + 1) : 0);
+  printf("N = %-4d %10.1fx  %8.2g mm | %6.0f %7.0f %5.1f %6.1f %7.0f %5.1f %5.1f | %4.0f%% %4.0f%% %4.0f%% %4.0f%% %4.0f%% "
          "(%4.2f) | %7.3g %7.3g %7.3g %7.3g\n",
          n, t_end / best, 1e3 * worst, st.steps / t_end, st.rhs_evals / t_end, st.jac_evals / t_end,
-         st.lin_setups / t_end, st.newton_iters / t_end, 100 * prof.time_rhs_s / tot,
+         st.lin_setups / t_end, st.newton_iters / t_end, st.error_test_fails / t_end, st.conv_fails / t_end,
+         100 * prof.time_rhs_s / tot,
          100 * prof.time_jacobian_s / tot, 100 * prof.time_factor_s / tot, 100 * prof.time_solve_s / tot,
          100 * own / tot, tot / best, 1e6 * prof.time_rhs_s / (double)(cvode_rhs > 0 ? cvode_rhs : 1),
          1e6 * prof.time_jacobian_s / (double)(prof.jac_evals ? prof.jac_evals : 1),
@@ -92,6 +98,7 @@ static double octarm_run(const ArmModel *m, double rtol, double *tips, double *w
                          ArmSolverStats *prof) {
   ArmData *d = arm_data_create(m);
   ArmError err = {0};
+  d->newton = bench_newton;
   d->profile = prof != NULL;
   d->rtol = rtol;
   d->atol = rtol * 1e-3;
@@ -443,7 +450,7 @@ static void bench_startup(const char *armsim) {
 static void step_header(const char *sundials) {
   printf("== model, planar arm: 10 s step response, 206.841/103.421 kPa, gravity on, rtol 1e-6, best of 5 (%s)\n"
          "   real time | tip vs rtol 1e-10 | per simulated s: steps, right-hand sides, Newton matrices, "
-         "factorizations, linear solves | time in (timed inside a sixth run): rhs, Newton matrices, LU, "
+         "factorizations, linear solves, error test and Newton convergence failures | time in (timed inside a sixth run): rhs, Newton matrices, LU, "
          "solves, CVODE's own (that run's time / the best) | us per: rhs, matrix, LU, solve\n", sundials);
 }
 
@@ -461,6 +468,11 @@ int main(int argc, char **argv) {
   const char *armsim = "build/armsim";
   if (argc > 2 && !strcmp(argv[1], "--armsim")) {
     armsim = argv[2];
+    argc -= 2;
+    argv += 2;
+  }
+  if (argc > 2 && !strcmp(argv[1], "--newton")) {
+    bench_newton = !strcmp(argv[2], "dense") ? ARM_NEWTON_DENSE : !strcmp(argv[2], "chain") ? ARM_NEWTON_CHAIN : ARM_NEWTON_AUTO;
     argc -= 2;
     argv += 2;
   }
