@@ -5,6 +5,7 @@
 
 #include <cvode/cvode.h>
 #include <kinsol/kinsol.h>
+#include <float.h>
 #include <math.h>
 #include <nvector/nvector_serial.h>
 #include <stdio.h>
@@ -314,6 +315,15 @@ int arm_integrate(ArmData *d, double t_end) {
   if (d->failed) return -1; /* d->error still says why; arm_data_reset clears it */
   if (!(t_end > d->t)) return 0;
   Integrator *it = d->solver;
+  /* A start (or a restart at a pressure step) needs room for CVODE's first step: from
+   * a time a rounding away from t_end (a schedule's row at 0.35 s and an output time
+   * 35 x 0.01 s) it refuses with CV_TOO_CLOSE. Over such a gap the state moves by qd
+   * dt, below its own rounding: take it as that and start at t_end. */
+  if ((!it || d->pressures_changed) && t_end - d->t <= 64 * DBL_EPSILON * fmax(fabs(t_end), 1e-3)) {
+    for (int i = 0; i < nq; i++) d->q[i] += (t_end - d->t) * d->qd[i];
+    d->t = t_end;
+    return 0;
+  }
   if (!it) {
     if (start(d) != 0) return -1;
     it = d->solver;

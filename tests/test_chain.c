@@ -10,6 +10,7 @@
 #include "model/params_io.h"
 #include "model/joint.h"
 #include "model/chain.h"
+#include "model/sundials.h"
 
 static unsigned rng = 4242;
 static double urand(double lo, double hi) { /* deterministic, so failures repeat */
@@ -265,8 +266,60 @@ static void test_planar_passes_are_the_spatial_ones(void) {
   CHECK(worst < 1e-11);
 }
 
+/* The integrator on the chain's Newton matrix against the dense exact one: planar N =
+ * 30 and Octarm VI 3 x 3, a step response with a pressure step at 0.5 s, rtol 1e-8. The
+ * two take different paths to the same solution: the tips agree to the tolerance's
+ * error (measured 8e-11 and 5e-10 m; held to 1e-8 m). The chain's matrix leaves out
+ * only slow terms, so its Newton iterations converge about as fast: measured 1.34 and
+ * 1.31 a step (dense 1.42 and 1.34), held to 2; a matrix missing a stiff term (a
+ * damper, a spring block) needs more, fails to converge, or cuts the steps. */
+static void test_newton_chain_against_dense(void) {
+  for (int arm = 0; arm < 2; arm++) {
+    ArmParams p;
+    ArmError err = {0};
+    arm_params_preset(&p, "consistent", &err);
+    arm_params_set_section_modules(&p, arm ? 3 : 30);
+    if (arm) arm_params_set_arm(&p, ARM_ARM_OCTARM, 3, &err);
+    for (int j = 0; j < p.nsections; j++) p.sections[j].bending_damping_ratio = 0.5; /* quick to find */
+    ArmModel *m = arm_model_create(&p, &err);
+    CHECK(m);
+    double tip[2][3];
+    ArmSolverStats st[2];
+    long steps[2] = {0, 0}, iters[2] = {0, 0};
+    for (int w = 0; w < 2; w++) {
+      ArmData *d = arm_data_create(m);
+      d->newton = w ? ARM_NEWTON_DENSE : ARM_NEWTON_CHAIN;
+      d->rtol = 1e-8;
+      d->atol = 1e-11;
+      double pr[ARM_MAX_PRESSURES];
+      for (int i = 0; i < m->np; i++) pr[i] = i % 3 == 0 ? 300 : 150;
+      CHECK(arm_data_set_pressure_vector(d, pr, m->np, &err) == 0);
+      CHECK(arm_integrate(d, 0.5) == 0);
+      arm_integrator_stats(d, &st[w]);
+      steps[w] += st[w].steps, iters[w] += st[w].newton_iters;
+      for (int i = 0; i < m->np; i++) pr[i] = i % 3 == 1 ? 350 : 120;
+      CHECK(arm_data_set_pressure_vector(d, pr, m->np, &err) == 0);
+      CHECK(arm_integrate(d, 1.5) == 0);
+      arm_integrator_stats(d, &st[w]);
+      steps[w] += st[w].steps, iters[w] += st[w].newton_iters;
+      ArmSectionShape sh[ARM_MAX_SECTIONS];
+      arm_section_shapes(m, d->q, sh);
+      memcpy(tip[w], sh[m->nsec - 1].tip, sizeof tip[w]);
+      arm_data_free(d);
+    }
+    const double dist = hypot(hypot(tip[0][0] - tip[1][0], tip[0][1] - tip[1][1]), tip[0][2] - tip[1][2]);
+    if (getenv("ARMSIM_TEST_VERBOSE"))
+      printf("  %s: tips %.2g m apart; Newton iterations a step: chain %.2f, dense %.2f\n", arm ? "Octarm 3 x 3" : "planar N = 30",
+             dist, (double)iters[0] / steps[0], (double)iters[1] / steps[1]);
+    CHECK(dist < 1e-8);
+    CHECK(iters[0] < 2 * steps[0]);
+    arm_model_free(m);
+  }
+}
+
 const TestCase chain_tests[] = {
     {"chain: articulated bodies = dense M^-1 f at every size, every switch set", test_articulated_at_every_size},
+    {"chain: the integrator on the chain's Newton matrix = on the dense one", test_newton_chain_against_dense},
     {"chain: an arm in its plane: the planar passes and map = the spatial ones", test_planar_passes_are_the_spatial_ones},
     {NULL, NULL},
 };

@@ -135,6 +135,52 @@ static void test_simulate_json_and_schedule(void) {
   unlink("/tmp/armsim_test_schedule.csv");
 }
 
+/* Schedules on output times: a row every 10 ms (a controller's rate) at exactly the
+ * output times (as written, "0.35", one rounding from 35 x 0.01), a femtosecond before
+ * and after them, with --dt 0.01, 0.1 and 0.007: every run completes (once CV_TOO_CLOSE
+ * at 0.35 s, exit 3), and each output row carries the pressures of the schedule's rows
+ * at or before its time: the new ones for a row before it, the old for one after. */
+static void test_schedule_on_output_times(void) {
+  static const double shift[3] = {0, -1e-15, 1e-15};
+  static const double dts[3] = {0.01, 0.1, 0.007};
+  char cmd[256];
+  for (int sh = 0; sh < 3; sh++) {
+    FILE *f = fopen("/tmp/armsim_test_10ms.csv", "w");
+    fputs("t,p1,p2\n", f);
+    double ts[60];
+    for (int k = 1; k < 60; k++) {
+      ts[k] = k * 0.01 + shift[sh];
+      if (sh == 0) fprintf(f, "%g,%d,%d\n", k * 0.01, 150 + 3 * k, 300 - 2 * k);
+      else fprintf(f, "%.17g,%d,%d\n", ts[k], 150 + 3 * k, 300 - 2 * k);
+    }
+    fclose(f);
+    for (int k = 1; k < 60 && sh == 0; k++) { /* as the file has them */
+      char b[32];
+      snprintf(b, sizeof b, "%g", k * 0.01);
+      ts[k] = strtod(b, NULL);
+    }
+    for (int j = 0; j < 3; j++) {
+      snprintf(cmd, sizeof cmd, "simulate --schedule /tmp/armsim_test_10ms.csv --p1 101.325 --p2 101.325 --t-end 0.5 --dt %g", dts[j]);
+      CHECK(harness_run(cmd) == 0);
+      int rows = 0;
+      for (const char *row = strchr(harness_out, '\n') + 1; *row; row = strchr(row, '\n') + 1, rows++) {
+        /* t first, p1 and p2 last */
+        const double t = strtod(row, NULL);
+        const char *end = strchr(row, '\n'), *c = end;
+        int commas = 0;
+        while (c > row && commas < 2) if (*--c == ',') commas++;
+        double p1 = 0, p2 = 0;
+        CHECK(sscanf(c, ",%lf,%lf", &p1, &p2) == 2);
+        int last = 0; /* the last schedule row at or before t */
+        for (int k = 1; k < 60; k++) if (ts[k] <= t) last = k;
+        CHECK(p1 == (last ? 150 + 3 * last : 101.325) && p2 == (last ? 300 - 2 * last : 101.325));
+      }
+      CHECK(rows == (int)floor(0.5 / dts[j] * (1 + 1e-12)) + 1 + (j == 2));
+    }
+  }
+  unlink("/tmp/armsim_test_10ms.csv");
+}
+
 static void test_equilibrium_json(void) {
   CHECK(harness_run("equilibrium --p1 310.261 --p2 310.261") == 0);
   const char *keys[] = {"\"q\"", "\"s\"", "\"theta_deg\"", "\"tip\"", "\"residual\"", "\"modules\""};
@@ -256,6 +302,7 @@ const TestCase cli_tests[] = {
     {"cli: docs/cli.md shows every --help", test_cli_doc_is_the_help},
     {"cli: simulate CSV columns and rows", test_simulate_csv_columns_and_rows},
     {"cli: simulate JSON and schedules", test_simulate_json_and_schedule},
+    {"cli: schedule rows on, just before and just after output times", test_schedule_on_output_times},
     {"cli: equilibrium JSON and CSV", test_equilibrium_json},
     {"cli: bad input exits 2 naming the field, no file", test_bad_input_exits_2_naming_the_field},
     {"cli: --q0 and --qd0 in the view's coordinates", test_initial_state_in_the_views_names},
