@@ -266,13 +266,40 @@ static void test_planar_passes_are_the_spatial_ones(void) {
   CHECK(worst < 1e-11);
 }
 
+/* One step response with a pressure step at 0.5 s, to 1.5 s: the tip (3) and the
+ * counts summed over both starts */
+static void step_run(const ArmModel *m, ArmNewton newton, double rtol, double *tip, long *steps,
+                     long *iters, long *fails) {
+  ArmError err = {0};
+  ArmData *d = arm_data_create(m);
+  d->newton = newton;
+  d->rtol = rtol;
+  d->atol = rtol * 1e-3;
+  double pr[ARM_MAX_PRESSURES];
+  *steps = *iters = *fails = 0;
+  for (int leg = 0; leg < 2; leg++) {
+    for (int i = 0; i < m->np; i++) pr[i] = i % 3 == leg ? 300 + 50 * leg : 150 - 30 * leg;
+    CHECK(arm_data_set_pressure_vector(d, pr, m->np, &err) == 0);
+    CHECK(arm_integrate(d, leg ? 1.5 : 0.5) == 0);
+    ArmSolverStats st;
+    arm_integrator_stats(d, &st);
+    *steps += st.steps, *iters += st.newton_iters, *fails += st.conv_fails;
+  }
+  ArmSectionShape sh[ARM_MAX_SECTIONS];
+  arm_section_shapes(m, d->q, sh);
+  memcpy(tip, sh[m->nsec - 1].tip, 3 * sizeof *tip);
+  arm_data_free(d);
+}
+
 /* The integrator on the chain's Newton matrix against the dense exact one: planar N =
- * 30 and Octarm VI 3 x 3, a step response with a pressure step at 0.5 s, rtol 1e-8. The
- * two take different paths to the same solution: the tips agree to the tolerance's
- * error (measured 8e-11 and 5e-10 m; held to 1e-8 m). The chain's matrix leaves out
- * only slow terms, so its Newton iterations converge about as fast: measured 1.34 and
- * 1.31 a step (dense 1.42 and 1.34), held to 2; a matrix missing a stiff term (a
- * damper, a spring block) needs more, fails to converge, or cuts the steps. */
+ * 30 and Octarm VI 3 x 3. At rtol 1e-8 the two take different paths to the same
+ * solution: the tips agree to the tolerance's error (measured 8e-11 and 5e-10 m; held
+ * to 1e-8 m). At rtol 1e-6, where the steps are long against the axial modes, the
+ * chain's matrix, which leaves out only slow terms, converges about as fast as the
+ * exact one, in as many steps: measured 1.4-1.5 iterations a step, no convergence
+ * failure, 1,578 steps against the dense one's 1,663 at planar N = 30 (held to 2, 1
+ * failure in 200 steps, 1.3 times the steps); a matrix without its spring blocks takes
+ * 4,190 steps with 55 failures there, one without its dampers' term more iterations. */
 static void test_newton_chain_against_dense(void) {
   for (int arm = 0; arm < 2; arm++) {
     ArmParams p;
@@ -283,36 +310,22 @@ static void test_newton_chain_against_dense(void) {
     for (int j = 0; j < p.nsections; j++) p.sections[j].bending_damping_ratio = 0.5; /* quick to find */
     ArmModel *m = arm_model_create(&p, &err);
     CHECK(m);
-    double tip[2][3];
-    ArmSolverStats st[2];
-    long steps[2] = {0, 0}, iters[2] = {0, 0};
-    for (int w = 0; w < 2; w++) {
-      ArmData *d = arm_data_create(m);
-      d->newton = w ? ARM_NEWTON_DENSE : ARM_NEWTON_CHAIN;
-      d->rtol = 1e-8;
-      d->atol = 1e-11;
-      double pr[ARM_MAX_PRESSURES];
-      for (int i = 0; i < m->np; i++) pr[i] = i % 3 == 0 ? 300 : 150;
-      CHECK(arm_data_set_pressure_vector(d, pr, m->np, &err) == 0);
-      CHECK(arm_integrate(d, 0.5) == 0);
-      arm_integrator_stats(d, &st[w]);
-      steps[w] += st[w].steps, iters[w] += st[w].newton_iters;
-      for (int i = 0; i < m->np; i++) pr[i] = i % 3 == 1 ? 350 : 120;
-      CHECK(arm_data_set_pressure_vector(d, pr, m->np, &err) == 0);
-      CHECK(arm_integrate(d, 1.5) == 0);
-      arm_integrator_stats(d, &st[w]);
-      steps[w] += st[w].steps, iters[w] += st[w].newton_iters;
-      ArmSectionShape sh[ARM_MAX_SECTIONS];
-      arm_section_shapes(m, d->q, sh);
-      memcpy(tip[w], sh[m->nsec - 1].tip, sizeof tip[w]);
-      arm_data_free(d);
-    }
+    double tip[2][3], loose[3];
+    long steps[4], iters[4], fails[4];
+    step_run(m, ARM_NEWTON_CHAIN, 1e-8, tip[0], &steps[0], &iters[0], &fails[0]);
+    step_run(m, ARM_NEWTON_DENSE, 1e-8, tip[1], &steps[1], &iters[1], &fails[1]);
+    step_run(m, ARM_NEWTON_CHAIN, 1e-6, loose, &steps[2], &iters[2], &fails[2]);
+    step_run(m, ARM_NEWTON_DENSE, 1e-6, loose, &steps[3], &iters[3], &fails[3]);
     const double dist = hypot(hypot(tip[0][0] - tip[1][0], tip[0][1] - tip[1][1]), tip[0][2] - tip[1][2]);
     if (getenv("ARMSIM_TEST_VERBOSE"))
-      printf("  %s: tips %.2g m apart; Newton iterations a step: chain %.2f, dense %.2f\n", arm ? "Octarm 3 x 3" : "planar N = 30",
-             dist, (double)iters[0] / steps[0], (double)iters[1] / steps[1]);
+      printf("  %s: tips %.2g m apart; Newton iterations a step: chain %.2f, dense %.2f; at rtol 1e-6 %.2f, "
+             "%ld convergence failures in %ld steps (dense %ld)\n", arm ? "Octarm 3 x 3" : "planar N = 30", dist,
+             (double)iters[0] / steps[0], (double)iters[1] / steps[1], (double)iters[2] / steps[2], fails[2], steps[2],
+             steps[3]);
     CHECK(dist < 1e-8);
-    CHECK(iters[0] < 2 * steps[0]);
+    CHECK(iters[0] < 2 * steps[0] && iters[2] < 2 * steps[2]);
+    CHECK(200 * fails[2] < steps[2]);
+    CHECK(steps[2] < 1.3 * steps[3]);
     arm_model_free(m);
   }
 }
