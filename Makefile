@@ -60,6 +60,10 @@ REPLAYS      := $(FUZZ_TARGETS:%=$(BUILD)/fuzz_replay_%)
 
 LOAD_SECONDS ?= 60
 
+# the tests search the bending dampers' default every time: a cache on disk
+# (damping.h) would hide a change to the search from them
+test test-alone mutate asan valgrind fuzz fuzz-run load golden: export ARMSIM_CACHE := off
+
 .PHONY: all deps test test-bins test-alone run bench load asan valgrind golden fuzz fuzz-run mutate clean help
 all: deps $(BUILD)/armsim
 

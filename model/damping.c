@@ -2,10 +2,15 @@
  * straight arm at rest, and a one-dimensional search over the dampers' scale. */
 #include "damping.h"
 
+#include <errno.h>
 #include <math.h>
 #include <pthread.h>
+#include <stdint.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include "linalg.h"
 #include "numeric.h"
@@ -347,8 +352,9 @@ int arm_bend_scale_settling(const ArmParams *r, ArmBend *out, ArmError *err) {
 }
 
 /* The last few solved parameter sets: a server makes many sessions of one set, and the
- * search costs ~0.4 s at N = 100 (its eigenvalues grow as N^3). Keyed by the resolved
- * parameters' document, whose bending dampers are still 0 there. */
+ * search costs 0.34 s at N = 100 and 2.5 s at N = 200 (its 2N x 2N eigenvalue problems
+ * grow as N^3). Keyed by the resolved parameters' document, whose bending dampers are
+ * still 0 there; kept on disk too (below), for the next process. */
 #define CACHE_SIZE 8
 static struct {
   char *key;
@@ -356,6 +362,105 @@ static struct {
 } cache[CACHE_SIZE];
 static int cache_next;
 static pthread_mutex_t cache_lock = PTHREAD_MUTEX_INITIALIZER;
+
+/* --- the same, kept on disk between processes (damping.h) --- */
+
+#define DISK_TAG "armsim bending dampers 1" /* bump when the search's results change */
+
+static uint64_t fnv1a(const char *s, size_t n) {
+  uint64_t h = 1469598103934665603ull;
+  for (size_t i = 0; i < n; i++) h = (h ^ (unsigned char)s[i]) * 1099511628211ull;
+  return h;
+}
+
+/* the cache's directory: $ARMSIM_CACHE ("off" or empty: none), else
+ * $XDG_CACHE_HOME/armsim, else $HOME/.cache/armsim; made if missing. 0 or -1. */
+static int disk_dir(char *dir, size_t sz) {
+  const char *env = getenv("ARMSIM_CACHE"), *xdg = getenv("XDG_CACHE_HOME"), *home = getenv("HOME");
+  int n;
+  if (env) {
+    if (!env[0] || !strcmp(env, "off")) return -1;
+    n = snprintf(dir, sz, "%s", env);
+  } else if (xdg && xdg[0]) {
+    n = snprintf(dir, sz, "%s/armsim", xdg);
+  } else if (home && home[0]) {
+    n = snprintf(dir, sz, "%s/.cache", home);
+    if (n > 0 && (size_t)n < sz && mkdir(dir, 0755) != 0 && errno != EEXIST) return -1;
+    n = snprintf(dir, sz, "%s/.cache/armsim", home);
+  } else {
+    return -1;
+  }
+  if (n <= 0 || (size_t)n >= sz) return -1;
+  if (mkdir(dir, 0755) != 0 && errno != EEXIST) return -1;
+  return 0;
+}
+
+static int disk_path(const char *key, char *path, size_t sz) {
+  char dir[4096];
+  if (disk_dir(dir, sizeof dir)) return -1;
+  const int n = snprintf(path, sz, "%s/bend-%016llx", dir, (unsigned long long)fnv1a(key, strlen(key)));
+  return n > 0 && (size_t)n < sz ? 0 : -1;
+}
+
+/* the rest of the file is the key, whole: the hash in its name may collide */
+static int same_key(const char *at, size_t left, const char *key, size_t klen) {
+  return left == klen && !memcmp(at, key, klen);
+}
+
+/* The file: the tag and n, the n values (%.17g: they read back to the same doubles), a
+ * checksum of those lines, then the key (the parameters' document) to the end. Read
+ * only when all of it matches; anything else is a miss. */
+static int disk_load(const char *key, int n, double *bending) {
+  char path[4200];
+  if (disk_path(key, path, sizeof path)) return -1;
+  FILE *f = fopen(path, "rb");
+  if (!f) return -1;
+  const size_t klen = strlen(key), cap = klen + 64 * (size_t)n + 256;
+  char *buf = malloc(cap + 1);
+  const size_t len = buf ? fread(buf, 1, cap, f) : 0;
+  fclose(f);
+  int rc = -1, nn = 0, used = 0;
+  if (!buf) return -1;
+  buf[len] = 0;
+  char *c = buf;
+  if (sscanf(c, DISK_TAG " %d\n%n", &nn, &used) == 1 && used > 0 && nn == n) {
+    c += used;
+    const char *values = c;
+    int ok = 1;
+    for (int i = 0; i < n && ok; i++) {
+      char *end;
+      bending[i] = strtod(c, &end);
+      ok = end != c && *end == '\n' && isfinite(bending[i]);
+      c = end + 1;
+    }
+    unsigned long long sum = 0;
+    if (ok && sscanf(c, "sum %llx\n%n", &sum, &used) == 1 && used > 0 &&
+        sum == fnv1a(values, (size_t)(c - values)) && same_key(c + used, len - (size_t)(c + used - buf), key, klen))
+      rc = 0;
+  }
+  free(buf);
+  return rc;
+}
+
+/* written whole to a file of its own, then renamed over: a reader sees all or none */
+static void disk_store(const char *key, int n, const double *bending) {
+  char path[4200], tmp[4300];
+  if (disk_path(key, path, sizeof path)) return;
+  snprintf(tmp, sizeof tmp, "%s.%ld.tmp", path, (long)getpid());
+  FILE *f = fopen(tmp, "wb");
+  if (!f) return;
+  char *values = malloc(32 * (size_t)n + 1);
+  size_t vl = 0;
+  for (int i = 0; values && i < n; i++) vl += (size_t)sprintf(values + vl, "%.17g\n", bending[i]);
+  int bad = !values;
+  if (!bad) {
+    bad = fprintf(f, DISK_TAG " %d\n", n) < 0 || fwrite(values, 1, vl, f) != vl ||
+          fprintf(f, "sum %016llx\n", (unsigned long long)fnv1a(values, vl)) < 0 ||
+          fputs(key, f) < 0;
+  }
+  free(values);
+  if (fclose(f) != 0 || bad || rename(tmp, path) != 0) remove(tmp);
+}
 
 ArmModel *arm_model_create(const ArmParams *p, ArmError *err) {
   ArmParams r = *p;
@@ -374,6 +479,9 @@ ArmModel *arm_model_create(const ArmParams *p, ArmError *err) {
         hit = 1;
       }
     pthread_mutex_unlock(&cache_lock);
+    const int n = arm_params_modules_total(&r);
+    int disk_hit = 0;
+    if (!hit && key && disk_load(key, n, bending) == 0) hit = disk_hit = 1;
     if (!hit) {
       ArmBend b;
       /* the rule's scale: settling (at ratio 1), the one at which the slowest bend
@@ -383,17 +491,17 @@ ArmModel *arm_model_create(const ArmParams *p, ArmError *err) {
         free(key);
         return NULL;
       }
-      const int n = arm_params_modules_total(&r);
       for (int i = 0; i < n; i++) bending[i] = b.scale * b.mdiag[i];
-      if (key) {
-        pthread_mutex_lock(&cache_lock);
-        free(cache[cache_next].key);
-        cache[cache_next].key = key;
-        key = NULL;
-        memcpy(cache[cache_next].bending, bending, sizeof bending);
-        cache_next = (cache_next + 1) % CACHE_SIZE;
-        pthread_mutex_unlock(&cache_lock);
-      }
+      if (key) disk_store(key, n, bending);
+    }
+    if (key && (!hit || disk_hit)) { /* into the process's own */
+      pthread_mutex_lock(&cache_lock);
+      free(cache[cache_next].key);
+      cache[cache_next].key = key;
+      key = NULL;
+      memcpy(cache[cache_next].bending, bending, sizeof bending);
+      cache_next = (cache_next + 1) % CACHE_SIZE;
+      pthread_mutex_unlock(&cache_lock);
     }
     free(key);
     r.bending_damping_derived = 1;

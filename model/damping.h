@@ -23,7 +23,13 @@
  *
  * At the straight rest state (every pressure p_atm) the linearized dynamics split into
  * axial and bending parts by symmetry, so only the bending part in bx, N x N, is solved:
- * its 2N eigenvalues (GSL) once per step of the search. */
+ * its 2N eigenvalues (GSL) once per step of the search: 0.34 s at N = 100, 2.5 s at N =
+ * 200. So the result is kept, keyed by the whole resolved parameter document: in the
+ * process (the last 8 sets: a server's sessions share them) and on disk for the next
+ * process, one small file per set in $ARMSIM_CACHE (a directory; "off" for none), else
+ * $XDG_CACHE_HOME/armsim, else ~/.cache/armsim. A file is read only when its tag, its
+ * values' checksum and its key match whole, so the numbers are the search's own, to
+ * the bit; anything else (no directory, a damaged file) costs the search only. */
 #ifndef ARM_DAMPING_H
 #define ARM_DAMPING_H
 

@@ -3,6 +3,7 @@
 # having run first (the server tests start their server on first use).
 # Usage: bash tests/alone.sh [BUILD_DIR]
 set -u
+export ARMSIM_CACHE=off # the dampers' default searched, not read from disk (damping.h)
 cd "$(dirname "$0")/.."
 build=${1:-build}
 passed=0

@@ -46,6 +46,9 @@ static double wall_ms(void) {
 int main(int argc, char **argv) {
   const char *filters[MAX_FILTERS];
   int nfilters = 0, list = 0;
+  /* the bending dampers' default is searched, not read from a cache a change (or a
+   * mutation) would not see; the cache's own test sets its directory */
+  setenv("ARMSIM_CACHE", "off", 1);
   for (int i = 1; i < argc; i++) {
     if (!strcmp(argv[i], "--armsim") && i + 1 < argc) harness_armsim = argv[++i];
     else if (!strcmp(argv[i], "--list")) list = 1;

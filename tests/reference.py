@@ -427,6 +427,7 @@ def server_shapes(armsim):
 
 
 def main():
+    os.environ["ARMSIM_CACHE"] = "off"  # the dampers' default searched, not read from disk
     args = sys.argv[1:]
     capture = "--capture" in args
     only = None

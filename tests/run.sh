@@ -4,6 +4,7 @@
 # when one fails, then one closing line summing them all: "N passed, N failed".
 # Usage: bash tests/run.sh [BUILD_DIR]   (default build)
 set -u
+export ARMSIM_CACHE=off # the dampers' default searched, not read from disk (damping.h)
 cd "$(dirname "$0")/.."
 build=${1:-build}
 targets=(params_json set schedule measurements pressures http)

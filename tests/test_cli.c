@@ -1,6 +1,7 @@
 /* CLI tests: the real binary, its outputs, exit codes and messages. */
 #include <stdlib.h>
 #include <string.h>
+#include <dirent.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -181,6 +182,75 @@ static void test_schedule_on_output_times(void) {
   unlink("/tmp/armsim_test_10ms.csv");
 }
 
+/* The bending dampers' default kept on disk (damping.h): a second process reads the
+ * same numbers the first searched (the document byte for byte, as with no cache); a
+ * file changed by hand (a digit of a value) or cut short is not read but searched
+ * again and rewritten, and so is another arm's file under this arm's name; an unusable
+ * directory only costs the search. */
+static void test_damper_cache(void) {
+  static char want[1 << 20], file[1 << 16], now[1 << 16];
+  char dir[] = "/tmp/armsim_test_cache.XXXXXX", path[512];
+  CHECK(mkdtemp(dir));
+  CHECK(harness_run("params --modules 40") == 0); /* ARMSIM_CACHE=off: searched */
+  memcpy(want, harness_out, sizeof want);
+  setenv("ARMSIM_CACHE", dir, 1);
+  CHECK(harness_run("params --modules 40") == 0 && !strcmp(harness_out, want));
+  DIR *dd = opendir(dir);
+  int files = 0;
+  for (struct dirent *e; dd && (e = readdir(dd));)
+    if (e->d_name[0] != '.') {
+      files++;
+      snprintf(path, sizeof path, "%s/%.255s", dir, e->d_name);
+    }
+  if (dd) closedir(dd);
+  CHECK(files == 1);
+  harness_slurp(path, file, sizeof file);
+  CHECK(harness_run("params --modules 40") == 0 && !strcmp(harness_out, want)); /* read */
+  /* a value changed by hand: the second digit of the first value */
+  char *v = strchr(file, '\n') + 2;
+  *v = *v == '9' ? '1' : *v + 1;
+  FILE *f = fopen(path, "w");
+  fputs(file, f);
+  fclose(f);
+  CHECK(harness_run("params --modules 40") == 0 && !strcmp(harness_out, want));
+  harness_slurp(path, now, sizeof now);
+  *v = *v == '1' ? '9' : *v - 1;
+  CHECK(!strcmp(now, file)); /* rewritten as it was */
+  /* cut short */
+  CHECK(truncate(path, (off_t)(strlen(file) - 10)) == 0);
+  CHECK(harness_run("params --modules 40") == 0 && !strcmp(harness_out, want));
+  harness_slurp(path, now, sizeof now);
+  CHECK(!strcmp(now, file));
+  /* another arm's file under this arm's name (keys of one length: k0 301 and 302 N/m) */
+  unlink(path);
+  static char other[1 << 20];
+  setenv("ARMSIM_CACHE", "off", 1);
+  CHECK(harness_run("params --modules 40 --set stiffness.k0=302") == 0);
+  memcpy(other, harness_out, sizeof other);
+  setenv("ARMSIM_CACHE", dir, 1);
+  char p301[512] = "", p302[512] = "";
+  for (int k = 301; k <= 302; k++) {
+    char args[96];
+    snprintf(args, sizeof args, "params --modules 40 --set stiffness.k0=%d", k);
+    CHECK(harness_run(args) == 0);
+    dd = opendir(dir);
+    for (struct dirent *e; dd && (e = readdir(dd));) {
+      char pp[512];
+      snprintf(pp, sizeof pp, "%s/%.255s", dir, e->d_name);
+      if (e->d_name[0] != '.' && strcmp(pp, p301)) snprintf(k == 301 ? p301 : p302, 512, "%s", pp);
+    }
+    if (dd) closedir(dd);
+  }
+  CHECK(p301[0] && p302[0] && strcmp(p301, p302));
+  CHECK(rename(p301, p302) == 0);
+  CHECK(harness_run("params --modules 40 --set stiffness.k0=302") == 0 && !strcmp(harness_out, other));
+  setenv("ARMSIM_CACHE", "/proc/armsim-no-such-dir", 1);
+  CHECK(harness_run("params --modules 40") == 0 && !strcmp(harness_out, want));
+  setenv("ARMSIM_CACHE", "off", 1);
+  unlink(p302);
+  rmdir(dir);
+}
+
 static void test_equilibrium_json(void) {
   CHECK(harness_run("equilibrium --p1 310.261 --p2 310.261") == 0);
   const char *keys[] = {"\"q\"", "\"s\"", "\"theta_deg\"", "\"tip\"", "\"residual\"", "\"modules\""};
@@ -303,6 +373,7 @@ const TestCase cli_tests[] = {
     {"cli: simulate CSV columns and rows", test_simulate_csv_columns_and_rows},
     {"cli: simulate JSON and schedules", test_simulate_json_and_schedule},
     {"cli: schedule rows on, just before and just after output times", test_schedule_on_output_times},
+    {"cli: the bending dampers' default kept on disk", test_damper_cache},
     {"cli: equilibrium JSON and CSV", test_equilibrium_json},
     {"cli: bad input exits 2 naming the field, no file", test_bad_input_exits_2_naming_the_field},
     {"cli: --q0 and --qd0 in the view's coordinates", test_initial_state_in_the_views_names},

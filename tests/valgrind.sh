@@ -2,6 +2,7 @@
 # valgrind memcheck over the CLI commands that do the work: any memory error or leak
 # (beyond tests/valgrind.supp) fails. Usage: tests/valgrind.sh [build/armsim]
 set -uo pipefail
+export ARMSIM_CACHE=off # the dampers' default searched, not read from disk (damping.h)
 armsim=${1:-build/armsim}
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT

@@ -103,6 +103,7 @@ def test_commands(spec):
 
 
 def main():
+    os.environ["ARMSIM_CACHE"] = "off"  # the dampers' default searched, not read from disk
     args = sys.argv[1:]
     path = os.path.join(ROOT, "tests", "mutations.txt")
     if args[:1] == ["--list"]:
