@@ -395,8 +395,7 @@ static int sweep_body(const CliCommand *cmd, const CliArgs *a, const char *fmt, 
     free(doc);
   } else {
     for (int i = 0; i < nc; i++) fprintf(f, "%s%s", cols[i], i + 1 < nc ? "," : "\n");
-    for (int k = 0; k < n; k++)
-      for (int i = 0; i < nc; i++) fprintf(f, "%.12g%s", rows[(size_t)k * nc + i], i + 1 < nc ? "," : "\n");
+    for (int k = 0; k < n; k++) arm_csv_write_values(f, rows + (size_t)k * nc, nc);
   }
   rc = cli_output_commit(cmd, &out) ? EXIT_USAGE : EXIT_OK;
 done:

@@ -339,12 +339,13 @@ int arm_integrate(ArmData *d, double t_end) {
   }
   double tret = d->t;
   const double t0 = d->profile ? arm_now_s() : 0;
-  while (tret < t_end) {
-    /* SUNDIALS 6.4 keeps a reached stop time in force: set it before every call */
-    CVodeSetStopTime(it->cvode, t_end);
-    int flag = CVode(it->cvode, t_end, it->y, &tret, CV_NORMAL);
-    if (flag < 0) return fail(d, tret, "CVode", flag);
-  }
+  /* No stop time: CVODE steps as its error test lets it, past t_end where a step
+   * ends beyond it, and returns its interpolant there (of the method's order, as
+   * accurate as a step's end). A table's rows then cost no steps of their own; the
+   * next call goes on from CVODE's own state, and a pressure step at t_end restarts
+   * from the state at t_end, the one force in force up to there. */
+  int flag = CVode(it->cvode, t_end, it->y, &tret, CV_NORMAL);
+  if (flag < 0) return fail(d, tret, "CVode", flag);
   if (d->profile) it->prof.total += arm_now_s() - t0;
   long steps = 0;
   CVodeGetNumSteps(it->cvode, &steps);

@@ -7,7 +7,8 @@
 
 /* Integrate from d->t to t_end (s) under the pressures in force; restarts the
  * integrator when they changed. Returns 0, or -1 with d->error set (d->failed = 1)
- * giving the time and SUNDIALS' reason. Stops exactly at t_end. */
+ * giving the time and SUNDIALS' reason. The data then hold the state at t_end (CVODE's
+ * interpolant where its last step ended past it: rows cost no steps of their own). */
 int arm_integrate(ArmData *d, double t_end);
 /* Drop the integrator state, so that the next arm_integrate starts anew from (q, qd). */
 void arm_integrator_restart(ArmData *d);

@@ -29,8 +29,7 @@ void arm_trajectory_row(const ArmModel *m, double t, const double *q, const doub
 }
 
 void arm_trajectory_write_row(FILE *f, const ArmModel *m, const double *row) {
-  const int ncol = arm_trajectory_ncols(m);
-  for (int c = 0; c < ncol; c++) fprintf(f, "%.12g%s", row[c], c + 1 < ncol ? "," : "\n");
+  arm_csv_write_values(f, row, arm_trajectory_ncols(m));
 }
 
 void arm_trajectory_write_csv(FILE *f, const ArmModel *m, const double *rows, long nrows) {

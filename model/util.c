@@ -198,3 +198,88 @@ double arm_now_s(void) {
   clock_gettime(CLOCK_MONOTONIC, &ts);
   return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
+
+/* --- %.12g --- */
+
+static int format_slow(double x, char *out) { return snprintf(out, 24, "%.12g", x); }
+
+int arm_format_g12(double x, char *out) {
+  static const long double p10[28] = {1e0L,  1e1L,  1e2L,  1e3L,  1e4L,  1e5L,  1e6L,  1e7L,  1e8L,  1e9L,
+                                      1e10L, 1e11L, 1e12L, 1e13L, 1e14L, 1e15L, 1e16L, 1e17L, 1e18L, 1e19L,
+                                      1e20L, 1e21L, 1e22L, 1e23L, 1e24L, 1e25L, 1e26L, 1e27L};
+  if (x == 0) return snprintf(out, 24, signbit(x) ? "-0" : "0");
+  const double a = fabs(x);
+  if (!(a >= 1e-16 && a < 1e16)) return format_slow(x, out); /* out of the table's reach, inf, nan */
+  int b2;
+  frexp(a, &b2); /* a in [2^(b2-1), 2^b2): its decimal exponent, perhaps one low */
+  int e = (int)floor((b2 - 1) * 0.30102999566398120);
+  long double v = 0;
+  for (int tries = 0; tries < 2; tries++) {
+    const int k = 11 - e; /* v = a 10^k in [1e11, 1e12) */
+    if (k > 27 || k < -27) return format_slow(x, out);
+    v = k >= 0 ? (long double)a * p10[k] : (long double)a / p10[-k];
+    if (v >= 1e12L) e++;
+    else if (v < 1e11L) e--;
+    else break;
+  }
+  if (!(v >= 1e11L && v < 1e12L)) return format_slow(x, out);
+  /* k >= 0: one rounding of the product (2^-64 of v < 1e12: < 6e-8); k < 0: the
+   * power is exact, the quotient rounds once too */
+  uint64_t D = (uint64_t)v; /* v > 0: its floor */
+  const long double frac = v - (long double)D;
+  if (fabsl(frac - 0.5L) < 1e-6L) return format_slow(x, out); /* a near tie: printf decides */
+  D += frac > 0.5L;
+  if (D == 1000000000000ull) D = 100000000000ull, e++;
+  char dig[12];
+  uint32_t hi = (uint32_t)(D / 1000000), lo = (uint32_t)(D % 1000000);
+  for (int i = 5; i >= 0; i--) {
+    dig[i] = (char)('0' + hi % 10), hi /= 10;
+    dig[6 + i] = (char)('0' + lo % 10), lo /= 10;
+  }
+  int nd = 12;
+  while (nd > 1 && dig[nd - 1] == '0') nd--; /* %g drops trailing zeros */
+  char *o = out;
+  if (x < 0) *o++ = '-';
+  if (e >= -4 && e < 12) { /* fixed: the point after digit e + 1 */
+    if (e < 0) {
+      *o++ = '0';
+      *o++ = '.';
+      for (int i = 0; i < -e - 1; i++) *o++ = '0';
+      for (int i = 0; i < nd; i++) *o++ = dig[i];
+    } else {
+      for (int i = 0; i <= e; i++) *o++ = i < nd ? dig[i] : '0';
+      if (nd > e + 1) {
+        *o++ = '.';
+        for (int i = e + 1; i < nd; i++) *o++ = dig[i];
+      }
+    }
+  } else { /* d.ddde+XX */
+    *o++ = dig[0];
+    if (nd > 1) {
+      *o++ = '.';
+      for (int i = 1; i < nd; i++) *o++ = dig[i];
+    }
+    *o++ = 'e';
+    *o++ = e < 0 ? '-' : '+';
+    const int ae = e < 0 ? -e : e;
+    if (ae >= 100) *o++ = (char)('0' + ae / 100);
+    *o++ = (char)('0' + ae / 10 % 10);
+    *o++ = (char)('0' + ae % 10);
+  }
+  *o = 0;
+  return (int)(o - out);
+}
+
+void arm_csv_write_values(FILE *f, const double *v, int n) {
+  char buf[4096];
+  size_t len = 0;
+  for (int i = 0; i < n; i++) {
+    if (len > sizeof buf - 32) {
+      fwrite(buf, 1, len, f);
+      len = 0;
+    }
+    len += (size_t)arm_format_g12(v[i], buf + len);
+    buf[len++] = i + 1 < n ? ',' : '\n';
+  }
+  fwrite(buf, 1, len, f);
+}

@@ -10,6 +10,7 @@
 #define ARM_UTIL_H
 
 #include <stddef.h>
+#include <stdio.h>
 #include <stdint.h>
 
 #define ARM_ERR_SZ 256
@@ -52,6 +53,15 @@ int arm_write_file_atomic(const char *what, const char *path, const void *data, 
 int arm_temp_path(const char *what, const char *path, const char *suffix, char *tmp,
                   size_t tmp_sz, ArmError *e);
 int arm_temp_commit(const char *what, const char *tmp, const char *path, int ok, ArmError *e);
+
+/* x as printf("%.12g") prints it, the same characters, into out (at least 24 bytes);
+ * returns the length. Tables of thousands of rows spend more time in printf than in the
+ * simulation: this computes the 12 digits in one long double product (exact powers of
+ * ten to 1e27, one rounding of 2^-64), and hands the rare value it cannot round surely
+ * (within 1e-6 of a half) and those far out of range to snprintf. */
+int arm_format_g12(double x, char *out);
+/* n values as one CSV line, each %.12g (arm_format_g12), ending in a newline */
+void arm_csv_write_values(FILE *f, const double *v, int n);
 
 /* CSV text line by line: the next line that holds something (blank lines and '#'
  * comments are skipped), trimmed, in the reader's buffer; NULL at the end, or with
