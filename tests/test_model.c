@@ -1,5 +1,6 @@
 /* Model tests: the paper's equations transcribed literally, the O(N) dynamics against
  * the mass matrix, energy, symmetry, equilibrium and convergence in N. */
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -891,8 +892,56 @@ static void test_shown_bend(void) {
   arm_model_free(m);
 }
 
+/* arm_format_g12 prints what printf("%.12g") prints, character for character: values
+ * of every kind a table holds (random bit patterns, decimals of every exponent, a
+ * table's smooth values, dyadic fractions, and the edges: zeros, powers of ten and the
+ * values that round up to them, %g's switch to exponents at 1e-4 and 1e12, halves,
+ * subnormals, inf, nan); and each string reads back (strtod) to a value within 12
+ * digits' rounding (half a unit of the 12th digit, at most 5e-12 of it). */
+static void test_format_g12(void) {
+  static const double edge[] = {0.0, -0.0, 1, -1, 0.5, 1.5, 2.5, 1e-4, 9.99999999999949e-5, 9.9999999999995e-5,
+                                1e12, 999999999999.4, 999999999999.5, 1e-300, 4.9e-324, 1e300, 1.7976931348623157e308,
+                                123456789012.5, 0.1, 0.3, 1.0 / 3, 2.0 / 3, 1e15, 1e16, 1e17, 1e-16, 1e-17,
+                                0.000123456789012345, -5e-5, 101.325, 448.15, 206.841};
+  uint64_t s = 88172645463325252ull;
+  long bad = 0, n = 0;
+  char a[64], b[64];
+  for (long i = 0; i < 2000000 + (long)(sizeof edge / sizeof *edge); i++) {
+    double x;
+    if (i < (long)(sizeof edge / sizeof *edge)) {
+      x = edge[i];
+    } else {
+      s ^= s << 13, s ^= s >> 7, s ^= s << 17;
+      const uint64_t r = s;
+      switch (i % 4) {
+        case 0: memcpy(&x, &r, sizeof x); break;                                            /* any double */
+        case 1: x = (double)((int64_t)(r % 2000001) - 1000000) * pow(10, (int)(r >> 40) % 40 - 20); break;
+        case 2: x = sin(1e-3 * (double)i) * 0.4 + 1e-9 * (double)(r % 1000); break;         /* a smooth column */
+        default: x = ldexp((double)(r >> 11), -(int)(r % 80)); break;                       /* dyadic */
+      }
+    }
+    const int len = arm_format_g12(x, a);
+    snprintf(b, sizeof b, "%.12g", x);
+    n++;
+    if (strcmp(a, b) || len != (int)strlen(a)) {
+      if (bad++ < 5) printf("  %.17g: %s, printf %s\n", x, a, b);
+    } else if (isfinite(x) && fabs(strtod(a, NULL) - x) > 5e-12 * fabs(x)) {
+      bad++;
+    }
+  }
+  CHECK(n > 2000000 && bad == 0);
+  double inf = INFINITY, nan_ = NAN;
+  CHECK(arm_format_g12(inf, a) == 3 && !strcmp(a, "inf"));
+  arm_format_g12(-inf, a);
+  CHECK(!strcmp(a, "-inf"));
+  arm_format_g12(nan_, a);
+  snprintf(b, sizeof b, "%.12g", nan_);
+  CHECK(!strcmp(a, b));
+}
+
 const TestCase model_tests[] = {
     {"model: the bend labels and plots show, signed in a plane", test_shown_bend},
+    {"model: %.12g formatted as printf does, value for value", test_format_g12},
     {"model: paper forces equal eqs. 7-12", test_paper_forces_equal_eqs_7_12},
     {"model: paper mass matrix is the Hessian of eq. 4", test_paper_mass_matrix_is_hessian_of_eq_4},
     {"model: paper dV/dq is eq. 5 (sign fixed)", test_paper_potential_gradient_is_eq_5},
