@@ -447,6 +447,174 @@ static void bench_startup(const char *armsim) {
   }
 }
 
+/* --- the workloads as users run them: whole `armsim simulate` processes --- */
+
+/* a schedule CSV: rows every `every` s from 0 to before t_end, each pressure a fixed
+ * pseudo-random value in the working range (the same sequence every time) */
+static void write_schedule(const char *path, int np, const char *const *names, double t_end, double every) {
+  FILE *f = fopen(path, "w");
+  fprintf(f, "t");
+  for (int i = 0; i < np; i++) fprintf(f, ",%s", names[i]);
+  fprintf(f, "\n");
+  unsigned seed = 2026;
+  for (long k = 0; k * every < t_end - 1e-9; k++) {
+    fprintf(f, "%.10g", k * every);
+    for (int i = 0; i < np; i++) {
+      seed = seed * 1103515245u + 12345u;
+      fprintf(f, ",%.3f", 101.325 + (448.15 - 101.325) * ((seed >> 8) & 0xffff) / 65535.0);
+    }
+    fprintf(f, "\n");
+  }
+  fclose(f);
+}
+
+/* the tip of every row of a trajectory CSV (tip_x, tip_y if there, tip_z), m; rows read */
+static int read_tips(const char *path, double (*tip)[3], int max) {
+  FILE *f = fopen(path, "r");
+  if (!f) return 0;
+  static char line[1 << 16];
+  int col[3] = {-1, -1, -1}, n = 0;
+  if (fgets(line, sizeof line, f)) {
+    int c = 0;
+    for (char *t = strtok(line, ",\n"); t; t = strtok(NULL, ",\n"), c++)
+      for (int a = 0; a < 3; a++) {
+        char want[8];
+        snprintf(want, sizeof want, "tip_%c", "xyz"[a]);
+        if (!strcmp(t, want)) col[a] = c;
+      }
+  }
+  while (n < max && fgets(line, sizeof line, f)) {
+    int c = 0;
+    tip[n][0] = tip[n][1] = tip[n][2] = 0;
+    for (char *t = strtok(line, ",\n"); t; t = strtok(NULL, ",\n"), c++)
+      for (int a = 0; a < 3; a++)
+        if (c == col[a]) tip[n][a] = strtod(t, NULL);
+    n++;
+  }
+  fclose(f);
+  return n;
+}
+
+/* One workload: the first run with an empty dampers' cache (the search included), then
+ * the best of 5 with it warm, and the tip's largest distance over the rows from the same
+ * run at rtol 1e-10 */
+static void bench_process(const char *armsim, const char *label, const char *dir, char **args, double t_sim,
+                          double target) {
+  char out[512], ref[512], cache[512];
+  snprintf(out, sizeof out, "%s/out.csv", dir);
+  snprintf(ref, sizeof ref, "%s/ref.csv", dir);
+  snprintf(cache, sizeof cache, "%s/cache-%d", dir, rand());
+  char *argv[40];
+  int n = 0;
+  argv[n++] = (char *)armsim;
+  argv[n++] = "simulate";
+  for (int i = 0; args[i]; i++) argv[n++] = args[i];
+  argv[n++] = "--out";
+  argv[n++] = out;
+  argv[n] = NULL;
+  setenv("ARMSIM_CACHE", cache, 1);
+  const double cold = run_once(argv);
+  double best = 1e30;
+  for (int r = 0; r < 5; r++) best = fmin(best, run_once(argv));
+  argv[n - 1] = ref;
+  argv[n++] = "--rtol";
+  argv[n++] = "1e-10";
+  argv[n++] = "--atol";
+  argv[n++] = "1e-13";
+  argv[n] = NULL;
+  run_once(argv);
+  static double a[100000][3], b[100000][3];
+  const int na = read_tips(out, a, 100000), nb = read_tips(ref, b, 100000);
+  double worst = 0;
+  for (int k = 0; k < na && k < nb; k++) worst = fmax(worst, hypot(hypot(a[k][0] - b[k][0], a[k][1] - b[k][1]), a[k][2] - b[k][2]));
+  printf("  %-58s %9.1fx %9.1fx  %9.2g mm  %6.0fx%s\n", label, t_sim / cold, t_sim / best,
+         na == nb && na > 0 ? 1e3 * worst : NAN, target, na == nb && na > 0 ? "" : "  (rows differ)");
+  unsetenv("ARMSIM_CACHE");
+}
+
+static void bench_processes(const char *armsim) {
+  char dir[] = "/tmp/armsim_bench.XXXXXX";
+  if (!mkdtemp(dir)) return;
+  char planar[600], octarm[600];
+  snprintf(planar, sizeof planar, "%s/planar_2000s.csv", dir);
+  snprintf(octarm, sizeof octarm, "%s/octarm_600s.csv", dir);
+  static const char *const pn[2] = {"p1", "p2"};
+  static const char *const on[9] = {"p_1_1", "p_1_2", "p_1_3", "p_2_1", "p_2_2", "p_2_3", "p_3_1", "p_3_2", "p_3_3"};
+  write_schedule(planar, 2, pn, 2000, 10);
+  write_schedule(octarm, 9, on, 600, 10);
+  printf("== whole `armsim simulate` processes (start-up and the dampers' default included), rtol 1e-6, a row every 10 s\n"
+         "   (1 s for the 10 s runs): real time of the first run (the dampers' default searched) and the best of\n"
+         "   5 after it (read from its cache), the tip's largest distance over the rows from rtol 1e-10, the target\n");
+  char *c1[] = {"--schedule", planar, "--t-end", "2000", "--dt", "10", NULL};
+  bench_process(armsim, "planar N = 3, 2,000 s schedule stepping every 10 s", dir, c1, 2000, 14900);
+  char *c2[] = {"--modules", "100", "--p1", "206.841", "--p2", "103.421", "--t-end", "10", "--dt", "1", NULL};
+  bench_process(armsim, "planar N = 100, 10 s step response", dir, c2, 10, 30);
+  char *c3[] = {"--modules", "200", "--p1", "206.841", "--p2", "103.421", "--t-end", "10", "--dt", "1", NULL};
+  bench_process(armsim, "planar N = 200, 10 s step response", dir, c3, 10, 10);
+  char *c4[] = {"--arm", "octarm", "--schedule", octarm, "--t-end", "600", "--dt", "10", NULL};
+  bench_process(armsim, "Octarm VI 3 x 3, 600 s of random pressures every 10 s", dir, c4, 600, 3000);
+  char *c5[] = {"--arm", "octarm", "--modules", "20", "--schedule", octarm, "--t-end", "20", "--dt", "10", NULL};
+  bench_process(armsim, "Octarm VI 3 x 20, the first 20 s of that schedule", dir, c5, 20, 50);
+  char *c6[] = {"--arm", "octarm", "--schedule", octarm, "--t-end", "600", "--dt", "0.1", NULL};
+  bench_process(armsim, "Octarm VI 3 x 3, the same, a row every 0.1 s (6,000 rows)", dir, c6, 600, 3000);
+  char cmd[700];
+  snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
+  if (system(cmd) != 0) fprintf(stderr, "bench: could not remove %s\n", dir);
+}
+
+/* Pressures changing every 10 ms, a controller's rate, in the library: planar N = 3 and
+ * Octarm VI 3 x 3, 10 s of changes drawn as the schedules above, rtol 1e-6; real time
+ * (best of 5), CVODE steps per change, and the tip's largest distance at the changes
+ * from rtol 1e-10 */
+static void bench_controller(void) {
+  printf("== pressures changing every 10 ms (a controller's rate), 10 s, rtol 1e-6, best of 5\n");
+  for (int arm = 0; arm < 2; arm++) {
+    ArmParams p;
+    ArmError err = {0};
+    arm_params_preset(&p, "consistent", &err);
+    if (arm) arm_params_set_arm(&p, ARM_ARM_OCTARM, 3, &err);
+    ArmModel *m = arm_model_create(&p, &err);
+    if (!m) { fprintf(stderr, "bench: %s\n", err.message); return; }
+    enum { CHANGES = 1000 };
+    static double tips[2][CHANGES][3];
+    double best = 1e30;
+    long steps = 0;
+    for (int r = 0; r < 6; r++) {
+      ArmData *d = arm_data_create(m);
+      d->newton = bench_newton;
+      d->rtol = r < 5 ? 1e-6 : 1e-10;
+      d->atol = r < 5 ? 1e-9 : 1e-13;
+      unsigned seed = 99;
+      long st_sum = 0;
+      const double t0 = now_s();
+      for (int k = 0; k < CHANGES; k++) {
+        double pr[ARM_MAX_PRESSURES];
+        for (int i = 0; i < m->np; i++) {
+          seed = seed * 1103515245u + 12345u;
+          pr[i] = 150 + 200 * ((seed >> 8) & 0xffff) / 65535.0;
+        }
+        arm_data_set_pressure_vector(d, pr, m->np, &err);
+        if (arm_integrate(d, 0.01 * (k + 1))) { fprintf(stderr, "bench: %s\n", d->error); break; }
+        ArmSolverStats st;
+        arm_integrator_stats(d, &st);
+        st_sum += st.steps;
+        ArmSectionShape sh[ARM_MAX_SECTIONS];
+        arm_section_shapes(m, d->q, sh);
+        memcpy(tips[r < 5 ? 0 : 1][k], sh[m->nsec - 1].tip, sizeof tips[0][0]);
+      }
+      const double el = now_s() - t0;
+      if (r < 5) best = fmin(best, el), steps = st_sum;
+      arm_data_free(d);
+    }
+    double worst = 0;
+    for (int k = 0; k < CHANGES; k++)
+      worst = fmax(worst, hypot(hypot(tips[0][k][0] - tips[1][k][0], tips[0][k][1] - tips[1][k][1]), tips[0][k][2] - tips[1][k][2]));
+    printf("  %-22s %9.1fx real time, %5.1f CVODE steps per change, tip within %.2g mm of rtol 1e-10\n",
+           arm ? "Octarm VI 3 x 3" : "planar N = 3", 10 / best, (double)steps / CHANGES, 1e3 * worst);
+    arm_model_free(m);
+  }
+}
+
 static void step_header(const char *sundials) {
   printf("== model, planar arm: 10 s step response, 206.841/103.421 kPa, gravity on, rtol 1e-6, best of 5 (%s)\n"
          "   real time | tip vs rtol 1e-10 | per simulated s: steps, right-hand sides, Newton matrices, "
@@ -488,6 +656,14 @@ int main(int argc, char **argv) {
     }
     return 0;
   }
+  if (argc > 1 && !strcmp(argv[1], "processes")) { /* the workloads, whole processes */
+    bench_processes(armsim);
+    return 0;
+  }
+  if (argc > 1 && !strcmp(argv[1], "controller")) {
+    bench_controller();
+    return 0;
+  }
   if (argc > 1 && strcmp(argv[1], "startup")) { /* one N from the command line */
     step_header(sundials);
     bench_step_response(atoi(argv[1]));
@@ -498,6 +674,8 @@ int main(int argc, char **argv) {
     return 0;
   }
   bench_startup(armsim);
+  bench_processes(armsim);
+  bench_controller();
   step_header(sundials);
   for (int i = 0; i < 5; i++) bench_step_response(ns[i]);
   bench_octarm(3);
