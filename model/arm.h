@@ -133,6 +133,11 @@ typedef struct ArmData {
   ArmNewton newton;           /* the implicit steps' Newton matrix (default auto) */
   int profile;                /* 1: the integrator times its parts (arm_integrator_stats);
                                * two clock reads a call, for benchmarks */
+  /* when set, called after each of the integrator's steps with its time (s), size (s)
+   * and the local error estimate of each state component (2 nq: q then qd) in units of
+   * its error weight (1 = the tolerance): where the steps go (make bench) */
+  void (*on_step)(const struct ArmData *d, double t, double h, const double *werr, void *ctx);
+  void *on_step_ctx;
   /* scratch, allocated once */
   double *mass_matrix;        /* nq x nq, row major */
   double *force;              /* nq */

@@ -67,13 +67,29 @@ char *arm_json_equilibrium(const ArmModel *m, const double *q, const double *p,
 }
 
 char *arm_json_table(const char *const *columns, int ncols, const double *rows, int nrows) {
-  cJSON *o = cJSON_CreateObject();
-  cJSON_AddItemToObject(o, "columns", cJSON_CreateStringArray(columns, ncols));
-  cJSON *r = cJSON_AddArrayToObject(o, "rows");
-  for (int i = 0; i < nrows; i++)
-    cJSON_AddItemToArray(r, number_array(rows + (size_t)i * ncols, ncols));
-  char *s = cJSON_PrintUnformatted(o);
-  cJSON_Delete(o);
+  /* {"columns":[...],"rows":[[...],...]} as cJSON_PrintUnformatted writes it, the rows
+   * without its tree (a node and a printf and a scanf per number: most of a long
+   * run's time): the names by cJSON, the numbers by arm_format_json_number */
+  cJSON *names = cJSON_CreateStringArray(columns, ncols);
+  char *head = names ? cJSON_PrintUnformatted(names) : NULL;
+  cJSON_Delete(names);
+  if (!head) return NULL;
+  const size_t hl = strlen(head), cap = hl + 32 + (size_t)nrows * ((size_t)ncols * 26 + 3);
+  char *s = malloc(cap), *o = s;
+  if (s) {
+    o += sprintf(o, "{\"columns\":%s,\"rows\":[", head);
+    for (int i = 0; i < nrows; i++) {
+      if (i) *o++ = ',';
+      *o++ = '[';
+      for (int c = 0; c < ncols; c++) {
+        if (c) *o++ = ',';
+        o += arm_format_json_number(rows[(size_t)i * ncols + c], o);
+      }
+      *o++ = ']';
+    }
+    strcpy(o, "]}");
+  }
+  cJSON_free(head);
   return s;
 }
 

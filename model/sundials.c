@@ -46,6 +46,7 @@ typedef struct Integrator {
   SUNContext ctx;
   void *cvode;
   N_Vector y;               /* [q; qd] */
+  N_Vector ele, ewt;        /* the last step's local errors and weights (on_step) */
   SUNLinearSolver LS;
   Reduced red;
   ArmData *d;
@@ -266,6 +267,8 @@ void arm_integrator_restart(ArmData *d) {
   CVodeFree(&it->cvode);
   if (it->LS) SUNLinSolFree(it->LS);
   N_VDestroy(it->y);
+  if (it->ele) N_VDestroy(it->ele);
+  if (it->ewt) N_VDestroy(it->ewt);
   SUNContext_Free(&it->ctx);
   free(it);
   d->solver = NULL;
@@ -344,8 +347,28 @@ int arm_integrate(ArmData *d, double t_end) {
    * accurate as a step's end). A table's rows then cost no steps of their own; the
    * next call goes on from CVODE's own state, and a pressure step at t_end restarts
    * from the state at t_end, the one force in force up to there. */
-  int flag = CVode(it->cvode, t_end, it->y, &tret, CV_NORMAL);
-  if (flag < 0) return fail(d, tret, "CVode", flag);
+  int flag;
+  if (!d->on_step) {
+    flag = CVode(it->cvode, t_end, it->y, &tret, CV_NORMAL);
+    if (flag < 0) return fail(d, tret, "CVode", flag);
+  } else { /* step by step, each reported, then the interpolant at t_end */
+    if (!it->ele) it->ele = N_VClone(it->y), it->ewt = N_VClone(it->y);
+    if (!it->ele || !it->ewt) return fail(d, d->t, "out of memory", CV_MEM_FAIL);
+    double tn = d->t;
+    CVodeGetCurrentTime(it->cvode, &tn);
+    while (tn < t_end) {
+      flag = CVode(it->cvode, t_end, it->y, &tn, CV_ONE_STEP);
+      if (flag < 0) return fail(d, tn, "CVode", flag);
+      double h = 0;
+      CVodeGetLastStep(it->cvode, &h);
+      CVodeGetEstLocalErrors(it->cvode, it->ele);
+      CVodeGetErrWeights(it->cvode, it->ewt);
+      N_VProd(it->ele, it->ewt, it->ele);
+      d->on_step(d, tn, h, N_VGetArrayPointer(it->ele), d->on_step_ctx);
+    }
+    flag = CVodeGetDky(it->cvode, t_end, 0, it->y);
+    if (flag < 0) return fail(d, t_end, "CVodeGetDky", flag);
+  }
   if (d->profile) it->prof.total += arm_now_s() - t0;
   long steps = 0;
   CVodeGetNumSteps(it->cvode, &steps);

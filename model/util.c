@@ -3,6 +3,7 @@
 
 #include <ctype.h>
 #include <errno.h>
+#include <float.h>
 #include <limits.h>
 #include <math.h>
 #include <stdarg.h>
@@ -199,48 +200,45 @@ double arm_now_s(void) {
   return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-/* --- %.12g --- */
+/* --- %.Pg --- */
 
-static int format_slow(double x, char *out) { return snprintf(out, 24, "%.12g", x); }
-
-int arm_format_g12(double x, char *out) {
+/* x as printf("%.Pg") prints it, P = 1..17: the P digits from one long double product
+ * (exact powers of ten to 1e27; the product rounds once, by at most 2^-64 of it), the
+ * rare value whose rounding that leaves unsure (within 4 of those roundings of a half)
+ * or whose exponent is out of the table's reach handed to snprintf */
+static int format_g(double x, int P, char *out) {
   static const long double p10[28] = {1e0L,  1e1L,  1e2L,  1e3L,  1e4L,  1e5L,  1e6L,  1e7L,  1e8L,  1e9L,
                                       1e10L, 1e11L, 1e12L, 1e13L, 1e14L, 1e15L, 1e16L, 1e17L, 1e18L, 1e19L,
                                       1e20L, 1e21L, 1e22L, 1e23L, 1e24L, 1e25L, 1e26L, 1e27L};
-  if (x == 0) return snprintf(out, 24, signbit(x) ? "-0" : "0");
+  if (x == 0) return snprintf(out, 32, signbit(x) ? "-0" : "0");
   const double a = fabs(x);
-  if (!(a >= 1e-16 && a < 1e16)) return format_slow(x, out); /* out of the table's reach, inf, nan */
+  if (!(a >= 1e-16 && a < 1e16)) return snprintf(out, 32, "%.*g", P, x); /* far out, inf, nan */
   int b2;
   frexp(a, &b2); /* a in [2^(b2-1), 2^b2): its decimal exponent, perhaps one low */
   int e = (int)floor((b2 - 1) * 0.30102999566398120);
+  const long double lo10 = p10[P - 1], hi10 = p10[P];
   long double v = 0;
   for (int tries = 0; tries < 2; tries++) {
-    const int k = 11 - e; /* v = a 10^k in [1e11, 1e12) */
-    if (k > 27 || k < -27) return format_slow(x, out);
+    const int k = P - 1 - e; /* v = a 10^k in [10^(P-1), 10^P) */
+    if (k > 27 || k < -27) return snprintf(out, 32, "%.*g", P, x);
     v = k >= 0 ? (long double)a * p10[k] : (long double)a / p10[-k];
-    if (v >= 1e12L) e++;
-    else if (v < 1e11L) e--;
+    if (v >= hi10) e++;
+    else if (v < lo10) e--;
     else break;
   }
-  if (!(v >= 1e11L && v < 1e12L)) return format_slow(x, out);
-  /* k >= 0: one rounding of the product (2^-64 of v < 1e12: < 6e-8); k < 0: the
-   * power is exact, the quotient rounds once too */
+  if (!(v >= lo10 && v < hi10)) return snprintf(out, 32, "%.*g", P, x);
   uint64_t D = (uint64_t)v; /* v > 0: its floor */
   const long double frac = v - (long double)D;
-  if (fabsl(frac - 0.5L) < 1e-6L) return format_slow(x, out); /* a near tie: printf decides */
+  if (fabsl(frac - 0.5L) < 4 * 0x1p-63L * v + 1e-9L) return snprintf(out, 32, "%.*g", P, x); /* a near tie */
   D += frac > 0.5L;
-  if (D == 1000000000000ull) D = 100000000000ull, e++;
-  char dig[12];
-  uint32_t hi = (uint32_t)(D / 1000000), lo = (uint32_t)(D % 1000000);
-  for (int i = 5; i >= 0; i--) {
-    dig[i] = (char)('0' + hi % 10), hi /= 10;
-    dig[6 + i] = (char)('0' + lo % 10), lo /= 10;
-  }
-  int nd = 12;
+  if ((long double)D == hi10) D /= 10, e++;
+  char dig[20];
+  for (int i = P - 1; i >= 0; i--) dig[i] = (char)('0' + D % 10), D /= 10;
+  int nd = P;
   while (nd > 1 && dig[nd - 1] == '0') nd--; /* %g drops trailing zeros */
   char *o = out;
   if (x < 0) *o++ = '-';
-  if (e >= -4 && e < 12) { /* fixed: the point after digit e + 1 */
+  if (e >= -4 && e < P) { /* fixed: the point after digit e + 1 */
     if (e < 0) {
       *o++ = '0';
       *o++ = '.';
@@ -268,6 +266,16 @@ int arm_format_g12(double x, char *out) {
   }
   *o = 0;
   return (int)(o - out);
+}
+
+int arm_format_g12(double x, char *out) { return format_g(x, 12, out); }
+
+int arm_format_json_number(double x, char *out) {
+  if (!isfinite(x)) return snprintf(out, 32, "null");
+  int n = format_g(x, 15, out);
+  const double back = strtod(out, NULL);
+  if (!(fabs(back - x) <= fmax(fabs(back), fabs(x)) * DBL_EPSILON)) n = format_g(x, 17, out);
+  return n;
 }
 
 void arm_csv_write_values(FILE *f, const double *v, int n) {

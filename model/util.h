@@ -54,12 +54,16 @@ int arm_temp_path(const char *what, const char *path, const char *suffix, char *
                   size_t tmp_sz, ArmError *e);
 int arm_temp_commit(const char *what, const char *tmp, const char *path, int ok, ArmError *e);
 
-/* x as printf("%.12g") prints it, the same characters, into out (at least 24 bytes);
+/* x as printf("%.12g") prints it, the same characters, into out (at least 32 bytes);
  * returns the length. Tables of thousands of rows spend more time in printf than in the
  * simulation: this computes the 12 digits in one long double product (exact powers of
  * ten to 1e27, one rounding of 2^-64), and hands the rare value it cannot round surely
  * (within 1e-6 of a half) and those far out of range to snprintf. */
 int arm_format_g12(double x, char *out);
+/* x as cJSON prints a number (out at least 32 bytes; the length): "%1.15g" when that
+ * reads back to x within an epsilon of the larger, else "%1.17g"; "null" for inf and
+ * nan. For JSON tables written without building cJSON's tree. */
+int arm_format_json_number(double x, char *out);
 /* n values as one CSV line, each %.12g (arm_format_g12), ending in a newline */
 void arm_csv_write_values(FILE *f, const double *v, int n);
 

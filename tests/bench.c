@@ -615,6 +615,89 @@ static void bench_controller(void) {
   }
 }
 
+/* --- where the steps go: which state component's error bounds each step --- */
+
+typedef struct StepTally {
+  const ArmModel *m;
+  double t_change;            /* the last pressure step, s */
+  long steps[2];              /* in the first second after a pressure step, and after */
+  long by[2][2 * ARM_MAX_Q];  /* the steps whose largest weighted error was component i */
+  double h_sum[2];
+} StepTally;
+
+static void tally_step(const ArmData *d, double t, double h, const double *werr, void *ctx) {
+  StepTally *st = ctx;
+  const int n2 = 2 * d->m->nq;
+  int worst = 0;
+  for (int i = 1; i < n2; i++)
+    if (fabs(werr[i]) > fabs(werr[worst])) worst = i;
+  const int w = t - st->t_change > 1.0;
+  st->steps[w]++;
+  st->by[w][worst]++;
+  st->h_sum[w] += h;
+}
+
+/* a state component's name as the trajectory table has it */
+static const char *component_name(const ArmModel *m, int i) {
+  const int rate = i >= m->nq, qi = rate ? i - m->nq : i;
+  for (int c = 0; c < m->view.ncoord; c++)
+    if (m->view.coord[c].q == qi) return rate ? m->view.coord[c].rate : m->view.coord[c].name;
+  return "?";
+}
+
+static void bench_where_steps_go(int octarm, int n) {
+  ArmParams p;
+  ArmError err = {0};
+  arm_params_preset(&p, "consistent", &err);
+  arm_params_set_section_modules(&p, n);
+  if (octarm) arm_params_set_arm(&p, ARM_ARM_OCTARM, 3, &err);
+  ArmModel *m = arm_model_create(&p, &err);
+  if (!m) { fprintf(stderr, "bench: %s\n", err.message); return; }
+  static StepTally st;
+  memset(&st, 0, sizeof st);
+  st.m = m;
+  ArmData *d = arm_data_create(m);
+  d->newton = bench_newton;
+  d->on_step = tally_step;
+  d->on_step_ctx = &st;
+  unsigned seed = 12345;
+  for (int k = 0; k < 6; k++) { /* the 60 s benchmark's schedule */
+    double pr[ARM_MAX_PRESSURES];
+    for (int i = 0; i < m->np; i++) {
+      seed = seed * 1103515245u + 12345u;
+      pr[i] = m->par.p_min + (m->par.p_max - m->par.p_min) * ((seed >> 8) & 0xffff) / 65535.0;
+    }
+    arm_data_set_pressure_vector(d, pr, m->np, &err);
+    st.t_change = d->t;
+    if (arm_integrate(d, 10.0 * (k + 1))) { fprintf(stderr, "bench: %s\n", d->error); break; }
+  }
+  printf("  %s, 60 s, a pressure step every 10 s: %ld steps in the first second after a step (%.0f%%, mean %.2g ms), "
+         "%ld in the other 9 s (mean %.2g ms)\n", octarm ? "Octarm VI 3 x 3" : "planar", st.steps[0],
+         100.0 * st.steps[0] / (st.steps[0] + st.steps[1]), 1e3 * st.h_sum[0] / (st.steps[0] ? st.steps[0] : 1), st.steps[1],
+         1e3 * st.h_sum[1] / (st.steps[1] ? st.steps[1] : 1));
+  for (int w = 0; w < 2; w++) {
+    printf("    %s, the components whose error bounds the step:", w ? "after" : "first second");
+    long total = 0, axial = 0;
+    for (int i = 0; i < 2 * m->nq; i++) {
+      total += st.by[w][i];
+      const char *nm = component_name(m, i);
+      if (nm[0] == 's') axial += st.by[w][i];
+    }
+    for (int shown = 0; shown < 5; shown++) {
+      int best = -1;
+      for (int i = 0; i < 2 * m->nq; i++)
+        if (st.by[w][i] > 0 && (best < 0 || st.by[w][i] > st.by[w][best])) best = i;
+      if (best < 0) break;
+      printf(" %s %.0f%%", component_name(m, best), 100.0 * st.by[w][best] / (total ? total : 1));
+      st.by[w][best] = -st.by[w][best]; /* shown */
+    }
+    printf("; axial (s, sdot) %.0f%%, bending %.0f%%\n", 100.0 * axial / (total ? total : 1),
+           100.0 * (total - axial) / (total ? total : 1));
+  }
+  arm_data_free(d);
+  arm_model_free(m);
+}
+
 static void step_header(const char *sundials) {
   printf("== model, planar arm: 10 s step response, 206.841/103.421 kPa, gravity on, rtol 1e-6, best of 5 (%s)\n"
          "   real time | tip vs rtol 1e-10 | per simulated s: steps, right-hand sides, Newton matrices, "
@@ -662,6 +745,12 @@ int main(int argc, char **argv) {
   }
   if (argc > 1 && !strcmp(argv[1], "controller")) {
     bench_controller();
+    return 0;
+  }
+  if (argc > 1 && !strcmp(argv[1], "steps")) { /* steps [N]: where the steps go */
+    printf("== where the steps go: the state component with the largest weighted local error at each step\n");
+    bench_where_steps_go(1, 3);
+    bench_where_steps_go(0, argc > 2 ? atoi(argv[2]) : 30);
     return 0;
   }
   if (argc > 1 && strcmp(argv[1], "startup")) { /* one N from the command line */

@@ -4,6 +4,9 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include <cjson/cJSON.h>
+#include <float.h>
+
 #include "harness.h"
 #include "model/calibrate.h"
 #include "model/params_io.h"
@@ -939,9 +942,57 @@ static void test_format_g12(void) {
   CHECK(!strcmp(a, b));
 }
 
+/* arm_json_table writes what cJSON_PrintUnformatted writes for the same table built as
+ * cJSON's tree (the old writer, here the reference): tables of values of every kind,
+ * integers, 15- and 17-digit ones, huge and tiny, and inf and nan (null), byte for
+ * byte; and the document parses back to the same numbers (within the 15 digits cJSON
+ * keeps where they read back within an epsilon) */
+static void test_json_table(void) {
+  uint64_t s = 1234567;
+  const char *cols[7] = {"t", "a", "b\"q", "c", "d", "e", "f"};
+  static double rows[500 * 7];
+  for (int i = 0; i < 500 * 7; i++) {
+    s ^= s << 13, s ^= s >> 7, s ^= s << 17;
+    double x;
+    switch (i % 7) {
+      case 0: x = 0.01 * (i / 7); break;                                     /* a time column */
+      case 1: memcpy(&x, &s, sizeof x); if (!isfinite(x)) x = 1; break;      /* any bits */
+      case 2: x = (double)(int)(s % 200001) - 100000; break;                 /* integers */
+      case 3: x = sin(0.001 * i) * 1e-3; break;                              /* smooth and small */
+      case 4: x = (double)(s >> 11) * 0x1p-53 * 448.15; break;               /* 17 digits to read back */
+      case 5: x = ldexp(1.0, (int)(s % 120) - 60); break;
+      default: x = i % 70 == 6 ? NAN : i % 70 == 13 ? -INFINITY : 206.841; break;
+    }
+    rows[i] = x;
+  }
+  cJSON *o = cJSON_CreateObject();
+  cJSON_AddItemToObject(o, "columns", cJSON_CreateStringArray(cols, 7));
+  cJSON *r = cJSON_AddArrayToObject(o, "rows");
+  for (int i = 0; i < 500; i++) cJSON_AddItemToArray(r, cJSON_CreateDoubleArray(rows + 7 * i, 7));
+  char *want = cJSON_PrintUnformatted(o), *got = arm_json_table(cols, 7, rows, 500);
+  CHECK(want && got && !strcmp(want, got));
+  char *empty = arm_json_table(cols, 7, rows, 0);
+  CHECK(empty && !strcmp(empty, "{\"columns\":[\"t\",\"a\",\"b\\\"q\",\"c\",\"d\",\"e\",\"f\"],\"rows\":[]}"));
+  cJSON *back = cJSON_Parse(got);
+  const cJSON *br = cJSON_GetObjectItem(back, "rows");
+  int same = cJSON_GetArraySize(br) == 500;
+  for (int i = 0; same && i < 500; i++)
+    for (int c = 0; c < 7; c++) {
+      const double x = rows[7 * i + c], y = cJSON_GetArrayItem(cJSON_GetArrayItem(br, i), c)->valuedouble;
+      if (isfinite(x) && !(fabs(x - y) <= fabs(x) * 4 * DBL_EPSILON)) same = 0;
+    }
+  CHECK(same);
+  cJSON_Delete(back);
+  cJSON_Delete(o);
+  cJSON_free(want);
+  free(got);
+  free(empty);
+}
+
 const TestCase model_tests[] = {
     {"model: the bend labels and plots show, signed in a plane", test_shown_bend},
     {"model: %.12g formatted as printf does, value for value", test_format_g12},
+    {"model: JSON tables written as cJSON writes them", test_json_table},
     {"model: paper forces equal eqs. 7-12", test_paper_forces_equal_eqs_7_12},
     {"model: paper mass matrix is the Hessian of eq. 4", test_paper_mass_matrix_is_hessian_of_eq_4},
     {"model: paper dV/dq is eq. 5 (sign fixed)", test_paper_potential_gradient_is_eq_5},
