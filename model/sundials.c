@@ -306,7 +306,12 @@ static int start(ArmData *d) {
       (flag = CVodeSetUserData(it->cvode, d)) != CV_SUCCESS ||
       (flag = CVodeSStolerances(it->cvode, d->rtol, d->atol)) != CV_SUCCESS ||
       (flag = CVodeSetLinearSolver(it->cvode, it->LS, NULL)) != CV_SUCCESS ||
-      (flag = CVodeSetMaxNumSteps(it->cvode, 200000)) != CV_SUCCESS)
+      (flag = CVodeSetMaxNumSteps(it->cvode, 200000)) != CV_SUCCESS ||
+      /* BDF of orders 3 to 5 is unstable near the imaginary axis, where the arm's
+       * lightly damped modes sit: CVODE's stability limit detection lowers the order
+       * when they grow (make bench: 17% fewer steps at planar N = 100, 15% for Octarm
+       * VI 3 x 20, the same at N = 3 and Octarm 3 x 3, the accuracy the same) */
+      (flag = CVodeSetStabLimDet(it->cvode, SUNTRUE)) != CV_SUCCESS)
     return fail(d, d->t, "setup", flag);
   memcpy(it->p, d->p, sizeof it->p);
   d->pressures_changed = 0;

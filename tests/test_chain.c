@@ -330,9 +330,52 @@ static void test_newton_chain_against_dense(void) {
   }
 }
 
+/* The step observer (ArmData.on_step): one call per CVODE step, at increasing times
+ * ending at or past the integration's end, whose step sizes add up to the time
+ * covered; the weighted local errors are CVODE's own test quantity, so their RMS norm
+ * passes the error test (at most 1) on every accepted step, and the state at the end is
+ * the one arm_integrate gives without it (the interpolant at t_end either way: to the
+ * rounding of the same steps, measured identical) */
+typedef struct { long calls; double t_last, h_sum, worst_norm; int ordered; int n2; } StepLog;
+static void log_step(const ArmData *d, double t, double h, const double *werr, void *ctx) {
+  StepLog *l = ctx;
+  (void)d;
+  double s = 0;
+  for (int i = 0; i < l->n2; i++) s += werr[i] * werr[i];
+  l->worst_norm = fmax(l->worst_norm, sqrt(s / l->n2));
+  if (!(t > l->t_last)) l->ordered = 0;
+  l->t_last = t;
+  l->h_sum += h;
+  l->calls++;
+}
+
+static void test_step_observer(void) {
+  ArmParams p;
+  ArmError err = {0};
+  arm_params_preset(&p, "consistent", &err);
+  ArmModel *m = arm_model_create(&p, &err);
+  CHECK(m);
+  ArmData *d = arm_data_create(m), *plain = arm_data_create(m);
+  StepLog l = {0, 0, 0, 0, 1, 2 * m->nq};
+  d->on_step = log_step;
+  d->on_step_ctx = &l;
+  CHECK(arm_data_set_pressures(d, 300, 150, &err) == 0 && arm_data_set_pressures(plain, 300, 150, &err) == 0);
+  CHECK(arm_integrate(d, 1.0) == 0 && arm_integrate(plain, 1.0) == 0);
+  ArmSolverStats st;
+  arm_integrator_stats(d, &st);
+  CHECK(l.calls == st.steps && l.ordered && l.t_last >= 1.0);
+  CHECK(fabs(l.h_sum - l.t_last) < 1e-12);
+  CHECK(l.worst_norm <= 1.0 && l.worst_norm > 1e-3);
+  for (int i = 0; i < m->nq; i++) CHECK(d->q[i] == plain->q[i] && d->qd[i] == plain->qd[i]);
+  arm_data_free(d);
+  arm_data_free(plain);
+  arm_model_free(m);
+}
+
 const TestCase chain_tests[] = {
     {"chain: articulated bodies = dense M^-1 f at every size, every switch set", test_articulated_at_every_size},
     {"chain: the integrator on the chain's Newton matrix = on the dense one", test_newton_chain_against_dense},
+    {"chain: where the steps go: the step observer", test_step_observer},
     {"chain: an arm in its plane: the planar passes and map = the spatial ones", test_planar_passes_are_the_spatial_ones},
     {NULL, NULL},
 };
