@@ -2,6 +2,7 @@
 #include "cli.h"
 
 #include <math.h>
+#include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -32,6 +33,45 @@ int cmd_params(const CliCommand *cmd, int argc, char **argv) {
   free(doc);
   arm_model_free(m);
   return EXIT_OK;
+}
+
+/* A CSV table written by a second thread while the integration runs: each row as soon
+ * as it is complete, so that formatting and writing (a few microseconds a row) run
+ * beside the simulation on a second core instead of after it */
+typedef struct RowWriter {
+  pthread_t thread;
+  pthread_mutex_t lock;
+  pthread_cond_t more;
+  FILE *f;
+  const ArmModel *m;
+  const double *rows;
+  int ncol;
+  long done, total; /* rows complete, rows in all */
+  int stop;         /* the run failed: write no more */
+} RowWriter;
+
+static void *row_writer(void *arg) {
+  RowWriter *w = arg;
+  long written = 0;
+  for (;;) {
+    pthread_mutex_lock(&w->lock);
+    while (written == w->done && !w->stop) pthread_cond_wait(&w->more, &w->lock);
+    const long upto = w->done;
+    const int stop = w->stop;
+    pthread_mutex_unlock(&w->lock);
+    if (stop) break;
+    for (; written < upto; written++) arm_trajectory_write_row(w->f, w->m, w->rows + (size_t)written * w->ncol);
+    if (written == w->total) break;
+  }
+  return NULL;
+}
+
+static void row_writer_post(RowWriter *w, long done, int stop) {
+  pthread_mutex_lock(&w->lock);
+  w->done = done;
+  w->stop = stop;
+  pthread_cond_signal(&w->more);
+  pthread_mutex_unlock(&w->lock);
 }
 
 int cmd_simulate(const CliCommand *cmd, int argc, char **argv) {
@@ -118,33 +158,53 @@ int cmd_simulate(const CliCommand *cmd, int argc, char **argv) {
     cli_error(cmd, "out of memory for %ld rows", nrows);
     goto done;
   }
+  FILE *f = cli_output_begin(&out, cli_get(&a, "out"));
+  RowWriter w = {.f = f, .m = m, .rows = rows, .ncol = ncol, .total = nrows};
+  int writer = 0;
+  if (!json) {
+    arm_trajectory_write_header(f, m);
+    pthread_mutex_init(&w.lock, NULL);
+    pthread_cond_init(&w.more, NULL);
+    writer = pthread_create(&w.thread, NULL, row_writer, &w) == 0;
+  }
   int next = 0;
-  for (long k = 0; k < nrows; k++) {
+  long k = 0;
+  for (; k < nrows; k++) {
     const double t = k == nrows - 1 ? t_end : k * dt;
     /* steps at or before this row: stop exactly at each, then switch */
     while (next < sched.n && sched.steps[next].t <= t) {
-      if (arm_integrate(d, sched.steps[next].t)) goto solver_failed;
+      if (arm_integrate(d, sched.steps[next].t)) break;
       arm_data_set_pressure_vector(d, sched.steps[next].p, m->np, &err);
       next++;
     }
-    if (arm_integrate(d, t)) goto solver_failed;
+    if (d->failed || arm_integrate(d, t)) break;
     arm_trajectory_row(m, d->t, d->q, d->qd, d->p, rows + (size_t)k * ncol);
+    if (writer && ((k + 1) % 64 == 0 || k + 1 == nrows)) row_writer_post(&w, k + 1, 0); /* in batches: a wake-up costs more than a row */
   }
-
-  FILE *f = cli_output_begin(&out, cli_get(&a, "out"));
+  const int failed = k < nrows;
+  if (writer) {
+    if (failed) row_writer_post(&w, w.done, 1);
+    pthread_join(w.thread, NULL);
+  } else if (!json && !failed) {
+    for (long i = 0; i < nrows; i++) arm_trajectory_write_row(f, m, rows + (size_t)i * ncol);
+  }
+  if (!json) {
+    pthread_mutex_destroy(&w.lock);
+    pthread_cond_destroy(&w.more);
+  }
+  if (failed) {
+    cli_output_abort(&out);
+    cli_error(cmd, "%s", d->error);
+    rc = EXIT_SOLVER;
+    goto done;
+  }
   if (json) {
     char *doc = arm_json_table(cols, ncol, rows, (int)nrows);
     fputs(doc, f);
     fputc('\n', f);
     free(doc);
-  } else {
-    arm_trajectory_write_csv(f, m, rows, nrows);
   }
   rc = cli_output_commit(cmd, &out) ? EXIT_USAGE : EXIT_OK;
-  goto done;
-solver_failed:
-  cli_error(cmd, "%s", d->error);
-  rc = EXIT_SOLVER;
 done:
   free(rows);
   arm_schedule_free(&sched);

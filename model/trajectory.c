@@ -32,10 +32,15 @@ void arm_trajectory_write_row(FILE *f, const ArmModel *m, const double *row) {
   arm_csv_write_values(f, row, arm_trajectory_ncols(m));
 }
 
-void arm_trajectory_write_csv(FILE *f, const ArmModel *m, const double *rows, long nrows) {
-  static char names[ARM_TRAJECTORY_MAX_COLS][24];
+void arm_trajectory_write_header(FILE *f, const ArmModel *m) {
+  char names[ARM_TRAJECTORY_MAX_COLS][24];
   const char *ptrs[ARM_TRAJECTORY_MAX_COLS];
   const int ncol = arm_trajectory_columns(m, names, ptrs);
   for (int c = 0; c < ncol; c++) fprintf(f, "%s%s", ptrs[c], c + 1 < ncol ? "," : "\n");
+}
+
+void arm_trajectory_write_csv(FILE *f, const ArmModel *m, const double *rows, long nrows) {
+  arm_trajectory_write_header(f, m);
+  const int ncol = arm_trajectory_ncols(m);
   for (long k = 0; k < nrows; k++) arm_trajectory_write_row(f, m, rows + (size_t)k * ncol);
 }

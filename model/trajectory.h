@@ -25,5 +25,7 @@ void arm_trajectory_row(const ArmModel *m, double t, const double *q, const doub
 void arm_trajectory_write_csv(FILE *f, const ArmModel *m, const double *rows, long nrows);
 /* one row of the table, as a CSV line */
 void arm_trajectory_write_row(FILE *f, const ArmModel *m, const double *row);
+/* the header line alone (the columns' names) */
+void arm_trajectory_write_header(FILE *f, const ArmModel *m);
 
 #endif
