@@ -145,10 +145,10 @@ static const CliCommand commands[] = {
      params_opts, 1, cmd_params, 1},
     {"simulate",
      "Step response from the straight rest state (or --q0), integrated by SUNDIALS CVODE\n"
-     "(BDF, Newton, dense). CSV columns: t, the coordinates, their rates, the readouts, the\n"
-     "pressures: the planar arm's t, s1..sN, theta1..thetaN (rad), sdot1.., thetadot1..,\n"
-     "s (m), theta_deg, tip_x, tip_z (m), p1, p2 (kPa); the others' s_J_I, bx_J_I, by_J_I,\n"
-     "..., s_J, kappa_J, phi_deg_J, tip_x, tip_y, tip_z, p_J_A.",
+     "(BDF, its Newton systems O(N) on the chain). CSV columns: t, the coordinates, their\n"
+     "rates, the readouts, the pressures: the planar arm's t, s1..sN, theta1..thetaN (rad),\n"
+     "sdot1.., thetadot1.., s (m), theta_deg, tip_x, tip_z (m), p1, p2 (kPa); the others'\n"
+     "s_J_I, bx_J_I, by_J_I, ..., s_J, kappa_J, phi_deg_J, tip_x, tip_y, tip_z, p_J_A.",
      "(--p1 KPA --p2 KPA | --pressures LIST | --schedule FILE) [options]", simulate_opts, 1, cmd_simulate},
     {"equilibrium",
      "Steady state for constant pressures by SUNDIALS KINSOL (Newton, line search, pressure\n"
