@@ -35,11 +35,12 @@ int cmd_params(const CliCommand *cmd, int argc, char **argv) {
   return EXIT_OK;
 }
 
-/* A CSV table written by a second thread while the integration runs: each row as soon
+/* The table (CSV or JSON) written by a second thread while the integration runs: each row as soon
  * as it is complete, so that formatting and writing (a few microseconds a row) run
  * beside the simulation on a second core instead of after it */
 typedef struct RowWriter {
   pthread_t thread;
+  int json;         /* rows as the JSON table's "[...]", comma-separated */
   pthread_mutex_t lock;
   pthread_cond_t more;
   FILE *f;
@@ -60,7 +61,16 @@ static void *row_writer(void *arg) {
     const int stop = w->stop;
     pthread_mutex_unlock(&w->lock);
     if (stop) break;
-    for (; written < upto; written++) arm_trajectory_write_row(w->f, w->m, w->rows + (size_t)written * w->ncol);
+    for (; written < upto; written++) {
+      const double *row = w->rows + (size_t)written * w->ncol;
+      if (!w->json) {
+        arm_trajectory_write_row(w->f, w->m, row);
+        continue;
+      }
+      static char buf[32 * ARM_TRAJECTORY_MAX_COLS + 4]; /* the one writer's */
+      if (written) fputc(',', w->f);
+      fwrite(buf, 1, arm_json_table_row(buf, row, w->ncol), w->f);
+    }
     if (written == w->total) break;
   }
   return NULL;
@@ -159,14 +169,17 @@ int cmd_simulate(const CliCommand *cmd, int argc, char **argv) {
     goto done;
   }
   FILE *f = cli_output_begin(&out, cli_get(&a, "out"));
-  RowWriter w = {.f = f, .m = m, .rows = rows, .ncol = ncol, .total = nrows};
-  int writer = 0;
-  if (!json) {
+  RowWriter w = {.f = f, .m = m, .rows = rows, .ncol = ncol, .total = nrows, .json = json};
+  if (json) {
+    char *open = arm_json_table_open(cols, ncol);
+    if (open) fputs(open, f);
+    free(open);
+  } else {
     arm_trajectory_write_header(f, m);
-    pthread_mutex_init(&w.lock, NULL);
-    pthread_cond_init(&w.more, NULL);
-    writer = pthread_create(&w.thread, NULL, row_writer, &w) == 0;
   }
+  pthread_mutex_init(&w.lock, NULL);
+  pthread_cond_init(&w.more, NULL);
+  const int writer = pthread_create(&w.thread, NULL, row_writer, &w) == 0;
   int next = 0;
   long k = 0;
   for (; k < nrows; k++) {
@@ -185,25 +198,19 @@ int cmd_simulate(const CliCommand *cmd, int argc, char **argv) {
   if (writer) {
     if (failed) row_writer_post(&w, w.done, 1);
     pthread_join(w.thread, NULL);
-  } else if (!json && !failed) {
-    for (long i = 0; i < nrows; i++) arm_trajectory_write_row(f, m, rows + (size_t)i * ncol);
+  } else if (!failed) { /* no thread: the rows now, on this one */
+    w.done = nrows;
+    row_writer(&w);
   }
-  if (!json) {
-    pthread_mutex_destroy(&w.lock);
-    pthread_cond_destroy(&w.more);
-  }
+  pthread_mutex_destroy(&w.lock);
+  pthread_cond_destroy(&w.more);
   if (failed) {
     cli_output_abort(&out);
     cli_error(cmd, "%s", d->error);
     rc = EXIT_SOLVER;
     goto done;
   }
-  if (json) {
-    char *doc = arm_json_table(cols, ncol, rows, (int)nrows);
-    fputs(doc, f);
-    fputc('\n', f);
-    free(doc);
-  }
+  if (json) fputs("]}\n", f);
   rc = cli_output_commit(cmd, &out) ? EXIT_USAGE : EXIT_OK;
 done:
   free(rows);

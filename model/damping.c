@@ -462,6 +462,23 @@ static void disk_store(const char *key, int n, const double *bending) {
   if (fclose(f) != 0 || bad || rename(tmp, path) != 0) remove(tmp);
 }
 
+/* The key: what the result depends on, whole: the resolved parameters' document, and
+ * the code and the eigenvalue library that searched it (this build's time, GSL's
+ * version), so that a rebuilt or upgraded armsim does not read an older search */
+static char *cache_key(const ArmParams *r) {
+  char *doc = arm_params_to_json(r);
+  if (!doc) return NULL;
+  char stamp[160];
+  const int n = snprintf(stamp, sizeof stamp, "%s, built %s %s, GSL %s\n", DISK_TAG, __DATE__, __TIME__, arm_gsl_version());
+  char *key = malloc((size_t)n + strlen(doc) + 1);
+  if (key) {
+    memcpy(key, stamp, (size_t)n);
+    strcpy(key + n, doc);
+  }
+  free(doc);
+  return key;
+}
+
 ArmModel *arm_model_create(const ArmParams *p, ArmError *err) {
   ArmParams r = *p;
   if (arm_params_resolve(&r, err)) return NULL;
@@ -469,7 +486,7 @@ ArmModel *arm_model_create(const ArmParams *p, ArmError *err) {
   const int given = r.sections[0].bending_damping_given;
   const double ratio = r.sections[0].bending_damping_ratio;
   if (!given && ratio > 0) {
-    char *key = arm_params_to_json(&r);
+    char *key = cache_key(&r);
     int hit = 0;
     double bending[ARM_MAX_MODULES];
     pthread_mutex_lock(&cache_lock);

@@ -66,30 +66,47 @@ char *arm_json_equilibrium(const ArmModel *m, const double *q, const double *p,
   return s;
 }
 
-char *arm_json_table(const char *const *columns, int ncols, const double *rows, int nrows) {
-  /* {"columns":[...],"rows":[[...],...]} as cJSON_PrintUnformatted writes it, the rows
-   * without its tree (a node and a printf and a scanf per number: most of a long
-   * run's time): the names by cJSON, the numbers by arm_format_json_number */
+char *arm_json_table_open(const char *const *columns, int ncols) {
   cJSON *names = cJSON_CreateStringArray(columns, ncols);
   char *head = names ? cJSON_PrintUnformatted(names) : NULL;
   cJSON_Delete(names);
   if (!head) return NULL;
-  const size_t hl = strlen(head), cap = hl + 32 + (size_t)nrows * ((size_t)ncols * 26 + 3);
-  char *s = malloc(cap), *o = s;
+  char *s = malloc(strlen(head) + 24);
+  if (s) sprintf(s, "{\"columns\":%s,\"rows\":[", head);
+  cJSON_free(head);
+  return s;
+}
+
+size_t arm_json_table_row(char *out, const double *row, int ncols) {
+  char *o = out;
+  *o++ = '[';
+  for (int c = 0; c < ncols; c++) {
+    if (c) *o++ = ',';
+    o += arm_format_json_number(row[c], o);
+  }
+  *o++ = ']';
+  *o = 0;
+  return (size_t)(o - out);
+}
+
+char *arm_json_table(const char *const *columns, int ncols, const double *rows, int nrows) {
+  /* as cJSON_PrintUnformatted writes it, the rows without its tree (a node and a printf
+   * and a scanf per number: most of a long run's time): the names by cJSON, the
+   * numbers by arm_format_json_number */
+  char *head = arm_json_table_open(columns, ncols);
+  if (!head) return NULL;
+  const size_t hl = strlen(head);
+  char *s = malloc(hl + 3 + (size_t)nrows * ((size_t)ncols * 32 + 4)), *o = s;
   if (s) {
-    o += sprintf(o, "{\"columns\":%s,\"rows\":[", head);
+    memcpy(o, head, hl);
+    o += hl;
     for (int i = 0; i < nrows; i++) {
       if (i) *o++ = ',';
-      *o++ = '[';
-      for (int c = 0; c < ncols; c++) {
-        if (c) *o++ = ',';
-        o += arm_format_json_number(rows[(size_t)i * ncols + c], o);
-      }
-      *o++ = ']';
+      o += arm_json_table_row(o, rows + (size_t)i * ncols, ncols);
     }
     strcpy(o, "]}");
   }
-  cJSON_free(head);
+  free(head);
   return s;
 }
 

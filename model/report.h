@@ -19,8 +19,14 @@ void arm_json_add_arm(struct cJSON *o, const ArmModel *m, const double *q, const
 /* Equilibrium result: the arm (above), then residual, iterations, continuation_steps. */
 char *arm_json_equilibrium(const ArmModel *m, const double *q, const double *p_kpa,
                            const ArmEquilibrium *info);
-/* A table of numbers: {"columns": [...], "rows": [[...], ...]}. */
+/* A table of numbers: {"columns": [...], "rows": [[...], ...]}, unformatted, as cJSON
+ * writes it. */
 char *arm_json_table(const char *const *columns, int ncols, const double *rows, int nrows);
+/* The same in parts, for a writer that streams the rows: the opening up to the rows'
+ * "[" (malloc'd), one row "[...]" into out (at least 32 ncols + 3 bytes; its length),
+ * and the close is "]}". */
+char *arm_json_table_open(const char *const *columns, int ncols);
+size_t arm_json_table_row(char *out, const double *row, int ncols);
 /* armsim validate: {"rows": [...], "summary": {"table2": {...}, "table3": {...}}} */
 char *arm_json_validation(const ArmParams *p, const ArmDataset *ds, const double *s_model,
                           const double *theta_model_deg);

@@ -498,8 +498,8 @@ static int read_tips(const char *path, double (*tip)[3], int max) {
 /* One workload: the first run with an empty dampers' cache (the search included), then
  * the best of 5 with it warm, and the tip's largest distance over the rows from the same
  * run at rtol 1e-10 */
-static void bench_process(const char *armsim, const char *label, const char *dir, char **args, double t_sim,
-                          double target) {
+static double bench_process(const char *armsim, const char *label, const char *dir, char **args, double t_sim,
+                            double target) {
   char out[512], ref[512], cache[512];
   snprintf(out, sizeof out, "%s/out.csv", dir);
   snprintf(ref, sizeof ref, "%s/ref.csv", dir);
@@ -516,6 +516,13 @@ static void bench_process(const char *armsim, const char *label, const char *dir
   const double cold = run_once(argv);
   double best = 1e30;
   for (int r = 0; r < 5; r++) best = fmin(best, run_once(argv));
+  int json = 0;
+  for (int i = 0; args[i]; i++) json |= !strcmp(args[i], "json");
+  if (json) { /* the same numbers as the CSV's: its speed only */
+    printf("  %-58s %9.1fx %9.1fx  %12s  %6.0fx\n", label, t_sim / cold, t_sim / best, "-", target);
+    unsetenv("ARMSIM_CACHE");
+    return best;
+  }
   argv[n - 1] = ref;
   argv[n++] = "--rtol";
   argv[n++] = "1e-10";
@@ -530,6 +537,7 @@ static void bench_process(const char *armsim, const char *label, const char *dir
   printf("  %-58s %9.1fx %9.1fx  %9.2g mm  %6.0fx%s\n", label, t_sim / cold, t_sim / best,
          na == nb && na > 0 ? 1e3 * worst : NAN, target, na == nb && na > 0 ? "" : "  (rows differ)");
   unsetenv("ARMSIM_CACHE");
+  return best;
 }
 
 static void bench_processes(const char *armsim) {
@@ -556,7 +564,12 @@ static void bench_processes(const char *armsim) {
   char *c5[] = {"--arm", "octarm", "--modules", "20", "--schedule", octarm, "--t-end", "20", "--dt", "10", NULL};
   bench_process(armsim, "Octarm VI 3 x 20, the first 20 s of that schedule", dir, c5, 20, 50);
   char *c6[] = {"--arm", "octarm", "--schedule", octarm, "--t-end", "600", "--dt", "0.1", NULL};
-  bench_process(armsim, "Octarm VI 3 x 3, the same, a row every 0.1 s (6,000 rows)", dir, c6, 600, 3000);
+  char *c7[] = {"--arm", "octarm", "--schedule", octarm, "--t-end", "600", "--dt", "600", NULL};
+  char *c8[] = {"--arm", "octarm", "--schedule", octarm, "--t-end", "600", "--dt", "0.1", "--format", "json", NULL};
+  const double rows = bench_process(armsim, "Octarm VI 3 x 3, the same, a row every 0.1 s (6,000 rows)", dir, c6, 600, 3000);
+  const double one = bench_process(armsim, "Octarm VI 3 x 3, the same, one row (--dt 600)", dir, c7, 600, 3000);
+  const double js = bench_process(armsim, "Octarm VI 3 x 3, 6,000 rows as JSON", dir, c8, 600, 3000);
+  printf("  6,000 rows cost %.2f (CSV) and %.2f (JSON) times the one-row run (target: within 1.1)\n", rows / one, js / one);
   char cmd[700];
   snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
   if (system(cmd) != 0) fprintf(stderr, "bench: could not remove %s\n", dir);

@@ -138,14 +138,17 @@ static void test_simulate_json_and_schedule(void) {
 
 /* Schedules on output times: a row every 10 ms (a controller's rate) at exactly the
  * output times (as written, "0.35", one rounding from 35 x 0.01), a femtosecond before
- * and after them, with --dt 0.01, 0.1 and 0.007: every run completes (once CV_TOO_CLOSE
- * at 0.35 s, exit 3), and each output row carries the pressures of the schedule's rows
- * at or before its time: the new ones for a row before it, the old for one after. */
+ * and after them (inside the integrator's rounding window, where it moves the state by
+ * qd dt) and 20 fs before and after (outside it, where CVODE restarts for the 20 fs),
+ * with --dt 0.01, 0.1 and 0.007: every run completes (before the fix the first failed
+ * at 0.35 s with CV_TOO_CLOSE, exit 3), and each output row carries the pressures of the
+ * schedule's rows at or before its time: the new ones for a row before it, the old for
+ * one after. */
 static void test_schedule_on_output_times(void) {
-  static const double shift[3] = {0, -1e-15, 1e-15};
+  static const double shift[5] = {0, -1e-15, 1e-15, -2e-14, 2e-14};
   static const double dts[3] = {0.01, 0.1, 0.007};
   char cmd[256];
-  for (int sh = 0; sh < 3; sh++) {
+  for (int sh = 0; sh < 5; sh++) {
     FILE *f = fopen("/tmp/armsim_test_10ms.csv", "w");
     fputs("t,p1,p2\n", f);
     double ts[60];
