@@ -534,8 +534,10 @@ static double bench_process(const char *armsim, const char *label, const char *d
   const int na = read_tips(out, a, 100000), nb = read_tips(ref, b, 100000);
   double worst = 0;
   for (int k = 0; k < na && k < nb; k++) worst = fmax(worst, hypot(hypot(a[k][0] - b[k][0], a[k][1] - b[k][1]), a[k][2] - b[k][2]));
-  printf("  %-58s %9.1fx %9.1fx  %9.2g mm  %6.0fx%s\n", label, t_sim / cold, t_sim / best,
-         na == nb && na > 0 ? 1e3 * worst : NAN, target, na == nb && na > 0 ? "" : "  (rows differ)");
+  char tgt[16] = "      -";
+  if (target > 0) snprintf(tgt, sizeof tgt, "%6.0fx", target);
+  printf("  %-58s %9.1fx %9.1fx  %9.2g mm  %s%s\n", label, t_sim / cold, t_sim / best,
+         na == nb && na > 0 ? 1e3 * worst : NAN, tgt, na == nb && na > 0 ? "" : "  (rows differ)");
   unsetenv("ARMSIM_CACHE");
   return best;
 }
@@ -570,6 +572,16 @@ static void bench_processes(const char *armsim) {
   const double one = bench_process(armsim, "Octarm VI 3 x 3, the same, one row (--dt 600)", dir, c7, 600, 3000);
   const double js = bench_process(armsim, "Octarm VI 3 x 3, 6,000 rows as JSON", dir, c8, 600, 3000);
   printf("  6,000 rows cost %.2f (CSV) and %.2f (JSON) times the one-row run (target: within 1.1)\n", rows / one, js / one);
+  /* a controller's rate as a schedule: pressures every 10 ms for 10 s (steps per change: bench controller) */
+  char p10[600], o10[600];
+  snprintf(p10, sizeof p10, "%s/planar_10ms.csv", dir);
+  snprintf(o10, sizeof o10, "%s/octarm_10ms.csv", dir);
+  write_schedule(p10, 2, pn, 10, 0.01);
+  write_schedule(o10, 9, on, 10, 0.01);
+  char *c9[] = {"--schedule", p10, "--t-end", "10", "--dt", "0.01", NULL};
+  bench_process(armsim, "planar N = 3, pressures every 10 ms, 10 s (a row each)", dir, c9, 10, 0);
+  char *c10[] = {"--arm", "octarm", "--schedule", o10, "--t-end", "10", "--dt", "0.01", NULL};
+  bench_process(armsim, "Octarm VI 3 x 3, pressures every 10 ms, 10 s (a row each)", dir, c10, 10, 0);
   char cmd[700];
   snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
   if (system(cmd) != 0) fprintf(stderr, "bench: could not remove %s\n", dir);
