@@ -303,7 +303,7 @@ static int FN(mass_factor)(const ArmModel *m, const ArmBody *B, const double *Bl
         Dm[3 * c + l] = e;
         X[nc * c + D + l] = c == l;
       }
-      if (c > 0) Dm[4 * c] += m->armature[k];
+      Dm[4 * c] += c > 0 ? m->armature[k] : 0; /* the rods' armature, as in the pass above */
       for (int j = 0; j < D; j++) X[nc * c + j] = f->U[j][c];
     }
     if (cholesky_small(nv, Dm, X, nc) != 0) return -1;

@@ -133,6 +133,9 @@ static void test_simulate_json_and_schedule(void) {
   CHECK(harness_run("simulate --schedule /tmp/armsim_test_schedule.csv --t-end 0.4 --dt 0.1 --format json") == 0);
   CHECK(strstr(harness_out, "\"columns\":[\"t\",\"s1\"") && strstr(harness_out, "\"rows\":[["));
   CHECK(strstr(harness_out, "[0.2,") && strstr(harness_out, ",101.325,300]]"));
+  int joints = 0; /* five rows: four "],[" between them */
+  for (const char *c = harness_out; (c = strstr(c, "],[")); c++) joints++;
+  CHECK(joints == 4);
   unlink("/tmp/armsim_test_schedule.csv");
 }
 
