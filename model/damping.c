@@ -10,7 +10,6 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
-#include <unistd.h>
 
 #include "linalg.h"
 #include "numeric.h"
@@ -413,15 +412,11 @@ static int same_key(const char *at, size_t left, const char *key, size_t klen) {
 static int disk_load(const char *key, int n, double *bending) {
   char path[4200];
   if (disk_path(key, path, sizeof path)) return -1;
-  FILE *f = fopen(path, "rb");
-  if (!f) return -1;
-  const size_t klen = strlen(key), cap = klen + 64 * (size_t)n + 256;
-  char *buf = malloc(cap + 1);
-  const size_t len = buf ? fread(buf, 1, cap, f) : 0;
-  fclose(f);
-  int rc = -1, nn = 0, used = 0;
+  const size_t klen = strlen(key);
+  size_t len = 0;
+  char *buf = (char *)arm_read_file(path, (long)(klen + 64 * (size_t)n + 256), &len); /* NUL-terminated */
   if (!buf) return -1;
-  buf[len] = 0;
+  int rc = -1, nn = 0, used = 0;
   char *c = buf;
   if (sscanf(c, DISK_TAG " %d\n%n", &nn, &used) == 1 && used > 0 && nn == n) {
     c += used;
@@ -442,24 +437,23 @@ static int disk_load(const char *key, int n, double *bending) {
   return rc;
 }
 
-/* written whole to a file of its own, then renamed over: a reader sees all or none */
+/* written whole beside its name, then renamed over it (arm_write_file_atomic): a reader
+ * sees all or none; a failure only costs the next process the search */
 static void disk_store(const char *key, int n, const double *bending) {
-  char path[4200], tmp[4300];
+  char path[4200];
   if (disk_path(key, path, sizeof path)) return;
-  snprintf(tmp, sizeof tmp, "%s.%ld.tmp", path, (long)getpid());
-  FILE *f = fopen(tmp, "wb");
-  if (!f) return;
-  char *values = malloc(32 * (size_t)n + 1);
-  size_t vl = 0;
-  for (int i = 0; values && i < n; i++) vl += (size_t)sprintf(values + vl, "%.17g\n", bending[i]);
-  int bad = !values;
-  if (!bad) {
-    bad = fprintf(f, DISK_TAG " %d\n", n) < 0 || fwrite(values, 1, vl, f) != vl ||
-          fprintf(f, "sum %016llx\n", (unsigned long long)fnv1a(values, vl)) < 0 ||
-          fputs(key, f) < 0;
-  }
-  free(values);
-  if (fclose(f) != 0 || bad || rename(tmp, path) != 0) remove(tmp);
+  const size_t klen = strlen(key);
+  char *doc = malloc(64 + 32 * (size_t)n + 32 + klen + 1);
+  if (!doc) return;
+  size_t len = (size_t)sprintf(doc, DISK_TAG " %d\n", n);
+  const char *values = doc + len;
+  for (int i = 0; i < n; i++) len += (size_t)sprintf(doc + len, "%.17g\n", bending[i]);
+  len += (size_t)sprintf(doc + len, "sum %016llx\n", (unsigned long long)fnv1a(values, (size_t)(doc + len - values)));
+  memcpy(doc + len, key, klen);
+  len += klen;
+  ArmError err;
+  arm_write_file_atomic("cache", path, doc, len, &err);
+  free(doc);
 }
 
 /* The key: what the result depends on, whole: the resolved parameters' document, and
