@@ -105,6 +105,11 @@ typedef struct ArmModel {
   double damp[ARM_MAX_MODULES];     /* N s/m per actuator strut */
   double bend_damp[ARM_MAX_MODULES]; /* N m s/rad on module k's bend rates */
   double gravity[3];          /* m/s^2 in the base frame */
+  /* a payload rigidly fixed to the last module's tip: its mass, its centre at the tip
+   * plus offset along the tip frame's z, its inertia about that centre diagonal in the
+   * tip frame; payload: any of them nonzero (chain.c adds it to the last body) */
+  double pay_mass, pay_offset, pay_inertia[3];
+  int payload;
   ArmView view;
 } ArmModel;
 

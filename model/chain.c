@@ -32,6 +32,24 @@ static void plate_inertia(const double *R, double I, const double *x, double *y)
   matvec(R, b, y);
 }
 
+/* The payload on the last body (ArmModel.pay_*): its centre's offset from the tip
+ * e = d r3, the centre c = P + e (m, base frame), and its inertia about c in the base
+ * frame, R diag(I) R^T (row major) */
+typedef struct Payload {
+  double e[3], c[3], J[9];
+} Payload;
+static void payload_at(const ArmModel *m, const ArmBody *b, Payload *pl) {
+  const double *R = b->R, d = m->pay_offset, *I = m->pay_inertia;
+  for (int i = 0; i < 3; i++) {
+    pl->e[i] = d * R[3 * i + 2];
+    pl->c[i] = b->P[i] + pl->e[i];
+    for (int j = 0; j < 3; j++)
+      pl->J[3 * i + j] = R[3 * i] * I[0] * R[3 * j] + R[3 * i + 1] * I[1] * R[3 * j + 1] + R[3 * i + 2] * I[2] * R[3 * j + 2];
+  }
+}
+/* whether body k carries the payload */
+static int has_payload(const ArmModel *m, int k) { return m->payload && k == m->n - 1; }
+
 size_t arm_chain_scratch(const ArmModel *m) { return (size_t)m->n * sizeof(ArmBody); }
 
 static ArmBody *bodies(ArmData *d) { return d->bodies; }
@@ -165,6 +183,23 @@ static void backward(const ArmModel *m, ArmBody *B, int inertia, int loads) {
         F[i] += f[i];
         N[i] += pf[i] + Ia[i] + t[i];
       }
+      if (has_payload(m, k)) { /* its centre's acceleration a + alpha x e + w x (w x e) */
+        Payload pl;
+        payload_at(m, b, &pl);
+        double ac[3], we[3], t1[3];
+        cross(b->al, pl.e, t1);
+        cross(b->w, pl.e, we);
+        cross(b->w, we, ac);
+        for (int i = 0; i < 3; i++) f[i] = m->pay_mass * (b->a[i] + t1[i] + ac[i]);
+        matvec(pl.J, b->al, Ia);
+        matvec(pl.J, b->w, Iw);
+        cross(b->w, Iw, t);
+        cross(pl.c, f, pf);
+        for (int i = 0; i < 3; i++) {
+          F[i] += f[i];
+          N[i] += pf[i] + Ia[i] + t[i];
+        }
+      }
     }
     if (loads)
       for (int i = 0; i < 3; i++) {
@@ -242,6 +277,20 @@ static void velocity_force(const ArmModel *m, int k, const ArmBody *b, double *p
   for (int i = 0; i < 3; i++) pA[i] = t1[i] + t2[i];
   cross(w, h, t1);
   for (int i = 0; i < 3; i++) pA[3 + i] = t1[i];
+  if (!has_payload(m, k)) return;
+  /* the payload's: h = m_p v_c, v_c = v + w x e, L = J w + c x h; the same v_O */
+  Payload pl;
+  payload_at(m, b, &pl);
+  cross(w, pl.e, t1);
+  for (int i = 0; i < 3; i++) h[i] = m->pay_mass * (b->v[i] + t1[i]);
+  matvec(pl.J, w, L);
+  cross(pl.c, h, t1);
+  for (int i = 0; i < 3; i++) L[i] += t1[i];
+  cross(w, L, t1);
+  cross(vO, h, t2);
+  for (int i = 0; i < 3; i++) pA[i] += t1[i] + t2[i];
+  cross(w, h, t1);
+  for (int i = 0; i < 3; i++) pA[3 + i] += t1[i];
 }
 
 /* X (n rows of nc) := D^-1 X for a symmetric positive definite n x n D (row major, 3
@@ -315,6 +364,16 @@ void arm_mass(const ArmModel *m, ArmData *d, const double *q, double *M) {
         J[3 * i + j] += I * ((i == j) + R[3 * i + 2] * R[3 * j + 2]) + mk * ((i == j) * pp - P[i] * P[j]);
       }
     }
+    if (has_payload(m, c)) {
+      Payload pl;
+      payload_at(m, b, &pl);
+      const double mp = m->pay_mass, cc = dot(pl.c, pl.c);
+      mc += mp;
+      for (int i = 0; i < 3; i++) {
+        H[i] += mp * pl.c[i];
+        for (int j = 0; j < 3; j++) J[3 * i + j] += pl.J[3 * i + j] + mp * ((i == j) * cc - pl.c[i] * pl.c[j]);
+      }
+    }
     for (int cl = 0; cl < m->nv[c]; cl++) {
       const int l = m->qadr[c] + cl;
       const double *w = b->S[cl], *v = b->S[cl] + 3;
@@ -347,6 +406,15 @@ double arm_kinetic_energy(const ArmModel *m, ArmData *d, const double *q, const 
     double Iw[3];
     plate_inertia(b->R, m->inertia[k], b->w, Iw);
     T += 0.5 * m->mass[k] * dot(b->v, b->v) + 0.5 * dot(b->w, Iw);
+    if (has_payload(m, k)) {
+      Payload pl;
+      payload_at(m, b, &pl);
+      double vc[3];
+      cross(b->w, pl.e, vc);
+      for (int i = 0; i < 3; i++) vc[i] += b->v[i];
+      matvec(pl.J, b->w, Iw);
+      T += 0.5 * m->pay_mass * dot(vc, vc) + 0.5 * dot(b->w, Iw);
+    }
     for (int c = 1; c < m->nv[k]; c++) T += 0.5 * m->armature[k] * qd[m->qadr[k] + c] * qd[m->qadr[k] + c];
   }
   return T;
@@ -367,6 +435,11 @@ double arm_potential_energy(const ArmModel *m, ArmData *d, const double *q, cons
     for (int i = 0; i < S->n; i++) {
       const int k = S->first + i;
       V -= m->mass[k] * dot(m->gravity, B[k].P);
+      if (has_payload(m, k)) {
+        Payload pl;
+        payload_at(m, &B[k], &pl);
+        V -= m->pay_mass * dot(m->gravity, pl.c);
+      }
       for (int a = 0; a < S->actuators; a++) {
         const double kk = S->n * arm_law_stiffness(&m->par, p[S->p0 + a]), e = stretch(m, S, k, a, q);
         V += 0.5 * kk * e * e;

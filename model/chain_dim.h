@@ -155,6 +155,30 @@ static void FN(body_inertia)(double mk, double I, const double *P, const double 
 #endif
 }
 
+/* adds the payload's spatial inertia to body k's X (D x D at the origin): mass m_p at
+ * its centre c, inertia J about c */
+static void FN(payload_inertia)(const ArmModel *m, const ArmBody *b, double *X) {
+  Payload pl;
+  payload_at(m, b, &pl);
+  const double mp = m->pay_mass, *c = pl.c;
+#if D == 6
+  const double cc = c[0] * c[0] + c[1] * c[1] + c[2] * c[2];
+  const double Cx[9] = {0, -c[2], c[1], c[2], 0, -c[0], -c[1], c[0], 0};
+  for (int i = 0; i < 3; i++)
+    for (int j = 0; j < 3; j++) {
+      X[6 * i + j] += pl.J[3 * i + j] + mp * ((i == j) * cc - c[i] * c[j]);
+      X[6 * i + 3 + j] += mp * Cx[3 * i + j];
+      X[6 * (3 + i) + j] -= mp * Cx[3 * i + j];
+      X[6 * (3 + i) + 3 + j] += mp * (i == j);
+    }
+#else
+  const double x = c[0], z = c[2];
+  X[0] += pl.J[4] + mp * (x * x + z * z), X[1] += mp * z, X[2] -= mp * x;
+  X[3] += mp * z, X[4] += mp;
+  X[6] -= mp * x, X[8] += mp;
+#endif
+}
+
 /* a body's velocity-product force v x* (I v) (D components) */
 static void FN(velocity_force)(const ArmModel *m, int k, const ArmBody *b, double *f) {
 #if D == 6
@@ -166,6 +190,13 @@ static void FN(velocity_force)(const ArmModel *m, int k, const ArmBody *b, doubl
   f[0] = vOz * hx - vOx * hz;
   f[1] = w * hz;
   f[2] = -w * hx;
+  if (has_payload(m, k)) { /* h = m_p (v + w x e), e = d r3 in the plane */
+    const double ex = m->pay_offset * b->R[2], ez = m->pay_offset * b->R[8];
+    const double px = m->pay_mass * (b->v[0] + w * ez), pz = m->pay_mass * (b->v[2] - w * ex);
+    f[0] += vOz * px - vOx * pz;
+    f[1] += w * pz;
+    f[2] -= w * px;
+  }
 #endif
 }
 
@@ -179,6 +210,7 @@ ARM_ALWAYS_INLINE int FN(articulated_body)(const ArmModel *m, ArmBody *b, int k,
                                             double *pa, double *Ak) {
   double IA[D * D], pA[D], fv[D];
   FN(body_inertia)(m->mass[k], m->inertia[k], b->P, b->R, IA);
+  if (has_payload(m, k)) FN(payload_inertia)(m, b, IA);
   FN(velocity_force)(m, k, b, fv);
   for (int i = 0; i < D; i++) pA[i] = fv[i] - b->fext[SIX(i)] + pa[i];
   for (int i = 0; i < D * D; i++) IA[i] += Ia[i];
@@ -286,6 +318,7 @@ static int FN(mass_factor)(const ArmModel *m, const ArmBody *B, const double *Bl
     ArmFactorBody *f = &F[k];
     double IA[D * D], Dm[9], X[3 * (D + 3)];
     FN(body_inertia)(m->mass[k], m->inertia[k], b->P, b->R, IA);
+    if (has_payload(m, k)) FN(payload_inertia)(m, b, IA);
     for (int i = 0; i < D * D; i++) IA[i] += Ia[i];
     for (int c = 0; c < nv; c++)
       for (int i = 0; i < D; i++) f->S[c][i] = b->S[c][SIX(i)];

@@ -30,7 +30,7 @@ typedef struct Bend {
  * g_z M_i / (A N k0), no bend */
 static void straight_rest(const ArmModel *m, double *q) {
   const double k0 = arm_law_stiffness(&m->par, m->par.p_atm);
-  double below = 0;
+  double below = m->pay_mass; /* the payload hangs from the last module */
   arm_rest_state(m, q);
   for (int k = m->n - 1; k >= 0; k--) {
     const ArmSectionModel *S = &m->sec[m->section_of[k]];

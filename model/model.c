@@ -79,6 +79,10 @@ ArmModel *arm_model_build(const ArmParams *p, ArmError *err) {
   m->map = r.kinematics == ARM_KIN_PAPER ? ARM_MAP_STRAIGHT : ARM_MAP_ARC;
   m->follower = r.actuation == ARM_ACT_PAPER;
   memcpy(m->gravity, r.gravity_vector, sizeof m->gravity);
+  m->pay_mass = r.payload_mass;
+  m->pay_offset = r.payload_offset;
+  memcpy(m->pay_inertia, r.payload_inertia, sizeof m->pay_inertia);
+  m->payload = m->pay_mass != 0 || m->pay_inertia[0] != 0 || m->pay_inertia[1] != 0 || m->pay_inertia[2] != 0;
   /* the sections' modules one after the other; pressures section by section */
   int k = 0, np = 0, nq = 0, planar = 1;
   m->nsec = r.nsections;

@@ -75,6 +75,9 @@ const ArmParamKey arm_param_keys[] = {
     NUM("p_atm", p_atm, "kPa", 0, 1, 1e4, "101.325", "atmospheric, absolute"),
     NUM("p_min", p_min, "kPa", 0, 0, 1e4, "101.325", "working range's lower end, absolute"),
     NUM_ABOVE("p_max", p_max, "kPa", "p_min", 1e4, "448.15", "working range's upper end, absolute"),
+    NUM("payload_mass", payload_mass, "kg", 0, 0, 1e3, "0", "a payload rigidly fixed to the arm's tip (the last module's tip plate)"),
+    VEC("payload_inertia", payload_inertia, "kg m^2", 0, 1e3, 3, "0, 0, 0", "its inertia about its centre, diagonal in the tip frame (x, y, z)"),
+    NUM("payload_offset", payload_offset, "m", -10, 0, 10, "0", "its centre from the tip along the tip's axis (z); 0: at the tip"),
     ENUM("bending_damping_rule", bending_rule, "critical|settling", "planar: `critical`; else `settling`",
          "at ratio 1, the scale that makes the straight arm's slowest bend pair critical, or the one at which its slowest bend settles fastest"),
 #undef SCOPE

@@ -84,6 +84,11 @@ typedef struct ArmParams {
   double gravity_vector[3];    /* m/s^2 in the base frame (0, 0, 9.81: hanging); the planar
                                 * document's `gravity` is its z, x and y 0 */
   int gravity_vector_given, gravity_vector_n;
+  /* a payload rigidly fixed to the arm's tip (the last module's tip plate) */
+  double payload_mass;         /* kg */
+  double payload_inertia[3];   /* kg m^2 about its centre, diagonal in the tip frame */
+  double payload_offset;       /* m, its centre from the tip along the tip's z axis */
+  int payload_inertia_given, payload_inertia_n;
   int nsections;               /* sections in series (the planar arm: 1) */
   ArmSectionParams sections[ARM_MAX_SECTIONS];
   int bending_damping_derived; /* set by arm_model_create: the lists hold their default */

@@ -448,6 +448,181 @@ static void test_spatial_inverse(void) {
  * random states of Octarm (A = 3), a four-actuator and a planar (A = 2) section
  * under a tilted gravity, qdd = M^-1 (Q - h - G - dV/dq - dD/dqd) as a dense Cholesky
  * solve gives it, and r(q, qd, qdd) = 0 for the inverse dynamics (RNEA) */
+/* the planar arm (N = 3) or Octarm VI (3 x 3) of the consistent preset, with a payload */
+static ArmModel *with_payload(int octarm, double mass, double offset, const double *inertia, int damped,
+                              ArmError *err) {
+  ArmParams p;
+  arm_params_preset(&p, "consistent", err);
+  if (!damped) p.sections[0].damping_ratio = p.sections[0].bending_damping_ratio = 0;
+  if (octarm) {
+    arm_params_set_arm(&p, ARM_ARM_OCTARM, 3, err);
+    p.gravity_vector[0] = 3.0, p.gravity_vector[1] = -2.0, p.gravity_vector[2] = 9.0; /* m/s^2, tilted */
+  }
+  char v[96];
+  snprintf(v, sizeof v, "%.17g", mass);
+  if (arm_params_set(&p, "payload_mass", v, err)) return NULL;
+  snprintf(v, sizeof v, "%.17g", offset);
+  if (arm_params_set(&p, "payload_offset", v, err)) return NULL;
+  snprintf(v, sizeof v, "%.17g,%.17g,%.17g", inertia[0], inertia[1], inertia[2]);
+  if (arm_params_set(&p, "payload_inertia", v, err)) return NULL;
+  return arm_model_create(&p, err);
+}
+
+/* A payload. A point one (no inertia, no offset) is the same mass added to the last
+ * module's: the same steady state and trajectory to 1e-9 (the lists derived from the
+ * masses given alike to both). One with an offset and an inertia is carried alike by
+ * every algorithm: the articulated pass against M^-1 f (composite inertias and RNEA),
+ * T = qd^T M qd / 2, dV/dq against differences of V; undamped, it conserves energy. */
+static void test_payload(void) {
+  ArmError err = {0};
+  srand(31);
+  const double none[3] = {0, 0, 0}, J[3] = {2e-3, 3e-3, 1e-3}; /* kg m^2 */
+  for (int octarm = 0; octarm < 2; octarm++) {
+    ArmModel *mp = with_payload(octarm, 0.3, 0, none, 1, &err);
+    CHECK(mp && mp->payload);
+    /* the same arm with 0.3 kg more on its last module, every derived list given */
+    ArmParams p = mp->par;
+    CHECK(arm_params_set(&p, "payload_mass", "0", &err) == 0);
+    for (int j = 0; j < p.nsections; j++) {
+      ArmSectionParams *S = &p.sections[j];
+      const int n = S->modules;
+      double masses[ARM_MAX_SECTION_MODULES];
+      memcpy(masses, S->masses, sizeof masses);
+      if (j == p.nsections - 1) masses[n - 1] += 0.3;
+      const char *keys[4] = {"inertias", "damping", "bending_damping", "masses"};
+      const double *lists[4] = {S->inertias, S->damping, S->bending_damping, masses};
+      for (int l = 0; l < 4; l++) { /* the planar document's keys, or section J's; the
+                                      * bending dampers' default last (below) */
+        if (l == 2) continue;
+        char key[64], v[ARM_MAX_SECTION_MODULES * 26] = "";
+        if (octarm) snprintf(key, sizeof key, "sections.%d.%s", j + 1, keys[l]);
+        else snprintf(key, sizeof key, "%s", keys[l]);
+        for (int i = 0; i < n; i++) snprintf(v + strlen(v), sizeof v - strlen(v), "%s%.17g", i ? "," : "", lists[l][i]);
+        CHECK(arm_params_set(&p, key, v, &err) == 0);
+      }
+    }
+    ArmModel *mm = arm_model_create(&p, &err);
+    CHECK(mm && !mm->payload && mm->nq == mp->nq);
+    /* the dampers' default, derived for each: the payload hangs as tip mass there too */
+    double worst_b = 0;
+    for (int k = 0; k < mp->n; k++) worst_b = fmax(worst_b, fabs(mm->bend_damp[k] / mp->bend_damp[k] - 1));
+    printf("  the bending dampers' default alike within %.2g\n", worst_b);
+    /* the searches stop within 1e-9 (critical) and 1e-7 (settling) of the scale; the
+     * two follow one path up to rounding (1e-11 here) */
+    CHECK(worst_b < 1e-6);
+    for (int j = 0; j < p.nsections; j++) { /* and given alike from here on */
+      char key[64], v[ARM_MAX_SECTION_MODULES * 26] = "";
+      const ArmSectionParams *S = &mp->par.sections[j];
+      if (octarm) snprintf(key, sizeof key, "sections.%d.bending_damping", j + 1);
+      else snprintf(key, sizeof key, "bending_damping");
+      for (int i = 0; i < S->modules; i++) snprintf(v + strlen(v), sizeof v - strlen(v), "%s%.17g", i ? "," : "", S->bending_damping[i]);
+      CHECK(arm_params_set(&p, key, v, &err) == 0);
+    }
+    arm_model_free(mm);
+    mm = arm_model_create(&p, &err);
+    CHECK(mm);
+    ArmData *dp = arm_data_create(mp), *dm = arm_data_create(mm);
+    double pr[ARM_MAX_PRESSURES], qp[ARM_MAX_Q], qm[ARM_MAX_Q];
+    for (int i = 0; i < mp->np; i++) pr[i] = urand(150, 400);
+    ArmEquilibrium info;
+    CHECK(arm_equilibrium(mp, dp, pr, NULL, qp, &info, &err) == 0);
+    CHECK(arm_equilibrium(mm, dm, pr, NULL, qm, &info, &err) == 0);
+    double worst = 0;
+    for (int i = 0; i < mp->nq; i++) worst = fmax(worst, fabs(qp[i] - qm[i]));
+    CHECK(arm_data_set_pressure_vector(dp, pr, mp->np, &err) == 0);
+    CHECK(arm_data_set_pressure_vector(dm, pr, mm->np, &err) == 0);
+    dp->rtol = dm->rtol = 1e-10;
+    dp->atol = dm->atol = 1e-12;
+    CHECK(arm_integrate(dp, 1.0) == 0 && arm_integrate(dm, 1.0) == 0);
+    double worst_t = 0;
+    for (int i = 0; i < mp->nq; i++) worst_t = fmax(worst_t, fabs(dp->q[i] - dm->q[i]));
+    printf("  %s: a 0.3 kg point payload against 0.3 kg more on the last module: steady q within %.2g, "
+           "q at 1 s within %.2g\n", octarm ? "Octarm VI 3 x 3" : "planar N = 3", worst, worst_t);
+    CHECK(worst < 1e-9 && worst_t < 1e-9); /* the same sums in another order: ~1e-15 */
+    arm_data_free(dp);
+    arm_data_free(dm);
+    arm_model_free(mp);
+    arm_model_free(mm);
+
+    /* an offset payload with inertia, at random states */
+    ArmModel *m = with_payload(octarm, 0.3, 0.05, J, 1, &err);
+    CHECK(m && m->payload);
+    ArmData *d = arm_data_create(m);
+    const int nq = m->nq;
+    double *M = malloc(sizeof(double) * (size_t)nq * nq), q[ARM_MAX_Q], qd[ARM_MAX_Q], aba[ARM_MAX_Q],
+           f[ARM_MAX_Q], r[ARM_MAX_Q], zero[ARM_MAX_Q] = {0}, dV[ARM_MAX_Q];
+    double w_aba = 0, w_r = 0, w_T = 0, w_V = 0;
+    for (int trial = 0; trial < 10; trial++) {
+      for (int i = 0; i < m->np; i++) pr[i] = urand(PA, 448);
+      for (int k = 0; k < m->n; k++) {
+        double *qk = q + m->qadr[k], *qdk = qd + m->qadr[k];
+        qk[0] = urand(0.08, 0.15);
+        qdk[0] = urand(-0.5, 0.5);
+        for (int c = 1; c < m->nv[k]; c++) qk[c] = urand(-0.9, 0.9), qdk[c] = urand(-3, 3);
+      }
+      CHECK(arm_accel(m, d, q, qd, pr, aba) == 0);
+      arm_inverse_dynamics(m, d, q, qd, zero, pr, f);
+      double fm = 0, am = 0;
+      for (int i = 0; i < nq; i++) f[i] = -f[i], fm = fmax(fm, fabs(f[i]));
+      arm_mass(m, d, q, M);
+      double T2 = 0; /* qd^T M qd */
+      for (int i = 0; i < nq; i++)
+        for (int j = 0; j < nq; j++) T2 += qd[i] * M[(size_t)i * nq + j] * qd[j];
+      w_T = fmax(w_T, fabs(arm_kinetic_energy(m, d, q, qd) - 0.5 * T2) / (0.5 * T2));
+      CHECK(arm_cholesky_solve(M, nq, f) == 0);
+      arm_inverse_dynamics(m, d, q, qd, aba, pr, r);
+      for (int i = 0; i < nq; i++) am = fmax(am, fabs(f[i]));
+      for (int i = 0; i < nq; i++) w_aba = fmax(w_aba, fabs(aba[i] - f[i]) / am), w_r = fmax(w_r, fabs(r[i]) / fm);
+      /* dV/dq against central differences of V (h = 1e-6: truncation ~1e-12, rounding
+       * ~1e-16 V / h ~1e-10 of the gradient) */
+      arm_potential_gradient(m, d, q, pr, dV);
+      double gm = 0;
+      for (int i = 0; i < nq; i++) gm = fmax(gm, fabs(dV[i]));
+      for (int i = 0; i < nq; i++) {
+        const double keep = q[i], h = 1e-6;
+        q[i] = keep + h;
+        const double Vp = arm_potential_energy(m, d, q, pr);
+        q[i] = keep - h;
+        const double Vm = arm_potential_energy(m, d, q, pr);
+        q[i] = keep;
+        w_V = fmax(w_V, fabs((Vp - Vm) / (2 * h) - dV[i]) / gm);
+      }
+    }
+    printf("  offset 0.05 m, inertia (2, 3, 1) g m^2: qdd within %.2g of M^-1 f, RNEA residual %.2g, "
+           "T within %.2g of qd^T M qd / 2, dV/dq within %.2g of differences\n", w_aba, w_r, w_T, w_V);
+    /* rounding, as in the articulated-body test; T: sums of ~1e-16 each; dV: above */
+    CHECK(w_aba < 1e-9 && w_r < 1e-10 && w_T < 1e-12 && w_V < 1e-7);
+    free(M);
+    arm_data_free(d);
+    arm_model_free(m);
+
+    /* undamped, from a random state: the energy stays within 1e-6 of its scale over 2 s */
+    m = with_payload(octarm, 0.3, 0.05, J, 0, &err);
+    CHECK(m);
+    d = arm_data_create(m);
+    for (int i = 0; i < m->np; i++) pr[i] = urand(PA, 448);
+    for (int k = 0; k < m->n; k++) {
+      double *qk = d->q + m->qadr[k], *qdk = d->qd + m->qadr[k];
+      for (int c = 1; c < m->nv[k]; c++) qk[c] = urand(-0.3, 0.3);
+      for (int c = 0; c < m->nv[k]; c++) qdk[c] = urand(-0.5, 0.5);
+    }
+    CHECK(arm_data_set_pressure_vector(d, pr, m->np, &err) == 0);
+    d->rtol = 1e-10;
+    d->atol = 1e-12;
+    const double E0 = energy(m, d, pr);
+    const double scale = fmax(fabs(arm_kinetic_energy(m, d, d->q, d->qd)), fabs(arm_potential_energy(m, d, d->q, pr)));
+    double drift = 0;
+    for (int k = 1; k <= 40; k++) {
+      CHECK(arm_integrate(d, 0.05 * k) == 0);
+      drift = fmax(drift, fabs(energy(m, d, pr) - E0));
+    }
+    printf("  undamped: energy drifted %.2g of %.3g J over 2 s\n", drift, scale);
+    CHECK(drift <= 1e-6 * scale); /* rtol 1e-10 over 2 s: ~1e-8 */
+    arm_data_free(d);
+    arm_model_free(m);
+  }
+}
+
 static void test_articulated_body(void) {
   ArmError err = {0};
   srand(23);
@@ -501,6 +676,7 @@ static void test_articulated_body(void) {
 
 const TestCase spatial_tests[] = {
     {"spatial: articulated-body dynamics solve M qdd = f", test_articulated_body},
+    {"payload: a point one is tip mass; every algorithm carries an offset one", test_payload},
     {"spatial: the planar model is its A = 2 section", test_planar_from_spatial},
     {"spatial: energy without damping, dissipation with", test_spatial_energy},
     {"spatial: equal pressures, turned patterns", test_spatial_symmetry},
