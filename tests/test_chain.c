@@ -293,11 +293,11 @@ static void step_run(const ArmModel *m, ArmNewton newton, double rtol, double *t
 
 /* The integrator on the chain's Newton matrix against the dense exact one: planar N =
  * 30 and Octarm VI 3 x 3. At rtol 1e-8 the two take different paths to the same
- * solution: the tips agree to the tolerance's error (measured 8e-11 and 5e-10 m; held
+ * solution: the tips agree to the tolerance's error (measured 1e-10 and 1e-9 m; held
  * to 1e-8 m). At rtol 1e-6, where the steps are long against the axial modes, the
  * chain's matrix, which leaves out only slow terms, converges about as fast as the
  * exact one, in as many steps: measured 1.4-1.5 iterations a step, no convergence
- * failure, 1,578 steps against the dense one's 1,663 at planar N = 30 (held to 2, 1
+ * failure, 1,578 steps against the dense one's 1,651 at planar N = 30 (held to 2, 1
  * failure in 200 steps, 1.3 times the steps); a matrix without its spring blocks takes
  * 4,190 steps with 55 failures there, one without its dampers' term more iterations. */
 static void test_newton_chain_against_dense(void) {

@@ -227,6 +227,25 @@ static void test_damper_cache(void) {
   CHECK(harness_run("params --modules 40") == 0 && !strcmp(harness_out, want));
   harness_slurp(path, now, sizeof now);
   CHECK(!strcmp(now, file));
+  /* a file edited whole, its checksum made anew (FNV-1a over the value lines): its first
+   * value is what the arm gets, so the file is read and used, not searched again */
+  {
+    char *values = strchr(file, '\n') + 1, *sum = strstr(values, "sum "), edited[1 << 16];
+    CHECK(sum != NULL);
+    const size_t head = (size_t)(values - file);
+    int len = snprintf(edited, sizeof edited, "%.*s0.5\n%.*s", (int)head, file, (int)(sum - strchr(values, '\n') - 1),
+                       strchr(values, '\n') + 1);
+    unsigned long long h = 1469598103934665603ull;
+    for (const char *c = edited + head; c < edited + len; c++) h = (h ^ (unsigned char)*c) * 1099511628211ull;
+    len += snprintf(edited + len, sizeof edited - (size_t)len, "sum %016llx\n%s", h, strchr(sum, '\n') + 1);
+    f = fopen(path, "w");
+    fputs(edited, f);
+    fclose(f);
+    CHECK(harness_run("params --modules 40") == 0 && strstr(harness_out, "\"bending_damping\":\t[0.5, "));
+    f = fopen(path, "w"); /* as it was */
+    fputs(file, f);
+    fclose(f);
+  }
   /* another arm's file under this arm's name (keys of one length: k0 301 and 302 N/m) */
   unlink(path);
   static char other[1 << 20];
