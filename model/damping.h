@@ -23,8 +23,9 @@
  *
  * At the straight rest state (every pressure p_atm) the linearized dynamics split into
  * axial and bending parts by symmetry, so only the bending part in bx, N x N, is solved:
- * its 2N eigenvalues (GSL) once per step of the search: 0.34 s at N = 100, 2.5 s at N =
- * 200. So the result is kept, keyed by the whole resolved parameter document: in the
+ * its 2N eigenvalues once per step of the search (GSL's QR; LAPACK's dgeev from 2N =
+ * 64, 3.4 times faster at 2N = 400): 0.10 s at N = 100, 0.5 s at N = 200. So the result
+ * is kept, keyed by the whole resolved parameter document: in the
  * process (the last 8 sets: a server's sessions share them) and on disk for the next
  * process, one small file per set in $ARMSIM_CACHE (a directory; "off" for none), else
  * $XDG_CACHE_HOME/armsim, else ~/.cache/armsim. A file is read only when its tag, its

@@ -25,11 +25,14 @@ typedef void LapackTrs(const char *, const int *, const int *, const double *, c
 typedef void LapackTrsPiv(const char *, const int *, const int *, const double *, const int *,
                           const int *, double *, const int *, int *);
 typedef void LapackTrf(const int *, const int *, double *, const int *, int *, int *);
+typedef void LapackGeev(const char *, const char *, const int *, double *, const int *, double *, double *,
+                        double *, const int *, double *, const int *, double *, const int *, int *);
 static struct {
   Lapack3 *potrf;
   LapackTrs *potrs;
   LapackTrf *getrf;
   LapackTrsPiv *getrs;
+  LapackGeev *geev;
 } lapack;
 static pthread_once_t lapack_once = PTHREAD_ONCE_INIT;
 
@@ -42,6 +45,7 @@ static void lapack_load(void) {
   lapack.potrs = (LapackTrs *)dlsym(h, "dpotrs_");
   lapack.getrf = (LapackTrf *)dlsym(h, "dgetrf_");
   lapack.getrs = (LapackTrsPiv *)dlsym(h, "dgetrs_");
+  lapack.geev = (LapackGeev *)dlsym(h, "dgeev_");
   if (!lapack.potrf || !lapack.potrs || !lapack.getrf || !lapack.getrs) lapack.potrf = NULL;
 #endif
 }
@@ -112,4 +116,19 @@ int arm_lu_solve(const ArmLU *lu, const double *A, double *b) {
   columns((double *)A, n, col); /* GETRS reads the factors, it does not write them */
   SUNDlsMat_denseGETRS(col, n, (int64_t *)lu->piv, b);
   return 0;
+}
+
+int arm_lapack_eigenvalues(double *A, int n, double *re, double *im) {
+  if (n < ARM_EIGEN_LAPACK_MIN || n > 2 * ARM_DENSE_MAX || !large(ARM_DENSE_MAX) || !lapack.geev) return 1;
+  /* the eigenvalues of A^T are A's: row major serves as column major */
+  int info = 0, lwork = -1, one = 1;
+  double query = 0;
+  lapack.geev("N", "N", &n, A, &n, re, im, NULL, &one, NULL, &one, &query, &lwork, &info);
+  if (info != 0) return -1;
+  lwork = (int)query;
+  double *work = malloc(sizeof(double) * (size_t)lwork);
+  if (!work) return -1;
+  lapack.geev("N", "N", &n, A, &n, re, im, NULL, &one, NULL, &one, work, &lwork, &info);
+  free(work);
+  return info == 0 ? 0 : -1;
 }

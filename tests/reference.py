@@ -3,8 +3,8 @@
 one-chain rewrite (commit 5d94605) and its output is stored in tests/reference/today.json.
 `make test` runs each case again and compares.
 
-  static  equilibria, validation, parameters (the derived dampers), inverse statics,
-          sweeps: every number within 1e-9 of its own size (KINSOL stops at a residual
+  static  equilibria, validation, parameters, inverse statics, sweeps: every number
+          within 1e-9 of its own size (the derived bending dampers: DAMPERS_TOL below) (KINSOL stops at a residual
           of 1e-11 N, 1e-13 of the springs' forces, so a rounding change in the model moves
           a steady state by far less)
   modes   eigenvalues by central differences of the dynamics; see MODES_TOL below
@@ -40,6 +40,12 @@ TRAJ_TOL = 1e-7
 MODES_TOL_REL = 1e-7
 MODES_TOL_SCALE = 1e-9
 SOLVER_KEYS = {"iterations", "continuation_steps", "residual"}
+# The bending dampers' derived default is where the followed bend pair meets its partner
+# (a double eigenvalue) or where the slowest bend decays fastest (a kink): two
+# backward-stable eigenvalue solvers (GSL's QR, LAPACK's dgeev for the large arms) put
+# it 5e-11 (N = 30), 6e-9 (N = 100, Octarm 3 x 20) and 5e-7 (N = 200) of itself apart.
+# Held to 1e-6; the trajectories they damp are held as above.
+DAMPERS_TOL = 1e-6
 # The inverse statics stop where the least squares' steps fall below their tolerance
 # (GSL's xtol 1e-8 on the pressures' transformed coordinates): a rounding change moves the
 # answer within it, ~1e-7 of each pressure measured; held to 1e-6
@@ -175,7 +181,7 @@ def compare_json(a, b, path, kind, scale, errs):
         if not isinstance(b, (int, float)) or isinstance(b, bool):
             errs.append(f"{path}: {a} vs {b}")
             return
-        if not close(a, b, kind, scale):
+        if not close(a, b, "dampers" if kind == "static" and ".bending_damping[" in path else kind, scale):
             errs.append(f"{path}: {a!r} vs {b!r} (diff {abs(a - b):.3g})")
     elif a != b:
         errs.append(f"{path}: {a!r} vs {b!r}")
@@ -188,6 +194,8 @@ def close(a, b, kind, scale):
         tol = MODES_TOL_REL * max(abs(a), abs(b)) + MODES_TOL_SCALE * scale
     elif kind == "inverse":
         tol = INVERSE_TOL * max(abs(a), abs(b)) + 1e-12
+    elif kind == "dampers":
+        tol = DAMPERS_TOL * max(abs(a), abs(b))
     else:
         tol = STATIC_TOL * max(abs(a), abs(b)) + 1e-15
     return abs(a - b) <= tol
