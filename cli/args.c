@@ -17,6 +17,8 @@ static const CliOption model_options[] = {
     {"gravity", "on|off", "gravity along +z, 9.81 m/s^2, or none (default on)"},
     {"params", "FILE", "parameter document (JSON) laid over the preset"},
     {"set", "KEY=VALUE", "set one parameter, repeatable (e.g. stiffness.k0=300, masses=0.1,0.1)"},
+    {"tip-force", "FX,FY,FZ", "a force on the arm's tip, N, in the base frame (the planar arm: FY = 0)"},
+    {"load", "K:FX,FY,FZ[:TX,TY,TZ][:local]", "a load at module K's tip (K 1..N over the arm, or tip): force N, torque N m, in the base frame or the tip's (local); repeatable, added to the document's loads"},
     {NULL, NULL, NULL},
 };
 
@@ -93,6 +95,14 @@ int cli_parse(const CliCommand *cmd, int argc, char **argv, CliArgs *a) {
       a->sets[a->nsets++] = value;
       continue;
     }
+    if (strcmp(name, "load") == 0) {
+      if (a->nloads == ARM_MAX_LOADS) {
+        cli_error(cmd, "--load: at most %d", ARM_MAX_LOADS);
+        return -1;
+      }
+      a->loads[a->nloads++] = value;
+      continue;
+    }
     int slot = a->count;
     for (int k = 0; k < a->count; k++)
       if (strcmp(a->names[k], name) == 0) slot = k;
@@ -154,6 +164,66 @@ int cli_list(const CliCommand *cmd, const CliArgs *a, const char *name, int n, d
   return 0;
 }
 
+/* "K:FX,FY,FZ[:TX,TY,TZ][:local|world]" (K 1..N or tip) into l; -1 with a message */
+static int parse_load(const char *opt, const char *text, ArmLoad *l, ArmError *err) {
+  memset(l, 0, sizeof *l);
+  char buf[256];
+  snprintf(buf, sizeof buf, "%s", text);
+  char *parts[4];
+  int n = 0;
+  for (char *c = buf, *next; c && n < 4; c = next) {
+    next = strchr(c, ':');
+    if (next) *next++ = '\0';
+    parts[n++] = c;
+  }
+  const char *usage = "expects K:FX,FY,FZ[:TX,TY,TZ][:local] (K a module 1..N or tip; N, N m)";
+  if (n < 2 || strchr(text, ':') == NULL) return arm_fail(err, opt, "%s: '%s' %s", opt, text, usage);
+  int k;
+  if (!strcmp(parts[0], "tip")) l->module = 0;
+  else if (arm_parse_int(parts[0], &k) == 0 && k >= 1 && k <= ARM_MAX_MODULES) l->module = k;
+  else return arm_fail(err, opt, "%s: '%s' is not a module (1..N or tip); %s", opt, parts[0], usage);
+  int i = 2;
+  if (arm_parse_list(parts[1], l->force, 4) != 3) return arm_fail(err, opt, "%s: '%s': the force %s", opt, text, usage);
+  if (n > 2 && strcmp(parts[2], "local") && strcmp(parts[2], "world")) {
+    if (arm_parse_list(parts[2], l->torque, 4) != 3) return arm_fail(err, opt, "%s: '%s': the torque %s", opt, text, usage);
+    i = 3;
+  }
+  if (i < n) {
+    if (strcmp(parts[i], "local") && strcmp(parts[i], "world"))
+      return arm_fail(err, opt, "%s: '%s': the frame is local or world", opt, parts[i]);
+    l->local = !strcmp(parts[i], "local");
+    i++;
+  }
+  if (i != n) return arm_fail(err, opt, "%s: '%s' %s", opt, text, usage);
+  return 0;
+}
+
+/* --tip-force and every --load, checked against the arm, after the document's loads */
+static int cli_loads(const CliArgs *a, ArmParams *p, ArmError *err) {
+  ArmLoad l[ARM_MAX_LOADS + 1];
+  int n = 0;
+  const char *tip = cli_get(a, "tip-force");
+  if (tip) {
+    char spec[256];
+    snprintf(spec, sizeof spec, "tip:%s", tip);
+    if (parse_load("--tip-force", spec, &l[n], err)) {
+      arm_fail(err, "--tip-force", "--tip-force: '%s' expects FX,FY,FZ (N, the base frame)", tip);
+      return -1;
+    }
+    n++;
+  }
+  for (int i = 0; i < a->nloads; i++)
+    if (parse_load("--load", a->loads[i], &l[n++], err)) return -1;
+  if (!n) return 0;
+  if (p->nloads + n > ARM_MAX_LOADS)
+    return arm_fail(err, "--load", "--load: %d loads with the document's, at most %d", p->nloads + n, ARM_MAX_LOADS);
+  if ((tip && arm_loads_check(p, l, 1, "--tip-force", err)) || arm_loads_check(p, l + !!tip, n - !!tip, "--load", err))
+    return -1;
+  memcpy(p->loads + p->nloads, l, sizeof *l * (size_t)n);
+  p->nloads += n;
+  return 0;
+}
+
 ArmModel *cli_model(const CliCommand *cmd, const CliArgs *a) {
   ArmParams p;
   ArmError err = {0};
@@ -200,6 +270,7 @@ ArmModel *cli_model(const CliCommand *cmd, const CliArgs *a) {
     key[eq - a->sets[i]] = '\0';
     if (arm_params_set(&p, key, eq + 1, &err) != 0) goto bad;
   }
+  if (cli_loads(a, &p, &err)) goto bad;
   if (strcmp(p.preset, "paper") == 0 && p.actuation == ARM_ACT_PAPER && p.sections[0].modules != 3)
     fprintf(stderr, "armsim %s: warning: the paper's actuation (eqs. 7-12) is not consistent "
                     "across N; its force scaling was made for 3 modules\n", cmd->name);

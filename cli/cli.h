@@ -42,6 +42,8 @@ typedef struct CliArgs {
   int count;
   const char *sets[CLI_MAX_SETS];
   int nsets;
+  const char *loads[ARM_MAX_LOADS]; /* every --load, in order */
+  int nloads;
 } CliArgs;
 
 /* Parse argv against the command's options (and the model options). Prints the help

@@ -116,9 +116,9 @@ typedef struct ArmModel {
 /* the Newton matrix of the integrator's implicit steps: the chain's O(N) one (M plus
  * the modules' own spring and damper blocks, chain.h), or the dense reduced one with
  * every term by differences, O(N^3), exact, the reference; auto: dense up to
- * ARM_NEWTON_DENSE_MAX_Q coordinates, where its exactness saves more steps than it
- * costs (make bench: planar N = 3 takes 55 steps a simulated second dense, 70 on the
- * chain's; from N = 5 on the chain's is the faster) */
+ * ARM_NEWTON_DENSE_MAX_Q coordinates (make bench: the two take the same steps at planar
+ * N = 3 and 4; dense there keeps the small arms' trajectories what they were; from
+ * N = 5 on the chain's is the faster) */
 typedef enum { ARM_NEWTON_AUTO = 0, ARM_NEWTON_CHAIN = 1, ARM_NEWTON_DENSE = 2 } ArmNewton;
 #define ARM_NEWTON_DENSE_MAX_Q 8
 
@@ -127,7 +127,11 @@ typedef struct ArmData {
   double t;                   /* s */
   double *q, *qd;             /* nq each */
   double p[ARM_MAX_PRESSURES]; /* kPa absolute, the pressures in force now (np) */
-  int pressures_changed;      /* the integrator must restart at t */
+  ArmLoad loads[ARM_MAX_LOADS]; /* the loads in force now (the model's document's, or
+                               * arm_data_set_loads'); module 0 is the tip */
+  int nloads;
+  int pressures_changed;      /* the pressures or loads stepped: the integrator must
+                               * restart at t */
   /* solver health */
   long steps;                 /* integrator steps taken since the last (re)start */
   int failed;                 /* the last integration failed; reset to clear */

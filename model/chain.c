@@ -164,6 +164,40 @@ static void follower_loads(const ArmModel *m, ArmBody *B, const double *p) {
   }
 }
 
+/* the data's loads onto their bodies (after the kinematics): each a force at its
+ * module's tip and a torque, in the base frame or turned by the tip's frame (local), as
+ * a moment about the origin and a force */
+static void external_loads(const ArmModel *m, const ArmData *d, ArmBody *B) {
+  for (int i = 0; i < d->nloads; i++) {
+    const ArmLoad *l = &d->loads[i];
+    ArmBody *b = &B[l->module ? l->module - 1 : m->n - 1];
+    double f[3], tau[3], pf[3];
+    if (l->local) {
+      matvec(b->R, l->force, f);
+      matvec(b->R, l->torque, tau);
+    } else {
+      memcpy(f, l->force, sizeof f);
+      memcpy(tau, l->torque, sizeof tau);
+    }
+    cross(b->P, f, pf);
+    for (int c = 0; c < 3; c++) {
+      b->fext[c] += pf[c] + tau[c];
+      b->fext[3 + c] += f[c];
+    }
+  }
+}
+
+/* the bodies' loads for these parts: the pressure forces under actuation paper, the
+ * data's loads; 1 when there are any */
+static int body_loads(const ArmModel *m, const ArmData *d, ArmBody *B, const double *p, int parts) {
+  const int follower = m->follower && (parts & ARM_F_PRESSURE), ext = (parts & ARM_F_LOADS) && d->nloads > 0;
+  if (follower) follower_loads(m, B, p);
+  else if (ext)
+    for (int k = 0; k < m->n; k++) memset(B[k].fext, 0, sizeof B[k].fext);
+  if (ext) external_loads(m, d, B);
+  return follower || ext;
+}
+
 /* RNEA's backward pass after the kinematics: the generalized forces of the bodies'
  * inertial forces m a and moments J alpha + w x J w (bodies = 1) less their loads
  * (loads = 1), into each body's tau */
@@ -213,13 +247,14 @@ static void backward(const ArmModel *m, ArmBody *B, int inertia, int loads) {
 void arm_forces(const ArmModel *m, ArmData *d, const double *q, const double *qd,
                 const double *qdd, const double *p, int parts, double *f) {
   ArmBody *B = bodies(d);
-  const int inertia = parts & ARM_F_BODIES, loads = m->follower && (parts & ARM_F_PRESSURE);
+  const int inertia = parts & ARM_F_BODIES;
+  const int loads = (m->follower && (parts & ARM_F_PRESSURE)) || ((parts & ARM_F_LOADS) && d->nloads > 0);
   memset(f, 0, sizeof(double) * (size_t)m->nq);
   if (inertia || loads) {
     double g[3] = {0, 0, 0};
     if (inertia) base_up(m, g);
     arm_kinematics(m, d, q, inertia ? qd : NULL, inertia ? qdd : NULL, g);
-    if (loads) follower_loads(m, B, p);
+    body_loads(m, d, B, p, parts);
     backward(m, B, inertia, loads);
     for (int k = 0; k < m->n; k++)
       for (int c = 0; c < m->nv[k]; c++) f[m->qadr[k] + c] = -B[k].tau[c];
@@ -238,7 +273,7 @@ void arm_inverse_dynamics(const ArmModel *m, ArmData *d, const double *q, const 
 
 void arm_static_residual(const ArmModel *m, ArmData *d, const double *q, const double *p,
                          double *res) {
-  arm_forces(m, d, q, NULL, NULL, p, ARM_F_PRESSURE | ARM_F_SPRINGS | ARM_F_BODIES, res);
+  arm_forces(m, d, q, NULL, NULL, p, ARM_F_PRESSURE | ARM_F_SPRINGS | ARM_F_BODIES | ARM_F_LOADS, res);
 }
 
 void arm_potential_gradient(const ArmModel *m, ArmData *d, const double *q, const double *p,
@@ -337,10 +372,10 @@ int arm_accel(const ArmModel *m, ArmData *d, const double *q, const double *qd, 
   double g[3];
   base_up(m, g);
   arm_kinematics(m, d, q, qd, NULL, g);
-  if (m->follower) follower_loads(m, B, p);
+  const int loads = body_loads(m, d, B, p, ARM_F_PRESSURE | ARM_F_LOADS);
   memset(qdd, 0, sizeof(double) * (size_t)m->nq);
   module_forces(m, q, qd, p, ARM_F_PRESSURE | ARM_F_SPRINGS | ARM_F_DAMPERS, qdd);
-  return m->dim == 3 ? articulated_3(m, B, g, qdd, qdd) : articulated_6(m, B, g, qdd, qdd);
+  return m->dim == 3 ? articulated_3(m, B, g, qdd, loads, qdd) : articulated_6(m, B, g, qdd, loads, qdd);
 }
 
 /* --- composite inertias --- */

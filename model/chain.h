@@ -60,7 +60,8 @@ enum {
   ARM_F_SPRINGS = 2,         /* -dV_springs/dq at the pressures' stiffness */
   ARM_F_DAMPERS = 4,         /* -dD/dqd: struts and bending dampers */
   ARM_F_BODIES = 8,          /* G - M qdd - h: gravity and the bodies' inertia */
-  ARM_F_ALL = 15
+  ARM_F_LOADS = 16,          /* J^T (F, tau): the data's loads (ArmData.loads) */
+  ARM_F_ALL = 31
 };
 /* f (nq) = the chosen parts at (q, qd, qdd, p); qd and qdd may be NULL (0) */
 void arm_forces(const ArmModel *m, ArmData *d, const double *q, const double *qd,
@@ -73,7 +74,8 @@ int arm_accel(const ArmModel *m, ArmData *d, const double *q, const double *qd,
 /* Inverse dynamics r = M(q) qdd - f(q, qd, 0, p) (nq): zero on a trajectory. */
 void arm_inverse_dynamics(const ArmModel *m, ArmData *d, const double *q, const double *qd,
                           const double *qdd, const double *p_kpa, double *r);
-/* Static residual Q(q, p) - dV/dq at rest (N for length rows, N m for bend rows). */
+/* Static residual Q(q, p) + J^T (F, tau) - dV/dq at rest, the data's loads included (N
+ * for length rows, N m for bend rows). */
 void arm_static_residual(const ArmModel *m, ArmData *d, const double *q, const double *p_kpa,
                          double *res);
 /* dV/dq (nq): gravity and the springs, at the pressures' stiffness; the pressure forces

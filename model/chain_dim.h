@@ -206,13 +206,13 @@ static void FN(velocity_force)(const ArmModel *m, int k, const ArmBody *b, doubl
  * body's spatial bias acceleration in, its parent's out. -1 when D is not positive
  * definite. */
 ARM_ALWAYS_INLINE int FN(articulated_body)(const ArmModel *m, ArmBody *b, int k, const int nv,
-                                            const double *a_base, const double *tau, double *Ia,
+                                            const double *a_base, const double *tau, int loads, double *Ia,
                                             double *pa, double *Ak) {
   double IA[D * D], pA[D], fv[D];
   FN(body_inertia)(m->mass[k], m->inertia[k], b->P, b->R, IA);
   if (has_payload(m, k)) FN(payload_inertia)(m, b, IA);
   FN(velocity_force)(m, k, b, fv);
-  for (int i = 0; i < D; i++) pA[i] = fv[i] - b->fext[SIX(i)] + pa[i];
+  for (int i = 0; i < D; i++) pA[i] = fv[i] - (loads ? b->fext[SIX(i)] : 0) + pa[i];
   for (int i = 0; i < D * D; i++) IA[i] += Ia[i];
   /* U = IA S (D x nv), D = S^T U, u = tau - S^T pA */
   double U[D * 3], Dm[9], u[3]; /* Dm: 3 x 3 row major, nv x nv used */
@@ -282,17 +282,19 @@ ARM_ALWAYS_INLINE void FN(articulated_out)(const ArmBody *b, const int nv, doubl
 
 /* Forward dynamics after arm_kinematics at qdd = 0 (the frames, the twists S and the bias
  * accelerations, the base accelerating at a_base) and the loads: tau (nq) in, qdd (nq)
- * out, may be the same array. Per module, its nv coordinates (2 in the plane); an
- * armature adds to D's bend diagonal. -1 when a D is not positive definite. */
+ * out, may be the same array; the bodies' loads (fext) read when `loads`. Per module, its
+ * nv coordinates (2 in the plane); an armature adds to D's bend diagonal. -1 when a D is
+ * not positive definite. */
 static int FN(articulated)(const ArmModel *m, ArmBody *B, const double *a_base, const double *tau,
-                           double *qdd) {
+                           int loads, double *qdd) {
   double Ia[D * D] = {0}, pa[D] = {0}; /* the child's articulated inertia and bias, passed on */
   double Ak[6];                        /* this body's spatial bias acceleration, then its parent's */
   spatial_accel(&B[m->n - 1], Ak);
   for (int k = m->n - 1; k >= 0; k--) {
     const int o = m->qadr[k];
-    const int rc = D == 6 && m->nv[k] == 3 ? FN(articulated_body)(m, &B[k], k, 3, a_base, tau + o, Ia, pa, Ak)
-                                           : FN(articulated_body)(m, &B[k], k, 2, a_base, tau + o, Ia, pa, Ak);
+    const int rc = D == 6 && m->nv[k] == 3
+                       ? FN(articulated_body)(m, &B[k], k, 3, a_base, tau + o, loads, Ia, pa, Ak)
+                       : FN(articulated_body)(m, &B[k], k, 2, a_base, tau + o, loads, Ia, pa, Ak);
     if (rc) return -1;
   }
   const double base[6] = {0, 0, 0, a_base[0], a_base[1], a_base[2]};

@@ -172,6 +172,8 @@ void arm_data_reset(ArmData *d) {
   memset(d->qd, 0, sizeof(double) * (size_t)m->nq);
   d->t = 0;
   for (int i = 0; i < m->np; i++) d->p[i] = m->par.p_atm;
+  memcpy(d->loads, m->par.loads, sizeof d->loads);
+  d->nloads = m->par.nloads;
   d->steps = 0;
   d->failed = 0;
   d->error[0] = '\0';
@@ -202,6 +204,15 @@ int arm_data_set_pressure_vector(ArmData *d, const double *p, int np, ArmError *
     if (p[i] != d->p[i]) d->pressures_changed = 1;
     d->p[i] = p[i];
   }
+  return 0;
+}
+
+int arm_data_set_loads(ArmData *d, const ArmLoad *loads, int n, ArmError *err) {
+  if (arm_loads_check(&d->m->par, loads, n, "loads", err)) return -1;
+  if (n != d->nloads || memcmp(loads, d->loads, sizeof *loads * (size_t)n)) d->pressures_changed = 1;
+  memset(d->loads, 0, sizeof d->loads);
+  memcpy(d->loads, loads, sizeof *loads * (size_t)n);
+  d->nloads = n;
   return 0;
 }
 

@@ -42,6 +42,9 @@ void arm_rest_state(const ArmModel *m, double *q);
  * two-value form is for two pressures (the planar arm's p1, p2). */
 int arm_data_set_pressures(ArmData *d, double p1_kpa, double p2_kpa, ArmError *err);
 int arm_data_set_pressure_vector(ArmData *d, const double *p_kpa, int np, ArmError *err);
+/* The loads in force from now on (n of them, the whole list; arm_loads_check's rules):
+ * a step in the force, as a pressure step is. 0, or -1 with nothing changed. */
+int arm_data_set_loads(ArmData *d, const ArmLoad *loads, int n, ArmError *err);
 /* the name of pressure i: "p1", "p2" (planar arm) or "p_J_A" (1-based section, actuator) */
 void arm_pressure_name(const ArmModel *m, int i, char *out, size_t out_sz);
 /* The model's np pressures (kPa) against the working range: arm_params_check_pressures

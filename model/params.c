@@ -596,6 +596,32 @@ int arm_params_resolve(ArmParams *p, ArmError *err) {
   if (total > ARM_MAX_MODULES || nq > ARM_MAX_Q)
     return arm_fail(err, "sections", "sections: %d modules, %d coordinates in all, at most %d and %d",
                     total, nq, ARM_MAX_MODULES, ARM_MAX_Q);
+  return arm_loads_check(p, p->loads, p->nloads, "loads", err);
+}
+
+int arm_loads_check(const ArmParams *p, const ArmLoad *loads, int n, const char *field, ArmError *err) {
+  if (n < 0 || n > ARM_MAX_LOADS)
+    return arm_fail(err, field, "%s: %d given, at most %d", field, n, ARM_MAX_LOADS);
+  const int total = arm_params_modules_total(p);
+  static const char *const comp[6] = {"fx", "fy", "fz", "tx", "ty", "tz"};
+  for (int i = 0; i < n; i++) {
+    const ArmLoad *l = &loads[i];
+    char at[48]; /* the document's loads[i], or a CLI option's own name */
+    if (field[0] == '-') snprintf(at, sizeof at, "%s", field);
+    else snprintf(at, sizeof at, "%s[%d]", field, i + 1);
+    if (l->module < 0 || l->module > total)
+      return arm_fail(err, field, "%s: module %d is outside 1..%d (or tip)", at, l->module, total);
+    for (int c = 0; c < 6; c++) {
+      const double v = c < 3 ? l->force[c] : l->torque[c - 3], lim = c < 3 ? 1e4 : 1e3;
+      if (!(fabs(v) <= lim))
+        return arm_fail(err, field, "%s: %s = %g is outside [-%g, %g] %s", at, comp[c], v, lim, lim, c < 3 ? "N" : "N m");
+      /* the planar arm moves in its x-z plane: a force along y or a torque about x or z
+       * would move it out of the plane the model holds it in */
+      if (p->arm == ARM_ARM_PLANAR && v != 0 && (c == 1 || c == 3 || c == 5))
+        return arm_fail(err, field, "%s: %s = %g is out of the planar arm's x-z plane (it must be 0; "
+                        "a spatial arm, --arm section, takes it)", at, comp[c], v);
+    }
+  }
   return 0;
 }
 

@@ -69,6 +69,18 @@ typedef struct ArmSectionParams {
   int actuator_angles_deg_n, masses_n, inertias_n, damping_n, bending_damping_n;
 } ArmSectionParams;
 
+/* A load on the arm: a force and a torque at a module's tip, constant in the base frame
+ * or turning with the module's tip frame (a follower load). The document's `loads`
+ * entries ({"module": K | "tip", "force": [...], "torque": [...], "frame": ...}). */
+#define ARM_MAX_LOADS 16
+typedef struct ArmLoad {
+  int module;                  /* the module at whose tip it acts, 1..N over the whole
+                                * arm (sections in turn); 0: the arm's tip */
+  double force[3];             /* N */
+  double torque[3];            /* N m */
+  int local;                   /* 1: in the tip frame (turns with it), 0: the base frame */
+} ArmLoad;
+
 typedef struct ArmParams {
   char preset[16];             /* "paper" | "consistent" | "custom" (label only) */
   ArmKind arm;                 /* the document's form (above) */
@@ -89,6 +101,8 @@ typedef struct ArmParams {
   double payload_inertia[3];   /* kg m^2 about its centre, diagonal in the tip frame */
   double payload_offset;       /* m, its centre from the tip along the tip's z axis */
   int payload_inertia_given, payload_inertia_n;
+  ArmLoad loads[ARM_MAX_LOADS];  /* constant loads (the document's `loads`) */
+  int nloads;
   int nsections;               /* sections in series (the planar arm: 1) */
   ArmSectionParams sections[ARM_MAX_SECTIONS];
   int bending_damping_derived; /* set by arm_model_create: the lists hold their default */
@@ -170,6 +184,11 @@ int arm_params_set_name(ArmParams *p, const char *key, const char *v, ArmError *
 /* Derive the lists that were not given (masses, inertias, damping) and check every
  * field against its range. Call after the last change, before arm_model_create. */
 int arm_params_resolve(ArmParams *p, ArmError *err);
+
+/* Loads against the arm (`field`: "loads" or the caller's name for them): a module in
+ * 1..N or 0 (the tip), finite values within 1e4 N and 1e3 N m, and for the planar arm
+ * nothing out of its x-z plane (fy, tx, tz 0). The one loads check. */
+int arm_loads_check(const ArmParams *p, const ArmLoad *loads, int n, const char *field, ArmError *err);
 
 /* Pressures (kPa absolute) against the working range [p_min, p_max]; `names` are the
  * fields to name in the error ("p1", "p2" or "--p1", ...). The one pressure check. */

@@ -112,6 +112,65 @@ static int apply_sections(ArmParams *p, const cJSON *arr, ArmError *err) {
   return 0;
 }
 
+/* three finite numbers of a load's vector */
+static int load_vector(const cJSON *v, const char *field, double *out, ArmError *err) {
+  if (!cJSON_IsArray(v) || cJSON_GetArraySize(v) != 3)
+    return arm_fail(err, field, "%s: expects a list of 3 numbers (x, y, z)", field);
+  int c = 0;
+  for (const cJSON *e = v->child; e; e = e->next, c++) {
+    if (!cJSON_IsNumber(e) || !isfinite(e->valuedouble))
+      return arm_fail(err, field, "%s[%d]: not a finite number", field, c);
+    out[c] = e->valuedouble;
+  }
+  return 0;
+}
+
+/* "loads": [{"module": K | "tip", "force": [...], "torque": [...], "frame": "world" |
+ * "local"}], the whole list (force and torque 0 and the frame world unless given); the
+ * ranges are checked when the parameters are resolved (arm_loads_check) */
+static int apply_loads(ArmParams *p, const cJSON *arr, ArmError *err) {
+  if (!cJSON_IsArray(arr))
+    return arm_fail(err, "loads", "loads: expects a list of load objects ({\"module\": K or \"tip\", \"force\": "
+                    "[fx, fy, fz], \"torque\": [tx, ty, tz], \"frame\": \"world\" or \"local\"})");
+  const int n = cJSON_GetArraySize(arr);
+  if (n > ARM_MAX_LOADS) return arm_fail(err, "loads", "loads: %d given, at most %d", n, ARM_MAX_LOADS);
+  ArmLoad l[ARM_MAX_LOADS];
+  memset(l, 0, sizeof l);
+  int i = 0;
+  for (const cJSON *o = arr->child; o; o = o->next, i++) {
+    char f[48], prefix[24];
+    snprintf(prefix, sizeof prefix, "loads[%d].", i + 1);
+    if (!cJSON_IsObject(o)) return arm_fail(err, "loads", "loads[%d]: expects an object", i + 1);
+    if (check_duplicates(o, prefix, err)) return -1;
+    if (!cJSON_GetObjectItemCaseSensitive(o, "module"))
+      return arm_fail(err, "loads", "loads[%d].module: missing (a module 1..N over the arm, or \"tip\")", i + 1);
+    for (const cJSON *it = o->child; it; it = it->next) {
+      snprintf(f, sizeof f, "%s%s", prefix, key_name(it->string));
+      if (!strcmp(it->string, "module")) {
+        if (cJSON_IsString(it) && !strcmp(it->valuestring, "tip")) {
+          l[i].module = 0;
+        } else if (cJSON_IsNumber(it) && it->valuedouble == floor(it->valuedouble) && it->valuedouble >= 1 &&
+                   it->valuedouble <= ARM_MAX_MODULES) {
+          l[i].module = (int)it->valuedouble;
+        } else {
+          return arm_fail(err, "loads", "%s: expects a module 1..N over the arm, or \"tip\"", f);
+        }
+      } else if (!strcmp(it->string, "force") || !strcmp(it->string, "torque")) {
+        if (load_vector(it, f, it->string[0] == 'f' ? l[i].force : l[i].torque, err)) return -1;
+      } else if (!strcmp(it->string, "frame")) {
+        if (!cJSON_IsString(it) || (strcmp(it->valuestring, "world") && strcmp(it->valuestring, "local")))
+          return arm_fail(err, "loads", "%s: expects \"world\" (the base frame) or \"local\" (the tip's)", f);
+        l[i].local = !strcmp(it->valuestring, "local");
+      } else {
+        return arm_fail(err, "loads", "%s: unknown key (module, force, torque, frame)", f);
+      }
+    }
+  }
+  memcpy(p->loads, l, sizeof l);
+  p->nloads = n;
+  return 0;
+}
+
 /* the members of obj, nested objects walked with their dotted prefix ("stiffness.") */
 static int apply_object(ArmParams *p, const cJSON *obj, const char *prefix, ArmError *err) {
   if (check_duplicates(obj, prefix, err)) return -1;
@@ -121,6 +180,8 @@ static int apply_object(ArmParams *p, const cJSON *obj, const char *prefix, ArmE
     if (!*prefix && (!strcmp(key, "preset") || !strcmp(key, "arm"))) continue; /* applied first */
     if (!*prefix && !strcmp(key, "sections")) {
       if (apply_sections(p, it, err)) return -1;
+    } else if (!*prefix && !strcmp(key, "loads")) {
+      if (apply_loads(p, it, err)) return -1;
     } else if (!strchr(it->string, '.') && is_group(key)) {
       if (!cJSON_IsObject(it)) return arm_fail(err, key, "%s: expects an object of its keys", key);
       char nested[ARM_FIELD_SZ + 1]; /* key and its dot */
@@ -269,6 +330,17 @@ char *arm_params_to_json_ex(const ArmParams *p, int derived_lists) {
         cJSON_AddItemToArray(secs, so);
       }
     }
+  }
+  cJSON *loads = cJSON_AddArrayToObject(root, "loads");
+  for (int i = 0; i < p->nloads; i++) {
+    const ArmLoad *l = &p->loads[i];
+    cJSON *o = cJSON_CreateObject();
+    if (l->module) cJSON_AddNumberToObject(o, "module", l->module);
+    else cJSON_AddStringToObject(o, "module", "tip");
+    cJSON_AddItemToObject(o, "force", cJSON_CreateDoubleArray(l->force, 3));
+    cJSON_AddItemToObject(o, "torque", cJSON_CreateDoubleArray(l->torque, 3));
+    cJSON_AddStringToObject(o, "frame", l->local ? "local" : "world");
+    cJSON_AddItemToArray(loads, o);
   }
   char *s = cJSON_Print(root);
   cJSON_Delete(root);

@@ -48,6 +48,7 @@ extern const TestCase render_tests[];
 extern const TestCase server_tests[];  /* the first that needs the server starts it */
 extern const TestCase spatial_tests[];
 extern const TestCase chain_tests[];   /* the algorithms against each other */
+extern const TestCase world_tests[];   /* loads, obstacles, contact */
 
 /* Run `armsim ARGS` (a shell command line); stdout and stderr land in harness_out and
  * harness_err. Returns the exit code, -1 if it did not exit. */

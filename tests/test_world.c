@@ -1,0 +1,377 @@
+/* The arm in a world: loads on its modules (ArmData.loads, the document's `loads`, the
+ * CLI's --tip-force and --load): their generalized forces against the virtual work of
+ * finite displacements, the steady state as the stationary point of V - W, the small-load
+ * compliance J K^-1 J^T F, the articulated pass with them, and what is refused. */
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "harness.h"
+#include "model/equilibrium.h"
+#include "model/linalg.h"
+#include "model/model.h"
+#include "model/params_io.h"
+
+#define PA 101.325
+
+static double urand(double lo, double hi) { return lo + (hi - lo) * (rand() / (double)RAND_MAX); }
+
+/* the planar arm (N = 3) or Octarm VI (3 x 3, gravity tilted) of the consistent preset */
+static ArmModel *arm_of(int octarm, ArmError *err) {
+  ArmParams p;
+  arm_params_preset(&p, "consistent", err);
+  if (octarm) {
+    arm_params_set_arm(&p, ARM_ARM_OCTARM, 3, err);
+    p.gravity_vector[0] = 3.0, p.gravity_vector[1] = -2.0, p.gravity_vector[2] = 9.0; /* m/s^2 */
+  }
+  return arm_model_create(&p, err);
+}
+
+/* two loads: a world force and torque at module 2, a follower force and torque at the
+ * tip (the planar arm's in its x-z plane) */
+static int two_loads(int octarm, ArmLoad *l) {
+  memset(l, 0, 2 * sizeof *l);
+  l[0].module = 2;
+  l[0].force[0] = 1.0, l[0].force[2] = -0.5;  /* N */
+  l[0].torque[1] = 0.2;                       /* N m */
+  l[1].module = 0;
+  l[1].local = 1;
+  l[1].force[0] = 0.3, l[1].force[2] = 0.4;
+  l[1].torque[1] = -0.1;
+  if (octarm) {
+    l[0].force[1] = 0.7, l[0].torque[0] = 0.1, l[0].torque[2] = -0.05;
+    l[1].force[1] = -0.2, l[1].torque[0] = 0.03, l[1].torque[2] = 0.08;
+  }
+  return 2;
+}
+
+static void random_state(const ArmModel *m, double *q, double *qd, double *p) {
+  for (int i = 0; i < m->np; i++) p[i] = urand(PA, 448);
+  for (int k = 0; k < m->n; k++) {
+    double *qk = q + m->qadr[k];
+    qk[0] = urand(0.08, 0.15);
+    for (int c = 1; c < m->nv[k]; c++) qk[c] = urand(-0.9, 0.9);
+    if (qd)
+      for (int c = 0; c < m->nv[k]; c++) qd[m->qadr[k] + c] = urand(-2, 2);
+  }
+}
+
+/* The loads' generalized forces are their virtual work: Q_i = F . dP_k/dq_i + tau .
+ * omega_k,i, with dP/dq and omega (the vee of dR/dq_i R^T) by central differences of
+ * the frames (h = 1e-6: truncation ~1e-12, rounding ~1e-10 of the largest), the
+ * follower loads turned by the tip frame at q */
+static void test_loads_virtual_work(void) {
+  ArmError err = {0};
+  srand(41);
+  for (int octarm = 0; octarm < 2; octarm++) {
+    ArmModel *m = arm_of(octarm, &err);
+    CHECK(m);
+    ArmData *d = arm_data_create(m);
+    ArmLoad l[2];
+    CHECK(arm_data_set_loads(d, l, two_loads(octarm, l), &err) == 0);
+    const int nq = m->nq, n = m->n;
+    double q[ARM_MAX_Q], p[ARM_MAX_PRESSURES], f[ARM_MAX_Q], P0[3 * ARM_MAX_MODULES], R0[9 * ARM_MAX_MODULES],
+        Pp[3 * ARM_MAX_MODULES], Rp[9 * ARM_MAX_MODULES], Pm[3 * ARM_MAX_MODULES], Rm[9 * ARM_MAX_MODULES];
+    double worst = 0, scale = 0;
+    for (int trial = 0; trial < 5; trial++) {
+      random_state(m, q, NULL, p);
+      arm_forces(m, d, q, NULL, NULL, p, ARM_F_LOADS, f);
+      arm_frames(m, d, q, P0, R0);
+      for (int i = 0; i < nq; i++) {
+        const double keep = q[i], h = 1e-6;
+        q[i] = keep + h;
+        arm_frames(m, d, q, Pp, Rp);
+        q[i] = keep - h;
+        arm_frames(m, d, q, Pm, Rm);
+        q[i] = keep;
+        double Q = 0;
+        for (int j = 0; j < 2; j++) {
+          const int k = l[j].module ? l[j].module - 1 : n - 1;
+          const double *R = R0 + 9 * k;
+          double F[3], T[3], W[9], w[3];
+          for (int r = 0; r < 3; r++) {
+            F[r] = l[j].local ? R[3 * r] * l[j].force[0] + R[3 * r + 1] * l[j].force[1] + R[3 * r + 2] * l[j].force[2]
+                              : l[j].force[r];
+            T[r] = l[j].local ? R[3 * r] * l[j].torque[0] + R[3 * r + 1] * l[j].torque[1] + R[3 * r + 2] * l[j].torque[2]
+                              : l[j].torque[r];
+          }
+          for (int r = 0; r < 3; r++)
+            for (int c = 0; c < 3; c++) {
+              double e = 0;
+              for (int s = 0; s < 3; s++) e += (Rp[9 * k + 3 * r + s] - Rm[9 * k + 3 * r + s]) / (2 * h) * R[3 * c + s];
+              W[3 * r + c] = e;
+            }
+          w[0] = 0.5 * (W[7] - W[5]), w[1] = 0.5 * (W[2] - W[6]), w[2] = 0.5 * (W[3] - W[1]);
+          for (int r = 0; r < 3; r++) Q += F[r] * (Pp[3 * k + r] - Pm[3 * k + r]) / (2 * h) + T[r] * w[r];
+        }
+        worst = fmax(worst, fabs(f[i] - Q));
+        scale = fmax(scale, fabs(Q));
+      }
+    }
+    printf("  %s: the loads' generalized forces within %.2g of their virtual work (largest %.3g)\n",
+           octarm ? "Octarm VI 3 x 3" : "planar N = 3", worst, scale);
+    CHECK(scale > 0.05 && worst < 1e-7 * scale);
+    arm_data_free(d);
+    arm_model_free(m);
+  }
+}
+
+/* the tip's position at q */
+static void tip_at(const ArmModel *m, ArmData *d, const double *q, double *tip) {
+  double P[3 * ARM_MAX_MODULES];
+  arm_frames(m, d, q, P, NULL);
+  memcpy(tip, P + 3 * (m->n - 1), 3 * sizeof *tip);
+}
+
+/* The steady state under world forces is the stationary point of V - W_p - sum F . P_k
+ * (the springs' and gravity's potential, the pressures' work, the loads'): its
+ * gradient by central differences is 0 to 1e-7 of the springs' forces (KINSOL stops at
+ * 1e-11 N). A small tip force moves the tip by J K^-1 J^T F from the stiffness K and the
+ * tip's Jacobian J at the unloaded steady state (by differences): the difference is of
+ * second order in F (measured 5e-4 of the displacement at 1-2 mN; held to 3e-3) and
+ * halves as F does. */
+static void test_loads_steady_state(void) {
+  ArmError err = {0};
+  for (int octarm = 0; octarm < 2; octarm++) {
+    ArmModel *m = arm_of(octarm, &err);
+    CHECK(m);
+    ArmData *d = arm_data_create(m);
+    const int nq = m->nq, n = m->n;
+    double p[ARM_MAX_PRESSURES], q[ARM_MAX_Q], q0[ARM_MAX_Q], dV[ARM_MAX_Q];
+    for (int i = 0; i < m->np; i++) p[i] = 150 + 40 * i % 200;
+    ArmLoad l[2];
+    memset(l, 0, sizeof l);
+    l[0].module = 2, l[0].force[0] = 0.6, l[0].force[2] = 0.3;
+    l[1].module = 0, l[1].force[0] = -0.2, l[1].force[2] = 0.5;
+    if (octarm) l[0].force[1] = -0.4, l[1].force[1] = 0.3;
+    CHECK(arm_data_set_loads(d, l, 2, &err) == 0);
+    ArmEquilibrium info;
+    CHECK(arm_equilibrium(m, d, p, NULL, q, &info, &err) == 0);
+    arm_potential_gradient(m, d, q, p, dV);
+    double fs = 0, worst = 0;
+    for (int i = 0; i < nq; i++) fs = fmax(fs, fabs(dV[i]));
+    for (int i = 0; i < nq; i++) {
+      double Pi[2];
+      for (int s = 0; s < 2; s++) {
+        const double keep = q[i], h = 1e-6;
+        q[i] = keep + (s ? -h : h);
+        double P[3 * ARM_MAX_MODULES];
+        arm_frames(m, d, q, P, NULL);
+        double W = 0;
+        for (int j = 0; j < 2; j++) {
+          const int k = l[j].module ? l[j].module - 1 : n - 1;
+          for (int r = 0; r < 3; r++) W += l[j].force[r] * P[3 * k + r];
+        }
+        Pi[s] = arm_potential_energy(m, d, q, p) - arm_pressure_work(m, q, p) - W;
+        q[i] = keep;
+      }
+      worst = fmax(worst, fabs(Pi[0] - Pi[1]) / 2e-6);
+    }
+    printf("  %s: at the loaded steady state |grad (V - W)| %.2g against forces of %.3g\n",
+           octarm ? "Octarm VI 3 x 3" : "planar N = 3", worst, fs);
+    CHECK(fs > 1 && worst < 1e-7 * fs);
+
+    /* the compliance: unloaded steady state, K and J there */
+    CHECK(arm_data_set_loads(d, NULL, 0, &err) == 0);
+    CHECK(arm_equilibrium(m, d, p, NULL, q0, &info, &err) == 0);
+    double *K = malloc(sizeof(double) * (size_t)nq * nq), J[3][ARM_MAX_Q], rp[ARM_MAX_Q], rm[ARM_MAX_Q], tp[3], tm[3];
+    for (int j = 0; j < nq; j++) {
+      const double keep = q0[j], h = 1e-7;
+      q0[j] = keep + h;
+      arm_static_residual(m, d, q0, p, rp);
+      tip_at(m, d, q0, tp);
+      q0[j] = keep - h;
+      arm_static_residual(m, d, q0, p, rm);
+      tip_at(m, d, q0, tm);
+      q0[j] = keep;
+      for (int i = 0; i < nq; i++) K[(size_t)i * nq + j] = -(rp[i] - rm[i]) / (2 * h);
+      for (int r = 0; r < 3; r++) J[r][j] = (tp[r] - tm[r]) / (2 * h);
+    }
+    double t0[3];
+    tip_at(m, d, q0, t0);
+    double rel[2];
+    for (int s = 0; s < 2; s++) {
+      const double F[3] = {1e-3 / (1 + s), octarm ? -2e-3 / (1 + s) : 0, 1e-3 / (1 + s)}; /* N */
+      ArmLoad tipl = {0};
+      memcpy(tipl.force, F, sizeof F);
+      double x[ARM_MAX_Q];
+      for (int i = 0; i < nq; i++) x[i] = J[0][i] * F[0] + J[1][i] * F[1] + J[2][i] * F[2];
+      double *Kc = malloc(sizeof(double) * (size_t)nq * nq);
+      memcpy(Kc, K, sizeof(double) * (size_t)nq * nq);
+      ArmLU *lu = arm_lu_create(nq);
+      CHECK(lu && arm_lu_factor(lu, Kc) == 0 && arm_lu_solve(lu, Kc, x) == 0);
+      arm_lu_free(lu);
+      free(Kc);
+      double pred[3] = {0, 0, 0}, t1[3];
+      for (int r = 0; r < 3; r++)
+        for (int i = 0; i < nq; i++) pred[r] += J[r][i] * x[i];
+      CHECK(arm_data_set_loads(d, &tipl, 1, &err) == 0);
+      CHECK(arm_equilibrium(m, d, p, q0, q, &info, &err) == 0);
+      tip_at(m, d, q, t1);
+      const double moved = hypot(hypot(t1[0] - t0[0], t1[1] - t0[1]), t1[2] - t0[2]);
+      rel[s] = hypot(hypot(t1[0] - t0[0] - pred[0], t1[1] - t0[1] - pred[1]), t1[2] - t0[2] - pred[2]) / moved;
+      if (!s) printf("  a %.0f mN tip force moves the tip %.3g mm; J K^-1 J^T F within %.2g of it", 1e3 * hypot(hypot(F[0], F[1]), F[2]), 1e3 * moved, rel[s]);
+    }
+    printf(", %.2g at half the force\n", rel[1]);
+    CHECK(rel[0] < 3e-3 && rel[1] < 0.7 * rel[0]);
+    free(K);
+    arm_data_free(d);
+    arm_model_free(m);
+  }
+}
+
+/* The articulated pass with loads (world and follower) solves M qdd = f with f the
+ * forces RNEA gives them (rounding, as in the unloaded test: 1e-9 of the largest); taking
+ * the loads off gives the unloaded accelerations to the bit */
+static void test_loads_dynamics(void) {
+  ArmError err = {0};
+  srand(43);
+  for (int octarm = 0; octarm < 2; octarm++) {
+    ArmModel *m = arm_of(octarm, &err);
+    CHECK(m);
+    ArmData *d = arm_data_create(m), *bare = arm_data_create(m);
+    ArmLoad l[2];
+    CHECK(!d->pressures_changed);
+    CHECK(arm_data_set_loads(d, l, two_loads(octarm, l), &err) == 0);
+    CHECK(d->pressures_changed); /* a step in the force: the integrator restarts there */
+    d->pressures_changed = 0;
+    CHECK(arm_data_set_loads(d, l, 2, &err) == 0 && !d->pressures_changed); /* the same: no step */
+    const int nq = m->nq;
+    double *M = malloc(sizeof(double) * (size_t)nq * nq), q[ARM_MAX_Q], qd[ARM_MAX_Q], p[ARM_MAX_PRESSURES],
+           aba[ARM_MAX_Q], f[ARM_MAX_Q], zero[ARM_MAX_Q] = {0}, a0[ARM_MAX_Q], a1[ARM_MAX_Q];
+    double worst = 0, moved = 0;
+    for (int trial = 0; trial < 5; trial++) {
+      random_state(m, q, qd, p);
+      CHECK(arm_accel(m, d, q, qd, p, aba) == 0);
+      arm_inverse_dynamics(m, d, q, qd, zero, p, f);
+      for (int i = 0; i < nq; i++) f[i] = -f[i];
+      arm_mass(m, d, q, M);
+      CHECK(arm_cholesky_solve(M, nq, f) == 0);
+      double am = 0;
+      for (int i = 0; i < nq; i++) am = fmax(am, fabs(f[i]));
+      for (int i = 0; i < nq; i++) worst = fmax(worst, fabs(aba[i] - f[i]) / am);
+      CHECK(arm_accel(m, bare, q, qd, p, a0) == 0);
+      for (int i = 0; i < nq; i++) moved = fmax(moved, fabs(aba[i] - a0[i]) / am);
+    }
+    /* off again: the same data, no loads */
+    CHECK(arm_data_set_loads(d, NULL, 0, &err) == 0 && d->nloads == 0);
+    CHECK(arm_accel(m, d, q, qd, p, a1) == 0 && arm_accel(m, bare, q, qd, p, a0) == 0);
+    CHECK(!memcmp(a0, a1, sizeof(double) * (size_t)nq));
+    printf("  %s: with loads qdd within %.2g of M^-1 f (the loads move it by %.2g)\n",
+           octarm ? "Octarm VI 3 x 3" : "planar N = 3", worst, moved);
+    CHECK(worst < 1e-9 && moved > 1e-3);
+    free(M);
+    arm_data_free(d);
+    arm_data_free(bare);
+    arm_model_free(m);
+  }
+}
+
+/* Refused loads name the field and the range and change nothing: the data's loads, the
+ * document, a CLI run's output file */
+static void test_loads_refused(void) {
+  ArmError err = {0};
+  ArmModel *m = arm_of(0, &err);
+  CHECK(m);
+  ArmData *d = arm_data_create(m);
+  ArmLoad good = {.module = 0, .force = {0.2, 0, 0.1}}, keep[ARM_MAX_LOADS];
+  CHECK(arm_data_set_loads(d, &good, 1, &err) == 0);
+  d->pressures_changed = 0;
+  memcpy(keep, d->loads, sizeof keep);
+  struct { ArmLoad l; const char *says; } bad[] = {
+      {{.module = 4, .force = {1, 0, 0}}, "module 4 is outside 1..3"},
+      {{.module = -1}, "module -1 is outside"},
+      {{.module = 1, .force = {0, 0.5, 0}}, "fy = 0.5 is out of the planar arm's x-z plane"},
+      {{.module = 1, .torque = {0.5, 0, 0}}, "tx = 0.5 is out of the planar arm's x-z plane"},
+      {{.module = 0, .force = {NAN, 0, 0}}, "fx = nan is outside [-10000, 10000] N"},
+      {{.module = 0, .torque = {0, INFINITY, 0}}, "ty = inf is outside [-1000, 1000] N m"},
+  };
+  for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+    err.message[0] = '\0';
+    CHECK(arm_data_set_loads(d, &bad[i].l, 1, &err) == -1);
+    CHECK(strstr(err.message, bad[i].says) != NULL);
+    if (!strstr(err.message, bad[i].says)) fprintf(stderr, "  said: %s\n", err.message);
+    CHECK(d->nloads == 1 && !memcmp(keep, d->loads, sizeof keep) && !d->pressures_changed);
+  }
+  CHECK(arm_data_set_loads(d, keep, ARM_MAX_LOADS + 1, &err) == -1 && d->nloads == 1);
+  arm_data_free(d);
+  arm_model_free(m);
+
+  /* the document: all or nothing */
+  ArmParams p, before;
+  arm_params_preset(&p, "consistent", &err);
+  CHECK(arm_params_apply_json(&p, "{\"loads\": [{\"module\": \"tip\", \"force\": [0.5, 0, 0]}]}", 0, &err) == 0);
+  CHECK(p.nloads == 1 && p.loads[0].module == 0 && p.loads[0].force[0] == 0.5 && !p.loads[0].local);
+  before = p;
+  static const char *const docs[][2] = {
+      {"{\"loads\": {\"module\": 1}}", "loads: expects a list of load objects"},
+      {"{\"loads\": [{\"force\": [1, 0, 0]}]}", "loads[1].module: missing"},
+      {"{\"loads\": [{\"module\": 0}]}", "loads[1].module: expects a module 1..N over the arm, or \"tip\""},
+      {"{\"loads\": [{\"module\": 1.5}]}", "loads[1].module: expects a module"},
+      {"{\"loads\": [{\"module\": 1, \"force\": [1, 0]}]}", "loads[1].force: expects a list of 3 numbers"},
+      {"{\"loads\": [{\"module\": 1, \"torque\": [1, \"a\", 0]}]}", "loads[1].torque[1]: not a finite number"},
+      {"{\"loads\": [{\"module\": 1, \"frame\": \"tip\"}]}", "loads[1].frame: expects \"world\""},
+      {"{\"loads\": [{\"module\": 1, \"mass\": 2}]}", "loads[1].mass: unknown key (module, force, torque, frame)"},
+      {"{\"loads\": [{\"module\": 1, \"module\": 2}]}", "loads[1].module: duplicate key"},
+  };
+  for (size_t i = 0; i < sizeof docs / sizeof docs[0]; i++) {
+    err.message[0] = '\0';
+    CHECK(arm_params_apply_json(&p, docs[i][0], 0, &err) == -1);
+    if (!strstr(err.message, docs[i][1])) fprintf(stderr, "  %s said: %s\n", docs[i][0], err.message);
+    CHECK(strstr(err.message, docs[i][1]) != NULL);
+    CHECK(!memcmp(&p, &before, sizeof p));
+  }
+  /* the document's loads printed and read back */
+  CHECK(arm_params_apply_json(&p, "{\"loads\": [{\"module\": 2, \"force\": [0.1, 0, 0.2], \"torque\": [0, 0.3, 0], "
+                                  "\"frame\": \"local\"}, {\"module\": \"tip\", \"force\": [0, 0, -1]}]}", 0, &err) == 0);
+  char *doc = arm_params_to_json(&p);
+  ArmParams back;
+  arm_params_preset(&back, "consistent", &err);
+  CHECK(doc && arm_params_apply_json(&back, doc, 0, &err) == 0);
+  CHECK(back.nloads == 2 && !memcmp(back.loads, p.loads, sizeof p.loads));
+  free(doc);
+
+  /* the CLI: refused whole, no file written */
+  const char *out = "/tmp/armsim_test_loads.csv";
+  unlink(out);
+  CHECK(harness_run("simulate --p1 200 --p2 150 --t-end 0.1 --tip-force 0,1,0 --out /tmp/armsim_test_loads.csv") == 2);
+  CHECK(strstr(harness_err, "--tip-force: fy = 1 is out of the planar arm's x-z plane"));
+  struct stat st;
+  CHECK(stat(out, &st) != 0);
+  CHECK(harness_run("equilibrium --p1 200 --p2 150 --load 5:1,0,0") == 2);
+  CHECK(strstr(harness_err, "--load: module 5 is outside 1..3 (or tip)"));
+  CHECK(harness_run("equilibrium --p1 200 --p2 150 --load tip:1,0") == 2);
+  CHECK(strstr(harness_err, "--load: 'tip:1,0': the force expects K:FX,FY,FZ"));
+}
+
+/* --tip-force F is --load tip:F is the document's {"module": "tip", "force": F}, to the
+ * character; the document shows the CLI's loads after its own */
+static void test_loads_cli(void) {
+  static char a[1 << 16], b[1 << 16];
+  CHECK(harness_run("equilibrium --p1 200 --p2 150 --tip-force 0.5,0,-0.2") == 0);
+  memcpy(a, harness_out, sizeof a - 1);
+  CHECK(harness_run("equilibrium --p1 200 --p2 150 --load tip:0.5,0,-0.2:world") == 0);
+  CHECK(!strcmp(a, harness_out));
+  FILE *f = fopen("/tmp/armsim_test_loads.json", "w");
+  fputs("{\"loads\": [{\"module\": \"tip\", \"force\": [0.5, 0, -0.2]}]}", f);
+  fclose(f);
+  CHECK(harness_run("equilibrium --p1 200 --p2 150 --params /tmp/armsim_test_loads.json") == 0);
+  CHECK(!strcmp(a, harness_out));
+  CHECK(harness_run("equilibrium --p1 200 --p2 150") == 0);
+  memcpy(b, harness_out, sizeof b - 1);
+  CHECK(strcmp(a, b)); /* the load moved it */
+  CHECK(harness_run("params --params /tmp/armsim_test_loads.json --load 2:0,0,1:0,0.1,0:local") == 0);
+  CHECK(strstr(harness_out, "\"module\":\t\"tip\"") && strstr(harness_out, "\"module\":\t2") &&
+        strstr(harness_out, "\"frame\":\t\"local\""));
+  unlink("/tmp/armsim_test_loads.json");
+}
+
+const TestCase world_tests[] = {
+    {"loads: generalized forces are the virtual work of F and tau", test_loads_virtual_work},
+    {"loads: steady state is stationary in V - W; compliance J K^-1 J^T F", test_loads_steady_state},
+    {"loads: the articulated pass carries them; taken off, nothing is left", test_loads_dynamics},
+    {"loads: refused ones name the field and change nothing", test_loads_refused},
+    {"loads: --tip-force, --load and the document agree", test_loads_cli},
+    {NULL, NULL},
+};
