@@ -325,6 +325,8 @@ static void test_loads_refused(void) {
   /* the document's loads printed and read back */
   CHECK(arm_params_apply_json(&p, "{\"loads\": [{\"module\": 2, \"force\": [0.1, 0, 0.2], \"torque\": [0, 0.3, 0], "
                                   "\"frame\": \"local\"}, {\"module\": \"tip\", \"force\": [0, 0, -1]}]}", 0, &err) == 0);
+  CHECK(p.nloads == 2 && p.loads[0].module == 2 && p.loads[0].local && p.loads[0].torque[1] == 0.3);
+  CHECK(p.loads[1].module == 0 && !p.loads[1].local && p.loads[1].force[2] == -1);
   char *doc = arm_params_to_json(&p);
   ArmParams back;
   arm_params_preset(&back, "consistent", &err);
