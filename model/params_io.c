@@ -128,14 +128,13 @@ static int load_vector(const cJSON *v, const char *field, double *out, ArmError 
 /* "loads": [{"module": K | "tip", "force": [...], "torque": [...], "frame": "world" |
  * "local"}], the whole list (force and torque 0 and the frame world unless given); the
  * ranges are checked when the parameters are resolved (arm_loads_check) */
-static int apply_loads(ArmParams *p, const cJSON *arr, ArmError *err) {
+static int parse_loads(const cJSON *arr, ArmLoad *l, int *count, ArmError *err) {
   if (!cJSON_IsArray(arr))
     return arm_fail(err, "loads", "loads: expects a list of load objects ({\"module\": K or \"tip\", \"force\": "
                     "[fx, fy, fz], \"torque\": [tx, ty, tz], \"frame\": \"world\" or \"local\"})");
   const int n = cJSON_GetArraySize(arr);
   if (n > ARM_MAX_LOADS) return arm_fail(err, "loads", "loads: %d given, at most %d", n, ARM_MAX_LOADS);
-  ArmLoad l[ARM_MAX_LOADS];
-  memset(l, 0, sizeof l);
+  memset(l, 0, sizeof *l * ARM_MAX_LOADS);
   int i = 0;
   for (const cJSON *o = arr->child; o; o = o->next, i++) {
     char f[48], prefix[24];
@@ -166,9 +165,51 @@ static int apply_loads(ArmParams *p, const cJSON *arr, ArmError *err) {
       }
     }
   }
+  *count = n;
+  return 0;
+}
+
+static int apply_loads(ArmParams *p, const cJSON *arr, ArmError *err) {
+  ArmLoad l[ARM_MAX_LOADS];
+  int n = 0;
+  if (parse_loads(arr, l, &n, err)) return -1;
   memcpy(p->loads, l, sizeof l);
   p->nloads = n;
   return 0;
+}
+
+int arm_loads_parse_json(const char *text, ArmLoad *loads, int *n, ArmError *err) {
+  const char *end = NULL;
+  cJSON *root = cJSON_ParseWithOpts(text, &end, 1);
+  int rc = -1;
+  if (!root) {
+    int line, col;
+    line_col(text, end ? end : text, &line, &col);
+    return arm_fail(err, "body", "body: malformed JSON at line %d, column %d", line, col);
+  }
+  const cJSON *arr = cJSON_GetObjectItemCaseSensitive(root, "loads");
+  if (!cJSON_IsObject(root) || !arr || cJSON_GetArraySize(root) != 1)
+    arm_fail(err, "body", "body: expects {\"loads\": [{\"module\": K or \"tip\", \"force\": [fx, fy, fz], "
+             "\"torque\": [tx, ty, tz], \"frame\": \"world\" or \"local\"}, ...]}");
+  else
+    rc = parse_loads(arr, loads, n, err);
+  cJSON_Delete(root);
+  return rc;
+}
+
+void *arm_loads_json(const ArmLoad *loads, int n) {
+  cJSON *arr = cJSON_CreateArray();
+  for (int i = 0; arr && i < n; i++) {
+    const ArmLoad *l = &loads[i];
+    cJSON *o = cJSON_CreateObject();
+    if (l->module) cJSON_AddNumberToObject(o, "module", l->module);
+    else cJSON_AddStringToObject(o, "module", "tip");
+    cJSON_AddItemToObject(o, "force", cJSON_CreateDoubleArray(l->force, 3));
+    cJSON_AddItemToObject(o, "torque", cJSON_CreateDoubleArray(l->torque, 3));
+    cJSON_AddStringToObject(o, "frame", l->local ? "local" : "world");
+    cJSON_AddItemToArray(arr, o);
+  }
+  return arr;
 }
 
 /* the members of obj, nested objects walked with their dotted prefix ("stiffness.") */
@@ -331,17 +372,7 @@ char *arm_params_to_json_ex(const ArmParams *p, int derived_lists) {
       }
     }
   }
-  cJSON *loads = cJSON_AddArrayToObject(root, "loads");
-  for (int i = 0; i < p->nloads; i++) {
-    const ArmLoad *l = &p->loads[i];
-    cJSON *o = cJSON_CreateObject();
-    if (l->module) cJSON_AddNumberToObject(o, "module", l->module);
-    else cJSON_AddStringToObject(o, "module", "tip");
-    cJSON_AddItemToObject(o, "force", cJSON_CreateDoubleArray(l->force, 3));
-    cJSON_AddItemToObject(o, "torque", cJSON_CreateDoubleArray(l->torque, 3));
-    cJSON_AddStringToObject(o, "frame", l->local ? "local" : "world");
-    cJSON_AddItemToArray(loads, o);
-  }
+  cJSON_AddItemToObject(root, "loads", arm_loads_json(p->loads, p->nloads));
   char *s = cJSON_Print(root);
   cJSON_Delete(root);
   return s;

@@ -23,6 +23,12 @@ char *arm_params_to_json(const ArmParams *p);
  * given: the form of the shipped presets, which hold for any module count. */
 char *arm_params_to_json_ex(const ArmParams *p, int derived_lists);
 
+/* A body {"loads": [...]} (the document's form of each load) into loads (at most
+ * ARM_MAX_LOADS) and *n; the ranges are arm_loads_check's. -1 with the field named. */
+int arm_loads_parse_json(const char *text, ArmLoad *loads, int *n, ArmError *err);
+/* The loads as the document's list: a cJSON array (cJSON *), for a document being built */
+void *arm_loads_json(const ArmLoad *loads, int n);
+
 /* the cJSON version this build runs on, e.g. "1.7.15" */
 const char *arm_cjson_version(void);
 

@@ -171,7 +171,7 @@ static void arm_session_route(ArmApiServer *srv, const ArmApiRequest *req, ArmAp
   size_t idlen = slash ? (size_t)(slash - rest) : strlen(rest);
   const char *what = slash ? slash + 1 : "";
   static const char *const subs[] = {"", "pressures", "reset", "equilibrium", "events",
-                                     "frame.png", "trajectory.csv", "scene", "inverse"};
+                                     "frame.png", "trajectory.csv", "scene", "inverse", "loads"};
   int sub = -1;
   for (int i = 0; i < (int)(sizeof subs / sizeof subs[0]); i++)
     if (!strcmp(what, subs[i])) sub = i;
@@ -180,7 +180,7 @@ static void arm_session_route(ArmApiServer *srv, const ArmApiRequest *req, ArmAp
     return;
   }
   /* the method first: 405 tells what the path takes whether or not the session exists */
-  static const char *const allow[] = {"GET, DELETE", "POST", "POST", "POST", "GET", "GET", "GET", "GET", "POST"};
+  static const char *const allow[] = {"GET, DELETE", "POST", "POST", "POST", "GET", "GET", "GET", "GET", "POST", "POST"};
   int ok = sub == 0 ? (method_is(req, "GET") || method_is(req, "HEAD") || method_is(req, "DELETE"))
                     : !strcmp(allow[sub], "POST") ? method_is(req, "POST")
                                                   : (method_is(req, "GET") || method_is(req, "HEAD"));
@@ -286,6 +286,21 @@ static void arm_session_route(ArmApiServer *srv, const ArmApiRequest *req, ArmAp
       arm_api_error(res, 422, err.field, "%s", err.message);
     } else {
       json_body(res, 200, arm_json_inverse_answer(got == 0, reached, p, arm_session_pressure_count(s)));
+    }
+    break;
+  }
+  case 9: {
+    ArmLoad loads[ARM_MAX_LOADS];
+    int n = 0;
+    if (req->body_len == 0) {
+      arm_api_error(res, 400, "body", "body: expects {\"loads\": [{\"module\": K or \"tip\", \"force\": [fx, fy, fz], "
+                    "\"torque\": [tx, ty, tz], \"frame\": \"world\" or \"local\"}, ...]}");
+    } else if (arm_loads_parse_json(req->body, loads, &n, &err)) {
+      arm_api_error(res, 400, err.field, "%s", err.message);
+    } else if (arm_session_set_loads(s, loads, n, &err)) {
+      arm_api_error(res, 422, err.field, "%s", err.message);
+    } else {
+      state_of(res, s, 200);
     }
     break;
   }

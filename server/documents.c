@@ -169,6 +169,7 @@ char *arm_json_state(const ArmModel *m, const double *q, double t, const double 
   /* the first section's under the planar document's names (l = 2 r, D) */
   cJSON_AddNumberToObject(model, "rod_length", 2 * m->sec[0].radius);
   cJSON_AddNumberToObject(model, "sleeve_diameter", m->par.sections[0].sleeve_diameter);
+  cJSON_AddItemToObject(o, "loads", arm_loads_json(info->loads, info->nloads));
   cJSON *lim = cJSON_AddObjectToObject(o, "limits");
   cJSON_AddNumberToObject(lim, "p_min", m->par.p_min);
   cJSON_AddNumberToObject(lim, "p_max", m->par.p_max);

@@ -15,6 +15,8 @@ typedef struct ArmStateInfo {
   const char *error;         /* the last solver error, "" if none */
   double realtime_factor;    /* simulated s per wall s of computing */
   double lag_s;              /* s, how far simulated time trails the wall clock */
+  const ArmLoad *loads;      /* the loads in force (the document's list), nloads of them */
+  int nloads;
 } ArmStateInfo;
 
 /* One document for every arm, unformatted: {id, seq, t, then the arm as

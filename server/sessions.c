@@ -119,7 +119,8 @@ static void publish(ArmSession *s) {
 /* the state document of the latest state (lock held); 0, or -1 out of memory */
 static int ensure_json(ArmSession *s) {
   if (!s->dirty && s->json) return 0;
-  ArmStateInfo info = {s->id, s->seq, s->d->failed ? "error" : "ok", s->d->error, s->rtf, s->lag};
+  ArmStateInfo info = {s->id, s->seq, s->d->failed ? "error" : "ok", s->d->error, s->rtf, s->lag, s->d->loads,
+                       s->d->nloads};
   arm_scene_build(s->scene, s->m, s->d->q, s->d->p);
   char *doc = arm_json_state(s->m, s->d->q, s->d->t, s->d->p, &info, s->scene);
   if (!doc) return -1;
@@ -417,6 +418,14 @@ int arm_session_set_pressures(ArmSession *s, const double *p, int np, ArmError *
   return rc;
 }
 
+int arm_session_set_loads(ArmSession *s, const ArmLoad *loads, int n, ArmError *err) {
+  pthread_mutex_lock(&s->lock);
+  const int rc = arm_data_set_loads(s->d, loads, n, err); /* refused: nothing changed */
+  if (rc == 0) publish(s);
+  pthread_mutex_unlock(&s->lock);
+  return rc;
+}
+
 int arm_session_sections(ArmSession *s) { return s->m->nsec; }
 
 int arm_session_inverse(ArmSession *s, int section, const double *target, double *p, double *reached,
@@ -427,6 +436,8 @@ int arm_session_inverse(ArmSession *s, int section, const double *target, double
   double q[ARM_MAX_Q];
   pthread_mutex_lock(&s->lock);
   memcpy(p, s->d->p, sizeof(double) * (size_t)m->np);
+  memcpy(d->loads, s->d->loads, sizeof d->loads); /* the session's loads, as they stand */
+  d->nloads = s->d->nloads;
   pthread_mutex_unlock(&s->lock);
   int rc = arm_inverse_reach(m, d, section, target, p, q, reached, err);
   arm_data_free(d);
@@ -439,10 +450,14 @@ int arm_session_inverse(ArmSession *s, int section, const double *target, double
 void arm_session_reset(ArmSession *s) {
   pthread_mutex_lock(&s->lock);
   double p[ARM_MAX_PRESSURES];
+  ArmLoad loads[ARM_MAX_LOADS];
+  const int nloads = s->d->nloads;
   memcpy(p, s->d->p, sizeof p);
+  memcpy(loads, s->d->loads, sizeof loads);
   ArmError err = {0};
-  arm_data_reset(s->d);  /* straight at rest, t = 0, errors cleared */
+  arm_data_reset(s->d);  /* straight at rest, t = 0, errors cleared; the inputs kept */
   arm_data_set_pressure_vector(s->d, p, s->m->np, &err);
+  arm_data_set_loads(s->d, loads, nloads, &err);
   s->lag = 0;
   s->ring_len = s->ring_head = 0;
   record(s);

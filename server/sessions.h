@@ -62,6 +62,8 @@ char *arm_session_state(ArmSession *s, size_t *len);
 /* pressures in kPa (np of them) from the session's current time; -1 with the range if
  * outside, and nothing changed */
 int arm_session_set_pressures(ArmSession *s, const double *p, int np, ArmError *err);
+/* the loads in force from now on (the whole list); refused: nothing changed */
+int arm_session_set_loads(ArmSession *s, const ArmLoad *loads, int n, ArmError *err);
 /* the session's model's pressure count */
 int arm_session_pressure_count(ArmSession *s);
 void arm_session_reset(ArmSession *s);

@@ -544,6 +544,74 @@ static void test_sessions_independent_reset_equilibrium_delete(void) {
   CHECK(http("DELETE", path, NULL) == 204);
 }
 
+/* POST .../loads: the whole list in force from then on, in the state document; its
+ * steady state is the library's under the same load; a reset keeps it; refused bodies
+ * (400) and loads (422) change nothing, here or in another session */
+static void test_session_loads(void) {
+  char a[17], b[17], path[128];
+  CHECK(server());
+  CHECK(http("POST", "/api/sessions", NULL) == 201);
+  id_of(a);
+  CHECK(http("POST", "/api/sessions", NULL) == 201);
+  id_of(b);
+  snprintf(path, sizeof path, "/api/sessions/%s/pressures", a);
+  CHECK(http("POST", path, "{\"p1\": 250, \"p2\": 150}") == 200);
+  snprintf(path, sizeof path, "/api/sessions/%s/loads", a);
+  CHECK(http("POST", path, "{\"loads\": [{\"module\": \"tip\", \"force\": [0.5, 0, 0]}]}") == 200);
+  const char *want = "\"loads\":[{\"module\":\"tip\",\"force\":[0.5,0,0],\"torque\":[0,0,0],\"frame\":\"world\"}]";
+  CHECK(strstr(body.data, want));
+  snprintf(path, sizeof path, "/api/sessions/%s/equilibrium", a);
+  CHECK(http("POST", path, NULL) == 200);
+  const double theta_api = num(body.data, "theta_deg");
+  ArmParams p;
+  ArmError err = {0};
+  arm_params_preset(&p, "consistent", &err);
+  ArmModel *m = arm_model_create(&p, &err);
+  ArmData *d = arm_data_create(m);
+  ArmLoad tip = {.module = 0, .force = {0.5, 0, 0}};
+  CHECK(arm_data_set_loads(d, &tip, 1, &err) == 0);
+  double q[6];
+  ArmEquilibrium info;
+  CHECK(arm_equilibrium(m, d, (const double[]){250, 150}, NULL, q, &info, &err) == 0);
+  CHECK_NEAR(theta_api, arm_shape(m, q).theta * 180 / M_PI, 1e-6);
+  CHECK(arm_data_set_loads(d, NULL, 0, &err) == 0);
+  CHECK(arm_equilibrium(m, d, (const double[]){250, 150}, NULL, q, &info, &err) == 0);
+  CHECK(fabs(theta_api - arm_shape(m, q).theta * 180 / M_PI) > 1); /* the load bends it */
+  arm_data_free(d);
+  arm_model_free(m);
+  /* refused: nothing changed */
+  snprintf(path, sizeof path, "/api/sessions/%s/loads", a);
+  static const char *const bodies[][3] = {
+      {"{\"loads\": [{\"module\": \"tip\", \"force\": [0, 1, 0]}]}", "422", "fy = 1 is out of the planar arm's x-z plane"},
+      {"{\"loads\": [{\"module\": 9, \"force\": [1, 0, 0]}]}", "422", "module 9 is outside 1..3"},
+      {"{\"loads\": [{\"module\": \"tip\", \"force\": [1e9, 0, 0]}]}", "422", "fx = 1e+09 is outside [-10000, 10000] N"},
+      {"{\"loads\": 3}", "400", "loads: expects a list of load objects"},
+      {"{\"load\": []}", "400", "body: expects {\\\"loads\\\""},
+      {"{\"loads\": [{\"module\": \"tip\", \"force\": [1, 0, 0], \"frame\": 2}]}", "400", "loads[1].frame: expects"},
+      {"{\"loads\": [", "400", "malformed JSON"},
+  };
+  for (size_t i = 0; i < sizeof bodies / sizeof bodies[0]; i++) {
+    CHECK(http("POST", path, bodies[i][0]) == atol(bodies[i][1]));
+    if (!strstr(body.data, bodies[i][2])) fprintf(stderr, "  %s: %s\n", bodies[i][0], body.data);
+    CHECK(strstr(body.data, bodies[i][2]));
+  }
+  CHECK(http("POST", path, "") == 400);
+  CHECK(http("GET", path, NULL) == 405);
+  snprintf(path, sizeof path, "/api/sessions/%s", a);
+  CHECK(http("GET", path, NULL) == 200 && strstr(body.data, want) && fabs(num(body.data, "theta_deg") - theta_api) < 1e-9);
+  snprintf(path, sizeof path, "/api/sessions/%s", b);
+  CHECK(http("GET", path, NULL) == 200 && strstr(body.data, "\"loads\":[]"));
+  /* a reset keeps the loads, as it keeps the pressures; an empty list takes them off */
+  snprintf(path, sizeof path, "/api/sessions/%s/reset", a);
+  CHECK(http("POST", path, NULL) == 200 && strstr(body.data, want));
+  snprintf(path, sizeof path, "/api/sessions/%s/loads", a);
+  CHECK(http("POST", path, "{\"loads\": []}") == 200 && strstr(body.data, "\"loads\":[]"));
+  for (int i = 0; i < 2; i++) {
+    snprintf(path, sizeof path, "/api/sessions/%s", i ? b : a);
+    CHECK(http("DELETE", path, NULL) == 204);
+  }
+}
+
 /* a session whose solver fails reports it, reset clears it, the others carry on */
 static void test_solver_fault_isolated(void) {
   char bad[17], good[17], path[128];
@@ -1518,6 +1586,7 @@ const TestCase server_tests[] = {
     {"server: frame.png sizes, trajectory.csv", test_frame_and_trajectory},
     {"server: independent sessions, reset, equilibrium, delete", test_sessions_independent_reset_equilibrium_delete},
     {"server: a failing solver stays in its session", test_solver_fault_isolated},
+    {"server: loads: set, in the state, kept by reset, refused ones change nothing", test_session_loads},
     {"server: slow, stuck and broken clients block no one", test_slow_and_broken_clients},
     {"server: solver stress: 1 kHz pressure changes, slack springs", test_solver_stress},
     {"server: the 17th stream on a session gets 503", test_stream_cap},
