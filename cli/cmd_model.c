@@ -187,7 +187,7 @@ int cmd_simulate(const CliCommand *cmd, int argc, char **argv) {
     /* steps at or before this row: stop exactly at each, then switch */
     while (next < sched.n && sched.steps[next].t <= t) {
       if (arm_integrate(d, sched.steps[next].t)) break;
-      arm_data_set_pressure_vector(d, sched.steps[next].p, m->np, &err);
+      arm_schedule_apply(&sched, next, d);
       next++;
     }
     if (d->failed || arm_integrate(d, t)) break;

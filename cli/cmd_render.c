@@ -49,10 +49,9 @@ static int frame_setup(const CliCommand *cmd, const CliArgs *a, const ArmModel *
 
 /* integrate d to time t, switching pressures at the schedule's steps (next: index) */
 static int advance(ArmData *d, const ArmSchedule *sched, int *next, double t) {
-  ArmError err = {0};
   while (*next < sched->n && sched->steps[*next].t <= t) {
     if (arm_integrate(d, sched->steps[*next].t)) return -1;
-    arm_data_set_pressure_vector(d, sched->steps[*next].p, d->m->np, &err);
+    arm_schedule_apply(sched, *next, d);
     (*next)++;
   }
   return arm_integrate(d, t);

@@ -15,7 +15,7 @@
       {"p2", "KPA", "pressure of actuator 2, kPa absolute"},                                          \
       {"pressures", "LIST", "every actuator's pressure, kPa absolute: p1,p2 (planar) or p_1_1,...,p_S_A"}
 #define SCHEDULE_OPT \
-  {"schedule", "FILE", "CSV rows t,p1,p2 (or t,p_1_1,...) (s, kPa): a pressure step at each row"}
+  {"schedule", "FILE", "CSV rows t,p1,p2 (or t,p_1_1,...) (s, kPa): a pressure step at each row; load columns fx_K..tz_K (K a module or tip; N, N m, base frame) after them, named by the header"}
 
 static const CliOption params_opts[] = {
     {"format", "json", "output format (default json)"},

@@ -606,8 +606,10 @@ int arm_loads_check(const ArmParams *p, const ArmLoad *loads, int n, const char 
   static const char *const comp[6] = {"fx", "fy", "fz", "tx", "ty", "tz"};
   for (int i = 0; i < n; i++) {
     const ArmLoad *l = &loads[i];
-    char at[48]; /* the document's loads[i], or a CLI option's own name */
+    char at[48]; /* the document's loads[i], a CLI option's own name, or by its module */
     if (field[0] == '-') snprintf(at, sizeof at, "%s", field);
+    else if (field[0] == '@' && l->module) snprintf(at, sizeof at, "the load at module %d", l->module);
+    else if (field[0] == '@') snprintf(at, sizeof at, "the load at the tip");
     else snprintf(at, sizeof at, "%s[%d]", field, i + 1);
     if (l->module < 0 || l->module > total)
       return arm_fail(err, field, "%s: module %d is outside 1..%d (or tip)", at, l->module, total);

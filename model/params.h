@@ -185,7 +185,8 @@ int arm_params_set_name(ArmParams *p, const char *key, const char *v, ArmError *
  * field against its range. Call after the last change, before arm_model_create. */
 int arm_params_resolve(ArmParams *p, ArmError *err);
 
-/* Loads against the arm (`field`: "loads" or the caller's name for them): a module in
+/* Loads against the arm (`field`: "loads", a CLI option "--load", or "@": each named by
+ * its module): a module in
  * 1..N or 0 (the tip), finite values within 1e4 N and 1e3 N m, and for the planar arm
  * nothing out of its x-z plane (fy, tx, tz 0). The one loads check. */
 int arm_loads_check(const ArmParams *p, const ArmLoad *loads, int n, const char *field, ArmError *err);

@@ -1,4 +1,4 @@
-/* Pressure schedule CSV. */
+/* Input schedule CSV: pressures, and loads by named columns. */
 #include "schedule.h"
 
 #include <stdio.h>
@@ -7,27 +7,93 @@
 
 #define ERR(...) arm_fail(err, "", __VA_ARGS__)
 
+/* "fx_tip", "tz_12": the component (0..5) and module (0: tip); -1 when it is not one */
+static int load_column(const char *name, int *comp, int *module) {
+  static const char *const comps[6] = {"fx_", "fy_", "fz_", "tx_", "ty_", "tz_"};
+  for (int c = 0; c < 6; c++)
+    if (!strncmp(name, comps[c], 3)) {
+      *comp = c;
+      if (!strcmp(name + 3, "tip")) return *module = 0;
+      return arm_parse_int(name + 3, module) == 0 && *module >= 1 ? 0 : -1;
+    }
+  return -1;
+}
+
+/* the header's load columns (fields past the pressures), into out */
+static int header_loads(char **f, int nf, const ArmModel *m, int lineno, ArmSchedule *out, ArmError *err) {
+  for (int i = 0; i < nf; i++) {
+    int comp, module;
+    if (load_column(f[i], &comp, &module))
+      return ERR("schedule line %d: column '%s' is not a load's (fx_K, fy_K, fz_K, tx_K, ty_K, tz_K; K a module or tip)",
+                 lineno, f[i]);
+    if (module > m->n) return ERR("schedule line %d: column '%s': module %d is outside 1..%d (or tip)", lineno, f[i], module, m->n);
+    int l = 0;
+    while (l < out->nloads && out->load_module[l] != module) l++;
+    if (l == out->nloads) {
+      if (out->nloads + m->par.nloads == ARM_MAX_LOADS)
+        return ERR("schedule line %d: loads at more than %d modules with the model's %d", lineno,
+                   ARM_MAX_LOADS - m->par.nloads, m->par.nloads);
+      out->load_module[out->nloads++] = module;
+    }
+    for (int j = 0; j < i; j++)
+      if (out->col_load[j] == l && out->col_comp[j] == comp) return ERR("schedule line %d: column '%s' twice", lineno, f[i]);
+    out->col_load[i] = (unsigned char)l;
+    out->col_comp[i] = (unsigned char)comp;
+  }
+  out->ncols = nf;
+  return 0;
+}
+
+/* the loads of a row whose values are v (the schedule's columns), after the model's */
+static int row_loads(const ArmSchedule *s, const ArmModel *m, const double *v, ArmLoad *l) {
+  const int base = m->par.nloads;
+  memcpy(l, m->par.loads, sizeof *l * (size_t)base);
+  memset(l + base, 0, sizeof *l * (size_t)s->nloads);
+  for (int j = 0; j < s->nloads; j++) l[base + j].module = s->load_module[j];
+  for (int c = 0; c < s->ncols; c++) {
+    ArmLoad *x = &l[base + s->col_load[c]];
+    if (s->col_comp[c] < 3) x->force[s->col_comp[c]] = v[c];
+    else x->torque[s->col_comp[c] - 3] = v[c];
+  }
+  return base + s->nloads;
+}
+
 int arm_schedule_parse(const char *text, const ArmModel *m, ArmSchedule *out, ArmError *err) {
-  out->steps = NULL;
-  out->n = 0;
+  memset(out, 0, sizeof *out);
   int cap = 0, rc = -1, failed = 0;
   ArmCsvReader rd;
   arm_csv_begin(&rd, text);
   char *s;
   while ((s = arm_csv_next(&rd, "schedule", err, &failed))) {
     const int lineno = rd.line, np = m->np;
-    char *f[1 + ARM_MAX_PRESSURES], name[16];
-    if (arm_csv_fields(s, f, 1 + np) != 0) {
-      ERR("schedule line %d: expects %d fields t,%s", lineno, 1 + np, np > 2 ? "p_1_1,..." : "p1,p2");
-      goto done;
-    }
-    if (out->n == 0 && !strcmp(f[0], "t")) { /* the header, named as the columns */
-      int header = 1;
-      for (int k = 0; k < np; k++) {
+    char *f[1 + ARM_MAX_PRESSURES + ARM_SCHEDULE_MAX_LOAD_COLUMNS + 1], name[16];
+    const int want = 1 + np + out->ncols;
+    if (out->n == 0 && !out->ncols && !strncmp(s, "t,", 2)) { /* the header, named as the columns */
+      char copy[4096];
+      snprintf(copy, sizeof copy, "%s", s);
+      int nf = 0;
+      for (char *c = copy, *comma; c && nf < (int)(sizeof f / sizeof f[0]); c = comma ? comma + 1 : NULL) {
+        comma = strchr(c, ',');
+        if (comma) *comma = '\0';
+        f[nf++] = c;
+        while (*f[nf - 1] == ' ') f[nf - 1]++;
+        for (char *e = f[nf - 1] + strlen(f[nf - 1]); e > f[nf - 1] && (e[-1] == ' ' || e[-1] == '\r'); ) *--e = '\0';
+      }
+      int header = nf >= 1 + np;
+      for (int k = 0; header && k < np; k++) {
         arm_pressure_name(m, k, name, sizeof name);
         header &= !strcmp(f[1 + k], name);
       }
-      if (header) continue;
+      if (header) {
+        if (nf - 1 - np > ARM_SCHEDULE_MAX_LOAD_COLUMNS) { ERR("schedule line %d: more than %d load columns", lineno, ARM_SCHEDULE_MAX_LOAD_COLUMNS); goto done; }
+        if (header_loads(f + 1 + np, nf - 1 - np, m, lineno, out, err)) goto done;
+        continue;
+      }
+    }
+    if (arm_csv_fields(s, f, want) != 0) {
+      ERR("schedule line %d: expects %d fields t,%s%s", lineno, want, np > 2 ? "p_1_1,..." : "p1,p2",
+          out->ncols ? " and the header's load columns" : "");
+      goto done;
     }
     ArmStep st;
     if (arm_parse_double(f[0], &st.t) || st.t < 0 || st.t > 1e6) { ERR("schedule line %d: t '%s' is not a time in [0, 1e6] s", lineno, f[0]); goto done; }
@@ -41,14 +107,31 @@ int arm_schedule_parse(const char *text, const ArmModel *m, ArmSchedule *out, Ar
       arm_error_prefix(err, "schedule line %d: ", lineno);
       goto done;
     }
+    double v[ARM_SCHEDULE_MAX_LOAD_COLUMNS];
+    for (int c = 0; c < out->ncols; c++)
+      if (arm_parse_double(f[1 + np + c], &v[c])) {
+        ERR("schedule line %d: column %d '%s' is not a number (N or N m)", lineno, 2 + np + c, f[1 + np + c]);
+        goto done;
+      }
+    if (out->ncols) {
+      ArmLoad l[ARM_MAX_LOADS];
+      const int nl = row_loads(out, m, v, l);
+      if (arm_loads_check(&m->par, l + m->par.nloads, nl - m->par.nloads, "@", err)) {
+        arm_error_prefix(err, "schedule line %d: ", lineno);
+        goto done;
+      }
+    }
     if (out->n > 0 && !(st.t > out->steps[out->n - 1].t)) { ERR("schedule line %d: t = %g s is not after the previous row's %g s", lineno, st.t, out->steps[out->n - 1].t); goto done; }
     if (out->n == ARM_SCHEDULE_MAX_ROWS) { ERR("schedule line %d: more than %d rows", lineno, ARM_SCHEDULE_MAX_ROWS); goto done; }
     if (out->n == cap) {
       cap = cap ? 2 * cap : 64;
       ArmStep *grown = realloc(out->steps, sizeof *grown * (size_t)cap);
-      if (!grown) { ERR("schedule: out of memory"); goto done; }
-      out->steps = grown;
+      double *vals = out->ncols ? realloc(out->values, sizeof *vals * (size_t)cap * (size_t)out->ncols) : NULL;
+      if (grown) out->steps = grown;
+      if (vals) out->values = vals;
+      if (!grown || (out->ncols && !vals)) { ERR("schedule: out of memory"); goto done; }
     }
+    if (out->ncols) memcpy(out->values + (size_t)out->n * (size_t)out->ncols, v, sizeof *v * (size_t)out->ncols);
     out->steps[out->n++] = st;
   }
   if (failed) goto done;
@@ -69,6 +152,15 @@ int arm_schedule_load(const char *path, const ArmModel *m, ArmSchedule *out, Arm
 
 void arm_schedule_free(ArmSchedule *s) {
   free(s->steps);
-  s->steps = NULL;
-  s->n = 0;
+  free(s->values);
+  memset(s, 0, sizeof *s);
+}
+
+void arm_schedule_apply(const ArmSchedule *s, int k, ArmData *d) {
+  ArmError err = {0};
+  arm_data_set_pressure_vector(d, s->steps[k].p, d->m->np, &err); /* checked when parsed */
+  if (!s->ncols) return;
+  ArmLoad l[ARM_MAX_LOADS];
+  const int n = row_loads(s, d->m, s->values + (size_t)k * (size_t)s->ncols, l);
+  arm_data_set_loads(d, l, n, &err);
 }

@@ -12,6 +12,7 @@
 #include "model/linalg.h"
 #include "model/model.h"
 #include "model/params_io.h"
+#include "model/schedule.h"
 
 #define PA 101.325
 
@@ -369,11 +370,93 @@ static void test_loads_cli(void) {
   unlink("/tmp/armsim_test_loads.json");
 }
 
+/* Loads scheduled like the pressures: a schedule's fx_K..tz_K columns (K a module or
+ * tip) step them at its rows, after the model's own; a run stepped by the schedule ends
+ * where one stepped by hand does (the same calls: to the bit); refused columns and
+ * values name the line */
+static void test_loads_scheduled(void) {
+  ArmError err = {0};
+  ArmParams p;
+  arm_params_preset(&p, "consistent", &err);
+  CHECK(arm_params_apply_json(&p, "{\"loads\": [{\"module\": 1, \"force\": [0, 0, 0.2]}]}", 0, &err) == 0);
+  ArmModel *m = arm_model_create(&p, &err);
+  CHECK(m);
+  ArmSchedule s;
+  CHECK(arm_schedule_parse("t,p1,p2,fx_tip,fz_tip,ty_2\n0,200,150,0.3,0,0\n0.2,250,150,0,-0.4,0.05\n0.4,250,150,0,0,0\n",
+                           m, &s, &err) == 0);
+  CHECK(s.n == 3 && s.ncols == 3 && s.nloads == 2);
+  ArmData *d = arm_data_create(m), *e = arm_data_create(m);
+  d->rtol = e->rtol = 1e-8;
+  for (int k = 0; k < 3; k++) {
+    CHECK(arm_integrate(d, s.steps[k].t) == 0);
+    arm_schedule_apply(&s, k, d);
+    CHECK(d->nloads == 3 && d->loads[0].module == 1 && d->loads[0].force[2] == 0.2); /* the model's first */
+  }
+  CHECK(d->loads[1].module == 0 && d->loads[2].module == 2 && d->loads[1].force[0] == 0 && d->loads[2].torque[1] == 0);
+  CHECK(arm_integrate(d, 0.6) == 0);
+  /* by hand */
+  const ArmLoad rows[3][3] = {
+      {{.module = 1, .force = {0, 0, 0.2}}, {.module = 0, .force = {0.3, 0, 0}}, {.module = 2}},
+      {{.module = 1, .force = {0, 0, 0.2}}, {.module = 0, .force = {0, 0, -0.4}}, {.module = 2, .torque = {0, 0.05, 0}}},
+      {{.module = 1, .force = {0, 0, 0.2}}, {.module = 0}, {.module = 2}}};
+  const double pr[3][2] = {{200, 150}, {250, 150}, {250, 150}};
+  for (int k = 0; k < 3; k++) {
+    CHECK(arm_integrate(e, s.steps[k].t) == 0);
+    CHECK(arm_data_set_pressure_vector(e, pr[k], 2, &err) == 0 && arm_data_set_loads(e, rows[k], 3, &err) == 0);
+  }
+  CHECK(arm_integrate(e, 0.6) == 0);
+  CHECK(!memcmp(d->q, e->q, sizeof(double) * (size_t)m->nq));
+  arm_schedule_free(&s);
+  static const char *const bad[][2] = {
+      {"t,p1,p2,fy_tip\n0,200,150,1\n", "schedule line 2: the load at the tip: fy = 1 is out of the planar arm's x-z plane"},
+      {"t,p1,p2,fx_4\n0,200,150,1\n", "schedule line 1: column 'fx_4': module 4 is outside 1..3"},
+      {"t,p1,p2,fq_tip\n0,200,150,1\n", "schedule line 1: column 'fq_tip' is not a load's"},
+      {"t,p1,p2,fx_tip,fx_tip\n0,200,150,1,1\n", "schedule line 1: column 'fx_tip' twice"},
+      {"t,p1,p2,fx_tip\n0,200,150\n", "schedule line 2: expects 4 fields"},
+      {"t,p1,p2,fx_tip\n0,200,150,abc\n", "schedule line 2: column 4 'abc' is not a number"},
+      {"t,p1,p2,fx_tip\n0,200,150,2e4\n", "fx = 20000 is outside [-10000, 10000] N"},
+  };
+  for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+    err.message[0] = '\0';
+    CHECK(arm_schedule_parse(bad[i][0], m, &s, &err) == -1 && s.n == 0 && !s.values);
+    if (!strstr(err.message, bad[i][1])) fprintf(stderr, "  said: %s\n", err.message);
+    CHECK(strstr(err.message, bad[i][1]));
+  }
+  arm_data_free(d);
+  arm_data_free(e);
+  arm_model_free(m);
+  /* the CLI: simulate --schedule with a load column moves the tip after its row */
+  FILE *f = fopen("/tmp/armsim_test_load_schedule.csv", "w");
+  fputs("t,p1,p2,fx_tip\n0,200,200,0\n0.5,200,200,0.5\n", f); /* equal pressures: straight until the push */
+  fclose(f);
+  CHECK(harness_run("simulate --schedule /tmp/armsim_test_load_schedule.csv --t-end 1 --dt 0.5") == 0);
+  double t0, x0, t1, x1, t2, x2;
+  const char *row = strchr(harness_out, '\n') + 1;
+  CHECK(sscanf(row, "%lf", &t0) == 1);
+  /* tip_x is the third from last column: ...,tip_x,tip_z,p1,p2 */
+  char *lines[3];
+  char *copy = strdup(row);
+  lines[0] = strtok(copy, "\n"), lines[1] = strtok(NULL, "\n"), lines[2] = strtok(NULL, "\n");
+  CHECK(lines[2] != NULL);
+  double *xs[3] = {&x0, &x1, &x2}, *ts[3] = {&t0, &t1, &t2};
+  for (int k = 0; k < 3 && lines[k]; k++) {
+    char *c[40], *save = NULL;
+    int n = 0;
+    for (char *t = strtok_r(lines[k], ",", &save); t && n < 40; t = strtok_r(NULL, ",", &save)) c[n++] = t;
+    *ts[k] = atof(c[0]);
+    *xs[k] = atof(c[n - 4]);
+  }
+  free(copy);
+  CHECK(t1 == 0.5 && t2 == 1 && fabs(x1 - x0) < 1e-4 && x2 - x1 > 0.02); /* 0.5 N pushes the tip along +x */
+  unlink("/tmp/armsim_test_load_schedule.csv");
+}
+
 const TestCase world_tests[] = {
     {"loads: generalized forces are the virtual work of F and tau", test_loads_virtual_work},
     {"loads: steady state is stationary in V - W; compliance J K^-1 J^T F", test_loads_steady_state},
     {"loads: the articulated pass carries them; taken off, nothing is left", test_loads_dynamics},
     {"loads: refused ones name the field and change nothing", test_loads_refused},
     {"loads: --tip-force, --load and the document agree", test_loads_cli},
+    {"loads: scheduled like the pressures", test_loads_scheduled},
     {NULL, NULL},
 };
