@@ -34,6 +34,8 @@ typedef struct ArmSectionModel {
   double s0;                  /* m, module rest length */
   double area;                /* m^2, pi D^2 / 4 */
   double cos_psi[ARM_MAX_ACTUATORS], sin_psi[ARM_MAX_ACTUATORS];
+  double contact_radius;      /* m, the tube around its centreline that touches */
+  int contact_points;         /* sample points per module, at fractions 1/P, 2/P, .., 1 */
 } ArmSectionModel;
 
 /* --- the view: how documents, tables and options name the arm's values --- */
@@ -110,6 +112,7 @@ typedef struct ArmModel {
    * tip frame; payload: any of them nonzero (chain.c adds it to the last body) */
   double pay_mass, pay_offset, pay_inertia[3];
   int payload;
+  int contact;                /* obstacles placed (par.obstacles): the contact pass runs */
   ArmView view;
 } ArmModel;
 

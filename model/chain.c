@@ -187,15 +187,127 @@ static void external_loads(const ArmModel *m, const ArmData *d, ArmBody *B) {
   }
 }
 
+/* --- contact --- */
+
+/* the penalty damper fades in over this much penetration, so that the normal force is
+ * continuous as a point touches (m) */
+#define CONTACT_FADE 1e-4
+
+/* the distance from point x to obstacle o's surface and the unit normal there (from the
+ * obstacle toward x) */
+static double obstacle_distance(const ArmObstacle *o, const double *x, double *n) {
+  double c[3]; /* the nearest point of the obstacle's core: the plane's foot, the centre, the segment's */
+  if (o->type == ARM_OBST_PLANE) {
+    const double d = (x[0] - o->a[0]) * o->b[0] + (x[1] - o->a[1]) * o->b[1] + (x[2] - o->a[2]) * o->b[2];
+    memcpy(n, o->b, 3 * sizeof *n);
+    return d;
+  }
+  if (o->type == ARM_OBST_SPHERE) {
+    memcpy(c, o->a, sizeof c);
+  } else {
+    double ab[3], ax[3];
+    for (int i = 0; i < 3; i++) ab[i] = o->b[i] - o->a[i], ax[i] = x[i] - o->a[i];
+    const double L2 = dot(ab, ab), t = L2 > 0 ? fmin(1, fmax(0, dot(ax, ab) / L2)) : 0;
+    for (int i = 0; i < 3; i++) c[i] = o->a[i] + t * ab[i];
+  }
+  double r[3];
+  for (int i = 0; i < 3; i++) r[i] = x[i] - c[i];
+  const double len = sqrt(dot(r, r));
+  if (len > 0)
+    for (int i = 0; i < 3; i++) n[i] = r[i] / len;
+  else
+    n[0] = n[1] = 0, n[2] = 1; /* on the core itself: any direction, up */
+  return len - o->radius;
+}
+
+/* The contact pass after the kinematics: every sample point x of every module's
+ * centreline against every obstacle; where the tube of contact_radius is inside by
+ * depth > 0, the force F = fn n + ft on the arm, fn = max(0, k depth + c s ddepth/dt)
+ * (s = depth / (depth + CONTACT_FADE)), ft = -mu fn v_t / sqrt(|v_t|^2 + v_f^2) (with qd
+ * only). x = P_{k-1} + R_{k-1} p(f q_k) moves with its parent's frame and with q_k, so F
+ * is a load on body k-1 at x (none on the fixed base) plus f Jp(f q_k)^T R_{k-1}^T F on
+ * q_k (tau_c). Adds to the bodies' fext, sets their tau_c; the contacts' count, the
+ * first max into out; *energy += 1/2 k depth^2 when given. */
+static int contact_pass(const ArmModel *m, ArmBody *B, const double *q, const double *qd, ArmContact *out,
+                        int max, double *energy) {
+  static const double zero[3] = {0, 0, 0}, one[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+  const ArmParams *par = &m->par;
+  int count = 0;
+  for (int k = 0; k < m->n; k++) memset(B[k].tau_c, 0, sizeof B[k].tau_c);
+  for (int k = 0; k < m->n; k++) {
+    const ArmSectionModel *S = &m->sec[m->section_of[k]];
+    const int nv = m->nv[k], o = m->qadr[k];
+    const double *P0 = k ? B[k - 1].P : zero, *R0 = k ? B[k - 1].R : one;
+    const double *w0 = k ? B[k - 1].w : zero, *v0 = k ? B[k - 1].v : zero;
+    for (int i = 1; i <= S->contact_points; i++) {
+      const double f = (double)i / S->contact_points;
+      double qf[3] = {0, 0, 0}, x[3], r[3], v[3], dpl[3] = {0, 0, 0}, t1[3];
+      for (int c = 0; c < nv; c++) qf[c] = f * q[o + c];
+      ArmJoint J;
+      arm_joint_map(m->map, nv, qf, NULL, &J);
+      matvec(R0, J.p, r);
+      for (int c = 0; c < 3; c++) x[c] = P0[c] + r[c];
+      if (qd) { /* v = v_{k-1} + w_{k-1} x r + R_{k-1} f Jp qd_k */
+        for (int a = 0; a < 3; a++)
+          for (int c = 0; c < nv; c++) dpl[a] += f * J.Jp[3 * a + c] * qd[o + c];
+        matvec(R0, dpl, v);
+        cross(w0, r, t1);
+        for (int c = 0; c < 3; c++) v[c] += v0[c] + t1[c];
+      }
+      for (int b = 0; b < par->nobstacles; b++) {
+        double n[3];
+        const double depth = S->contact_radius - obstacle_distance(&par->obstacles[b], x, n);
+        if (!(depth > 0)) continue;
+        double fn = par->contact_stiffness * depth, ft[3] = {0, 0, 0};
+        if (energy) *energy += 0.5 * par->contact_stiffness * depth * depth;
+        if (qd) {
+          const double vn = dot(v, n); /* separating speed; the depth grows at -vn */
+          fn += par->contact_damping * (-vn) * depth / (depth + CONTACT_FADE);
+          if (fn < 0) fn = 0;
+          double vt[3];
+          for (int c = 0; c < 3; c++) vt[c] = v[c] - vn * n[c];
+          const double g = par->friction * fn / sqrt(dot(vt, vt) + par->friction_velocity * par->friction_velocity);
+          for (int c = 0; c < 3; c++) ft[c] = -g * vt[c];
+        }
+        double F[3], Fl[3], xF[3];
+        for (int c = 0; c < 3; c++) F[c] = fn * n[c] + ft[c];
+        if (k > 0) {
+          cross(x, F, xF);
+          for (int c = 0; c < 3; c++) B[k - 1].fext[c] += xF[c], B[k - 1].fext[3 + c] += F[c];
+        }
+        /* R_{k-1}^T F, then f Jp^T of it */
+        Fl[0] = R0[0] * F[0] + R0[3] * F[1] + R0[6] * F[2];
+        Fl[1] = R0[1] * F[0] + R0[4] * F[1] + R0[7] * F[2];
+        Fl[2] = R0[2] * F[0] + R0[5] * F[1] + R0[8] * F[2];
+        for (int c = 0; c < nv; c++) B[k].tau_c[c] += f * (J.Jp[c] * Fl[0] + J.Jp[3 + c] * Fl[1] + J.Jp[6 + c] * Fl[2]);
+        if (out && count < max) {
+          ArmContact *e = &out[count];
+          e->module = k, e->obstacle = b, e->f = f, e->depth = depth, e->fn = fn;
+          memcpy(e->x, x, sizeof e->x);
+          memcpy(e->normal, n, sizeof e->normal);
+          memcpy(e->ft, ft, sizeof e->ft);
+          memcpy(e->force, F, sizeof e->force);
+        }
+        count++;
+      }
+    }
+  }
+  return count;
+}
+
 /* the bodies' loads for these parts: the pressure forces under actuation paper, the
- * data's loads; 1 when there are any */
-static int body_loads(const ArmModel *m, const ArmData *d, ArmBody *B, const double *p, int parts) {
+ * data's loads, the contacts (their own-coordinate part in tau_c; qd for their dampers
+ * and friction); 1 when there are any */
+static int body_loads(const ArmModel *m, const ArmData *d, ArmBody *B, const double *q, const double *qd,
+                      const double *p, int parts) {
   const int follower = m->follower && (parts & ARM_F_PRESSURE), ext = (parts & ARM_F_LOADS) && d->nloads > 0;
+  const int contact = (parts & ARM_F_CONTACT) && m->contact;
   if (follower) follower_loads(m, B, p);
-  else if (ext)
+  else if (ext || contact)
     for (int k = 0; k < m->n; k++) memset(B[k].fext, 0, sizeof B[k].fext);
   if (ext) external_loads(m, d, B);
-  return follower || ext;
+  if (contact) contact_pass(m, B, q, qd, NULL, 0, NULL);
+  return follower || ext || contact;
 }
 
 /* RNEA's backward pass after the kinematics: the generalized forces of the bodies'
@@ -247,17 +359,17 @@ static void backward(const ArmModel *m, ArmBody *B, int inertia, int loads) {
 void arm_forces(const ArmModel *m, ArmData *d, const double *q, const double *qd,
                 const double *qdd, const double *p, int parts, double *f) {
   ArmBody *B = bodies(d);
-  const int inertia = parts & ARM_F_BODIES;
-  const int loads = (m->follower && (parts & ARM_F_PRESSURE)) || ((parts & ARM_F_LOADS) && d->nloads > 0);
+  const int inertia = parts & ARM_F_BODIES, contact = (parts & ARM_F_CONTACT) && m->contact;
+  const int loads = (m->follower && (parts & ARM_F_PRESSURE)) || ((parts & ARM_F_LOADS) && d->nloads > 0) || contact;
   memset(f, 0, sizeof(double) * (size_t)m->nq);
   if (inertia || loads) {
     double g[3] = {0, 0, 0};
     if (inertia) base_up(m, g);
-    arm_kinematics(m, d, q, inertia ? qd : NULL, inertia ? qdd : NULL, g);
-    body_loads(m, d, B, p, parts);
+    arm_kinematics(m, d, q, inertia || contact ? qd : NULL, inertia ? qdd : NULL, g);
+    body_loads(m, d, B, q, qd, p, parts);
     backward(m, B, inertia, loads);
     for (int k = 0; k < m->n; k++)
-      for (int c = 0; c < m->nv[k]; c++) f[m->qadr[k] + c] = -B[k].tau[c];
+      for (int c = 0; c < m->nv[k]; c++) f[m->qadr[k] + c] = -B[k].tau[c] + (contact ? B[k].tau_c[c] : 0);
     if (inertia && qdd) /* the armature's share of M qdd */
       for (int k = 0; k < m->n; k++)
         for (int c = 1; c < m->nv[k]; c++) f[m->qadr[k] + c] -= m->armature[k] * qdd[m->qadr[k] + c];
@@ -273,7 +385,7 @@ void arm_inverse_dynamics(const ArmModel *m, ArmData *d, const double *q, const 
 
 void arm_static_residual(const ArmModel *m, ArmData *d, const double *q, const double *p,
                          double *res) {
-  arm_forces(m, d, q, NULL, NULL, p, ARM_F_PRESSURE | ARM_F_SPRINGS | ARM_F_BODIES | ARM_F_LOADS, res);
+  arm_forces(m, d, q, NULL, NULL, p, ARM_F_PRESSURE | ARM_F_SPRINGS | ARM_F_BODIES | ARM_F_LOADS | ARM_F_CONTACT, res);
 }
 
 void arm_potential_gradient(const ArmModel *m, ArmData *d, const double *q, const double *p,
@@ -372,9 +484,12 @@ int arm_accel(const ArmModel *m, ArmData *d, const double *q, const double *qd, 
   double g[3];
   base_up(m, g);
   arm_kinematics(m, d, q, qd, NULL, g);
-  const int loads = body_loads(m, d, B, p, ARM_F_PRESSURE | ARM_F_LOADS);
+  const int loads = body_loads(m, d, B, q, qd, p, ARM_F_PRESSURE | ARM_F_LOADS | ARM_F_CONTACT);
   memset(qdd, 0, sizeof(double) * (size_t)m->nq);
   module_forces(m, q, qd, p, ARM_F_PRESSURE | ARM_F_SPRINGS | ARM_F_DAMPERS, qdd);
+  if (m->contact)
+    for (int k = 0; k < m->n; k++)
+      for (int c = 0; c < m->nv[k]; c++) qdd[m->qadr[k] + c] += B[k].tau_c[c];
   return m->dim == 3 ? articulated_3(m, B, g, qdd, loads, qdd) : articulated_6(m, B, g, qdd, loads, qdd);
 }
 
@@ -538,4 +653,20 @@ int arm_mass_factor(const ArmModel *m, ArmData *d, const double *q, const double
 void arm_mass_solve(const ArmModel *m, const void *F, double *x) {
   if (m->dim == 3) mass_solve_3(m, F, x);
   else mass_solve_6(m, F, x);
+}
+
+/* --- the contacts, reported --- */
+
+int arm_contacts(const ArmModel *m, ArmData *d, const double *q, const double *qd, ArmContact *out, int max) {
+  if (!m->contact) return 0;
+  ArmBody *B = bodies_at(m, d, q, qd);
+  return contact_pass(m, B, q, qd, out, max, NULL);
+}
+
+double arm_contact_energy(const ArmModel *m, ArmData *d, const double *q) {
+  if (!m->contact) return 0;
+  ArmBody *B = bodies_at(m, d, q, NULL);
+  double E = 0;
+  contact_pass(m, B, q, NULL, NULL, 0, &E);
+  return E;
 }

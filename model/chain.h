@@ -43,7 +43,22 @@ typedef struct ArmBody {
                               * relative to its parent's */
   double DU[3][6], Du[3];    /* and D^-1 U^T, D^-1 u */
   double tau[3];             /* the bodies' generalized forces (RNEA) */
+  double tau_c[3];           /* the contacts' generalized force on the module's own
+                              * coordinates (the part of their points' motion that is
+                              * the module's bend and stretch) */
 } ArmBody;
+
+/* One point of the arm's surface touching an obstacle */
+typedef struct ArmContact {
+  int module, obstacle;      /* 0-based */
+  double x[3];               /* m, the centreline point (fraction f of its module) */
+  double f;                  /* that fraction, in (0, 1] */
+  double normal[3];          /* unit, from the obstacle toward the arm */
+  double depth;              /* m, > 0: how far the tube of contact_radius is inside */
+  double fn;                 /* N, the normal force (>= 0) */
+  double ft[3];              /* N, friction */
+  double force[3];           /* N, all of it on the arm: fn normal + ft */
+} ArmContact;
 
 /* bytes of scratch the data needs for the model */
 size_t arm_chain_scratch(const ArmModel *m);
@@ -61,7 +76,9 @@ enum {
   ARM_F_DAMPERS = 4,         /* -dD/dqd: struts and bending dampers */
   ARM_F_BODIES = 8,          /* G - M qdd - h: gravity and the bodies' inertia */
   ARM_F_LOADS = 16,          /* J^T (F, tau): the data's loads (ArmData.loads) */
-  ARM_F_ALL = 31
+  ARM_F_CONTACT = 32,        /* the obstacles' penalty forces (with qd: their dampers and
+                              * friction; without, the springs alone) */
+  ARM_F_ALL = 63
 };
 /* f (nq) = the chosen parts at (q, qd, qdd, p); qd and qdd may be NULL (0) */
 void arm_forces(const ArmModel *m, ArmData *d, const double *q, const double *qd,
@@ -74,8 +91,8 @@ int arm_accel(const ArmModel *m, ArmData *d, const double *q, const double *qd,
 /* Inverse dynamics r = M(q) qdd - f(q, qd, 0, p) (nq): zero on a trajectory. */
 void arm_inverse_dynamics(const ArmModel *m, ArmData *d, const double *q, const double *qd,
                           const double *qdd, const double *p_kpa, double *r);
-/* Static residual Q(q, p) + J^T (F, tau) - dV/dq at rest, the data's loads included (N
- * for length rows, N m for bend rows). */
+/* Static residual Q(q, p) + J^T (F, tau) - dV/dq at rest, the data's loads and the
+ * contacts' springs included (N for length rows, N m for bend rows). */
 void arm_static_residual(const ArmModel *m, ArmData *d, const double *q, const double *p_kpa,
                          double *res);
 /* dV/dq (nq): gravity and the springs, at the pressures' stiffness; the pressure forces
@@ -113,5 +130,11 @@ void arm_mass_solve(const ArmModel *m, const void *F, double *x);
 /* every module's tip (3 each, m) and tip frame (9 each, row major), base frame; either
  * may be NULL */
 void arm_frames(const ArmModel *m, ArmData *d, const double *q, double *P, double *R);
+
+/* The contacts at (q, qd) (qd NULL: at rest: the springs alone, no damper, no
+ * friction): their count, the first max of them into out (out may be NULL) */
+int arm_contacts(const ArmModel *m, ArmData *d, const double *q, const double *qd, ArmContact *out, int max);
+/* The contacts' spring energy sum 1/2 k depth^2, J */
+double arm_contact_energy(const ArmModel *m, ArmData *d, const double *q);
 
 #endif

@@ -83,6 +83,7 @@ ArmModel *arm_model_build(const ArmParams *p, ArmError *err) {
   m->pay_offset = r.payload_offset;
   memcpy(m->pay_inertia, r.payload_inertia, sizeof m->pay_inertia);
   m->payload = m->pay_mass != 0 || m->pay_inertia[0] != 0 || m->pay_inertia[1] != 0 || m->pay_inertia[2] != 0;
+  m->contact = r.nobstacles > 0;
   /* the sections' modules one after the other; pressures section by section */
   int k = 0, np = 0, nq = 0, planar = 1;
   m->nsec = r.nsections;
@@ -98,6 +99,8 @@ ArmModel *arm_model_build(const ArmParams *p, ArmError *err) {
     S->radius = sp->actuator_radius;
     S->s0 = sp->rest_length / sp->modules;
     S->area = M_PI * sp->sleeve_diameter * sp->sleeve_diameter / 4;
+    S->contact_radius = sp->contact_radius;
+    S->contact_points = sp->contact_points;
     for (int a = 0; a < sp->actuators; a++) {
       S->cos_psi[a] = cos(sp->actuator_angles_deg[a] * M_PI / 180);
       S->sin_psi[a] = sin(sp->actuator_angles_deg[a] * M_PI / 180);
@@ -127,7 +130,31 @@ ArmModel *arm_model_build(const ArmParams *p, ArmError *err) {
     }
   }
   build_view(m);
+  if (m->contact) { /* the arm must start clear of every obstacle */
+    ArmData *d = arm_data_create(m);
+    if (!d) {
+      free(m);
+      return ERR("model: out of memory");
+    }
+    const int rc = arm_check_clear(m, d, d->q, "the arm's straight rest state", err);
+    arm_data_free(d);
+    if (rc) {
+      free(m);
+      return NULL;
+    }
+  }
   return m;
+}
+
+int arm_check_clear(const ArmModel *m, ArmData *d, const double *q, const char *what, ArmError *err) {
+  ArmContact c[64];
+  const int n = arm_contacts(m, d, q, NULL, c, 64);
+  if (n == 0) return 0;
+  int worst = 0;
+  for (int i = 1; i < n && i < 64; i++)
+    if (c[i].depth > c[worst].depth) worst = i;
+  return arm_fail(err, "obstacles", "obstacle %d overlaps %s by %.3g mm (module %d); place it clear of the arm",
+                  c[worst].obstacle + 1, what, 1e3 * c[worst].depth, c[worst].module + 1);
 }
 
 void arm_model_free(ArmModel *m) { free(m); }

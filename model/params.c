@@ -70,6 +70,8 @@ const ArmParamKey arm_param_keys[] = {
     NUM("damping_ratio", S1(damping_ratio), "", 0, 0, 100, "1", "1 = critical damping of each module's axial mode at p_atm"),
     LIST("bending_damping", S1(bending_damping), "N m s/rad", 0, 0, 1e6, "from `bending_damping_ratio`", "per module, on its bend rate: `scale * M_theta_i,theta_i` at the straight rest state (`bending_damping_rule`)"),
     NUM("bending_damping_ratio", S1(bending_damping_ratio), "", 0, 0, 1, "1", "damping ratio of the straight arm's slowest bend; 1 = critical, the paper's \"critically damped\""),
+    NUM("contact_radius", S1(contact_radius), "m", 0, 0, 1, "l/2 + D/2 = 0.01905", "radius of the tube around the centreline that touches obstacles (0: l/2 + D/2, the bundle's outer surface)"),
+    INT("contact_points", S1(contact_points), 0, 50, "5", "points per module along its arc where it can touch (0: 5)"),
 #undef SCOPE
 #define SCOPE ARM_SCOPE_ALL
     NUM("p_atm", p_atm, "kPa", 0, 1, 1e4, "101.325", "atmospheric, absolute"),
@@ -78,6 +80,10 @@ const ArmParamKey arm_param_keys[] = {
     NUM("payload_mass", payload_mass, "kg", 0, 0, 1e3, "0", "a payload rigidly fixed to the arm's tip (the last module's tip plate)"),
     VEC("payload_inertia", payload_inertia, "kg m^2", 0, 1e3, 3, "0, 0, 0", "its inertia about its centre, diagonal in the tip frame (x, y, z)"),
     NUM("payload_offset", payload_offset, "m", -10, 0, 10, "0", "its centre from the tip along the tip's axis (z); 0: at the tip"),
+    NUM("contact_stiffness", contact_stiffness, "N/m", 0, 0, 1e7, "1e4", "penalty spring of each touching point of the arm's surface"),
+    NUM("contact_damping", contact_damping, "N s/m", 0, 0, 1e5, "20", "its damper (faded in over the first 0.1 mm of penetration)"),
+    NUM("friction", friction, "", 0, 0, 10, "0.5", "Coulomb's friction coefficient mu between the arm and what it touches"),
+    NUM("friction_velocity", friction_velocity, "m/s", 0, 1, 10, "0.005", "slip speed over which friction is regularised: F_t = -mu F_n v_t / sqrt(|v_t|^2 + v_f^2)"),
     ENUM("bending_damping_rule", bending_rule, "critical|settling", "planar: `critical`; else `settling`",
          "at ratio 1, the scale that makes the straight arm's slowest bend pair critical, or the one at which its slowest bend settles fastest"),
 #undef SCOPE
@@ -105,6 +111,8 @@ const ArmParamKey arm_section_keys[] = {
     NUM("damping_ratio", damping_ratio, "", 0, 0, 100, "1", "1 = critical damping of each module's axial mode at p_atm"),
     LIST("bending_damping", bending_damping, "N m s/rad", 0, 0, 1e6, "from `bending_damping_ratio`", "per module, on (bxdot, bydot): `scale * M_bx_i,bx_i` at the straight rest state"),
     NUM("bending_damping_ratio", bending_damping_ratio, "", 0, 0, 1, "1", "damping ratio of the straight arm's slowest bend (one scale for the arm: the first section's)"),
+    NUM("contact_radius", contact_radius, "m", 0, 0, 1, "r + D/2", "radius of the tube around the centreline that touches obstacles (0: r + D/2, the bundle's outer surface)"),
+    INT("contact_points", contact_points, 0, 50, "5", "points per module along its arc where it can touch (0: 5)"),
 };
 #undef SCOPE
 #undef BASE
@@ -410,6 +418,7 @@ int arm_params_set_arm(ArmParams *p, ArmKind arm, int sections, ArmError *err) {
     s->actuator_radius = first.actuator_radius; /* the validated prototype's lever */
     s->damping_ratio = first.damping_ratio;
     s->bending_damping_ratio = first.bending_damping_ratio;
+    s->contact_points = first.contact_points;
   }
   if (arm == ARM_ARM_PLANAR) { /* the planar document's gravity is along +z */
     p->gravity_vector[0] = p->gravity_vector[1] = 0;
@@ -527,6 +536,8 @@ static int resolve_section(ArmParams *p, int j, int planar, ArmError *err) {
       if (k->kind != ARM_KEY_LIST && check_row(p, k, s, prefix, 0, err)) return -1;
     }
   const int n = s->modules, a = s->actuators;
+  if (!(s->contact_radius > 0)) s->contact_radius = s->actuator_radius + s->sleeve_diameter / 2;
+  if (s->contact_points == 0) s->contact_points = 5;
 #define CHECK_LIST(key, count) \
   (planar ? check_row(p, arm_param_key(key), p, "", count, err) : check_row(p, arm_section_key(key), s, prefix, count, err))
   if (!s->actuator_angles_deg_given) arm_section_default_angles(a, s->actuator_angles_deg);

@@ -65,6 +65,8 @@ typedef struct ArmSectionParams {
   double damping_ratio;
   double bending_damping[ARM_MAX_SECTION_MODULES]; /* N m s/rad on each bend rate */
   double bending_damping_ratio;
+  double contact_radius;       /* m, the tube around the centreline that touches; 0: r + D/2 */
+  int contact_points;          /* sample points per module along its arc (0: 5) */
   int actuator_angles_deg_given, masses_given, inertias_given, damping_given, bending_damping_given;
   int actuator_angles_deg_n, masses_n, inertias_n, damping_n, bending_damping_n;
 } ArmSectionParams;
@@ -80,6 +82,16 @@ typedef struct ArmLoad {
   double torque[3];            /* N m */
   int local;                   /* 1: in the tip frame (turns with it), 0: the base frame */
 } ArmLoad;
+
+/* An obstacle fixed in the world (the document's `obstacles`), m, base frame */
+#define ARM_MAX_OBSTACLES 16
+typedef enum { ARM_OBST_PLANE, ARM_OBST_SPHERE, ARM_OBST_CAPSULE } ArmObstacleType;
+typedef struct ArmObstacle {
+  ArmObstacleType type;
+  double a[3];                 /* plane: a point on it; sphere: the centre; capsule: one end */
+  double b[3];                 /* plane: the unit normal, into the free side; capsule: the other end */
+  double radius;               /* sphere, capsule */
+} ArmObstacle;
 
 typedef struct ArmParams {
   char preset[16];             /* "paper" | "consistent" | "custom" (label only) */
@@ -103,6 +115,12 @@ typedef struct ArmParams {
   int payload_inertia_given, payload_inertia_n;
   ArmLoad loads[ARM_MAX_LOADS];  /* constant loads (the document's `loads`) */
   int nloads;
+  ArmObstacle obstacles[ARM_MAX_OBSTACLES];
+  int nobstacles;
+  double contact_stiffness;    /* N/m, the penalty spring at each touching point */
+  double contact_damping;      /* N s/m, its damper */
+  double friction;             /* Coulomb's mu */
+  double friction_velocity;    /* m/s, the slip speed over which friction is regularised */
   int nsections;               /* sections in series (the planar arm: 1) */
   ArmSectionParams sections[ARM_MAX_SECTIONS];
   int bending_damping_derived; /* set by arm_model_create: the lists hold their default */

@@ -169,6 +169,90 @@ static int parse_loads(const cJSON *arr, ArmLoad *l, int *count, ArmError *err) 
   return 0;
 }
 
+/* "obstacles": [{"type": "plane", "point", "normal"} | {"type": "sphere", "center",
+ * "radius"} | {"type": "capsule", "a", "b", "radius"}], the whole list; m, base frame; a
+ * plane's normal is normalised (0 refused), radii must be positive */
+static int apply_obstacles(ArmParams *p, const cJSON *arr, ArmError *err) {
+  static const char *const usage = "obstacles: expects a list of {\"type\": \"plane\", \"point\", \"normal\"}, "
+                                   "{\"type\": \"sphere\", \"center\", \"radius\"} or {\"type\": \"capsule\", \"a\", \"b\", \"radius\"}";
+  if (!cJSON_IsArray(arr)) return arm_fail(err, "obstacles", "%s", usage);
+  const int n = cJSON_GetArraySize(arr);
+  if (n > ARM_MAX_OBSTACLES) return arm_fail(err, "obstacles", "obstacles: %d given, at most %d", n, ARM_MAX_OBSTACLES);
+  ArmObstacle o[ARM_MAX_OBSTACLES];
+  memset(o, 0, sizeof o);
+  int i = 0;
+  for (const cJSON *it = arr->child; it; it = it->next, i++) {
+    char f[64], prefix[32];
+    snprintf(prefix, sizeof prefix, "obstacles[%d].", i + 1);
+    if (!cJSON_IsObject(it)) return arm_fail(err, "obstacles", "obstacles[%d]: expects an object; %s", i + 1, usage);
+    if (check_duplicates(it, prefix, err)) return -1;
+    const cJSON *type = cJSON_GetObjectItemCaseSensitive(it, "type");
+    static const char *const types[3] = {"plane", "sphere", "capsule"};
+    static const char *const keys[3][3] = {{"point", "normal", NULL}, {"center", "radius", NULL}, {"a", "b", "radius"}};
+    int t = -1;
+    for (int k = 0; k < 3 && cJSON_IsString(type); k++)
+      if (!strcmp(type->valuestring, types[k])) t = k;
+    if (t < 0) return arm_fail(err, "obstacles", "obstacles[%d].type: expects \"plane\", \"sphere\" or \"capsule\"", i + 1);
+    o[i].type = (ArmObstacleType)t;
+    int have = 0;
+    for (const cJSON *e = it->child; e; e = e->next) {
+      if (!strcmp(e->string, "type")) continue;
+      snprintf(f, sizeof f, "%s%s", prefix, key_name(e->string));
+      int k = 0;
+      while (k < 3 && !(keys[t][k] && !strcmp(keys[t][k], e->string))) k++;
+      if (k == 3)
+        return arm_fail(err, "obstacles", "%s: not a key of a %s (%s, %s%s%s)", f, types[t], keys[t][0], keys[t][1],
+                        keys[t][2] ? ", " : "", keys[t][2] ? keys[t][2] : "");
+      have |= 1 << k;
+      if (!strcmp(e->string, "radius")) {
+        if (!cJSON_IsNumber(e) || !(e->valuedouble > 0) || !(e->valuedouble <= 100))
+          return arm_fail(err, "obstacles", "%s: expects a radius in (0, 100] m", f);
+        o[i].radius = e->valuedouble;
+      } else if (load_vector(e, f, k == 0 ? o[i].a : o[i].b, err)) {
+        return -1;
+      }
+    }
+    for (int k = 0; k < 3; k++)
+      if (keys[t][k] && !(have & (1 << k)))
+        return arm_fail(err, "obstacles", "obstacles[%d].%s: missing (a %s has %s, %s%s%s)", i + 1, keys[t][k], types[t],
+                        keys[t][0], keys[t][1], keys[t][2] ? ", " : "", keys[t][2] ? keys[t][2] : "");
+    for (int c = 0; c < 3; c++)
+      if (!(fabs(o[i].a[c]) <= 1e3) || !(fabs(o[i].b[c]) <= 1e3))
+        return arm_fail(err, "obstacles", "obstacles[%d]: a coordinate is outside [-1000, 1000] m", i + 1);
+    if (t == ARM_OBST_PLANE) { /* the normal, normalised */
+      const double len = sqrt(o[i].b[0] * o[i].b[0] + o[i].b[1] * o[i].b[1] + o[i].b[2] * o[i].b[2]);
+      if (!(len > 1e-9)) return arm_fail(err, "obstacles", "obstacles[%d].normal: is zero (a direction out of the plane)", i + 1);
+      for (int c = 0; c < 3; c++) o[i].b[c] /= len;
+    }
+  }
+  memcpy(p->obstacles, o, sizeof o);
+  p->nobstacles = n;
+  return 0;
+}
+
+void *arm_obstacles_json(const ArmObstacle *obst, int n) {
+  cJSON *arr = cJSON_CreateArray();
+  for (int i = 0; arr && i < n; i++) {
+    const ArmObstacle *o = &obst[i];
+    cJSON *e = cJSON_CreateObject();
+    static const char *const types[3] = {"plane", "sphere", "capsule"};
+    cJSON_AddStringToObject(e, "type", types[o->type]);
+    if (o->type == ARM_OBST_PLANE) {
+      cJSON_AddItemToObject(e, "point", cJSON_CreateDoubleArray(o->a, 3));
+      cJSON_AddItemToObject(e, "normal", cJSON_CreateDoubleArray(o->b, 3));
+    } else if (o->type == ARM_OBST_SPHERE) {
+      cJSON_AddItemToObject(e, "center", cJSON_CreateDoubleArray(o->a, 3));
+      cJSON_AddNumberToObject(e, "radius", o->radius);
+    } else {
+      cJSON_AddItemToObject(e, "a", cJSON_CreateDoubleArray(o->a, 3));
+      cJSON_AddItemToObject(e, "b", cJSON_CreateDoubleArray(o->b, 3));
+      cJSON_AddNumberToObject(e, "radius", o->radius);
+    }
+    cJSON_AddItemToArray(arr, e);
+  }
+  return arr;
+}
+
 static int apply_loads(ArmParams *p, const cJSON *arr, ArmError *err) {
   ArmLoad l[ARM_MAX_LOADS];
   int n = 0;
@@ -223,6 +307,8 @@ static int apply_object(ArmParams *p, const cJSON *obj, const char *prefix, ArmE
       if (apply_sections(p, it, err)) return -1;
     } else if (!*prefix && !strcmp(key, "loads")) {
       if (apply_loads(p, it, err)) return -1;
+    } else if (!*prefix && !strcmp(key, "obstacles")) {
+      if (apply_obstacles(p, it, err)) return -1;
     } else if (!strchr(it->string, '.') && is_group(key)) {
       if (!cJSON_IsObject(it)) return arm_fail(err, key, "%s: expects an object of its keys", key);
       char nested[ARM_FIELD_SZ + 1]; /* key and its dot */
@@ -289,6 +375,12 @@ int arm_params_preset(ArmParams *p, const char *name, ArmError *err) {
   memset(p, 0, sizeof *p);
   p->nsections = 1; /* the planar arm: one section of two actuators */
   p->sections[0].actuators = 2;
+  /* the contact law's defaults (no obstacle is placed by default): penetration under
+   * 1 mm for the arm's own weight spread over its points, a few mm for a push at p_max */
+  p->contact_stiffness = 1e4;
+  p->contact_damping = 20;
+  p->friction = 0.5;
+  p->friction_velocity = 0.005;
   if (arm_params_apply_json(p, arm_table1_json, 0, err)) return -1;
   const char *doc;
   if (strcmp(name, "paper") == 0) {
@@ -373,6 +465,7 @@ char *arm_params_to_json_ex(const ArmParams *p, int derived_lists) {
     }
   }
   cJSON_AddItemToObject(root, "loads", arm_loads_json(p->loads, p->nloads));
+  cJSON_AddItemToObject(root, "obstacles", arm_obstacles_json(p->obstacles, p->nobstacles));
   char *s = cJSON_Print(root);
   cJSON_Delete(root);
   return s;

@@ -29,6 +29,9 @@ int arm_loads_parse_json(const char *text, ArmLoad *loads, int *n, ArmError *err
 /* The loads as the document's list: a cJSON array (cJSON *), for a document being built */
 void *arm_loads_json(const ArmLoad *loads, int n);
 
+/* The obstacles as the document's list: a cJSON array (cJSON *) */
+void *arm_obstacles_json(const ArmObstacle *obstacles, int n);
+
 /* the cJSON version this build runs on, e.g. "1.7.15" */
 const char *arm_cjson_version(void);
 

@@ -227,7 +227,10 @@ static int reduced_free(SUNLinearSolver LS) {
 static SUNLinearSolver reduced_create(Integrator *it, int nq) {
   Reduced *r = &it->red;
   const ArmModel *m = it->d->m;
-  r->chain = it->d->newton == ARM_NEWTON_CHAIN || (it->d->newton == ARM_NEWTON_AUTO && nq > ARM_NEWTON_DENSE_MAX_Q);
+  /* auto: the chain's above 8 coordinates, but the dense one with obstacles placed, whose
+   * penalty springs couple the modules (the chain's matrix has no term for them) */
+  r->chain = it->d->newton == ARM_NEWTON_CHAIN ||
+             (it->d->newton == ARM_NEWTON_AUTO && nq > ARM_NEWTON_DENSE_MAX_Q && !m->contact);
   const size_t nn = r->chain ? 0 : (size_t)nq * nq; /* the chain's needs no dense matrices */
   r->nq = nq;
   /* one block: M, Rq, Rv, S, then y (2nq), qdd0, r0, r, rhs, then K, C, B */
