@@ -241,7 +241,7 @@ static int contact_pass(const ArmModel *m, ArmBody *B, const double *q, const do
     const double *w0 = k ? B[k - 1].w : zero, *v0 = k ? B[k - 1].v : zero;
     for (int i = 1; i <= S->contact_points; i++) {
       const double f = (double)i / S->contact_points;
-      double qf[3] = {0, 0, 0}, x[3], r[3], v[3], dpl[3] = {0, 0, 0}, t1[3];
+      double qf[3] = {0, 0, 0}, x[3], r[3], v[3] = {0, 0, 0}, dpl[3] = {0, 0, 0}, t1[3];
       for (int c = 0; c < nv; c++) qf[c] = f * q[o + c];
       ArmJoint J;
       arm_joint_map(m->map, nv, qf, NULL, &J);
@@ -284,6 +284,7 @@ static int contact_pass(const ArmModel *m, ArmBody *B, const double *q, const do
           ArmContact *e = &out[count];
           e->module = k, e->obstacle = b, e->f = f, e->depth = depth, e->fn = fn;
           memcpy(e->x, x, sizeof e->x);
+          memcpy(e->v, v, sizeof e->v);
           memcpy(e->normal, n, sizeof e->normal);
           memcpy(e->ft, ft, sizeof e->ft);
           memcpy(e->force, F, sizeof e->force);

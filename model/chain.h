@@ -52,6 +52,7 @@ typedef struct ArmBody {
 typedef struct ArmContact {
   int module, obstacle;      /* 0-based */
   double x[3];               /* m, the centreline point (fraction f of its module) */
+  double v[3];               /* m/s, its velocity (0 at rest) */
   double f;                  /* that fraction, in (0, 1] */
   double normal[3];          /* unit, from the obstacle toward the arm */
   double depth;              /* m, > 0: how far the tube of contact_radius is inside */

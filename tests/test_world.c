@@ -13,6 +13,7 @@
 #include "model/model.h"
 #include "model/params_io.h"
 #include "model/schedule.h"
+#include "model/joint.h"
 
 #define PA 101.325
 
@@ -451,6 +452,228 @@ static void test_loads_scheduled(void) {
   unlink("/tmp/armsim_test_load_schedule.csv");
 }
 
+/* --- contact --- */
+
+/* the planar arm (N = 3) with a wall at x = 0.05 m, or Octarm VI (3 x 3) with a sphere
+ * beside its distal section, from the consistent preset; undamped: no strut, bending or
+ * contact dampers and no friction */
+static ArmModel *arm_in_world(int octarm, int undamped, ArmError *err) {
+  ArmParams p;
+  arm_params_preset(&p, "consistent", err);
+  if (undamped) p.sections[0].damping_ratio = p.sections[0].bending_damping_ratio = 0;
+  if (octarm) arm_params_set_arm(&p, ARM_ARM_OCTARM, 3, err);
+  const char *doc = octarm ? "{\"obstacles\": [{\"type\": \"sphere\", \"center\": [0, 0.075, 1.30], \"radius\": 0.05}, "
+                             "{\"type\": \"capsule\", \"a\": [-0.1, -0.0395, 0.87], \"b\": [0.1, -0.0395, 0.87], \"radius\": 0.02}]}"
+                           : "{\"obstacles\": [{\"type\": \"plane\", \"point\": [0.05, 0, 0], \"normal\": [-1, 0, 0]}]}";
+  if (arm_params_apply_json(&p, doc, 0, err)) return NULL;
+  if (undamped) p.contact_damping = p.friction = 0;
+  return arm_model_create(&p, err);
+}
+
+/* pressures that press the arm into its obstacles: the planar arm at p_max against
+ * p_min (toward +x); Octarm's distal section toward +y (its actuators at 210 and 330
+ * deg), its middle one toward -y (at 90 deg), into the sphere and the capsule */
+static void pressing(const ArmModel *m, double *p) {
+  for (int i = 0; i < ARM_MAX_PRESSURES; i++) p[i] = m->par.p_min;
+  if (m->np == 2) p[0] = m->par.p_max;
+  else p[7] = p[8] = p[3] = m->par.p_max;
+}
+
+/* a contact point's centreline position at q: P_{k-1} + R_{k-1} p(f q_k) */
+static void contact_point(const ArmModel *m, ArmData *d, const double *q, int k, double f, double *x) {
+  double P[3 * ARM_MAX_MODULES], R[9 * ARM_MAX_MODULES], pl[3];
+  arm_frames(m, d, q, P, R);
+  arm_joint_point(m->map, m->nv[k], q + m->qadr[k], f, pl, NULL);
+  static const double zero[3] = {0, 0, 0}, one[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+  const double *P0 = k ? P + 3 * (k - 1) : zero, *R0 = k ? R + 9 * (k - 1) : one;
+  for (int r = 0; r < 3; r++) x[r] = P0[r] + R0[3 * r] * pl[0] + R0[3 * r + 1] * pl[1] + R0[3 * r + 2] * pl[2];
+}
+
+/* The contacts' generalized forces are the virtual work of their forces at their points
+ * (F . dx/dq by central differences of the points, h = 1e-6: ~1e-10 of the largest), in
+ * the pressed motion where it first touches every obstacle (dampers and friction in) */
+static void test_contact_virtual_work(void) {
+  ArmError err = {0};
+  for (int octarm = 0; octarm < 2; octarm++) {
+    ArmModel *m = arm_in_world(octarm, 0, &err);
+    if (!m) fprintf(stderr, "  %s\n", err.message);
+    CHECK(m);
+    ArmData *d = arm_data_create(m);
+    const int nq = m->nq;
+    double p[ARM_MAX_PRESSURES], q[ARM_MAX_Q], f[ARM_MAX_Q];
+    pressing(m, p);
+    CHECK(arm_data_set_pressure_vector(d, p, m->np, &err) == 0);
+    /* each state of the pressed motion that touches an obstacle kind not yet checked */
+    ArmContact c[256];
+    int checked = 0, states = 0;
+    const int all = octarm ? 6 : 1;
+    double worst = 0, scale = 0;
+    for (int step = 1; step <= 200 && checked != all; step++) {
+      CHECK(arm_integrate(d, 0.01 * step) == 0);
+      const int n = arm_contacts(m, d, d->q, d->qd, c, 256);
+      int kinds = 0;
+      for (int i = 0; i < n && i < 256; i++) kinds |= 1 << m->par.obstacles[c[i].obstacle].type;
+      if (!(kinds & ~checked)) continue;
+      checked |= kinds;
+      states++;
+      memcpy(q, d->q, sizeof(double) * (size_t)nq);
+      /* each point's velocity is the rate of its position along qd (central differences,
+       * h = 1e-6 s: ~1e-10 of it), friction opposes its slip with mu fn |v_t| /
+       * sqrt(|v_t|^2 + v_f^2), and the normal force never pulls */
+      for (int i = 0; i < n && i < 256; i++) {
+        double qp[ARM_MAX_Q], qm[ARM_MAX_Q], xp[3], xm[3], vt[3];
+        for (int j = 0; j < nq; j++) qp[j] = q[j] + 1e-6 * d->qd[j], qm[j] = q[j] - 1e-6 * d->qd[j];
+        contact_point(m, d, qp, c[i].module, c[i].f, xp);
+        contact_point(m, d, qm, c[i].module, c[i].f, xm);
+        const double vn = c[i].v[0] * c[i].normal[0] + c[i].v[1] * c[i].normal[1] + c[i].v[2] * c[i].normal[2];
+        double dv = 0, vv = 0, slip = 0, along = 0, ftn = 0;
+        for (int r = 0; r < 3; r++) {
+          dv = fmax(dv, fabs((xp[r] - xm[r]) / 2e-6 - c[i].v[r]));
+          vv = fmax(vv, fabs(c[i].v[r]));
+          vt[r] = c[i].v[r] - vn * c[i].normal[r];
+          slip += vt[r] * vt[r];
+          along += c[i].ft[r] * vt[r];
+          ftn += c[i].ft[r] * c[i].ft[r];
+        }
+        const double mu = m->par.friction, vf = m->par.friction_velocity;
+        CHECK(dv <= 1e-7 * vv + 1e-12);
+        CHECK(c[i].fn >= 0 && along <= 0);
+        CHECK(fabs(sqrt(ftn) - mu * c[i].fn * sqrt(slip) / sqrt(slip + vf * vf)) <= 1e-12 * (1 + c[i].fn));
+      }
+      arm_forces(m, d, q, d->qd, NULL, p, ARM_F_CONTACT, f);
+      for (int j = 0; j < nq; j++) {
+        double Q = 0;
+        for (int i = 0; i < n; i++) {
+          double xp[3], xm[3];
+          const double keep = q[j], h = 1e-6;
+          q[j] = keep + h;
+          contact_point(m, d, q, c[i].module, c[i].f, xp);
+          q[j] = keep - h;
+          contact_point(m, d, q, c[i].module, c[i].f, xm);
+          q[j] = keep;
+          for (int r = 0; r < 3; r++) Q += c[i].force[r] * (xp[r] - xm[r]) / (2 * h);
+        }
+        worst = fmax(worst, fabs(Q - f[j]));
+        scale = fmax(scale, fabs(Q));
+      }
+    }
+    printf("  %s: %d states touching every kind of obstacle, generalized forces within %.2g of their virtual "
+           "work (largest %.3g)\n", octarm ? "Octarm VI 3 x 3" : "planar N = 3", states, worst, scale);
+    CHECK(checked == all && scale > 0.01 && worst < 1e-7 * scale);
+    arm_data_free(d);
+    arm_model_free(m);
+  }
+}
+
+static double world_energy(const ArmModel *m, ArmData *d, const double *p) {
+  return arm_kinetic_energy(m, d, d->q, d->qd) + arm_potential_energy(m, d, d->q, p) - arm_pressure_work(m, d->q, p) +
+         arm_contact_energy(m, d, d->q);
+}
+
+/* Undamped and frictionless, a pressure step that throws the arm against its obstacles
+ * conserves T + V - W_p + 1/2 k depth^2 to the integrator's tolerance (rtol 1e-10 over
+ * 2 s; measured ~1e-7 of the energy scale, held to 1e-5: the contacts' onsets are kinks
+ * the steps must find); with the dampers and friction it never rises (1e-9: rounding) */
+static void test_contact_energy(void) {
+  ArmError err = {0};
+  for (int octarm = 0; octarm < 2; octarm++)
+    for (int undamped = 1; undamped >= 0; undamped--) {
+      ArmModel *m = arm_in_world(octarm, undamped, &err);
+      CHECK(m);
+      ArmData *d = arm_data_create(m);
+      double p[ARM_MAX_PRESSURES];
+      pressing(m, p);
+      CHECK(arm_data_set_pressure_vector(d, p, m->np, &err) == 0);
+      d->rtol = 1e-10;
+      d->atol = 1e-12;
+      const double E0 = world_energy(m, d, p), scale = fabs(arm_potential_energy(m, d, d->q, p)) + fabs(E0);
+      double drift = 0, rise = 0, last = E0, touched = 0;
+      for (int k = 1; k <= 40; k++) {
+        if (arm_integrate(d, 0.05 * k)) { fprintf(stderr, "  %s\n", d->error); break; }
+        const double E = world_energy(m, d, p);
+        drift = fmax(drift, fabs(E - E0));
+        rise = fmax(rise, E - last);
+        last = E;
+        touched = fmax(touched, arm_contact_energy(m, d, d->q));
+      }
+      CHECK(d->t > 1.99);
+      printf("  %s, %s: energy %s %.2g of %.3g J (contact springs up to %.2g J)\n", octarm ? "Octarm VI 3 x 3" : "planar N = 3",
+             undamped ? "undamped, frictionless" : "damped, friction", undamped ? "drifted" : "rose at most",
+             undamped ? drift : rise, scale, touched);
+      CHECK(touched > 1e-6);
+      if (undamped) CHECK(drift < 1e-5 * scale);
+      else CHECK(rise <= 1e-9 * scale && last < E0);
+      arm_data_free(d);
+      arm_model_free(m);
+    }
+}
+
+/* The defaults hold the surface: pressed at p_max into the wall (the planar arm) the
+ * tube is inside it by under 3 mm at the steady state; the steady state's tip is where
+ * the wall stops it (x = 0.05 - contact_radius, within that depth) */
+static void test_contact_defaults_and_refusals(void) {
+  ArmError err = {0};
+  ArmModel *m = arm_in_world(0, 0, &err);
+  CHECK(m);
+  ArmData *d = arm_data_create(m);
+  double p[ARM_MAX_PRESSURES], q[6];
+  pressing(m, p);
+  ArmEquilibrium info;
+  CHECK(arm_equilibrium(m, d, p, NULL, q, &info, &err) == 0);
+  ArmContact c[64];
+  const int n = arm_contacts(m, d, q, NULL, c, 64);
+  double deepest = 0, total = 0;
+  for (int i = 0; i < n; i++) deepest = fmax(deepest, c[i].depth), total += c[i].fn;
+  ArmSectionShape shapes[ARM_MAX_SECTIONS];
+  arm_section_shapes(m, q, shapes);
+  const ArmSectionShape sh = shapes[m->nsec - 1];
+  printf("  planar N = 3 at p_max against the wall: %d points, %.3g N, deepest %.3g mm, tip x %.4f m\n", n, total,
+         1e3 * deepest, sh.tip[0]);
+  CHECK(n >= 1 && deepest > 0 && deepest < 3e-3);
+  CHECK(fabs(sh.tip[0] - (0.05 - m->sec[0].contact_radius)) <= deepest + 1e-9);
+  arm_data_free(d);
+  arm_model_free(m);
+  /* refused: the arm starting inside, and malformed obstacles; the document unchanged */
+  ArmParams pp, before;
+  arm_params_preset(&pp, "consistent", &err);
+  CHECK(arm_params_apply_json(&pp, "{\"obstacles\": [{\"type\": \"sphere\", \"center\": [0, 0, 0.2], \"radius\": 0.01}]}", 0, &err) == 0);
+  err.message[0] = '\0';
+  CHECK(arm_model_create(&pp, &err) == NULL);
+  CHECK(strstr(err.message, "obstacle 1 overlaps the arm's straight rest state by 19.1 mm (module 2)"));
+  if (!strstr(err.message, "obstacle 1 overlaps")) fprintf(stderr, "  said: %s\n", err.message);
+  before = pp;
+  static const char *const docs[][2] = {
+      {"{\"obstacles\": [{\"type\": \"plane\", \"point\": [0, 0, 1], \"normal\": [0, 0, 0]}]}", "obstacles[1].normal: is zero"},
+      {"{\"obstacles\": [{\"type\": \"sphere\", \"center\": [0, 0, 1], \"radius\": -1}]}", "obstacles[1].radius: expects a radius in (0, 100] m"},
+      {"{\"obstacles\": [{\"type\": \"sphere\", \"center\": [0, 0, 1]}]}", "obstacles[1].radius: missing"},
+      {"{\"obstacles\": [{\"type\": \"cube\"}]}", "obstacles[1].type: expects \"plane\", \"sphere\" or \"capsule\""},
+      {"{\"obstacles\": [{\"type\": \"plane\", \"point\": [0, 0, 1], \"normal\": [0, 0, 1], \"radius\": 1}]}", "obstacles[1].radius: not a key of a plane"},
+      {"{\"obstacles\": [{\"type\": \"capsule\", \"a\": [0, 0, 1], \"b\": [0, 1e9, 1], \"radius\": 0.1}]}", "obstacles[1]: a coordinate is outside [-1000, 1000] m"},
+      {"{\"obstacles\": [{\"type\": \"capsule\", \"a\": [0, 0], \"b\": [0, 1, 1], \"radius\": 0.1}]}", "obstacles[1].a: expects a list of 3 numbers"},
+      {"{\"obstacles\": 1}", "obstacles: expects a list"},
+  };
+  for (size_t i = 0; i < sizeof docs / sizeof docs[0]; i++) {
+    err.message[0] = '\0';
+    CHECK(arm_params_apply_json(&pp, docs[i][0], 0, &err) == -1);
+    if (!strstr(err.message, docs[i][1])) fprintf(stderr, "  %s said: %s\n", docs[i][0], err.message);
+    CHECK(strstr(err.message, docs[i][1]) != NULL);
+    CHECK(!memcmp(&pp, &before, sizeof pp));
+  }
+  /* a normal is normalised */
+  CHECK(arm_params_apply_json(&pp, "{\"obstacles\": [{\"type\": \"plane\", \"point\": [0.2, 0, 0], \"normal\": [-3, 0, 4]}]}", 0, &err) == 0);
+  CHECK(pp.nobstacles == 1 && fabs(pp.obstacles[0].b[0] + 0.6) < 1e-15 && fabs(pp.obstacles[0].b[2] - 0.8) < 1e-15);
+  /* the CLI: exit 2, nothing written */
+  FILE *f = fopen("/tmp/armsim_test_inside.json", "w");
+  fputs("{\"obstacles\": [{\"type\": \"plane\", \"point\": [0.01, 0, 0], \"normal\": [-1, 0, 0]}]}", f);
+  fclose(f);
+  unlink("/tmp/armsim_test_inside.csv");
+  CHECK(harness_run("simulate --p1 300 --p2 150 --params /tmp/armsim_test_inside.json --out /tmp/armsim_test_inside.csv") == 2);
+  CHECK(strstr(harness_err, "obstacle 1 overlaps the arm's straight rest state by 9.05 mm (module 1)"));
+  struct stat st;
+  CHECK(stat("/tmp/armsim_test_inside.csv", &st) != 0);
+  unlink("/tmp/armsim_test_inside.json");
+}
+
 const TestCase world_tests[] = {
     {"loads: generalized forces are the virtual work of F and tau", test_loads_virtual_work},
     {"loads: steady state is stationary in V - W; compliance J K^-1 J^T F", test_loads_steady_state},
@@ -458,5 +681,8 @@ const TestCase world_tests[] = {
     {"loads: refused ones name the field and change nothing", test_loads_refused},
     {"loads: --tip-force, --load and the document agree", test_loads_cli},
     {"loads: scheduled like the pressures", test_loads_scheduled},
+    {"contact: generalized forces are the virtual work at the points", test_contact_virtual_work},
+    {"contact: energy kept undamped and frictionless, never rising with both", test_contact_energy},
+    {"contact: the defaults hold a push at p_max; refused obstacles", test_contact_defaults_and_refusals},
     {NULL, NULL},
 };
