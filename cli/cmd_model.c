@@ -84,6 +84,18 @@ static void row_writer_post(RowWriter *w, long done, int stop) {
   pthread_mutex_unlock(&w->lock);
 }
 
+/* every touching point of the arm at d's time, a CSV row each (--contacts) */
+static void write_contacts(FILE *f, const ArmModel *m, ArmData *d) {
+  ArmContact c[512];
+  const int n = arm_contacts(m, d, d->q, d->qd, c, 512);
+  for (int i = 0; i < n && i < 512; i++) {
+    const double v[18] = {d->t, c[i].module + 1, c[i].obstacle + 1, c[i].f, c[i].x[0], c[i].x[1], c[i].x[2],
+                          c[i].v[0], c[i].v[1], c[i].v[2], c[i].normal[0], c[i].normal[1], c[i].normal[2],
+                          c[i].depth, c[i].fn, c[i].ft[0], c[i].ft[1], c[i].ft[2]};
+    arm_csv_write_values(f, v, 18);
+  }
+}
+
 int cmd_simulate(const CliCommand *cmd, int argc, char **argv) {
   CliArgs a;
   int r = cli_parse(cmd, argc, argv, &a), rc = EXIT_USAGE;
@@ -92,8 +104,9 @@ int cmd_simulate(const CliCommand *cmd, int argc, char **argv) {
   ArmData *d = NULL;
   ArmSchedule sched = {NULL, 0};
   double *rows = NULL;
-  CliOutput out = {0};
+  CliOutput out = {0}, cout = {0};
   ArmError err = {0};
+  FILE *cf = NULL;
 
   const char *fmt = cli_get(&a, "format");
   if (fmt && strcmp(fmt, "csv") && strcmp(fmt, "json")) {
@@ -101,6 +114,11 @@ int cmd_simulate(const CliCommand *cmd, int argc, char **argv) {
     goto done;
   }
   int json = fmt && !strcmp(fmt, "json");
+  const char *contacts = cli_get(&a, "contacts");
+  if (contacts && !strcmp(contacts, "-")) {
+    cli_error(cmd, "--contacts: a file, not standard output (the table goes there)");
+    goto done;
+  }
   const char *nw = cli_get(&a, "newton");
   if (nw && strcmp(nw, "auto") && strcmp(nw, "chain") && strcmp(nw, "dense")) {
     cli_error(cmd, "--newton: '%s' is not one of auto, chain, dense", nw);
@@ -157,7 +175,18 @@ int cmd_simulate(const CliCommand *cmd, int argc, char **argv) {
       goto done;
     }
   }
+  if (arm_check_clear(m, d, d->q, cli_has(&a, "q0") ? "--q0" : "the arm's straight rest state", &err)) {
+    cli_error(cmd, "%s", err.message);
+    goto done;
+  }
   arm_data_set_pressure_vector(d, p0, m->np, &err);
+  if (contacts && m->contact) {
+    cf = cli_output_begin(&cout, contacts);
+    fputs("t,module,obstacle,f,x,y,z,vx,vy,vz,nx,ny,nz,depth,fn,ftx,fty,ftz\n", cf);
+  } else if (contacts) {
+    cli_error(cmd, "--contacts: the arm has no obstacles (the parameter document's obstacles)");
+    goto done;
+  }
 
   static char names[ARM_TRAJECTORY_MAX_COLS][24];
   const char *cols[ARM_TRAJECTORY_MAX_COLS];
@@ -191,7 +220,8 @@ int cmd_simulate(const CliCommand *cmd, int argc, char **argv) {
       next++;
     }
     if (d->failed || arm_integrate(d, t)) break;
-    arm_trajectory_row(m, d->t, d->q, d->qd, d->p, rows + (size_t)k * ncol);
+    arm_trajectory_row(m, d, d->t, d->q, d->qd, d->p, rows + (size_t)k * ncol);
+    if (cf) write_contacts(cf, m, d);
     if (writer && ((k + 1) % 64 == 0 || k + 1 == nrows)) row_writer_post(&w, k + 1, 0); /* in batches: a wake-up costs more than a row */
   }
   const int failed = k < nrows;
@@ -206,13 +236,16 @@ int cmd_simulate(const CliCommand *cmd, int argc, char **argv) {
   pthread_cond_destroy(&w.more);
   if (failed) {
     cli_output_abort(&out);
+    if (cf) cli_output_abort(&cout);
     cli_error(cmd, "%s", d->error);
     rc = EXIT_SOLVER;
     goto done;
   }
   if (json) fputs("]}\n", f);
-  rc = cli_output_commit(cmd, &out) ? EXIT_USAGE : EXIT_OK;
+  rc = (cf && cli_output_commit(cmd, &cout)) || cli_output_commit(cmd, &out) ? EXIT_USAGE : EXIT_OK;
+  cf = NULL;
 done:
+  if (cf) cli_output_abort(&cout);
   free(rows);
   arm_schedule_free(&sched);
   arm_data_free(d);

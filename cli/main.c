@@ -35,6 +35,7 @@ static const CliOption simulate_opts[] = {
     {"newton", "auto|chain|dense", "Newton matrix of CVODE's steps: the chain's O(N) one, the dense exact one (the reference), auto: dense up to 8 coordinates (default auto)"},
     {"format", "csv|json", "output format (default csv)"},
     {"out", "FILE", "write here instead of stdout (whole or not at all)"},
+    {"contacts", "FILE", "every touching point at each row, CSV: t, module, obstacle, f, x, y, z (m), vx, vy, vz (m/s), nx, ny, nz, depth (m), fn, ftx, fty, ftz (N)"},
     {NULL, NULL, NULL},
 };
 

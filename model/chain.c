@@ -267,7 +267,7 @@ static int contact_pass(const ArmModel *m, ArmBody *B, const double *q, const do
           double vt[3];
           for (int c = 0; c < 3; c++) vt[c] = v[c] - vn * n[c];
           const double g = par->friction * fn / sqrt(dot(vt, vt) + par->friction_velocity * par->friction_velocity);
-          for (int c = 0; c < 3; c++) ft[c] = -g * vt[c];
+          for (int c = 0; c < 3; c++) ft[c] = -g * vt[c] + 0.0; /* + 0: no -0 in the tables */
         }
         double F[3], Fl[3], xF[3];
         for (int c = 0; c < 3; c++) F[c] = fn * n[c] + ft[c];

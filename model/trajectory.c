@@ -4,7 +4,9 @@
 #include <math.h>
 #include <string.h>
 
-int arm_trajectory_ncols(const ArmModel *m) { return 1 + 2 * m->view.ncoord + m->view.nread + m->np; }
+int arm_trajectory_ncols(const ArmModel *m) {
+  return 1 + 2 * m->view.ncoord + m->view.nread + m->np + (m->contact ? 1 + m->nsec : 0);
+}
 
 int arm_trajectory_columns(const ArmModel *m, char names[][24], const char **ptrs) {
   const ArmView *v = &m->view;
@@ -14,18 +16,35 @@ int arm_trajectory_columns(const ArmModel *m, char names[][24], const char **ptr
   for (int u = 0; u < v->ncoord; u++) snprintf(names[c++], 24, "%s", v->coord[u].rate);
   for (int r = 0; r < v->nread; r++) snprintf(names[c++], 24, "%s", v->read[r].name);
   for (int i = 0; i < m->np; i++) snprintf(names[c++], 24, "%s", v->pressure[i]);
+  if (m->contact) {
+    snprintf(names[c++], 24, "contact_count");
+    for (int j = 0; j < m->nsec && j < ARM_MAX_SECTIONS; j++) snprintf(names[c++], 24, "contact_force_%d", (j + 1) % 100);
+  }
   for (int i = 0; i < c; i++) ptrs[i] = names[i];
   return c;
 }
 
-void arm_trajectory_row(const ArmModel *m, double t, const double *q, const double *qd,
+int arm_contact_totals(const ArmModel *m, ArmData *d, const double *q, const double *qd, double *force) {
+  ArmContact c[512];
+  const int n = arm_contacts(m, d, q, qd, c, 512);
+  double F[ARM_MAX_SECTIONS][3];
+  memset(F, 0, sizeof F);
+  for (int i = 0; i < n && i < 512; i++)
+    for (int r = 0; r < 3; r++) F[m->section_of[c[i].module]][r] += c[i].force[r];
+  for (int j = 0; j < m->nsec; j++) force[j] = sqrt(F[j][0] * F[j][0] + F[j][1] * F[j][1] + F[j][2] * F[j][2]);
+  return n;
+}
+
+void arm_trajectory_row(const ArmModel *m, ArmData *d, double t, const double *q, const double *qd,
                         const double *p, double *row) {
   const int nc = m->view.ncoord;
   row[0] = t;
   arm_q_to_view(m, q, row + 1);
   arm_q_to_view(m, qd, row + 1 + nc);
   arm_readouts(m, q, row + 1 + 2 * nc);
-  memcpy(row + 1 + 2 * nc + m->view.nread, p, sizeof(double) * (size_t)m->np);
+  double *r = row + 1 + 2 * nc + m->view.nread;
+  memcpy(r, p, sizeof(double) * (size_t)m->np);
+  if (m->contact) r[m->np] = arm_contact_totals(m, d, q, qd, r + m->np + 1);
 }
 
 void arm_trajectory_write_row(FILE *f, const ArmModel *m, const double *row) {

@@ -4,7 +4,9 @@
  * The planar arm: t, s1..sN, theta1..thetaN, sdot1..sdotN, thetadot1..thetadotN, s (m),
  * theta_deg, tip_x, tip_z (m), p1, p2. Any other: t, s_J_I, bx_J_I, by_J_I (section J,
  * module I, 1-based), sdot_J_I, bxdot_J_I, bydot_J_I, then per section s_J (m), kappa_J
- * (1/m), phi_deg_J, then tip_x, tip_y, tip_z (m), then the pressures p_J_A. */
+ * (1/m), phi_deg_J, then tip_x, tip_y, tip_z (m), then the pressures p_J_A. An arm with
+ * obstacles then has contact_count (the touching points) and contact_force_J (N, the
+ * magnitude of the contacts' total force on section J). */
 #ifndef ARM_TRAJECTORY_H
 #define ARM_TRAJECTORY_H
 
@@ -12,15 +14,19 @@
 
 #include "model.h"
 
-#define ARM_TRAJECTORY_MAX_COLS (1 + 2 * ARM_MAX_COORD_NAMES + ARM_MAX_READOUTS + ARM_MAX_PRESSURES)
+#define ARM_TRAJECTORY_MAX_COLS (1 + 2 * ARM_MAX_COORD_NAMES + ARM_MAX_READOUTS + ARM_MAX_PRESSURES + 1 + ARM_MAX_SECTIONS)
 
 /* the number of columns for m */
 int arm_trajectory_ncols(const ArmModel *m);
 /* the column names: names[i] (24 characters each) and ptrs[i] pointing at them; the count */
 int arm_trajectory_columns(const ArmModel *m, char names[][24], const char **ptrs);
-/* one row (arm_trajectory_ncols values) of the state at t under pressures (kPa) */
-void arm_trajectory_row(const ArmModel *m, double t, const double *q, const double *qd,
+/* one row (arm_trajectory_ncols values) of the state at t under pressures (kPa); d is
+ * scratch for the contacts' columns (the data's bodies; unused without obstacles) */
+void arm_trajectory_row(const ArmModel *m, ArmData *d, double t, const double *q, const double *qd,
                         const double *p_kpa, double *row);
+/* The contacts' columns of a row: the count, and the magnitude of the total force on
+ * each section (N) into force (nsec); the count */
+int arm_contact_totals(const ArmModel *m, ArmData *d, const double *q, const double *qd, double *force);
 /* the header line, then nrows rows of ncols values, as CSV (12 significant digits) */
 void arm_trajectory_write_csv(FILE *f, const ArmModel *m, const double *rows, long nrows);
 /* one row of the table, as a CSV line */

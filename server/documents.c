@@ -170,6 +170,24 @@ char *arm_json_state(const ArmModel *m, const double *q, double t, const double 
   cJSON_AddNumberToObject(model, "rod_length", 2 * m->sec[0].radius);
   cJSON_AddNumberToObject(model, "sleeve_diameter", m->par.sections[0].sleeve_diameter);
   cJSON_AddItemToObject(o, "loads", arm_loads_json(info->loads, info->nloads));
+  if (m->contact) {
+    cJSON_AddNumberToObject(o, "contact_count", info->contact_count);
+    cJSON_AddItemToObject(o, "contact_force", cJSON_CreateDoubleArray(info->contact_force, m->nsec));
+    cJSON *cs = cJSON_AddArrayToObject(o, "contacts");
+    for (int i = 0; i < info->ncontacts; i++) {
+      const ArmContact *c = &info->contacts[i];
+      cJSON *e = cJSON_CreateObject();
+      cJSON_AddNumberToObject(e, "module", c->module + 1);
+      cJSON_AddNumberToObject(e, "obstacle", c->obstacle + 1);
+      cJSON_AddItemToObject(e, "point", cJSON_CreateDoubleArray(c->x, 3));
+      cJSON_AddItemToObject(e, "normal", cJSON_CreateDoubleArray(c->normal, 3));
+      cJSON_AddNumberToObject(e, "depth", c->depth);
+      cJSON_AddNumberToObject(e, "fn", c->fn);
+      cJSON_AddItemToObject(e, "ft", cJSON_CreateDoubleArray(c->ft, 3));
+      cJSON_AddItemToArray(cs, e);
+    }
+  }
+  cJSON_AddItemToObject(model, "obstacles", arm_obstacles_json(m->par.obstacles, m->par.nobstacles));
   cJSON *lim = cJSON_AddObjectToObject(o, "limits");
   cJSON_AddNumberToObject(lim, "p_min", m->par.p_min);
   cJSON_AddNumberToObject(lim, "p_max", m->par.p_max);

@@ -17,6 +17,11 @@ typedef struct ArmStateInfo {
   double lag_s;              /* s, how far simulated time trails the wall clock */
   const ArmLoad *loads;      /* the loads in force (the document's list), nloads of them */
   int nloads;
+  /* an arm with obstacles: its touching points (the first ncontacts of contact_count),
+   * the contacts' total force on each section (N, magnitudes) */
+  const ArmContact *contacts;
+  int ncontacts, contact_count;
+  const double *contact_force;
 } ArmStateInfo;
 
 /* One document for every arm, unformatted: {id, seq, t, then the arm as

@@ -120,7 +120,16 @@ static void publish(ArmSession *s) {
 static int ensure_json(ArmSession *s) {
   if (!s->dirty && s->json) return 0;
   ArmStateInfo info = {s->id, s->seq, s->d->failed ? "error" : "ok", s->d->error, s->rtf, s->lag, s->d->loads,
-                       s->d->nloads};
+                       s->d->nloads, NULL, 0, 0, NULL};
+  ArmContact contacts[64]; /* the state document lists the first 64 */
+  double force[ARM_MAX_SECTIONS];
+  if (s->m->contact) {
+    info.contact_count = arm_contact_totals(s->m, s->d, s->d->q, s->d->qd, force);
+    info.ncontacts = arm_contacts(s->m, s->d, s->d->q, s->d->qd, contacts, 64);
+    if (info.ncontacts > 64) info.ncontacts = 64;
+    info.contacts = contacts;
+    info.contact_force = force;
+  }
   arm_scene_build(s->scene, s->m, s->d->q, s->d->p);
   char *doc = arm_json_state(s->m, s->d->q, s->d->t, s->d->p, &info, s->scene);
   if (!doc) return -1;
@@ -134,7 +143,7 @@ static int ensure_json(ArmSession *s) {
 static void record(ArmSession *s) {
   if (!s->ring_cap) return;
   double *row = s->ring + (size_t)s->ring_head * s->row_len;
-  arm_trajectory_row(s->m, s->d->t, s->d->q, s->d->qd, s->d->p, row);
+  arm_trajectory_row(s->m, s->d, s->d->t, s->d->q, s->d->qd, s->d->p, row);
   s->ring_head = (s->ring_head + 1) % s->ring_cap;
   if (s->ring_len < s->ring_cap) s->ring_len++;
 }

@@ -612,6 +612,31 @@ static void test_session_loads(void) {
   }
 }
 
+/* A session with obstacles (its params): the state lists them and its contacts, their
+ * count and each section's force; its steady state stops at the wall; a session whose
+ * arm would start inside one is refused, naming it */
+static void test_session_contacts(void) {
+  char a[17], path[128];
+  CHECK(server());
+  const char *world = "{\"params\": {\"obstacles\": [{\"type\": \"plane\", \"point\": [0.05, 0, 0], \"normal\": [-1, 0, 0]}]}}";
+  CHECK(http("POST", "/api/sessions", world) == 201);
+  id_of(a);
+  CHECK(strstr(body.data, "\"obstacles\":[{\"type\":\"plane\",\"point\":[0.05,0,0],\"normal\":[-1,0,0]}]"));
+  CHECK(strstr(body.data, "\"contact_count\":0,\"contact_force\":[0],\"contacts\":[]"));
+  snprintf(path, sizeof path, "/api/sessions/%s/pressures", a);
+  CHECK(http("POST", path, "{\"p1\": 448, \"p2\": 101.325}") == 200);
+  snprintf(path, sizeof path, "/api/sessions/%s/equilibrium", a);
+  CHECK(http("POST", path, NULL) == 200);
+  CHECK(num(body.data, "contact_count") >= 1 && strstr(body.data, "\"contacts\":[{\"module\":3,\"obstacle\":1,"));
+  CHECK(fabs(num(body.data, "tip_x") - (0.05 - 0.01905)) < 1e-4);
+  snprintf(path, sizeof path, "/api/sessions/%s", a);
+  CHECK(http("DELETE", path, NULL) == 204);
+  const int before = count_sessions();
+  CHECK(http("POST", "/api/sessions", "{\"params\": {\"obstacles\": [{\"type\": \"sphere\", \"center\": [0, 0, 0.2], \"radius\": 0.01}]}}") == 400);
+  CHECK(strstr(body.data, "obstacle 1 overlaps the arm's straight rest state by 19.1 mm (module 2)"));
+  CHECK(count_sessions() == before);
+}
+
 /* a session whose solver fails reports it, reset clears it, the others carry on */
 static void test_solver_fault_isolated(void) {
   char bad[17], good[17], path[128];
@@ -1587,6 +1612,7 @@ const TestCase server_tests[] = {
     {"server: independent sessions, reset, equilibrium, delete", test_sessions_independent_reset_equilibrium_delete},
     {"server: a failing solver stays in its session", test_solver_fault_isolated},
     {"server: loads: set, in the state, kept by reset, refused ones change nothing", test_session_loads},
+    {"server: a session among obstacles: its contacts in the state", test_session_contacts},
     {"server: slow, stuck and broken clients block no one", test_slow_and_broken_clients},
     {"server: solver stress: 1 kHz pressure changes, slack springs", test_solver_stress},
     {"server: the 17th stream on a session gets 503", test_stream_cap},

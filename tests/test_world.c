@@ -674,6 +674,62 @@ static void test_contact_defaults_and_refusals(void) {
   unlink("/tmp/armsim_test_inside.json");
 }
 
+/* simulate reports the contacts: contact_count and contact_force_J after the pressures
+ * (an arm with obstacles only), every point in --contacts' file, whose force agrees with
+ * the column; refused --contacts write nothing */
+static void test_contact_reported(void) {
+  FILE *f = fopen("/tmp/armsim_test_wall.json", "w");
+  fputs("{\"obstacles\": [{\"type\": \"plane\", \"point\": [0.05, 0, 0], \"normal\": [-1, 0, 0]}]}", f);
+  fclose(f);
+  unlink("/tmp/armsim_test_contacts.csv");
+  CHECK(harness_run("simulate --p1 448 --p2 101.325 --params /tmp/armsim_test_wall.json --t-end 1 --dt 0.5 "
+                    "--contacts /tmp/armsim_test_contacts.csv") == 0);
+  CHECK(strstr(harness_out, ",p1,p2,contact_count,contact_force_1\n"));
+  const char *last = strrchr(harness_out, '\n');
+  while (last > harness_out && last[-1] != '\n') last--;
+  double count = -1, force = -1;
+  {
+    char line[4096];
+    const size_t len = strlen(last) < sizeof line - 1 ? strlen(last) : sizeof line - 1;
+    memcpy(line, last, len);
+    line[len] = '\0';
+    char *c[64], *save = NULL;
+    int n = 0;
+    for (char *t = strtok_r(line, ",\n", &save); t && n < 64; t = strtok_r(NULL, ",\n", &save)) c[n++] = t;
+    CHECK(n == 21 && !strcmp(c[0], "1"));
+    count = atof(c[19]), force = atof(c[20]);
+  }
+  static char file[1 << 16];
+  harness_slurp("/tmp/armsim_test_contacts.csv", file, sizeof file);
+  static const char head[] = "t,module,obstacle,f,x,y,z,vx,vy,vz,nx,ny,nz,depth,fn,ftx,fty,ftz\n";
+  CHECK(!strncmp(file, head, sizeof head - 1));
+  /* the rows at t = 1 */
+  int rows = 0;
+  double F[3] = {0, 0, 0};
+  for (char *line = strchr(file, '\n') + 1; *line; line = strchr(line, '\n') + 1) {
+    double v[18];
+    if (sscanf(line, "%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf", &v[0], &v[1], &v[2], &v[3],
+               &v[4], &v[5], &v[6], &v[7], &v[8], &v[9], &v[10], &v[11], &v[12], &v[13], &v[14], &v[15], &v[16], &v[17]) != 18)
+      break;
+    if (v[0] != 1) continue;
+    rows++;
+    CHECK(v[2] == 1 && v[10] == -1 && v[13] > 0 && v[14] > 0 && fabs(v[4] + 0.01905 - 0.05) <= v[13] + 1e-9);
+    for (int r = 0; r < 3; r++) F[r] += (r == 0 ? -v[14] : 0) + v[15 + r];
+    if (!strchr(line, '\n')) break;
+  }
+  printf("  at t = 1 s: %g points, %.4g N on section 1 (the file's rows %d)\n", count, force, rows);
+  CHECK(count >= 1 && rows == (int)count && fabs(sqrt(F[0] * F[0] + F[1] * F[1] + F[2] * F[2]) - force) < 1e-9 * force + 1e-9);
+  unlink("/tmp/armsim_test_contacts.csv");
+  CHECK(harness_run("simulate --p1 448 --p2 101.325 --t-end 0.1 --contacts /tmp/armsim_test_contacts.csv") == 2);
+  CHECK(strstr(harness_err, "--contacts: the arm has no obstacles"));
+  struct stat st;
+  CHECK(stat("/tmp/armsim_test_contacts.csv", &st) != 0);
+  CHECK(harness_run("simulate --p1 448 --p2 101.325 --params /tmp/armsim_test_wall.json --q0 0.13,0.13,0.13,0,0,1.2 "
+                    "--t-end 0.1") == 2);
+  CHECK(strstr(harness_err, "obstacle 1 overlaps --q0 by"));
+  unlink("/tmp/armsim_test_wall.json");
+}
+
 const TestCase world_tests[] = {
     {"loads: generalized forces are the virtual work of F and tau", test_loads_virtual_work},
     {"loads: steady state is stationary in V - W; compliance J K^-1 J^T F", test_loads_steady_state},
@@ -684,5 +740,6 @@ const TestCase world_tests[] = {
     {"contact: generalized forces are the virtual work at the points", test_contact_virtual_work},
     {"contact: energy kept undamped and frictionless, never rising with both", test_contact_energy},
     {"contact: the defaults hold a push at p_max; refused obstacles", test_contact_defaults_and_refusals},
+    {"contact: simulate's columns and --contacts' points agree", test_contact_reported},
     {NULL, NULL},
 };
