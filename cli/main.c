@@ -149,7 +149,8 @@ static const CliCommand commands[] = {
      "(BDF, its Newton systems O(N) on the chain). CSV columns: t, the coordinates, their\n"
      "rates, the readouts, the pressures: the planar arm's t, s1..sN, theta1..thetaN (rad),\n"
      "sdot1.., thetadot1.., s (m), theta_deg, tip_x, tip_z (m), p1, p2 (kPa); the others'\n"
-     "s_J_I, bx_J_I, by_J_I, ..., s_J, kappa_J, phi_deg_J, tip_x, tip_y, tip_z, p_J_A.",
+     "s_J_I, bx_J_I, by_J_I, ..., s_J, kappa_J, phi_deg_J, tip_x, tip_y, tip_z, p_J_A; an arm\n"
+     "with obstacles then contact_count and contact_force_J (N, on section J).",
      "(--p1 KPA --p2 KPA | --pressures LIST | --schedule FILE) [options]", simulate_opts, 1, cmd_simulate},
     {"equilibrium",
      "Steady state for constant pressures by SUNDIALS KINSOL (Newton, line search, pressure\n"
