@@ -239,17 +239,39 @@ static int contact_pass(const ArmModel *m, ArmBody *B, const double *q, const do
     const int nv = m->nv[k], o = m->qadr[k];
     const double *P0 = k ? B[k - 1].P : zero, *R0 = k ? B[k - 1].R : one;
     const double *w0 = k ? B[k - 1].w : zero, *v0 = k ? B[k - 1].v : zero;
+    /* A quick bound first: the module's points lie on an arc from P0 to P1 (straight: a
+     * segment along the base axis) within sag = s theta / 8 of its chord, so a plane is no
+     * nearer than the nearer end less sag, anything else than the chord's midpoint less
+     * half the chord and sag; a module farther than contact_radius from every obstacle
+     * by these is skipped */
+    double P1[3], mid[3];
+    const double s = fabs(q[o]), th = nv > 2 ? hypot(q[o + 1], q[o + 2]) : fabs(q[o + 1]);
+    const double sag = m->map == ARM_MAP_STRAIGHT ? 0 : th <= M_PI ? s * th / 8 : s;
+    for (int c = 0; c < 3; c++)
+      P1[c] = m->map == ARM_MAP_STRAIGHT ? P0[c] + s * R0[3 * c + 2] : B[k].P[c], mid[c] = 0.5 * (P0[c] + P1[c]);
+    const double half = 0.5 * sqrt((P1[0] - P0[0]) * (P1[0] - P0[0]) + (P1[1] - P0[1]) * (P1[1] - P0[1]) +
+                                   (P1[2] - P0[2]) * (P1[2] - P0[2]));
+    int near = 0;
+    for (int b = 0; b < par->nobstacles && !near; b++) {
+      const ArmObstacle *ob = &par->obstacles[b];
+      double n[3];
+      const double lower = ob->type == ARM_OBST_PLANE
+                               ? fmin(obstacle_distance(ob, P0, n), obstacle_distance(ob, P1, n)) - sag
+                               : obstacle_distance(ob, mid, n) - half - sag;
+      near = lower < S->contact_radius;
+    }
+    if (!near) continue;
     for (int i = 1; i <= S->contact_points; i++) {
       const double f = (double)i / S->contact_points;
       double qf[3] = {0, 0, 0}, x[3], r[3], v[3] = {0, 0, 0}, dpl[3] = {0, 0, 0}, t1[3];
       for (int c = 0; c < nv; c++) qf[c] = f * q[o + c];
-      ArmJoint J;
-      arm_joint_map(m->map, nv, qf, NULL, &J);
-      matvec(R0, J.p, r);
+      double Jp[9], pl[3];
+      arm_joint_position(m->map, nv, qf, pl, Jp);
+      matvec(R0, pl, r);
       for (int c = 0; c < 3; c++) x[c] = P0[c] + r[c];
       if (qd) { /* v = v_{k-1} + w_{k-1} x r + R_{k-1} f Jp qd_k */
         for (int a = 0; a < 3; a++)
-          for (int c = 0; c < nv; c++) dpl[a] += f * J.Jp[3 * a + c] * qd[o + c];
+          for (int c = 0; c < nv; c++) dpl[a] += f * Jp[3 * a + c] * qd[o + c];
         matvec(R0, dpl, v);
         cross(w0, r, t1);
         for (int c = 0; c < 3; c++) v[c] += v0[c] + t1[c];
@@ -279,7 +301,7 @@ static int contact_pass(const ArmModel *m, ArmBody *B, const double *q, const do
         Fl[0] = R0[0] * F[0] + R0[3] * F[1] + R0[6] * F[2];
         Fl[1] = R0[1] * F[0] + R0[4] * F[1] + R0[7] * F[2];
         Fl[2] = R0[2] * F[0] + R0[5] * F[1] + R0[8] * F[2];
-        for (int c = 0; c < nv; c++) B[k].tau_c[c] += f * (J.Jp[c] * Fl[0] + J.Jp[3 + c] * Fl[1] + J.Jp[6 + c] * Fl[2]);
+        for (int c = 0; c < nv; c++) B[k].tau_c[c] += f * (Jp[c] * Fl[0] + Jp[3 + c] * Fl[1] + Jp[6 + c] * Fl[2]);
         if (out && count < max) {
           ArmContact *e = &out[count];
           e->module = k, e->obstacle = b, e->f = f, e->depth = depth, e->fn = fn;
@@ -671,3 +693,4 @@ double arm_contact_energy(const ArmModel *m, ArmData *d, const double *q) {
   contact_pass(m, B, q, NULL, NULL, 0, &E);
   return E;
 }
+

@@ -120,6 +120,7 @@ double arm_pressure_work(const ArmModel *m, const double *q, const double *p_kpa
  * pressures p (kPa), constant in q (L_a is linear in q); module k's nv x nv blocks at
  * K + 9k, C + 9k (3 x 3 row major, nv x nv used) */
 void arm_module_stiffness(const ArmModel *m, const double *p_kpa, double *K, double *C);
+
 /* bytes of a factor of M(q) + B */
 size_t arm_mass_factor_size(const ArmModel *m);
 /* M(q) + B into F (arm_mass_factor_size bytes), B block diagonal as above (9 per

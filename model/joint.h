@@ -232,6 +232,32 @@ static inline void arm_joint_map(ArmModuleMap map, int nv, const double *q, cons
   }
 }
 
+/* the tip's position p (m) and its Jacobian Jp = dp/dq (3 x 3 row major, nv columns used)
+ * alone, without the frame or the velocity terms: what a point of contact needs */
+static inline void arm_joint_position(ArmModuleMap map, int nv, const double *q, double *p, double *Jp) {
+  memset(Jp, 0, 9 * sizeof *Jp);
+  if (map == ARM_MAP_STRAIGHT) {
+    p[0] = p[1] = 0, p[2] = q[0];
+    Jp[6] = 1;
+    return;
+  }
+  if (nv == 2) {
+    ArmJointPlane j;
+    arm_joint_plane(map, q, NULL, &j);
+    p[0] = j.x, p[1] = 0, p[2] = j.z;
+    Jp[0] = j.xs, Jp[1] = j.xb, Jp[6] = j.zs, Jp[7] = j.zb;
+    return;
+  }
+  double g0v[3], g1v[3];
+  const double s = q[0], bx = q[1], by = q[2];
+  arm_gfun_(bx * bx + by * by, g0v, g1v);
+  const double g0 = g0v[0], g1 = g1v[0], d0 = 2 * g0v[1], d1 = 2 * g1v[1];
+  p[0] = s * g1 * bx, p[1] = s * g1 * by, p[2] = s * g0;
+  Jp[0] = g1 * bx, Jp[1] = s * (g1 + d1 * bx * bx), Jp[2] = s * d1 * bx * by;
+  Jp[3] = g1 * by, Jp[4] = s * d1 * bx * by,        Jp[5] = s * (g1 + d1 * by * by);
+  Jp[6] = g0,      Jp[7] = s * d0 * bx,             Jp[8] = s * d0 * by;
+}
+
 /* the point (m) and frame (NULL: not wanted) at fraction f in [0, 1] of the module from
  * its base, in its base frame: for drawing */
 static inline void arm_joint_point(ArmModuleMap map, int nv, const double *q, double f, double *p, double *R) {

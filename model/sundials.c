@@ -227,10 +227,11 @@ static int reduced_free(SUNLinearSolver LS) {
 static SUNLinearSolver reduced_create(Integrator *it, int nq) {
   Reduced *r = &it->red;
   const ArmModel *m = it->d->m;
-  /* auto: the chain's above 8 coordinates, but the dense one with obstacles placed, whose
-   * penalty springs couple the modules (the chain's matrix has no term for them) */
-  r->chain = it->d->newton == ARM_NEWTON_CHAIN ||
-             (it->d->newton == ARM_NEWTON_AUTO && nq > ARM_NEWTON_DENSE_MAX_Q && !m->contact);
+  /* auto: the chain's above 8 coordinates, obstacles or not: the contacts' springs are
+   * not in its matrix, yet it takes the steps the dense one does at a third of the cost
+   * (Octarm VI against two walls, 60 s: 22,400 steps either way, 0.19 s against 0.27 s;
+   * their springs added to each module's own block took twice the steps) */
+  r->chain = it->d->newton == ARM_NEWTON_CHAIN || (it->d->newton == ARM_NEWTON_AUTO && nq > ARM_NEWTON_DENSE_MAX_Q);
   const size_t nn = r->chain ? 0 : (size_t)nq * nq; /* the chain's needs no dense matrices */
   r->nq = nq;
   /* one block: M, Rq, Rv, S, then y (2nq), qdd0, r0, r, rhs, then K, C, B */
