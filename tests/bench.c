@@ -19,6 +19,7 @@
 #include "model/model.h"
 #include "model/linalg.h"
 #include "model/sundials.h"
+#include "model/equilibrium.h"
 #include "serve_util.h"
 #include "render/png.h"
 #include "render/render.h"
@@ -582,9 +583,69 @@ static void bench_processes(const char *armsim) {
   bench_process(armsim, "planar N = 3, pressures every 10 ms, 10 s (a row each)", dir, c9, 10, 0);
   char *c10[] = {"--arm", "octarm", "--schedule", o10, "--t-end", "10", "--dt", "0.01", NULL};
   bench_process(armsim, "Octarm VI 3 x 3, pressures every 10 ms, 10 s (a row each)", dir, c10, 10, 0);
+  /* the arm in a world: Octarm VI between two walls 35 mm either side of its axis,
+   * the first 60 s of the 600 s schedule (the issue's 500x target) */
+  char walls[600];
+  snprintf(walls, sizeof walls, "%s/walls.json", dir);
+  FILE *wf = fopen(walls, "w");
+  if (wf) {
+    fputs("{\"obstacles\": [{\"type\": \"plane\", \"point\": [0.035, 0, 0], \"normal\": [-1, 0, 0]}, "
+          "{\"type\": \"plane\", \"point\": [-0.035, 0, 0], \"normal\": [1, 0, 0]}]}", wf);
+    fclose(wf);
+    char *c11[] = {"--arm", "octarm", "--params", walls, "--schedule", octarm, "--t-end", "60", "--dt", "1", NULL};
+    bench_process(armsim, "Octarm VI 3 x 3 between two walls, 60 s of that schedule", dir, c11, 60, 500);
+    char *c12[] = {"--arm", "octarm", "--schedule", octarm, "--t-end", "60", "--dt", "1", NULL};
+    bench_process(armsim, "Octarm VI 3 x 3, the same 60 s without them", dir, c12, 60, 0);
+  }
   char cmd[700];
   snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
   if (system(cmd) != 0) fprintf(stderr, "bench: could not remove %s\n", dir);
+}
+
+/* The contacts' cost: a right-hand side of Octarm VI against a wall it touches (at the
+ * pressed steady state), against the same arm without the wall, per touching point;
+ * and against the wall while it is out of reach (the quick bound's cost) */
+static void bench_contact(void) {
+  printf("== the contacts' cost per right-hand side (Octarm VI 3 x 3, 5 points a module)\n");
+  for (int touching = 1; touching >= 0; touching--) {
+    ArmParams p, bare;
+    ArmError err = {0};
+    arm_params_preset(&p, "consistent", &err);
+    arm_params_set_arm(&p, ARM_ARM_OCTARM, 3, &err);
+    bare = p;
+    char doc[200];
+    snprintf(doc, sizeof doc, "{\"obstacles\": [{\"type\": \"plane\", \"point\": [0, %g, 0], \"normal\": [0, -1, 0]}]}",
+             touching ? 0.03 : 0.5);
+    arm_params_apply_json(&p, doc, 0, &err);
+    ArmModel *m = arm_model_create(&p, &err), *m0 = arm_model_create(&bare, &err);
+    if (!m || !m0) { fprintf(stderr, "bench: %s\n", err.message); return; }
+    ArmData *d = arm_data_create(m), *d0 = arm_data_create(m0);
+    double pr[ARM_MAX_PRESSURES], q[ARM_MAX_Q], qd[ARM_MAX_Q] = {0}, a[ARM_MAX_Q];
+    for (int i = 0; i < m->np; i++) pr[i] = p.p_min;
+    pr[7] = pr[8] = p.p_max; /* the distal section toward +y, into the wall */
+    ArmEquilibrium info;
+    if (arm_equilibrium(m, d, pr, NULL, q, &info, &err)) { fprintf(stderr, "bench: %s\n", err.message); return; }
+    for (int i = 0; i < m->nq; i++) qd[i] = 0.01 * ((i * 7919) % 13 - 6);
+    const int n = arm_contacts(m, d, q, qd, NULL, 0);
+    double best = 1e30, best0 = 1e30;
+    for (int r = 0; r < 5; r++) {
+      double t0 = now_s();
+      for (int k = 0; k < 20000; k++) arm_accel(m, d, q, qd, pr, a);
+      best = fmin(best, (now_s() - t0) / 20000);
+      t0 = now_s();
+      for (int k = 0; k < 20000; k++) arm_accel(m0, d0, q, qd, pr, a);
+      best0 = fmin(best0, (now_s() - t0) / 20000);
+    }
+    if (touching)
+      printf("  %d points touching: %.2f us a right-hand side against %.2f us without the wall: %.3f us a point\n", n,
+             1e6 * best, 1e6 * best0, n ? 1e6 * (best - best0) / n : NAN);
+    else
+      printf("  the wall out of reach: %.2f us against %.2f us (the bound's cost)\n", 1e6 * best, 1e6 * best0);
+    arm_data_free(d);
+    arm_data_free(d0);
+    arm_model_free(m);
+    arm_model_free(m0);
+  }
 }
 
 /* Pressures changing every 10 ms, a controller's rate, in the library: planar N = 3 and
@@ -772,6 +833,10 @@ int main(int argc, char **argv) {
     bench_controller();
     return 0;
   }
+  if (argc > 1 && !strcmp(argv[1], "contact")) {
+    bench_contact();
+    return 0;
+  }
   if (argc > 1 && !strcmp(argv[1], "steps")) { /* steps [N]: where the steps go */
     printf("== where the steps go: the state component with the largest weighted local error at each step\n");
     bench_where_steps_go(1, 3);
@@ -790,6 +855,7 @@ int main(int argc, char **argv) {
   bench_startup(armsim);
   bench_processes(armsim);
   bench_controller();
+  bench_contact();
   step_header(sundials);
   for (int i = 0; i < 5; i++) bench_step_response(ns[i]);
   bench_octarm(3);
