@@ -203,6 +203,8 @@ static int cli_loads(const CliArgs *a, ArmParams *p, ArmError *err) {
   ArmLoad l[ARM_MAX_LOADS + 1];
   int n = 0;
   const char *tip = cli_get(a, "tip-force");
+  if (tip && strchr(tip, ':'))
+    return arm_fail(err, "--tip-force", "--tip-force: '%s' expects FX,FY,FZ (N, the base frame); --load takes torques and frames", tip);
   if (tip) {
     char spec[256];
     snprintf(spec, sizeof spec, "tip:%s", tip);
@@ -275,6 +277,15 @@ ArmModel *cli_model(const CliCommand *cmd, const CliArgs *a) {
     fprintf(stderr, "armsim %s: warning: the paper's actuation (eqs. 7-12) is not consistent "
                     "across N; its force scaling was made for 3 modules\n", cmd->name);
   ArmModel *m = arm_model_create(&p, &err);
+  if (m && m->contact && !cli_has(a, "q0")) { /* the start: the straight rest state (simulate checks --q0) */
+    ArmData *d = arm_data_create(m);
+    const int rc = !d || arm_check_clear(m, d, d->q, "the arm's straight rest state", &err);
+    arm_data_free(d);
+    if (rc) {
+      arm_model_free(m);
+      m = NULL;
+    }
+  }
   if (m) return m;
 bad:
   cli_error(cmd, "%s", err.message);
@@ -339,6 +350,48 @@ void cli_output_abort(CliOutput *o) {
   if (o->mem) fclose(o->mem);
   free(o->buf);
   memset(o, 0, sizeof *o);
+}
+
+int cli_output_commit_pair(const CliCommand *cmd, CliOutput *a, const char *a_opt, CliOutput *b, const char *b_opt) {
+  /* both files written beside their names first, then both renamed: a failure in either
+   * leaves neither (stdout, if one is, written last) */
+  CliOutput *o[2] = {a, b};
+  const char *opt[2] = {a_opt, b_opt};
+  char tmp[2][4096] = {"", ""};
+  ArmError err = {0};
+  int ok = 1;
+  for (int i = 0; i < 2; i++) {
+    fclose(o[i]->mem);
+    o[i]->mem = NULL;
+  }
+  for (int i = 0; i < 2 && ok; i++) {
+    if (!o[i]->path || !strcmp(o[i]->path, "-")) continue;
+    if (arm_temp_path(opt[i], o[i]->path, "", tmp[i], sizeof tmp[i], &err)) { ok = 0; break; }
+    FILE *f = fopen(tmp[i], "wb");
+    if (!f) {
+      arm_fail(&err, opt[i], "%s: cannot write '%s'", opt[i], o[i]->path);
+      tmp[i][0] = '\0';
+      ok = 0;
+      break;
+    }
+    ok = fwrite(o[i]->buf, 1, o[i]->len, f) == o[i]->len;
+    ok &= fclose(f) == 0;
+    if (!ok) arm_fail(&err, opt[i], "%s: cannot write '%s'", opt[i], o[i]->path);
+  }
+  for (int i = 0; i < 2; i++) {
+    if (!tmp[i][0]) continue;
+    if (!ok) remove(tmp[i]);
+    else if (arm_temp_commit(opt[i], tmp[i], o[i]->path, 1, &err)) ok = 0;
+  }
+  for (int i = 0; i < 2 && ok; i++)
+    if ((!o[i]->path || !strcmp(o[i]->path, "-")) && (fwrite(o[i]->buf, 1, o[i]->len, stdout) != o[i]->len || fflush(stdout)))
+      ok = 0;
+  if (!ok && err.message[0]) cli_error(cmd, "%s", err.message);
+  for (int i = 0; i < 2; i++) {
+    free(o[i]->buf);
+    o[i]->buf = NULL;
+  }
+  return ok ? 0 : -1;
 }
 
 int cli_output_commit(const CliCommand *cmd, CliOutput *o) {

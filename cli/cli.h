@@ -87,6 +87,8 @@ typedef struct CliOutput {
 FILE *cli_output_begin(CliOutput *o, const char *path);
 int cli_output_commit(const CliCommand *cmd, CliOutput *o); /* 0, or -1 after printing */
 void cli_output_abort(CliOutput *o);
+/* two outputs, both or neither (each file's option named in its error) */
+int cli_output_commit_pair(const CliCommand *cmd, CliOutput *a, const char *a_opt, CliOutput *b, const char *b_opt);
 
 void cli_error(const CliCommand *cmd, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
 void cli_print_help(const CliCommand *cmd, FILE *f);

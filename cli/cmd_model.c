@@ -85,15 +85,19 @@ static void row_writer_post(RowWriter *w, long done, int stop) {
 }
 
 /* every touching point of the arm at d's time, a CSV row each (--contacts) */
-static void write_contacts(FILE *f, const ArmModel *m, ArmData *d) {
-  ArmContact c[512];
-  const int n = arm_contacts(m, d, d->q, d->qd, c, 512);
-  for (int i = 0; i < n && i < 512; i++) {
+static int write_contacts(FILE *f, const ArmModel *m, ArmData *d) {
+  const int n = arm_contacts(m, d, d->q, d->qd, NULL, 0);
+  ArmContact *c = n ? malloc(sizeof *c * (size_t)n) : NULL;
+  if (n && !c) return -1;
+  arm_contacts(m, d, d->q, d->qd, c, n);
+  for (int i = 0; i < n; i++) {
     const double v[18] = {d->t, c[i].module + 1, c[i].obstacle + 1, c[i].f, c[i].x[0], c[i].x[1], c[i].x[2],
                           c[i].v[0], c[i].v[1], c[i].v[2], c[i].normal[0], c[i].normal[1], c[i].normal[2],
                           c[i].depth, c[i].fn, c[i].ft[0], c[i].ft[1], c[i].ft[2]};
     arm_csv_write_values(f, v, 18);
   }
+  free(c);
+  return 0;
 }
 
 int cmd_simulate(const CliCommand *cmd, int argc, char **argv) {
@@ -175,7 +179,7 @@ int cmd_simulate(const CliCommand *cmd, int argc, char **argv) {
       goto done;
     }
   }
-  if (arm_check_clear(m, d, d->q, cli_has(&a, "q0") ? "--q0" : "the arm's straight rest state", &err)) {
+  if (cli_has(&a, "q0") && arm_check_clear(m, d, d->q, "--q0", &err)) {
     cli_error(cmd, "%s", err.message);
     goto done;
   }
@@ -221,7 +225,10 @@ int cmd_simulate(const CliCommand *cmd, int argc, char **argv) {
     }
     if (d->failed || arm_integrate(d, t)) break;
     arm_trajectory_row(m, d, d->t, d->q, d->qd, d->p, rows + (size_t)k * ncol);
-    if (cf) write_contacts(cf, m, d);
+    if (cf && write_contacts(cf, m, d)) {
+      snprintf(d->error, sizeof d->error, "--contacts: out of memory");
+      break;
+    }
     if (writer && ((k + 1) % 64 == 0 || k + 1 == nrows)) row_writer_post(&w, k + 1, 0); /* in batches: a wake-up costs more than a row */
   }
   const int failed = k < nrows;
@@ -242,7 +249,8 @@ int cmd_simulate(const CliCommand *cmd, int argc, char **argv) {
     goto done;
   }
   if (json) fputs("]}\n", f);
-  rc = (cf && cli_output_commit(cmd, &cout)) || cli_output_commit(cmd, &out) ? EXIT_USAGE : EXIT_OK;
+  if (cf) rc = cli_output_commit_pair(cmd, &out, "--out", &cout, "--contacts") ? EXIT_USAGE : EXIT_OK;
+  else rc = cli_output_commit(cmd, &out) ? EXIT_USAGE : EXIT_OK;
   cf = NULL;
 done:
   if (cf) cli_output_abort(&cout);

@@ -229,7 +229,7 @@ static double obstacle_distance(const ArmObstacle *o, const double *x, double *n
  * q_k (tau_c). Adds to the bodies' fext, sets their tau_c; the contacts' count, the
  * first max into out; *energy += 1/2 k depth^2 when given. */
 static int contact_pass(const ArmModel *m, ArmBody *B, const double *q, const double *qd, ArmContact *out,
-                        int max, double *energy) {
+                        int max, double *energy, double *section_force) {
   static const double zero[3] = {0, 0, 0}, one[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
   const ArmParams *par = &m->par;
   int count = 0;
@@ -302,6 +302,8 @@ static int contact_pass(const ArmModel *m, ArmBody *B, const double *q, const do
         Fl[1] = R0[1] * F[0] + R0[4] * F[1] + R0[7] * F[2];
         Fl[2] = R0[2] * F[0] + R0[5] * F[1] + R0[8] * F[2];
         for (int c = 0; c < nv; c++) B[k].tau_c[c] += f * (Jp[c] * Fl[0] + Jp[3 + c] * Fl[1] + Jp[6 + c] * Fl[2]);
+        if (section_force)
+          for (int c = 0; c < 3; c++) section_force[3 * m->section_of[k] + c] += F[c];
         if (out && count < max) {
           ArmContact *e = &out[count];
           e->module = k, e->obstacle = b, e->f = f, e->depth = depth, e->fn = fn;
@@ -329,7 +331,7 @@ static int body_loads(const ArmModel *m, const ArmData *d, ArmBody *B, const dou
   else if (ext || contact)
     for (int k = 0; k < m->n; k++) memset(B[k].fext, 0, sizeof B[k].fext);
   if (ext) external_loads(m, d, B);
-  if (contact) contact_pass(m, B, q, qd, NULL, 0, NULL);
+  if (contact) contact_pass(m, B, q, qd, NULL, 0, NULL, NULL);
   return follower || ext || contact;
 }
 
@@ -683,14 +685,21 @@ void arm_mass_solve(const ArmModel *m, const void *F, double *x) {
 int arm_contacts(const ArmModel *m, ArmData *d, const double *q, const double *qd, ArmContact *out, int max) {
   if (!m->contact) return 0;
   ArmBody *B = bodies_at(m, d, q, qd);
-  return contact_pass(m, B, q, qd, out, max, NULL);
+  return contact_pass(m, B, q, qd, out, max, NULL, NULL);
+}
+
+int arm_contact_totals(const ArmModel *m, ArmData *d, const double *q, const double *qd, double *force) {
+  double F[3 * ARM_MAX_SECTIONS] = {0};
+  const int n = m->contact ? contact_pass(m, bodies_at(m, d, q, qd), q, qd, NULL, 0, NULL, F) : 0;
+  for (int j = 0; j < m->nsec; j++) force[j] = sqrt(F[3 * j] * F[3 * j] + F[3 * j + 1] * F[3 * j + 1] + F[3 * j + 2] * F[3 * j + 2]);
+  return n;
 }
 
 double arm_contact_energy(const ArmModel *m, ArmData *d, const double *q) {
   if (!m->contact) return 0;
   ArmBody *B = bodies_at(m, d, q, NULL);
   double E = 0;
-  contact_pass(m, B, q, NULL, NULL, 0, &E);
+  contact_pass(m, B, q, NULL, NULL, 0, &E, NULL);
   return E;
 }
 

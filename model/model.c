@@ -130,31 +130,22 @@ ArmModel *arm_model_build(const ArmParams *p, ArmError *err) {
     }
   }
   build_view(m);
-  if (m->contact) { /* the arm must start clear of every obstacle */
-    ArmData *d = arm_data_create(m);
-    if (!d) {
-      free(m);
-      return ERR("model: out of memory");
-    }
-    const int rc = arm_check_clear(m, d, d->q, "the arm's straight rest state", err);
-    arm_data_free(d);
-    if (rc) {
-      free(m);
-      return NULL;
-    }
-  }
   return m;
 }
 
 int arm_check_clear(const ArmModel *m, ArmData *d, const double *q, const char *what, ArmError *err) {
-  ArmContact c[64];
-  const int n = arm_contacts(m, d, q, NULL, c, 64);
+  const int n = arm_contacts(m, d, q, NULL, NULL, 0);
   if (n == 0) return 0;
+  ArmContact *c = malloc(sizeof *c * (size_t)n);
+  if (!c) return arm_fail(err, "obstacles", "obstacles: out of memory");
+  arm_contacts(m, d, q, NULL, c, n);
   int worst = 0;
-  for (int i = 1; i < n && i < 64; i++)
+  for (int i = 1; i < n; i++)
     if (c[i].depth > c[worst].depth) worst = i;
-  return arm_fail(err, "obstacles", "obstacle %d overlaps %s by %.3g mm (module %d); place it clear of the arm",
-                  c[worst].obstacle + 1, what, 1e3 * c[worst].depth, c[worst].module + 1);
+  arm_fail(err, "obstacles", "obstacle %d overlaps %s by %.3g mm (module %d); place it clear of the arm",
+           c[worst].obstacle + 1, what, 1e3 * c[worst].depth, c[worst].module + 1);
+  free(c);
+  return -1;
 }
 
 void arm_model_free(ArmModel *m) { free(m); }
@@ -238,7 +229,7 @@ int arm_data_set_loads(ArmData *d, const ArmLoad *loads, int n, ArmError *err) {
   if (arm_loads_check(&d->m->par, loads, n, "loads", err)) return -1;
   if (n != d->nloads || memcmp(loads, d->loads, sizeof *loads * (size_t)n)) d->pressures_changed = 1;
   memset(d->loads, 0, sizeof d->loads);
-  memcpy(d->loads, loads, sizeof *loads * (size_t)n);
+  if (n) memcpy(d->loads, loads, sizeof *loads * (size_t)n); /* loads may be NULL when n is 0 */
   d->nloads = n;
   return 0;
 }

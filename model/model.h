@@ -46,7 +46,8 @@ int arm_data_set_pressure_vector(ArmData *d, const double *p_kpa, int np, ArmErr
  * a step in the force, as a pressure step is. 0, or -1 with nothing changed. */
 int arm_data_set_loads(ArmData *d, const ArmLoad *loads, int n, ArmError *err);
 /* 0 when the arm at q touches no obstacle; else -1 naming the deepest ("obstacle 2
- * overlaps <what> by 3.1 mm (module 4)") */
+ * overlaps <what> by 3.1 mm (module 4)"): an initial state must be clear (the CLI's
+ * commands check the straight rest state, or simulate's --q0; the server a session's) */
 int arm_check_clear(const ArmModel *m, ArmData *d, const double *q, const char *what, ArmError *err);
 /* the name of pressure i: "p1", "p2" (planar arm) or "p_J_A" (1-based section, actuator) */
 void arm_pressure_name(const ArmModel *m, int i, char *out, size_t out_sz);

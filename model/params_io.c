@@ -377,8 +377,8 @@ int arm_params_preset(ArmParams *p, const char *name, ArmError *err) {
   p->sections[0].actuators = 2;
   /* the contact law's defaults (no obstacle is placed by default): penetration under
    * 1 mm for the arm's own weight spread over its points, a few mm for a push at p_max */
-  p->contact_stiffness = 1e4;
-  p->contact_damping = 20;
+  p->contact_stiffness = 2e4;
+  p->contact_damping = 30;
   p->friction = 0.5;
   p->friction_velocity = 0.005;
   if (arm_params_apply_json(p, arm_table1_json, 0, err)) return -1;

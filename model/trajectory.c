@@ -24,17 +24,6 @@ int arm_trajectory_columns(const ArmModel *m, char names[][24], const char **ptr
   return c;
 }
 
-int arm_contact_totals(const ArmModel *m, ArmData *d, const double *q, const double *qd, double *force) {
-  ArmContact c[512];
-  const int n = arm_contacts(m, d, q, qd, c, 512);
-  double F[ARM_MAX_SECTIONS][3];
-  memset(F, 0, sizeof F);
-  for (int i = 0; i < n && i < 512; i++)
-    for (int r = 0; r < 3; r++) F[m->section_of[c[i].module]][r] += c[i].force[r];
-  for (int j = 0; j < m->nsec; j++) force[j] = sqrt(F[j][0] * F[j][0] + F[j][1] * F[j][1] + F[j][2] * F[j][2]);
-  return n;
-}
-
 void arm_trajectory_row(const ArmModel *m, ArmData *d, double t, const double *q, const double *qd,
                         const double *p, double *row) {
   const int nc = m->view.ncoord;

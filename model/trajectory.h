@@ -24,9 +24,7 @@ int arm_trajectory_columns(const ArmModel *m, char names[][24], const char **ptr
  * scratch for the contacts' columns (the data's bodies; unused without obstacles) */
 void arm_trajectory_row(const ArmModel *m, ArmData *d, double t, const double *q, const double *qd,
                         const double *p_kpa, double *row);
-/* The contacts' columns of a row: the count, and the magnitude of the total force on
- * each section (N) into force (nsec); the count */
-int arm_contact_totals(const ArmModel *m, ArmData *d, const double *q, const double *qd, double *force);
+
 /* the header line, then nrows rows of ncols values, as CSV (12 significant digits) */
 void arm_trajectory_write_csv(FILE *f, const ArmModel *m, const double *rows, long nrows);
 /* one row of the table, as a CSV line */

@@ -177,6 +177,11 @@ ArmSession *arm_sessions_add(ArmSessionTable *t, const ArmParams *p, const char 
     return NULL;
   }
   s->d = arm_data_create(s->m);
+  if (s->d && arm_check_clear(s->m, s->d, s->d->q, "the arm's straight rest state", err)) {
+    *status = 400;
+    arm_session_free(s);
+    return NULL;
+  }
   s->scene = arm_scene_create(s->m->n, NULL);
   /* the ring holds history_s at the display rate, at most 4 MiB per session */
   s->row_len = arm_trajectory_ncols(s->m);

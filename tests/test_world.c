@@ -572,8 +572,9 @@ static double world_energy(const ArmModel *m, ArmData *d, const double *p) {
 
 /* Undamped and frictionless, a pressure step that throws the arm against its obstacles
  * conserves T + V - W_p + 1/2 k depth^2 to the integrator's tolerance (rtol 1e-10 over
- * 2 s; measured ~1e-7 of the energy scale, held to 1e-5: the contacts' onsets are kinks
- * the steps must find); with the dampers and friction it never rises (1e-9: rounding) */
+ * 2 s; measured 1e-8 to 1e-7 of the energy scale, held to 1e-6: the contacts' onsets are
+ * kinks the steps must find); with the dampers and friction it never rises (1e-9:
+ * rounding) */
 static void test_contact_energy(void) {
   ArmError err = {0};
   for (int octarm = 0; octarm < 2; octarm++)
@@ -601,18 +602,46 @@ static void test_contact_energy(void) {
              undamped ? "undamped, frictionless" : "damped, friction", undamped ? "drifted" : "rose at most",
              undamped ? drift : rise, scale, touched);
       CHECK(touched > 1e-6);
-      if (undamped) CHECK(drift < 1e-5 * scale);
+      if (undamped) CHECK(drift < 1e-6 * scale);
       else CHECK(rise <= 1e-9 * scale && last < E0);
       arm_data_free(d);
       arm_model_free(m);
     }
 }
 
-/* The defaults hold the surface: pressed at p_max into the wall (the planar arm) the
- * tube is inside it by under 3 mm at the steady state; the steady state's tip is where
- * the wall stops it (x = 0.05 - contact_radius, within that depth) */
+/* The defaults hold the surface: the planar arm stretched at p_max into a floor across
+ * its tip, its whole force on one point, goes in by under 3 mm; Octarm VI lying on a
+ * table under its own weight by under 1 mm (its steady state found by settling, the
+ * kinks stalling Newton from straight); pressed sideways into the wall the steady
+ * state's tip is where the wall stops it (x = 0.05 - contact_radius, within the depth) */
 static void test_contact_defaults_and_refusals(void) {
   ArmError err = {0};
+  for (int octarm = 0; octarm < 2; octarm++) {
+    ArmParams pf;
+    arm_params_preset(&pf, "consistent", &err);
+    CHECK(arm_params_apply_json(&pf, octarm ? "{\"arm\": \"octarm\", \"gravity_vector\": [9.81, 0, 0], \"obstacles\": "
+                                              "[{\"type\": \"plane\", \"point\": [0.02, 0, 0], \"normal\": [-1, 0, 0]}]}"
+                                            : "{\"obstacles\": [{\"type\": \"plane\", \"point\": [0, 0, 0.44], \"normal\": [0, 0, -1]}]}",
+                                0, &err) == 0);
+    ArmModel *mf = arm_model_create(&pf, &err);
+    CHECK(mf);
+    ArmData *df = arm_data_create(mf);
+    double pr[ARM_MAX_PRESSURES], qf[ARM_MAX_Q];
+    for (int i = 0; i < mf->np; i++) pr[i] = octarm ? mf->par.p_atm : mf->par.p_max;
+    ArmEquilibrium info;
+    CHECK(arm_equilibrium(mf, df, pr, NULL, qf, &info, &err) == 0);
+    const int n = arm_contacts(mf, df, qf, NULL, NULL, 0);
+    ArmContact *cs = malloc(sizeof *cs * (size_t)(n ? n : 1));
+    arm_contacts(mf, df, qf, NULL, cs, n);
+    double deepest = 0, total = 0;
+    for (int i = 0; i < n; i++) deepest = fmax(deepest, cs[i].depth), total += cs[i].fn;
+    printf("  %s: %d points carry %.3g N, the deepest %.3g mm in\n",
+           octarm ? "Octarm VI on a table, its weight" : "planar N = 3 at p_max into a floor", n, total, 1e3 * deepest);
+    CHECK(n >= 1 && deepest < (octarm ? 1e-3 : 3e-3) && total > (octarm ? 10 : 20));
+    free(cs);
+    arm_data_free(df);
+    arm_model_free(mf);
+  }
   ArmModel *m = arm_in_world(0, 0, &err);
   CHECK(m);
   ArmData *d = arm_data_create(m);
@@ -638,9 +667,13 @@ static void test_contact_defaults_and_refusals(void) {
   arm_params_preset(&pp, "consistent", &err);
   CHECK(arm_params_apply_json(&pp, "{\"obstacles\": [{\"type\": \"sphere\", \"center\": [0, 0, 0.2], \"radius\": 0.01}]}", 0, &err) == 0);
   err.message[0] = '\0';
-  CHECK(arm_model_create(&pp, &err) == NULL);
+  ArmModel *mi = arm_model_create(&pp, &err);
+  ArmData *di = mi ? arm_data_create(mi) : NULL;
+  CHECK(di && arm_check_clear(mi, di, di->q, "the arm's straight rest state", &err) == -1);
   CHECK(strstr(err.message, "obstacle 1 overlaps the arm's straight rest state by 19.1 mm (module 2)"));
   if (!strstr(err.message, "obstacle 1 overlaps")) fprintf(stderr, "  said: %s\n", err.message);
+  arm_data_free(di);
+  arm_model_free(mi);
   before = pp;
   static const char *const docs[][2] = {
       {"{\"obstacles\": [{\"type\": \"plane\", \"point\": [0, 0, 1], \"normal\": [0, 0, 0]}]}", "obstacles[1].normal: is zero"},
@@ -720,9 +753,20 @@ static void test_contact_reported(void) {
   printf("  at t = 1 s: %g points, %.4g N on section 1 (the file's rows %d)\n", count, force, rows);
   CHECK(count >= 1 && rows == (int)count && fabs(sqrt(F[0] * F[0] + F[1] * F[1] + F[2] * F[2]) - force) < 1e-9 * force + 1e-9);
   unlink("/tmp/armsim_test_contacts.csv");
+  /* both files or neither */
+  CHECK(harness_run("simulate --p1 448 --p2 101.325 --params /tmp/armsim_test_wall.json --t-end 0.1 "
+                    "--contacts /tmp/armsim_test_contacts.csv --out /nonexistent/o.csv") == 2);
+  CHECK(strstr(harness_err, "--out: cannot write '/nonexistent/o.csv'"));
+  struct stat st;
+  CHECK(stat("/tmp/armsim_test_contacts.csv", &st) != 0);
+  CHECK(harness_run("simulate --p1 448 --p2 101.325 --params /tmp/armsim_test_wall.json --t-end 0.1 "
+                    "--contacts /nonexistent/c.csv --out /tmp/armsim_test_contacts.csv") == 2);
+  CHECK(strstr(harness_err, "--contacts: cannot write '/nonexistent/c.csv'"));
+  CHECK(stat("/tmp/armsim_test_contacts.csv", &st) != 0);
+  CHECK(harness_run("equilibrium --p1 200 --p2 150 --tip-force 1,0,0:local") == 2);
+  CHECK(strstr(harness_err, "--tip-force: '1,0,0:local' expects FX,FY,FZ"));
   CHECK(harness_run("simulate --p1 448 --p2 101.325 --t-end 0.1 --contacts /tmp/armsim_test_contacts.csv") == 2);
   CHECK(strstr(harness_err, "--contacts: the arm has no obstacles"));
-  struct stat st;
   CHECK(stat("/tmp/armsim_test_contacts.csv", &st) != 0);
   CHECK(harness_run("simulate --p1 448 --p2 101.325 --params /tmp/armsim_test_wall.json --q0 0.13,0.13,0.13,0,0,1.2 "
                     "--t-end 0.1") == 2);
