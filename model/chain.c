@@ -458,9 +458,10 @@ static void velocity_force(const ArmModel *m, int k, const ArmBody *b, double *p
   matvec(pl.J, w, L);
   cross(pl.c, h, t1);
   for (int i = 0; i < 3; i++) L[i] += t1[i];
+  double vh[3];
   cross(w, L, t1);
-  cross(vO, h, t2);
-  for (int i = 0; i < 3; i++) pA[i] += t1[i] + t2[i];
+  cross(vO, h, vh);
+  for (int i = 0; i < 3; i++) pA[i] += t1[i] + vh[i];
   cross(w, h, t1);
   for (int i = 0; i < 3; i++) pA[3 + i] += t1[i];
 }

@@ -253,9 +253,10 @@ static inline void arm_joint_position(ArmModuleMap map, int nv, const double *q,
   arm_gfun_(bx * bx + by * by, g0v, g1v);
   const double g0 = g0v[0], g1 = g1v[0], d0 = 2 * g0v[1], d1 = 2 * g1v[1];
   p[0] = s * g1 * bx, p[1] = s * g1 * by, p[2] = s * g0;
+  /* as arm_arc_spatial_'s */
   Jp[0] = g1 * bx, Jp[1] = s * (g1 + d1 * bx * bx), Jp[2] = s * d1 * bx * by;
-  Jp[3] = g1 * by, Jp[4] = s * d1 * bx * by,        Jp[5] = s * (g1 + d1 * by * by);
-  Jp[6] = g0,      Jp[7] = s * d0 * bx,             Jp[8] = s * d0 * by;
+  Jp[3] = g1 * by, Jp[4] = s * d1 * bx * by, Jp[5] = s * (g1 + d1 * by * by);
+  Jp[6] = g0, Jp[7] = s * d0 * bx, Jp[8] = s * d0 * by;
 }
 
 /* the point (m) and frame (NULL: not wanted) at fraction f in [0, 1] of the module from

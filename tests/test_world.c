@@ -462,7 +462,7 @@ static ArmModel *arm_in_world(int octarm, int undamped, ArmError *err) {
   arm_params_preset(&p, "consistent", err);
   if (undamped) p.sections[0].damping_ratio = p.sections[0].bending_damping_ratio = 0;
   if (octarm) arm_params_set_arm(&p, ARM_ARM_OCTARM, 3, err);
-  const char *doc = octarm ? "{\"obstacles\": [{\"type\": \"sphere\", \"center\": [0, 0.075, 1.30], \"radius\": 0.05}, "
+  const char *doc = octarm ? "{\"obstacles\": [{\"type\": \"sphere\", \"center\": [0.065, 0.0375, 1.30], \"radius\": 0.05}, "
                              "{\"type\": \"capsule\", \"a\": [-0.1, -0.0395, 0.87], \"b\": [0.1, -0.0395, 0.87], \"radius\": 0.02}]}"
                            : "{\"obstacles\": [{\"type\": \"plane\", \"point\": [0.05, 0, 0], \"normal\": [-1, 0, 0]}]}";
   if (arm_params_apply_json(&p, doc, 0, err)) return NULL;
@@ -471,12 +471,13 @@ static ArmModel *arm_in_world(int octarm, int undamped, ArmError *err) {
 }
 
 /* pressures that press the arm into its obstacles: the planar arm at p_max against
- * p_min (toward +x); Octarm's distal section toward +y (its actuators at 210 and 330
- * deg), its middle one toward -y (at 90 deg), into the sphere and the capsule */
+ * p_min (toward +x); Octarm's distal section toward 30 deg (its actuator at 210 deg: bx
+ * and by both move), its middle one toward -y (at 90 deg), into the sphere and the
+ * capsule */
 static void pressing(const ArmModel *m, double *p) {
   for (int i = 0; i < ARM_MAX_PRESSURES; i++) p[i] = m->par.p_min;
   if (m->np == 2) p[0] = m->par.p_max;
-  else p[7] = p[8] = p[3] = m->par.p_max;
+  else p[7] = p[3] = m->par.p_max;
 }
 
 /* a contact point's centreline position at q: P_{k-1} + R_{k-1} p(f q_k) */
