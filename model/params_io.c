@@ -262,15 +262,22 @@ static int apply_loads(ArmParams *p, const cJSON *arr, ArmError *err) {
   return 0;
 }
 
-int arm_loads_parse_json(const char *text, ArmLoad *loads, int *n, ArmError *err) {
+/* text parsed whole; NULL with "FIELD: malformed JSON at line L, column C" */
+static cJSON *parse_text(const char *text, const char *field, ArmError *err) {
   const char *end = NULL;
   cJSON *root = cJSON_ParseWithOpts(text, &end, 1);
-  int rc = -1;
   if (!root) {
     int line, col;
     line_col(text, end ? end : text, &line, &col);
-    return arm_fail(err, "body", "body: malformed JSON at line %d, column %d", line, col);
+    arm_fail(err, field, "%s: malformed JSON at line %d, column %d", field, line, col);
   }
+  return root;
+}
+
+int arm_loads_parse_json(const char *text, ArmLoad *loads, int *n, ArmError *err) {
+  cJSON *root = parse_text(text, "body", err);
+  int rc = -1;
+  if (!root) return -1;
   const cJSON *arr = cJSON_GetObjectItemCaseSensitive(root, "loads");
   if (!cJSON_IsObject(root) || !arr || cJSON_GetArraySize(root) != 1)
     arm_fail(err, "body", "body: expects {\"loads\": [{\"module\": K or \"tip\", \"force\": [fx, fy, fz], "
@@ -324,14 +331,9 @@ static int apply_object(ArmParams *p, const cJSON *obj, const char *prefix, ArmE
 }
 
 int arm_params_apply_json(ArmParams *p, const char *text, int rebase, ArmError *err) {
-  const char *end = NULL;
-  cJSON *root = cJSON_ParseWithOpts(text, &end, 1);
+  cJSON *root = parse_text(text, "params", err);
   int rc = -1;
-  if (!root) {
-    int line, col;
-    line_col(text, end ? end : text, &line, &col);
-    return arm_fail(err, "params", "params: malformed JSON at line %d, column %d", line, col);
-  }
+  if (!root) return -1;
   if (!cJSON_IsObject(root)) {
     arm_fail(err, "params", "params: the document must be a JSON object");
     goto done;

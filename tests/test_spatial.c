@@ -448,6 +448,17 @@ static void test_spatial_inverse(void) {
  * random states of Octarm (A = 3), a four-actuator and a planar (A = 2) section
  * under a tilted gravity, qdd = M^-1 (Q - h - G - dV/dq - dD/dqd) as a dense Cholesky
  * solve gives it, and r(q, qd, qdd) = 0 for the inverse dynamics (RNEA) */
+/* a random state of m moving, and random pressures in the working range */
+static void random_moving_state(const ArmModel *m, double *q, double *qd, double *pr) {
+  for (int i = 0; i < m->np; i++) pr[i] = urand(PA, 448);
+  for (int k = 0; k < m->n; k++) {
+    double *qk = q + m->qadr[k], *qdk = qd + m->qadr[k];
+    qk[0] = urand(0.08, 0.15);
+    qdk[0] = urand(-0.5, 0.5);
+    for (int c = 1; c < m->nv[k]; c++) qk[c] = urand(-0.9, 0.9), qdk[c] = urand(-3, 3);
+  }
+}
+
 /* the planar arm (N = 3) or Octarm VI (3 x 3) of the consistent preset, with a payload */
 static ArmModel *with_payload(int octarm, double mass, double offset, const double *inertia, int damped,
                               ArmError *err) {
@@ -553,13 +564,7 @@ static void test_payload(void) {
            f[ARM_MAX_Q], r[ARM_MAX_Q], zero[ARM_MAX_Q] = {0}, dV[ARM_MAX_Q];
     double w_aba = 0, w_r = 0, w_T = 0, w_V = 0;
     for (int trial = 0; trial < 10; trial++) {
-      for (int i = 0; i < m->np; i++) pr[i] = urand(PA, 448);
-      for (int k = 0; k < m->n; k++) {
-        double *qk = q + m->qadr[k], *qdk = qd + m->qadr[k];
-        qk[0] = urand(0.08, 0.15);
-        qdk[0] = urand(-0.5, 0.5);
-        for (int c = 1; c < m->nv[k]; c++) qk[c] = urand(-0.9, 0.9), qdk[c] = urand(-3, 3);
-      }
+      random_moving_state(m, q, qd, pr);
       CHECK(arm_accel(m, d, q, qd, pr, aba) == 0);
       arm_inverse_dynamics(m, d, q, qd, zero, pr, f);
       double fm = 0, am = 0;
@@ -642,13 +647,7 @@ static void test_articulated_body(void) {
            f[ARM_MAX_Q], r[ARM_MAX_Q], zero[ARM_MAX_Q] = {0}, pr[ARM_MAX_PRESSURES];
     double worst = 0, worst_r = 0;
     for (int trial = 0; trial < 10; trial++) {
-      for (int i = 0; i < m->np; i++) pr[i] = urand(PA, 448);
-      for (int k = 0; k < m->n; k++) {
-        double *qk = q + m->qadr[k], *qdk = qd + m->qadr[k];
-        qk[0] = urand(0.08, 0.15);
-        qdk[0] = urand(-0.5, 0.5);
-        for (int c = 1; c < m->nv[k]; c++) qk[c] = urand(-0.9, 0.9), qdk[c] = urand(-3, 3);
-      }
+      random_moving_state(m, q, qd, pr);
       CHECK(arm_accel(m, d, q, qd, pr, aba) == 0);
       arm_inverse_dynamics(m, d, q, qd, zero, pr, f); /* M 0 - f */
       double fmax_ = 0;
