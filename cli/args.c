@@ -87,20 +87,17 @@ int cli_parse(const CliCommand *cmd, int argc, char **argv, CliArgs *a) {
       }
       value = argv[++i];
     }
-    if (strcmp(name, "set") == 0) {
-      if (a->nsets == CLI_MAX_SETS) {
-        cli_error(cmd, "--set: at most %d", CLI_MAX_SETS);
+    /* the repeatable options, every value kept in order */
+    const int set = !strcmp(name, "set"), load = !strcmp(name, "load");
+    if (set || load) {
+      const char **list = set ? a->sets : a->loads;
+      int *n = set ? &a->nsets : &a->nloads;
+      const int max = set ? CLI_MAX_SETS : ARM_MAX_LOADS;
+      if (*n == max) {
+        cli_error(cmd, "--%s: at most %d", name, max);
         return -1;
       }
-      a->sets[a->nsets++] = value;
-      continue;
-    }
-    if (strcmp(name, "load") == 0) {
-      if (a->nloads == ARM_MAX_LOADS) {
-        cli_error(cmd, "--load: at most %d", ARM_MAX_LOADS);
-        return -1;
-      }
-      a->loads[a->nloads++] = value;
+      list[(*n)++] = value;
       continue;
     }
     int slot = a->count;

@@ -84,19 +84,23 @@ static void row_writer_post(RowWriter *w, long done, int stop) {
   pthread_mutex_unlock(&w->lock);
 }
 
-/* every touching point of the arm at d's time, a CSV row each (--contacts) */
-static int write_contacts(FILE *f, const ArmModel *m, ArmData *d) {
-  const int n = arm_contacts(m, d, d->q, d->qd, NULL, 0);
-  ArmContact *c = n ? malloc(sizeof *c * (size_t)n) : NULL;
-  if (n && !c) return -1;
-  arm_contacts(m, d, d->q, d->qd, c, n);
+/* every touching point of the arm at d's time, a CSV row each (--contacts), through a
+ * buffer that grows as the points do (*c of *cap; one pass unless it must grow) */
+static int write_contacts(FILE *f, const ArmModel *m, ArmData *d, ArmContact **buf, int *cap) {
+  int n = arm_contacts(m, d, d->q, d->qd, *buf, *cap);
+  if (n > *cap) {
+    ArmContact *grown = realloc(*buf, sizeof *grown * (size_t)n);
+    if (!grown) return -1;
+    *buf = grown, *cap = n;
+    arm_contacts(m, d, d->q, d->qd, *buf, *cap);
+  }
+  const ArmContact *c = *buf;
   for (int i = 0; i < n; i++) {
     const double v[18] = {d->t, c[i].module + 1, c[i].obstacle + 1, c[i].f, c[i].x[0], c[i].x[1], c[i].x[2],
                           c[i].v[0], c[i].v[1], c[i].v[2], c[i].normal[0], c[i].normal[1], c[i].normal[2],
                           c[i].depth, c[i].fn, c[i].ft[0], c[i].ft[1], c[i].ft[2]};
     arm_csv_write_values(f, v, 18);
   }
-  free(c);
   return 0;
 }
 
@@ -111,6 +115,8 @@ int cmd_simulate(const CliCommand *cmd, int argc, char **argv) {
   CliOutput out = {0}, cout = {0};
   ArmError err = {0};
   FILE *cf = NULL;
+  ArmContact *cbuf = NULL;
+  int ccap = 0;
 
   const char *fmt = cli_get(&a, "format");
   if (fmt && strcmp(fmt, "csv") && strcmp(fmt, "json")) {
@@ -225,7 +231,7 @@ int cmd_simulate(const CliCommand *cmd, int argc, char **argv) {
     }
     if (d->failed || arm_integrate(d, t)) break;
     arm_trajectory_row(m, d, d->t, d->q, d->qd, d->p, rows + (size_t)k * ncol);
-    if (cf && write_contacts(cf, m, d)) {
+    if (cf && write_contacts(cf, m, d, &cbuf, &ccap)) {
       snprintf(d->error, sizeof d->error, "--contacts: out of memory");
       break;
     }
@@ -254,6 +260,7 @@ int cmd_simulate(const CliCommand *cmd, int argc, char **argv) {
   cf = NULL;
 done:
   if (cf) cli_output_abort(&cout);
+  free(cbuf);
   free(rows);
   arm_schedule_free(&sched);
   arm_data_free(d);

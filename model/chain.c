@@ -689,9 +689,10 @@ int arm_contacts(const ArmModel *m, ArmData *d, const double *q, const double *q
   return contact_pass(m, B, q, qd, out, max, NULL, NULL);
 }
 
-int arm_contact_totals(const ArmModel *m, ArmData *d, const double *q, const double *qd, double *force) {
+int arm_contact_totals(const ArmModel *m, ArmData *d, const double *q, const double *qd, double *force,
+                       ArmContact *out, int max) {
   double F[3 * ARM_MAX_SECTIONS] = {0};
-  const int n = m->contact ? contact_pass(m, bodies_at(m, d, q, qd), q, qd, NULL, 0, NULL, F) : 0;
+  const int n = m->contact ? contact_pass(m, bodies_at(m, d, q, qd), q, qd, out, max, NULL, F) : 0;
   for (int j = 0; j < m->nsec; j++) force[j] = sqrt(F[3 * j] * F[3 * j] + F[3 * j + 1] * F[3 * j + 1] + F[3 * j + 2] * F[3 * j + 2]);
   return n;
 }

@@ -137,8 +137,9 @@ void arm_frames(const ArmModel *m, ArmData *d, const double *q, double *P, doubl
  * friction): their count, the first max of them into out (out may be NULL) */
 int arm_contacts(const ArmModel *m, ArmData *d, const double *q, const double *qd, ArmContact *out, int max);
 /* The contacts' count, and the magnitude of their total force on each section (N) into
- * force (nsec values), every point counted */
-int arm_contact_totals(const ArmModel *m, ArmData *d, const double *q, const double *qd, double *force);
+ * force (nsec values), every point counted; the first max points into out (may be NULL) */
+int arm_contact_totals(const ArmModel *m, ArmData *d, const double *q, const double *qd, double *force,
+                       ArmContact *out, int max);
 /* The contacts' spring energy sum 1/2 k depth^2, J */
 double arm_contact_energy(const ArmModel *m, ArmData *d, const double *q);
 

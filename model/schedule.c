@@ -68,18 +68,9 @@ int arm_schedule_parse(const char *text, const ArmModel *m, ArmSchedule *out, Ar
     const int lineno = rd.line, np = m->np;
     char *f[1 + ARM_MAX_PRESSURES + ARM_SCHEDULE_MAX_LOAD_COLUMNS + 1], name[16];
     const int want = 1 + np + out->ncols;
-    if (out->n == 0 && !out->ncols && !strncmp(s, "t,", 2)) { /* the header, named as the columns */
-      char copy[4096];
-      snprintf(copy, sizeof copy, "%s", s);
-      int nf = 0;
-      for (char *c = copy, *comma; c && nf < (int)(sizeof f / sizeof f[0]); c = comma ? comma + 1 : NULL) {
-        comma = strchr(c, ',');
-        if (comma) *comma = '\0';
-        f[nf++] = c;
-        while (*f[nf - 1] == ' ') f[nf - 1]++;
-        for (char *e = f[nf - 1] + strlen(f[nf - 1]); e > f[nf - 1] && (e[-1] == ' ' || e[-1] == '\r'); ) *--e = '\0';
-      }
-      int header = nf >= 1 + np;
+    const int nf = arm_csv_split(s, f, (int)(sizeof f / sizeof f[0]));
+    if (out->n == 0 && !out->ncols && nf >= 1 + np && !strcmp(f[0], "t")) { /* the header, named as the columns */
+      int header = 1;
       for (int k = 0; header && k < np; k++) {
         arm_pressure_name(m, k, name, sizeof name);
         header &= !strcmp(f[1 + k], name);
@@ -90,7 +81,7 @@ int arm_schedule_parse(const char *text, const ArmModel *m, ArmSchedule *out, Ar
         continue;
       }
     }
-    if (arm_csv_fields(s, f, want) != 0) {
+    if (nf != want) {
       ERR("schedule line %d: expects %d fields t,%s%s", lineno, want, np > 2 ? "p_1_1,..." : "p1,p2",
           out->ncols ? " and the header's load columns" : "");
       goto done;

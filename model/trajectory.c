@@ -33,7 +33,7 @@ void arm_trajectory_row(const ArmModel *m, ArmData *d, double t, const double *q
   arm_readouts(m, q, row + 1 + 2 * nc);
   double *r = row + 1 + 2 * nc + m->view.nread;
   memcpy(r, p, sizeof(double) * (size_t)m->np);
-  if (m->contact) r[m->np] = arm_contact_totals(m, d, q, qd, r + m->np + 1);
+  if (m->contact) r[m->np] = arm_contact_totals(m, d, q, qd, r + m->np + 1, NULL, 0);
 }
 
 void arm_trajectory_write_row(FILE *f, const ArmModel *m, const double *row) {

@@ -180,19 +180,21 @@ char *arm_csv_next(ArmCsvReader *r, const char *name, ArmError *e, int *failed) 
   return NULL;
 }
 
-int arm_csv_fields(char *line, char **fields, int n) {
+int arm_csv_split(char *line, char **fields, int max) {
   int k = 0;
   char *p = line;
   for (;;) {
     char *comma = strchr(p, ',');
-    if (k == n) return -1;
+    if (k == max) return -1;
     if (comma) *comma = '\0';
     fields[k++] = trim(p);
     if (!comma) break;
     p = comma + 1;
   }
-  return k == n ? 0 : -1;
+  return k;
 }
+
+int arm_csv_fields(char *line, char **fields, int n) { return arm_csv_split(line, fields, n) == n ? 0 : -1; }
 
 double arm_now_s(void) {
   struct timespec ts;

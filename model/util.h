@@ -78,7 +78,9 @@ typedef struct ArmCsvReader {
 } ArmCsvReader;
 void arm_csv_begin(ArmCsvReader *r, const char *text);
 char *arm_csv_next(ArmCsvReader *r, const char *name, ArmError *e, int *failed);
-/* Split a CSV line in place into exactly n trimmed fields; -1 on another count. */
+/* Split a CSV line in place into trimmed fields: their count, -1 past max. */
+int arm_csv_split(char *line, char **fields, int max);
+/* The same, exactly n fields; -1 on another count. */
 int arm_csv_fields(char *line, char **fields, int n);
 
 /* Seconds on the monotonic clock. */

@@ -124,9 +124,8 @@ static int ensure_json(ArmSession *s) {
   ArmContact contacts[64]; /* the state document lists the first 64 */
   double force[ARM_MAX_SECTIONS];
   if (s->m->contact) {
-    info.contact_count = arm_contact_totals(s->m, s->d, s->d->q, s->d->qd, force);
-    info.ncontacts = arm_contacts(s->m, s->d, s->d->q, s->d->qd, contacts, 64);
-    if (info.ncontacts > 64) info.ncontacts = 64;
+    info.contact_count = arm_contact_totals(s->m, s->d, s->d->q, s->d->qd, force, contacts, 64);
+    info.ncontacts = info.contact_count < 64 ? info.contact_count : 64;
     info.contacts = contacts;
     info.contact_force = force;
   }
