@@ -15,7 +15,8 @@ static const CliOption model_options[] = {
     {"sections", "S", "sections in series, 1..8 with --arm octarm (default: octarm 3, the others 1)"},
     {"modules", "N", "modules of each section, 1..200 (default 3)"},
     {"gravity", "on|off", "gravity along +z, 9.81 m/s^2, or none (default on)"},
-    {"params", "FILE", "parameter document (JSON) laid over the preset"},
+    {"world", "FILE", "a world (JSON, data/worlds/): the arm, its gravity, loads, obstacles, objects, contact keys and the pressures it is shown at, laid over the preset; the options here and --params laid over it"},
+    {"params", "FILE", "parameter document (JSON) laid over the preset (and the world)"},
     {"set", "KEY=VALUE", "set one parameter, repeatable (e.g. stiffness.k0=300, masses=0.1,0.1)"},
     {"tip-force", "FX,FY,FZ", "a force on the arm's tip, N, in the base frame (the planar arm: FY = 0)"},
     {"load", "K:FX,FY,FZ[:TX,TY,TZ][:local]", "a load at module K's tip (K 1..N over the arm, or tip): force N, torque N m, in the base frame or the tip's (local); repeatable, added to the document's loads"},
@@ -228,6 +229,9 @@ ArmModel *cli_model(const CliCommand *cmd, const CliArgs *a) {
   ArmError err = {0};
   const char *preset = cli_get(a, "preset");
   if (arm_params_preset(&p, preset ? preset : "consistent", &err) != 0) goto bad;
+  const char *world = cli_get(a, "world");
+  ArmWorld w;
+  if (world && arm_world_load_file(&p, world, &w, &err) != 0) goto bad;
   const char *file = cli_get(a, "params");
   if (file && arm_params_load_file(&p, file, &err) != 0) goto bad;
   const char *arm = cli_get(a, "arm"), *secs = cli_get(a, "sections"), *mods = cli_get(a, "modules");
@@ -289,11 +293,38 @@ bad:
   return NULL;
 }
 
+int cli_world_pressures(const CliCommand *cmd, const CliArgs *a, const ArmModel *m, double *p) {
+  const char *file = cli_get(a, "world");
+  if (!file) return 0;
+  ArmParams scratch; /* the world read again for its pressures: cli_model built the model */
+  ArmWorld w;
+  ArmError err;
+  if (arm_params_preset(&scratch, "consistent", &err) || arm_world_load_file(&scratch, file, &w, &err)) {
+    cli_error(cmd, "%s", err.message);
+    return -1;
+  }
+  if (w.npressures == 0) return 0;
+  if (w.npressures != m->np) {
+    cli_error(cmd, "--world: %s: pressures: %d given, this arm has %d", file, w.npressures, m->np);
+    return -1;
+  }
+  if (arm_check_pressure_vector(m, w.pressures, "--world pressures ", &err)) {
+    cli_error(cmd, "%s", err.message);
+    return -1;
+  }
+  memcpy(p, w.pressures, sizeof(double) * (size_t)m->np);
+  return 1;
+}
+
 int cli_pressure_vector(const CliCommand *cmd, const CliArgs *a, const ArmModel *m, double *p) {
   const ArmView *v = &m->view;
   char names[64];
   snprintf(names, sizeof names, m->np == 2 ? "%s,%s" : "%s,...,%s: each section's actuators in turn",
            v->pressure[0], v->pressure[m->np - 1]);
+  if (!cli_has(a, "pressures") && !cli_has(a, "p1") && !cli_has(a, "p2")) {
+    const int w = cli_world_pressures(cmd, a, m, p); /* a world's own, when it names them */
+    if (w) return w < 0 ? -1 : 0;
+  }
   if (!cli_has(a, "pressures")) {
     if (m->np == 2) return cli_pressures(cmd, a, m, &p[0], &p[1]);
     cli_error(cmd, "--pressures is required (%d values %s, kPa absolute in [%g, %g])", m->np, names,

@@ -60,7 +60,11 @@ int cli_required_number(const CliCommand *cmd, const CliArgs *a, const char *nam
                         double hi, const char *unit, double *out);
 int cli_list(const CliCommand *cmd, const CliArgs *a, const char *name, int n, double *out);
 
-/* Resolve --preset, --params, --modules, --gravity and --set (in that order) into a
+/* The pressures --world's file names (kPa, m->np of them) into p: 1 when it names them,
+ * 0 without --world or pressures in it, -1 after printing why they do not fit the model */
+int cli_world_pressures(const CliCommand *cmd, const CliArgs *a, const ArmModel *m, double *p);
+
+/* Resolve --preset, --world, --params, --modules, --gravity and --set (in that order) into a
  * model. Returns NULL after printing the reason. */
 ArmModel *cli_model(const CliCommand *cmd, const CliArgs *a);
 

@@ -144,7 +144,8 @@ int cmd_simulate(const CliCommand *cmd, int argc, char **argv) {
       cli_number(cmd, &a, "atol", 1e-9, 1e-16, 1e-1, "", &atol))
     goto done;
   if (cli_has(&a, "schedule")) {
-    /* the pressures before the first row: p_atm unless given */
+    /* the pressures before the first row: p_atm unless given (or the world's) */
+    if (cli_world_pressures(cmd, &a, m, p0) < 0) goto done;
     if (cli_has(&a, "pressures") && cli_pressure_vector(cmd, &a, m, p0)) goto done;
     if ((cli_has(&a, "p1") || cli_has(&a, "p2")) &&
         (cli_number(cmd, &a, "p1", p->p_atm, p->p_min, p->p_max, "kPa", &p0[0]) ||

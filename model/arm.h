@@ -112,7 +112,9 @@ typedef struct ArmModel {
    * tip frame; payload: any of them nonzero (chain.c adds it to the last body) */
   double pay_mass, pay_offset, pay_inertia[3];
   int payload;
-  int contact;                /* obstacles placed (par.obstacles): the contact pass runs */
+  int contact;                /* obstacles placed by the document: the tables have the
+                               * contacts' columns (a data's own obstacles, if moved or
+                               * placed later, are what the contact pass reads) */
   ArmView view;
 } ArmModel;
 
@@ -133,6 +135,9 @@ typedef struct ArmData {
   ArmLoad loads[ARM_MAX_LOADS]; /* the loads in force now (the model's document's, or
                                * arm_data_set_loads'); module 0 is the tip */
   int nloads;
+  ArmObstacle obstacles[ARM_MAX_OBSTACLES]; /* the obstacles in place now (the model's
+                               * document's, or arm_data_set_obstacles') */
+  int nobstacles;
   int pressures_changed;      /* the pressures or loads stepped: the integrator must
                                * restart at t */
   /* solver health */

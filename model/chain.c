@@ -220,6 +220,9 @@ static double obstacle_distance(const ArmObstacle *o, const double *x, double *n
   return len - o->radius;
 }
 
+/* the data's obstacles (a session may move them) or objects are placed: the pass runs */
+static int has_contact(const ArmData *d) { return d->nobstacles > 0; }
+
 /* The contact pass after the kinematics: every sample point x of every module's
  * centreline against every obstacle; where the tube of contact_radius is inside by
  * depth > 0, the force F = fn n + ft on the arm, fn = max(0, k depth + c s ddepth/dt)
@@ -228,10 +231,12 @@ static double obstacle_distance(const ArmObstacle *o, const double *x, double *n
  * is a load on body k-1 at x (none on the fixed base) plus f Jp(f q_k)^T R_{k-1}^T F on
  * q_k (tau_c). Adds to the bodies' fext, sets their tau_c; the contacts' count, the
  * first max into out; *energy += 1/2 k depth^2 when given. */
-static int contact_pass(const ArmModel *m, ArmBody *B, const double *q, const double *qd, ArmContact *out,
-                        int max, double *energy, double *section_force) {
+static int contact_pass(const ArmModel *m, const ArmData *d, ArmBody *B, const double *q, const double *qd,
+                        ArmContact *out, int max, double *energy, double *section_force) {
   static const double zero[3] = {0, 0, 0}, one[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
   const ArmParams *par = &m->par;
+  const ArmObstacle *obst = d->obstacles;
+  const int nobst = d->nobstacles;
   int count = 0;
   for (int k = 0; k < m->n; k++) memset(B[k].tau_c, 0, sizeof B[k].tau_c);
   for (int k = 0; k < m->n; k++) {
@@ -252,8 +257,8 @@ static int contact_pass(const ArmModel *m, ArmBody *B, const double *q, const do
     const double half = 0.5 * sqrt((P1[0] - P0[0]) * (P1[0] - P0[0]) + (P1[1] - P0[1]) * (P1[1] - P0[1]) +
                                    (P1[2] - P0[2]) * (P1[2] - P0[2]));
     int near = 0;
-    for (int b = 0; b < par->nobstacles && !near; b++) {
-      const ArmObstacle *ob = &par->obstacles[b];
+    for (int b = 0; b < nobst && !near; b++) {
+      const ArmObstacle *ob = &obst[b];
       double n[3];
       const double lower = ob->type == ARM_OBST_PLANE
                                ? fmin(obstacle_distance(ob, P0, n), obstacle_distance(ob, P1, n)) - sag
@@ -276,9 +281,9 @@ static int contact_pass(const ArmModel *m, ArmBody *B, const double *q, const do
         cross(w0, r, t1);
         for (int c = 0; c < 3; c++) v[c] += v0[c] + t1[c];
       }
-      for (int b = 0; b < par->nobstacles; b++) {
+      for (int b = 0; b < nobst; b++) {
         double n[3];
-        const double depth = S->contact_radius - obstacle_distance(&par->obstacles[b], x, n);
+        const double depth = S->contact_radius - obstacle_distance(&obst[b], x, n);
         if (!(depth > 0)) continue;
         double fn = par->contact_stiffness * depth, ft[3] = {0, 0, 0};
         if (energy) *energy += 0.5 * par->contact_stiffness * depth * depth;
@@ -326,12 +331,12 @@ static int contact_pass(const ArmModel *m, ArmBody *B, const double *q, const do
 static int body_loads(const ArmModel *m, const ArmData *d, ArmBody *B, const double *q, const double *qd,
                       const double *p, int parts) {
   const int follower = m->follower && (parts & ARM_F_PRESSURE), ext = (parts & ARM_F_LOADS) && d->nloads > 0;
-  const int contact = (parts & ARM_F_CONTACT) && m->contact;
+  const int contact = (parts & ARM_F_CONTACT) && has_contact(d);
   if (follower) follower_loads(m, B, p);
   else if (ext || contact)
     for (int k = 0; k < m->n; k++) memset(B[k].fext, 0, sizeof B[k].fext);
   if (ext) external_loads(m, d, B);
-  if (contact) contact_pass(m, B, q, qd, NULL, 0, NULL, NULL);
+  if (contact) contact_pass(m, d, B, q, qd, NULL, 0, NULL, NULL);
   return follower || ext || contact;
 }
 
@@ -384,7 +389,7 @@ static void backward(const ArmModel *m, ArmBody *B, int inertia, int loads) {
 void arm_forces(const ArmModel *m, ArmData *d, const double *q, const double *qd,
                 const double *qdd, const double *p, int parts, double *f) {
   ArmBody *B = bodies(d);
-  const int inertia = parts & ARM_F_BODIES, contact = (parts & ARM_F_CONTACT) && m->contact;
+  const int inertia = parts & ARM_F_BODIES, contact = (parts & ARM_F_CONTACT) && has_contact(d);
   const int loads = (m->follower && (parts & ARM_F_PRESSURE)) || ((parts & ARM_F_LOADS) && d->nloads > 0) || contact;
   memset(f, 0, sizeof(double) * (size_t)m->nq);
   if (inertia || loads) {
@@ -513,7 +518,7 @@ int arm_accel(const ArmModel *m, ArmData *d, const double *q, const double *qd, 
   const int loads = body_loads(m, d, B, q, qd, p, ARM_F_PRESSURE | ARM_F_LOADS | ARM_F_CONTACT);
   memset(qdd, 0, sizeof(double) * (size_t)m->nq);
   module_forces(m, q, qd, p, ARM_F_PRESSURE | ARM_F_SPRINGS | ARM_F_DAMPERS, qdd);
-  if (m->contact)
+  if (has_contact(d))
     for (int k = 0; k < m->n; k++)
       for (int c = 0; c < m->nv[k]; c++) qdd[m->qadr[k] + c] += B[k].tau_c[c];
   return m->dim == 3 ? articulated_3(m, B, g, qdd, loads, qdd) : articulated_6(m, B, g, qdd, loads, qdd);
@@ -684,24 +689,24 @@ void arm_mass_solve(const ArmModel *m, const void *F, double *x) {
 /* --- the contacts, reported --- */
 
 int arm_contacts(const ArmModel *m, ArmData *d, const double *q, const double *qd, ArmContact *out, int max) {
-  if (!m->contact) return 0;
+  if (!has_contact(d)) return 0;
   ArmBody *B = bodies_at(m, d, q, qd);
-  return contact_pass(m, B, q, qd, out, max, NULL, NULL);
+  return contact_pass(m, d, B, q, qd, out, max, NULL, NULL);
 }
 
 int arm_contact_totals(const ArmModel *m, ArmData *d, const double *q, const double *qd, double *force,
                        ArmContact *out, int max) {
   double F[3 * ARM_MAX_SECTIONS] = {0};
-  const int n = m->contact ? contact_pass(m, bodies_at(m, d, q, qd), q, qd, out, max, NULL, F) : 0;
+  const int n = has_contact(d) ? contact_pass(m, d, bodies_at(m, d, q, qd), q, qd, out, max, NULL, F) : 0;
   for (int j = 0; j < m->nsec; j++) force[j] = sqrt(F[3 * j] * F[3 * j] + F[3 * j + 1] * F[3 * j + 1] + F[3 * j + 2] * F[3 * j + 2]);
   return n;
 }
 
 double arm_contact_energy(const ArmModel *m, ArmData *d, const double *q) {
-  if (!m->contact) return 0;
+  if (!has_contact(d)) return 0;
   ArmBody *B = bodies_at(m, d, q, NULL);
   double E = 0;
-  contact_pass(m, B, q, NULL, NULL, 0, &E, NULL);
+  contact_pass(m, d, B, q, NULL, NULL, 0, &E, NULL);
   return E;
 }
 

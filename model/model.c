@@ -192,6 +192,8 @@ void arm_data_reset(ArmData *d) {
   for (int i = 0; i < m->np; i++) d->p[i] = m->par.p_atm;
   memcpy(d->loads, m->par.loads, sizeof d->loads);
   d->nloads = m->par.nloads;
+  memcpy(d->obstacles, m->par.obstacles, sizeof d->obstacles);
+  d->nobstacles = m->par.nobstacles;
   d->steps = 0;
   d->failed = 0;
   d->error[0] = '\0';
@@ -231,6 +233,24 @@ int arm_data_set_loads(ArmData *d, const ArmLoad *loads, int n, ArmError *err) {
   memset(d->loads, 0, sizeof d->loads);
   if (n) memcpy(d->loads, loads, sizeof *loads * (size_t)n); /* loads may be NULL when n is 0 */
   d->nloads = n;
+  return 0;
+}
+
+int arm_data_set_obstacles(ArmData *d, const ArmObstacle *obstacles, int n, ArmError *err) {
+  if (n < 0 || n > ARM_MAX_OBSTACLES)
+    return arm_fail(err, "obstacles", "obstacles: %d given, at most %d", n, ARM_MAX_OBSTACLES);
+  ArmObstacle keep[ARM_MAX_OBSTACLES];
+  const int nkeep = d->nobstacles;
+  memcpy(keep, d->obstacles, sizeof keep);
+  memset(d->obstacles, 0, sizeof d->obstacles);
+  if (n) memcpy(d->obstacles, obstacles, sizeof *obstacles * (size_t)n);
+  d->nobstacles = n;
+  if (arm_check_clear(d->m, d, d->q, "the arm", err)) { /* refused: as it was */
+    memcpy(d->obstacles, keep, sizeof keep);
+    d->nobstacles = nkeep;
+    return -1;
+  }
+  d->pressures_changed = 1; /* the integrator restarts with the new world */
   return 0;
 }
 

@@ -45,6 +45,11 @@ int arm_data_set_pressure_vector(ArmData *d, const double *p_kpa, int np, ArmErr
 /* The loads in force from now on (n of them, the whole list; arm_loads_check's rules):
  * a step in the force, as a pressure step is. 0, or -1 with nothing changed. */
 int arm_data_set_loads(ArmData *d, const ArmLoad *loads, int n, ArmError *err);
+/* The obstacles in place from now on (the whole list, n <= ARM_MAX_OBSTACLES, each as
+ * the document's parser leaves it: normals unit, radii > 0): a session's obstacle
+ * moved. One that overlaps the arm as it is now is refused (-1, arm_check_clear's
+ * message) and nothing changes. */
+int arm_data_set_obstacles(ArmData *d, const ArmObstacle *obstacles, int n, ArmError *err);
 /* 0 when the arm at q touches no obstacle; else -1 naming the deepest ("obstacle 2
  * overlaps <what> by 3.1 mm (module 4)"): an initial state must be clear (the CLI's
  * commands check the straight rest state, or simulate's --q0; the server a session's) */

@@ -93,6 +93,21 @@ typedef struct ArmObstacle {
   double radius;               /* sphere, capsule */
 } ArmObstacle;
 
+/* A free rigid object (the document's `objects`): a sphere, or a capsule (a cylinder of
+ * `length` between two hemispheres, its axis the body's z), of uniform density; its
+ * initial pose in the base frame. It moves in 6 DOF under gravity, touching the arm and
+ * the obstacles (not the other objects). */
+#define ARM_MAX_OBJECTS 8
+typedef enum { ARM_OBJ_SPHERE, ARM_OBJ_CAPSULE } ArmObjectType;
+typedef struct ArmObject {
+  ArmObjectType type;
+  double mass;                 /* kg */
+  double radius;               /* m */
+  double length;               /* m, a capsule's axis between its end centres; a sphere's 0 */
+  double position[3];          /* m, its centre at t = 0 */
+  double orientation[4];       /* (qw, qx, qy, qz) at t = 0, normalised when read */
+} ArmObject;
+
 typedef struct ArmParams {
   char preset[16];             /* "paper" | "consistent" | "custom" (label only) */
   ArmKind arm;                 /* the document's form (above) */
@@ -117,6 +132,8 @@ typedef struct ArmParams {
   int nloads;
   ArmObstacle obstacles[ARM_MAX_OBSTACLES];
   int nobstacles;
+  ArmObject objects[ARM_MAX_OBJECTS];
+  int nobjects;
   double contact_stiffness;    /* N/m, the penalty spring at each touching point */
   double contact_damping;      /* N s/m, its damper */
   double friction;             /* Coulomb's mu */

@@ -172,7 +172,7 @@ static int parse_loads(const cJSON *arr, ArmLoad *l, int *count, ArmError *err) 
 /* "obstacles": [{"type": "plane", "point", "normal"} | {"type": "sphere", "center",
  * "radius"} | {"type": "capsule", "a", "b", "radius"}], the whole list; m, base frame; a
  * plane's normal is normalised (0 refused), radii must be positive */
-static int apply_obstacles(ArmParams *p, const cJSON *arr, ArmError *err) {
+static int parse_obstacles(const cJSON *arr, ArmObstacle *out, int *count, ArmError *err) {
   static const char *const usage = "obstacles: expects a list of {\"type\": \"plane\", \"point\", \"normal\"}, "
                                    "{\"type\": \"sphere\", \"center\", \"radius\"} or {\"type\": \"capsule\", \"a\", \"b\", \"radius\"}";
   if (!cJSON_IsArray(arr)) return arm_fail(err, "obstacles", "%s", usage);
@@ -225,8 +225,8 @@ static int apply_obstacles(ArmParams *p, const cJSON *arr, ArmError *err) {
       for (int c = 0; c < 3; c++) o[i].b[c] /= len;
     }
   }
-  memcpy(p->obstacles, o, sizeof o);
-  p->nobstacles = n;
+  memcpy(out, o, sizeof o);
+  *count = n;
   return 0;
 }
 
@@ -248,6 +248,99 @@ void *arm_obstacles_json(const ArmObstacle *obst, int n) {
       cJSON_AddItemToObject(e, "b", cJSON_CreateDoubleArray(o->b, 3));
       cJSON_AddNumberToObject(e, "radius", o->radius);
     }
+    cJSON_AddItemToArray(arr, e);
+  }
+  return arr;
+}
+
+/* "objects": [{"type": "sphere" | "capsule", "mass", "radius", "length", "position",
+ * "orientation"}], the whole list; kg, m, base frame; the orientation a quaternion
+ * (qw, qx, qy, qz), normalised (0 refused); a sphere's length absent or 0 */
+static int apply_objects(ArmParams *p, const cJSON *arr, ArmError *err) {
+  static const char *const usage = "objects: expects a list of {\"type\": \"sphere\" or \"capsule\", \"mass\", "
+                                   "\"radius\", \"length\", \"position\": [x, y, z], \"orientation\": [qw, qx, qy, qz]}";
+  if (!cJSON_IsArray(arr)) return arm_fail(err, "objects", "%s", usage);
+  const int n = cJSON_GetArraySize(arr);
+  if (n > ARM_MAX_OBJECTS) return arm_fail(err, "objects", "objects: %d given, at most %d", n, ARM_MAX_OBJECTS);
+  ArmObject o[ARM_MAX_OBJECTS];
+  memset(o, 0, sizeof o);
+  int i = 0;
+  for (const cJSON *it = arr->child; it; it = it->next, i++) {
+    char f[64], prefix[32];
+    snprintf(prefix, sizeof prefix, "objects[%d].", i + 1);
+    if (!cJSON_IsObject(it)) return arm_fail(err, "objects", "objects[%d]: expects an object; %s", i + 1, usage);
+    if (check_duplicates(it, prefix, err)) return -1;
+    o[i].orientation[0] = 1; /* upright unless given */
+    int have_mass = 0, have_radius = 0, have_position = 0, have_type = 0;
+    for (const cJSON *e = it->child; e; e = e->next) {
+      snprintf(f, sizeof f, "%s%s", prefix, key_name(e->string));
+      if (!strcmp(e->string, "type")) {
+        if (!cJSON_IsString(e) || (strcmp(e->valuestring, "sphere") && strcmp(e->valuestring, "capsule")))
+          return arm_fail(err, "objects", "%s: expects \"sphere\" or \"capsule\"", f);
+        o[i].type = strcmp(e->valuestring, "sphere") ? ARM_OBJ_CAPSULE : ARM_OBJ_SPHERE;
+        have_type = 1;
+      } else if (!strcmp(e->string, "mass")) {
+        if (!cJSON_IsNumber(e) || !(e->valuedouble > 0) || !(e->valuedouble <= 1e3))
+          return arm_fail(err, "objects", "%s: expects a mass in (0, 1000] kg", f);
+        o[i].mass = e->valuedouble;
+        have_mass = 1;
+      } else if (!strcmp(e->string, "radius")) {
+        if (!cJSON_IsNumber(e) || !(e->valuedouble > 0) || !(e->valuedouble <= 10))
+          return arm_fail(err, "objects", "%s: expects a radius in (0, 10] m", f);
+        o[i].radius = e->valuedouble;
+        have_radius = 1;
+      } else if (!strcmp(e->string, "length")) {
+        if (!cJSON_IsNumber(e) || !(e->valuedouble >= 0) || !(e->valuedouble <= 10))
+          return arm_fail(err, "objects", "%s: expects a length in [0, 10] m (a capsule's > 0)", f);
+        o[i].length = e->valuedouble;
+      } else if (!strcmp(e->string, "position")) {
+        if (load_vector(e, f, o[i].position, err)) return -1;
+        for (int c = 0; c < 3; c++)
+          if (!(fabs(o[i].position[c]) <= 1e3))
+            return arm_fail(err, "objects", "%s: a coordinate is outside [-1000, 1000] m", f);
+        have_position = 1;
+      } else if (!strcmp(e->string, "orientation")) {
+        double len = 0;
+        int c = 0;
+        if (!cJSON_IsArray(e) || cJSON_GetArraySize(e) != 4)
+          return arm_fail(err, "objects", "%s: expects a quaternion [qw, qx, qy, qz]", f);
+        for (const cJSON *x = e->child; x; x = x->next, c++) {
+          if (!cJSON_IsNumber(x) || !isfinite(x->valuedouble))
+            return arm_fail(err, "objects", "%s[%d]: not a finite number", f, c);
+          o[i].orientation[c] = x->valuedouble;
+          len += x->valuedouble * x->valuedouble;
+        }
+        len = sqrt(len);
+        if (!(len > 1e-9) || !(len < 1e150))
+          return arm_fail(err, "objects", "%s: is zero (a rotation, normalised when read)", f);
+        for (c = 0; c < 4; c++) o[i].orientation[c] /= len;
+      } else {
+        return arm_fail(err, "objects", "%s: not a key of an object (type, mass, radius, length, position, orientation)", f);
+      }
+    }
+    const char *missing = !have_type ? "type" : !have_mass ? "mass" : !have_radius ? "radius" : !have_position ? "position" : NULL;
+    if (missing) return arm_fail(err, "objects", "objects[%d].%s: missing (an object has type, mass, radius, position)", i + 1, missing);
+    if (o[i].type == ARM_OBJ_CAPSULE && !(o[i].length > 0))
+      return arm_fail(err, "objects", "objects[%d].length: a capsule's must be in (0, 10] m", i + 1);
+    if (o[i].type == ARM_OBJ_SPHERE && o[i].length != 0)
+      return arm_fail(err, "objects", "objects[%d].length: a sphere has none (0)", i + 1);
+  }
+  memcpy(p->objects, o, sizeof o);
+  p->nobjects = n;
+  return 0;
+}
+
+void *arm_objects_json(const ArmObject *obj, int n) {
+  cJSON *arr = cJSON_CreateArray();
+  for (int i = 0; arr && i < n; i++) {
+    const ArmObject *o = &obj[i];
+    cJSON *e = cJSON_CreateObject();
+    cJSON_AddStringToObject(e, "type", o->type == ARM_OBJ_SPHERE ? "sphere" : "capsule");
+    cJSON_AddNumberToObject(e, "mass", o->mass);
+    cJSON_AddNumberToObject(e, "radius", o->radius);
+    cJSON_AddNumberToObject(e, "length", o->length);
+    cJSON_AddItemToObject(e, "position", cJSON_CreateDoubleArray(o->position, 3));
+    cJSON_AddItemToObject(e, "orientation", cJSON_CreateDoubleArray(o->orientation, 4));
     cJSON_AddItemToArray(arr, e);
   }
   return arr;
@@ -315,7 +408,9 @@ static int apply_object(ArmParams *p, const cJSON *obj, const char *prefix, ArmE
     } else if (!*prefix && !strcmp(key, "loads")) {
       if (apply_loads(p, it, err)) return -1;
     } else if (!*prefix && !strcmp(key, "obstacles")) {
-      if (apply_obstacles(p, it, err)) return -1;
+      if (parse_obstacles(it, p->obstacles, &p->nobstacles, err)) return -1;
+    } else if (!*prefix && !strcmp(key, "objects")) {
+      if (apply_objects(p, it, err)) return -1;
     } else if (!strchr(it->string, '.') && is_group(key)) {
       if (!cJSON_IsObject(it)) return arm_fail(err, key, "%s: expects an object of its keys", key);
       char nested[ARM_FIELD_SZ + 1]; /* key and its dot */
@@ -330,10 +425,9 @@ static int apply_object(ArmParams *p, const cJSON *obj, const char *prefix, ArmE
   return 0;
 }
 
-int arm_params_apply_json(ArmParams *p, const char *text, int rebase, ArmError *err) {
-  cJSON *root = parse_text(text, "params", err);
+/* a parsed document onto p (arm_params_apply_json's rules) */
+static int apply_root(ArmParams *p, const cJSON *root, int rebase, ArmError *err) {
   int rc = -1;
-  if (!root) return -1;
   if (!cJSON_IsObject(root)) {
     arm_fail(err, "params", "params: the document must be a JSON object");
     goto done;
@@ -356,6 +450,101 @@ int arm_params_apply_json(ArmParams *p, const char *text, int rebase, ArmError *
   }
   rc = apply_object(p, root, "", err);
 done:
+  return rc;
+}
+
+int arm_params_apply_json(ArmParams *p, const char *text, int rebase, ArmError *err) {
+  cJSON *root = parse_text(text, "params", err);
+  if (!root) return -1;
+  const int rc = apply_root(p, root, rebase, err);
+  cJSON_Delete(root);
+  return rc;
+}
+
+/* A world: a parameter document with its name, description and pressures beside */
+static int world_take(cJSON *root, ArmWorld *w, ArmError *err) {
+  cJSON *e;
+  if ((e = cJSON_DetachItemFromObjectCaseSensitive(root, "name"))) {
+    const int ok = cJSON_IsString(e) && strlen(e->valuestring) < sizeof w->name;
+    if (ok) snprintf(w->name, sizeof w->name, "%s", e->valuestring);
+    cJSON_Delete(e);
+    if (!ok) return arm_fail(err, "name", "name: expects a string of at most %d characters", (int)sizeof w->name - 1);
+  }
+  if ((e = cJSON_DetachItemFromObjectCaseSensitive(root, "description"))) {
+    const int ok = cJSON_IsString(e);
+    if (ok) snprintf(w->description, sizeof w->description, "%s", e->valuestring);
+    cJSON_Delete(e);
+    if (!ok) return arm_fail(err, "description", "description: expects a string");
+  }
+  cJSON *pr = cJSON_DetachItemFromObjectCaseSensitive(root, "pressures");
+  cJSON *p1 = cJSON_DetachItemFromObjectCaseSensitive(root, "p1");
+  cJSON *p2 = cJSON_DetachItemFromObjectCaseSensitive(root, "p2");
+  int rc = 0;
+  if (pr && (p1 || p2)) {
+    rc = arm_fail(err, "pressures", "pressures: give either pressures or p1 and p2, not both");
+  } else if (pr) {
+    const int n = cJSON_GetArraySize(pr);
+    if (!cJSON_IsArray(pr) || n < 1 || n > ARM_MAX_PRESSURES) {
+      rc = arm_fail(err, "pressures", "pressures: expects a list of 1..%d numbers (kPa absolute)", ARM_MAX_PRESSURES);
+    } else {
+      int i = 0;
+      for (const cJSON *x = pr->child; x && !rc; x = x->next, i++) {
+        if (!cJSON_IsNumber(x) || !isfinite(x->valuedouble))
+          rc = arm_fail(err, "pressures", "pressures[%d]: not a finite number (kPa absolute)", i + 1);
+        else
+          w->pressures[i] = x->valuedouble;
+      }
+      w->npressures = n;
+    }
+  } else if (p1 || p2) {
+    if (!p1 || !p2 || !cJSON_IsNumber(p1) || !cJSON_IsNumber(p2) || !isfinite(p1->valuedouble) ||
+        !isfinite(p2->valuedouble))
+      rc = arm_fail(err, p1 ? "p2" : "p1", "%s: expects a number (kPa absolute) beside %s", p1 ? "p2" : "p1", p1 ? "p1" : "p2");
+    else {
+      w->pressures[0] = p1->valuedouble;
+      w->pressures[1] = p2->valuedouble;
+      w->npressures = 2;
+    }
+  }
+  cJSON_Delete(pr);
+  cJSON_Delete(p1);
+  cJSON_Delete(p2);
+  return rc;
+}
+
+int arm_world_apply_json(ArmParams *p, const char *text, ArmWorld *w, ArmError *err) {
+  memset(w, 0, sizeof *w);
+  cJSON *root = parse_text(text, "world", err);
+  if (!root) return -1;
+  int rc = -1;
+  if (!cJSON_IsObject(root))
+    arm_fail(err, "world", "world: the document must be a JSON object");
+  else if (!check_duplicates(root, "", err) && !world_take(root, w, err))
+    rc = apply_root(p, root, 1, err);
+  cJSON_Delete(root);
+  return rc;
+}
+
+int arm_world_load_file(ArmParams *p, const char *path, ArmWorld *w, ArmError *err) {
+  char *buf = arm_read_text_file("world", path, 1 << 20, err);
+  if (!buf) return -1;
+  int rc = arm_world_apply_json(p, buf, w, err);
+  if (rc) arm_error_prefix(err, "%s: ", path);
+  free(buf);
+  return rc;
+}
+
+int arm_obstacles_parse_json(const char *text, ArmObstacle *obstacles, int *n, ArmError *err) {
+  cJSON *root = parse_text(text, "body", err);
+  if (!root) return -1;
+  int rc = -1;
+  const cJSON *arr = cJSON_GetObjectItemCaseSensitive(root, "obstacles");
+  if (!cJSON_IsObject(root) || !arr || cJSON_GetArraySize(root) != 1) {
+    arm_fail(err, "body", "body: expects {\"obstacles\": [{\"type\": \"plane\", \"point\", \"normal\"} | "
+             "{\"type\": \"sphere\", \"center\", \"radius\"} | {\"type\": \"capsule\", \"a\", \"b\", \"radius\"}, ...]}");
+  } else {
+    rc = parse_obstacles(arr, obstacles, n, err);
+  }
   cJSON_Delete(root);
   return rc;
 }
@@ -468,6 +657,7 @@ char *arm_params_to_json_ex(const ArmParams *p, int derived_lists) {
   }
   cJSON_AddItemToObject(root, "loads", arm_loads_json(p->loads, p->nloads));
   cJSON_AddItemToObject(root, "obstacles", arm_obstacles_json(p->obstacles, p->nobstacles));
+  cJSON_AddItemToObject(root, "objects", arm_objects_json(p->objects, p->nobjects));
   char *s = cJSON_Print(root);
   cJSON_Delete(root);
   return s;

@@ -32,6 +32,27 @@ void *arm_loads_json(const ArmLoad *loads, int n);
 /* The obstacles as the document's list: a cJSON array (cJSON *) */
 void *arm_obstacles_json(const ArmObstacle *obstacles, int n);
 
+/* The objects as the document's list: a cJSON array (cJSON *) */
+void *arm_objects_json(const ArmObject *objects, int n);
+/* A body {"obstacles": [...]} (the document's form) into obstacles (at most
+ * ARM_MAX_OBSTACLES) and *n: a session's obstacles moved. -1 with the field named. */
+int arm_obstacles_parse_json(const char *text, ArmObstacle *obstacles, int *n, ArmError *err);
+
+/* A world (data/worlds/NAME.json): a parameter document (its arm, sections, gravity,
+ * loads, obstacles, objects and contact keys) with a name, a description and the
+ * pressures it is shown at ("pressures": [kPa...], or "p1", "p2" for the planar arm).
+ * Overlaid onto p as a document is (rebase = 1); the pressures are counted against the
+ * model by whoever uses them (arm_check_pressure_vector). */
+typedef struct ArmWorld {
+  char name[64];
+  char description[512];
+  double pressures[ARM_MAX_PRESSURES]; /* kPa absolute */
+  int npressures;                      /* 0: none given (p_atm) */
+} ArmWorld;
+int arm_world_apply_json(ArmParams *p, const char *text, ArmWorld *w, ArmError *err);
+/* Read a file and overlay it; the message starts with the path. */
+int arm_world_load_file(ArmParams *p, const char *path, ArmWorld *w, ArmError *err);
+
 /* the cJSON version this build runs on, e.g. "1.7.15" */
 const char *arm_cjson_version(void);
 
