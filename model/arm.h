@@ -112,6 +112,9 @@ typedef struct ArmModel {
    * tip frame; payload: any of them nonzero (chain.c adds it to the last body) */
   double pay_mass, pay_offset, pay_inertia[3];
   int payload;
+  int nobj;                   /* free objects (par.objects) */
+  double obj_inertia[ARM_MAX_OBJECTS][3]; /* kg m^2, each one's principal moments about its
+                               * centre, in its body frame (a capsule's axis its z) */
   int contact;                /* obstacles placed by the document: the tables have the
                                * contacts' columns (a data's own obstacles, if moved or
                                * placed later, are what the contact pass reads) */
@@ -127,6 +130,8 @@ typedef struct ArmModel {
 typedef enum { ARM_NEWTON_AUTO = 0, ARM_NEWTON_CHAIN = 1, ARM_NEWTON_DENSE = 2 } ArmNewton;
 #define ARM_NEWTON_DENSE_MAX_Q 8
 
+#define ARM_OBJ_STATE 13
+
 typedef struct ArmData {
   const ArmModel *m;
   double t;                   /* s */
@@ -135,6 +140,10 @@ typedef struct ArmData {
   ArmLoad loads[ARM_MAX_LOADS]; /* the loads in force now (the model's document's, or
                                * arm_data_set_loads'); module 0 is the tip */
   int nloads;
+  /* the free objects' state, ARM_OBJ_STATE values each: centre x, y, z (m), orientation
+   * qw, qx, qy, qz (body to base frame), velocity (m/s) and angular velocity (rad/s),
+   * both in the base frame */
+  double obj[ARM_MAX_OBJECTS * ARM_OBJ_STATE];
   ArmObstacle obstacles[ARM_MAX_OBSTACLES]; /* the obstacles in place now (the model's
                                * document's, or arm_data_set_obstacles') */
   int nobstacles;

@@ -83,7 +83,21 @@ ArmModel *arm_model_build(const ArmParams *p, ArmError *err) {
   m->pay_offset = r.payload_offset;
   memcpy(m->pay_inertia, r.payload_inertia, sizeof m->pay_inertia);
   m->payload = m->pay_mass != 0 || m->pay_inertia[0] != 0 || m->pay_inertia[1] != 0 || m->pay_inertia[2] != 0;
-  m->contact = r.nobstacles > 0;
+  m->contact = r.nobstacles > 0 || r.nobjects > 0;
+  m->nobj = r.nobjects;
+  for (int i = 0; i < m->nobj; i++) { /* solid sphere; capsule: cylinder and two hemispheres */
+    const ArmObject *o = &r.objects[i];
+    const double R = o->radius, L = o->length;
+    if (o->type == ARM_OBJ_SPHERE) {
+      m->obj_inertia[i][0] = m->obj_inertia[i][1] = m->obj_inertia[i][2] = 0.4 * o->mass * R * R;
+    } else { /* by volume: the cylinder's share and the hemispheres' */
+      const double vc = M_PI * R * R * L, vs = 4.0 / 3.0 * M_PI * R * R * R, mc = o->mass * vc / (vc + vs),
+                   ms = o->mass - mc;
+      m->obj_inertia[i][2] = 0.5 * mc * R * R + 0.4 * ms * R * R;
+      m->obj_inertia[i][0] = m->obj_inertia[i][1] =
+          mc * (R * R / 4 + L * L / 12) + ms * (0.4 * R * R + L * L / 4 + 3.0 * L * R / 8);
+    }
+  }
   /* the sections' modules one after the other; pressures section by section */
   int k = 0, np = 0, nq = 0, planar = 1;
   m->nsec = r.nsections;
@@ -194,6 +208,11 @@ void arm_data_reset(ArmData *d) {
   d->nloads = m->par.nloads;
   memcpy(d->obstacles, m->par.obstacles, sizeof d->obstacles);
   d->nobstacles = m->par.nobstacles;
+  memset(d->obj, 0, sizeof d->obj);
+  for (int i = 0; i < m->nobj; i++) { /* where the document places them, at rest */
+    memcpy(d->obj + ARM_OBJ_STATE * i, m->par.objects[i].position, 3 * sizeof(double));
+    memcpy(d->obj + ARM_OBJ_STATE * i + 3, m->par.objects[i].orientation, 4 * sizeof(double));
+  }
   d->steps = 0;
   d->failed = 0;
   d->error[0] = '\0';
@@ -234,6 +253,11 @@ int arm_data_set_loads(ArmData *d, const ArmLoad *loads, int n, ArmError *err) {
   if (n) memcpy(d->loads, loads, sizeof *loads * (size_t)n); /* loads may be NULL when n is 0 */
   d->nloads = n;
   return 0;
+}
+
+int arm_object_poses(const ArmData *d, double *pose) {
+  for (int i = 0; i < d->m->nobj; i++) memcpy(pose + 7 * i, d->obj + ARM_OBJ_STATE * i, 7 * sizeof(double));
+  return d->m->nobj;
 }
 
 int arm_data_set_obstacles(ArmData *d, const ArmObstacle *obstacles, int n, ArmError *err) {

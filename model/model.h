@@ -50,6 +50,9 @@ int arm_data_set_loads(ArmData *d, const ArmLoad *loads, int n, ArmError *err);
  * moved. One that overlaps the arm as it is now is refused (-1, arm_check_clear's
  * message) and nothing changes. */
 int arm_data_set_obstacles(ArmData *d, const ArmObstacle *obstacles, int n, ArmError *err);
+/* The free objects' poses now, 7 values each (centre x, y, z in m, base frame; the
+ * orientation qw, qx, qy, qz, body to base) into pose; returns their count (m->nobj) */
+int arm_object_poses(const ArmData *d, double *pose);
 /* 0 when the arm at q touches no obstacle; else -1 naming the deepest ("obstacle 2
  * overlaps <what> by 3.1 mm (module 4)"): an initial state must be clear (the CLI's
  * commands check the straight rest state, or simulate's --q0; the server a session's) */
