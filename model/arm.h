@@ -144,6 +144,13 @@ typedef struct ArmData {
    * qw, qx, qy, qz (body to base frame), velocity (m/s) and angular velocity (rad/s),
    * both in the base frame */
   double obj[ARM_MAX_OBJECTS * ARM_OBJ_STATE];
+  const double *obj_state;    /* the state the contact pass reads: obj, or the integrator's */
+  double *obj_wrench;         /* scratch: the contacts' force and moment about each
+                               * object's centre (N, N m, base frame; 6 each) */
+  double *contact_power;      /* scratch: the power the right-hand side's contact pass
+                               * found its dampers and friction taking, W */
+  double dissipated;          /* J, the energy every damper, the contacts' dampers and
+                               * friction have taken since t = 0 (the integrator's sum) */
   ArmObstacle obstacles[ARM_MAX_OBSTACLES]; /* the obstacles in place now (the model's
                                * document's, or arm_data_set_obstacles') */
   int nobstacles;

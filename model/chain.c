@@ -6,6 +6,7 @@
 #include <math.h>
 #include <string.h>
 
+#include "contact.h"
 #include "joint.h"
 
 /* --- small vector algebra --- */
@@ -189,56 +190,45 @@ static void external_loads(const ArmModel *m, const ArmData *d, ArmBody *B) {
 
 /* --- contact --- */
 
-/* the penalty damper fades in over this much penetration, so that the normal force is
- * continuous as a point touches (m) */
-#define CONTACT_FADE 1e-4
+/* the data's obstacles (a session may move them) or objects are placed: the pass runs */
+static int has_contact(const ArmData *d) { return d->nobstacles > 0 || d->m->nobj > 0; }
 
-/* the distance from point x to obstacle o's surface and the unit normal there (from the
- * obstacle toward x) */
-static double obstacle_distance(const ArmObstacle *o, const double *x, double *n) {
-  double c[3]; /* the nearest point of the obstacle's core: the plane's foot, the centre, the segment's */
-  if (o->type == ARM_OBST_PLANE) {
-    const double d = (x[0] - o->a[0]) * o->b[0] + (x[1] - o->a[1]) * o->b[1] + (x[2] - o->a[2]) * o->b[2];
-    memcpy(n, o->b, 3 * sizeof *n);
-    return d;
-  }
-  if (o->type == ARM_OBST_SPHERE) {
-    memcpy(c, o->a, sizeof c);
-  } else {
-    double ab[3], ax[3];
-    for (int i = 0; i < 3; i++) ab[i] = o->b[i] - o->a[i], ax[i] = x[i] - o->a[i];
-    const double L2 = dot(ab, ab), t = L2 > 0 ? fmin(1, fmax(0, dot(ax, ab) / L2)) : 0;
-    for (int i = 0; i < 3; i++) c[i] = o->a[i] + t * ab[i];
-  }
-  double r[3];
-  for (int i = 0; i < 3; i++) r[i] = x[i] - c[i];
-  const double len = sqrt(dot(r, r));
-  if (len > 0)
-    for (int i = 0; i < 3; i++) n[i] = r[i] / len;
-  else
-    n[0] = n[1] = 0, n[2] = 1; /* on the core itself: any direction, up */
-  return len - o->radius;
+/* what a contact pass reports, each part optional (NULL) */
+typedef struct ContactSink {
+  ArmContact *out;           /* the first max contacts */
+  int max;
+  double *energy;            /* += 1/2 k depth^2, J */
+  double *section_force;     /* += the force on each section, N (3 per section) */
+  double *dissip;            /* += the power the contacts' dampers and friction take, W */
+} ContactSink;
+
+/* The free objects as the arm's points see them: each one's shape as an obstacle where
+ * it is now (objects.c), from the data's object state */
+static int object_shapes(const ArmModel *m, const ArmData *d, ArmObstacle *shape) {
+  for (int i = 0; i < m->nobj; i++) arm_object_shape(m, i, d->obj_state + ARM_OBJ_STATE * i, &shape[i]);
+  return m->nobj;
 }
 
-/* the data's obstacles (a session may move them) or objects are placed: the pass runs */
-static int has_contact(const ArmData *d) { return d->nobstacles > 0; }
-
 /* The contact pass after the kinematics: every sample point x of every module's
- * centreline against every obstacle; where the tube of contact_radius is inside by
- * depth > 0, the force F = fn n + ft on the arm, fn = max(0, k depth + c s ddepth/dt)
- * (s = depth / (depth + CONTACT_FADE)), ft = -mu fn v_t / sqrt(|v_t|^2 + v_f^2) (with qd
- * only). x = P_{k-1} + R_{k-1} p(f q_k) moves with its parent's frame and with q_k, so F
- * is a load on body k-1 at x (none on the fixed base) plus f Jp(f q_k)^T R_{k-1}^T F on
- * q_k (tau_c). Adds to the bodies' fext, sets their tau_c; the contacts' count, the
- * first max into out; *energy += 1/2 k depth^2 when given. */
+ * centreline against every obstacle and object; where the tube of contact_radius is
+ * inside by depth > 0, contact.h's law gives the force F on the arm (qd NULL: the
+ * springs alone). x = P_{k-1} + R_{k-1} p(f q_k) moves with its parent's frame and with
+ * q_k, so F is a load on body k-1 at x (none on the fixed base) plus f Jp(f q_k)^T
+ * R_{k-1}^T F on q_k (tau_c). An object takes -F at the point between the surfaces (the
+ * data's obj_wrench, force and moment about its centre). Adds to the bodies' fext, sets
+ * their tau_c; returns the contacts' count. */
 static int contact_pass(const ArmModel *m, const ArmData *d, ArmBody *B, const double *q, const double *qd,
-                        ArmContact *out, int max, double *energy, double *section_force) {
+                        const ContactSink *sink) {
   static const double zero[3] = {0, 0, 0}, one[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
   const ArmParams *par = &m->par;
-  const ArmObstacle *obst = d->obstacles;
+  ArmObstacle shape[ARM_MAX_OBSTACLES + ARM_MAX_OBJECTS]; /* the obstacles, then the objects */
   const int nobst = d->nobstacles;
+  memcpy(shape, d->obstacles, sizeof *shape * (size_t)nobst);
+  const int nshape = nobst + object_shapes(m, d, shape + nobst);
   int count = 0;
   for (int k = 0; k < m->n; k++) memset(B[k].tau_c, 0, sizeof B[k].tau_c);
+  if (m->nobj) memset(d->obj_wrench, 0, sizeof(double) * 6 * (size_t)m->nobj);
+  if (!sink) *d->contact_power = 0; /* the right-hand side's pass: the integrator reads it */
   for (int k = 0; k < m->n; k++) {
     const ArmSectionModel *S = &m->sec[m->section_of[k]];
     const int nv = m->nv[k], o = m->qadr[k];
@@ -247,8 +237,8 @@ static int contact_pass(const ArmModel *m, const ArmData *d, ArmBody *B, const d
     /* A quick bound first: the module's points lie on an arc from P0 to P1 (straight: a
      * segment along the base axis) within sag = s theta / 8 of its chord, so a plane is no
      * nearer than the nearer end less sag, anything else than the chord's midpoint less
-     * half the chord and sag; a module farther than contact_radius from every obstacle
-     * by these is skipped */
+     * half the chord and sag; a module farther than contact_radius from every shape by
+     * these is skipped */
     double P1[3], mid[3];
     const double s = fabs(q[o]), th = nv > 2 ? hypot(q[o + 1], q[o + 2]) : fabs(q[o + 1]);
     const double sag = m->map == ARM_MAP_STRAIGHT ? 0 : th <= M_PI ? s * th / 8 : s;
@@ -257,12 +247,12 @@ static int contact_pass(const ArmModel *m, const ArmData *d, ArmBody *B, const d
     const double half = 0.5 * sqrt((P1[0] - P0[0]) * (P1[0] - P0[0]) + (P1[1] - P0[1]) * (P1[1] - P0[1]) +
                                    (P1[2] - P0[2]) * (P1[2] - P0[2]));
     int near = 0;
-    for (int b = 0; b < nobst && !near; b++) {
-      const ArmObstacle *ob = &obst[b];
+    for (int b = 0; b < nshape && !near; b++) {
+      const ArmObstacle *ob = &shape[b];
       double n[3];
       const double lower = ob->type == ARM_OBST_PLANE
-                               ? fmin(obstacle_distance(ob, P0, n), obstacle_distance(ob, P1, n)) - sag
-                               : obstacle_distance(ob, mid, n) - half - sag;
+                               ? fmin(contact_obstacle_distance(ob, P0, n, NULL), contact_obstacle_distance(ob, P1, n, NULL)) - sag
+                               : contact_obstacle_distance(ob, mid, n, NULL) - half - sag;
       near = lower < S->contact_radius;
     }
     if (!near) continue;
@@ -281,23 +271,27 @@ static int contact_pass(const ArmModel *m, const ArmData *d, ArmBody *B, const d
         cross(w0, r, t1);
         for (int c = 0; c < 3; c++) v[c] += v0[c] + t1[c];
       }
-      for (int b = 0; b < nobst; b++) {
+      for (int b = 0; b < nshape; b++) {
         double n[3];
-        const double depth = S->contact_radius - obstacle_distance(&obst[b], x, n);
+        const double depth = S->contact_radius - contact_obstacle_distance(&shape[b], x, n, NULL);
         if (!(depth > 0)) continue;
-        double fn = par->contact_stiffness * depth, ft[3] = {0, 0, 0};
-        if (energy) *energy += 0.5 * par->contact_stiffness * depth * depth;
-        if (qd) {
-          const double vn = dot(v, n); /* separating speed; the depth grows at -vn */
-          fn += par->contact_damping * (-vn) * depth / (depth + CONTACT_FADE);
-          if (fn < 0) fn = 0;
-          double vt[3];
-          for (int c = 0; c < 3; c++) vt[c] = v[c] - vn * n[c];
-          const double g = par->friction * fn / sqrt(dot(vt, vt) + par->friction_velocity * par->friction_velocity);
-          for (int c = 0; c < 3; c++) ft[c] = -g * vt[c] + 0.0; /* + 0: no -0 in the tables */
+        const int obj = b - nobst; /* >= 0: an object */
+        double vrel[3], pc[3], ro[3] = {0, 0, 0}, F[3], ft[3], Fl[3], xF[3];
+        memcpy(vrel, v, sizeof vrel);
+        if (obj >= 0) { /* less the object's point between the surfaces: v_o + w_o x (pc - c_o) */
+          const double *z = d->obj_state + ARM_OBJ_STATE * obj;
+          for (int c = 0; c < 3; c++) pc[c] = x[c] - n[c] * (S->contact_radius - 0.5 * depth), ro[c] = pc[c] - z[c];
+          cross(z + 10, ro, t1);
+          if (qd)
+            for (int c = 0; c < 3; c++) vrel[c] -= z[7 + c] + t1[c];
         }
-        double F[3], Fl[3], xF[3];
-        for (int c = 0; c < 3; c++) F[c] = fn * n[c] + ft[c];
+        const double fn = contact_law(par, depth, n, qd ? vrel : NULL, F, ft, sink ? sink->dissip : d->contact_power);
+        if (sink && sink->energy) *sink->energy += 0.5 * par->contact_stiffness * depth * depth;
+        if (obj >= 0) { /* the reaction on the object */
+          double *w = d->obj_wrench + 6 * obj;
+          cross(ro, F, t1);
+          for (int c = 0; c < 3; c++) w[c] -= F[c], w[3 + c] -= t1[c];
+        }
         if (k > 0) {
           cross(x, F, xF);
           for (int c = 0; c < 3; c++) B[k - 1].fext[c] += xF[c], B[k - 1].fext[3 + c] += F[c];
@@ -307,13 +301,14 @@ static int contact_pass(const ArmModel *m, const ArmData *d, ArmBody *B, const d
         Fl[1] = R0[1] * F[0] + R0[4] * F[1] + R0[7] * F[2];
         Fl[2] = R0[2] * F[0] + R0[5] * F[1] + R0[8] * F[2];
         for (int c = 0; c < nv; c++) B[k].tau_c[c] += f * (Jp[c] * Fl[0] + Jp[3 + c] * Fl[1] + Jp[6 + c] * Fl[2]);
-        if (section_force)
-          for (int c = 0; c < 3; c++) section_force[3 * m->section_of[k] + c] += F[c];
-        if (out && count < max) {
-          ArmContact *e = &out[count];
-          e->module = k, e->obstacle = b, e->f = f, e->depth = depth, e->fn = fn;
+        if (sink && sink->section_force)
+          for (int c = 0; c < 3; c++) sink->section_force[3 * m->section_of[k] + c] += F[c];
+        if (sink && sink->out && count < sink->max) {
+          ArmContact *e = &sink->out[count];
+          e->module = k, e->obstacle = obj >= 0 ? -1 : b, e->object = obj >= 0 ? obj : -1;
+          e->f = f, e->depth = depth, e->fn = fn;
           memcpy(e->x, x, sizeof e->x);
-          memcpy(e->v, v, sizeof e->v);
+          memcpy(e->v, vrel, sizeof e->v);
           memcpy(e->normal, n, sizeof e->normal);
           memcpy(e->ft, ft, sizeof e->ft);
           memcpy(e->force, F, sizeof e->force);
@@ -336,7 +331,7 @@ static int body_loads(const ArmModel *m, const ArmData *d, ArmBody *B, const dou
   else if (ext || contact)
     for (int k = 0; k < m->n; k++) memset(B[k].fext, 0, sizeof B[k].fext);
   if (ext) external_loads(m, d, B);
-  if (contact) contact_pass(m, d, B, q, qd, NULL, 0, NULL, NULL);
+  if (contact) contact_pass(m, d, B, q, qd, NULL);
   return follower || ext || contact;
 }
 
@@ -688,25 +683,84 @@ void arm_mass_solve(const ArmModel *m, const void *F, double *x) {
 
 /* --- the contacts, reported --- */
 
+/* the arm's contacts and then the objects' with the obstacles (objects.c), the first max
+ * into out; their count */
+static int all_contacts(const ArmModel *m, ArmData *d, const double *q, const double *qd, const ContactSink *sink) {
+  ArmBody *B = bodies_at(m, d, q, qd);
+  int n = contact_pass(m, d, B, q, qd, sink);
+  if (m->nobj) {
+    ArmContact *rest = sink->out && n < sink->max ? sink->out + n : NULL;
+    n += arm_object_contacts(m, d, d->obj_state, qd != NULL, rest, rest ? sink->max - n : 0, sink->energy, sink->dissip);
+  }
+  return n;
+}
+
 int arm_contacts(const ArmModel *m, ArmData *d, const double *q, const double *qd, ArmContact *out, int max) {
   if (!has_contact(d)) return 0;
-  ArmBody *B = bodies_at(m, d, q, qd);
-  return contact_pass(m, d, B, q, qd, out, max, NULL, NULL);
+  const ContactSink sink = {out, max, NULL, NULL, NULL};
+  return all_contacts(m, d, q, qd, &sink);
 }
 
 int arm_contact_totals(const ArmModel *m, ArmData *d, const double *q, const double *qd, double *force,
                        ArmContact *out, int max) {
   double F[3 * ARM_MAX_SECTIONS] = {0};
-  const int n = has_contact(d) ? contact_pass(m, d, bodies_at(m, d, q, qd), q, qd, out, max, NULL, F) : 0;
+  const ContactSink sink = {out, max, NULL, F, NULL};
+  const int n = has_contact(d) ? all_contacts(m, d, q, qd, &sink) : 0;
   for (int j = 0; j < m->nsec; j++) force[j] = sqrt(F[3 * j] * F[3 * j] + F[3 * j + 1] * F[3 * j + 1] + F[3 * j + 2] * F[3 * j + 2]);
   return n;
 }
 
 double arm_contact_energy(const ArmModel *m, ArmData *d, const double *q) {
   if (!has_contact(d)) return 0;
-  ArmBody *B = bodies_at(m, d, q, NULL);
   double E = 0;
-  contact_pass(m, d, B, q, NULL, NULL, 0, &E, NULL);
+  const ContactSink sink = {NULL, 0, &E, NULL, NULL};
+  all_contacts(m, d, q, NULL, &sink);
   return E;
 }
 
+void arm_objects_derivative(const ArmModel *m, ArmData *d, const double *q, const double *qd, const double *z,
+                            double *zdot) {
+  const double *keep = d->obj_state;
+  d->obj_state = z;
+  contact_pass(m, d, bodies_at(m, d, q, qd), q, qd, NULL); /* the arm's reactions */
+  arm_object_rates(m, d, z, zdot);
+  d->obj_state = keep;
+}
+
+/* the loads' potential -W: minus the work of the world-frame forces from the straight
+ * rest state, where module k's tip is (0, 0, s0 of the modules up to k) */
+static double load_potential(const ArmModel *m, ArmData *d, const double *q) {
+  if (!d->nloads) return 0;
+  const ArmBody *B = bodies_at(m, d, q, NULL);
+  double U = 0;
+  for (int i = 0; i < d->nloads; i++) {
+    const ArmLoad *l = &d->loads[i];
+    if (l->local) continue;
+    const int k = l->module ? l->module - 1 : m->n - 1;
+    double z0 = 0;
+    for (int j = 0; j <= k; j++) z0 += m->sec[m->section_of[j]].s0;
+    const double x0[3] = {0, 0, z0};
+    for (int c = 0; c < 3; c++) U -= l->force[c] * (B[k].P[c] - x0[c]);
+  }
+  return U;
+}
+
+double arm_energy(const ArmModel *m, ArmData *d, const double *q, const double *qd, const double *p) {
+  return arm_kinetic_energy(m, d, q, qd) + arm_potential_energy(m, d, q, p) - arm_pressure_work(m, q, p) +
+         load_potential(m, d, q) + arm_contact_energy(m, d, q) + arm_object_energy(m, d->obj_state);
+}
+
+double arm_dissipation_rate(const ArmModel *m, ArmData *d, const double *q, const double *qd, const double *p) {
+  double *f = d->force, P = 0;
+  arm_forces(m, d, q, qd, NULL, p, ARM_F_DAMPERS, f);
+  for (int i = 0; i < m->nq; i++) P -= qd[i] * f[i];
+  return P + arm_contact_dissipation(m, d, q, qd);
+}
+
+double arm_contact_dissipation(const ArmModel *m, ArmData *d, const double *q, const double *qd) {
+  if (!has_contact(d)) return 0;
+  double P = 0;
+  const ContactSink sink = {NULL, 0, NULL, NULL, &P};
+  all_contacts(m, d, q, qd, &sink);
+  return P;
+}

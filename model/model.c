@@ -170,7 +170,7 @@ ArmData *arm_data_create(const ArmModel *m) {
   const size_t nq = (size_t)m->nq;
   /* one block: the bodies (doubles only), q, qd, mass matrix, force, work */
   const size_t nb = arm_chain_scratch(m) / sizeof(double);
-  double *b = calloc(nb + 2 * nq + nq * nq + nq + 4 * nq, sizeof *b);
+  double *b = calloc(nb + 2 * nq + nq * nq + nq + 4 * nq + 6 * (size_t)m->nobj + 1, sizeof *b);
   if (!b) { free(d); return NULL; }
   d->block = b;
   d->m = m;
@@ -179,7 +179,10 @@ ArmData *arm_data_create(const ArmModel *m) {
   d->qd = b; b += nq;
   d->mass_matrix = b; b += nq * nq;
   d->force = b; b += nq;
-  d->work = b;
+  d->work = b; b += 4 * nq;
+  d->obj_wrench = b; b += 6 * (size_t)m->nobj;
+  d->contact_power = b;
+  d->obj_state = d->obj;
   d->rtol = 1e-6;
   d->atol = 1e-9;
   arm_data_reset(d);
@@ -213,6 +216,7 @@ void arm_data_reset(ArmData *d) {
     memcpy(d->obj + ARM_OBJ_STATE * i, m->par.objects[i].position, 3 * sizeof(double));
     memcpy(d->obj + ARM_OBJ_STATE * i + 3, m->par.objects[i].orientation, 4 * sizeof(double));
   }
+  d->dissipated = 0;
   d->steps = 0;
   d->failed = 0;
   d->error[0] = '\0';

@@ -30,6 +30,12 @@ typedef struct Reduced {
   double *M, *Rq, *Rv, *S;  /* nq x nq, row major; S holds its LU factors */
   double *y, *qdd0, *r0, *r, *rhs; /* scratch */
   ArmLU *lu;
+  /* the free objects' block: I - gamma J_z per object (13 x 13, the arm held where it
+   * is: their coupling through the contacts left to the Newton iterations, as the
+   * contacts' springs are left out of the arm's matrix) */
+  int nobj;
+  double *Jz, *Sz, *z0, *zd0, *zd;  /* 169 per object; 13 per object x 3 */
+  ArmLU *luz[ARM_MAX_OBJECTS];
   double gamma;             /* gamma at the last factorization */
   long nst_jac, nst_setup;  /* step counts at the last Jacobian, the last factorization */
   long ncf;                 /* CVODE's convergence failures seen so far */
@@ -47,6 +53,10 @@ typedef struct Integrator {
   void *cvode;
   N_Vector y;               /* [q; qd] */
   N_Vector ele, ewt;        /* the last step's local errors and weights (on_step) */
+  N_Vector yq;              /* the interpolated state at a quadrature node */
+  double *Kd, *Cd;          /* the modules' spring and damper blocks at the pressures in
+                             * force (9 each): the dampers' power is qd_k^T C_k qd_k */
+  double tD;                /* s, the time up to which d->dissipated is summed */
   SUNLinearSolver LS;
   Reduced red;
   ArmData *d;
@@ -72,12 +82,15 @@ static int rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *user) {
   Integrator *it = d->solver;
   const double *yv = N_VGetArrayPointer(y);
   double *yd = N_VGetArrayPointer(ydot);
-  const int nq = m->nq;
-  for (int i = 0; i < 2 * nq; i++)
+  const int nq = m->nq, nz = ARM_OBJ_STATE * m->nobj;
+  for (int i = 0; i < 2 * nq + nz; i++)
     if (!isfinite(yv[i])) return 1; /* recoverable: CVODE retries with a smaller step */
   memcpy(yd, yv + nq, sizeof(double) * (size_t)nq);
   const double t0 = d->profile ? arm_now_s() : 0;
+  d->obj_state = yv + 2 * nq; /* the objects where this state has them */
   const int bad = arm_accel(m, d, yv, yv + nq, it->p, yd + nq) != 0;
+  if (m->nobj) arm_object_rates(m, d, yv + 2 * nq, yd + 2 * nq); /* after the arm's pass */
+  d->obj_state = d->obj;
   if (d->profile) it->prof.rhs += arm_now_s() - t0;
   return bad;
 }
@@ -90,7 +103,10 @@ static int reduced_jacobian(Integrator *it, const double *y) {
   const int nq = r->nq;
   memcpy(r->y, y, sizeof(double) * 2 * (size_t)nq);
   double *q = r->y, *qd = r->y + nq;
-  if (arm_accel(m, d, q, qd, it->p, r->qdd0) != 0) return 1;
+  d->obj_state = y + 2 * nq;
+  const int bad = arm_accel(m, d, q, qd, it->p, r->qdd0) != 0;
+  d->obj_state = d->obj;
+  if (bad) return 1;
   arm_mass(m, d, q, r->M);
   arm_inverse_dynamics(m, d, q, qd, r->qdd0, it->p, r->r0);
   for (int j = 0; j < 2 * nq; j++) {
@@ -103,7 +119,42 @@ static int reduced_jacobian(Integrator *it, const double *y) {
     const int c = j < nq ? j : j - nq;
     for (int i = 0; i < nq; i++) R[(size_t)i * nq + c] = (r->r[i] - r->r0[i]) / h;
   }
+  d->obj_state = d->obj;
   r->jac_evals++;
+  return 0;
+}
+
+/* The objects' block at the predicted state y: J_z by forward differences of their rates
+ * (new_jac), component j of every object at once (no object's rates depend on
+ * another's state), then I - gamma J_z factored */
+static int objects_refresh(Integrator *it, const double *y, double gamma, int new_jac) {
+  Reduced *r = &it->red;
+  ArmData *d = it->d;
+  const ArmModel *m = d->m;
+  const int nq = r->nq, nz = ARM_OBJ_STATE * r->nobj;
+  if (new_jac) {
+    memcpy(r->z0, y + 2 * nq, sizeof(double) * (size_t)nz);
+    arm_objects_derivative(m, d, y, y + nq, r->z0, r->zd0);
+    for (int j = 0; j < ARM_OBJ_STATE; j++) {
+      double h[ARM_MAX_OBJECTS];
+      for (int i = 0; i < r->nobj; i++) {
+        const double keep = r->z0[ARM_OBJ_STATE * i + j];
+        r->z0[ARM_OBJ_STATE * i + j] = keep + 1.5e-8 * fmax(fabs(keep), 1e-2);
+        h[i] = r->z0[ARM_OBJ_STATE * i + j] - keep;
+      }
+      arm_objects_derivative(m, d, y, y + nq, r->z0, r->zd);
+      for (int i = 0; i < r->nobj; i++) {
+        r->z0[ARM_OBJ_STATE * i + j] = y[2 * nq + ARM_OBJ_STATE * i + j];
+        for (int a = 0; a < ARM_OBJ_STATE; a++)
+          r->Jz[169 * i + ARM_OBJ_STATE * a + j] = (r->zd[ARM_OBJ_STATE * i + a] - r->zd0[ARM_OBJ_STATE * i + a]) / h[i];
+      }
+    }
+  }
+  for (int i = 0; i < r->nobj; i++) {
+    double *S = r->Sz + 169 * i;
+    for (int a = 0; a < 169; a++) S[a] = -gamma * r->Jz[169 * i + a] + (a % 14 == 0 ? 1 : 0);
+    if (arm_lu_factor(r->luz[i], S) != 0) return 1;
+  }
   return 0;
 }
 
@@ -136,7 +187,8 @@ static int reduced_refresh(Integrator *it) {
     const ArmModel *m = it->d->m;
     arm_module_stiffness(m, it->p, r->K, r->C);
     for (int i = 0; i < 9 * m->n; i++) r->B[i] = gamma * r->C[i] + gamma * gamma * r->K[i];
-    const int bad = arm_mass_factor(m, it->d, N_VGetArrayPointer(ypred), r->B, r->factor) != 0;
+    const int bad = arm_mass_factor(m, it->d, N_VGetArrayPointer(ypred), r->B, r->factor) != 0 ||
+                    (r->nobj && objects_refresh(it, N_VGetArrayPointer(ypred), gamma, new_jac));
     r->have_jac = 1;
     r->nst_jac = r->nst_setup = nst;
     r->gamma = gamma;
@@ -160,7 +212,8 @@ static int reduced_refresh(Integrator *it) {
   r->setups++;
   const size_t nn = (size_t)nq * nq;
   for (size_t i = 0; i < nn; i++) r->S[i] = r->M[i] + gamma * r->Rv[i] + gamma * gamma * r->Rq[i];
-  const int bad = arm_lu_factor(r->lu, r->S) != 0;
+  const int bad = arm_lu_factor(r->lu, r->S) != 0 ||
+                  (r->nobj && objects_refresh(it, N_VGetArrayPointer(ypred), gamma, new_jac));
   if (prof) it->prof.factor += arm_now_s() - t0;
   return bad;
 }
@@ -211,12 +264,19 @@ static int reduced_solve(SUNLinearSolver LS, SUNMatrix unused, N_Vector x, N_Vec
     xv[nq + i] = scale * rhs[i];
     xv[i] = scale * (bv[i] + g * rhs[i]);
   }
+  for (int i = 0; i < r->nobj; i++) { /* each object's block */
+    double *xz = xv + 2 * nq + ARM_OBJ_STATE * i;
+    memcpy(xz, bv + 2 * nq + ARM_OBJ_STATE * i, sizeof(double) * ARM_OBJ_STATE);
+    if (arm_lu_solve(r->luz[i], r->Sz + 169 * i, xz) != 0) return 1;
+    for (int a = 0; a < ARM_OBJ_STATE; a++) xz[a] *= scale;
+  }
   if (it->d->profile) it->prof.solve += arm_now_s() - t0;
   return 0;
 }
 static int reduced_free(SUNLinearSolver LS) {
   Integrator *it = LS->content;
   arm_lu_free(it->red.lu);
+  for (int i = 0; i < it->red.nobj; i++) arm_lu_free(it->red.luz[i]);
   free(it->red.M);
   free(it->red.factor);
   LS->content = NULL;
@@ -234,15 +294,21 @@ static SUNLinearSolver reduced_create(Integrator *it, int nq) {
   r->chain = it->d->newton == ARM_NEWTON_CHAIN || (it->d->newton == ARM_NEWTON_AUTO && nq > ARM_NEWTON_DENSE_MAX_Q);
   const size_t nn = r->chain ? 0 : (size_t)nq * nq; /* the chain's needs no dense matrices */
   r->nq = nq;
-  /* one block: M, Rq, Rv, S, then y (2nq), qdd0, r0, r, rhs, then K, C, B */
-  r->M = calloc(4 * nn + 6 * (size_t)nq + 27 * (size_t)m->n, sizeof(double));
+  /* one block: M, Rq, Rv, S, then y (2nq), qdd0, r0, r, rhs, then K, C, B, then the
+   * objects' Jz, Sz, z0, zd0, zd */
+  r->nobj = m->nobj;
+  const size_t nzb = (2 * 169 + 3 * ARM_OBJ_STATE) * (size_t)m->nobj;
+  r->M = calloc(4 * nn + 6 * (size_t)nq + 27 * (size_t)m->n + nzb, sizeof(double));
+  int lu_ok = 1;
+  for (int i = 0; i < r->nobj; i++) lu_ok = (r->luz[i] = arm_lu_create(ARM_OBJ_STATE)) != NULL && lu_ok;
   r->lu = r->chain ? NULL : arm_lu_create(nq);
   r->factor = r->chain ? malloc(arm_mass_factor_size(m)) : NULL;
   SUNLinearSolver LS = SUNLinSolNewEmpty(it->ctx);
-  if (!r->M || (r->chain ? !r->factor : !r->lu) || !LS) {
+  if (!r->M || (r->chain ? !r->factor : !r->lu) || !LS || !lu_ok) {
     free(r->M);
     free(r->factor);
     arm_lu_free(r->lu);
+    for (int i = 0; i < r->nobj; i++) arm_lu_free(r->luz[i]);
     if (LS) SUNLinSolFreeEmpty(LS);
     return NULL;
   }
@@ -257,6 +323,11 @@ static SUNLinearSolver reduced_create(Integrator *it, int nq) {
   r->K = r->rhs + nq;
   r->C = r->K + 9 * (size_t)m->n;
   r->B = r->C + 9 * (size_t)m->n;
+  r->Jz = r->B + 9 * (size_t)m->n;
+  r->Sz = r->Jz + 169 * (size_t)m->nobj;
+  r->z0 = r->Sz + 169 * (size_t)m->nobj;
+  r->zd0 = r->z0 + ARM_OBJ_STATE * (size_t)m->nobj;
+  r->zd = r->zd0 + ARM_OBJ_STATE * (size_t)m->nobj;
   LS->content = it;
   LS->ops->gettype = reduced_type;
   LS->ops->solve = reduced_solve;
@@ -273,6 +344,8 @@ void arm_integrator_restart(ArmData *d) {
   N_VDestroy(it->y);
   if (it->ele) N_VDestroy(it->ele);
   if (it->ewt) N_VDestroy(it->ewt);
+  if (it->yq) N_VDestroy(it->yq);
+  free(it->Kd);
   SUNContext_Free(&it->ctx);
   free(it);
   d->solver = NULL;
@@ -297,13 +370,18 @@ static int start(ArmData *d) {
   d->release = arm_integrator_restart; /* arm_data_free and _reset call it */
   if (SUNContext_Create(NULL, &it->ctx) != 0) return fail(d, d->t, "SUNContext_Create", CV_MEM_FAIL);
   it->d = d;
-  it->y = N_VNew_Serial(2 * nq, it->ctx);
+  it->y = N_VNew_Serial(2 * nq + ARM_OBJ_STATE * d->m->nobj, it->ctx); /* q, qd, the objects */
   it->LS = reduced_create(it, nq);
+  it->yq = N_VClone(it->y);
+  it->tD = d->t;
+  it->Kd = malloc(18 * sizeof(double) * (size_t)d->m->n);
+  it->Cd = it->Kd ? it->Kd + 9 * d->m->n : NULL;
   it->cvode = CVodeCreate(CV_BDF, it->ctx); /* stiff: axial modes near -1e3 1/s */
-  if (!it->y || !it->LS || !it->cvode) return fail(d, d->t, "out of memory", CV_MEM_FAIL);
+  if (!it->y || !it->LS || !it->cvode || !it->yq || !it->Kd) return fail(d, d->t, "out of memory", CV_MEM_FAIL);
   double *y = N_VGetArrayPointer(it->y);
   memcpy(y, d->q, sizeof(double) * (size_t)nq);
   memcpy(y + nq, d->qd, sizeof(double) * (size_t)nq);
+  memcpy(y + 2 * nq, d->obj, sizeof(double) * ARM_OBJ_STATE * (size_t)d->m->nobj);
   int flag;
   if ((flag = CVodeInit(it->cvode, rhs, d->t, it->y)) != CV_SUCCESS ||
       (flag = CVodeSetErrHandlerFn(it->cvode, keep_message, it->msg)) != CV_SUCCESS ||
@@ -318,7 +396,42 @@ static int start(ArmData *d) {
       (flag = CVodeSetStabLimDet(it->cvode, SUNTRUE)) != CV_SUCCESS)
     return fail(d, d->t, "setup", flag);
   memcpy(it->p, d->p, sizeof it->p);
+  arm_module_stiffness(d->m, it->p, it->Kd, it->Cd);
   d->pressures_changed = 0;
+  return 0;
+}
+
+/* d->dissipated += the integral of arm_dissipation_rate from it->tD to b (within the
+ * last step, on CVODE's interpolant): the dampers' part by two-point Gauss-Legendre
+ * (exact to degree 3), the contacts' by the midpoint rule; the trajectory is untouched
+ * (make test: E + dissipated holds to the integrator's tolerance) */
+static int dissipate(Integrator *it, double b) {
+  ArmData *d = it->d;
+  const ArmModel *m = d->m;
+  const double a = it->tD;
+  if (!(b > a)) return 0;
+  const double mid = 0.5 * (a + b), half = 0.5 * (b - a), off = half / sqrt(3.0);
+  double *y = N_VGetArrayPointer(it->yq), P = 0;
+  for (int node = 0; node < 2; node++) {
+    if (CVodeGetDky(it->cvode, node ? mid + off : mid - off, 0, it->yq) < 0) return -1;
+    const double *qd = y + m->nq;
+    for (int k = 0; k < m->n; k++) { /* the dampers: linear in qd with constant blocks */
+      const int o = m->qadr[k], nv = m->nv[k];
+      const double *C = it->Cd + 9 * k;
+      for (int i = 0; i < nv; i++)
+        for (int j = 0; j < nv; j++) P += qd[o + i] * C[3 * i + j] * qd[o + j];
+    }
+  }
+  if (d->nobstacles || m->nobj) { /* the contacts' at the midpoint: a pass costs most of a
+                                   * right-hand side (make bench: two cost the wall case a
+                                   * quarter of its speed, one an eighth) */
+    if (CVodeGetDky(it->cvode, mid, 0, it->yq) < 0) return -1;
+    d->obj_state = y + 2 * m->nq;
+    P += 2 * arm_contact_dissipation(m, d, y, y + m->nq);
+    d->obj_state = d->obj;
+  }
+  d->dissipated += half * P;
+  it->tD = b;
   return 0;
 }
 
@@ -333,6 +446,8 @@ int arm_integrate(ArmData *d, double t_end) {
    * dt, below its own rounding: take it as that and start at t_end. */
   if ((!it || d->pressures_changed) && t_end - d->t <= 64 * DBL_EPSILON * fmax(fabs(t_end), 1e-3)) {
     for (int i = 0; i < nq; i++) d->q[i] += (t_end - d->t) * d->qd[i];
+    for (int i = 0; i < d->m->nobj; i++)
+      for (int c = 0; c < 3; c++) d->obj[ARM_OBJ_STATE * i + c] += (t_end - d->t) * d->obj[ARM_OBJ_STATE * i + 7 + c];
     d->t = t_end;
     return 0;
   }
@@ -344,30 +459,33 @@ int arm_integrate(ArmData *d, double t_end) {
     double *y = N_VGetArrayPointer(it->y);
     memcpy(y, d->q, sizeof(double) * (size_t)nq);
     memcpy(y + nq, d->qd, sizeof(double) * (size_t)nq);
+    memcpy(y + 2 * nq, d->obj, sizeof(double) * ARM_OBJ_STATE * (size_t)d->m->nobj);
     int flag = CVodeReInit(it->cvode, d->t, it->y);
     if (flag != CV_SUCCESS) return fail(d, d->t, "reinit", flag);
     memcpy(it->p, d->p, sizeof it->p);
+    arm_module_stiffness(d->m, it->p, it->Kd, it->Cd);
+    it->tD = d->t;
     d->pressures_changed = 0;
   }
-  double tret = d->t;
   const double t0 = d->profile ? arm_now_s() : 0;
   /* No stop time: CVODE steps as its error test lets it, past t_end where a step
-   * ends beyond it, and returns its interpolant there (of the method's order, as
-   * accurate as a step's end). A table's rows then cost no steps of their own; the
+   * ends beyond it, and its interpolant gives the state there (of the method's order,
+   * as accurate as a step's end). A table's rows then cost no steps of their own; the
    * next call goes on from CVODE's own state, and a pressure step at t_end restarts
-   * from the state at t_end, the one force in force up to there. */
+   * from the state at t_end, the one force in force up to there. Step by step, so that
+   * each step's dissipated energy is summed (and the observer, if any, told). */
   int flag;
-  if (!d->on_step) {
-    flag = CVode(it->cvode, t_end, it->y, &tret, CV_NORMAL);
-    if (flag < 0) return fail(d, tret, "CVode", flag);
-  } else { /* step by step, each reported, then the interpolant at t_end */
-    if (!it->ele) it->ele = N_VClone(it->y), it->ewt = N_VClone(it->y);
+  double tn = d->t;
+  CVodeGetCurrentTime(it->cvode, &tn);
+  if (d->on_step && !it->ele) {
+    it->ele = N_VClone(it->y), it->ewt = N_VClone(it->y);
     if (!it->ele || !it->ewt) return fail(d, d->t, "out of memory", CV_MEM_FAIL);
-    double tn = d->t;
-    CVodeGetCurrentTime(it->cvode, &tn);
-    while (tn < t_end) {
-      flag = CVode(it->cvode, t_end, it->y, &tn, CV_ONE_STEP);
-      if (flag < 0) return fail(d, tn, "CVode", flag);
+  }
+  if (dissipate(it, fmin(tn, t_end)) != 0) return fail(d, it->tD, "CVodeGetDky", CV_ILL_INPUT);
+  while (tn < t_end) {
+    flag = CVode(it->cvode, t_end, it->y, &tn, CV_ONE_STEP);
+    if (flag < 0) return fail(d, tn, "CVode", flag);
+    if (d->on_step) {
       double h = 0;
       CVodeGetLastStep(it->cvode, &h);
       CVodeGetEstLocalErrors(it->cvode, it->ele);
@@ -375,9 +493,10 @@ int arm_integrate(ArmData *d, double t_end) {
       N_VProd(it->ele, it->ewt, it->ele);
       d->on_step(d, tn, h, N_VGetArrayPointer(it->ele), d->on_step_ctx);
     }
-    flag = CVodeGetDky(it->cvode, t_end, 0, it->y);
-    if (flag < 0) return fail(d, t_end, "CVodeGetDky", flag);
+    if (dissipate(it, fmin(tn, t_end)) != 0) return fail(d, tn, "CVodeGetDky", CV_ILL_INPUT);
   }
+  flag = CVodeGetDky(it->cvode, t_end, 0, it->y);
+  if (flag < 0) return fail(d, t_end, "CVodeGetDky", flag);
   if (d->profile) it->prof.total += arm_now_s() - t0;
   long steps = 0;
   CVodeGetNumSteps(it->cvode, &steps);
@@ -385,6 +504,7 @@ int arm_integrate(ArmData *d, double t_end) {
   const double *y = N_VGetArrayPointer(it->y);
   memcpy(d->q, y, sizeof(double) * (size_t)nq);
   memcpy(d->qd, y + nq, sizeof(double) * (size_t)nq);
+  memcpy(d->obj, y + 2 * nq, sizeof(double) * ARM_OBJ_STATE * (size_t)d->m->nobj);
   d->t = t_end;
   return 0;
 }

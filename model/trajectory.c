@@ -5,7 +5,7 @@
 #include <string.h>
 
 int arm_trajectory_ncols(const ArmModel *m) {
-  return 1 + 2 * m->view.ncoord + m->view.nread + m->np + (m->contact ? 1 + m->nsec : 0);
+  return 1 + 2 * m->view.ncoord + m->view.nread + m->np + (m->contact ? 1 + m->nsec : 0) + 7 * m->nobj + 2;
 }
 
 int arm_trajectory_columns(const ArmModel *m, char names[][24], const char **ptrs) {
@@ -20,6 +20,11 @@ int arm_trajectory_columns(const ArmModel *m, char names[][24], const char **ptr
     snprintf(names[c++], 24, "contact_count");
     for (int j = 0; j < m->nsec && j < ARM_MAX_SECTIONS; j++) snprintf(names[c++], 24, "contact_force_%d", (j + 1) % 100);
   }
+  static const char *const pose[7] = {"x", "y", "z", "qw", "qx", "qy", "qz"};
+  for (int i = 0; i < m->nobj; i++)
+    for (int a = 0; a < 7; a++) snprintf(names[c++], 24, "object_%d_%s", i + 1, pose[a]);
+  snprintf(names[c++], 24, "energy");
+  snprintf(names[c++], 24, "dissipated");
   for (int i = 0; i < c; i++) ptrs[i] = names[i];
   return c;
 }
@@ -33,7 +38,14 @@ void arm_trajectory_row(const ArmModel *m, ArmData *d, double t, const double *q
   arm_readouts(m, q, row + 1 + 2 * nc);
   double *r = row + 1 + 2 * nc + m->view.nread;
   memcpy(r, p, sizeof(double) * (size_t)m->np);
-  if (m->contact) r[m->np] = arm_contact_totals(m, d, q, qd, r + m->np + 1, NULL, 0);
+  r += m->np;
+  if (m->contact) {
+    r[0] = arm_contact_totals(m, d, q, qd, r + 1, NULL, 0);
+    r += 1 + m->nsec;
+  }
+  r += arm_object_poses(d, r) * 7;
+  r[0] = arm_energy(m, d, q, qd, p);
+  r[1] = d->dissipated;
 }
 
 void arm_trajectory_write_row(FILE *f, const ArmModel *m, const double *row) {

@@ -5,8 +5,12 @@
  * theta_deg, tip_x, tip_z (m), p1, p2. Any other: t, s_J_I, bx_J_I, by_J_I (section J,
  * module I, 1-based), sdot_J_I, bxdot_J_I, bydot_J_I, then per section s_J (m), kappa_J
  * (1/m), phi_deg_J, then tip_x, tip_y, tip_z (m), then the pressures p_J_A. An arm with
- * obstacles then has contact_count (the touching points) and contact_force_J (N, the
- * magnitude of the contacts' total force on section J). */
+ * obstacles or objects then has contact_count (the touching points) and contact_force_J
+ * (N, the magnitude of the contacts' total force on section J); one with objects each
+ * one's pose object_K_x, _y, _z (m) and object_K_qw, _qx, _qy, _qz; every arm ends with
+ * energy (J, arm_energy: T + V - W and the contacts' springs) and dissipated (J, what
+ * the dampers and friction have taken since t = 0). The state is the data's own (the
+ * objects' poses and the dissipated energy are read from d). */
 #ifndef ARM_TRAJECTORY_H
 #define ARM_TRAJECTORY_H
 
@@ -14,7 +18,8 @@
 
 #include "model.h"
 
-#define ARM_TRAJECTORY_MAX_COLS (1 + 2 * ARM_MAX_COORD_NAMES + ARM_MAX_READOUTS + ARM_MAX_PRESSURES + 1 + ARM_MAX_SECTIONS)
+#define ARM_TRAJECTORY_MAX_COLS \
+  (1 + 2 * ARM_MAX_COORD_NAMES + ARM_MAX_READOUTS + ARM_MAX_PRESSURES + 1 + ARM_MAX_SECTIONS + 7 * ARM_MAX_OBJECTS + 2)
 
 /* the number of columns for m */
 int arm_trajectory_ncols(const ArmModel *m);
