@@ -338,7 +338,7 @@ static int body_loads(const ArmModel *m, const ArmData *d, ArmBody *B, const dou
 /* RNEA's backward pass after the kinematics: the generalized forces of the bodies'
  * inertial forces m a and moments J alpha + w x J w (bodies = 1) less their loads
  * (loads = 1), into each body's tau */
-static void backward(const ArmModel *m, ArmBody *B, int inertia, int loads) {
+static void backward(const ArmModel *m, ArmBody *B, int inertia, int loads, double *root) {
   double F[3] = {0, 0, 0}, N[3] = {0, 0, 0};
   for (int k = m->n - 1; k >= 0; k--) {
     ArmBody *b = &B[k];
@@ -379,6 +379,8 @@ static void backward(const ArmModel *m, ArmBody *B, int inertia, int loads) {
       }
     for (int c = 0; c < m->nv[k]; c++) b->tau[c] = dot(b->S[c] + 3, F) + dot(b->S[c], N);
   }
+  if (root)
+    for (int i = 0; i < 3; i++) root[i] = N[i], root[3 + i] = F[i];
 }
 
 void arm_forces(const ArmModel *m, ArmData *d, const double *q, const double *qd,
@@ -392,7 +394,7 @@ void arm_forces(const ArmModel *m, ArmData *d, const double *q, const double *qd
     if (inertia) base_up(m, g);
     arm_kinematics(m, d, q, inertia || contact ? qd : NULL, inertia ? qdd : NULL, g);
     body_loads(m, d, B, q, qd, p, parts);
-    backward(m, B, inertia, loads);
+    backward(m, B, inertia, loads, NULL);
     for (int k = 0; k < m->n; k++)
       for (int c = 0; c < m->nv[k]; c++) f[m->qadr[k] + c] = -B[k].tau[c] + (contact ? B[k].tau_c[c] : 0);
     if (inertia && qdd) /* the armature's share of M qdd */
@@ -755,6 +757,16 @@ double arm_dissipation_rate(const ArmModel *m, ArmData *d, const double *q, cons
   arm_forces(m, d, q, qd, NULL, p, ARM_F_DAMPERS, f);
   for (int i = 0; i < m->nq; i++) P -= qd[i] * f[i];
   return P + arm_contact_dissipation(m, d, q, qd);
+}
+
+void arm_base_wrench(const ArmModel *m, ArmData *d, const double *q, const double *qd, const double *qdd,
+                     const double *p, double *out) {
+  ArmBody *B = bodies(d);
+  double g[3];
+  base_up(m, g);
+  arm_kinematics(m, d, q, qd, qdd, g);
+  const int loads = body_loads(m, d, B, q, qd, p, ARM_F_ALL);
+  backward(m, B, 1, loads, out);
 }
 
 double arm_contact_dissipation(const ArmModel *m, ArmData *d, const double *q, const double *qd) {

@@ -103,6 +103,11 @@ void arm_static_residual(const ArmModel *m, ArmData *d, const double *q, const d
  * are arm_forces(..., ARM_F_PRESSURE, ...) */
 void arm_potential_gradient(const ArmModel *m, ArmData *d, const double *q, const double *p_kpa,
                             double *dV);
+/* The wrench the base applies to the arm at (q, qd, qdd) (RNEA's root: moment about the
+ * origin N m, then force N, base frame): at rest, minus gravity on every body and the
+ * loads' and contacts' forces */
+void arm_base_wrench(const ArmModel *m, ArmData *d, const double *q, const double *qd, const double *qdd,
+                     const double *p_kpa, double *out);
 /* The mass matrix M(q), nq x nq row major. */
 void arm_mass(const ArmModel *m, ArmData *d, const double *q, double *M);
 

@@ -153,13 +153,18 @@ int arm_check_clear(const ArmModel *m, ArmData *d, const double *q, const char *
   ArmContact *c = malloc(sizeof *c * (size_t)n);
   if (!c) return arm_fail(err, "obstacles", "obstacles: out of memory");
   arm_contacts(m, d, q, NULL, c, n);
-  int worst = 0;
-  for (int i = 1; i < n; i++)
-    if (c[i].depth > c[worst].depth) worst = i;
-  arm_fail(err, "obstacles", "obstacle %d overlaps %s by %.3g mm (module %d); place it clear of the arm",
-           c[worst].obstacle + 1, what, 1e3 * c[worst].depth, c[worst].module + 1);
+  int worst = -1; /* the arm's deepest; an object resting on an obstacle is no overlap */
+  for (int i = 0; i < n; i++)
+    if (c[i].module >= 0 && (worst < 0 || c[i].depth > c[worst].depth)) worst = i;
+  int rc = 0;
+  if (worst >= 0) {
+    const ArmContact *w = &c[worst];
+    const int obj = w->object >= 0;
+    rc = arm_fail(err, obj ? "objects" : "obstacles", "%s %d overlaps %s by %.3g mm (module %d); place it clear of the arm",
+                  obj ? "object" : "obstacle", (obj ? w->object : w->obstacle) + 1, what, 1e3 * w->depth, w->module + 1);
+  }
   free(c);
-  return -1;
+  return rc;
 }
 
 void arm_model_free(ArmModel *m) { free(m); }
