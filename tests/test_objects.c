@@ -198,7 +198,8 @@ static void test_object_pressed(void) {
          -on_arm[2], arm_points, fabs(on_sphere[0]) + fabs(on_sphere[1]) + fabs(on_sphere[2]), sh.tip[1]);
   CHECK(arm_points >= 1 && on_arm[2] < -0.5); /* pressed: the sphere pushes the arm back (-z) */
   for (int a = 0; a < 3; a++) CHECK(fabs(on_sphere[a]) < 1e-4);
-  CHECK(d->obj[2] < 0.52 - 0.03 + 1e-3 && d->obj[2] > 0.49 - 1e-3);
+  /* in by the push and its weight over the floor's spring */
+  CHECK_NEAR(d->obj[2], 0.49 + (-on_arm[2] + 0.05 * G) / m->par.contact_stiffness, 1e-8);
   arm_data_free(d);
   arm_model_free(m);
 }
