@@ -172,7 +172,7 @@ test-bins: $(BUILD)/armsim $(BUILD)/test_armsim $(REPLAYS) $(BUILD)/test_layerin
 
 # the parameter, kinematics and dynamics objects alone, with libm, cJSON and CVODE's
 # library (its dense kernels): a call from them to a higher layer fails this link
-LAYER_BASE := util params params_io chain model linalg
+LAYER_BASE := util params params_io chain objects model linalg
 $(BUILD)/test_layering: tests/layering.c $(LAYER_BASE:%=$(BUILD)/model/%.o) $(BUILD)/model/presets.o
 	$(CC) $(ALL_CFLAGS) -o $@ $^ -lcjson $(word 1,$(SUNDIALS_LIBS)) -lm
 

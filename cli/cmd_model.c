@@ -96,10 +96,12 @@ static int write_contacts(FILE *f, const ArmModel *m, ArmData *d, ArmContact **b
   }
   const ArmContact *c = *buf;
   for (int i = 0; i < n; i++) {
-    const double v[18] = {d->t, c[i].module + 1, c[i].obstacle + 1, c[i].f, c[i].x[0], c[i].x[1], c[i].x[2],
+    /* 1-based; 0: none (an object on an obstacle has no module, the arm on an object
+     * no obstacle); the object's column only for an arm with objects */
+    const double v[19] = {d->t, c[i].module + 1, c[i].obstacle + 1, c[i].f, c[i].x[0], c[i].x[1], c[i].x[2],
                           c[i].v[0], c[i].v[1], c[i].v[2], c[i].normal[0], c[i].normal[1], c[i].normal[2],
-                          c[i].depth, c[i].fn, c[i].ft[0], c[i].ft[1], c[i].ft[2]};
-    arm_csv_write_values(f, v, 18);
+                          c[i].depth, c[i].fn, c[i].ft[0], c[i].ft[1], c[i].ft[2], c[i].object + 1};
+    arm_csv_write_values(f, v, m->nobj ? 19 : 18);
   }
   return 0;
 }
@@ -193,9 +195,10 @@ int cmd_simulate(const CliCommand *cmd, int argc, char **argv) {
   arm_data_set_pressure_vector(d, p0, m->np, &err);
   if (contacts && m->contact) {
     cf = cli_output_begin(&cout, contacts);
-    fputs("t,module,obstacle,f,x,y,z,vx,vy,vz,nx,ny,nz,depth,fn,ftx,fty,ftz\n", cf);
+    fputs(m->nobj ? "t,module,obstacle,f,x,y,z,vx,vy,vz,nx,ny,nz,depth,fn,ftx,fty,ftz,object\n"
+                  : "t,module,obstacle,f,x,y,z,vx,vy,vz,nx,ny,nz,depth,fn,ftx,fty,ftz\n", cf);
   } else if (contacts) {
-    cli_error(cmd, "--contacts: the arm has no obstacles (the parameter document's obstacles)");
+    cli_error(cmd, "--contacts: the arm has no obstacles or objects (the parameter document's obstacles, objects)");
     goto done;
   }
 

@@ -147,8 +147,8 @@ typedef struct ArmData {
   const double *obj_state;    /* the state the contact pass reads: obj, or the integrator's */
   double *obj_wrench;         /* scratch: the contacts' force and moment about each
                                * object's centre (N, N m, base frame; 6 each) */
-  double *contact_power;      /* scratch: the power the right-hand side's contact pass
-                               * found its dampers and friction taking, W */
+  double *contact_power;      /* when set (the integrator's right-hand side), the contact
+                               * passes add the power their dampers and friction take, W */
   double dissipated;          /* J, the energy every damper, the contacts' dampers and
                                * friction have taken since t = 0 (the integrator's sum) */
   ArmObstacle obstacles[ARM_MAX_OBSTACLES]; /* the obstacles in place now (the model's

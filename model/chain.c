@@ -228,7 +228,6 @@ static int contact_pass(const ArmModel *m, const ArmData *d, ArmBody *B, const d
   int count = 0;
   for (int k = 0; k < m->n; k++) memset(B[k].tau_c, 0, sizeof B[k].tau_c);
   if (m->nobj) memset(d->obj_wrench, 0, sizeof(double) * 6 * (size_t)m->nobj);
-  if (!sink) *d->contact_power = 0; /* the right-hand side's pass: the integrator reads it */
   for (int k = 0; k < m->n; k++) {
     const ArmSectionModel *S = &m->sec[m->section_of[k]];
     const int nv = m->nv[k], o = m->qadr[k];

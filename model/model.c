@@ -175,7 +175,7 @@ ArmData *arm_data_create(const ArmModel *m) {
   const size_t nq = (size_t)m->nq;
   /* one block: the bodies (doubles only), q, qd, mass matrix, force, work */
   const size_t nb = arm_chain_scratch(m) / sizeof(double);
-  double *b = calloc(nb + 2 * nq + nq * nq + nq + 4 * nq + 6 * (size_t)m->nobj + 1, sizeof *b);
+  double *b = calloc(nb + 2 * nq + nq * nq + nq + 4 * nq + 6 * (size_t)m->nobj, sizeof *b);
   if (!b) { free(d); return NULL; }
   d->block = b;
   d->m = m;
@@ -185,8 +185,7 @@ ArmData *arm_data_create(const ArmModel *m) {
   d->mass_matrix = b; b += nq * nq;
   d->force = b; b += nq;
   d->work = b; b += 4 * nq;
-  d->obj_wrench = b; b += 6 * (size_t)m->nobj;
-  d->contact_power = b;
+  d->obj_wrench = b;
   d->obj_state = d->obj;
   d->rtol = 1e-6;
   d->atol = 1e-9;

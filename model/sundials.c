@@ -56,6 +56,11 @@ typedef struct Integrator {
   N_Vector yq;              /* the interpolated state at a quadrature node */
   double *Kd, *Cd;          /* the modules' spring and damper blocks at the pressures in
                              * force (9 each): the dampers' power is qd_k^T C_k qd_k */
+  /* the contacts' dissipated power, W: the last right-hand side's, and at the last
+   * step's start and end (t0, t1, s), from the right-hand sides at its first point and
+   * its last Newton iterate */
+  double power, p0, p1, t0, t1;
+  int fresh;                /* the next right-hand side is the (re)start's, at y0 */
   double tD;                /* s, the time up to which d->dissipated is summed */
   SUNLinearSolver LS;
   Reduced red;
@@ -64,6 +69,9 @@ typedef struct Integrator {
   Profile prof;
   char msg[ARM_ERR_SZ];     /* the last message SUNDIALS reported */
 } Integrator;
+
+/* the steps one arm_integrate may take before it gives up (CV_TOO_MUCH_WORK) */
+#define ARM_MAX_STEPS_PER_CALL 200000
 
 /* SUNDIALS prints its errors to stderr by default; keep them for the caller instead */
 static void keep_message(int code, const char *module, const char *function, char *msg,
@@ -76,7 +84,6 @@ static void keep_message(int code, const char *module, const char *function, cha
 
 /* y' = [qd; M(q)^-1 (Q - h - dV/dq - dD/dqd)]; no allocation */
 static int rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *user) {
-  (void)t;
   ArmData *d = user;
   const ArmModel *m = d->m;
   Integrator *it = d->solver;
@@ -88,9 +95,14 @@ static int rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *user) {
   memcpy(yd, yv + nq, sizeof(double) * (size_t)nq);
   const double t0 = d->profile ? arm_now_s() : 0;
   d->obj_state = yv + 2 * nq; /* the objects where this state has them */
+  double power = 0;
+  d->contact_power = &power;  /* the contact passes add their dampers' and friction's */
   const int bad = arm_accel(m, d, yv, yv + nq, it->p, yd + nq) != 0;
   if (m->nobj) arm_object_rates(m, d, yv + 2 * nq, yd + 2 * nq); /* after the arm's pass */
   d->obj_state = d->obj;
+  d->contact_power = NULL;
+  it->power = power;
+  if (it->fresh) it->p0 = it->p1 = power, it->t0 = it->t1 = t, it->fresh = 0;
   if (d->profile) it->prof.rhs += arm_now_s() - t0;
   return bad;
 }
@@ -374,6 +386,7 @@ static int start(ArmData *d) {
   it->LS = reduced_create(it, nq);
   it->yq = N_VClone(it->y);
   it->tD = d->t;
+  it->fresh = 1;
   it->Kd = malloc(18 * sizeof(double) * (size_t)d->m->n);
   it->Cd = it->Kd ? it->Kd + 9 * d->m->n : NULL;
   it->cvode = CVodeCreate(CV_BDF, it->ctx); /* stiff: axial modes near -1e3 1/s */
@@ -388,7 +401,7 @@ static int start(ArmData *d) {
       (flag = CVodeSetUserData(it->cvode, d)) != CV_SUCCESS ||
       (flag = CVodeSStolerances(it->cvode, d->rtol, d->atol)) != CV_SUCCESS ||
       (flag = CVodeSetLinearSolver(it->cvode, it->LS, NULL)) != CV_SUCCESS ||
-      (flag = CVodeSetMaxNumSteps(it->cvode, 200000)) != CV_SUCCESS ||
+      (flag = CVodeSetMaxNumSteps(it->cvode, ARM_MAX_STEPS_PER_CALL)) != CV_SUCCESS ||
       /* BDF of orders 3 to 5 is unstable near the imaginary axis, where the arm's
        * lightly damped modes sit: CVODE's stability limit detection lowers the order
        * when they grow (make bench: 17% fewer steps at planar N = 100, 15% for Octarm
@@ -402,9 +415,9 @@ static int start(ArmData *d) {
 }
 
 /* d->dissipated += the integral of arm_dissipation_rate from it->tD to b (within the
- * last step, on CVODE's interpolant): the dampers' part by two-point Gauss-Legendre
- * (exact to degree 3), the contacts' by the midpoint rule; the trajectory is untouched
- * (make test: E + dissipated holds to the integrator's tolerance) */
+ * last step): the dampers' part by two-point Gauss-Legendre on CVODE's interpolant
+ * (exact to degree 3), the contacts' by the trapezoid between the step's ends; the
+ * trajectory is untouched (make test: E + dissipated holds to the tolerance) */
 static int dissipate(Integrator *it, double b) {
   ArmData *d = it->d;
   const ArmModel *m = d->m;
@@ -422,13 +435,11 @@ static int dissipate(Integrator *it, double b) {
         for (int j = 0; j < nv; j++) P += qd[o + i] * C[3 * i + j] * qd[o + j];
     }
   }
-  if (d->nobstacles || m->nobj) { /* the contacts' at the midpoint: a pass costs most of a
-                                   * right-hand side (make bench: two cost the wall case a
-                                   * quarter of its speed, one an eighth) */
-    if (CVodeGetDky(it->cvode, mid, 0, it->yq) < 0) return -1;
-    d->obj_state = y + 2 * m->nq;
-    P += 2 * arm_contact_dissipation(m, d, y, y + m->nq);
-    d->obj_state = d->obj;
+  if (d->nobstacles || m->nobj) { /* the contacts': the trapezoid on the step's ends,
+                                   * their power from the right-hand sides there (a pass of
+                                   * its own would cost the wall case a fifth of its speed) */
+    const double w = it->t1 > it->t0 ? (it->p1 - it->p0) / (it->t1 - it->t0) : 0;
+    P += it->p0 + w * (a - it->t0) + it->p0 + w * (b - it->t0);
   }
   d->dissipated += half * P;
   it->tD = b;
@@ -465,6 +476,7 @@ int arm_integrate(ArmData *d, double t_end) {
     memcpy(it->p, d->p, sizeof it->p);
     arm_module_stiffness(d->m, it->p, it->Kd, it->Cd);
     it->tD = d->t;
+    it->fresh = 1;
     d->pressures_changed = 0;
   }
   const double t0 = d->profile ? arm_now_s() : 0;
@@ -482,9 +494,20 @@ int arm_integrate(ArmData *d, double t_end) {
     if (!it->ele || !it->ewt) return fail(d, d->t, "out of memory", CV_MEM_FAIL);
   }
   if (dissipate(it, fmin(tn, t_end)) != 0) return fail(d, it->tD, "CVodeGetDky", CV_ILL_INPUT);
+  long taken = 0;
   while (tn < t_end) {
+    /* one step a call: CVODE's own cap on a call's steps (CVodeSetMaxNumSteps) is then
+     * this loop's to keep */
+    if (++taken > ARM_MAX_STEPS_PER_CALL) {
+      snprintf(it->msg, sizeof it->msg, "CVode: at t = %.6g, %d steps taken before reaching tout", tn,
+               ARM_MAX_STEPS_PER_CALL);
+      return fail(d, tn, "CVode", CV_TOO_MUCH_WORK);
+    }
     flag = CVode(it->cvode, t_end, it->y, &tn, CV_ONE_STEP);
     if (flag < 0) return fail(d, tn, "CVode", flag);
+    double hu = 0; /* the step just taken: its ends' contact power */
+    CVodeGetLastStep(it->cvode, &hu);
+    it->p0 = it->p1, it->p1 = it->power, it->t0 = tn - hu, it->t1 = tn;
     if (d->on_step) {
       double h = 0;
       CVodeGetLastStep(it->cvode, &h);

@@ -718,7 +718,7 @@ static void test_contact_reported(void) {
   unlink("/tmp/armsim_test_contacts.csv");
   CHECK(harness_run("simulate --p1 448 --p2 101.325 --params /tmp/armsim_test_wall.json --t-end 1 --dt 0.5 "
                     "--contacts /tmp/armsim_test_contacts.csv") == 0);
-  CHECK(strstr(harness_out, ",p1,p2,contact_count,contact_force_1\n"));
+  CHECK(strstr(harness_out, ",p1,p2,contact_count,contact_force_1,energy,dissipated\n"));
   const char *last = strrchr(harness_out, '\n');
   while (last > harness_out && last[-1] != '\n') last--;
   double count = -1, force = -1;
@@ -730,7 +730,7 @@ static void test_contact_reported(void) {
     char *c[64], *save = NULL;
     int n = 0;
     for (char *t = strtok_r(line, ",\n", &save); t && n < 64; t = strtok_r(NULL, ",\n", &save)) c[n++] = t;
-    CHECK(n == 21 && !strcmp(c[0], "1"));
+    CHECK(n == 23 && !strcmp(c[0], "1"));
     count = atof(c[19]), force = atof(c[20]);
   }
   static char file[1 << 16];
@@ -767,7 +767,7 @@ static void test_contact_reported(void) {
   CHECK(harness_run("equilibrium --p1 200 --p2 150 --tip-force 1,0,0:local") == 2);
   CHECK(strstr(harness_err, "--tip-force: '1,0,0:local' expects FX,FY,FZ"));
   CHECK(harness_run("simulate --p1 448 --p2 101.325 --t-end 0.1 --contacts /tmp/armsim_test_contacts.csv") == 2);
-  CHECK(strstr(harness_err, "--contacts: the arm has no obstacles"));
+  CHECK(strstr(harness_err, "--contacts: the arm has no obstacles or objects"));
   CHECK(stat("/tmp/armsim_test_contacts.csv", &st) != 0);
   CHECK(harness_run("simulate --p1 448 --p2 101.325 --params /tmp/armsim_test_wall.json --q0 0.13,0.13,0.13,0,0,1.2 "
                     "--t-end 0.1") == 2);
