@@ -57,6 +57,17 @@ static int advance(ArmData *d, const ArmSchedule *sched, int *next, double t) {
   return arm_integrate(d, t);
 }
 
+/* The pressures (kPa, m->np): --pressures or --p1/--p2, or else --world's own; a world
+ * that names none is drawn at p_atm (its arm at rest), so that `render --world FILE`
+ * needs no other option. -1 after printing. */
+static int frame_pressures(const CliCommand *cmd, const CliArgs *a, const ArmModel *m, double *p) {
+  if (cli_has(a, "world") && !cli_has(a, "pressures") && !cli_has(a, "p1") && !cli_has(a, "p2")) {
+    for (int i = 0; i < m->np; i++) p[i] = m->par.p_atm;
+    return cli_world_pressures(cmd, a, m, p) < 0 ? -1 : 0;
+  }
+  return cli_pressure_vector(cmd, a, m, p);
+}
+
 /* --p1/--p2 or --schedule, as `simulate` takes them */
 static int inputs(const CliCommand *cmd, const CliArgs *a, const ArmModel *m, ArmData *d,
                   ArmSchedule *sched) {
@@ -68,7 +79,7 @@ static int inputs(const CliCommand *cmd, const CliArgs *a, const ArmModel *m, Ar
       cli_error(cmd, "%s", err.message);
       return -1;
     }
-  } else if (cli_pressure_vector(cmd, a, m, p)) {
+  } else if (frame_pressures(cmd, a, m, p)) {
     return -1;
   }
   arm_data_set_pressure_vector(d, p, m->np, &err);
@@ -92,8 +103,9 @@ int cmd_render(const CliCommand *cmd, int argc, char **argv) {
   ArmPngBuffer png = {0};
   ArmCamera cam;
   ArmError err = {0};
+  ArmSceneWorld *world = NULL;
   double p[ARM_MAX_PRESSURES], t = NAN;
-  if (cli_pressure_vector(cmd, &a, m, p) || frame_setup(cmd, &a, m, &cam, 640, 480) ||
+  if (frame_pressures(cmd, &a, m, p) || frame_setup(cmd, &a, m, &cam, 640, 480) ||
       (cli_has(&a, "t") && cli_number(cmd, &a, "t", 0, 0, 1e5, "s", &t)))
     goto done;
   arm_data_set_pressure_vector(d, p, m->np, &err);
@@ -111,12 +123,15 @@ int cmd_render(const CliCommand *cmd, int argc, char **argv) {
       goto done;
     }
   }
-  if (!(ren = arm_renderer_create(m->n, &err))) {
-    cli_error(cmd, "%s", err.message);
+  if (!(ren = arm_renderer_create(m->n, &err)) || !(world = malloc(sizeof *world))) {
+    cli_error(cmd, "%s", ren ? "render: out of memory" : err.message);
     rc = EXIT_SOLVER;
     goto done;
   }
-  ArmFrameOptions fo = {cli_has(&a, "no-aa") ? 1 : 4, !cli_has(&a, "no-labels"), t};
+  /* the data's world at the state drawn: a steady state's contacts at rest (springs
+   * alone, as the equilibrium balances them), a step response's with its velocities */
+  arm_scene_world_from_data(world, m, d, d->q, isnan(t) ? NULL : d->qd);
+  ArmFrameOptions fo = {cli_has(&a, "no-aa") ? 1 : 4, !cli_has(&a, "no-labels"), t, world};
   if (arm_render_fit(ren, m, d->q, p, &cam, &fo, &err) || arm_render(ren, m, d->q, p, &cam, &fo, &err) ||
       arm_png_encode(ren->rgba, cam.width, cam.height, ARM_PNG_SMALL, &png, &err) ||
       arm_write_file_atomic("--out", cli_get(&a, "out"), png.data, png.len, &err)) {
@@ -125,6 +140,7 @@ int cmd_render(const CliCommand *cmd, int argc, char **argv) {
   }
   rc = EXIT_OK;
 done:
+  free(world);
   arm_png_buffer_free(&png);
   arm_renderer_free(ren);
   arm_data_free(d);
@@ -164,6 +180,7 @@ int cmd_animate(const CliCommand *cmd, int argc, char **argv) {
   ArmPngBuffer png = {0};
   ArmCamera cam;
   ArmError err = {0};
+  ArmSceneWorld *world = NULL; /* refilled each frame: allocated once, here */
   char path[4096];
   double t_end, fps;
   if (inputs(cmd, &a, m, d, &sched) ||
@@ -181,12 +198,12 @@ int cmd_animate(const CliCommand *cmd, int argc, char **argv) {
     cli_error(cmd, "--out: cannot create directory '%s'", dir);
     goto done;
   }
-  if (!(ren = arm_renderer_create(m->n, &err))) {
-    cli_error(cmd, "%s", err.message);
+  if (!(ren = arm_renderer_create(m->n, &err)) || !(world = malloc(sizeof *world))) {
+    cli_error(cmd, "%s", ren ? "animate: out of memory" : err.message);
     rc = EXIT_SOLVER;
     goto done;
   }
-  ArmFrameOptions fo = {cli_has(&a, "no-aa") ? 1 : 4, !cli_has(&a, "no-labels"), 0};
+  ArmFrameOptions fo = {cli_has(&a, "no-aa") ? 1 : 4, !cli_has(&a, "no-labels"), 0, world};
   int next = 0;
   const int show = frames >= 30;
   for (long k = 0; k < frames; k++) {
@@ -198,6 +215,7 @@ int cmd_animate(const CliCommand *cmd, int argc, char **argv) {
       goto done;
     }
     snprintf(path, sizeof path, "%s/frame_%05ld.png", dir, k);
+    arm_scene_world_from_data(world, m, d, d->q, d->qd);
     if (arm_render(ren, m, d->q, d->p, &cam, &fo, &err) ||
         arm_png_encode(ren->rgba, cam.width, cam.height, ARM_PNG_SMALL, &png, &err) ||
         arm_write_file_atomic("--out", path, png.data, png.len, &err)) {
@@ -223,6 +241,7 @@ int cmd_animate(const CliCommand *cmd, int argc, char **argv) {
   }
   rc = EXIT_OK;
 done:
+  free(world);
   arm_png_buffer_free(&png);
   arm_renderer_free(ren);
   arm_schedule_free(&sched);

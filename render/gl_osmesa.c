@@ -58,7 +58,7 @@ static const char *fs_src =
     "  vec3 l = normalize(vec3(0.0, 0.55, 1.0));\n"
     "  float d = max(dot(n, l), 0.0);\n"
     "  float s = pow(max(dot(n, normalize(l + v)), 0.0), 48.0);\n"
-    "  frag = vec4(v_c.rgb * (0.32 + 0.68 * d) + vec3(0.22 * s), 1.0);\n"
+    "  frag = vec4(v_c.rgb * (0.32 + 0.68 * d) + vec3(0.22 * s), v_c.a);\n"
     "}\n";
 
 static GLuint compile(GLenum type, const char *src, ArmError *err) {
@@ -283,7 +283,26 @@ int arm_gl_draw(ArmGL *g, const ArmMesh *mesh, const ArmCamera *cam, int samples
   glEnable(GL_CULL_FACE);
   glCullFace(GL_BACK);
   glFrontFace(GL_CCW);
-  glDrawArrays(GL_TRIANGLES, mesh->n_two_sided, mesh->nv - mesh->n_two_sided);
+  glDrawArrays(GL_TRIANGLES, mesh->n_two_sided, mesh->n_opaque - mesh->n_two_sided);
+  /* the polygons last, blended over what lies behind them (seen from either side, and
+   * writing no depth, so that one does not hide another behind it); the image's alpha
+   * stays 1 */
+  if (mesh->n_overlay > mesh->n_opaque) {
+    glDisable(GL_CULL_FACE);
+    glEnable(GL_BLEND);
+    glBlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ZERO, GL_ONE);
+    glDepthMask(GL_FALSE);
+    glDrawArrays(GL_TRIANGLES, mesh->n_opaque, mesh->n_overlay - mesh->n_opaque);
+    glDepthMask(GL_TRUE);
+    glDisable(GL_BLEND);
+    glEnable(GL_CULL_FACE);
+  }
+  /* the overlay over all of it: a fresh depth buffer (within the redrawn rectangle,
+   * which holds every solid), so that its solids still hide one another */
+  if (mesh->nv > mesh->n_overlay) {
+    glClear(GL_DEPTH_BUFFER_BIT);
+    glDrawArrays(GL_TRIANGLES, mesh->n_overlay, mesh->nv - mesh->n_overlay);
+  }
   if (ms) {
     glBindFramebuffer(GL_READ_FRAMEBUFFER, g->fbo[0]);
     glBindFramebuffer(GL_DRAW_FRAMEBUFFER, g->fbo[1]);

@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "text.h"
+#include "world.h"
 #include "model/model.h"
 
 ArmRenderer *arm_renderer_create(int max_modules, ArmError *err) {
@@ -43,6 +44,24 @@ void arm_legend_rect(int w, int h, int *x0, int *y0, int *x1, int *y1) {
   *x0 = *x1 - bw;
   *y0 = h / 5;
   *y1 = h - h / 5;
+}
+
+/* the overlay's text size for a frame of height h (frame_font), and the world's legend
+ * entries' rows, which follow it so that they fit the text */
+static int font_px_for(int h) { return h / 30 < 9 ? 9 : h / 30; }
+
+void arm_legend_entry_rect(int w, int h, int i, int *x0, int *y0, int *x1, int *y1) {
+  const int px = font_px_for(h), lh = px * 5 / 4, pad = px / 2;
+  *x1 = w - pad;
+  *x0 = *x1 - (w / 5 > px ? w / 5 : px);
+  *y0 = pad + i * lh;
+  *y1 = *y0 + px;
+}
+
+/* the rows the entries take from the top, with a margin below them */
+static int legend_entries_bottom(int h, int n) {
+  const int px = font_px_for(h);
+  return n ? px / 2 + n * (px * 5 / 4) + px / 2 : 0;
 }
 
 static void fill(uint8_t *img, int w, int h, int x0, int y0, int x1, int y1, ArmColor c) {
@@ -85,6 +104,51 @@ static void legend(ArmRenderer *r, const ArmModel *m, const double *press, int l
     snprintf(s, sizeof s, "%.0f kPa", lo);
     arm_font_draw(r->font, r->rgba, w, h, x0 - arm_font_width(r->font, s) / 2 + (x1 - x0) / 2,
                   y1 + arm_font_ascent(r->font) + 2, s, INK);
+  }
+}
+
+/* The world's legend entries, top right: a swatch of the obstacles' or objects' colour,
+ * or for the contacts an arrow of a force the label states, as long as the contact
+ * arrows draw that force at the camera's target (its 1-2-5 step chosen so that the arrow
+ * is between one text height and a fifth of the frame wide); their text with labels */
+static void legend_entries(ArmRenderer *r, const ArmCamera *cam, int labels) {
+  const ArmScene *s = r->scene;
+  const int w = r->width, h = r->height, px = font_px_for(h), pad = px / 2;
+  for (int i = 0; i < s->nlegend; i++) {
+    const ArmLegendEntry *e = &s->legend[i];
+    int x0, y0, x1, y1;
+    arm_legend_entry_rect(w, h, i, &x0, &y0, &x1, &y1);
+    const char *label = e->label;
+    char text[64];
+    int glyph = px; /* px, the swatch's or arrow's width */
+    if (e->tag == ARM_TAG_CONTACT) {
+      const double px_per_m = h / (2 * cam->distance_m * tan(cam->fov_deg * M_PI / 360));
+      double f = e->force_n, len = e->arrow_m * px_per_m;
+      for (int k = 0; k < 40 && len > x1 - x0; k++) {
+        const double g = world_step(f, -1);
+        len *= g / f, f = g;
+      }
+      for (int k = 0; k < 40 && len < px; k++) {
+        const double g = world_step(f, 1);
+        len *= g / f, f = g;
+      }
+      glyph = (int)lround(len);
+      world_contact_label(e, f, text, sizeof text);
+      label = text;
+      /* a shaft and a head pointing right, ending at the box's right edge */
+      const int thick = px / 5 > 2 ? px / 5 : 2, head = glyph / 2 < px * 2 / 3 ? glyph / 2 : px * 2 / 3;
+      const int cy = (y0 + y1) / 2;
+      fill(r->rgba, w, h, x1 - glyph, cy - thick / 2, x1 - head, cy - thick / 2 + thick, e->color);
+      for (int x = x1 - head; x < x1; x++) {
+        const int half = (int)lround((double)(x1 - x) / head * px * 0.4);
+        fill(r->rgba, w, h, x, cy - half, x + 1, cy + half + 1, e->color);
+      }
+    } else {
+      fill(r->rgba, w, h, x1 - px, y0, x1, y1, e->color);
+    }
+    if (labels && r->font)
+      arm_font_draw(r->font, r->rgba, w, h, x1 - glyph - pad - arm_font_width(r->font, label),
+                    y1 - px / 6, label, INK);
   }
 }
 
@@ -179,7 +243,7 @@ static void labels(ArmRenderer *r, const ArmModel *m, const double *q, const dou
 
 /* the font for a frame of height h, (re)made only when that size changes */
 static int frame_font(ArmRenderer *r, int h, ArmError *err) {
-  const int want_px = h / 30 < 9 ? 9 : h / 30;
+  const int want_px = font_px_for(h);
   if (r->font && r->font_px == want_px) return 0;
   arm_font_free(r->font);
   r->font = arm_font_create(NULL, want_px, err);
@@ -190,7 +254,7 @@ static int frame_font(ArmRenderer *r, int h, ArmError *err) {
 int arm_render_fit(ArmRenderer *r, const ArmModel *m, const double *q, const double *p, ArmCamera *cam,
                    const ArmFrameOptions *fo, ArmError *err) {
   if (!cam->fit_extent) return 0;
-  if (m->n > r->max_modules || arm_scene_build(r->scene, m, q, p))
+  if (m->n > r->max_modules || arm_scene_build(r->scene, m, q, p) || arm_scene_add_world(r->scene, m, fo->world))
     return arm_fail(err, "", "render: the scene has no room for this arm");
   /* the part of the frame the overlay leaves: left of the legend, above the footer, and
    * beside or below the text block in its first corner (whichever holds the arm larger) */
@@ -209,6 +273,9 @@ int arm_render_fit(ArmRenderer *r, const ArmModel *m, const double *q, const dou
     box[1][1] = by, box[1][2] = right, box[1][3] = bottom;   /* below it */
     nbox = 2;
   }
+  /* and below the world's legend entries */
+  const int top = legend_entries_bottom(h, r->scene->nlegend);
+  for (int b = 0; b < nbox; b++) box[b][1] = fmax(box[b][1], top);
   ArmCamera best = *cam;
   double best_d = INFINITY;
   for (int b = 0; b < nbox; b++) {
@@ -237,13 +304,14 @@ int arm_render(ArmRenderer *r, const ArmModel *m, const double *q, const double 
   }
   r->width = w;
   r->height = h;
-  if (arm_scene_build(r->scene, m, q, p))
+  if (arm_scene_build(r->scene, m, q, p) || arm_scene_add_world(r->scene, m, fo->world))
     return arm_fail(err, "", "render: the scene has no room for this arm");
   arm_scene_tessellate(r->scene, r->mesh);
   if (arm_gl_draw(r->gl, r->mesh, cam, fo->samples, r->rgba, err)) return -1;
   /* text scales with the frame */
   if (fo->labels && frame_font(r, h, err)) return -1;
   legend(r, m, p, fo->labels);
+  legend_entries(r, cam, fo->labels); /* before the text, which keeps clear of them */
   if (fo->labels) labels(r, m, q, p, fo->t);
   return 0;
 }

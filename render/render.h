@@ -5,6 +5,10 @@
  *   ArmFrameOptions fo = {.samples = 4, .labels = 1, .t = NAN};
  *   arm_render(r, m, q, p, &cam, &fo, &err);   // r->rgba; p: the model's np pressures
  *
+ * An arm in a world: fill an ArmSceneWorld (arm_scene_world_from_data) and point
+ * fo.world at it; its obstacles, objects and contact arrows are drawn, with their legend
+ * entries, and a fitted camera frames them (scene.h, arm_scene_add_world).
+ *
  * A renderer owns one backend context (gl.h), so it belongs to one thread at a time.
  * After the first frame of a size nothing is allocated. */
 #ifndef ARM_RENDER_H
@@ -21,6 +25,7 @@ typedef struct ArmFrameOptions {
   int samples;      /* 1 = no anti-aliasing, 4 = 4x MSAA */
   int labels;       /* text: t, p1, p2, s, theta and the legend's numbers */
   double t;         /* s, shown when labels are on and t is not NAN */
+  const ArmSceneWorld *world; /* NULL: the arm alone; else its world, read during the call */
 } ArmFrameOptions;
 
 typedef struct ArmRenderer {
@@ -50,5 +55,9 @@ int arm_render_fit(ArmRenderer *r, const ArmModel *m, const double *q, const dou
 
 /* Where the legend's colour bar sits (px): the semantic checks leave it out. */
 void arm_legend_rect(int width, int height, int *x0, int *y0, int *x1, int *y1);
+/* Where the world's legend entry i sits (px, rows from the frame's top right, above the
+ * colour bar): its swatch is the square at the right end of this box, the contact
+ * entry's arrow runs across it to that end, the text (with labels) ends left of them. */
+void arm_legend_entry_rect(int width, int height, int i, int *x0, int *y0, int *x1, int *y1);
 
 #endif

@@ -2,6 +2,7 @@
 #include "scene.h"
 
 #include "model/model.h"
+#include "world.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -53,7 +54,7 @@ void arm_world_from_model3(const double *xyz, float out[3]) {
 
 const char *arm_tag_name(ArmTag t) {
   static const char *const names[] = {"actuator1", "actuator2", "rod", "mass", "tip", "base", "gravity", "grid",
-                                      "actuator", "plate"};
+                                      "actuator", "plate", "obstacle", "object", "contact"};
   return (unsigned)t < sizeof names / sizeof names[0] ? names[t] : "?";
 }
 
@@ -78,12 +79,21 @@ ArmScene *arm_scene_create(int max_modules, const ArmSceneOptions *opt) {
   s->cap_spheres = max_modules + 1;           /* masses, tip marker */
   s->cap_boxes = 1 + GRID_LINES;              /* clamp, grid */
   s->cap_cones = 1;
+  /* and room for any world (world.h): its obstacles, objects and contact arrows */
+  s->cap_points += WORLD_ROOM_POINTS;
+  s->cap_tubes += WORLD_ROOM_TUBES;
+  s->cap_spheres += WORLD_ROOM_SPHERES;
+  s->cap_cones += WORLD_ROOM_CONES;
+  s->cap_polygons = WORLD_ROOM_POLYGONS;
+  s->cap_fit = WORLD_ROOM_FIT;
   s->points = malloc(sizeof *s->points * (size_t)s->cap_points);
   s->tubes = malloc(sizeof *s->tubes * (size_t)s->cap_tubes);
   s->spheres = malloc(sizeof *s->spheres * (size_t)s->cap_spheres);
   s->boxes = malloc(sizeof *s->boxes * (size_t)s->cap_boxes);
   s->cones = malloc(sizeof *s->cones * (size_t)s->cap_cones);
-  if (!s->points || !s->tubes || !s->spheres || !s->boxes || !s->cones) {
+  s->polygons = malloc(sizeof *s->polygons * (size_t)s->cap_polygons);
+  s->fit = malloc(sizeof *s->fit * (size_t)s->cap_fit);
+  if (!s->points || !s->tubes || !s->spheres || !s->boxes || !s->cones || !s->polygons || !s->fit) {
     arm_scene_free(s);
     return NULL;
   }
@@ -97,6 +107,8 @@ void arm_scene_free(ArmScene *s) {
   free(s->spheres);
   free(s->boxes);
   free(s->cones);
+  free(s->polygons);
+  free(s->fit);
   free(s);
 }
 
@@ -142,12 +154,13 @@ static void segment(ArmScene *s, const double *a, const double *b, float radius,
 
 int arm_scene_build(ArmScene *s, const ArmModel *m, const double *q, const double *p) {
   const int ppm = s->opt.points_per_module;
-  s->npoints = s->ntubes = s->nspheres = s->nboxes = s->ncones = 0;
+  s->npoints = s->ntubes = s->nspheres = s->nboxes = s->ncones = s->npolygons = s->nfit = s->nlegend = 0;
+  s->force_m_per_n = 0;
   s->p_min = m->par.p_min;
   s->p_max = m->par.p_max;
   int need = 2 * (m->n + 1) + 2;
   for (int j = 0; j < m->nsec; j++) need += m->sec[j].actuators * (m->sec[j].n * (ppm - 1) + 1);
-  if (need > s->cap_points || m->n + 1 > s->cap_spheres) return -1;
+  if (need > s->cap_points - WORLD_ROOM_POINTS || m->n + 1 > s->cap_spheres - WORLD_ROOM_SPHERES) return -1;
   /* each module's base frame, walking the chain; the actuators' tubes section by section */
   double P[3] = {0, 0, 0}, R[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1}, D = 0;
   for (int j = 0; j < m->nsec; j++) {
@@ -236,9 +249,11 @@ int arm_scene_build(ArmScene *s, const ArmModel *m, const double *q, const doubl
 
 ArmMesh *arm_mesh_create(const ArmScene *s) {
   const int sides = s->opt.tube_sides;
+  /* a polygon's fan has fewer triangles than points; the world's spheres are finer */
   long tris = 2L * sides * s->cap_points + 2L * sides * s->cap_tubes +
               2L * SPHERE_SLICES * SPHERE_STACKS * s->cap_spheres + 12L * s->cap_boxes +
-              2L * sides * s->cap_cones;
+              2L * sides * s->cap_cones + s->cap_points +
+              2L * (WORLD_SPHERE_SLICES * WORLD_SPHERE_STACKS - SPHERE_SLICES * SPHERE_STACKS) * WORLD_ROOM_SPHERES;
   ArmMesh *m = calloc(1, sizeof *m);
   if (!m) return NULL;
   m->cap = (int)(3 * tris);
@@ -353,12 +368,15 @@ static void tube(ArmMesh *m, const ArmScene *s, const ArmTube *t) {
 }
 
 static void sphere(ArmMesh *m, const ArmSphere *sp) {
-  for (int i = 0; i < SPHERE_STACKS; i++)
-    for (int j = 0; j < SPHERE_SLICES; j++) {
+  /* an obstacle or object is drawn large: finer, so that its outline stays round */
+  const int world = sp->tag == ARM_TAG_OBSTACLE || sp->tag == ARM_TAG_OBJECT;
+  const int stacks = world ? WORLD_SPHERE_STACKS : SPHERE_STACKS, slices = world ? WORLD_SPHERE_SLICES : SPHERE_SLICES;
+  for (int i = 0; i < stacks; i++)
+    for (int j = 0; j < slices; j++) {
       float p[4][3], n[4][3];
       for (int k = 0; k < 4; k++) {
         int ii = i + (k == 2 || k == 3), jj = j + (k == 1 || k == 2);
-        float th = (float)M_PI * (float)ii / SPHERE_STACKS, ph = 2 * (float)M_PI * (float)jj / SPHERE_SLICES;
+        float th = (float)M_PI * (float)ii / (float)stacks, ph = 2 * (float)M_PI * (float)jj / (float)slices;
         n[k][0] = sinf(th) * cosf(ph);
         n[k][1] = cosf(th);
         n[k][2] = sinf(th) * sinf(ph);
@@ -420,18 +438,45 @@ static void cone(ArmMesh *m, const ArmScene *s, const ArmCone *k) {
   disc(m, k->base, u, w, out, k->radius, sides, k->color);
 }
 
+/* a flat convex polygon as a fan, its normal by Newell's rule (the backend lights it
+ * from whichever side faces the eye) */
+static void polygon(ArmMesh *m, const ArmScene *s, const ArmPolygon *p) {
+  const float (*P)[3] = (const float (*)[3])(s->points + p->first);
+  float n[3] = {0, 0, 0};
+  for (int i = 0; i < p->count; i++) {
+    const float *a = P[i], *b = P[(i + 1) % p->count];
+    n[0] += (a[1] - b[1]) * (a[2] + b[2]);
+    n[1] += (a[2] - b[2]) * (a[0] + b[0]);
+    n[2] += (a[0] - b[0]) * (a[1] + b[1]);
+  }
+  vnorm(n);
+  for (int i = 1; i + 1 < p->count; i++) emit_tri(m, P[0], n, P[i], n, P[i + 1], n, p->color);
+}
+
 void arm_scene_tessellate(const ArmScene *s, ArmMesh *mesh) {
   mesh->nv = 0;
   mesh->background = s->background;
-  /* flat pieces first (grid lines: seen from either side), then the closed solids */
+  /* flat pieces first (grid lines: seen from either side), then the closed solids, then
+   * the polygons, blended over both (a plane's patch over the arm behind it), then the
+   * overlay */
   for (int i = 0; i < s->nboxes; i++)
     if (s->boxes[i].lo[2] == s->boxes[i].hi[2]) box(mesh, &s->boxes[i]);
   mesh->n_two_sided = mesh->nv;
   for (int i = 0; i < s->nboxes; i++)
     if (s->boxes[i].lo[2] != s->boxes[i].hi[2]) box(mesh, &s->boxes[i]);
-  for (int i = 0; i < s->ntubes; i++) tube(mesh, s, &s->tubes[i]);
+  for (int i = 0; i < s->ntubes; i++)
+    if (s->tubes[i].tag != ARM_TAG_CONTACT) tube(mesh, s, &s->tubes[i]);
   for (int i = 0; i < s->nspheres; i++) sphere(mesh, &s->spheres[i]);
-  for (int i = 0; i < s->ncones; i++) cone(mesh, s, &s->cones[i]);
+  for (int i = 0; i < s->ncones; i++)
+    if (s->cones[i].tag != ARM_TAG_CONTACT) cone(mesh, s, &s->cones[i]);
+  mesh->n_opaque = mesh->nv;
+  for (int i = 0; i < s->npolygons; i++) polygon(mesh, s, &s->polygons[i]);
+  /* the contact arrows over everything: neither the arm nor an obstacle hides them */
+  mesh->n_overlay = mesh->nv;
+  for (int i = 0; i < s->ntubes; i++)
+    if (s->tubes[i].tag == ARM_TAG_CONTACT) tube(mesh, s, &s->tubes[i]);
+  for (int i = 0; i < s->ncones; i++)
+    if (s->cones[i].tag == ARM_TAG_CONTACT) cone(mesh, s, &s->cones[i]);
 }
 
 /* --- camera --- */
@@ -482,9 +527,13 @@ static void camera_axes(const ArmCamera *c, double *f, double *r, double *u) {
   u[2] = r[0] * f[1] - r[1] * f[0];
 }
 
-/* The moving primitives' points with their radii (tubes' points, spheres' centres,
- * cones' bases and apexes; boxes' corners), in camera-axis coordinates (along r, u, f),
- * one at a time to fn: the arm's extent, without the clamp, the grid or the arrow. */
+/* what the fit frames of the primitives: what moves with the arm (its contact arrows
+ * too), not the clamp, grid or gravity arrow; obstacles and objects by their fit points */
+static int framed(ArmTag t) { return !arm_tag_is_static(t) && t != ARM_TAG_OBSTACLE && t != ARM_TAG_OBJECT; }
+
+/* The framed primitives' points with their radii (tubes' points, spheres' centres,
+ * cones' bases and apexes; boxes' corners) and the world's fit points, in camera-axis
+ * coordinates (along r, u, f), one at a time to fn. */
 typedef void (*ExtentFn)(void *ctx, const double *p, double rad);
 static void scene_extent(const ArmScene *s, const double *f, const double *r, const double *u,
                          ExtentFn fn, void *ctx) {
@@ -497,19 +546,20 @@ static void scene_extent(const ArmScene *s, const double *f, const double *r, co
   } while (0)
   for (int i = 0; i < s->ntubes; i++) {
     const ArmTube *t = &s->tubes[i];
-    if (arm_tag_is_static(t->tag)) continue;
+    if (!framed(t->tag)) continue;
     for (int k = 0; k < t->count; k++) EXTENT_POINT(s->points[t->first + k], t->radius);
   }
   for (int i = 0; i < s->nspheres; i++)
-    if (!arm_tag_is_static(s->spheres[i].tag)) EXTENT_POINT(s->spheres[i].center, s->spheres[i].radius);
+    if (framed(s->spheres[i].tag)) EXTENT_POINT(s->spheres[i].center, s->spheres[i].radius);
   for (int i = 0; i < s->ncones; i++)
-    if (!arm_tag_is_static(s->cones[i].tag)) {
+    if (framed(s->cones[i].tag)) {
       EXTENT_POINT(s->cones[i].base, s->cones[i].radius);
       EXTENT_POINT(s->cones[i].apex, 0.0);
     }
+  for (int i = 0; i < s->nfit; i++) EXTENT_POINT(s->fit[i].p, s->fit[i].radius);
   for (int i = 0; i < s->nboxes; i++) {
     const ArmBox *b = &s->boxes[i];
-    if (arm_tag_is_static(b->tag)) continue;
+    if (!framed(b->tag)) continue;
     for (int k = 0; k < 8; k++) {
       const float w[3] = {(k & 1 ? b->hi : b->lo)[0], (k & 2 ? b->hi : b->lo)[1], (k & 4 ? b->hi : b->lo)[2]};
       EXTENT_POINT(w, 0.0);
