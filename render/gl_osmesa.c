@@ -21,6 +21,8 @@ struct ArmGL {
   uint8_t dummy[16 * 16 * 4];    /* OSMesa needs a colour buffer to make current */
   GLuint prog, vao, vbo;
   GLint u_vp, u_eye;
+  GLuint prog_soft;              /* the translucent polygons' (fs_soft_src) */
+  GLint u_vp_soft;
   long vbo_bytes;
   /* framebuffers: [0] multisampled, [1] single-sample (resolve target / direct) */
   GLuint fbo[2], color[2], depth[2];
@@ -61,6 +63,18 @@ static const char *fs_src =
     "  frag = vec4(v_c.rgb * (0.32 + 0.68 * d) + vec3(0.22 * s), v_c.a);\n"
     "}\n";
 
+/* translucent surfaces (a plane's patch, a section) lit softly by the same light, with
+ * no highlight, so that their colour reads at any angle; a program of their own, so that
+ * the solids' shading stays exactly what it was */
+static const char *fs_soft_src =
+    "#version 330 core\n"
+    "in vec3 v_n; in vec4 v_c; in vec3 v_w;\n"
+    "out vec4 frag;\n"
+    "void main() {\n"
+    "  float d = abs(dot(normalize(v_n), normalize(vec3(0.0, 0.55, 1.0))));\n"
+    "  frag = vec4(v_c.rgb * (0.75 + 0.25 * d), v_c.a);\n"
+    "}\n";
+
 static GLuint compile(GLenum type, const char *src, ArmError *err) {
   GLuint s = glCreateShader(type);
   glShaderSource(s, 1, &src, NULL);
@@ -75,6 +89,25 @@ static GLuint compile(GLenum type, const char *src, ArmError *err) {
     return 0;
   }
   return s;
+}
+
+/* the program of vertex shader vs and the fragment shader of source fs; 0 with err filled */
+static GLuint program(GLuint vs, const char *fs_source, ArmError *err) {
+  GLuint fs = compile(GL_FRAGMENT_SHADER, fs_source, err);
+  if (!fs) return 0;
+  GLuint p = glCreateProgram();
+  glAttachShader(p, vs);
+  glAttachShader(p, fs);
+  glLinkProgram(p);
+  glDeleteShader(fs);
+  GLint ok;
+  glGetProgramiv(p, GL_LINK_STATUS, &ok);
+  if (!ok) {
+    arm_fail(err, "", "render: shader program did not link");
+    glDeleteProgram(p);
+    return 0;
+  }
+  return p;
 }
 
 ArmGL *arm_gl_create(ArmError *err) {
@@ -98,26 +131,18 @@ ArmGL *arm_gl_create(ArmError *err) {
   snprintf(g->renderer, sizeof g->renderer, "%s (%s)", (const char *)glGetString(GL_VERSION),
            (const char *)glGetString(GL_RENDERER));
   GLuint vs = compile(GL_VERTEX_SHADER, vs_src, err);
-  GLuint fs = vs ? compile(GL_FRAGMENT_SHADER, fs_src, err) : 0;
-  if (!fs) {
-    arm_gl_free(g);
-    return NULL;
+  if (vs) {
+    g->prog = program(vs, fs_src, err);
+    g->prog_soft = g->prog ? program(vs, fs_soft_src, err) : 0;
+    glDeleteShader(vs);
   }
-  g->prog = glCreateProgram();
-  glAttachShader(g->prog, vs);
-  glAttachShader(g->prog, fs);
-  glLinkProgram(g->prog);
-  glDeleteShader(vs);
-  glDeleteShader(fs);
-  GLint ok;
-  glGetProgramiv(g->prog, GL_LINK_STATUS, &ok);
-  if (!ok) {
-    arm_fail(err, "", "render: shader program did not link");
+  if (!g->prog_soft) {
     arm_gl_free(g);
     return NULL;
   }
   g->u_vp = glGetUniformLocation(g->prog, "vp");
   g->u_eye = glGetUniformLocation(g->prog, "eye");
+  g->u_vp_soft = glGetUniformLocation(g->prog_soft, "vp");
   glGenVertexArrays(1, &g->vao);
   glGenBuffers(1, &g->vbo);
   glBindVertexArray(g->vao);
@@ -148,6 +173,7 @@ void arm_gl_free(ArmGL *g) {
     glDeleteBuffers(1, &g->vbo);
     glDeleteVertexArrays(1, &g->vao);
     if (g->prog) glDeleteProgram(g->prog);
+    if (g->prog_soft) glDeleteProgram(g->prog_soft);
   }
   if (g->ctx) OSMesaDestroyContext(g->ctx);
   free(g->readback);
@@ -288,6 +314,8 @@ int arm_gl_draw(ArmGL *g, const ArmMesh *mesh, const ArmCamera *cam, int samples
    * writing no depth, so that one does not hide another behind it); the image's alpha
    * stays 1 */
   if (mesh->n_overlay > mesh->n_opaque) {
+    glUseProgram(g->prog_soft);
+    glUniformMatrix4fv(g->u_vp_soft, 1, GL_FALSE, cam->view_proj);
     glDisable(GL_CULL_FACE);
     glEnable(GL_BLEND);
     glBlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ZERO, GL_ONE);
@@ -296,6 +324,7 @@ int arm_gl_draw(ArmGL *g, const ArmMesh *mesh, const ArmCamera *cam, int samples
     glDepthMask(GL_TRUE);
     glDisable(GL_BLEND);
     glEnable(GL_CULL_FACE);
+    glUseProgram(g->prog);
   }
   /* the overlay over all of it: a fresh depth buffer (within the redrawn rectangle,
    * which holds every solid), so that its solids still hide one another */

@@ -129,12 +129,17 @@ static double segment_distance(const double *a, const double *b, const double *x
  * sphere when a = b): convex, so its boundary is sampled along n rays from a point inside
  * it, each by bisection, into out (x, 0, z). n, or 0 when the plane misses it. */
 static int section(const double *a, const double *b, double r, int n, double (*out)[3]) {
-  /* the segment's point nearest the plane: inside the section when the plane cuts it */
-  double t = fabs(a[1]) <= fabs(b[1]) ? 0 : 1;
-  if (a[1] * b[1] < 0) t = a[1] / (a[1] - b[1]);
+  /* the segment's part within r of the plane, t in [t0, t1]; its middle's foot on the
+   * plane is inside the section, and central, so that the rays sample it evenly */
+  const double dy = b[1] - a[1];
+  double t0 = 0, t1 = 1;
+  if (fabs(dy) > 0) {
+    const double ta = (-r - a[1]) / dy, tb = (r - a[1]) / dy;
+    t0 = fmax(0, fmin(ta, tb)), t1 = fmin(1, fmax(ta, tb));
+  }
+  const double t = 0.5 * (t0 + t1);
   const double c[3] = {a[0] + t * (b[0] - a[0]), 0, a[2] + t * (b[2] - a[2])};
-  const double cy = a[1] + t * (b[1] - a[1]);
-  if (!(fabs(cy) < r)) return 0;
+  if (!(t0 <= t1) || !(fabs(a[1] + t * dy) < r)) return 0;
   double ab[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
   const double reach = 2 * r + norm3(ab);   /* no point of the section is farther from c */
   for (int k = 0; k < n; k++) {
@@ -173,13 +178,13 @@ static void rounded(World *W, const double *a, const double *b, double r, int is
   }
   const ArmColor c = is_object ? OBJECT : OBSTACLE;
   sphere(W, a, r, c, tag);
-  if (segment_distance(a, b, a) > 0) {
+  if (a[0] != b[0] || a[1] != b[1] || a[2] != b[2]) {
     sphere(W, b, r, c, tag);
     segment(W, a, b, r, c, tag);
   }
   if (near) {
     fit(W, a, r);
-    fit(W, b, r);
+    if (a[0] != b[0] || a[1] != b[1] || a[2] != b[2]) fit(W, b, r);
   }
 }
 

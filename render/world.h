@@ -5,7 +5,7 @@
 
 #include "scene.h"
 
-#define WORLD_SECTION_POINTS 40 /* around a sphere's or capsule's cross-section */
+#define WORLD_SECTION_POINTS 64 /* around a sphere's or capsule's cross-section */
 #define WORLD_PLANE_LINES 10    /* a patch's border and lines: 5 each way */
 #define WORLD_SHAPES (ARM_MAX_OBSTACLES + ARM_MAX_OBJECTS)
 
