@@ -184,8 +184,9 @@ static const CliCommand commands[] = {
     {"render",
      "One frame of the arm, headless (OSMesa, llvmpipe): the steady state, or the state at\n"
      "--t of the step response from rest. An arm that bends in its x-z plane (every section\n"
-     "of two actuators) from the front of that plane by default, any other obliquely.",
-     "[model options] (--p1 KPA --p2 KPA | --pressures LIST) [--t S] [--width W] [--height H] [--camera AZ,EL,DIST] --out FILE.png",
+     "of two actuators) from the front of that plane by default, any other obliquely. In a\n"
+     "--world: its obstacles, objects and contact forces, at its own pressures by default.",
+     "[model options] (--p1 KPA --p2 KPA | --pressures LIST | --world FILE) [--t S] [--width W] [--height H] [--camera AZ,EL,DIST] --out FILE.png",
      render_opts, 1, cli_run_plugin, 0, "render", "cmd_render"},
     {"animate",
      "Numbered PNG frames of one simulation at --fps, and DIR/video.mp4 when ffmpeg is\n"

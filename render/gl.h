@@ -1,7 +1,9 @@
 /* The drawing backend: lit, shaded triangles into an RGBA image, off screen.
  *
  * One implementation today, gl_osmesa.c (OSMesa, GL 3.3 core, shaders, MSAA through a
- * framebuffer object). Upstream Mesa removed OSMesa in 25.1; an EGL (surfaceless)
+ * framebuffer object). The mesh's parts in order (scene.h, ArmMesh): flat pieces seen
+ * from both sides, closed solids, translucent polygons blended over them, and an overlay
+ * of solids drawn over all of it. Upstream Mesa removed OSMesa in 25.1; an EGL (surfaceless)
  * backend can implement this same interface without touching the scene or the callers.
  * A backend object belongs to one thread at a time (a GL context is current per thread):
  * the server gives each render worker its own. */

@@ -54,9 +54,9 @@ typedef struct ArmPolygon {
 /* a point the camera's fit frames besides the arm (a near obstacle's or object's) */
 typedef struct ArmFitPoint { float p[3], radius; } ArmFitPoint;   /* world, m */
 
-/* A legend entry beside the colour bar, only for what the frame shows: "obstacle",
- * "object", "contact force on the arm, 0.1 N" (its swatch the contact arrows' colour,
- * drawn as an arrow of arrow_m metres: a force of force_n) */
+/* A legend entry above the colour bar, only for what the frame shows: "contact force,
+ * 0.1 N" (its swatch an arrow of the contact arrows' colour: arrow_m metres of it are a
+ * force of force_n), "obstacle", "object" */
 #define ARM_SCENE_MAX_LEGEND 4
 typedef struct ArmLegendEntry {
   ArmTag tag;
@@ -132,18 +132,19 @@ void arm_scene_free(ArmScene *s);
 int arm_scene_build(ArmScene *s, const ArmModel *m, const double *q, const double *p_kpa);
 
 /* Add the world w to a scene arm_scene_build has filled (w NULL: nothing). Obstacles in a
- * sand colour, objects in blue. A plane is infinite: a square patch of it is drawn, 1.3 L
+ * sand colour, objects in blue. A plane is infinite: a square patch of it is drawn, 1.1 L
  * a side (L the arm's reach, 1.25 x its rest length), centred at the foot on the plane of
  * the middle of the hanging arm's reach, translucent and lined; spheres and capsules as
- * solids. An arm in its x-z plane, drawn from the front, gets their cross-sections by that
- * plane instead: a plane as a band on its solid side with its surface as a line, spheres
- * and capsules as their sections, each filled translucent and outlined. Each contact as an
- * arrow from the obstacle's surface along the force on the arm, scaled so that the
- * largest is at most 0.15 L long (force_m_per_n: 0.15 L per the 1-2-5 step at or above
- * the largest force), with a legend entry; obstacles and objects get theirs. The fit
- * frames the obstacles and objects within 1.1 L of the clamp (a plane by its patch) and
- * the arrows. -1 when the scene has no room (not for a world within ArmSceneWorld's
- * bounds). */
+ * solids. An arm in its x-z plane (what its front view shows) gets their cross-sections
+ * by that plane instead: a plane as a band 0.05 L wide on its solid side with its surface
+ * as a line, spheres and capsules as their sections, each filled translucent and
+ * outlined. Each contact as a magenta arrow of the force on the arm, its head on the
+ * obstacle's surface where it pushes (tagged contact: the tessellation draws it over
+ * everything), scaled so that the largest is at most 0.15 L long (force_m_per_n: 0.15 L
+ * per the 1-2-5 step at or above the largest force), with a legend entry; obstacles and
+ * objects get theirs. The fit frames the obstacles and objects within 1.1 L of the clamp
+ * (a plane by its patch) and the arrows. -1 when the scene has no room (not for a world
+ * within ArmSceneWorld's bounds). */
 int arm_scene_add_world(ArmScene *s, const ArmModel *m, const ArmSceneWorld *w);
 
 /* world point of a model point (x, y, z), m: (x, -z, y) */

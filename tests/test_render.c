@@ -1071,6 +1071,43 @@ static void test_world_wall_octarm_framed(void) {
   world_free(f);
 }
 
+/* A contact arrow lies on the obstacle's side, inside a sphere it presses: drawn over
+ * everything, it is in sight all the same (a spatial section against a solid sphere, seen
+ * from the front), its head where the camera projects the sphere's surface point */
+static void test_world_arrow_over_solids(void) {
+  ArmParams par;
+  ArmError err = {0};
+  arm_params_preset(&par, "consistent", &err);
+  arm_params_set_arm(&par, ARM_ARM_SECTION, 1, &err);
+  ArmModel *m = arm_model_create(&par, &err);
+  CHECK(m);
+  double q[ARM_MAX_Q] = {0}, p[3] = {101.325, 101.325, 101.325};
+  for (int k = 0; k < m->n; k++) q[m->qadr[k]] = m->sec[0].s0;
+  static ArmSceneWorld w;
+  const double rc = m->sec[0].contact_radius;
+  w.nobstacles = 1;
+  w.obstacles[0] = (ArmObstacle){ARM_OBST_SPHERE, {rc + 0.05, 0, 0.3}, {0, 0, 0}, 0.05};
+  w.ncontacts = w.contact_count = 1;
+  w.contacts[0] = (ArmContact){.module = 1, .x = {0, 0, 0.3}, .normal = {-1, 0, 0}, .force = {-2, 0, 0}, .fn = 2};
+  ArmCamera cam;
+  arm_camera_for_model(&cam, m, 2 * W, 2 * H);
+  cam.azimuth_deg = cam.elevation_deg = 0;
+  cam.fit_extent = 0;
+  arm_camera_update(&cam);
+  ArmRenderer *r = renderer();
+  ArmFrameOptions fo = {4, 0, NAN, &w};
+  CHECK(r && arm_render(r, m, q, p, &cam, &fo, &err) == 0);
+  int lx0, ly0, lx1, ly1;
+  arm_legend_rect(2 * W, 2 * H, &lx0, &ly0, &lx1, &ly1);
+  double hx, hy, cx, cy;
+  arm_camera_project(&cam, (const float[]){(float)rc, -0.3f, 0}, &hx, &hy);
+  const int n = count_in(r->rgba, 2 * W, 2 * H, 0, 0, lx0 - 4, 2 * H, contact_pixel);
+  centroid(r->rgba, 2 * W, 2 * H, contact_pixel, &cx, &cy);
+  printf("  %d arrow pixels about (%.1f, %.1f) px, its head at (%.1f, %.1f)\n", n, cx, cy, hx, hy);
+  CHECK(n > 15 && cx > hx && fabs(cy - hy) < 2);
+  arm_model_free(m);
+}
+
 /* In a world too, a frame drawn over the previous one (the polygons blended, the arrows
  * over everything, only the solids' rectangle redrawn) equals the same frame drawn by a
  * fresh context: the wall pressed, then clear */
@@ -1104,7 +1141,7 @@ static void test_world_partial_redraw(void) {
  * stays left of the wall, magenta beside it); a step response's frame (--t) and
  * `animate` draw the world too */
 static void test_world_cli(void) {
-  char path[64], args[512], dir[64];
+  char path[128], args[512], dir[64];
   snprintf(path, sizeof path, "/tmp/armsim_test_world.%d.png", (int)getpid());
   snprintf(args, sizeof args, "render --world data/worlds/wall_octarm.json --out %s", path);
   CHECK(harness_run(args) == 0);
@@ -1181,6 +1218,7 @@ const TestCase render_tests[] = {
     {"render: spheres, capsules, planes, objects in 3D and in the plane", test_world_scene_shapes},
     {"render: the wall's band, its arrow and legend entries in pixels", test_world_wall_pixels},
     {"render: Octarm's wall framed, the arm seen through the patch", test_world_wall_octarm_framed},
+    {"render: a contact arrow inside a solid obstacle stays in sight", test_world_arrow_over_solids},
     {"render: partial redraw matches a full one, in a world", test_world_partial_redraw},
     {"render: render --world alone, its pressures, its contacts", test_world_cli},
     {"render: every world of data/worlds/ has a golden", test_every_world_has_a_golden},
