@@ -9,10 +9,11 @@
 #define WORLD_PLANE_LINES 10    /* a patch's border and lines: 5 each way */
 #define WORLD_SHAPES (ARM_MAX_OBSTACLES + ARM_MAX_OBJECTS)
 
-/* points: a plane's lines (2 each) or a section's fill and closed outline, a capsule's
- * axis; two per arrow */
-#define WORLD_ROOM_POINTS                                                                  \
-  (WORLD_SHAPES * (WORLD_PLANE_LINES * 2 + 2 * WORLD_SECTION_POINTS + 1 + 2) + 2 * ARM_SCENE_MAX_CONTACTS)
+/* points: the most a shape takes is a section's fill and closed outline (a plane's patch
+ * and lines take 4 + 2 per line, a capsule's axis 2); two per arrow */
+#define WORLD_SHAPE_POINTS (2 * WORLD_SECTION_POINTS + 1)
+_Static_assert(WORLD_SHAPE_POINTS >= 4 + 2 * WORLD_PLANE_LINES, "a plane's points fit a shape's room");
+#define WORLD_ROOM_POINTS (WORLD_SHAPES * WORLD_SHAPE_POINTS + 2 * ARM_SCENE_MAX_CONTACTS)
 #define WORLD_ROOM_TUBES (WORLD_SHAPES * WORLD_PLANE_LINES + ARM_SCENE_MAX_CONTACTS)
 #define WORLD_ROOM_SPHERES (2 * WORLD_SHAPES) /* a capsule's two ends */
 #define WORLD_ROOM_CONES ARM_SCENE_MAX_CONTACTS
