@@ -321,9 +321,10 @@ int cli_pressure_vector(const CliCommand *cmd, const CliArgs *a, const ArmModel 
   char names[64];
   snprintf(names, sizeof names, m->np == 2 ? "%s,%s" : "%s,...,%s: each section's actuators in turn",
            v->pressure[0], v->pressure[m->np - 1]);
-  if (!cli_has(a, "pressures") && !cli_has(a, "p1") && !cli_has(a, "p2")) {
-    const int w = cli_world_pressures(cmd, a, m, p); /* a world's own, when it names them */
-    if (w) return w < 0 ? -1 : 0;
+  if (cli_has(a, "world") && !cli_has(a, "pressures") && !cli_has(a, "p1") && !cli_has(a, "p2")) {
+    /* a world's own; one that names none is at p_atm (its arm at rest) */
+    for (int i = 0; i < m->np; i++) p[i] = m->par.p_atm;
+    return cli_world_pressures(cmd, a, m, p) < 0 ? -1 : 0;
   }
   if (!cli_has(a, "pressures")) {
     if (m->np == 2) return cli_pressures(cmd, a, m, &p[0], &p[1]);

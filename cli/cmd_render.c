@@ -57,17 +57,6 @@ static int advance(ArmData *d, const ArmSchedule *sched, int *next, double t) {
   return arm_integrate(d, t);
 }
 
-/* The pressures (kPa, m->np): --pressures or --p1/--p2, or else --world's own; a world
- * that names none is drawn at p_atm (its arm at rest), so that `render --world FILE`
- * needs no other option. -1 after printing. */
-static int frame_pressures(const CliCommand *cmd, const CliArgs *a, const ArmModel *m, double *p) {
-  if (cli_has(a, "world") && !cli_has(a, "pressures") && !cli_has(a, "p1") && !cli_has(a, "p2")) {
-    for (int i = 0; i < m->np; i++) p[i] = m->par.p_atm;
-    return cli_world_pressures(cmd, a, m, p) < 0 ? -1 : 0;
-  }
-  return cli_pressure_vector(cmd, a, m, p);
-}
-
 /* --p1/--p2 or --schedule, as `simulate` takes them */
 static int inputs(const CliCommand *cmd, const CliArgs *a, const ArmModel *m, ArmData *d,
                   ArmSchedule *sched) {
@@ -79,7 +68,7 @@ static int inputs(const CliCommand *cmd, const CliArgs *a, const ArmModel *m, Ar
       cli_error(cmd, "%s", err.message);
       return -1;
     }
-  } else if (frame_pressures(cmd, a, m, p)) {
+  } else if (cli_pressure_vector(cmd, a, m, p)) {
     return -1;
   }
   arm_data_set_pressure_vector(d, p, m->np, &err);
@@ -105,7 +94,7 @@ int cmd_render(const CliCommand *cmd, int argc, char **argv) {
   ArmError err = {0};
   ArmSceneWorld *world = NULL;
   double p[ARM_MAX_PRESSURES], t = NAN;
-  if (frame_pressures(cmd, &a, m, p) || frame_setup(cmd, &a, m, &cam, 640, 480) ||
+  if (cli_pressure_vector(cmd, &a, m, p) || frame_setup(cmd, &a, m, &cam, 640, 480) ||
       (cli_has(&a, "t") && cli_number(cmd, &a, "t", 0, 0, 1e5, "s", &t)))
     goto done;
   arm_data_set_pressure_vector(d, p, m->np, &err);
