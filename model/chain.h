@@ -29,6 +29,7 @@
 #include <stddef.h>
 
 #include "arm.h"
+#include "objects.h"
 
 /* per-module scratch of the recursions, in the base frame */
 typedef struct ArmBody {
@@ -48,21 +49,6 @@ typedef struct ArmBody {
                               * the module's bend and stretch) */
 } ArmBody;
 
-/* One point of the arm's surface touching an obstacle */
-typedef struct ArmContact {
-  int module;                /* 0-based; -1: an object on an obstacle */
-  int obstacle, object;      /* 0-based, what it touches; -1: none (the arm on an object) */
-  double x[3];               /* m, the centreline point (fraction f of its module); an
-                              * object's: the point between the surfaces */
-  double v[3];               /* m/s, its velocity relative to what it touches (0 at rest) */
-  double f;                  /* that fraction, in (0, 1] */
-  double normal[3];          /* unit, from the obstacle (object) toward the arm (object) */
-  double depth;              /* m, > 0: how far the tube of contact_radius is inside */
-  double fn;                 /* N, the normal force (>= 0) */
-  double ft[3];              /* N, friction */
-  double force[3];           /* N, all of it on the arm (on the object touching an
-                              * obstacle): fn normal + ft */
-} ArmContact;
 
 /* bytes of scratch the data needs for the model */
 size_t arm_chain_scratch(const ArmModel *m);
@@ -158,29 +144,11 @@ double arm_energy(const ArmModel *m, ArmData *d, const double *q, const double *
 /* The power every damper, the contacts' dampers and friction take at (q, qd), W (>= 0):
  * what the integrator sums into ArmData.dissipated */
 double arm_dissipation_rate(const ArmModel *m, ArmData *d, const double *q, const double *qd, const double *p_kpa);
-/* The power the contacts' dampers and friction take at (q, qd), W (>= 0) */
-double arm_contact_dissipation(const ArmModel *m, ArmData *d, const double *q, const double *qd);
-
-/* --- the free objects (objects.c; their state ARM_OBJ_STATE values each, arm.h) ---
- * Each moves under gravity, the arm's contacts and the obstacles'. The contact pass reads
- * their state from d->obj_state (d->obj, or the integrator's) and leaves the arm's
- * reactions on them in d->obj_wrench. */
-
-/* object i at state z (its ARM_OBJ_STATE values) as an obstacle of its shape */
-void arm_object_shape(const ArmModel *m, int i, const double *z, ArmObstacle *shape);
-/* The objects' rates zdot (ARM_OBJ_STATE each) at their state z, after a contact pass at
- * that z left the arm's reactions in d->obj_wrench: the obstacles' contacts added, then
- * Newton-Euler with gravity. */
-void arm_object_rates(const ArmModel *m, ArmData *d, const double *z, double *zdot);
 /* the same from scratch: the arm at (q, qd), its contact pass, then the rates */
 void arm_objects_derivative(const ArmModel *m, ArmData *d, const double *q, const double *qd, const double *z,
                             double *zdot);
-/* The objects' contacts with the obstacles at state z (moving: with their dampers and
- * friction), the first max into out (may be NULL); adds their forces to d->obj_wrench,
- * and to *energy (1/2 k depth^2) and *dissip (W) when given; their count */
-int arm_object_contacts(const ArmModel *m, ArmData *d, const double *z, int moving, ArmContact *out, int max,
-                        double *energy, double *dissip);
-/* the objects' kinetic energy and gravity's potential (0 at the base's height), J */
-double arm_object_energy(const ArmModel *m, const double *z);
+/* The power the contacts' dampers and friction take at (q, qd), W (>= 0) */
+double arm_contact_dissipation(const ArmModel *m, ArmData *d, const double *q, const double *qd);
+
 
 #endif

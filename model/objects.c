@@ -8,7 +8,7 @@
  *   c' = v,  q' = 1/2 (0, w) q,  m v' = m g + F,  I w' = tau - w x I w,  I = R I_body R^T
  * The quaternion is normalised where it is read, so that its drift (the integrator
  * keeps |q| to its tolerance) never scales the body. No object touches another. */
-#include "chain.h"
+#include "objects.h"
 
 #include <math.h>
 #include <string.h>

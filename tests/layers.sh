@@ -10,6 +10,7 @@ layers=(
   "util presets"
   "params linalg numeric"
   "params_io"
+  "objects"
   "chain"
   "model"
   "sundials schedule trajectory damping"

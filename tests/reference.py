@@ -262,6 +262,21 @@ REORDERED = {"sweep section", "equilibrium section csv", "equilibrium octarm csv
 CASE = [""]  # the case being compared
 
 
+# simulate's tables gained energy and dissipated at their end (the arm-in-a-world issue);
+# the old columns must come first, as they were, and are compared alone
+ADDED = ("energy", "dissipated")
+
+
+def drop_added(cols_old, cols_new, rows_new):
+    """the new table without the columns added at its end since the old was held"""
+    k = len(cols_new)
+    while k > 0 and cols_new[k - 1] in ADDED and cols_new[k - 1] not in cols_old:
+        k -= 1
+    if k == len(cols_new):
+        return cols_new, rows_new
+    return cols_new[:k], [r[:k] for r in rows_new]
+
+
 def by_name(cols_old, cols_new, rows_new):
     """the new table's columns in the old order, for the cases in REORDERED"""
     if cols_old == cols_new or sorted(cols_old) != sorted(cols_new) or CASE[0] not in REORDERED:
@@ -298,6 +313,9 @@ def compare(kind, old, new, name=""):
     if ja is not None and jb is not None:
         ja = expected(name, kind, ja)
         if isinstance(ja, dict) and "columns" in ja and "rows" in ja:  # a table: by column
+            if isinstance(jb, dict) and "columns" in jb and "rows" in jb:
+                cols, rows = drop_added(ja["columns"], jb["columns"], jb["rows"])
+                jb = dict(jb, columns=cols, rows=rows)
             if sorted(ja["columns"]) != sorted(jb.get("columns", [])) or (
                     ja["columns"] != jb.get("columns") and name not in REORDERED):
                 errs.append(f"columns differ: {ja['columns'][:8]} vs {jb.get('columns', [])[:8]}")
@@ -325,6 +343,8 @@ def compare_csv(kind, a, b):
     la = [l for l in a.splitlines() if l]
     lb = [l for l in b.splitlines() if l]
     ca, cb = la[0].split(","), lb[0].split(",")
+    cb, cut = drop_added(ca, cb, [l.split(",") for l in lb[1:]])
+    lb = [",".join(cb)] + [",".join(r) for r in cut]
     if sorted(ca) != sorted(cb) or (ca != cb and CASE[0] not in REORDERED):
         return [f"columns differ: {la[0][:120]!r} vs {lb[0][:120]!r}"]
     ta = [l.split(",") for l in la[1:]]

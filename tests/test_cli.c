@@ -132,7 +132,7 @@ static void test_simulate_json_and_schedule(void) {
   }
   CHECK(harness_run("simulate --schedule /tmp/armsim_test_schedule.csv --t-end 0.4 --dt 0.1 --format json") == 0);
   CHECK(strstr(harness_out, "\"columns\":[\"t\",\"s1\"") && strstr(harness_out, "\"rows\":[["));
-  CHECK(strstr(harness_out, "[0.2,") && strstr(harness_out, ",101.325,300]]"));
+  CHECK(strstr(harness_out, "[0.2,") && strstr(harness_out, ",101.325,300,")); /* then energy, dissipated */
   int joints = 0; /* five rows: four "],[" between them */
   for (const char *c = harness_out; (c = strstr(c, "],[")); c++) joints++;
   CHECK(joints == 4);
@@ -171,11 +171,11 @@ static void test_schedule_on_output_times(void) {
       CHECK(harness_run(cmd) == 0);
       int rows = 0;
       for (const char *row = strchr(harness_out, '\n') + 1; *row; row = strchr(row, '\n') + 1, rows++) {
-        /* t first, p1 and p2 last */
+        /* t first, p1 and p2 before energy and dissipated, the last two */
         const double t = strtod(row, NULL);
         const char *end = strchr(row, '\n'), *c = end;
         int commas = 0;
-        while (c > row && commas < 2) if (*--c == ',') commas++;
+        while (c > row && commas < 4) if (*--c == ',') commas++;
         double p1 = 0, p2 = 0;
         CHECK(sscanf(c, ",%lf,%lf", &p1, &p2) == 2);
         int last = 0; /* the last schedule row at or before t */

@@ -333,7 +333,7 @@ static void test_spatial_document(void) {
   CHECK(strstr(harness_out, ",by_3_2,sdot_1_1,bxdot_1_1,bydot_1_1,"));
   CHECK(strstr(harness_out, ",bydot_3_2,s_1,kappa_1,phi_deg_1,s_2,kappa_2,phi_deg_2,s_3,kappa_3,phi_deg_3,"
                             "tip_x,tip_y,tip_z,p_1_1,p_1_2,p_1_3,p_2_1,"));
-  CHECK(strstr(harness_out, ",p_3_3\n"));
+  CHECK(strstr(harness_out, ",p_3_3,energy,dissipated\n"));
 }
 
 /* slowest decay rate (1/s) of the full linearized dynamics at the steady state of p */

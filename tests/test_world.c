@@ -434,7 +434,7 @@ static void test_loads_scheduled(void) {
   double t0, x0, t1, x1, t2, x2;
   const char *row = strchr(harness_out, '\n') + 1;
   CHECK(sscanf(row, "%lf", &t0) == 1);
-  /* tip_x is the third from last column: ...,tip_x,tip_z,p1,p2 */
+  /* tip_x is the sixth from last column: ...,tip_x,tip_z,p1,p2,energy,dissipated */
   char *lines[3];
   char *copy = strdup(row);
   lines[0] = strtok(copy, "\n"), lines[1] = strtok(NULL, "\n"), lines[2] = strtok(NULL, "\n");
@@ -445,7 +445,7 @@ static void test_loads_scheduled(void) {
     int n = 0;
     for (char *t = strtok_r(lines[k], ",", &save); t && n < 40; t = strtok_r(NULL, ",", &save)) c[n++] = t;
     *ts[k] = atof(c[0]);
-    *xs[k] = atof(c[n - 4]);
+    *xs[k] = atof(c[n - 6]);
   }
   free(copy);
   CHECK(t1 == 0.5 && t2 == 1 && fabs(x1 - x0) < 1e-4 && x2 - x1 > 0.02); /* 0.5 N pushes the tip along +x */
