@@ -27,6 +27,22 @@ static void default_web_dir(char *out, size_t sz) {
   snprintf(out, sz, "web");
 }
 
+/* data/worlds beside the build directory too (build/armsim -> data/worlds), else ./data/worlds */
+static void default_worlds_dir(char *out, size_t sz) {
+  char exe[PATH_MAX];
+  ssize_t n = readlink("/proc/self/exe", exe, sizeof exe - 1);
+  if (n > 0) {
+    exe[n] = '\0';
+    char probe[PATH_MAX + 32];
+    snprintf(probe, sizeof probe, "%s/../data/worlds", dirname(exe));
+    if (access(probe, R_OK | X_OK) == 0) {
+      snprintf(out, sz, "%s", probe);
+      return;
+    }
+  }
+  snprintf(out, sz, "data/worlds");
+}
+
 int cmd_serve(const CliCommand *cmd, int argc, char **argv) {
   CliArgs a;
   int r = cli_parse(cmd, argc, argv, &a);
@@ -80,6 +96,9 @@ int cmd_serve(const CliCommand *cmd, int argc, char **argv) {
   if (cli_has(&a, "web")) snprintf(web, sizeof web, "%s", cli_get(&a, "web"));
   else default_web_dir(web, sizeof web);
   cfg.web_dir = web;
+  char worlds[PATH_MAX + 32];
+  default_worlds_dir(worlds, sizeof worlds);
+  cfg.worlds_dir = worlds;
   if (strncmp(cfg.host, "127.", 4) && cfg.no_token)
     fprintf(stderr, "armsim serve: WARNING: --no-token on %s: ANYONE WHO CAN REACH THIS PORT CAN "
                     "DRIVE EVERY SESSION. Use it on a trusted network only.\n", cfg.host);

@@ -11,6 +11,7 @@
 
 #include "documents.h"
 #include "model/params_io.h"
+#include "worlds.h"
 
 void arm_api_error(ArmApiResponse *res, int status, const char *field, const char *fmt, ...) {
   char msg[512];
@@ -171,7 +172,7 @@ static void arm_session_route(ArmApiServer *srv, const ArmApiRequest *req, ArmAp
   size_t idlen = slash ? (size_t)(slash - rest) : strlen(rest);
   const char *what = slash ? slash + 1 : "";
   static const char *const subs[] = {"", "pressures", "reset", "equilibrium", "events",
-                                     "frame.png", "trajectory.csv", "scene", "inverse", "loads"};
+                                     "frame.png", "trajectory.csv", "scene", "inverse", "loads", "obstacles"};
   int sub = -1;
   for (int i = 0; i < (int)(sizeof subs / sizeof subs[0]); i++)
     if (!strcmp(what, subs[i])) sub = i;
@@ -180,7 +181,8 @@ static void arm_session_route(ArmApiServer *srv, const ArmApiRequest *req, ArmAp
     return;
   }
   /* the method first: 405 tells what the path takes whether or not the session exists */
-  static const char *const allow[] = {"GET, DELETE", "POST", "POST", "POST", "GET", "GET", "GET", "GET", "POST", "POST"};
+  static const char *const allow[] = {"GET, DELETE", "POST", "POST", "POST", "GET", "GET", "GET", "GET", "POST", "POST",
+                                      "POST"};
   int ok = sub == 0 ? (method_is(req, "GET") || method_is(req, "HEAD") || method_is(req, "DELETE"))
                     : !strcmp(allow[sub], "POST") ? method_is(req, "POST")
                                                   : (method_is(req, "GET") || method_is(req, "HEAD"));
@@ -233,8 +235,8 @@ static void arm_session_route(ArmApiServer *srv, const ArmApiRequest *req, ArmAp
     break;
   }
   case 2:
-    arm_session_reset(s);
-    state_of(res, s, 200);
+    if (arm_session_reset(s, &err)) arm_api_error(res, 422, err.field, "%s", err.message);
+    else state_of(res, s, 200);
     break;
   case 3:
     if (arm_session_equilibrium(s, &err)) arm_api_error(res, 422, NULL, "no steady state: %s", err.message);
@@ -298,6 +300,21 @@ static void arm_session_route(ArmApiServer *srv, const ArmApiRequest *req, ArmAp
     } else if (arm_loads_parse_json(req->body, loads, &n, &err)) {
       arm_api_error(res, 400, err.field, "%s", err.message);
     } else if (arm_session_set_loads(s, loads, n, &err)) {
+      arm_api_error(res, 422, err.field, "%s", err.message);
+    } else {
+      state_of(res, s, 200);
+    }
+    break;
+  }
+  case 10: {
+    ArmObstacle obstacles[ARM_MAX_OBSTACLES];
+    int n = 0;
+    if (req->body_len == 0) {
+      arm_api_error(res, 400, "body", "body: expects {\"obstacles\": [{\"type\": \"plane\", \"point\", \"normal\"} | "
+                    "{\"type\": \"sphere\", \"center\", \"radius\"} | {\"type\": \"capsule\", \"a\", \"b\", \"radius\"}, ...]}");
+    } else if (arm_obstacles_parse_json(req->body, obstacles, &n, &err)) {
+      arm_api_error(res, 400, err.field, "%s", err.message);
+    } else if (arm_session_set_obstacles(s, obstacles, n, &err)) {
       arm_api_error(res, 422, err.field, "%s", err.message);
     } else {
       state_of(res, s, 200);
@@ -447,17 +464,30 @@ void arm_api_handle(ArmApiServer *srv, const ArmApiRequest *req, ArmApiResponse 
       static_json(res, srv->validation_json);
       return;
     }
+    if (!strcmp(r, "worlds")) {
+      if (!get) { method_not_allowed(res, "GET", req); return; }
+      json_body(res, 200, arm_worlds_json(srv->worlds_dir));
+      return;
+    }
     if (!strcmp(r, "sessions")) {
       if (!method_is(req, "POST")) { method_not_allowed(res, "POST", req); return; }
       ArmParams p;
+      ArmWorld world;
       ArmError err = {0};
-      if (arm_json_parse_session(req->body_len ? req->body : NULL, &srv->defaults, &p, &err)) {
-        arm_api_error(res, 400, err.field, "%s", err.message);
+      int status;
+      if (arm_json_parse_session(req->body_len ? req->body : NULL, &srv->defaults, srv->worlds_dir, &p, &world,
+                                 &status, &err)) {
+        arm_api_error(res, status, err.field, "%s", err.message);
         return;
       }
-      int status;
-      ArmSession *s = arm_sessions_add(srv->sessions, &p, req->client, srv->guard.client_max_sessions,
-                                       &status, &err);
+      /* a world starts at its own pressures */
+      ArmSession *s = arm_sessions_add(srv->sessions, &p, world.npressures ? world.pressures : NULL, world.npressures,
+                                       req->client, srv->guard.client_max_sessions, &status, &err);
+      if (!s && status == 422) { /* the world's pressures do not fit the arm the body made of it */
+        arm_error_prefix(&err, "world: %s's pressures do not fit the arm: ", world.name);
+        arm_api_error(res, 422, "world", "%s", err.message);
+        return;
+      }
       if (!s) {
         arm_api_error(res, status, status >= 429 ? NULL : err.field[0] ? err.field : "params", "%s", err.message);
         return;

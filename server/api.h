@@ -41,6 +41,7 @@ typedef struct ArmApiServer {
   ArmSessionTable *sessions;
   ArmRenderPool *renders;
   ArmParams defaults;              /* resolved: what sessions start from */
+  const char *worlds_dir;          /* GET /api/worlds, {"world": NAME}: its *.json (NULL: none) */
   char *params_json;               /* GET /api/params */
   char *validation_json;           /* GET /api/validation, computed at start */
   ArmError validation_error;       /* why validation_json is NULL */

@@ -11,6 +11,7 @@
 #include "model/params_io.h"
 #include "model/report.h"
 #include "render/render.h"
+#include "worlds.h"
 
 /* polyline coordinates to the micrometre: shorter text, nothing a canvas can show */
 static double um(double v) { return round(v * 1e6) / 1e6; }
@@ -170,7 +171,18 @@ char *arm_json_state(const ArmModel *m, const double *q, double t, const double 
   cJSON_AddNumberToObject(model, "rod_length", 2 * m->sec[0].radius);
   cJSON_AddNumberToObject(model, "sleeve_diameter", m->par.sections[0].sleeve_diameter);
   cJSON_AddItemToObject(o, "loads", arm_loads_json(info->loads, info->nloads));
-  if (m->contact) {
+  /* the world as it is now: the obstacles in place (a session's moved ones), the free
+   * objects where they are (the document's form, at their poses now) */
+  cJSON_AddItemToObject(o, "obstacles", arm_obstacles_json(info->obstacles, info->obstacles ? info->nobstacles : 0));
+  ArmObject objs[ARM_MAX_OBJECTS];
+  const int nobj = info->object_poses ? m->nobj : 0;
+  for (int i = 0; i < nobj; i++) {
+    objs[i] = m->par.objects[i];
+    memcpy(objs[i].position, info->object_poses + 7 * i, 3 * sizeof(double));
+    memcpy(objs[i].orientation, info->object_poses + 7 * i + 3, 4 * sizeof(double));
+  }
+  cJSON_AddItemToObject(o, "objects", arm_objects_json(objs, nobj));
+  if (info->contact_force) {
     cJSON_AddNumberToObject(o, "contact_count", info->contact_count);
     cJSON_AddItemToObject(o, "contact_force", cJSON_CreateDoubleArray(info->contact_force, m->nsec));
     cJSON *cs = cJSON_AddArrayToObject(o, "contacts");
@@ -392,9 +404,11 @@ char *arm_json_inverse_answer(int reachable, const double *reached, const double
   return s;
 }
 
-int arm_json_parse_session(const char *body, const ArmParams *defaults, ArmParams *out,
-                           ArmError *err) {
+int arm_json_parse_session(const char *body, const ArmParams *defaults, const char *worlds_dir, ArmParams *out,
+                           ArmWorld *world, int *status, ArmError *err) {
   *out = *defaults;
+  memset(world, 0, sizeof *world);
+  *status = 400;
   if (!body || !*body) return 0;
   cJSON *root = parse_body(body, err);
   if (!root) return -1;
@@ -406,6 +420,24 @@ int arm_json_parse_session(const char *body, const ArmParams *defaults, ArmParam
       goto done;
     }
     if (arm_params_preset(out, preset->valuestring, err)) goto done;
+  }
+  /* a world over the preset (the body's, else consistent), as `--world` over `--preset`:
+   * the server's own parameters are not its base, so that a world is the same world on
+   * every server; the body's other keys are laid over it */
+  const cJSON *wj = cJSON_GetObjectItemCaseSensitive(root, "world");
+  if (wj) {
+    if (!cJSON_IsString(wj) || !wj->valuestring[0] || strlen(wj->valuestring) >= sizeof world->name) {
+      arm_fail(err, "world", "world: expects a world's name, 1..%d characters (GET /api/worlds lists them)",
+               (int)sizeof world->name - 1);
+      goto done;
+    }
+    if (!preset && arm_params_preset(out, "consistent", err)) goto done;
+    const int got = arm_worlds_load(worlds_dir, wj->valuestring, out, world, err);
+    if (got) {
+      *status = got == ARM_WORLD_UNKNOWN ? 404 : 500;
+      goto done;
+    }
+    snprintf(world->name, sizeof world->name, "%s", wj->valuestring);
   }
   /* the arm and its sections next: the modules and the parameters are laid over them */
   const cJSON *arm = cJSON_GetObjectItemCaseSensitive(root, "arm");
@@ -426,7 +458,7 @@ int arm_json_parse_session(const char *body, const ArmParams *defaults, ArmParam
   }
   for (const cJSON *it = root->child; it; it = it->next) {
     const char *key = key_name(it->string);
-    if (!strcmp(key, "preset") || !strcmp(key, "arm") || !strcmp(key, "sections")) continue;
+    if (!strcmp(key, "preset") || !strcmp(key, "world") || !strcmp(key, "arm") || !strcmp(key, "sections")) continue;
     if (!strcmp(key, "modules")) {
       if (!cJSON_IsNumber(it) || it->valuedouble != floor(it->valuedouble) ||
           it->valuedouble < 1 || it->valuedouble > ARM_MAX_SECTION_MODULES) {
@@ -459,7 +491,7 @@ int arm_json_parse_session(const char *body, const ArmParams *defaults, ArmParam
         goto done;
       }
     } else {
-      arm_fail(err, key, "%s: unknown key (expected preset, arm, sections, modules, gravity, params)", key);
+      arm_fail(err, key, "%s: unknown key (expected preset, world, arm, sections, modules, gravity, params)", key);
       goto done;
     }
   }

@@ -5,6 +5,7 @@
 #define ARM_SERVER_DOCUMENTS_H
 
 #include "model/model.h"
+#include "model/params_io.h"
 #include "render/scene.h"
 
 /* What the state document says beyond the model: the session and its solver's health. */
@@ -21,7 +22,12 @@ typedef struct ArmStateInfo {
    * the contacts' total force on each section (N, magnitudes) */
   const ArmContact *contacts;
   int ncontacts, contact_count;
-  const double *contact_force;
+  const double *contact_force;  /* NULL: no contact keys (an arm that has no obstacles) */
+  /* the obstacles in place now (the data's: moved by POST .../obstacles), and the free
+   * objects' poses now (7 each: x, y, z, qw, qx, qy, qz; the model's m->nobj of them) */
+  const ArmObstacle *obstacles;
+  int nobstacles;
+  const double *object_poses;
 } ArmStateInfo;
 
 /* One document for every arm, unformatted: {id, seq, t, then the arm as
@@ -29,7 +35,10 @@ typedef struct ArmStateInfo {
  * q, tip, modules, sections [{s, kappa, phi_deg, theta_deg, tip}]), limits, model {arm,
  * preset, modules, gravity, pressure_names, sections [{modules, actuators,
  * actuator_angles_deg, actuator_radius, sleeve_diameter}], rod_length and
- * sleeve_diameter (the first section's)}, scene, solver}; an arm in its x-z plane adds
+ * sleeve_diameter (the first section's), obstacles (the model's document's)}, loads,
+ * obstacles (info's: in place now), objects (the model's, at info's poses), with
+ * info->contact_force the contacts (contact_count, contact_force, contacts), scene,
+ * solver}; an arm in its x-z plane adds
  * its outline for a canvas: centerline [[x, z]...], actuators [[[x, z]...] x 2] (at -r
  * and +r of each module's axis).
  * scene (when given, built from the same state) holds the primitives that move:
@@ -56,9 +65,13 @@ int arm_json_parse_pressures(const char *body, int np, double *p_kpa, ArmError *
 int arm_json_parse_inverse(const char *body, int nsec, int *section, double *target, ArmError *err);
 /* its answer: {"reachable", "reached": [3], "pressures": [np]} */
 char *arm_json_inverse_answer(int reachable, const double *reached, const double *p, int np);
-/* {"preset", "arm": planar|section|octarm, "sections": S, "modules" (per section on a
- * spatial arm), "gravity": bool, "params": {document}} over defaults; resolved */
-int arm_json_parse_session(const char *body, const ArmParams *defaults, ArmParams *out,
-                           ArmError *err);
+/* {"preset", "world": NAME, "arm": planar|section|octarm, "sections": S, "modules" (per
+ * section on a spatial arm), "gravity": bool, "params": {document}}, resolved. Without a
+ * world over defaults; with one, the world of worlds_dir (worlds.h) over the preset (the
+ * body's, else consistent), into world (its pressures; world->name "" without one), the
+ * other keys over it. -1 with err and *status: 400 (the body), 404 (no such world), 500
+ * (its file does not read). */
+int arm_json_parse_session(const char *body, const ArmParams *defaults, const char *worlds_dir, ArmParams *out,
+                           ArmWorld *world, int *status, ArmError *err);
 
 #endif

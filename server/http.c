@@ -22,6 +22,7 @@ struct ArmServer {
   struct MHD_Daemon *mhd;
   ArmApiServer api;
   int port;
+  char worlds_dir[4096];     /* cfg's, kept: read at every GET /api/worlds */
 };
 
 /* per request */
@@ -313,6 +314,7 @@ int arm_server_default_def(ArmServerDef *def) {
   def->rate_hz = 30;
   def->render_threads = 2;
   def->web_dir = "web";
+  def->worlds_dir = "data/worlds";
   def->client_max_sessions = 8;
   def->client_max_streams = 32;
   ArmError err;
@@ -325,6 +327,10 @@ ArmServer *arm_server_start(const ArmServerDef *cfg, ArmError *err) {
   s->cfg = *cfg;
   ArmApiServer *a = &s->api;
   a->defaults = cfg->defaults;
+  if (cfg->worlds_dir) {
+    snprintf(s->worlds_dir, sizeof s->worlds_dir, "%s", cfg->worlds_dir);
+    a->worlds_dir = s->worlds_dir;
+  }
   a->started = arm_now_s();
   /* the guard: the Host check on loopback; a token off it, unless --no-token */
   ArmApiGuard *g = &a->guard;

@@ -17,6 +17,7 @@ typedef struct ArmServerDef {
   int render_threads;        /* default 2 */
   int quiet;                 /* no access log */
   const char *web_dir;       /* default "web" */
+  const char *worlds_dir;    /* the worlds offered (worlds.h), default "data/worlds" */
   ArmParams defaults;        /* resolved; the consistent preset by default */
   /* who may drive it (docs/http-api.md, "Who can drive the server") */
   const char *allow_hosts[16]; /* --allow-host names, besides the loopback ones */

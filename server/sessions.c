@@ -120,10 +120,12 @@ static void publish(ArmSession *s) {
 static int ensure_json(ArmSession *s) {
   if (!s->dirty && s->json) return 0;
   ArmStateInfo info = {s->id, s->seq, s->d->failed ? "error" : "ok", s->d->error, s->rtf, s->lag, s->d->loads,
-                       s->d->nloads, NULL, 0, 0, NULL};
+                       s->d->nloads, NULL, 0, 0, NULL, s->d->obstacles, s->d->nobstacles, NULL};
   ArmContact contacts[64]; /* the state document lists the first 64 */
-  double force[ARM_MAX_SECTIONS];
-  if (s->m->contact) {
+  double force[ARM_MAX_SECTIONS], poses[7 * ARM_MAX_OBJECTS];
+  arm_object_poses(s->d, poses);
+  info.object_poses = poses;
+  if (s->m->contact || s->d->nobstacles > 0) { /* the document's obstacles, or the session's */
     info.contact_count = arm_contact_totals(s->m, s->d, s->d->q, s->d->qd, force, contacts, 64);
     info.ncontacts = info.contact_count < 64 ? info.contact_count : 64;
     info.contacts = contacts;
@@ -165,8 +167,8 @@ static void random_id(char *id) {
   for (int i = 0; i < 8; i++) snprintf(id + 2 * i, 3, "%02x", b[i]);
 }
 
-ArmSession *arm_sessions_add(ArmSessionTable *t, const ArmParams *p, const char *client,
-                             int client_max, int *status, ArmError *err) {
+ArmSession *arm_sessions_add(ArmSessionTable *t, const ArmParams *p, const double *pressures, int np,
+                             const char *client, int client_max, int *status, ArmError *err) {
   ArmSession *s = calloc(1, sizeof *s);
   if (!s) { *status = 503; ERR("out of memory"); return NULL; }
   pthread_mutex_init(&s->lock, NULL);
@@ -178,6 +180,11 @@ ArmSession *arm_sessions_add(ArmSessionTable *t, const ArmParams *p, const char 
   s->d = arm_data_create(s->m);
   if (s->d && arm_check_clear(s->m, s->d, s->d->q, "the arm's straight rest state", err)) {
     *status = 400;
+    arm_session_free(s);
+    return NULL;
+  }
+  if (s->d && pressures && arm_data_set_pressure_vector(s->d, pressures, np, err)) { /* from t = 0 */
+    *status = 422;
     arm_session_free(s);
     return NULL;
   }
@@ -439,6 +446,14 @@ int arm_session_set_loads(ArmSession *s, const ArmLoad *loads, int n, ArmError *
   return rc;
 }
 
+int arm_session_set_obstacles(ArmSession *s, const ArmObstacle *obstacles, int n, ArmError *err) {
+  pthread_mutex_lock(&s->lock);
+  const int rc = arm_data_set_obstacles(s->d, obstacles, n, err); /* refused: nothing changed */
+  if (rc == 0) publish(s);
+  pthread_mutex_unlock(&s->lock);
+  return rc;
+}
+
 int arm_session_sections(ArmSession *s) { return s->m->nsec; }
 
 int arm_session_inverse(ArmSession *s, int section, const double *target, double *p, double *reached,
@@ -449,8 +464,10 @@ int arm_session_inverse(ArmSession *s, int section, const double *target, double
   double q[ARM_MAX_Q];
   pthread_mutex_lock(&s->lock);
   memcpy(p, s->d->p, sizeof(double) * (size_t)m->np);
-  memcpy(d->loads, s->d->loads, sizeof d->loads); /* the session's loads, as they stand */
+  memcpy(d->loads, s->d->loads, sizeof d->loads); /* the session's loads and obstacles, as they stand */
   d->nloads = s->d->nloads;
+  memcpy(d->obstacles, s->d->obstacles, sizeof d->obstacles);
+  d->nobstacles = s->d->nobstacles;
   pthread_mutex_unlock(&s->lock);
   int rc = arm_inverse_reach(m, d, section, target, p, q, reached, err);
   arm_data_free(d);
@@ -460,22 +477,34 @@ int arm_session_inverse(ArmSession *s, int section, const double *target, double
   return rc;
 }
 
-void arm_session_reset(ArmSession *s) {
+int arm_session_reset(ArmSession *s, ArmError *err) {
   pthread_mutex_lock(&s->lock);
+  /* the session's obstacles stay where they are: the straight arm must be clear of them */
+  double rest[ARM_MAX_Q];
+  arm_rest_state(s->m, rest);
+  if (arm_check_clear(s->m, s->d, rest, "the arm's straight rest state", err)) {
+    pthread_mutex_unlock(&s->lock);
+    arm_error_prefix(err, "reset: ");
+    return -1;
+  }
   double p[ARM_MAX_PRESSURES];
   ArmLoad loads[ARM_MAX_LOADS];
-  const int nloads = s->d->nloads;
+  ArmObstacle obstacles[ARM_MAX_OBSTACLES];
+  const int nloads = s->d->nloads, nobstacles = s->d->nobstacles;
   memcpy(p, s->d->p, sizeof p);
   memcpy(loads, s->d->loads, sizeof loads);
-  ArmError err = {0};
+  memcpy(obstacles, s->d->obstacles, sizeof obstacles);
+  ArmError why = {0};
   arm_data_reset(s->d);  /* straight at rest, t = 0, errors cleared; the inputs kept */
-  arm_data_set_pressure_vector(s->d, p, s->m->np, &err);
-  arm_data_set_loads(s->d, loads, nloads, &err);
+  arm_data_set_pressure_vector(s->d, p, s->m->np, &why);
+  arm_data_set_loads(s->d, loads, nloads, &why);
+  arm_data_set_obstacles(s->d, obstacles, nobstacles, &why); /* clear: checked above */
   s->lag = 0;
   s->ring_len = s->ring_head = 0;
   record(s);
   publish(s);
   pthread_mutex_unlock(&s->lock);
+  return 0;
 }
 
 int arm_session_equilibrium(ArmSession *s, ArmError *err) {
@@ -526,6 +555,15 @@ char *arm_session_trajectory_csv(ArmSession *s, size_t *len) {
 void arm_session_snapshot(ArmSession *s, ArmModel *m, double *q, double *p, double *t) {
   pthread_mutex_lock(&s->lock);
   *m = *s->m;
+  /* the world as it is now, in the copy's parameters (what a drawing reads): the
+   * session's obstacles, the objects where they are */
+  memcpy(m->par.obstacles, s->d->obstacles, sizeof m->par.obstacles);
+  m->par.nobstacles = s->d->nobstacles;
+  double poses[7 * ARM_MAX_OBJECTS];
+  for (int i = 0, n = arm_object_poses(s->d, poses); i < n; i++) {
+    memcpy(m->par.objects[i].position, poses + 7 * i, 3 * sizeof(double));
+    memcpy(m->par.objects[i].orientation, poses + 7 * i + 3, 4 * sizeof(double));
+  }
   memcpy(q, s->d->q, sizeof(double) * (size_t)s->m->nq);
   memcpy(p, s->d->p, sizeof(double) * (size_t)s->m->np);
   *t = s->d->t;

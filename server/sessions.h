@@ -43,11 +43,13 @@ int arm_sessions_count(ArmSessionTable *t);
 int arm_sessions_max(ArmSessionTable *t);
 
 /* A new session with resolved parameters; referenced for the caller. NULL when the table
- * is full (*status 503) or the parameters are refused (*status 400), err says why. */
+ * is full (*status 503) or the parameters are refused (*status 400), err says why. Its
+ * pressures from t = 0 are the np of `pressures` (a world's), or p_atm (NULL): refused
+ * (a count or a range the arm has not) with *status 422. */
 /* A new session for client (its address; NULL for none), which may hold client_max (0:
  * any) at once: NULL with *status 429 past that, 503 past --max-sessions. */
-ArmSession *arm_sessions_add(ArmSessionTable *t, const ArmParams *p, const char *client,
-                             int client_max, int *status, ArmError *err);
+ArmSession *arm_sessions_add(ArmSessionTable *t, const ArmParams *p, const double *pressures, int np,
+                             const char *client, int client_max, int *status, ArmError *err);
 /* Count an event stream of client in (+1) or out (-1); -1 when it would pass max. */
 int arm_sessions_client_streams(ArmSessionTable *t, const char *client, int delta, int max);
 ArmSession *arm_sessions_get(ArmSessionTable *t, const char *id);   /* referenced, or NULL */
@@ -64,9 +66,15 @@ char *arm_session_state(ArmSession *s, size_t *len);
 int arm_session_set_pressures(ArmSession *s, const double *p, int np, ArmError *err);
 /* the loads in force from now on (the whole list); refused: nothing changed */
 int arm_session_set_loads(ArmSession *s, const ArmLoad *loads, int n, ArmError *err);
+/* the obstacles in place from now on (the whole list, as arm_obstacles_parse_json
+ * leaves it); one that overlaps the arm as it is now is refused (-1, naming it and by
+ * how much) and nothing changes */
+int arm_session_set_obstacles(ArmSession *s, const ArmObstacle *obstacles, int n, ArmError *err);
 /* the session's model's pressure count */
 int arm_session_pressure_count(ArmSession *s);
-void arm_session_reset(ArmSession *s);
+/* straight at rest at t = 0, the pressures, loads and obstacles kept; -1 with nothing
+ * changed when an obstacle would overlap the straight arm (err names it) */
+int arm_session_reset(ArmSession *s, ArmError *err);
 /* The inverse statics (arm_inverse_reach: the tip, or a section's shape) from the
  * session's pressures, solved on a copy outside the session's lock (so the simulation
  * keeps stepping), then applied: 0 reached, 1 the nearest applied, -1 with err (a
@@ -80,7 +88,8 @@ int arm_session_equilibrium(ArmSession *s, ArmError *err);
 char *arm_session_trajectory_csv(ArmSession *s, size_t *len);
 /* The scene's static part for a canvas of width x height px (arm_json_scene), malloc'd */
 char *arm_session_scene(ArmSession *s, int width, int height);
-/* what a frame needs: a copy of the model, the state and the pressures now */
+/* what a frame needs: a copy of the model (its parameters' obstacles and objects those
+ * of the session now), the state and the pressures now */
 void arm_session_snapshot(ArmSession *s, ArmModel *m, double *q, double *p, double *t);
 
 /* Streams. session_next_event copies the next state after *seq (returns 1), or reports

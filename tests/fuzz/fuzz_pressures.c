@@ -19,7 +19,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     arm_params_preset(&p, "consistent", &err);
     arm_params_resolve(&p, &err);
     t = arm_sessions_create(&cfg);
-    s = arm_sessions_add(t, &p, NULL, 0, &status, &err);
+    s = arm_sessions_add(t, &p, NULL, 0, NULL, 0, &status, &err);
   }
   char *text = fuzz_text(data, size);
   double p[2];
