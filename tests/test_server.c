@@ -1589,6 +1589,273 @@ static void test_frame_fits_the_arm(void) {
 
 /* A server whose own arm is Octarm VI: its sessions start as that arm, and the paper's
  * validation (two pressures a row) is refused with 409 naming why, not a bare 500 */
+/* --- worlds, and a session's obstacles --- */
+
+/* The part of a state document that a refused request must leave as it was: the
+ * session's inputs and its world (what moves with time, t, q and the contacts, left out),
+ * malloc'd; NULL if the body is no state */
+static char *inputs_of(const char *doc) {
+  cJSON *st = cJSON_Parse(doc), *keep = cJSON_CreateObject();
+  static const char *const keys[] = {"id", "arm", "pressures", "loads", "obstacles", "objects", "model", "limits"};
+  int ok = st != NULL;
+  for (size_t i = 0; ok && i < sizeof keys / sizeof keys[0]; i++) {
+    cJSON *v = cJSON_GetObjectItemCaseSensitive(st, keys[i]);
+    ok = v != NULL;
+    if (ok) cJSON_AddItemToObject(keep, keys[i], cJSON_Duplicate(v, 1));
+  }
+  char *out = ok ? cJSON_PrintUnformatted(keep) : NULL;
+  cJSON_Delete(st);
+  cJSON_Delete(keep);
+  return out;
+}
+
+/* session id's inputs now (GET), malloc'd, NULL if it does not answer */
+static char *inputs_now(const char *id) {
+  char path[64];
+  snprintf(path, sizeof path, "/api/sessions/%s", id);
+  return http("GET", path, NULL) == 200 ? inputs_of(body.data) : NULL;
+}
+
+/* the state's key as its JSON text, into out ("" if absent) */
+static void key_json(const char *doc, const char *key, char *out, size_t cap) {
+  cJSON *st = cJSON_Parse(doc);
+  char *v = st && cJSON_GetObjectItemCaseSensitive(st, key) ? cJSON_PrintUnformatted(cJSON_GetObjectItemCaseSensitive(st, key)) : NULL;
+  snprintf(out, cap, "%s", v ? v : "");
+  free(v);
+  cJSON_Delete(st);
+}
+
+/* GET /api/worlds: the *.json of data/worlds, in name order, each with its description, arm and
+ * pressures; a name is the document's, else the file's stem */
+static void test_worlds_list(void) {
+  CHECK(server());
+  CHECK(http("GET", "/api/worlds", NULL) == 200 && strstr(headers.data, "application/json"));
+  cJSON *doc = cJSON_Parse(body.data);
+  const cJSON *list = cJSON_GetObjectItemCaseSensitive(doc, "worlds");
+  int seen_octarm = 0, seen_planar = 0, sorted = 1, whole = 1;
+  const char *prev = "";
+  for (const cJSON *w = list ? list->child : NULL; w; w = w->next) {
+    const cJSON *name = cJSON_GetObjectItemCaseSensitive(w, "name"), *arm = cJSON_GetObjectItemCaseSensitive(w, "arm");
+    const cJSON *desc = cJSON_GetObjectItemCaseSensitive(w, "description"), *pr = cJSON_GetObjectItemCaseSensitive(w, "pressures");
+    whole &= cJSON_IsString(name) && cJSON_IsString(arm) && cJSON_IsString(desc) && cJSON_IsArray(pr) &&
+             !cJSON_GetObjectItemCaseSensitive(w, "error");
+    if (!cJSON_IsString(name)) continue;
+    sorted &= strcmp(prev, name->valuestring) <= 0;
+    prev = name->valuestring;
+    if (!strcmp(name->valuestring, "wall_octarm"))
+      seen_octarm = cJSON_IsString(arm) && !strcmp(arm->valuestring, "octarm") && cJSON_GetArraySize(pr) == 9 &&
+                    strstr(desc->valuestring, "wall at x = 0.03 m") != NULL;
+    if (!strcmp(name->valuestring, "wall_planar")) /* no name key: the file's stem */
+      seen_planar = cJSON_IsString(arm) && !strcmp(arm->valuestring, "planar") && cJSON_GetArraySize(pr) == 0;
+  }
+  cJSON_Delete(doc);
+  CHECK(list && seen_octarm && seen_planar && sorted && whole);
+  CHECK(http("HEAD", "/api/worlds", NULL) == 200);
+  CHECK(http("POST", "/api/worlds", "{}") == 405 && strstr(headers.data, "Allow: GET"));
+}
+
+/* POST /api/sessions {"world": NAME}: the world's arm and obstacles at its pressures
+ * from t = 0, the body's other keys over it; an unknown world 404, a wrong value 400,
+ * pressures the arm cannot take 422, each naming `world`, and no session made */
+static void test_session_from_world(void) {
+  char a[17], path[128], got[1024];
+  CHECK(server());
+  CHECK(http("POST", "/api/sessions", "{\"world\": \"wall_octarm\"}") == 201);
+  id_of(a);
+  CHECK(strstr(body.data, "\"arm\":\"octarm\"") && num(body.data, "t") < 0.2);
+  key_json(body.data, "pressures", got, sizeof got);
+  CHECK(!strcmp(got, "[101.325,101.325,101.325,101.325,101.325,101.325,274.7375,448.15,101.325]"));
+  const char *wall = "[{\"type\":\"plane\",\"point\":[0.03,0,0],\"normal\":[-1,0,0]}]";
+  key_json(body.data, "obstacles", got, sizeof got);
+  CHECK(!strcmp(got, wall));
+  CHECK(strstr(body.data, "\"objects\":[]") && strstr(body.data, "\"contact_count\":"));
+  /* its steady state: the tip at the wall, less the tube's radius (0.01905 m) */
+  snprintf(path, sizeof path, "/api/sessions/%s/equilibrium", a);
+  CHECK(http("POST", path, NULL) == 200);
+  CHECK(num(body.data, "contact_count") >= 1 && fabs(num(body.data, "tip_x") - (0.03 - 0.01905)) < 5e-4);
+  snprintf(path, sizeof path, "/api/sessions/%s", a);
+  CHECK(http("DELETE", path, NULL) == 204);
+  /* a world without pressures starts at p_atm; the body's keys over the world */
+  CHECK(http("POST", "/api/sessions", "{\"world\": \"wall_planar\", \"modules\": 4, \"gravity\": false}") == 201);
+  id_of(a);
+  CHECK(strstr(body.data, "\"arm\":\"planar\"") && strstr(body.data, "\"pressures\":[101.325,101.325]") &&
+        strstr(body.data, "\"modules\":4") && strstr(body.data, "\"gravity\":false"));
+  key_json(body.data, "obstacles", got, sizeof got);
+  CHECK(!strcmp(got, "[{\"type\":\"plane\",\"point\":[0.05,0,0],\"normal\":[-1,0,0]}]"));
+  snprintf(path, sizeof path, "/api/sessions/%s", a);
+  CHECK(http("DELETE", path, NULL) == 204);
+  CHECK(http("POST", "/api/sessions", "{\"world\": \"wall_planar\", \"params\": {\"obstacles\": []}}") == 201);
+  id_of(a);
+  CHECK(strstr(body.data, "\"obstacles\":[]"));
+  snprintf(path, sizeof path, "/api/sessions/%s", a);
+  CHECK(http("DELETE", path, NULL) == 204);
+  /* refused: no session made */
+  const int before = count_sessions();
+  static const char *const bodies[][3] = {
+      {"{\"world\": \"no_such_world\"}", "404", "world: 'no_such_world' is not one of this server's worlds (wall_octarm, wall_planar"},
+      {"{\"world\": \"../params/consistent\"}", "404", "is not one of this server's worlds"},
+      {"{\"world\": 3}", "400", "world: expects a world's name"},
+      {"{\"world\": \"\"}", "400", "world: expects a world's name"},
+      {"{\"world\": \"wall_octarm\", \"arm\": \"planar\"}", "422", "world: wall_octarm's pressures do not fit the arm: pressures: 9 values given, this arm has 2"},
+      {"{\"world\": \"wall_octarm\", \"params\": {\"p_max\": 400}}", "422", "world: wall_octarm's pressures do not fit the arm: p_3_2"},
+      {"{\"world\": \"wall_planar\", \"params\": {\"obstacles\": [{\"type\": \"plane\", \"point\": [0, 0, 0], \"normal\": [-1, 0, 0]}]}}", "400", "obstacle 1 overlaps the arm's straight rest state by 19 mm (module 1)"},
+  };
+  for (size_t i = 0; i < sizeof bodies / sizeof bodies[0]; i++) {
+    const long want = atol(bodies[i][1]);
+    const long st = http("POST", "/api/sessions", bodies[i][0]);
+    if (st != want || !strstr(body.data, bodies[i][2])) fprintf(stderr, "  %s: %ld %s\n", bodies[i][0], st, body.data);
+    CHECK(st == want && strstr(body.data, bodies[i][2]));
+    CHECK(want == 400 && i == 6 ? refused(st, want, "obstacles") : refused(st, want, "world"));
+    CHECK(count_sessions() == before);
+  }
+}
+
+/* POST .../obstacles: the whole list in place from then on, in the state (`obstacles`;
+ * `model.obstacles` stays the document's); the arm stops at the moved wall; refused
+ * bodies (400) and obstacles over the arm (422, naming the obstacle and the depth)
+ * change nothing */
+static void test_session_obstacles(void) {
+  char a[17], path[128], got[2048];
+  CHECK(server());
+  CHECK(http("POST", "/api/sessions", "{\"world\": \"wall_planar\"}") == 201);
+  id_of(a);
+  snprintf(path, sizeof path, "/api/sessions/%s/obstacles", a);
+  CHECK(http("POST", path, "{\"obstacles\": [{\"type\": \"plane\", \"point\": [0.04, 0, 0], \"normal\": [-2, 0, 0]}]}") == 200);
+  key_json(body.data, "obstacles", got, sizeof got); /* the normal normalised */
+  CHECK(!strcmp(got, "[{\"type\":\"plane\",\"point\":[0.04,0,0],\"normal\":[-1,0,0]}]"));
+  CHECK(strstr(body.data, "\"obstacles\":[{\"type\":\"plane\",\"point\":[0.05,0,0],\"normal\":[-1,0,0]}]}")); /* model's */
+  snprintf(path, sizeof path, "/api/sessions/%s/pressures", a);
+  CHECK(http("POST", path, "{\"p1\": 448, \"p2\": 101.325}") == 200);
+  snprintf(path, sizeof path, "/api/sessions/%s/equilibrium", a);
+  CHECK(http("POST", path, NULL) == 200);
+  CHECK(num(body.data, "contact_count") >= 1 && fabs(num(body.data, "tip_x") - (0.04 - 0.01905)) < 5e-4);
+  /* refused: nothing changed */
+  char *before = inputs_now(a);
+  CHECK(before && strstr(before, "0.04"));
+  snprintf(path, sizeof path, "/api/sessions/%s/obstacles", a);
+  char many[4096] = "{\"obstacles\": [";
+  for (int i = 0; i < 17; i++)
+    snprintf(many + strlen(many), sizeof many - strlen(many), "%s{\"type\": \"sphere\", \"center\": [1, %d, 0], \"radius\": 0.1}",
+             i ? ", " : "", i);
+  strncat(many, "]}", sizeof many - strlen(many) - 1);
+  static const char *const plane = "{\"type\": \"plane\", \"point\": [0.04, 0, 0], \"normal\": [-1, 0, 0]}";
+  char over2[512], wrong[][160] = {
+      "{\"obstacles\": [{\"type\": \"plane\", \"point\": [0, 0, 0], \"normal\": [-1, 0, 0]}]}",
+      "{\"obstacles\": [{\"type\": \"sphere\", \"center\": [0.2, 0, 0.3], \"radius\": 0}]}",
+      "{\"obstacles\": [{\"type\": \"capsule\", \"a\": [0.2, 0, 0.3], \"b\": [0.2, 0.1, 0.3], \"radius\": -0.01}]}",
+      "{\"obstacles\": [{\"type\": \"plane\", \"point\": [0.2, 0, 0], \"normal\": [0, 0, 0]}]}",
+      "{\"obstacles\": [{\"type\": \"sphere\", \"center\": [0.2, 0, 1e999], \"radius\": 0.01}]}",
+      "{\"obstacles\": [{\"type\": \"sphere\", \"center\": [0.2, 0, 0.3]}]}",
+      "{\"obstacles\": [{\"type\": \"cube\", \"center\": [0.2, 0, 0.3], \"radius\": 1}]}",
+      "{\"obstacles\": 3}",
+      "{\"obstacle\": []}",
+      "{\"obstacles\": [",
+  };
+  snprintf(over2, sizeof over2, "{\"obstacles\": [%s, {\"type\": \"sphere\", \"center\": [0, 0, 0.1], \"radius\": 0.01}]}", plane);
+  const struct { const char *body; long status; const char *field, *says; } cases[] = {
+      {wrong[0], 422, "obstacles", "obstacle 1 overlaps the arm by "}, /* by D mm (module K): the depth */
+      {over2, 422, "obstacles", "obstacle 2 overlaps the arm by "},
+      {wrong[1], 400, "obstacles", "obstacles[1].radius: expects a radius in (0, 100] m"},
+      {wrong[2], 400, "obstacles", "obstacles[1].radius: expects a radius in (0, 100] m"},
+      {wrong[3], 400, "obstacles", "obstacles[1].normal: is zero"},
+      {wrong[4], 400, "obstacles[1].center", "obstacles[1].center[2]: not a finite number"},
+      {wrong[5], 400, "obstacles", "obstacles[1].radius: missing"},
+      {wrong[6], 400, "obstacles", "obstacles[1].type: expects \\\"plane\\\", \\\"sphere\\\" or \\\"capsule\\\""},
+      {many, 400, "obstacles", "obstacles: 17 given, at most 16"},
+      {wrong[7], 400, "obstacles", "obstacles: expects a list of"},
+      {wrong[8], 400, "body", "body: expects {\\\"obstacles\\\""},
+      {wrong[9], 400, "body", "malformed JSON"},
+      {"", 400, "body", "body: expects {\\\"obstacles\\\""},
+  };
+  for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+    const long st = http("POST", path, cases[i].body);
+    if (!refused(st, cases[i].status, cases[i].field) || !strstr(body.data, cases[i].says))
+      fprintf(stderr, "  %.80s: %ld %s\n", cases[i].body, st, body.data);
+    CHECK(refused(st, cases[i].status, cases[i].field) && strstr(body.data, cases[i].says));
+    CHECK(cases[i].status != 422 || (strstr(body.data, " mm (module ") && atof(strstr(body.data, " by ") + 4) > 0));
+    char *after = inputs_now(a);
+    const int same = after && !strcmp(before, after);
+    if (!same) fprintf(stderr, "  %.80s changed the session:\n  before %s\n  after  %s\n", cases[i].body, before, after);
+    free(after);
+    CHECK(same);
+  }
+  free(before);
+  CHECK(http("GET", path, NULL) == 405);
+  CHECK(http("POST", "/api/sessions/0123456789abcdef/obstacles", "{\"obstacles\": []}") == 404);
+  /* [] takes them away: the contacts' keys stay (the arm's document has obstacles), none touch */
+  CHECK(http("POST", path, "{\"obstacles\": []}") == 200 && strstr(body.data, "\"obstacles\":[],") &&
+        strstr(body.data, "\"contact_count\":0,"));
+  snprintf(path, sizeof path, "/api/sessions/%s", a);
+  CHECK(http("DELETE", path, NULL) == 204);
+  /* a session of no world given obstacles: its contacts in the state, the arm stopped */
+  CHECK(http("POST", "/api/sessions", NULL) == 201);
+  id_of(a);
+  CHECK(!strstr(body.data, "\"contact_count\"") && strstr(body.data, "\"obstacles\":[],"));
+  snprintf(path, sizeof path, "/api/sessions/%s/obstacles", a);
+  CHECK(http("POST", path, "{\"obstacles\": [{\"type\": \"plane\", \"point\": [0.05, 0, 0], \"normal\": [-1, 0, 0]}]}") == 200);
+  CHECK(strstr(body.data, "\"contact_count\":0,") && strstr(body.data, "\"model\":") && strstr(body.data, "\"obstacles\":[]}"));
+  snprintf(path, sizeof path, "/api/sessions/%s/pressures", a);
+  CHECK(http("POST", path, "{\"p1\": 448, \"p2\": 101.325}") == 200);
+  double tip_x = 0;
+  int touching = 0;
+  for (int k = 0; k < 60 && !touching; k++) { /* live, in real time: up to 6 s */
+    struct timespec ts = {0, 100000000L};
+    nanosleep(&ts, NULL);
+    snprintf(path, sizeof path, "/api/sessions/%s", a);
+    CHECK(http("GET", path, NULL) == 200);
+    touching = num(body.data, "contact_count") >= 1;
+    tip_x = num(body.data, "tip_x");
+  }
+  CHECK(touching && tip_x < 0.05 - 0.01905 + 2e-3);
+  snprintf(path, sizeof path, "/api/sessions/%s", a);
+  CHECK(http("DELETE", path, NULL) == 204);
+}
+
+/* reset keeps the session's obstacles (as it keeps its pressures and loads), and is
+ * refused (422, nothing changed) when the straight arm would overlap one */
+static void test_reset_keeps_obstacles(void) {
+  char a[17], path[128], got[1024];
+  CHECK(server());
+  CHECK(http("POST", "/api/sessions", "{\"world\": \"wall_planar\"}") == 201);
+  id_of(a);
+  snprintf(path, sizeof path, "/api/sessions/%s/obstacles", a);
+  const char *moved = "[{\"type\":\"plane\",\"point\":[0.04,0,0],\"normal\":[-1,0,0]}]";
+  CHECK(http("POST", path, "{\"obstacles\": [{\"type\": \"plane\", \"point\": [0.04, 0, 0], \"normal\": [-1, 0, 0]}]}") == 200);
+  snprintf(path, sizeof path, "/api/sessions/%s/pressures", a);
+  CHECK(http("POST", path, "{\"p1\": 101.325, \"p2\": 448}") == 200);
+  snprintf(path, sizeof path, "/api/sessions/%s/equilibrium", a);
+  CHECK(http("POST", path, NULL) == 200 && num(body.data, "tip_x") < -0.05);
+  snprintf(path, sizeof path, "/api/sessions/%s/reset", a);
+  CHECK(http("POST", path, NULL) == 200 && num(body.data, "t") < 0.2);
+  key_json(body.data, "obstacles", got, sizeof got);
+  CHECK(!strcmp(got, moved) && strstr(body.data, "\"p2\":448"));
+  /* bent away (toward -x), a sphere where the straight arm would be: accepted now, and
+   * reset is refused while it is there */
+  snprintf(path, sizeof path, "/api/sessions/%s/equilibrium", a);
+  CHECK(http("POST", path, NULL) == 200 && num(body.data, "tip_x") < -0.05);
+  snprintf(path, sizeof path, "/api/sessions/%s/obstacles", a);
+  CHECK(http("POST", path, "{\"obstacles\": [{\"type\": \"plane\", \"point\": [0.04, 0, 0], \"normal\": [-1, 0, 0]}, "
+                           "{\"type\": \"sphere\", \"center\": [0.03, 0, 0.3], \"radius\": 0.02}]}") == 200);
+  char *before = inputs_now(a);
+  const double t_before = num(body.data, "t");
+  snprintf(path, sizeof path, "/api/sessions/%s/reset", a);
+  CHECK(refused(http("POST", path, NULL), 422, "obstacles") &&
+        strstr(body.data, "reset: obstacle 2 overlaps the arm's straight rest state by"));
+  char *after = inputs_now(a);
+  CHECK(before && after && !strcmp(before, after) && num(body.data, "t") >= t_before);
+  free(before);
+  free(after);
+  /* moved away, reset goes */
+  snprintf(path, sizeof path, "/api/sessions/%s/obstacles", a);
+  CHECK(http("POST", path, "{\"obstacles\": [{\"type\": \"plane\", \"point\": [0.04, 0, 0], \"normal\": [-1, 0, 0]}]}") == 200);
+  snprintf(path, sizeof path, "/api/sessions/%s/reset", a);
+  CHECK(http("POST", path, NULL) == 200 && num(body.data, "t") < 0.2);
+  key_json(body.data, "obstacles", got, sizeof got);
+  CHECK(!strcmp(got, moved));
+  snprintf(path, sizeof path, "/api/sessions/%s", a);
+  CHECK(http("DELETE", path, NULL) == 204);
+}
+
 static void test_spatial_server(void) {
   pid_t pid = own_server("--arm", "octarm");
   CHECK(pid > 0 && base[0]);
@@ -1613,6 +1880,10 @@ const TestCase server_tests[] = {
     {"server: a failing solver stays in its session", test_solver_fault_isolated},
     {"server: loads: set, in the state, kept by reset, refused ones change nothing", test_session_loads},
     {"server: a session among obstacles: its contacts in the state", test_session_contacts},
+    {"server: worlds: GET /api/worlds lists data/worlds", test_worlds_list},
+    {"server: a session of a world: its arm, obstacles and pressures; refused worlds make none", test_session_from_world},
+    {"server: obstacles moved: in the state, the arm stops there, refused ones change nothing", test_session_obstacles},
+    {"server: reset keeps the obstacles, refused while the straight arm would overlap one", test_reset_keeps_obstacles},
     {"server: slow, stuck and broken clients block no one", test_slow_and_broken_clients},
     {"server: solver stress: 1 kHz pressure changes, slack springs", test_solver_stress},
     {"server: the 17th stream on a session gets 503", test_stream_cap},
