@@ -421,6 +421,83 @@ try {
   }
   await page.setViewportSize({ width: 1280, height: 900 });
 
+  // Worlds: the selector offers those of GET /api/worlds (and none)
+  const worldNames = await page.$$eval('[data-testid=world-select] option', (l) => l.map((o) => o.value));
+  check(worldNames[0] === '' && worldNames.includes('wall_octarm') && worldNames.includes('wall_planar'),
+        `world-select offers none and the server's worlds (${worldNames.map((w) => w || 'none').join(', ')})`);
+  // the Octarm wall: the session starts at the world's pressures (the sliders show them),
+  // its wall in the 3D view; then the sliders that bend the arm toward the wall (each
+  // section's actuator 2, at 210 deg: away from it is +x, and +y) to their maximum: the
+  // tip stays at the wall, x <= 0.03 m less the tube's radius (0.01905 m) plus 3 mm, all
+  // the while the arm pushes, and the contacts' readouts are not zero
+  const stateNow = () => page.evaluate(async () => {
+    const id = document.querySelector('#csv').href.split('/')[5];
+    return (await fetch(`/api/sessions/${id}`)).json();
+  });
+  let old = await sessionId();
+  await page.selectOption('[data-testid=world-select]', 'wall_octarm');
+  await page.waitForFunction((o) => document.querySelector('#csv').href.split('/')[5] !== o &&
+    document.querySelector('[data-testid=p-3-2]') && Number(document.querySelector('[data-testid=p-3-2]').value) > 448 &&
+    document.querySelector('[data-testid=obstacle]')?.dataset.view === '3d', old, { timeout: 10000 });
+  const worldP = await page.$$eval('input[type=range][data-testid^=p-]', (l) => l.map((e) => Number(e.value)));
+  const wantP = [101.325, 101.325, 101.325, 101.325, 101.325, 101.325, 274.7375, 448.15, 101.325];
+  check(worldP.length === 9 && worldP.every((v, i) => Math.abs(v - wantP[i]) < 1e-3), `the world's pressures on the sliders (${worldP.join(', ')})`);
+  const h3 = await page.$eval('[data-testid=obstacle]', (o) => ({ x: Number(o.dataset.x), y: Number(o.dataset.y), type: o.dataset.type, n: document.querySelectorAll('[data-testid=obstacle]').length }));
+  const v3 = await page.$eval('[data-testid=arm-3d]', (c) => [c.clientWidth, c.clientHeight]);
+  check(h3.n === 1 && h3.type === 'plane' && h3.x > 0 && h3.x < v3[0] && h3.y > 0 && h3.y < v3[1],
+        `the wall drawn in the 3D view, its handle in sight (${h3.x}, ${h3.y} of ${v3.join('x')})`);
+  for (const S of [1, 2, 3]) await pressEnd(`p-${S}-2`);
+  const wallX = 0.03 - 0.01905;
+  await page.waitForFunction(() => Number(document.querySelector('[data-testid=contact-count]').textContent) > 0, null, { timeout: 15000 });
+  let maxX = -Infinity;
+  for (let k = 0; k < 40; k++) { /* 8 s of pushing */
+    maxX = Math.max(maxX, (await tipOf())[0]);
+    await page.waitForTimeout(200);
+  }
+  const pushed = await stateNow();
+  const count = await number(page, 'contact-count'), force = await number(page, 'contact-force');
+  check(maxX <= wallX + 0.003 && pushed.pressures[1] > 448 && pushed.pressures[4] > 448 && pushed.pressures[7] > 448,
+        `the tip stops at the wall however far the sliders go (x at most ${maxX.toFixed(4)} m, the wall less the tube ${wallX.toFixed(4)} m)`);
+  check(count > 0 && force > 0 && /1 N = [0-9.]+ mm/.test(await page.textContent('[data-testid=contact-scale]')),
+        `contact readouts live: ${count} points, ${force} N, arrows ${await page.textContent('[data-testid=contact-scale]')}`);
+  await page.screenshot({ path: 'build/page-wall-octarm.png' });
+
+  // the planar wall on the canvas: its handle dragged 40 px to the right moves the wall
+  // there on the server; dragged onto the arm, the server refuses (the message shown) and
+  // the wall stays clear of the arm; the arm pressed against the moved wall stops there
+  old = await sessionId();
+  await page.selectOption('[data-testid=world-select]', 'wall_planar');
+  await page.waitForFunction((o) => document.querySelector('#csv').href.split('/')[5] !== o &&
+    !document.querySelector('[data-testid=arm-canvas]').hidden && document.querySelector('[data-testid=obstacle]')?.dataset.view === 'canvas' &&
+    parseFloat(document.querySelector('[data-testid=t]').textContent) > 0.2, old, { timeout: 10000 });
+  const cbox = await page.$eval('[data-testid=arm-canvas]', (c) => { const r = c.getBoundingClientRect(); return [r.left, r.top]; });
+  const dragHandle = async (dx) => {
+    const h = await page.$eval('[data-testid=obstacle]', (o) => [Number(o.dataset.x), Number(o.dataset.y)]);
+    await page.mouse.move(cbox[0] + h[0], cbox[1] + h[1]);
+    await page.mouse.down();
+    await page.mouse.move(cbox[0] + h[0] + dx, cbox[1] + h[1], { steps: 10 });
+    await page.mouse.up();
+    await page.waitForTimeout(800);
+  };
+  const x0 = (await stateNow()).obstacles[0].point[0];
+  await dragHandle(40);
+  const moved1 = await stateNow(), x1 = moved1.obstacles[0].point[0];
+  const listed = await page.textContent('[data-testid=obstacle]');
+  check(x0 === 0.05 && x1 > 0.06 && moved1.model.obstacles[0].point[0] === 0.05 && listed.includes(x1.toFixed(3)) &&
+        await page.isHidden('[data-testid=obstacle-message]'),
+        `dragged 40 px right, the wall moved on the server (${x0} -> ${x1.toFixed(4)} m; "${listed}")`);
+  await dragHandle(-250);
+  const msg = await page.textContent('[data-testid=obstacle-message]');
+  const x2 = (await stateNow()).obstacles[0].point[0];
+  check(await page.isVisible('[data-testid=obstacle-message]') && /obstacle 1 overlaps the arm by [0-9.]+ mm/.test(msg) && x2 > 0.01905 && x2 < x1,
+        `dragged onto the arm: refused, said ("${msg}"); the wall stays clear of it (${x2.toFixed(4)} m)`);
+  await pressEnd('p1');
+  await page.waitForFunction(() => Number(document.querySelector('[data-testid=contact-count]').textContent) > 0, null, { timeout: 10000 });
+  await page.waitForTimeout(2000);
+  const tipP = await tipOf();
+  check(tipP[0] <= x2 - 0.01905 + 0.002, `the arm stops at the moved wall (tip x ${tipP[0]} m, the wall less the tube ${(x2 - 0.01905).toFixed(4)} m)`);
+  await page.screenshot({ path: 'build/page-wall-planar.png' });
+
   // the server goes away: "connection lost"; it comes back on the same port: live again,
   // in a new session (the old one died with the server)
   const port = new URL(url).port;

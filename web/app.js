@@ -7,7 +7,10 @@
  * (every section of two actuators) is drawn on a canvas from the front of that plane;
  * any other in a 3D view (view3d.js, three.js) that frames the arm, orbits and sends
  * the tip where it is clicked. The server frame tab reloads its PNG off screen (the
- * last good one stays), seen as the arm view sees it. */
+ * last good one stays), seen as the arm view sees it. A world (GET /api/worlds) makes the
+ * session of its arm, obstacles and pressures; the obstacles in place, the free objects
+ * and the contact forces of each state are drawn in either view, and an obstacle dragged
+ * there is moved on the server (POST .../obstacles), its refusal shown. */
 'use strict';
 
 const $ = (id) => document.getElementById(id);
@@ -50,16 +53,38 @@ async function api(method, path, body) {
 
 let flat = true;           // the arm bends in its x-z plane: drawn on the canvas, from the front
 
+/* A new session: of the world chosen (its arm; the preset, and the modules and gravity
+ * where the boxes differ from what the world showed), or of the model box */
 async function newSession() {
-  const body = {
-    preset: $('preset').value,
-    arm: $('arm-kind').value,
-    modules: Number($('modules').value),
-    gravity: $('gravity').checked,
-  };
+  const w = $('world').value;
+  let body;
+  if (w) {
+    body = { world: w, preset: $('preset').value };
+    if (worldShown && worldShown.name === w) {
+      if (Number($('modules').value) !== worldShown.modules) body.modules = Number($('modules').value);
+      if ($('gravity').checked !== worldShown.gravity) body.gravity = $('gravity').checked;
+    }
+  } else {
+    body = {
+      preset: $('preset').value,
+      arm: $('arm-kind').value,
+      modules: Number($('modules').value),
+      gravity: $('gravity').checked,
+    };
+  }
   const old = session;
   const st = await api('POST', '/api/sessions', body);
   session = st.id;
+  /* the model box shows the session's model (a world's own arm, modules, gravity) */
+  $('arm-kind').value = st.model.arm;
+  $('modules').value = st.model.sections[0].modules;
+  $('gravity').checked = st.model.gravity;
+  worldShown = w ? { name: w, modules: st.model.sections[0].modules, gravity: st.model.gravity } : null;
+  const wd = worlds.find((x) => x.name === w);
+  $('world-desc').textContent = wd ? wd.description : '';
+  dragging = null;
+  preview = null;
+  obstacleMessage('');
   flat = st.model.sections.every((sec) => sec.actuators === 2);
   if (old) api('DELETE', `/api/sessions/${old}`).catch(() => {});
   hist.t.length = hist.s.length = hist.th.length = 0;
@@ -162,16 +187,26 @@ function onState(st) {
   $('tip').textContent = `(${st.tip.map((v) => fmt(v, 4)).join(', ')}) m`;
   $('rtf').textContent = st.solver.realtime_factor > 0 ? `${Math.round(st.solver.realtime_factor)}x` : '–';
   $('solver').textContent = st.solver.status === 'ok' ? 'ok' : `error: ${st.solver.last_error}`;
+  worldReadouts(st);
   const n = hist.t.length;
   if (n && st.t < hist.t[n - 1]) { hist.t.length = hist.s.length = hist.th.length = 0; } // reset
   hist.t.push(st.t); hist.s.push(s); hist.th.push(theta);
   while (hist.t.length && hist.t[0] < st.t - PLOT_WINDOW_S) { hist.t.shift(); hist.s.shift(); hist.th.shift(); }
+  requestDraw();
+}
+
+/* the views drawn at the next frame (once, however many states came) */
+function requestDraw() {
   if (!drawQueued) {
     drawQueued = true;
     requestAnimationFrame(() => {
       drawQueued = false;
       if (flat) draw();
-      else if (window.armView3d && last && last.scene) window.armView3d.update(last.scene.primitives);
+      else if (window.armView3d && last && last.scene) {
+        world3d();
+        window.armView3d.update(last.scene.primitives);
+        handles3d();
+      }
       updatePlots();
     });
   }
@@ -254,7 +289,444 @@ function draw() {
   g.lineJoin = 'round';
   for (const q of scene.primitives) drawPrimitive(g, q);
   for (const q of st.scene.primitives) drawPrimitive(g, q);
+  drawWorld(g, st);
   drawLegend(g, st.scene.legend_marks);
+}
+
+/* --- the world: obstacles, objects, contact forces ---
+ * Everything here is in the arm's base frame (m; x, y, z with z down the hanging arm)
+ * as the state gives it; the views' world frame is (X, Y, Z) = (x, -z, y). */
+
+let worlds = [];           // GET /api/worlds
+let worldShown = null;     // the world the session was made of: {name, modules, gravity}
+let preview = null;        // the obstacles as a drag has them, until the server has answered
+let dragging = null;       // {index, orig: [obstacles], from: [x, y, z] (canvas drags)}
+let arrowScale = 0;        // m of arrow per N of contact force (1-2-5 steps)
+
+const OBST_COLOR = '#7d8491', OBJ_COLOR = '#c07a3a', ARROW_COLOR = '#d81b60';
+
+async function loadWorlds() {
+  try {
+    worlds = (await api('GET', '/api/worlds')).worlds;
+  } catch (e) {
+    worlds = [];
+  }
+  const sel = $('world');
+  sel.replaceChildren(el('option', { value: '', text: 'none' }));
+  for (const w of worlds) {
+    const o = el('option', { value: w.name, text: w.error ? `${w.name} (does not read)` : `${w.name} (${w.arm})` });
+    if (w.error) { o.disabled = true; o.title = w.error; }
+    else if (w.description) o.title = w.description;
+    sel.append(o);
+  }
+}
+
+const toWorld = (p) => [p[0], -p[2], p[1]];
+const fromWorld = (w) => [w[0], w[2], -w[1]];
+const sub = (a, b) => [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
+const add = (a, b) => [a[0] + b[0], a[1] + b[1], a[2] + b[2]];
+const scale = (a, k) => [a[0] * k, a[1] * k, a[2] * k];
+const dot3 = (a, b) => a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+const norm3 = (a) => Math.hypot(a[0], a[1], a[2]);
+
+/* the arm's tip in the base frame (the planar arm's state gives [x, z]) */
+function tip3(st) { return st.tip.length === 2 ? [st.tip[0], 0, st.tip[1]] : st.tip.slice(); }
+
+/* the obstacles drawn: a drag's, else the state's */
+function shownObstacles(st) { return preview || (st && st.obstacles) || []; }
+
+/* the point of obstacle o nearest p, on its surface */
+function surfacePoint(o, p) {
+  if (o.type === 'plane') return sub(p, scale(o.normal, dot3(o.normal, sub(p, o.point))));
+  let c = o.center;
+  if (o.type === 'capsule') {
+    const ab = sub(o.b, o.a), L2 = dot3(ab, ab);
+    const t = L2 > 0 ? Math.max(0, Math.min(1, dot3(sub(p, o.a), ab) / L2)) : 0;
+    c = add(o.a, scale(ab, t));
+  }
+  const d = sub(p, c), n = norm3(d);
+  return n > 0 ? add(c, scale(d, o.radius / n)) : c;
+}
+
+/* where an obstacle is taken hold of: a plane where the tip's perpendicular meets it, a
+ * sphere at its centre, a capsule at its middle */
+function handleOf(o, st) {
+  if (o.type === 'plane') return surfacePoint(o, tip3(st));
+  if (o.type === 'sphere') return o.center.slice();
+  return scale(add(o.a, o.b), 0.5);
+}
+
+/* obstacle i of list moved by d (m): a plane along its normal only */
+function moved(list, i, d) {
+  return list.map((o, k) => {
+    if (k !== i) return o;
+    if (o.type === 'plane') return { ...o, point: add(o.point, scale(o.normal, dot3(d, o.normal))) };
+    if (o.type === 'sphere') return { ...o, center: add(o.center, d) };
+    return { ...o, a: add(o.a, d), b: add(o.b, d) };
+  });
+}
+
+/* a free object as an obstacle-like shape at its pose: a capsule's axis is its body z */
+function objectShape(ob) {
+  if (ob.type === 'sphere') return { type: 'sphere', center: ob.position, radius: ob.radius };
+  const [w, x, y, z] = ob.orientation;
+  const axis = [2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)];
+  const h = scale(axis, ob.length / 2);
+  return { type: 'capsule', a: sub(ob.position, h), b: add(ob.position, h), radius: ob.radius };
+}
+
+/* each contact's force on the arm (fn normal + ft, N), from the obstacle's surface */
+function arrows(st) {
+  const obst = st.obstacles || [];
+  return (st.contacts || []).map((c) => {
+    const o = obst[c.obstacle - 1];
+    const f = add(scale(c.normal, c.fn), c.ft);
+    return { from: o ? surfacePoint(o, c.point) : c.point, force: f };
+  });
+}
+
+/* the arrows' scale, m per N, in 1-2-5 steps: the longest arrow 20 to 120 mm, changed
+ * only when it leaves that band (so that it does not flicker) */
+function updateArrowScale(list) {
+  const fmax = Math.max(0, ...list.map((a) => norm3(a.force)));
+  if (!(fmax > 0)) return arrowScale;
+  const len = fmax * arrowScale;
+  if (arrowScale > 0 && len >= 0.02 && len <= 0.12) return arrowScale;
+  const want = 0.06 / fmax, e = Math.floor(Math.log10(want)), m = want / 10 ** e;
+  arrowScale = (m >= 5 ? 5 : m >= 2 ? 2 : 1) * 10 ** e;
+  return arrowScale;
+}
+
+function scaleText() {
+  if (!(arrowScale > 0)) return '–';
+  const mm = 1000 * arrowScale;
+  return `1 N = ${mm >= 1 ? +mm.toPrecision(3) : mm.toExponential(1)} mm`;
+}
+
+function describe(o) {
+  const v = (a) => `(${a.map((x) => fmt(x, 3)).join(', ')})`;
+  if (o.type === 'plane') return `plane through ${v(o.point)} m, normal ${v(o.normal)}`;
+  if (o.type === 'sphere') return `sphere at ${v(o.center)} m, radius ${fmt(o.radius, 3)} m`;
+  return `capsule ${v(o.a)} to ${v(o.b)} m, radius ${fmt(o.radius, 3)} m`;
+}
+
+let listKey = '';
+
+/* the contact readouts and the obstacle list (rebuilt when the obstacles change) */
+function worldReadouts(st) {
+  const touching = st.contact_count !== undefined;
+  $('contact-count').textContent = touching ? String(st.contact_count) : '–';
+  $('contact-force').textContent = touching ? fmt(st.contact_force.reduce((a, b) => a + b, 0), 3) : '–';
+  updateArrowScale(arrows(st));
+  $('contact-scale').textContent = scaleText();
+  const list = shownObstacles(st), key = JSON.stringify(list);
+  if (key === listKey) return;
+  listKey = key;
+  $('obstacle-list').replaceChildren(...list.map((o, i) =>
+    el('li', { 'data-testid': 'obstacle', 'data-index': i + 1, 'data-type': o.type, text: `${i + 1}: ${describe(o)}` })));
+  $('obstacle-hint').hidden = list.length === 0;
+}
+
+/* each obstacle's handle where the view shows it: data-x, data-y (CSS px from the
+ * view's top left corner), data-view (canvas or 3d) */
+function placeHandles(st, project, view) {
+  const items = $('obstacle-list').children, list = shownObstacles(st);
+  list.forEach((o, i) => {
+    if (!items[i]) return;
+    const [x, y] = project(handleOf(o, st));
+    items[i].dataset.x = x.toFixed(1);
+    items[i].dataset.y = y.toFixed(1);
+    items[i].dataset.view = view;
+  });
+}
+
+function obstacleMessage(text) {
+  const m = $('obstacle-message');
+  m.textContent = text;
+  m.hidden = !text;
+}
+
+/* --- moving obstacles: latest wins, at most one request in flight --- */
+
+let obstPending = null, obstInflight = false;
+
+async function sendObstacles(list) {
+  obstPending = list;
+  if (obstInflight || !session) return;
+  obstInflight = true;
+  while (obstPending) {
+    const body = { obstacles: obstPending };
+    obstPending = null;
+    try {
+      onState(await api('POST', `/api/sessions/${session}/obstacles`, body));
+      obstacleMessage('');
+    } catch (e) {
+      obstacleMessage(`refused: ${e.message}`);
+    }
+  }
+  obstInflight = false;
+  if (!dragging) { preview = null; refreshWorld(); }
+}
+
+/* the obstacles shown changed (a drag, its end): the list and the views again */
+function refreshWorld() {
+  if (!last) return;
+  worldReadouts(last);
+  requestDraw();
+}
+
+function dragStart(i) {
+  dragging = { index: i, orig: JSON.parse(JSON.stringify(shownObstacles(last))) };
+}
+
+function dragMove(d) {
+  if (!dragging) return;
+  preview = moved(dragging.orig, dragging.index, d);
+  sendObstacles(preview);
+  refreshWorld();
+}
+
+function dragEnd() {
+  if (!dragging) return;
+  dragging = null;
+  if (!obstInflight) { preview = null; refreshWorld(); }
+}
+
+/* --- the world on the canvas (the arm's x-z plane from the front) --- */
+
+let hatch = null;
+
+function hatchPattern(g) {
+  if (hatch) return hatch;
+  const c = document.createElement('canvas');
+  c.width = c.height = 8;
+  const h = c.getContext('2d');
+  h.fillStyle = 'rgba(125, 132, 145, 0.25)';
+  h.fillRect(0, 0, 8, 8);
+  h.strokeStyle = OBST_COLOR;
+  h.lineWidth = 1;
+  h.beginPath();
+  h.moveTo(0, 8); h.lineTo(8, 0);
+  h.moveTo(-2, 2); h.lineTo(2, -2);
+  h.moveTo(6, 10); h.lineTo(10, 6);
+  h.stroke();
+  hatch = g.createPattern(c, 'repeat');
+  return hatch;
+}
+
+const PLANE_BAND = 0.015;  // m, the hatched band on a plane's solid side
+
+/* base point -> canvas pixel */
+const px = (p) => project(toWorld(p));
+
+/* a plane's trace on y = 0: a point on it and its direction in x-z, or null (a plane
+ * parallel to the drawing) */
+function planeTrace(o) {
+  const [nx, ny, nz] = o.normal, l2 = nx * nx + nz * nz;
+  if (l2 < 1e-12) return null;
+  const k = ny * o.point[1] / l2;
+  return { p0: [o.point[0] + k * nx, 0, o.point[2] + k * nz], dir: [-nz, 0, nx], n: [nx / Math.sqrt(l2), 0, nz / Math.sqrt(l2)] };
+}
+
+/* a sphere's or capsule's section by y = 0, as circles (x, z, r) along its axis */
+function sectionCircles(o) {
+  const out = [], a = o.type === 'sphere' ? o.center : o.a, b = o.type === 'sphere' ? o.center : o.b;
+  const K = o.type === 'sphere' ? 1 : 24;
+  for (let k = 0; k < K; k++) {
+    const c = K === 1 ? a : add(a, scale(sub(b, a), k / (K - 1)));
+    const r2 = o.radius * o.radius - c[1] * c[1];
+    if (r2 > 0) out.push([c[0], c[2], Math.sqrt(r2)]);
+  }
+  return out;
+}
+
+function drawShape(g, o, color, alpha) {
+  if (o.type === 'plane') {
+    const tr = planeTrace(o);
+    if (!tr) return;
+    const L = 5, d = scale(tr.dir, L / norm3(tr.dir));
+    const a = add(tr.p0, d), b = sub(tr.p0, d), back = scale(tr.n, -PLANE_BAND);
+    const pa = px(a), pb = px(b), pc = px(add(b, back)), pd = px(add(a, back));
+    g.save();
+    g.fillStyle = hatchPattern(g);
+    g.beginPath();
+    g.moveTo(...pa); g.lineTo(...pb); g.lineTo(...pc); g.lineTo(...pd);
+    g.closePath();
+    g.fill();
+    g.strokeStyle = color;
+    g.lineWidth = 2;
+    g.beginPath();
+    g.moveTo(...pa); g.lineTo(...pb);
+    g.stroke();
+    g.restore();
+    return;
+  }
+  const circles = sectionCircles(o);
+  g.save();
+  g.globalAlpha = alpha;
+  g.fillStyle = color;
+  g.beginPath();
+  for (const [x, z, r] of circles) {
+    const [cx, cy] = px([x, 0, z]);
+    g.moveTo(cx + pixels(toWorld([x, 0, z]), r), cy);
+    g.arc(cx, cy, pixels(toWorld([x, 0, z]), r), 0, 2 * Math.PI);
+  }
+  g.fill();
+  g.restore();
+  if (!circles.length) { /* clear of the arm's plane: its outline seen from the front, dashed */
+    const a = o.type === 'sphere' ? o.center : o.a, b = o.type === 'sphere' ? o.center : o.b;
+    g.save();
+    g.setLineDash([4, 4]);
+    g.strokeStyle = color;
+    g.lineWidth = Math.max(1, 2 * pixels(toWorld(a), o.radius));
+    g.globalAlpha = 0.4;
+    g.beginPath();
+    g.moveTo(...px(a)); g.lineTo(...px(b));
+    g.stroke();
+    g.restore();
+  }
+}
+
+function drawArrow(g, from, to, color) {
+  const [x0, y0] = px(from), [x1, y1] = px(to), len = Math.hypot(x1 - x0, y1 - y0);
+  if (len < 1) return;
+  const ux = (x1 - x0) / len, uy = (y1 - y0) / len, h = Math.min(8, 0.4 * len);
+  g.strokeStyle = g.fillStyle = color;
+  g.lineWidth = 2;
+  g.beginPath();
+  g.moveTo(x0, y0); g.lineTo(x1 - ux * h, y1 - uy * h);
+  g.stroke();
+  g.beginPath();
+  g.moveTo(x1, y1);
+  g.lineTo(x1 - ux * h - uy * h / 2, y1 - uy * h + ux * h / 2);
+  g.lineTo(x1 - ux * h + uy * h / 2, y1 - uy * h - ux * h / 2);
+  g.fill();
+}
+
+/* the obstacles (planes as their line, the solid side hatched; spheres and capsules as
+ * their sections by the arm's plane), their handles, the objects, the contact arrows */
+function drawWorld(g, st) {
+  const list = shownObstacles(st);
+  list.forEach((o) => drawShape(g, o, OBST_COLOR, 0.45));
+  (st.objects || []).forEach((ob) => drawShape(g, objectShape(ob), OBJ_COLOR, 0.85));
+  g.save();
+  list.forEach((o, i) => {
+    const [x, y] = px(handleOf(o, st));
+    g.fillStyle = '#fff';
+    g.strokeStyle = '#1f2126';
+    g.lineWidth = 1.5;
+    g.beginPath();
+    g.arc(x, y, 5, 0, 2 * Math.PI);
+    g.fill();
+    g.stroke();
+    g.fillStyle = '#1f2126';
+    g.font = '11px system-ui, sans-serif';
+    g.fillText(String(i + 1), x + 8, y - 6);
+  });
+  const ar = arrows(st);  /* over the handles */
+  for (const a of ar) drawArrow(g, a.from, add(a.from, scale(a.force, arrowScale)), ARROW_COLOR);
+  if (list.length || ar.length) {
+    g.fillStyle = '#1f2126';
+    g.font = '12px system-ui, sans-serif';
+    g.fillText(`contact force arrows: ${scaleText()}`, 10, scene.camera.height - 10);
+  }
+  g.restore();
+  const cv = $('arm'), k = cv.clientWidth ? cv.clientWidth / cv.width : 1;
+  placeHandles(st, (p) => px(p).map((v) => v * k), 'canvas');
+}
+
+/* canvas pixel -> the base point on y = 0 under it (the camera's plane Z = 0) */
+function unproject(x, y) {
+  const m = scene.camera.view_proj, W = scene.camera.width, H = scene.camera.height;
+  const nx = 2 * x / W - 1, ny = 1 - 2 * y / H;
+  /* (m0 - nx m3) X + (m4 - nx m7) Y = nx m15 - m12, and the same in y */
+  const a = m[0] - nx * m[3], b = m[4] - nx * m[7], c = nx * m[15] - m[12];
+  const d = m[1] - ny * m[3], e = m[5] - ny * m[7], f = ny * m[15] - m[13];
+  const det = a * e - b * d;
+  if (Math.abs(det) < 1e-12) return null;
+  return fromWorld([(c * e - b * f) / det, (a * f - c * d) / det, 0]);
+}
+
+/* the obstacle under canvas pixel (x, y): its handle, a plane's line or band, a sphere's
+ * or capsule's section; -1 for none */
+function hitObstacle(st, x, y) {
+  const list = shownObstacles(st);
+  for (let i = 0; i < list.length; i++) {
+    const [hx, hy] = px(handleOf(list[i], st));
+    if (Math.hypot(x - hx, y - hy) <= 10) return i;
+  }
+  const p = unproject(x, y);
+  if (!p) return -1;
+  for (let i = 0; i < list.length; i++) {
+    const o = list[i];
+    if (o.type === 'plane') {
+      const tr = planeTrace(o);
+      if (!tr) continue;
+      const s = dot3(sub(p, tr.p0), tr.n), tol = 6 / Math.max(1e-9, pixels(toWorld(p), 1));
+      if (s <= tol && s >= -PLANE_BAND - tol) return i;
+    } else if (sectionCircles(o).some(([cx, cz, r]) => Math.hypot(p[0] - cx, p[2] - cz) <= r)) {
+      return i;
+    }
+  }
+  return -1;
+}
+
+function wireCanvasDrag(cv) {
+  const at = (e) => {
+    const k = cv.width / (cv.clientWidth || cv.width);
+    return [e.offsetX * k, e.offsetY * k];
+  };
+  cv.addEventListener('pointerdown', (e) => {
+    if (!last || !scene || !flat) return;
+    const [x, y] = at(e), i = hitObstacle(last, x, y), from = unproject(x, y);
+    if (i < 0 || !from) return;
+    dragStart(i);
+    dragging.from = from;
+    cv.setPointerCapture(e.pointerId);
+    e.preventDefault();
+  });
+  cv.addEventListener('pointermove', (e) => {
+    if (!last || !scene || !flat) return;
+    const [x, y] = at(e);
+    if (!dragging) { cv.style.cursor = hitObstacle(last, x, y) >= 0 ? 'grab' : ''; return; }
+    const p = unproject(x, y);
+    if (p) dragMove(sub(p, dragging.from));
+  });
+  const up = () => dragEnd();
+  cv.addEventListener('pointerup', up);
+  cv.addEventListener('pointercancel', up);
+}
+
+/* --- the world in the 3D view --- */
+
+function world3d() {
+  const v = window.armView3d, st = last;
+  if (!v || !st) return;
+  const list = shownObstacles(st);
+  const obst = list.map((o) => {
+    if (o.type === 'plane') return { type: 'plane', normal: toWorld(o.normal), handle: toWorld(handleOf(o, st)) };
+    if (o.type === 'sphere') return { type: 'sphere', center: toWorld(o.center), radius: o.radius, handle: toWorld(o.center) };
+    return { type: 'capsule', a: toWorld(o.a), b: toWorld(o.b), radius: o.radius, handle: toWorld(handleOf(o, st)) };
+  });
+  const objs = (st.objects || []).map((ob) => {
+    const s = objectShape(ob);
+    return s.type === 'sphere' ? { type: 'sphere', center: toWorld(s.center), radius: s.radius }
+                               : { type: 'capsule', a: toWorld(s.a), b: toWorld(s.b), radius: s.radius };
+  });
+  const ar = arrows(st).map((a) => ({ from: toWorld(a.from), vec: toWorld(scale(a.force, arrowScale)) }));
+  v.setWorld({ obstacles: obst, objects: objs, arrows: ar, colors: { obstacle: OBST_COLOR, object: OBJ_COLOR, arrow: ARROW_COLOR } });
+}
+
+/* the handles where the 3D view has just drawn them */
+function handles3d() {
+  if (window.armView3d && last) placeHandles(last, (p) => window.armView3d.project(toWorld(p)), '3d');
+}
+
+/* a drag in the 3D view: obstacle i, by d (m, the view's world frame) */
+function drag3d(i, d, phase) {
+  if (phase === 'start') dragStart(i);
+  else if (phase === 'move') dragMove(fromWorld(d));
+  else dragEnd();
 }
 
 /* --- the controls: per section, its actuators' sliders, a bend pad, its readouts --- */
@@ -379,7 +851,12 @@ function start3d() {
                                      (held) => { $('view-hold').checked = held; });
     if (!ok) { setStatus('no WebGL here: the 3D view is off; the server frame tab still works', 'lost'); return; }
     window.armView3d.setScene(scene);
-    if (last && last.scene) window.armView3d.update(last.scene.primitives);
+    window.armView3d.dragObstacles(drag3d);
+    if (last && last.scene) {
+      world3d();
+      window.armView3d.update(last.scene.primitives);
+      handles3d();
+    }
   };
   if (window.armView3d) go();
   else window.addEventListener('armview3d', go, { once: true });
@@ -520,7 +997,9 @@ function init() {
   $('reset').onclick = () => session && api('POST', `/api/sessions/${session}/reset`).then(onState).catch((e) => setStatus(e.message, 'lost'));
   $('steady').onclick = () => session && api('POST', `/api/sessions/${session}/equilibrium`).then(onState).catch((e) => setStatus(e.message, 'lost'));
   $('apply').onclick = () => newSession().catch((e) => setStatus(e.message, 'lost'));
-  $('arm-kind').onchange = () => newSession().catch((e) => setStatus(e.message, 'lost'));
+  $('arm-kind').onchange = () => { $('world').value = ''; newSession().catch((e) => setStatus(e.message, 'lost')); };
+  $('world').onchange = () => newSession().catch((e) => setStatus(e.message, 'lost'));
+  wireCanvasDrag($('arm'));
   $('tab-canvas').onclick = () => setView('canvas');
   $('tab-frame').onclick = () => setView('frame');
   $('tab-validation').onclick = () => setView('validation');
@@ -531,7 +1010,8 @@ function init() {
     if (session) fetch(`/api/sessions/${session}`, { method: 'DELETE', keepalive: true });
   });
   if (window.uPlot) makePlots();
-  newSession().catch((e) => { setStatus(`cannot start a session: ${e.message}`, 'lost'); scheduleReconnect(); });
+  loadWorlds().finally(() =>
+    newSession().catch((e) => { setStatus(`cannot start a session: ${e.message}`, 'lost'); scheduleReconnect(); }));
 }
 
 init();

@@ -4,11 +4,16 @@
  * about a target, vertical field of view), so the server's PNG can be asked for with the
  * same one (frame.png?camera=az,el,dist,tx,ty,tz). By default the camera is fitted to the
  * arm's current extent (its target and distance, at the orbit's azimuth and elevation)
- * with every state; held, it stays where it is. app.js drives it through
- * window.armView3d. */
+ * with every state; held, it stays where it is. The world (obstacles, free objects,
+ * contact force arrows) is drawn over the scene; an obstacle's handle (a plane's) or body
+ * (a sphere's, a capsule's) dragged moves it, on the plane through the grip that faces
+ * the camera. app.js drives it through window.armView3d. */
 import * as THREE from '/vendor/three.module.min.js';
 
 let renderer = null, scene = null, camera = null, staticGroup = null, movingGroup = null, light = null;
+let worldGroup = null, obstacleKey = '', objectKey = '';
+let grips = [];            // per obstacle: the meshes a drag takes it by
+let onDrag = () => {};
 const orbit = { az: 30, el: 20, dist: 3, target: [0, -0.5, 0], fov: 30 };
 let onOrbit = () => {}, onPick = () => {}, onHold = () => {};
 let held = false;          // the camera held: no automatic fit
@@ -189,16 +194,49 @@ function pick(x, y, through) {
   return ray.ray.intersectPlane(plane, hit) ? [hit.x, hit.y, hit.z] : null;
 }
 
+/* the obstacle whose grip is under pixel (x, y): {index, point} or null */
+function gripAt(x, y) {
+  if (!grips.length) return null;
+  const w = renderer.domElement.clientWidth || renderer.domElement.width;
+  const h = renderer.domElement.clientHeight || renderer.domElement.height;
+  const ray = new THREE.Raycaster();
+  ray.setFromCamera(new THREE.Vector2(2 * x / w - 1, 1 - 2 * y / h), camera);
+  const hit = ray.intersectObjects(grips.flat(), false)[0];
+  return hit ? { index: hit.object.userData.obstacle, point: [hit.point.x, hit.point.y, hit.point.z] } : null;
+}
+
 function wire(canvas) {
-  let down = null;
-  canvas.addEventListener('pointerdown', (e) => { down = { x: e.offsetX, y: e.offsetY, az: orbit.az, el: orbit.el, moved: false }; });
+  let down = null, drag = null;
+  canvas.addEventListener('pointerdown', (e) => {
+    const g = gripAt(e.offsetX, e.offsetY);
+    if (g) {
+      drag = g;
+      canvas.setPointerCapture(e.pointerId);
+      onDrag(g.index, [0, 0, 0], 'start');
+      return;
+    }
+    down = { x: e.offsetX, y: e.offsetY, az: orbit.az, el: orbit.el, moved: false };
+  });
   canvas.addEventListener('pointermove', (e) => {
-    if (!down) return;
+    if (drag) {
+      const p = pick(e.offsetX, e.offsetY, drag.point);
+      if (p) onDrag(drag.index, [p[0] - drag.point[0], p[1] - drag.point[1], p[2] - drag.point[2]], 'move');
+      return;
+    }
+    if (!down) {
+      canvas.style.cursor = gripAt(e.offsetX, e.offsetY) ? 'move' : '';
+      return;
+    }
     const dx = e.offsetX - down.x, dy = e.offsetY - down.y;
     if (Math.hypot(dx, dy) > 4) down.moved = true;
     if (down.moved) setOrbit(down.az - 0.4 * dx, down.el + 0.4 * dy, orbit.dist);
   });
   canvas.addEventListener('pointerup', (e) => {
+    if (drag) {
+      onDrag(drag.index, null, 'end');
+      drag = null;
+      return;
+    }
     if (down && !down.moved) onPick(e.offsetX, e.offsetY);
     down = null;
   });
@@ -212,6 +250,104 @@ function wire(canvas) {
     if (!k) return;
     e.preventDefault();
     setOrbit(orbit.az + k[0], orbit.el + k[1], orbit.dist * k[2]);
+  });
+}
+
+/* --- the world: obstacles, objects, contact force arrows --- */
+
+const PLANE_SIZE = 1.2;    // m, the square a plane is drawn as, centred on its handle
+const HANDLE_RADIUS = 0.012;
+let obstacleGroup = null, objectGroup = null, arrowGroup = null;
+const arrowPool = [];
+
+function clear(group) {
+  for (const c of group.children.slice()) {
+    group.remove(c);
+    c.traverse((o) => { if (o.geometry) o.geometry.dispose(); if (o.material) o.material.dispose(); });
+  }
+}
+
+/* a capsule (or a sphere, a = b) between a and b */
+function capsuleMesh(a, b, radius, mat) {
+  const A = new THREE.Vector3(...a), B = new THREE.Vector3(...b), axis = B.clone().sub(A), len = axis.length();
+  const m = new THREE.Mesh(len > 1e-9 ? new THREE.CapsuleGeometry(radius, len, 6, 16) : new THREE.SphereGeometry(radius, 20, 14), mat);
+  if (len > 1e-9) m.quaternion.setFromUnitVectors(new THREE.Vector3(0, 1, 0), axis.normalize());
+  m.position.copy(A.add(B).multiplyScalar(0.5));
+  return m;
+}
+
+function glass(color) {
+  return new THREE.MeshLambertMaterial({ color, transparent: true, opacity: 0.28, side: THREE.DoubleSide, depthWrite: false });
+}
+
+function buildWorld(w) {
+  if (!obstacleGroup) {
+    obstacleGroup = new THREE.Group();
+    objectGroup = new THREE.Group();
+    arrowGroup = new THREE.Group();
+    worldGroup.add(obstacleGroup, objectGroup, arrowGroup);
+  }
+  const colors = w.colors || {};
+  /* obstacles: made again when they change; a plane's square follows its handle */
+  const key = JSON.stringify(w.obstacles.map((o) => ({ ...o, handle: o.type === 'plane' ? null : o.handle })));
+  if (key !== obstacleKey) {
+    obstacleKey = key;
+    clear(obstacleGroup);
+    grips = w.obstacles.map((o, i) => {
+      const body = o.type === 'plane'
+        ? new THREE.Mesh(new THREE.PlaneGeometry(PLANE_SIZE, PLANE_SIZE), glass(colors.obstacle))
+        : o.type === 'sphere' ? capsuleMesh(o.center, o.center, o.radius, glass(colors.obstacle))
+                              : capsuleMesh(o.a, o.b, o.radius, glass(colors.obstacle));
+      body.renderOrder = 1;
+      if (o.type === 'plane') {
+        body.quaternion.setFromUnitVectors(new THREE.Vector3(0, 0, 1), new THREE.Vector3(...o.normal).normalize());
+        body.add(new THREE.LineSegments(new THREE.EdgesGeometry(body.geometry), new THREE.LineBasicMaterial({ color: colors.obstacle })));
+      }
+      const handle = new THREE.Mesh(new THREE.SphereGeometry(HANDLE_RADIUS, 16, 12), new THREE.MeshLambertMaterial({ color: '#1f2126' }));
+      body.userData = { obstacle: i, plane: o.type === 'plane' };
+      handle.userData = { obstacle: i, handle: true };
+      obstacleGroup.add(body, handle);
+      return o.type === 'plane' ? [handle] : [handle, body];
+    });
+  }
+  w.obstacles.forEach((o, i) => {
+    for (const m of obstacleGroup.children)
+      if (m.userData.obstacle === i && (m.userData.handle || m.userData.plane)) m.position.set(...o.handle);
+  });
+  /* objects: made again when their kinds change, placed with each state */
+  const okey = JSON.stringify(w.objects.map((o) => [o.type, o.radius, o.type === 'capsule' ? Math.hypot(o.a[0] - o.b[0], o.a[1] - o.b[1], o.a[2] - o.b[2]).toFixed(6) : 0]));
+  if (okey !== objectKey) {
+    objectKey = okey;
+    clear(objectGroup);
+    for (const o of w.objects) {
+      const mat = new THREE.MeshLambertMaterial({ color: colors.object });
+      objectGroup.add(o.type === 'sphere' ? capsuleMesh(o.center, o.center, o.radius, mat) : capsuleMesh(o.a, o.b, o.radius, mat));
+    }
+  }
+  w.objects.forEach((o, i) => {
+    const m = objectGroup.children[i];
+    if (!m) return;
+    if (o.type === 'sphere') { m.position.set(...o.center); return; }
+    const A = new THREE.Vector3(...o.a), B = new THREE.Vector3(...o.b);
+    m.quaternion.setFromUnitVectors(new THREE.Vector3(0, 1, 0), B.clone().sub(A).normalize());
+    m.position.copy(A.add(B).multiplyScalar(0.5));
+  });
+  /* arrows: a pool, shown as many as there are */
+  while (arrowPool.length < w.arrows.length) {
+    const a = new THREE.ArrowHelper(new THREE.Vector3(1, 0, 0), new THREE.Vector3(), 0.1, colors.arrow || 0xd81b60);
+    /* drawn over everything: an arrow starts at the obstacle's surface, often inside the arm's tube */
+    for (const part of [a.line, a.cone]) { part.material.depthTest = false; part.renderOrder = 3; }
+    arrowPool.push(a);
+    arrowGroup.add(a);
+  }
+  arrowPool.forEach((a, i) => {
+    const v = w.arrows[i];
+    const len = v ? Math.hypot(...v.vec) : 0;
+    a.visible = len > 1e-5;
+    if (!a.visible) return;
+    a.position.set(...v.from);
+    a.setDirection(new THREE.Vector3(...v.vec).normalize());
+    a.setLength(len, Math.min(0.4 * len, 0.02), Math.min(0.25 * len, 0.01));
   });
 }
 
@@ -236,7 +372,8 @@ window.armView3d = {
     scene.add(light);
     staticGroup = new THREE.Group();
     movingGroup = new THREE.Group();
-    scene.add(staticGroup, movingGroup);
+    worldGroup = new THREE.Group();
+    scene.add(staticGroup, movingGroup, worldGroup);
     wire(canvas);
     return true;
   },
@@ -265,6 +402,15 @@ window.armView3d = {
     if (!held) fitNow();  // follow the arm
     render();
   },
+  /* the world with each state (before update draws it), in the scene's frame (m): obstacles [{type: plane,
+   * normal, handle (where the plane is drawn and taken hold of) | sphere, center, radius
+   * | capsule, a, b, radius; handle}], objects [{sphere | capsule ...}], arrows [{from,
+   * vec}] (vec: the force times the page's scale), colors {obstacle, object, arrow} */
+  setWorld(w) {
+    if (renderer) buildWorld(w);  /* drawn with the next update or render */
+  },
+  /* fn(index, delta (m, this frame) | null, 'start' | 'move' | 'end') for obstacle drags */
+  dragObstacles(fn) { onDrag = fn || (() => {}); },
   /* fit the camera to the arm now (held or not) */
   fit() {
     if (!renderer || !fitNow()) return;
@@ -278,6 +424,7 @@ window.armView3d = {
   pick,
   /* the canvas pixel of a world point */
   project(p) {
+    if (!renderer) return [NaN, NaN];
     const v = new THREE.Vector3(p[0], p[1], p[2]).project(camera);
     const c = renderer.domElement;
     return [(v.x + 1) / 2 * (c.clientWidth || c.width), (1 - v.y) / 2 * (c.clientHeight || c.height)];
