@@ -145,6 +145,7 @@ typedef struct ArmData {
    * both in the base frame */
   double obj[ARM_MAX_OBJECTS * ARM_OBJ_STATE];
   const double *obj_state;    /* the state the contact pass reads: obj, or the integrator's */
+  int hold_objects;           /* 1: the objects stay where they are (a steady state's) */
   double *obj_wrench;         /* scratch: the contacts' force and moment about each
                                * object's centre (N, N m, base frame; 6 each) */
   double *contact_power;      /* when set (the integrator's right-hand side), the contact

@@ -14,6 +14,11 @@ static int relax(const ArmModel *m, const ArmData *d, const double *p, double *q
     arm_data_free(r);
     return -1;
   }
+  /* d's world: its obstacles, and its objects held where they are (a steady state's) */
+  memcpy(r->obstacles, d->obstacles, sizeof r->obstacles);
+  r->nobstacles = d->nobstacles;
+  memcpy(r->obj, d->obj, sizeof r->obj);
+  r->hold_objects = 1;
   int still = 0;
   for (int k = 1; k <= 240 && !still; k++) {
     if (arm_integrate(r, 0.5 * k)) break;
@@ -67,12 +72,13 @@ int arm_equilibrium(const ArmModel *m, ArmData *d, const double *p, const double
   /* among obstacles the residual has kinks where points touch, and Newton can stall on
    * them: let the arm settle there by its own dynamics (dampers and friction in), then
    * solve from where it came to rest */
-  if (m->contact && relax(m, d, p, guess) == 0 && arm_kinsol_solve(m, d, p, guess, &info->residual, &it, &why) == 0) {
+  const int contact = m->contact || d->nobstacles > 0; /* the data's own, if placed later */
+  if (contact && relax(m, d, p, guess) == 0 && arm_kinsol_solve(m, d, p, guess, &info->residual, &it, &why) == 0) {
     info->iterations += it;
     info->continuation = 0;
     memcpy(q, guess, sizeof(double) * (size_t)nq);
     return 0;
   }
-  arm_fail(err, why.field, "%s (after pressure continuation%s)", why.message, m->contact ? " and settling" : "");
+  arm_fail(err, why.field, "%s (after pressure continuation%s)", why.message, contact ? " and settling" : "");
   return -1;
 }

@@ -268,19 +268,46 @@ int arm_object_poses(const ArmData *d, double *pose) {
   return d->m->nobj;
 }
 
+/* the arm's deepest overlap of each obstacle at q (m, 0 where clear), and its module */
+static int deepest_overlaps(const ArmModel *m, ArmData *d, const double *q, double *depth, int *module) {
+  for (int b = 0; b < ARM_MAX_OBSTACLES; b++) depth[b] = 0, module[b] = 0;
+  const int n = arm_contacts(m, d, q, NULL, NULL, 0);
+  if (n == 0) return 0;
+  ArmContact *c = malloc(sizeof *c * (size_t)n);
+  if (!c) return -1;
+  arm_contacts(m, d, q, NULL, c, n);
+  for (int i = 0; i < n; i++)
+    if (c[i].module >= 0 && c[i].obstacle >= 0 && c[i].depth > depth[c[i].obstacle])
+      depth[c[i].obstacle] = c[i].depth, module[c[i].obstacle] = c[i].module;
+  free(c);
+  return 0;
+}
+
 int arm_data_set_obstacles(ArmData *d, const ArmObstacle *obstacles, int n, ArmError *err) {
   if (n < 0 || n > ARM_MAX_OBSTACLES)
     return arm_fail(err, "obstacles", "obstacles: %d given, at most %d", n, ARM_MAX_OBSTACLES);
+  /* the arm pressing on an obstacle is inside it by its spring's depth: an obstacle is
+   * refused only where the arm, as it is now, would be deeper inside it than it was in
+   * the one it replaces (a new one: deeper than 0) */
+  double was[ARM_MAX_OBSTACLES], now[ARM_MAX_OBSTACLES];
+  int mod_was[ARM_MAX_OBSTACLES], mod_now[ARM_MAX_OBSTACLES];
   ArmObstacle keep[ARM_MAX_OBSTACLES];
   const int nkeep = d->nobstacles;
   memcpy(keep, d->obstacles, sizeof keep);
+  if (deepest_overlaps(d->m, d, d->q, was, mod_was)) return arm_fail(err, "obstacles", "obstacles: out of memory");
+  for (int b = nkeep; b < ARM_MAX_OBSTACLES; b++) was[b] = 0;
   memset(d->obstacles, 0, sizeof d->obstacles);
   if (n) memcpy(d->obstacles, obstacles, sizeof *obstacles * (size_t)n);
   d->nobstacles = n;
-  if (arm_check_clear(d->m, d, d->q, "the arm", err)) { /* refused: as it was */
+  int bad = deepest_overlaps(d->m, d, d->q, now, mod_now) ? -2 : -1;
+  for (int b = 0; b < n && bad == -1; b++)
+    if (now[b] > was[b] * (1 + 1e-9) + 1e-12) bad = b;
+  if (bad != -1) { /* refused: as it was */
     memcpy(d->obstacles, keep, sizeof keep);
     d->nobstacles = nkeep;
-    return -1;
+    if (bad == -2) return arm_fail(err, "obstacles", "obstacles: out of memory");
+    return arm_fail(err, "obstacles", "obstacle %d overlaps the arm by %.3g mm (module %d); place it clear of the arm",
+                    bad + 1, 1e3 * now[bad], mod_now[bad] + 1);
   }
   d->pressures_changed = 1; /* the integrator restarts with the new world */
   return 0;

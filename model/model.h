@@ -47,8 +47,10 @@ int arm_data_set_pressure_vector(ArmData *d, const double *p_kpa, int np, ArmErr
 int arm_data_set_loads(ArmData *d, const ArmLoad *loads, int n, ArmError *err);
 /* The obstacles in place from now on (the whole list, n <= ARM_MAX_OBSTACLES, each as
  * the document's parser leaves it: normals unit, radii > 0): a session's obstacle
- * moved. One that overlaps the arm as it is now is refused (-1, arm_check_clear's
- * message) and nothing changes. */
+ * moved. One the arm as it is now would be deeper inside than it was in the obstacle
+ * it replaces (the same place in the list; a new one: inside at all) is refused (-1,
+ * "obstacle K overlaps the arm by D mm (module M)") and nothing changes: an arm
+ * pressing on a wall keeps the wall, and the wall may move away. */
 int arm_data_set_obstacles(ArmData *d, const ArmObstacle *obstacles, int n, ArmError *err);
 /* The free objects' poses now, 7 values each (centre x, y, z in m, base frame; the
  * orientation qw, qx, qy, qz, body to base) into pose; returns their count (m->nobj) */

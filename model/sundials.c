@@ -98,7 +98,8 @@ static int rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *user) {
   double power = 0;
   d->contact_power = &power;  /* the contact passes add their dampers' and friction's */
   const int bad = arm_accel(m, d, yv, yv + nq, it->p, yd + nq) != 0;
-  if (m->nobj) arm_object_rates(m, d, yv + 2 * nq, yd + 2 * nq); /* after the arm's pass */
+  if (m->nobj && d->hold_objects) memset(yd + 2 * nq, 0, sizeof(double) * (size_t)nz);
+  else if (m->nobj) arm_object_rates(m, d, yv + 2 * nq, yd + 2 * nq); /* after the arm's pass */
   d->obj_state = d->obj;
   d->contact_power = NULL;
   it->power = power;
@@ -144,7 +145,9 @@ static int objects_refresh(Integrator *it, const double *y, double gamma, int ne
   ArmData *d = it->d;
   const ArmModel *m = d->m;
   const int nq = r->nq, nz = ARM_OBJ_STATE * r->nobj;
-  if (new_jac) {
+  if (new_jac && d->hold_objects) {
+    memset(r->Jz, 0, sizeof(double) * 169 * (size_t)r->nobj);
+  } else if (new_jac) {
     memcpy(r->z0, y + 2 * nq, sizeof(double) * (size_t)nz);
     arm_objects_derivative(m, d, y, y + nq, r->z0, r->zd0);
     for (int j = 0; j < ARM_OBJ_STATE; j++) {

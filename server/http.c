@@ -177,7 +177,7 @@ static enum MHD_Result start_frame(ArmConn *c, ArmSession *s, const ArmApiRespon
     arm_sessions_put(c->srv->api.sessions, s);
     return send_error(c, 503, NULL, "out of memory");
   }
-  arm_session_snapshot(s, &job->m, job->q, job->p, &job->t);
+  arm_session_snapshot(s, &job->m, job->q, job->p, &job->t, &job->world);
   arm_sessions_put(c->srv->api.sessions, s);
   job->width = res->width;
   job->height = res->height;

@@ -50,7 +50,7 @@ static void *worker(void *arg) {
       if (job->has_camera == 6) memcpy(cam.target, job->camera + 3, sizeof cam.target);
       arm_camera_update(&cam);
     }
-    ArmFrameOptions fo = {4, 1, job->t};
+    ArmFrameOptions fo = {4, 1, job->t, &job->world};
     if (!r) {
       /* no GL context on this worker: every job says why */
       job->error = err;

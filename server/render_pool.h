@@ -9,6 +9,7 @@
 
 #include "model/model.h"
 #include "render/png.h"
+#include "render/scene.h"
 
 typedef struct ArmFrameJob {
   ArmModel m;               /* a copy: the session may go while the frame renders */
@@ -18,6 +19,7 @@ typedef struct ArmFrameJob {
   int has_camera;           /* the caller's azimuth and elevation (deg), the arm framed: 2;
                              * and its distance (m): 3; and its target (m, world frame): 6 */
   double camera[6];
+  ArmSceneWorld world;      /* the session's world as it is (arm_session_snapshot) */
   /* filled by the worker */
   ArmPngBuffer png;
   int failed;

@@ -3,6 +3,7 @@
 #include "sessions.h"
 
 #include "model/analysis.h"
+#include "render/scene.h"
 
 #include <math.h>
 #include <pthread.h>
@@ -552,7 +553,7 @@ char *arm_session_trajectory_csv(ArmSession *s, size_t *len) {
   return buf;
 }
 
-void arm_session_snapshot(ArmSession *s, ArmModel *m, double *q, double *p, double *t) {
+void arm_session_snapshot(ArmSession *s, ArmModel *m, double *q, double *p, double *t, ArmSceneWorld *world) {
   pthread_mutex_lock(&s->lock);
   *m = *s->m;
   /* the world as it is now, in the copy's parameters (what a drawing reads): the
@@ -567,6 +568,7 @@ void arm_session_snapshot(ArmSession *s, ArmModel *m, double *q, double *p, doub
   memcpy(q, s->d->q, sizeof(double) * (size_t)s->m->nq);
   memcpy(p, s->d->p, sizeof(double) * (size_t)s->m->np);
   *t = s->d->t;
+  if (world) arm_scene_world_from_data(world, s->m, s->d, s->d->q, s->d->qd);
   pthread_mutex_unlock(&s->lock);
 }
 

@@ -89,8 +89,10 @@ char *arm_session_trajectory_csv(ArmSession *s, size_t *len);
 /* The scene's static part for a canvas of width x height px (arm_json_scene), malloc'd */
 char *arm_session_scene(ArmSession *s, int width, int height);
 /* what a frame needs: a copy of the model (its parameters' obstacles and objects those
- * of the session now), the state and the pressures now */
-void arm_session_snapshot(ArmSession *s, ArmModel *m, double *q, double *p, double *t);
+ * of the session now), the state and the pressures now, and (world not NULL) the world
+ * the renderer draws: the session's obstacles, the objects' poses, the contacts */
+struct ArmSceneWorld;
+void arm_session_snapshot(ArmSession *s, ArmModel *m, double *q, double *p, double *t, struct ArmSceneWorld *world);
 
 /* Streams. session_next_event copies the next state after *seq (returns 1), or reports
  * the end (returns -1 when the session is gone), or registers w and calls suspend(conn)
