@@ -68,6 +68,44 @@ static void test_object_rests(void) {
   }
 }
 
+/* A capsule's principal moments (model.c's closed form: the cylinder and its two
+ * hemispheres by volume, each hemisphere's centre of mass 3R/8 from its face) against
+ * the solid integrated on a 240^3 grid of its bounding box (midpoint cells: 1e-3 of the
+ * moment measured, held to 3e-3), seen through the kinetic energy of a spin about each
+ * body axis; its orientation read normalised */
+static void test_object_inertia(void) {
+  ArmError err = {0};
+  const double mass = 0.2, R = 0.02, L = 0.08;
+  ArmModel *m = model_of("{\"gravity\": 0, \"objects\": [{\"type\": \"capsule\", \"mass\": 0.2, "
+                         "\"radius\": 0.02, \"length\": 0.08, \"position\": [1, 0, 0], \"orientation\": [2, 0, 0, 0]}]}",
+                         &err);
+  CHECK(m);
+  CHECK(m->par.objects[0].orientation[0] == 1); /* normalised */
+  const int n = 240;
+  const double hx = 2 * R / n, hz = (L + 2 * R) / n;
+  double vol = 0, ixx = 0, izz = 0;
+  for (int i = 0; i < n; i++)
+    for (int j = 0; j < n; j++)
+      for (int k = 0; k < n; k++) {
+        const double x = -R + (i + 0.5) * hx, y = -R + (j + 0.5) * hx, z = -L / 2 - R + (k + 0.5) * hz;
+        const double zc = fmax(0, fabs(z) - L / 2); /* beyond the cylinder: the cap's sphere */
+        if (x * x + y * y + zc * zc > R * R) continue;
+        vol += 1, ixx += y * y + z * z, izz += x * x + y * y;
+      }
+  ixx *= mass / vol, izz *= mass / vol;
+  ArmData *d = arm_data_create(m);
+  double I[3];
+  for (int a = 0; a < 3; a++) {
+    memset(d->obj + 7, 0, 6 * sizeof(double));
+    d->obj[10 + a] = 3.0; /* rad/s about body axis a (the orientation is the identity) */
+    I[a] = 2 * arm_object_energy(m, d->obj) / 9.0;
+  }
+  printf("  a capsule's moments %.5g, %.5g, %.5g kg m^2; the grid's %.5g, %.5g\n", I[0], I[1], I[2], ixx, izz);
+  CHECK(fabs(I[0] - ixx) < 3e-3 * ixx && fabs(I[1] - ixx) < 3e-3 * ixx && fabs(I[2] - izz) < 3e-3 * izz);
+  arm_data_free(d);
+  arm_model_free(m);
+}
+
 static double energy(ArmData *d) { return arm_energy(d->m, d, d->q, d->qd, d->p); }
 
 /* A sphere and a tumbling capsule dropped onto a floor and a sphere obstacle, the arm
@@ -353,6 +391,7 @@ static void test_worlds(void) {
 const TestCase objects_tests[] = {
     {"objects: a sphere and a capsule rest on a plane at m g / k", test_object_rests},
     {"objects: energy kept undamped, never rising with dampers and friction", test_object_energy},
+    {"objects: a capsule's inertia is the solid's", test_object_inertia},
     {"objects: a capsule on an incline slides or sticks against mu", test_object_incline},
     {"objects: the arm presses one onto a floor; the forces balance", test_object_pressed},
     {"world: the base's reaction is minus gravity and the contacts", test_base_reaction},

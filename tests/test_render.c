@@ -451,6 +451,7 @@ static const WorldGolden world_goldens[] = {
     {"world_wall_planar_pressed", "wall_planar.json", "300,101.325"},
     {"world_wall_octarm", "wall_octarm.json", NULL},
     {"world_table", "table.json", NULL},
+    {"world_ball_planar", "ball_planar.json", NULL},
     {"world_wrap_octarm", "wrap_octarm.json", NULL},
 };
 #define NWORLD_GOLDEN (sizeof world_goldens / sizeof world_goldens[0])

@@ -1692,7 +1692,7 @@ static void test_session_from_world(void) {
   /* refused: no session made */
   const int before = count_sessions();
   static const char *const bodies[][3] = {
-      {"{\"world\": \"no_such_world\"}", "404", "world: 'no_such_world' is not one of this server's worlds (table, wall_octarm, wall_planar, wrap_octarm)"},
+      {"{\"world\": \"no_such_world\"}", "404", "world: 'no_such_world' is not one of this server's worlds (ball_planar, table, wall_octarm, wall_planar, wrap_octarm)"},
       {"{\"world\": \"../params/consistent\"}", "404", "is not one of this server's worlds"},
       {"{\"world\": 3}", "400", "world: expects a world's name"},
       {"{\"world\": \"\"}", "400", "world: expects a world's name"},
