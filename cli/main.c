@@ -35,7 +35,7 @@ static const CliOption simulate_opts[] = {
     {"newton", "auto|chain|dense", "Newton matrix of CVODE's steps: the chain's O(N) one, the dense exact one (the reference), auto: dense up to 8 coordinates (default auto)"},
     {"format", "csv|json", "output format (default csv)"},
     {"out", "FILE", "write here instead of stdout (whole or not at all)"},
-    {"contacts", "FILE", "every touching point at each row, CSV: t, module, obstacle, f, x, y, z (m), vx, vy, vz (m/s), nx, ny, nz, depth (m), fn, ftx, fty, ftz (N)"},
+    {"contacts", "FILE", "every touching point at each row, CSV: t, module, obstacle, f, x, y, z (m), vx, vy, vz (m/s), nx, ny, nz, depth (m), fn, ftx, fty, ftz (N), and object with objects (1-based; 0: none)"},
     {NULL, NULL, NULL},
 };
 
@@ -150,7 +150,9 @@ static const CliCommand commands[] = {
      "rates, the readouts, the pressures: the planar arm's t, s1..sN, theta1..thetaN (rad),\n"
      "sdot1.., thetadot1.., s (m), theta_deg, tip_x, tip_z (m), p1, p2 (kPa); the others'\n"
      "s_J_I, bx_J_I, by_J_I, ..., s_J, kappa_J, phi_deg_J, tip_x, tip_y, tip_z, p_J_A; an arm\n"
-     "with obstacles then contact_count and contact_force_J (N, on section J).",
+     "with obstacles or objects then contact_count and contact_force_J (N, on section J); with\n"
+     "objects each one's pose object_K_x, _y, _z (m), object_K_qw, _qx, _qy, _qz; every arm\n"
+     "then energy (T + V - W, the contacts' springs in) and dissipated (J since t = 0).",
      "(--p1 KPA --p2 KPA | --pressures LIST | --schedule FILE) [options]", simulate_opts, 1, cmd_simulate},
     {"equilibrium",
      "Steady state for constant pressures by SUNDIALS KINSOL (Newton, line search, pressure\n"

@@ -53,15 +53,15 @@ typedef struct Integrator {
   void *cvode;
   N_Vector y;               /* [q; qd] */
   N_Vector ele, ewt;        /* the last step's local errors and weights (on_step) */
-  N_Vector yq;              /* the interpolated state at a quadrature node */
   double *Kd, *Cd;          /* the modules' spring and damper blocks at the pressures in
                              * force (9 each): the dampers' power is qd_k^T C_k qd_k */
-  /* the contacts' dissipated power, W: the last right-hand side's, and at the last
-   * step's start and end (t0, t1, s), from the right-hand sides at its first point and
-   * its last Newton iterate */
-  double power, p0, p1, t0, t1;
+  /* the dissipated power, W, from the right-hand sides: the contacts' (p), the dampers'
+   * (pd) and its rate (dpd, W/s); the last one's, and at the last step's start and end
+   * (t0, t1, s: its first point, its last Newton iterate) */
+  double power, p0, p1, pdamp, dpdamp, pd0, pd1, dpd0, dpd1, t0, t1;
+  double D0;                /* J, d->dissipated at t0 */
+  long nst_seen;            /* CVODE's step count at the last note_step */
   int fresh;                /* the next right-hand side is the (re)start's, at y0 */
-  double tD;                /* s, the time up to which d->dissipated is summed */
   SUNLinearSolver LS;
   Reduced red;
   ArmData *d;
@@ -69,9 +69,6 @@ typedef struct Integrator {
   Profile prof;
   char msg[ARM_ERR_SZ];     /* the last message SUNDIALS reported */
 } Integrator;
-
-/* the steps one arm_integrate may take before it gives up (CV_TOO_MUCH_WORK) */
-#define ARM_MAX_STEPS_PER_CALL 200000
 
 /* SUNDIALS prints its errors to stderr by default; keep them for the caller instead */
 static void keep_message(int code, const char *module, const char *function, char *msg,
@@ -81,6 +78,8 @@ static void keep_message(int code, const char *module, const char *function, cha
   char *dst = data;
   snprintf(dst, ARM_ERR_SZ, "%.40s: %.200s", function, msg);
 }
+
+static void note_step(Integrator *it);
 
 /* y' = [qd; M(q)^-1 (Q - h - dV/dq - dD/dqd)]; no allocation */
 static int rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *user) {
@@ -94,6 +93,7 @@ static int rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *user) {
     if (!isfinite(yv[i])) return 1; /* recoverable: CVODE retries with a smaller step */
   memcpy(yd, yv + nq, sizeof(double) * (size_t)nq);
   const double t0 = d->profile ? arm_now_s() : 0;
+  note_step(it); /* the step before this evaluation, if one completed: its end's values */
   d->obj_state = yv + 2 * nq; /* the objects where this state has them */
   double power = 0;
   d->contact_power = &power;  /* the contact passes add their dampers' and friction's */
@@ -103,7 +103,20 @@ static int rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *user) {
   d->obj_state = d->obj;
   d->contact_power = NULL;
   it->power = power;
-  if (it->fresh) it->p0 = it->p1 = power, it->t0 = it->t1 = t, it->fresh = 0;
+  /* the dampers' power qd^T C qd (C's blocks constant: the dampers are linear) and its
+   * rate 2 qd^T C qdd */
+  double pd = 0, dpd = 0;
+  for (int k = 0; k < m->n; k++) {
+    const int o = m->qadr[k], nv = m->nv[k];
+    const double *C = it->Cd + 9 * k, *qd = yv + nq + o, *qdd = yd + nq + o;
+    for (int i = 0; i < nv; i++)
+      for (int j = 0; j < nv; j++) pd += qd[i] * C[3 * i + j] * qd[j], dpd += 2 * qd[i] * C[3 * i + j] * qdd[j];
+  }
+  it->pdamp = pd, it->dpdamp = dpd;
+  if (it->fresh) {
+    it->p0 = it->p1 = power, it->pd0 = it->pd1 = pd, it->dpd0 = it->dpd1 = dpd;
+    it->t0 = it->t1 = t, it->fresh = 0;
+  }
   if (d->profile) it->prof.rhs += arm_now_s() - t0;
   return bad;
 }
@@ -359,7 +372,6 @@ void arm_integrator_restart(ArmData *d) {
   N_VDestroy(it->y);
   if (it->ele) N_VDestroy(it->ele);
   if (it->ewt) N_VDestroy(it->ewt);
-  if (it->yq) N_VDestroy(it->yq);
   free(it->Kd);
   SUNContext_Free(&it->ctx);
   free(it);
@@ -387,13 +399,12 @@ static int start(ArmData *d) {
   it->d = d;
   it->y = N_VNew_Serial(2 * nq + ARM_OBJ_STATE * d->m->nobj, it->ctx); /* q, qd, the objects */
   it->LS = reduced_create(it, nq);
-  it->yq = N_VClone(it->y);
-  it->tD = d->t;
+  it->D0 = d->dissipated, it->nst_seen = 0;
   it->fresh = 1;
   it->Kd = malloc(18 * sizeof(double) * (size_t)d->m->n);
   it->Cd = it->Kd ? it->Kd + 9 * d->m->n : NULL;
   it->cvode = CVodeCreate(CV_BDF, it->ctx); /* stiff: axial modes near -1e3 1/s */
-  if (!it->y || !it->LS || !it->cvode || !it->yq || !it->Kd) return fail(d, d->t, "out of memory", CV_MEM_FAIL);
+  if (!it->y || !it->LS || !it->cvode || !it->Kd) return fail(d, d->t, "out of memory", CV_MEM_FAIL);
   double *y = N_VGetArrayPointer(it->y);
   memcpy(y, d->q, sizeof(double) * (size_t)nq);
   memcpy(y + nq, d->qd, sizeof(double) * (size_t)nq);
@@ -404,7 +415,7 @@ static int start(ArmData *d) {
       (flag = CVodeSetUserData(it->cvode, d)) != CV_SUCCESS ||
       (flag = CVodeSStolerances(it->cvode, d->rtol, d->atol)) != CV_SUCCESS ||
       (flag = CVodeSetLinearSolver(it->cvode, it->LS, NULL)) != CV_SUCCESS ||
-      (flag = CVodeSetMaxNumSteps(it->cvode, ARM_MAX_STEPS_PER_CALL)) != CV_SUCCESS ||
+      (flag = CVodeSetMaxNumSteps(it->cvode, 200000)) != CV_SUCCESS ||
       /* BDF of orders 3 to 5 is unstable near the imaginary axis, where the arm's
        * lightly damped modes sit: CVODE's stability limit detection lowers the order
        * when they grow (make bench: 17% fewer steps at planar N = 100, 15% for Octarm
@@ -417,36 +428,49 @@ static int start(ArmData *d) {
   return 0;
 }
 
-/* d->dissipated += the integral of arm_dissipation_rate from it->tD to b (within the
- * last step): the dampers' part by two-point Gauss-Legendre on CVODE's interpolant
- * (exact to degree 3), the contacts' by the trapezoid between the step's ends; the
- * trajectory is untouched (make test: E + dissipated holds to the tolerance) */
-static int dissipate(Integrator *it, double b) {
-  ArmData *d = it->d;
-  const ArmModel *m = d->m;
-  const double a = it->tD;
-  if (!(b > a)) return 0;
-  const double mid = 0.5 * (a + b), half = 0.5 * (b - a), off = half / sqrt(3.0);
-  double *y = N_VGetArrayPointer(it->yq), P = 0;
-  for (int node = 0; node < 2; node++) {
-    if (CVodeGetDky(it->cvode, node ? mid + off : mid - off, 0, it->yq) < 0) return -1;
-    const double *qd = y + m->nq;
-    for (int k = 0; k < m->n; k++) { /* the dampers: linear in qd with constant blocks */
-      const int o = m->qadr[k], nv = m->nv[k];
-      const double *C = it->Cd + 9 * k;
-      for (int i = 0; i < nv; i++)
-        for (int j = 0; j < nv; j++) P += qd[o + i] * C[3 * i + j] * qd[o + j];
-    }
+/* the integral over [ua, ub] (fractions of a step of h s) of the cubic through values
+ * v0, v1 with slopes s0, s1 (per s) at the step's ends (Hermite's) */
+static double hermite_integral(double ua, double ub, double h, double v0, double s0, double v1, double s1) {
+  double w[4]; /* the antiderivatives of h00, h10, h01, h11 at ub less at ua */
+  const double u[2] = {ua, ub};
+  for (int c = 0; c < 4; c++) w[c] = 0;
+  for (int e = 0; e < 2; e++) {
+    const double x = u[e], x2 = x * x, x3 = x2 * x, x4 = x3 * x, sg = e ? 1 : -1;
+    w[0] += sg * (x4 / 2 - x3 + x), w[1] += sg * (x4 / 4 - 2 * x3 / 3 + x2 / 2);
+    w[2] += sg * (-x4 / 2 + x3), w[3] += sg * (x4 / 4 - x3 / 3);
   }
-  if (d->nobstacles || m->nobj) { /* the contacts': the trapezoid on the step's ends,
-                                   * their power from the right-hand sides there (a pass of
-                                   * its own would cost the wall case a fifth of its speed) */
-    const double w = it->t1 > it->t0 ? (it->p1 - it->p0) / (it->t1 - it->t0) : 0;
-    P += it->p0 + w * (a - it->t0) + it->p0 + w * (b - it->t0);
-  }
-  d->dissipated += half * P;
-  it->tD = b;
-  return 0;
+  return h * (w[0] * v0 + w[1] * h * s0 + w[2] * v1 + w[3] * h * s1);
+}
+
+/* The energy the dampers, the contacts' dampers and friction take over the last step
+ * [t0, t1] from t0 to t (s), from the right-hand sides at the step's ends (its first
+ * point, its last Newton iterate): the dampers' power qd^T C qd by the cubic through
+ * its values and rates (2 qd^T C qdd) there, exact to degree 3 as two-point Gauss is,
+ * the contacts' by the trapezoid. No evaluation of its own: the trajectory and its
+ * cost stay what they were (make test: E + dissipated holds to the tolerance) */
+static double step_dissipation(const Integrator *it, double t) {
+  const double h = it->t1 - it->t0;
+  if (!(h > 0) || !(t > it->t0)) return 0;
+  const double u = (t - it->t0) / h;
+  return hermite_integral(0, u, h, it->pd0, it->dpd0, it->pd1, it->dpd1) +
+         h * u * (it->p0 + 0.5 * u * (it->p1 - it->p0)); /* linear in between */
+}
+
+/* A step completed since the last note (CVODE's count moved): the one before it summed
+ * into D0, its ends' values (the last right-hand side's, its last Newton iterate) kept.
+ * Called at each right-hand side, before it evaluates, and after CVode returns: no
+ * two steps complete between them. */
+static void note_step(Integrator *it) {
+  long nst = 0;
+  CVodeGetNumSteps(it->cvode, &nst);
+  if (nst == it->nst_seen) return;
+  it->nst_seen = nst;
+  double tn = 0, hu = 0;
+  CVodeGetCurrentTime(it->cvode, &tn);
+  CVodeGetLastStep(it->cvode, &hu);
+  it->D0 += step_dissipation(it, it->t1);
+  it->p0 = it->p1, it->p1 = it->power, it->t0 = tn - hu, it->t1 = tn;
+  it->pd0 = it->pd1, it->pd1 = it->pdamp, it->dpd0 = it->dpd1, it->dpd1 = it->dpdamp;
 }
 
 int arm_integrate(ArmData *d, double t_end) {
@@ -478,40 +502,29 @@ int arm_integrate(ArmData *d, double t_end) {
     if (flag != CV_SUCCESS) return fail(d, d->t, "reinit", flag);
     memcpy(it->p, d->p, sizeof it->p);
     arm_module_stiffness(d->m, it->p, it->Kd, it->Cd);
-    it->tD = d->t;
+    it->D0 = d->dissipated, it->nst_seen = 0;
     it->fresh = 1;
     d->pressures_changed = 0;
   }
   const double t0 = d->profile ? arm_now_s() : 0;
   /* No stop time: CVODE steps as its error test lets it, past t_end where a step
-   * ends beyond it, and its interpolant gives the state there (of the method's order,
-   * as accurate as a step's end). A table's rows then cost no steps of their own; the
+   * ends beyond it, and returns its interpolant there (of the method's order, as
+   * accurate as a step's end). A table's rows then cost no steps of their own; the
    * next call goes on from CVODE's own state, and a pressure step at t_end restarts
-   * from the state at t_end, the one force in force up to there. Step by step, so that
-   * each step's dissipated energy is summed (and the observer, if any, told). */
+   * from the state at t_end, the one force in force up to there. */
   int flag;
-  double tn = d->t;
-  CVodeGetCurrentTime(it->cvode, &tn);
-  if (d->on_step && !it->ele) {
-    it->ele = N_VClone(it->y), it->ewt = N_VClone(it->y);
+  if (!d->on_step) {
+    double tret = d->t;
+    flag = CVode(it->cvode, t_end, it->y, &tret, CV_NORMAL);
+    if (flag < 0) return fail(d, tret, "CVode", flag);
+  } else { /* step by step, each reported, then the interpolant at t_end */
+    if (!it->ele) it->ele = N_VClone(it->y), it->ewt = N_VClone(it->y);
     if (!it->ele || !it->ewt) return fail(d, d->t, "out of memory", CV_MEM_FAIL);
-  }
-  if (dissipate(it, fmin(tn, t_end)) != 0) return fail(d, it->tD, "CVodeGetDky", CV_ILL_INPUT);
-  long taken = 0;
-  while (tn < t_end) {
-    /* one step a call: CVODE's own cap on a call's steps (CVodeSetMaxNumSteps) is then
-     * this loop's to keep */
-    if (++taken > ARM_MAX_STEPS_PER_CALL) {
-      snprintf(it->msg, sizeof it->msg, "CVode: at t = %.6g, %d steps taken before reaching tout", tn,
-               ARM_MAX_STEPS_PER_CALL);
-      return fail(d, tn, "CVode", CV_TOO_MUCH_WORK);
-    }
-    flag = CVode(it->cvode, t_end, it->y, &tn, CV_ONE_STEP);
-    if (flag < 0) return fail(d, tn, "CVode", flag);
-    double hu = 0; /* the step just taken: its ends' contact power */
-    CVodeGetLastStep(it->cvode, &hu);
-    it->p0 = it->p1, it->p1 = it->power, it->t0 = tn - hu, it->t1 = tn;
-    if (d->on_step) {
+    double tn = d->t;
+    CVodeGetCurrentTime(it->cvode, &tn);
+    while (tn < t_end) {
+      flag = CVode(it->cvode, t_end, it->y, &tn, CV_ONE_STEP);
+      if (flag < 0) return fail(d, tn, "CVode", flag);
       double h = 0;
       CVodeGetLastStep(it->cvode, &h);
       CVodeGetEstLocalErrors(it->cvode, it->ele);
@@ -519,10 +532,11 @@ int arm_integrate(ArmData *d, double t_end) {
       N_VProd(it->ele, it->ewt, it->ele);
       d->on_step(d, tn, h, N_VGetArrayPointer(it->ele), d->on_step_ctx);
     }
-    if (dissipate(it, fmin(tn, t_end)) != 0) return fail(d, tn, "CVodeGetDky", CV_ILL_INPUT);
+    flag = CVodeGetDky(it->cvode, t_end, 0, it->y);
+    if (flag < 0) return fail(d, t_end, "CVodeGetDky", flag);
   }
-  flag = CVodeGetDky(it->cvode, t_end, 0, it->y);
-  if (flag < 0) return fail(d, t_end, "CVodeGetDky", flag);
+  note_step(it); /* the last step taken, whose end no right-hand side has seen yet */
+  d->dissipated = it->D0 + step_dissipation(it, t_end);
   if (d->profile) it->prof.total += arm_now_s() - t0;
   long steps = 0;
   CVodeGetNumSteps(it->cvode, &steps);

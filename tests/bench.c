@@ -597,6 +597,27 @@ static void bench_processes(const char *armsim) {
     char *c12[] = {"--arm", "octarm", "--schedule", octarm, "--t-end", "60", "--dt", "1", NULL};
     bench_process(armsim, "Octarm VI 3 x 3, the same 60 s without them", dir, c12, 60, 0);
   }
+  /* the issue's wall case: the wall world, its distal section pressed on the wall at a
+   * new level every 10 s (p_3_2 in [275, 448] kPa, p_3_1 half-way, p_3_3 at p_atm: toward
+   * +x), the proximal sections' pressures random below 200 kPa */
+  char wsched[600];
+  snprintf(wsched, sizeof wsched, "%s/wall_push.csv", dir);
+  FILE *sf = fopen(wsched, "w");
+  if (sf) {
+    unsigned seed = 21;
+    fputs("t,p_1_1,p_1_2,p_1_3,p_2_1,p_2_2,p_2_3,p_3_1,p_3_2,p_3_3\n", sf);
+    for (int k = 0; k < 6; k++) {
+      fprintf(sf, "%d", 10 * k);
+      for (int i = 0; i < 6; i++) fprintf(sf, ",%.3f", 101.325 + 100.0 * rand_r(&seed) / RAND_MAX);
+      const double p2 = 275 + 173.15 * rand_r(&seed) / RAND_MAX;
+      fprintf(sf, ",%.3f,%.3f,101.325\n", 101.325 + 0.5 * (p2 - 101.325), p2);
+    }
+    fclose(sf);
+    char *c13[] = {"--world", "data/worlds/wall_octarm.json", "--schedule", wsched, "--t-end", "60", "--dt", "1", NULL};
+    bench_process(armsim, "Octarm VI 3 x 3 pushing on a wall (wall_octarm), 60 s, a level every 10 s", dir, c13, 60, 500);
+  }
+  char *c14[] = {"--world", "data/worlds/wrap_octarm.json", "--t-end", "20", "--dt", "0.1", NULL};
+  bench_process(armsim, "Octarm VI 3 x 10 curling around a pole (wrap_octarm), 20 s", dir, c14, 20, 20);
   char cmd[700];
   snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
   if (system(cmd) != 0) fprintf(stderr, "bench: could not remove %s\n", dir);
