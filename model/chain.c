@@ -575,8 +575,8 @@ void arm_mass(const ArmModel *m, ArmData *d, const double *q, double *M) {
 
 /* --- energies and frames --- */
 
-double arm_kinetic_energy(const ArmModel *m, ArmData *d, const double *q, const double *qd) {
-  const ArmBody *B = bodies_at(m, d, q, qd);
+/* T of the bodies B (their velocities at qd) */
+static double kinetic(const ArmModel *m, const ArmBody *B, const double *qd) {
   double T = 0;
   for (int k = 0; k < m->n; k++) {
     const ArmBody *b = &B[k];
@@ -597,6 +597,10 @@ double arm_kinetic_energy(const ArmModel *m, ArmData *d, const double *q, const 
   return T;
 }
 
+double arm_kinetic_energy(const ArmModel *m, ArmData *d, const double *q, const double *qd) {
+  return kinetic(m, bodies_at(m, d, q, qd), qd);
+}
+
 /* the length of actuator a of module k from its rest length, L_a - s0, m */
 static double stretch(const ArmModel *m, const ArmSectionModel *S, int k, int a, const double *q) {
   const double *qk = q + m->qadr[k];
@@ -604,8 +608,8 @@ static double stretch(const ArmModel *m, const ArmSectionModel *S, int k, int a,
   return qk[0] - S->radius * (S->cos_psi[a] * qk[1] + S->sin_psi[a] * by) - S->s0;
 }
 
-double arm_potential_energy(const ArmModel *m, ArmData *d, const double *q, const double *p) {
-  const ArmBody *B = bodies_at(m, d, q, NULL);
+/* V of the bodies B at q */
+static double potential(const ArmModel *m, const ArmBody *B, const double *q, const double *p) {
   double V = 0;
   for (int j = 0; j < m->nsec; j++) {
     const ArmSectionModel *S = &m->sec[j];
@@ -624,6 +628,10 @@ double arm_potential_energy(const ArmModel *m, ArmData *d, const double *q, cons
     }
   }
   return V;
+}
+
+double arm_potential_energy(const ArmModel *m, ArmData *d, const double *q, const double *p) {
+  return potential(m, bodies_at(m, d, q, NULL), q, p);
 }
 
 double arm_pressure_work(const ArmModel *m, const double *q, const double *p) {
@@ -730,9 +738,7 @@ void arm_objects_derivative(const ArmModel *m, ArmData *d, const double *q, cons
 
 /* the loads' potential -W: minus the work of the world-frame forces from the straight
  * rest state, where module k's tip is (0, 0, s0 of the modules up to k) */
-static double load_potential(const ArmModel *m, ArmData *d, const double *q) {
-  if (!d->nloads) return 0;
-  const ArmBody *B = bodies_at(m, d, q, NULL);
+static double load_potential(const ArmModel *m, const ArmData *d, const ArmBody *B) {
   double U = 0;
   for (int i = 0; i < d->nloads; i++) {
     const ArmLoad *l = &d->loads[i];
@@ -747,8 +753,14 @@ static double load_potential(const ArmModel *m, ArmData *d, const double *q) {
 }
 
 double arm_energy(const ArmModel *m, ArmData *d, const double *q, const double *qd, const double *p) {
-  return arm_kinetic_energy(m, d, q, qd) + arm_potential_energy(m, d, q, p) - arm_pressure_work(m, q, p) +
-         load_potential(m, d, q) + arm_contact_energy(m, d, q) + arm_object_energy(m, d->obj_state);
+  ArmBody *B = bodies_at(m, d, q, qd); /* one pass for every part: a table's row each */
+  double E = kinetic(m, B, qd) + potential(m, B, q, p) - arm_pressure_work(m, q, p) + load_potential(m, d, B);
+  if (has_contact(d)) { /* the springs at the depths (the pass without qd: no dampers) */
+    const ContactSink springs = {NULL, 0, &E, NULL, NULL};
+    contact_pass(m, d, B, q, NULL, &springs);
+    if (m->nobj) arm_object_contacts(m, d, d->obj_state, 0, NULL, 0, &E, NULL);
+  }
+  return E + arm_object_energy(m, d->obj_state);
 }
 
 double arm_dissipation_rate(const ArmModel *m, ArmData *d, const double *q, const double *qd, const double *p) {
