@@ -200,6 +200,8 @@ typedef struct ContactSink {
   double *energy;            /* += 1/2 k depth^2, J */
   double *section_force;     /* += the force on each section, N (3 per section) */
   double *dissip;            /* += the power the contacts' dampers and friction take, W */
+  double *first;             /* += the wrench of the forces on the first module's points
+                              * (moment about the origin, N m; force, N): on no body */
 } ContactSink;
 
 /* The free objects as the arm's points see them: each one's shape as an obstacle where
@@ -291,10 +293,11 @@ static int contact_pass(const ArmModel *m, const ArmData *d, ArmBody *B, const d
           cross(ro, F, t1);
           for (int c = 0; c < 3; c++) w[c] -= F[c], w[3 + c] -= t1[c];
         }
-        if (k > 0) {
-          cross(x, F, xF);
+        cross(x, F, xF);
+        if (k > 0)
           for (int c = 0; c < 3; c++) B[k - 1].fext[c] += xF[c], B[k - 1].fext[3 + c] += F[c];
-        }
+        else if (sink && sink->first)
+          for (int c = 0; c < 3; c++) sink->first[c] += xF[c], sink->first[3 + c] += F[c];
         /* R_{k-1}^T F, then f Jp^T of it */
         Fl[0] = R0[0] * F[0] + R0[3] * F[1] + R0[6] * F[2];
         Fl[1] = R0[1] * F[0] + R0[4] * F[1] + R0[7] * F[2];
@@ -706,14 +709,14 @@ static int all_contacts(const ArmModel *m, ArmData *d, const double *q, const do
 
 int arm_contacts(const ArmModel *m, ArmData *d, const double *q, const double *qd, ArmContact *out, int max) {
   if (!has_contact(d)) return 0;
-  const ContactSink sink = {out, max, NULL, NULL, NULL};
+  const ContactSink sink = {out, max, NULL, NULL, NULL, NULL};
   return all_contacts(m, d, q, qd, &sink);
 }
 
 int arm_contact_totals(const ArmModel *m, ArmData *d, const double *q, const double *qd, double *force,
                        ArmContact *out, int max) {
   double F[3 * ARM_MAX_SECTIONS] = {0};
-  const ContactSink sink = {out, max, NULL, F, NULL};
+  const ContactSink sink = {out, max, NULL, F, NULL, NULL};
   const int n = has_contact(d) ? all_contacts(m, d, q, qd, &sink) : 0;
   for (int j = 0; j < m->nsec; j++) force[j] = sqrt(F[3 * j] * F[3 * j] + F[3 * j + 1] * F[3 * j + 1] + F[3 * j + 2] * F[3 * j + 2]);
   return n;
@@ -722,7 +725,7 @@ int arm_contact_totals(const ArmModel *m, ArmData *d, const double *q, const dou
 double arm_contact_energy(const ArmModel *m, ArmData *d, const double *q) {
   if (!has_contact(d)) return 0;
   double E = 0;
-  const ContactSink sink = {NULL, 0, &E, NULL, NULL};
+  const ContactSink sink = {NULL, 0, &E, NULL, NULL, NULL};
   all_contacts(m, d, q, NULL, &sink);
   return E;
 }
@@ -756,7 +759,7 @@ double arm_energy(const ArmModel *m, ArmData *d, const double *q, const double *
   ArmBody *B = bodies_at(m, d, q, qd); /* one pass for every part: a table's row each */
   double E = kinetic(m, B, qd) + potential(m, B, q, p) - arm_pressure_work(m, q, p) + load_potential(m, d, B);
   if (has_contact(d)) { /* the springs at the depths (the pass without qd: no dampers) */
-    const ContactSink springs = {NULL, 0, &E, NULL, NULL};
+    const ContactSink springs = {NULL, 0, &E, NULL, NULL, NULL};
     contact_pass(m, d, B, q, NULL, &springs);
     if (m->nobj) arm_object_contacts(m, d, d->obj_state, 0, NULL, 0, &E, NULL);
   }
@@ -778,12 +781,18 @@ void arm_base_wrench(const ArmModel *m, ArmData *d, const double *q, const doubl
   arm_kinematics(m, d, q, qd, qdd, g);
   const int loads = body_loads(m, d, B, q, qd, p, ARM_F_ALL);
   backward(m, B, 1, loads, out);
+  if (has_contact(d)) { /* the first module's points load no body: the base takes them */
+    double first[6] = {0, 0, 0, 0, 0, 0};
+    const ContactSink sink = {NULL, 0, NULL, NULL, NULL, first};
+    contact_pass(m, d, B, q, qd, &sink);
+    for (int c = 0; c < 6; c++) out[c] -= first[c];
+  }
 }
 
 double arm_contact_dissipation(const ArmModel *m, ArmData *d, const double *q, const double *qd) {
   if (!has_contact(d)) return 0;
   double P = 0;
-  const ContactSink sink = {NULL, 0, NULL, NULL, &P};
+  const ContactSink sink = {NULL, 0, NULL, NULL, &P, NULL};
   all_contacts(m, d, q, qd, &sink);
   return P;
 }

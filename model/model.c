@@ -156,12 +156,18 @@ int arm_check_clear(const ArmModel *m, ArmData *d, const double *q, const char *
   int worst = -1; /* the arm's deepest; an object resting on an obstacle is no overlap */
   for (int i = 0; i < n; i++)
     if (c[i].module >= 0 && (worst < 0 || c[i].depth > c[worst].depth)) worst = i;
-  int rc = 0;
+  int rc = 0, sunk = -1; /* an object resting on an obstacle is in by its weight's m g / k:
+                          * one deeper than ARM_OBJECT_SUNK_M is refused too */
+  for (int i = 0; i < n; i++)
+    if (c[i].module < 0 && c[i].depth > ARM_OBJECT_SUNK_M && (sunk < 0 || c[i].depth > c[sunk].depth)) sunk = i;
   if (worst >= 0) {
     const ArmContact *w = &c[worst];
     const int obj = w->object >= 0;
     rc = arm_fail(err, obj ? "objects" : "obstacles", "%s %d overlaps %s by %.3g mm (module %d); place it clear of the arm",
                   obj ? "object" : "obstacle", (obj ? w->object : w->obstacle) + 1, what, 1e3 * w->depth, w->module + 1);
+  } else if (sunk >= 0) {
+    rc = arm_fail(err, "objects", "object %d is %.3g mm inside obstacle %d (at most %g mm: resting on it); place it on the surface",
+                  c[sunk].object + 1, 1e3 * c[sunk].depth, c[sunk].obstacle + 1, 1e3 * ARM_OBJECT_SUNK_M);
   }
   free(c);
   return rc;
@@ -268,17 +274,22 @@ int arm_object_poses(const ArmData *d, double *pose) {
   return d->m->nobj;
 }
 
-/* the arm's deepest overlap of each obstacle at q (m, 0 where clear), and its module */
-static int deepest_overlaps(const ArmModel *m, ArmData *d, const double *q, double *depth, int *module) {
+/* the arm's deepest overlap of each obstacle at q (m, 0 where clear), and its module;
+ * and the deepest of an object into an obstacle, in *sunk (m) with the pair */
+static int deepest_overlaps(const ArmModel *m, ArmData *d, const double *q, double *depth, int *module, double *sunk,
+                            int *sunk_object, int *sunk_obstacle) {
   for (int b = 0; b < ARM_MAX_OBSTACLES; b++) depth[b] = 0, module[b] = 0;
+  *sunk = 0, *sunk_object = *sunk_obstacle = 0;
   const int n = arm_contacts(m, d, q, NULL, NULL, 0);
   if (n == 0) return 0;
   ArmContact *c = malloc(sizeof *c * (size_t)n);
   if (!c) return -1;
   arm_contacts(m, d, q, NULL, c, n);
-  for (int i = 0; i < n; i++)
+  for (int i = 0; i < n; i++) {
     if (c[i].module >= 0 && c[i].obstacle >= 0 && c[i].depth > depth[c[i].obstacle])
       depth[c[i].obstacle] = c[i].depth, module[c[i].obstacle] = c[i].module;
+    if (c[i].module < 0 && c[i].depth > *sunk) *sunk = c[i].depth, *sunk_object = c[i].object, *sunk_obstacle = c[i].obstacle;
+  }
   free(c);
   return 0;
 }
@@ -294,18 +305,25 @@ int arm_data_set_obstacles(ArmData *d, const ArmObstacle *obstacles, int n, ArmE
   ArmObstacle keep[ARM_MAX_OBSTACLES];
   const int nkeep = d->nobstacles;
   memcpy(keep, d->obstacles, sizeof keep);
-  if (deepest_overlaps(d->m, d, d->q, was, mod_was)) return arm_fail(err, "obstacles", "obstacles: out of memory");
+  double sunk_was, sunk_now;
+  int so, sb;
+  if (deepest_overlaps(d->m, d, d->q, was, mod_was, &sunk_was, &so, &sb))
+    return arm_fail(err, "obstacles", "obstacles: out of memory");
   for (int b = nkeep; b < ARM_MAX_OBSTACLES; b++) was[b] = 0;
   memset(d->obstacles, 0, sizeof d->obstacles);
   if (n) memcpy(d->obstacles, obstacles, sizeof *obstacles * (size_t)n);
   d->nobstacles = n;
-  int bad = deepest_overlaps(d->m, d, d->q, now, mod_now) ? -2 : -1;
+  int bad = deepest_overlaps(d->m, d, d->q, now, mod_now, &sunk_now, &so, &sb) ? -2 : -1;
   for (int b = 0; b < n && bad == -1; b++)
     if (now[b] > was[b] * (1 + 1e-9) + 1e-12) bad = b;
+  if (bad == -1 && sunk_now > ARM_OBJECT_SUNK_M && sunk_now > sunk_was * (1 + 1e-9)) bad = -3; /* into an object */
   if (bad != -1) { /* refused: as it was */
     memcpy(d->obstacles, keep, sizeof keep);
     d->nobstacles = nkeep;
     if (bad == -2) return arm_fail(err, "obstacles", "obstacles: out of memory");
+    if (bad == -3)
+      return arm_fail(err, "obstacles", "obstacle %d is %.3g mm into object %d (at most %g mm: the object resting on it)",
+                      sb + 1, 1e3 * sunk_now, so + 1, 1e3 * ARM_OBJECT_SUNK_M);
     return arm_fail(err, "obstacles", "obstacle %d overlaps the arm by %.3g mm (module %d); place it clear of the arm",
                     bad + 1, 1e3 * now[bad], mod_now[bad] + 1);
   }

@@ -52,6 +52,9 @@ int arm_data_set_loads(ArmData *d, const ArmLoad *loads, int n, ArmError *err);
  * "obstacle K overlaps the arm by D mm (module M)") and nothing changes: an arm
  * pressing on a wall keeps the wall, and the wall may move away. */
 int arm_data_set_obstacles(ArmData *d, const ArmObstacle *obstacles, int n, ArmError *err);
+/* an object may start this far inside an obstacle (m): resting on it, its weight's
+ * m g / k is far less; deeper is refused (arm_check_clear) */
+#define ARM_OBJECT_SUNK_M 1e-3
 /* The free objects' poses now, 7 values each (centre x, y, z in m, base frame; the
  * orientation qw, qx, qy, qz, body to base) into pose; returns their count (m->nobj) */
 int arm_object_poses(const ArmData *d, double *pose);

@@ -265,7 +265,9 @@ static void arrows(World *W, const ArmSceneWorld *w, double m_per_n) {
     const ArmContact *c = &w->contacts[i];
     const double F = norm3(c->force), len = F * m_per_n;
     if (!(len > 0)) continue;
-    const double rc = W->m->sec[W->m->section_of[c->module]].contact_radius - c->depth;
+    /* the arm's point is its centreline's, the tube's radius out; an object's on an
+     * obstacle lies half the depth out of the obstacle's surface */
+    const double rc = c->module >= 0 ? W->m->sec[W->m->section_of[c->module]].contact_radius - c->depth : 0.5 * c->depth;
     double p0[3], tip[3], neck[3];
     const double head = fmin(0.45 * len, 7 * rs);
     for (int k = 0; k < 3; k++) {

@@ -481,9 +481,18 @@ int arm_session_inverse(ArmSession *s, int section, const double *target, double
 int arm_session_reset(ArmSession *s, ArmError *err) {
   pthread_mutex_lock(&s->lock);
   /* the session's obstacles stay where they are: the straight arm must be clear of them */
-  double rest[ARM_MAX_Q];
+  double rest[ARM_MAX_Q], objects_now[ARM_MAX_OBJECTS * ARM_OBJ_STATE];
   arm_rest_state(s->m, rest);
-  if (arm_check_clear(s->m, s->d, rest, "the arm's straight rest state", err)) {
+  /* checked with the objects where reset puts them: their starting poses */
+  memcpy(objects_now, s->d->obj, sizeof objects_now);
+  memset(s->d->obj, 0, sizeof s->d->obj);
+  for (int i = 0; i < s->m->nobj; i++) {
+    memcpy(s->d->obj + ARM_OBJ_STATE * i, s->m->par.objects[i].position, 3 * sizeof(double));
+    memcpy(s->d->obj + ARM_OBJ_STATE * i + 3, s->m->par.objects[i].orientation, 4 * sizeof(double));
+  }
+  const int clash = arm_check_clear(s->m, s->d, rest, "the arm's straight rest state", err);
+  memcpy(s->d->obj, objects_now, sizeof objects_now); /* as they are until the reset */
+  if (clash) {
     pthread_mutex_unlock(&s->lock);
     arm_error_prefix(err, "reset: ");
     return -1;

@@ -113,8 +113,8 @@ static double energy(ArmData *d) { return arm_energy(d->m, d, d->q, d->qd, d->p)
  * contacts' springs) is kept to the integrator's tolerance (rtol 1e-10; measured about
  * 1e-8 of the energy, held to 1e-6: each impact's onset is a kink the steps must find);
  * with the dampers and friction it never rises (1e-9 of it: rounding) and energy +
- * dissipated stays what it was (the contacts' power summed by the midpoint rule:
- * measured 1e-4 of the energy taken at impacts, held to 1e-3) */
+ * dissipated stays what it was (the contacts' power summed by the trapezoid on each
+ * step: measured 5e-4 of the energy taken at impacts, held to 1e-3) */
 static void test_object_energy(void) {
   ArmError err = {0};
   for (int undamped = 1; undamped >= 0; undamped--) {
@@ -242,37 +242,62 @@ static void test_object_pressed(void) {
   arm_model_free(m);
 }
 
-/* At a steady state pressed onto a plane the base's reaction (the chain's root force,
- * RNEA's backward pass) is minus the sum of gravity on every body and the contacts'
- * forces (as reported): nothing else acts on the arm. Held to 1e-9 of the weight */
+/* At a steady state pressed onto a plane (and, for the planar arm, its first module
+ * against a sphere: points that load no body) the base's reaction (the chain's root
+ * wrench, RNEA's backward pass) is minus gravity on every body and the contacts' forces
+ * as reported, force and moment about the origin: nothing else acts on the arm. The
+ * steady state's residual is checked first (1e-8 N: KINSOL's). Held to 1e-9 of the
+ * weight (and of the weight times the arm's length): rounding */
 static void test_base_reaction(void) {
   ArmError err = {0};
   for (int octarm = 0; octarm < 2; octarm++) {
     ArmModel *m = model_of(octarm ? "{\"arm\": \"octarm\", \"gravity_vector\": [9.81, 0, 0], \"payload_mass\": 0.2, "
-                                    "\"obstacles\": [{\"type\": \"plane\", \"point\": [0.02, 0, 0], \"normal\": [-1, 0, 0]}]}"
-                                  : "{\"obstacles\": [{\"type\": \"plane\", \"point\": [0, 0, 0.44], \"normal\": [0, 0, -1]}]}",
+                                    "\"obstacles\": [{\"type\": \"plane\", \"point\": [0.02, 0, 0], "
+                                    "\"normal\": [-1, 0, 0]}]}"
+                                  : "{\"obstacles\": [{\"type\": \"plane\", \"point\": [0, 0, 0.44], \"normal\": [0, 0, -1]}, "
+                                    "{\"type\": \"sphere\", \"center\": [0.03, 0, 0.07], \"radius\": 0.0135}]}",
                            &err);
     CHECK(m);
     ArmData *d = arm_data_create(m);
-    double p[ARM_MAX_PRESSURES], q[ARM_MAX_Q], zero[ARM_MAX_Q] = {0};
+    double p[ARM_MAX_PRESSURES], q[ARM_MAX_Q], zero[ARM_MAX_Q] = {0}, res[ARM_MAX_Q];
     for (int i = 0; i < m->np; i++) p[i] = octarm ? PA : m->par.p_max;
     ArmEquilibrium info;
     CHECK(arm_equilibrium(m, d, p, NULL, q, &info, &err) == 0);
+    arm_static_residual(m, d, q, p, res);
+    double worst_res = 0;
+    for (int i = 0; i < m->nq; i++) worst_res = fmax(worst_res, fabs(res[i]));
+    CHECK(worst_res < 1e-8);
     double root[6];
     arm_base_wrench(m, d, q, zero, zero, p, root);
-    double sum[3] = {0, 0, 0}, mass = m->pay_mass;
+    double P[3 * ARM_MAX_MODULES], R[9 * ARM_MAX_MODULES], F[3], M[3] = {0, 0, 0}, mass = m->pay_mass;
+    arm_frames(m, d, q, P, R);
     for (int k = 0; k < m->n; k++) mass += m->mass[k];
-    for (int a = 0; a < 3; a++) sum[a] = mass * m->gravity[a];
+    for (int a = 0; a < 3; a++) F[a] = mass * m->gravity[a];
+    for (int k = 0; k <= m->n; k++) { /* gravity's moments: each body, then the payload's centre */
+      const double mk = k < m->n ? m->mass[k] : m->pay_mass;
+      double x[3];
+      for (int a = 0; a < 3; a++) x[a] = k < m->n ? P[3 * k + a] : P[3 * (m->n - 1) + a] + m->pay_offset * R[9 * (m->n - 1) + 3 * a + 2];
+      M[0] += mk * (x[1] * m->gravity[2] - x[2] * m->gravity[1]);
+      M[1] += mk * (x[2] * m->gravity[0] - x[0] * m->gravity[2]);
+      M[2] += mk * (x[0] * m->gravity[1] - x[1] * m->gravity[0]);
+    }
     ArmContact c[256];
     const int n = arm_contacts(m, d, q, NULL, c, 256);
+    int first = 0;
     CHECK(n >= 1 && n <= 256);
-    for (int i = 0; i < n; i++)
-      for (int a = 0; a < 3; a++) sum[a] += c[i].force[a];
-    double worst = 0;
-    for (int a = 0; a < 3; a++) worst = fmax(worst, fabs(root[3 + a] + sum[a]));
-    printf("  %s pressed on a plane: the base's reaction (%.4g, %.4g, %.4g) N, within %.2g N of -(gravity + contacts)\n",
-           octarm ? "Octarm VI" : "planar N = 3", root[3], root[4], root[5], worst);
-    CHECK(worst < 1e-9 * mass * G);
+    for (int i = 0; i < n; i++) {
+      first += c[i].module == 0;
+      const double *x = c[i].x, *f = c[i].force;
+      for (int a = 0; a < 3; a++) F[a] += f[a];
+      M[0] += x[1] * f[2] - x[2] * f[1], M[1] += x[2] * f[0] - x[0] * f[2], M[2] += x[0] * f[1] - x[1] * f[0];
+    }
+    double worst_f = 0, worst_m = 0;
+    for (int a = 0; a < 3; a++) worst_f = fmax(worst_f, fabs(root[3 + a] + F[a])), worst_m = fmax(worst_m, fabs(root[a] + M[a]));
+    printf("  %s pressed: %d contacts (%d on the first module), the base's reaction (%.4g, %.4g, %.4g) N within %.2g N "
+           "and %.2g N m of -(gravity + contacts)\n", octarm ? "Octarm VI" : "planar N = 3", n, first, root[3], root[4], root[5],
+           worst_f, worst_m);
+    CHECK(octarm || first >= 1); /* the planar arm against the sphere */
+    CHECK(worst_f < 1e-9 * mass * G && worst_m < 1e-9 * mass * G * 1.5);
     arm_data_free(d);
     arm_model_free(m);
   }
@@ -280,8 +305,8 @@ static void test_base_reaction(void) {
 
 /* simulate's energy and dissipated columns, every arm: dissipated starts at 0 and never
  * falls; energy + dissipated is what it was after a pressure step (the dampers' power
- * summed by two-point Gauss on each step: measured 1e-7 J, held to 1e-5 of the energy
- * dissipated) */
+ * summed by the cubic through each step's ends: measured 1e-7 J, held to 1e-5 of the
+ * energy dissipated) */
 static void test_energy_columns(void) {
   static const char *const cmds[] = {"simulate --p1 300 --p2 101.325 --t-end 3 --dt 0.01",
                                      "simulate --arm octarm --pressures 101.325,448,101.325,101.325,300,101.325,200,101.325,448 "
@@ -350,6 +375,14 @@ static void test_objects_refused(void) {
   CHECK(harness_run("simulate --world /tmp/armsim_test_objects.json --p1 200 --p2 101.325 --out /tmp/armsim_test_objects.csv") == 2);
   CHECK(strstr(harness_err, "object 2 overlaps the arm's straight rest state by 26.7 mm (module 2)"));
   struct stat st;
+  CHECK(stat("/tmp/armsim_test_objects.csv", &st) != 0);
+  f = fopen("/tmp/armsim_test_objects.json", "w"); /* an object sunk into a floor: launched, were it taken */
+  CHECK(f);
+  fputs("{\"obstacles\": [{\"type\": \"plane\", \"point\": [0, 0, 0.6], \"normal\": [0, 0, -1]}], \"objects\": [{\"type\": "
+        "\"sphere\", \"mass\": 0.05, \"radius\": 0.03, \"position\": [0.3, 0, 0.62]}]}", f);
+  fclose(f);
+  CHECK(harness_run("simulate --world /tmp/armsim_test_objects.json --p1 200 --p2 101.325 --out /tmp/armsim_test_objects.csv") == 2);
+  CHECK(strstr(harness_err, "object 1 is 50 mm inside obstacle 1 (at most 1 mm: resting on it)"));
   CHECK(stat("/tmp/armsim_test_objects.csv", &st) != 0);
   unlink("/tmp/armsim_test_objects.json");
 }
