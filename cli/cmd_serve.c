@@ -11,36 +11,20 @@
 
 #include "server/server.h"
 
-/* web/ beside the binary's build directory (build/armsim -> web/), else ./web */
-static void default_web_dir(char *out, size_t sz) {
+/* dir (web, data/worlds) beside the binary's build directory (build/armsim -> web/)
+ * when it holds probe (index.html, or "" for the directory itself), else ./dir */
+static void beside_build(const char *dir, const char *probe, char *out, size_t sz) {
   char exe[PATH_MAX];
   ssize_t n = readlink("/proc/self/exe", exe, sizeof exe - 1);
   if (n > 0) {
     exe[n] = '\0';
-    char probe[PATH_MAX + 32];
-    snprintf(probe, sizeof probe, "%s/../web/index.html", dirname(exe));
-    if (access(probe, R_OK) == 0) {
-      snprintf(out, sz, "%s/../web", exe);
+    char path[PATH_MAX], test[PATH_MAX]; /* a path too long for them is not looked at */
+    if (snprintf(path, sizeof path, "%s/../%s", dirname(exe), dir) < (int)sizeof path &&
+        snprintf(test, sizeof test, "%s%s%s", path, *probe ? "/" : "", probe) < (int)sizeof test &&
+        access(test, *probe ? R_OK : R_OK | X_OK) == 0 && snprintf(out, sz, "%s", path) < (int)sz)
       return;
-    }
   }
-  snprintf(out, sz, "web");
-}
-
-/* data/worlds beside the build directory too (build/armsim -> data/worlds), else ./data/worlds */
-static void default_worlds_dir(char *out, size_t sz) {
-  char exe[PATH_MAX];
-  ssize_t n = readlink("/proc/self/exe", exe, sizeof exe - 1);
-  if (n > 0) {
-    exe[n] = '\0';
-    char probe[PATH_MAX + 32];
-    snprintf(probe, sizeof probe, "%s/../data/worlds", dirname(exe));
-    if (access(probe, R_OK | X_OK) == 0) {
-      snprintf(out, sz, "%s", probe);
-      return;
-    }
-  }
-  snprintf(out, sz, "data/worlds");
+  snprintf(out, sz, "%s", dir);
 }
 
 int cmd_serve(const CliCommand *cmd, int argc, char **argv) {
@@ -94,10 +78,10 @@ int cmd_serve(const CliCommand *cmd, int argc, char **argv) {
   cfg.quiet = cli_has(&a, "quiet");
   char web[PATH_MAX + 8];
   if (cli_has(&a, "web")) snprintf(web, sizeof web, "%s", cli_get(&a, "web"));
-  else default_web_dir(web, sizeof web);
+  else beside_build("web", "index.html", web, sizeof web);
   cfg.web_dir = web;
   char worlds[PATH_MAX + 32];
-  default_worlds_dir(worlds, sizeof worlds);
+  beside_build("data/worlds", "", worlds, sizeof worlds);
   cfg.worlds_dir = worlds;
   if (strncmp(cfg.host, "127.", 4) && cfg.no_token)
     fprintf(stderr, "armsim serve: WARNING: --no-token on %s: ANYONE WHO CAN REACH THIS PORT CAN "
