@@ -80,7 +80,7 @@ const ArmParamKey arm_param_keys[] = {
     NUM("payload_mass", payload_mass, "kg", 0, 0, 1e3, "0", "a payload rigidly fixed to the arm's tip (the last module's tip plate)"),
     VEC("payload_inertia", payload_inertia, "kg m^2", 0, 1e3, 3, "0, 0, 0", "its inertia about its centre, diagonal in the tip frame (x, y, z)"),
     NUM("payload_offset", payload_offset, "m", -10, 0, 10, "0", "its centre from the tip along the tip's axis (z); 0: at the tip"),
-    NUM("contact_stiffness", contact_stiffness, "N/m", 0, 0, 1e7, "2e4", "penalty spring of each touching point of the arm's surface"),
+    NUM("contact_stiffness", contact_stiffness, "N/m", 0, 1, 1e7, "2e4", "penalty spring of each touching point of the arm's surface"),
     NUM("contact_damping", contact_damping, "N s/m", 0, 0, 1e5, "30", "its damper (faded in over the first 0.1 mm of penetration)"),
     NUM("friction", friction, "", 0, 0, 10, "0.5", "Coulomb's friction coefficient mu between the arm and what it touches"),
     NUM("friction_velocity", friction_velocity, "m/s", 0, 1, 10, "0.005", "slip speed over which friction is regularised: F_t = -mu F_n v_t / sqrt(|v_t|^2 + v_f^2)"),

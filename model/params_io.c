@@ -219,6 +219,8 @@ static int parse_obstacles(const cJSON *arr, ArmObstacle *out, int *count, ArmEr
     for (int c = 0; c < 3; c++)
       if (!(fabs(o[i].a[c]) <= 1e3) || !(fabs(o[i].b[c]) <= 1e3))
         return arm_fail(err, "obstacles", "obstacles[%d]: a coordinate is outside [-1000, 1000] m", i + 1);
+    if (t == ARM_OBST_CAPSULE && o[i].a[0] == o[i].b[0] && o[i].a[1] == o[i].b[1] && o[i].a[2] == o[i].b[2])
+      return arm_fail(err, "obstacles", "obstacles[%d]: a capsule's a and b coincide (a ball is a sphere)", i + 1);
     if (t == ARM_OBST_PLANE) { /* the normal, normalised */
       const double len = sqrt(o[i].b[0] * o[i].b[0] + o[i].b[1] * o[i].b[1] + o[i].b[2] * o[i].b[2]);
       if (!(len > 1e-9)) return arm_fail(err, "obstacles", "obstacles[%d].normal: is zero (a direction out of the plane)", i + 1);

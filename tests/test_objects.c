@@ -366,6 +366,19 @@ static void test_objects_refused(void) {
     CHECK(!strncmp(err.field, "objects", 7));
     CHECK(memcmp(&p, &before, sizeof p) == 0); /* nothing taken */
   }
+  { /* and two of the obstacles' and the law's: a capsule of no length, a spring of none */
+    ArmParams p, before;
+    ArmError err = {0};
+    arm_params_preset(&p, "consistent", &err);
+    memcpy(&before, &p, sizeof p);
+    CHECK(arm_params_apply_json(&p, "{\"obstacles\": [{\"type\": \"capsule\", \"a\": [1, 0, 0], \"b\": [1, 0, 0], "
+                                    "\"radius\": 0.1}]}", 1, &err) != 0);
+    CHECK(strstr(err.message, "obstacles[1]: a capsule's a and b coincide"));
+    CHECK(memcmp(&p, &before, sizeof p) == 0);
+    CHECK(arm_params_apply_json(&p, "{\"contact_stiffness\": 0}", 1, &err) == 0); /* ranges: the model's to check */
+    CHECK(arm_model_create(&p, &err) == NULL);
+    CHECK(strstr(err.message, "contact_stiffness: 0 is outside (0, 1e+07] N/m"));
+  }
   FILE *f = fopen("/tmp/armsim_test_objects.json", "w");
   CHECK(f);
   fputs("{\"objects\": [{\"type\": \"sphere\", \"mass\": 0.1, \"radius\": 0.03, \"position\": [1, 0, 0]}, "
