@@ -70,9 +70,10 @@ static void test_object_rests(void) {
 
 /* A capsule's principal moments (model.c's closed form: the cylinder and its two
  * hemispheres by volume, each hemisphere's centre of mass 3R/8 from its face) against
- * the solid integrated on a 240^3 grid of its bounding box (midpoint cells: 1e-3 of the
+ * the solid integrated on a 240^3 grid of its bounding box (midpoint cells: 1e-4 of the
  * moment measured, held to 3e-3), seen through the kinetic energy of a spin about each
- * body axis; its orientation read normalised */
+ * body axis; its orientation read normalised; spinning free, Euler's equations keep
+ * its angular momentum */
 static void test_object_inertia(void) {
   ArmError err = {0};
   const double mass = 0.2, R = 0.02, L = 0.08;
@@ -102,6 +103,30 @@ static void test_object_inertia(void) {
   }
   printf("  a capsule's moments %.5g, %.5g, %.5g kg m^2; the grid's %.5g, %.5g\n", I[0], I[1], I[2], ixx, izz);
   CHECK(fabs(I[0] - ixx) < 3e-3 * ixx && fabs(I[1] - ixx) < 3e-3 * ixx && fabs(I[2] - izz) < 3e-3 * izz);
+  /* free of torque (no gravity, nothing touched) its angular momentum R I R^T w is kept
+   * while w precesses about it: 1 s of a spin off its axis, rtol 1e-10 (measured 8e-9 of
+   * |L|, held to 1e-7) */
+  memset(d->obj + 7, 0, 6 * sizeof(double));
+  d->obj[10] = 2.0, d->obj[12] = 5.0; /* rad/s, the orientation the identity */
+  d->rtol = 1e-10;
+  d->atol = 1e-12;
+  double L0[3] = {I[0] * 2.0, 0, I[2] * 5.0}, Lw[3], drift = 0;
+  for (int k = 1; k <= 10; k++) {
+    CHECK(arm_integrate(d, 0.1 * k) == 0);
+    const double *q = d->obj + 3, *w = d->obj + 10, qn = sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+    const double qw = q[0] / qn, qx = q[1] / qn, qy = q[2] / qn, qz = q[3] / qn;
+    const double Rb[9] = {1 - 2 * (qy * qy + qz * qz), 2 * (qx * qy - qw * qz), 2 * (qx * qz + qw * qy),
+                         2 * (qx * qy + qw * qz), 1 - 2 * (qx * qx + qz * qz), 2 * (qy * qz - qw * qx),
+                         2 * (qx * qz - qw * qy), 2 * (qy * qz + qw * qx), 1 - 2 * (qx * qx + qy * qy)};
+    double wb[3];
+    for (int a = 0; a < 3; a++) wb[a] = Rb[a] * w[0] + Rb[3 + a] * w[1] + Rb[6 + a] * w[2];
+    for (int a = 0; a < 3; a++) Lw[a] = Rb[3 * a] * I[0] * wb[0] + Rb[3 * a + 1] * I[1] * wb[1] + Rb[3 * a + 2] * I[2] * wb[2];
+    for (int a = 0; a < 3; a++) drift = fmax(drift, fabs(Lw[a] - L0[a]));
+  }
+  const double Ln = sqrt(L0[0] * L0[0] + L0[2] * L0[2]);
+  printf("  spinning off its axis for 1 s its angular momentum kept to %.2g of %.3g kg m^2/s (w now %.3f, %.3f, %.3f)\n",
+         drift / Ln, Ln, d->obj[10], d->obj[11], d->obj[12]);
+  CHECK(drift < 1e-7 * Ln && fabs(d->obj[11]) > 0.1); /* kept, while w itself turned */
   arm_data_free(d);
   arm_model_free(m);
 }
@@ -303,15 +328,17 @@ static void test_base_reaction(void) {
   }
 }
 
-/* simulate's energy and dissipated columns, every arm: dissipated starts at 0 and never
+/* simulate's energy and dissipated columns, every arm (and with a world force on the
+ * tip, its potential -F . (P - P_rest) in the energy): dissipated starts at 0 and never
  * falls; energy + dissipated is what it was after a pressure step (the dampers' power
  * summed by the cubic through each step's ends: measured 1e-7 J, held to 1e-5 of the
  * energy dissipated) */
 static void test_energy_columns(void) {
   static const char *const cmds[] = {"simulate --p1 300 --p2 101.325 --t-end 3 --dt 0.01",
+                                     "simulate --p1 300 --p2 101.325 --tip-force 1,0,0.5 --t-end 3 --dt 0.01",
                                      "simulate --arm octarm --pressures 101.325,448,101.325,101.325,300,101.325,200,101.325,448 "
                                      "--t-end 3 --dt 0.01"};
-  for (int c = 0; c < 2; c++) {
+  for (int c = 0; c < 3; c++) {
     CHECK(harness_run(cmds[c]) == 0);
     const char *head = harness_out, *nl = strchr(head, '\n');
     CHECK(nl && nl - head > 20 && !strncmp(nl - 18, ",energy,dissipated", 18));
@@ -333,7 +360,8 @@ static void test_energy_columns(void) {
       lastD = D;
       line = end + 1;
     }
-    printf("  %s: %d rows, energy + dissipated within %.2g J, %.4g J dissipated\n", c ? "Octarm VI" : "planar N = 3", rows, worst, D);
+    printf("  %s: %d rows, energy + dissipated within %.2g J, %.4g J dissipated\n",
+           c == 2 ? "Octarm VI" : c ? "planar N = 3 with a tip force (its potential in)" : "planar N = 3", rows, worst, D);
     CHECK(rows == 301 && falls == 0 && D > 0.1 && worst < 1e-5 * D);
   }
 }
@@ -437,7 +465,7 @@ static void test_worlds(void) {
 const TestCase objects_tests[] = {
     {"objects: a sphere and a capsule rest on a plane at m g / k", test_object_rests},
     {"objects: energy kept undamped, never rising with dampers and friction", test_object_energy},
-    {"objects: a capsule's inertia is the solid's", test_object_inertia},
+    {"objects: a capsule's inertia is the solid's; spinning free it keeps its momentum", test_object_inertia},
     {"objects: a capsule on an incline slides or sticks against mu", test_object_incline},
     {"objects: the arm presses one onto a floor; the forces balance", test_object_pressed},
     {"world: the base's reaction is minus gravity and the contacts", test_base_reaction},

@@ -593,6 +593,11 @@ static void test_contact_energy(void) {
       for (int k = 1; k <= 40; k++) {
         if (arm_integrate(d, 0.05 * k)) { fprintf(stderr, "  %s\n", d->error); break; }
         const double E = world_energy(m, d, p);
+        /* the model's own sum (simulate's energy column) is this one */
+        if (!(fabs(arm_energy(m, d, d->q, d->qd, p) - E) <= 1e-12 * scale)) {
+          fprintf(stderr, "  arm_energy %.12g against %.12g\n", arm_energy(m, d, d->q, d->qd, p), E);
+          CHECK(0);
+        }
         drift = fmax(drift, fabs(E - E0));
         rise = fmax(rise, E - last);
         last = E;
