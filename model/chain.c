@@ -199,7 +199,6 @@ typedef struct ContactSink {
   int max;
   double *energy;            /* += 1/2 k depth^2, J */
   double *section_force;     /* += the force on each section, N (3 per section) */
-  double *dissip;            /* += the power the contacts' dampers and friction take, W */
   double *first;             /* += the wrench of the forces on the first module's points
                               * (moment about the origin, N m; force, N): on no body */
 } ContactSink;
@@ -286,7 +285,7 @@ static int contact_pass(const ArmModel *m, const ArmData *d, ArmBody *B, const d
           if (qd)
             for (int c = 0; c < 3; c++) vrel[c] -= z[7 + c] + t1[c];
         }
-        const double fn = contact_law(par, depth, n, qd ? vrel : NULL, F, ft, sink ? sink->dissip : d->contact_power);
+        const double fn = contact_law(par, depth, n, qd ? vrel : NULL, F, ft, d->contact_power); /* the integrator's, or NULL */
         if (sink && sink->energy) *sink->energy += 0.5 * par->contact_stiffness * depth * depth;
         if (obj >= 0) { /* the reaction on the object */
           double *w = d->obj_wrench + 6 * obj;
@@ -702,21 +701,21 @@ static int all_contacts(const ArmModel *m, ArmData *d, const double *q, const do
   int n = contact_pass(m, d, B, q, qd, sink);
   if (m->nobj) {
     ArmContact *rest = sink->out && n < sink->max ? sink->out + n : NULL;
-    n += arm_object_contacts(m, d, d->obj_state, qd != NULL, rest, rest ? sink->max - n : 0, sink->energy, sink->dissip);
+    n += arm_object_contacts(m, d, d->obj_state, qd != NULL, rest, rest ? sink->max - n : 0, sink->energy, NULL);
   }
   return n;
 }
 
 int arm_contacts(const ArmModel *m, ArmData *d, const double *q, const double *qd, ArmContact *out, int max) {
   if (!has_contact(d)) return 0;
-  const ContactSink sink = {out, max, NULL, NULL, NULL, NULL};
+  const ContactSink sink = {out, max, NULL, NULL, NULL};
   return all_contacts(m, d, q, qd, &sink);
 }
 
 int arm_contact_totals(const ArmModel *m, ArmData *d, const double *q, const double *qd, double *force,
                        ArmContact *out, int max) {
   double F[3 * ARM_MAX_SECTIONS] = {0};
-  const ContactSink sink = {out, max, NULL, F, NULL, NULL};
+  const ContactSink sink = {out, max, NULL, F, NULL};
   const int n = has_contact(d) ? all_contacts(m, d, q, qd, &sink) : 0;
   for (int j = 0; j < m->nsec; j++) force[j] = sqrt(F[3 * j] * F[3 * j] + F[3 * j + 1] * F[3 * j + 1] + F[3 * j + 2] * F[3 * j + 2]);
   return n;
@@ -725,7 +724,7 @@ int arm_contact_totals(const ArmModel *m, ArmData *d, const double *q, const dou
 double arm_contact_energy(const ArmModel *m, ArmData *d, const double *q) {
   if (!has_contact(d)) return 0;
   double E = 0;
-  const ContactSink sink = {NULL, 0, &E, NULL, NULL, NULL};
+  const ContactSink sink = {NULL, 0, &E, NULL, NULL};
   all_contacts(m, d, q, NULL, &sink);
   return E;
 }
@@ -759,18 +758,11 @@ double arm_energy(const ArmModel *m, ArmData *d, const double *q, const double *
   ArmBody *B = bodies_at(m, d, q, qd); /* one pass for every part: a table's row each */
   double E = kinetic(m, B, qd) + potential(m, B, q, p) - arm_pressure_work(m, q, p) + load_potential(m, d, B);
   if (has_contact(d)) { /* the springs at the depths (the pass without qd: no dampers) */
-    const ContactSink springs = {NULL, 0, &E, NULL, NULL, NULL};
+    const ContactSink springs = {NULL, 0, &E, NULL, NULL};
     contact_pass(m, d, B, q, NULL, &springs);
     if (m->nobj) arm_object_contacts(m, d, d->obj_state, 0, NULL, 0, &E, NULL);
   }
   return E + arm_object_energy(m, d->obj_state);
-}
-
-double arm_dissipation_rate(const ArmModel *m, ArmData *d, const double *q, const double *qd, const double *p) {
-  double *f = d->force, P = 0;
-  arm_forces(m, d, q, qd, NULL, p, ARM_F_DAMPERS, f);
-  for (int i = 0; i < m->nq; i++) P -= qd[i] * f[i];
-  return P + arm_contact_dissipation(m, d, q, qd);
 }
 
 void arm_base_wrench(const ArmModel *m, ArmData *d, const double *q, const double *qd, const double *qdd,
@@ -783,16 +775,9 @@ void arm_base_wrench(const ArmModel *m, ArmData *d, const double *q, const doubl
   backward(m, B, 1, loads, out);
   if (has_contact(d)) { /* the first module's points load no body: the base takes them */
     double first[6] = {0, 0, 0, 0, 0, 0};
-    const ContactSink sink = {NULL, 0, NULL, NULL, NULL, first};
+    const ContactSink sink = {NULL, 0, NULL, NULL, first};
     contact_pass(m, d, B, q, qd, &sink);
     for (int c = 0; c < 6; c++) out[c] -= first[c];
   }
 }
 
-double arm_contact_dissipation(const ArmModel *m, ArmData *d, const double *q, const double *qd) {
-  if (!has_contact(d)) return 0;
-  double P = 0;
-  const ContactSink sink = {NULL, 0, NULL, NULL, &P, NULL};
-  all_contacts(m, d, q, qd, &sink);
-  return P;
-}

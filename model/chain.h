@@ -141,14 +141,9 @@ double arm_contact_energy(const ArmModel *m, ArmData *d, const double *q);
  * world-frame forces from the straight rest state (torques and follower loads have no
  * potential: their work is in neither) */
 double arm_energy(const ArmModel *m, ArmData *d, const double *q, const double *qd, const double *p_kpa);
-/* The power every damper, the contacts' dampers and friction take at (q, qd), W (>= 0):
- * what the integrator sums into ArmData.dissipated */
-double arm_dissipation_rate(const ArmModel *m, ArmData *d, const double *q, const double *qd, const double *p_kpa);
 /* the same from scratch: the arm at (q, qd), its contact pass, then the rates */
 void arm_objects_derivative(const ArmModel *m, ArmData *d, const double *q, const double *qd, const double *z,
                             double *zdot);
-/* The power the contacts' dampers and friction take at (q, qd), W (>= 0) */
-double arm_contact_dissipation(const ArmModel *m, ArmData *d, const double *q, const double *qd);
 
 
 #endif

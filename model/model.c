@@ -221,11 +221,7 @@ void arm_data_reset(ArmData *d) {
   d->nloads = m->par.nloads;
   memcpy(d->obstacles, m->par.obstacles, sizeof d->obstacles);
   d->nobstacles = m->par.nobstacles;
-  memset(d->obj, 0, sizeof d->obj);
-  for (int i = 0; i < m->nobj; i++) { /* where the document places them, at rest */
-    memcpy(d->obj + ARM_OBJ_STATE * i, m->par.objects[i].position, 3 * sizeof(double));
-    memcpy(d->obj + ARM_OBJ_STATE * i + 3, m->par.objects[i].orientation, 4 * sizeof(double));
-  }
+  arm_object_start(m, d->obj);
   d->dissipated = 0;
   d->steps = 0;
   d->failed = 0;
@@ -267,6 +263,14 @@ int arm_data_set_loads(ArmData *d, const ArmLoad *loads, int n, ArmError *err) {
   if (n) memcpy(d->loads, loads, sizeof *loads * (size_t)n); /* loads may be NULL when n is 0 */
   d->nloads = n;
   return 0;
+}
+
+void arm_object_start(const ArmModel *m, double *obj) {
+  memset(obj, 0, sizeof(double) * ARM_MAX_OBJECTS * ARM_OBJ_STATE);
+  for (int i = 0; i < m->nobj; i++) { /* where the document places them, at rest */
+    memcpy(obj + ARM_OBJ_STATE * i, m->par.objects[i].position, 3 * sizeof(double));
+    memcpy(obj + ARM_OBJ_STATE * i + 3, m->par.objects[i].orientation, 4 * sizeof(double));
+  }
 }
 
 int arm_object_poses(const ArmData *d, double *pose) {

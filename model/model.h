@@ -55,6 +55,9 @@ int arm_data_set_obstacles(ArmData *d, const ArmObstacle *obstacles, int n, ArmE
 /* an object may start this far inside an obstacle (m): resting on it, its weight's
  * m g / k is far less; deeper is refused (arm_check_clear) */
 #define ARM_OBJECT_SUNK_M 1e-3
+/* The free objects' state at the start (ArmData.obj's layout, ARM_MAX_OBJECTS of room):
+ * where the document places them, at rest */
+void arm_object_start(const ArmModel *m, double *obj);
 /* The free objects' poses now, 7 values each (centre x, y, z in m, base frame; the
  * orientation qw, qx, qy, qz, body to base) into pose; returns their count (m->nobj) */
 int arm_object_poses(const ArmData *d, double *pose);

@@ -485,11 +485,7 @@ int arm_session_reset(ArmSession *s, ArmError *err) {
   arm_rest_state(s->m, rest);
   /* checked with the objects where reset puts them: their starting poses */
   memcpy(objects_now, s->d->obj, sizeof objects_now);
-  memset(s->d->obj, 0, sizeof s->d->obj);
-  for (int i = 0; i < s->m->nobj; i++) {
-    memcpy(s->d->obj + ARM_OBJ_STATE * i, s->m->par.objects[i].position, 3 * sizeof(double));
-    memcpy(s->d->obj + ARM_OBJ_STATE * i + 3, s->m->par.objects[i].orientation, 4 * sizeof(double));
-  }
+  arm_object_start(s->m, s->d->obj);
   const int clash = arm_check_clear(s->m, s->d, rest, "the arm's straight rest state", err);
   memcpy(s->d->obj, objects_now, sizeof objects_now); /* as they are until the reset */
   if (clash) {
