@@ -51,7 +51,7 @@ ifneq ($(filter-out $(NO_CONFIG_GOALS),$(or $(MAKECMDGOALS),all)),)
 -include $(CONFIG)
 endif
 
-ALL_CFLAGS = $(CSTD) $(OPT) $(SAN) $(WARN) $(WERROR) -fPIC -I. $(SUNDIALS_CFLAGS) $(PKG_CFLAGS) -MMD -MP
+ALL_CFLAGS = $(CSTD) $(OPT) $(SAN) $(WARN) $(WERROR) -fPIC -I. -Iinclude $(SUNDIALS_CFLAGS) $(PKG_CFLAGS) -MMD -MP
 ALL_LIBS   = $(PKG_LIBS) $(SUNDIALS_LIBS) -lm -lpthread
 
 FUZZ_TARGETS := params_json set schedule measurements pressures http
