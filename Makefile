@@ -64,7 +64,7 @@ LOAD_SECONDS ?= 60
 # (damping.h) would hide a change to the search from them
 test test-alone mutate asan valgrind fuzz fuzz-run load golden: export ARMSIM_CACHE := off
 
-.PHONY: all deps test test-bins test-alone run bench load asan valgrind golden fuzz fuzz-run mutate clean help
+.PHONY: all lib deps test test-bins test-alone run bench load asan valgrind golden fuzz fuzz-run mutate clean help
 all: deps $(BUILD)/armsim
 
 help:
@@ -135,6 +135,21 @@ $(BUILD)/libserver.a: $(SERVER_OBJ)
 	rm -f $@ && $(AR) rcs $@ $^
 
 LIBS_ALL := $(BUILD)/libserver.a $(BUILD)/librender.a $(BUILD)/libarmsim.a
+
+# the C library (include/armsim/): the model and the renderer in one shared object,
+# libarmsim.so.MAJOR, exporting the headers' functions alone (tools/libarmsim.map)
+VERSION       := $(shell sed -n 's/^\#define ARMSIM_VERSION_STRING "\(.*\)"/\1/p' include/armsim/common.h)
+VERSION_MAJOR := $(firstword $(subst ., ,$(VERSION)))
+SONAME        := libarmsim.so.$(VERSION_MAJOR)
+SHLIB         := $(BUILD)/libarmsim.so.$(VERSION)
+
+$(SHLIB): $(LIB_OBJ) $(RENDER_OBJ) tools/libarmsim.map
+	$(CC) $(OPT) $(SAN) -shared -Wl,-soname,$(SONAME) -Wl,--version-script=tools/libarmsim.map -Wl,--no-undefined \
+	  -o $@ $(LIB_OBJ) $(RENDER_OBJ) $(RENDER_LIBS) $(MODEL_LIBS) $(SUNDIALS_LIBS) -ldl -lm -lpthread
+	ln -sf $(notdir $@) $(BUILD)/$(SONAME)
+	ln -sf $(SONAME) $(BUILD)/libarmsim.so
+
+lib: deps $(SHLIB)
 
 # armsim itself holds the CLI and the model; the renderer (OSMesa, PLplot) and the server
 # (libmicrohttpd) are plugins it loads on first use (cli/plugin.c), so that a command
@@ -242,5 +257,8 @@ asan: deps
 
 clean:
 	rm -rf $(BUILD)
+
+# the Python package (python/python.mk: make python)
+-include python/python.mk
 
 -include $(DEPS)
