@@ -58,14 +58,18 @@ int armsim_equilibrium(const armsim_model *m, const double *p_kpa, int np, const
 /* the same as `armsim equilibrium --format json` prints it */
 char *armsim_equilibrium_json(const armsim_model *m, const double *p_kpa, int np, armsim_error *err);
 
-/* Inverse statics, as `armsim inverse --format json` answers (the equilibrium document
- * of the pressures found; the planar arm's --s --theta form: p1, p2, s, theta_deg,
- * tip, reachable). target_json names one target:
- *   {"tip": [x, y, z]}                           (m) from every pressure
- *   {"s": m, "kappa": 1/m, "phi": deg, "section": J}  a section's shape (phi 0, J 1 by default)
- *   {"s": m, "theta": deg}                       an arm of two pressures
- * A target out of reach is an error naming the nearest shape reached. */
-char *armsim_inverse_json(const armsim_model *m, const char *target_json, armsim_error *err);
+/* Inverse statics, as `armsim inverse --format json` answers: the equilibrium document
+ * at the pressures found (the planar arm's bend form: {p1, p2, s, theta_deg, tip,
+ * reachable}). A target out of reach is an error naming the nearest shape reached.
+ *   tip      the arm's tip at (x, y, z) m, from every pressure (`--tip X,Y,Z`); when
+ *            there are more pressures than 3, the least sum of (p - p_atm)^2
+ *   section  section J's (1-based) arc length s (m), curvature kappa (1/m) and bend
+ *            direction phi (deg), from its own pressures (`--s --kappa --phi --section`)
+ *   bend     an arm of two pressures: arc length s (m), bend theta (deg) (`--s --theta`) */
+char *armsim_inverse_tip_json(const armsim_model *m, const double tip_m[3], armsim_error *err);
+char *armsim_inverse_section_json(const armsim_model *m, int section, double s_m, double kappa_per_m,
+                                  double phi_deg, armsim_error *err);
+char *armsim_inverse_bend_json(const armsim_model *m, double s_m, double theta_deg, armsim_error *err);
 
 /* Modes of the dynamics linearized at the steady state of p, as `armsim modes
  * --format json` prints them. */

@@ -5,8 +5,8 @@
  * its loads and obstacles as it runs (a session's do, on the server), in the same JSON
  * shapes as the document and the HTTP API:
  *
- *   armsim_data_set_loads_json(d, "{\"loads\": [{\"type\": \"force\", \"module\": 3,"
- *                                 " \"force\": [0, 0, 2]}]}", &e);          // N, at module 3's tip
+ *   armsim_data_set_loads_json(d, "{\"loads\": [{\"module\": 3, \"force\": [0, 0, 2]}]}", &e);
+ *                                                        // N, at module 3's tip, base frame
  *   armsim_data_set_obstacles_json(d, "{\"obstacles\": [{\"type\": \"plane\","
  *                                     " \"point\": [0.1, 0, 0], \"normal\": [-1, 0, 0]}]}", &e);
  */
