@@ -8,8 +8,7 @@
 
 #include "model/params_io.h"
 #include "model/report.h"
-#include "model/schedule.h"
-#include "model/trajectory.h"
+#include "model/simulate.h"
 
 int cmd_params(const CliCommand *cmd, int argc, char **argv) {
   CliArgs a;
@@ -106,6 +105,26 @@ static int write_contacts(FILE *f, const ArmModel *m, ArmData *d, ArmContact **b
   return 0;
 }
 
+/* after each row: its contacts (--contacts), and the writer told in batches (a wake-up
+ * costs more than a row) */
+typedef struct RowHook {
+  RowWriter *w;
+  int writer;
+  FILE *cf;
+  ArmContact **cbuf;
+  int *ccap;
+} RowHook;
+
+static int row_done(ArmData *d, long k, void *ctx) {
+  RowHook *h = ctx;
+  if (h->cf && write_contacts(h->cf, d->m, d, h->cbuf, h->ccap)) {
+    snprintf(d->error, sizeof d->error, "--contacts: out of memory");
+    return 1;
+  }
+  if (h->writer && ((k + 1) % 64 == 0 || k + 1 == h->w->total)) row_writer_post(h->w, k + 1, 0);
+  return 0;
+}
+
 int cmd_simulate(const CliCommand *cmd, int argc, char **argv) {
   CliArgs a;
   int r = cli_parse(cmd, argc, argv, &a), rc = EXIT_USAGE;
@@ -160,9 +179,9 @@ int cmd_simulate(const CliCommand *cmd, int argc, char **argv) {
   } else if (cli_pressure_vector(cmd, &a, m, p0)) {
     goto done;
   }
-  const double steps_out = floor(t_end / dt * (1 + 1e-12));
-  if (steps_out > 1e7) {
-    cli_error(cmd, "--dt: %g s gives %.0f rows over %g s; at most 1e7", dt, steps_out, t_end);
+  const long nrows = arm_simulate_nrows(0, t_end, dt, &err);
+  if (nrows < 0) {
+    cli_error(cmd, "%s", err.message);
     goto done;
   }
   d = arm_data_create(m);
@@ -205,7 +224,6 @@ int cmd_simulate(const CliCommand *cmd, int argc, char **argv) {
   static char names[ARM_TRAJECTORY_MAX_COLS][24];
   const char *cols[ARM_TRAJECTORY_MAX_COLS];
   const int ncol = arm_trajectory_columns(m, names, cols);
-  const long nrows = (long)steps_out + 1 + (steps_out * dt < t_end * (1 - 1e-12));
   rows = malloc(sizeof(double) * (size_t)ncol * (size_t)nrows);
   if (!rows) {
     cli_error(cmd, "out of memory for %ld rows", nrows);
@@ -223,24 +241,8 @@ int cmd_simulate(const CliCommand *cmd, int argc, char **argv) {
   pthread_mutex_init(&w.lock, NULL);
   pthread_cond_init(&w.more, NULL);
   const int writer = pthread_create(&w.thread, NULL, row_writer, &w) == 0;
-  int next = 0;
-  long k = 0;
-  for (; k < nrows; k++) {
-    const double t = k == nrows - 1 ? t_end : k * dt;
-    /* steps at or before this row: stop exactly at each, then switch */
-    while (next < sched.n && sched.steps[next].t <= t) {
-      if (arm_integrate(d, sched.steps[next].t)) break;
-      arm_schedule_apply(&sched, next, d);
-      next++;
-    }
-    if (d->failed || arm_integrate(d, t)) break;
-    arm_trajectory_row(m, d, d->t, d->q, d->qd, d->p, rows + (size_t)k * ncol);
-    if (cf && write_contacts(cf, m, d, &cbuf, &ccap)) {
-      snprintf(d->error, sizeof d->error, "--contacts: out of memory");
-      break;
-    }
-    if (writer && ((k + 1) % 64 == 0 || k + 1 == nrows)) row_writer_post(&w, k + 1, 0); /* in batches: a wake-up costs more than a row */
-  }
+  RowHook hook = {&w, writer, cf, &cbuf, &ccap};
+  const long k = arm_simulate(d, &sched, t_end, dt, nrows, rows, row_done, &hook);
   const int failed = k < nrows;
   if (writer) {
     if (failed) row_writer_post(&w, w.done, 1);

@@ -92,7 +92,6 @@ int cmd_render(const CliCommand *cmd, int argc, char **argv) {
   ArmPngBuffer png = {0};
   ArmCamera cam;
   ArmError err = {0};
-  ArmSceneWorld *world = NULL;
   double p[ARM_MAX_PRESSURES], t = NAN;
   if (cli_pressure_vector(cmd, &a, m, p) || frame_setup(cmd, &a, m, &cam, 640, 480) ||
       (cli_has(&a, "t") && cli_number(cmd, &a, "t", 0, 0, 1e5, "s", &t)))
@@ -112,16 +111,15 @@ int cmd_render(const CliCommand *cmd, int argc, char **argv) {
       goto done;
     }
   }
-  if (!(ren = arm_renderer_create(m->n, &err)) || !(world = malloc(sizeof *world))) {
-    cli_error(cmd, "%s", ren ? "render: out of memory" : err.message);
+  if (!(ren = arm_renderer_create(m->n, &err))) {
+    cli_error(cmd, "%s", err.message);
     rc = EXIT_SOLVER;
     goto done;
   }
   /* the data's world at the state drawn: a steady state's contacts at rest (springs
    * alone, as the equilibrium balances them), a step response's with its velocities */
-  arm_scene_world_from_data(world, m, d, d->q, isnan(t) ? NULL : d->qd);
-  ArmFrameOptions fo = {cli_has(&a, "no-aa") ? 1 : 4, !cli_has(&a, "no-labels"), t, world};
-  if (arm_render_fit(ren, m, d->q, p, &cam, &fo, &err) || arm_render(ren, m, d->q, p, &cam, &fo, &err) ||
+  if (arm_render_still(ren, m, d, isnan(t) ? NULL : d->qd, p, &cam, cli_has(&a, "no-aa") ? 1 : 4,
+                       !cli_has(&a, "no-labels"), t, &err) ||
       arm_png_encode(ren->rgba, cam.width, cam.height, ARM_PNG_SMALL, &png, &err) ||
       arm_write_file_atomic("--out", cli_get(&a, "out"), png.data, png.len, &err)) {
     cli_error(cmd, "%s", err.message);
@@ -129,7 +127,6 @@ int cmd_render(const CliCommand *cmd, int argc, char **argv) {
   }
   rc = EXIT_OK;
 done:
-  free(world);
   arm_png_buffer_free(&png);
   arm_renderer_free(ren);
   arm_data_free(d);

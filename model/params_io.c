@@ -348,6 +348,18 @@ void *arm_objects_json(const ArmObject *obj, int n) {
   return arr;
 }
 
+char *arm_world_state_json(const ArmLoad *loads, int nloads, const ArmObstacle *obstacles, int nobstacles,
+                           const ArmObject *objects, int nobjects) {
+  cJSON *o = cJSON_CreateObject();
+  if (!o) return NULL;
+  cJSON_AddItemToObject(o, "loads", arm_loads_json(loads, nloads));
+  cJSON_AddItemToObject(o, "obstacles", arm_obstacles_json(obstacles, nobstacles));
+  cJSON_AddItemToObject(o, "objects", arm_objects_json(objects, nobjects));
+  char *text = cJSON_PrintUnformatted(o);
+  cJSON_Delete(o);
+  return text;
+}
+
 static int apply_loads(ArmParams *p, const cJSON *arr, ArmError *err) {
   ArmLoad l[ARM_MAX_LOADS];
   int n = 0;

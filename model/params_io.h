@@ -34,6 +34,9 @@ void *arm_obstacles_json(const ArmObstacle *obstacles, int n);
 
 /* The objects as the document's list: a cJSON array (cJSON *) */
 void *arm_objects_json(const ArmObject *objects, int n);
+/* {"loads": [...], "obstacles": [...], "objects": [...]}, the document's lists (malloc'd) */
+char *arm_world_state_json(const ArmLoad *loads, int nloads, const ArmObstacle *obstacles, int nobstacles,
+                           const ArmObject *objects, int nobjects);
 /* A body {"obstacles": [...]} (the document's form) into obstacles (at most
  * ARM_MAX_OBSTACLES) and *n: a session's obstacles moved. -1 with the field named. */
 int arm_obstacles_parse_json(const char *text, ArmObstacle *obstacles, int *n, ArmError *err);

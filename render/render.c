@@ -251,6 +251,17 @@ static int frame_font(ArmRenderer *r, int h, ArmError *err) {
   return r->font ? 0 : -1;
 }
 
+int arm_render_still(ArmRenderer *r, const ArmModel *m, ArmData *d, const double *qd, const double *p_kpa,
+                     ArmCamera *cam, int samples, int labels, double t, ArmError *err) {
+  ArmSceneWorld *world = malloc(sizeof *world); /* obstacles, objects, contact arrows: large */
+  if (!world) return arm_fail(err, "", "render: out of memory");
+  arm_scene_world_from_data(world, m, d, d->q, qd);
+  const ArmFrameOptions fo = {samples, labels, t, world};
+  const int rc = arm_render_fit(r, m, d->q, p_kpa, cam, &fo, err) || arm_render(r, m, d->q, p_kpa, cam, &fo, err);
+  free(world);
+  return rc ? -1 : 0;
+}
+
 int arm_render_fit(ArmRenderer *r, const ArmModel *m, const double *q, const double *p, ArmCamera *cam,
                    const ArmFrameOptions *fo, ArmError *err) {
   if (!cam->fit_extent) return 0;

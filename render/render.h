@@ -53,6 +53,12 @@ int arm_render(ArmRenderer *r, const ArmModel *m, const double *q, const double 
 int arm_render_fit(ArmRenderer *r, const ArmModel *m, const double *q, const double *p_kpa,
                    ArmCamera *cam, const ArmFrameOptions *fo, ArmError *err);
 
+/* The still `armsim render` draws: data d's arm at its state q, with its world (qd NULL:
+ * at rest, a steady state's contacts), framed by arm_render_fit when cam->fit_extent is
+ * set, into r->rgba. samples, labels and t as ArmFrameOptions'. */
+int arm_render_still(ArmRenderer *r, const ArmModel *m, ArmData *d, const double *qd, const double *p_kpa,
+                     ArmCamera *cam, int samples, int labels, double t, ArmError *err);
+
 /* Where the legend's colour bar sits (px): the semantic checks leave it out. */
 void arm_legend_rect(int width, int height, int *x0, int *y0, int *x1, int *y1);
 /* Where the world's legend entry i sits (px, rows from the frame's top right, above the

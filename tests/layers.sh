@@ -14,10 +14,11 @@ layers=(
   "chain"
   "model"
   "sundials schedule trajectory damping"
-  "equilibrium"
+  "equilibrium simulate"
   "validate"
   "analysis calibrate"
   "report"
+  "api"
 )
 declare -A layer_of
 for i in "${!layers[@]}"; do
