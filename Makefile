@@ -230,6 +230,7 @@ run: deps $(BUILD)/armsim
 
 bench: deps $(BUILD)/bench $(BUILD)/armsim $(BUILD)/trivial
 	$(BUILD)/bench --armsim $(BUILD)/armsim
+	$(MAKE) --no-print-directory bench-python
 
 # what start-up is measured against: a C program that does nothing
 $(BUILD)/trivial: tests/trivial.c

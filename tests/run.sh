@@ -39,6 +39,7 @@ suite layering "$build/test_layering"
 suite layers bash tests/layers.sh "$build"
 suite reference python3 tests/reference.py "$build/armsim"
 suite examples bash tests/examples.sh "$build"
+suite python /usr/bin/python3 tests/python/run.py "$build"
 for t in "${targets[@]}"; do
   suite "fuzz $t" "$build/fuzz_replay_$t" "tests/fuzz/$t" - "build/fuzz/corpus/$t"
 done

@@ -286,7 +286,12 @@ class Model:
         if loads is not None:
             d.set_loads_json(_dumps("loads", loads if isinstance(loads, dict) else {"loads": loads}))
         d.set_tolerances(rtol, atol)
-        rows = d.simulate(t_end, dt, None if schedule is None else _schedule_text(schedule))
+        try:
+            rows = d.simulate(t_end, dt, None if schedule is None else _schedule_text(schedule))
+        except Error as e:
+            if not e.field and str(e).startswith("schedule"):
+                e.field = "schedule"  # the C API names a schedule's line, not a field
+            raise
         return {name: rows[:, j] for j, name in enumerate(self.columns)}
 
     # --- the persistent state, for control loops --------------------------------------

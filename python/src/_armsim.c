@@ -19,6 +19,7 @@
 #include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 #include <unistd.h>
 
 #include <armsim/armsim.h>
@@ -966,6 +967,39 @@ static PyObject *Data_observe(DataObject *self, PyObject *args) {
   return PyFloat_FromDouble(dist);
 }
 
+/* _time_steps(actions (n, np), dt) -> seconds: set each row's pressures and step dt, n
+ * times, in C alone (the benchmark's measure of the C call without Python's share) */
+static PyObject *Data_time_steps(DataObject *self, PyObject *args) {
+  PyObject *ao, *dto;
+  double dt;
+  if (data_ok(self) || !PyArg_ParseTuple(args, "OO", &ao, &dto) || real_arg(dto, "dt", &dt)) return NULL;
+  if (!PyArray_Check(ao) || PyArray_NDIM((PyArrayObject *)ao) != 2) {
+    PyErr_SetString(PyExc_TypeError, "actions: expects an array of shape (n, npressures)");
+    return NULL;
+  }
+  const npy_intp n = PyArray_DIM((PyArrayObject *)ao, 0);
+  char what[128];
+  pressures_what(self->model, what, sizeof what);
+  PyArrayObject *a = mat_arg(ao, n, self->model->np, "actions", what);
+  if (!a) return NULL;
+  const double *av = PyArray_DATA(a);
+  const int np = self->model->np;
+  armsim_error e = {{0}, {0}};
+  int rc = 0;
+  struct timespec t0, t1;
+  self->busy = 1;
+  Py_BEGIN_ALLOW_THREADS
+  clock_gettime(CLOCK_MONOTONIC, &t0);
+  for (npy_intp i = 0; i < n && rc == 0; i++)
+    rc = armsim_data_set_pressures(self->d, av + (size_t)i * np, np, &e) || armsim_step(self->d, dt, &e);
+  clock_gettime(CLOCK_MONOTONIC, &t1);
+  Py_END_ALLOW_THREADS
+  self->busy = 0;
+  Py_DECREF(a);
+  if (rc) return raise_error(&e);
+  return PyFloat_FromDouble((double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec));
+}
+
 static void free_capsule(PyObject *cap) { armsim_free(PyCapsule_GetPointer(cap, "armsim.rows")); }
 
 /* simulate(t_end, dt, schedule_csv=None) -> rows (nrows, ncolumns): armsim_simulate's
@@ -1076,6 +1110,8 @@ static PyMethodDef Data_methods[] = {
     {"integrate", (PyCFunction)Data_integrate, METH_O, "armsim_integrate(t_end)"},
     {"reach_step", (PyCFunction)Data_reach_step, METH_VARARGS, "reach_step(action, dt, target, obs) -> distance"},
     {"observe", (PyCFunction)Data_observe, METH_VARARGS, "observe(target, obs) -> distance"},
+    {"_time_steps", (PyCFunction)Data_time_steps, METH_VARARGS,
+     "_time_steps(actions (n, np), dt) -> s: n set_pressures + step in C alone (benchmarks)"},
     {"simulate", (PyCFunction)Data_simulate, METH_VARARGS, "armsim_simulate(t_end, dt, schedule_csv=None) -> rows"},
     {"set_loads_json", (PyCFunction)Data_set_loads_json, METH_O, "armsim_data_set_loads_json(text)"},
     {"set_obstacles_json", (PyCFunction)Data_set_obstacles_json, METH_O, "armsim_data_set_obstacles_json(text)"},

@@ -33,5 +33,5 @@ os.environ.setdefault("ARMSIM_CACHE", "off")  # as tests/run.sh: the dampers' de
 os.environ["PYTHONPATH"] = os.path.join(build, "python") + os.pathsep + os.environ.get("PYTHONPATH", "")
 sys.path.insert(0, os.path.join(build, "python"))
 os.chdir(root)
-rc = pytest.main(["-q", "-p", "no:cacheprovider", "--rootdir", here, here] + sys.argv[2:])
+rc = pytest.main(["-q", "-p", "no:cacheprovider", "--rootdir", here] + (sys.argv[2:] or [here]))
 sys.exit(int(rc))

@@ -1,0 +1,174 @@
+"""Model's persistent state for control loops, its properties, and the GIL released in
+every long call."""
+import threading
+import time
+
+import numpy as np
+import pytest
+
+from conftest import cli, cli_json
+
+
+def test_step_continues_as_one_integration(armsim):
+    # stepping 0.05 s at a time under constant pressures lands where simulate's rows are:
+    # the same integration, stopped at each row (CVODE keeps going between them). Within
+    # 1e-6 m / rad: the interpolated rows and the stops differ by the integrator's error
+    # at rtol 1e-6, not by more
+    m = armsim.Model()
+    run = m.simulate(p1=300, p2=150, t_end=1.0, dt=0.05)
+    m.set_pressures(p1=300, p2=150)
+    qs = []
+    for _ in range(20):
+        m.step(0.05)
+        qs.append(m.state[0])
+    assert m.t == pytest.approx(1.0, abs=1e-12)
+    got = np.array(qs)
+    want = np.column_stack([run[c][1:] for c in m.coordinate_names])
+    assert np.max(np.abs(got - want)) < 1e-6
+
+
+def test_state_tip_pressures_reset(armsim):
+    m = armsim.Model()
+    q, qd = m.state
+    assert q.shape == qd.shape == (m.ncoords,) and not qd.any()
+    assert np.allclose(q, m.rest_state())
+    assert m.tip.shape == (3,) and m.tip[1] == 0 and m.tip[2] == pytest.approx(0.3937)
+    assert m.pressures.tolist() == [m.p_atm, m.p_atm]
+    m.pressures = [250, 150]
+    assert m.pressures.tolist() == [250, 150]
+    m.step(0.5)
+    q1, qd1 = m.state
+    assert m.t == pytest.approx(0.5) and qd1.any()
+    # the tip is the model's tip of the state
+    assert np.array_equal(m.tip, m.tip_of(q1))
+    # a state set is the state read back, the integrator restarting there
+    m.state = (q1 * 1.01, None)
+    assert np.allclose(m.state[0], q1 * 1.01) and np.array_equal(m.state[1], qd1)
+    m.reset()
+    assert m.t == 0 and np.allclose(m.state[0], m.rest_state()) and m.pressures.tolist() == [m.p_atm] * 2
+
+
+def test_equilibrium_is_where_a_long_step_settles(armsim):
+    # the steady state is the dynamics' limit: 30 s of stepping from rest ends within
+    # 1e-6 (m, rad) of it (the bend's slowest mode decays far faster than 30 s)
+    m = armsim.Model()
+    m.set_pressures(p1=300, p2=150)
+    m.step(30.0)
+    eq = m.equilibrium()  # the pressures in force
+    assert eq["p1"] == 300 and np.max(np.abs(m.state[0] - eq["q"])) < 1e-6
+
+
+def test_loads_between_steps(armsim):
+    # a tip force along +x moves the tip toward +x; [] takes it away again, and after
+    # 20 s the arm is back within 1e-5 m (its slowest bend decays in a few seconds)
+    m = armsim.Model()
+    m.set_pressures(p1=200, p2=200)
+    m.step(5.0)
+    x0 = m.tip[0]
+    m.set_loads([{"module": "tip", "force": [1.0, 0, 0]}])
+    m.step(5.0)
+    x1 = m.tip[0]
+    m.set_loads([])
+    m.step(20.0)
+    assert x1 > x0 + 0.01 and abs(m.tip[0] - x0) < 1e-5
+    assert m.world["loads"] == []
+
+
+def test_world_scene_and_obstacles(armsim):
+    m = armsim.Model(scene="wall_octarm")
+    assert m.arm == "octarm" and m.scene_pressures is not None and len(m.scene_pressures) == 9
+    assert m.pressures.tolist() == m.scene_pressures.tolist()  # the scene's, as the CLI shows it
+    assert m.world["obstacles"], "the wall"
+    m.step(0.2)
+    m.reset()
+    assert m.pressures.tolist() == m.scene_pressures.tolist()
+
+
+def test_row_and_stats(armsim):
+    m = armsim.Model()
+    m.set_pressures(p1=300, p2=150)
+    m.step(0.1)
+    row = m.row
+    assert list(row) == list(m.columns) and row["t"] == pytest.approx(0.1) and row["p1"] == 300
+    steps, rhs, jac = m.stats
+    assert steps > 0 and rhs >= steps
+
+
+def test_render_of_a_state_and_the_steady_state(armsim):
+    m = armsim.Model()
+    m.set_pressures(p1=344.735, p2=137.894)
+    steady = m.render(labels=False)
+    eq = m.equilibrium()
+    at_q = m.render(q=eq["q"], labels=False)
+    rest = m.render(q=m.rest_state(), labels=False)
+    assert steady.shape == (480, 640, 3)
+    # the steady state drawn at its own coordinates is the same frame; the rest state is not
+    assert np.array_equal(steady, at_q) and not np.array_equal(steady, rest)
+
+
+def _runs_beside(call):
+    """how far a pure-Python loop gets while call() runs on another thread: it gets
+    nowhere when the call holds the GIL"""
+    started, box = threading.Event(), {}
+
+    def work():
+        started.set()
+        t = time.perf_counter()
+        call()
+        box["s"] = time.perf_counter() - t
+
+    th = threading.Thread(target=work)
+    th.start()
+    started.wait()
+    n = 0
+    while th.is_alive():
+        n += 1
+    th.join()
+    return n, box["s"]
+
+
+def test_long_calls_release_the_gil(armsim):
+    # while each runs (0.05-1 s), the main thread's loop spins: a held GIL would stop it
+    # but for the interpreter's switch interval (5 ms): a few thousand turns at most
+    m = armsim.Model("octarm", modules=6)
+    p = [300, 101.325, 101.325, 101.325, 250, 101.325, 101.325, 101.325, 200]
+    m.set_pressures(p)
+    for name, call in [("simulate", lambda: m.simulate(pressures=p, t_end=3, dt=0.5)),
+                       ("step", lambda: m.step(3.0)),
+                       ("equilibrium", lambda: m.equilibrium(pressures=p)),
+                       ("modes", lambda: m.modes(pressures=p)),
+                       ("render", lambda: m.render(width=1280, height=960))]:
+        n, s = _runs_beside(call)
+        assert n > 200000 * s, f"{name}: {n} turns of the loop in {s:.3f} s"
+
+
+def test_one_state_one_thread(armsim):
+    # the persistent state belongs to one thread at a time: a second thread's step while
+    # the first runs is refused (RuntimeError), not a data race
+    m = armsim.Model("octarm", modules=10)
+    m.set_pressures([300] * 9)
+    started = threading.Event()
+
+    def long_step():
+        started.set()
+        m.step(20.0)
+
+    th = threading.Thread(target=long_step)
+    th.start()
+    started.wait()
+    time.sleep(0.05)
+    refused = th.is_alive()
+    if refused:
+        with pytest.raises(RuntimeError):
+            m.step(0.01)
+        with pytest.raises(RuntimeError):
+            m.set_pressures([200] * 9)
+    th.join()
+    assert refused, "the step ended before the second thread tried: make it longer"
+    m.step(0.01)  # free again
+
+
+def test_version(armsim):
+    # the library's version is the headers' the extension was built with
+    assert armsim.__version__ == armsim._armsim.VERSION_STRING
+    assert "SUNDIALS" in armsim.build_info
