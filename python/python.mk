@@ -32,8 +32,9 @@ PY_RPATH   ?= $$ORIGIN/../..:$$ORIGIN/../../..
 python: python-check $(PY_EXT) $(PY_COPIES)
 
 python-check:
-	@test -n "$(PY_EXT_SUFFIX)" || { echo "python: $(PYTHON) is missing (Debian's python3; make deps installs python3-dev, python3-numpy)" >&2; exit 1; }
+	@test -n "$(PY_EXT_SUFFIX)" || { echo "python: $(PYTHON) is missing (Debian's python3: apt-get install python3-dev python3-numpy)" >&2; exit 1; }
 	@$(PYTHON) -c 'import numpy' 2>/dev/null || { echo "python: $(PYTHON) has no numpy (apt-get install python3-numpy)" >&2; exit 1; }
+	@$(PYTHON) -c 'import os, sysconfig; assert os.path.exists(os.path.join(sysconfig.get_paths()["include"], "Python.h"))' 2>/dev/null || { echo "python: no Python.h for $(PYTHON) (apt-get install python3-dev)" >&2; exit 1; }
 
 $(PY_BUILD)/armsim/%.py: python/armsim/%.py
 	@mkdir -p $(@D)

@@ -36,6 +36,27 @@ def best_of(fn, repeats=3):
     return min(fn() for _ in range(repeats))
 
 
+def best_pair(f, g, repeats=5):
+    """the fastest of each of two runs taken in turn, so that a spell of load from others
+    falls on both alike"""
+    a, b = [], []
+    for _ in range(repeats):
+        a.append(f())
+        b.append(g())
+    return min(a), min(b)
+
+
+def _busy():
+    with open("/proc/stat") as f:
+        v = [int(x) for x in f.readline().split()[1:]]
+    return (v[0] + v[1] + v[2] + v[5] + v[6] + v[7]) / os.sysconf("SC_CLK_TCK")
+
+
+def _ours():
+    t = os.times()
+    return t.user + t.system
+
+
 def env_rate(arm, steps, **kw):
     """Env.step steps/s under a new random action each step (drawn beforehand: the
     action's making is the caller's, not Env's); no episode ends in the window"""
@@ -50,10 +71,9 @@ def env_rate(arm, steps, **kw):
             env.step(a)
         return time.perf_counter() - t
 
-    s = best_of(run)
     # the same actions and steps in a C loop: the C step alone
     d = _armsim.Data(m._c)
-    c = best_of(lambda: (d.reset(), d._time_steps(acts, env.dt))[1])
+    s, c = best_pair(run, lambda: (d.reset(), d._time_steps(acts, env.dt))[1])
     return steps / s, s / steps * 1e6, c / steps * 1e6
 
 
@@ -114,6 +134,7 @@ def call_overhead():
 
 
 def main():
+    b0, o0, w0 = _busy(), _ours(), time.perf_counter()
     print(f"armsim {armsim.__version__} from {os.path.join(build, 'python')}, {_armsim.cores()} cores, "
           f"Python {sys.version.split()[0]}, NumPy {np.__version__}")
     report_env("Env.step, planar, dt 0.05 s, random actions", "planar", 10000, int(5000 * SCALE))
@@ -125,6 +146,10 @@ def main():
     model_us, ext_us, c_us = call_overhead()
     print(f"{'Python call overhead per model.step (dt 1e-9 s, no step)':58s} {model_us - c_us:9.2f} us   "
           f"(Model.step {model_us:.2f} us, the extension's step {ext_us:.2f} us, the C call {c_us:.2f} us)")
+    wall = time.perf_counter() - w0
+    others = max(0.0, (_busy() - b0) - (_ours() - o0)) / wall
+    print(f"other processes used {others:.2f} of the {_armsim.cores()} cores meanwhile"
+          + (" (the figures above are slower than the machine's)" if others > 0.2 else ""))
 
 
 if __name__ == "__main__":
