@@ -128,8 +128,9 @@ def _runs_beside(call):
 
 
 def test_long_calls_release_the_gil(armsim):
-    # while each runs (0.05-1 s), the main thread's loop spins: a held GIL would stop it
-    # but for the interpreter's switch interval (5 ms): a few thousand turns at most
+    # while each runs (0.05-1 s), the main thread's loop spins (millions of turns a
+    # second on a core of its own, a tenth of that sharing one with others' builds); a
+    # held GIL would stop it for the whole call: a few turns before and after
     m = armsim.Model("octarm", modules=6)
     p = [300, 101.325, 101.325, 101.325, 250, 101.325, 101.325, 101.325, 200]
     m.set_pressures(p)
@@ -139,7 +140,7 @@ def test_long_calls_release_the_gil(armsim):
                        ("modes", lambda: m.modes(pressures=p)),
                        ("render", lambda: m.render(width=1280, height=960))]:
         n, s = _runs_beside(call)
-        assert n > 200000 * s, f"{name}: {n} turns of the loop in {s:.3f} s"
+        assert n > max(5000, 20000 * s), f"{name}: {n} turns of the loop in {s:.3f} s"
 
 
 def test_one_state_one_thread(armsim):
