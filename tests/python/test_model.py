@@ -106,41 +106,60 @@ def test_render_of_a_state_and_the_steady_state(armsim):
     assert np.array_equal(steady, at_q) and not np.array_equal(steady, rest)
 
 
-def _runs_beside(call):
-    """how far a pure-Python loop gets while call() runs on another thread: it gets
-    nowhere when the call holds the GIL"""
-    started, box = threading.Event(), {}
+def _blocked(call, seconds=0.4):
+    """the share of the time a pure-Python loop on this thread stood still (gaps over
+    1 ms between its turns) while another thread ran call() over and over for `seconds`:
+    near 1 when the call holds the GIL (the loop waits out every call), small when it
+    releases it"""
+    started = threading.Event()
 
     def work():
         started.set()
         t = time.perf_counter()
-        call()
-        box["s"] = time.perf_counter() - t
+        while time.perf_counter() - t < seconds:
+            call()
 
     th = threading.Thread(target=work)
     th.start()
     started.wait()
-    n = 0
+    t0 = last = time.perf_counter()
+    still = 0.0
     while th.is_alive():
-        n += 1
+        now = time.perf_counter()
+        if now - last > 1e-3:
+            still += now - last
+        last = now
     th.join()
-    return n, box["s"]
+    return still / (time.perf_counter() - t0)
 
 
 def test_long_calls_release_the_gil(armsim):
-    # while each runs (0.05-1 s), the main thread's loop spins (millions of turns a
-    # second on a core of its own, a tenth of that sharing one with others' builds); a
-    # held GIL would stop it for the whole call: a few turns before and after
-    m = armsim.Model("octarm", modules=6)
-    p = [300, 101.325, 101.325, 101.325, 250, 101.325, 101.325, 101.325, 200]
-    m.set_pressures(p)
-    for name, call in [("simulate", lambda: m.simulate(pressures=p, t_end=3, dt=0.5)),
-                       ("step", lambda: m.step(3.0)),
-                       ("equilibrium", lambda: m.equilibrium(pressures=p)),
-                       ("modes", lambda: m.modes(pressures=p)),
-                       ("render", lambda: m.render(width=1280, height=960))]:
-        n, s = _runs_beside(call)
-        assert n > max(5000, 20000 * s), f"{name}: {n} turns of the loop in {s:.3f} s"
+    # each call takes 30-500 ms. Held, the GIL would stop the loop for ~90% of the time
+    # (all but the Python between calls); released, the loop stops only where the OS
+    # gives its core away: under 10% on an idle machine, ~30% while others' builds run
+    # (three threads on two cores). Measured: 0.00-0.03 released, 0.65-0.95 with the GIL
+    # held (the extension built with the macros emptied). Asserted: under half
+    p9 = [300, 101.325, 101.325, 101.325, 250, 101.325, 101.325, 101.325, 200]
+    sched = "".join(f"{t * 0.5},{','.join(str(p) for p in np.roll(p9, t))}\n" for t in range(40))
+    octarm = armsim.Model("octarm")
+    long_arm = armsim.Model(modules=150)
+    long_arm.set_pressures(p1=300, p2=150)
+    modes_arm = armsim.Model("octarm", modules=20)
+    state = {"p": 150.0}
+
+    def step():
+        state["p"] = 450.0 - state["p"]  # a new pressure each time: a restart, a real step
+        long_arm.set_pressures(p1=300, p2=state["p"])
+        long_arm.step(1.0)
+
+    for name, call in [("simulate", lambda: octarm.simulate(schedule=sched, t_end=20, dt=1.0)),
+                       ("step", step),
+                       ("equilibrium", lambda: long_arm.equilibrium(p1=300, p2=150)),
+                       ("inverse", lambda: octarm.inverse(tip=[0.02, 0.01, 1.33])),
+                       ("modes", lambda: modes_arm.modes(pressures=p9)),
+                       ("render", lambda: octarm.render(pressures=p9, width=1280, height=960))]:
+        f = _blocked(call)
+        assert f < 0.5, f"{name}: the loop stood still {100 * f:.0f}% of the time"
 
 
 def test_one_state_one_thread(armsim):
