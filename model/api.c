@@ -485,8 +485,8 @@ static void *step_run(void *arg) {
   for (int i = j->from; i < j->to; i++) {
     armsim_error e, *ei = j->errs ? &j->errs[i] : &e;
     clear(ei);
-    if (!j->d[i]) {
-      fail(ei, "data", "data %d: NULL", i);
+    if (!j->d[i] || j->d[i]->am != j->d[0]->am) { /* the rows of pressures are one model's */
+      fail(ei, "data", j->d[i] ? "data %d: of another model than data 0's" : "data %d: NULL", i);
       j->failed++;
       continue;
     }

@@ -62,7 +62,8 @@ int armsim_model_tip(const armsim_model *m, const double *q, double tip_m[3], ar
  * obstacles. The data reads m: keep m alive as long as it. */
 armsim_data *armsim_data_create(const armsim_model *m, armsim_error *err);
 void armsim_data_free(armsim_data *d);
-/* back to the state armsim_data_create gives (the loads and obstacles too) */
+/* back to the state armsim_data_create gives (the loads and obstacles too); the
+ * tolerances set stay */
 void armsim_data_reset(armsim_data *d);
 const armsim_model *armsim_data_model(const armsim_data *d);
 

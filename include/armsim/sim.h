@@ -29,9 +29,9 @@ extern "C" {
 int armsim_integrate(armsim_data *d, double t_end_s, armsim_error *err);
 /* armsim_integrate to the data's time + dt (s) */
 int armsim_step(armsim_data *d, double dt_s, armsim_error *err);
-/* Step n data by dt each (n >= 1), on `threads` threads (0: one per core), each
- * thread a contiguous run of them; pressures[i * np ..] (NULL: keep each data's) are
- * set first. Returns the number that failed; errs (n of them, may be NULL) holds each
+/* Step n data of one model by dt each (n >= 1), on `threads` threads (0: one per
+ * core), each thread a contiguous run of them; pressures[i * np ..] (NULL: keep each
+ * data's) are set first. Returns the number that failed; errs (n of them, may be NULL) holds each
  * one's error ("" for those that stepped). */
 int armsim_step_many(armsim_data *const *d, int n, const double *pressures_kpa, double dt_s, int threads,
                      armsim_error *errs);
