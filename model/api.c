@@ -182,28 +182,29 @@ int armsim_params_set(armsim_params *p, const char *key, const char *value, arms
   return 0;
 }
 
+/* a setter's result on the copy tmp, kept when it succeeded; its message named as the
+ * CLI's option ("--arm: ...") */
+static int as_option(armsim_params *p, const ArmParams *tmp, int rc, armsim_error *err) {
+  if (rc) {
+    arm_error_prefix(E(err), "--");
+    return -1;
+  }
+  p->p = *tmp;
+  return 0;
+}
+
 int armsim_params_set_arm(armsim_params *p, const char *arm, armsim_error *err) {
   clear(err);
   NEED(p && arm, "arm");
   ArmParams tmp = p->p;
-  if (arm_params_set_name(&tmp, "arm", arm, E(err))) {
-    arm_error_prefix(E(err), "--");
-    return -1;
-  }
-  p->p = tmp;
-  return 0;
+  return as_option(p, &tmp, arm_params_set_name(&tmp, "arm", arm, E(err)), err);
 }
 
 int armsim_params_set_sections(armsim_params *p, int sections, armsim_error *err) {
   clear(err);
   NEED(p, "sections");
   ArmParams tmp = p->p;
-  if (arm_params_set_sections(&tmp, sections, E(err))) {
-    arm_error_prefix(E(err), "--");
-    return -1;
-  }
-  p->p = tmp;
-  return 0;
+  return as_option(p, &tmp, arm_params_set_sections(&tmp, sections, E(err)), err);
 }
 
 int armsim_params_set_modules(armsim_params *p, int modules, armsim_error *err) {
