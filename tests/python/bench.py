@@ -74,19 +74,42 @@ def env_rate(arm, steps, **kw):
     # the same actions and steps in a C loop: the C step alone
     d = _armsim.Data(m._c)
     s, c = best_pair(run, lambda: (d.reset(), d._time_steps(acts, env.dt))[1])
-    return steps / s, s / steps * 1e6, c / steps * 1e6
+    return steps / s, s / steps * 1e6, c / steps * 1e6, python_share(arm)
+
+
+def python_share(arm, n=20000):
+    """what Env.step costs beyond its C step: Env.step where C does next to nothing (the
+    same action each time, so no restart, and dt 1e-9 s: CVODE's interpolant), less that
+    C call timed in a C loop. More exact than the difference of two noisy totals"""
+    n = int(n * SCALE)
+    env = armsim.Env(arm, dt=1e-9, max_episode_steps=10**12)
+    m = env.model
+    a = np.full(m.npressures, 0.5 * (m.p_min + m.p_max))
+    env.reset(seed=0)
+    env.step(a)
+    env.step(a)
+
+    def run():
+        t = time.perf_counter()
+        for _ in range(n):
+            env.step(a)
+        return time.perf_counter() - t
+
+    d = env._data
+    acts = np.tile(a, (n, 1))
+    s, c = best_pair(run, lambda: d._time_steps(acts, 1e-9))
+    return (s - c) / n * 1e6
 
 
 def report_env(name, arm, target, steps, **kw):
-    rate, per, c = env_rate(arm, steps, **kw)
+    rate, per, c, py = env_rate(arm, steps, **kw)
     verdict = "met" if rate >= target else "MISSED"
     print(f"{name:58s} {rate:9,.0f} steps/s   target {target:,}: {verdict}")
-    print(f"{'':4s}per step {per:7.1f} us: the C step alone (set pressures + armsim_step) {c:7.1f} us, "
-          f"Python {per - c:5.1f} us")
+    print(f"{'':4s}per step {per:7.1f} us: the C step alone (set pressures + armsim_step, in a C loop) "
+          f"{c:7.1f} us; Python's share of Env.step {py:.2f} us")
     if rate < target:
-        print(f"{'':4s}missed: the C step alone allows {1e6 / c:,.0f} steps/s; Python's {per - c:.1f} us a step "
-              f"({100 * (per - c) / per:.0f}%) is not what misses it: the integrator's restart at each new "
-              f"action is (a pressure change restarts CVODE's history)")
+        print(f"{'':4s}missed: the C step alone allows {1e6 / c:,.0f} steps/s, Python's {py:.2f} us a step is "
+              f"{100 * py / per:.1f}% of it: the integrator's restart at each new action is what misses it")
     return rate
 
 
