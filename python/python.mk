@@ -64,7 +64,7 @@ python-uninstall:
 	-rmdir $(PY_DEST)/__pycache__ 2>/dev/null
 	-rmdir $(PY_DEST) 2>/dev/null
 
-bench-python: python $(BUILD)/armsim
+bench-python: python
 	$(PYTHON) tests/python/bench.py $(BUILD)
 
 # make test runs the Python suite (tests/run.sh): build the package first. A sanitizer

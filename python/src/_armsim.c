@@ -736,6 +736,7 @@ typedef struct {
   PyObject_HEAD armsim_data *d;
   ModelObject *model; /* kept alive as long as the data (the data reads it) */
   int busy;           /* a call runs with the GIL released, or a Batch steps it */
+  int mark;           /* Batch_init's check for a data given twice */
 } DataObject;
 
 static PyTypeObject DataType;
@@ -1172,12 +1173,19 @@ static int Batch_init(BatchObject *self, PyObject *args, PyObject *kw) {
       PyErr_SetString(PyExc_ValueError, "Batch: every Data must run the same Model");
       return -1;
     }
-    for (Py_ssize_t k = 0; k < i; k++)
-      if (PyList_GET_ITEM(list, k) == it) {
-        Py_DECREF(list);
-        PyErr_SetString(PyExc_ValueError, "Batch: a Data appears twice (it would be stepped by two threads)");
-        return -1;
-      }
+  }
+  /* a data given twice would be stepped by two threads at once: marked in one pass */
+  Py_ssize_t twice = -1;
+  for (Py_ssize_t i = 0; i < n && twice < 0; i++) {
+    DataObject *it = (DataObject *)PyList_GET_ITEM(list, i);
+    if (it->mark) twice = i;
+    it->mark = 1;
+  }
+  for (Py_ssize_t i = 0; i < n; i++) ((DataObject *)PyList_GET_ITEM(list, i))->mark = 0;
+  if (twice >= 0) {
+    Py_DECREF(list);
+    PyErr_Format(PyExc_ValueError, "Batch: Data %zd appears twice (it would be stepped by two threads)", twice);
+    return -1;
   }
   self->d = calloc((size_t)n, sizeof *self->d);
   self->p = calloc((size_t)n * (size_t)mo->np, sizeof *self->p);
