@@ -84,6 +84,7 @@ def test_two_threads_simulate_concurrently(armsim):
         return serial / (time.perf_counter() - t0)
 
     best, ratios = _best_ratio(measure)
+    print(f"two threads simulating / one after the other: {ratios}")  # seen with -s
     assert best >= 1.6, f"2 threads / serial speed-ups {ratios} (t_end {t_end:.0f} s)"
 
 
@@ -110,4 +111,5 @@ def test_vecenv_16_beats_16_envs_in_a_loop(armsim):
         return loop / (time.perf_counter() - t0)
 
     best, ratios = _best_ratio(measure)
+    print(f"VecEnv(16) on 2 threads / 16 Envs in a loop: {ratios}")  # seen with -s
     assert best >= 1.6, f"VecEnv(16) on 2 threads / 16 Envs in a loop: {ratios}"
