@@ -192,3 +192,16 @@ def test_inverse_out_of_reach_raises_as_the_cli_says(armsim):
     with pytest.raises(armsim.Error) as e:
         armsim.Model("octarm").inverse(tip=[0.02, 0.01, 1.25])
     assert str(e.value) in err  # the CLI's line is "armsim inverse: " + the same message
+
+
+def test_render_of_a_state_at_a_time_equals_cli_png(armsim, tmp_path):
+    # `render --t 0.5`: the state of the step response at 0.5 s, drawn; the bindings step
+    # there and draw that state. Without labels: the label's t has no argument in
+    # armsim_render (it draws the steady state's text), so the text would differ
+    out = tmp_path / "t.png"
+    cli("render", "--p1", 300, "--p2", 150, "--t", 0.5, "--no-labels", "--out", out)
+    w, h, rgb = read_png(out)
+    m = armsim.Model()
+    m.set_pressures(p1=300, p2=150)
+    m.step(0.5)
+    assert m.render(q=m.state[0], labels=False).tobytes() == rgb
