@@ -272,15 +272,13 @@ class Model:
                  loads=None, rtol=1e-6, atol=1e-9):
         """A trajectory as `armsim simulate` makes it, on a fresh state: from q0, qd0
         (default straight at rest), rows every dt s to t_end (and one at t_end), under
-        the pressures (default the scene's, else p_atm) and the schedule's steps
+        the pressures (default the persistent state's: the scene's, else p_atm, unless
+        set) and the schedule's steps
         (CSV text, a path, rows or columns), loads (the document's list) replacing the
         model's. A dict of NumPy arrays keyed by the table's columns, each a view of one
         table (rows x columns) the C library made: no copies."""
         d = _armsim.Data(self._c)
-        p = self._pressures(pressures, p1, p2)
-        if p is None:
-            p = self._scene_pressures if self._scene_pressures is not None else [self.p_atm] * self.npressures
-        d.set_pressures(p)
+        d.set_pressures(self._resolve(pressures, p1, p2))
         if q0 is not None or qd0 is not None:
             d.set_state(q0, qd0)
         if loads is not None:
