@@ -205,3 +205,12 @@ def test_render_of_a_state_at_a_time_equals_cli_png(armsim, tmp_path):
     m.set_pressures(p1=300, p2=150)
     m.step(0.5)
     assert m.render(q=m.state[0], labels=False).tobytes() == rgb
+
+
+def test_simulate_in_a_world_equals_cli_csv(armsim):
+    # the planar arm striking a free ball: contact and object columns, the world's pressures
+    _, out, _ = cli("simulate", "--world", "data/worlds/ball_planar.json", "--t-end", 0.6, "--dt", 0.1)
+    header, rows = _csv(out)
+    run = armsim.Model(scene="ball_planar").simulate(t_end=0.6, dt=0.1)
+    assert "object_1_x" in header and list(run) == header
+    assert _formatted(run, header) == rows
