@@ -134,32 +134,35 @@ def _blocked(call, seconds=0.4):
 
 
 def test_long_calls_release_the_gil(armsim):
-    # each call takes 30-500 ms. Held, the GIL would stop the loop for ~90% of the time
-    # (all but the Python between calls); released, the loop stops only where the OS
-    # gives its core away: under 10% on an idle machine, ~30% while others' builds run
-    # (three threads on two cores). Measured: 0.00-0.03 released, 0.65-0.95 with the GIL
-    # held (the extension built with the macros emptied). Asserted: under half
+    # each call takes 0.1-0.5 s (more on a loaded machine). Held, the GIL stops the loop
+    # for all of each call: 90% of the time and more (measured 0.65-0.95 with calls of
+    # 30-500 ms, the extension built with the macros emptied; the longer the call, the
+    # nearer 1). Released, the loop stops only where the OS gives its core away: 0.00-0.03
+    # on an idle machine, up to about half while others' builds take a core or two (its
+    # thread one of three or four on two cores). Asserted: under 0.75
     p9 = [300, 101.325, 101.325, 101.325, 250, 101.325, 101.325, 101.325, 200]
-    sched = "".join(f"{t * 0.5},{','.join(str(p) for p in np.roll(p9, t))}\n" for t in range(40))
+    sched = "".join(f"{t * 0.5},{','.join(str(p) for p in np.roll(p9, t))}\n" for t in range(200))
     octarm = armsim.Model("octarm")
-    long_arm = armsim.Model(modules=150)
+    long_arm = armsim.Model(modules=200)
     long_arm.set_pressures(p1=300, p2=150)
-    modes_arm = armsim.Model("octarm", modules=20)
+    long_octarm = armsim.Model("octarm", modules=60)
+    inverse_arm = armsim.Model("octarm", modules=10)
+    modes_arm = armsim.Model("octarm", modules=25)
     state = {"p": 150.0}
 
     def step():
         state["p"] = 450.0 - state["p"]  # a new pressure each time: a restart, a real step
         long_arm.set_pressures(p1=300, p2=state["p"])
-        long_arm.step(1.0)
+        long_arm.step(2.0)
 
-    for name, call in [("simulate", lambda: octarm.simulate(schedule=sched, t_end=20, dt=1.0)),
+    for name, call in [("simulate", lambda: octarm.simulate(schedule=sched, t_end=60, dt=1.0)),
                        ("step", step),
-                       ("equilibrium", lambda: long_arm.equilibrium(p1=300, p2=150)),
-                       ("inverse", lambda: octarm.inverse(tip=[0.02, 0.01, 1.33])),
+                       ("equilibrium", lambda: long_octarm.equilibrium(pressures=p9)),
+                       ("inverse", lambda: inverse_arm.inverse(tip=[0.02, 0.01, 1.33])),
                        ("modes", lambda: modes_arm.modes(pressures=p9)),
-                       ("render", lambda: octarm.render(pressures=p9, width=1280, height=960))]:
-        f = _blocked(call)
-        assert f < 0.5, f"{name}: the loop stood still {100 * f:.0f}% of the time"
+                       ("render", lambda: octarm.render(pressures=p9, width=3072, height=2304))]:
+        f = _blocked(call, seconds=0.6)
+        assert f < 0.75, f"{name}: the loop stood still {100 * f:.0f}% of the time"
 
 
 def test_one_state_one_thread(armsim):
