@@ -10,8 +10,9 @@ two cores: with fewer they are skipped, saying so.
 The machine may be shared: while others' processes run, a core is not ours and no
 ratio can reach 2. Each measurement therefore also reads /proc/stat and the process's
 own CPU time: a measurement during which other processes took more than a fifth of a
-core is taken again (up to 8 times, a second apart). A GIL held or threads that
-serialize leave a core idle instead, which that check does not excuse."""
+core is taken again (up to 8 times, two seconds apart), and when none was free of them
+the test is skipped, saying what it saw. A GIL held or threads that serialize leave a
+core idle instead, which that check does not excuse: they fail."""
 import os
 import threading
 import time
@@ -52,9 +53,11 @@ def _best_ratio(measure, tries=8, want=1.6):
             best = ratio if best is None else max(best, ratio)
             if best >= want:
                 break
-        time.sleep(1.0)
-    if best is None:  # never quiet: the best of all, the diagnostics in the message
-        best = max(float(x.split()[0]) for x in seen)
+        time.sleep(2.0)
+    if best is None:
+        # never ours: no measurement can tell a ratio here. Skipped, saying so (the
+        # suite's line counts it neither way); on a machine of its own (CI) it counts
+        pytest.skip(f"the machine was never ours: others took a core in every try: {seen}")
     return best, seen
 
 
