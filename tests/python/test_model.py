@@ -195,3 +195,40 @@ def test_version(armsim):
     # the library's version is the headers' the extension was built with
     assert armsim.__version__ == armsim._armsim.VERSION_STRING
     assert "SUNDIALS" in armsim.build_info
+
+
+def test_no_memory_grows_over_calls_and_refusals(armsim):
+    # the extension's references and the C buffers (simulate's table, JSON texts, errors)
+    # are all given back: 3,000 more rounds of calls and refusals after 1,000 leave the
+    # resident size where it was, within 256 KB (the allocator's own slack; a leak of a
+    # table a round would be megabytes)
+    import gc
+    m = armsim.Model()
+    env = armsim.Env()
+    env.reset(seed=0)
+
+    def rss_kb():
+        with open("/proc/self/statm") as f:
+            return int(f.read().split()[1]) * 4
+
+    def rounds(k):
+        for _ in range(k):
+            for bad in ([500, 120], [float("nan"), 1]):
+                try:
+                    m.equilibrium(pressures=bad)
+                except armsim.Error:
+                    pass
+            try:
+                m.simulate(schedule="0,900,100\n")
+            except armsim.Error:
+                pass
+            m.simulate(p1=300, p2=150, t_end=0.05, dt=0.01)
+            m.equilibrium(p1=300, p2=150)
+            env.step([300, 150])
+
+    rounds(1000)
+    gc.collect()
+    before = rss_kb()
+    rounds(3000)
+    gc.collect()
+    assert rss_kb() - before < 256
