@@ -74,7 +74,24 @@ def Box(low, high, shape=None, dtype=np.float64, seed=None):
     return _Box(low, high, shape, dtype, seed)
 
 
-_Base = _gym.Env if _gym is not None else object
+class _PlainEnv:
+    """what gymnasium.Env gives an environment besides its methods, without Gymnasium"""
+
+    spec = None
+
+    @property
+    def unwrapped(self):
+        return self
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+        return False
+
+
+_Base = _gym.Env if _gym is not None else _PlainEnv
 
 _MODEL_KEYS = ("preset", "modules", "params", "scene", "sections", "gravity")
 
