@@ -366,7 +366,8 @@ static PyMethodDef Params_methods[] = {
     {NULL, NULL, 0, NULL}};
 
 static PyTypeObject ParamsType = {
-    PyVarObject_HEAD_INIT(NULL, 0).tp_name = "armsim._armsim.Params",
+    PyVarObject_HEAD_INIT(NULL, 0)
+    .tp_name = "armsim._armsim.Params",
     .tp_basicsize = sizeof(ParamsObject),
     .tp_flags = Py_TPFLAGS_DEFAULT,
     .tp_doc = "A parameter document (armsim_params): Params(preset=None).",
@@ -719,7 +720,8 @@ static PyMethodDef Model_methods[] = {
     {NULL, NULL, 0, NULL}};
 
 static PyTypeObject ModelType = {
-    PyVarObject_HEAD_INIT(NULL, 0).tp_name = "armsim._armsim.Model",
+    PyVarObject_HEAD_INIT(NULL, 0)
+    .tp_name = "armsim._armsim.Model",
     .tp_basicsize = sizeof(ModelObject),
     .tp_flags = Py_TPFLAGS_DEFAULT,
     .tp_doc = "A constant model (armsim_model): Model(params).",
@@ -1121,7 +1123,8 @@ static PyMethodDef Data_methods[] = {
     {NULL, NULL, 0, NULL}};
 
 static PyTypeObject DataType = {
-    PyVarObject_HEAD_INIT(NULL, 0).tp_name = "armsim._armsim.Data",
+    PyVarObject_HEAD_INIT(NULL, 0)
+    .tp_name = "armsim._armsim.Data",
     .tp_basicsize = sizeof(DataObject),
     .tp_flags = Py_TPFLAGS_DEFAULT,
     .tp_doc = "One run's mutable data (armsim_data): Data(model).",
@@ -1344,7 +1347,8 @@ static PyMethodDef Batch_methods[] = {
     {NULL, NULL, 0, NULL}};
 
 static PyTypeObject BatchType = {
-    PyVarObject_HEAD_INIT(NULL, 0).tp_name = "armsim._armsim.Batch",
+    PyVarObject_HEAD_INIT(NULL, 0)
+    .tp_name = "armsim._armsim.Batch",
     .tp_basicsize = sizeof(BatchObject),
     .tp_flags = Py_TPFLAGS_DEFAULT,
     .tp_doc = "n Data of one Model stepped together on C threads (armsim_step_many): Batch(datas).",
@@ -1439,7 +1443,8 @@ static PyMethodDef Renderer_methods[] = {
     {NULL, NULL, 0, NULL}};
 
 static PyTypeObject RendererType = {
-    PyVarObject_HEAD_INIT(NULL, 0).tp_name = "armsim._armsim.Renderer",
+    PyVarObject_HEAD_INIT(NULL, 0)
+    .tp_name = "armsim._armsim.Renderer",
     .tp_basicsize = sizeof(RendererObject),
     .tp_flags = Py_TPFLAGS_DEFAULT,
     .tp_doc = "An OSMesa renderer (armsim_renderer), one per thread: Renderer().",
