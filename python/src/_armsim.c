@@ -107,7 +107,7 @@ static int int_arg(PyObject *o, const char *field, int *out) {
   return 0;
 }
 
-/* A text argument: str, no NUL inside (Python's own check, as ValueError). */
+/* A text argument: a str without NUL (the C API reads up to the first), as UTF-8. */
 static const char *text_arg(PyObject *o, const char *field) {
   if (!PyUnicode_Check(o)) {
     PyErr_Format(PyExc_TypeError, "%s: expects a str, not %.100s", field, Py_TYPE(o)->tp_name);
