@@ -117,6 +117,12 @@ class _Task:
     """what Env and VecEnv share: the model, the spaces, targets"""
 
     def _setup(self, arm, dt, target, max_episode_steps, tolerance, model_kw):
+        # CVODE's tolerances: 1e-4 and 1e-7 by default, not simulate's 1e-6 and 1e-9: a
+        # new pressure every step restarts the integrator, and at 1e-4 the tip stays
+        # within 0.005 mm of a converged run over 20 s of random pressures
+        # (docs/library.md) for half the steps; rtol=1e-6 for simulate's accuracy
+        self._rtol = model_kw.pop("rtol", 1e-4)
+        self._atol = model_kw.pop("atol", 1e-7)
         unknown = [k for k in model_kw if k not in _MODEL_KEYS]
         if unknown:
             raise TypeError(f"unexpected keyword argument {unknown[0]!r} (Model's: {', '.join(_MODEL_KEYS)})")
@@ -185,8 +191,8 @@ class Env(_Task, _Base):
     """The reaching task on one arm, with the Gymnasium API:
 
     Env(arm="planar", dt=0.05, target=None, max_episode_steps=200, tolerance=0.01,
-        render_mode="rgb_array", **Model's keywords: preset, modules, params, scene,
-        sections, gravity)
+        render_mode="rgb_array", rtol=1e-4, atol=1e-7, **Model's keywords: preset,
+        modules, params, scene, sections, gravity)
 
     target None: a new reachable target at each reset (the tip of the steady state of
     uniformly random pressures); else a fixed one (x, z or x, y, z, m).
@@ -203,6 +209,7 @@ class Env(_Task, _Base):
         self.render_mode = render_mode
         self.metadata = dict(self.metadata, render_fps=1.0 / self.dt)
         self._data = self.model._data
+        self._data.set_tolerances(self._rtol, self._atol)  # kept by every reset
         self._obs = np.zeros(self._k)
         self._target = np.zeros(self._ntip)
         self._steps = 0
@@ -258,7 +265,7 @@ class VecEnv(_Task):
     """n reaching tasks stepped in one call on C threads (armsim_step_many):
 
     VecEnv(n, arm="planar", dt=0.05, target=None, threads=0, max_episode_steps=200,
-           tolerance=0.01, **Model's keywords)
+           tolerance=0.01, rtol=1e-4, atol=1e-7, **Model's keywords)
 
     threads 0: one per core. step(actions (n, npressures)) -> obs (n, k), rewards (n,),
     terminated (n,), truncated (n,), infos; an environment that finishes is reset at
@@ -281,6 +288,8 @@ class VecEnv(_Task):
         self.action_space = Box(np.full((n, m.npressures), m.p_min), np.full((n, m.npressures), m.p_max),
                                 (n, m.npressures), np.float64)
         self._datas = [_armsim.Data(m._c) for _ in range(n)]
+        for d in self._datas:
+            d.set_tolerances(self._rtol, self._atol)  # kept by every reset
         self._batch = _armsim.Batch(self._datas)
         self._obs = np.zeros((n, self._k))
         self._dist = np.zeros(n)

@@ -106,40 +106,38 @@ def test_render_of_a_state_and_the_steady_state(armsim):
     assert np.array_equal(steady, at_q) and not np.array_equal(steady, rest)
 
 
-def _blocked(call, seconds=0.4):
-    """the share of the time a pure-Python loop on this thread stood still (gaps over
-    1 ms between its turns) while another thread ran call() over and over for `seconds`:
-    near 1 when the call holds the GIL (the loop waits out every call), small when it
-    releases it"""
-    started = threading.Event()
+def _blocked(call):
+    """(the longest a pure-Python loop on this thread stood still, the call's time) while
+    another thread ran call() once: a call that holds the GIL stops the loop for all of
+    itself; one that releases it, only for what the OS gives away (a few ms)"""
+    go = threading.Event()
+    took = []
 
     def work():
-        started.set()
+        go.wait()  # the loop below is running: it sees the whole call
         t = time.perf_counter()
-        while time.perf_counter() - t < seconds:
-            call()
+        call()
+        took.append(time.perf_counter() - t)
 
     th = threading.Thread(target=work)
     th.start()
-    started.wait()
-    t0 = last = time.perf_counter()
-    still = 0.0
+    last = time.perf_counter()
+    go.set()
+    longest = 0.0
     while th.is_alive():
         now = time.perf_counter()
-        if now - last > 1e-3:
-            still += now - last
+        longest = max(longest, now - last)
         last = now
     th.join()
-    return still / (time.perf_counter() - t0)
+    return longest, took[0]
 
 
 def test_long_calls_release_the_gil(armsim):
     # each call takes 0.1-0.5 s (more on a loaded machine). Held, the GIL stops the loop
-    # for all of each call: 90% of the time and more (measured 0.65-0.95 with calls of
-    # 30-500 ms, the extension built with the macros emptied; the longer the call, the
-    # nearer 1). Released, the loop stops only where the OS gives its core away: 0.00-0.03
-    # on an idle machine, up to about half while others' builds take a core or two (its
-    # thread one of three or four on two cores). Asserted: under 0.75
+    # for the whole call; released, the loop stands still only while the OS runs another
+    # thread on its core: a few ms, tens at worst with other builds on both cores (the
+    # scheduler's slices). Asserted: the longest stop under half the call (and the call
+    # long enough, 50 ms, for that to tell the two apart)
     p9 = [300, 101.325, 101.325, 101.325, 250, 101.325, 101.325, 101.325, 200]
     sched = "".join(f"{t * 0.5},{','.join(str(p) for p in np.roll(p9, t))}\n" for t in range(200))
     octarm = armsim.Model("octarm")
@@ -161,8 +159,9 @@ def test_long_calls_release_the_gil(armsim):
                        ("inverse", lambda: inverse_arm.inverse(tip=[0.02, 0.01, 1.33])),
                        ("modes", lambda: modes_arm.modes(pressures=p9)),
                        ("render", lambda: octarm.render(pressures=p9, width=3072, height=2304))]:
-        f = _blocked(call, seconds=0.6)
-        assert f < 0.75, f"{name}: the loop stood still {100 * f:.0f}% of the time"
+        longest, took = _blocked(call)
+        assert took > 0.05, f"{name}: {took:.3f} s, too short to tell"
+        assert longest < 0.5 * took, f"{name}: the loop stood still {longest:.3f} s of the call's {took:.3f} s"
 
 
 def test_one_state_one_thread(armsim):
