@@ -71,8 +71,9 @@ def env_rate(arm, steps, **kw):
             env.step(a)
         return time.perf_counter() - t
 
-    # the same actions and steps in a C loop: the C step alone
+    # the same actions and steps in a C loop, at the Env's tolerances: the C step alone
     d = _armsim.Data(m._c)
+    d.set_tolerances(env._rtol, env._atol)
     s, c = best_pair(run, lambda: (d.reset(), d._time_steps(acts, env.dt))[1])
     return steps / s, s / steps * 1e6, c / steps * 1e6, python_share(arm)
 
@@ -101,10 +102,26 @@ def python_share(arm, n=20000):
     return (s - c) / n * 1e6
 
 
+def tip_error(arm, steps=400):
+    """the Env's tip against an rtol 1e-9 run under the same random actions: max (mm)"""
+    acts = None
+    tips = []
+    for tol in ({}, {"rtol": 1e-9, "atol": 1e-12}):
+        env = armsim.Env(arm, max_episode_steps=10**12, target=[0.0, 0.0, 0.0], **tol)
+        m = env.model
+        if acts is None:
+            acts = np.random.default_rng(1).uniform(m.p_min, m.p_max, size=(steps, m.npressures))
+        env.reset(seed=0)
+        k = 2 * m.ncoords
+        tips.append(np.array([env.step(a)[0][k:k + env._ntip] for a in acts]))
+    return 1e3 * np.max(np.linalg.norm(tips[0] - tips[1], axis=1))
+
+
 def report_env(name, arm, target, steps, **kw):
     rate, per, c, py = env_rate(arm, steps, **kw)
     verdict = "met" if rate >= target else "MISSED"
-    print(f"{name:58s} {rate:9,.0f} steps/s   target {target:,}: {verdict}")
+    print(f"{name:58s} {rate:9,.0f} steps/s   target {target:,}: {verdict} (rtol 1e-4: the Env's default)")
+    print(f"{'':4s}the tip within {tip_error(arm):.2g} mm of an rtol 1e-9 run over 400 random actions")
     print(f"{'':4s}per step {per:7.1f} us: the C step alone (set pressures + armsim_step, in a C loop) "
           f"{c:7.1f} us; Python's share of Env.step {py:.2f} us")
     if rate < target:
