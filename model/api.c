@@ -542,7 +542,10 @@ int armsim_simulate(armsim_data *d, double t_end_s, double dt_s, const char *sch
     return fail(err, "t_end", "t_end: %g s is outside [%g, %g] s", t_end_s, ad->t + 1e-9, ad->t + 1e6);
   if (!(dt_s >= 1e-9 && dt_s <= 1e6)) return fail(err, "dt", "dt: %g s is outside [1e-09, 1e+06] s", dt_s);
   ArmSchedule sched = {NULL, 0};
-  if (schedule_csv && arm_schedule_parse(schedule_csv, m, &sched, E(err))) return -1;
+  if (schedule_csv && arm_schedule_parse(schedule_csv, m, &sched, E(err))) {
+    if (err && !err->field[0]) snprintf(err->field, sizeof err->field, "schedule"); /* "schedule line L: ..." */
+    return -1;
+  }
   const long n = arm_simulate_nrows(ad->t, t_end_s, dt_s, E(err));
   if (n < 0) {
     arm_schedule_free(&sched);

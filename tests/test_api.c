@@ -278,6 +278,17 @@ static void test_api_render(void) {
   for (int i = 0; i < W * H; i++) same += !memcmp(b + 3 * i, png + 4 * i, 3);
   free(png);
   CHECK(same == W * H);
+  /* a run drawn as it is: `render --t`'s frame of the same run, labels (and its time) too */
+  armsim_data *d = armsim_data_create(m, &e);
+  CHECK(armsim_data_set_pressures(d, P_PLANAR, 2, &e) == 0 && armsim_integrate(d, 0.3, &e) == 0);
+  CHECK(armsim_render_data(r, d, W, H, NULL, 1, a, &e) == 0);
+  CHECK(harness_run("render --p1 250 --p2 150 --t 0.3 --width 160 --height 120 --out build/api_render.png") == 0);
+  CHECK(arm_png_read_file("build/api_render.png", &png, &pw, &ph, (ArmError *)&e) == 0);
+  same = 0;
+  for (int i = 0; i < W * H; i++) same += !memcmp(a + 3 * i, png + 4 * i, 3);
+  free(png);
+  armsim_data_free(d);
+  CHECK(same == W * H);
   const double cam_bad[3] = {0, 95, 1};
   memset(b, 7, W * H * 3);
   CHECK(armsim_render(r, m, NULL, P_PLANAR, W, H, cam_bad, 0, b, &e) == -1 && !strcmp(e.field, "camera"));

@@ -31,6 +31,11 @@ void armsim_renderer_free(armsim_renderer *r);
 int armsim_render(armsim_renderer *r, const armsim_model *m, const double *q, const double *p_kpa, int width,
                   int height, const double *camera, int labels, unsigned char *rgb, armsim_error *err);
 
+/* Data d's arm as it is now: its state, time (in the labels), pressures, obstacles and
+ * free objects where they are, its contacts' forces, as `render --t` draws a run. */
+int armsim_render_data(armsim_renderer *r, armsim_data *d, int width, int height, const double *camera, int labels,
+                       unsigned char *rgb, armsim_error *err);
+
 #ifdef __cplusplus
 }
 #endif

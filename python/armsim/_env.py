@@ -252,10 +252,11 @@ class Env(_Task, _Base):
                 {"distance": dist})
 
     def render(self):
-        """the frame of the arm as it is now (its coordinates, the pressures in force)"""
+        """the frame of the arm as it is now: its state, time, pressures, and its world's
+        obstacles, objects and contact forces, as `armsim render --t` draws a run"""
         if self.render_mode is None:
             return None
-        return self.model.render(q=self._data.state()[0])
+        return self.model.render_now()
 
     def close(self):
         pass

@@ -391,6 +391,14 @@ class Model:
 
     # --- frames -----------------------------------------------------------------------
 
+    def render_now(self, width=640, height=480, camera=None, labels=True):
+        """A frame of the persistent state as it is now (uint8 (height, width, 3)): its
+        coordinates, time, pressures, and its world's obstacles, free objects where they
+        are and contact forces, as `armsim render --t T` draws a run to T."""
+        if isinstance(labels, (bool, np.bool_)) is False:
+            raise TypeError(f"labels: expects True or False, not {type(labels).__name__}")
+        return _renderer().render_data(self._data, width, height, camera, bool(labels))
+
     def render(self, q=None, width=640, height=480, camera=None, labels=True, pressures=None):
         """A frame as `armsim render` draws it, a uint8 array (height, width, 3): the arm
         at coordinates q (None: the steady state of the pressures, as `armsim render`

@@ -1437,9 +1437,55 @@ done:
   return img;
 }
 
+/* render_data(data, width, height, camera or None, labels) -> (H, W, 3) uint8: the run
+ * as it is now (armsim_render_data) */
+static PyObject *Renderer_render_data(RendererObject *self, PyObject *args) {
+  DataObject *dobj;
+  PyObject *wo, *ho, *co, *lo;
+  if (!PyArg_ParseTuple(args, "O!OOOO", &DataType, &dobj, &wo, &ho, &co, &lo) || data_ok(dobj)) return NULL;
+  if (!self->r) {
+    PyErr_SetString(PyExc_RuntimeError, "Renderer: not initialized");
+    return NULL;
+  }
+  if (self->busy) {
+    PyErr_SetString(PyExc_RuntimeError, "Renderer: in use by another thread (make one per thread)");
+    return NULL;
+  }
+  int w, h;
+  if (int_arg(wo, "width", &w) || int_arg(ho, "height", &h)) return NULL;
+  const int labels = PyObject_IsTrue(lo);
+  if (labels < 0) return NULL;
+  if (w < 16 || w > 4096 || h < 16 || h > 4096)
+    return raise_fmt(w < 16 || w > 4096 ? "width" : "height", "width, height: whole numbers of pixels in [16, 4096] (%d x %d given)",
+                     w, h);
+  PyArrayObject *c = NULL;
+  if (co != Py_None && !(c = vec_arg(co, 3, "camera", "azimuth deg, elevation deg, distance m"))) return NULL;
+  npy_intp dims[3] = {h, w, 3};
+  PyObject *img = PyArray_SimpleNew(3, dims, NPY_UINT8);
+  if (img) {
+    armsim_error e = {{0}, {0}};
+    const double *cv = c ? PyArray_DATA(c) : NULL;
+    unsigned char *rgb = PyArray_DATA((PyArrayObject *)img);
+    int rc;
+    self->busy = dobj->busy = 1;
+    Py_BEGIN_ALLOW_THREADS
+    rc = armsim_render_data(self->r, dobj->d, w, h, cv, labels, rgb, &e);
+    Py_END_ALLOW_THREADS
+    self->busy = dobj->busy = 0;
+    if (rc) {
+      Py_CLEAR(img);
+      raise_error(&e);
+    }
+  }
+  Py_XDECREF(c);
+  return img;
+}
+
 static PyMethodDef Renderer_methods[] = {
     {"render", (PyCFunction)Renderer_render, METH_VARARGS,
      "render(model, q, pressures, width, height, camera, labels) -> uint8 (H, W, 3)"},
+    {"render_data", (PyCFunction)Renderer_render_data, METH_VARARGS,
+     "render_data(data, width, height, camera, labels) -> uint8 (H, W, 3): the run as it is now"},
     {NULL, NULL, 0, NULL}};
 
 static PyTypeObject RendererType = {

@@ -207,6 +207,22 @@ def test_render_of_a_state_at_a_time_equals_cli_png(armsim, tmp_path):
     assert m.render(q=m.state[0], labels=False).tobytes() == rgb
 
 
+def test_render_now_equals_cli_png_with_its_time(armsim, tmp_path):
+    # the run drawn as it is (render_now, Env.render): `render --t`'s frame, its labels
+    # and time too; in a world, the ball where the run has put it
+    for args, kw in [(("--p1", 300, "--p2", 150), {}),
+                     (("--world", "data/worlds/ball_planar.json"), {"scene": "data/worlds/ball_planar.json"})]:
+        out = tmp_path / "now.png"
+        cli("render", *args, "--t", 0.6, "--out", out)
+        w, h, rgb = read_png(out)
+        m = armsim.Model(**kw)
+        if not kw:
+            m.set_pressures(p1=300, p2=150)
+        m.step(0.6)
+        img = m.render_now()
+        assert img.shape == (h, w, 3) and img.tobytes() == rgb, args
+
+
 def test_simulate_in_a_world_equals_cli_csv(armsim):
     # the planar arm striking a free ball: contact and object columns, the world's pressures
     _, out, _ = cli("simulate", "--world", "data/worlds/ball_planar.json", "--t-end", 0.6, "--dt", 0.1)
