@@ -1,5 +1,6 @@
 # armsim: a lumped-element pneumatic continuum arm (the paper's section and Octarm VI), simulated, rendered, served.
-# `make run` and `make test` are all a fresh Debian 12 machine needs (see README.md).
+# `make run` and `make test` are all a fresh Debian 12 machine needs (see README.md);
+# each installs what its goal needs (tools/deps.sh build, run, test, ci), no more.
 
 # --- settings ---------------------------------------------------------------
 BUILD    ?= build
@@ -11,6 +12,10 @@ WARN     := -Wall -Wextra -Wshadow -Wpointer-arith -Wstrict-prototypes -Wmissing
             -Wno-missing-field-initializers
 WERROR   := $(if $(CI),-Werror)
 PORT     ?= 8080
+PREFIX   ?= /usr/local
+DESTDIR  ?=
+# make deps: what `make run` needs (tools/deps.sh's goals: build, run, test, ci)
+DEPS_GOAL ?= run
 
 # libraries with a pkg-config file, and SUNDIALS, which has none on Debian 12. GSL keeps
 # its own CBLAS: its systems (calibrate, modes) are a few unknowns, and a threaded BLAS
@@ -20,6 +25,9 @@ RENDER_PKGS   := osmesa libpng freetype2 plplot
 SERVER_PKGS   := libmicrohttpd
 PKGS          := $(MODEL_PKGS) $(RENDER_PKGS) $(SERVER_PKGS)
 TEST_PKGS     := libcurl   # the API tests, the benchmarks and the load test only
+# read when a test binary is linked, after deps-test has installed it (`make` alone
+# never needs it, so the configuration does not ask)
+TEST_LIBS      = $(shell pkg-config --libs $(TEST_PKGS))
 # SUNDIALS: CVODE and KINSOL built at -O2 from Debian's source package into
 # build/sundials (tools/sundials.sh says why); Debian's unoptimized binary libraries
 # when that cannot be fetched. One copy serves every build tree (asan, fuzz).
@@ -45,8 +53,9 @@ BENCH_OBJ := $(BENCH_SRC:%.c=$(BUILD)/%.o)
 DEPS      := $(LIB_OBJ:.o=.d) $(RENDER_OBJ:.o=.d) $(SERVER_OBJ:.o=.d) $(CLI_OBJ:.o=.d) $(TEST_OBJ:.o=.d) $(BENCH_OBJ:.o=.d)
 
 # pkg-config flags are read once, after `make deps` has installed the packages
+DEPS_GOALS := build run test ci
 CONFIG := $(BUILD)/config.mk
-NO_CONFIG_GOALS := clean deps help
+NO_CONFIG_GOALS := clean deps $(DEPS_GOALS:%=deps-%) help uninstall
 ifneq ($(filter-out $(NO_CONFIG_GOALS),$(or $(MAKECMDGOALS),all)),)
 -include $(CONFIG)
 endif
@@ -64,13 +73,19 @@ LOAD_SECONDS ?= 60
 # (damping.h) would hide a change to the search from them
 test test-alone mutate asan valgrind fuzz fuzz-run load golden: export ARMSIM_CACHE := off
 
-.PHONY: all lib deps test test-bins test-alone run bench load asan valgrind golden fuzz fuzz-run mutate clean help
-all: deps $(BUILD)/armsim
+.PHONY: all lib deps $(DEPS_GOALS:%=deps-%) test test-bins test-alone run bench load asan valgrind golden \
+        fuzz fuzz-run mutate ci install uninstall deb clean help
+all: deps-build $(BUILD)/armsim
 
 help:
-	@echo "make          build $(BUILD)/armsim (installs missing Debian packages first)"
+	@echo "make          build $(BUILD)/armsim and the library (installs the missing Debian packages building needs)"
 	@echo "make run      start the server on http://127.0.0.1:$(PORT)/"
 	@echo "make test     build and run every test"
+	@echo "make ci       what CI runs (.ci/run): make test, test-alone, mutate, asan, valgrind, fuzz, load"
+	@echo "make lib      $(SHLIB) (the C API, include/armsim/)"
+	@echo "make install  into DESTDIR+PREFIX (default $(PREFIX)): binary, plugins, library, headers, armsim.pc, data, man page"
+	@echo "make uninstall  remove exactly what make install put there (same PREFIX, DESTDIR)"
+	@echo "make deb      $(DEB)"
 	@echo "make bench    benchmarks (real-time factors)"
 	@echo "make asan     the tests under AddressSanitizer + UndefinedBehaviorSanitizer"
 	@echo "make golden   rewrite the renderer's golden images (tests/golden/); checks nothing"
@@ -79,14 +94,19 @@ help:
 	@echo "make fuzz     each libFuzzer target for FUZZ_SECONDS (default 30) s"
 	@echo "make valgrind memcheck over simulate, equilibrium, validate, render"
 	@echo "make load     the server under load for LOAD_SECONDS (default 60) s"
-	@echo "make deps     install missing Debian packages (tools/deps.sh holds the list)"
+	@echo "make deps     install what make run needs (DEPS_GOAL=build|run|test|ci; tools/deps.sh holds the list)"
 	@echo "make clean    remove $(BUILD)/"
 
+# what each goal needs (tools/deps.sh): make builds, make run serves the page, make test
+# tests, make ci runs CI's extra tools
 deps:
-	@bash tools/deps.sh
+	@bash tools/deps.sh $(DEPS_GOAL)
+
+$(DEPS_GOALS:%=deps-%):
+	@bash tools/deps.sh $(@:deps-%=%)
 
 $(CONFIG): tools/deps.sh tools/sundials.sh Makefile
-	@bash tools/deps.sh
+	@bash tools/deps.sh build
 	@mkdir -p $(@D)
 	@if bash tools/sundials.sh $(SUNDIALS_DIR); then \
 	  echo "SUNDIALS_CFLAGS := -I$(SUNDIALS_DIR)/include -DARM_SUNDIALS_OPTIMIZED=1" > $@.tmp; \
@@ -104,7 +124,6 @@ $(CONFIG): tools/deps.sh tools/sundials.sh Makefile
 	@blas=$$(ls /usr/lib/*/openblas-serial/libopenblas.so.0 2>/dev/null | head -n 1); \
 	  if [ -n "$$blas" ]; then echo "PKG_CFLAGS += -DARM_OPENBLAS_SERIAL='\"$$blas\"'" >> $@.tmp; \
 	  else echo "warning: no serial OpenBLAS; large systems (N > 14) on SUNDIALS' kernels" >&2; fi
-	@echo "TEST_LIBS := $$(pkg-config --libs $(TEST_PKGS))" >> $@.tmp
 	@mv $@.tmp $@
 
 $(BUILD)/%.o: %.c $(CONFIG)
@@ -143,13 +162,20 @@ VERSION_MAJOR := $(firstword $(subst ., ,$(VERSION)))
 SONAME        := libarmsim.so.$(VERSION_MAJOR)
 SHLIB         := $(BUILD)/libarmsim.so.$(VERSION)
 
+SHLIB_LINKS   := $(SHLIB) $(BUILD)/$(SONAME) $(BUILD)/libarmsim.so
+
 $(SHLIB): $(LIB_OBJ) $(RENDER_OBJ) tools/libarmsim.map
 	$(CC) $(OPT) $(SAN) -shared -Wl,-soname,$(SONAME) -Wl,--version-script=tools/libarmsim.map -Wl,--no-undefined \
 	  -o $@ $(LIB_OBJ) $(RENDER_OBJ) $(RENDER_LIBS) $(MODEL_LIBS) $(SUNDIALS_LIBS) -ldl -lm -lpthread
-	ln -sf $(notdir $@) $(BUILD)/$(SONAME)
-	ln -sf $(SONAME) $(BUILD)/libarmsim.so
 
-lib: deps $(SHLIB)
+# the run-time name (the soname) and the link-time name, made again if removed
+$(BUILD)/$(SONAME): $(SHLIB)
+	ln -sfn $(notdir $<) $@
+$(BUILD)/libarmsim.so: $(BUILD)/$(SONAME)
+	ln -sfn $(notdir $<) $@
+
+lib: deps-build $(SHLIB_LINKS)
+all: $(SHLIB_LINKS)
 
 # armsim itself holds the CLI and the model; the renderer (OSMesa, PLplot) and the server
 # (libmicrohttpd) are plugins it loads on first use (cli/plugin.c), so that a command
@@ -179,11 +205,15 @@ $(BUILD)/bench: $(BENCH_OBJ) $(BUILD)/tests/serve_util.o $(LIBS_ALL)
 # the C suite (model, CLI, renderer, HTTP API against a live server), the fuzz corpora
 # replayed, then the page in headless Chromium (Playwright); one closing line sums them
 # (tests/run.sh)
-test: deps test-bins
+test: deps-test test-bins
 	@bash tests/run.sh $(BUILD)
 
-# what the tests run, built (make mutate rebuilds these after each fault)
-test-bins: $(BUILD)/armsim $(BUILD)/test_armsim $(REPLAYS) $(BUILD)/test_layering
+# what the tests run, built (make mutate rebuilds these after each fault); the install
+# test's make install then only copies
+test-bins: $(BUILD)/armsim $(BUILD)/test_armsim $(REPLAYS) $(BUILD)/test_layering $(SHLIB_LINKS) $(BUILD)/armsim.1
+
+# the tests' own objects include curl's headers: after deps-test has installed them
+$(TEST_OBJ) $(BENCH_OBJ) $(BUILD)/tests/serve_util.o: | deps-test
 
 # the parameter, kinematics and dynamics objects alone, with libm, cJSON and CVODE's
 # library (its dense kernels): a call from them to a higher layer fails this link
@@ -192,12 +222,12 @@ $(BUILD)/test_layering: tests/layering.c $(LAYER_BASE:%=$(BUILD)/model/%.o) $(BU
 	$(CC) $(ALL_CFLAGS) -o $@ $^ -lcjson $(word 1,$(SUNDIALS_LIBS)) -lm
 
 # every C test alone, in a process of its own: none may depend on another having run
-test-alone: deps test-bins
+test-alone: deps-test test-bins
 	@bash tests/alone.sh $(BUILD)
 
 # each deliberate fault of tests/mutations.txt in a scratch copy of the tree
 # (build/mutate), with the tests it names; fails when one survives (tools/mutate.py)
-mutate: deps test-bins
+mutate: deps-test test-bins
 	python3 tools/mutate.py
 
 # every fuzz target's corpus replayed without libFuzzer (seeds and what runs found)
@@ -206,7 +236,7 @@ $(BUILD)/fuzz_replay_%: tests/fuzz/fuzz_%.c tests/fuzz/replay.c tests/fuzz/fuzz.
 
 # libFuzzer with ASan + UBSan, in a build tree of its own; new inputs land in
 # build/fuzz/corpus/TARGET, crashes in build/fuzz/crash-TARGET-*
-fuzz: deps
+fuzz: deps-ci
 	LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp $(MAKE) BUILD=build/fuzz CC=clang OPT="-O1 -g" \
 	  SAN="-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all" fuzz-run
 
@@ -225,10 +255,10 @@ $(BUILD)/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz.h $(LIBS_ALL)
 	$(CC) $(ALL_CFLAGS) -fsanitize=fuzzer -Itests/fuzz -o $@ tests/fuzz/fuzz_$*.c $(LIBS_ALL) $(ALL_LIBS)
 
 # the live visualiser on http://127.0.0.1:$(PORT)/
-run: deps $(BUILD)/armsim
+run: deps-run $(BUILD)/armsim
 	$(BUILD)/armsim serve --port $(PORT)
 
-bench: deps $(BUILD)/bench $(BUILD)/armsim $(BUILD)/trivial
+bench: deps-test $(BUILD)/bench $(BUILD)/armsim $(BUILD)/trivial
 	$(BUILD)/bench --armsim $(BUILD)/armsim
 
 # what start-up is measured against: a C program that does nothing
@@ -239,21 +269,79 @@ $(BUILD)/trivial: tests/trivial.c
 $(BUILD)/load: tests/load.c $(BUILD)/tests/serve_util.o $(CONFIG)
 	$(CC) $(ALL_CFLAGS) -o $@ tests/load.c $(BUILD)/tests/serve_util.o $(TEST_LIBS)
 
-load: deps $(BUILD)/armsim $(BUILD)/load
+load: deps-test $(BUILD)/armsim $(BUILD)/load
 	$(BUILD)/load $(BUILD)/armsim $(LOAD_SECONDS)
 
 # memcheck over the CLI commands (tests/valgrind.sh)
-valgrind: deps $(BUILD)/armsim
+valgrind: deps-ci $(BUILD)/armsim
 	bash tests/valgrind.sh $(BUILD)/armsim
 
 # rewrite tests/golden/*.png from the current renderer (after an intended change)
-golden: deps $(BUILD)/test_armsim
+golden: deps-test $(BUILD)/test_armsim
 	$(BUILD)/test_armsim --write-golden
 
 # the whole C test suite again, instrumented, in a build tree of its own
-asan: deps
+asan: deps-test
 	LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp $(MAKE) BUILD=build/asan OPT="-O1 -g" \
 	  SAN="-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all" test
+
+# what CI runs (.ci/run is `make ci`), on a fresh Debian 12 machine: every test, each C
+# test alone, the mutations (every listed fault caught), the tests under ASan + UBSan,
+# valgrind over the CLI, each fuzz target for 30 s, the server under load for 60 s;
+# warnings are errors
+ci: export CI := true
+ci: deps-ci
+	$(MAKE) test
+	$(MAKE) test-alone
+	$(MAKE) mutate
+	$(MAKE) asan
+	$(MAKE) valgrind
+	$(MAKE) fuzz FUZZ_SECONDS=30
+	$(MAKE) load LOAD_SECONDS=60
+
+# --- installing -------------------------------------------------------------
+# make install PREFIX=/usr/local DESTDIR=...: bin/armsim, its plugins in lib/armsim/, the
+# library, the headers, lib/pkgconfig/armsim.pc, the data and the page in share/armsim/,
+# the man page, and the Python package (python/python.mk's python-install, when there
+# is one); make uninstall removes exactly that (tools/install.sh keeps a manifest)
+ifneq ($(filter install uninstall,$(MAKECMDGOALS)),)
+  ifeq ($(strip $(PREFIX)),)
+    $(error PREFIX is empty; give an absolute path, e.g. PREFIX=/usr/local)
+  endif
+  ifneq ($(words $(PREFIX)),1)
+    $(error PREFIX '$(PREFIX)' holds spaces; give one absolute path)
+  endif
+  ifeq ($(filter /%,$(PREFIX)),)
+    $(error PREFIX '$(PREFIX)' is relative; give an absolute path, e.g. PREFIX=/usr/local)
+  endif
+endif
+INSTALL_SH = bash tools/install.sh $(1) $(BUILD) '$(PREFIX)' '$(DESTDIR)' $(VERSION)
+
+# deps-run: the page's npm packages (web/node_modules) are installed with it
+install: deps-run $(BUILD)/armsim $(PLUGINS) $(SHLIB_LINKS) $(BUILD)/armsim.1
+	@$(call INSTALL_SH,install)
+	$(if $(PYTHON_MK_LOADED),@$(MAKE) --no-print-directory python-install PREFIX='$(PREFIX)' DESTDIR='$(DESTDIR)')
+
+uninstall:
+	$(if $(PYTHON_MK_LOADED),@$(MAKE) --no-print-directory python-uninstall PREFIX='$(PREFIX)' DESTDIR='$(DESTDIR)')
+	@$(call INSTALL_SH,uninstall)
+
+# the man page, from --help and --version (help2man), each command's --help added
+$(BUILD)/armsim.1: $(BUILD)/armsim $(PLUGINS) tools/man.sh
+	bash tools/man.sh $(BUILD)/armsim $@
+
+# the Debian package: an install with PREFIX=/usr, Depends from tools/deps.sh's table
+# (the run-time packages of what the build installed; SUNDIALS' none when it is linked
+# in, Python's none without python/)
+DEB_ARCH := $(shell dpkg --print-architecture 2>/dev/null || echo amd64)
+DEB      := $(BUILD)/armsim_$(VERSION)_$(DEB_ARCH).deb
+DEB_SKIP  = $(if $(filter -DARM_SUNDIALS_OPTIMIZED=1,$(SUNDIALS_CFLAGS)),libsundials-dev) \
+            $(if $(PYTHON_MK_LOADED),,python3-dev python3-numpy)
+
+deb: deps-run $(BUILD)/armsim $(PLUGINS) $(SHLIB_LINKS) $(BUILD)/armsim.1
+	rm -rf $(BUILD)/deb
+	@$(MAKE) --no-print-directory install PREFIX=/usr DESTDIR=$(CURDIR)/$(BUILD)/deb
+	bash tools/deb.sh $(BUILD)/deb $(DEB) $(VERSION) $(DEB_ARCH) "$$(bash tools/deps.sh --runtime $(DEB_SKIP))"
 
 clean:
 	rm -rf $(BUILD)

@@ -29,11 +29,15 @@ typedef struct CliCommand {
   const char *entry;
 } CliCommand;
 
-/* A symbol of plugin armsim-NAME.so (beside the binary, or in $ARMSIM_PLUGIN_DIR),
- * loaded on first use; NULL with a one-line reason in why. */
+/* A symbol of plugin armsim-NAME.so ($ARMSIM_PLUGIN_DIR, else beside the binary, else
+ * PREFIX/lib/armsim), loaded on first use; NULL with a one-line reason in why. */
 void *cli_plugin_symbol(const char *plugin, const char *symbol, char *why, size_t why_sz);
 /* The `run` of a command that lives in a plugin. */
 int cli_run_plugin(const CliCommand *cmd, int argc, char **argv);
+/* The running binary's directory; and PREFIX/rel for an installed PREFIX/bin/armsim
+ * (whether or not it exists). 0, or -1 when the path cannot be had or is too long. */
+int cli_exe_dir(char *out, size_t sz);
+int cli_installed_dir(const char *rel, char *out, size_t sz);
 
 /* Parsed options: the last value of each, and every --set in order. */
 typedef struct CliArgs {

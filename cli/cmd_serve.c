@@ -2,7 +2,6 @@
 #include "cli.h"
 
 #include <limits.h>
-#include <libgen.h>
 #include <signal.h>
 #include <sys/resource.h>
 #include <stdlib.h>
@@ -11,19 +10,25 @@
 
 #include "server/server.h"
 
-/* dir (web, data/worlds) beside the binary's build directory (build/armsim -> web/)
- * when it holds probe (index.html, or "" for the directory itself), else ./dir */
-static void beside_build(const char *dir, const char *probe, char *out, size_t sz) {
-  char exe[PATH_MAX];
-  ssize_t n = readlink("/proc/self/exe", exe, sizeof exe - 1);
-  if (n > 0) {
-    exe[n] = '\0';
-    char path[PATH_MAX], test[PATH_MAX]; /* a path too long for them is not looked at */
-    if (snprintf(path, sizeof path, "%s/../%s", dirname(exe), dir) < (int)sizeof path &&
-        snprintf(test, sizeof test, "%s%s%s", path, *probe ? "/" : "", probe) < (int)sizeof test &&
-        access(test, *probe ? R_OK : R_OK | X_OK) == 0 && snprintf(out, sz, "%s", path) < (int)sz)
-      return;
-  }
+/* dir (web, data/worlds) beside the binary's build directory (build/armsim -> web/),
+ * else the installed copy PREFIX/share/armsim/installed (bin/armsim ->
+ * share/armsim/web), the first that holds probe (index.html, or "" for the directory
+ * itself); else ./dir */
+static int holds(const char *path, const char *probe) {
+  char test[PATH_MAX];
+  return snprintf(test, sizeof test, "%s%s%s", path, *probe ? "/" : "", probe) < (int)sizeof test &&
+         access(test, *probe ? R_OK : R_OK | X_OK) == 0;
+}
+
+static void beside_build(const char *dir, const char *installed, const char *probe, char *out, size_t sz) {
+  char exe_dir[PATH_MAX], path[PATH_MAX], rel[PATH_MAX]; /* a path too long for them is not looked at */
+  if (!cli_exe_dir(exe_dir, sizeof exe_dir) &&
+      snprintf(path, sizeof path, "%s/../%s", exe_dir, dir) < (int)sizeof path && holds(path, probe) &&
+      snprintf(out, sz, "%s", path) < (int)sz)
+    return;
+  if (snprintf(rel, sizeof rel, "share/armsim/%s", installed) < (int)sizeof rel &&
+      !cli_installed_dir(rel, path, sizeof path) && holds(path, probe) && snprintf(out, sz, "%s", path) < (int)sz)
+    return;
   snprintf(out, sz, "%s", dir);
 }
 
@@ -78,10 +83,10 @@ int cmd_serve(const CliCommand *cmd, int argc, char **argv) {
   cfg.quiet = cli_has(&a, "quiet");
   char web[PATH_MAX + 8];
   if (cli_has(&a, "web")) snprintf(web, sizeof web, "%s", cli_get(&a, "web"));
-  else beside_build("web", "index.html", web, sizeof web);
+  else beside_build("web", "web", "index.html", web, sizeof web);
   cfg.web_dir = web;
   char worlds[PATH_MAX + 32];
-  beside_build("data/worlds", "", worlds, sizeof worlds);
+  beside_build("data/worlds", "worlds", "", worlds, sizeof worlds);
   cfg.worlds_dir = worlds;
   if (strncmp(cfg.host, "127.", 4) && cfg.no_token)
     fprintf(stderr, "armsim serve: WARNING: --no-token on %s: ANYONE WHO CAN REACH THIS PORT CAN "

@@ -1,7 +1,9 @@
 /* armsim: one binary, one subcommand per job. */
+#include <limits.h>
 #include <stdio.h>
 #include <string.h>
 
+#include "armsim/common.h"
 #include "cli.h"
 #include "model/params_io.h"
 #include "model/numeric.h"
@@ -136,7 +138,7 @@ static const CliOption serve_opts[] = {
     {"connection-timeout", "S", "an idle connection closes after S s (default 30)"},
     {"rate", "HZ", "display ticks per second: state events on each stream, 1..120 (default 30)"},
     {"render-threads", "N", "frame.png workers, each with its own OSMesa context (default 2)"},
-    {"web", "DIR", "the page's files (default: web/ beside the build directory)"},
+    {"web", "DIR", "the page's files (default: web/ beside the build directory, else PREFIX/share/armsim/web beside an installed bin/armsim)"},
     {"quiet", NULL, "no access log on stderr"},
     {NULL, NULL, NULL},
 };
@@ -237,15 +239,17 @@ static void usage(FILE *f) {
     fputc('\n', f);
   }
   fprintf(f, "\nexit codes: 0 success, 2 bad usage or input, 3 solver failure\n"
-             "armsim --version names the libraries it runs on\n");
+             "armsim --version prints its version, then the libraries it runs on\n");
 }
 
-/* the libraries behind the figures, where a bug report or a golden-image difference
- * starts (GET /api/health and make bench name the OpenGL renderer) */
+/* the version (the C API's, include/armsim/common.h), then the libraries behind the
+ * figures, where a bug report or a golden-image difference starts (GET /api/health and
+ * make bench name the OpenGL renderer); help2man reads the first line */
 static void version(void) {
-  char sundials[128], why[512];
+  char sundials[128], why[3 * PATH_MAX + 256];
   arm_sundials_build(sundials, (int)sizeof sundials);
-  printf("armsim\n%s\nGSL %s\ncJSON %s\n", sundials, arm_gsl_version(), arm_cjson_version());
+  printf("armsim %s\n%s\nGSL %s\ncJSON %s\n", ARMSIM_VERSION_STRING, sundials, arm_gsl_version(),
+         arm_cjson_version());
   /* the plugins' libraries, asked of the plugins */
   static const char *const libs[2][3] = {{"render", "arm_png_version", "libpng"},
                                          {"serve", "arm_mhd_version", "libmicrohttpd"}};

@@ -503,7 +503,7 @@ void arm_api_handle(ArmApiServer *srv, const ArmApiRequest *req, ArmApiResponse 
   for (int i = 0; i < srv->nfiles; i++)
     if (!strcmp(path, srv->files[i].url)) {
       if (!get) { method_not_allowed(res, "GET", req); return; }
-      if (!srv->files[i].data) { arm_api_error(res, 404, NULL, "%s is not installed (make deps)", path); return; }
+      if (!srv->files[i].data) { arm_api_error(res, 404, NULL, "%s is not installed (in the source tree: make deps)", path); return; }
       res->action = ARM_API_RESPOND;
       res->status = 200;
       res->content_type = srv->files[i].type;

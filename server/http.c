@@ -371,7 +371,7 @@ ArmServer *arm_server_start(const ArmServerDef *cfg, ArmError *err) {
   }
   char missing[1024];
   if (arm_api_load_static(a, cfg->web_dir, missing, sizeof missing))
-    fprintf(stderr, "armsim serve: warning: missing %s (run `make deps`); the API still works\n", missing);
+    fprintf(stderr, "armsim serve: warning: missing %s (`make deps` in the source tree refreshes web/node_modules); the API still works\n", missing);
   const ArmSessionConfig sc = {.max_sessions = cfg->max_sessions,
                                .idle_timeout_s = cfg->idle_timeout_s,
                                .rate_hz = cfg->rate_hz,

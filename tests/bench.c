@@ -372,7 +372,7 @@ static int sse_hold(const char *base, int n, double secs, double *worst_rate) {
 
 static void bench_server(const char *armsim) {
   if (system("command -v wrk >/dev/null 2>&1") != 0) {
-    printf("== server: wrk is not installed (make deps)\n");
+    printf("== server: wrk is not installed (make deps DEPS_GOAL=ci)\n");
     return;
   }
   curl_global_init(CURL_GLOBAL_DEFAULT);

@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include "harness.h"
+#include "armsim/common.h"
 
 static int lines(const char *s) {
   int n = 0;
@@ -384,6 +385,8 @@ static void test_missing_plugin_is_one_clear_line(void) {
 
 static void test_version_names_the_libraries(void) {
   CHECK(harness_run("--version") == 0);
+  /* the first line names the version, as help2man and the package read it */
+  CHECK(!strncmp(harness_out, "armsim " ARMSIM_VERSION_STRING "\n", strlen("armsim " ARMSIM_VERSION_STRING "\n")));
   /* the SUNDIALS the headers promised is the one linked, and the build says how */
   CHECK(strstr(harness_out, "SUNDIALS 6.4.") && (strstr(harness_out, "built -O2 from source") ||
                                                  strstr(harness_out, "unoptimized")));
@@ -404,7 +407,7 @@ const TestCase cli_tests[] = {
     {"cli: --q0 and --qd0 in the view's coordinates", test_initial_state_in_the_views_names},
     {"cli: solver failure exits 3 with SUNDIALS' reason", test_solver_failure_exits_3_with_reason},
     {"cli: help lists options with units", test_help_lists_options_with_units},
-    {"cli: --version names the libraries", test_version_names_the_libraries},
+    {"cli: --version names the version and the libraries", test_version_names_the_libraries},
     {"cli: a missing plugin is one clear line", test_missing_plugin_is_one_clear_line},
     {NULL, NULL},
 };
