@@ -303,7 +303,8 @@ ci: deps-ci
 # make install PREFIX=/usr/local DESTDIR=...: bin/armsim, its plugins in lib/armsim/, the
 # library, the headers, lib/pkgconfig/armsim.pc, the data and the page in share/armsim/,
 # the man page, and the Python package (python/python.mk's python-install, when there
-# is one); make uninstall removes exactly that (tools/install.sh keeps a manifest)
+# is one: PYTHON_MK_LOADED); make uninstall removes exactly that (tools/install.sh keeps
+# a manifest, the directories python-install made noted in it too)
 ifneq ($(filter install uninstall,$(MAKECMDGOALS)),)
   ifeq ($(strip $(PREFIX)),)
     $(error PREFIX is empty; give an absolute path, e.g. PREFIX=/usr/local)
@@ -320,7 +321,9 @@ INSTALL_SH = bash tools/install.sh $(1) $(BUILD) '$(PREFIX)' '$(DESTDIR)' $(VERS
 # deps-run: the page's npm packages (web/node_modules) are installed with it
 install: deps-run $(BUILD)/armsim $(PLUGINS) $(SHLIB_LINKS) $(BUILD)/armsim.1
 	@$(call INSTALL_SH,install)
+	$(if $(PYTHON_MK_LOADED),@$(call INSTALL_SH,dirs-before))
 	$(if $(PYTHON_MK_LOADED),@$(MAKE) --no-print-directory python-install PREFIX='$(PREFIX)' DESTDIR='$(DESTDIR)')
+	$(if $(PYTHON_MK_LOADED),@$(call INSTALL_SH,adopt-dirs))
 
 uninstall:
 	$(if $(PYTHON_MK_LOADED),@$(MAKE) --no-print-directory python-uninstall PREFIX='$(PREFIX)' DESTDIR='$(DESTDIR)')

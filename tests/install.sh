@@ -6,7 +6,8 @@
 #   Python package's own install when python/python.mk is there);
 # - the installed binary, run from DESTDIR, prints build/armsim's equilibrium, finds its
 #   plugins in PREFIX/lib/armsim (render's PNG is build/armsim's) and serves the page and
-#   the worlds from PREFIX/share/armsim; pkg-config finds the library;
+#   the worlds from PREFIX/share/armsim; pkg-config finds the library; Debian's python3
+#   imports the Python package from there, on the installed library;
 # - examples/step_response.c, built with `pkg-config --cflags --libs armsim` against
 #   that install, prints the tip `armsim simulate --schedule` prints at the same times;
 # - make uninstall leaves DESTDIR as it was before (a file and an empty directory that
@@ -211,6 +212,21 @@ else
 fi
 [ -n "$server_pid" ] && kill "$server_pid" 2>/dev/null && wait "$server_pid" 2>/dev/null
 server_pid=
+
+# the Python package, when there is one: Debian's python3 imports it from the install,
+# and it runs on the installed library
+if [ $python_loaded -eq 1 ]; then
+  init=$(grep '/armsim/__init__\.py$' "$scratch/want" | head -n 1)
+  site=$dest${init%/armsim/__init__.py}
+  maps=$(cd "$scratch" && PYTHONPATH="$site" /usr/bin/python3 -c \
+    'import armsim, sys; print(armsim.__file__); sys.stdout.write(open("/proc/self/maps").read())' 2>&1)
+  if [ -n "$init" ] && grep -qF "$dest$init" <<<"$maps" && grep -qF "$root/lib/libarmsim.so.$version" <<<"$maps"; then
+    pass "python3 imports armsim from the install, on the installed libarmsim.so.$major"
+  else
+    fail "python3 with PYTHONPATH=${site:-?}: armsim not imported from the install, or not on its library:"
+    grep -E 'armsim|Error' <<<"$maps" | head -5 | sed 's/^/    /'
+  fi
+fi
 
 # --- examples/step_response.c against the install ---------------------------
 if ! cc -std=c11 -Wall -Wextra -Werror -o "$scratch/step_response" examples/step_response.c \

@@ -5,15 +5,20 @@
 # exactly those (the directories once empty), nothing else, even from a source tree
 # that has changed since. DESTDIR itself is never removed.
 #
-# Usage: tools/install.sh install|uninstall|files BUILD PREFIX DESTDIR VERSION
-#   files: what install would put there, one a line, relative to PREFIX
+# Usage: tools/install.sh ACTION BUILD PREFIX DESTDIR VERSION, ACTION one of
+#   install, uninstall
+#   files        what install would put there, one a line, relative to PREFIX
+#   dirs-before  before another part's install (python/python.mk's python-install):
+#                the directories under DESTDIR+PREFIX now
+#   adopt-dirs   after it: those it made are noted in the manifest, so that uninstall
+#                removes them once that part's uninstall has emptied them
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-usage="usage: tools/install.sh install|uninstall|files BUILD PREFIX DESTDIR VERSION"
+usage="usage: tools/install.sh install|uninstall|files|dirs-before|adopt-dirs BUILD PREFIX DESTDIR VERSION"
 [ $# -eq 5 ] || { echo "$usage" >&2; exit 2; }
 action=$1 build=$2 prefix=$3 destdir=$4 version=$5
-case $action in install | uninstall | files) ;; *) echo "$usage" >&2; exit 2 ;; esac
+case $action in install | uninstall | files | dirs-before | adopt-dirs) ;; *) echo "$usage" >&2; exit 2 ;; esac
 # PREFIX is written into armsim.pc and found again by the binary: absolute, one word
 case $prefix in
   "") echo "install: PREFIX is empty; give an absolute path, e.g. PREFIX=/usr/local" >&2; exit 2 ;;
@@ -55,6 +60,7 @@ files() {
 
 root="$destdir$prefix"
 manifest="$root/$manifest_rel"
+before="$build/install-dirs.before"
 
 # mkdir -p that notes in $made each directory it makes (parents first), below DESTDIR
 made=()
@@ -115,6 +121,16 @@ install)
   } | awk '!seen[$0]++' >"$manifest.tmp"
   mv "$manifest.tmp" "$manifest"
   echo "install: armsim $version in $destdir${prefix:-/} (${#installed[@]} files)"
+  ;;
+
+dirs-before)
+  find "$root" -type d | sort >"$before"
+  ;;
+
+adopt-dirs)
+  [ -f "$before" ] && [ -f "$manifest" ] || { echo "install: adopt-dirs without dirs-before and an install" >&2; exit 1; }
+  comm -13 "$before" <(find "$root" -type d | sort) | while read -r d; do echo "d ${d#"$destdir"}"; done >>"$manifest"
+  rm -f "$before"
   ;;
 
 uninstall)
