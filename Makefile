@@ -55,7 +55,7 @@ DEPS      := $(LIB_OBJ:.o=.d) $(RENDER_OBJ:.o=.d) $(SERVER_OBJ:.o=.d) $(CLI_OBJ:
 # pkg-config flags are read once, after `make deps` has installed the packages
 DEPS_GOALS := build run test ci
 CONFIG := $(BUILD)/config.mk
-NO_CONFIG_GOALS := clean deps $(DEPS_GOALS:%=deps-%) help uninstall
+NO_CONFIG_GOALS := clean deps $(DEPS_GOALS:%=deps-%) help uninstall python-uninstall
 ifneq ($(filter-out $(NO_CONFIG_GOALS),$(or $(MAKECMDGOALS),all)),)
 -include $(CONFIG)
 endif
