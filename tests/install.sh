@@ -48,6 +48,9 @@ same_list() {
 }
 
 if [ ! -x "$armsim" ]; then fail "no $armsim (make builds it)"; finish; fi
+# a sanitizer's build (make asan): what loads its library must load the sanitizer first
+san_flags=()
+if nm "$armsim" 2>/dev/null | grep -q '__asan_init'; then san_flags=(-fsanitize=address,undefined); fi
 python_loaded=0
 submake -n python-install >/dev/null 2>&1 && python_loaded=1
 
@@ -215,7 +218,9 @@ server_pid=
 
 # the Python package, when there is one: Debian's python3 imports it from the install,
 # and it runs on the installed library
-if [ $python_loaded -eq 1 ]; then
+if [ $python_loaded -eq 1 ] && [ ${#san_flags[@]} -gt 0 ]; then
+  pass "python3 imports armsim from the install: skipped (a sanitizer's build, which python3 cannot load)"
+elif [ $python_loaded -eq 1 ]; then
   init=$(grep '/armsim/__init__\.py$' "$scratch/want" | head -n 1)
   site=$dest${init%/armsim/__init__.py}
   maps=$(cd "$scratch" && PYTHONPATH="$site" /usr/bin/python3 -c \
@@ -229,8 +234,9 @@ if [ $python_loaded -eq 1 ]; then
 fi
 
 # --- examples/step_response.c against the install ---------------------------
-if ! cc -std=c11 -Wall -Wextra -Werror -o "$scratch/step_response" examples/step_response.c \
-  $(pc --define-prefix --cflags --libs armsim) 2>"$scratch/err"; then
+# shellcheck disable=SC2046
+if ! cc -std=c11 -Wall -Wextra -Werror "${san_flags[@]+"${san_flags[@]}"}" -o "$scratch/step_response" \
+  examples/step_response.c $(pc --define-prefix --cflags --libs armsim) 2>"$scratch/err"; then
   fail "examples/step_response.c does not build against the install (pkg-config --cflags --libs armsim):"
   sed 's/^/    /' "$scratch/err" | head -20
 elif ! LD_LIBRARY_PATH="$root/lib" "$scratch/step_response" >"$scratch/example.csv" 2>"$scratch/err"; then
