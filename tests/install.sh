@@ -19,7 +19,7 @@
 set -u
 export ARMSIM_CACHE=off LC_ALL=C
 unset ARMSIM_PLUGIN_DIR
-cd "$(dirname "$0")/.."
+cd "$(dirname "$0")/.." || exit 2
 build=${1:-build}
 armsim="$build/armsim"
 version=$(sed -n 's/^#define ARMSIM_VERSION_STRING "\(.*\)"/\1/p' include/armsim/common.h)
@@ -50,6 +50,7 @@ same_list() {
 if [ ! -x "$armsim" ]; then fail "no $armsim (make builds it)"; finish; fi
 # a sanitizer's build (make asan): what loads its library must load the sanitizer first
 san_flags=()
+# shellcheck disable=SC2054
 if nm "$armsim" 2>/dev/null | grep -q '__asan_init'; then san_flags=(-fsanitize=address,undefined); fi
 python_loaded=0
 submake -n python-install >/dev/null 2>&1 && python_loaded=1
@@ -149,7 +150,8 @@ first=$("$root/bin/armsim" --version | head -n 1)
 check "the installed armsim --version says 'armsim $version' first" test "$first" = "armsim $version"
 check "--version of the installed binary (its plugins' libraries too) is build/armsim's" \
   test "$("$root/bin/armsim" --version)" = "$("$armsim" --version)"
-pc() { PKG_CONFIG_PATH="$root/lib/pkgconfig" PKG_CONFIG_LIBDIR= pkg-config "$@" 2>&1; }
+# only the install's .pc: none of the system's (armsim.pc requires no other)
+pc() { PKG_CONFIG_PATH="$root/lib/pkgconfig" PKG_CONFIG_LIBDIR='' pkg-config "$@" 2>&1; }
 check "pkg-config --modversion armsim is $version" test "$(pc --modversion armsim)" = "$version"
 check "armsim.pc names PREFIX: -I$prefix/include, -L$prefix/lib -larmsim" \
   test "$(pc --cflags --libs armsim | tr -s ' ' | sed 's/ $//')" = "-I$prefix/include -L$prefix/lib -larmsim"

@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # make test: the C suite, the layering checks, today's outputs held (reference), the
-# documentation's examples, the library's exports (symbols), make install / uninstall /
-# deb and the C example against the install (install), the fuzz replays and the page
-# test, each to its end even when one fails, then one closing line summing them all:
+# documentation's examples, the fuzz replays, the library's exports (symbols), make
+# install / uninstall / deb and the C example against the install (install) and the
+# page test, each to its end even when one fails, then one closing line summing them all:
 # "N passed, N failed".
 # Usage: bash tests/run.sh [BUILD_DIR]   (default build)
 set -u
@@ -41,11 +41,11 @@ suite layering "$build/test_layering"
 suite layers bash tests/layers.sh "$build"
 suite reference python3 tests/reference.py "$build/armsim"
 suite examples bash tests/examples.sh "$build"
-suite symbols bash tests/symbols.sh "$build"
-suite install bash tests/install.sh "$build"
 for t in "${targets[@]}"; do
   suite "fuzz $t" "$build/fuzz_replay_$t" "tests/fuzz/$t" - "build/fuzz/corpus/$t"
 done
+suite symbols bash tests/symbols.sh "$build"
+suite install bash tests/install.sh "$build"
 suite page node tests/page.test.mjs "$build/armsim"
 suite page-token node tests/page.test.mjs "$build/armsim" --exposed
 

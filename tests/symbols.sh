@@ -5,7 +5,7 @@
 # soname is libarmsim.so.MAJOR of the headers' version.
 # Usage: bash tests/symbols.sh [BUILD_DIR]   (default build)
 set -u
-cd "$(dirname "$0")/.."
+cd "$(dirname "$0")/.." || exit 2
 build=${1:-build}
 lib="$build/libarmsim.so"
 passed=0

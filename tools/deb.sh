@@ -29,6 +29,8 @@ Description: pneumatic continuum robot arm: simulator, renderer, server and C li
  API (libarmsim.so.1, pkg-config armsim) embeds the same model and renderer.
 EOF
 echo "activate-noawait ldconfig" >"$root/DEBIAN/triggers"
+# what a package linking libarmsim.so.MAJOR depends on (dpkg-shlibdeps reads it)
+echo "libarmsim ${version%%.*} armsim (>= $version)" >"$root/DEBIAN/shlibs"
 (cd "$root" && find . -path ./DEBIAN -prune -o -type f -printf '%P\0' | sort -z | xargs -0 md5sum) >"$root/DEBIAN/md5sums"
-chmod 644 "$root/DEBIAN/control" "$root/DEBIAN/triggers" "$root/DEBIAN/md5sums"
+chmod 644 "$root/DEBIAN/control" "$root/DEBIAN/triggers" "$root/DEBIAN/shlibs" "$root/DEBIAN/md5sums"
 dpkg-deb --root-owner-group -Zxz --build "$root" "$out"
