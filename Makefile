@@ -209,8 +209,8 @@ test: deps-test test-bins
 	@bash tests/run.sh $(BUILD)
 
 # what the tests run, built (make mutate rebuilds these after each fault); the install
-# test's make install then only copies
-test-bins: $(BUILD)/armsim $(BUILD)/test_armsim $(REPLAYS) $(BUILD)/test_layering $(SHLIB_LINKS) $(BUILD)/armsim.1
+# test's make install builds the man page
+test-bins: $(BUILD)/armsim $(BUILD)/test_armsim $(REPLAYS) $(BUILD)/test_layering $(SHLIB_LINKS)
 
 # the tests' own objects include curl's headers: after deps-test has installed them
 $(TEST_OBJ) $(BENCH_OBJ) $(BUILD)/tests/serve_util.o: | deps-test
