@@ -1,7 +1,7 @@
 # The Python package armsim (python/): a C extension over libarmsim.so, for Debian's own
 # python3 (the one python3-numpy installs into; another python3 may come first on PATH).
 #   make python            build/python/armsim: the package and _armsim$(EXT_SUFFIX)
-#   make python-install    into $(DESTDIR)$(PREFIX)/lib/python3/dist-packages/armsim
+#   make python-install    into $(DESTDIR)$(PY_SITE)/armsim (below)
 #   make python-uninstall  removes exactly what python-install put there
 #   make bench-python      tests/python/bench.py (make bench runs it)
 # docs/python.md says why a C extension and how the package is laid out.
@@ -10,9 +10,11 @@ PYTHON_MK_LOADED := 1
 PYTHON     ?= /usr/bin/python3
 PREFIX     ?= /usr/local
 PY_BUILD   := $(BUILD)/python
-# Debian's path for its own python3's packages; under PREFIX=/usr/local Debian's python3
-# looks in /usr/local/lib/python3.X/dist-packages instead (docs/python.md): override here
-PY_SITE    ?= $(PREFIX)/lib/python3/dist-packages
+# where Debian's python3 looks under PREFIX: /usr/lib/python3/dist-packages for its own
+# packages (PREFIX=/usr, the .deb), PREFIX/lib/python3.X/dist-packages for a local one
+# (/usr/local/lib/python3.11/dist-packages is on its sys.path); PY_SITE= overrides
+PY_VERSION := $(shell $(PYTHON) -S -c 'import sys; print("%d.%d" % sys.version_info[:2])' 2>/dev/null)
+PY_SITE    ?= $(if $(filter /usr,$(PREFIX)),/usr/lib/python3/dist-packages,$(PREFIX)/lib/python$(PY_VERSION)/dist-packages)
 PY_DEST    := $(DESTDIR)$(PY_SITE)/armsim
 
 # the extension's suffix (.cpython-311-x86_64-linux-gnu.so), asked once of that python
@@ -24,7 +26,7 @@ PY_EXT     := $(PY_BUILD)/armsim/_armsim$(PY_EXT_SUFFIX)
 PY_OBJ     := $(PY_BUILD)/_armsim.o
 
 # the library beside the package in the build tree (build/python/armsim -> build) and
-# installed (PREFIX/lib/python3/dist-packages/armsim -> PREFIX/lib)
+# installed (PREFIX/lib/python3[.X]/dist-packages/armsim -> PREFIX/lib)
 PY_RPATH   ?= $$ORIGIN/../..:$$ORIGIN/../../..
 
 .PHONY: python python-install python-uninstall bench-python python-check
