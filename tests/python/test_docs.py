@@ -1,4 +1,4 @@
-"""docs/python.md's examples run, and examples/notebook.py writes its figure (or CSV) and
+"""docs/python.md's and the README's Python examples run, and examples/notebook.py writes its figure (or CSV) and
 its frame."""
 import os
 import re
@@ -12,15 +12,16 @@ def _blocks(path):
         return re.findall(r"```python\n(.*?)```", f.read(), re.S)
 
 
-def test_python_md_examples_run(tmp_path):
-    blocks = _blocks(os.path.join(ROOT, "docs", "python.md"))
-    assert blocks, "docs/python.md has python blocks"
+def test_python_md_and_readme_examples_run(tmp_path):
     env = dict(os.environ, PYTHONPATH=os.path.join(BUILD, "python"))
-    for i, code in enumerate(blocks):
-        if "# not run" in code:
-            continue
-        r = subprocess.run([PYTHON, "-c", code], capture_output=True, text=True, env=env, cwd=ROOT, timeout=600)
-        assert r.returncode == 0, f"block {i + 1}:\n{code}\n{r.stderr}"
+    for doc in (os.path.join("docs", "python.md"), "README.md"):
+        blocks = _blocks(os.path.join(ROOT, doc))
+        assert blocks, f"{doc} has python blocks"
+        for i, code in enumerate(blocks):
+            if "# not run" in code:
+                continue
+            r = subprocess.run([PYTHON, "-c", code], capture_output=True, text=True, env=env, cwd=ROOT, timeout=600)
+            assert r.returncode == 0, f"{doc} block {i + 1}:\n{code}\n{r.stderr}"
 
 
 def test_readme_example_is_ten_lines():
