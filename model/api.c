@@ -225,6 +225,13 @@ int armsim_params_set_gravity(armsim_params *p, int on, armsim_error *err) {
   return 0;
 }
 
+int armsim_params_validate(const armsim_params *p, armsim_error *err) {
+  clear(err);
+  NEED(p, "params");
+  ArmParams tmp = p->p; /* resolved on a copy: p stays as it was laid together */
+  return arm_params_resolve(&tmp, E(err));
+}
+
 char *armsim_params_to_json(const armsim_params *p, armsim_error *err) {
   clear(err);
   if (!p) {
@@ -433,8 +440,8 @@ int armsim_data_set_tolerances(armsim_data *d, double rtol, double atol, armsim_
   clear(err);
   NEED(d, "tolerances");
   /* simulate's --rtol, --atol ranges */
-  if (!(rtol >= 1e-14 && rtol <= 1e-1)) return fail(err, "rtol", "rtol: %g is outside [1e-14, 0.1]", rtol);
-  if (!(atol >= 1e-16 && atol <= 1e-1)) return fail(err, "atol", "atol: %g is outside [1e-16, 0.1]", atol);
+  if (!(rtol >= 1e-14 && rtol <= 1e-1)) return fail(err, "rtol", "rtol: '%g' is not a number in [1e-14, 0.1]", rtol);
+  if (!(atol >= 1e-16 && atol <= 1e-1)) return fail(err, "atol", "atol: '%g' is not a number in [1e-16, 0.1]", atol);
   d->d->rtol = rtol;
   d->d->atol = atol;
   arm_integrator_restart(d->d);
@@ -460,7 +467,7 @@ int armsim_integrate(armsim_data *d, double t_end_s, armsim_error *err) {
   NEED(d, "data");
   ArmData *ad = d->d;
   if (!isfinite(t_end_s) || t_end_s < ad->t || t_end_s > ad->t + 1e6)
-    return fail(err, "t_end", "t_end: %g s is outside [%g, %g] s (the data's time on)", t_end_s, ad->t, ad->t + 1e6);
+    return fail(err, "t_end", "t_end: '%g' is not a number in [%g, %g] s (the data's time on)", t_end_s, ad->t, ad->t + 1e6);
   if (arm_integrate(ad, t_end_s)) return fail(err, "", "%s", ad->error);
   return 0;
 }
@@ -468,7 +475,7 @@ int armsim_integrate(armsim_data *d, double t_end_s, armsim_error *err) {
 int armsim_step(armsim_data *d, double dt_s, armsim_error *err) {
   clear(err);
   NEED(d, "data");
-  if (!(dt_s > 0 && dt_s <= 1e6)) return fail(err, "dt", "dt: %g s is outside (0, 1e6] s", dt_s);
+  if (!(dt_s > 0 && dt_s <= 1e6)) return fail(err, "dt", "dt: '%g' is not a number in (0, 1e+06] s", dt_s);
   return armsim_integrate(d, d->d->t + dt_s, err);
 }
 
@@ -486,7 +493,7 @@ static void *step_run(void *arg) {
   for (int i = j->from; i < j->to; i++) {
     armsim_error e, *ei = j->errs ? &j->errs[i] : &e;
     clear(ei);
-    if (!j->d[i] || j->d[i]->am != j->d[0]->am) { /* the rows of pressures are one model's */
+    if (!j->d[i] || !j->d[0] || j->d[i]->am != j->d[0]->am) { /* the rows of pressures are one model's */
       fail(ei, "data", j->d[i] ? "data %d: of another model than data 0's" : "data %d: NULL", i);
       j->failed++;
       continue;
@@ -539,8 +546,8 @@ int armsim_simulate(armsim_data *d, double t_end_s, double dt_s, const char *sch
   const ArmModel *m = ad->m;
   /* simulate's --t-end, --dt ranges, from the data's time */
   if (!(t_end_s >= ad->t + 1e-9 && t_end_s <= ad->t + 1e6))
-    return fail(err, "t_end", "t_end: %g s is outside [%g, %g] s", t_end_s, ad->t + 1e-9, ad->t + 1e6);
-  if (!(dt_s >= 1e-9 && dt_s <= 1e6)) return fail(err, "dt", "dt: %g s is outside [1e-09, 1e+06] s", dt_s);
+    return fail(err, "t_end", "t_end: '%g' is not a number in [%g, %g] s", t_end_s, ad->t + 1e-9, ad->t + 1e6);
+  if (!(dt_s >= 1e-9 && dt_s <= 1e6)) return fail(err, "dt", "dt: '%g' is not a number in [1e-09, 1e+06] s", dt_s);
   ArmSchedule sched = {NULL, 0};
   if (schedule_csv && arm_schedule_parse(schedule_csv, m, &sched, E(err))) {
     if (err && !err->field[0]) snprintf(err->field, sizeof err->field, "schedule"); /* "schedule line L: ..." */
@@ -549,6 +556,10 @@ int armsim_simulate(armsim_data *d, double t_end_s, double dt_s, const char *sch
   const long n = arm_simulate_nrows(ad->t, t_end_s, dt_s, E(err));
   if (n < 0) {
     arm_schedule_free(&sched);
+    if (err) { /* "--dt: ..." as the CLI names it; here the argument dt */
+      memmove(err->message, err->message + 2, strlen(err->message + 2) + 1);
+      snprintf(err->field, sizeof err->field, "dt");
+    }
     return -1;
   }
   double *out = malloc(sizeof(double) * (size_t)arm_trajectory_ncols(m) * (size_t)n);
@@ -670,10 +681,10 @@ char *armsim_inverse_section_json(const armsim_model *m, int section, double s_m
     return NULL;
   }
   /* inverse's --s, --kappa, --phi, --section ranges */
-  if (!(s_m >= 1e-3 && s_m <= 10)) fail(err, "s", "s: %g m is outside [0.001, 10] m", s_m);
-  else if (!(kappa_per_m >= 0 && kappa_per_m <= 1000)) fail(err, "kappa", "kappa: %g 1/m is outside [0, 1000] 1/m", kappa_per_m);
-  else if (!(phi_deg >= -360 && phi_deg <= 360)) fail(err, "phi", "phi: %g deg is outside [-360, 360] deg", phi_deg);
-  else if (section < 1 || section > m->m->nsec) fail(err, "section", "section: %d is outside [1, %d]", section, m->m->nsec);
+  if (!(s_m >= 1e-3 && s_m <= 10)) fail(err, "s", "s: '%g' is not a number in [0.001, 10] m", s_m);
+  else if (!(kappa_per_m >= 0 && kappa_per_m <= 1000)) fail(err, "kappa", "kappa: '%g' is not a number in [0, 1000] 1/m", kappa_per_m);
+  else if (!(phi_deg >= -360 && phi_deg <= 360)) fail(err, "phi", "phi: '%g' is not a number in [-360, 360] deg", phi_deg);
+  else if (section < 1 || section > m->m->nsec) fail(err, "section", "section: '%d' is not a number in [1, %d]", section, m->m->nsec);
   else {
     const double target[3] = {s_m, kappa_per_m * s_m * cos(phi_deg / DEG), kappa_per_m * s_m * sin(phi_deg / DEG)};
     return inverse_reach(m, section - 1, target, err);
@@ -694,11 +705,11 @@ char *armsim_inverse_bend_json(const armsim_model *m, double s_m, double theta_d
     return NULL;
   }
   if (!(s_m >= 1e-3 && s_m <= 10)) {
-    fail(err, "s", "s: %g m is outside [0.001, 10] m", s_m);
+    fail(err, "s", "s: '%g' is not a number in [0.001, 10] m", s_m);
     return NULL;
   }
   if (!(theta_deg >= -720 && theta_deg <= 720)) {
-    fail(err, "theta", "theta: %g deg is outside [-720, 720] deg", theta_deg);
+    fail(err, "theta", "theta: '%g' is not a number in [-720, 720] deg", theta_deg);
     return NULL;
   }
   double p1, p2, qi[ARM_MAX_Q];

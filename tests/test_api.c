@@ -203,6 +203,14 @@ static void test_api_refusals(void) {
   CHECK(armsim_params_load_world(p, "no_such_world", NULL, NULL, &e) == -1 && !strcmp(e.field, "world"));
   CHECK(armsim_params_load_world(p, "../../etc/passwd", NULL, NULL, &e) == -1);
   CHECK(armsim_params_create("fastest", &e) == NULL && strstr(e.message, "fastest"));
+  CHECK(armsim_params_validate(p, &e) == 0);
+  /* a key within its own range whose document is inconsistent: validate says so, and
+   * leaves it (the model refuses it alike) */
+  armsim_params *pq = armsim_params_copy(p);
+  CHECK(pq && armsim_params_set(pq, "p_max", "50", &e) == 0);
+  CHECK(armsim_params_validate(pq, &e) == -1 && e.message[0]);
+  CHECK(armsim_model_create(pq, &e) == NULL);
+  armsim_params_free(pq);
   char *after = armsim_params_to_json(p, &e);
   CHECK(after && !strcmp(before, after));
   armsim_free(before);

@@ -10,8 +10,8 @@
  *   Threads   an armsim_model is constant once made: any number of threads may read it
  *             and make data from it at once. An armsim_data, an armsim_params and an
  *             armsim_renderer belong to one thread at a time. Functions taking only a
- *             model (equilibrium, inverse, modes, simulate) make their own scratch and
- *             may run on several threads over one model.
+ *             model (equilibrium, inverse, modes) make their own scratch and may run on
+ *             several threads over one model.
  *   Units     SI, except pressures: kPa absolute (p_atm = 101.325 by default). Angles
  *             in rad in the coordinates, in deg where a name ends in _deg.
  *   Names     coordinates, pressures and table columns are named as the CLI's tables
@@ -42,7 +42,7 @@ typedef struct armsim_error {
 
 /* the library's version, "1.0.0", as the headers it was built with name it */
 const char *armsim_version(void);
-/* the libraries it runs on, one per line (SUNDIALS, GSL, cJSON, libpng, OSMesa) */
+/* the library and what its model runs on, one per line: armsim, SUNDIALS, GSL, cJSON */
 const char *armsim_build_info(void);
 /* free what the API returned as char * */
 void armsim_free(void *p);

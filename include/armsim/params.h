@@ -50,6 +50,9 @@ int armsim_params_set_sections(armsim_params *p, int sections, armsim_error *err
 int armsim_params_set_modules(armsim_params *p, int modules, armsim_error *err);
 /* --gravity: 1 hanging (0, 0, 9.81 m/s^2), 0 none */
 int armsim_params_set_gravity(armsim_params *p, int on, armsim_error *err);
+/* Check p whole, as a model made from it would: every key within its range, the counts
+ * and lists consistent (0, or -1 naming the first field at fault); p is not changed */
+int armsim_params_validate(const armsim_params *p, armsim_error *err);
 /* The document as `armsim params` prints it (resolved: derived values filled in) */
 char *armsim_params_to_json(const armsim_params *p, armsim_error *err);
 

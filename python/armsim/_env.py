@@ -119,8 +119,9 @@ class _Task:
     def _setup(self, arm, dt, target, max_episode_steps, tolerance, model_kw):
         # CVODE's tolerances: 1e-4 and 1e-7 by default, not simulate's 1e-6 and 1e-9: a
         # new pressure every step restarts the integrator, and at 1e-4 the tip stays
-        # within 0.005 mm of a converged run over 20 s of random pressures
-        # (docs/library.md) for half the steps; rtol=1e-6 for simulate's accuracy
+        # within 0.01 mm of a converged run over 20 s of random pressures
+        # (make bench prints it: 0.003 mm planar, 0.006 mm Octarm VI) for half the steps;
+        # rtol=1e-6 for simulate's accuracy
         self._rtol = model_kw.pop("rtol", 1e-4)
         self._atol = model_kw.pop("atol", 1e-7)
         unknown = [k for k in model_kw if k not in _MODEL_KEYS]
@@ -231,12 +232,15 @@ class Env(_Task, _Base):
         return self._target.copy()
 
     def reset(self, *, seed=None, options=None):
-        if seed is not None:
-            self._np_random = np.random.default_rng(seed)
-        self._data.reset()
+        # what is refused is refused before anything changes: the target, then the seed
         target = None if not options else options.get("target")
-        if target is not None:
-            self._target = self._target_arg(target)
+        given = None if target is None else self._target_arg(target)
+        rng = None if seed is None else np.random.default_rng(seed)
+        if rng is not None:
+            self._np_random = rng
+        self._data.reset()
+        if given is not None:
+            self._target = given
         elif self._fixed is not None:
             self._target = self._fixed.copy()
         else:
@@ -331,8 +335,12 @@ class VecEnv(_Task):
             raise RuntimeError("VecEnv.step before reset()")
         failures = self._batch.reach_step(actions, self.dt, self.threads, self._targets_now, self._obs, self._dist)
         if failures:
+            # the others have stepped; the episode's counts and autoreset have not: the
+            # caller resets (every failure listed, the first named as the field)
             i, field, message = failures[0]
-            raise _error(field, f"environment {i}: {message}")
+            more = f" (and {len(failures) - 1} more: environments {', '.join(str(f[0]) for f in failures[1:])})" if len(failures) > 1 else ""
+            self._fresh = False
+            raise _error(field, f"environment {i}: {message}{more}; reset() before the next step")
         self._steps += 1
         rewards = -self._dist
         terminated = self._dist < self.tolerance

@@ -98,4 +98,9 @@ def pytest_terminal_summary(terminalreporter):
     st = terminalreporter.stats
     passed = len([r for r in st.get("passed", []) if getattr(r, "when", "call") == "call"])
     failed = len(st.get("failed", [])) + len(st.get("error", []))
+    # a skip (the thread ratios on a machine others keep busy) is neither: named here,
+    # on its own line, so that it shows in make test's log instead of vanishing
+    for r in st.get("skipped", []):
+        reason = r.longrepr[2] if isinstance(r.longrepr, tuple) else str(r.longrepr)
+        terminalreporter.write_line(f"python: SKIPPED {r.nodeid}: {reason}")
     terminalreporter.write_line(f"python: {passed} passed, {failed} failed")

@@ -25,9 +25,11 @@ def test_python_md_and_readme_examples_run(tmp_path):
 
 
 def test_readme_example_is_ten_lines():
-    # the first block is the README's ten-line example
-    code = _blocks(os.path.join(ROOT, "docs", "python.md"))[0]
+    # the README's first Python block is its ten-line example, and docs/python.md opens
+    # with the same
+    code = _blocks(os.path.join(ROOT, "README.md"))[0]
     assert len(code.strip().split("\n")) <= 10
+    assert code == _blocks(os.path.join(ROOT, "docs", "python.md"))[0]
 
 
 def test_notebook_runs(tmp_path):
