@@ -95,6 +95,23 @@ def test_seeded_runs_are_identical(armsim):
     assert not np.array_equal(a, c)
 
 
+def test_a_refused_reset_changes_nothing(armsim):
+    # a bad target refused before anything moves: the run, its steps, its generator
+    env = armsim.Env("planar")
+    env.reset(seed=3)
+    for _ in range(5):
+        env.step([300.0, 150.0])
+    t, q, target = env.model.t, env.model.state[0].copy(), env.target
+    draw = env.np_random.bit_generator.state
+    for bad in ([np.nan, 0.3], [0.1, 0.2, 0.3, 0.4], "far"):
+        with pytest.raises((ValueError, TypeError)):
+            env.reset(seed=9, options={"target": bad})
+    assert env.model.t == t and np.array_equal(env.model.state[0], q) and np.array_equal(env.target, target)
+    assert env.np_random.bit_generator.state == draw
+    obs, reward, *_ = env.step([300.0, 150.0])  # and it goes on
+    assert env.model.t > t
+
+
 def test_vecenv_runs_as_its_envs(armsim):
     # environment i of VecEnv(n).reset(seed=s) is Env().reset(seed=s + i): the same
     # targets, and under the same actions the same observations bit for bit (the same
