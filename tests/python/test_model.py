@@ -165,28 +165,32 @@ def test_long_calls_release_the_gil(armsim):
 
 
 def test_one_state_one_thread(armsim):
-    # the persistent state belongs to one thread at a time: a second thread's step while
-    # the first runs is refused (RuntimeError), not a data race
-    m = armsim.Model("octarm", modules=10)
+    # the persistent state belongs to one thread at a time: a second thread's call while
+    # the first's step runs is refused (RuntimeError), not a data race. The main thread
+    # tries for as long as the step runs (a step response of 3 x 30 modules: 0.3-2 s);
+    # a call between the worker's start and its step goes through, as it may
+    m = armsim.Model("octarm", modules=30)
     m.set_pressures([300] * 9)
     started = threading.Event()
 
     def long_step():
         started.set()
-        m.step(20.0)
+        m.step(5.0)
 
     th = threading.Thread(target=long_step)
     th.start()
     started.wait()
-    time.sleep(0.05)
-    refused = th.is_alive()
-    if refused:
-        with pytest.raises(RuntimeError):
-            m.step(0.01)
-        with pytest.raises(RuntimeError):
-            m.set_pressures([200] * 9)
+    refused = []
+    while th.is_alive() and len(refused) < 2:
+        for call in (lambda: m.step(0.01), lambda: m.set_pressures([200] * 9)):
+            try:
+                call()
+            except RuntimeError as e:
+                assert "another thread" in str(e)
+                refused.append(call)
+        time.sleep(0.001)
     th.join()
-    assert refused, "the step ended before the second thread tried: make it longer"
+    assert len(refused) >= 2, "the step ended before a second thread's call was refused: make it longer"
     m.step(0.01)  # free again
 
 
