@@ -1387,27 +1387,33 @@ static void Renderer_dealloc(RendererObject *self) {
   Py_TYPE(self)->tp_free((PyObject *)self);
 }
 
+/* the renderer free for this thread, and the frame's size and labels read and checked
+ * (before its buffer is made: the C API's range); -1 with the exception set */
+static int frame_args(RendererObject *self, PyObject *wo, PyObject *ho, PyObject *lo, int *w, int *h, int *labels) {
+  if (!self->r) {
+    PyErr_SetString(PyExc_RuntimeError, "Renderer: not initialized");
+    return -1;
+  }
+  if (self->busy) {
+    PyErr_SetString(PyExc_RuntimeError, "Renderer: in use by another thread (make one per thread)");
+    return -1;
+  }
+  if (int_arg(wo, "width", w) || int_arg(ho, "height", h) || (*labels = PyObject_IsTrue(lo)) < 0) return -1;
+  if (*w < 16 || *w > 4096 || *h < 16 || *h > 4096) {
+    raise_fmt(*w < 16 || *w > 4096 ? "width" : "height", "width, height: whole numbers of pixels in [16, 4096] (%d x %d given)",
+              *w, *h);
+    return -1;
+  }
+  return 0;
+}
+
 /* render(model, q or None, p or None, width, height, camera or None, labels) -> (H, W, 3) uint8 */
 static PyObject *Renderer_render(RendererObject *self, PyObject *args) {
   ModelObject *mo;
   PyObject *qo, *po, *wo, *ho, *co, *lo;
   if (!PyArg_ParseTuple(args, "O!OOOOOO", &ModelType, &mo, &qo, &po, &wo, &ho, &co, &lo) || model_ok(mo)) return NULL;
-  if (!self->r) {
-    PyErr_SetString(PyExc_RuntimeError, "Renderer: not initialized");
-    return NULL;
-  }
-  if (self->busy) {
-    PyErr_SetString(PyExc_RuntimeError, "Renderer: in use by another thread (make one per thread)");
-    return NULL;
-  }
-  int w, h;
-  if (int_arg(wo, "width", &w) || int_arg(ho, "height", &h)) return NULL;
-  const int labels = PyObject_IsTrue(lo);
-  if (labels < 0) return NULL;
-  /* the frame's size is checked before its buffer is made: the C API's range */
-  if (w < 16 || w > 4096 || h < 16 || h > 4096)
-    return raise_fmt(w < 16 || w > 4096 ? "width" : "height", "width, height: whole numbers of pixels in [16, 4096] (%d x %d given)",
-                     w, h);
+  int w, h, labels;
+  if (frame_args(self, wo, ho, lo, &w, &h, &labels)) return NULL;
   PyArrayObject *q = NULL, *p = NULL, *c = NULL;
   PyObject *img = NULL;
   if (qo != Py_None && !(q = coords_arg(mo, qo, "q"))) goto done;
@@ -1443,21 +1449,8 @@ static PyObject *Renderer_render_data(RendererObject *self, PyObject *args) {
   DataObject *dobj;
   PyObject *wo, *ho, *co, *lo;
   if (!PyArg_ParseTuple(args, "O!OOOO", &DataType, &dobj, &wo, &ho, &co, &lo) || data_ok(dobj)) return NULL;
-  if (!self->r) {
-    PyErr_SetString(PyExc_RuntimeError, "Renderer: not initialized");
-    return NULL;
-  }
-  if (self->busy) {
-    PyErr_SetString(PyExc_RuntimeError, "Renderer: in use by another thread (make one per thread)");
-    return NULL;
-  }
-  int w, h;
-  if (int_arg(wo, "width", &w) || int_arg(ho, "height", &h)) return NULL;
-  const int labels = PyObject_IsTrue(lo);
-  if (labels < 0) return NULL;
-  if (w < 16 || w > 4096 || h < 16 || h > 4096)
-    return raise_fmt(w < 16 || w > 4096 ? "width" : "height", "width, height: whole numbers of pixels in [16, 4096] (%d x %d given)",
-                     w, h);
+  int w, h, labels;
+  if (frame_args(self, wo, ho, lo, &w, &h, &labels)) return NULL;
   PyArrayObject *c = NULL;
   if (co != Py_None && !(c = vec_arg(co, 3, "camera", "azimuth deg, elevation deg, distance m"))) return NULL;
   npy_intp dims[3] = {h, w, 3};
