@@ -116,6 +116,8 @@ int cmd_calibrate(const CliCommand *cmd, int argc, char **argv);
 int cmd_inverse(const CliCommand *cmd, int argc, char **argv);
 int cmd_modes(const CliCommand *cmd, int argc, char **argv);
 int cmd_sweep(const CliCommand *cmd, int argc, char **argv);
+int cmd_uncertainty(const CliCommand *cmd, int argc, char **argv);
+int cmd_batch(const CliCommand *cmd, int argc, char **argv);
 int cmd_render(const CliCommand *cmd, int argc, char **argv);
 int cmd_animate(const CliCommand *cmd, int argc, char **argv);
 int cmd_plot(const CliCommand *cmd, int argc, char **argv);

@@ -5,6 +5,7 @@
 
 #include "armsim/common.h"
 #include "cli.h"
+#include "farm.h"
 #include "model/params_io.h"
 #include "model/numeric.h"
 #include "model/sundials.h"
@@ -59,6 +60,7 @@ static const CliOption calibrate_opts[] = {
     {"data", "FILE", "measurements CSV (default: the paper's Tables II and III)"},
     {"fit", "KEYS", "comma-separated keys to fit (default stiffness.k0,stiffness.k1,force_gain)"},
     {"loo", NULL, "also leave-one-out cross-validation: the held-out RMS per table"},
+    THREADS_OPT,
     {"out", "FILE", "write the fitted parameter document (JSON, for --params) here"},
     {NULL, NULL, NULL},
 };
@@ -80,10 +82,33 @@ static const CliOption modes_opts[] = {
     {NULL, NULL, NULL},
 };
 
+#define THREADS_OPT {"threads", "K", "worker threads, 1..256 (default one per core; under mpirun one per rank)"}
+
 static const CliOption sweep_opts[] = {
     {"grid", "N", "points per pressure across [p_min, p_max], 2..200 (default 11; spatial arms 3, at most 200000 points in all)"},
     {"format", "csv|json", "output format (default csv)"},
+    {"out", "FILE", "write here instead of stdout; CSV rows stream into FILE.part as they are done, renamed FILE when all are"},
+    {"resume", NULL, "with --out FILE.csv: continue FILE.csv.part, an interrupted run's rows, instead of starting again"},
+    THREADS_OPT,
+    {NULL, NULL, NULL},
+};
+
+static const CliOption batch_opts[] = {
+    {"jobs", "FILE", "JSON lines, one job each (default: standard input)"},
+    THREADS_OPT,
+    {NULL, NULL, NULL},
+};
+
+static const CliOption uncertainty_opts[] = {
+    {"data", "FILE", "measurements CSV the calibration is fitted to (default: the paper's Tables II and III)"},
+    {"fit", "KEYS", "comma-separated keys to fit and perturb (default stiffness.k0,stiffness.k1,force_gain)"},
+    {"samples", "K", "Monte Carlo parameter sets, 2..100000 (default 200)"},
+    {"grid", "N", "points per pressure across [p_min, p_max], 2..50 (default 5; spatial arms 2)"},
+    {"covariance-scale", "F", "the fit's covariance times F, 0..1e6 (default 1)"},
+    {"seed", "S", "random seed, 0..2^32-1 (default 1): the same seed, the same points on any number of ranks or threads"},
+    {"format", "json|csv", "output format (default json)"},
     {"out", "FILE", "write here instead of stdout"},
+    THREADS_OPT,
     {NULL, NULL, NULL},
 };
 
@@ -119,7 +144,11 @@ static const CliOption plot_opts[] = {
     {"validation", NULL, "measured vs the paper's model vs ours, Tables II and III"},
     {"data", "FILE", "measurements CSV for --validation (default: the paper's tables)"},
     {"sweep", NULL, "the reachable workspace of tip positions"},
-    {"grid", "N", "points per pressure for --sweep, 2..100 (default 11)"},
+    {"grid", "N", "points per pressure for --sweep, 2..100 (default 11); for --uncertainty as uncertainty's"},
+    {"uncertainty", NULL, "the workspace with the Monte Carlo bands of `armsim uncertainty` (two pressures)"},
+    {"samples", "K", "with --uncertainty: as uncertainty's --samples"},
+    {"covariance-scale", "F", "with --uncertainty: as uncertainty's"},
+    {"seed", "S", "with --uncertainty: as uncertainty's"},
     {"out", "FILE.png", "the figure (required)"},
     {NULL, NULL, NULL},
 };
@@ -184,7 +213,17 @@ static const CliCommand commands[] = {
      "Steady states over a grid of every pressure across the working range (G^np of them):\n"
      "the reachable workspace. Columns: the pressures (kPa), then the readouts (planar:\n"
      "s (m), theta_deg, tip_x, tip_z (m); else s_J, kappa_J, phi_deg_J, tip_x, tip_y, tip_z).",
-     "[model options] [--grid N] [--format csv|json] [--out FILE]", sweep_opts, 1, cmd_sweep},
+     "[model options] [--grid N] [--format csv|json] [--out FILE [--resume]] [--threads K]", sweep_opts, 1, cmd_sweep},
+    {"uncertainty",
+     "The steady shape's spread over the pressure range from the calibration's parameter\n"
+     "uncertainty: parameter sets drawn from the fit's covariance (times --covariance-scale),\n"
+     "each swept over the grid; per point the mean and the 5th and 95th percentiles.",
+     "[model options] [--samples K] [--grid N] [--covariance-scale F] [--seed S] [--format json|csv]",
+     uncertainty_opts, 1, cmd_uncertainty},
+    {"batch",
+     "Many jobs on every core: JSON lines in (simulate, equilibrium or inverse, with the CLI's\n"
+     "names and defaults), one JSON line out per job, in input order (docs/batch.md).",
+     "[--jobs FILE] [--threads K] < jobs.jsonl", batch_opts, 0, cmd_batch},
     {"render",
      "One frame of the arm, headless (OSMesa, llvmpipe): the steady state, or the state at\n"
      "--t of the step response from rest. An arm that bends in its x-z plane (every section\n"
@@ -259,7 +298,7 @@ static void version(void) {
   }
 }
 
-int main(int argc, char **argv) {
+static int run(int argc, char **argv) {
   if (argc < 2) {
     usage(stderr);
     return EXIT_USAGE;
@@ -277,4 +316,11 @@ int main(int argc, char **argv) {
       return commands[i].run(&commands[i], argc - 2, argv + 2);
   fprintf(stderr, "armsim: unknown command '%s' (see armsim --help)\n", argv[1]);
   return EXIT_USAGE;
+}
+
+int main(int argc, char **argv) {
+  if (arm_farm_init(&argc, &argv)) return EXIT_USAGE;
+  const int rc = run(argc, argv);
+  arm_farm_finalize();
+  return rc;
 }
