@@ -20,6 +20,8 @@
 #define SCHEDULE_OPT \
   {"schedule", "FILE", "CSV rows t,p1,p2 (or t,p_1_1,...) (s, kPa): a pressure step at each row; load columns fx_K..tz_K (K a module or tip; N, N m, base frame) after them, named by the header"}
 
+#define THREADS_OPT {"threads", "K", "worker threads, 1..256 (default one per core; under mpirun one per rank)"}
+
 static const CliOption params_opts[] = {
     {"format", "json", "output format (default json)"},
     {"keys", NULL, "print the key table (Markdown, as in docs/parameters.md) instead of the document"},
@@ -81,8 +83,6 @@ static const CliOption modes_opts[] = {
     {"format", "text|json", "output format (default text)"},
     {NULL, NULL, NULL},
 };
-
-#define THREADS_OPT {"threads", "K", "worker threads, 1..256 (default one per core; under mpirun one per rank)"}
 
 static const CliOption sweep_opts[] = {
     {"grid", "N", "points per pressure across [p_min, p_max], 2..200 (default 11; spatial arms 3, at most 200000 points in all)"},
