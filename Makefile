@@ -14,7 +14,7 @@ WERROR   := $(if $(CI),-Werror)
 PORT     ?= 8080
 PREFIX   ?= /usr/local
 DESTDIR  ?=
-# make deps: what `make run` needs (tools/deps.sh's goals: build, run, test, ci)
+# make deps: what `make run` needs (tools/deps.sh's goals: build, run, mpi, test, ci)
 DEPS_GOAL ?= run
 
 # libraries with a pkg-config file, and SUNDIALS, which has none on Debian 12. GSL keeps
@@ -53,7 +53,7 @@ BENCH_OBJ := $(BENCH_SRC:%.c=$(BUILD)/%.o)
 DEPS      := $(LIB_OBJ:.o=.d) $(RENDER_OBJ:.o=.d) $(SERVER_OBJ:.o=.d) $(CLI_OBJ:.o=.d) $(TEST_OBJ:.o=.d) $(BENCH_OBJ:.o=.d)
 
 # pkg-config flags are read once, after `make deps` has installed the packages
-DEPS_GOALS := build run test ci
+DEPS_GOALS := build run mpi test ci
 CONFIG := $(BUILD)/config.mk
 NO_CONFIG_GOALS := clean deps $(DEPS_GOALS:%=deps-%) help uninstall python-uninstall
 ifneq ($(filter-out $(NO_CONFIG_GOALS),$(or $(MAKECMDGOALS),all)),)
@@ -74,7 +74,7 @@ LOAD_SECONDS ?= 60
 test test-alone mutate asan valgrind fuzz fuzz-run load golden: export ARMSIM_CACHE := off
 
 .PHONY: all lib deps $(DEPS_GOALS:%=deps-%) test test-bins test-alone run bench load asan valgrind golden \
-        fuzz fuzz-run mutate ci install uninstall deb clean help
+        fuzz fuzz-run mutate ci install uninstall deb clean help mpi
 all: deps-build $(BUILD)/armsim
 
 help:
@@ -83,6 +83,7 @@ help:
 	@echo "make test     build and run every test"
 	@echo "make ci       what CI runs (.ci/run): make test, test-alone, mutate, asan, valgrind, fuzz, load"
 	@echo "make lib      $(SHLIB) (the C API, include/armsim/)"
+	@echo "make mpi      $(BUILD)/armsim-mpi: batch, sweep, calibrate, uncertainty over MPI ranks (installs Open MPI)"
 	@echo "make install  into DESTDIR+PREFIX (default $(PREFIX)): binary, plugins, library, headers, armsim.pc, data, man page"
 	@echo "make uninstall  remove exactly what make install put there (same PREFIX, DESTDIR)"
 	@echo "make deb      $(DEB)"
@@ -196,6 +197,31 @@ $(BUILD)/armsim-serve.so: $(BUILD)/cli/cmd_serve.o $(SERVER_OBJ) $(BUILD)/armsim
 	$(CC) $(OPT) $(SAN) -shared -o $@ $(BUILD)/cli/cmd_serve.o $(SERVER_OBJ) \
 	  -L$(BUILD) -l:armsim-render.so -Wl,-rpath,'$$ORIGIN' $(SERVER_LIBS) -lm -lpthread
 
+# --- many machines: build/armsim-mpi ---------------------------------------------
+# the same CLI with the farm (cli/farm.h) over MPI ranks: mpi/farm_mpi.c instead of
+# cli/farm_local.c. build/armsim never links MPI (its start-up stays in milliseconds) and
+# `make` alone needs no Open MPI: mpicc's flags are read only when these rules run,
+# after deps-mpi has installed it. The plugins are found beside the binary, as armsim's.
+MPI_CFLAGS = $(shell mpicc --showme:compile)
+MPI_LIBS   = $(shell mpicc --showme:link)
+MPI_CLI_OBJ := $(filter-out $(BUILD)/cli/farm_local.o,$(CLI_CORE_OBJ)) $(BUILD)/mpi/farm_mpi.o
+
+mpi: deps-mpi $(BUILD)/armsim-mpi
+
+$(BUILD)/mpi/farm_mpi.o: mpi/farm_mpi.c $(CONFIG) | deps-mpi
+	@mkdir -p $(@D)
+	$(CC) $(ALL_CFLAGS) $(MPI_CFLAGS) -c $< -o $@
+
+$(BUILD)/armsim-mpi: $(MPI_CLI_OBJ) $(BUILD)/libarmsim.a | $(PLUGINS) deps-mpi
+	$(CC) $(OPT) $(SAN) -rdynamic -o $@ $(MPI_CLI_OBJ) -Wl,--whole-archive $(BUILD)/libarmsim.a \
+	  -Wl,--no-whole-archive $(MODEL_LIBS) $(SUNDIALS_LIBS) $(MPI_LIBS) -ldl -lm -lpthread
+
+# the MPI farm alone, with faults on demand (tests/mpi.sh)
+$(BUILD)/farm-mpi-test: $(BUILD)/mpi/farm_test.o $(BUILD)/mpi/farm_mpi.o $(BUILD)/cli/farm.o | deps-mpi
+	$(CC) $(OPT) $(SAN) -o $@ $^ $(MPI_LIBS) -lpthread
+
+-include $(BUILD)/mpi/farm_mpi.d $(BUILD)/mpi/farm_test.d
+
 $(BUILD)/test_armsim: $(TEST_OBJ) $(LIBS_ALL)
 	$(CC) $(OPT) $(SAN) -o $@ $^ $(ALL_LIBS) $(TEST_LIBS)
 
@@ -210,7 +236,8 @@ test: deps-test test-bins
 
 # what the tests run, built (make mutate rebuilds these after each fault); the install
 # test's make install builds the man page
-test-bins: $(BUILD)/armsim $(BUILD)/test_armsim $(REPLAYS) $(BUILD)/test_layering $(SHLIB_LINKS)
+test-bins: $(BUILD)/armsim $(BUILD)/test_armsim $(REPLAYS) $(BUILD)/test_layering $(SHLIB_LINKS) \
+           $(BUILD)/armsim-mpi $(BUILD)/farm-mpi-test
 
 # the tests' own objects include curl's headers: after deps-test has installed them
 $(TEST_OBJ) $(BENCH_OBJ) $(BUILD)/tests/serve_util.o: | deps-test
@@ -258,8 +285,9 @@ $(BUILD)/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz.h $(LIBS_ALL)
 run: deps-run $(BUILD)/armsim
 	$(BUILD)/armsim serve --port $(PORT)
 
-bench: deps-test $(BUILD)/bench $(BUILD)/armsim $(BUILD)/trivial
+bench: deps-test $(BUILD)/bench $(BUILD)/armsim $(BUILD)/trivial $(BUILD)/armsim-mpi
 	$(BUILD)/bench --armsim $(BUILD)/armsim
+	bash tests/bench_mpi.sh $(BUILD)
 	$(MAKE) --no-print-directory bench-python
 
 # what start-up is measured against: a C program that does nothing

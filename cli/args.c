@@ -7,6 +7,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "cli/farm.h"
 #include "model/params_io.h"
 
 static const CliOption model_options[] = {
@@ -368,10 +369,12 @@ int cli_pressures(const CliCommand *cmd, const CliArgs *a, const ArmModel *m, do
   return 0;
 }
 
+/* under armsim-mpi the output is rank 0's: the other ranks write theirs to /dev/null and
+ * commit nothing (mpi/farm_mpi.c) */
 FILE *cli_output_begin(CliOutput *o, const char *path) {
   memset(o, 0, sizeof *o);
   o->path = path;
-  o->mem = open_memstream(&o->buf, &o->len);
+  o->mem = arm_farm_rank() > 0 ? fopen("/dev/null", "w") : open_memstream(&o->buf, &o->len);
   return o->mem;
 }
 
@@ -393,6 +396,7 @@ int cli_output_commit_pair(const CliCommand *cmd, CliOutput *a, const char *a_op
     fclose(o[i]->mem);
     o[i]->mem = NULL;
   }
+  if (arm_farm_rank() > 0) return 0;
   for (int i = 0; i < 2 && ok; i++) {
     if (!o[i]->path || !strcmp(o[i]->path, "-")) continue;
     if (arm_temp_path(opt[i], o[i]->path, "", tmp[i], sizeof tmp[i], &err)) { ok = 0; break; }
@@ -426,6 +430,7 @@ int cli_output_commit_pair(const CliCommand *cmd, CliOutput *a, const char *a_op
 int cli_output_commit(const CliCommand *cmd, CliOutput *o) {
   fclose(o->mem);
   o->mem = NULL;
+  if (arm_farm_rank() > 0) return 0;
   int rc = 0;
   if (!o->path || strcmp(o->path, "-") == 0) {
     if (fwrite(o->buf, 1, o->len, stdout) != o->len || fflush(stdout) != 0) rc = -1;

@@ -3,12 +3,14 @@
 # serve or test the page, its npm packages. This file is the one place the package list
 # lives: the Makefile, .ci/run and `make deb` (its Depends) read it.
 #
-# Usage: tools/deps.sh [GOAL]   GOAL (default build), each adding to the one before:
+# Usage: tools/deps.sh [GOAL]   GOAL (default build), each adding to the one before
+#                                (mpi adds to build alone; test and ci include it):
 #          build   what `make` needs: compiler, SUNDIALS' build, the -dev libraries,
 #                  fonts, Python's headers and NumPy (make python), help2man
 #          run     + the page's npm packages (make run: three.js and uPlot are served)
-#          test    + what the tests need: libcurl, Chromium, pytest, Playwright
-#                  (make test, test-alone, bench, load)
+#          mpi     build + Open MPI (make mpi: build/armsim-mpi, mpicc, mpirun)
+#          test    + what the tests need: libcurl, Chromium, pytest, Playwright, and
+#                  mpi's Open MPI (make test, test-alone, bench, load)
 #          ci      + clang's libFuzzer, valgrind, wrk (make ci, .ci/run)
 #        tools/deps.sh --list GOAL        the Debian packages GOAL needs, one a line
 #        tools/deps.sh --runtime [PKG...] the .deb's Depends: the run-time packages the
@@ -39,6 +41,8 @@ build libmicrohttpd-dev      libmicrohttpd12       armsim serve
 build python3-dev            python3               make python: the C extension (python/)
 build python3-numpy          python3-numpy         (its arrays)
 build help2man               -                     the man page (make install)
+mpi   libopenmpi-dev         -                     make mpi: build/armsim-mpi (mpi/farm_mpi.c), mpicc's flags
+mpi   openmpi-bin            -                     (mpirun: tests/mpi.sh, make bench)
 test  libcurl4-openssl-dev   -                     the HTTP API tests, the stream benchmark, the load test
 test  chromium               -                     the page test drives it headless (Playwright)
 test  python3-pytest         -                     the Python package's tests
@@ -53,7 +57,8 @@ EOF
 goal_rank() {
   case $1 in
     build) echo 0 ;; run) echo 1 ;; test) echo 2 ;; ci) echo 3 ;;
-    *) echo "deps: GOAL: '$1' is not build, run, test or ci" >&2; return 1 ;;
+    mpi) echo 0 ;; # build's, and Open MPI; test and ci include it
+    *) echo "deps: GOAL: '$1' is not build, run, mpi, test or ci" >&2; return 1 ;;
   esac
 }
 
@@ -62,6 +67,10 @@ packages_of() {
   local want have goal pkg _
   want=$(goal_rank "$1")
   while read -r goal pkg _; do
+    if [ "$goal" = mpi ]; then
+      if [ "$1" = mpi ] || [ "$want" -ge 2 ]; then echo "$pkg"; fi
+      continue
+    fi
     have=$(goal_rank "$goal")
     [ "$have" -le "$want" ] && echo "$pkg"
   done < <(table)
@@ -128,7 +137,7 @@ case ${1:-build} in
   --list) packages_of "${2:?usage: tools/deps.sh --list GOAL}"; exit 0 ;;
   --runtime) shift; runtime "$@"; exit 0 ;;
   --web) web_packages "${2:-$root/web}"; exit 0 ;;
-  -*) echo "deps: unknown option '$1' (usage: tools/deps.sh [build|run|test|ci], --list GOAL, --runtime, --web)" >&2; exit 2 ;;
+  -*) echo "deps: unknown option '$1' (usage: tools/deps.sh [build|run|mpi|test|ci], --list GOAL, --runtime, --web)" >&2; exit 2 ;;
 esac
 goal=${1:-build}
 rank=$(goal_rank "$goal") || exit 2
