@@ -342,7 +342,7 @@ static int run_root(const ArmFarmJob *job, char *why, size_t why_sz) {
       break;
     }
     /* the results in order */
-    while (!f.stop && f.nemitted < f.nread && f.slots[f.nemitted % f.window].state == SLOT_DONE) {
+    while (!f.stop && f.nemitted < takeable(&f) && f.slots[f.nemitted % f.window].state == SLOT_DONE) {
       Slot *s = &f.slots[f.nemitted % f.window];
       pthread_mutex_unlock(&f.lock);
       const int rc = job->emit(job->ctx, f.nemitted, s->out.p ? s->out.p : "", s->out.len);

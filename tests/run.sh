@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # make test: the C suite, the layering checks, today's outputs held (reference), the
 # documentation's examples, the fuzz replays, the library's exports (symbols), make
-# install / uninstall / deb and the C example against the install (install) and the
-# page test, each to its end even when one fails, then one closing line summing them all:
+# install / uninstall / deb and the C example against the install (install), armsim-mpi
+# under mpirun (mpi) and the page test, each to its end even when one fails, then one closing line summing them all:
 # "N passed, N failed".
 # Usage: bash tests/run.sh [BUILD_DIR]   (default build)
 set -u
@@ -47,6 +47,7 @@ for t in "${targets[@]}"; do
 done
 suite symbols bash tests/symbols.sh "$build"
 suite install bash tests/install.sh "$build"
+suite mpi bash tests/mpi.sh "$build"
 suite page node tests/page.test.mjs "$build/armsim"
 suite page-token node tests/page.test.mjs "$build/armsim" --exposed
 
