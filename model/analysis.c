@@ -208,26 +208,34 @@ int arm_inverse_reach(const ArmModel *m, ArmData *d, int section, const double *
 
 int arm_sweep_columns(const ArmModel *m) { return m->np + m->view.nread; }
 
-int arm_sweep(const ArmModel *m, ArmData *d, int G, double *rows, ArmError *err) {
+long arm_sweep_chunk_points(const ArmModel *m, int G) {
+  /* whole lines of the last pressure, about 64 points: tens of milliseconds of work, a
+   * cold start (a few more Newton steps) in every 64 solves */
+  (void)m;
+  const long lines = G >= 64 ? 1 : 64 / G;
+  return lines * G;
+}
+
+int arm_sweep_chunk(const ArmModel *m, ArmData *d, int G, long first, long count, double *rows, ArmError *err) {
   const int np = m->np, nc = arm_sweep_columns(m);
-  double total = pow(G, np);
+  const double total = pow(G, np);
   if (G < 2) return ERR("sweep: grid %d is below 2", G);
-  if (total > ARM_SWEEP_MAX_POINTS)
-    return ERR("sweep: %d^%d = %.0f steady states; at most %d", G, np, total, ARM_SWEEP_MAX_POINTS);
+  if (total > ARM_SWEEP_MAX_GRID)
+    return ERR("sweep: %d^%d = %.3g steady states; at most %.0e", G, np, total, ARM_SWEEP_MAX_GRID);
+  if (first < 0 || count < 0 || first + count > (long)total || first % G || count % G)
+    return ERR("sweep: points %ld..%ld are not whole lines of the %.0f", first, first + count, total);
   double q[ARM_MAX_Q], prev[ARM_MAX_Q], p[ARM_MAX_PRESSURES];
   int have_prev = 0;
-  /* a boustrophedon walk of the grid: each point one step of one pressure from the
-   * last, so each solve warm-starts the next; rows in lexicographic order */
-  for (long k = 0; k < (long)total; k++) {
-    int digit[ARM_MAX_PRESSURES];
+  /* the chunk's lines walked alternately forward and back along the last pressure, so
+   * each solve warm-starts from a neighbour's; the first from rest, so that a chunk's
+   * rows depend on nothing outside it (any split of the chunks gives the same bytes) */
+  for (long j = 0; j < count; j++) {
+    const long line = j / G, along = j % G;
+    const long k = first + line * G + (line % 2 ? G - 1 - along : along); /* lexicographic */
     long rest = k;
-    for (int i = np - 1; i >= 0; i--) digit[i] = (int)(rest % G), rest /= G;
-    int parity = 0;
-    long index = 0;
-    for (int i = 0; i < np; i++) {
-      const int dgt = parity % 2 ? G - 1 - digit[i] : digit[i];
-      parity += digit[i];
-      index = index * G + dgt;
+    for (int i = np - 1; i >= 0; i--) {
+      const int dgt = (int)(rest % G);
+      rest /= G;
       p[i] = m->par.p_min + (m->par.p_max - m->par.p_min) * dgt / (G - 1);
     }
     ArmEquilibrium info;
@@ -241,9 +249,22 @@ int arm_sweep(const ArmModel *m, ArmData *d, int G, double *rows, ArmError *err)
     }
     memcpy(prev, q, sizeof(double) * (size_t)m->nq);
     have_prev = 1;
-    double *row = rows + (size_t)index * nc;
+    double *row = rows + (size_t)(k - first) * nc;
     memcpy(row, p, sizeof(double) * (size_t)np);
     arm_readouts(m, q, row + np);
+  }
+  return 0;
+}
+
+int arm_sweep(const ArmModel *m, ArmData *d, int G, double *rows, ArmError *err) {
+  const double total = pow(G, m->np);
+  if (G < 2) return ERR("sweep: grid %d is below 2", G);
+  if (total > ARM_SWEEP_MAX_POINTS)
+    return ERR("sweep: %d^%d = %.0f steady states; at most %d", G, m->np, total, ARM_SWEEP_MAX_POINTS);
+  const long B = arm_sweep_chunk_points(m, G), n = (long)total;
+  for (long first = 0; first < n; first += B) {
+    const long count = first + B <= n ? B : n - first;
+    if (arm_sweep_chunk(m, d, G, first, count, rows + (size_t)first * arm_sweep_columns(m), err)) return -1;
   }
   return 0;
 }

@@ -29,14 +29,21 @@ int arm_inverse_reach(const ArmModel *m, ArmData *d, int section, const double *
 /* --- workspace --- */
 
 /* Steady states over a grid of G values of every pressure across [p_min, p_max] (G^np
- * of them, at most ARM_SWEEP_MAX_POINTS), each solve warm-started from its neighbour on
- * a boustrophedon walk. Rows of arm_sweep_columns values: the pressures (kPa), then the
- * view's readouts (m->view.read: the planar arm's s, theta_deg, tip_x, tip_z; the
- * others' s_J, kappa_J, phi_deg_J, tip_x, tip_y, tip_z), in lexicographic order of the
- * pressures' grid indices (the last fastest). -1 with err on a failure. */
-#define ARM_SWEEP_MAX_POINTS 200000
+ * of them, at most ARM_SWEEP_MAX_POINTS). Rows of arm_sweep_columns values: the
+ * pressures (kPa), then the view's readouts (m->view.read: the planar arm's s,
+ * theta_deg, tip_x, tip_z; the others' s_J, kappa_J, phi_deg_J, tip_x, tip_y, tip_z), in
+ * lexicographic order of the pressures' grid indices (the last fastest). The grid is
+ * solved in chunks of arm_sweep_chunk_points (whole lines of the last pressure), each
+ * from rest and then warm-started along a back-and-forth walk of its lines, so that a
+ * chunk's rows depend on that chunk alone: a sweep split among threads or ranks is
+ * byte-identical to one made in order. -1 with err on a failure. */
+#define ARM_SWEEP_MAX_POINTS 200000 /* arm_sweep's, in memory */
+#define ARM_SWEEP_MAX_GRID 1e12     /* arm_sweep_chunk's, a grid streamed by chunks */
 int arm_sweep_columns(const ArmModel *m);
 int arm_sweep(const ArmModel *m, ArmData *d, int grid, double *rows, ArmError *err);
+long arm_sweep_chunk_points(const ArmModel *m, int grid);
+/* points first .. first + count - 1 (whole lines: multiples of grid) into rows (count rows) */
+int arm_sweep_chunk(const ArmModel *m, ArmData *d, int grid, long first, long count, double *rows, ArmError *err);
 
 /* --- modes --- */
 
