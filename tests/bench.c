@@ -448,6 +448,61 @@ static void bench_startup(const char *armsim) {
   }
 }
 
+/* --- many simulations at once: `armsim batch` and `armsim sweep` on 1 and 2 threads --- */
+
+/* best of 3 wall times of argv, s */
+static double best_of_3(char *const *argv) {
+  double best = 1e30;
+  for (int r = 0; r < 3; r++) {
+    const double t = run_once(argv);
+    if (t < best) best = t;
+  }
+  return best;
+}
+
+static void bench_batch(const char *armsim) {
+  /* 10 s planar step responses (the CLI's rtol 1e-6, rows every 10 ms) at pressures
+   * drawn in [110, 440] kPa from a fixed generator: the same jobs every run */
+  const char *jobs = "/tmp/armsim_bench_jobs.jsonl";
+  const int n = 400;
+  FILE *f = fopen(jobs, "w");
+  if (!f) return;
+  unsigned long x = 12345;
+  for (int i = 0; i < n; i++) {
+    double p[2];
+    for (int k = 0; k < 2; k++) {
+      x = x * 6364136223846793005UL + 1442695040888963407UL;
+      p[k] = 110 + 330 * (double)(x >> 11) / 9007199254740992.0;
+    }
+    fprintf(f, "{\"id\":%d,\"command\":\"simulate\",\"p1\":%.3f,\"p2\":%.3f,\"t_end\":10,\"dt\":0.01}\n", i, p[0], p[1]);
+  }
+  fclose(f);
+  printf("== many simulations at once (`armsim batch`, `armsim sweep`; best of 3 whole processes, output to /dev/null;\n"
+         "   other processes on this machine: load average printed)\n");
+  double rate[2];
+  for (int t = 1; t <= 2; t++) {
+    char th[8];
+    snprintf(th, sizeof th, "%d", t);
+    char *argv[] = {(char *)armsim, "batch", "--threads", th, "--jobs", (char *)jobs, NULL};
+    rate[t - 1] = n / best_of_3(argv);
+    printf("batch   %d thread%s  %d jobs of a 10 s planar step response (rtol 1e-6): %7.1f jobs/s\n", t, t > 1 ? "s" : " ",
+           n, rate[t - 1]);
+  }
+  printf("batch   1 -> 2 threads: %.2fx (target 1.8x)\n", rate[1] / rate[0]);
+  unlink(jobs);
+  for (int t = 1; t <= 2; t++) {
+    char th[8];
+    snprintf(th, sizeof th, "%d", t);
+    char *argv[] = {(char *)armsim, "sweep", "--arm", "octarm", "--grid", "3", "--threads", th, NULL};
+    rate[t - 1] = 19683 / best_of_3(argv);
+    printf("sweep   %d thread%s  Octarm VI, 3^9 = 19683 steady states (KINSOL, force residual under 1e-11): %7.0f states/s\n", t,
+           t > 1 ? "s" : " ", rate[t - 1]);
+  }
+  printf("sweep   1 -> 2 threads: %.2fx\n", rate[1] / rate[0]);
+  double load[1];
+  if (getloadavg(load, 1) == 1) printf("load average over the last minute: %.2f\n", load[0]);
+}
+
 /* --- the workloads as users run them: whole `armsim simulate` processes --- */
 
 /* a schedule CSV: rows every `every` s from 0 to before t_end, each pressure a fixed
@@ -850,6 +905,10 @@ int main(int argc, char **argv) {
     bench_processes(armsim);
     return 0;
   }
+  if (argc > 1 && !strcmp(argv[1], "batch")) {
+    bench_batch(armsim);
+    return 0;
+  }
   if (argc > 1 && !strcmp(argv[1], "controller")) {
     bench_controller();
     return 0;
@@ -882,6 +941,7 @@ int main(int argc, char **argv) {
   bench_octarm(3);
   bench_octarm(20);
   bench_render();
+  bench_batch(armsim);
   bench_server(armsim);
   return 0;
 }
