@@ -10,8 +10,9 @@
  *            items out in chunks of consecutive items, keeps at most DEPTH chunks in flight
  *            per rank (a rank that finishes sooner is sent more: dynamic balance), takes
  *            the results back, and emits them in item order. It never blocks in MPI (Open
- *            MPI's blocking calls spin): MPI_Iprobe / MPI_Test, and between them a wait of
- *            POLL_US on the ring's condition, so that its local worker keeps the core.
+ *            MPI's blocking calls spin): MPI_Iprobe / MPI_Test, and between them a wait on
+ *            the ring's condition (POLL_US, doubling up to POLL_MAX_US while nothing
+ *            comes), so that its local worker keeps the core.
  *   rank r>0 a loop on the main thread: receive a chunk, work its items (one worker),
  *            send the results, until a stop. Its stdout goes to /dev/null and its stderr
  *            to a file of its own (ARMSIM_MPI_STDERR=all keeps it): the command's messages
@@ -42,6 +43,7 @@
 
 #include <mpi.h>
 #include <pthread.h>
+#include <signal.h>
 #include <limits.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -51,7 +53,7 @@
 #include <unistd.h>
 
 enum { TAG_WORK = 101, TAG_RESULT, TAG_FAIL, TAG_STOP, TAG_STOPPED, TAG_BYE, TAG_END };
-enum { DEPTH = 2, POLL_US = 100, BYE_MAX = 2048 };
+enum { DEPTH = 2, POLL_US = 50, POLL_MAX_US = 1000, BYE_MAX = 2048 };
 static const double CHUNK_NS = 20e6; /* 20 ms of work per chunk */
 
 static int g_mpi, g_rank, g_size = 1;
@@ -63,15 +65,24 @@ int arm_farm_rank(void) { return g_rank; }
 int arm_farm_size(void) { return g_size; }
 const char *arm_farm_kind(void) { return "mpi"; }
 
+static int64_t cpu_ns(void) { /* this thread's */
+  struct timespec t;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return (int64_t)t.tv_sec * 1000000000 + t.tv_nsec;
+}
+
 static int64_t now_ns(void) {
   struct timespec t;
   clock_gettime(CLOCK_MONOTONIC, &t);
   return (int64_t)t.tv_sec * 1000000000 + t.tv_nsec;
 }
 
-static void nap(void) {
-  const struct timespec t = {0, POLL_US * 1000L};
+/* a wait between polls: POLL_US, doubling while nothing comes, up to POLL_MAX_US (a
+ * chunk is ~20 ms of work and the next is already queued: a late poll costs nothing) */
+static void nap(long *us) {
+  const struct timespec t = {0, *us * 1000L};
   nanosleep(&t, NULL);
+  if ((*us *= 2) > POLL_MAX_US) *us = POLL_MAX_US;
 }
 
 static int64_t get64(const char *p, size_t k) {
@@ -84,11 +95,11 @@ static int put64(ArmBuf *b, int64_t v) { return arm_buf_append(b, &v, 8); }
 
 /* the next message from src (MPI_ANY_SOURCE) with tag (MPI_ANY_TAG), polled; its bytes in b */
 static void recv_polled(int src, int tag, ArmBuf *b, MPI_Status *st) {
-  for (;;) {
+  for (long us = POLL_US;;) {
     int flag = 0;
     MPI_Iprobe(src, tag, MPI_COMM_WORLD, &flag, st);
     if (flag) break;
-    nap();
+    nap(&us);
   }
   int n = 0;
   MPI_Get_count(st, MPI_BYTE, &n);
@@ -103,11 +114,11 @@ static void recv_polled(int src, int tag, ArmBuf *b, MPI_Status *st) {
 }
 
 static void wait_polled(MPI_Request *r) {
-  for (;;) {
+  for (long us = POLL_US;;) {
     int done = 0;
     MPI_Test(r, &done, MPI_STATUS_IGNORE);
     if (done) return;
-    nap();
+    nap(&us);
   }
 }
 
@@ -327,6 +338,11 @@ static int run_root(const ArmFarmJob *job, char *why, size_t why_sz) {
   const int reader_ok = pthread_create(&rd, NULL, reader, &f) == 0;
   const int local_ok = reader_ok && pthread_create(&lw, NULL, local_worker, &f) == 0;
   ArmBuf msg = {0};
+  /* ARMSIM_MPI_STATS: what the farm cost rank 0 (make bench's extrapolation reads it) */
+  const int64_t wall0 = now_ns(), cpu0 = cpu_ns();
+  int64_t emit_ns = 0, busy_ns = 0; /* busy: the loop's turns that moved something, emit aside */
+  long chunks = 0, local_items = 0;
+  long idle_us = POLL_US;
   pthread_mutex_lock(&f.lock);
   if (!reader_ok || !local_ok) fail(&f, "could not start the farm's threads");
   for (int r = 1; r < K; r++)
@@ -337,6 +353,7 @@ static int run_root(const ArmFarmJob *job, char *why, size_t why_sz) {
     }
   while (!f.stop && !(f.eof && f.nemitted == f.nread)) {
     int progress = 0;
+    const int64_t turn0 = cpu_ns(), emit0 = emit_ns;
     if (f.nemitted >= f.fail_at) { /* every item before the failed one is out */
       fail(&f, f.fail_why);
       break;
@@ -345,7 +362,9 @@ static int run_root(const ArmFarmJob *job, char *why, size_t why_sz) {
     while (!f.stop && f.nemitted < takeable(&f) && f.slots[f.nemitted % f.window].state == SLOT_DONE) {
       Slot *s = &f.slots[f.nemitted % f.window];
       pthread_mutex_unlock(&f.lock);
+      const int64_t e0 = cpu_ns();
       const int rc = job->emit(job->ctx, f.nemitted, s->out.p ? s->out.p : "", s->out.len);
+      emit_ns += cpu_ns() - e0;
       pthread_mutex_lock(&f.lock);
       s->state = SLOT_FREE;
       f.nemitted++;
@@ -362,6 +381,8 @@ static int run_root(const ArmFarmJob *job, char *why, size_t why_sz) {
         for (long j = 0; j < n; j++) f.slots[(first + j) % f.window].state = SLOT_TAKEN;
         f.ntaken += n;
         rem[r].inflight++;
+        chunks++;
+        local_items -= n;
         pthread_mutex_unlock(&f.lock);
         send_chunk(&f, &rem[r], r, first, n);
         pthread_mutex_lock(&f.lock);
@@ -387,15 +408,20 @@ static int run_root(const ArmFarmJob *job, char *why, size_t why_sz) {
       handle(&f, rem, st.MPI_SOURCE, st.MPI_TAG, &msg);
       progress = 1;
     }
-    if (!progress) {
+    if (progress) busy_ns += cpu_ns() - turn0 - (emit_ns - emit0);
+    if (progress) idle_us = POLL_US;
+    else { /* the local worker and the reader wake this at once; the ranks' messages at the next poll */
       struct timespec t;
       clock_gettime(CLOCK_REALTIME, &t);
-      t.tv_nsec += POLL_US * 1000L;
+      t.tv_nsec += idle_us * 1000L;
+      if ((idle_us *= 2) > POLL_MAX_US) idle_us = POLL_MAX_US;
       if (t.tv_nsec >= 1000000000L) t.tv_sec++, t.tv_nsec -= 1000000000L;
       pthread_cond_timedwait(&f.changed, &f.lock, &t);
     }
   }
   const int rc = f.stop ? -1 : 0;
+  local_items += f.ntaken;
+  const long items = f.nemitted;
   char reason[sizeof f.why];
   snprintf(reason, sizeof reason, "%s", f.why);
   f.stop = 1; /* the local worker and the reader end */
@@ -425,6 +451,17 @@ static int run_root(const ArmFarmJob *job, char *why, size_t why_sz) {
     for (int k = 0; k <= DEPTH; k++)
       if (rem[r].req[k] != MPI_REQUEST_NULL) wait_polled(&rem[r].req[k]);
 
+  const char *stats = getenv("ARMSIM_MPI_STATS");
+  if (stats && *stats && strcmp(stats, "0")) {
+    const double wall = 1e-9 * (double)(now_ns() - wall0), cpu = 1e-9 * (double)(cpu_ns() - cpu0);
+    const double coord = cpu - 1e-9 * (double)emit_ns, busy = 1e-9 * (double)busy_ns;
+    fprintf(stderr,
+            "armsim-mpi: farm: %ld items on %d ranks, %ld of them by rank 0's worker, %ld chunks to the others; "
+            "%.3f s; rank 0's main thread: emit %.3f s CPU, coordination %.3f s CPU with its polling, %.3f s without "
+            "(%.1f us a chunk)\n",
+            items, K, local_items, chunks, wall, 1e-9 * (double)emit_ns, coord, busy,
+            chunks ? 1e6 * busy / (double)chunks : 0.0);
+  }
   if (local_ok) pthread_join(lw, NULL);
   if (reader_ok) {
     if (cancel) pthread_cancel(rd);
@@ -549,6 +586,17 @@ int arm_farm_run(const ArmFarmJob *job, char *why, size_t why_sz) {
   return g_rank == 0 ? run_root(job, why, why_sz) : run_rank(job, why, why_sz);
 }
 
+/* rank 0 ended by mpirun (or srun) because another rank died, or the job cancelled: a
+ * line of its own beside the launcher's, which names the rank that died */
+static void on_term(int sig) {
+  static const char msg[] =
+      "armsim-mpi: rank 0 ended by a signal: another rank died (the launcher's message names it) or the job "
+      "was cancelled; a sweep --out FILE.csv keeps its rows in FILE.csv.part, and --resume continues it\n";
+  ssize_t n = write(STDERR_FILENO, msg, sizeof msg - 1);
+  (void)n;
+  _exit(128 + sig);
+}
+
 int arm_farm_init(int *argc, char ***argv) {
   int provided = 0;
   if (MPI_Init_thread(argc, argv, MPI_THREAD_FUNNELED, &provided) != MPI_SUCCESS) {
@@ -561,6 +609,12 @@ int arm_farm_init(int *argc, char ***argv) {
   if (provided < MPI_THREAD_FUNNELED && g_size > 1 && g_rank == 0)
     fprintf(stderr, "armsim-mpi: warning: MPI gives no MPI_THREAD_FUNNELED (only %d)\n", provided);
   if (g_rank == 0) {
+    if (g_size > 1) {
+      struct sigaction sa = {0};
+      sa.sa_handler = on_term;
+      sigemptyset(&sa.sa_mask);
+      sigaction(SIGTERM, &sa, NULL);
+    }
     g_bye = calloc((size_t)g_size, 1);
     if (!g_bye) {
       fprintf(stderr, "armsim-mpi: out of memory for %d ranks\n", g_size);

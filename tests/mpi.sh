@@ -125,10 +125,16 @@ if mpi_run 2 two.out two.err "$mpi" sweep --arm octarm --grid 2 --out two.csv &&
 else bad "sweep --out FILE.csv: 2 ranks, one file" "$(grep -v '^-*$' two.err | head -2)"; fi
 if [ -z "$(ls ./*.part 2>/dev/null)" ]; then ok "no .part left"; else bad "no .part left" "$(ls ./*.part)"; fi
 # batch: jobs on stdin, one JSON line each out; wall_s (last) differs by nature
-printf '%s\n' '{"command":"equilibrium","pressures":[150,100]}' '{"command":"equilibrium","pressures":[120,180]}' \
-  '{"command":"simulate","duration":0.2,"pressures":[200,100]}' '{"command":"equilibrium","arm":"octarm","pressures":[150,150,100,150,150,100,150,150,100]}' \
-  '{"command":"nonsense"}' '{"command":"equilibrium","pressures":[120,181]}' >jobs.jsonl
-STDIN=jobs.jsonl cmd "batch, 6 jobs on stdin" 's/,"wall_s":[-0-9.e+]*//' batch --threads 2
+cat >jobs.jsonl <<'EOF'
+{"id":1,"command":"equilibrium","pressures":[150,200]}
+{"id":2,"command":"simulate","t_end":0.2,"pressures":[200,120]}
+{"id":3,"command":"equilibrium","arm":"octarm","pressures":[150,150,120,150,150,120,150,150,120]}
+{"id":4,"command":"nonsense"}
+
+{"id":5,"command":"inverse","tip":[0.1,0,0.3]}
+{"id":6,"command":"equilibrium","p1":120,"p2":181}
+EOF
+STDIN=jobs.jsonl cmd "batch, 7 lines on stdin" 's/,"wall_s":[-0-9.e+]*//' batch --threads 2
 cmd "batch --jobs FILE" 's/,"wall_s":[-0-9.e+]*//' batch --jobs jobs.jsonl
 cmd "uncertainty (json)" '' uncertainty --samples 24 --grid 3 --seed 7 --format json
 cmd "uncertainty (csv)" '' uncertainty --samples 24 --grid 3 --seed 7 --format csv
@@ -163,8 +169,15 @@ else
     "victim '${victim}', $rows of $all lines, map.csv $([ -e map.csv ] && echo present || echo absent)" \
     "$(grep -v '^-*$' kill.err | head -3)"
 fi
-if mpi_run 2 resume.out resume.err "$mpi" "${args[@]}" --out map.csv --resume && [ ! -e map.csv.part ]; then
-  same "--resume under mpirun -n 2: the serial file" serial.csv map.csv
+# the same interrupted file resumed on one rank (no mpirun) and under mpirun -n 2
+mkdir -p one two
+cp map.csv.part one/ 2>/dev/null
+cp map.csv.part two/ 2>/dev/null
+if (cd one && "$mpi" "${args[@]}" --out map.csv --resume >../resume.out 2>../resume.err) && [ ! -e one/map.csv.part ]; then
+  same "--resume on one rank: the serial file" serial.csv one/map.csv
+else bad "--resume on one rank: the serial file" "$(head -2 resume.err)"; fi
+if (cd two && mpi_run 2 ../resume.out ../resume.err "$mpi" "${args[@]}" --out map.csv --resume) && [ ! -e two/map.csv.part ]; then
+  same "--resume under mpirun -n 2: the serial file" serial.csv two/map.csv
 else bad "--resume under mpirun -n 2: the serial file" "$(grep -v '^-*$' resume.err | head -2)"; fi
 
 echo "mpi: $passed passed, $failed failed"
