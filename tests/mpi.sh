@@ -5,11 +5,14 @@
 # failure, a rank that ends early and a rank killed mid-run each ending the job with a
 # clear error and no hang; a sweep whose rank 1 is killed mid-run, then --resume'd to
 # the serial file; build/armsim linking no MPI, `make` alone needing no Open MPI.
-# Usage: bash tests/mpi.sh [BUILD_DIR]   (default build)
+# Usage: bash tests/mpi.sh [BUILD_DIR [PART]]   (default build; PART build, farm, commands
+#        or kill: that part alone, as make mutate runs it)
 set -u
 cd "$(dirname "$0")/.."
 root=$(pwd)
 build=${1:-build}
+only=${2:-}
+want() { [ -z "$only" ] || [ "$only" = "$1" ]; }
 case $build in /*) ;; *) build="$root/$build" ;; esac
 armsim=$build/armsim
 mpi=$build/armsim-mpi
@@ -54,6 +57,7 @@ cd "$scratch"
 # the documents a command reads, at the paths the commands name them by
 ln -s "$root/data" data
 
+if want build; then
 echo "mpi: build"
 n=$(readelf -d "$armsim" | grep NEEDED | grep -c 'libmpi')
 if [ "$n" -eq 0 ]; then ok "build/armsim links no MPI"; else bad "build/armsim links no MPI" "$(readelf -d "$armsim" | grep libmpi)"; fi
@@ -68,6 +72,9 @@ if grep -q 'farm_mpi\|mpicc\|armsim-mpi' <<<"$plan"; then
   bad "make alone builds nothing of MPI's" "$(grep -m1 'farm_mpi\|mpicc\|armsim-mpi' <<<"$plan")"
 else ok "make alone builds nothing of MPI's"; fi
 
+fi
+
+if want farm; then
 echo "mpi: the farm alone (build/farm-mpi-test)"
 "$farm" --items 2000 >serial.txt 2>/dev/null
 for n in 2 3; do
@@ -99,6 +106,9 @@ if [ "$rc" -ne 0 ] && [ "$rc" -ne 124 ] && grep -q 'rank 1' farm.err && [ "$(wc 
   ok "a rank killed mid-run: exit $rc, rank 1 named, no hang"
 else bad "a rank killed mid-run: exit $rc, rank 1 named, no hang" "$(grep -v '^-*$' farm.err | head -3)"; fi
 
+fi
+
+if want commands; then
 echo "mpi: the commands, 2 ranks against build/armsim"
 # cmd NAME OUTFILTER ARGS...: build/armsim ARGS vs armsim-mpi on one rank (no mpirun)
 # and on 2 ranks, stdout byte-identical (OUTFILTER: a sed script for what differs by
@@ -140,6 +150,9 @@ cmd "uncertainty (json)" '' uncertainty --samples 24 --grid 3 --seed 7 --format 
 cmd "uncertainty (csv)" '' uncertainty --samples 24 --grid 3 --seed 7 --format csv
 cmd "calibrate --loo" '' calibrate --loo
 
+fi
+
+if want kill; then
 echo "mpi: a rank killed mid-sweep, then --resume"
 args=(sweep --arm octarm --grid 3 --modules 2)
 "$armsim" "${args[@]}" --out serial.csv 2>/dev/null
@@ -179,6 +192,7 @@ else bad "--resume on one rank: the serial file" "$(head -2 resume.err)"; fi
 if (cd two && mpi_run 2 ../resume.out ../resume.err "$mpi" "${args[@]}" --out map.csv --resume) && [ ! -e two/map.csv.part ]; then
   same "--resume under mpirun -n 2: the serial file" serial.csv two/map.csv
 else bad "--resume under mpirun -n 2: the serial file" "$(grep -v '^-*$' resume.err | head -2)"; fi
+fi
 
 echo "mpi: $passed passed, $failed failed"
 [ "$failed" -eq 0 ]

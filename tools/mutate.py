@@ -10,7 +10,8 @@ A fault is a block:
     file: model/model.c
     find: one exact line fragment, present exactly once in the file
     replace: what it becomes
-    tests: c "filter" "filter" | fuzz TARGET | page | layers | symbols | install | reference [CASE]
+    tests: c "filter" "filter" | fuzz TARGET | page | layers | symbols | install | mpi [PART]
+           | reference [CASE]
            (several joined by ';'),
            or `build`: the fault must break the build (a call against the layers)
     breaks: what the fault breaks, in words
@@ -96,10 +97,12 @@ def test_commands(spec):
             cmds.append(["node", "tests/page.test.mjs", "build/armsim"])
         elif kind in ("layers", "symbols", "install") and not args:
             cmds.append(["bash", f"tests/{kind}.sh", "build"])
+        elif kind == "mpi" and len(args) <= 1:
+            cmds.append(["bash", "tests/mpi.sh", "build"] + args)
         elif kind == "reference" and len(args) <= 1:
             cmds.append(["python3", "tests/reference.py", "build/armsim"] + (["--only", args[0]] if args else []))
         else:
-            raise ValueError(f"tests: '{part.strip()}' is not c FILTER..., fuzz TARGET, page, layers, symbols, install or reference [CASE]")
+            raise ValueError(f"tests: '{part.strip()}' is not c FILTER..., fuzz TARGET, page, layers, symbols, install, mpi [PART] or reference [CASE]")
     return cmds
 
 
