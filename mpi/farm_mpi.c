@@ -4,22 +4,25 @@
  * same points with the same job. On one rank the farm is build/armsim's threads
  * (arm_farm_run_threads). On K > 1 ranks:
  *
+ * Each rank has W workers (--threads W, the job's threads; default 1: one rank a core).
  *   rank 0   a reader thread calls next() into a ring of `window` slots (as the thread
- *            farm does); one local worker thread works items from the ring too; the main
+ *            farm does); W local worker threads work items from the ring too; the main
  *            thread, the only one that calls MPI (MPI_THREAD_FUNNELED), hands the ring's
- *            items out in chunks of consecutive items, keeps at most DEPTH chunks in flight
- *            per rank (a rank that finishes sooner is sent more: dynamic balance), takes
- *            the results back, and emits them in item order. It never blocks in MPI (Open
- *            MPI's blocking calls spin): MPI_Iprobe / MPI_Test, and between them a wait on
- *            the ring's condition (POLL_US, doubling up to POLL_MAX_US while nothing
- *            comes), so that its local worker keeps the core.
- *   rank r>0 a loop on the main thread: receive a chunk, work its items (one worker),
- *            send the results, until a stop. Its stdout goes to /dev/null and its stderr
- *            to a file of its own (ARMSIM_MPI_STDERR=all keeps it): the command's messages
- *            are rank 0's; what rank r wrote travels to rank 0 in its BYE (below).
+ *            items out in chunks of consecutive items, keeps at most W + 1 chunks in
+ *            flight per rank (a rank that finishes sooner is sent more: dynamic balance),
+ *            takes the results back, and emits them in item order.
+ *   rank r>0 the main thread receives chunks into a queue and sends results back; W
+ *            worker threads take the chunks in order and work them, so that a result
+ *            travels while the next chunk is worked. Its stdout goes to /dev/null and its
+ *            stderr to a file of its own (ARMSIM_MPI_STDERR=all keeps it): the command's
+ *            messages are rank 0's; what rank r wrote travels to rank 0 in its BYE.
+ * No rank waits inside MPI (Open MPI's blocking calls spin, and a rendezvous moves only
+ * while both ends call MPI): MPI_Isend, MPI_Improbe + MPI_Imrecv, MPI_Test, and between
+ * them a wait on the rank's condition (POLL_US, doubling up to POLL_MAX_US while nothing
+ * comes; the local workers wake it at once), so that the workers keep the cores.
  *
  * The chunk size adapts: about CHUNK_NS of work per chunk (from the items' measured
- * times), at most window / (DEPTH x ranks) items, so that every rank can hold DEPTH
+ * times), at most window / ((W + 1) x ranks) items, so that every rank can hold its
  * chunks while the ring holds the items not yet emitted. The chunking changes no output:
  * results are emitted in item order whatever their origin.
  *
@@ -30,7 +33,7 @@
  *   TAG_FAIL    r -> 0  int64 item; the one-line reason (work returned nonzero, or no
  *                       worker could be made): rank 0 stops the farm with it
  *   TAG_STOP    0 -> r  int64 status (0 done, -1 failed); the reason: the farm's end.
- *                       r drops the chunks still queued before it and answers
+ *                       r finishes the item it is in, drops the chunks queued, answers
  *   TAG_STOPPED r -> 0  (empty) after which r sends nothing more for this farm
  *   TAG_BYE     r -> 0  what r wrote on stderr (its first 2 KB): r is in arm_farm_finalize.
  *                       During a farm this means r ended its command early (a data file
@@ -53,7 +56,7 @@
 #include <unistd.h>
 
 enum { TAG_WORK = 101, TAG_RESULT, TAG_FAIL, TAG_STOP, TAG_STOPPED, TAG_BYE, TAG_END };
-enum { DEPTH = 2, POLL_US = 50, POLL_MAX_US = 1000, BYE_MAX = 2048 };
+enum { POLL_US = 50, POLL_MAX_US = 1000, BYE_MAX = 2048 };
 static const double CHUNK_NS = 20e6; /* 20 ms of work per chunk */
 
 static int g_mpi, g_rank, g_size = 1;
@@ -93,24 +96,106 @@ static int64_t get64(const char *p, size_t k) {
 
 static int put64(ArmBuf *b, int64_t v) { return arm_buf_append(b, &v, 8); }
 
-/* the next message from src (MPI_ANY_SOURCE) with tag (MPI_ANY_TAG), polled; its bytes in b */
-static void recv_polled(int src, int tag, ArmBuf *b, MPI_Status *st) {
-  for (long us = POLL_US;;) {
-    int flag = 0;
-    MPI_Iprobe(src, tag, MPI_COMM_WORLD, &flag, st);
-    if (flag) break;
-    nap(&us);
+/* --- messages in flight ------------------------------------------------------------
+ * Neither side ever waits inside MPI for a message to travel: a large one goes by
+ * rendezvous, which moves only while both ends call MPI (without single-copy, as in
+ * many containers), so a rank blocked in MPI_Recv spins until the other end's next
+ * poll. Sends are MPI_Isend, their buffers kept here until done; receives are a matched
+ * probe (MPI_Improbe) and MPI_Imrecv, handed over when done, each peer's in the order
+ * they were sent. */
+
+typedef struct Msg {
+  MPI_Request req;
+  ArmBuf buf;
+  int peer, tag, recv;
+} Msg;
+
+typedef struct Comm {
+  Msg *m;
+  int n, cap;
+  char *seen; /* comm_next's scratch: a peer with an earlier receive still in flight */
+} Comm;
+
+static void comm_oom(void) {
+  fprintf(stderr, "armsim-mpi: rank %d: out of memory for a message\n", g_rank);
+  MPI_Abort(MPI_COMM_WORLD, 2);
+}
+
+static Msg *comm_add(Comm *c) {
+  if (c->n == c->cap) {
+    const int cap = c->cap ? 2 * c->cap : 16;
+    Msg *m = realloc(c->m, sizeof *m * (size_t)cap);
+    if (!m) comm_oom();
+    c->m = m, c->cap = cap;
   }
-  int n = 0;
-  MPI_Get_count(st, MPI_BYTE, &n);
-  b->len = 0;
-  if (arm_buf_reserve(b, (size_t)n)) {
-    fprintf(stderr, "armsim-mpi: rank %d: out of memory for a %d-byte message\n", g_rank, n);
-    MPI_Abort(MPI_COMM_WORLD, 2);
+  Msg *m = &c->m[c->n++];
+  *m = (Msg){.req = MPI_REQUEST_NULL};
+  return m;
+}
+
+/* b's bytes to dest; b is taken (left empty) */
+static void comm_send(Comm *c, int dest, int tag, ArmBuf *b) {
+  Msg *m = comm_add(c);
+  m->buf = *b, m->peer = dest, m->tag = tag;
+  *b = (ArmBuf){0};
+  MPI_Isend(m->buf.p, (int)m->buf.len, MPI_BYTE, dest, tag, MPI_COMM_WORLD, &m->req);
+}
+
+/* a message from src (or MPI_ANY_SOURCE) on its way in: 1, else 0 */
+static int comm_probe(Comm *c, int src) {
+  int flag = 0, n = 0;
+  MPI_Message mm;
+  MPI_Status st;
+  MPI_Improbe(src, MPI_ANY_TAG, MPI_COMM_WORLD, &flag, &mm, &st);
+  if (!flag) return 0;
+  MPI_Get_count(&st, MPI_BYTE, &n);
+  Msg *m = comm_add(c);
+  m->peer = st.MPI_SOURCE, m->tag = st.MPI_TAG, m->recv = 1;
+  if (arm_buf_reserve(&m->buf, (size_t)n)) comm_oom();
+  m->buf.len = (size_t)n;
+  m->buf.p[n] = 0;
+  MPI_Imrecv(m->buf.p, n, MPI_BYTE, &mm, &m->req);
+  return 1;
+}
+
+/* sends done are forgotten; the first receive done (no earlier one from its peer still
+ * in flight) is moved to *out: 1, else 0 */
+static int comm_next(Comm *c, ArmBuf *out, int *peer, int *tag) {
+  if (!c->seen && !(c->seen = calloc((size_t)g_size, 1))) comm_oom();
+  int got = 0, k = 0;
+  for (int i = 0; i < c->n; i++) {
+    Msg *m = &c->m[i];
+    int done = 0;
+    if (!m->recv) {
+      MPI_Test(&m->req, &done, MPI_STATUS_IGNORE);
+      if (done) {
+        arm_buf_free(&m->buf);
+        continue;
+      }
+    } else if (!got && !c->seen[m->peer]) {
+      MPI_Test(&m->req, &done, MPI_STATUS_IGNORE);
+      if (done) {
+        arm_buf_free(out);
+        *out = m->buf, *peer = m->peer, *tag = m->tag;
+        got = 1;
+        continue;
+      }
+      c->seen[m->peer] = 1;
+    }
+    c->m[k++] = *m;
   }
-  MPI_Recv(b->p, n, MPI_BYTE, st->MPI_SOURCE, st->MPI_TAG, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
-  b->len = (size_t)n;
-  b->p[n] = 0;
+  c->n = k;
+  memset(c->seen, 0, (size_t)g_size);
+  return got;
+}
+
+static int comm_idle(const Comm *c) { return c->n == 0; }
+
+static void comm_free(Comm *c) {
+  for (int i = 0; i < c->n; i++) arm_buf_free(&c->m[i].buf);
+  free(c->m);
+  free(c->seen);
+  *c = (Comm){0};
 }
 
 static void wait_polled(MPI_Request *r) {
@@ -128,6 +213,25 @@ static void send_polled(const void *p, size_t n, int dest, int tag) {
   wait_polled(&r);
 }
 
+/* the next message from src (MPI_ANY_SOURCE) with tag (MPI_ANY_TAG), polled; its bytes in b */
+static void recv_polled(int src, int tag, ArmBuf *b, MPI_Status *st) {
+  for (long us = POLL_US;;) {
+    int flag = 0;
+    MPI_Iprobe(src, tag, MPI_COMM_WORLD, &flag, st);
+    if (flag) break;
+    nap(&us);
+  }
+  int n = 0;
+  MPI_Get_count(st, MPI_BYTE, &n);
+  b->len = 0;
+  if (arm_buf_reserve(b, (size_t)n)) comm_oom();
+  MPI_Request r;
+  MPI_Irecv(b->p, n, MPI_BYTE, st->MPI_SOURCE, st->MPI_TAG, MPI_COMM_WORLD, &r);
+  wait_polled(&r);
+  b->len = (size_t)n;
+  b->p[n] = 0;
+}
+
 /* --- rank 0 ------------------------------------------------------------------------ */
 
 enum { SLOT_FREE, SLOT_READ, SLOT_TAKEN, SLOT_DONE };
@@ -138,10 +242,7 @@ typedef struct Slot {
 } Slot;
 
 typedef struct Remote {
-  int inflight;                /* chunks sent, results not back */
-  long seq;                    /* chunks sent: send slot seq % DEPTH */
-  MPI_Request req[DEPTH + 1];  /* the WORK sends; [DEPTH] the STOP */
-  ArmBuf buf[DEPTH + 1];
+  int inflight; /* chunks sent, results not back */
   int gone, stopped;
 } Remote;
 
@@ -295,56 +396,57 @@ static int handle(Farm *f, Remote *rem, int r, int tag, const ArmBuf *m) {
 }
 
 /* items [first, first + n) to rank r (unlocked: the slots are TAKEN, no one else's) */
-static void send_chunk(Farm *f, Remote *rm, int r, long first, long n) {
-  const int k = (int)(rm->seq++ % DEPTH);
-  if (rm->seq > DEPTH) wait_polled(&rm->req[k]); /* its chunk's result is back: sent long ago */
-  ArmBuf *b = &rm->buf[k];
-  b->len = 0;
-  int bad = put64(b, first) || put64(b, n);
-  for (long j = 0; j < n; j++) bad = bad || put64(b, (int64_t)f->slots[(first + j) % f->window].in.len);
+static void send_chunk(Farm *f, Comm *c, int r, long first, long n) {
+  ArmBuf b = {0};
+  int bad = put64(&b, first) || put64(&b, n);
+  for (long j = 0; j < n; j++) bad = bad || put64(&b, (int64_t)f->slots[(first + j) % f->window].in.len);
   for (long j = 0; j < n; j++) {
     const ArmBuf *in = &f->slots[(first + j) % f->window].in;
-    bad = bad || arm_buf_append(b, in->p ? in->p : "", in->len);
+    bad = bad || arm_buf_append(&b, in->p ? in->p : "", in->len);
   }
-  if (bad) {
-    fprintf(stderr, "armsim-mpi: out of memory for a chunk of %ld items\n", n);
-    MPI_Abort(MPI_COMM_WORLD, 2);
-  }
-  MPI_Isend(b->p, (int)b->len, MPI_BYTE, r, TAG_WORK, MPI_COMM_WORLD, &rm->req[k]);
+  if (bad) comm_oom();
+  comm_send(c, r, TAG_WORK, &b);
 }
 
+/* a rank's workers: --threads K on every rank (default one), and chunks in flight to
+ * each, one more than its workers so that a queued one waits as a result travels */
+static int rank_workers(const ArmFarmJob *job) { return job->threads > 0 ? job->threads : 1; }
+
 static int run_root(const ArmFarmJob *job, char *why, size_t why_sz) {
-  const int K = g_size;
-  long base = job->window > 0 ? job->window : 64L * K;
-  if (base < (long)DEPTH * K + 2) base = (long)DEPTH * K + 2;
+  const int K = g_size, W = rank_workers(job), depth = W + 1;
+  long base = job->window > 0 ? job->window : 64L * W * K;
+  if (base < (long)depth * K + 2) base = (long)depth * K + 2;
   Farm f = {.job = job, .window = base, .fail_at = LONG_MAX};
-  f.chunk_max = base / ((long)DEPTH * K);
+  f.chunk_max = base / ((long)depth * K);
   if (f.chunk_max < 1) f.chunk_max = 1;
   f.slots = calloc((size_t)f.window, sizeof *f.slots);
   Remote *rem = calloc((size_t)K, sizeof *rem);
-  if (!f.slots || !rem) {
+  pthread_t *lw = calloc((size_t)W, sizeof *lw);
+  if (!f.slots || !rem || !lw) {
     free(f.slots);
     free(rem);
+    free(lw);
     snprintf(why, why_sz, "out of memory for a window of %ld items", f.window);
     return -1;
   }
-  for (int r = 1; r < K; r++) {
-    rem[r].gone = g_bye[r];
-    for (int k = 0; k <= DEPTH; k++) rem[r].req[k] = MPI_REQUEST_NULL;
-  }
+  for (int r = 1; r < K; r++) rem[r].gone = g_bye[r];
   pthread_mutex_init(&f.lock, NULL);
   pthread_cond_init(&f.changed, NULL);
-  pthread_t rd, lw;
+  pthread_t rd;
+  int started = 0;
   const int reader_ok = pthread_create(&rd, NULL, reader, &f) == 0;
-  const int local_ok = reader_ok && pthread_create(&lw, NULL, local_worker, &f) == 0;
+  for (; reader_ok && started < W; started++)
+    if (pthread_create(&lw[started], NULL, local_worker, &f)) break;
+  Comm c = {0};
   ArmBuf msg = {0};
+  int peer = 0, tag = 0;
   /* ARMSIM_MPI_STATS: what the farm cost rank 0 (make bench's extrapolation reads it) */
   const int64_t wall0 = now_ns(), cpu0 = cpu_ns();
   int64_t emit_ns = 0, busy_ns = 0; /* busy: the loop's turns that moved something, emit aside */
   long chunks = 0, local_items = 0;
   long idle_us = POLL_US;
   pthread_mutex_lock(&f.lock);
-  if (!reader_ok || !local_ok) fail(&f, "could not start the farm's threads");
+  if (!reader_ok || !started) fail(&f, "could not start the farm's threads");
   for (int r = 1; r < K; r++)
     if (rem[r].gone) {
       char w[128];
@@ -374,7 +476,7 @@ static int run_root(const ArmFarmJob *job, char *why, size_t why_sz) {
     }
     /* chunks to the ranks with room */
     for (int r = 1; r < K && !f.stop; r++)
-      while (!rem[r].gone && rem[r].inflight < DEPTH && f.ntaken < takeable(&f)) {
+      while (!rem[r].gone && rem[r].inflight < depth && f.ntaken < takeable(&f)) {
         long n = chunk_size(&f);
         if (n > takeable(&f) - f.ntaken) n = takeable(&f) - f.ntaken;
         const long first = f.ntaken;
@@ -384,33 +486,23 @@ static int run_root(const ArmFarmJob *job, char *why, size_t why_sz) {
         chunks++;
         local_items -= n;
         pthread_mutex_unlock(&f.lock);
-        send_chunk(&f, &rem[r], r, first, n);
+        send_chunk(&f, &c, r, first, n);
         pthread_mutex_lock(&f.lock);
         progress = 1;
       }
     /* what the ranks sent */
     for (;;) {
-      int flag = 0;
-      MPI_Status st;
       pthread_mutex_unlock(&f.lock);
-      MPI_Iprobe(MPI_ANY_SOURCE, MPI_ANY_TAG, MPI_COMM_WORLD, &flag, &st);
-      if (flag) {
-        int n = 0;
-        MPI_Get_count(&st, MPI_BYTE, &n);
-        msg.len = 0;
-        if (arm_buf_reserve(&msg, (size_t)n)) MPI_Abort(MPI_COMM_WORLD, 2);
-        MPI_Recv(msg.p, n, MPI_BYTE, st.MPI_SOURCE, st.MPI_TAG, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
-        msg.len = (size_t)n;
-        msg.p[n] = 0;
-      }
+      const int probed = comm_probe(&c, MPI_ANY_SOURCE);
+      const int got = comm_next(&c, &msg, &peer, &tag);
       pthread_mutex_lock(&f.lock);
-      if (!flag) break;
-      handle(&f, rem, st.MPI_SOURCE, st.MPI_TAG, &msg);
+      if (got) handle(&f, rem, peer, tag, &msg);
+      if (!probed && !got) break;
       progress = 1;
     }
     if (progress) busy_ns += cpu_ns() - turn0 - (emit_ns - emit0);
     if (progress) idle_us = POLL_US;
-    else { /* the local worker and the reader wake this at once; the ranks' messages at the next poll */
+    else { /* the local workers and the reader wake this at once; the ranks' messages at the next poll */
       struct timespec t;
       clock_gettime(CLOCK_REALTIME, &t);
       t.tv_nsec += idle_us * 1000L;
@@ -424,45 +516,45 @@ static int run_root(const ArmFarmJob *job, char *why, size_t why_sz) {
   const long items = f.nemitted;
   char reason[sizeof f.why];
   snprintf(reason, sizeof reason, "%s", f.why);
-  f.stop = 1; /* the local worker and the reader end */
+  f.stop = 1; /* the local workers and the reader end */
   pthread_cond_broadcast(&f.changed);
   const int cancel = f.reading;
   pthread_mutex_unlock(&f.lock);
 
-  /* the end to every rank; what each still sends, up to its STOPPED, dropped */
+  /* the end to every rank; what each still sends, up to its STOPPED, dropped; then every
+   * message in flight done */
   for (int r = 1; r < K; r++) {
-    ArmBuf *b = &rem[r].buf[DEPTH];
-    b->len = 0;
-    put64(b, rc);
-    arm_buf_append(b, reason, strlen(reason) + 1);
-    MPI_Isend(b->p, (int)b->len, MPI_BYTE, r, TAG_STOP, MPI_COMM_WORLD, &rem[r].req[DEPTH]);
+    ArmBuf b = {0};
+    put64(&b, rc);
+    arm_buf_append(&b, reason, strlen(reason) + 1);
+    comm_send(&c, r, TAG_STOP, &b);
   }
-  for (;;) {
+  for (long us = POLL_US;;) {
     int left = 0;
     for (int r = 1; r < K; r++) left += !rem[r].gone && !rem[r].stopped;
-    if (!left) break;
-    MPI_Status st;
-    recv_polled(MPI_ANY_SOURCE, MPI_ANY_TAG, &msg, &st);
-    pthread_mutex_lock(&f.lock);
-    handle(&f, rem, st.MPI_SOURCE, st.MPI_TAG, &msg);
-    pthread_mutex_unlock(&f.lock);
+    if (!left && comm_idle(&c)) break;
+    const int probed = left ? comm_probe(&c, MPI_ANY_SOURCE) : 0;
+    const int got = comm_next(&c, &msg, &peer, &tag);
+    if (got) {
+      pthread_mutex_lock(&f.lock);
+      handle(&f, rem, peer, tag, &msg);
+      pthread_mutex_unlock(&f.lock);
+    }
+    if (probed || got) us = POLL_US;
+    else nap(&us);
   }
-  for (int r = 1; r < K; r++)
-    for (int k = 0; k <= DEPTH; k++)
-      if (rem[r].req[k] != MPI_REQUEST_NULL) wait_polled(&rem[r].req[k]);
-
   const char *stats = getenv("ARMSIM_MPI_STATS");
   if (stats && *stats && strcmp(stats, "0")) {
     const double wall = 1e-9 * (double)(now_ns() - wall0), cpu = 1e-9 * (double)(cpu_ns() - cpu0);
     const double coord = cpu - 1e-9 * (double)emit_ns, busy = 1e-9 * (double)busy_ns;
     fprintf(stderr,
-            "armsim-mpi: farm: %ld items on %d ranks, %ld of them by rank 0's worker, %ld chunks to the others; "
+            "armsim-mpi: farm: %ld items on %d ranks of %d worker%s, %ld of them by rank 0's, %ld chunks to the others; "
             "%.3f s; rank 0's main thread: emit %.3f s CPU, coordination %.3f s CPU with its polling, %.3f s without "
             "(%.1f us a chunk)\n",
-            items, K, local_items, chunks, wall, 1e-9 * (double)emit_ns, coord, busy,
+            items, K, W, W > 1 ? "s" : "", local_items, chunks, wall, 1e-9 * (double)emit_ns, coord, busy,
             chunks ? 1e6 * busy / (double)chunks : 0.0);
   }
-  if (local_ok) pthread_join(lw, NULL);
+  for (int i = 0; i < started; i++) pthread_join(lw[i], NULL);
   if (reader_ok) {
     if (cancel) pthread_cancel(rd);
     pthread_join(rd, NULL);
@@ -473,31 +565,120 @@ static int run_root(const ArmFarmJob *job, char *why, size_t why_sz) {
     arm_buf_free(&f.slots[i].in);
     arm_buf_free(&f.slots[i].out);
   }
-  for (int r = 1; r < K; r++)
-    for (int k = 0; k <= DEPTH; k++) arm_buf_free(&rem[r].buf[k]);
+  comm_free(&c);
   arm_buf_free(&msg);
   free(f.slots);
   free(rem);
+  free(lw);
   pthread_mutex_destroy(&f.lock);
   pthread_cond_destroy(&f.changed);
   return rc;
 }
 
 /* --- ranks > 0 ----------------------------------------------------------------------- */
+/* The main thread talks to rank 0 (chunks in, results out, polled); the workers, on
+ * threads of their own, take the chunks in the order they came and work them, so that
+ * a result travels while the next chunk is worked. */
 
-static int stop_queued(void) {
-  int a = 0, b = 0;
-  MPI_Iprobe(0, TAG_STOP, MPI_COMM_WORLD, &a, MPI_STATUS_IGNORE);
-  MPI_Iprobe(0, TAG_END, MPI_COMM_WORLD, &b, MPI_STATUS_IGNORE);
-  return a || b;
+typedef struct Done {
+  ArmBuf res;      /* a RESULT message: the chunk's items done */
+  long fail_item;  /* -2: none; else a FAIL to send after it (-1: no worker) */
+  char why[512];
+} Done;
+
+typedef struct RankFarm {
+  const ArmFarmJob *job;
+  pthread_mutex_t lock;
+  pthread_cond_t changed;
+  ArmBuf *inbox; /* WORK messages in order: a ring */
+  int in_cap, in_head, in_n;
+  Done *outbox;
+  int out_cap, out_n;
+  int stop, failed;
+} RankFarm;
+
+static void push_done(RankFarm *rf, Done *d) { /* under lock */
+  if (rf->out_n == rf->out_cap) {
+    const int cap = rf->out_cap ? 2 * rf->out_cap : 8;
+    Done *o = realloc(rf->outbox, sizeof *o * (size_t)cap);
+    if (!o) comm_oom();
+    rf->outbox = o, rf->out_cap = cap;
+  }
+  rf->outbox[rf->out_n++] = *d;
+  pthread_cond_broadcast(&rf->changed);
 }
 
-static void send_fail(long item, const char *reason) {
-  ArmBuf b = {0};
-  put64(&b, item);
-  arm_buf_append(&b, reason, strlen(reason) + 1);
-  send_polled(b.p, b.len, 0, TAG_FAIL);
-  arm_buf_free(&b);
+/* chunk m's items worked into d (its RESULT; on a failure the items before it, and why) */
+static void work_chunk(const ArmFarmJob *job, void *w, const ArmBuf *m, Done *d) {
+  ArmBuf *res = &d->res, item = {0};
+  d->fail_item = -2;
+  if (m->len < 16) return;
+  const long first = (long)get64(m->p, 0), n = (long)get64(m->p, 1);
+  put64(res, first), put64(res, n), put64(res, 0);
+  for (long k = 0; k < n; k++) put64(res, 0);
+  size_t off = 8 * (size_t)(2 + n);
+  const int64_t t0 = now_ns();
+  long done = 0;
+  for (long k = 0; k < n; k++) {
+    const size_t len = (size_t)get64(m->p, (size_t)(2 + k));
+    item.len = 0;
+    /* a copy, NUL-terminated as the thread farm's inputs are */
+    if (arm_buf_append(&item, m->p + off, len)) comm_oom();
+    off += len;
+    const size_t at = res->len;
+    ArmBuf out = {0};
+    const int r = job->work(job->ctx, w, first + k, item.p, item.len, &out);
+    if (r) {
+      d->fail_item = first + k;
+      snprintf(d->why, sizeof d->why, "%s", out.len ? out.p : "a work item failed");
+      arm_buf_free(&out);
+      break;
+    }
+    if (arm_buf_append(res, out.p ? out.p : "", out.len)) comm_oom();
+    const int64_t l = (int64_t)(res->len - at);
+    memcpy(res->p + 8 * (size_t)(3 + k), &l, 8);
+    done++;
+    arm_buf_free(&out);
+  }
+  arm_buf_free(&item);
+  /* the items done (all, or those before a failed one) */
+  const int64_t ns = now_ns() - t0, nd = done;
+  memcpy(res->p + 8, &nd, 8);
+  memcpy(res->p + 16, &ns, 8);
+  if (done < n) { /* the lengths of the items not done dropped */
+    memmove(res->p + 8 * (size_t)(3 + done), res->p + 8 * (size_t)(3 + n), res->len - 8 * (size_t)(3 + n));
+    res->len -= 8 * (size_t)(n - done);
+  }
+}
+
+static void *rank_worker(void *arg) {
+  RankFarm *rf = arg;
+  const ArmFarmJob *job = rf->job;
+  void *w = job->worker_create ? job->worker_create(job->ctx) : NULL;
+  pthread_mutex_lock(&rf->lock);
+  if (job->worker_create && !w) {
+    Done d = {.fail_item = -1};
+    snprintf(d.why, sizeof d.why, "out of memory for a worker (rank %d)", g_rank);
+    rf->failed = 1;
+    push_done(rf, &d);
+  }
+  for (;;) {
+    while (!rf->stop && !rf->failed && !rf->in_n) pthread_cond_wait(&rf->changed, &rf->lock);
+    if (rf->stop || rf->failed) break;
+    ArmBuf m = rf->inbox[rf->in_head];
+    rf->inbox[rf->in_head] = (ArmBuf){0};
+    rf->in_head = (rf->in_head + 1) % rf->in_cap, rf->in_n--;
+    pthread_mutex_unlock(&rf->lock);
+    Done d = {0};
+    work_chunk(job, w, &m, &d);
+    arm_buf_free(&m);
+    pthread_mutex_lock(&rf->lock);
+    if (d.fail_item != -2) rf->failed = 1; /* the chunks after it are not worked */
+    push_done(rf, &d);
+  }
+  pthread_mutex_unlock(&rf->lock);
+  if (w && job->worker_free) job->worker_free(w);
+  return NULL;
 }
 
 static int run_rank(const ArmFarmJob *job, char *why, size_t why_sz) {
@@ -506,76 +687,106 @@ static int run_rank(const ArmFarmJob *job, char *why, size_t why_sz) {
     snprintf(why, why_sz, "rank 0 ended the job");
     return -1;
   }
-  void *w = job->worker_create ? job->worker_create(job->ctx) : NULL;
-  int failed = 0;
-  if (job->worker_create && !w) {
-    char m[96];
-    snprintf(m, sizeof m, "out of memory for a worker (rank %d)", g_rank);
-    send_fail(-1, m);
-    failed = 1;
+  const int W = rank_workers(job);
+  RankFarm rf = {.job = job, .in_cap = W + 2};
+  rf.inbox = calloc((size_t)rf.in_cap, sizeof *rf.inbox);
+  pthread_t *th = calloc((size_t)W, sizeof *th);
+  if (!rf.inbox || !th) comm_oom();
+  pthread_mutex_init(&rf.lock, NULL);
+  pthread_cond_init(&rf.changed, NULL);
+  int started = 0;
+  for (; started < W; started++)
+    if (pthread_create(&th[started], NULL, rank_worker, &rf)) break;
+  if (!started) {
+    Done d = {.fail_item = -1};
+    snprintf(d.why, sizeof d.why, "could not start a worker thread (rank %d)", g_rank);
+    rf.failed = 1;
+    push_done(&rf, &d);
   }
-  ArmBuf msg = {0}, res = {0}, item = {0};
-  int rc = 0;
-  for (;;) {
-    MPI_Status st;
-    recv_polled(0, MPI_ANY_TAG, &msg, &st);
-    if (st.MPI_TAG == TAG_STOP) {
-      rc = msg.len >= 8 && get64(msg.p, 0) ? -1 : 0;
-      if (rc) snprintf(why, why_sz, "%s", msg.len > 8 ? msg.p + 8 : "the farm failed");
-      send_polled(NULL, 0, 0, TAG_STOPPED);
-      break;
-    }
-    if (st.MPI_TAG == TAG_END) {
-      g_got_end = 1;
-      snprintf(why, why_sz, "rank 0 ended the job");
-      rc = -1;
-      break;
-    }
-    if (st.MPI_TAG != TAG_WORK || failed || msg.len < 16 || stop_queued()) continue;
-    const long first = (long)get64(msg.p, 0), n = (long)get64(msg.p, 1);
-    res.len = 0;
-    put64(&res, first), put64(&res, n), put64(&res, 0);
-    for (long k = 0; k < n; k++) put64(&res, 0);
-    size_t off = 8 * (size_t)(2 + n);
-    const int64_t t0 = now_ns();
-    long done = 0;
-    ArmBuf reason = {0};
-    for (long k = 0; k < n && !failed; k++) {
-      const size_t len = (size_t)get64(msg.p, (size_t)(2 + k));
-      item.len = 0;
-      /* a copy, NUL-terminated as the thread farm's inputs are */
-      if (arm_buf_append(&item, msg.p + off, len)) MPI_Abort(MPI_COMM_WORLD, 2);
-      off += len;
-      const size_t at = res.len;
-      ArmBuf out = {0};
-      const int r = job->work(job->ctx, w, first + k, item.p, item.len, &out);
-      if (r) {
-        failed = 1;
-        arm_buf_append(&reason, out.len ? out.p : "a work item failed", out.len ? out.len : 18);
-      } else if (arm_buf_append(&res, out.p ? out.p : "", out.len)) {
-        MPI_Abort(MPI_COMM_WORLD, 2);
-      } else {
-        const int64_t l = (int64_t)(res.len - at);
-        memcpy(res.p + 8 * (size_t)(3 + k), &l, 8);
-        done++;
+  Comm c = {0};
+  ArmBuf msg = {0};
+  int peer = 0, tag = 0, rc = 0, end = 0;
+  long us = POLL_US;
+  pthread_mutex_lock(&rf.lock);
+  while (!end) {
+    int progress = 0;
+    /* results out, each chunk's then its failure */
+    while (rf.out_n) {
+      Done d = rf.outbox[0];
+      memmove(rf.outbox, rf.outbox + 1, sizeof *rf.outbox * (size_t)--rf.out_n);
+      pthread_mutex_unlock(&rf.lock);
+      if (d.res.len) comm_send(&c, 0, TAG_RESULT, &d.res);
+      if (d.fail_item != -2) {
+        ArmBuf b = {0};
+        put64(&b, d.fail_item);
+        arm_buf_append(&b, d.why, strlen(d.why) + 1);
+        comm_send(&c, 0, TAG_FAIL, &b);
       }
-      arm_buf_free(&out);
+      arm_buf_free(&d.res);
+      pthread_mutex_lock(&rf.lock);
+      progress = 1;
     }
-    /* the items done (all, or those before a failed one), then the failure */
-    const int64_t ns = now_ns() - t0, nd = done;
-    memcpy(res.p + 8, &nd, 8);
-    memcpy(res.p + 16, &ns, 8);
-    if (done < n) /* the lengths of the items not done dropped */
-      memmove(res.p + 8 * (size_t)(3 + done), res.p + 8 * (size_t)(3 + n), res.len - 8 * (size_t)(3 + n)),
-          res.len -= 8 * (size_t)(n - done);
-    send_polled(res.p, res.len, 0, TAG_RESULT);
-    if (failed) send_fail(first + done, reason.p ? reason.p : "a work item failed");
-    arm_buf_free(&reason);
+    /* rank 0's chunks, and its end */
+    for (;;) {
+      pthread_mutex_unlock(&rf.lock);
+      const int probed = comm_probe(&c, 0);
+      const int got = comm_next(&c, &msg, &peer, &tag);
+      pthread_mutex_lock(&rf.lock);
+      if (got && tag == TAG_WORK && !rf.failed) {
+        if (rf.in_n == rf.in_cap) { /* rank 0 keeps W + 1 in flight: room for them */
+          ArmBuf *in = calloc((size_t)rf.in_cap * 2, sizeof *in);
+          if (!in) comm_oom();
+          for (int k = 0; k < rf.in_n; k++) in[k] = rf.inbox[(rf.in_head + k) % rf.in_cap];
+          free(rf.inbox);
+          rf.inbox = in, rf.in_head = 0, rf.in_cap *= 2;
+        }
+        rf.inbox[(rf.in_head + rf.in_n++) % rf.in_cap] = msg;
+        msg = (ArmBuf){0};
+        pthread_cond_broadcast(&rf.changed);
+      } else if (got && tag == TAG_STOP) {
+        rc = msg.len >= 8 && get64(msg.p, 0) ? -1 : 0;
+        if (rc) snprintf(why, why_sz, "%s", msg.len > 8 ? msg.p + 8 : "the farm failed");
+        end = 1;
+      } else if (got && tag == TAG_END) {
+        g_got_end = 1;
+        snprintf(why, why_sz, "rank 0 ended the job");
+        rc = -1;
+        end = 2;
+      }
+      if (end || (!probed && !got)) break;
+      progress = 1;
+    }
+    if (end) break;
+    if (progress) us = POLL_US;
+    else { /* the workers wake this at once */
+      struct timespec t;
+      clock_gettime(CLOCK_REALTIME, &t);
+      t.tv_nsec += us * 1000L;
+      if ((us *= 2) > POLL_MAX_US) us = POLL_MAX_US;
+      if (t.tv_nsec >= 1000000000L) t.tv_sec++, t.tv_nsec -= 1000000000L;
+      pthread_cond_timedwait(&rf.changed, &rf.lock, &t);
+    }
   }
-  if (w && job->worker_free) job->worker_free(w);
+  /* the end: the workers finish the item they are in, the chunks left are dropped */
+  rf.stop = 1;
+  pthread_cond_broadcast(&rf.changed);
+  pthread_mutex_unlock(&rf.lock);
+  for (int i = 0; i < started; i++) pthread_join(th[i], NULL);
+  if (end == 1) {
+    ArmBuf b = {0};
+    comm_send(&c, 0, TAG_STOPPED, &b);
+  }
+  for (long u = POLL_US; !comm_idle(&c);) /* every send delivered, every receive in */
+    if (!comm_next(&c, &msg, &peer, &tag)) nap(&u);
+  for (int k = 0; k < rf.in_n; k++) arm_buf_free(&rf.inbox[(rf.in_head + k) % rf.in_cap]);
+  for (int k = 0; k < rf.out_n; k++) arm_buf_free(&rf.outbox[k].res);
+  free(rf.inbox);
+  free(rf.outbox);
+  free(th);
+  comm_free(&c);
   arm_buf_free(&msg);
-  arm_buf_free(&res);
-  arm_buf_free(&item);
+  pthread_mutex_destroy(&rf.lock);
+  pthread_cond_destroy(&rf.changed);
   return rc;
 }
 
