@@ -320,8 +320,8 @@ static void test_spatial_document(void) {
   CHECK(row[13][1] == row[13][0] && fabs(row[13][4]) < 1e-9); /* the middle point, all equal */
   CHECK_NEAR(row[1][4], row[3][4], 1e-9);
   CHECK_NEAR(remainder(row[3][5] - row[1][5] + 120, 360), 0, 1e-6);
-  CHECK(harness_run("sweep --arm octarm --grid 5 --out /tmp/armsim_never.csv") == 2);
-  CHECK(strstr(harness_err, "--grid: 5^9 = 1953125 steady states, more than one machine's 200000"));
+  CHECK(harness_run("sweep --arm octarm --grid 5 --format json --out /tmp/armsim_never.csv") == 2);
+  CHECK(strstr(harness_err, "--grid: 5^9 = 1953125 steady states, more than the 200000 held in memory"));
   CHECK(access("/tmp/armsim_never.csv", F_OK) != 0);
   CHECK(harness_run("render --arm octarm --out /tmp/armsim_never.png") == 2);
   CHECK(strstr(harness_err, "--pressures is required (9 values"));
