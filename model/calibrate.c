@@ -109,6 +109,7 @@ int arm_calibrate(ArmParams *p, const char *keys, const ArmDataset *ds, const in
   for (int j = 0; j < fit->nkeys; j++) {
     fit->value[j] = exp(x[j]);
     fit->std_error[j] = fit->value[j] * sqrt(fabs(cov[j * fit->nkeys + j]) * var);
+    for (int l = 0; l < fit->nkeys; l++) fit->cov[j * fit->nkeys + l] = cov[j * fit->nkeys + l] * var;
   }
   /* leave the cache at the optimum */
   arm_predict(&best, ds, use, q_cache, ctx.s, ctx.theta, err);

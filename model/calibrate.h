@@ -11,6 +11,11 @@ typedef struct ArmFit {
   char keys[ARM_FIT_MAX_KEYS][32];
   double value[ARM_FIT_MAX_KEYS];
   double std_error[ARM_FIT_MAX_KEYS];  /* from the Jacobian at the optimum, same units */
+  /* the covariance of the fitted log(value)s (nkeys x nkeys, row major): s^2 (J^T J)^-1
+   * with J the Jacobian of the scaled residuals at the optimum and s^2 = chi2 / (rows -
+   * keys) their variance (1 with no degrees of freedom left); std_error[j] is
+   * value[j] sqrt(cov[j][j]), its first-order image in the value's units */
+  double cov[ARM_FIT_MAX_KEYS * ARM_FIT_MAX_KEYS];
   double chi2;                         /* sum of squared scaled residuals */
   int iterations;
 } ArmFit;

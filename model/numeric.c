@@ -1,4 +1,5 @@
-/* GSL 2.7: nonlinear least squares (calibrate) and eigenvalues (modes), on GSL's own
+/* GSL 2.7: nonlinear least squares (calibrate), eigenvalues (modes) and random numbers,
+ * the Cholesky factor and quantiles (uncertainty), on GSL's own
  * CBLAS: these systems are a few unknowns, and a BLAS thread pool would be paid at the
  * start of every command. The one file that uses GSL. */
 #include "numeric.h"
@@ -6,7 +7,12 @@
 #include <gsl/gsl_blas.h>
 #include <gsl/gsl_eigen.h>
 #include <gsl/gsl_errno.h>
+#include <gsl/gsl_linalg.h>
 #include <gsl/gsl_multifit_nlinear.h>
+#include <gsl/gsl_randist.h>
+#include <gsl/gsl_rng.h>
+#include <gsl/gsl_sort.h>
+#include <gsl/gsl_statistics_double.h>
 #include <gsl/gsl_version.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -157,5 +163,33 @@ int arm_eigenvalues(double *A, int n, double *re, double *im) {
   gsl_vector_complex_free(ev);
   return rc;
 }
+
+/* --- random numbers and statistics (uncertainty) --- */
+
+int arm_cholesky(double *A, int n) {
+  setup_once();
+  gsl_matrix_view a = gsl_matrix_view_array(A, (size_t)n, (size_t)n);
+  if (gsl_linalg_cholesky_decomp1(&a.matrix) != GSL_SUCCESS) return -1;
+  for (int i = 0; i < n; i++)
+    for (int j = i + 1; j < n; j++) A[i * n + j] = 0; /* GSL leaves L^T above */
+  return 0;
+}
+
+int arm_gaussians(unsigned long seed, double *z, int n) {
+  gsl_rng *r = gsl_rng_alloc(gsl_rng_mt19937);
+  if (!r) return -1;
+  gsl_rng_set(r, seed);
+  for (int i = 0; i < n; i++) z[i] = gsl_ran_gaussian(r, 1.0);
+  gsl_rng_free(r);
+  return 0;
+}
+
+void arm_sort(double *v, size_t n) { gsl_sort(v, 1, n); }
+
+double arm_quantile_sorted(const double *sorted, size_t n, double f) {
+  return gsl_stats_quantile_from_sorted_data(sorted, 1, n, f);
+}
+
+double arm_mean(const double *v, size_t n) { return gsl_stats_mean(v, 1, n); }
 
 const char *arm_gsl_version(void) { return gsl_version; }

@@ -1,4 +1,5 @@
-/* Nonlinear least squares and eigenvalues (GSL, numeric.c). Row-major arrays. */
+/* Nonlinear least squares, eigenvalues, random numbers and statistics (GSL, numeric.c).
+ * Row-major arrays. */
 #ifndef ARM_NUMERIC_H
 #define ARM_NUMERIC_H
 
@@ -18,6 +19,19 @@ int arm_least_squares(ArmResidualFn f, void *ctx, int nx, int nr, double *x, int
 int arm_eigen_nonsymm(double *A, int n, double *re, double *im, double *vre, double *vim);
 /* The eigenvalues alone (about 3 times faster). Allocates. */
 int arm_eigenvalues(double *A, int n, double *re, double *im);
+
+/* The lower Cholesky factor L (L L^T = A) of a symmetric positive definite n x n A, in
+ * place (above the diagonal zeroed). -1 when A is not positive definite. */
+int arm_cholesky(double *A, int n);
+/* n standard normal deviates (gsl_ran_gaussian) from a generator of its own, GSL's
+ * MT19937 seeded with seed (its low 32 bits; 0 is MT19937's default seed 4357): the same
+ * seed, the same numbers. 0, or -1 out of memory. */
+int arm_gaussians(unsigned long seed, double *z, int n);
+/* ascending sort in place; the f-quantile (0..1) of sorted data, interpolated
+ * (gsl_stats_quantile_from_sorted_data); the arithmetic mean */
+void arm_sort(double *v, size_t n);
+double arm_quantile_sorted(const double *sorted, size_t n, double f);
+double arm_mean(const double *v, size_t n);
 
 /* the GSL version this build runs on, e.g. "2.7.1" */
 const char *arm_gsl_version(void);

@@ -17,6 +17,7 @@ layers=(
   "equilibrium simulate"
   "validate"
   "analysis calibrate"
+  "uncertainty"
   "report"
   "api"
 )
