@@ -7,6 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "cli/farm.h"
 #include "model/calibrate.h"
 #include "model/params_io.h"
 #include "model/report.h"
@@ -106,56 +107,145 @@ static void print_fit(FILE *f, const ArmFit *fit) {
           ARM_FIT_SCALE_S_M * 1e3, ARM_FIT_SCALE_THETA_DEG, fit->iterations);
 }
 
+/* calibrate --loo on the farm: fold i (one item) is row i predicted by a fit to all the
+ * others, started from the full fit and its steady states (each fold from the same
+ * start, so that no fold depends on another and any number of workers gives the same
+ * bytes). Its result: [status][s (m)][theta (deg)] as raw doubles, or status 1 and the
+ * one-line reason. */
+typedef struct LooJob {
+  const ArmParams *p;      /* the full fit */
+  const char *keys;
+  const ArmDataset *ds;
+  const double *q_full;    /* ds->n x nq: the full fit's steady states */
+  int nq;
+  double *s, *th;          /* rank 0's, by emit */
+  char why[400];           /* the first fold that failed (rank 0) */
+} LooJob;
+
+typedef struct LooWorker {
+  double *q_cache;
+  double *s, *th;
+  int *use;
+} LooWorker;
+
+static int loo_next(void *ctx, long i, ArmBuf *in) {
+  const LooJob *j = ctx;
+  (void)in;
+  return i < j->ds->n;
+}
+
+static void *loo_worker_create(void *ctx) {
+  const LooJob *j = ctx;
+  const size_t n = (size_t)j->ds->n;
+  LooWorker *w = calloc(1, sizeof *w);
+  if (!w) return NULL;
+  w->q_cache = malloc(sizeof(double) * (n * (size_t)j->nq + 2 * n));
+  w->use = malloc(sizeof(int) * n);
+  if (!w->q_cache || !w->use) {
+    free(w->q_cache);
+    free(w->use);
+    free(w);
+    return NULL;
+  }
+  w->s = w->q_cache + n * (size_t)j->nq;
+  w->th = w->s + n;
+  return w;
+}
+
+static void loo_worker_free(void *worker) {
+  LooWorker *w = worker;
+  free(w->q_cache);
+  free(w->use);
+  free(w);
+}
+
+static int loo_work(void *ctx, void *worker, long i, const char *in, size_t in_len, ArmBuf *out) {
+  const LooJob *j = ctx;
+  LooWorker *w = worker;
+  (void)in, (void)in_len;
+  const int n = j->ds->n;
+  ArmParams pi = *j->p;
+  ArmFit fi;
+  ArmError err = {0};
+  memcpy(w->q_cache, j->q_full, sizeof(double) * (size_t)n * (size_t)j->nq);
+  for (int k = 0; k < n; k++) w->use[k] = k != i;
+  int bad = arm_calibrate(&pi, j->keys, j->ds, w->use, w->q_cache, &fi, &err);
+  for (int k = 0; k < n; k++) w->use[k] = k == i;
+  if (!bad) bad = arm_predict(&pi, j->ds, w->use, w->q_cache, w->s, w->th, &err);
+  const double v[3] = {bad ? 1 : 0, w->s[i], w->th[i]};
+  if (bad) {
+    arm_buf_append(out, v, sizeof v[0]);
+    return arm_buf_printf(out, "leave-one-out, row %d: %s", j->ds->rows[i].line, err.message) ? 1 : 0;
+  }
+  return arm_buf_append(out, v, sizeof v) ? 1 : 0;
+}
+
+static int loo_emit(void *ctx, long i, const char *out, size_t out_len) {
+  LooJob *j = ctx;
+  double v[3];
+  if (out_len < sizeof v[0]) return 1;
+  memcpy(v, out, sizeof v[0]);
+  if (v[0] != 0) { /* the first failure ends the run, its reason kept */
+    snprintf(j->why, sizeof j->why, "%.*s", (int)(out_len - sizeof v[0]), out + sizeof v[0]);
+    return 1;
+  }
+  if (out_len != sizeof v) return 1;
+  memcpy(v, out, sizeof v);
+  j->s[i] = v[1];
+  j->th[i] = v[2];
+  return 0;
+}
+
 static int calibrate_body(const CliCommand *cmd, const CliArgs *a, const char *fmt, const ArmModel *m,
                           ArmData *d) {
   (void)d;
   (void)fmt;
   int rc = EXIT_USAGE;
   ArmDataset ds = {0};
-  double *buf = NULL;
-  int *use = NULL;
+  double *buf = NULL, threads = 0;
   ArmError err = {0};
   CliOutput out = {0};
   const char *keys = cli_has(a, "fit") ? cli_get(a, "fit") : "stiffness.k0,stiffness.k1,force_gain";
+  if (cli_number(cmd, a, "threads", 0, 1, 256, "threads", &threads)) goto done;
+  if (threads != floor(threads)) {
+    cli_error(cmd, "--threads: %s is not a whole number in [1, 256]", cli_get(a, "threads"));
+    goto done;
+  }
   if (two_pressures(cmd, m) || load_data(cmd, a, &ds)) goto done;
   const int nq = m->nq, n = ds.n;
   buf = calloc((size_t)n * (nq + 4), sizeof(double));
-  use = calloc((size_t)n, sizeof(int));
   double *q_cache = buf, *s = buf + (size_t)n * nq, *th = s + n, *s_loo = th + n, *th_loo = s_loo + n;
   ArmParams p = m->par;
   ArmFit fit;
+  /* every rank fits alike (under MPI the folds' job must be the same everywhere) */
   if (arm_calibrate(&p, keys, &ds, NULL, q_cache, &fit, &err)) {
     cli_error(cmd, "%s", err.message);
     rc = strncmp(err.message, "fit:", 4) ? EXIT_SOLVER : EXIT_USAGE;
     goto done;
   }
   arm_predict(&p, &ds, NULL, q_cache, s, th, &err);
+
+  if (cli_has(a, "loo")) {
+    /* each row predicted by a fit to all the others, started from the full fit */
+    LooJob job = {.p = &p, .keys = keys, .ds = &ds, .q_full = q_cache, .nq = nq, .s = s_loo, .th = th_loo};
+    ArmFarmJob fj = {.ctx = &job, .next = loo_next, .worker_create = loo_worker_create,
+                     .worker_free = loo_worker_free, .work = loo_work, .emit = loo_emit,
+                     .threads = (int)threads};
+    char why[256];
+    if (arm_farm_run(&fj, why, sizeof why)) {
+      cli_error(cmd, "%s", job.why[0] ? job.why : why);
+      rc = EXIT_SOLVER;
+      goto done;
+    }
+  }
+
+  /* the output, after the farm (rank 0's alone reaches stdout under MPI) */
   printf("calibrated %s (%d modules) to %d rows of %s\n", m->par.preset, m->n, n,
          cli_has(a, "data") ? cli_get(a, "data") : "the paper's Tables II and III");
   print_fit(stdout, &fit);
   printf("\nRMS in the fit (rows seen):\n");
   print_rms(stdout, "fitted", &ds, s, th);
-
   if (cli_has(a, "loo")) {
-    /* each row predicted by a fit to all the others, started from the full fit */
-    for (int i = 0; i < n; i++) {
-      ArmParams pi = p;
-      ArmFit fi;
-      for (int k = 0; k < n; k++) use[k] = k != i;
-      if (arm_calibrate(&pi, keys, &ds, use, q_cache, &fi, &err)) {
-        cli_error(cmd, "leave-one-out, row %d: %s", ds.rows[i].line, err.message);
-        rc = EXIT_SOLVER;
-        goto done;
-      }
-      for (int k = 0; k < n; k++) use[k] = k == i;
-      if (arm_predict(&pi, &ds, use, q_cache, s, th, &err)) {
-        cli_error(cmd, "leave-one-out, row %d: %s", ds.rows[i].line, err.message);
-        rc = EXIT_SOLVER;
-        goto done;
-      }
-      s_loo[i] = s[i];
-      th_loo[i] = th[i];
-    }
     printf("\nRMS held out (leave-one-out: each row predicted by a fit without it):\n");
     print_rms(stdout, "held out", &ds, s_loo, th_loo);
   }
@@ -170,7 +260,6 @@ static int calibrate_body(const CliCommand *cmd, const CliArgs *a, const char *f
   }
   rc = EXIT_OK;
 done:
-  free(use);
   free(buf);
   arm_dataset_free(&ds);
   return rc;
