@@ -11,6 +11,7 @@
 #include "model/analysis.h"
 #include "model/validate.h"
 #include "model/schedule.h"
+#include "model/uncertainty.h"
 #include "model/model.h"
 #include "render/plot.h"
 #include "render/png.h"
@@ -353,6 +354,112 @@ static int plot_sweep(const CliCommand *cmd, const CliArgs *a, ArmModel *m, cons
   return rc;
 }
 
+/* --uncertainty: the nominal calibrated workspace with each point's 5-95 % band of the
+ * tip, from the Monte Carlo of `armsim uncertainty` (the same draws for the same seed),
+ * its samples run here one after another: the planar grid is a few ms a sample */
+static int plot_uncertainty(const CliCommand *cmd, const CliArgs *a, ArmModel *m, const char *out) {
+  double grid, samples, scale, seed;
+  ArmError err = {0};
+  ArmDataset ds = {0};
+  ArmUncertainty *u = NULL;
+  double *rows = NULL, *read = NULL, *tips = NULL, *tip = NULL, *band = NULL;
+  int rc = EXIT_USAGE;
+  if (cli_number(cmd, a, "grid", 5, 2, 50, "points per pressure", &grid) ||
+      cli_number(cmd, a, "samples", 200, 2, 100000, "parameter sets", &samples) ||
+      cli_number(cmd, a, "covariance-scale", 1, 0, 1e6, "", &scale) ||
+      cli_number(cmd, a, "seed", 1, 0, 4294967295.0, "", &seed))
+    return EXIT_USAGE;
+  const char *whole = grid != floor(grid) ? "grid" : samples != floor(samples) ? "samples"
+                      : seed != floor(seed) ? "seed" : NULL;
+  if (whole) {
+    cli_error(cmd, "--%s: %s is not a whole number", whole, cli_get(a, whole));
+    return EXIT_USAGE;
+  }
+  const int G = (int)grid, K = (int)samples, n = G * G;
+  if ((double)n * K > ARM_UNC_MAX_STATES) {
+    cli_error(cmd, "--samples: %d samples x %d points, more than %d steady states; lower --samples or --grid",
+              K, n, ARM_UNC_MAX_STATES);
+    return EXIT_USAGE;
+  }
+  if (cli_has(a, "data") ? arm_dataset_load(cli_get(a, "data"), &ds, &err) : arm_dataset_paper(&ds, &err)) {
+    cli_error(cmd, "%s", err.message);
+    return EXIT_USAGE;
+  }
+  u = malloc(sizeof *u);
+  if (!u) goto oom;
+  if (arm_uncertainty_init(u, &m->par, "stiffness.k0,stiffness.k1,force_gain", &ds, scale,
+                           (unsigned long)seed, G, &err)) {
+    cli_error(cmd, "%s", err.message);
+    rc = EXIT_SOLVER;
+    goto done;
+  }
+  const int nr = u->nread, nc = u->np + nr;
+  int cx = 0, cz = 0; /* the tip's x and z among the readouts */
+  for (int r = 0; r < nr; r++)
+    if (m->view.read[r].kind == ARM_READ_TIP) {
+      if (m->view.read[r].axis == 0) cx = r;
+      if (m->view.read[r].axis == 2) cz = r;
+    }
+  rows = malloc(sizeof(double) * (size_t)n * (size_t)nc);
+  read = malloc(sizeof(double) * (size_t)n * (size_t)nr);
+  tips = malloc(sizeof(double) * (size_t)n * 2 * (size_t)K);
+  tip = malloc(sizeof(double) * 2 * (size_t)n);
+  band = malloc(sizeof(double) * 4 * (size_t)n);
+  if (!rows || !read || !tips || !tip || !band) goto oom;
+  if (arm_uncertainty_sweep(&u->arm, G, rows, &err)) {
+    cli_error(cmd, "the calibrated model: %s", err.message);
+    rc = EXIT_SOLVER;
+    goto done;
+  }
+  for (int k = 0; k < n; k++) {
+    tip[2 * k] = rows[(size_t)k * nc + u->np + cx];
+    tip[2 * k + 1] = rows[(size_t)k * nc + u->np + cz];
+  }
+  /* tips[(c n + k) K + sample]: component c of point k */
+  int ok = 0, failed = 0;
+  for (int j = 0; j < K; j++) {
+    if (arm_uncertainty_sample(u, j, read, &err)) {
+      failed++;
+      continue;
+    }
+    for (int k = 0; k < n; k++) {
+      tips[(size_t)k * K + ok] = read[(size_t)k * nr + cx];
+      tips[((size_t)n + k) * K + ok] = read[(size_t)k * nr + cz];
+    }
+    ok++;
+  }
+  if (ok < 2) {
+    cli_error(cmd, "%d of %d samples failed (%s)", failed, K, err.message);
+    rc = EXIT_SOLVER;
+    goto done;
+  }
+  if (failed) fprintf(stderr, "armsim %s: note: %d of %d samples skipped, their steady states not all found\n",
+                      cmd->name, failed, K);
+  for (int k = 0; k < n; k++) {
+    const ArmBand bx = arm_band(tips + (size_t)k * K, ok, 0), bz = arm_band(tips + ((size_t)n + k) * K, ok, 0);
+    band[4 * k] = bx.p05, band[4 * k + 1] = bx.p95, band[4 * k + 2] = bz.p05, band[4 * k + 3] = bz.p95;
+  }
+  char title[160];
+  snprintf(title, sizeof title, "calibrated tip positions, %s, %d samples, covariance x %g", m->par.preset, K, scale);
+  if (arm_plot_workspace_band(out, title, tip, band, G, m->par.p_min, m->par.p_max, &err)) {
+    cli_error(cmd, "%s", err.message);
+    goto done;
+  }
+  rc = EXIT_OK;
+  goto done;
+oom:
+  cli_error(cmd, "out of memory");
+done:
+  free(band);
+  free(tip);
+  free(tips);
+  free(read);
+  free(rows);
+  free(u);
+  arm_dataset_free(&ds);
+  return rc;
+}
+
 int cmd_plot(const CliCommand *cmd, int argc, char **argv) {
   CliArgs a;
   int r = cli_parse(cmd, argc, argv, &a);
@@ -362,21 +469,22 @@ int cmd_plot(const CliCommand *cmd, int argc, char **argv) {
     cli_error(cmd, "--out: required (a .png file)");
     return EXIT_USAGE;
   }
-  if (cli_has(&a, "validation") && cli_has(&a, "sweep")) {
-    cli_error(cmd, "--validation and --sweep: one plot at a time");
+  if (cli_has(&a, "validation") + cli_has(&a, "sweep") + cli_has(&a, "uncertainty") > 1) {
+    cli_error(cmd, "--validation, --sweep and --uncertainty: one plot at a time");
     return EXIT_USAGE;
   }
   ArmModel *m = cli_model(cmd, &a);
   if (!m) return EXIT_USAGE;
-  if (m->np != 2 && (cli_has(&a, "validation") || cli_has(&a, "sweep"))) {
+  if (m->np != 2 && (cli_has(&a, "validation") || cli_has(&a, "sweep") || cli_has(&a, "uncertainty"))) {
     cli_error(cmd, "--%s: an arm of two pressures (the paper's tables, their p1 x p2 grid); this arm has %d "
-              "and plots s(t) and theta(t)", cli_has(&a, "validation") ? "validation" : "sweep", m->np);
+              "and plots s(t) and theta(t)", cli_has(&a, "validation") ? "validation" : cli_has(&a, "sweep") ? "sweep" : "uncertainty", m->np);
     arm_model_free(m);
     return EXIT_USAGE;
   }
-  int rc = cli_has(&a, "validation") ? plot_validation(cmd, &a, m, out)
-           : cli_has(&a, "sweep")    ? plot_sweep(cmd, &a, m, out)
-                                     : plot_time(cmd, &a, m, out);
+  int rc = cli_has(&a, "validation")    ? plot_validation(cmd, &a, m, out)
+           : cli_has(&a, "sweep")       ? plot_sweep(cmd, &a, m, out)
+           : cli_has(&a, "uncertainty") ? plot_uncertainty(cmd, &a, m, out)
+                                        : plot_time(cmd, &a, m, out);
   arm_model_free(m);
   return rc;
 }

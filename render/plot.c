@@ -146,17 +146,30 @@ int arm_plot_validation(const char *path, const char *preset, const ArmDataset *
   return finish(path, tmp, err);
 }
 
-int arm_plot_workspace(const char *path, const char *title, const double *tip, int G,
-                       double p_min, double p_max, ArmError *err) {
+/* the workspace: the nominal tips' grid lines, under them (band given) each point's
+ * 5-95 % ranges of tip x and of tip z as a cross of bars */
+static int workspace(const char *path, const char *title, const double *tip, const double *band, int G,
+                     double p_min, double p_max, const char *extra, ArmError *err) {
   char tmp[4200];
+  if (G < 2 || G > 100) return arm_fail(err, "--grid", "--grid: %d is outside 2..100", G);
   if (begin(path, tmp, sizeof tmp, "800x800", 1, 1, err)) return -1;
-  double xs[2 * 100 * 100], zs[2 * 100 * 100], lo_x, hi_x, lo_z, hi_z;
+  static double xs[3 * 100 * 100], zs[3 * 100 * 100];
+  double lo_x, hi_x, lo_z, hi_z;
+  int n = 0;
+  for (int k = 0; k < G * G; k++) {
+    xs[n] = tip[2 * k];
+    zs[n++] = tip[2 * k + 1];
+    if (band) { /* the bands inside the frame too */
+      xs[n] = band[4 * k], zs[n++] = band[4 * k + 2];
+      xs[n] = band[4 * k + 1], zs[n++] = band[4 * k + 3];
+    }
+  }
+  range(xs, n, &lo_x, &hi_x);
+  range(zs, n, &lo_z, &hi_z);
   for (int k = 0; k < G * G; k++) {
     xs[k] = tip[2 * k];
     zs[k] = tip[2 * k + 1];
   }
-  range(xs, G * G, &lo_x, &hi_x);
-  range(zs, G * G, &lo_z, &hi_z);
   /* equal scales, z increasing downward as the arm hangs */
   double span = fmax(hi_x - lo_x, hi_z - lo_z) / 2, cx = (lo_x + hi_x) / 2, cz = (lo_z + hi_z) / 2;
   pladv(0);
@@ -167,6 +180,17 @@ int arm_plot_workspace(const char *path, const char *title, const double *tip, i
   plcol0(C_INK);
   plbox("bcnst", 0, 0, "bcnstv", 0, 0);
   pllab("tip x (m)", "tip z (m, down)", title);
+  if (band) {
+    plcol0(C_PAPER);
+    plwidth(3);
+    for (int k = 0; k < G * G; k++) {
+      const double bx[2] = {band[4 * k], band[4 * k + 1]}, bz[2] = {zs[k], zs[k]};
+      const double vx[2] = {xs[k], xs[k]}, vz[2] = {band[4 * k + 2], band[4 * k + 3]};
+      if (bx[1] > bx[0]) plline(2, bx, bz);
+      if (vz[1] > vz[0]) plline(2, vx, vz);
+    }
+    plwidth(1);
+  }
   double lx[100], lz[100];
   for (int i = 0; i < G; i++) {  /* constant p1 */
     for (int j = 0; j < G; j++) { lx[j] = xs[i * G + j]; lz[j] = zs[i * G + j]; }
@@ -181,10 +205,20 @@ int arm_plot_workspace(const char *path, const char *title, const double *tip, i
   plcol0(C_INK);
   plssym(0, 0.8);
   plpoin(G * G, xs, zs, 17);
-  char note[128];
-  snprintf(note, sizeof note, "%d x %d pressures in [%.0f, %.0f] kPa; purple: constant p1, teal: constant p2",
-           G, G, p_min, p_max);
+  char note[256];
+  snprintf(note, sizeof note, "%d x %d pressures in [%.0f, %.0f] kPa; purple: constant p1, teal: constant p2%s",
+           G, G, p_min, p_max, extra ? extra : "");
   plschr(0, 0.7);
   plmtex("b", 6.0, 0.5, 0.5, note);
   return finish(path, tmp, err);
+}
+
+int arm_plot_workspace(const char *path, const char *title, const double *tip, int G,
+                       double p_min, double p_max, ArmError *err) {
+  return workspace(path, title, tip, NULL, G, p_min, p_max, NULL, err);
+}
+
+int arm_plot_workspace_band(const char *path, const char *title, const double *tip, const double *band,
+                            int G, double p_min, double p_max, ArmError *err) {
+  return workspace(path, title, tip, band, G, p_min, p_max, "; red: the tip's 5-95 %", err);
 }

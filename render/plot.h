@@ -18,4 +18,9 @@ int arm_plot_validation(const char *path, const char *preset, const ArmDataset *
 int arm_plot_workspace(const char *path, const char *title, const double *tip, int grid,
                        double p_min, double p_max, ArmError *err);
 
+/* the same with each point's uncertainty band: band[4 k ..] = tip x's 5th and 95th
+ * percentiles, then tip z's (m), drawn as a cross of bars under the grid's lines */
+int arm_plot_workspace_band(const char *path, const char *title, const double *tip, const double *band,
+                            int grid, double p_min, double p_max, ArmError *err);
+
 #endif
