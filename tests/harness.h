@@ -51,6 +51,7 @@ extern const TestCase chain_tests[];   /* the algorithms against each other */
 extern const TestCase world_tests[];   /* loads, obstacles, contact */
 extern const TestCase objects_tests[]; /* free objects, energy columns, worlds */
 extern const TestCase api_tests[];     /* the C API (include/armsim/) */
+extern const TestCase uncertainty_tests[]; /* uncertainty, calibrate --loo on the farm */
 
 /* Run `armsim ARGS` (a shell command line); stdout and stderr land in harness_out and
  * harness_err. Returns the exit code, -1 if it did not exit. */
