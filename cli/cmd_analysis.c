@@ -239,7 +239,11 @@ static int calibrate_body(const CliCommand *cmd, const CliArgs *a, const char *f
     }
   }
 
-  /* the output, after the farm (rank 0's alone reaches stdout under MPI) */
+  /* the output, after the farm: rank 0's alone (the others hold no folds' results) */
+  if (arm_farm_rank() != 0) {
+    rc = EXIT_OK;
+    goto done;
+  }
   printf("calibrated %s (%d modules) to %d rows of %s\n", m->par.preset, m->n, n,
          cli_has(a, "data") ? cli_get(a, "data") : "the paper's Tables II and III");
   print_fit(stdout, &fit);

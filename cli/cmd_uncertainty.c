@@ -237,8 +237,14 @@ static int uncertainty_body(const CliCommand *cmd, const CliArgs *a, const char 
     rc = EXIT_SOLVER;
     goto done;
   }
-  /* rank 0 from here: the statistics of the samples that converged */
-  const long nok = job.samples - job.failed;
+  /* rank 0 from here: the statistics of the samples that converged (the other ranks
+   * hold no results and write nothing) */
+  if (arm_farm_rank() != 0) {
+    rc = EXIT_OK;
+    goto done;
+  }
+  long nok = 0;
+  for (long k = 0; k < job.samples; k++) nok += job.ok[k];
   if (nok < 2) {
     cli_error(cmd, "%ld of %ld samples failed (%s)", job.failed, job.samples, job.first_why);
     rc = EXIT_SOLVER;
