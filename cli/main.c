@@ -101,10 +101,10 @@ static const CliOption batch_opts[] = {
 
 static const CliOption uncertainty_opts[] = {
     {"data", "FILE", "measurements CSV the calibration is fitted to (default: the paper's Tables II and III)"},
-    {"fit", "KEYS", "comma-separated keys to fit and perturb (default stiffness.k0,stiffness.k1,force_gain)"},
-    {"samples", "K", "Monte Carlo parameter sets, 2..100000 (default 200)"},
-    {"grid", "N", "points per pressure across [p_min, p_max], 2..50 (default 5; spatial arms 2)"},
-    {"covariance-scale", "F", "the fit's covariance times F, 0..1e6 (default 1)"},
+    {"fit", "KEYS", "comma-separated keys to fit and perturb (default stiffness.k0,stiffness.k1,force_gain; a spatial arm takes these three alone)"},
+    {"samples", "K", "Monte Carlo parameter sets, 2..100000, at most 2000000 steady states with the grid (default 200)"},
+    {"grid", "N", "points per pressure across [p_min, p_max], 2..50 (default 5; spatial arms 2: 2^9 = 512 points for octarm)"},
+    {"covariance-scale", "F", "the fit's covariance (of the keys' logarithms) times F, 0..1e6 (default 1; the bands go as sqrt F)"},
     {"seed", "S", "random seed, 0..2^32-1 (default 1): the same seed, the same points on any number of ranks or threads"},
     {"format", "json|csv", "output format (default json)"},
     {"out", "FILE", "write here instead of stdout"},
@@ -142,7 +142,7 @@ static const CliOption plot_opts[] = {
     SCHEDULE_OPT,
     {"t-end", "S", "simulated time, s (time plot)"},
     {"validation", NULL, "measured vs the paper's model vs ours, Tables II and III"},
-    {"data", "FILE", "measurements CSV for --validation (default: the paper's tables)"},
+    {"data", "FILE", "measurements CSV for --validation, and --uncertainty's fit (default: the paper's tables)"},
     {"sweep", NULL, "the reachable workspace of tip positions"},
     {"grid", "N", "points per pressure for --sweep, 2..100 (default 11); for --uncertainty as uncertainty's"},
     {"uncertainty", NULL, "the workspace with the Monte Carlo bands of `armsim uncertainty` (two pressures)"},
@@ -217,8 +217,10 @@ static const CliCommand commands[] = {
     {"uncertainty",
      "The steady shape's spread over the pressure range from the calibration's parameter\n"
      "uncertainty: parameter sets drawn from the fit's covariance (times --covariance-scale),\n"
-     "each swept over the grid; per point the mean and the 5th and 95th percentiles.",
-     "[model options] [--samples K] [--grid N] [--covariance-scale F] [--seed S] [--format json|csv]",
+     "each swept over the grid; per point the mean, the 5th and 95th percentiles and the\n"
+     "calibrated model's own value (docs/uncertainty.md). The fit is of the planar arm.",
+     "[model options] [--data FILE] [--fit KEYS] [--samples K] [--grid N] [--covariance-scale F] [--seed S]\n"
+     "       [--format json|csv] [--out FILE] [--threads K]",
      uncertainty_opts, 1, cmd_uncertainty},
     {"batch",
      "Many jobs on every core: JSON lines in (simulate, equilibrium or inverse, with the CLI's\n"
@@ -238,10 +240,12 @@ static const CliCommand commands[] = {
      animate_opts, 1, cli_run_plugin, 0, "render", "cmd_animate"},
     {"plot",
      "Figures with PLplot: s(t) and theta(t) of one simulation; --validation: measured vs\n"
-     "the paper's model vs ours; --sweep: the reachable workspace.",
+     "the paper's model vs ours; --sweep: the reachable workspace; --uncertainty: the\n"
+     "calibrated workspace with each point's 5-95 % band of the tip (armsim uncertainty).",
      "[model options] (--p1 KPA --p2 KPA | --pressures LIST | --schedule FILE) --t-end S --out FILE.png\n"
      "       armsim plot [model options] --validation --out FILE.png\n"
-     "       armsim plot [model options] --sweep [--grid N] --out FILE.png",
+     "       armsim plot [model options] --sweep [--grid N] --out FILE.png\n"
+     "       armsim plot [model options] --uncertainty [--grid N] [--samples K] [--covariance-scale F] [--seed S] --out FILE.png",
      plot_opts, 1, cli_run_plugin, 0, "render", "cmd_plot"},
     {"serve",
      "The live visualiser: a web page whose sliders set the pressures while the server steps\n"
