@@ -294,6 +294,17 @@ static void test_plot_uncertainty(void) {
   CHECK(harness_run(cmd) == 2 && access(path, F_OK) != 0);
 }
 
+/* docs/cli.md shows uncertainty's --help (test_cli.c's list has the older commands) */
+static void test_cli_doc(void) {
+  static char doc[1 << 17];
+  harness_slurp("docs/cli.md", doc, sizeof doc);
+  CHECK(harness_run("uncertainty --help") == 0);
+  char *own = strstr(harness_out, "\nmodel options:\n");
+  CHECK(own);
+  own[1] = '\0';
+  CHECK(strstr(doc, harness_out));
+}
+
 const TestCase uncertainty_tests[] = {
     {"uncertainty: the calibrated model lies in every point's band", test_nominal_in_band},
     {"uncertainty: bands shrink as sqrt(covariance scale)", test_band_shrinks},
@@ -303,5 +314,6 @@ const TestCase uncertainty_tests[] = {
     {"uncertainty: calibrate --loo the same on 1 and 2 threads", test_calibrate_loo_threads},
     {"uncertainty: draws have F Cov; band statistics", test_draws_and_bands},
     {"uncertainty: plot --uncertainty draws the bands", test_plot_uncertainty},
+    {"uncertainty: docs/cli.md shows its --help", test_cli_doc},
     {NULL, NULL},
 };
