@@ -223,9 +223,10 @@ static int uncertainty_body(const CliCommand *cmd, const CliArgs *a, const char 
   /* the samples on the farm */
   job.u = u;
   job.samples = (long)samples;
-  job.read = malloc(sizeof(double) * (size_t)job.samples * (size_t)npts * (size_t)nr);
-  job.ok = calloc((size_t)job.samples, 1);
-  if (!job.read || !job.ok) {
+  const int root = arm_farm_rank() == 0; /* the one that collects (emit) */
+  job.read = root ? malloc(sizeof(double) * (size_t)job.samples * (size_t)npts * (size_t)nr) : NULL;
+  job.ok = root ? calloc((size_t)job.samples, 1) : NULL;
+  if (root && (!job.read || !job.ok)) {
     cli_error(cmd, "out of memory for %ld samples of %d points", job.samples, npts);
     goto done;
   }
@@ -239,7 +240,7 @@ static int uncertainty_body(const CliCommand *cmd, const CliArgs *a, const char 
   }
   /* rank 0 from here: the statistics of the samples that converged (the other ranks
    * hold no results and write nothing) */
-  if (arm_farm_rank() != 0) {
+  if (!root) {
     rc = EXIT_OK;
     goto done;
   }
