@@ -55,7 +55,7 @@ static int unc_emit(void *ctx, long i, const char *out, size_t out_len) {
   UncJob *j = ctx;
   const size_t n = (size_t)j->u->npoints * (size_t)j->u->nread;
   double status;
-  if (out_len < sizeof status) return 1;
+  if (out_len < sizeof status || !j->read || !j->ok) return 1;
   memcpy(&status, out, sizeof status);
   if (status == 0 && out_len == sizeof(double) * (n + 1)) {
     memcpy(j->read + (size_t)i * n, out + sizeof status, sizeof(double) * n);
@@ -226,14 +226,13 @@ static int uncertainty_body(const CliCommand *cmd, const CliArgs *a, const char 
   const int root = arm_farm_rank() == 0; /* the one that collects (emit) */
   job.read = root ? malloc(sizeof(double) * (size_t)job.samples * (size_t)npts * (size_t)nr) : NULL;
   job.ok = root ? calloc((size_t)job.samples, 1) : NULL;
-  if (root && (!job.read || !job.ok)) {
-    cli_error(cmd, "out of memory for %ld samples of %d points", job.samples, npts);
-    goto done;
-  }
+  /* (rank 0 short of memory still joins the farm, whose first emit then stops it: the
+   * other ranks must not be left waiting in it) */
   ArmFarmJob fj = {.ctx = &job, .next = unc_next, .work = unc_work, .emit = unc_emit,
                    .threads = cli_has(a, "threads") ? (int)threads : 0};
   char why[256];
-  if (arm_farm_run(&fj, why, sizeof why)) {
+  if (arm_farm_run(&fj, why, sizeof why) || (root && (!job.read || !job.ok))) {
+    if (root && (!job.read || !job.ok)) snprintf(why, sizeof why, "out of memory for %ld samples of %d points", job.samples, npts);
     cli_error(cmd, "%s", why);
     rc = EXIT_SOLVER;
     goto done;
