@@ -44,8 +44,8 @@ files() {
   echo "link libarmsim.so.$major lib/libarmsim.so"
   for f in include/armsim/*.h; do echo "644 $f $f"; done
   echo "pc tools/armsim.pc.in lib/pkgconfig/armsim.pc"
-  # what the presets, worlds and the validation's tables are made of, and the page
-  for d in params worlds schedules; do
+  # what the presets, worlds and the validation's tables are made of, example batch jobs, and the page
+  for d in params worlds schedules jobs; do
     for f in data/$d/*; do echo "644 $f share/armsim/$d/${f##*/}"; done
   done
   echo "644 data/paper_tables.csv share/armsim/paper_tables.csv"
