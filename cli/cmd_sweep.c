@@ -24,10 +24,12 @@ typedef struct Sweep {
   long written;        /* rows in f */
 } Sweep;
 
+/* an item's input is its chunk's number: only rank 0 knows where a --resume starts */
 static int sweep_next(void *ctx, long i, ArmBuf *in) {
   const Sweep *s = ctx;
-  (void)in;
-  return (s->first_chunk + i) * s->B < s->n;
+  const long chunk = s->first_chunk + i;
+  if (chunk * s->B >= s->n) return 0;
+  return arm_buf_append(in, &chunk, sizeof chunk) ? -1 : 1;
 }
 
 static void *sweep_worker(void *ctx) { return arm_data_create(((const Sweep *)ctx)->m); }
@@ -35,8 +37,11 @@ static void sweep_worker_free(void *w) { arm_data_free(w); }
 
 static int sweep_work(void *ctx, void *w, long i, const char *in, size_t in_len, ArmBuf *out) {
   const Sweep *s = ctx;
-  (void)in, (void)in_len;
-  const long first = (s->first_chunk + i) * s->B, count = first + s->B <= s->n ? s->B : s->n - first;
+  (void)i;
+  long chunk;
+  if (in_len != sizeof chunk) return arm_buf_printf(out, "a sweep item is a chunk's number"), 1;
+  memcpy(&chunk, in, sizeof chunk);
+  const long first = chunk * s->B, count = first + s->B <= s->n ? s->B : s->n - first;
   const size_t bytes = sizeof(double) * (size_t)count * (size_t)s->nc;
   ArmError err = {0};
   if (arm_buf_reserve(out, bytes)) return arm_buf_printf(out, "out of memory for a chunk"), 1;

@@ -82,7 +82,7 @@ expected_files() {
     echo "$p/lib/libarmsim.so"
     echo "$p/lib/pkgconfig/armsim.pc"
     for f in include/armsim/*.h; do echo "$p/$f"; done
-    for f in data/params/* data/worlds/* data/schedules/* data/paper_tables.csv; do
+    for f in data/params/* data/worlds/* data/schedules/* data/jobs/* data/paper_tables.csv; do
       echo "$p/share/armsim/${f#data/}"
     done
     # what the server serves from its web directory (server/api.c's table), and the
