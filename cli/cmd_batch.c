@@ -33,6 +33,8 @@ typedef struct Batch {
 typedef struct Worker {
   char *key;
   armsim_model *m;
+  double scene_p[ARMSIM_MAX_PRESSURES]; /* kPa, the scene's pressures (scene_np of them) */
+  int scene_np;
 } Worker;
 
 static double now_s(void) {
@@ -59,6 +61,7 @@ static int batch_next(void *ctx, long i, ArmBuf *in) {
     size_t lead = 0;
     while (lead < len && (b->buf[lead] == ' ' || b->buf[lead] == '\t')) lead++;
     if (lead == len) continue;
+    if (len - lead > BATCH_MAX_LINE) lead = len; /* no text: the worker says it was too long */
     if (arm_buf_printf(in, "%ld\n", b->line) || arm_buf_append(in, b->buf + lead, len - lead)) {
       arm_buf_printf(in, "--jobs: out of memory at line %ld", b->line);
       return -1;
@@ -154,6 +157,12 @@ static armsim_model *job_model(Job *j, Worker *w, double *scene_p, int *scene_np
   char *key = cJSON_PrintUnformatted(k);
   cJSON_Delete(k);
   *scene_np = 0;
+  if (key && w->key && !strcmp(w->key, key)) { /* the worker's: the same description */
+    free(key);
+    memcpy(scene_p, w->scene_p, sizeof w->scene_p);
+    *scene_np = w->scene_np;
+    return w->m;
+  }
   armsim_params *p = NULL;
   const char *preset, *arm, *scene, *grav;
   double mods, secs;
@@ -161,6 +170,11 @@ static armsim_model *job_model(Job *j, Worker *w, double *scene_p, int *scene_np
   if (text(j, "preset", &preset) || text(j, "arm", &arm) || text(j, "scene", &scene) || text(j, "gravity", &grav) ||
       number(j, "modules", 0, 1, ARM_MAX_SECTION_MODULES, "", &mods) || number(j, "sections", 0, 1, ARM_MAX_SECTIONS, "", &secs))
     goto bad;
+  if ((mods && mods != floor(mods)) || (secs && secs != floor(secs))) {
+    if (mods != floor(mods)) refuse(j, "modules", "modules: '%g' is not a whole number in [1, %d]", mods, ARM_MAX_SECTION_MODULES);
+    else refuse(j, "sections", "sections: '%g' is not a whole number in [1, %d]", secs, ARM_MAX_SECTIONS);
+    goto bad;
+  }
   if (!(p = armsim_params_create(preset ? preset : "consistent", &j->err))) goto bad;
   if (scene && armsim_params_load_world(p, scene, scene_p, scene_np, &j->err)) goto bad;
   const cJSON *doc = get(j, "params");
@@ -175,10 +189,7 @@ static armsim_model *job_model(Job *j, Worker *w, double *scene_p, int *scene_np
   if ((arm && armsim_params_set_arm(p, arm, &j->err)) || (secs && armsim_params_set_sections(p, (int)secs, &j->err)) ||
       (mods && armsim_params_set_modules(p, (int)mods, &j->err)))
     goto bad;
-  if (mods && mods != floor(mods)) {
-    refuse(j, "modules", "modules: is not a whole number in [1, %d]", ARM_MAX_SECTION_MODULES);
-    goto bad;
-  }
+
   if (grav && (strcmp(grav, "on") && strcmp(grav, "off"))) {
     refuse(j, "gravity", "gravity: '%s' is not one of on, off", grav);
     goto bad;
@@ -212,11 +223,6 @@ static armsim_model *job_model(Job *j, Worker *w, double *scene_p, int *scene_np
       goto bad;
     }
   }
-  if (w->key && !strcmp(w->key, key)) { /* the worker's: the same description */
-    armsim_params_free(p);
-    free(key);
-    return w->m;
-  }
   armsim_model *m = armsim_model_create(p, &j->err);
   armsim_params_free(p);
   if (!m) {
@@ -226,6 +232,8 @@ static armsim_model *job_model(Job *j, Worker *w, double *scene_p, int *scene_np
   armsim_model_free(w->m);
   free(w->key);
   w->m = m, w->key = key;
+  memcpy(w->scene_p, scene_p, sizeof w->scene_p);
+  w->scene_np = *scene_np;
   return m;
 bad:
   armsim_params_free(p);
@@ -425,7 +433,9 @@ static int batch_work(void *ctx, void *wv, long i, const char *in, size_t in_len
   id = idv ? cJSON_PrintUnformatted(idv) : NULL;
   if (!doc || !cJSON_IsObject(doc)) {
     refuse(&j, "line", "line %ld: %s", line,
-           !doc ? "not JSON (a job is one object on one line)" : "not a job (a JSON object)");
+           !*text_ ? "longer than 64 MiB"
+           : !doc  ? "not JSON (a job is one object on one line)"
+                   : "not a job (a JSON object)");
     if (!doc && parse_end && parse_end > text_)
       snprintf(j.err.message + strlen(j.err.message), sizeof j.err.message - strlen(j.err.message),
                " near byte %ld", (long)(parse_end - text_) + 1);

@@ -129,6 +129,27 @@ static void test_batch_refusals(void) {
   CHECK(harness_run("batch --threads 2 --jobs /dev/null") == 0 && !harness_out[0]); /* no jobs, no results */
 }
 
+/* a scene's pressures are its jobs' default, from the worker's kept model as from a new one */
+static void test_batch_scene_defaults(void) {
+  write_text("/tmp/armsim_test_scene.jsonl",
+             "{\"id\": 1, \"command\": \"equilibrium\", \"scene\": \"wall_octarm\"}\n"
+             "{\"id\": 1, \"command\": \"equilibrium\", \"scene\": \"wall_octarm\"}\n");
+  CHECK(harness_run("batch --threads 1 --jobs /tmp/armsim_test_scene.jsonl") == 0);
+  unlink("/tmp/armsim_test_scene.jsonl");
+  drop_wall(harness_out);
+  char a[1 << 14], b[1 << 14];
+  CHECK(line_of(harness_out, 0, a, sizeof a) && line_of(harness_out, 1, b, sizeof b) && !strcmp(a, b));
+  CHECK(!strncmp(a, "{\"id\":1,\"ok\":true,\"arm\":\"octarm\"", 32));
+  CHECK(harness_run("equilibrium --world data/worlds/wall_octarm.json --format json") == 0);
+  const char *s = strstr(harness_out, "\"pressures\":\t[");
+  CHECK(s);
+  char want[256];
+  snprintf(want, sizeof want, "\"pressures\":[%.*s]", (int)strcspn(s + 14, "]"), s + 14);
+  for (char *c = want; *c; c++)
+    if (*c == ' ') memmove(c, c + 1, strlen(c)); /* cJSON's spaces after commas */
+  CHECK(strstr(a, want));
+}
+
 /* a script that sends a job and waits for its answer gets it while stdin stays open */
 static void test_batch_answers_before_the_input_ends(void) {
   int to[2], from[2];
@@ -233,6 +254,7 @@ static void test_sweep_threads_stream_and_resume(void) {
 const TestCase batch_tests[] = {
     {"batch: results in input order, each failure its own", test_batch_results_in_order},
     {"batch: refused options, nothing written", test_batch_refusals},
+    {"batch: a scene's pressures by default, the model kept", test_batch_scene_defaults},
     {"batch: an answer before the input ends", test_batch_answers_before_the_input_ends},
     {"sweep: a chunk alone gives the whole sweep's rows", test_sweep_chunks_stand_alone},
     {"sweep: threads, streamed --out, --resume", test_sweep_threads_stream_and_resume},
