@@ -258,6 +258,7 @@ typedef struct Farm {
                    * every item before it is emitted, as the contract asks */
   char fail_why[512];
   double item_ns; /* a running mean of an item's work time; 0 before the first */
+  double work_local_ns, work_remote_ns; /* the workers' time in work(), summed (the stats) */
   char why[512];
 } Farm;
 
@@ -346,6 +347,7 @@ static void *local_worker(void *arg) {
     pthread_mutex_lock(&f->lock);
     s->state = SLOT_DONE;
     note_time(f, (double)(t1 - t0), 1);
+    f->work_local_ns += (double)(t1 - t0);
     if (rc) fail_item(f, i, s->out.len ? s->out.p : "a work item failed");
     pthread_cond_broadcast(&f->changed);
   }
@@ -363,6 +365,7 @@ static int handle(Farm *f, Remote *rem, int r, int tag, const ArmBuf *m) {
     if (f->stop || m->len < 24) return 0; /* the farm is over: results dropped */
     const long first = (long)get64(m->p, 0), n = (long)get64(m->p, 1);
     note_time(f, (double)get64(m->p, 2), n);
+    f->work_remote_ns += (double)get64(m->p, 2);
     size_t off = 8 * (size_t)(3 + n);
     for (long k = 0; k < n; k++) {
       Slot *s = &f->slots[(first + k) % f->window];
@@ -550,9 +553,11 @@ static int run_root(const ArmFarmJob *job, char *why, size_t why_sz) {
     fprintf(stderr,
             "armsim-mpi: farm: %ld items on %d ranks of %d worker%s, %ld of them by rank 0's, %ld chunks to the others; "
             "%.3f s; rank 0's main thread: emit %.3f s CPU, coordination %.3f s CPU with its polling, %.3f s without "
-            "(%.1f us a chunk)\n",
+            "(%.1f us a chunk); the workers in work() %.1f%% of the farm's time (rank 0's %.1f%%, the others' %.1f%%)\n",
             items, K, W, W > 1 ? "s" : "", local_items, chunks, wall, 1e-9 * (double)emit_ns, coord, busy,
-            chunks ? 1e6 * busy / (double)chunks : 0.0);
+            chunks ? 1e6 * busy / (double)chunks : 0.0,
+            100 * 1e-9 * (f.work_local_ns + f.work_remote_ns) / (wall * K * W), 100 * 1e-9 * f.work_local_ns / (wall * W),
+            100 * 1e-9 * f.work_remote_ns / (wall * (K - 1) * W));
   }
   for (int i = 0; i < started; i++) pthread_join(lw[i], NULL);
   if (reader_ok) {

@@ -22,7 +22,7 @@ run_mpi=(mpirun --oversubscribe --bind-to none --mca btl self,vader)
 [ "$(id -u)" -eq 0 ] && run_mpi+=(--allow-run-as-root)
 
 now() { date +%s.%N; }
-# wall time of a command, s
+# the wall time of a command, s (date +%s.%N)
 timed() {
   local t0 t1
   t0=$(now)
@@ -54,16 +54,22 @@ emit_s=$(sed -n 's/.*emit \([0-9.]*\) s.*/\1/p' <<<"$stats")
 coord_us=$(sed -n 's/.*(\([0-9.]*\) us a chunk).*/\1/p' <<<"$stats")
 chunks=$(sed -n 's/.* \([0-9]*\) chunks to the others.*/\1/p' <<<"$stats")
 items=$(sed -n 's/.*farm: \([0-9]*\) items.*/\1/p' <<<"$stats")
+util=$(sed -n 's/.*in work() \([0-9.]*\)% of the farm.*/\1/p' <<<"$stats")
 
-awk -v N="$states" -v t1="$t1" -v t2="$t2" -v s1="$s1" -v s2="$s2" -v emit="${emit_s:-0}" \
-    -v coord="${coord_us:-0}" -v chunks="${chunks:-0}" -v items="${items:-1}" -v same="$same" -v grid="$grid" '
+awk -v N="$states" -v T1="$t1" -v T2="$t2" -v S1="$s1" -v S2="$s2" -v emit="${emit_s:-0}" -v load="$(cut -d' ' -f1 /proc/loadavg)" \
+    -v coord="${coord_us:-0}" -v ncores="$(nproc)" -v util="${util:-0}" -v chunks="${chunks:-0}" -v items="${items:-1}" -v same="$same" -v grid="$grid" '
 BEGIN {
-  r1 = N / (t1 - s1); r2 = N / (t2 - s2); eff = r2 / (2 * r1)
+  t1 = T1; t2 = T2; s1 = S1; s2 = S2
+  r1 = N / (t1 - s1); r2 = N / (t2 - s2); weff = r2 / (2 * r1)
   printf "sweep   launch alone (mpirun, MPI_Init, a 4-state sweep)     1 rank %5.2f s, 2 ranks %5.2f s\n", s1, s2
-  printf "sweep   1 rank   %8.0f states/s  (%.2f s wall, launch taken off)\n", r1, t1
-  printf "sweep   2 ranks  %8.0f states/s  (%.2f s wall, launch taken off); output %s to 1 rank'\''s\n", r2, t2, same
-  printf "sweep   parallel efficiency, 2 ranks: %.0f%% (rate2 / (2 rate1); target 85%%)\n", 100 * eff
-  printf "sweep   with the launch counted: %.0f%%\n", 100 * (N / t2) / (2 * N / t1)
+  printf "sweep   1 rank   %8.0f states/s  (%.2f s wall, the launch taken off)\n", r1, t1
+  printf "sweep   2 ranks  %8.0f states/s  (%.2f s wall, the launch taken off); output %s to 1 rank'\''s\n", r2, t2, same
+  printf "sweep   parallel efficiency, 2 ranks: %.0f%% of wall time (rate2 / (2 rate1); target 85%%), with the launch %.0f%%\n",
+         100 * weff, 100 * (N / t2) / (2 * N / t1)
+  printf "sweep   the workers in work() %.1f%% of the 2-rank farm'\''s time (ARMSIM_MPI_STATS): the farm'\''s own efficiency;\n", util
+  printf "        the wall figure is the farm'\''s only on an idle machine (load average %s on %d cores: the work itself\n", load, ncores
+  printf "        runs slower when other processes share the cores)\n"
+  eff = util / 100
   erow = emit / N                 # rank 0 writing one CSV row, s
   cpc = coord * 1e-6              # rank 0 handing out and taking back one chunk, s (its polling included)
   # the 6^9 map: chunks of 60 points (10 lines of 6, arm_sweep_chunk_points), about 20 ms
@@ -71,9 +77,10 @@ BEGIN {
   M = 6 ^ 9; B = 60; titem = B / r1; per = int(0.02 / titem); if (per < 1) per = 1
   msgs = M / B / per
   printf "== the 6^9 = %d-state Octarm VI map, extrapolated from the rates above\n", M
-  printf "   assumptions: every rank as fast as this machine'\''s 1-rank rate (%.0f states/s) times the 2-rank\n", r1
-  printf "   efficiency (%.0f%%: chunks are independent, each from rest, so nothing else grows with the ranks);\n", 100 * eff
-  printf "   rank 0 writes every row (%.2f us a row, measured) and hands out %d messages of %d chunks of %d points\n", 1e6 * erow, msgs, per, B
+  printf "   assumptions: every rank a core of its own, as fast as this machine'\''s 1-rank rate (%.0f states/s),\n", r1
+  printf "   times the share of the time the 2-rank farm kept its workers in work() (%.0f%%: the chunks are\n", 100 * eff
+  printf "   independent, each from rest, so nothing else grows with the ranks);\n"
+  printf "   rank 0 writes every row (%.2f us a row, measured) and hands out %d messages of %d items of %d points\n", 1e6 * erow, msgs, per, B
   printf "   (%.0f us of its main thread each, measured: the turns of its loop that moved something); the two\n", 1e6 * cpc
   printf "   overlap: the run takes the longer of the work spread over the ranks and rank 0'\''s serial share; the launch,\n"
   printf "   the network (shared memory here) and a file system slower than this disk are not counted\n"
