@@ -102,18 +102,24 @@ static int put64(ArmBuf *b, int64_t v) { return arm_buf_append(b, &v, 8); }
  * many containers), so a rank blocked in MPI_Recv spins until the other end's next
  * poll. Sends are MPI_Isend, their buffers kept here until done; receives are a matched
  * probe (MPI_Improbe) and MPI_Imrecv, handed over when done, each peer's in the order
- * they were sent. */
+ * they were sent. Neither list is scanned per message beyond the receives in flight
+ * (a few): 1,024 ranks keep ~2,000 sends in flight on rank 0. */
 
 typedef struct Msg {
   MPI_Request req;
   ArmBuf buf;
-  int peer, tag, recv;
+  int peer, tag;
 } Msg;
 
-typedef struct Comm {
+typedef struct MsgList {
   Msg *m;
   int n, cap;
-  char *seen; /* comm_next's scratch: a peer with an earlier receive still in flight */
+} MsgList;
+
+typedef struct Comm {
+  MsgList sends, recvs;
+  int reap_at; /* sends in flight at which the done ones are next forgotten */
+  char *seen;  /* comm_next's scratch: a peer with an earlier receive still in flight */
 } Comm;
 
 static void comm_oom(void) {
@@ -121,21 +127,39 @@ static void comm_oom(void) {
   MPI_Abort(MPI_COMM_WORLD, 2);
 }
 
-static Msg *comm_add(Comm *c) {
-  if (c->n == c->cap) {
-    const int cap = c->cap ? 2 * c->cap : 16;
-    Msg *m = realloc(c->m, sizeof *m * (size_t)cap);
+static Msg *list_add(MsgList *l) {
+  if (l->n == l->cap) {
+    const int cap = l->cap ? 2 * l->cap : 16;
+    Msg *m = realloc(l->m, sizeof *m * (size_t)cap);
     if (!m) comm_oom();
-    c->m = m, c->cap = cap;
+    l->m = m, l->cap = cap;
   }
-  Msg *m = &c->m[c->n++];
+  Msg *m = &l->m[l->n++];
   *m = (Msg){.req = MPI_REQUEST_NULL};
   return m;
 }
 
+/* the sends done forgotten, their buffers freed: now, or once twice as many (and 64) are
+ * in flight as after the last time (rank 0 keeps W + 1 chunks in flight to each rank),
+ * so that a message costs no scan of the others */
+static void comm_reap(Comm *c, int now) {
+  MsgList *l = &c->sends;
+  if (!now && l->n < c->reap_at) return;
+  int k = 0;
+  for (int i = 0; i < l->n; i++) {
+    int done = 0;
+    MPI_Test(&l->m[i].req, &done, MPI_STATUS_IGNORE);
+    if (done) arm_buf_free(&l->m[i].buf);
+    else l->m[k++] = l->m[i];
+  }
+  l->n = k;
+  c->reap_at = 2 * k + 64;
+}
+
 /* b's bytes to dest; b is taken (left empty) */
 static void comm_send(Comm *c, int dest, int tag, ArmBuf *b) {
-  Msg *m = comm_add(c);
+  comm_reap(c, 0);
+  Msg *m = list_add(&c->sends);
   m->buf = *b, m->peer = dest, m->tag = tag;
   *b = (ArmBuf){0};
   MPI_Isend(m->buf.p, (int)m->buf.len, MPI_BYTE, dest, tag, MPI_COMM_WORLD, &m->req);
@@ -149,8 +173,8 @@ static int comm_probe(Comm *c, int src) {
   MPI_Improbe(src, MPI_ANY_TAG, MPI_COMM_WORLD, &flag, &mm, &st);
   if (!flag) return 0;
   MPI_Get_count(&st, MPI_BYTE, &n);
-  Msg *m = comm_add(c);
-  m->peer = st.MPI_SOURCE, m->tag = st.MPI_TAG, m->recv = 1;
+  Msg *m = list_add(&c->recvs);
+  m->peer = st.MPI_SOURCE, m->tag = st.MPI_TAG;
   if (arm_buf_reserve(&m->buf, (size_t)n)) comm_oom();
   m->buf.len = (size_t)n;
   m->buf.p[n] = 0;
@@ -158,21 +182,16 @@ static int comm_probe(Comm *c, int src) {
   return 1;
 }
 
-/* sends done are forgotten; the first receive done (no earlier one from its peer still
- * in flight) is moved to *out: 1, else 0 */
+/* the first receive done (no earlier one from its peer still in flight) moved to *out:
+ * 1, else 0 */
 static int comm_next(Comm *c, ArmBuf *out, int *peer, int *tag) {
   if (!c->seen && !(c->seen = calloc((size_t)g_size, 1))) comm_oom();
+  MsgList *l = &c->recvs;
   int got = 0, k = 0;
-  for (int i = 0; i < c->n; i++) {
-    Msg *m = &c->m[i];
-    int done = 0;
-    if (!m->recv) {
-      MPI_Test(&m->req, &done, MPI_STATUS_IGNORE);
-      if (done) {
-        arm_buf_free(&m->buf);
-        continue;
-      }
-    } else if (!got && !c->seen[m->peer]) {
+  for (int i = 0; i < l->n; i++) {
+    Msg *m = &l->m[i];
+    if (!got && !c->seen[m->peer]) {
+      int done = 0;
       MPI_Test(&m->req, &done, MPI_STATUS_IGNORE);
       if (done) {
         arm_buf_free(out);
@@ -182,18 +201,24 @@ static int comm_next(Comm *c, ArmBuf *out, int *peer, int *tag) {
       }
       c->seen[m->peer] = 1;
     }
-    c->m[k++] = *m;
+    l->m[k++] = *m;
   }
-  c->n = k;
-  memset(c->seen, 0, (size_t)g_size);
+  l->n = k;
+  for (int i = 0; i < l->n; i++) c->seen[l->m[i].peer] = 0;
   return got;
 }
 
-static int comm_idle(const Comm *c) { return c->n == 0; }
+/* nothing in flight (the sends done forgotten first) */
+static int comm_idle(Comm *c) {
+  comm_reap(c, 1);
+  return c->sends.n == 0 && c->recvs.n == 0;
+}
 
 static void comm_free(Comm *c) {
-  for (int i = 0; i < c->n; i++) arm_buf_free(&c->m[i].buf);
-  free(c->m);
+  for (int i = 0; i < c->sends.n; i++) arm_buf_free(&c->sends.m[i].buf);
+  for (int i = 0; i < c->recvs.n; i++) arm_buf_free(&c->recvs.m[i].buf);
+  free(c->sends.m);
+  free(c->recvs.m);
   free(c->seen);
   *c = (Comm){0};
 }
