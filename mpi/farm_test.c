@@ -2,10 +2,11 @@
  * of uneven cost (so that the balance and the reordering are exercised), and faults on
  * demand. Its output does not depend on the number of ranks or on the farm.
  *
- * Usage: farm-mpi-test [--items N] [--stdin] [--runs R] [--fail I] [--die I] [--leave R]
+ * Usage: farm-mpi-test [--items N] [--stdin] [--runs R] [--fail I] [--fail-rank0 I] [--die I] [--leave R]
  *   --items N  items 0 .. N-1 (default 200); --stdin: one item a line from stdin instead
  *   --runs R   the farm run R times in a row (default 1), each's results printed
  *   --fail I   item I's work fails (the farm's fatal error)
+ *   --fail-rank0 I  the first item >= I that rank 0's own workers take fails
  *   --die I    a rank > 0 kills itself (SIGKILL) on the first item >= I it works
  *   --leave R  rank R ends before the farm, exit 2, "rank R: no data here" on stderr */
 #include "cli/farm.h"
@@ -17,7 +18,7 @@
 #include <string.h>
 
 typedef struct Ctx {
-  long items, fail, die;
+  long items, fail, die, fail0;
   int from_stdin;
 } Ctx;
 
@@ -36,7 +37,7 @@ static int next(void *vctx, long i, ArmBuf *in) {
 static int work(void *vctx, void *w, long i, const char *in, size_t in_len, ArmBuf *out) {
   const Ctx *c = vctx;
   (void)w, (void)in_len;
-  if (i == c->fail) {
+  if (i == c->fail || (c->fail0 >= 0 && i >= c->fail0 && arm_farm_rank() == 0)) {
     arm_buf_printf(out, "item %ld failed on purpose", i);
     return 1;
   }
@@ -56,7 +57,7 @@ static int emit(void *vctx, long i, const char *out, size_t len) {
 
 int main(int argc, char **argv) {
   if (arm_farm_init(&argc, &argv)) return 2;
-  Ctx c = {.items = 200, .fail = -1, .die = -1};
+  Ctx c = {.items = 200, .fail = -1, .die = -1, .fail0 = -1};
   int runs = 1, leave = -1;
   for (int a = 1; a < argc; a++) {
     if (!strcmp(argv[a], "--stdin")) c.from_stdin = 1;
@@ -64,6 +65,7 @@ int main(int argc, char **argv) {
     else if (a + 1 < argc && !strcmp(argv[a], "--runs")) runs = atoi(argv[++a]);
     else if (a + 1 < argc && !strcmp(argv[a], "--fail")) c.fail = atol(argv[++a]);
     else if (a + 1 < argc && !strcmp(argv[a], "--die")) c.die = atol(argv[++a]);
+    else if (a + 1 < argc && !strcmp(argv[a], "--fail-rank0")) c.fail0 = atol(argv[++a]);
     else if (a + 1 < argc && !strcmp(argv[a], "--leave")) leave = atoi(argv[++a]);
     else {
       fprintf(stderr, "farm-mpi-test: unknown argument '%s'\n", argv[a]);

@@ -95,6 +95,15 @@ head -1234 serial.txt >prefix.txt
 if [ "$rc" -ne 0 ] && [ "$rc" -ne 124 ] && grep -q 'item 1234 failed on purpose' farm.err && cmp -s prefix.txt farm.txt; then
   ok "a worker's failure: exit $rc, its reason, every item before it"
 else bad "a worker's failure: exit $rc, its reason, every item before it" "$(head -2 farm.err)" "$(wc -l <farm.txt) lines"; fi
+# a failure on rank 0's own worker, at the first item >= 1000 it takes (which, the
+# farm decides): the items before that one, all of them, then the error
+mpi_run 2 farm.txt farm.err "$farm" --items 2000 --fail-rank0 1000
+rc=$?
+j=$(sed -n 's/.*item \([0-9]*\) failed on purpose.*/\1/p' farm.err | head -1)
+head -"${j:-0}" serial.txt >prefix.txt
+if [ "$rc" -ne 0 ] && [ "$rc" -ne 124 ] && [ -n "$j" ] && [ "$j" -ge 1000 ] && cmp -s prefix.txt farm.txt; then
+  ok "a failure on rank 0's worker (item $j): exit $rc, every item before it, no more"
+else bad "a failure on rank 0's worker: exit $rc, every item before it, no more" "$(head -2 farm.err)" "$(wc -l <farm.txt) lines, item '$j'"; fi
 mpi_run 3 farm.txt farm.err "$farm" --items 2000 --leave 2
 rc=$?
 if [ "$rc" -ne 0 ] && [ "$rc" -ne 124 ] && grep -q 'rank 2 ended its command.*rank 2: no data here' farm.err; then
