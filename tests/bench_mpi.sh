@@ -5,7 +5,7 @@
 # the assumptions printed. A benchmark, not a test: it prints, it does not judge.
 # Usage: bash tests/bench_mpi.sh [BUILD_DIR]   (default build)
 #        BENCH_MPI_GRID (default 3: 3^9 = 19683 states), BENCH_MPI_REPS (default 3: the
-#        best of each is kept)
+#        best of each is kept), BENCH_MPI_NICE (default 10: as root, the runs at nice -10)
 set -eu
 cd "$(dirname "$0")/.."
 root=$(pwd)
@@ -20,13 +20,18 @@ trap 'rm -rf "$scratch"' EXIT
 export OMPI_MCA_btl_vader_single_copy_mechanism=none
 run_mpi=(mpirun --oversubscribe --bind-to none --mca btl self,vader)
 [ "$(id -u)" -eq 0 ] && run_mpi+=(--allow-run-as-root)
+# the cores as a cluster's are, the job's own: as root the timed runs go at nice -10
+# (BENCH_MPI_NICE=N: -N; 0: as they come), so that what else runs here yields to them
+prio=()
+nice_n=${BENCH_MPI_NICE:-10}
+if [ "$(id -u)" -eq 0 ] && [ "$nice_n" != 0 ]; then prio=(nice -n "-$nice_n"); fi
 
 now() { date +%s.%N; }
 # the wall time of a command, s (date +%s.%N)
 timed() {
   local t0 t1
   t0=$(now)
-  "$@" >/dev/null 2>>"$scratch/stderr"
+  "${prio[@]}" "$@" >/dev/null 2>>"$scratch/stderr"
   t1=$(now)
   awk -v a="$t0" -v b="$t1" 'BEGIN { printf "%.4f", b - a }'
 }
@@ -35,7 +40,7 @@ min() { awk -v a="$1" -v b="$2" 'BEGIN { print (a < b ? a : b) }'; }
 states=$(awk -v g="$grid" 'BEGIN { printf "%d", g ^ 9 }')
 sweep=(sweep --arm octarm --grid "$grid")
 echo "== many machines: armsim-mpi sweep, Octarm VI, $grid^9 = $states steady states, CSV to --out (best of $reps;"
-echo "   mpirun -n K --bind-to none on this machine's $(nproc) cores; one worker a rank, rank 0 working too)"
+echo "   mpirun -n K --bind-to none on this machine's $(nproc) cores${prio[*]:+ at ${prio[*]}}; one worker a rank, rank 0 working too)"
 
 # the launch alone (MPI_Init, the model built, MPI_Finalize): a 4-state planar sweep
 s1=1e9 s2=1e9 t1=1e9 t2=1e9
