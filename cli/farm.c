@@ -6,6 +6,7 @@
  * script that sends a job and waits for its answer is served at once). */
 #include "farm.h"
 
+#include <limits.h>
 #include <pthread.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -71,6 +72,7 @@ typedef struct Farm {
   Slot *slots;
   long window;
   long nread, ntaken, nemitted;
+  long failed_at;  /* the first item whose work failed (LONG_MAX: none): those before it are emitted */
   int eof, stop;
   int reading; /* the reader is in next() */
   char why[256];
@@ -88,8 +90,8 @@ static void *reader(void *arg) {
   pthread_setcancelstate(PTHREAD_CANCEL_DISABLE, NULL);
   for (long i = 0;; i++) {
     pthread_mutex_lock(&f->lock);
-    while (i - f->nemitted >= f->window && !f->stop) pthread_cond_wait(&f->changed, &f->lock);
-    if (f->stop) {
+    while (i - f->nemitted >= f->window && !f->stop && f->failed_at == LONG_MAX) pthread_cond_wait(&f->changed, &f->lock);
+    if (f->stop || f->failed_at != LONG_MAX) {
       pthread_mutex_unlock(&f->lock);
       return NULL;
     }
@@ -125,7 +127,7 @@ static void *worker(void *arg) {
   if (job->worker_create && !w) fail(f, "out of memory for a worker");
   for (;;) {
     while (f->ntaken == f->nread && !f->eof && !f->stop) pthread_cond_wait(&f->changed, &f->lock);
-    if (f->stop || f->ntaken == f->nread) break;
+    if (f->stop || f->ntaken == f->nread || f->ntaken > f->failed_at) break;
     const long i = f->ntaken++;
     Slot *s = &f->slots[i % f->window];
     s->state = SLOT_TAKEN;
@@ -134,7 +136,10 @@ static void *worker(void *arg) {
     const int rc = job->work(job->ctx, w, i, s->in.p ? s->in.p : "", s->in.len, &s->out);
     pthread_mutex_lock(&f->lock);
     s->state = SLOT_DONE;
-    if (rc) fail(f, s->out.len ? s->out.p : "a work item failed");
+    if (rc && i < f->failed_at) { /* the earliest failure is the one reported */
+      f->failed_at = i;
+      snprintf(f->why, sizeof f->why, "%s", s->out.len ? s->out.p : "a work item failed");
+    }
     pthread_cond_broadcast(&f->changed);
   }
   pthread_mutex_unlock(&f->lock);
@@ -144,7 +149,7 @@ static void *worker(void *arg) {
 
 int arm_farm_run_threads(const ArmFarmJob *job, char *why, size_t why_sz) {
   const int k = job->threads > 0 ? job->threads : arm_farm_cores();
-  Farm f = {.job = job, .window = job->window > 0 ? job->window : 8L * k};
+  Farm f = {.job = job, .window = job->window > 0 ? job->window : 8L * k, .failed_at = LONG_MAX};
   if (why_sz) why[0] = 0;
   f.slots = calloc((size_t)f.window, sizeof *f.slots);
   pthread_t *th = calloc((size_t)k, sizeof *th);
@@ -165,8 +170,14 @@ int arm_farm_run_threads(const ArmFarmJob *job, char *why, size_t why_sz) {
   if (!reader_ok || !started) fail(&f, "could not start the farm's threads");
   for (;;) {
     Slot *s = &f.slots[f.nemitted % f.window];
-    while (!f.stop && !(f.nemitted < f.nread && s->state == SLOT_DONE) && !(f.eof && f.nemitted == f.nread))
+    while (!f.stop && f.nemitted != f.failed_at && !(f.nemitted < f.nread && s->state == SLOT_DONE) &&
+           !(f.eof && f.nemitted == f.nread))
       pthread_cond_wait(&f.changed, &f.lock);
+    if (f.nemitted == f.failed_at) { /* every item before the failure is out: stop */
+      f.stop = 1;
+      pthread_cond_broadcast(&f.changed);
+      break;
+    }
     if (f.stop || f.nemitted == f.nread) break;
     pthread_mutex_unlock(&f.lock);
     const int rc = job->emit(job->ctx, f.nemitted, s->out.p ? s->out.p : "", s->out.len);

@@ -89,9 +89,19 @@ seq 1 700 >lines.txt
 if timeout "$limit" "${run_mpi[@]}" -n 2 "$farm" --stdin <lines.txt >farm.txt 2>farm.err; then
   same "2 ranks: items from stdin" serial_in.txt farm.txt
 else bad "2 ranks: items from stdin" "$(head -3 farm.err)"; fi
+head -1234 serial.txt >prefix.txt
+# one rank: the thread farm keeps the same promise, also when the failure (at once)
+# overtakes a slower item before it on the other thread
+for fail in 1 1234; do
+  head -"$fail" serial.txt >prefix1.txt
+  "$farm" --items 2000 --fail "$fail" >farm.txt 2>farm.err
+  rc=$?
+  if [ "$rc" -ne 0 ] && grep -q "item $fail failed on purpose" farm.err && cmp -s prefix1.txt farm.txt; then
+    ok "one rank (threads): item $fail's failure: exit $rc, its reason, every item before it"
+  else bad "one rank (threads): item $fail's failure: exit $rc, its reason, every item before it" "$(head -2 farm.err)" "$(wc -l <farm.txt) lines"; fi
+done
 mpi_run 3 farm.txt farm.err "$farm" --items 2000 --fail 1234
 rc=$?
-head -1234 serial.txt >prefix.txt
 if [ "$rc" -ne 0 ] && [ "$rc" -ne 124 ] && grep -q 'item 1234 failed on purpose' farm.err && cmp -s prefix.txt farm.txt; then
   ok "a worker's failure: exit $rc, its reason, every item before it"
 else bad "a worker's failure: exit $rc, its reason, every item before it" "$(head -2 farm.err)" "$(wc -l <farm.txt) lines"; fi
