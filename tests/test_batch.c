@@ -201,49 +201,75 @@ static void test_sweep_chunks_stand_alone(void) {
   arm_model_free(m);
 }
 
+/* FILE.part holding the first `rows` rows of the whole output (and `torn` bytes more) */
+static void write_part(const char *part, const char *whole, int rows, int torn) {
+  const char *cut = whole;
+  for (int k = 0; k <= rows; k++) cut = strchr(cut, '\n') + 1; /* the header, then the rows */
+  FILE *f = fopen(part, "w");
+  if (f) fwrite(whole, 1, (size_t)(cut - whole) + (size_t)torn, f), fclose(f);
+}
+
 static void test_sweep_threads_stream_and_resume(void) {
   const char *out = "/tmp/armsim_test_sweep.csv", *part = "/tmp/armsim_test_sweep.csv.part";
+  const char *args = "sweep --arm section --grid 6 --out /tmp/armsim_test_sweep.csv";
+  char cmd[512];
   unlink(out);
   unlink(part);
-  CHECK(harness_run("sweep --arm section --grid 4 --threads 1") == 0);
+  /* 216 points: 4 chunks of whole lines (60, 60, 60, 36) */
+  CHECK(harness_run("sweep --arm section --grid 6 --threads 1") == 0);
   char *one = strdup(harness_out);
-  CHECK(harness_run("sweep --arm section --grid 4 --threads 2") == 0);
+  CHECK(harness_run("sweep --arm section --grid 6 --threads 2") == 0);
   CHECK(!strcmp(one, harness_out)); /* any number of workers, the same bytes */
-  CHECK(harness_run("sweep --arm section --grid 4 --threads 2 --out /tmp/armsim_test_sweep.csv") == 0);
+  snprintf(cmd, sizeof cmd, "%s --threads 2", args);
+  CHECK(harness_run(cmd) == 0);
   char *file = slurp_alloc(out);
   CHECK(!strcmp(one, file) && access(part, F_OK) != 0); /* streamed, then renamed whole */
   free(file);
-  /* an interrupted run: 20 whole rows and a torn one in FILE.part */
-  unlink(out);
-  const char *cut = one;
-  for (int k = 0; k < 21; k++) cut = strchr(cut, '\n') + 1;
-  FILE *f = fopen(part, "w");
-  CHECK(f);
-  fwrite(one, 1, (size_t)(cut - one) + 7, f);
-  fclose(f);
-  CHECK(harness_run("sweep --arm section --grid 4 --out /tmp/armsim_test_sweep.csv --resume") == 0);
-  file = slurp_alloc(out);
-  CHECK(!strcmp(one, file) && access(part, F_OK) != 0);
-  free(file);
+  /* interrupted runs: inside the third chunk with a torn line after; at a chunk's end;
+   * before the first row (the header alone); with every row but not renamed */
+  static const int cuts[][2] = {{130, 7}, {120, 0}, {0, 0}, {216, 0}, {0, -1}};
+  snprintf(cmd, sizeof cmd, "%s --resume", args);
+  for (size_t c = 0; c < sizeof cuts / sizeof cuts[0]; c++) {
+    unlink(out);
+    if (cuts[c][1] < 0) write_text(part, ""); /* made, nothing written */
+    else write_part(part, one, cuts[c][0], cuts[c][1]);
+    CHECK(harness_run(cmd) == 0);
+    file = slurp_alloc(out);
+    CHECK(!strcmp(one, file) && access(part, F_OK) != 0);
+    free(file);
+  }
   /* complete: nothing to do */
-  CHECK(harness_run("sweep --arm section --grid 4 --out /tmp/armsim_test_sweep.csv --resume") == 0);
-  CHECK(strstr(harness_err, "is complete"));
-  /* another grid's rows are refused, and left as they are */
+  CHECK(harness_run(cmd) == 0 && strstr(harness_err, "is complete"));
+  /* another model's rows (the same grid, header and pressures) are refused, and left as they are */
   unlink(out);
+  CHECK(harness_run("sweep --arm section --grid 6 --set force_gain=0.9") == 0);
+  write_part(part, harness_out, 130, 7);
+  char *before = slurp_alloc(part);
+  CHECK(harness_run(cmd) == 2 && strstr(harness_err, "--resume: the last rows of /tmp/armsim_test_sweep.csv.part are "
+                                                     "not what this sweep computes"));
+  file = slurp_alloc(part);
+  CHECK(!strcmp(before, file) && access(out, F_OK) != 0);
+  free(file);
+  free(before);
+  /* another grid's */
   write_text(part, "p_1_1,p_1_2,p_1_3,s_1,kappa_1,phi_deg_1,tip_x,tip_y,tip_z\n101.325,101.325,101.325,0.4,0,0,0,0,0.4\n"
                    "101.325,101.325,200,0.4,0,0,0,0,0.4\n");
-  CHECK(harness_run("sweep --arm section --grid 4 --out /tmp/armsim_test_sweep.csv --resume") == 2);
+  CHECK(harness_run(cmd) == 2);
   CHECK(strstr(harness_err, "--resume: /tmp/armsim_test_sweep.csv.part's 2 rows are not this sweep's"));
   file = slurp_alloc(part);
   CHECK(strstr(file, "\n101.325,101.325,200,") && access(out, F_OK) != 0);
   free(file);
   write_text(part, "p1,p2,s,theta_deg,tip_x,tip_z\n");
-  CHECK(harness_run("sweep --arm section --grid 4 --out /tmp/armsim_test_sweep.csv --resume") == 2);
+  CHECK(harness_run(cmd) == 2);
   CHECK(strstr(harness_err, "does not begin with this sweep's header") && access(out, F_OK) != 0);
   unlink(part);
+  write_text(out, "p1,p2,s,theta_deg,tip_x,tip_z\n"); /* a FILE that is not this sweep's */
+  CHECK(harness_run(cmd) == 2 && strstr(harness_err, "is not this sweep's (another header)"));
+  unlink(out);
   CHECK(harness_run("sweep --grid 4 --resume") == 2 && strstr(harness_err, "--resume: continues a CSV --out"));
   CHECK(harness_run("sweep --grid 4 --format json --out /tmp/armsim_test_sweep.csv --resume") == 2);
   CHECK(harness_run("sweep --grid 4 --threads 300") == 2 && strstr(harness_err, "--threads"));
+  CHECK(harness_run("sweep --grid 4 --threads 1.5") == 2 && strstr(harness_err, "--threads: 1.5 is not a whole number"));
   /* memory holds 200000 rows; a file streams more */
   CHECK(harness_run("sweep --arm octarm --grid 5 --format json --out /tmp/armsim_test_sweep.csv") == 2);
   CHECK(strstr(harness_err, "more than the 200000 held in memory; lower --grid, or stream them to --out FILE.csv"));
