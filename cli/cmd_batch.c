@@ -26,6 +26,7 @@ typedef struct Batch {
   char *buf;
   size_t cap;
   FILE *out;
+  char open_error[512]; /* --jobs could not be opened: the farm's first next() says so */
 } Batch;
 
 /* a worker's last model, kept while the jobs describe the same one (building it costs
@@ -47,6 +48,7 @@ static double now_s(void) {
 static int batch_next(void *ctx, long i, ArmBuf *in) {
   Batch *b = ctx;
   (void)i;
+  if (b->open_error[0]) return arm_buf_printf(in, "%s", b->open_error), -1;
   for (;;) {
     errno = 0;
     const ssize_t n = getline(&b->buf, &b->cap, b->in);
@@ -99,10 +101,20 @@ static int refuse(Job *j, const char *field, const char *fmt, ...) {
   return -1;
 }
 
-static const char *const job_keys[] = {
-    "id", "command", "arm", "preset", "sections", "modules", "gravity", "params", "scene", "set",
-    "pressures", "p1", "p2", "schedule", "loads", "t_end", "dt", "q0", "qd0", "rtol", "atol",
-    "s", "theta", "kappa", "phi", "section", "tip", NULL};
+/* every job's keys, then each command's own (a key of another command fails the job: an
+ * equilibrium given t_end was meant as something else) */
+static const char *const job_keys[] = {"id", "command", "arm", "preset", "sections", "modules", "gravity",
+                                       "params", "scene", "set", "loads", NULL};
+static const char *const simulate_keys[] = {"pressures", "p1", "p2", "schedule", "t_end", "dt", "q0", "qd0",
+                                            "rtol", "atol", NULL};
+static const char *const equilibrium_keys[] = {"pressures", "p1", "p2", NULL};
+static const char *const inverse_keys[] = {"tip", "s", "theta", "kappa", "phi", "section", NULL};
+
+static int in_list(const char *const *list, const char *key) {
+  for (int i = 0; list[i]; i++)
+    if (!strcmp(list[i], key)) return 1;
+  return 0;
+}
 /* those that describe the model: a worker keeps a model while these stay the same */
 static const char *const model_keys[] = {"arm", "preset", "sections", "modules", "gravity", "params", "scene", "set", "loads", NULL};
 
@@ -252,6 +264,9 @@ static int job_pressures(Job *j, const armsim_model *m, const double *scene_p, i
   if (has_list && has_pair) return refuse(j, "pressures", "pressures: give pressures or p1, p2, not both");
   if (has_pair) {
     if (np != 2) return refuse(j, "p1", "p1: this arm has %d pressures: give \"pressures\" (a list of %d, kPa)", np, np);
+    if (!get(j, "p1") || !get(j, "p2")) /* as the CLI: one of the two is no job */
+      return refuse(j, get(j, "p1") ? "p2" : "p1", "%s: is required with %s (kPa absolute in [%g, %g])",
+                    get(j, "p1") ? "p2" : "p1", get(j, "p1") ? "p1" : "p2", lo, hi);
     if (number(j, "p1", atm, lo, hi, "kPa", &p[0]) || number(j, "p2", atm, lo, hi, "kPa", &p[1])) return -1;
     return 1;
   }
@@ -263,7 +278,8 @@ static int job_pressures(Job *j, const armsim_model *m, const double *scene_p, i
     return 1;
   }
   if (required && scene_np != np)
-    return refuse(j, "pressures", "pressures: required (%d values, kPa%s)", np, np == 2 ? "; or p1, p2" : "");
+    return refuse(j, np == 2 ? "p1" : "pressures", "%s: is required (%s, kPa absolute in [%g, %g])", np == 2 ? "p1" : "pressures",
+                  np == 2 ? "p1 and p2, or pressures" : "pressures: a list of the arm's", lo, hi);
   return 0;
 }
 
@@ -386,20 +402,24 @@ static int run_inverse(Job *j, armsim_model *m, ArmBuf *out) {
       number(j, "section", 1, 1, armsim_model_nsections(m), "", &section))
     return -1;
   if (section != floor(section)) return refuse(j, "section", "section: is not a whole number in [1, %d]", armsim_model_nsections(m));
-  return splice(j, armsim_inverse_section_json(m, (int)section - 1, s, v, phi, &j->err), out);
+  return splice(j, armsim_inverse_section_json(m, (int)section, s, v, phi, &j->err), out); /* 1-based */
 }
 
 static int run_job(Job *j, Worker *w, ArmBuf *out) {
-  for (const cJSON *e = j->doc->child; e; e = e->next) {
-    int known = 0;
-    for (int i = 0; job_keys[i] && !known; i++) known = !strcmp(e->string, job_keys[i]);
-    if (!known) return refuse(j, e->string, "%s: is not a job's key (see armsim batch --help, docs/batch.md)", e->string);
-  }
   const char *command;
   if (text(j, "command", &command)) return -1;
   if (!command) return refuse(j, "command", "command: required: simulate, equilibrium or inverse");
   const int sim = !strcmp(command, "simulate"), eq = !strcmp(command, "equilibrium"), inv = !strcmp(command, "inverse");
   if (!sim && !eq && !inv) return refuse(j, "command", "command: '%s' is not one of simulate, equilibrium, inverse", command);
+  const char *const *own = sim ? simulate_keys : eq ? equilibrium_keys : inverse_keys;
+  for (const cJSON *e = j->doc->child; e; e = e->next)
+    if (!in_list(job_keys, e->string) && !in_list(own, e->string))
+      return refuse(j, e->string,
+                    in_list(simulate_keys, e->string) || in_list(inverse_keys, e->string)
+                        ? "%s: is not a key of a%s %s job (docs/batch.md)"
+                        : "%s: is not a job's key%s%s (docs/batch.md)",
+                    e->string, in_list(simulate_keys, e->string) || in_list(inverse_keys, e->string) ? (eq || inv ? "n" : "") : "",
+                    in_list(simulate_keys, e->string) || in_list(inverse_keys, e->string) ? command : "");
   double scene_p[ARMSIM_MAX_PRESSURES], p[ARMSIM_MAX_PRESSURES];
   int scene_np;
   armsim_model *m = job_model(j, w, scene_p, &scene_np);
@@ -479,12 +499,16 @@ int cmd_batch(const CliCommand *cmd, int argc, char **argv) {
   if (r) return r > 0 ? EXIT_OK : EXIT_USAGE;
   double threads;
   if (cli_number(cmd, &a, "threads", 0, 1, 256, "threads", &threads)) return EXIT_USAGE;
-  Batch b = {.in = stdin, .out = stdout};
-  const char *jobs = cli_get(&a, "jobs");
-  if (jobs && strcmp(jobs, "-") && arm_farm_rank() == 0 && !(b.in = fopen(jobs, "r"))) {
-    cli_error(cmd, "--jobs: cannot open '%s': %s", jobs, strerror(errno));
+  if (threads != floor(threads)) {
+    cli_error(cmd, "--threads: %g is not a whole number in [1, 256]", threads);
     return EXIT_USAGE;
   }
+  Batch b = {.in = stdin, .out = stdout};
+  const char *jobs = cli_get(&a, "jobs");
+  /* rank 0's input that cannot be opened ends the farm from its first next(), so that no
+   * other rank is left waiting in it */
+  if (jobs && strcmp(jobs, "-") && arm_farm_rank() == 0 && !(b.in = fopen(jobs, "r")))
+    snprintf(b.open_error, sizeof b.open_error, "--jobs: cannot open '%s': %s", jobs, strerror(errno));
   ArmFarmJob job = {.ctx = &b, .next = batch_next, .worker_create = batch_worker, .worker_free = batch_worker_free,
                     .work = batch_work, .emit = batch_emit, .threads = (int)threads};
   char why[256];

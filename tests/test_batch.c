@@ -56,7 +56,10 @@ static const char *const jobs_text =
     "{\"id\": 9, \"command\": \"equilibrium\", \"arm\": \"octarm\", \"p1\": 200, \"p2\": 200}\n"
     "[1, 2]\n"
     "{\"id\": 11, \"command\": \"simulate\", \"p1\": 300, \"p2\": 101.325, \"t_end\": 0.04, \"dt\": 0.02, "
-    "\"schedule\": [[0.02, 101.325, 300]]}\n";
+    "\"schedule\": [[0.02, 101.325, 300]]}\n"
+    "{\"id\": 13, \"command\": \"inverse\", \"arm\": \"octarm\", \"s\": 0.45, \"kappa\": 0.3, \"section\": 3}\n"
+    "{\"id\": 14, \"command\": \"equilibrium\", \"p1\": 200}\n"
+    "{\"id\": 15, \"command\": \"equilibrium\", \"p1\": 200, \"p2\": 200, \"t_end\": 3}\n";
 
 static void test_batch_results_in_order(void) {
   const char *jobs = "/tmp/armsim_test_jobs.jsonl";
@@ -69,7 +72,7 @@ static void test_batch_results_in_order(void) {
     CHECK(strstr(line, ",\"wall_s\":"));
     n++;
   }
-  CHECK(n == 11);
+  CHECK(n == 14);
   /* the equilibrium: the document `armsim equilibrium` prints, on one line */
   line_of(out, 0, line, sizeof line);
   CHECK(!strncmp(line, "{\"id\":1,\"ok\":true,\"arm\":\"planar\",\"pressures\":[200,120]", 53));
@@ -105,6 +108,17 @@ static void test_batch_results_in_order(void) {
   CHECK(strstr(line, "{\"id\":null,\"ok\":false,\"error\":{\"field\":\"line\",\"message\":\"line 11: not a job"));
   line_of(out, 10, line, sizeof line); /* a schedule's rows: the step at 0.02 s */
   CHECK(strstr(line, "\"id\":11,\"ok\":true") && strstr(line, ",101.325,300,") && strstr(line, "[0.04,"));
+  line_of(out, 11, line, sizeof line); /* a section's shape: that section's pressures, as `inverse --section` */
+  CHECK(strstr(line, "\"id\":13,\"ok\":true,\"arm\":\"octarm\",\"pressures\":[101.325,101.325,101.325,101.325,101.325,101.325,"));
+  char *cli_doc = NULL;
+  CHECK(harness_run("inverse --arm octarm --s 0.45 --kappa 0.3 --section 3 --format json") == 0);
+  const char *pp = strstr(harness_out, "\"pressures\":\t[");
+  CHECK(pp && (cli_doc = strndup(pp + 14, strcspn(pp + 14, ","))) && strstr(line, cli_doc));
+  free(cli_doc);
+  line_of(out, 12, line, sizeof line); /* one of two pressures is no job, as in the CLI */
+  CHECK(strstr(line, "\"id\":14,\"ok\":false,\"error\":{\"field\":\"p2\",\"message\":\"p2: is required with p1"));
+  line_of(out, 13, line, sizeof line); /* another command's key is no key of this one */
+  CHECK(strstr(line, "\"id\":15,\"ok\":false,\"error\":{\"field\":\"t_end\",\"message\":\"t_end: is not a key of an equilibrium job"));
   /* the same bytes (but the wall times) on one thread, and from standard input */
   drop_wall(out);
   CHECK(harness_run("batch --threads 1 --jobs /tmp/armsim_test_jobs.jsonl") == 0);
@@ -126,6 +140,7 @@ static void test_batch_refusals(void) {
   CHECK(harness_run("batch --jobs /nonexistent/jobs.jsonl") == 2);
   CHECK(strstr(harness_err, "--jobs: cannot open '/nonexistent/jobs.jsonl'") && !harness_out[0]);
   CHECK(harness_run("batch --threads 0 --jobs /dev/null") == 2 && strstr(harness_err, "--threads") && !harness_out[0]);
+  CHECK(harness_run("batch --threads 1.5 --jobs /dev/null") == 2 && strstr(harness_err, "--threads: 1.5 is not a whole number"));
   CHECK(harness_run("batch --threads 2 --jobs /dev/null") == 0 && !harness_out[0]); /* no jobs, no results */
 }
 
