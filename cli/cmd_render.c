@@ -372,7 +372,8 @@ static int plot_uncertainty(const CliCommand *cmd, const CliArgs *a, ArmModel *m
   const char *whole = grid != floor(grid) ? "grid" : samples != floor(samples) ? "samples"
                       : seed != floor(seed) ? "seed" : NULL;
   if (whole) {
-    cli_error(cmd, "--%s: %s is not a whole number", whole, cli_get(a, whole));
+    cli_error(cmd, "--%s: %s is not a whole number in [%s]", whole, cli_get(a, whole),
+              whole[0] == 'g' ? "2, 50" : whole[1] == 'a' ? "2, 100000" : "0, 4294967295");
     return EXIT_USAGE;
   }
   const int G = (int)grid, K = (int)samples, n = G * G;

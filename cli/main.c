@@ -85,7 +85,7 @@ static const CliOption modes_opts[] = {
 };
 
 static const CliOption sweep_opts[] = {
-    {"grid", "N", "points per pressure across [p_min, p_max], 2..200 (default 11; spatial arms 3, at most 200000 points in all)"},
+    {"grid", "N", "points per pressure across [p_min, p_max], 2..200 (default 11; spatial arms 3): at most 200000 points to stdout or JSON, more to a streamed --out FILE.csv"},
     {"format", "csv|json", "output format (default csv)"},
     {"out", "FILE", "write here instead of stdout; CSV rows stream into FILE.part as they are done, renamed FILE when all are"},
     {"resume", NULL, "with --out FILE.csv: continue FILE.csv.part, an interrupted run's rows, instead of starting again"},

@@ -48,6 +48,15 @@ int arm_uncertainty_init(ArmUncertainty *u, const ArmParams *p, const char *keys
   ArmModel *m = arm_model_create(&u->arm, err);
   if (!m) return -1;
   u->nread = m->view.nread;
+  /* the draws keep the nominal arm's bending dampers: a steady state does not depend on
+   * them, and each draw would otherwise search its own default (and leave it in the
+   * disk cache: one file a sample) */
+  for (int j = 0; j < u->arm.nsections; j++) {
+    ArmSectionParams *S = &u->arm.sections[j];
+    memcpy(S->bending_damping, m->par.sections[j].bending_damping, sizeof S->bending_damping);
+    S->bending_damping_given = 1;
+    S->bending_damping_n = S->modules;
+  }
   arm_model_free(m);
   /* L of the covariance: the draws' sqrt(F) L z */
   const int n = u->fit.nkeys;
