@@ -480,15 +480,31 @@ static void bench_batch(const char *armsim) {
   printf("== many simulations at once (`armsim batch`, `armsim sweep`; best of 3 whole processes, output to /dev/null;\n"
          "   other processes on this machine: load average printed)\n");
   double rate[2];
+  /* first a run whose results are counted (a failed job must not score), then the timed
+   * runs, their results to /dev/null: the figure is the jobs', not the disk's */
+  const char *results = "/tmp/armsim_bench_results.jsonl";
+  char cmd[512];
+  snprintf(cmd, sizeof cmd, "%s batch --jobs %s > %s", armsim, jobs, results);
+  const int st = system(cmd);
+  FILE *rf = fopen(results, "r");
+  char line[64];
+  int ok = 0;
+  while (rf && fgets(line, sizeof line, rf)) { /* a result's start, then the rest of its long line */
+    if (!strncmp(line, "{\"id\":", 6) && strstr(line, ",\"ok\":true,")) ok++;
+    while (!strchr(line, '\n') && fgets(line, sizeof line, rf)) {}
+  }
+  if (rf) fclose(rf);
+  unlink(results);
   for (int t = 1; t <= 2; t++) {
     char th[8];
     snprintf(th, sizeof th, "%d", t);
     char *argv[] = {(char *)armsim, "batch", "--threads", th, "--jobs", (char *)jobs, NULL};
-    rate[t - 1] = n / best_of_3(argv);
-    printf("batch   %d thread%s  %d jobs of a 10 s planar step response (rtol 1e-6): %7.1f jobs/s\n", t, t > 1 ? "s" : " ",
-           n, rate[t - 1]);
+    rate[t - 1] = st == 0 && ok == n ? n / best_of_3(argv) : 0;
+    printf("batch   %d thread%s  %d jobs of a 10 s planar step response (rtol 1e-6): %7.1f jobs/s%s\n", t,
+           t > 1 ? "s" : " ", n, rate[t - 1], st == 0 && ok == n ? "" : "  (FAILED: not every job ok)");
   }
-  printf("batch   1 -> 2 threads: %.2fx (target 1.8x)\n", rate[1] / rate[0]);
+  const double ratio = rate[0] > 0 ? rate[1] / rate[0] : 0;
+  printf("batch   1 -> 2 threads: %.2fx (target 1.8x: %s)\n", ratio, ratio >= 1.8 ? "met" : "NOT met");
   unlink(jobs);
   for (int t = 1; t <= 2; t++) {
     char th[8];
