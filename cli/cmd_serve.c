@@ -42,14 +42,15 @@ int cmd_serve(const CliCommand *cmd, int argc, char **argv) {
   arm_server_default_def(&cfg);
   cfg.defaults = m->par;
   arm_model_free(m);
-  double port, sessions, conns, idle, rate, threads, ctimeout;
+  double port, sessions, conns, idle, rate, threads, sim_threads, ctimeout;
   if (cli_number(cmd, &a, "port", cfg.port, 0, 65535, "", &port) ||
       cli_number(cmd, &a, "max-sessions", cfg.max_sessions, 1, 4096, "sessions", &sessions) ||
       cli_number(cmd, &a, "max-connections", cfg.max_connections, 16, 60000, "connections", &conns) ||
       cli_number(cmd, &a, "idle-timeout", cfg.idle_timeout_s, 1, 1e6, "s", &idle) ||
       cli_number(cmd, &a, "connection-timeout", cfg.connection_timeout_s, 1, 3600, "s", &ctimeout) ||
       cli_number(cmd, &a, "rate", cfg.rate_hz, 1, 120, "Hz", &rate) ||
-      cli_number(cmd, &a, "render-threads", cfg.render_threads, 1, 16, "threads", &threads))
+      cli_number(cmd, &a, "render-threads", cfg.render_threads, 1, 16, "threads", &threads) ||
+      cli_number(cmd, &a, "sim-threads", cfg.sim_threads, 1, 64, "threads", &sim_threads))
     return EXIT_USAGE;
   double client_sessions, client_streams;
   if (cli_number(cmd, &a, "client-max-sessions", cfg.client_max_sessions, 1, 4096, "sessions", &client_sessions) ||
@@ -80,6 +81,7 @@ int cmd_serve(const CliCommand *cmd, int argc, char **argv) {
   cfg.connection_timeout_s = ctimeout;
   cfg.rate_hz = rate;
   cfg.render_threads = (int)threads;
+  cfg.sim_threads = (int)sim_threads;
   cfg.quiet = cli_has(&a, "quiet");
   char web[PATH_MAX + 8];
   if (cli_has(&a, "web")) snprintf(web, sizeof web, "%s", cli_get(&a, "web"));

@@ -138,6 +138,7 @@ static const CliOption serve_opts[] = {
     {"connection-timeout", "S", "an idle connection closes after S s (default 30)"},
     {"rate", "HZ", "display ticks per second: state events on each stream, 1..120 (default 30)"},
     {"render-threads", "N", "frame.png workers, each with its own OSMesa context (default 2)"},
+    {"sim-threads", "N", "simulation workers stepping the sessions, and as many for POST .../inverse, 1..64 (default: one per online core)"},
     {"web", "DIR", "the page's files (default: web/ beside the build directory, else PREFIX/share/armsim/web beside an installed bin/armsim)"},
     {"quiet", NULL, "no access log on stderr"},
     {NULL, NULL, NULL},

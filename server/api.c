@@ -278,16 +278,18 @@ static void arm_session_route(ArmApiServer *srv, const ArmApiRequest *req, ArmAp
   }
   case 8: {
     int section;
-    double target[3], p[ARM_MAX_PRESSURES], reached[3];
-    int got;
+    double target[3];
     if (req->body_len == 0) {
       arm_api_error(res, 400, "body", "body: expects {\"tip\": [x, y, z]} or {\"section\", \"s\", \"kappa\", \"phi_deg\"}");
     } else if (arm_json_parse_inverse(req->body, arm_session_sections(s), &section, target, &err)) {
       arm_api_error(res, 400, err.field, "%s", err.message);
-    } else if ((got = arm_session_inverse(s, section, target, p, reached, &err)) < 0) {
-      arm_api_error(res, 422, err.field, "%s", err.message);
-    } else {
-      json_body(res, 200, arm_json_inverse_answer(got == 0, reached, p, arm_session_pressure_count(s)));
+    } else { /* solved on the simulation pool (http.c), answered by arm_api_inverse_answer */
+      res->action = ARM_API_INVERSE;
+      res->status = 200;
+      res->session = s;
+      res->section = section;
+      memcpy(res->target, target, sizeof target);
+      return; /* the caller keeps the reference */
     }
     break;
   }
@@ -323,6 +325,12 @@ static void arm_session_route(ArmApiServer *srv, const ArmApiRequest *req, ArmAp
   }
   }
   arm_sessions_put(srv->sessions, s);
+}
+
+void arm_api_inverse_answer(ArmApiResponse *res, ArmSession *s, const ArmInverseJob *job) {
+  memset(res, 0, sizeof *res);
+  if (job->rc < 0) arm_api_error(res, job->rc == -2 ? 503 : 422, job->err.field, "%s", job->err.message);
+  else json_body(res, 200, arm_json_inverse_answer(job->rc == 0, job->reached, job->p, arm_session_pressure_count(s)));
 }
 
 /* --- the guard: who may drive the server --- */

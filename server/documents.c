@@ -3,6 +3,7 @@
 #include "documents.h"
 
 #include <cjson/cJSON.h>
+#include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -12,6 +13,174 @@
 #include "model/report.h"
 #include "render/render.h"
 #include "worlds.h"
+
+/* --- the state document's printer ---
+ * cJSON_PrintUnformatted's text, byte for byte, at a fraction of its cost: cJSON prints
+ * every number with printf("%1.15g"), reads it back with sscanf and, when that misses,
+ * prints it again with "%1.17g". A state document holds some 500 numbers at every tick
+ * of every watched session, and that printing was what held the server to fewer streams
+ * than the ticks it could step (make bench). Here a number with at most 15 significant
+ * digits that round-trips exactly (a coordinate to the micrometre, a pressure) is written
+ * from its integer digits, every other one by arm_format_json_number (model/util.h). */
+
+typedef struct { char *buf; size_t len, cap; int failed; } JsonOut;
+
+static void out_grow(JsonOut *o, size_t more) {
+  if (o->failed || o->len + more + 1 <= o->cap) return;
+  size_t cap = o->cap ? o->cap : 8192;
+  while (cap < o->len + more + 1) cap *= 2;
+  char *grown = realloc(o->buf, cap);
+  if (!grown) { o->failed = 1; return; }
+  o->buf = grown;
+  o->cap = cap;
+}
+
+static void out_put(JsonOut *o, const char *s, size_t n) {
+  out_grow(o, n);
+  if (o->failed) return;
+  memcpy(o->buf + o->len, s, n);
+  o->len += n;
+}
+
+/* the digits of v into end-backwards, two at a time; returns where they start */
+static char *digits_back(char *end, unsigned long long v) {
+  static const char pairs[] = "00010203040506070809101112131415161718192021222324252627282930313233343536373839"
+                              "40414243444546474849505152535455565758596061626364656667686970717273747576777879"
+                              "8081828384858687888990919293949596979899";
+  while (v >= 100) {
+    const unsigned r = (unsigned)(v % 100);
+    v /= 100;
+    *--end = pairs[2 * r + 1];
+    *--end = pairs[2 * r];
+  }
+  if (v >= 10) {
+    *--end = pairs[2 * v + 1];
+    *--end = pairs[2 * v];
+  } else {
+    *--end = (char)('0' + v);
+  }
+  return end;
+}
+
+/* cJSON 1.7.15's print_number (as arm_format_json_number), the exact short case first */
+static int number_text(const cJSON *item, char *buf) {
+  const double d = item->valuedouble;
+  const double a = fabs(d);
+  static const double pow10[19] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,  1e8, 1e9,
+                                   1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18};
+  /* %g writes [1e-4, 1e15) in fixed notation. m = a 10^k rounded to 15 digits; m / 10^k
+   * (m < 1e15 exact, 10^k exact, one correctly rounded division) equal to a means the
+   * decimal m 10^-k reads back as a: with 15 digits (DBL_DIG), it is what "%1.15g"
+   * prints of a, its trailing zeros dropped. A product that rounds m wrong fails the
+   * test and takes the long way. */
+  if (a >= 1e-4 && a < 1e15) {
+    int b2;
+    frexp(a, &b2);
+    int k = 14 - (int)floor((b2 - 1) * 0.30102999566398120); /* perhaps one too many */
+    if (k > 18) k = 18;
+    double scaled = a * pow10[k];
+    if (scaled >= 1e15 && k > 0) scaled = a * pow10[--k];
+    const double m = nearbyint(scaled);
+    if (m < 1e15 && m / pow10[k] == a) {
+      unsigned long long v = (unsigned long long)m;
+      int dec = k;
+      /* %g drops trailing zeros: eight, four, then one at a time */
+      while (dec >= 8 && v % 100000000 == 0) { v /= 100000000; dec -= 8; }
+      while (dec >= 4 && v % 10000 == 0) { v /= 10000; dec -= 4; }
+      while (dec > 0 && v % 10 == 0) { v /= 10; dec--; }
+      char tmp[40], *end = tmp + sizeof tmp, *p = digits_back(end, v);
+      int nd = (int)(end - p), n = 0;
+      if (d < 0) buf[n++] = '-';
+      if (nd <= dec) { /* 0.000ddd */
+        buf[n++] = '0';
+        buf[n++] = '.';
+        for (int z = 0; z < dec - nd; z++) buf[n++] = '0';
+        memcpy(buf + n, p, (size_t)nd);
+        n += nd;
+      } else {
+        memcpy(buf + n, p, (size_t)(nd - dec));
+        n += nd - dec;
+        if (dec) {
+          buf[n++] = '.';
+          memcpy(buf + n, p + nd - dec, (size_t)dec);
+          n += dec;
+        }
+      }
+      buf[n] = '\0';
+      return n;
+    }
+  }
+  return arm_format_json_number(d, buf); /* the model's: cJSON's text, without its printf */
+}
+
+/* cJSON's print_string_ptr */
+static void string_text(JsonOut *o, const char *s) {
+  out_put(o, "\"", 1);
+  for (const unsigned char *c = (const unsigned char *)(s ? s : ""); *c; c++) {
+    const unsigned char *run = c;
+    while (*c && *c >= 32 && *c != '"' && *c != '\\') c++;
+    out_put(o, (const char *)run, (size_t)(c - run));
+    if (!*c) break;
+    char esc[8];
+    switch (*c) {
+    case '"': out_put(o, "\\\"", 2); break;
+    case '\\': out_put(o, "\\\\", 2); break;
+    case '\b': out_put(o, "\\b", 2); break;
+    case '\f': out_put(o, "\\f", 2); break;
+    case '\n': out_put(o, "\\n", 2); break;
+    case '\r': out_put(o, "\\r", 2); break;
+    case '\t': out_put(o, "\\t", 2); break;
+    default: out_put(o, esc, (size_t)snprintf(esc, sizeof esc, "\\u%04x", *c)); break;
+    }
+  }
+  out_put(o, "\"", 1);
+}
+
+static void value_text(JsonOut *o, const cJSON *item) {
+  switch (item->type & 0xFF) {
+  case cJSON_NULL: out_put(o, "null", 4); return;
+  case cJSON_False: out_put(o, "false", 5); return;
+  case cJSON_True: out_put(o, "true", 4); return;
+  case cJSON_Number: {
+    char num[32];
+    out_put(o, num, (size_t)number_text(item, num));
+    return;
+  }
+  case cJSON_String: string_text(o, item->valuestring); return;
+  case cJSON_Raw:
+    if (!item->valuestring) { o->failed = 1; return; }
+    out_put(o, item->valuestring, strlen(item->valuestring));
+    return;
+  case cJSON_Array:
+  case cJSON_Object: {
+    const int object = (item->type & 0xFF) == cJSON_Object;
+    out_put(o, object ? "{" : "[", 1);
+    for (const cJSON *c = item->child; c; c = c->next) {
+      if (object) {
+        string_text(o, c->string);
+        out_put(o, ":", 1);
+      }
+      value_text(o, c);
+      if (c->next) out_put(o, ",", 1);
+    }
+    out_put(o, object ? "}" : "]", 1);
+    return;
+  }
+  default: o->failed = 1; return; /* cJSON_Invalid: cJSON prints nothing either */
+  }
+}
+
+char *arm_json_print(const cJSON *item) {
+  JsonOut o = {0};
+  value_text(&o, item);
+  out_put(&o, "", 0);
+  if (o.failed) {
+    free(o.buf);
+    return NULL;
+  }
+  o.buf[o.len] = '\0';
+  return o.buf;
+}
 
 /* polyline coordinates to the micrometre: shorter text, nothing a canvas can show */
 static double um(double v) { return round(v * 1e6) / 1e6; }
@@ -217,7 +386,7 @@ char *arm_json_state(const ArmModel *m, const double *q, double t, const double 
   cJSON_AddNumberToObject(h, "lag_s", info->lag_s);
   if (info->error && *info->error) cJSON_AddStringToObject(h, "last_error", info->error);
   else cJSON_AddNullToObject(h, "last_error");
-  char *s = cJSON_PrintUnformatted(o);
+  char *s = arm_json_print(o);
   cJSON_Delete(o);
   return s;
 }

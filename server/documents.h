@@ -51,6 +51,10 @@ char *arm_json_state(const ArmModel *m, const double *q, double t, const double 
  * A primitive: {kind: box|tube|sphere|cone, tag, color "#rrggbb", and lo, hi | radius,
  * points | center, radius | base, apex, radius}, world coordinates in m. */
 char *arm_json_scene(const ArmScene *s, const ArmCamera *cam);
+/* cJSON_PrintUnformatted's text of item, byte for byte, faster on numbers (the state
+ * document's printer); malloc'd, NULL out of memory */
+struct cJSON;
+char *arm_json_print(const struct cJSON *item);
 /* {"error": {"status", "message", "field"}} */
 char *arm_json_error(int status, const char *message, const char *field);
 char *arm_json_health(int sessions, int max_sessions, double uptime_s, const char *renderer);

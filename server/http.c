@@ -1,6 +1,6 @@
 /* libmicrohttpd glue (the one file that uses it): an internal polling thread pool on
- * epoll; event streams and frames wait suspended (MHD_ALLOW_SUSPEND_RESUME) and are
- * resumed by the simulation thread or a render worker. */
+ * epoll; event streams, frames and inverse statics wait suspended
+ * (MHD_ALLOW_SUSPEND_RESUME) and are resumed by a simulation worker or a render worker. */
 #define _GNU_SOURCE
 #include <arpa/inet.h>
 #include <microhttpd.h>
@@ -9,6 +9,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/random.h>
+#include <unistd.h>
 #include <time.h>
 
 #include "api.h"
@@ -41,6 +42,8 @@ typedef struct ArmConn {
   int too_large;
   /* frame.png */
   ArmFrameJob *job;
+  /* POST .../inverse */
+  ArmInverseJob *inverse;
   /* event stream */
   ArmSession *session;
   int streaming;
@@ -206,6 +209,47 @@ static enum MHD_Result finish_frame(ArmConn *c) {
   return send_buffer(c, 200, "image/png", job->png.data, job->png.len, MHD_RESPMEM_MUST_COPY, 1, NULL);
 }
 
+/* --- inverse statics ---
+ * The solve runs on the simulation pool's inverse workers while the connection waits
+ * suspended, as frames do: blocking here would hold one of the two HTTP threads, and
+ * every stream and request it serves, for the whole solve (an Octarm VI inverse takes
+ * up to seconds). */
+
+static enum MHD_Result start_inverse(ArmConn *c, ArmSession *s, const ArmApiResponse *res) {
+  ArmInverseJob *job = calloc(1, sizeof *job);
+  if (!job) {
+    arm_sessions_put(c->srv->api.sessions, s);
+    return send_error(c, 503, NULL, "out of memory");
+  }
+  c->session = s; /* the reference from api_handle, dropped when the request ends */
+  job->session = s;
+  job->section = res->section;
+  memcpy(job->target, res->target, sizeof job->target);
+  job->conn = c->mhd;
+  c->inverse = job;
+  /* suspend first: a worker may finish (and resume) before this callback returns */
+  MHD_suspend_connection(c->mhd);
+  if (arm_sessions_inverse_submit(c->srv->api.sessions, job) != 0) {
+    job->rc = -3;
+    atomic_store_explicit(&job->done, 1, memory_order_release);
+    MHD_resume_connection(c->mhd);
+  }
+  return MHD_YES;
+}
+
+static enum MHD_Result finish_inverse(ArmConn *c) {
+  ArmInverseJob *job = c->inverse;
+  if (!atomic_load_explicit(&job->done, memory_order_acquire)) { /* a spurious resume */
+    MHD_suspend_connection(c->mhd);
+    return MHD_YES;
+  }
+  ArmApiResponse res;
+  if (job->rc == -3) arm_api_error(&res, 503, NULL, "the inverse queue is full; retry shortly");
+  else arm_api_inverse_answer(&res, c->session, job);
+  return send_buffer(c, res.status, res.content_type, res.body ? res.body : "", res.len,
+                     res.body ? MHD_RESPMEM_MUST_FREE : MHD_RESPMEM_PERSISTENT, res.no_store, NULL);
+}
+
 /* --- requests --- */
 
 static enum MHD_Result on_request(void *cls, struct MHD_Connection *mc, const char *url,
@@ -245,6 +289,7 @@ static enum MHD_Result on_request(void *cls, struct MHD_Connection *mc, const ch
     return MHD_YES;
   }
   if (c->job) return finish_frame(c);
+  if (c->inverse) return finish_inverse(c);
   c->body[c->body_len] = '\0';
   ArmApiRequest req = {method, url, query, mc, c->body, c->body_len, c->too_large,
                        MHD_lookup_connection_value(mc, MHD_HEADER_KIND, MHD_HTTP_HEADER_HOST),
@@ -261,6 +306,8 @@ static enum MHD_Result on_request(void *cls, struct MHD_Connection *mc, const ch
     return start_events(c, res.session);
   case ARM_API_FRAME:
     return start_frame(c, res.session, &res);
+  case ARM_API_INVERSE:
+    return start_inverse(c, res.session, &res);
   case ARM_API_RESPOND:
     break;
   }
@@ -289,6 +336,7 @@ static void on_completed(void *cls, struct MHD_Connection *mc, void **con_cls,
     arm_png_buffer_free(&c->job->png);
     free(c->job);
   }
+  free(c->inverse); /* done: a connection ends only once resumed, and a job resumes it last */
   free(c->out);
   free(c);
   *con_cls = NULL;
@@ -313,6 +361,8 @@ int arm_server_default_def(ArmServerDef *def) {
   def->connection_timeout_s = 30;
   def->rate_hz = 30;
   def->render_threads = 2;
+  const long cores = sysconf(_SC_NPROCESSORS_ONLN);
+  def->sim_threads = cores < 1 ? 1 : cores > ARM_SIM_THREADS_MAX ? ARM_SIM_THREADS_MAX : (int)cores;
   def->web_dir = "web";
   def->worlds_dir = "data/worlds";
   def->client_max_sessions = 8;
@@ -372,7 +422,14 @@ ArmServer *arm_server_start(const ArmServerDef *cfg, ArmError *err) {
   char missing[1024];
   if (arm_api_load_static(a, cfg->web_dir, missing, sizeof missing))
     fprintf(stderr, "armsim serve: warning: missing %s (`make deps` in the source tree refreshes web/node_modules); the API still works\n", missing);
+  if (cfg->sim_threads < 1 || cfg->sim_threads > ARM_SIM_THREADS_MAX) {
+    arm_fail(err, "--sim-threads", "--sim-threads: %d is outside [1, %d] threads", cfg->sim_threads,
+             ARM_SIM_THREADS_MAX);
+    arm_server_stop(s);
+    return NULL;
+  }
   const ArmSessionConfig sc = {.max_sessions = cfg->max_sessions,
+                               .sim_threads = cfg->sim_threads,
                                .idle_timeout_s = cfg->idle_timeout_s,
                                .rate_hz = cfg->rate_hz,
                                .history_s = 30.0,
@@ -380,7 +437,7 @@ ArmServer *arm_server_start(const ArmServerDef *cfg, ArmError *err) {
   a->sessions = arm_sessions_create(&sc);
   a->renders = arm_render_pool_create(cfg->render_threads, 64, wake, err);
   if (!a->sessions || !a->renders || arm_sessions_start(a->sessions)) {
-    if (a->renders) arm_fail(err, "", "cannot start the simulation thread");
+    if (a->renders) arm_fail(err, "", "cannot start the simulation threads");
     arm_server_stop(s);
     return NULL;
   }

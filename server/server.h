@@ -15,6 +15,8 @@ typedef struct ArmServerDef {
   double connection_timeout_s; /* default 30 s */
   double rate_hz;            /* display ticks (events) per second, 1..120, default 30 */
   int render_threads;        /* default 2 */
+  int sim_threads;           /* tick workers (and as many inverse workers), 1..64;
+                              * default one per online core */
   int quiet;                 /* no access log */
   const char *web_dir;       /* default "web" */
   const char *worlds_dir;    /* the worlds offered (worlds.h), default "data/worlds" */
@@ -33,7 +35,8 @@ int arm_server_default_def(ArmServerDef *def);
 
 typedef struct ArmServer ArmServer;
 
-/* Start listening and the simulation and render threads. NULL with err filled. */
+/* Start listening, the simulation pool and the render threads. NULL with err filled
+ * (a setting out of range among them). */
 ArmServer *arm_server_start(const ArmServerDef *cfg, ArmError *err);
 int arm_server_port(const ArmServer *s);
 /* The token every API request must carry, "" when there is none. */

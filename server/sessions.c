@@ -1,17 +1,22 @@
-/* ArmSession table and the simulation thread. */
+/* ArmSession table and its pool of simulation threads. */
 #define _GNU_SOURCE
 #include "sessions.h"
 
 #include "model/analysis.h"
 #include "render/scene.h"
 
+#include <errno.h>
 #include <math.h>
 #include <pthread.h>
+#include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/random.h>
+#include <sys/resource.h>
+#include <sys/syscall.h>
 #include <time.h>
+#include <unistd.h>
 
 #include "documents.h"
 #include "model/equilibrium.h"
@@ -50,10 +55,26 @@ struct ArmSessionTable {
   pthread_mutex_t lock;
   ArmSession **slots;
   int count;
-  pthread_t thread;
+  /* the pool: cfg.sim_threads tick workers (the first paces the ticks), then as many
+   * job workers for the inverse statics */
+  pthread_t threads[2 * ARM_SIM_THREADS_MAX];
+  int nthreads;              /* started */
   int running, stop;
-  pthread_mutex_t stop_lock;
-  pthread_cond_t stop_cond;
+  pthread_mutex_t stop_lock; /* guards stop and the tick in hand below */
+  pthread_cond_t stop_cond;  /* the pacer's wait for the next tick (monotonic clock) */
+  pthread_cond_t tick_go;    /* a new tick is handed out, or stop */
+  pthread_cond_t tick_done;  /* the last worker left the tick */
+  long tick_gen;             /* ticks handed out */
+  int tick_busy;             /* workers not yet done with the tick in hand */
+  ArmSession **batch;        /* the tick in hand: its sessions (referenced), their count */
+  int batch_n;
+  double tick_now, tick_dt, tick_budget;
+  atomic_int next;           /* the next index of batch to take */
+  /* inverse jobs, first in first out */
+  pthread_mutex_t job_lock;
+  pthread_cond_t job_cond;
+  ArmInverseJob *job_head, *job_tail;
+  int jobs_queued, job_stop;
   /* event streams per client address (under lock) */
   struct { char addr[ARM_CLIENT_SZ]; int streams; } clients[256];
 };
@@ -67,14 +88,27 @@ ArmSessionTable *arm_sessions_create(const ArmSessionConfig *cfg) {
     free(t);
     return NULL;
   }
+  t->batch = calloc((size_t)cfg->max_sessions, sizeof *t->batch);
+  if (!t->batch) {
+    free(t->slots);
+    free(t);
+    return NULL;
+  }
+  if (t->cfg.sim_threads < 1) t->cfg.sim_threads = 1;
+  if (t->cfg.sim_threads > ARM_SIM_THREADS_MAX) t->cfg.sim_threads = ARM_SIM_THREADS_MAX;
   pthread_mutex_init(&t->lock, NULL);
   pthread_mutex_init(&t->stop_lock, NULL);
+  pthread_mutex_init(&t->job_lock, NULL);
   /* the tick deadline is on the monotonic clock; so must the wait be */
   pthread_condattr_t ca;
   pthread_condattr_init(&ca);
   pthread_condattr_setclock(&ca, CLOCK_MONOTONIC);
   pthread_cond_init(&t->stop_cond, &ca);
   pthread_condattr_destroy(&ca);
+  pthread_cond_init(&t->tick_go, NULL);
+  pthread_cond_init(&t->tick_done, NULL);
+  pthread_cond_init(&t->job_cond, NULL);
+  atomic_init(&t->next, 0);
   return t;
 }
 
@@ -108,12 +142,17 @@ static void wake_all(ArmSession *s) {
   s->waiters = NULL;
 }
 
-/* A new state (lock held): count the tick and wake the streams waiting for it. The
- * document is built by its first reader (ensure_json), on that reader's thread: a
- * session nobody watches costs no JSON, and the server's threads share the work. */
+/* A new state (lock held): count the tick and wake the streams waiting for it. A
+ * session nobody watches costs no JSON: its document is built by its first reader
+ * (ensure_json). One with a stream waiting has it built here, before the wake, so that
+ * on a tick the documents are built by the sim workers, shared out as the sessions are,
+ * rather than by whichever HTTP thread holds most of the streams (make bench: two HTTP
+ * threads, one of them with most connections, held 200 streams at 30 Hz; the pool 400+). */
+static int ensure_json(ArmSession *s);
 static void publish(ArmSession *s) {
   s->seq++;
   s->dirty = 1;
+  if (s->waiters) ensure_json(s); /* a failure leaves it dirty: the reader tries again */
   wake_all(s);
 }
 
@@ -319,11 +358,61 @@ static void step(ArmSession *s, double dt, double budget) {
   }
 }
 
-static void *sim_thread(void *arg) {
+/* one session's tick (taken by one worker only: its index in the batch) */
+static void tick_one(ArmSessionTable *t, ArmSession *s) {
+  pthread_mutex_lock(&s->lock);
+  if (!s->d->failed) {
+    step(s, t->tick_dt, t->tick_budget);
+    record(s);
+    publish(s);  /* a failure in this step is published once, then the stream idles */
+  } else if (t->tick_now - s->last_kick >= 10) {
+    wake_all(s);  /* idle streams send a heartbeat */
+    s->last_kick = t->tick_now;
+  }
+  pthread_mutex_unlock(&s->lock);
+  arm_sessions_put(t, s);
+}
+
+/* Take the tick's sessions one at a time until none is left: a slow one holds only the
+ * worker stepping it, the others take the rest. The batch is read after the hand-out
+ * under stop_lock, so every worker sees it whole. */
+static void tick_share(ArmSessionTable *t) {
+  for (int k; (k = atomic_fetch_add_explicit(&t->next, 1, memory_order_relaxed)) < t->batch_n;)
+    tick_one(t, t->batch[k]);
+}
+
+/* a worker is done with the tick in hand (stop_lock held) */
+static void tick_leave(ArmSessionTable *t) {
+  if (--t->tick_busy == 0) pthread_cond_signal(&t->tick_done);
+}
+
+/* Tick workers 1..K-1: each tick the pacer hands out, until stop. */
+static void *tick_worker(void *arg) {
+  ArmSessionTable *t = arg;
+  long seen = 0;
+  pthread_mutex_lock(&t->stop_lock);
+  for (;;) {
+    while (!t->stop && t->tick_gen == seen) pthread_cond_wait(&t->tick_go, &t->stop_lock);
+    if (t->stop) break;
+    seen = t->tick_gen;
+    pthread_mutex_unlock(&t->stop_lock);
+    tick_share(t);
+    pthread_mutex_lock(&t->stop_lock);
+    tick_leave(t);
+  }
+  pthread_mutex_unlock(&t->stop_lock);
+  return NULL;
+}
+
+/* Tick worker 0, the pacer: waits for the next tick on the real-time schedule, gathers
+ * the live sessions (and expires idle ones), hands the tick out to every worker, takes
+ * its share, and waits for the last worker before the next: so a session is stepped by
+ * one thread at a time and once a tick, with dt the wall time since the last tick. */
+static void *tick_pacer(void *arg) {
   ArmSessionTable *t = arg;
   const double period = 1.0 / t->cfg.rate_hz;
+  const int workers = t->cfg.sim_threads;
   double last = arm_now_s(), next = last + period;
-  ArmSession **batch = malloc(sizeof *batch * (size_t)t->cfg.max_sessions);
   for (;;) {
     pthread_mutex_lock(&t->stop_lock);
     struct timespec until;
@@ -357,34 +446,102 @@ static void *sim_thread(void *arg) {
         continue;
       }
       s->refs++;
-      batch[n++] = s;
+      t->batch[n++] = s;
     }
     pthread_mutex_unlock(&t->lock);
     for (int k = 0; k < nexp; k++) arm_sessions_put(t, expired[k]);
 
-    const double budget = 0.5 * period / (n > 0 ? n : 1) + 0.002;
-    for (int k = 0; k < n; k++) {
-      ArmSession *s = batch[k];
-      pthread_mutex_lock(&s->lock);
-      if (!s->d->failed) {
-        step(s, dt, budget);
-        record(s);
-        publish(s);  /* a failure in this step is published once, then the stream idles */
-      } else if (now - s->last_kick >= 10) {
-        wake_all(s);  /* idle streams send a heartbeat */
-        s->last_kick = now;
-      }
-      pthread_mutex_unlock(&s->lock);
-      arm_sessions_put(t, s);
-    }
+    /* hand the tick out; each session's compute budget is its share of half a period
+     * of every worker */
+    pthread_mutex_lock(&t->stop_lock);
+    t->batch_n = n;
+    t->tick_now = now;
+    t->tick_dt = dt;
+    t->tick_budget = 0.5 * period * workers / (n > 0 ? n : 1) + 0.002;
+    atomic_store_explicit(&t->next, 0, memory_order_relaxed);
+    t->tick_busy = workers;
+    t->tick_gen++;
+    pthread_cond_broadcast(&t->tick_go);
+    pthread_mutex_unlock(&t->stop_lock);
+    tick_share(t);
+    pthread_mutex_lock(&t->stop_lock);
+    tick_leave(t);
+    while (t->tick_busy > 0) pthread_cond_wait(&t->tick_done, &t->stop_lock);
+    pthread_mutex_unlock(&t->stop_lock);
   }
-  free(batch);
+  /* the helpers leave when they see stop */
+  pthread_mutex_lock(&t->stop_lock);
+  pthread_cond_broadcast(&t->tick_go);
+  pthread_mutex_unlock(&t->stop_lock);
   return NULL;
 }
 
+/* --- inverse jobs ---
+ * Their own workers, as many as the tick workers, so that a solve (an Octarm VI inverse
+ * takes up to seconds) never stands in a tick's way: it holds no table lock, and the
+ * session's lock only to copy its inputs and to apply the answer. The workers run at a
+ * lower CPU priority (nice +10) than the ticks: on a busy machine the ticks come first,
+ * and an inverse takes what is left. */
+static void *job_worker(void *arg) {
+  ArmSessionTable *t = arg;
+  const int tid = (int)syscall(SYS_gettid);
+  errno = 0;
+  const int nice_now = getpriority(PRIO_PROCESS, (id_t)tid);
+  if (errno == 0) setpriority(PRIO_PROCESS, (id_t)tid, nice_now + 10 < 19 ? nice_now + 10 : 19);
+  pthread_mutex_lock(&t->job_lock);
+  for (;;) {
+    while (!t->job_stop && !t->job_head) pthread_cond_wait(&t->job_cond, &t->job_lock);
+    if (!t->job_head) break; /* stopping, nothing left */
+    ArmInverseJob *job = t->job_head;
+    t->job_head = job->next;
+    if (!t->job_head) t->job_tail = NULL;
+    t->jobs_queued--;
+    const int stopping = t->job_stop;
+    pthread_mutex_unlock(&t->job_lock);
+    if (stopping) { /* queued at shutdown: answered, not solved */
+      job->rc = -2;
+      arm_fail(&job->err, "", "the server is stopping");
+    } else {
+      job->rc = arm_session_inverse(job->session, job->section, job->target, job->p, job->reached, &job->err);
+    }
+    void *conn = job->conn;
+    atomic_store_explicit(&job->done, 1, memory_order_release);
+    t->cfg.wake(conn); /* the job may be gone once its connection resumes */
+    pthread_mutex_lock(&t->job_lock);
+  }
+  pthread_mutex_unlock(&t->job_lock);
+  return NULL;
+}
+
+int arm_sessions_inverse_submit(ArmSessionTable *t, ArmInverseJob *job) {
+  pthread_mutex_lock(&t->job_lock);
+  const int ok = t->running && !t->job_stop && t->jobs_queued < ARM_INVERSE_QUEUE_MAX;
+  if (ok) {
+    job->next = NULL;
+    if (t->job_tail) t->job_tail->next = job;
+    else t->job_head = job;
+    t->job_tail = job;
+    t->jobs_queued++;
+    pthread_cond_signal(&t->job_cond);
+  }
+  pthread_mutex_unlock(&t->job_lock);
+  return ok ? 0 : -1;
+}
+
+int arm_sessions_threads(ArmSessionTable *t) { return t->cfg.sim_threads; }
+
 int arm_sessions_start(ArmSessionTable *t) {
-  if (pthread_create(&t->thread, NULL, sim_thread, t) != 0) return -1;
+  const int k = t->cfg.sim_threads;
+  /* the pacer last: no tick is handed out before every worker that counts on it runs */
   t->running = 1;
+  for (int i = 2 * k - 1; i >= 0; i--) {
+    void *(*fn)(void *) = i == 0 ? tick_pacer : i < k ? tick_worker : job_worker;
+    if (pthread_create(&t->threads[t->nthreads], NULL, fn, t) != 0) {
+      arm_sessions_stop(t);
+      return -1;
+    }
+    t->nthreads++;
+  }
   return 0;
 }
 
@@ -393,8 +550,14 @@ void arm_sessions_stop(ArmSessionTable *t) {
     pthread_mutex_lock(&t->stop_lock);
     t->stop = 1;
     pthread_cond_signal(&t->stop_cond);
+    pthread_cond_broadcast(&t->tick_go);
     pthread_mutex_unlock(&t->stop_lock);
-    pthread_join(t->thread, NULL);
+    pthread_mutex_lock(&t->job_lock);
+    t->job_stop = 1;
+    pthread_cond_broadcast(&t->job_cond);
+    pthread_mutex_unlock(&t->job_lock);
+    for (int i = 0; i < t->nthreads; i++) pthread_join(t->threads[i], NULL);
+    t->nthreads = 0;
     t->running = 0;
   }
   ArmSession *all[4096];
@@ -410,9 +573,14 @@ void arm_sessions_free(ArmSessionTable *t) {
   if (!t) return;
   arm_sessions_stop(t);
   free(t->slots);
+  free(t->batch);
   pthread_mutex_destroy(&t->lock);
   pthread_mutex_destroy(&t->stop_lock);
+  pthread_mutex_destroy(&t->job_lock);
   pthread_cond_destroy(&t->stop_cond);
+  pthread_cond_destroy(&t->tick_go);
+  pthread_cond_destroy(&t->tick_done);
+  pthread_cond_destroy(&t->job_cond);
   free(t);
 }
 

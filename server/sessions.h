@@ -1,7 +1,16 @@
 /* Live sessions: one simulation (own model and data) per browser tab, stepped in real
- * time by one simulation thread, with the latest state kept as JSON for readers and
- * event streams. Knows nothing of HTTP: streams wait through an opaque waiter that a
+ * time by a pool of simulation threads, with the latest state kept as JSON for readers
+ * and event streams. Knows nothing of HTTP: streams wait through an opaque waiter that a
  * callback wakes.
+ *
+ * The pool: sim_threads tick workers and as many inverse workers. Each tick, the first
+ * tick worker (the pacer) gathers the live sessions and every tick worker takes them one
+ * at a time (an atomic index) until none is left, so a slow session holds one worker
+ * and the others step the rest; the next tick starts when the last worker is done, so a
+ * session is stepped by one thread at a time, once a tick. Inverse jobs (POST .../inverse)
+ * run on the inverse workers, at a lower CPU priority, and hold no lock a tick needs
+ * while they solve: an inverse delays no session's ticks, its own included, whatever
+ * sim_threads is (1 too); on a saturated machine the ticks come first.
  *
  * Sessions are reference counted: a lookup takes a reference (arm_sessions_get), arm_sessions_put drops it.
  * Deleting or expiring a session removes it from the table and ends its streams; the
@@ -9,6 +18,7 @@
 #ifndef ARM_SESSIONS_H
 #define ARM_SESSIONS_H
 
+#include <stdatomic.h>
 #include <stddef.h>
 
 #include "model/model.h"
@@ -27,8 +37,12 @@ typedef struct ArmWaiter {
 
 typedef void (*ArmWakeFn)(void *conn);
 
+#define ARM_SIM_THREADS_MAX 64    /* tick workers at most (--sim-threads) */
+#define ARM_INVERSE_QUEUE_MAX 64  /* inverse jobs waiting at most; more are refused */
+
 typedef struct ArmSessionConfig {
   int max_sessions;          /* 1..4096 */
+  int sim_threads;           /* tick workers, 1..ARM_SIM_THREADS_MAX (and as many inverse workers) */
   double idle_timeout_s;     /* expire after this long without a request or a stream */
   double rate_hz;            /* display ticks per second */
   double history_s;          /* s of trajectory kept per session (bounded ring) */
@@ -36,8 +50,9 @@ typedef struct ArmSessionConfig {
 } ArmSessionConfig;
 
 ArmSessionTable *arm_sessions_create(const ArmSessionConfig *cfg);
-int arm_sessions_start(ArmSessionTable *t);        /* the simulation thread */
-void arm_sessions_stop(ArmSessionTable *t);        /* stop it, end every stream, drop every session */
+int arm_sessions_start(ArmSessionTable *t);        /* the pool's threads; -1 if one would not start */
+void arm_sessions_stop(ArmSessionTable *t);        /* stop them, end every stream, drop every session */
+int arm_sessions_threads(ArmSessionTable *t);      /* tick workers */
 void arm_sessions_free(ArmSessionTable *t);
 int arm_sessions_count(ArmSessionTable *t);
 int arm_sessions_max(ArmSessionTable *t);
@@ -81,6 +96,24 @@ int arm_session_reset(ArmSession *s, ArmError *err);
  * solver failure: nothing changed). p (np) and reached (3) receive the answer. */
 int arm_session_inverse(ArmSession *s, int section, const double *target, double *p, double *reached,
                         ArmError *err);
+/* An inverse statics job for the pool's inverse workers: arm_session_inverse on session
+ * with section and target, its answer in rc (its return; -2: not solved, the server
+ * stopping), p, reached, err. Submitted, the job belongs to the pool until done is set
+ * (release; read it with acquire), then wake(conn) is called once; the caller keeps its
+ * reference to session until then and frees the job after. */
+typedef struct ArmInverseJob {
+  ArmSession *session;
+  int section;
+  double target[3];
+  int rc;
+  double p[ARM_MAX_PRESSURES], reached[3];
+  ArmError err;
+  atomic_int done;
+  void *conn;
+  struct ArmInverseJob *next;
+} ArmInverseJob;
+/* 0 queued; -1 when ARM_INVERSE_QUEUE_MAX wait already, or the pool is not running */
+int arm_sessions_inverse_submit(ArmSessionTable *t, ArmInverseJob *job);
 /* the session's arm's sections (the planar arm: 1) */
 int arm_session_sections(ArmSession *s);
 int arm_session_equilibrium(ArmSession *s, ArmError *err);

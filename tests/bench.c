@@ -370,6 +370,26 @@ static int sse_hold(const char *base, int n, double secs, double *worst_rate) {
   return (int)gaps;
 }
 
+/* streams: the most that hold 30 events/s each with no gap, over the counts given (n of
+ * them) or the row's own; each count on a fresh server, stopping at the first that misses */
+static void bench_streams(const char *armsim, const int *given, int ngiven) {
+  static const int row[] = {100, 200, 300, 400, 500, 600};
+  const int *counts = ngiven ? given : row;
+  const int n = ngiven ? ngiven : (int)(sizeof row / sizeof row[0]);
+  char base[256];
+  for (int k = 0; k < n; k++) {
+    pid_t pid = serve(armsim, base, sizeof base);
+    double worst;
+    int gaps = sse_hold(base, counts[k], 5.0, &worst);
+    kill(pid, SIGTERM);
+    waitpid(pid, NULL, 0);
+    int held = gaps == 0 && worst >= 29.0;
+    printf("SSE %4d streams (1 session each)  slowest %5.1f events/s, %d missed ticks: %s\n",
+           counts[k], worst, gaps, held ? "held" : "not held");
+    if (!held && !ngiven) break;
+  }
+}
+
 static void bench_server(const char *armsim) {
   if (system("command -v wrk >/dev/null 2>&1") != 0) {
     printf("== server: wrk is not installed (make deps DEPS_GOAL=ci)\n");
@@ -389,19 +409,7 @@ static void bench_server(const char *armsim) {
   printf("GET frame.png 640x480            %8.0f frames/s   (wrk -t2 -c8 -d5s)\n", wrk(url, 2, 8, 5));
   kill(pid, SIGTERM);
   waitpid(pid, NULL, 0);
-  /* streams: the most that hold 30 events/s each with no gap */
-  static const int counts[] = {100, 200, 300, 400, 600};
-  for (size_t k = 0; k < sizeof counts / sizeof counts[0]; k++) {
-    pid = serve(armsim, base, sizeof base);
-    double worst;
-    int gaps = sse_hold(base, counts[k], 5.0, &worst);
-    kill(pid, SIGTERM);
-    waitpid(pid, NULL, 0);
-    int held = gaps == 0 && worst >= 29.0;
-    printf("SSE %4d streams (1 session each)  slowest %5.1f events/s, %d missed ticks: %s\n",
-           counts[k], worst, gaps, held ? "held" : "not held");
-    if (!held) break;
-  }
+  bench_streams(armsim, NULL, 0);
   curl_global_cleanup();
 }
 
@@ -836,6 +844,14 @@ int main(int argc, char **argv) {
   }
   if (argc > 1 && !strcmp(argv[1], "server")) {
     bench_server(armsim);
+    return 0;
+  }
+  if (argc > 1 && !strcmp(argv[1], "streams")) { /* streams [N...]: the SSE row alone, or those counts */
+    int given[16], ngiven = 0;
+    for (int i = 2; i < argc && ngiven < 16; i++) given[ngiven++] = atoi(argv[i]);
+    curl_global_init(CURL_GLOBAL_DEFAULT);
+    bench_streams(armsim, given, ngiven);
+    curl_global_cleanup();
     return 0;
   }
   if (argc > 1 && !strcmp(argv[1], "octarm")) { /* octarm [N]: both figures, or one N */

@@ -86,6 +86,15 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   if (res.status < 200 || res.status > 599) abort();
   if (res.action == ARM_API_RESPOND && res.status >= 400 && (!res.body || !strstr(res.body, "\"error\"")))
     abort();  /* every error is the documented document */
+  if (res.action == ARM_API_INVERSE) { /* what the pool's inverse worker does with it */
+    ArmInverseJob job = {.session = res.session, .section = res.section};
+    memcpy(job.target, res.target, sizeof job.target);
+    job.rc = arm_session_inverse(res.session, job.section, job.target, job.p, job.reached, &job.err);
+    ArmApiResponse answer;
+    arm_api_inverse_answer(&answer, res.session, &job);
+    if (answer.status >= 400 && (!answer.body || !strstr(answer.body, "\"error\""))) abort();
+    free(answer.body);
+  }
   if (res.action != ARM_API_RESPOND) arm_sessions_put(srv.sessions, res.session);
   else if (!res.body_static) free(res.body);
   free(path_copy);
