@@ -5,6 +5,7 @@
 #include <cjson/cJSON.h>
 #include <float.h>
 #include <math.h>
+#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -298,8 +299,70 @@ char *arm_json_scene(const ArmScene *s, const ArmCamera *cam) {
   return doc;
 }
 
+/* --- the state document's tree, from a bump arena of its thread ---
+ * Its 1500 or so nodes and keys, each a malloc and a free, cost a third of a document
+ * when ticks on several threads build them at once (make bench). Between tree_begin and
+ * tree_end the thread's cJSON allocations come from its arena (kept for the thread's
+ * life) and their frees are nothing; past the arena's end, and on every other thread or
+ * outside, they are malloc and free. The tree never leaves arm_json_state. */
+typedef struct { char *base; size_t used, cap; } TreeArena;
+static _Thread_local TreeArena *tree_active;
+static pthread_key_t tree_key;
+static pthread_once_t tree_once = PTHREAD_ONCE_INIT;
+static int tree_hooked;
+
+static void *tree_malloc(size_t n) {
+  TreeArena *a = tree_active;
+  const size_t need = (n + 15) & ~(size_t)15;
+  if (a && a->cap - a->used >= need) {
+    void *p = a->base + a->used;
+    a->used += need;
+    return p;
+  }
+  return malloc(n);
+}
+
+static void tree_free(void *p) {
+  const TreeArena *a = tree_active;
+  if (a && (char *)p >= a->base && (char *)p < a->base + a->cap) return;
+  free(p);
+}
+
+static void tree_arena_free(void *arg) {
+  TreeArena *a = arg;
+  free(a->base);
+  free(a);
+}
+
+static void tree_init(void) {
+  if (pthread_key_create(&tree_key, tree_arena_free) != 0) return;
+  cJSON_Hooks hooks = {tree_malloc, tree_free};
+  cJSON_InitHooks(&hooks);
+  tree_hooked = 1;
+}
+
+void arm_json_init(void) { pthread_once(&tree_once, tree_init); }
+
+static void tree_begin(void) {
+  if (!tree_hooked) return;
+  TreeArena *a = pthread_getspecific(tree_key);
+  if (!a && (a = calloc(1, sizeof *a))) {
+    a->cap = 256 << 10; /* a 30-module document's tree, about 150 KiB, fits */
+    if (!(a->base = malloc(a->cap)) || pthread_setspecific(tree_key, a)) {
+      free(a->base);
+      free(a);
+      a = NULL;
+    }
+  }
+  if (a) a->used = 0;
+  tree_active = a;
+}
+
+static void tree_end(void) { tree_active = NULL; }
+
 char *arm_json_state(const ArmModel *m, const double *q, double t, const double *p,
                      const ArmStateInfo *info, const ArmScene *scene) {
+  tree_begin();
   cJSON *o = cJSON_CreateObject();
   if (info->id) cJSON_AddStringToObject(o, "id", info->id);
   cJSON_AddNumberToObject(o, "seq", (double)info->seq);
@@ -388,6 +451,7 @@ char *arm_json_state(const ArmModel *m, const double *q, double t, const double 
   else cJSON_AddNullToObject(h, "last_error");
   char *s = arm_json_print(o);
   cJSON_Delete(o);
+  tree_end();
   return s;
 }
 

@@ -51,6 +51,10 @@ char *arm_json_state(const ArmModel *m, const double *q, double t, const double 
  * A primitive: {kind: box|tube|sphere|cone, tag, color "#rrggbb", and lo, hi | radius,
  * points | center, radius | base, apex, radius}, world coordinates in m. */
 char *arm_json_scene(const ArmScene *s, const ArmCamera *cam);
+/* Once, before the server's threads start: the state document's tree then comes from
+ * a bump arena of the thread building it (cJSON's hooks; every other use of cJSON still
+ * gets malloc and free). Without it, arm_json_state works as well, on malloc. */
+void arm_json_init(void);
 /* cJSON_PrintUnformatted's text of item, byte for byte, faster on numbers (the state
  * document's printer); malloc'd, NULL out of memory */
 struct cJSON;

@@ -434,6 +434,7 @@ ArmServer *arm_server_start(const ArmServerDef *cfg, ArmError *err) {
                                .rate_hz = cfg->rate_hz,
                                .history_s = 30.0,
                                .wake = wake};
+  arm_json_init();
   a->sessions = arm_sessions_create(&sc);
   a->renders = arm_render_pool_create(cfg->render_threads, 64, wake, err);
   if (!a->sessions || !a->renders || arm_sessions_start(a->sessions)) {

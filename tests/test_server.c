@@ -1868,6 +1868,191 @@ static void test_spatial_server(void) {
   CHECK(own_server_stop(pid));
 }
 
+/* The state document is printed by the server's own printer (documents.c), not cJSON's:
+ * its text is cJSON_PrintUnformatted's of the same tree, byte for byte (a parse and a
+ * print of it give it back), for every kind of arm, bent, among obstacles */
+static void test_state_document_is_cjsons_text(void) {
+  CHECK(server());
+  static const char *const bodies[] = {NULL, "{\"arm\": \"octarm\"}", "{\"arm\": \"section\"}", "{\"world\": \"wall_octarm\"}", "{\"world\": \"ball_planar\"}"};
+  static const char *const pressures[] = {"{\"p1\": 300, \"p2\": 120}",
+                                          "{\"pressures\": [448.15, 101.325, 101.325, 200, 101.325, 101.325, 101.325, 300, 101.325]}",
+                                          NULL, NULL, NULL};
+  for (int i = 0; i < 5; i++) {
+    char id[17], path[96];
+    CHECK(http("POST", "/api/sessions", bodies[i]) == 201);
+    id_of(id);
+    if (pressures[i]) {
+      snprintf(path, sizeof path, "/api/sessions/%s/pressures", id);
+      CHECK(http("POST", path, pressures[i]) == 200);
+    }
+    usleep(300000);
+    snprintf(path, sizeof path, "/api/sessions/%s", id);
+    for (int k = 0; k < 3; k++, usleep(50000)) {
+      CHECK(http("GET", path, NULL) == 200);
+      cJSON *tree = cJSON_Parse(body.data);
+      char *again = tree ? cJSON_PrintUnformatted(tree) : NULL;
+      if (!again || strcmp(again, body.data))
+        fprintf(stderr, "  %s: the server's %.200s\n  cJSON's %.200s\n", bodies[i] ? bodies[i] : "planar", body.data,
+                again ? again : "(none)");
+      CHECK(again && !strcmp(again, body.data));
+      cJSON_free(again);
+      cJSON_Delete(tree);
+    }
+    CHECK(http("DELETE", path, NULL) == 204);
+  }
+}
+
+/* --- the simulation pool (--sim-threads) --- */
+
+/* `armsim serve --port 0 --quiet ARG VALUE` that must refuse to start: its exit code
+ * (-1 if it was still running after 5 s, then killed), stdout and stderr in out */
+static int serve_refused(const char *arg, const char *value, char *out, size_t out_sz) {
+  int fds[2];
+  if (pipe(fds)) return -1;
+  pid_t pid = fork();
+  if (pid == 0) {
+    dup2(fds[1], 1);
+    dup2(fds[1], 2);
+    close(fds[0]);
+    execl(harness_armsim, harness_armsim, "serve", "--port", "0", "--quiet", arg, value, (char *)NULL);
+    _exit(127);
+  }
+  close(fds[1]);
+  int wst = 0, exited = 0;
+  for (int k = 0; k < 100 && !exited; k++) {
+    exited = waitpid(pid, &wst, WNOHANG) == pid;
+    if (!exited) usleep(50000);
+  }
+  if (!exited) {
+    kill(pid, SIGKILL);
+    waitpid(pid, &wst, 0);
+  }
+  ssize_t n = read(fds[0], out, out_sz - 1);
+  out[n > 0 ? n : 0] = '\0';
+  close(fds[0]);
+  return exited && WIFEXITED(wst) ? WEXITSTATUS(wst) : -1;
+}
+
+/* --sim-threads outside 1..64 (or not a number) is refused in one line naming the
+ * option and its range, and nothing listens */
+static void test_sim_threads_refused(void) {
+  static const char *const bad[] = {"0", "65", "-1", "two", ""};
+  char out[1024];
+  for (int i = 0; i < 5; i++) {
+    char want[96];
+    snprintf(want, sizeof want, "armsim serve: --sim-threads: '%s' is not a number in [1, 64] threads\n", bad[i]);
+    CHECK(serve_refused("--sim-threads", bad[i], out, sizeof out) == 2);
+    if (strcmp(out, want)) fprintf(stderr, "  --sim-threads %s said: '%s'\n", bad[i], out);
+    CHECK(!strcmp(out, want)); /* that line only: no "listening on" */
+  }
+}
+
+/* the seq of session id on the server in base, -1 without an answer */
+static long seq_of(const char *id) {
+  char path[64];
+  snprintf(path, sizeof path, "/api/sessions/%s", id);
+  return http("GET", path, NULL) == 200 ? (long)num(body.data, "seq") : -1;
+}
+
+/* with two tick workers every session ticks, each at the display rate */
+static void test_sim_threads_all_tick(void) {
+  pid_t pid = own_server("--sim-threads", "2");
+  CHECK(pid > 0 && base[0]);
+  enum { N = 6 };
+  char ids[N][17];
+  long before[N];
+  for (int k = 0; k < N; k++) {
+    CHECK(http("POST", "/api/sessions", k % 2 ? "{\"arm\": \"octarm\"}" : NULL) == 201);
+    id_of(ids[k]);
+  }
+  for (int k = 0; k < N; k++) CHECK((before[k] = seq_of(ids[k])) > 0);
+  usleep(700000);
+  for (int k = 0; k < N; k++) {
+    const long moved = seq_of(ids[k]) - before[k];
+    if (moved < 5) fprintf(stderr, "  session %d: %ld ticks in 0.7 s\n", k, moved);
+    CHECK(moved >= 5); /* 21 at 30 Hz; 5 on a machine busy elsewhere */
+  }
+  CHECK(own_server_stop(pid));
+}
+
+/* POST .../inverse on its own connection, from a thread */
+typedef struct {
+  char url[256];
+  const char *body;
+  long status;
+  Buf answer;
+  volatile int done;
+  double seconds;
+} InverseCall;
+
+static void *inverse_call(void *arg) {
+  InverseCall *c = arg;
+  CURL *h = curl_easy_init();
+  struct curl_slist *json = curl_slist_append(NULL, "Content-Type: application/json");
+  curl_easy_setopt(h, CURLOPT_URL, c->url);
+  curl_easy_setopt(h, CURLOPT_POSTFIELDS, c->body);
+  curl_easy_setopt(h, CURLOPT_HTTPHEADER, json);
+  curl_easy_setopt(h, CURLOPT_WRITEFUNCTION, buf_collect);
+  curl_easy_setopt(h, CURLOPT_WRITEDATA, &c->answer);
+  curl_easy_setopt(h, CURLOPT_TIMEOUT_MS, 60000L);
+  struct timespec t0, t1;
+  clock_gettime(CLOCK_MONOTONIC, &t0);
+  c->status = curl_easy_perform(h) == CURLE_OK ? 0 : -1;
+  clock_gettime(CLOCK_MONOTONIC, &t1);
+  c->seconds = (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec);
+  if (c->status == 0) curl_easy_getinfo(h, CURLINFO_RESPONSE_CODE, &c->status);
+  curl_slist_free_all(json);
+  curl_easy_cleanup(h);
+  c->done = 1;
+  return NULL;
+}
+
+/* A slow inverse in session A (Octarm VI of 15 modules, a tip out of reach: about a
+ * second and a half here) leaves session B ticking meanwhile, with one tick worker as
+ * with two: the inverse runs on a worker of its own, holding nothing a tick needs. The
+ * check is that B kept ticking (a few ticks while A solved), not its rate: it holds
+ * with the other core busy. */
+static void test_inverse_leaves_other_sessions_ticking(void) {
+  static const char *const threads[] = {"1", "2"};
+  for (int r = 0; r < 2; r++) {
+    pid_t pid = own_server("--sim-threads", threads[r]);
+    CHECK(pid > 0 && base[0]);
+    char a[17], b[17];
+    CHECK(http("POST", "/api/sessions", "{\"arm\": \"octarm\", \"modules\": 5}") == 201);
+    id_of(a);
+    CHECK(http("POST", "/api/sessions", NULL) == 201);
+    id_of(b);
+    InverseCall call = {.body = "{\"tip\": [0.3, -0.2, 0.9]}"};
+    snprintf(call.url, sizeof call.url, "%s/api/sessions/%s/inverse", base, a);
+    pthread_t th;
+    CHECK(pthread_create(&th, NULL, inverse_call, &call) == 0);
+    usleep(100000); /* the inverse under way */
+    const long first = seq_of(b);
+    long last = first;
+    int polls = 0;
+    while (!call.done) {
+      usleep(100000);
+      const long now = seq_of(b);
+      if (!call.done) { /* a poll answered while A still solved */
+        last = now;
+        polls++;
+      }
+    }
+    pthread_join(th, NULL);
+    printf("  --sim-threads %s: the inverse took %.2f s; session B ticked %ld times over %d polls during it\n",
+           threads[r], call.seconds, last - first, polls);
+    CHECK(call.status == 200 && call.answer.data && strstr(call.answer.data, "\"reachable\":"));
+    CHECK(call.seconds > 0.3 && polls >= 2); /* slow enough to say something */
+    CHECK(first > 0 && last - first >= 3);
+    free(call.answer.data);
+    /* and the other session's own inverse answers, while A's may still be queued */
+    char path[64];
+    snprintf(path, sizeof path, "/api/sessions/%s/inverse", b);
+    CHECK(http("POST", path, "{\"tip\": [0.05, 0.1, 0.4]}") == 200 && strstr(body.data, "\"reachable\":false"));
+    CHECK(own_server_stop(pid));
+  }
+}
+
 const TestCase server_tests[] = {
     {"server: starts on an ephemeral port, read-only routes", test_start_and_read_only_routes},
     {"server: session state advances in real time", test_session_state_and_time},
@@ -1899,5 +2084,9 @@ const TestCase server_tests[] = {
     {"server: per-client limits leave room for others", test_client_limits},
     {"server: a server of Octarm VI: its sessions, validation refused", test_spatial_server},
     {"server: frame.png frames an arm out of its plane as it is", test_frame_fits_the_arm},
+    {"server: the state document is cJSON's text of it, byte for byte", test_state_document_is_cjsons_text},
+    {"server: --sim-threads outside 1..64 is refused, nothing started", test_sim_threads_refused},
+    {"server: --sim-threads 2: every session ticks", test_sim_threads_all_tick},
+    {"server: an inverse in one session leaves another ticking (--sim-threads 1 and 2)", test_inverse_leaves_other_sessions_ticking},
     {NULL, NULL},
 };
