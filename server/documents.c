@@ -305,14 +305,20 @@ char *arm_json_scene(const ArmScene *s, const ArmCamera *cam) {
  * tree_end the thread's cJSON allocations come from its arena (kept for the thread's
  * life) and their frees are nothing; past the arena's end, and on every other thread or
  * outside, they are malloc and free. The tree never leaves arm_json_state. */
-typedef struct { char *base; size_t used, cap; } TreeArena;
-static _Thread_local TreeArena *tree_active;
+typedef struct { char *base; size_t used, cap; int active; } TreeArena;
+/* the thread's arena, by a key rather than _Thread_local: this file's plugin would then
+ * need the dynamic loader itself (__tls_get_addr), a library the package names nowhere */
 static pthread_key_t tree_key;
 static pthread_once_t tree_once = PTHREAD_ONCE_INIT;
 static int tree_hooked;
 
+static TreeArena *tree_active(void) {
+  TreeArena *a = pthread_getspecific(tree_key);
+  return a && a->active ? a : NULL;
+}
+
 static void *tree_malloc(size_t n) {
-  TreeArena *a = tree_active;
+  TreeArena *a = tree_active();
   const size_t need = (n + 15) & ~(size_t)15;
   if (a && a->cap - a->used >= need) {
     void *p = a->base + a->used;
@@ -323,7 +329,7 @@ static void *tree_malloc(size_t n) {
 }
 
 static void tree_free(void *p) {
-  const TreeArena *a = tree_active;
+  const TreeArena *a = tree_active();
   if (a && (char *)p >= a->base && (char *)p < a->base + a->cap) return;
   free(p);
 }
@@ -354,11 +360,16 @@ static void tree_begin(void) {
       a = NULL;
     }
   }
-  if (a) a->used = 0;
-  tree_active = a;
+  if (a) {
+    a->used = 0;
+    a->active = 1;
+  }
 }
 
-static void tree_end(void) { tree_active = NULL; }
+static void tree_end(void) {
+  TreeArena *a = tree_hooked ? pthread_getspecific(tree_key) : NULL;
+  if (a) a->active = 0;
+}
 
 char *arm_json_state(const ArmModel *m, const double *q, double t, const double *p,
                      const ArmStateInfo *info, const ArmScene *scene) {

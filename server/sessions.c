@@ -74,7 +74,7 @@ struct ArmSessionTable {
   pthread_mutex_t job_lock;
   pthread_cond_t job_cond;
   ArmInverseJob *job_head, *job_tail;
-  int jobs_queued, job_stop;
+  int jobs_queued, job_open, job_stop; /* open: the workers run (start to stop) */
   /* event streams per client address (under lock) */
   struct { char addr[ARM_CLIENT_SZ]; int streams; } clients[256];
 };
@@ -393,7 +393,8 @@ static void *tick_worker(void *arg) {
   pthread_mutex_lock(&t->stop_lock);
   for (;;) {
     while (!t->stop && t->tick_gen == seen) pthread_cond_wait(&t->tick_go, &t->stop_lock);
-    if (t->stop) break;
+    if (t->tick_gen == seen) break; /* stopping, and no tick in hand: one handed out
+                                     * counts on this worker, stopping or not */
     seen = t->tick_gen;
     pthread_mutex_unlock(&t->stop_lock);
     tick_share(t);
@@ -515,7 +516,7 @@ static void *job_worker(void *arg) {
 
 int arm_sessions_inverse_submit(ArmSessionTable *t, ArmInverseJob *job) {
   pthread_mutex_lock(&t->job_lock);
-  const int ok = t->running && !t->job_stop && t->jobs_queued < ARM_INVERSE_QUEUE_MAX;
+  const int ok = t->job_open && !t->job_stop && t->jobs_queued < ARM_INVERSE_QUEUE_MAX;
   if (ok) {
     job->next = NULL;
     if (t->job_tail) t->job_tail->next = job;
@@ -534,6 +535,9 @@ int arm_sessions_start(ArmSessionTable *t) {
   const int k = t->cfg.sim_threads;
   /* the pacer last: no tick is handed out before every worker that counts on it runs */
   t->running = 1;
+  pthread_mutex_lock(&t->job_lock);
+  t->job_open = 1;
+  pthread_mutex_unlock(&t->job_lock);
   for (int i = 2 * k - 1; i >= 0; i--) {
     void *(*fn)(void *) = i == 0 ? tick_pacer : i < k ? tick_worker : job_worker;
     if (pthread_create(&t->threads[t->nthreads], NULL, fn, t) != 0) {

@@ -2045,7 +2045,7 @@ static void test_inverse_leaves_other_sessions_ticking(void) {
     CHECK(call.seconds > 0.3 && polls >= 2); /* slow enough to say something */
     CHECK(first > 0 && last - first >= 3);
     free(call.answer.data);
-    /* and the other session's own inverse answers, while A's may still be queued */
+    /* and then the other session's own inverse answers too */
     char path[64];
     snprintf(path, sizeof path, "/api/sessions/%s/inverse", b);
     CHECK(http("POST", path, "{\"tip\": [0.05, 0.1, 0.4]}") == 200 && strstr(body.data, "\"reachable\":false"));
