@@ -64,8 +64,7 @@ static char *digits_back(char *end, unsigned long long v) {
 }
 
 /* cJSON 1.7.15's print_number (as arm_format_json_number), the exact short case first */
-static int number_text(const cJSON *item, char *buf) {
-  const double d = item->valuedouble;
+static int number_text(double d, char *buf) {
   const double a = fabs(d);
   static const double pow10[19] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,  1e8, 1e9,
                                    1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18};
@@ -144,7 +143,7 @@ static void value_text(JsonOut *o, const cJSON *item) {
   case cJSON_True: out_put(o, "true", 4); return;
   case cJSON_Number: {
     char num[32];
-    out_put(o, num, (size_t)number_text(item, num));
+    out_put(o, num, (size_t)number_text(item->valuedouble, num));
     return;
   }
   case cJSON_String: string_text(o, item->valuestring); return;
@@ -183,27 +182,91 @@ char *arm_json_print(const cJSON *item) {
   return o.buf;
 }
 
-/* polyline coordinates to the micrometre: shorter text, nothing a canvas can show */
-static double um(double v) { return round(v * 1e6) / 1e6; }
+/* The parts of the state document with most of its numbers (the outline, the scene's
+ * primitives) are written as text directly, spliced into the tree as raw items: the
+ * same bytes, without a node per number. */
+static void out_number(JsonOut *o, double d) {
+  char num[32];
+  out_put(o, num, (size_t)number_text(d, num));
+}
+
+/* coordinates to the micrometre (polylines, the scene's points): shorter text, nothing a
+ * canvas can show. um(v) = round(v 10^6) / 10^6 as cJSON prints it: n = v 10^6 rounded, written as n 10^-6 (with at most 15
+ * digits, that is what "%1.15g" prints of n / 10^6, the nearest double to it); below
+ * 1e-4 (%g's exponent form), zero (perhaps -0) and beyond, the general way */
+static void out_um(JsonOut *o, double v) {
+  const double n = round(v * 1e6);
+  if (!(fabs(n) >= 100 && fabs(n) < 1e15)) {
+    out_number(o, n / 1e6);
+    return;
+  }
+  unsigned long long u = (unsigned long long)fabs(n);
+  int dec = 6;
+  while (dec > 0 && u % 10 == 0) { u /= 10; dec--; }
+  char tmp[48], *end = tmp + sizeof tmp, *p = digits_back(end, u);
+  const int nd = (int)(end - p);
+  char buf[48];
+  int len = 0;
+  if (n < 0) buf[len++] = '-';
+  if (nd <= dec) {
+    buf[len++] = '0';
+    buf[len++] = '.';
+    for (int z = 0; z < dec - nd; z++) buf[len++] = '0';
+    memcpy(buf + len, p, (size_t)nd);
+    len += nd;
+  } else {
+    memcpy(buf + len, p, (size_t)(nd - dec));
+    len += nd - dec;
+    if (dec) {
+      buf[len++] = '.';
+      memcpy(buf + len, p + nd - dec, (size_t)dec);
+      len += dec;
+    }
+  }
+  out_put(o, buf, (size_t)len);
+}
+
+static void out_key(JsonOut *o, const char *key) {
+  string_text(o, key);
+  out_put(o, ":", 1);
+}
+
+/* the text written, as a raw item (NULL out of memory: cJSON then leaves it out) */
+static cJSON *out_raw(JsonOut *o) {
+  out_put(o, "", 0);
+  cJSON *raw = NULL;
+  if (!o->failed) {
+    o->buf[o->len] = '\0';
+    raw = cJSON_CreateRaw(o->buf);
+  }
+  free(o->buf);
+  return raw;
+}
+
 
 /* a line along the arm in its x-z plane, offset across it by side x each module's radius
  * (+1: toward the planar arm's actuator 2): ppm points a module, (x, z) each */
 static cJSON *polyline(const ArmModel *m, const double *q, double side, int ppm) {
-  cJSON *a = cJSON_CreateArray();
+  JsonOut o = {0};
+  out_put(&o, "[", 1);
   double P[3] = {0, 0, 0}, R[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
   for (int k = 0; k < m->n; k++) {
     for (int i = k ? 1 : 0; i < ppm; i++) {
       double x[3];
       arm_module_point(m, q, k, P, R, (double)i / (ppm - 1), side * m->sec[m->section_of[k]].radius, 0, x, NULL);
-      double pt[2] = {um(x[0]), um(x[2])};
-      cJSON_AddItemToArray(a, cJSON_CreateDoubleArray(pt, 2));
+      out_put(&o, k || i ? ",[" : "[", k || i ? 2 : 1);
+      out_um(&o, x[0]);
+      out_put(&o, ",", 1);
+      out_um(&o, x[2]);
+      out_put(&o, "]", 1);
     }
     double tip[3], Rt[9];
     arm_module_point(m, q, k, P, R, 1, 0, 0, tip, Rt);
     memcpy(P, tip, sizeof P);
     memcpy(R, Rt, sizeof R);
   }
-  return a;
+  out_put(&o, "]", 1);
+  return out_raw(&o);
 }
 
 /* --- the scene, for the page: the renderer's own primitives --- */
@@ -215,59 +278,99 @@ static cJSON *color(ArmColor c) {
   return cJSON_CreateString(hex);
 }
 
-static cJSON *point(const float *p) {
-  const double v[3] = {um(p[0]), um(p[1]), um(p[2])};
-  return cJSON_CreateDoubleArray(v, 3);
+static void out_point(JsonOut *o, const float *p) {
+  out_put(o, "[", 1);
+  for (int i = 0; i < 3; i++) {
+    if (i) out_put(o, ",", 1);
+    out_um(o, p[i]);
+  }
+  out_put(o, "]", 1);
 }
 
-static cJSON *primitive(const char *kind, ArmTag tag, ArmColor c) {
-  cJSON *o = cJSON_CreateObject();
-  cJSON_AddStringToObject(o, "kind", kind);
-  cJSON_AddStringToObject(o, "tag", arm_tag_name(tag));
-  cJSON_AddItemToObject(o, "color", color(c));
-  return o;
+/* {"kind": ..., "tag": ..., "color": "#rrggbb", then the caller's keys */
+static void out_primitive(JsonOut *o, int first, const char *kind, ArmTag tag, ArmColor c) {
+  char hex[8];
+  snprintf(hex, sizeof hex, "#%02x%02x%02x", (int)(c.r * 255 + 0.5f), (int)(c.g * 255 + 0.5f),
+           (int)(c.b * 255 + 0.5f));
+  out_put(o, first ? "{" : ",{", first ? 1 : 2);
+  out_key(o, "kind");
+  string_text(o, kind);
+  out_put(o, ",", 1);
+  out_key(o, "tag");
+  string_text(o, arm_tag_name(tag));
+  out_put(o, ",", 1);
+  out_key(o, "color");
+  string_text(o, hex);
 }
 
 /* the scene's static primitives (the clamp, the arrow, the grid) or the others, in the
  * order a painter draws them: flat boxes, solid boxes, tubes, spheres, cones */
 static cJSON *primitives(const ArmScene *s, int want_static) {
-  cJSON *a = cJSON_CreateArray();
+  JsonOut o = {0};
+  int first = 1;
+  out_put(&o, "[", 1);
   for (int pass = 0; pass < 2; pass++)
     for (int i = 0; i < s->nboxes; i++) {
       const ArmBox *b = &s->boxes[i];
       if (arm_tag_is_static(b->tag) != want_static || (b->lo[2] == b->hi[2]) != (pass == 0)) continue;
-      cJSON *o = primitive("box", b->tag, b->color);
-      cJSON_AddItemToObject(o, "lo", point(b->lo));
-      cJSON_AddItemToObject(o, "hi", point(b->hi));
-      cJSON_AddItemToArray(a, o);
+      out_primitive(&o, first, "box", b->tag, b->color);
+      first = 0;
+      out_put(&o, ",", 1);
+      out_key(&o, "lo");
+      out_point(&o, b->lo);
+      out_put(&o, ",", 1);
+      out_key(&o, "hi");
+      out_point(&o, b->hi);
+      out_put(&o, "}", 1);
     }
   for (int i = 0; i < s->ntubes; i++) {
     const ArmTube *t = &s->tubes[i];
     if (arm_tag_is_static(t->tag) != want_static) continue;
-    cJSON *o = primitive("tube", t->tag, t->color);
-    cJSON_AddNumberToObject(o, "radius", t->radius);
-    cJSON *pts = cJSON_AddArrayToObject(o, "points");
-    for (int k = 0; k < t->count; k++) cJSON_AddItemToArray(pts, point(s->points[t->first + k]));
-    cJSON_AddItemToArray(a, o);
+    out_primitive(&o, first, "tube", t->tag, t->color);
+    first = 0;
+    out_put(&o, ",", 1);
+    out_key(&o, "radius");
+    out_number(&o, t->radius);
+    out_put(&o, ",", 1);
+    out_key(&o, "points");
+    out_put(&o, "[", 1);
+    for (int k = 0; k < t->count; k++) {
+      if (k) out_put(&o, ",", 1);
+      out_point(&o, s->points[t->first + k]);
+    }
+    out_put(&o, "]}", 2);
   }
   for (int i = 0; i < s->nspheres; i++) {
     const ArmSphere *sp = &s->spheres[i];
     if (arm_tag_is_static(sp->tag) != want_static) continue;
-    cJSON *o = primitive("sphere", sp->tag, sp->color);
-    cJSON_AddItemToObject(o, "center", point(sp->center));
-    cJSON_AddNumberToObject(o, "radius", sp->radius);
-    cJSON_AddItemToArray(a, o);
+    out_primitive(&o, first, "sphere", sp->tag, sp->color);
+    first = 0;
+    out_put(&o, ",", 1);
+    out_key(&o, "center");
+    out_point(&o, sp->center);
+    out_put(&o, ",", 1);
+    out_key(&o, "radius");
+    out_number(&o, sp->radius);
+    out_put(&o, "}", 1);
   }
   for (int i = 0; i < s->ncones; i++) {
     const ArmCone *k = &s->cones[i];
     if (arm_tag_is_static(k->tag) != want_static) continue;
-    cJSON *o = primitive("cone", k->tag, k->color);
-    cJSON_AddItemToObject(o, "base", point(k->base));
-    cJSON_AddItemToObject(o, "apex", point(k->apex));
-    cJSON_AddNumberToObject(o, "radius", k->radius);
-    cJSON_AddItemToArray(a, o);
+    out_primitive(&o, first, "cone", k->tag, k->color);
+    first = 0;
+    out_put(&o, ",", 1);
+    out_key(&o, "base");
+    out_point(&o, k->base);
+    out_put(&o, ",", 1);
+    out_key(&o, "apex");
+    out_point(&o, k->apex);
+    out_put(&o, ",", 1);
+    out_key(&o, "radius");
+    out_number(&o, k->radius);
+    out_put(&o, "}", 1);
   }
-  return a;
+  out_put(&o, "]", 1);
+  return out_raw(&o);
 }
 
 char *arm_json_scene(const ArmScene *s, const ArmCamera *cam) {
