@@ -358,13 +358,40 @@ static void step(ArmSession *s, double dt, double budget) {
   }
 }
 
+/* Streams woken by a worker's ticks, resumed a few sessions at a time after their
+ * sessions' locks are released: an HTTP thread then wakes once for several streams
+ * rather than once for each. A waiter taken off its session's list is suspended until
+ * resumed here, so its connection cannot end in between. */
+#define WAKE_EVERY 8 /* sessions */
+typedef struct {
+  void *conn[WAKE_EVERY * ARM_SESSION_MAX_STREAMS];
+  int n, sessions;
+} WakeBatch;
+
+static void wake_flush(ArmSessionTable *t, WakeBatch *b) {
+  for (int i = 0; i < b->n; i++) t->cfg.wake(b->conn[i]);
+  b->n = b->sessions = 0;
+}
+
+/* publish (lock held), the streams' wakes into b */
+static void publish_into(ArmSession *s, WakeBatch *b) {
+  s->seq++;
+  s->dirty = 1;
+  if (s->waiters) ensure_json(s); /* as publish */
+  for (ArmWaiter *w = s->waiters; w; w = w->next) {
+    w->waiting = 0;
+    b->conn[b->n++] = w->conn;
+  }
+  s->waiters = NULL;
+}
+
 /* one session's tick (taken by one worker only: its index in the batch) */
-static void tick_one(ArmSessionTable *t, ArmSession *s) {
+static void tick_one(ArmSessionTable *t, ArmSession *s, WakeBatch *b) {
   pthread_mutex_lock(&s->lock);
   if (!s->d->failed) {
     step(s, t->tick_dt, t->tick_budget);
     record(s);
-    publish(s);  /* a failure in this step is published once, then the stream idles */
+    publish_into(s, b);  /* a failure in this step is published once, then the stream idles */
   } else if (t->tick_now - s->last_kick >= 10) {
     wake_all(s);  /* idle streams send a heartbeat */
     s->last_kick = t->tick_now;
@@ -377,8 +404,13 @@ static void tick_one(ArmSessionTable *t, ArmSession *s) {
  * worker stepping it, the others take the rest. The batch is read after the hand-out
  * under stop_lock, so every worker sees it whole. */
 static void tick_share(ArmSessionTable *t) {
-  for (int k; (k = atomic_fetch_add_explicit(&t->next, 1, memory_order_relaxed)) < t->batch_n;)
-    tick_one(t, t->batch[k]);
+  WakeBatch b;
+  b.n = b.sessions = 0;
+  for (int k; (k = atomic_fetch_add_explicit(&t->next, 1, memory_order_relaxed)) < t->batch_n;) {
+    tick_one(t, t->batch[k], &b);
+    if (++b.sessions == WAKE_EVERY) wake_flush(t, &b);
+  }
+  wake_flush(t, &b);
 }
 
 /* a worker is done with the tick in hand (stop_lock held) */
@@ -528,8 +560,6 @@ int arm_sessions_inverse_submit(ArmSessionTable *t, ArmInverseJob *job) {
   pthread_mutex_unlock(&t->job_lock);
   return ok ? 0 : -1;
 }
-
-int arm_sessions_threads(ArmSessionTable *t) { return t->cfg.sim_threads; }
 
 int arm_sessions_start(ArmSessionTable *t) {
   const int k = t->cfg.sim_threads;

@@ -52,7 +52,6 @@ typedef struct ArmSessionConfig {
 ArmSessionTable *arm_sessions_create(const ArmSessionConfig *cfg);
 int arm_sessions_start(ArmSessionTable *t);        /* the pool's threads; -1 if one would not start */
 void arm_sessions_stop(ArmSessionTable *t);        /* stop them, end every stream, drop every session */
-int arm_sessions_threads(ArmSessionTable *t);      /* tick workers */
 void arm_sessions_free(ArmSessionTable *t);
 int arm_sessions_count(ArmSessionTable *t);
 int arm_sessions_max(ArmSessionTable *t);
