@@ -381,6 +381,20 @@ void arm_module_point(const ArmModel *m, const double *q, int k, const double *b
   if (R_out) matmul(base_R, lR, R_out);
 }
 
+void arm_module_points(const ArmModel *m, const double *q, int k, const double *base_P,
+                       const double *base_R, double f, const double *ox, int n, double *out) {
+  double lp[3], lR[9];
+  arm_joint_point(m->map, m->nv[k], q + m->qadr[k], f, lp, lR);
+  for (int j = 0; j < n; j++) { /* arm_module_point's arithmetic, oy = 0 */
+    const double oy = 0;
+    const double local[3] = {lp[0] + lR[0] * ox[j] + lR[1] * oy, lp[1] + lR[3] * ox[j] + lR[4] * oy,
+                             lp[2] + lR[6] * ox[j] + lR[7] * oy};
+    double w[3];
+    matvec(base_R, local, w);
+    for (int i = 0; i < 3; i++) out[3 * j + i] = base_P[i] + w[i];
+  }
+}
+
 void arm_section_shapes(const ArmModel *m, const double *q, ArmSectionShape *out) {
   double P[3] = {0, 0, 0}, R[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
   for (int j = 0; j < m->nsec; j++) {

@@ -118,5 +118,9 @@ void arm_readouts(const ArmModel *m, const double *q, double *out);
 void arm_module_point(const ArmModel *m, const double *q, int k, const double *base_P,
                       const double *base_R, double f, double ox, double oy, double *out,
                       double *R_out);
+/* The same at n offsets (ox[i], 0) of one cross-section, the module's map evaluated once:
+ * out (3 n) holds what arm_module_point gives for each, bit for bit. */
+void arm_module_points(const ArmModel *m, const double *q, int k, const double *base_P,
+                       const double *base_R, double f, const double *ox, int n, double *out);
 
 #endif

@@ -244,29 +244,39 @@ static cJSON *out_raw(JsonOut *o) {
 }
 
 
-/* a line along the arm in its x-z plane, offset across it by side x each module's radius
- * (+1: toward the planar arm's actuator 2): ppm points a module, (x, z) each */
-static cJSON *polyline(const ArmModel *m, const double *q, double side, int ppm) {
-  JsonOut o = {0};
-  out_put(&o, "[", 1);
+/* the lines along the arm in its x-z plane, offset across it by side x each module's
+ * radius (side 0: the centerline; -1, +1: toward the planar arm's actuators 1, 2), ppm
+ * points a module, (x, z) each: centerline [[x, z]...] into o, and the actuators'
+ * [[[x, z]...] x 2] into act; the module's map evaluated once for the three */
+static void outline(const ArmModel *m, const double *q, int ppm, cJSON *o) {
+  static const double sides[3] = {0, -1, 1};
+  JsonOut line[3] = {{0}, {0}, {0}};
+  for (int l = 0; l < 3; l++) out_put(&line[l], "[", 1);
   double P[3] = {0, 0, 0}, R[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
   for (int k = 0; k < m->n; k++) {
+    const double r = m->sec[m->section_of[k]].radius;
+    const double ox[3] = {sides[0] * r, sides[1] * r, sides[2] * r};
     for (int i = k ? 1 : 0; i < ppm; i++) {
-      double x[3];
-      arm_module_point(m, q, k, P, R, (double)i / (ppm - 1), side * m->sec[m->section_of[k]].radius, 0, x, NULL);
-      out_put(&o, k || i ? ",[" : "[", k || i ? 2 : 1);
-      out_um(&o, x[0]);
-      out_put(&o, ",", 1);
-      out_um(&o, x[2]);
-      out_put(&o, "]", 1);
+      double x[9];
+      arm_module_points(m, q, k, P, R, (double)i / (ppm - 1), ox, 3, x);
+      for (int l = 0; l < 3; l++) {
+        out_put(&line[l], k || i ? ",[" : "[", k || i ? 2 : 1);
+        out_um(&line[l], x[3 * l]);
+        out_put(&line[l], ",", 1);
+        out_um(&line[l], x[3 * l + 2]);
+        out_put(&line[l], "]", 1);
+      }
     }
     double tip[3], Rt[9];
     arm_module_point(m, q, k, P, R, 1, 0, 0, tip, Rt);
     memcpy(P, tip, sizeof P);
     memcpy(R, Rt, sizeof R);
   }
-  out_put(&o, "]", 1);
-  return out_raw(&o);
+  for (int l = 0; l < 3; l++) out_put(&line[l], "]", 1);
+  cJSON_AddItemToObject(o, "centerline", out_raw(&line[0]));
+  cJSON *act = cJSON_AddArrayToObject(o, "actuators");
+  cJSON_AddItemToArray(act, out_raw(&line[1]));
+  cJSON_AddItemToArray(act, out_raw(&line[2]));
 }
 
 /* --- the scene, for the page: the renderer's own primitives --- */
@@ -487,10 +497,7 @@ char *arm_json_state(const ArmModel *m, const double *q, double t, const double 
     int ppm = 96 / m->n + 1;
     if (ppm > 16) ppm = 16;
     if (ppm < 2) ppm = 2;
-    cJSON_AddItemToObject(o, "centerline", polyline(m, q, 0, ppm));
-    cJSON *act = cJSON_AddArrayToObject(o, "actuators");
-    cJSON_AddItemToArray(act, polyline(m, q, -1, ppm));
-    cJSON_AddItemToArray(act, polyline(m, q, 1, ppm));
+    outline(m, q, ppm, o);
   }
   cJSON *model = cJSON_AddObjectToObject(o, "model");
   cJSON_AddStringToObject(model, "arm", arm_kind_name(m->arm));
