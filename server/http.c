@@ -372,6 +372,11 @@ int arm_server_default_def(ArmServerDef *def) {
 }
 
 ArmServer *arm_server_start(const ArmServerDef *cfg, ArmError *err) {
+  if (cfg->sim_threads < 1 || cfg->sim_threads > ARM_SIM_THREADS_MAX) { /* the CLI's range, for other callers */
+    arm_fail(err, "--sim-threads", "--sim-threads: %d is outside [1, %d] threads", cfg->sim_threads,
+             ARM_SIM_THREADS_MAX);
+    return NULL;
+  }
   ArmServer *s = calloc(1, sizeof *s);
   if (!s) return NULL;
   s->cfg = *cfg;
@@ -422,12 +427,6 @@ ArmServer *arm_server_start(const ArmServerDef *cfg, ArmError *err) {
   char missing[1024];
   if (arm_api_load_static(a, cfg->web_dir, missing, sizeof missing))
     fprintf(stderr, "armsim serve: warning: missing %s (`make deps` in the source tree refreshes web/node_modules); the API still works\n", missing);
-  if (cfg->sim_threads < 1 || cfg->sim_threads > ARM_SIM_THREADS_MAX) {
-    arm_fail(err, "--sim-threads", "--sim-threads: %d is outside [1, %d] threads", cfg->sim_threads,
-             ARM_SIM_THREADS_MAX);
-    arm_server_stop(s);
-    return NULL;
-  }
   const ArmSessionConfig sc = {.max_sessions = cfg->max_sessions,
                                .sim_threads = cfg->sim_threads,
                                .idle_timeout_s = cfg->idle_timeout_s,
