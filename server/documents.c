@@ -231,15 +231,19 @@ static void out_key(JsonOut *o, const char *key) {
   out_put(o, ":", 1);
 }
 
-/* the text written, as a raw item (NULL out of memory: cJSON then leaves it out) */
+/* the text written, as a raw item that takes the buffer over (cJSON_Delete frees it
+ * through the hooks: free, outside the arena); NULL out of memory, and cJSON then leaves
+ * the key out */
 static cJSON *out_raw(JsonOut *o) {
   out_put(o, "", 0);
-  cJSON *raw = NULL;
-  if (!o->failed) {
-    o->buf[o->len] = '\0';
-    raw = cJSON_CreateRaw(o->buf);
+  cJSON *raw = o->failed ? NULL : cJSON_CreateRaw("");
+  if (!raw) {
+    free(o->buf);
+    return NULL;
   }
-  free(o->buf);
+  o->buf[o->len] = '\0';
+  cJSON_free(raw->valuestring);
+  raw->valuestring = o->buf;
   return raw;
 }
 

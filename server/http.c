@@ -104,14 +104,13 @@ static ssize_t events_reader(void *cls, uint64_t pos, char *buf, size_t max) {
   (void)pos;
   ArmConn *c = cls;
   if (c->out_off == c->out_len) {
-    char *json;
     size_t len;
     c->out_off = c->out_len = 0;
     /* no new state: wait suspended for the next tick, or after 15 s of quiet (a session
      * in its error state publishes nothing) send a heartbeat */
     const int beat_due = arm_now_s() - c->last_send >= 15;
-    int got = arm_session_next_event(c->session, &c->seq, &json, &len, &c->waiter,
-                                 beat_due ? NULL : suspend);
+    int got = arm_session_next_event(c->session, &c->seq, &c->out, &c->out_cap, 6, 2, &len, &c->waiter,
+                                     beat_due ? NULL : suspend);
     if (got < 0) return MHD_CONTENT_READER_END_OF_STREAM;
     if (got == 0) {
       if (!beat_due) return 0;  /* suspended: MHD calls again once resumed */
@@ -119,16 +118,10 @@ static ssize_t events_reader(void *cls, uint64_t pos, char *buf, size_t max) {
       if (out_reserve(c, sizeof beat)) return MHD_CONTENT_READER_END_WITH_ERROR;
       memcpy(c->out, beat, sizeof beat - 1);
       c->out_len = sizeof beat - 1;
-    } else {
-      if (out_reserve(c, len + 8)) {
-        free(json);
-        return MHD_CONTENT_READER_END_WITH_ERROR;
-      }
+    } else { /* the document is at 6: "data: " before it, a blank line after */
       memcpy(c->out, "data: ", 6);
-      memcpy(c->out + 6, json, len);
       memcpy(c->out + 6 + len, "\n\n", 2);
       c->out_len = len + 8;
-      free(json);
     }
   }
   size_t n = c->out_len - c->out_off;

@@ -779,16 +779,28 @@ void arm_session_snapshot(ArmSession *s, ArmModel *m, double *q, double *p, doub
   pthread_mutex_unlock(&s->lock);
 }
 
-int arm_session_next_event(ArmSession *s, long *seq, char **json, size_t *len, ArmWaiter *w,
-                       void (*suspend)(void *conn)) {
+/* *buf holds at least need bytes (0), or -1 out of memory with *buf as it was */
+static int reserve(char **buf, size_t *cap, size_t need) {
+  if (need <= *cap) return 0;
+  size_t grown = *cap ? *cap : 8192;
+  while (grown < need) grown *= 2;
+  char *p = realloc(*buf, grown);
+  if (!p) return -1;
+  *buf = p;
+  *cap = grown;
+  return 0;
+}
+
+int arm_session_next_event(ArmSession *s, long *seq, char **buf, size_t *cap, size_t head, size_t tail,
+                           size_t *len, ArmWaiter *w, void (*suspend)(void *conn)) {
   int rc;
   pthread_mutex_lock(&s->lock);
   if (s->dead) {
     rc = -1;
   } else if (s->seq > *seq) {
-    *json = ensure_json(s) == 0 ? malloc(s->json_len + 1) : NULL;
-    if (*json) {
-      memcpy(*json, s->json, s->json_len + 1);
+    /* straight into the stream's buffer: no copy of its own */
+    if (ensure_json(s) == 0 && reserve(buf, cap, head + s->json_len + tail) == 0) {
+      memcpy(*buf + head, s->json, s->json_len);
       *len = s->json_len;
       *seq = s->seq;
       rc = 1;

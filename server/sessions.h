@@ -126,12 +126,13 @@ char *arm_session_scene(ArmSession *s, int width, int height);
 struct ArmSceneWorld;
 void arm_session_snapshot(ArmSession *s, ArmModel *m, double *q, double *p, double *t, struct ArmSceneWorld *world);
 
-/* Streams. session_next_event copies the next state after *seq (returns 1), or reports
- * the end (returns -1 when the session is gone), or registers w and calls suspend(conn)
- * under the session's lock so that no tick can slip between (returns 0; with suspend
- * NULL nothing is registered). */
-int arm_session_next_event(ArmSession *s, long *seq, char **json, size_t *len, ArmWaiter *w,
-                       void (*suspend)(void *conn));
+/* Streams. session_next_event copies the next state after *seq into *buf at offset head
+ * (the caller's buffer of *cap bytes, grown with realloc to hold head + len + tail;
+ * *len set; returns 1), or reports the end (returns -1 when the session is gone, or out
+ * of memory), or registers w and calls suspend(conn) under the session's lock so that no
+ * tick can slip between (returns 0; with suspend NULL nothing is registered). */
+int arm_session_next_event(ArmSession *s, long *seq, char **buf, size_t *cap, size_t head, size_t tail,
+                           size_t *len, ArmWaiter *w, void (*suspend)(void *conn));
 /* +1 / -1: streams keep a session alive. Attaching beyond ARM_SESSION_MAX_STREAMS returns -1
  * (the caller answers 503) and attaches nothing. */
 #define ARM_SESSION_MAX_STREAMS 16
