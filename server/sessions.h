@@ -46,7 +46,7 @@ typedef struct ArmSessionConfig {
   double idle_timeout_s;     /* expire after this long without a request or a stream */
   double rate_hz;            /* display ticks per second */
   double history_s;          /* s of trajectory kept per session (bounded ring) */
-  ArmWakeFn wake;               /* resumes a waiting stream (from the simulation thread) */
+  ArmWakeFn wake;               /* resumes a waiting stream (from a simulation worker) */
 } ArmSessionConfig;
 
 ArmSessionTable *arm_sessions_create(const ArmSessionConfig *cfg);
