@@ -146,8 +146,9 @@ static void wake_all(ArmSession *s) {
  * session nobody watches costs no JSON: its document is built by its first reader
  * (ensure_json). One with a stream waiting has it built here, before the wake, so that
  * on a tick the documents are built by the sim workers, shared out as the sessions are,
- * rather than by whichever HTTP thread holds most of the streams (make bench: two HTTP
- * threads, one of them with most connections, held 200 streams at 30 Hz; the pool 400+). */
+ * rather than by whichever HTTP thread holds most of the streams (one of the two held
+ * most connections: docs/measurements.md, "The server"). A tick worker publishes
+ * through publish_into, which defers the wakes. */
 static int ensure_json(ArmSession *s);
 static void publish(ArmSession *s) {
   s->seq++;
