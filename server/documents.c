@@ -3,7 +3,9 @@
 #include "documents.h"
 
 #include <cjson/cJSON.h>
+#include <float.h>
 #include <math.h>
+#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -13,27 +15,272 @@
 #include "render/render.h"
 #include "worlds.h"
 
-/* polyline coordinates to the micrometre: shorter text, nothing a canvas can show */
-static double um(double v) { return round(v * 1e6) / 1e6; }
+/* --- the state document's printer ---
+ * cJSON_PrintUnformatted's text, byte for byte, at a fraction of its cost: cJSON prints
+ * every number with printf("%1.15g"), reads it back with sscanf and, when that misses,
+ * prints it again with "%1.17g". A state document holds some 500 numbers at every tick
+ * of every watched session, and that printing was what held the server to fewer streams
+ * than the ticks it could step (make bench). Here a number with at most 15 significant
+ * digits that round-trips exactly (a coordinate to the micrometre, a pressure) is written
+ * from its integer digits, every other one by arm_format_json_number (model/util.h). */
 
-/* a line along the arm in its x-z plane, offset across it by side x each module's radius
- * (+1: toward the planar arm's actuator 2): ppm points a module, (x, z) each */
-static cJSON *polyline(const ArmModel *m, const double *q, double side, int ppm) {
-  cJSON *a = cJSON_CreateArray();
+typedef struct { char *buf; size_t len, cap; int failed; } JsonOut;
+
+static void out_grow(JsonOut *o, size_t more) {
+  if (o->failed || o->len + more + 1 <= o->cap) return;
+  size_t cap = o->cap ? o->cap : 8192;
+  while (cap < o->len + more + 1) cap *= 2;
+  char *grown = realloc(o->buf, cap);
+  if (!grown) { o->failed = 1; return; }
+  o->buf = grown;
+  o->cap = cap;
+}
+
+static void out_put(JsonOut *o, const char *s, size_t n) {
+  out_grow(o, n);
+  if (o->failed) return;
+  memcpy(o->buf + o->len, s, n);
+  o->len += n;
+}
+
+/* the digits of v into end-backwards, two at a time; returns where they start */
+static char *digits_back(char *end, unsigned long long v) {
+  static const char pairs[] = "00010203040506070809101112131415161718192021222324252627282930313233343536373839"
+                              "40414243444546474849505152535455565758596061626364656667686970717273747576777879"
+                              "8081828384858687888990919293949596979899";
+  while (v >= 100) {
+    const unsigned r = (unsigned)(v % 100);
+    v /= 100;
+    *--end = pairs[2 * r + 1];
+    *--end = pairs[2 * r];
+  }
+  if (v >= 10) {
+    *--end = pairs[2 * v + 1];
+    *--end = pairs[2 * v];
+  } else {
+    *--end = (char)('0' + v);
+  }
+  return end;
+}
+
+/* cJSON 1.7.15's print_number (as arm_format_json_number), the exact short case first */
+static int number_text(double d, char *buf) {
+  const double a = fabs(d);
+  static const double pow10[19] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,  1e8, 1e9,
+                                   1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18};
+  /* %g writes [1e-4, 1e15) in fixed notation. m = a 10^k rounded to 15 digits; m / 10^k
+   * (m < 1e15 exact, 10^k exact, one correctly rounded division) equal to a means the
+   * decimal m 10^-k reads back as a: with 15 digits (DBL_DIG), it is what "%1.15g"
+   * prints of a, its trailing zeros dropped. A product that rounds m wrong fails the
+   * test and takes the long way. */
+  if (a >= 1e-4 && a < 1e15) {
+    int b2;
+    frexp(a, &b2);
+    int k = 14 - (int)floor((b2 - 1) * 0.30102999566398120); /* perhaps one too many */
+    if (k > 18) k = 18;
+    double scaled = a * pow10[k];
+    if (scaled >= 1e15 && k > 0) scaled = a * pow10[--k];
+    const double m = nearbyint(scaled);
+    if (m < 1e15 && m / pow10[k] == a) {
+      unsigned long long v = (unsigned long long)m;
+      int dec = k;
+      /* %g drops trailing zeros: eight, four, then one at a time */
+      while (dec >= 8 && v % 100000000 == 0) { v /= 100000000; dec -= 8; }
+      while (dec >= 4 && v % 10000 == 0) { v /= 10000; dec -= 4; }
+      while (dec > 0 && v % 10 == 0) { v /= 10; dec--; }
+      char tmp[40], *end = tmp + sizeof tmp, *p = digits_back(end, v);
+      int nd = (int)(end - p), n = 0;
+      if (d < 0) buf[n++] = '-';
+      if (nd <= dec) { /* 0.000ddd */
+        buf[n++] = '0';
+        buf[n++] = '.';
+        for (int z = 0; z < dec - nd; z++) buf[n++] = '0';
+        memcpy(buf + n, p, (size_t)nd);
+        n += nd;
+      } else {
+        memcpy(buf + n, p, (size_t)(nd - dec));
+        n += nd - dec;
+        if (dec) {
+          buf[n++] = '.';
+          memcpy(buf + n, p + nd - dec, (size_t)dec);
+          n += dec;
+        }
+      }
+      buf[n] = '\0';
+      return n;
+    }
+  }
+  return arm_format_json_number(d, buf); /* the model's: cJSON's text, without its printf */
+}
+
+/* cJSON's print_string_ptr */
+static void string_text(JsonOut *o, const char *s) {
+  out_put(o, "\"", 1);
+  for (const unsigned char *c = (const unsigned char *)(s ? s : ""); *c; c++) {
+    const unsigned char *run = c;
+    while (*c && *c >= 32 && *c != '"' && *c != '\\') c++;
+    out_put(o, (const char *)run, (size_t)(c - run));
+    if (!*c) break;
+    char esc[8];
+    switch (*c) {
+    case '"': out_put(o, "\\\"", 2); break;
+    case '\\': out_put(o, "\\\\", 2); break;
+    case '\b': out_put(o, "\\b", 2); break;
+    case '\f': out_put(o, "\\f", 2); break;
+    case '\n': out_put(o, "\\n", 2); break;
+    case '\r': out_put(o, "\\r", 2); break;
+    case '\t': out_put(o, "\\t", 2); break;
+    default: out_put(o, esc, (size_t)snprintf(esc, sizeof esc, "\\u%04x", *c)); break;
+    }
+  }
+  out_put(o, "\"", 1);
+}
+
+static void value_text(JsonOut *o, const cJSON *item) {
+  switch (item->type & 0xFF) {
+  case cJSON_NULL: out_put(o, "null", 4); return;
+  case cJSON_False: out_put(o, "false", 5); return;
+  case cJSON_True: out_put(o, "true", 4); return;
+  case cJSON_Number: {
+    char num[32];
+    out_put(o, num, (size_t)number_text(item->valuedouble, num));
+    return;
+  }
+  case cJSON_String: string_text(o, item->valuestring); return;
+  case cJSON_Raw:
+    if (!item->valuestring) { o->failed = 1; return; }
+    out_put(o, item->valuestring, strlen(item->valuestring));
+    return;
+  case cJSON_Array:
+  case cJSON_Object: {
+    const int object = (item->type & 0xFF) == cJSON_Object;
+    out_put(o, object ? "{" : "[", 1);
+    for (const cJSON *c = item->child; c; c = c->next) {
+      if (object) {
+        string_text(o, c->string);
+        out_put(o, ":", 1);
+      }
+      value_text(o, c);
+      if (c->next) out_put(o, ",", 1);
+    }
+    out_put(o, object ? "}" : "]", 1);
+    return;
+  }
+  default: o->failed = 1; return; /* cJSON_Invalid: cJSON prints nothing either */
+  }
+}
+
+char *arm_json_print(const cJSON *item) {
+  JsonOut o = {0};
+  value_text(&o, item);
+  out_put(&o, "", 0);
+  if (o.failed) {
+    free(o.buf);
+    return NULL;
+  }
+  o.buf[o.len] = '\0';
+  return o.buf;
+}
+
+/* The parts of the state document with most of its numbers (the outline, the scene's
+ * primitives) are written as text directly, spliced into the tree as raw items: the
+ * same bytes, without a node per number. */
+static void out_number(JsonOut *o, double d) {
+  char num[32];
+  out_put(o, num, (size_t)number_text(d, num));
+}
+
+/* coordinates to the micrometre (polylines, the scene's points): shorter text, nothing a
+ * canvas can show. um(v) = round(v 10^6) / 10^6 as cJSON prints it: n = v 10^6 rounded, written as n 10^-6 (with at most 15
+ * digits, that is what "%1.15g" prints of n / 10^6, the nearest double to it); below
+ * 1e-4 (%g's exponent form), zero (perhaps -0) and beyond, the general way */
+static void out_um(JsonOut *o, double v) {
+  const double n = round(v * 1e6);
+  if (!(fabs(n) >= 100 && fabs(n) < 1e15)) {
+    out_number(o, n / 1e6);
+    return;
+  }
+  unsigned long long u = (unsigned long long)fabs(n);
+  int dec = 6;
+  while (dec > 0 && u % 10 == 0) { u /= 10; dec--; }
+  char tmp[48], *end = tmp + sizeof tmp, *p = digits_back(end, u);
+  const int nd = (int)(end - p);
+  char buf[48];
+  int len = 0;
+  if (n < 0) buf[len++] = '-';
+  if (nd <= dec) {
+    buf[len++] = '0';
+    buf[len++] = '.';
+    for (int z = 0; z < dec - nd; z++) buf[len++] = '0';
+    memcpy(buf + len, p, (size_t)nd);
+    len += nd;
+  } else {
+    memcpy(buf + len, p, (size_t)(nd - dec));
+    len += nd - dec;
+    if (dec) {
+      buf[len++] = '.';
+      memcpy(buf + len, p + nd - dec, (size_t)dec);
+      len += dec;
+    }
+  }
+  out_put(o, buf, (size_t)len);
+}
+
+static void out_key(JsonOut *o, const char *key) {
+  string_text(o, key);
+  out_put(o, ":", 1);
+}
+
+/* the text written, as a raw item that takes the buffer over (cJSON_Delete frees it
+ * through the hooks: free, outside the arena); NULL out of memory, and cJSON then leaves
+ * the key out */
+static cJSON *out_raw(JsonOut *o) {
+  out_put(o, "", 0);
+  cJSON *raw = o->failed ? NULL : cJSON_CreateRaw("");
+  if (!raw) {
+    free(o->buf);
+    return NULL;
+  }
+  o->buf[o->len] = '\0';
+  cJSON_free(raw->valuestring);
+  raw->valuestring = o->buf;
+  return raw;
+}
+
+
+/* the lines along the arm in its x-z plane, offset across it by side x each module's
+ * radius (side 0: the centerline; -1, +1: toward the planar arm's actuators 1, 2), ppm
+ * points a module, (x, z) each: centerline [[x, z]...] into o, and the actuators'
+ * [[[x, z]...] x 2] into act; the module's map evaluated once for the three */
+static void outline(const ArmModel *m, const double *q, int ppm, cJSON *o) {
+  static const double sides[3] = {0, -1, 1};
+  JsonOut line[3] = {{0}, {0}, {0}};
+  for (int l = 0; l < 3; l++) out_put(&line[l], "[", 1);
   double P[3] = {0, 0, 0}, R[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
   for (int k = 0; k < m->n; k++) {
+    const double r = m->sec[m->section_of[k]].radius;
+    const double ox[3] = {sides[0] * r, sides[1] * r, sides[2] * r};
     for (int i = k ? 1 : 0; i < ppm; i++) {
-      double x[3];
-      arm_module_point(m, q, k, P, R, (double)i / (ppm - 1), side * m->sec[m->section_of[k]].radius, 0, x, NULL);
-      double pt[2] = {um(x[0]), um(x[2])};
-      cJSON_AddItemToArray(a, cJSON_CreateDoubleArray(pt, 2));
+      double x[9];
+      arm_module_points(m, q, k, P, R, (double)i / (ppm - 1), ox, 3, x);
+      for (int l = 0; l < 3; l++) {
+        out_put(&line[l], k || i ? ",[" : "[", k || i ? 2 : 1);
+        out_um(&line[l], x[3 * l]);
+        out_put(&line[l], ",", 1);
+        out_um(&line[l], x[3 * l + 2]);
+        out_put(&line[l], "]", 1);
+      }
     }
     double tip[3], Rt[9];
     arm_module_point(m, q, k, P, R, 1, 0, 0, tip, Rt);
     memcpy(P, tip, sizeof P);
     memcpy(R, Rt, sizeof R);
   }
-  return a;
+  for (int l = 0; l < 3; l++) out_put(&line[l], "]", 1);
+  cJSON_AddItemToObject(o, "centerline", out_raw(&line[0]));
+  cJSON *act = cJSON_AddArrayToObject(o, "actuators");
+  cJSON_AddItemToArray(act, out_raw(&line[1]));
+  cJSON_AddItemToArray(act, out_raw(&line[2]));
 }
 
 /* --- the scene, for the page: the renderer's own primitives --- */
@@ -45,59 +292,99 @@ static cJSON *color(ArmColor c) {
   return cJSON_CreateString(hex);
 }
 
-static cJSON *point(const float *p) {
-  const double v[3] = {um(p[0]), um(p[1]), um(p[2])};
-  return cJSON_CreateDoubleArray(v, 3);
+static void out_point(JsonOut *o, const float *p) {
+  out_put(o, "[", 1);
+  for (int i = 0; i < 3; i++) {
+    if (i) out_put(o, ",", 1);
+    out_um(o, p[i]);
+  }
+  out_put(o, "]", 1);
 }
 
-static cJSON *primitive(const char *kind, ArmTag tag, ArmColor c) {
-  cJSON *o = cJSON_CreateObject();
-  cJSON_AddStringToObject(o, "kind", kind);
-  cJSON_AddStringToObject(o, "tag", arm_tag_name(tag));
-  cJSON_AddItemToObject(o, "color", color(c));
-  return o;
+/* {"kind": ..., "tag": ..., "color": "#rrggbb", then the caller's keys */
+static void out_primitive(JsonOut *o, int first, const char *kind, ArmTag tag, ArmColor c) {
+  char hex[8];
+  snprintf(hex, sizeof hex, "#%02x%02x%02x", (int)(c.r * 255 + 0.5f), (int)(c.g * 255 + 0.5f),
+           (int)(c.b * 255 + 0.5f));
+  out_put(o, first ? "{" : ",{", first ? 1 : 2);
+  out_key(o, "kind");
+  string_text(o, kind);
+  out_put(o, ",", 1);
+  out_key(o, "tag");
+  string_text(o, arm_tag_name(tag));
+  out_put(o, ",", 1);
+  out_key(o, "color");
+  string_text(o, hex);
 }
 
 /* the scene's static primitives (the clamp, the arrow, the grid) or the others, in the
  * order a painter draws them: flat boxes, solid boxes, tubes, spheres, cones */
 static cJSON *primitives(const ArmScene *s, int want_static) {
-  cJSON *a = cJSON_CreateArray();
+  JsonOut o = {0};
+  int first = 1;
+  out_put(&o, "[", 1);
   for (int pass = 0; pass < 2; pass++)
     for (int i = 0; i < s->nboxes; i++) {
       const ArmBox *b = &s->boxes[i];
       if (arm_tag_is_static(b->tag) != want_static || (b->lo[2] == b->hi[2]) != (pass == 0)) continue;
-      cJSON *o = primitive("box", b->tag, b->color);
-      cJSON_AddItemToObject(o, "lo", point(b->lo));
-      cJSON_AddItemToObject(o, "hi", point(b->hi));
-      cJSON_AddItemToArray(a, o);
+      out_primitive(&o, first, "box", b->tag, b->color);
+      first = 0;
+      out_put(&o, ",", 1);
+      out_key(&o, "lo");
+      out_point(&o, b->lo);
+      out_put(&o, ",", 1);
+      out_key(&o, "hi");
+      out_point(&o, b->hi);
+      out_put(&o, "}", 1);
     }
   for (int i = 0; i < s->ntubes; i++) {
     const ArmTube *t = &s->tubes[i];
     if (arm_tag_is_static(t->tag) != want_static) continue;
-    cJSON *o = primitive("tube", t->tag, t->color);
-    cJSON_AddNumberToObject(o, "radius", t->radius);
-    cJSON *pts = cJSON_AddArrayToObject(o, "points");
-    for (int k = 0; k < t->count; k++) cJSON_AddItemToArray(pts, point(s->points[t->first + k]));
-    cJSON_AddItemToArray(a, o);
+    out_primitive(&o, first, "tube", t->tag, t->color);
+    first = 0;
+    out_put(&o, ",", 1);
+    out_key(&o, "radius");
+    out_number(&o, t->radius);
+    out_put(&o, ",", 1);
+    out_key(&o, "points");
+    out_put(&o, "[", 1);
+    for (int k = 0; k < t->count; k++) {
+      if (k) out_put(&o, ",", 1);
+      out_point(&o, s->points[t->first + k]);
+    }
+    out_put(&o, "]}", 2);
   }
   for (int i = 0; i < s->nspheres; i++) {
     const ArmSphere *sp = &s->spheres[i];
     if (arm_tag_is_static(sp->tag) != want_static) continue;
-    cJSON *o = primitive("sphere", sp->tag, sp->color);
-    cJSON_AddItemToObject(o, "center", point(sp->center));
-    cJSON_AddNumberToObject(o, "radius", sp->radius);
-    cJSON_AddItemToArray(a, o);
+    out_primitive(&o, first, "sphere", sp->tag, sp->color);
+    first = 0;
+    out_put(&o, ",", 1);
+    out_key(&o, "center");
+    out_point(&o, sp->center);
+    out_put(&o, ",", 1);
+    out_key(&o, "radius");
+    out_number(&o, sp->radius);
+    out_put(&o, "}", 1);
   }
   for (int i = 0; i < s->ncones; i++) {
     const ArmCone *k = &s->cones[i];
     if (arm_tag_is_static(k->tag) != want_static) continue;
-    cJSON *o = primitive("cone", k->tag, k->color);
-    cJSON_AddItemToObject(o, "base", point(k->base));
-    cJSON_AddItemToObject(o, "apex", point(k->apex));
-    cJSON_AddNumberToObject(o, "radius", k->radius);
-    cJSON_AddItemToArray(a, o);
+    out_primitive(&o, first, "cone", k->tag, k->color);
+    first = 0;
+    out_put(&o, ",", 1);
+    out_key(&o, "base");
+    out_point(&o, k->base);
+    out_put(&o, ",", 1);
+    out_key(&o, "apex");
+    out_point(&o, k->apex);
+    out_put(&o, ",", 1);
+    out_key(&o, "radius");
+    out_number(&o, k->radius);
+    out_put(&o, "}", 1);
   }
-  return a;
+  out_put(&o, "]", 1);
+  return out_raw(&o);
 }
 
 char *arm_json_scene(const ArmScene *s, const ArmCamera *cam) {
@@ -129,8 +416,81 @@ char *arm_json_scene(const ArmScene *s, const ArmCamera *cam) {
   return doc;
 }
 
+/* --- the state document's tree, from a bump arena of its thread ---
+ * Its 1500 or so nodes and keys, each a malloc and a free, cost a third of a document
+ * when ticks on several threads build them at once (make bench). Between tree_begin and
+ * tree_end the thread's cJSON allocations come from its arena (kept for the thread's
+ * life) and their frees are nothing; past the arena's end, and on every other thread or
+ * outside, they are malloc and free. The tree never leaves arm_json_state. */
+typedef struct { char *base; size_t used, cap; int active; } TreeArena;
+/* the thread's arena, by a key rather than _Thread_local: this file's plugin would then
+ * need the dynamic loader itself (__tls_get_addr), a library the package names nowhere */
+static pthread_key_t tree_key;
+static pthread_once_t tree_once = PTHREAD_ONCE_INIT;
+static int tree_hooked;
+
+static TreeArena *tree_active(void) {
+  TreeArena *a = pthread_getspecific(tree_key);
+  return a && a->active ? a : NULL;
+}
+
+static void *tree_malloc(size_t n) {
+  TreeArena *a = tree_active();
+  const size_t need = (n + 15) & ~(size_t)15;
+  if (a && a->cap - a->used >= need) {
+    void *p = a->base + a->used;
+    a->used += need;
+    return p;
+  }
+  return malloc(n);
+}
+
+static void tree_free(void *p) {
+  const TreeArena *a = tree_active();
+  if (a && (char *)p >= a->base && (char *)p < a->base + a->cap) return;
+  free(p);
+}
+
+static void tree_arena_free(void *arg) {
+  TreeArena *a = arg;
+  free(a->base);
+  free(a);
+}
+
+static void tree_init(void) {
+  if (pthread_key_create(&tree_key, tree_arena_free) != 0) return;
+  cJSON_Hooks hooks = {tree_malloc, tree_free};
+  cJSON_InitHooks(&hooks);
+  tree_hooked = 1;
+}
+
+void arm_json_init(void) { pthread_once(&tree_once, tree_init); }
+
+static void tree_begin(void) {
+  if (!tree_hooked) return;
+  TreeArena *a = pthread_getspecific(tree_key);
+  if (!a && (a = calloc(1, sizeof *a))) {
+    a->cap = 256 << 10; /* a 30-module document's tree, about 150 KiB, fits */
+    if (!(a->base = malloc(a->cap)) || pthread_setspecific(tree_key, a)) {
+      free(a->base);
+      free(a);
+      a = NULL;
+    }
+  }
+  if (a) {
+    a->used = 0;
+    a->active = 1;
+  }
+}
+
+static void tree_end(void) {
+  TreeArena *a = tree_hooked ? pthread_getspecific(tree_key) : NULL;
+  if (a) a->active = 0;
+}
+
 char *arm_json_state(const ArmModel *m, const double *q, double t, const double *p,
                      const ArmStateInfo *info, const ArmScene *scene) {
+  tree_begin();
   cJSON *o = cJSON_CreateObject();
   if (info->id) cJSON_AddStringToObject(o, "id", info->id);
   cJSON_AddNumberToObject(o, "seq", (double)info->seq);
@@ -141,10 +501,7 @@ char *arm_json_state(const ArmModel *m, const double *q, double t, const double 
     int ppm = 96 / m->n + 1;
     if (ppm > 16) ppm = 16;
     if (ppm < 2) ppm = 2;
-    cJSON_AddItemToObject(o, "centerline", polyline(m, q, 0, ppm));
-    cJSON *act = cJSON_AddArrayToObject(o, "actuators");
-    cJSON_AddItemToArray(act, polyline(m, q, -1, ppm));
-    cJSON_AddItemToArray(act, polyline(m, q, 1, ppm));
+    outline(m, q, ppm, o);
   }
   cJSON *model = cJSON_AddObjectToObject(o, "model");
   cJSON_AddStringToObject(model, "arm", arm_kind_name(m->arm));
@@ -217,8 +574,9 @@ char *arm_json_state(const ArmModel *m, const double *q, double t, const double 
   cJSON_AddNumberToObject(h, "lag_s", info->lag_s);
   if (info->error && *info->error) cJSON_AddStringToObject(h, "last_error", info->error);
   else cJSON_AddNullToObject(h, "last_error");
-  char *s = cJSON_PrintUnformatted(o);
+  char *s = arm_json_print(o);
   cJSON_Delete(o);
+  tree_end();
   return s;
 }
 
