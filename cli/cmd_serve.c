@@ -4,6 +4,7 @@
 #include <limits.h>
 #include <signal.h>
 #include <sys/resource.h>
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
@@ -56,6 +57,17 @@ int cmd_serve(const CliCommand *cmd, int argc, char **argv) {
   if (cli_number(cmd, &a, "client-max-sessions", cfg.client_max_sessions, 1, 4096, "sessions", &client_sessions) ||
       cli_number(cmd, &a, "client-max-streams", cfg.client_max_streams, 1, 4096, "streams", &client_streams))
     return EXIT_USAGE;
+  /* counts are whole: --sim-threads 1.5 is no number of threads */
+  const struct { const char *name; double v, lo, hi; } counts[] = {
+      {"port", port, 0, 65535}, {"max-sessions", sessions, 1, 4096}, {"max-connections", conns, 16, 60000},
+      {"render-threads", threads, 1, 16}, {"sim-threads", sim_threads, 1, 64},
+      {"client-max-sessions", client_sessions, 1, 4096}, {"client-max-streams", client_streams, 1, 4096}};
+  for (size_t i = 0; i < sizeof counts / sizeof counts[0]; i++)
+    if (counts[i].v != floor(counts[i].v)) {
+      cli_error(cmd, "--%s: %s is not a whole number in [%g, %g]", counts[i].name, cli_get(&a, counts[i].name),
+                counts[i].lo, counts[i].hi);
+      return EXIT_USAGE;
+    }
   cfg.client_max_sessions = (int)client_sessions;
   cfg.client_max_streams = (int)client_streams;
   /* --allow-host may be given several times: every one counts */

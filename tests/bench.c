@@ -391,8 +391,11 @@ static void bench_streams(const char *armsim, const int *given, int ngiven) {
 }
 
 static void bench_server(const char *armsim) {
-  if (system("command -v wrk >/dev/null 2>&1") != 0) {
-    printf("== server: wrk is not installed (make deps DEPS_GOAL=ci)\n");
+  if (system("command -v wrk >/dev/null 2>&1") != 0) { /* the requests/s rows need it; the streams' do not */
+    printf("== server: wrk is not installed (tools/deps.sh ci): the requests/s rows left out\n");
+    curl_global_init(CURL_GLOBAL_DEFAULT);
+    bench_streams(armsim, NULL, 0);
+    curl_global_cleanup();
     return;
   }
   curl_global_init(CURL_GLOBAL_DEFAULT);

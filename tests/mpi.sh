@@ -173,7 +173,9 @@ fi
 
 if want kill; then
 echo "mpi: a rank killed mid-sweep, then --resume"
-args=(sweep --arm octarm --grid 3 --modules 2)
+# four modules a section: a few seconds on 2 ranks, so that the kill comes well before
+# the end on a quick machine (a kill that misses fails the test, not the code)
+args=(sweep --arm octarm --grid 3 --modules 4)
 "$armsim" "${args[@]}" --out serial.csv 2>/dev/null
 rm -f map.csv map.csv.part
 timeout "$limit" "${run_mpi[@]}" -n 2 "$mpi" "${args[@]}" --out map.csv >kill.out 2>kill.err &

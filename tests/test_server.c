@@ -1945,6 +1945,8 @@ static void test_sim_threads_refused(void) {
     if (strcmp(out, want)) fprintf(stderr, "  --sim-threads %s said: '%s'\n", bad[i], out);
     CHECK(!strcmp(out, want)); /* that line only: no "listening on" */
   }
+  CHECK(serve_refused("--sim-threads", "1.5", out, sizeof out) == 2);
+  CHECK(!strcmp(out, "armsim serve: --sim-threads: 1.5 is not a whole number in [1, 64]\n"));
 }
 
 /* the seq of session id on the server in base, -1 without an answer */
@@ -2007,8 +2009,8 @@ static void *inverse_call(void *arg) {
   return NULL;
 }
 
-/* A slow inverse in session A (Octarm VI of 15 modules, a tip out of reach: about a
- * second and a half here) leaves session B ticking meanwhile, with one tick worker as
+/* A slow inverse in session A (Octarm VI of 5 modules a section, a tip out of reach:
+ * about a second and a half here) leaves session B ticking meanwhile, with one tick worker as
  * with two: the inverse runs on a worker of its own, holding nothing a tick needs. The
  * check is that B kept ticking (a few ticks while A solved), not its rate: it holds
  * with the other core busy. */
@@ -2030,12 +2032,18 @@ static void test_inverse_leaves_other_sessions_ticking(void) {
     const long first = seq_of(b);
     long last = first;
     int polls = 0;
+    double slowest = 0; /* s, the longest poll: an inverse on an HTTP thread holds the polls that thread takes */
     while (!call.done) {
       usleep(100000);
+      struct timespec t0, t1;
+      clock_gettime(CLOCK_MONOTONIC, &t0);
       const long now = seq_of(b);
+      clock_gettime(CLOCK_MONOTONIC, &t1);
       if (!call.done) { /* a poll answered while A still solved */
         last = now;
         polls++;
+        const double took = (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec);
+        if (took > slowest) slowest = took;
       }
     }
     pthread_join(th, NULL);
@@ -2044,6 +2052,9 @@ static void test_inverse_leaves_other_sessions_ticking(void) {
     CHECK(call.status == 200 && call.answer.data && strstr(call.answer.data, "\"reachable\":"));
     CHECK(call.seconds > 0.3 && polls >= 2); /* slow enough to say something */
     CHECK(first > 0 && last - first >= 3);
+    /* every poll answered at once, not after the solve: half the solve's time is for a
+     * loaded machine (a poll takes a millisecond) */
+    CHECK(slowest < 0.5 * call.seconds);
     free(call.answer.data);
     /* and then the other session's own inverse answers too */
     char path[64];
