@@ -88,6 +88,17 @@ static void nap(long *us) {
   if ((*us *= 2) > POLL_MAX_US) *us = POLL_MAX_US;
 }
 
+/* the same wait on a condition that the local threads signal at once (the ranks'
+ * messages are seen at the next poll); under lock */
+static void nap_on(pthread_cond_t *cond, pthread_mutex_t *lock, long *us) {
+  struct timespec t;
+  clock_gettime(CLOCK_REALTIME, &t);
+  t.tv_nsec += *us * 1000L;
+  if ((*us *= 2) > POLL_MAX_US) *us = POLL_MAX_US;
+  if (t.tv_nsec >= 1000000000L) t.tv_sec++, t.tv_nsec -= 1000000000L;
+  pthread_cond_timedwait(cond, lock, &t);
+}
+
 static int64_t get64(const char *p, size_t k) {
   int64_t v;
   memcpy(&v, p + 8 * k, 8);
@@ -530,14 +541,7 @@ static int run_root(const ArmFarmJob *job, char *why, size_t why_sz) {
     }
     if (progress) busy_ns += cpu_ns() - turn0 - (emit_ns - emit0);
     if (progress) idle_us = POLL_US;
-    else { /* the local workers and the reader wake this at once; the ranks' messages at the next poll */
-      struct timespec t;
-      clock_gettime(CLOCK_REALTIME, &t);
-      t.tv_nsec += idle_us * 1000L;
-      if ((idle_us *= 2) > POLL_MAX_US) idle_us = POLL_MAX_US;
-      if (t.tv_nsec >= 1000000000L) t.tv_sec++, t.tv_nsec -= 1000000000L;
-      pthread_cond_timedwait(&f.changed, &f.lock, &t);
-    }
+    else nap_on(&f.changed, &f.lock, &idle_us); /* the local workers and the reader wake this at once */
   }
   const int rc = f.stop ? -1 : 0;
   local_items += f.ntaken;
@@ -788,14 +792,7 @@ static int run_rank(const ArmFarmJob *job, char *why, size_t why_sz) {
     }
     if (end) break;
     if (progress) us = POLL_US;
-    else { /* the workers wake this at once */
-      struct timespec t;
-      clock_gettime(CLOCK_REALTIME, &t);
-      t.tv_nsec += us * 1000L;
-      if ((us *= 2) > POLL_MAX_US) us = POLL_MAX_US;
-      if (t.tv_nsec >= 1000000000L) t.tv_sec++, t.tv_nsec -= 1000000000L;
-      pthread_cond_timedwait(&rf.changed, &rf.lock, &t);
-    }
+    else nap_on(&rf.changed, &rf.lock, &us); /* the workers wake this at once */
   }
   /* the end: the workers finish the item they are in, the chunks left are dropped */
   rf.stop = 1;
