@@ -136,7 +136,11 @@ typedef struct ArmData {
   const ArmModel *m;
   double t;                   /* s */
   double *q, *qd;             /* nq each */
-  double p[ARM_MAX_PRESSURES]; /* kPa absolute, the pressures in force now (np) */
+  double p[ARM_MAX_PRESSURES]; /* kPa absolute, the pressures in the chambers now (np):
+                               * what the forces use; under supply ideal the commanded */
+  double p_cmd[ARM_MAX_PRESSURES]; /* kPa absolute, the commanded pressures (np): what
+                               * arm_data_set_pressure_vector sets; under supply valve the
+                               * regulators drive p toward them */
   ArmLoad loads[ARM_MAX_LOADS]; /* the loads in force now (the model's document's, or
                                * arm_data_set_loads'); module 0 is the tip */
   int nloads;

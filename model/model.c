@@ -216,7 +216,7 @@ void arm_data_reset(ArmData *d) {
   arm_rest_state(m, d->q);
   memset(d->qd, 0, sizeof(double) * (size_t)m->nq);
   d->t = 0;
-  for (int i = 0; i < m->np; i++) d->p[i] = m->par.p_atm;
+  for (int i = 0; i < m->np; i++) d->p[i] = d->p_cmd[i] = m->par.p_atm;
   memcpy(d->loads, m->par.loads, sizeof d->loads);
   d->nloads = m->par.nloads;
   memcpy(d->obstacles, m->par.obstacles, sizeof d->obstacles);
@@ -250,8 +250,9 @@ int arm_data_set_pressure_vector(ArmData *d, const double *p, int np, ArmError *
     return arm_fail(err, "pressures", "pressures: %d values given, this arm has %d", np, m->np);
   if (arm_check_pressure_vector(m, p, "", err)) return -1;
   for (int i = 0; i < np; i++) {
-    if (p[i] != d->p[i]) d->pressures_changed = 1;
-    d->p[i] = p[i];
+    if (p[i] != d->p_cmd[i]) d->pressures_changed = 1;
+    d->p_cmd[i] = p[i];
+    if (m->par.supply == ARM_SUPPLY_IDEAL) d->p[i] = p[i]; /* in the chamber at once */
   }
   return 0;
 }

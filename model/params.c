@@ -86,6 +86,13 @@ const ArmParamKey arm_param_keys[] = {
     NUM("friction_velocity", friction_velocity, "m/s", 0, 1, 10, "0.005", "slip speed over which friction is regularised: F_t = -mu F_n v_t / sqrt(|v_t|^2 + v_f^2)"),
     ENUM("bending_damping_rule", bending_rule, "critical|settling", "planar: `critical`; else `settling`",
          "at ratio 1, the scale that makes the straight arm's slowest bend pair critical, or the one at which its slowest bend settles fastest"),
+    ENUM("supply", supply, "ideal|valve", "`ideal`", "the commanded pressures in the chambers at once, or through a proportional regulator and valve (ISO 6358) into each chamber"),
+    NUM("valve_conductance", valve_conductance, "m^3/(s Pa)", 0, 1, 1e-5, "5e-9", "ISO 6358 sonic conductance C of the regulator and its line (a datasheet's dm^3/(s bar) is 1e-8 of it)"),
+    NUM("valve_critical_ratio", valve_critical_ratio, "", 0, 0, 0.999, "0.4", "ISO 6358 critical pressure ratio b: choked flow below it"),
+    NUM_ABOVE("supply_pressure", supply_pressure, "kPa", "p_atm", 1e4, "700", "upstream of the regulators, absolute (6 bar gauge shop air)"),
+    NUM("chamber_volume_per_length", chamber_volume_per_length, "m^3/m", 0, 0, 1, "pi D^2/4 = 1.267e-4", "each chamber's volume per metre of its actuator's length (0: the bore pi D^2/4)"),
+    NUM("polytropic_index", polytropic_index, "", 1, 0, 1.67, "1.2", "n of the chambers' gas law p V^n: 1 isothermal, 1.4 adiabatic"),
+    NUM("regulator_gain", regulator_gain, "1/kPa", 0, 1, 1e3, "0.05", "the valve's opening per kPa of error between command and chamber (full open at 20 kPa)"),
 #undef SCOPE
 #define SCOPE ARM_SCOPE_SPATIAL
     VEC("gravity_vector", gravity_vector, "m/s^2", -100, 100, 3, "0, 0, 9.81", "gravity in the base frame (z along the unbent arm: hanging); 0 when off"),
@@ -603,6 +610,14 @@ int arm_params_resolve(ArmParams *p, ArmError *err) {
     return arm_fail(err, "sections", "sections: %d is outside 1..%d", p->nsections, ARM_MAX_SECTIONS);
   for (int j = 0; j < p->nsections; j++)
     if (resolve_section(p, j, planar, err)) return -1;
+  /* the chambers' volume per length from the bore when not given, if the sections share
+   * one (else 0 stays: each section's own, model/supply.c) */
+  if (!(p->chamber_volume_per_length > 0)) {
+    int same = 1;
+    for (int j = 1; j < p->nsections; j++) same &= p->sections[j].sleeve_diameter == p->sections[0].sleeve_diameter;
+    const double D = p->sections[0].sleeve_diameter;
+    p->chamber_volume_per_length = same ? M_PI * D * D / 4 : 0;
+  }
   const int total = arm_params_modules_total(p), nq = arm_params_coordinates(p);
   if (total > ARM_MAX_MODULES || nq > ARM_MAX_Q)
     return arm_fail(err, "sections", "sections: %d modules, %d coordinates in all, at most %d and %d",

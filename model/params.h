@@ -45,6 +45,11 @@ typedef enum { ARM_ROT_PAPER, ARM_ROT_ABS } ArmRotation;     /* eq. 4 as printed
  * followed pair's critical point, or the scale at which the slowest bend settles fastest */
 typedef enum { ARM_BEND_CRITICAL, ARM_BEND_SETTLING } ArmBendRule;
 
+/* How the commanded pressures reach the chambers: at once, or through each actuator's
+ * proportional regulator and valve (ISO 6358 flow) into a chamber whose volume follows
+ * its length (model/supply.h) */
+typedef enum { ARM_SUPPLY_IDEAL, ARM_SUPPLY_VALVE } ArmSupply;
+
 /* How a document names the arm. Every arm is a chain of sections (sections[]); the
  * planar one is the paper's section, one section of two actuators at 180 and 0 deg,
  * whose document names section 1's keys without the "sections" list (modules,
@@ -138,6 +143,17 @@ typedef struct ArmParams {
   double contact_damping;      /* N s/m, its damper */
   double friction;             /* Coulomb's mu */
   double friction_velocity;    /* m/s, the slip speed over which friction is regularised */
+  /* the pressure supply (model/supply.h) */
+  ArmSupply supply;
+  double valve_conductance;    /* m^3/(s Pa), ISO 6358's sonic conductance C in SI units
+                                * (a datasheet's dm^3/(s bar) is 1e-8 of it) */
+  double valve_critical_ratio; /* ISO 6358's b, the critical pressure ratio */
+  double supply_pressure;      /* kPa absolute, upstream of the regulators */
+  double chamber_volume_per_length; /* m^3/m of actuator length; 0: each section's bore
+                                * pi D^2/4 (resolved to it when the sections share one) */
+  double polytropic_index;     /* n: 1 isothermal .. 1.4 adiabatic */
+  double regulator_gain;       /* 1/kPa: the valve's opening per kPa of pressure error,
+                                * clamped to +/-1 (fully open to supply / to exhaust) */
   int nsections;               /* sections in series (the planar arm: 1) */
   ArmSectionParams sections[ARM_MAX_SECTIONS];
   int bending_damping_derived; /* set by arm_model_create: the lists hold their default */

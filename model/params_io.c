@@ -586,6 +586,13 @@ int arm_params_preset(ArmParams *p, const char *name, ArmError *err) {
   p->contact_damping = 30;
   p->friction = 0.5;
   p->friction_velocity = 0.005;
+  /* the valve supply's (model/supply.h says what they represent) */
+  p->supply = ARM_SUPPLY_IDEAL;
+  p->valve_conductance = 5e-9;
+  p->valve_critical_ratio = 0.4;
+  p->supply_pressure = 700;
+  p->polytropic_index = 1.2;
+  p->regulator_gain = 0.05;
   if (arm_params_apply_json(p, arm_table1_json, 0, err)) return -1;
   const char *doc;
   if (strcmp(name, "paper") == 0) {
