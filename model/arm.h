@@ -150,6 +150,8 @@ typedef struct ArmData {
   double obj[ARM_MAX_OBJECTS * ARM_OBJ_STATE];
   const double *obj_state;    /* the state the contact pass reads: obj, or the integrator's */
   int hold_objects;           /* 1: the objects stay where they are (a steady state's) */
+  int hold_arm;               /* 1: the arm stays where it is and only the chambers fill
+                               * (supply valve): a blocked actuator */
   double *obj_wrench;         /* scratch: the contacts' force and moment about each
                                * object's centre (N, N m, base frame; 6 each) */
   double *contact_power;      /* when set (the integrator's right-hand side), the contact

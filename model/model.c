@@ -233,6 +233,12 @@ void arm_pressure_name(const ArmModel *m, int i, char *out, size_t out_sz) {
   snprintf(out, out_sz, "%s", m->view.pressure[i]);
 }
 
+void arm_pressure_cmd_name(const ArmModel *m, int i, char *out, size_t out_sz) {
+  const char *n = m->view.pressure[i];
+  if (!strncmp(n, "p_", 2)) snprintf(out, out_sz, "p_cmd_%s", n + 2); /* p_J_A */
+  else snprintf(out, out_sz, "%s_cmd", n);                           /* p1 */
+}
+
 int arm_check_pressure_vector(const ArmModel *m, const double *p, const char *prefix, ArmError *err) {
   for (int i = 0; i < m->np; i++) {
     if (p[i] >= m->par.p_min && p[i] <= m->par.p_max) continue; /* NaN falls through */

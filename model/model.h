@@ -67,6 +67,8 @@ int arm_object_poses(const ArmData *d, double *pose);
 int arm_check_clear(const ArmModel *m, ArmData *d, const double *q, const char *what, ArmError *err);
 /* the name of pressure i: "p1", "p2" (planar arm) or "p_J_A" (1-based section, actuator) */
 void arm_pressure_name(const ArmModel *m, int i, char *out, size_t out_sz);
+/* the name of command i: "p1_cmd", "p2_cmd" (planar arm) or "p_cmd_J_A" */
+void arm_pressure_cmd_name(const ArmModel *m, int i, char *out, size_t out_sz);
 /* The model's np pressures (kPa) against the working range: arm_params_check_pressures
  * with each named as above after `prefix` ("--pressures "), the name made only for the
  * one refused. */

@@ -2,6 +2,7 @@
  * uses them (linalg.c calls SUNDIALS' dense kernels for its solves). */
 #include "sundials.h"
 #include "linalg.h"
+#include "supply.h"
 
 #include <cvode/cvode.h>
 #include <kinsol/kinsol.h>
@@ -36,6 +37,18 @@ typedef struct Reduced {
   int nobj;
   double *Jz, *Sz, *z0, *zd0, *zd;  /* 169 per object; 13 per object x 3 */
   ArmLU *luz[ARM_MAX_OBJECTS];
+  /* the chambers' pressures (supply valve), eliminated: x_p = D^-1 (b_p + gamma (P_q x_q
+   * + P_v x_v)), D = I - gamma J_pp (each chamber's own rate against its pressure), and
+   * P_q, P_v rank one per chamber (its rate against its actuator's length and rate, along
+   * the length's gradient g_i). The arm's matrix then gains -gamma^2 F_p D^-1 diag(alpha)
+   * G^T, F_p = df/dp: the gas's spring, a third of the actuators' own, without which the
+   * Newton iterations fail to converge (make bench: 2.4 x the steps). The dense matrix
+   * takes it as it is, the chain's by Woodbury's identity (np solves a factorization). */
+  int nps;
+  double Jp[ARM_MAX_PRESSURES], Dinv[ARM_MAX_PRESSURES];
+  double nP[ARM_MAX_PRESSURES], beta[ARM_MAX_PRESSURES]; /* 1/s: n p v / V, (dp/dt) v / V */
+  double *Fp, *G, *Z, *H;  /* np columns of nq: df/dp_i, g_i, S^-1 U_i; np x np */
+  ArmLU *luh;
   double gamma;             /* gamma at the last factorization */
   long nst_jac, nst_setup;  /* step counts at the last Jacobian, the last factorization */
   long ncf;                 /* CVODE's convergence failures seen so far */
@@ -51,7 +64,8 @@ typedef struct Profile {
 typedef struct Integrator {
   SUNContext ctx;
   void *cvode;
-  N_Vector y;               /* [q; qd] */
+  N_Vector y;               /* [q; qd; the objects; the chambers' pressures (valve)] */
+  int off_p;                /* where the pressures start in y: 2 nq + the objects' */
   N_Vector ele, ewt;        /* the last step's local errors and weights (on_step) */
   double *Kd, *Cd;          /* the modules' spring and damper blocks at the pressures in
                              * force (9 each): the dampers' power is qd_k^T C_k qd_k */
@@ -65,7 +79,8 @@ typedef struct Integrator {
   SUNLinearSolver LS;
   Reduced red;
   ArmData *d;
-  double p[ARM_MAX_PRESSURES]; /* kPa, the pressures the right-hand side uses */
+  double p[ARM_MAX_PRESSURES]; /* kPa, the pressures the right-hand side uses (ideal) */
+  double pcmd[ARM_MAX_PRESSURES]; /* kPa, the commands the regulators follow (valve) */
   Profile prof;
   char msg[ARM_ERR_SZ];     /* the last message SUNDIALS reported */
 } Integrator;
@@ -81,6 +96,11 @@ static void keep_message(int code, const char *module, const char *function, cha
 
 static void note_step(Integrator *it);
 
+/* the chambers' pressures at state y: y's own (valve), or those in force (ideal) */
+static const double *pressures_at(const Integrator *it, const double *y) {
+  return it->red.nps ? y + it->off_p : it->p;
+}
+
 /* y' = [qd; M(q)^-1 (Q - h - dV/dq - dD/dqd)]; no allocation */
 static int rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *user) {
   ArmData *d = user;
@@ -89,7 +109,7 @@ static int rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *user) {
   const double *yv = N_VGetArrayPointer(y);
   double *yd = N_VGetArrayPointer(ydot);
   const int nq = m->nq, nz = ARM_OBJ_STATE * m->nobj;
-  for (int i = 0; i < 2 * nq + nz; i++)
+  for (int i = 0; i < it->off_p + it->red.nps; i++)
     if (!isfinite(yv[i])) return 1; /* recoverable: CVODE retries with a smaller step */
   memcpy(yd, yv + nq, sizeof(double) * (size_t)nq);
   const double t0 = d->profile ? arm_now_s() : 0;
@@ -97,7 +117,10 @@ static int rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *user) {
   d->obj_state = yv + 2 * nq; /* the objects where this state has them */
   double power = 0;
   d->contact_power = &power;  /* the contact passes add their dampers' and friction's */
-  const int bad = arm_accel(m, d, yv, yv + nq, it->p, yd + nq) != 0;
+  const double *P = pressures_at(it, yv);
+  const int bad = arm_accel(m, d, yv, yv + nq, P, yd + nq) != 0;
+  if (it->red.nps) arm_supply_rates(m, yv, yv + nq, P, it->pcmd, yd + it->off_p);
+  if (d->hold_arm) memset(yd, 0, sizeof(double) * 2 * (size_t)nq); /* blocked: the chambers alone */
   if (m->nobj && d->hold_objects) memset(yd + 2 * nq, 0, sizeof(double) * (size_t)nz);
   else if (m->nobj) arm_object_rates(m, d, yv + 2 * nq, yd + 2 * nq); /* after the arm's pass */
   d->obj_state = d->obj;
@@ -130,16 +153,17 @@ static int reduced_jacobian(Integrator *it, const double *y) {
   memcpy(r->y, y, sizeof(double) * 2 * (size_t)nq);
   double *q = r->y, *qd = r->y + nq;
   d->obj_state = y + 2 * nq;
-  const int bad = arm_accel(m, d, q, qd, it->p, r->qdd0) != 0;
+  const double *P = pressures_at(it, y);
+  const int bad = arm_accel(m, d, q, qd, P, r->qdd0) != 0;
   d->obj_state = d->obj;
   if (bad) return 1;
   arm_mass(m, d, q, r->M);
-  arm_inverse_dynamics(m, d, q, qd, r->qdd0, it->p, r->r0);
+  arm_inverse_dynamics(m, d, q, qd, r->qdd0, P, r->r0);
   for (int j = 0; j < 2 * nq; j++) {
     const double keep = r->y[j];
     r->y[j] = keep + 1.5e-8 * fmax(fabs(keep), 1e-2);
     const double h = r->y[j] - keep; /* the step actually taken */
-    arm_inverse_dynamics(m, d, q, qd, r->qdd0, it->p, r->r);
+    arm_inverse_dynamics(m, d, q, qd, r->qdd0, P, r->r);
     r->y[j] = keep;
     double *R = j < nq ? r->Rq : r->Rv;
     const int c = j < nq ? j : j - nq;
@@ -191,6 +215,48 @@ static SUNLinearSolver_Type reduced_type(SUNLinearSolver LS) {
   return SUNLINEARSOLVER_MATRIX_EMBEDDED;
 }
 
+/* The chambers' block at the predicted state y for gamma: J_pp, D^-1, the rates against
+ * the lengths (nP, beta) and F_p by differences (the forces are linear in p: exact to
+ * rounding); U_i = gamma^2 D_i^-1 alpha_i F_p,i into Z (the chain's solve makes it
+ * S^-1 U_i once the arm's matrix is factored) */
+static void chambers_refresh(Integrator *it, const double *y, double gamma) {
+  Reduced *r = &it->red;
+  ArmData *d = it->d;
+  const ArmModel *m = d->m;
+  const int nq = r->nq, np = r->nps;
+  const double *P = y + it->off_p;
+  double V[ARM_MAX_PRESSURES], Vd[ARM_MAX_PRESSURES], pdot[ARM_MAX_PRESSURES], pp[ARM_MAX_PRESSURES];
+  arm_supply_diagonal(m, y, y + nq, P, it->pcmd, r->Jp);
+  arm_supply_rates(m, y, y + nq, P, it->pcmd, pdot);
+  arm_chamber_volumes(m, y, y + nq, V, Vd);
+  const int parts = ARM_F_PRESSURE | ARM_F_SPRINGS;
+  memcpy(pp, P, sizeof(double) * (size_t)np);
+  d->obj_state = y + 2 * nq;
+  arm_forces(m, d, y, NULL, NULL, pp, parts, r->r0);
+  for (int i = 0; i < np; i++) {
+    const double v = arm_chamber_per_length(m, i);
+    r->Dinv[i] = 1 / (1 - gamma * r->Jp[i]);
+    r->nP[i] = m->par.polytropic_index * P[i] * v / V[i];
+    r->beta[i] = pdot[i] * v / V[i];
+    pp[i] = P[i] + 1; /* kPa */
+    double *F = r->Fp + (size_t)i * nq, *U = r->Z + (size_t)i * nq;
+    arm_forces(m, d, y, NULL, NULL, pp, parts, F);
+    pp[i] = P[i];
+    const double alpha = -(r->nP[i] + gamma * r->beta[i]);
+    for (int k = 0; k < nq; k++) {
+      F[k] -= r->r0[k];
+      U[k] = gamma * gamma * r->Dinv[i] * alpha * F[k];
+    }
+  }
+  d->obj_state = d->obj;
+}
+
+static double dotn(const double *a, const double *b, int n) {
+  double s = 0;
+  for (int i = 0; i < n; i++) s += a[i] * b[i];
+  return s;
+}
+
 /* CVODE makes no setup calls to a matrix-embedded solver, so refresh here with CVODE's
  * own rules for matrix-based ones: refactor when gamma moved by more than 30% or after
  * 20 steps; a fresh Jacobian after 50 steps, a restart, or a convergence failure. */
@@ -211,12 +277,21 @@ static int reduced_refresh(Integrator *it) {
   if (!refactor) return 0;
   const int prof = it->d->profile;
   double t0 = prof ? arm_now_s() : 0;
+  if (r->nps) chambers_refresh(it, N_VGetArrayPointer(ypred), gamma);
   if (r->chain) { /* O(N): the blocks at the pressures in force, M at the predicted q */
     const ArmModel *m = it->d->m;
-    arm_module_stiffness(m, it->p, r->K, r->C);
+    arm_module_stiffness(m, pressures_at(it, N_VGetArrayPointer(ypred)), r->K, r->C);
     for (int i = 0; i < 9 * m->n; i++) r->B[i] = gamma * r->C[i] + gamma * gamma * r->K[i];
-    const int bad = arm_mass_factor(m, it->d, N_VGetArrayPointer(ypred), r->B, r->factor) != 0 ||
-                    (r->nobj && objects_refresh(it, N_VGetArrayPointer(ypred), gamma, new_jac));
+    int bad = arm_mass_factor(m, it->d, N_VGetArrayPointer(ypred), r->B, r->factor) != 0 ||
+              (r->nobj && objects_refresh(it, N_VGetArrayPointer(ypred), gamma, new_jac));
+    if (!bad && r->nps && !it->d->hold_arm) { /* Woodbury: H = I - G^T S^-1 U */
+      const int np = r->nps;
+      for (int i = 0; i < np; i++) arm_mass_solve(m, r->factor, r->Z + (size_t)i * nq);
+      for (int a = 0; a < np; a++)
+        for (int b = 0; b < np; b++)
+          r->H[a * np + b] = (a == b) - dotn(r->G + (size_t)a * nq, r->Z + (size_t)b * nq, nq);
+      bad = arm_lu_factor(r->luh, r->H) != 0;
+    }
     r->have_jac = 1;
     r->nst_jac = r->nst_setup = nst;
     r->gamma = gamma;
@@ -240,6 +315,11 @@ static int reduced_refresh(Integrator *it) {
   r->setups++;
   const size_t nn = (size_t)nq * nq;
   for (size_t i = 0; i < nn; i++) r->S[i] = r->M[i] + gamma * r->Rv[i] + gamma * gamma * r->Rq[i];
+  for (int c = 0; c < r->nps && !it->d->hold_arm; c++) { /* the gas's spring: S -= U_c g_c^T */
+    const double *U = r->Z + (size_t)c * nq, *g = r->G + (size_t)c * nq;
+    for (int i = 0; i < nq; i++)
+      for (int j = 0; j < nq; j++) r->S[(size_t)i * nq + j] -= U[i] * g[j];
+  }
   const int bad = arm_lu_factor(r->lu, r->S) != 0 ||
                   (r->nobj && objects_refresh(it, N_VGetArrayPointer(ypred), gamma, new_jac));
   if (prof) it->prof.factor += arm_now_s() - t0;
@@ -272,7 +352,26 @@ static int reduced_solve(SUNLinearSolver LS, SUNMatrix unused, N_Vector x, N_Vec
         rhs[o + i] = e;
       }
     }
-    arm_mass_solve(m, r->factor, rhs);
+    if (r->nps && !it->d->hold_arm) { /* the chambers' terms, then Woodbury's correction */
+      const int np = r->nps;
+      const double *bp = bv + it->off_p;
+      for (int c = 0; c < np; c++) {
+        const double *gc = r->G + (size_t)c * nq, *F = r->Fp + (size_t)c * nq, *U = r->Z + (size_t)c * nq;
+        (void)U;
+        const double alpha = -(r->nP[c] + g * r->beta[c]);
+        const double e = -g * g * r->Dinv[c] * alpha * dotn(gc, bv + nq, nq) -
+                         g * r->Dinv[c] * (bp[c] - g * r->beta[c] * dotn(gc, bv, nq));
+        for (int i = 0; i < nq; i++) rhs[i] += e * F[i];
+      }
+      arm_mass_solve(m, r->factor, rhs);
+      double w[ARM_MAX_PRESSURES];
+      for (int c = 0; c < np; c++) w[c] = dotn(r->G + (size_t)c * nq, rhs, nq);
+      if (arm_lu_solve(r->luh, r->H, w) != 0) return 1;
+      for (int c = 0; c < np; c++)
+        for (int i = 0; i < nq; i++) rhs[i] += r->Z[(size_t)c * nq + i] * w[c];
+    } else {
+      arm_mass_solve(m, r->factor, rhs);
+    }
     for (int i = 0; i < nq; i++) rhs[i] = bv[nq + i] - rhs[i];
   } else {
   for (int i = 0; i < nq; i++) {
@@ -280,6 +379,10 @@ static int reduced_solve(SUNLinearSolver LS, SUNMatrix unused, N_Vector x, N_Vec
     double s = 0;
     for (int j = 0; j < nq; j++) s += Mi[j] * bv[nq + j] - g * Ri[j] * bv[j];
     rhs[i] = s;
+  }
+  for (int c = 0; c < r->nps && !it->d->hold_arm; c++) { /* + gamma F_p D^-1 (b_p + gamma P_q b_q) */
+    const double e = g * r->Dinv[c] * (bv[it->off_p + c] - g * r->beta[c] * dotn(r->G + (size_t)c * nq, bv, nq));
+    for (int i = 0; i < nq; i++) rhs[i] += e * r->Fp[(size_t)c * nq + i];
   }
   if (arm_lu_solve(r->lu, r->S, rhs) != 0) return 1;
   }
@@ -291,6 +394,19 @@ static int reduced_solve(SUNLinearSolver LS, SUNMatrix unused, N_Vector x, N_Vec
   for (int i = 0; i < nq; i++) {
     xv[nq + i] = scale * rhs[i];
     xv[i] = scale * (bv[i] + g * rhs[i]);
+  }
+  const int held = it->d->hold_arm;
+  if (held) memcpy(xv, bv, sizeof(double) * 2 * (size_t)nq); /* its block is I */
+  for (int c = 0; c < r->nps; c++) { /* each chamber's, from the arm's x_q = b_q + g x_v, x_v */
+    const int o = it->off_p + c;
+    double e = bv[o];
+    if (!held) {
+      const double *gc = r->G + (size_t)c * nq;
+      double gq = 0, gv = 0;
+      for (int i = 0; i < nq; i++) gq += gc[i] * (bv[i] + g * rhs[i]), gv += gc[i] * rhs[i];
+      e -= g * (r->beta[c] * gq + r->nP[c] * gv);
+    }
+    xv[o] = scale * r->Dinv[c] * e;
   }
   for (int i = 0; i < r->nobj; i++) { /* each object's block */
     double *xz = xv + 2 * nq + ARM_OBJ_STATE * i;
@@ -304,6 +420,7 @@ static int reduced_solve(SUNLinearSolver LS, SUNMatrix unused, N_Vector x, N_Vec
 static int reduced_free(SUNLinearSolver LS) {
   Integrator *it = LS->content;
   arm_lu_free(it->red.lu);
+  arm_lu_free(it->red.luh);
   for (int i = 0; i < it->red.nobj; i++) arm_lu_free(it->red.luz[i]);
   free(it->red.M);
   free(it->red.factor);
@@ -322,17 +439,21 @@ static SUNLinearSolver reduced_create(Integrator *it, int nq) {
   r->chain = it->d->newton == ARM_NEWTON_CHAIN || (it->d->newton == ARM_NEWTON_AUTO && nq > ARM_NEWTON_DENSE_MAX_Q);
   const size_t nn = r->chain ? 0 : (size_t)nq * nq; /* the chain's needs no dense matrices */
   r->nq = nq;
+  r->nps = arm_supply_states(m);
   /* one block: M, Rq, Rv, S, then y (2nq), qdd0, r0, r, rhs, then K, C, B, then the
    * objects' Jz, Sz, z0, zd0, zd */
   r->nobj = m->nobj;
   const size_t nzb = (2 * 169 + 3 * ARM_OBJ_STATE) * (size_t)m->nobj;
-  r->M = calloc(4 * nn + 6 * (size_t)nq + 27 * (size_t)m->n + nzb, sizeof(double));
+  const size_t npb = 3 * (size_t)r->nps * nq + (size_t)r->nps * r->nps;
+  r->M = calloc(4 * nn + 6 * (size_t)nq + 27 * (size_t)m->n + nzb + npb, sizeof(double));
+  r->luh = r->nps ? arm_lu_create(r->nps) : NULL;
   int lu_ok = 1;
   for (int i = 0; i < r->nobj; i++) lu_ok = (r->luz[i] = arm_lu_create(ARM_OBJ_STATE)) != NULL && lu_ok;
   r->lu = r->chain ? NULL : arm_lu_create(nq);
   r->factor = r->chain ? malloc(arm_mass_factor_size(m)) : NULL;
   SUNLinearSolver LS = SUNLinSolNewEmpty(it->ctx);
-  if (!r->M || (r->chain ? !r->factor : !r->lu) || !LS || !lu_ok) {
+  if (!r->M || (r->chain ? !r->factor : !r->lu) || !LS || !lu_ok || (r->nps && !r->luh)) {
+    arm_lu_free(r->luh);
     free(r->M);
     free(r->factor);
     arm_lu_free(r->lu);
@@ -356,6 +477,11 @@ static SUNLinearSolver reduced_create(Integrator *it, int nq) {
   r->z0 = r->Sz + 169 * (size_t)m->nobj;
   r->zd0 = r->z0 + ARM_OBJ_STATE * (size_t)m->nobj;
   r->zd = r->zd0 + ARM_OBJ_STATE * (size_t)m->nobj;
+  r->Fp = r->zd + ARM_OBJ_STATE * (size_t)m->nobj;
+  r->G = r->Fp + (size_t)r->nps * nq;
+  r->Z = r->G + (size_t)r->nps * nq;
+  r->H = r->Z + (size_t)r->nps * nq;
+  if (r->nps) arm_chamber_gradients(m, r->G);
   LS->content = it;
   LS->ops->gettype = reduced_type;
   LS->ops->solve = reduced_solve;
@@ -397,7 +523,8 @@ static int start(ArmData *d) {
   d->release = arm_integrator_restart; /* arm_data_free and _reset call it */
   if (SUNContext_Create(NULL, &it->ctx) != 0) return fail(d, d->t, "SUNContext_Create", CV_MEM_FAIL);
   it->d = d;
-  it->y = N_VNew_Serial(2 * nq + ARM_OBJ_STATE * d->m->nobj, it->ctx); /* q, qd, the objects */
+  it->off_p = 2 * nq + ARM_OBJ_STATE * d->m->nobj;
+  it->y = N_VNew_Serial(it->off_p + arm_supply_states(d->m), it->ctx); /* q, qd, the objects, the chambers */
   it->LS = reduced_create(it, nq);
   it->D0 = d->dissipated, it->nst_seen = 0;
   it->fresh = 1;
@@ -409,6 +536,7 @@ static int start(ArmData *d) {
   memcpy(y, d->q, sizeof(double) * (size_t)nq);
   memcpy(y + nq, d->qd, sizeof(double) * (size_t)nq);
   memcpy(y + 2 * nq, d->obj, sizeof(double) * ARM_OBJ_STATE * (size_t)d->m->nobj);
+  memcpy(y + it->off_p, d->p, sizeof(double) * (size_t)arm_supply_states(d->m));
   int flag;
   if ((flag = CVodeInit(it->cvode, rhs, d->t, it->y)) != CV_SUCCESS ||
       (flag = CVodeSetErrHandlerFn(it->cvode, keep_message, it->msg)) != CV_SUCCESS ||
@@ -423,6 +551,7 @@ static int start(ArmData *d) {
       (flag = CVodeSetStabLimDet(it->cvode, SUNTRUE)) != CV_SUCCESS)
     return fail(d, d->t, "setup", flag);
   memcpy(it->p, d->p, sizeof it->p);
+  memcpy(it->pcmd, d->p_cmd, sizeof it->pcmd);
   arm_module_stiffness(d->m, it->p, it->Kd, it->Cd);
   d->pressures_changed = 0;
   return 0;
@@ -498,9 +627,11 @@ int arm_integrate(ArmData *d, double t_end) {
     memcpy(y, d->q, sizeof(double) * (size_t)nq);
     memcpy(y + nq, d->qd, sizeof(double) * (size_t)nq);
     memcpy(y + 2 * nq, d->obj, sizeof(double) * ARM_OBJ_STATE * (size_t)d->m->nobj);
+    memcpy(y + it->off_p, d->p, sizeof(double) * (size_t)it->red.nps);
     int flag = CVodeReInit(it->cvode, d->t, it->y);
     if (flag != CV_SUCCESS) return fail(d, d->t, "reinit", flag);
     memcpy(it->p, d->p, sizeof it->p);
+    memcpy(it->pcmd, d->p_cmd, sizeof it->pcmd);
     arm_module_stiffness(d->m, it->p, it->Kd, it->Cd);
     it->D0 = d->dissipated, it->nst_seen = 0;
     it->fresh = 1;
@@ -545,6 +676,7 @@ int arm_integrate(ArmData *d, double t_end) {
   memcpy(d->q, y, sizeof(double) * (size_t)nq);
   memcpy(d->qd, y + nq, sizeof(double) * (size_t)nq);
   memcpy(d->obj, y + 2 * nq, sizeof(double) * ARM_OBJ_STATE * (size_t)d->m->nobj);
+  memcpy(d->p, y + it->off_p, sizeof(double) * (size_t)it->red.nps);
   d->t = t_end;
   return 0;
 }

@@ -1,11 +1,12 @@
 /* The trajectory table (trajectory.h): its columns from the model's view. */
 #include "trajectory.h"
+#include "supply.h"
 
 #include <math.h>
 #include <string.h>
 
 int arm_trajectory_ncols(const ArmModel *m) {
-  return 1 + 2 * m->view.ncoord + m->view.nread + m->np + (m->contact ? 1 + m->nsec : 0) + 7 * m->nobj + 2;
+  return 1 + 2 * m->view.ncoord + m->view.nread + m->np + arm_supply_states(m) + (m->contact ? 1 + m->nsec : 0) + 7 * m->nobj + 2;
 }
 
 int arm_trajectory_columns(const ArmModel *m, char names[][24], const char **ptrs) {
@@ -16,6 +17,7 @@ int arm_trajectory_columns(const ArmModel *m, char names[][24], const char **ptr
   for (int u = 0; u < v->ncoord; u++) snprintf(names[c++], 24, "%s", v->coord[u].rate);
   for (int r = 0; r < v->nread; r++) snprintf(names[c++], 24, "%s", v->read[r].name);
   for (int i = 0; i < m->np; i++) snprintf(names[c++], 24, "%s", v->pressure[i]);
+  for (int i = 0; i < arm_supply_states(m); i++) arm_pressure_cmd_name(m, i, names[c++], 24);
   if (m->contact) {
     snprintf(names[c++], 24, "contact_count");
     for (int j = 0; j < m->nsec && j < ARM_MAX_SECTIONS; j++) snprintf(names[c++], 24, "contact_force_%d", (j + 1) % 100);
@@ -39,6 +41,8 @@ void arm_trajectory_row(const ArmModel *m, ArmData *d, double t, const double *q
   double *r = row + 1 + 2 * nc + m->view.nread;
   memcpy(r, p, sizeof(double) * (size_t)m->np);
   r += m->np;
+  memcpy(r, d->p_cmd, sizeof(double) * (size_t)arm_supply_states(m)); /* the commands (valve) */
+  r += arm_supply_states(m);
   if (m->contact) {
     r[0] = arm_contact_totals(m, d, q, qd, r + 1, NULL, 0);
     r += 1 + m->nsec;

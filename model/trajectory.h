@@ -4,7 +4,9 @@
  * The planar arm: t, s1..sN, theta1..thetaN, sdot1..sdotN, thetadot1..thetadotN, s (m),
  * theta_deg, tip_x, tip_z (m), p1, p2. Any other: t, s_J_I, bx_J_I, by_J_I (section J,
  * module I, 1-based), sdot_J_I, bxdot_J_I, bydot_J_I, then per section s_J (m), kappa_J
- * (1/m), phi_deg_J, then tip_x, tip_y, tip_z (m), then the pressures p_J_A. An arm with
+ * (1/m), phi_deg_J, then tip_x, tip_y, tip_z (m), then the pressures p_J_A (in the
+ * chambers), and under supply valve the commands beside them, p_cmd_J_A (the planar
+ * arm's p1_cmd, p2_cmd; under supply ideal they are p_J_A itself). An arm with
  * obstacles or objects then has contact_count (the touching points) and contact_force_J
  * (N, the magnitude of the contacts' total force on section J); one with objects each
  * one's pose object_K_x, _y, _z (m) and object_K_qw, _qx, _qy, _qz; every arm ends with
@@ -19,7 +21,7 @@
 #include "model.h"
 
 #define ARM_TRAJECTORY_MAX_COLS \
-  (1 + 2 * ARM_MAX_COORD_NAMES + ARM_MAX_READOUTS + ARM_MAX_PRESSURES + 1 + ARM_MAX_SECTIONS + 7 * ARM_MAX_OBJECTS + 2)
+  (1 + 2 * ARM_MAX_COORD_NAMES + ARM_MAX_READOUTS + 2 * ARM_MAX_PRESSURES + 1 + ARM_MAX_SECTIONS + 7 * ARM_MAX_OBJECTS + 2)
 
 /* the number of columns for m */
 int arm_trajectory_ncols(const ArmModel *m);

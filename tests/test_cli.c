@@ -46,7 +46,7 @@ static void test_params_prints_every_key(void) {
 static void test_parameters_doc_table_is_the_key_table(void) {
   static char doc[1 << 17];
   harness_slurp("docs/parameters.md", doc, sizeof doc);
-  CHECK(harness_run("params --keys") == 0 && lines(harness_out) == 2 + 33 + 14); /* the arm's keys, a section's */
+  CHECK(harness_run("params --keys") == 0 && lines(harness_out) == 2 + 40 + 14); /* the arm's keys, a section's */
   if (!strstr(doc, harness_out))
     fprintf(stderr, "  docs/parameters.md lacks `armsim params --keys`' table: paste it in\n");
   CHECK(strstr(doc, harness_out));
@@ -61,7 +61,7 @@ static void test_parameters_doc_table_is_the_key_table(void) {
     snprintf(want, sizeof want, "\n  %s ", key);
     CHECK(strstr(harness_out, want));
   }
-  CHECK(keys == 33 + 14);
+  CHECK(keys == 40 + 14);
 }
 
 /* docs/cli.md shows each command's --help (its own part; the model options once) and
