@@ -239,19 +239,15 @@ done:
 
 /* --- plot --- */
 
-static int plot_time(const CliCommand *cmd, const CliArgs *a, ArmModel *m, const char *out) {
+/* One run of the time plot's inputs on m: n samples to t_end of the arm's length s (m),
+ * section 1's bend (deg: signed in the plane of a two-actuator section, its size for a
+ * wider one) and, when P is given, each chamber's pressure (kPa, P[i n + k]) */
+static int time_run(const CliCommand *cmd, const CliArgs *a, ArmModel *m, double t_end, int n, double *t,
+                    double *s, double *th, double *P, ArmData **keep) {
   ArmData *d = arm_data_create(m);
   ArmSchedule sched = {NULL, 0};
-  double t_end, *buf = NULL;
-  ArmError err = {0};
-  int rc = EXIT_USAGE;
-  if (inputs(cmd, a, m, d, &sched) ||
-      cli_required_number(cmd, a, "t-end", 1e-3, 1e5, "s", &t_end))
-    goto done;
-  const int n = 1001;
-  buf = malloc(sizeof(double) * 3 * n);
-  double *t = buf, *s = buf + n, *th = buf + 2 * n;
-  int next = 0;
+  int rc = EXIT_USAGE, next = 0;
+  if (inputs(cmd, a, m, d, &sched)) goto done;
   for (int k = 0; k < n; k++) {
     t[k] = t_end * k / (n - 1);
     if (advance(d, &sched, &next, t[k])) {
@@ -259,31 +255,104 @@ static int plot_time(const CliCommand *cmd, const CliArgs *a, ArmModel *m, const
       rc = EXIT_SOLVER;
       goto done;
     }
-    /* the arm's length, and section 1's bend: signed in the plane of a two-actuator
-     * section, its size for a wider one */
     ArmSectionShape sh[ARM_MAX_SECTIONS];
     arm_section_shapes(m, d->q, sh);
     s[k] = 0;
     for (int j = 0; j < m->nsec; j++) s[k] += sh[j].s;
     th[k] = sh[0].shown_bend * DEG;
-  }
-  char title[160], step[96] = "a pressure step";
-  if (sched.n) snprintf(step, sizeof step, "schedule %s", cli_get(a, "schedule"));
-  else if (m->np == 2)
-    snprintf(step, sizeof step, "step to %s = %.1f, %s = %.1f kPa", m->view.pressure[0], d->p[0],
-             m->view.pressure[1], d->p[1]);
-  if (m->nsec > 1) snprintf(title, sizeof title, "%s, %d sections of %d modules, %s (theta: section 1)",
-                            arm_kind_name(m->arm), m->nsec, m->sec[0].n, step);
-  else snprintf(title, sizeof title, "%s, %d modules, %s", m->par.preset, m->n, step);
-  if (arm_plot_time(out, title, t, s, th, n, &err)) {
-    cli_error(cmd, "%s", err.message);
-    goto done;
+    for (int i = 0; P && i < m->np; i++) P[(size_t)i * n + k] = d->p[i];
   }
   rc = EXIT_OK;
 done:
-  free(buf);
   arm_schedule_free(&sched);
+  if (keep && rc == EXIT_OK) *keep = d;
+  else arm_data_free(d);
+  return rc;
+}
+
+static void time_title(const CliArgs *a, const ArmModel *m, const ArmData *d, const char *what, char *title,
+                       size_t sz) {
+  char step[96] = "a pressure step";
+  if (cli_has(a, "schedule")) snprintf(step, sizeof step, "schedule %s", cli_get(a, "schedule"));
+  else if (m->np == 2)
+    snprintf(step, sizeof step, "step to %s = %.1f, %s = %.1f kPa", m->view.pressure[0], d->p_cmd[0],
+             m->view.pressure[1], d->p_cmd[1]);
+  if (m->nsec > 1) snprintf(title, sz, "%s, %d sections of %d modules, %s%s (theta: section 1)",
+                            arm_kind_name(m->arm), m->nsec, m->sec[0].n, step, what);
+  else snprintf(title, sz, "%s, %d modules, %s%s", m->par.preset, m->n, step, what);
+}
+
+static int plot_time(const CliCommand *cmd, const CliArgs *a, ArmModel *m, const char *out) {
+  double t_end;
+  ArmError err = {0};
+  if (cli_required_number(cmd, a, "t-end", 1e-3, 1e5, "s", &t_end)) return EXIT_USAGE;
+  const int n = 1001;
+  double *buf = malloc(sizeof(double) * 3 * n);
+  if (!buf) return EXIT_SOLVER;
+  double *t = buf, *s = buf + n, *th = buf + 2 * n;
+  ArmData *d = NULL;
+  int rc = time_run(cmd, a, m, t_end, n, t, s, th, NULL, &d);
+  if (rc == EXIT_OK) {
+    char title[200];
+    time_title(a, m, d, "", title, sizeof title);
+    if (arm_plot_time(out, title, t, s, th, n, &err)) {
+      cli_error(cmd, "%s", err.message);
+      rc = EXIT_USAGE;
+    }
+  }
   arm_data_free(d);
+  free(buf);
+  return rc;
+}
+
+/* --compare-supply: the same inputs under the ideal supply and the valve's (the model's
+ * other supply parameters as given), s and theta of both, and the valve's chambers
+ * against their commands */
+static int plot_supply(const CliCommand *cmd, const CliArgs *a, ArmModel *m, const char *out) {
+  double t_end;
+  ArmError err = {0};
+  if (cli_required_number(cmd, a, "t-end", 1e-3, 1e5, "s", &t_end)) return EXIT_USAGE;
+  ArmParams p = m->par;
+  p.supply = ARM_SUPPLY_IDEAL;
+  ArmModel *mi = arm_model_create(&p, &err);
+  p.supply = ARM_SUPPLY_VALVE;
+  ArmModel *mv = mi ? arm_model_create(&p, &err) : NULL;
+  const int n = 1001;
+  double *buf = malloc(sizeof(double) * (size_t)(5 + 2 * m->np) * n);
+  ArmData *di = NULL, *dv = NULL;
+  int rc = EXIT_USAGE;
+  if (!mv || !buf) {
+    cli_error(cmd, "%s", err.message[0] ? err.message : "out of memory");
+    goto done;
+  }
+  double *t = buf, *si = t + n, *thi = si + n, *sv = thi + n, *thv = sv + n, *P = thv + n, *Pc = P + (size_t)m->np * n;
+  if ((rc = time_run(cmd, a, mi, t_end, n, t, si, thi, NULL, &di)) != EXIT_OK ||
+      (rc = time_run(cmd, a, mv, t_end, n, t, sv, thv, P, &dv)) != EXIT_OK)
+    goto done;
+  /* the commands as the schedule set them: the ideal run's chambers */
+  ArmData *dc = NULL;
+  double *skip = malloc(sizeof(double) * 2 * n);
+  if (!skip || (rc = time_run(cmd, a, mi, t_end, n, t, skip, skip + n, Pc, &dc)) != EXIT_OK) {
+    free(skip);
+    arm_data_free(dc);
+    goto done;
+  }
+  free(skip);
+  arm_data_free(dc);
+  const char *names[ARM_MAX_PRESSURES];
+  for (int i = 0; i < m->np; i++) names[i] = m->view.pressure[i];
+  char title[200];
+  time_title(a, m, di, ": ideal and valve supply", title, sizeof title);
+  if (arm_plot_supply(out, title, t, si, sv, thi, thv, P, Pc, m->np, names, n, &err)) {
+    cli_error(cmd, "%s", err.message);
+    rc = EXIT_USAGE;
+  }
+done:
+  arm_data_free(di);
+  arm_data_free(dv);
+  arm_model_free(mi);
+  arm_model_free(mv);
+  free(buf);
   return rc;
 }
 
@@ -470,8 +539,8 @@ int cmd_plot(const CliCommand *cmd, int argc, char **argv) {
     cli_error(cmd, "--out: required (a .png file)");
     return EXIT_USAGE;
   }
-  if (cli_has(&a, "validation") + cli_has(&a, "sweep") + cli_has(&a, "uncertainty") > 1) {
-    cli_error(cmd, "--validation, --sweep and --uncertainty: one plot at a time");
+  if (cli_has(&a, "validation") + cli_has(&a, "sweep") + cli_has(&a, "uncertainty") + cli_has(&a, "compare-supply") > 1) {
+    cli_error(cmd, "--validation, --sweep, --uncertainty and --compare-supply: one plot at a time");
     return EXIT_USAGE;
   }
   ArmModel *m = cli_model(cmd, &a);
@@ -485,6 +554,7 @@ int cmd_plot(const CliCommand *cmd, int argc, char **argv) {
   int rc = cli_has(&a, "validation")    ? plot_validation(cmd, &a, m, out)
            : cli_has(&a, "sweep")       ? plot_sweep(cmd, &a, m, out)
            : cli_has(&a, "uncertainty") ? plot_uncertainty(cmd, &a, m, out)
+           : cli_has(&a, "compare-supply") ? plot_supply(cmd, &a, m, out)
                                         : plot_time(cmd, &a, m, out);
   arm_model_free(m);
   return rc;

@@ -146,6 +146,7 @@ static const CliOption plot_opts[] = {
     {"sweep", NULL, "the reachable workspace of tip positions"},
     {"grid", "N", "points per pressure for --sweep, 2..100 (default 11); for --uncertainty as uncertainty's"},
     {"uncertainty", NULL, "the workspace with the Monte Carlo bands of `armsim uncertainty` (two pressures)"},
+    {"compare-supply", NULL, "the time plot under the ideal and the valve supply, with the valve's chambers against their commands"},
     {"samples", "K", "with --uncertainty: as uncertainty's --samples"},
     {"covariance-scale", "F", "with --uncertainty: as uncertainty's"},
     {"seed", "S", "with --uncertainty: as uncertainty's"},
@@ -246,7 +247,8 @@ static const CliCommand commands[] = {
      "[model options] (--p1 KPA --p2 KPA | --pressures LIST | --schedule FILE) --t-end S --out FILE.png\n"
      "       armsim plot [model options] --validation --out FILE.png\n"
      "       armsim plot [model options] --sweep [--grid N] --out FILE.png\n"
-     "       armsim plot [model options] --uncertainty [--grid N] [--samples K] [--covariance-scale F] [--seed S] --out FILE.png",
+     "       armsim plot [model options] --uncertainty [--grid N] [--samples K] [--covariance-scale F] [--seed S] --out FILE.png\n"
+     "       armsim plot [model options] (--p1 KPA --p2 KPA | --pressures LIST | --schedule FILE) --t-end S --compare-supply --out FILE.png",
      plot_opts, 1, cli_run_plugin, 0, "render", "cmd_plot"},
     {"serve",
      "The live visualiser: a web page whose sliders set the pressures while the server steps\n"

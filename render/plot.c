@@ -88,6 +88,50 @@ int arm_plot_time(const char *path, const char *title, const double *t, const do
   return finish(path, tmp, err);
 }
 
+int arm_plot_supply(const char *path, const char *title, const double *t, const double *si, const double *sv,
+                    const double *thi, const double *thv, const double *P, const double *Pc, int np,
+                    const char *const *names, int n, ArmError *err) {
+  char tmp[4200];
+  if (begin(path, tmp, sizeof tmp, "900x1000", 1, 3, err)) return -1;
+  const double *pair[2][2] = {{si, sv}, {thi, thv}};
+  const char *ylab[2] = {"s (m)", "#gh (deg)"};
+  for (int c = 0; c < 2; c++) {
+    double lo, hi, lo2, hi2;
+    range(pair[c][0], n, &lo, &hi);
+    range(pair[c][1], n, &lo2, &hi2);
+    panel(t[0], t[n - 1], fmin(lo, lo2), fmax(hi, hi2), "t (s)", ylab[c], c ? "" : title);
+    plwidth(2);
+    plcol0(C_PAPER);
+    plline(n, t, pair[c][0]);
+    plcol0(C_OURS);
+    plline(n, t, pair[c][1]);
+    plwidth(1);
+    plcol0(C_INK);
+    if (!c) plmtex("t", -1.5, 0.98, 1, "red: ideal supply, teal: valve supply");
+  }
+  double lo = INFINITY, hi = -INFINITY;
+  for (int i = 0; i < np; i++) {
+    double a, b;
+    range(P + (size_t)i * n, n, &a, &b);
+    lo = fmin(lo, a), hi = fmax(hi, b);
+    range(Pc + (size_t)i * n, n, &a, &b);
+    lo = fmin(lo, a), hi = fmax(hi, b);
+  }
+  panel(t[0], t[n - 1], lo, hi, "t (s)", "p (kPa)", "the valve's chambers (solid) and their commands (dashed)");
+  for (int i = 0; i < np; i++) {
+    plcol0(i % 2 ? C_OURS : C_P1);
+    plwidth(2);
+    pllsty(1);
+    plline(n, t, P + (size_t)i * n);
+    pllsty(2);
+    plwidth(1);
+    plline(n, t, Pc + (size_t)i * n);
+    pllsty(1);
+    plptex(t[n - 1] - 0.02 * (t[n - 1] - t[0]), P[(size_t)i * n + n - 1] + 0.02 * (hi - lo), 1, 0, 1, names[i]);
+  }
+  return finish(path, tmp, err);
+}
+
 /* one table's column (s or theta) of measured, paper and ours against the row number */
 static void validation_panel(const ArmDataset *ds, int gravity, int which, const double *sm,
                              const double *tm, const char *title) {

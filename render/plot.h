@@ -10,6 +10,12 @@
 int arm_plot_time(const char *path, const char *title, const double *t, const double *s,
                   const double *theta_deg, int n, ArmError *err);
 
+/* the ideal supply's s and theta against the valve's (n samples each), and the valve's
+ * chamber pressures P[i n + k] against their commands Pc (kPa, np of each, named) */
+int arm_plot_supply(const char *path, const char *title, const double *t, const double *s_ideal,
+                    const double *s_valve, const double *th_ideal, const double *th_valve, const double *P,
+                    const double *Pc, int np, const char *const *names, int n, ArmError *err);
+
 /* measured vs the paper's model vs ours, for each table in the data */
 int arm_plot_validation(const char *path, const char *preset, const ArmDataset *ds,
                         const double *s_model, const double *theta_model_deg, ArmError *err);

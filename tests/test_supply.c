@@ -4,6 +4,7 @@
  * and what is refused. */
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "harness.h"
 #include "model/equilibrium.h"
@@ -174,11 +175,11 @@ static void test_valve_settles_on_the_ideal_steady_state(void) {
  * byte, and no _cmd column appears */
 static void test_columns_and_the_ideal_supply(void) {
   CHECK(harness_run("simulate --p1 300 --p2 150 --t-end 0.2 --dt 0.1 --set supply=valve") == 0);
-  CHECK(!strncmp(strstr(harness_out, "tip_z,"), "tip_z,p1,p2,p1_cmd,p2_cmd,energy", 32));
+  CHECK(strstr(harness_out, "tip_z,p1,p2,p1_cmd,p2_cmd,energy,"));
   CHECK(strstr(harness_out, ",101.325,101.325,300,150,")); /* row 0: the chambers at p_atm */
-  static char plain[1 << 16];
+  static char plain[sizeof harness_out];
   CHECK(harness_run("simulate --schedule tests/reference/schedule_planar.csv --t-end 3 --dt 0.05") == 0);
-  snprintf(plain, sizeof plain, "%s", harness_out);
+  memcpy(plain, harness_out, sizeof plain);
   CHECK(!strstr(plain, "_cmd"));
   CHECK(harness_run("simulate --schedule tests/reference/schedule_planar.csv --t-end 3 --dt 0.05 --set supply=ideal") == 0);
   CHECK(strcmp(plain, harness_out) == 0);
@@ -202,7 +203,27 @@ static void test_supply_refusals(void) {
   CHECK(strstr(harness_err, "regulator_gain"));
 }
 
+/* plot --compare-supply: a 900 x 1000 PNG, written whole; refused beside another plot */
+static void test_plot_compare_supply(void) {
+  const char *out = "/tmp/armsim_test_supply.png";
+  unlink(out);
+  CHECK(harness_run("plot --p1 300 --p2 150 --t-end 0.3 --compare-supply --out /tmp/armsim_test_supply.png") == 0);
+  FILE *f = fopen(out, "rb");
+  CHECK(f);
+  unsigned char h[24];
+  const size_t got = fread(h, 1, sizeof h, f);
+  fclose(f);
+  CHECK(got == 24 && !memcmp(h + 1, "PNG", 3));
+  const unsigned w = (unsigned)h[16] << 24 | h[17] << 16 | h[18] << 8 | h[19];
+  const unsigned hh = (unsigned)h[20] << 24 | h[21] << 16 | h[22] << 8 | h[23];
+  CHECK(w == 900 && hh == 1000);
+  unlink(out);
+  CHECK(harness_run("plot --p1 300 --p2 150 --t-end 0.3 --compare-supply --sweep --out /tmp/armsim_test_supply.png") != 0);
+  CHECK(strstr(harness_err, "--compare-supply") && access(out, F_OK) != 0);
+}
+
 const TestCase supply_tests[] = {
+    {"supply: plot --compare-supply", test_plot_compare_supply},
     {"supply: a blocked chamber fills along ISO 6358's curve", test_blocked_chamber_fills_along_iso6358},
     {"supply: a moving chamber keeps its energy balance (n = 1.2)", test_free_chamber_energy_balance_polytropic},
     {"supply: a moving chamber keeps its mass (n = 1)", test_free_chamber_mass_balance_isothermal},
