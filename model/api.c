@@ -408,6 +408,10 @@ void armsim_data_pressures(const armsim_data *d, double *p_kpa) {
   memcpy(p_kpa, d->d->p, sizeof(double) * (size_t)d->d->m->np);
 }
 
+void armsim_data_pressures_cmd(const armsim_data *d, double *p_cmd_kpa) {
+  memcpy(p_cmd_kpa, d->d->p_cmd, sizeof(double) * (size_t)d->d->m->np);
+}
+
 int armsim_data_set_state(armsim_data *d, const double *q, const double *qd, armsim_error *err) {
   clear(err);
   NEED(d, "state");

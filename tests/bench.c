@@ -127,12 +127,13 @@ static double octarm_run(const ArmModel *m, double rtol, double *tips, double *w
   return t;
 }
 
-static void bench_octarm(int n) {
+static void bench_octarm(int n, int valve) {
   ArmParams p;
   ArmError err = {0};
   arm_params_preset(&p, "consistent", &err);
   arm_params_set_section_modules(&p, n);
   arm_params_set_arm(&p, ARM_ARM_OCTARM, 3, &err);
+  if (valve) arm_params_set(&p, "supply", "valve", &err); /* the chambers fill from p_atm */
   ArmModel *m = arm_model_create(&p, &err);
   if (!m) { fprintf(stderr, "bench: %s\n", err.message); return; }
   double tips[18], ref[18], wall, best = 1e30, w;
@@ -151,8 +152,9 @@ static void bench_octarm(int n) {
   for (int k = 0; k < 6; k++)
     err_m = fmax(err_m, hypot(hypot(tips[3 * k] - ref[3 * k], tips[3 * k + 1] - ref[3 * k + 1]),
                               tips[3 * k + 2] - ref[3 * k + 2]));
-  printf("octarm 3 x %-2d modules %9.1fx real time  (%.4f s wall for 60 s, a step every 10 s, "
-         "%ld CVODE steps; tip within %.2g mm of rtol 1e-10)\n", n, 60 / best, best, steps, 1e3 * err_m);
+  printf("octarm 3 x %-2d modules%s %9.1fx real time  (%.4f s wall for 60 s, a step every 10 s, "
+         "%ld CVODE steps; tip within %.2g mm of rtol 1e-10)%s\n", n, valve ? ", valve supply" : "", 60 / best, best,
+         steps, 1e3 * err_m, valve ? "  target 500x" : "");
   const double tot = pr.time_total_s;
   printf("              time in: rhs %.0f%%, Newton matrices %.0f%%, LU %.0f%%, solves %.0f%%, CVODE's own %.0f%% "
          "(timed inside a sixth run, %.2f x the best)\n", 100 * pr.time_rhs_s / tot, 100 * pr.time_jacobian_s / tot,
@@ -678,6 +680,8 @@ static void bench_processes(const char *armsim) {
     bench_process(armsim, "Octarm VI 3 x 3 between two walls, 60 s of that schedule", dir, c11, 60, 500);
     char *c12[] = {"--arm", "octarm", "--schedule", octarm, "--t-end", "60", "--dt", "1", NULL};
     bench_process(armsim, "Octarm VI 3 x 3, the same 60 s without them", dir, c12, 60, 0);
+    char *c12v[] = {"--arm", "octarm", "--schedule", octarm, "--t-end", "60", "--dt", "1", "--set", "supply=valve", NULL};
+    bench_process(armsim, "Octarm VI 3 x 3, the same 60 s, valve supply", dir, c12v, 60, 500);
   }
   /* the issue's wall case: the wall world, its distal section pressed on the wall at a
    * new level every 10 s (p_3_2 in [275, 448] kPa, p_3_1 half-way, p_3_3 at p_atm: toward
@@ -929,10 +933,11 @@ int main(int argc, char **argv) {
     return 0;
   }
   if (argc > 1 && !strcmp(argv[1], "octarm")) { /* octarm [N]: both figures, or one N */
-    if (argc > 2) bench_octarm(atoi(argv[2]));
+    if (argc > 2) bench_octarm(atoi(argv[2]), argc > 3 && !strcmp(argv[3], "valve"));
     else {
-      bench_octarm(3);
-      bench_octarm(20);
+      bench_octarm(3, 0);
+      bench_octarm(3, 1);
+      bench_octarm(20, 0);
     }
     return 0;
   }
@@ -973,8 +978,9 @@ int main(int argc, char **argv) {
   bench_contact();
   step_header(sundials);
   for (int i = 0; i < 5; i++) bench_step_response(ns[i]);
-  bench_octarm(3);
-  bench_octarm(20);
+  bench_octarm(3, 0);
+  bench_octarm(3, 1);
+  bench_octarm(20, 0);
   bench_render();
   bench_batch(armsim);
   bench_server(armsim);

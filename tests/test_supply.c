@@ -6,6 +6,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "armsim/armsim.h"
 #include "harness.h"
 #include "model/equilibrium.h"
 #include "model/model.h"
@@ -203,6 +204,36 @@ static void test_supply_refusals(void) {
   CHECK(strstr(harness_err, "regulator_gain"));
 }
 
+/* The C API: the command set, the chambers filling toward it; ideal: the same at once */
+static void test_api_commands_and_chambers(void) {
+  armsim_error e;
+  armsim_params *p = armsim_params_create("consistent", &e);
+  CHECK(p && armsim_params_set(p, "supply", "valve", &e) == 0);
+  armsim_model *m = armsim_model_create(p, &e);
+  armsim_params_free(p);
+  CHECK(m);
+  armsim_data *d = armsim_data_create(m, &e);
+  const double cmd[2] = {300, 150};
+  double pc[2], pch[2];
+  CHECK(armsim_data_set_pressures(d, cmd, 2, &e) == 0);
+  armsim_data_pressures_cmd(d, pc);
+  armsim_data_pressures(d, pch);
+  CHECK(pc[0] == 300 && pc[1] == 150 && pch[0] == PA && pch[1] == PA);
+  CHECK(armsim_step(d, 0.005, &e) == 0); /* 5 ms: on the way (choked: ~8,400 kPa/s) */
+  armsim_data_pressures(d, pch);
+  CHECK(pch[0] > 130 && pch[0] < 200 && pch[1] > PA && pch[1] < 150);
+  CHECK(armsim_step(d, 1.0, &e) == 0);
+  armsim_data_pressures(d, pch);
+  CHECK_NEAR(pch[0], 300, 0.05); /* the last of the ringing at 1 s */
+  CHECK_NEAR(pch[1], 150, 0.05);
+  const double bad[2] = {999, 150};
+  CHECK(armsim_data_set_pressures(d, bad, 2, &e) == -1);
+  armsim_data_pressures_cmd(d, pc);
+  CHECK(pc[0] == 300 && pc[1] == 150); /* refused: the command stays */
+  armsim_data_free(d);
+  armsim_model_free(m);
+}
+
 /* plot --compare-supply: a 900 x 1000 PNG, written whole; refused beside another plot */
 static void test_plot_compare_supply(void) {
   const char *out = "/tmp/armsim_test_supply.png";
@@ -224,6 +255,7 @@ static void test_plot_compare_supply(void) {
 
 const TestCase supply_tests[] = {
     {"supply: plot --compare-supply", test_plot_compare_supply},
+    {"supply: the C API's commands and chambers", test_api_commands_and_chambers},
     {"supply: a blocked chamber fills along ISO 6358's curve", test_blocked_chamber_fills_along_iso6358},
     {"supply: a moving chamber keeps its energy balance (n = 1.2)", test_free_chamber_energy_balance_polytropic},
     {"supply: a moving chamber keeps its mass (n = 1)", test_free_chamber_mass_balance_isothermal},

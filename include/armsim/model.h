@@ -67,10 +67,15 @@ void armsim_data_free(armsim_data *d);
 void armsim_data_reset(armsim_data *d);
 const armsim_model *armsim_data_model(const armsim_data *d);
 
-/* the pressures in force from now on (kPa absolute, npressures of them), each within
- * [p_min, p_max]; a refusal changes nothing */
+/* the commanded pressures from now on (kPa absolute, npressures of them), each within
+ * [p_min, p_max]; a refusal changes nothing. Under the parameter `supply: "ideal"` (the
+ * default) they are in the chambers at once; under "valve" the regulators fill the
+ * chambers toward them (docs/model.md, the supply). */
 int armsim_data_set_pressures(armsim_data *d, const double *p_kpa, int n, armsim_error *err);
+/* the pressures in the chambers now, and the commanded ones (kPa, npressures each): the
+ * same under the ideal supply */
 void armsim_data_pressures(const armsim_data *d, double *p_kpa);
+void armsim_data_pressures_cmd(const armsim_data *d, double *p_cmd_kpa);
 /* The state (ncoords values each; NULL keeps that part). Lengths must be > 0 and the
  * arm clear of obstacles; the integrator restarts from it. */
 int armsim_data_set_state(armsim_data *d, const double *q, const double *qd, armsim_error *err);
