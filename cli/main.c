@@ -182,7 +182,9 @@ static const CliCommand commands[] = {
      "(BDF, its Newton systems O(N) on the chain). CSV columns: t, the coordinates, their\n"
      "rates, the readouts, the pressures: the planar arm's t, s1..sN, theta1..thetaN (rad),\n"
      "sdot1.., thetadot1.., s (m), theta_deg, tip_x, tip_z (m), p1, p2 (kPa); the others'\n"
-     "s_J_I, bx_J_I, by_J_I, ..., s_J, kappa_J, phi_deg_J, tip_x, tip_y, tip_z, p_J_A; an arm\n"
+     "s_J_I, bx_J_I, by_J_I, ..., s_J, kappa_J, phi_deg_J, tip_x, tip_y, tip_z, p_J_A; under\n"
+     "--set supply=valve the pressures are the chambers' and the commands follow them\n"
+     "(p1_cmd, p2_cmd | p_cmd_J_A; every chamber starts at p_atm); an arm\n"
      "with obstacles or objects then contact_count and contact_force_J (N, on section J); with\n"
      "objects each one's pose object_K_x, _y, _z (m), object_K_qw, _qx, _qy, _qz; every arm\n"
      "then energy (T + V - W, the contacts' springs in) and dissipated (J since t = 0).",

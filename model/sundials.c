@@ -41,9 +41,10 @@ typedef struct Reduced {
    * + P_v x_v)), D = I - gamma J_pp (each chamber's own rate against its pressure), and
    * P_q, P_v rank one per chamber (its rate against its actuator's length and rate, along
    * the length's gradient g_i). The arm's matrix then gains -gamma^2 F_p D^-1 diag(alpha)
-   * G^T, F_p = df/dp: the gas's spring, a third of the actuators' own, without which the
-   * Newton iterations fail to converge (make bench: 2.4 x the steps). The dense matrix
-   * takes it as it is, the chain's by Woodbury's identity (np solves a factorization). */
+   * G^T, F_p = df/dp: the gas's spring, a third of the actuators' own (under a stiff
+   * regulator, 5 1/kPa, 17% fewer steps with it; at the default gain about as many). The
+   * dense matrix takes it as it is, the chain's by Woodbury's identity (np solves a
+   * factorization). */
   int nps;
   double Jp[ARM_MAX_PRESSURES], Dinv[ARM_MAX_PRESSURES];
   double nP[ARM_MAX_PRESSURES], beta[ARM_MAX_PRESSURES]; /* 1/s: n p v / V, (dp/dt) v / V */

@@ -11,6 +11,7 @@
 #include "model/equilibrium.h"
 #include "model/model.h"
 #include "model/params_io.h"
+#include "model/sundials.h"
 #include "model/supply.h"
 
 #define PA 101.325 /* kPa */
@@ -171,6 +172,41 @@ static void test_valve_settles_on_the_ideal_steady_state(void) {
   arm_model_free(m);
 }
 
+/* The Newton matrix with the gas's spring: under a stiff regulator (5 1/kPa: fully open
+ * at 0.2 kPa) Octarm VI's 10 s after a step of all nine commands take about as many
+ * steps on the chain's O(N) matrix (the spring added by Woodbury's identity) as on the
+ * dense one, and the two agree */
+static void test_valve_newton_has_the_gas_spring(void) {
+  ArmParams p;
+  ArmError err = {0};
+  arm_params_preset(&p, "consistent", &err);
+  arm_params_set_arm(&p, ARM_ARM_OCTARM, 3, &err);
+  CHECK(arm_params_set(&p, "supply", "valve", &err) == 0 && arm_params_set(&p, "regulator_gain", "5", &err) == 0);
+  ArmModel *m = arm_model_create(&p, &err);
+  CHECK(m);
+  const double cmd[9] = {400, 150, 200, 250, 120, 330, PA, 400, 200};
+  double tip[2][3];
+  long steps[2];
+  for (int k = 0; k < 2; k++) {
+    ArmData *d = arm_data_create(m);
+    d->newton = k ? ARM_NEWTON_DENSE : ARM_NEWTON_CHAIN;
+    CHECK(arm_data_set_pressure_vector(d, cmd, 9, &err) == 0);
+    CHECK(arm_integrate(d, 10) == 0);
+    ArmSolverStats st;
+    arm_integrator_stats(d, &st);
+    steps[k] = st.steps;
+    ArmSectionShape sh[ARM_MAX_SECTIONS];
+    arm_section_shapes(m, d->q, sh);
+    memcpy(tip[k], sh[2].tip, sizeof tip[k]);
+    arm_data_free(d);
+  }
+  /* measured 4,719 and 3,772 (the chain's leaves out gravity's and the velocity terms);
+   * with Woodbury's correction of the wrong sign, 5,702 */
+  CHECK(steps[0] < 1.35 * steps[1]);
+  for (int c = 0; c < 3; c++) CHECK_NEAR(tip[0][c], tip[1][c], 1e-6); /* m: both at rtol 1e-6 */
+  arm_model_free(m);
+}
+
 /* The CLI: under the valve the commands sit beside the chambers' pressures, which start
  * at p_atm; under the ideal supply (the default, or named) the table is today's byte for
  * byte, and no _cmd column appears */
@@ -256,6 +292,7 @@ static void test_plot_compare_supply(void) {
 const TestCase supply_tests[] = {
     {"supply: plot --compare-supply", test_plot_compare_supply},
     {"supply: the C API's commands and chambers", test_api_commands_and_chambers},
+    {"supply: the Newton matrix has the gas's spring", test_valve_newton_has_the_gas_spring},
     {"supply: a blocked chamber fills along ISO 6358's curve", test_blocked_chamber_fills_along_iso6358},
     {"supply: a moving chamber keeps its energy balance (n = 1.2)", test_free_chamber_energy_balance_polytropic},
     {"supply: a moving chamber keeps its mass (n = 1)", test_free_chamber_mass_balance_isothermal},
