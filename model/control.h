@@ -92,6 +92,20 @@ typedef int (*ArmControlFn)(void *ctx, double t_s, const double *q, const double
                             const double *p_kpa, double *p_cmd_kpa);
 void arm_controller_set_law(ArmController *c, ArmControlFn fn, void *ctx);
 
+/* --- path files ---
+ * CSV text with a header: t,x,y,z (s, m: a tip path), or a shape path, the planar arm's
+ * t,s,theta_deg and the others' t,s_1,kappa_1,phi_deg_1,...,s_S,kappa_S,phi_deg_S (s, m,
+ * 1/m, deg). Blank lines and '#' comments skipped. On success *rows (malloc'd: free it)
+ * holds nrows rows of ncols values in the units arm_controller_create(_shape) takes
+ * (deg turned to rad), *shape 1 for a shape path. -1 with err naming the line and
+ * column ("path line 4, column y: ...") and the range. */
+int arm_control_path_parse(const ArmModel *m, const char *text, double **rows, int *nrows, int *ncols,
+                           int *shape, ArmError *err);
+/* A controller from a parsed path: kind "tip" wants a tip path; "shape" either (a tip
+ * path's shapes are its steady states'). */
+ArmController *arm_controller_from_path(const ArmModel *m, const char *kind, const double *rows, int nrows,
+                                        int ncols, int shape, double rate_hz, ArmError *err);
+
 /* --- the loop runner --- */
 
 /* The tracking errors of a run: |tip - target| (m) over every tick */

@@ -184,6 +184,17 @@ int arm_gaussians(unsigned long seed, double *z, int n) {
   return 0;
 }
 
+ArmRng *arm_rng_create(unsigned long seed) {
+  gsl_rng *r = gsl_rng_alloc(gsl_rng_mt19937);
+  if (r) gsl_rng_set(r, seed);
+  return (ArmRng *)r;
+}
+void arm_rng_seed(ArmRng *r, unsigned long seed) { gsl_rng_set((gsl_rng *)r, seed); }
+double arm_rng_gaussian(ArmRng *r) { return gsl_ran_gaussian((gsl_rng *)r, 1.0); }
+void arm_rng_free(ArmRng *r) {
+  if (r) gsl_rng_free((gsl_rng *)r);
+}
+
 void arm_sort(double *v, size_t n) { gsl_sort(v, 1, n); }
 
 double arm_quantile_sorted(const double *sorted, size_t n, double f) {

@@ -27,6 +27,13 @@ int arm_cholesky(double *A, int n);
  * MT19937 seeded with seed (its low 32 bits; 0 is MT19937's default seed 4357): the same
  * seed, the same numbers. 0, or -1 out of memory. */
 int arm_gaussians(unsigned long seed, double *z, int n);
+/* A generator kept across calls (GSL's MT19937, seeded as arm_gaussians): a loop's
+ * noise drawn one at a time with no allocation per draw. NULL out of memory. */
+typedef struct ArmRng ArmRng;
+ArmRng *arm_rng_create(unsigned long seed);
+void arm_rng_seed(ArmRng *r, unsigned long seed);
+double arm_rng_gaussian(ArmRng *r); /* one standard normal deviate */
+void arm_rng_free(ArmRng *r);
 /* ascending sort in place; the f-quantile (0..1) of sorted data, interpolated
  * (gsl_stats_quantile_from_sorted_data); the arithmetic mean */
 void arm_sort(double *v, size_t n);

@@ -17,7 +17,7 @@ layers=(
   "equilibrium simulate"
   "validate"
   "analysis calibrate"
-  "uncertainty"
+  "uncertainty control"
   "report"
   "api"
 )
