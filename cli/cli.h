@@ -122,5 +122,7 @@ int cmd_render(const CliCommand *cmd, int argc, char **argv);
 int cmd_animate(const CliCommand *cmd, int argc, char **argv);
 int cmd_plot(const CliCommand *cmd, int argc, char **argv);
 int cmd_serve(const CliCommand *cmd, int argc, char **argv);
+int cmd_track(const CliCommand *cmd, int argc, char **argv);
+extern const CliOption track_opts[];
 
 #endif

@@ -206,6 +206,13 @@ static const CliCommand commands[] = {
      "Exit 2 with the nearest reachable shape when the target is out of reach.",
      "[model options] (--s M --theta DEG | --s M --kappa K [--phi DEG] | --tip X,Y,Z) [--format text|json]",
      inverse_opts, 1, cmd_inverse},
+    {"track",
+     "A closed loop around the simulation along a path: at --control-rate it reads the\n"
+     "measured tip (with --sensor-noise, --sensor-delay) and sets the commanded pressures:\n"
+     "feed-forward from the inverse statics plus a PI correction (docs/control.md). Reports\n"
+     "the tracking error; --out writes the trajectory beside the target.",
+     "[model options] --path FILE.csv [--controller tip|shape] [--control-rate HZ] [--out FILE.csv] [--format text|json]",
+     track_opts, 1, cmd_track},
     {"modes",
      "Linearized dynamics at the steady state: every mode's eigenvalue, natural frequency,\n"
      "damping ratio and dominant coordinate, sorted by frequency (GSL nonsymmetric eigensolver).",

@@ -14,18 +14,19 @@
 
 #define ERR(...) arm_fail(err, "", __VA_ARGS__)
 
-/* Default gains. The loop's plant, from the correction v (m of tip) through J^+ to the
- * tip, is about 1 / (tau s + 1): statically 1 (J^+ inverts the statics) and Octarm's
- * bending modes overdamped with tau 1.5-3 s (armsim modes). A PI on a first-order lag:
- * kp 4 takes the closed loop to about tau / (1 + kp), under a second; ki = kp / tau
- * (tau 2 s) cancels the lag's pole, so the integral removes the static miss at the same
- * pace without overshoot. Higher kp amplifies the sensor's noise into the commands and
- * rings against the delay (a 50 ms delay stays stable at these). lambda: the
- * pseudo-inverse's damping, in the Jacobian's units (m/kPa), about 1% of its largest
- * singular value (Octarm's ~2e-4 m/kPa): near-singular directions (the straight arm's)
- * get bounded pressure corrections. */
-#define KP_DEFAULT 4.0
-#define KI_DEFAULT 2.0
+/* Default gains. From the correction v (m of tip) through J^+ the tip's response is
+ * statically 1 (J^+ inverts the statics), along the arm's axis almost at once (axial
+ * modes near 1e3 1/s), across it a lag of 1.5-3 s (Octarm's overdamped bending modes,
+ * armsim modes). Through a sensor delay of D ticks a quasi-static loop of gain kp
+ * diverges once kp nears 1 (z^D + kp = 0); measured on the shipped circle, kp 4, ki 2
+ * gives 0.9 mm settled RMS undelayed but diverges at a 50 ms delay, kp 0.5 at 50 ms
+ * too. kp 0.2, ki 1 (the integral's time constant 1 s, well inside the 10 ms ticks and
+ * under the bending lag) stays stable to a 50 ms delay: 2.7 mm undelayed, 5.1 mm at
+ * 50 ms. lambda: the pseudo-inverse's damping, in the Jacobian's units (m/kPa), about
+ * 1% of its largest singular value (Octarm's ~2e-4 m/kPa): near-singular directions
+ * (the straight arm's) get bounded pressure corrections. */
+#define KP_DEFAULT 0.2
+#define KI_DEFAULT 1.0
 #define LAMBDA_DEFAULT 2e-6
 
 /* the feed-forward solve: stop at this miss (m; shape: the fit scales' 1e-3), and the
