@@ -16,6 +16,7 @@
 #include <unistd.h>
 
 #include "analysis.h"
+#include "control.h"
 #include "damping.h"
 #include "numeric.h"
 #include "params_io.h"
@@ -808,4 +809,108 @@ void armsim_data_energy(armsim_data *d, double *energy_j, double *dissipated_j) 
   ArmData *ad = d->d;
   if (energy_j) *energy_j = arm_energy(ad->m, ad, ad->q, ad->qd, ad->p);
   if (dissipated_j) *dissipated_j = ad->dissipated;
+}
+
+/* --- closed loops (control.h) --- */
+
+void armsim_track_options_default(armsim_track_options *o) {
+  memset(o, 0, sizeof *o);
+  o->controller = "tip";
+  o->control_rate_hz = 100;
+  o->seed = 1;
+  o->kp = 0.2;
+  o->ki = 1;
+  o->dt_s = 0.01;
+  o->rtol = 1e-4;
+  o->atol = 1e-7;
+}
+
+int armsim_track_ncolumns(const armsim_model *m) { return m ? arm_track_ncols(m->m) : 0; }
+
+int armsim_track_column(const armsim_model *m, int i, char *buf, int buf_sz) {
+  if (!m || !buf || buf_sz < 1 || i < 0 || i >= arm_track_ncols(m->m)) return -1;
+  arm_track_column(m->m, i, buf, (size_t)buf_sz);
+  return 0;
+}
+
+/* the user's law sees the view's coordinates: q turned at each tick, in buffers made once */
+typedef struct {
+  const ArmModel *m;
+  armsim_controller_fn fn;
+  void *ctx;
+  double view_q[ARMSIM_MAX_COORDS], view_qd[ARMSIM_MAX_COORDS];
+} TrackLaw;
+
+static int track_law(void *ctx, double t, const double *q, const double *qd, const double *tip, const double *p,
+                     double *p_cmd) {
+  TrackLaw *l = ctx;
+  arm_q_to_view(l->m, q, l->view_q);
+  arm_q_to_view(l->m, qd, l->view_qd);
+  return l->fn(l->ctx, t, l->view_q, l->view_qd, tip, p, p_cmd);
+}
+
+int armsim_track(armsim_data *d, const char *path_csv, const armsim_track_options *opt, double **rows, long *nrows,
+                 armsim_track_result *res, armsim_error *err) {
+  clear(err);
+  NEED(d && path_csv, "track");
+  if (rows) *rows = NULL;
+  if (nrows) *nrows = 0;
+  armsim_track_options o;
+  if (opt) o = *opt;
+  else armsim_track_options_default(&o);
+  ArmData *ad = d->d;
+  const ArmModel *m = ad->m;
+  if (!(o.dt_s >= 1e-6 && o.dt_s <= 1e3)) return fail(err, "dt", "dt: %g s is outside [1e-06, 1000]", o.dt_s);
+  if (!(o.rtol >= 1e-12 && o.rtol <= 0.1 && o.atol >= 1e-15 && o.atol <= 0.1))
+    return fail(err, "rtol", "rtol, atol: %g, %g are outside [1e-12, 0.1], [1e-15, 0.1]", o.rtol, o.atol);
+  double *path = NULL;
+  int np = 0, nc = 0, shape = 0;
+  if (arm_control_path_parse(m, path_csv, &path, &np, &nc, &shape, E(err))) return -1;
+  ArmController *c = arm_controller_from_path(m, o.controller ? o.controller : "tip", path, np, nc, shape,
+                                              o.control_rate_hz, E(err));
+  free(path);
+  if (!c) return -1;
+  TrackLaw *law = NULL;
+  double *out = NULL;
+  long n = 0;
+  int rc = -1;
+  if (arm_controller_set_gains(c, o.kp, o.ki, 2e-6, E(err)) ||
+      arm_controller_set_sensor(c, o.sensor_noise_m, o.sensor_delay_s, o.seed, E(err)))
+    goto done;
+  if (o.fn) {
+    if (!(law = malloc(sizeof *law))) {
+      fail(err, "", "out of memory");
+      goto done;
+    }
+    law->m = m, law->fn = o.fn, law->ctx = o.ctx;
+    arm_controller_set_law(c, track_law, law);
+  }
+  if (rows) {
+    n = arm_track_nrows(arm_controller_t_end(c), o.dt_s, E(err));
+    if (n < 0) goto done;
+    if (!(out = malloc(sizeof(double) * (size_t)n * (size_t)arm_track_ncols(m)))) {
+      fail(err, "", "out of memory for %ld rows", n);
+      goto done;
+    }
+  }
+  ad->rtol = o.rtol;
+  ad->atol = o.atol;
+  arm_integrator_restart(ad);
+  ArmTrackStats st;
+  if (arm_track(c, ad, o.dt_s, out, n, &st, E(err))) goto done;
+  if (res) {
+    res->rms_error_m = st.rms_error_m, res->max_error_m = st.max_error_m, res->final_error_m = st.final_error_m;
+    res->rms_error_settled_m = st.rms_error_settled_m, res->ticks = st.ticks;
+  }
+  if (rows) {
+    *rows = out;
+    out = NULL;
+    if (nrows) *nrows = n;
+  }
+  rc = 0;
+done:
+  free(out);
+  free(law);
+  arm_controller_free(c);
+  return rc;
 }

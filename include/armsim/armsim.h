@@ -7,6 +7,7 @@
  *   sim.h      stepping, trajectories, steady states, inverse statics, modes
  *   world.h    loads, obstacles and free objects of a run
  *   render.h   frames to memory
+ *   control.h  closed loops: built-in controllers or a callback along a path
  *
  * The model's equations and parameters: docs/model.md and docs/parameters.md of the
  * source, and armsim(1). */
@@ -19,5 +20,6 @@
 #include "sim.h"
 #include "world.h"
 #include "render.h"
+#include "control.h"
 
 #endif
