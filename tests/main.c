@@ -58,7 +58,7 @@ int main(int argc, char **argv) {
       return 2;
     } else if (nfilters < MAX_FILTERS) filters[nfilters++] = argv[i];
   }
-  const TestCase *suites[] = {params_tests, model_tests, chain_tests, spatial_tests, world_tests, objects_tests, api_tests, batch_tests, uncertainty_tests, cli_tests, analysis_tests, render_tests,
+  const TestCase *suites[] = {params_tests, model_tests, chain_tests, spatial_tests, world_tests, objects_tests, api_tests, batch_tests, uncertainty_tests, control_tests, cli_tests, analysis_tests, render_tests,
                                 server_tests};
   int passed = 0, failed = 0, matched[MAX_FILTERS] = {0};
   for (size_t s = 0; s < sizeof suites / sizeof suites[0]; s++)
