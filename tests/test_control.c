@@ -91,8 +91,9 @@ static void test_circle(void) {
   printf("  circle: settled RMS %.3f mm (final %.3f mm), with a 50 ms delay %.3f mm\n", rms * 1e3,
          st.final_error_m * 1e3, late * 1e3);
   CHECK(rms < 4e-3);
-  CHECK(st.final_error_m < 1e-3);
+  CHECK(st.final_error_m < 0.2e-3); /* measured 0.03 mm; 0.7 mm without the integral */
   CHECK(late < 8e-3);
+  CHECK(late > 1.3 * rms); /* the delay costs: 5.1 against 2.7 mm */
 }
 
 /* the valve supply's chambers lag their commands: the same loop tracks worse */
@@ -103,25 +104,35 @@ static void test_circle_valve(void) {
   CHECK(valve > ideal);
 }
 
-/* a target far out of reach: no failure, the commands at the pressure limits and within
- * them, the integral not wound up (the miss ends where the feed-forward's nearest is) */
+/* a target far out of reach for 3 s, then one within: no failure, the commands at the
+ * pressure limits and within them while out of reach, and the integral not wound up
+ * there (conditional integration), so the reachable target is neared soon after (measured
+ * 2.3 mm 6 s on, the bending lag's tail; wound up, 30 mm) */
 static void test_unreachable(void) {
   ArmModel *m = octarm(NULL);
   ArmError err = {0};
-  const double path[] = {0, 0.3, 0, 1.3, 3, 0.3, 0, 1.3};
-  ArmController *c = arm_controller_create(m, "tip", path, 2, 100, &err);
+  const double path[] = {0, 0.3, 0, 1.3, 3, 0.3, 0, 1.3, 3.01, 0.01, 0, 1.33, 9, 0.01, 0, 1.33};
+  ArmController *c = arm_controller_create(m, "tip", path, 4, 100, &err);
   CHECK(c);
   ArmData *d = arm_data_create(m);
   ArmTrackStats st;
-  CHECK(arm_track(c, d, 0.1, NULL, 0, &st, &err) == 0);
+  const long n = arm_track_nrows(9, 0.1, &err);
+  const int nc = arm_track_ncols(m);
+  double *rows = malloc(sizeof(double) * (size_t)(n * nc));
+  CHECK(arm_track(c, d, 0.1, rows, n, &st, &err) == 0);
   int at_limit = 0;
+  const double *r = rows + 29 * nc; /* t = 2.9 s */
   for (int i = 0; i < m->np; i++) {
-    CHECK(d->p_cmd[i] >= m->par.p_min && d->p_cmd[i] <= m->par.p_max);
-    at_limit += d->p_cmd[i] == m->par.p_min || d->p_cmd[i] == m->par.p_max;
+    CHECK(r[7 + i] >= m->par.p_min && r[7 + i] <= m->par.p_max);
+    at_limit += r[7 + i] == m->par.p_min || r[7 + i] == m->par.p_max;
   }
-  printf("  unreachable: %d of %d commands at a limit, final miss %.1f mm\n", at_limit, m->np, st.final_error_m * 1e3);
+  const double miss = sqrt(pow(r[4] - 0.3, 2) + pow(r[5], 2) + pow(r[6] - 1.3, 2));
+  printf("  unreachable: %d of %d commands at a limit, miss %.1f mm; then reachable, final miss %.3f mm\n", at_limit,
+         m->np, miss * 1e3, st.final_error_m * 1e3);
   CHECK(at_limit > 0);
-  CHECK(st.final_error_m > 0.2);
+  CHECK(miss > 0.2);
+  CHECK(st.final_error_m < 10e-3);
+  free(rows);
   arm_data_free(d);
   arm_controller_free(c);
   arm_model_free(m);
