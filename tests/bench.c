@@ -20,6 +20,7 @@
 #include "model/linalg.h"
 #include "model/sundials.h"
 #include "model/equilibrium.h"
+#include "model/control.h"
 #include "serve_util.h"
 #include "render/png.h"
 #include "render/render.h"
@@ -125,6 +126,52 @@ static double octarm_run(const ArmModel *m, double rtol, double *tips, double *w
   if (prof) arm_integrator_stats(d, prof); /* the times are the whole run's */
   arm_data_free(d);
   return t;
+}
+
+/* armsim track's real-time factor: Octarm VI (3 x 3) along the shipped circle (12 s) at
+ * 100 Hz control, the best of 3 (the feed-forward precomputation counted apart and in
+ * the whole), beside its accuracy: the settled RMS tip error, and its move from track's
+ * tolerances (1e-4, 1e-7) to 1e-6, 1e-9 */
+static void bench_track(void) {
+  ArmParams p;
+  ArmError err = {0};
+  arm_params_preset(&p, "consistent", &err);
+  arm_params_set_arm(&p, ARM_ARM_OCTARM, 3, &err);
+  ArmModel *m = arm_model_create(&p, &err);
+  FILE *f = fopen("data/paths/circle.csv", "r");
+  static double path[4 * 4096];
+  int n = 0;
+  char line[256];
+  if (!m || !f) { fprintf(stderr, "bench: track: no model or data/paths/circle.csv\n"); if (f) fclose(f); arm_model_free(m); return; }
+  if (!fgets(line, sizeof line, f)) n = -1;
+  while (n >= 0 && n < 4096 && fgets(line, sizeof line, f))
+    if (sscanf(line, "%lf,%lf,%lf,%lf", &path[4 * n], &path[4 * n + 1], &path[4 * n + 2], &path[4 * n + 3]) == 4) n++;
+  fclose(f);
+  double best_pre = 1e30, best_run = 1e30, rms = 0, rms_tight = 0;
+  for (int r = 0; r < 4; r++) {
+    const double t0 = arm_now_s();
+    ArmController *c = arm_controller_create(m, "tip", path, n, 100, &err);
+    const double t1 = arm_now_s();
+    ArmData *d = arm_data_create(m);
+    if (!c || !d) { fprintf(stderr, "bench: track: %s\n", err.message); arm_controller_free(c); arm_data_free(d); break; }
+    if (r < 3) d->rtol = 1e-4, d->atol = 1e-7; /* track's; the last run at simulate's */
+    ArmTrackStats st;
+    const int rc = arm_track(c, d, 0.1, NULL, 0, &st, &err);
+    const double t2 = arm_now_s();
+    arm_controller_free(c);
+    arm_data_free(d);
+    if (rc) { fprintf(stderr, "bench: track: %s\n", err.message); break; }
+    if (r < 3) {
+      best_pre = fmin(best_pre, t1 - t0), best_run = fmin(best_run, t2 - t1), rms = st.rms_error_settled_m;
+    } else {
+      rms_tight = st.rms_error_settled_m;
+    }
+  }
+  const double t_end = path[4 * (n - 1)];
+  printf("track octarm circle 100 Hz %6.1fx real time  (%.3f s loop + %.3f s feed-forward for %.0f s: %.1fx whole; "
+         "settled RMS %.3f mm, %.3f mm from rtol 1e-6)\n", t_end / best_run, best_run, best_pre, t_end,
+         t_end / (best_run + best_pre), rms * 1e3, fabs(rms - rms_tight) * 1e3);
+  arm_model_free(m);
 }
 
 static void bench_octarm(int n) {
@@ -934,6 +981,7 @@ int main(int argc, char **argv) {
       bench_octarm(3);
       bench_octarm(20);
     }
+    bench_track();
     return 0;
   }
   if (argc > 1 && !strcmp(argv[1], "processes")) { /* the workloads, whole processes */
@@ -975,6 +1023,7 @@ int main(int argc, char **argv) {
   for (int i = 0; i < 5; i++) bench_step_response(ns[i]);
   bench_octarm(3);
   bench_octarm(20);
+  bench_track();
   bench_render();
   bench_batch(armsim);
   bench_server(armsim);
