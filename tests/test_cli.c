@@ -70,7 +70,7 @@ static void test_cli_doc_is_the_help(void) {
   static char doc[1 << 17];
   harness_slurp("docs/cli.md", doc, sizeof doc);
   static const char *const cmds[] = {"", "params", "simulate", "equilibrium", "validate", "calibrate", "inverse",
-                                     "modes", "sweep", "render", "animate", "plot", "serve"};
+                                     "modes", "sweep", "track", "render", "animate", "plot", "serve"};
   for (size_t i = 0; i < sizeof cmds / sizeof cmds[0]; i++) {
     char args[64];
     snprintf(args, sizeof args, "%s --help", cmds[i]);
