@@ -128,18 +128,16 @@ static double octarm_run(const ArmModel *m, double rtol, double *tips, double *w
   return t;
 }
 
-<<<<<<< HEAD
-static void bench_octarm(int n, int valve) {
-=======
 /* armsim track's real-time factor: Octarm VI (3 x 3) along the shipped circle (12 s) at
  * 100 Hz control, the best of 3 (the feed-forward precomputation counted apart and in
  * the whole), beside its accuracy: the settled RMS tip error, and its move from track's
  * tolerances (1e-4, 1e-7) to 1e-6, 1e-9 */
-static void bench_track(void) {
+static void bench_track(int valve) {
   ArmParams p;
   ArmError err = {0};
   arm_params_preset(&p, "consistent", &err);
   arm_params_set_arm(&p, ARM_ARM_OCTARM, 3, &err);
+  if (valve) arm_params_set(&p, "supply", "valve", &err);
   ArmModel *m = arm_model_create(&p, &err);
   FILE *f = fopen("data/paths/circle.csv", "r");
   static double path[4 * 4096];
@@ -171,14 +169,13 @@ static void bench_track(void) {
     }
   }
   const double t_end = path[4 * (n - 1)];
-  printf("track octarm circle 100 Hz %6.1fx real time  (%.3f s loop + %.3f s feed-forward for %.0f s: %.1fx whole; "
-         "settled RMS %.3f mm, %.3f mm from rtol 1e-6)\n", t_end / best_run, best_run, best_pre, t_end,
+  printf("track octarm circle 100 Hz%s %6.1fx real time  (%.3f s loop + %.3f s feed-forward for %.0f s: %.1fx whole; "
+         "settled RMS %.3f mm, %.3f mm from rtol 1e-6)  target 20x\n", valve ? ", valve supply" : "", t_end / best_run, best_run, best_pre, t_end,
          t_end / (best_run + best_pre), rms * 1e3, fabs(rms - rms_tight) * 1e3);
   arm_model_free(m);
 }
 
-static void bench_octarm(int n) {
->>>>>>> control
+static void bench_octarm(int n, int valve) {
   ArmParams p;
   ArmError err = {0};
   arm_params_preset(&p, "consistent", &err);
@@ -990,7 +987,11 @@ int main(int argc, char **argv) {
       bench_octarm(3, 1);
       bench_octarm(20, 0);
     }
-    bench_track();
+    return 0;
+  }
+  if (argc > 1 && !strcmp(argv[1], "track")) { /* the closed loop on both supplies */
+    bench_track(0);
+    bench_track(1);
     return 0;
   }
   if (argc > 1 && !strcmp(argv[1], "processes")) { /* the workloads, whole processes */
@@ -1030,15 +1031,11 @@ int main(int argc, char **argv) {
   bench_contact();
   step_header(sundials);
   for (int i = 0; i < 5; i++) bench_step_response(ns[i]);
-<<<<<<< HEAD
   bench_octarm(3, 0);
   bench_octarm(3, 1);
   bench_octarm(20, 0);
-=======
-  bench_octarm(3);
-  bench_octarm(20);
-  bench_track();
->>>>>>> control
+  bench_track(0);
+  bench_track(1);
   bench_render();
   bench_batch(armsim);
   bench_server(armsim);

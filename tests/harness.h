@@ -53,11 +53,8 @@ extern const TestCase objects_tests[]; /* free objects, energy columns, worlds *
 extern const TestCase api_tests[];     /* the C API (include/armsim/) */
 extern const TestCase batch_tests[];   /* batch, sweep on the farm */
 extern const TestCase uncertainty_tests[]; /* uncertainty, calibrate --loo on the farm */
-<<<<<<< HEAD
 extern const TestCase supply_tests[];  /* the valve supply: ISO 6358 fills, the gas's balance */
-=======
 extern const TestCase control_tests[];     /* closed loops: model/control.h, armsim track */
->>>>>>> control
 
 /* Run `armsim ARGS` (a shell command line); stdout and stderr land in harness_out and
  * harness_err. Returns the exit code, -1 if it did not exit. */
