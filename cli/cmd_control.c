@@ -18,7 +18,7 @@ const CliOption track_opts[] = {
     {"dt", "S", "--out's row interval, s (default 0.01)"},
     {"rtol", "R", "CVODE relative tolerance (default 1e-4: the errors move < 0.01 mm from 1e-6)"},
     {"atol", "A", "CVODE absolute tolerance (default 1e-7)"},
-    {"out", "FILE", "the trajectory, CSV: t, target_x/y/z, tip_x/y/z (m), cmd_<pressure> and the chambers' pressures (kPa); whole or not at all"},
+    {"out", "FILE", "the trajectory, CSV: t, target_x/y/z, tip_x/y/z (m), the commands (p1_cmd, p_cmd_J_A) and the chambers' pressures (p1, p_J_A; kPa); whole or not at all"},
     {"format", "text|json", "output format (default text)"},
     {NULL, NULL, NULL},
 };

@@ -693,7 +693,7 @@ int arm_track_ncols(const ArmModel *m) { return 7 + 2 * m->np; }
 void arm_track_column(const ArmModel *m, int i, char *name, size_t sz) {
   static const char *first[] = {"t", "target_x", "target_y", "target_z", "tip_x", "tip_y", "tip_z"};
   if (i < 7) snprintf(name, sz, "%s", first[i]);
-  else if (i < 7 + m->np) snprintf(name, sz, "cmd_%s", m->view.pressure[i - 7]);
+  else if (i < 7 + m->np) arm_pressure_cmd_name(m, i - 7, name, sz); /* simulate's names: p1_cmd, p_cmd_J_A */
   else snprintf(name, sz, "%s", m->view.pressure[i - 7 - m->np]);
 }
 

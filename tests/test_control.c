@@ -240,7 +240,7 @@ static void test_cli_json(void) {
         strstr(harness_out, "\"final_error_m\"") && strstr(harness_out, "\"rms_error_settled_m\""));
   static char text[1 << 16];
   harness_slurp(out, text, sizeof text);
-  CHECK(!strncmp(text, "t,target_x,target_y,target_z,tip_x,tip_y,tip_z,cmd_p_1_1,", 57));
+  CHECK(!strncmp(text, "t,target_x,target_y,target_z,tip_x,tip_y,tip_z,p_cmd_1_1,", 57));
   int lines = 0;
   for (const char *s = text; *s; s++) lines += *s == '\n';
   CHECK(lines == 1 + 25); /* 0, 0.5, .., 12 s */

@@ -53,7 +53,7 @@ typedef struct armsim_track_result {
 void armsim_track_options_default(armsim_track_options *o);
 
 /* The columns of armsim_track's rows: t, target_x, target_y, target_z, tip_x, tip_y,
- * tip_z, cmd_<pressure> (the commands), <pressure> (the chambers'); name into buf */
+ * tip_z, the commands (p1_cmd, p_cmd_J_A), the chambers' pressures (p1, p_J_A); name into buf */
 int armsim_track_ncolumns(const armsim_model *m);
 int armsim_track_column(const armsim_model *m, int i, char *buf, int buf_sz);
 
