@@ -2,8 +2,9 @@
  * the measured state of a run and sets the commanded pressures.
  *
  * Built in (docs/control.md has the laws and the gains' reasons):
- *   tip    feed-forward from the inverse statics of the target tip (arm_inverse_reach),
- *          plus a PI correction of the measured tip's error through the statics
+ *   tip    feed-forward from the inverse statics of the target tip (a bounded
+ *          Gauss-Newton of its own, warm-started knot to knot: arm_inverse_reach
+ *          starts each solve from rest), plus a PI correction of the measured tip's error through the statics
  *          Jacobian J = d tip / d p at the feed-forward point:
  *            p_cmd = clamp(p_ff(t) + J^+ (Kp e + Ki int e), p_min, p_max)
  *          J^+ the damped least-squares pseudo-inverse J^T (J J^T + lambda^2 I)^-1.

@@ -12,7 +12,7 @@ layers=(
   "params_io"
   "objects"
   "chain"
-  "model"
+  "model supply"
   "sundials schedule trajectory damping"
   "equilibrium simulate"
   "validate"
