@@ -870,8 +870,10 @@ int armsim_track(armsim_data *d, const char *path_csv, const armsim_track_option
   double *path = NULL;
   int np = 0, nc = 0, shape = 0;
   if (arm_control_path_parse(m, path_csv, &path, &np, &nc, &shape, E(err))) return -1;
-  ArmController *c = arm_controller_from_path(m, o.controller ? o.controller : "tip", path, np, nc, shape,
-                                              o.control_rate_hz, E(err));
+  /* a law of one's own replaces the built-in one: the controller names only which
+   * targets the errors are measured against, the path's (a shape path's are shapes) */
+  const char *kind = o.fn ? (shape ? "shape" : "tip") : o.controller ? o.controller : "tip";
+  ArmController *c = arm_controller_from_path(m, kind, path, np, nc, shape, o.control_rate_hz, E(err));
   free(path);
   if (!c) return -1;
   TrackLaw *law = NULL;

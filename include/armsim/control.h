@@ -40,7 +40,8 @@ typedef struct armsim_track_options {
   double kp, ki;              /* the PI's gains (defaults 0.2, 1 1/s) */
   double dt_s;                /* the rows' interval, s (default 0.01) */
   double rtol, atol;          /* CVODE's tolerances (defaults 1e-4, 1e-7) */
-  armsim_controller_fn fn;    /* non-NULL: this law replaces the built-in one */
+  armsim_controller_fn fn;    /* non-NULL: this law replaces the built-in one (controller
+                               * then ignored: the path's kind sets the targets) */
   void *ctx;                  /* fn's */
 } armsim_track_options;
 

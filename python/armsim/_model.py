@@ -123,6 +123,10 @@ def _schedule_text(schedule):
     raise TypeError(f"schedule: expects CSV text, a path, rows or columns, not {type(schedule).__name__}")
 
 
+# armsim_track's fields as the CLI spells them, and track()'s keywords
+_TRACK_FIELDS = {"control-rate": "control_rate", "sensor-noise": "sensor_noise", "sensor-delay": "sensor_delay"}
+
+
 class Model:
     """An arm: armsim's constant model (armsim_model) and one persistent state (an
     armsim_data) that step(), set_pressures() and the properties work on.
@@ -292,6 +296,94 @@ class Model:
             raise
         return {name: rows[:, j] for j, name in enumerate(self.columns)}
 
+    # --- closed loops -------------------------------------------------------------------
+
+    @property
+    def track_columns(self):
+        """the columns of track()'s rows: t, target_x/y/z, tip_x/y/z (m), cmd_<pressure>
+        (the commands), <pressure> (the chambers'; kPa)"""
+        return self._c.track_columns
+
+    def _shape_header(self):
+        if self._c.ntip == 2:
+            return ["t", "s", "theta_deg"]
+        return ["t"] + [f"{k}_{j + 1}" for j in range(self.nsections) for k in ("s", "kappa", "phi_deg")]
+
+    def _path_text(self, path):
+        """a path as the CSV text armsim_track takes: the text itself (a str with a line
+        break), a file (a str without one, or an os.PathLike), or an array of rows, (n, 4)
+        t, x, y, z (s, m) or (n, K) a shape path's (t, then the shape columns)"""
+        if isinstance(path, (str, os.PathLike)):
+            s = os.fspath(path)
+            if isinstance(s, bytes):
+                raise TypeError("path: expects a str path or CSV text, not bytes")
+            return s if ("\n" in s or "\r" in s) else _read("path", s)
+        if isinstance(path, (np.ndarray, list, tuple)):
+            try:
+                a = np.asarray(path)
+            except ValueError:
+                raise _error("path", "path: rows of different lengths; want an (n, 4) array of t, x, y, z") from None
+            if a.dtype.kind not in "fiu":
+                raise TypeError(f"path: expects numbers, not an array of dtype {a.dtype}")
+            shape = self._shape_header()
+            if a.ndim != 2 or a.shape[0] < 1 or a.shape[1] not in (4, len(shape)):
+                raise _error("path", f"path: an array of shape {a.shape}; want (n, 4) rows of t, x, y, z (s, m), "
+                                     f"or (n, {len(shape)}) of {','.join(shape)}, n >= 1")
+            header = ["t", "x", "y", "z"] if a.shape[1] == 4 else shape
+            lines = [",".join(header)]
+            lines += [",".join(_number_text("path", x) for x in row) for row in a]
+            return "\n".join(lines) + "\n"
+        raise TypeError(f"path: expects a file, CSV text or an (n, 4) array, not {type(path).__name__}")
+
+    def track(self, path, controller="tip", control_rate=100, sensor_noise=0, sensor_delay=0, seed=1, kp=None,
+              ki=None, dt=0.01, rtol=1e-4, atol=1e-7):
+        """A closed loop along a path, as `armsim track` runs it (docs/control.md), on a
+        fresh state at rest at p_atm (the persistent one is left alone).
+
+        path: a path file, its CSV text (a str with a line break) or an array of rows:
+        (n, 4) t, x, y, z (s, m, base frame; the planar arm's y 0), or a shape path's.
+        controller: "tip" or "shape" (the built-in laws), a callable
+        law(t, q, qd, tip, p) -> p_cmd called at every control tick with the (delayed,
+        noisy) measurement as new NumPy arrays (q, qd the view's coordinates, named by
+        coordinate_names; tip (3,) m; p (npressures,) the chambers' kPa), returning
+        npressures commanded pressures (kPa absolute, clamped to [p_min, p_max] after),
+        or a ctypes function pointer with armsim_controller_fn's C signature (called
+        with ctx NULL). An exception raised in the law stops the run and is raised
+        again here. control_rate (Hz, (0, 10000]), sensor_noise (m, [0, 1]),
+        sensor_delay (s, [0, 10]), seed (0..4294967295), kp, ki (the built-in PI's gains;
+        None: 0.2 and 1 1/s), dt (the rows' interval, s), rtol, atol: `armsim track`'s
+        options.
+
+        Returns a dict: "columns" (track_columns), "rows" (a NumPy array (nrows,
+        columns) over the library's buffer), "rms_error_m", "max_error_m",
+        "final_error_m" (|tip - target| over the ticks), "rms_error_settled_m" (after
+        the first second), "ticks"."""
+        import ctypes
+
+        text = self._path_text(path)
+        c_law = None
+        if isinstance(controller, ctypes._CFuncPtr):
+            c_law = ctypes.cast(controller, ctypes.c_void_p).value
+            if not c_law:
+                raise _error("controller", "controller: a NULL C function pointer")
+        elif isinstance(controller, str):
+            controller = _text("controller", controller)
+        elif not callable(controller):
+            raise TypeError(f"controller: expects \"tip\", \"shape\" or a callable law(t, q, qd, tip, p), "
+                            f"not {type(controller).__name__}")
+        d = _armsim.Data(self._c)
+        try:
+            rows, (rms, mx, final, settled, ticks) = d.track(text, controller, control_rate, sensor_noise,
+                                                             sensor_delay, seed, kp, ki, dt, rtol, atol, c_law)
+        except Error as e:
+            # the C API names its options as the CLI spells them: here the keywords'
+            name = _TRACK_FIELDS.get(getattr(e, "field", ""))
+            if name is None or not str(e).startswith(e.field):
+                raise
+            raise _error(name, name + str(e)[len(e.field):]) from None
+        return {"columns": self.track_columns, "rows": rows, "rms_error_m": rms, "max_error_m": mx,
+                "final_error_m": final, "rms_error_settled_m": settled, "ticks": ticks}
+
     # --- the persistent state, for control loops --------------------------------------
 
     @property
@@ -327,12 +419,19 @@ class Model:
 
     @property
     def pressures(self):
-        """the pressures in force (kPa), a new array"""
+        """the chambers' pressures now (kPa), a new array: under `supply: "ideal"` the
+        commands at once, under "valve" lagging them (pressures_cmd are the commands);
+        assigning sets the commands (set_pressures)"""
         return self._data.pressures()
 
     @pressures.setter
     def pressures(self, value):
         self.set_pressures(value)
+
+    @property
+    def pressures_cmd(self):
+        """the commanded pressures (kPa), a new array: what set_pressures set (read-only)"""
+        return self._data.pressures_cmd()
 
     def set_loads(self, loads):
         """the loads from now on: the document's list (or {"loads": [...]}); [] for none"""

@@ -15,6 +15,7 @@
 #include <numpy/arrayobject.h>
 
 #include <limits.h>
+#include <stdint.h>
 #include <math.h>
 #include <pthread.h>
 #include <stdlib.h>
@@ -468,6 +469,21 @@ static PyObject *Model_get_info(ModelObject *self, void *closure) {
     case 8: return names_tuple(self, self->ncol, armsim_model_column);
     case 9: return Py_BuildValue("(ddd)", self->p_min, self->p_max, self->p_atm);
     case 10: return PyBool_FromLong(armsim_model_has_contact(m));
+    case 11: {
+      const int n = armsim_track_ncolumns(m);
+      PyObject *t = PyTuple_New(n > 0 ? n : 0);
+      for (int i = 0; t && i < n; i++) {
+        char buf[64] = "";
+        armsim_track_column(m, i, buf, (int)sizeof buf);
+        PyObject *u = PyUnicode_FromString(buf);
+        if (!u) {
+          Py_DECREF(t);
+          return NULL;
+        }
+        PyTuple_SET_ITEM(t, i, u);
+      }
+      return t;
+    }
     default: Py_RETURN_NONE;
   }
 }
@@ -484,6 +500,7 @@ static PyGetSetDef Model_getset[] = {
     {"columns", (getter)Model_get_info, NULL, "the trajectory table's columns", (void *)8},
     {"pressure_range", (getter)Model_get_info, NULL, "(p_min, p_max, p_atm), kPa absolute", (void *)9},
     {"has_contact", (getter)Model_get_info, NULL, "armsim_model_has_contact", (void *)10},
+    {"track_columns", (getter)Model_get_info, NULL, "armsim_track's columns", (void *)11},
     {NULL, NULL, NULL, NULL, NULL}};
 
 /* the model's pressures as the CLI describes them in a refusal */
@@ -799,6 +816,13 @@ static PyObject *Data_pressures(DataObject *self, PyObject *Py_UNUSED(ignored)) 
   return p;
 }
 
+static PyObject *Data_pressures_cmd(DataObject *self, PyObject *Py_UNUSED(ignored)) {
+  if (data_ok(self)) return NULL;
+  PyObject *p = vec_new(self->model->np);
+  if (p) armsim_data_pressures_cmd(self->d, PyArray_DATA((PyArrayObject *)p));
+  return p;
+}
+
 static PyObject *Data_set_state(DataObject *self, PyObject *args, PyObject *kw) {
   static char *kwlist[] = {"q", "qd", NULL};
   PyObject *qo = Py_None, *qdo = Py_None;
@@ -1055,6 +1079,175 @@ static PyObject *Data_simulate(DataObject *self, PyObject *args) {
   return a;
 }
 
+/* --- track: a closed loop (include/armsim/control.h) ----------------------------- */
+
+/* A Python law behind armsim_controller_fn: the trampoline takes the GIL (the loop runs
+ * without it), calls law(t, q, qd, tip, p) on new arrays (copies: the law may keep
+ * them), and checks the return as np finite numbers. A Python exception (the law's own,
+ * or the return refused) is kept here, the run stopped (nonzero), and raised again by
+ * Data_track once the loop has ended. */
+typedef struct {
+  PyObject *law;
+  int np, nc;
+  PyObject *type, *value, *tb; /* the exception that stopped the run */
+  double t_fail;
+} PyLaw;
+
+static PyObject *vec_of(const double *v, npy_intp n) {
+  PyObject *a = vec_new(n);
+  if (a) memcpy(PyArray_DATA((PyArrayObject *)a), v, sizeof(double) * (size_t)n);
+  return a;
+}
+
+static int py_law(void *ctx, double t, const double *q, const double *qd, const double *tip, const double *p,
+                  double *p_cmd) {
+  PyLaw *l = ctx;
+  PyGILState_STATE g = PyGILState_Ensure();
+  int rc = 1;
+  PyObject *aq = vec_of(q, l->nc), *aqd = vec_of(qd, l->nc), *at = vec_of(tip, 3), *ap = vec_of(p, l->np);
+  PyObject *r = aq && aqd && at && ap ? PyObject_CallFunction(l->law, "dOOOO", t, aq, aqd, at, ap) : NULL;
+  if (r) {
+    PyArrayObject *a = vec_arg(r, l->np, "controller", "the law's commanded pressures, kPa");
+    if (a) {
+      memcpy(p_cmd, PyArray_DATA(a), sizeof(double) * (size_t)l->np);
+      Py_DECREF(a);
+      rc = 0;
+    }
+  }
+  Py_XDECREF(r);
+  Py_XDECREF(aq);
+  Py_XDECREF(aqd);
+  Py_XDECREF(at);
+  Py_XDECREF(ap);
+  if (rc) {
+    if (!PyErr_Occurred()) PyErr_SetString(PyExc_RuntimeError, "controller: failed without an exception");
+    PyErr_Fetch(&l->type, &l->value, &l->tb);
+    l->t_fail = t;
+  }
+  PyGILState_Release(g);
+  return rc;
+}
+
+/* an optional real argument: None keeps *out */
+static int opt_real(PyObject *o, const char *field, double *out) { return o == Py_None ? 0 : real_arg(o, field, out); }
+
+/* track(path_csv, controller, control_rate, sensor_noise, sensor_delay, seed, kp, ki,
+ * dt, rtol, atol, c_law=None) -> (rows (nrows, track_ncolumns), (rms, max, final,
+ * settled, ticks)). controller: "tip" | "shape" (the built-in law) or a callable (the
+ * law); c_law: the address of a C armsim_controller_fn (the package takes it from a
+ * ctypes function pointer, never from a bare number), which then replaces the law with
+ * a NULL ctx. None for a number keeps armsim_track_options_default's. The GIL is
+ * released around the loop; a Python law takes it back at each tick. */
+static PyObject *Data_track(DataObject *self, PyObject *args) {
+  PyObject *po, *co, *rate_o, *noise_o, *delay_o, *seed_o, *kp_o, *ki_o, *dt_o, *rtol_o, *atol_o, *cl_o = Py_None;
+  if (data_ok(self) || !PyArg_ParseTuple(args, "OOOOOOOOOOO|O", &po, &co, &rate_o, &noise_o, &delay_o, &seed_o, &kp_o,
+                                         &ki_o, &dt_o, &rtol_o, &atol_o, &cl_o))
+    return NULL;
+  const char *path = text_arg(po, "path");
+  if (!path) return NULL;
+  armsim_track_options o;
+  armsim_track_options_default(&o);
+  if (opt_real(rate_o, "control_rate", &o.control_rate_hz) || opt_real(noise_o, "sensor_noise", &o.sensor_noise_m) ||
+      opt_real(delay_o, "sensor_delay", &o.sensor_delay_s) || opt_real(kp_o, "kp", &o.kp) ||
+      opt_real(ki_o, "ki", &o.ki) || opt_real(dt_o, "dt", &o.dt_s) || opt_real(rtol_o, "rtol", &o.rtol) ||
+      opt_real(atol_o, "atol", &o.atol))
+    return NULL;
+  if (seed_o != Py_None) {
+    if (PyBool_Check(seed_o) || !PyIndex_Check(seed_o)) {
+      PyErr_Format(PyExc_TypeError, "seed: expects a whole number, not %.100s", Py_TYPE(seed_o)->tp_name);
+      return NULL;
+    }
+    PyObject *i = PyNumber_Index(seed_o);
+    if (!i) return NULL;
+    int overflow = 0;
+    const long long v = PyLong_AsLongLongAndOverflow(i, &overflow);
+    Py_DECREF(i);
+    if (v == -1 && PyErr_Occurred()) return NULL;
+    if (overflow || v < 0 || v > 4294967295LL) return raise_fmt("seed", "seed: outside 0..4294967295");
+    o.seed = (unsigned long)v;
+  }
+  PyLaw law = {NULL, self->model->np, self->model->nc, NULL, NULL, NULL, 0};
+  if (cl_o != Py_None) {
+    void *addr = PyLong_AsVoidPtr(cl_o);
+    if (!addr) {
+      if (!PyErr_Occurred()) raise_fmt("controller", "controller: a NULL C function");
+      return NULL;
+    }
+    o.fn = (armsim_controller_fn)(uintptr_t)addr; /* an object pointer to a function one: through an integer */
+    o.ctx = NULL;
+  } else if (PyUnicode_Check(co)) {
+    if (!(o.controller = text_arg(co, "controller"))) return NULL;
+  } else if (PyCallable_Check(co)) {
+    law.law = co;
+    o.fn = py_law;
+    o.ctx = &law;
+  } else {
+    PyErr_Format(PyExc_TypeError, "controller: expects \"tip\", \"shape\" or a callable law(t, q, qd, tip, p), not %.100s",
+                 Py_TYPE(co)->tp_name);
+    return NULL;
+  }
+  /* the text and the law are read while the GIL is released: hold them */
+  Py_INCREF(po);
+  Py_INCREF(co);
+  double *rows = NULL;
+  long nrows = 0;
+  armsim_track_result res;
+  memset(&res, 0, sizeof res);
+  armsim_error e = {{0}, {0}};
+  int rc;
+  self->busy = 1;
+  Py_BEGIN_ALLOW_THREADS
+  rc = armsim_track(self->d, path, &o, &rows, &nrows, &res, &e);
+  Py_END_ALLOW_THREADS
+  self->busy = 0;
+  Py_DECREF(po);
+  Py_DECREF(co);
+  if (law.type) { /* the law's exception, as it was raised; rc is -1 with it */
+    armsim_free(rows);
+    PyErr_Restore(law.type, law.value, law.tb);
+#if PY_VERSION_HEX >= 0x030B0000
+    PyObject *t, *v, *tb;
+    PyErr_Fetch(&t, &v, &tb);
+    PyErr_NormalizeException(&t, &v, &tb);
+    if (tb) PyException_SetTraceback(v, tb);
+    char note[128];
+    snprintf(note, sizeof note, "raised in the controller at t = %g s: the run stopped there", law.t_fail);
+    PyObject *r = v ? PyObject_CallMethod(v, "add_note", "s", note) : NULL;
+    if (!r) PyErr_Clear();
+    Py_XDECREF(r);
+    PyErr_Restore(t, v, tb);
+#endif
+    return NULL;
+  }
+  if (rc) {
+    armsim_free(rows);
+    return raise_error(&e);
+  }
+  const int nc = armsim_track_ncolumns(self->model->m);
+  npy_intp dims[2] = {nrows, nc};
+  PyObject *a;
+  if (nrows <= 0 || !rows) {
+    armsim_free(rows);
+    dims[0] = 0;
+    a = PyArray_ZEROS(2, dims, NPY_DOUBLE, 0);
+  } else {
+    PyObject *cap = PyCapsule_New(rows, "armsim.rows", free_capsule);
+    if (!cap) {
+      armsim_free(rows);
+      return NULL;
+    }
+    a = PyArray_SimpleNewFromData(2, dims, NPY_DOUBLE, rows);
+    if (!a || PyArray_SetBaseObject((PyArrayObject *)a, cap)) {
+      Py_XDECREF(a);
+      Py_DECREF(cap);
+      return NULL;
+    }
+  }
+  if (!a) return NULL;
+  return Py_BuildValue("(N(ddddl))", a, res.rms_error_m, res.max_error_m, res.final_error_m, res.rms_error_settled_m,
+                       res.ticks);
+}
+
 static PyObject *Data_json_call(DataObject *self, PyObject *arg, int (*call)(armsim_data *, const char *, armsim_error *),
                                 const char *field) {
   if (data_ok(self)) return NULL;
@@ -1098,7 +1291,8 @@ static PyGetSetDef Data_getset[] = {{"model", (getter)Data_get_model, NULL, "the
 
 static PyMethodDef Data_methods[] = {
     {"set_pressures", (PyCFunction)Data_set_pressures, METH_O, "armsim_data_set_pressures(p)"},
-    {"pressures", (PyCFunction)Data_pressures, METH_NOARGS, "the pressures in force (kPa)"},
+    {"pressures", (PyCFunction)Data_pressures, METH_NOARGS, "the chambers' pressures now (kPa)"},
+    {"pressures_cmd", (PyCFunction)Data_pressures_cmd, METH_NOARGS, "the commanded pressures (kPa)"},
     {"set_state", (PyCFunction)(void (*)(void))Data_set_state, METH_VARARGS | METH_KEYWORDS,
      "armsim_data_set_state(q=None, qd=None)"},
     {"state", (PyCFunction)Data_state, METH_NOARGS, "(q, qd), new arrays"},
@@ -1116,6 +1310,9 @@ static PyMethodDef Data_methods[] = {
     {"_time_steps", (PyCFunction)Data_time_steps, METH_VARARGS,
      "_time_steps(actions (n, np), dt) -> s: n set_pressures + step in C alone (benchmarks)"},
     {"simulate", (PyCFunction)Data_simulate, METH_VARARGS, "armsim_simulate(t_end, dt, schedule_csv=None) -> rows"},
+    {"track", (PyCFunction)Data_track, METH_VARARGS,
+     "armsim_track(path_csv, controller, control_rate, sensor_noise, sensor_delay, seed, kp, ki, dt, rtol, atol, "
+     "c_law=None) -> (rows, (rms, max, final, settled, ticks))"},
     {"set_loads_json", (PyCFunction)Data_set_loads_json, METH_O, "armsim_data_set_loads_json(text)"},
     {"set_obstacles_json", (PyCFunction)Data_set_obstacles_json, METH_O, "armsim_data_set_obstacles_json(text)"},
     {"world_json", (PyCFunction)Data_world_json, METH_NOARGS, "armsim_data_world_json() -> str"},
