@@ -190,6 +190,122 @@ static void test_noise_seeded(void) {
   arm_model_free(m);
 }
 
+static ArmModel *planar(void) {
+  ArmParams p;
+  ArmError err = {0};
+  if (arm_params_preset(&p, "consistent", &err)) return NULL;
+  return arm_model_create(&p, &err);
+}
+
+/* The shape loop's run to a static shape: the shape path text built from the steady
+ * state of p_target (so reachable), parsed as `armsim track --path` does, held to
+ * t_end; each tick's shapes after t_hold are compared with the target's, the worst
+ * returned: ds (m), dtheta (rad: the planar arm's bend, or a spatial section's bend
+ * vector theta (cos phi, sin phi), whose difference has no singularity at theta = 0) */
+static int shape_run(ArmModel *m, const double *p_target, double t_end, double t_hold, double *ds, double *dtheta) {
+  ArmError err = {0};
+  ArmData *d = arm_data_create(m);
+  double q[ARM_MAX_Q];
+  ArmEquilibrium info;
+  if (!d || arm_equilibrium(m, d, p_target, NULL, q, &info, &err)) {
+    arm_data_free(d);
+    return -1;
+  }
+  ArmSectionShape want[ARM_MAX_SECTIONS];
+  arm_section_shapes(m, q, want);
+  char text[2048], row[1024];
+  size_t n = 0;
+  const int planar_arm = m->dim == 3 && m->nsec == 1;
+  n += (size_t)snprintf(text + n, sizeof text - n, "# a static shape\nt");
+  for (int j = 0; j < m->nsec; j++)
+    n += planar_arm ? (size_t)snprintf(text + n, sizeof text - n, ",s,theta_deg")
+                    : (size_t)snprintf(text + n, sizeof text - n, ",s_%d,kappa_%d,phi_deg_%d", j + 1, j + 1, j + 1);
+  size_t r = 0;
+  for (int j = 0; j < m->nsec; j++)
+    r += planar_arm ? (size_t)snprintf(row + r, sizeof row - r, ",%.17g,%.17g", want[0].s, want[0].bend * 180 / M_PI)
+                    : (size_t)snprintf(row + r, sizeof row - r, ",%.17g,%.17g,%.17g", want[j].s, want[j].kappa,
+                                       want[j].phi * 180 / M_PI);
+  n += (size_t)snprintf(text + n, sizeof text - n, "\n0%s\n%g%s\n", row, t_end, row);
+  double *path = NULL;
+  int nrows = 0, ncols = 0, shape = 0;
+  ArmController *c = NULL;
+  if (arm_control_path_parse(m, text, &path, &nrows, &ncols, &shape, &err) || !shape ||
+      !(c = arm_controller_from_path(m, "shape", path, nrows, ncols, shape, 100, &err))) {
+    fprintf(stderr, "  shape path: %s\n%s", err.message, text);
+    free(path);
+    arm_data_free(d);
+    return -1;
+  }
+  free(path);
+  arm_data_free(d); /* the steady state's scratch: the run starts on a fresh state */
+  if (!(d = arm_data_create(m))) {
+    arm_controller_free(c);
+    return -1;
+  }
+  d->rtol = 1e-4, d->atol = 1e-7; /* track's */
+  double p_cmd[ARM_MAX_PRESSURES];
+  *ds = *dtheta = 0;
+  int rc = 0;
+  for (int k = 0; k <= (int)lround(t_end * 100) && !rc; k++) { /* the runner's loop: integrate, tick, set */
+    const double t = k * 0.01;
+    rc = arm_integrate(d, t) || arm_controller_tick(c, d, t, p_cmd, NULL, &err) ||
+         arm_data_set_pressure_vector(d, p_cmd, m->np, &err);
+    if (rc || t < t_hold - 1e-9) continue;
+    ArmSectionShape got[ARM_MAX_SECTIONS];
+    arm_section_shapes(m, d->q, got);
+    for (int j = 0; j < m->nsec; j++) {
+      *ds = fmax(*ds, fabs(got[j].s - want[j].s));
+      if (planar_arm) {
+        *dtheta = fmax(*dtheta, fabs(got[j].bend - want[j].bend));
+      } else {
+        const double bx = got[j].theta * cos(got[j].phi) - want[j].theta * cos(want[j].phi);
+        const double by = got[j].theta * sin(got[j].phi) - want[j].theta * sin(want[j].phi);
+        *dtheta = fmax(*dtheta, sqrt(bx * bx + by * by));
+      }
+    }
+  }
+  arm_controller_free(c);
+  arm_data_free(d);
+  return rc ? -1 : 0;
+}
+
+/* the planar arm's shape path t,s,theta_deg to the steady state of 250, 150 kPa (s 0.445
+ * m, theta 15 deg), held 10 s: within 1 mm and 0.1 deg from 5 s on, to the end. The
+ * bend's error decays with the integral's time constant, about 1.2 s ((1 + kp) / ki:
+ * the start's transient wound it up); measured 0.15 deg at 3 s, 0.025 deg at 5 s,
+ * 0.0006 deg at 10 s */
+static void test_shape_planar(void) {
+  ArmModel *m = planar();
+  CHECK(m);
+  const double p[] = {250, 150};
+  double ds = 0, dth = 0;
+  const int rc = shape_run(m, p, 10, 5, &ds, &dth);
+  printf("  shape, planar: from 5 s to 10 s, s within %.4f mm, theta within %.4f deg\n", ds * 1e3, dth * 180 / M_PI);
+  arm_model_free(m);
+  CHECK(rc == 0);
+  CHECK(ds < 1e-3);
+  CHECK(dth < 0.1 * M_PI / 180);
+}
+
+/* Octarm VI's shape path t,s_1,kappa_1,phi_deg_1,... to the steady state of pressures
+ * bending each section another way (theta 3, 9, 23 deg), held 14 s: every section
+ * within 1 mm in s and 0.1 deg in its bend vector from 10 s on (the bending lag's and
+ * the integral's tails first; measured 0.18 mm, 0.18 deg at 6 s, 0.08 mm, 0.07 deg at 8
+ * s) */
+static void test_shape_octarm(void) {
+  ArmModel *m = octarm(NULL);
+  CHECK(m);
+  const double p[] = {250, 150, 150, 101.325, 200, 101.325, 101.325, 101.325, 180};
+  double ds = 0, dth = 0;
+  const int rc = shape_run(m, p, 14, 10, &ds, &dth);
+  printf("  shape, octarm: from 10 s to 14 s, s within %.4f mm, bend within %.4f deg\n", ds * 1e3,
+         dth * 180 / M_PI);
+  arm_model_free(m);
+  CHECK(rc == 0);
+  CHECK(ds < 1e-3);
+  CHECK(dth < 0.1 * M_PI / 180);
+}
+
 static int file_exists(const char *p) { return access(p, F_OK) == 0; }
 
 /* each refusal: one line naming the field, exit 2, no --out (nor its .part) */
@@ -252,6 +368,8 @@ const TestCase control_tests[] = {
     {"control: the shipped circle tracked within the stated RMS", test_circle},
     {"control: the valve supply tracks worse than the ideal", test_circle_valve},
     {"control: an unreachable target saturates without a failure", test_unreachable},
+    {"control: the shape loop reaches a planar shape path's static shape and holds it", test_shape_planar},
+    {"control: the shape loop reaches Octarm's shape path, each section's s, kappa, phi", test_shape_octarm},
     {"control: a callback law replaces the built-in one", test_callback},
     {"control: the sensor noise repeats with its seed", test_noise_seeded},
     {"control: track refuses bad paths and options, writing nothing", test_refusals},

@@ -1163,7 +1163,8 @@ static PyObject *Data_track(DataObject *self, PyObject *args) {
     const long long v = PyLong_AsLongLongAndOverflow(i, &overflow);
     Py_DECREF(i);
     if (v == -1 && PyErr_Occurred()) return NULL;
-    if (overflow || v < 0 || v > 4294967295LL) return raise_fmt("seed", "seed: outside 0..4294967295");
+    if (overflow) return raise_fmt("seed", "seed: a number beyond 0..4294967295");
+    if (v < 0 || v > 4294967295LL) return raise_fmt("seed", "seed: %lld is outside 0..4294967295", v);
     o.seed = (unsigned long)v;
   }
   PyLaw law = {NULL, self->model->np, self->model->nc, NULL, NULL, NULL, 0};
