@@ -171,8 +171,8 @@ static void arm_session_route(ArmApiServer *srv, const ArmApiRequest *req, ArmAp
   const char *slash = strchr(rest, '/');
   size_t idlen = slash ? (size_t)(slash - rest) : strlen(rest);
   const char *what = slash ? slash + 1 : "";
-  static const char *const subs[] = {"", "pressures", "reset", "equilibrium", "events",
-                                     "frame.png", "trajectory.csv", "scene", "inverse", "loads", "obstacles"};
+  static const char *const subs[] = {"",      "pressures", "reset",     "equilibrium", "events", "frame.png",
+                                     "trajectory.csv", "scene", "inverse", "loads", "obstacles", "follow"};
   int sub = -1;
   for (int i = 0; i < (int)(sizeof subs / sizeof subs[0]); i++)
     if (!strcmp(what, subs[i])) sub = i;
@@ -182,8 +182,9 @@ static void arm_session_route(ArmApiServer *srv, const ArmApiRequest *req, ArmAp
   }
   /* the method first: 405 tells what the path takes whether or not the session exists */
   static const char *const allow[] = {"GET, DELETE", "POST", "POST", "POST", "GET", "GET", "GET", "GET", "POST", "POST",
-                                      "POST"};
+                                      "POST", "GET, POST, DELETE"};
   int ok = sub == 0 ? (method_is(req, "GET") || method_is(req, "HEAD") || method_is(req, "DELETE"))
+         : sub == 11 ? (method_is(req, "GET") || method_is(req, "HEAD") || method_is(req, "POST") || method_is(req, "DELETE"))
                     : !strcmp(allow[sub], "POST") ? method_is(req, "POST")
                                                   : (method_is(req, "GET") || method_is(req, "HEAD"));
   if (!ok) {
@@ -323,8 +324,39 @@ static void arm_session_route(ArmApiServer *srv, const ArmApiRequest *req, ArmAp
     }
     break;
   }
+  case 11:
+    if (method_is(req, "DELETE")) { /* stopped (or nothing was following): the state */
+      arm_session_follow_stop(s);
+      state_of(res, s, 200);
+    } else if (!method_is(req, "POST")) {
+      json_body(res, 200, arm_session_follow_json(s));
+    } else if (req->body_len == 0) {
+      arm_api_error(res, 400, "body", "body: expects {\"circle\": {\"center\": [x, y, z], \"radius\": m, \"period\": s}} "
+                    "or {\"path\": [[t, x, y, z], ...]}");
+    } else {
+      int status;
+      if (arm_json_parse_follow(req->body, arm_session_model(s), &res->follow, &status, &err)) {
+        arm_api_error(res, status, err.field, "%s", err.message);
+      } else { /* the controller built on the pool (http.c), answered by arm_api_follow_answer */
+        res->follow_gen = arm_session_follow_begin(s);
+        res->action = ARM_API_FOLLOW;
+        res->status = 200;
+        res->session = s;
+        return; /* the caller keeps the reference */
+      }
+    }
+    break;
   }
   arm_sessions_put(srv->sessions, s);
+}
+
+void arm_api_follow_answer(ArmApiResponse *res, ArmSession *s, const ArmInverseJob *job) {
+  memset(res, 0, sizeof *res);
+  if (job->rc == -2) arm_api_error(res, 503, NULL, "%s", job->err.message);
+  else if (job->rc == 1)
+    arm_api_error(res, 409, "follow", "follow: stopped, or asked again, while its controller was being prepared");
+  else if (job->rc < 0) arm_api_error(res, 422, job->err.field[0] ? job->err.field : "follow", "%s", job->err.message);
+  else json_body(res, 200, arm_session_follow_json(s));
 }
 
 void arm_api_inverse_answer(ArmApiResponse *res, ArmSession *s, const ArmInverseJob *job) {

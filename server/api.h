@@ -63,7 +63,7 @@ typedef struct ArmApiRequest {
   const char *client;              /* the peer's address, e.g. "127.0.0.2" */
 } ArmApiRequest;
 
-typedef enum { ARM_API_RESPOND, ARM_API_FRAME, ARM_API_EVENTS, ARM_API_INVERSE } ArmApiAction;
+typedef enum { ARM_API_RESPOND, ARM_API_FRAME, ARM_API_EVENTS, ARM_API_INVERSE, ARM_API_FOLLOW } ArmApiAction;
 
 typedef struct ArmApiResponse {
   ArmApiAction action;
@@ -75,12 +75,16 @@ typedef struct ArmApiResponse {
   const char *allow;               /* for 405 */
   int no_store;                    /* Cache-Control: no-store */
   int set_cookie;                  /* Set-Cookie: the token (a first visit with ?token=) */
-  /* ARM_API_FRAME, ARM_API_EVENTS and ARM_API_INVERSE: the session, referenced for the
-   * caller */
+  /* ARM_API_FRAME, ARM_API_EVENTS, ARM_API_INVERSE and ARM_API_FOLLOW: the session,
+   * referenced for the caller */
   ArmSession *session;
   int section;                     /* ARM_API_INVERSE: the body's, as arm_session_inverse takes it */
   double target[3];
   int width, height;
+  /* ARM_API_FOLLOW: the follow asked (its controller to be built on the pool: an
+   * ArmInverseJob with follow = &follow and follow_gen) */
+  ArmFollowSpec follow;
+  long follow_gen;
   int has_camera;                  /* frame.png?camera=az,el[,dist[,tx,ty,tz]]: 2 (framed), 3 or 6 values */
   double camera[6];                /* deg, deg, m, and the target (m, world frame) */
 } ArmApiResponse;
@@ -89,6 +93,10 @@ void arm_api_handle(ArmApiServer *srv, const ArmApiRequest *req, ArmApiResponse 
 /* The answer to POST .../inverse once its job (ARM_API_INVERSE's section and target, on
  * session s) is done: 200 {"reachable", "reached", "pressures"}, or 422 naming why. */
 void arm_api_inverse_answer(ArmApiResponse *res, ArmSession *s, const ArmInverseJob *job);
+/* The answer to POST .../follow once its job is done: 200 with the follow document
+ * (arm_session_follow_json, its rows included), 409 when a stop or another follow came
+ * first, 422 naming why the controller was refused. */
+void arm_api_follow_answer(ArmApiResponse *res, ArmSession *s, const ArmInverseJob *job);
 /* The cookie that carries the token: "armsim_token=TOKEN; HttpOnly; SameSite=Strict; Path=/" */
 void arm_api_cookie(const ArmApiServer *srv, char *out, size_t out_sz);
 /* Equal in time that does not depend on where they differ (tokens, session ids). */

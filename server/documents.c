@@ -488,6 +488,55 @@ static void tree_end(void) {
   if (a) a->active = 0;
 }
 
+/* --- the follow mode --- */
+
+static void number_or_null(cJSON *o, const char *key, double v) {
+  if (isfinite(v)) cJSON_AddNumberToObject(o, key, v);
+  else cJSON_AddNullToObject(o, key);
+}
+
+/* "follow": {...} into o (arm_json_follow's keys); with spec, what was asked too */
+static cJSON *follow_add(cJSON *o, const ArmFollowState *st, const ArmFollowSpec *spec) {
+  cJSON *f = o ? cJSON_AddObjectToObject(o, "follow") : cJSON_CreateObject();
+  cJSON_AddBoolToObject(f, "active", st->active);
+  if (!st->active) {
+    if (st->stopped) cJSON_AddStringToObject(f, "stopped", st->stopped);
+    else cJSON_AddNullToObject(f, "stopped");
+    return f;
+  }
+  cJSON_AddStringToObject(f, "kind", st->kind == ARM_FOLLOW_CIRCLE ? "circle" : "path");
+  cJSON_AddNumberToObject(f, "t", st->t);
+  cJSON_AddItemToObject(f, "target", cJSON_CreateDoubleArray(st->target, 3));
+  cJSON_AddItemToObject(f, "tip", cJSON_CreateDoubleArray(st->tip, 3));
+  number_or_null(f, "error_m", st->error_m);
+  number_or_null(f, "rms_error_m", st->rms_error_m);
+  cJSON_AddBoolToObject(f, "saturated", st->saturated);
+  cJSON_AddBoolToObject(f, "done", st->done);
+  cJSON_AddNumberToObject(f, "ticks", (double)st->ticks);
+  cJSON_AddNumberToObject(f, "rate_hz", st->rate_hz);
+  cJSON_AddNumberToObject(f, "period_s", st->period);
+  if (spec) {
+    if (spec->kind == ARM_FOLLOW_CIRCLE) {
+      cJSON *c = cJSON_AddObjectToObject(f, "circle");
+      cJSON_AddItemToObject(c, "center", cJSON_CreateDoubleArray(spec->center, 3));
+      cJSON_AddNumberToObject(c, "radius", spec->radius);
+      cJSON_AddItemToObject(c, "normal", cJSON_CreateDoubleArray(spec->normal, 3));
+    } else {
+      cJSON_AddBoolToObject(f, "repeat", spec->period > 0);
+    }
+    cJSON *rows = cJSON_AddArrayToObject(f, "path");
+    for (int k = 0; k < spec->nrows; k++) cJSON_AddItemToArray(rows, cJSON_CreateDoubleArray(spec->rows + 4 * k, 4));
+  }
+  return f;
+}
+
+char *arm_json_follow(const ArmFollowState *st, const ArmFollowSpec *spec) {
+  cJSON *f = follow_add(NULL, st, spec);
+  char *s = cJSON_PrintUnformatted(f);
+  cJSON_Delete(f);
+  return s;
+}
+
 char *arm_json_state(const ArmModel *m, const double *q, double t, const double *p,
                      const ArmStateInfo *info, const ArmScene *scene) {
   tree_begin();
@@ -496,6 +545,8 @@ char *arm_json_state(const ArmModel *m, const double *q, double t, const double 
   cJSON_AddNumberToObject(o, "seq", (double)info->seq);
   cJSON_AddNumberToObject(o, "t", t);
   arm_json_add_arm(o, m, q, p);
+  /* the commands beside the chambers' pressures (under supply ideal the same) */
+  cJSON_AddItemToObject(o, "pressures_cmd", cJSON_CreateDoubleArray(info->p_cmd ? info->p_cmd : p, m->np));
   if (m->dim == 3) { /* an arm in its x-z plane: its centerline and its two sides' actuators */
     /* enough points that arcs look smooth on a canvas, about 100 per polyline at most */
     int ppm = 96 / m->n + 1;
@@ -574,6 +625,7 @@ char *arm_json_state(const ArmModel *m, const double *q, double t, const double 
   cJSON_AddNumberToObject(h, "lag_s", info->lag_s);
   if (info->error && *info->error) cJSON_AddStringToObject(h, "last_error", info->error);
   else cJSON_AddNullToObject(h, "last_error");
+  if (info->follow) follow_add(o, info->follow, NULL);
   char *s = arm_json_print(o);
   cJSON_Delete(o);
   tree_end();
@@ -854,6 +906,201 @@ int arm_json_parse_session(const char *body, const ArmParams *defaults, const ch
     }
   }
   if (arm_params_resolve(out, err)) goto done;  /* the field is the key at fault */
+  rc = 0;
+done:
+  cJSON_Delete(root);
+  return rc;
+}
+
+/* a list of n finite numbers within [-lim, lim] at it, into v; -1 with err (400 for
+ * its form, 422 for a value) naming field */
+static int number_list(const cJSON *it, int n, double lim, const char *field, const char *what, double *v,
+                       int *status, ArmError *err) {
+  if (!cJSON_IsArray(it) || cJSON_GetArraySize(it) != n) {
+    *status = 400;
+    return arm_fail(err, field, "%s: expects %s", field, what);
+  }
+  int i = 0;
+  for (const cJSON *x = it->child; x; x = x->next, i++) {
+    if (!cJSON_IsNumber(x) || !isfinite(x->valuedouble)) {
+      *status = 400;
+      return arm_fail(err, field, "%s[%d]: expects a finite number (%s)", field, i, what);
+    }
+    if (fabs(x->valuedouble) > lim) {
+      *status = 422;
+      return arm_fail(err, field, "%s[%d]: %g is outside [-%g, %g]", field, i, x->valuedouble, lim, lim);
+    }
+    v[i] = x->valuedouble;
+  }
+  return 0;
+}
+
+#define FOLLOW_COORD_MAX 10.0   /* m, a target's coordinates */
+#define FOLLOW_T_MAX 3600.0     /* s, a path's last time, a circle's period */
+#define FOLLOW_PERIOD_MIN 0.5   /* s, a circle's period */
+#define FOLLOW_RADIUS_MAX 2.0   /* m */
+#define FOLLOW_RATE_MIN 10.0    /* Hz, the controller's ticks */
+#define FOLLOW_RATE_MAX 1000.0
+#define FOLLOW_RATE_DEFAULT 50.0
+
+static int follow_circle(const cJSON *c, int planar, ArmFollowSpec *spec, int *status, ArmError *err) {
+  if (!cJSON_IsObject(c)) {
+    *status = 400;
+    return arm_fail(err, "circle", "circle: expects {\"center\": [x, y, z], \"radius\": m, \"period\": s, \"normal\": [nx, ny, nz]}");
+  }
+  int have_center = 0, have_radius = 0, have_period = 0, have_normal = 0;
+  double n[3] = {0, 0, 1};
+  if (planar) n[1] = 1, n[2] = 0; /* the planar arm's x-z plane */
+  for (const cJSON *it = c->child; it; it = it->next) {
+    const char *key = key_name(it->string);
+    for (const cJSON *b = it->next; b; b = b->next)
+      if (!strcmp(it->string, b->string)) {
+        *status = 400;
+        return arm_fail(err, "circle", "circle.%s: duplicate key", key);
+      }
+    if (!strcmp(key, "center")) {
+      if (number_list(it, 3, FOLLOW_COORD_MAX, "circle.center", "[x, y, z] in m", spec->center, status, err)) return -1;
+      have_center = 1;
+    } else if (!strcmp(key, "normal")) {
+      if (number_list(it, 3, 1e6, "circle.normal", "[nx, ny, nz], not all zero", n, status, err)) return -1;
+      have_normal = 1;
+    } else if (!strcmp(key, "radius") || !strcmp(key, "period")) {
+      char field[32];
+      snprintf(field, sizeof field, "circle.%s", key);
+      if (!cJSON_IsNumber(it) || !isfinite(it->valuedouble)) {
+        *status = 400;
+        return arm_fail(err, field, "%s: expects a finite number of %s", field, key[0] == 'r' ? "m" : "s");
+      }
+      const double v = it->valuedouble;
+      if (key[0] == 'r' && !(v > 0 && v <= FOLLOW_RADIUS_MAX)) {
+        *status = 422;
+        return arm_fail(err, field, "%s: %g m is outside (0, %g] m", field, v, FOLLOW_RADIUS_MAX);
+      }
+      if (key[0] == 'p' && !(v >= FOLLOW_PERIOD_MIN && v <= FOLLOW_T_MAX)) {
+        *status = 422;
+        return arm_fail(err, field, "%s: %g s is outside [%g, %g] s", field, v, FOLLOW_PERIOD_MIN, FOLLOW_T_MAX);
+      }
+      if (key[0] == 'r') spec->radius = v, have_radius = 1;
+      else spec->period = v, have_period = 1;
+    } else {
+      *status = 400;
+      return arm_fail(err, "circle", "circle.%s: unknown key (expected center, radius, period, normal)", key);
+    }
+  }
+  const char *missing = !have_center ? "circle.center" : !have_radius ? "circle.radius" : !have_period ? "circle.period" : NULL;
+  if (missing) {
+    *status = 400;
+    return arm_fail(err, missing, "%s: required", missing);
+  }
+  const double nn = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+  if (!(nn > 1e-9)) {
+    *status = 422;
+    return arm_fail(err, "circle.normal", "circle.normal: a zero vector has no direction");
+  }
+  for (int i = 0; i < 3; i++) n[i] /= nn;
+  if (planar && (fabs(n[0]) > 1e-9 || fabs(n[2]) > 1e-9)) {
+    *status = 422;
+    return arm_fail(err, "circle.normal", "circle.normal: the planar arm's tip moves in its x-z plane: the normal is "
+                    "[0, 1, 0] (or [0, -1, 0])");
+  }
+  if (planar && spec->center[1] != 0) {
+    *status = 422;
+    return arm_fail(err, "circle.center", "circle.center[1]: the planar arm's tip moves in its x-z plane: y is 0, not %g",
+                    spec->center[1]);
+  }
+  (void)have_normal;
+  memcpy(spec->normal, n, sizeof n);
+  /* u, v: the circle's plane, u the axis least along n made square to it, v = n x u */
+  double e[3] = {1, 0, 0};
+  if (fabs(n[0]) > 0.9) e[0] = 0, e[1] = 1;
+  const double en = e[0] * n[0] + e[1] * n[1] + e[2] * n[2];
+  double u[3] = {e[0] - en * n[0], e[1] - en * n[1], e[2] - en * n[2]};
+  const double un = sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
+  for (int i = 0; i < 3; i++) u[i] /= un;
+  const double v[3] = {n[1] * u[2] - n[2] * u[1], n[2] * u[0] - n[0] * u[2], n[0] * u[1] - n[1] * u[0]};
+  const int K = ARM_FOLLOW_CIRCLE_ROWS - 1;
+  for (int k = 0; k <= K; k++) {
+    const double a = 2 * M_PI * k / K, ca = cos(a), sa = sin(a);
+    double *row = spec->rows + 4 * k;
+    row[0] = spec->period * k / K;
+    for (int i = 0; i < 3; i++) row[1 + i] = spec->center[i] + spec->radius * (ca * u[i] + sa * v[i]);
+    if (planar) row[2] = 0; /* exactly in the plane */
+  }
+  spec->nrows = K + 1;
+  spec->kind = ARM_FOLLOW_CIRCLE;
+  return 0;
+}
+
+static int follow_path(const cJSON *it, int planar, ArmFollowSpec *spec, int *status, ArmError *err) {
+  const int n = cJSON_IsArray(it) ? cJSON_GetArraySize(it) : -1;
+  if (n < 2 || n > ARM_FOLLOW_MAX_ROWS) {
+    *status = 400;
+    return arm_fail(err, "path", "path: expects a list of 2..%d rows [t (s), x, y, z (m)]", ARM_FOLLOW_MAX_ROWS);
+  }
+  int k = 0;
+  for (const cJSON *r = it->child; r; r = r->next, k++) {
+    char field[32];
+    snprintf(field, sizeof field, "path[%d]", k);
+    double *row = spec->rows + 4 * k;
+    if (number_list(r, 4, FOLLOW_T_MAX, field, "[t (s), x, y, z (m)]", row, status, err)) return -1;
+    for (int i = 1; i < 4; i++)
+      if (fabs(row[i]) > FOLLOW_COORD_MAX) {
+        *status = 422;
+        return arm_fail(err, field, "%s[%d]: %g m is outside [-%g, %g] m", field, i, row[i], FOLLOW_COORD_MAX, FOLLOW_COORD_MAX);
+      }
+    if (row[0] < 0 || (k > 0 && !(row[0] > row[-4]))) {
+      *status = 422;
+      return arm_fail(err, field, k ? "%s[0]: t = %g s, not after the row before's %g s (the times increase)"
+                                    : "%s[0]: t = %g s is before 0 s", field, row[0], k ? row[-4] : 0.0);
+    }
+    if (planar && row[2] != 0) {
+      *status = 422;
+      return arm_fail(err, field, "%s[2]: the planar arm's tip moves in its x-z plane: y is 0, not %g", field, row[2]);
+    }
+  }
+  spec->nrows = n;
+  spec->kind = ARM_FOLLOW_PATH;
+  return 0;
+}
+
+int arm_json_parse_follow(const char *body, const ArmModel *m, ArmFollowSpec *spec, int *status, ArmError *err) {
+  memset(spec, 0, sizeof *spec);
+  *status = 400;
+  cJSON *root = parse_body(body, err);
+  if (!root) return -1;
+  const int planar = m->dim == 3;
+  int rc = -1, repeat = 0, have_repeat = 0;
+  const cJSON *circle = NULL, *path = NULL;
+  spec->rate_hz = FOLLOW_RATE_DEFAULT;
+  for (const cJSON *it = root->child; it; it = it->next) {
+    const char *key = key_name(it->string);
+    if (!strcmp(key, "circle")) circle = it;
+    else if (!strcmp(key, "path")) path = it;
+    else if (!strcmp(key, "repeat")) {
+      if (!cJSON_IsBool(it)) { arm_fail(err, key, "repeat: expects true or false"); goto done; }
+      repeat = cJSON_IsTrue(it);
+      have_repeat = 1;
+    } else if (!strcmp(key, "rate_hz")) {
+      if (!cJSON_IsNumber(it) || !isfinite(it->valuedouble)) { arm_fail(err, key, "rate_hz: expects a finite number of Hz"); goto done; }
+      if (!(it->valuedouble >= FOLLOW_RATE_MIN && it->valuedouble <= FOLLOW_RATE_MAX)) {
+        *status = 422;
+        arm_fail(err, key, "rate_hz: %g Hz is outside [%g, %g] Hz", it->valuedouble, FOLLOW_RATE_MIN, FOLLOW_RATE_MAX);
+        goto done;
+      }
+      spec->rate_hz = it->valuedouble;
+    } else {
+      arm_fail(err, key, "%s: unknown key (expected circle, or path and repeat; rate_hz)", key);
+      goto done;
+    }
+  }
+  if (!circle == !path) {
+    arm_fail(err, circle ? "circle" : "path", "%s: give either circle {center, radius, period} or path [[t, x, y, z], ...]",
+             circle ? "circle" : "path");
+    goto done;
+  }
+  if (circle && have_repeat) { arm_fail(err, "repeat", "repeat: a circle repeats; repeat goes with a path"); goto done; }
+  if (circle ? follow_circle(circle, planar, spec, status, err) : follow_path(path, planar, spec, status, err)) goto done;
+  if (path) spec->period = repeat ? spec->rows[4 * (spec->nrows - 1)] : 0;
   rc = 0;
 done:
   cJSON_Delete(root);

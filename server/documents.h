@@ -4,6 +4,7 @@
 #ifndef ARM_SERVER_DOCUMENTS_H
 #define ARM_SERVER_DOCUMENTS_H
 
+#include "follow.h"
 #include "model/model.h"
 #include "model/params_io.h"
 #include "render/scene.h"
@@ -28,17 +29,23 @@ typedef struct ArmStateInfo {
   const ArmObstacle *obstacles;
   int nobstacles;
   const double *object_poses;
+  /* the commanded pressures (np, kPa; NULL: the document's "pressures", the chambers',
+   * stand for them too) and the follow mode's state (NULL: no "follow" key) */
+  const double *p_cmd;
+  const ArmFollowState *follow;
 } ArmStateInfo;
 
 /* One document for every arm, unformatted: {id, seq, t, then the arm as
- * arm_json_add_arm gives it (arm, pressures [np] and each by name, the readouts by name,
+ * arm_json_add_arm gives it (arm, pressures [np] (the chambers') and each by name, then
+ * pressures_cmd [np] (the commands), the readouts by name,
  * q, tip, modules, sections [{s, kappa, phi_deg, theta_deg, tip}]), limits, model {arm,
  * preset, modules, gravity, pressure_names, sections [{modules, actuators,
  * actuator_angles_deg, actuator_radius, sleeve_diameter}], rod_length and
  * sleeve_diameter (the first section's), obstacles (the model's document's)}, loads,
  * obstacles (info's: in place now), objects (the model's, at info's poses), with
  * info->contact_force the contacts (contact_count, contact_force, contacts), scene,
- * solver}; an arm in its x-z plane adds
+ * solver, follow (info's, when given: arm_json_follow's without its rows)}; an arm in
+ * its x-z plane adds
  * its outline for a canvas: centerline [[x, z]...], actuators [[[x, z]...] x 2] (at -r
  * and +r of each module's axis).
  * scene (when given, built from the same state) holds the primitives that move:
@@ -59,6 +66,12 @@ void arm_json_init(void);
  * document's printer); malloc'd, NULL out of memory */
 struct cJSON;
 char *arm_json_print(const struct cJSON *item);
+/* The follow document: {"active": false, "stopped": null | why} or {"active": true,
+ * "kind": "circle" | "path", "t", "target" [3], "tip" [3], "error_m", "rms_error_m",
+ * "saturated", "done", "ticks", "rate_hz", "period_s"}, and with spec (GET and POST
+ * .../follow) what was asked: "circle" {center, radius, normal} or "repeat", and "path"
+ * [[t, x, y, z], ...] (the rows the controller follows) */
+char *arm_json_follow(const ArmFollowState *st, const ArmFollowSpec *spec);
 /* {"error": {"status", "message", "field"}} */
 char *arm_json_error(int status, const char *message, const char *field);
 char *arm_json_health(int sessions, int max_sessions, double uptime_s, const char *renderer);
@@ -71,6 +84,12 @@ int arm_json_parse_pressures(const char *body, int np, double *p_kpa, ArmError *
  * {"section": J (1..nsec), "s": m, "kappa": 1/m, "phi_deg": deg} (*section = J - 1;
  * target = s, theta cos phi, theta sin phi as arm_inverse_spatial takes it) */
 int arm_json_parse_inverse(const char *body, int nsec, int *section, double *target, ArmError *err);
+/* POST .../follow: {"circle": {"center": [x, y, z], "radius": m, "period": s, "normal":
+ * [nx, ny, nz]}} or {"path": [[t, x, y, z], ...], "repeat": bool}, and "rate_hz"
+ * (docs/http-api.md has the ranges), for arm m (the planar arm's circles and paths lie
+ * in its x-z plane) into spec; -1 with err and *status 400 (the body's form) or 422 (a
+ * value out of its range) */
+int arm_json_parse_follow(const char *body, const ArmModel *m, ArmFollowSpec *spec, int *status, ArmError *err);
 /* its answer: {"reachable", "reached": [3], "pressures": [np]} */
 char *arm_json_inverse_answer(int reachable, const double *reached, const double *p, int np);
 /* {"preset", "world": NAME, "arm": planar|section|octarm, "sections": S, "modules" (per

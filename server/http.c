@@ -230,6 +230,33 @@ static enum MHD_Result start_inverse(ArmConn *c, ArmSession *s, const ArmApiResp
   return MHD_YES;
 }
 
+/* POST .../follow: its controller (a feed-forward precomputed over the path: slow) is
+ * built on the same workers, the connection waiting suspended */
+static enum MHD_Result start_follow(ArmConn *c, ArmSession *s, const ArmApiResponse *res) {
+  ArmInverseJob *job = calloc(1, sizeof *job);
+  ArmFollowSpec *spec = malloc(sizeof *spec);
+  if (!job || !spec) {
+    free(job);
+    free(spec);
+    arm_sessions_put(c->srv->api.sessions, s);
+    return send_error(c, 503, NULL, "out of memory");
+  }
+  *spec = res->follow;
+  c->session = s; /* the reference from api_handle, dropped when the request ends */
+  job->session = s;
+  job->follow = spec;
+  job->follow_gen = res->follow_gen;
+  job->conn = c->mhd;
+  c->inverse = job;
+  MHD_suspend_connection(c->mhd);
+  if (arm_sessions_inverse_submit(c->srv->api.sessions, job) != 0) {
+    job->rc = -3;
+    atomic_store_explicit(&job->done, 1, memory_order_release);
+    MHD_resume_connection(c->mhd);
+  }
+  return MHD_YES;
+}
+
 static enum MHD_Result finish_inverse(ArmConn *c) {
   ArmInverseJob *job = c->inverse;
   if (!atomic_load_explicit(&job->done, memory_order_acquire)) { /* a spurious resume */
@@ -238,6 +265,7 @@ static enum MHD_Result finish_inverse(ArmConn *c) {
   }
   ArmApiResponse res;
   if (job->rc == -3) arm_api_error(&res, 503, NULL, "the inverse queue is full; retry shortly");
+  else if (job->follow) arm_api_follow_answer(&res, c->session, job);
   else arm_api_inverse_answer(&res, c->session, job);
   return send_buffer(c, res.status, res.content_type, res.body ? res.body : "", res.len,
                      res.body ? MHD_RESPMEM_MUST_FREE : MHD_RESPMEM_PERSISTENT, res.no_store, NULL);
@@ -301,6 +329,8 @@ static enum MHD_Result on_request(void *cls, struct MHD_Connection *mc, const ch
     return start_frame(c, res.session, &res);
   case ARM_API_INVERSE:
     return start_inverse(c, res.session, &res);
+  case ARM_API_FOLLOW:
+    return start_follow(c, res.session, &res);
   case ARM_API_RESPOND:
     break;
   }
@@ -329,6 +359,7 @@ static void on_completed(void *cls, struct MHD_Connection *mc, void **con_cls,
     arm_png_buffer_free(&c->job->png);
     free(c->job);
   }
+  if (c->inverse) free(c->inverse->follow);
   free(c->inverse); /* done: a connection ends only once resumed, and a job resumes it last */
   free(c->out);
   free(c);

@@ -19,12 +19,28 @@
 #include <unistd.h>
 
 #include "documents.h"
+#include "follow_ctl.h"
 #include "model/equilibrium.h"
 #include "model/params_io.h"
 #include "model/trajectory.h"
 
 #define ERR(...) arm_fail(err, "", __VA_ARGS__)
 #define DEG (180.0 / M_PI)
+
+/* A follow in progress: its controller, the path as asked, and the error's record */
+#define FOLLOW_WINDOW 1024 /* ticks of the RMS's last simulated second at most */
+typedef struct Follow {
+  ArmController *ctl;
+  ArmFollowSpec spec;
+  double t0;                 /* s, the session's time at the start */
+  double next;               /* s, the session's time of the next controller tick */
+  double target[3], error, tip[3];
+  int saturated, done, ticked;
+  long ticks;
+  /* the errors of the last second of simulated time: a ring of (t, e^2) */
+  double ring_t[FOLLOW_WINDOW], ring_e2[FOLLOW_WINDOW];
+  int ring_head, ring_len;
+} Follow;
 
 struct ArmSession {
   char id[17];
@@ -45,6 +61,9 @@ struct ArmSession {
   double rtf, lag;           /* solver health */
   double last_kick;          /* s, when idle streams were last woken for a heartbeat */
   ArmScene *scene;           /* the renderer's primitives of the latest state, for the page */
+  Follow *follow;            /* NULL: not following */
+  long follow_gen;           /* follow requests and stops counted: a stale preparation installs nothing */
+  char follow_error[ARM_ERR_SZ]; /* why the last follow stopped by itself ("" if it did not) */
   /* history ring: rows of the simulate CSV */
   double *ring;
   int ring_cap, ring_len, ring_head, row_len;
@@ -123,7 +142,14 @@ int arm_sessions_max(ArmSessionTable *t) { return t->cfg.max_sessions; }
 
 const char *arm_session_id(const ArmSession *s) { return s->id; }
 
+static void follow_free(Follow *f) {
+  if (!f) return;
+  arm_controller_free(f->ctl);
+  free(f);
+}
+
 static void arm_session_free(ArmSession *s) {
+  follow_free(s->follow);
   free(s->json);
   arm_scene_free(s->scene);
   free(s->ring);
@@ -157,6 +183,113 @@ static void publish(ArmSession *s) {
   wake_all(s);
 }
 
+/* --- following: the controller's ticks on the session's simulated time --- */
+
+/* the controller's time at the session's time t: from the follow's start, within its
+ * period when it repeats */
+static double follow_time(const Follow *f, double t) {
+  double u = t - f->t0;
+  if (u < 0) u = 0;
+  if (f->spec.period > 0) u = fmod(u, f->spec.period);
+  return u;
+}
+
+/* the RMS of the errors of the last second of simulated time (lock held) */
+static double follow_rms(const Follow *f) {
+  if (!f->ring_len) return NAN;
+  const double now = f->ring_t[(f->ring_head + FOLLOW_WINDOW - 1) % FOLLOW_WINDOW];
+  double sum = 0;
+  int n = 0;
+  for (int k = 0; k < f->ring_len; k++) {
+    const int i = (f->ring_head + FOLLOW_WINDOW - 1 - k) % FOLLOW_WINDOW;
+    if (now - f->ring_t[i] > 1.0 + 1e-9) break;
+    sum += f->ring_e2[i];
+    n++;
+  }
+  return sqrt(sum / n);
+}
+
+/* the follow as the state says it (lock held) */
+static void follow_state(const ArmSession *s, ArmFollowState *out) {
+  memset(out, 0, sizeof *out);
+  const Follow *f = s->follow;
+  if (!f) {
+    out->stopped = s->follow_error[0] ? s->follow_error : NULL;
+    return;
+  }
+  out->active = 1;
+  out->kind = f->spec.kind;
+  out->t = s->d->t - f->t0;
+  memcpy(out->target, f->target, sizeof out->target);
+  memcpy(out->tip, f->tip, sizeof out->tip);
+  out->error_m = f->ticks ? f->error : NAN;
+  out->rms_error_m = follow_rms(f);
+  out->saturated = f->saturated;
+  out->done = f->done;
+  out->ticks = f->ticks;
+  out->rate_hz = f->spec.rate_hz;
+  out->period = f->spec.period;
+}
+
+/* stop following (lock held): 0, or 1 when nothing was; later preparations are stale */
+static int follow_stop_locked(ArmSession *s) {
+  s->follow_gen++;
+  if (!s->follow) return 1;
+  follow_free(s->follow);
+  s->follow = NULL;
+  return 0;
+}
+
+/* the tip now, m in the base frame (3) */
+static void tip_now(const ArmSession *s, double *tip) {
+  ArmSectionShape sh[ARM_MAX_SECTIONS];
+  arm_section_shapes(s->m, s->d->q, sh);
+  memcpy(tip, sh[s->m->nsec - 1].tip, 3 * sizeof(double));
+}
+
+/* One controller tick at the session's time (lock held): its commands applied, clamped
+ * into [p_min, p_max] (a command past them counts as saturated); the error recorded. A
+ * controller that fails stops the follow, its reason kept for the state. */
+static void follow_tick(ArmSession *s) {
+  Follow *f = s->follow;
+  ArmData *d = s->d;
+  const ArmParams *par = &s->m->par;
+  double p[ARM_MAX_PRESSURES], target[3];
+  ArmError err = {0};
+  const double u = follow_time(f, d->t);
+  int bad = arm_controller_tick(f->ctl, d, u, p, target, &err);
+  if (bad && !err.message[0]) arm_fail(&err, "", "the controller failed");
+  int sat = 0;
+  for (int i = 0; !bad && i < s->m->np; i++) {
+    if (!isfinite(p[i])) {
+      bad = arm_fail(&err, "", "the controller's command %s is not a number", s->m->view.pressure[i]);
+      break;
+    }
+    sat |= p[i] >= par->p_max || p[i] < par->p_min;
+    p[i] = p[i] < par->p_min ? par->p_min : p[i] > par->p_max ? par->p_max : p[i];
+  }
+  for (int i = 0; !bad && i < 3; i++)
+    if (!isfinite(target[i])) bad = arm_fail(&err, "", "the controller's target is not a number");
+  if (!bad) bad = arm_data_set_pressure_vector(d, p, s->m->np, &err);
+  if (bad) {
+    arm_error_prefix(&err, "follow stopped at t = %.3f s: ", d->t);
+    memcpy(s->follow_error, err.message, sizeof s->follow_error);
+    follow_stop_locked(s);
+    return;
+  }
+  memcpy(f->target, target, sizeof target);
+  tip_now(s, f->tip);
+  const double dx = f->tip[0] - target[0], dy = f->tip[1] - target[1], dz = f->tip[2] - target[2];
+  f->error = sqrt(dx * dx + dy * dy + dz * dz);
+  f->saturated = sat;
+  f->done = f->spec.period <= 0 && d->t - f->t0 > f->spec.rows[4 * (f->spec.nrows - 1)];
+  f->ring_t[f->ring_head] = d->t;
+  f->ring_e2[f->ring_head] = f->error * f->error;
+  f->ring_head = (f->ring_head + 1) % FOLLOW_WINDOW;
+  if (f->ring_len < FOLLOW_WINDOW) f->ring_len++;
+  f->ticks++;
+}
+
 /* the state document of the latest state (lock held); 0, or -1 out of memory */
 static int ensure_json(ArmSession *s) {
   if (!s->dirty && s->json) return 0;
@@ -166,6 +299,10 @@ static int ensure_json(ArmSession *s) {
   double force[ARM_MAX_SECTIONS], poses[7 * ARM_MAX_OBJECTS];
   arm_object_poses(s->d, poses);
   info.object_poses = poses;
+  info.p_cmd = s->d->p_cmd;
+  ArmFollowState fs;
+  follow_state(s, &fs);
+  info.follow = &fs;
   if (s->m->contact || s->d->nobstacles > 0) { /* the document's obstacles, or the session's */
     info.contact_count = arm_contact_totals(s->m, s->d, s->d->q, s->d->qd, force, contacts, 64);
     info.ncontacts = info.contact_count < 64 ? info.contact_count : 64;
@@ -346,7 +483,15 @@ static void step(ArmSession *s, double dt, double budget) {
   const double target = d->t + dt, t0 = d->t, w0 = arm_now_s();
   const double chunk = dt / 4;
   while (d->t < target - 1e-12) {
+    Follow *f = s->follow; /* its ticks at every 1/rate of simulated time, between the steps */
+    if (f && d->t >= f->next - 1e-9) {
+      const double every = 1.0 / f->spec.rate_hz;
+      follow_tick(s);
+      if (s->follow) f->next = f->next + every > d->t ? f->next + every : d->t + every;
+      continue;
+    }
     double next = d->t + chunk < target ? d->t + chunk : target;
+    if (f && f->next < next) next = f->next;
     if (arm_integrate(d, next)) break;
     if (arm_now_s() - w0 > budget) break;
   }
@@ -535,6 +680,8 @@ static void *job_worker(void *arg) {
     if (stopping) { /* queued at shutdown: answered, not solved */
       job->rc = -2;
       arm_fail(&job->err, "", "the server is stopping");
+    } else if (job->follow) {
+      job->rc = arm_session_follow_prepare(job->session, job->follow, job->follow_gen, &job->err);
     } else {
       job->rc = arm_session_inverse(job->session, job->section, job->target, job->p, job->reached, &job->err);
     }
@@ -637,7 +784,11 @@ int arm_session_pressure_count(ArmSession *s) { return s->m->np; }
 int arm_session_set_pressures(ArmSession *s, const double *p, int np, ArmError *err) {
   pthread_mutex_lock(&s->lock);
   const int rc = arm_data_set_pressure_vector(s->d, p, np, err); /* refused: nothing changed */
-  if (rc == 0) publish(s);
+  if (rc == 0) {
+    follow_stop_locked(s); /* the user's pressures (or an inverse's) take over */
+    s->follow_error[0] = '\0';
+    publish(s);
+  }
   pthread_mutex_unlock(&s->lock);
   return rc;
 }
@@ -660,6 +811,65 @@ int arm_session_set_obstacles(ArmSession *s, const ArmObstacle *obstacles, int n
 
 int arm_session_sections(ArmSession *s) { return s->m->nsec; }
 
+const ArmModel *arm_session_model(const ArmSession *s) { return s->m; }
+
+long arm_session_follow_begin(ArmSession *s) {
+  pthread_mutex_lock(&s->lock);
+  const long gen = ++s->follow_gen;
+  pthread_mutex_unlock(&s->lock);
+  return gen;
+}
+
+int arm_session_follow_prepare(ArmSession *s, const ArmFollowSpec *spec, long gen, ArmError *err) {
+  /* the model is constant for the session's life: built outside its lock, the ticks go on */
+  ArmController *c = arm_controller_create(s->m, "tip", spec->rows, spec->nrows, spec->rate_hz, err);
+  if (!c) {
+    if (!err->message[0]) arm_fail(err, "", "follow: the controller could not be built");
+    return -1;
+  }
+  Follow *f = calloc(1, sizeof *f);
+  if (!f) {
+    arm_controller_free(c);
+    return arm_fail(err, "", "follow: out of memory");
+  }
+  f->ctl = c;
+  f->spec = *spec;
+  f->error = NAN;
+  pthread_mutex_lock(&s->lock);
+  if (s->follow_gen != gen) { /* stopped, or asked again, meanwhile */
+    pthread_mutex_unlock(&s->lock);
+    follow_free(f);
+    return 1;
+  }
+  f->t0 = f->next = s->d->t;
+  memcpy(f->target, spec->rows + 1, sizeof f->target);
+  tip_now(s, f->tip);
+  follow_free(s->follow);
+  s->follow = f;
+  s->follow_error[0] = '\0';
+  publish(s);
+  pthread_mutex_unlock(&s->lock);
+  return 0;
+}
+
+int arm_session_follow_stop(ArmSession *s) {
+  pthread_mutex_lock(&s->lock);
+  const int rc = follow_stop_locked(s);
+  s->follow_error[0] = '\0';
+  publish(s);
+  pthread_mutex_unlock(&s->lock);
+  return rc;
+}
+
+char *arm_session_follow_json(ArmSession *s) {
+  pthread_mutex_lock(&s->lock);
+  ArmFollowState st;
+  follow_state(s, &st);
+  char *doc = arm_json_follow(&st, s->follow ? &s->follow->spec : NULL);
+  pthread_mutex_unlock(&s->lock);
+  return doc;
+}
+
 int arm_session_inverse(ArmSession *s, int section, const double *target, double *p, double *reached,
                         ArmError *err) {
   const ArmModel *m = s->m; /* constant for the session's life */
@@ -667,7 +877,7 @@ int arm_session_inverse(ArmSession *s, int section, const double *target, double
   if (!d) return arm_fail(err, "", "inverse: out of memory");
   double q[ARM_MAX_Q];
   pthread_mutex_lock(&s->lock);
-  memcpy(p, s->d->p, sizeof(double) * (size_t)m->np);
+  memcpy(p, s->d->p_cmd, sizeof(double) * (size_t)m->np);
   memcpy(d->loads, s->d->loads, sizeof d->loads); /* the session's loads and obstacles, as they stand */
   d->nloads = s->d->nloads;
   memcpy(d->obstacles, s->d->obstacles, sizeof d->obstacles);
@@ -700,7 +910,7 @@ int arm_session_reset(ArmSession *s, ArmError *err) {
   ArmLoad loads[ARM_MAX_LOADS];
   ArmObstacle obstacles[ARM_MAX_OBSTACLES];
   const int nloads = s->d->nloads, nobstacles = s->d->nobstacles;
-  memcpy(p, s->d->p, sizeof p);
+  memcpy(p, s->d->p_cmd, sizeof p); /* the commands kept (under supply valve the chambers start at p_atm) */
   memcpy(loads, s->d->loads, sizeof loads);
   memcpy(obstacles, s->d->obstacles, sizeof obstacles);
   ArmError why = {0};
@@ -710,6 +920,8 @@ int arm_session_reset(ArmSession *s, ArmError *err) {
   arm_data_set_obstacles(s->d, obstacles, nobstacles, &why); /* clear: checked above */
   s->lag = 0;
   s->ring_len = s->ring_head = 0;
+  follow_stop_locked(s);
+  s->follow_error[0] = '\0';
   record(s);
   publish(s);
   pthread_mutex_unlock(&s->lock);
@@ -720,8 +932,12 @@ int arm_session_equilibrium(ArmSession *s, ArmError *err) {
   pthread_mutex_lock(&s->lock);
   ArmEquilibrium info;
   double q[ARM_MAX_Q];
-  int rc = arm_equilibrium(s->m, s->d, s->d->p, s->d->q, q, &info, err);
+  /* where the commands settle: the chambers filled to them (under supply ideal they are) */
+  int rc = arm_equilibrium(s->m, s->d, s->d->p_cmd, s->d->q, q, &info, err);
   if (rc == 0) {
+    memcpy(s->d->p, s->d->p_cmd, sizeof(double) * (size_t)s->m->np);
+    follow_stop_locked(s);
+    s->follow_error[0] = '\0';
     memcpy(s->d->q, q, sizeof(double) * (size_t)s->m->nq);
     memset(s->d->qd, 0, sizeof(double) * (size_t)s->m->nq);
     s->d->failed = 0;

@@ -21,6 +21,7 @@
 #include <stdatomic.h>
 #include <stddef.h>
 
+#include "follow.h"
 #include "model/model.h"
 
 #define ARM_CLIENT_SZ 64  /* a client address as text */
@@ -102,6 +103,10 @@ int arm_session_inverse(ArmSession *s, int section, const double *target, double
  * reference to session until then and frees the job after. */
 typedef struct ArmInverseJob {
   ArmSession *session;
+  /* NULL: an inverse (section, target below); else a follow to prepare (the controller
+   * built on the worker, then installed: arm_session_follow_prepare), owned by the job */
+  ArmFollowSpec *follow;
+  long follow_gen;           /* the session's follow generation when it was asked */
   int section;
   double target[3];
   int rc;
@@ -111,6 +116,23 @@ typedef struct ArmInverseJob {
   void *conn;
   struct ArmInverseJob *next;
 } ArmInverseJob;
+/* Follow (POST .../follow): arm_session_follow_begin counts a request in (the
+ * generation its job carries: anything that stops following meanwhile, a later request
+ * among them, makes it stale); arm_session_follow_prepare builds the controller (slow:
+ * an inverse worker runs it, outside the session's lock) and installs it, the follow
+ * then starting at the session's time: 0, 1 stale (nothing installed), -1 with err (the
+ * controller refused). Ticks then run the controller every 1/rate of simulated time and
+ * apply its commands. arm_session_follow_stop stops it (0; 1 when nothing was
+ * following); a pressure request, an inverse, reset and equilibrium stop it too.
+ * arm_session_follow_json: {"active": false} or the follow as started, its rows
+ * included (GET .../follow), malloc'd. */
+long arm_session_follow_begin(ArmSession *s);
+int arm_session_follow_prepare(ArmSession *s, const ArmFollowSpec *spec, long gen, ArmError *err);
+int arm_session_follow_stop(ArmSession *s);
+char *arm_session_follow_json(ArmSession *s);
+/* the session's model (constant for its life: read it without a lock) */
+const ArmModel *arm_session_model(const ArmSession *s);
+
 /* 0 queued; -1 when ARM_INVERSE_QUEUE_MAX wait already, or the pool is not running */
 int arm_sessions_inverse_submit(ArmSessionTable *t, ArmInverseJob *job);
 /* the session's arm's sections (the planar arm: 1) */
