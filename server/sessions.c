@@ -19,7 +19,7 @@
 #include <unistd.h>
 
 #include "documents.h"
-#include "follow_ctl.h"
+#include "model/control.h"
 #include "model/equilibrium.h"
 #include "model/params_io.h"
 #include "model/trajectory.h"
