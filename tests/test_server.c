@@ -2064,6 +2064,246 @@ static void test_inverse_leaves_other_sessions_ticking(void) {
   }
 }
 
+
+/* --- follow: the tip along a circle or a path --- */
+
+/* session id's state, parsed (NULL if it does not answer) */
+static cJSON *state_json(const char *id) {
+  char path[64];
+  snprintf(path, sizeof path, "/api/sessions/%s", id);
+  return http("GET", path, NULL) == 200 ? cJSON_Parse(body.data) : NULL;
+}
+
+static double jnum(const cJSON *o, const char *key) {
+  const cJSON *v = cJSON_GetObjectItemCaseSensitive(o, key);
+  return cJSON_IsNumber(v) ? v->valuedouble : NAN;
+}
+
+static int jvec(const cJSON *o, const char *key, double *v, int n) {
+  const cJSON *a = cJSON_GetObjectItemCaseSensitive(o, key);
+  if (!cJSON_IsArray(a) || cJSON_GetArraySize(a) != n) return 0;
+  int i = 0;
+  for (const cJSON *x = a->child; x; x = x->next) v[i++] = x->valuedouble;
+  return 1;
+}
+
+/* Follow a circle on an arm for want_s simulated seconds, polled every 100 ms of wall
+ * time: each target on the circle, where its time puts it; then the RMS error of the
+ * last second below bound_m; other sessions untouched; DELETE stops it. */
+static void follow_circle_on(const char *session_body, const double *c, double r, double period, const double *n,
+                             double want_s, double settle_s, double bound_m) {
+  char id[17], other[17], path[96], req[320];
+  CHECK(http("POST", "/api/sessions", session_body) == 201);
+  id_of(id);
+  CHECK(http("POST", "/api/sessions", session_body) == 201);
+  id_of(other);
+  char *other_before = inputs_now(other);
+  CHECK(other_before != NULL);
+  snprintf(req, sizeof req, "{\"circle\": {\"center\": [%g, %g, %g], \"radius\": %g, \"period\": %g, \"normal\": [%g, %g, %g]}}",
+           c[0], c[1], c[2], r, period, n[0], n[1], n[2]);
+  snprintf(path, sizeof path, "/api/sessions/%s/follow", id);
+  CHECK(http("POST", path, req) == 200 && strstr(body.data, "\"active\":true") && strstr(body.data, "\"kind\":\"circle\""));
+  cJSON *answer = cJSON_Parse(body.data);
+  const cJSON *rows = cJSON_GetObjectItemCaseSensitive(answer, "path");
+  CHECK(cJSON_GetArraySize(rows) == 97);
+  /* u: the direction of the circle's first point (t = 0) from its centre */
+  double u[3] = {0}, row0[4] = {0};
+  for (int i = 0; rows && i < 4; i++) row0[i] = cJSON_GetArrayItem(rows->child, i)->valuedouble;
+  for (int i = 0; i < 3; i++) u[i] = (row0[1 + i] - c[i]) / r;
+  CHECK(row0[0] == 0 && fabs(u[0] * u[0] + u[1] * u[1] + u[2] * u[2] - 1) < 1e-9);
+  cJSON_Delete(answer);
+  CHECK(http("GET", path, NULL) == 200 && strstr(body.data, "\"path\":[[0,"));
+  double ft = 0, rms = NAN, err = NAN, angle_off = 0, radius_off = 0, plane_off = 0;
+  int polls = 0, moved = 0;
+  double first_target[3] = {NAN, NAN, NAN};
+  const double t_wall0 = wall();
+  while (ft < want_s && wall() - t_wall0 < 120) {
+    usleep(100000);
+    cJSON *st = state_json(id);
+    const cJSON *f = cJSON_GetObjectItemCaseSensitive(st, "follow");
+    double target[3];
+    if (!st || !cJSON_IsTrue(cJSON_GetObjectItemCaseSensitive(f, "active")) || !jvec(f, "target", target, 3)) {
+      cJSON_Delete(st);
+      CHECK(!"the follow is active, with a target");
+      break;
+    }
+    ft = jnum(f, "t");
+    rms = jnum(f, "rms_error_m");
+    err = jnum(f, "error_m");
+    const double ticks = jnum(f, "ticks");
+    double d[3] = {target[0] - c[0], target[1] - c[1], target[2] - c[2]};
+    const double dist = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+    if (ticks > 0) {
+      if (isnan(first_target[0])) memcpy(first_target, target, sizeof target);
+      moved |= fabs(target[0] - first_target[0]) + fabs(target[1] - first_target[1]) + fabs(target[2] - first_target[2]) > 0.5 * r;
+      /* on the circle (the knots' chords: 0.1 s of path apart), in its plane */
+      if (fabs(dist - r) > radius_off) radius_off = fabs(dist - r);
+      const double dn = fabs(d[0] * n[0] + d[1] * n[1] + d[2] * n[2]) / sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+      if (dn > plane_off) plane_off = dn;
+      /* at its time's angle: the target is the last tick's (1/50 s at most before t) */
+      const double cosang = (d[0] * u[0] + d[1] * u[1] + d[2] * u[2]) / dist;
+      const double want = fmod(2 * M_PI * ft / period, 2 * M_PI);
+      const double got = acos(fmax(-1, fmin(1, cosang)));
+      const double w = want > M_PI ? 2 * M_PI - want : want; /* the angle from u, unsigned */
+      if (fabs(got - w) > angle_off) angle_off = fabs(got - w);
+    }
+    polls++;
+    cJSON_Delete(st);
+  }
+  printf("  %s: after %.2f s of following, error %.2f mm, RMS of the last second %.2f mm (bound %.1f mm); targets "
+         "off the circle by %.3f mm at most, off its plane %.3f mm, off their time's angle %.3f rad (%d polls)\n",
+         session_body, ft, 1e3 * err, 1e3 * rms, 1e3 * bound_m, 1e3 * radius_off, 1e3 * plane_off, angle_off, polls);
+  CHECK(ft >= want_s && ft >= settle_s);
+  CHECK(moved && radius_off < 0.01 * r && plane_off < 1e-9 && angle_off < 0.06);
+  CHECK(rms < bound_m && err < 2 * bound_m);
+  /* the other session: its inputs as they were, not following */
+  char *other_after = inputs_now(other);
+  CHECK(other_after && !strcmp(other_before, other_after) && strstr(body.data, "\"follow\":{\"active\":false"));
+  free(other_before);
+  free(other_after);
+  /* DELETE stops it: inactive, and the commands then stay where the last tick put them */
+  CHECK(http("DELETE", path, NULL) == 200 && strstr(body.data, "\"follow\":{\"active\":false,\"stopped\":null}"));
+  double p0[ARM_MAX_PRESSURES], p1[ARM_MAX_PRESSURES];
+  cJSON *st = cJSON_Parse(body.data);
+  const int np = cJSON_GetArraySize(cJSON_GetObjectItemCaseSensitive(st, "pressures_cmd"));
+  CHECK(np >= 2 && jvec(st, "pressures_cmd", p0, np));
+  cJSON_Delete(st);
+  usleep(400000);
+  st = state_json(id);
+  CHECK(st && jvec(st, "pressures_cmd", p1, np) && !memcmp(p0, p1, sizeof(double) * (size_t)np));
+  cJSON_Delete(st);
+  snprintf(path, sizeof path, "/api/sessions/%s", id);
+  CHECK(http("DELETE", path, NULL) == 204);
+  snprintf(path, sizeof path, "/api/sessions/%s", other);
+  CHECK(http("DELETE", path, NULL) == 204);
+}
+
+/* The bounds: the controller's RMS error over the last second, measured on a quiet
+ * machine and on one with both cores busy (the follow runs on simulated time, so the
+ * load changes the wall time, not the error). The planar arm's circle of 15 mm in its
+ * reach (the tip's crescent from z 0.407 m straight at p_atm to 0.474 m at p_max, |x| up
+ * to 74 mm): 0.8 to 2.6 mm from 2 s on; 6 mm is twice the worst, where an arm that did
+ * not follow stays 36 to 51 mm off. Octarm VI's circle of 25 mm 13 cm below its hanging
+ * tip: 2.9 mm at 3.3 s, 0.4 to 1.3 mm from 4 s on; 5 mm, where one that did not follow
+ * stays 13 cm off. */
+static void test_follow_circle(void) {
+  CHECK(server());
+  const double c2[3] = {0, 0, 0.445}, n2[3] = {0, 1, 0};
+  follow_circle_on("{\"arm\": \"planar\"}", c2, 0.015, 6, n2, 5, 3, 0.006);
+  const double c3[3] = {0, 0, 1.36}, n3[3] = {0, 0, 1};
+  follow_circle_on("{\"arm\": \"octarm\"}", c3, 0.025, 10, n3, 6, 5, 0.005);
+}
+
+/* Refused follow requests: the status, the field, and nothing changed (the inputs, the
+ * commands, the follow); a pressure request stops following; a circle out of reach
+ * saturates the commands, the error shown large, nothing failing */
+static void test_follow_refused(void) {
+  CHECK(server());
+  char id[17], path[96];
+  CHECK(http("POST", "/api/sessions", "{\"arm\": \"planar\"}") == 201);
+  id_of(id);
+  snprintf(path, sizeof path, "/api/sessions/%s/follow", id);
+  static const struct { const char *body; long status; const char *field; } bad[] = {
+      {"{\"circle\": {\"center\": [0, 0, 0.445], \"radius\": 0, \"period\": 6}}", 422, "circle.radius"},
+      {"{\"circle\": {\"center\": [0, 0, 0.445], \"radius\": -0.01, \"period\": 6}}", 422, "circle.radius"},
+      {"{\"circle\": {\"center\": [0, 0, 0.445], \"radius\": 3, \"period\": 6}}", 422, "circle.radius"},
+      {"{\"circle\": {\"center\": [0, 0, 0.445], \"radius\": 0.01, \"period\": 0}}", 422, "circle.period"},
+      {"{\"circle\": {\"center\": [0, 0, 0.445], \"radius\": 0.01, \"period\": -2}}", 422, "circle.period"},
+      {"{\"circle\": {\"center\": [0, 0, 0.445], \"radius\": 0.01, \"period\": 1e9}}", 422, "circle.period"},
+      {"{\"circle\": {\"center\": [0, 0, 0.445], \"radius\": 0.01, \"period\": \"6\"}}", 400, "circle.period"},
+      {"{\"circle\": {\"center\": [0, 0, 0.445], \"radius\": 0.01}}", 400, "circle.period"},
+      {"{\"circle\": {\"center\": [0, 0], \"radius\": 0.01, \"period\": 6}}", 400, "circle.center"},
+      {"{\"circle\": {\"center\": [0, 0.1, 0.445], \"radius\": 0.01, \"period\": 6}}", 422, "circle.center"},
+      {"{\"circle\": {\"center\": [0, 0, 0.445], \"radius\": 0.01, \"period\": 6, \"normal\": [1, 0, 0]}}", 422, "circle.normal"},
+      {"{\"circle\": {\"center\": [0, 0, 0.445], \"radius\": 0.01, \"period\": 6, \"normal\": [0, 0, 0]}}", 422, "circle.normal"},
+      {"{\"circle\": {\"center\": [0, 0, 0.445], \"radius\": 0.01, \"period\": 6, \"spin\": 1}}", 400, "circle"},
+      {"{\"path\": [[0, 0, 0, 0.44]]}", 400, "path"},
+      {"{\"path\": \"circle\"}", 400, "path"},
+      {"{\"path\": [[0, 0, 0, 0.44], [1, 0.01, 0, 0.44, 5]]}", 400, "path[1]"},
+      {"{\"path\": [[0, 0, 0, 0.44], [1, 0.01, 0, null]]}", 400, "path[1]"},
+      {"{\"path\": [[0, 0, 0, 0.44], [0, 0.01, 0, 0.44]]}", 422, "path[1]"},
+      {"{\"path\": [[-1, 0, 0, 0.44], [1, 0.01, 0, 0.44]]}", 422, "path[0]"},
+      {"{\"path\": [[0, 0, 0.01, 0.44], [1, 0.01, 0, 0.44]]}", 422, "path[0]"},
+      {"{\"path\": [[0, 0, 0, 0.44], [1, 20, 0, 0.44]]}", 422, "path[1]"},
+      {"{\"path\": [[0, 0, 0, 0.44], [1, 0.01, 0, 0.44]], \"rate_hz\": 5}", 422, "rate_hz"},
+      {"{\"path\": [[0, 0, 0, 0.44], [1, 0.01, 0, 0.44]], \"repeat\": 1}", 400, "repeat"},
+      {"{\"circle\": {\"center\": [0, 0, 0.445], \"radius\": 0.01, \"period\": 6}, \"path\": [[0, 0, 0, 0.44], [1, 0, 0, 0.44]]}", 400, "circle"},
+      {"{\"line\": [0, 1]}", 400, "line"},
+      {"{}", 400, "path"},
+      {"{\"circle\": ", 400, "body"},
+  };
+  /* twice: not following, and following a circle (which the refusals leave running) */
+  for (int pass = 0; pass < 2; pass++) {
+    if (pass == 1)
+      CHECK(http("POST", path, "{\"circle\": {\"center\": [0, 0, 0.445], \"radius\": 0.015, \"period\": 6}}") == 200);
+    usleep(200000);
+    char *before = inputs_now(id), fbefore[256];
+    key_json(body.data, "follow", fbefore, sizeof fbefore);
+    const double period_before = num(strstr(body.data, "\"follow\":"), "period_s");
+    for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+      const long st = http("POST", path, bad[i].body);
+      CHECK(refused(st, bad[i].status, bad[i].field) && !strchr(body.data, '\n'));
+    }
+    char *after = inputs_now(id), fafter[256];
+    key_json(body.data, "follow", fafter, sizeof fafter);
+    const double period_after = num(strstr(body.data, "\"follow\":"), "period_s");
+    /* the inputs (the commands among them when not following) unchanged; the follow the same one */
+    CHECK(before && after && (pass == 1 || !strcmp(before, after)));
+    CHECK(pass == 0 ? !strcmp(fbefore, "{\"active\":false,\"stopped\":null}")
+                    : strstr(fafter, "\"active\":true") && period_before == 6 && period_after == 6);
+    if (pass == 0) {
+      char pc[256];
+      key_json(body.data, "pressures_cmd", pc, sizeof pc);
+      CHECK(!strcmp(pc, "[101.325,101.325]"));
+    }
+    free(before);
+    free(after);
+  }
+  CHECK(http("PUT", path, "{}") == 405 && strstr(headers.data, "GET, POST, DELETE"));
+  CHECK(http("POST", "/api/sessions/0123456789abcdef/follow", "{\"circle\": {\"center\": [0, 0, 0.445], \"radius\": 0.01, \"period\": 6}}") == 404 &&
+        strstr(body.data, "\"error\"") && strstr(body.data, "no session"));
+  /* a slider move (a pressure request) stops following, its pressures the commands */
+  char ppath[96];
+  snprintf(ppath, sizeof ppath, "/api/sessions/%s/pressures", id);
+  CHECK(http("POST", ppath, "{\"p1\": 200, \"p2\": 150}") == 200 && strstr(body.data, "\"follow\":{\"active\":false") &&
+        strstr(body.data, "\"pressures_cmd\":[200,150]"));
+  /* out of reach (below the tip at p_max): commands at p_max, the error large, no failure */
+  CHECK(http("POST", path, "{\"circle\": {\"center\": [0, 0, 0.56], \"radius\": 0.02, \"period\": 4}}") == 200);
+  double ft = 0, err = 0;
+  int sat = 0;
+  const double w0 = wall();
+  while (ft < 2 && wall() - w0 < 60) {
+    usleep(100000);
+    cJSON *st = state_json(id);
+    const cJSON *f = cJSON_GetObjectItemCaseSensitive(st, "follow");
+    ft = jnum(f, "t");
+    err = jnum(f, "error_m");
+    sat = cJSON_IsTrue(cJSON_GetObjectItemCaseSensitive(f, "saturated"));
+    CHECK(st && strstr(body.data, "\"status\":\"ok\""));
+    cJSON_Delete(st);
+    if (!st) break;
+  }
+  printf("  out of reach: after %.2f s the error is %.1f mm, saturated %d\n", ft, 1e3 * err, sat);
+  CHECK(ft >= 2 && err > 0.05 && sat);
+  /* a path, once: done past its end, the target held at its last row */
+  CHECK(http("POST", path, "{\"path\": [[0, 0, 0, 0.44], [0.5, 0.01, 0, 0.445], [1, 0.02, 0, 0.45]]}") == 200 &&
+        strstr(body.data, "\"repeat\":false") && strstr(body.data, "\"period_s\":0"));
+  int done = 0;
+  const double w1 = wall();
+  while (!done && wall() - w1 < 60) {
+    usleep(100000);
+    cJSON *st = state_json(id);
+    const cJSON *f = cJSON_GetObjectItemCaseSensitive(st, "follow");
+    double target[3] = {0};
+    done = cJSON_IsTrue(cJSON_GetObjectItemCaseSensitive(f, "done")) && jvec(f, "target", target, 3) &&
+           fabs(target[0] - 0.02) < 1e-9 && fabs(target[2] - 0.45) < 1e-9;
+    cJSON_Delete(st);
+  }
+  CHECK(done);
+  snprintf(path, sizeof path, "/api/sessions/%s", id);
+  CHECK(http("DELETE", path, NULL) == 204);
+}
+
 const TestCase server_tests[] = {
     {"server: starts on an ephemeral port, read-only routes", test_start_and_read_only_routes},
     {"server: session state advances in real time", test_session_state_and_time},
@@ -2099,5 +2339,7 @@ const TestCase server_tests[] = {
     {"server: --sim-threads outside 1..64 is refused, nothing started", test_sim_threads_refused},
     {"server: --sim-threads 2: every session ticks", test_sim_threads_all_tick},
     {"server: an inverse in one session leaves another ticking (--sim-threads 1 and 2)", test_inverse_leaves_other_sessions_ticking},
+    {"server: follow a circle: the planar arm and Octarm VI, the error converges, the target on the circle", test_follow_circle},
+    {"server: follow: refused requests change nothing, a pressure request stops it, out of reach saturates", test_follow_refused},
     {NULL, NULL},
 };
