@@ -205,9 +205,31 @@ function gripAt(x, y) {
   return hit ? { index: hit.object.userData.obstacle, point: [hit.point.x, hit.point.y, hit.point.z] } : null;
 }
 
+/* the world point under pixel (x, y) on the plane through `point` square to `normal` */
+function pickOnPlane(x, y, point, normal) {
+  const w = renderer.domElement.clientWidth || renderer.domElement.width;
+  const h = renderer.domElement.clientHeight || renderer.domElement.height;
+  const ray = new THREE.Raycaster();
+  ray.setFromCamera(new THREE.Vector2(2 * x / w - 1, 1 - 2 * y / h), camera);
+  const plane = new THREE.Plane().setFromNormalAndCoplanarPoint(new THREE.Vector3(...normal).normalize(), new THREE.Vector3(...point));
+  const hit = new THREE.Vector3();
+  return ray.ray.intersectPlane(plane, hit) ? [hit.x, hit.y, hit.z] : null;
+}
+
+/* drawing a path (the follow mode): null, or {plane: {point, normal}, fn(phase, point)} */
+let drawing = null, stroking = false;
+
 function wire(canvas) {
   let down = null, drag = null;
   canvas.addEventListener('pointerdown', (e) => {
+    if (drawing) { /* a stroke on the drawing's plane, instead of an orbit */
+      const p = pickOnPlane(e.offsetX, e.offsetY, drawing.plane.point, drawing.plane.normal);
+      if (!p) return;
+      stroking = true;
+      canvas.setPointerCapture(e.pointerId);
+      drawing.fn('start', p);
+      return;
+    }
     const g = gripAt(e.offsetX, e.offsetY);
     if (g) {
       drag = g;
@@ -218,6 +240,11 @@ function wire(canvas) {
     down = { x: e.offsetX, y: e.offsetY, az: orbit.az, el: orbit.el, moved: false };
   });
   canvas.addEventListener('pointermove', (e) => {
+    if (drawing) {
+      const p = stroking && pickOnPlane(e.offsetX, e.offsetY, drawing.plane.point, drawing.plane.normal);
+      if (p) drawing.fn('move', p);
+      return;
+    }
     if (drag) {
       const p = pick(e.offsetX, e.offsetY, drag.point);
       if (p) onDrag(drag.index, [p[0] - drag.point[0], p[1] - drag.point[1], p[2] - drag.point[2]], 'move');
@@ -232,6 +259,11 @@ function wire(canvas) {
     if (down.moved) setOrbit(down.az - 0.4 * dx, down.el + 0.4 * dy, orbit.dist);
   });
   canvas.addEventListener('pointerup', (e) => {
+    if (drawing) {
+      if (stroking) drawing.fn('end', null);
+      stroking = false;
+      return;
+    }
     if (drag) {
       onDrag(drag.index, null, 'end');
       drag = null;
@@ -351,6 +383,39 @@ function buildWorld(w) {
   });
 }
 
+/* --- the follow mode: the target's path and the target --- */
+
+let followGroup = null, followLine = null, followDot = null, followKey = '';
+
+function buildFollow(f) {
+  if (!followGroup) {
+    followGroup = new THREE.Group();
+    worldGroup.add(followGroup);
+    followDot = new THREE.Mesh(new THREE.SphereGeometry(0.008, 16, 12),
+                               new THREE.MeshBasicMaterial({ color: f.color || '#e08a00', depthTest: false }));
+    followDot.renderOrder = 4;
+    followGroup.add(followDot);
+  }
+  const key = JSON.stringify(f.path || []);
+  if (key !== followKey) {
+    followKey = key;
+    if (followLine) {
+      followGroup.remove(followLine);
+      followLine.geometry.dispose();
+      followLine.material.dispose();
+      followLine = null;
+    }
+    if (f.path && f.path.length > 1) {
+      const g = new THREE.BufferGeometry().setFromPoints(f.path.map((p) => new THREE.Vector3(...p)));
+      followLine = new THREE.Line(g, new THREE.LineBasicMaterial({ color: f.color || '#e08a00', depthTest: false }));
+      followLine.renderOrder = 4;
+      followGroup.add(followLine);
+    }
+  }
+  followDot.visible = !!f.target;
+  if (f.target) followDot.position.set(...f.target);
+}
+
 window.armView3d = {
   /* the canvas; callbacks for a changed orbit (by the user, a fit or the scene), a
    * click (canvas pixels) and a changed hold (a zoom holds the camera) */
@@ -408,6 +473,19 @@ window.armView3d = {
    * vec}] (vec: the force times the page's scale), colors {obstacle, object, arrow} */
   setWorld(w) {
     if (renderer) buildWorld(w);  /* drawn with the next update or render */
+  },
+  /* the follow mode's drawing, in the scene's frame (m): {path: [[X, Y, Z], ...] | null,
+   * target: [X, Y, Z] | null, color}; drawn with the next update or render */
+  setFollow(f) {
+    if (renderer) buildFollow(f);
+  },
+  /* drawing a path: {plane: {point, normal} (the scene's frame), fn(phase 'start' |
+   * 'move' | 'end', point | null)} takes the view's pointer (no orbit, no pick) until
+   * null */
+  drawPath(d) {
+    drawing = d || null;
+    stroking = false;
+    if (renderer) renderer.domElement.style.cursor = drawing ? 'crosshair' : '';
   },
   /* fn(index, delta (m, this frame) | null, 'start' | 'move' | 'end') for obstacle drags */
   dragObstacles(fn) { onDrag = fn || (() => {}); },
