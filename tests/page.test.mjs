@@ -498,6 +498,114 @@ try {
   check(tipP[0] <= x2 - 0.01905 + 0.002, `the arm stops at the moved wall (tip x ${tipP[0]} m, the wall less the tube ${(x2 - 0.01905).toFixed(4)} m)`);
   await page.screenshot({ path: 'build/page-wall-planar.png' });
 
+  // --- the chambers' bars and the follow mode, on a planar session of no world ---
+  // the bar under each slider: its fill the state's chamber pressure across [p_min,
+  // p_max], the slider the command (ideal supply: the two the same)
+  const newPlanar = async () => {
+    const o = await sessionId();
+    await page.selectOption('[data-testid=world-select]', '');
+    await page.selectOption('[data-testid=arm-select]', 'planar');
+    await page.waitForFunction((o) => document.querySelector('#csv').href.split('/')[5] !== o &&
+      !document.querySelector('[data-testid=arm-canvas]').hidden && document.querySelector('[data-testid=pressure-bar-p1]') &&
+      parseFloat(document.querySelector('[data-testid=t]').textContent) > 0.2, o, { timeout: 15000 });
+  };
+  // the bars as drawn and the state they were drawn from, in one look
+  const bars = () => page.evaluate(() => ['p1', 'p2'].map((n, i) => {
+    const b = document.querySelector(`[data-testid=pressure-bar-${n}]`), lim = last.limits;
+    return { kpa: Number(b.dataset.kpa), fill: Number(b.dataset.fill), width: parseFloat(b.firstChild.style.width),
+             state: last.pressures[i], cmd: last.pressures_cmd[i], slider: Number(document.querySelector(`[data-testid=${n}]`).value),
+             want: (last.pressures[i] - lim.p_min) / (lim.p_max - lim.p_min), title: b.title };
+  }));
+  await newPlanar();
+  await page.focus('[data-testid=p1]');
+  await page.keyboard.press('End');
+  await page.waitForFunction(() => Number(document.querySelector('[data-testid=pressure-bar-p1]').dataset.fill) > 0.99, null, { timeout: 10000 });
+  const bi = await bars();
+  check(bi.every((b) => b.kpa === b.state && Math.abs(b.fill - b.want) < 1e-4 && Math.abs(b.width - 100 * b.want) < 0.01) &&
+        bi[0].slider === bi[0].cmd && bi[0].kpa === bi[0].cmd && bi[1].kpa === bi[1].cmd,
+        `ideal supply: each bar the chamber's pressure, the slider's command (${bi.map((b) => `${b.kpa} kPa, fill ${b.fill}, slider ${b.slider}`).join('; ')}; "${bi[0].title}")`);
+  // the valve supply (the session's params' supply key): the slider keeps the command, the
+  // bar shows the chamber's pressure as the state has it, filling toward it (or staying
+  // at p_atm where the supply's model is not in this build)
+  let routed = 0;
+  const withValve = async (r) => {
+    routed++;
+    const body = JSON.parse(r.request().postData() || '{}');
+    body.params = { ...(body.params || {}), supply: 'valve' };
+    await r.continue({ postData: JSON.stringify(body) });
+  };
+  const sessionsRoute = (u) => u.pathname === '/api/sessions';
+  await page.route(sessionsRoute, withValve);
+  await page.click('#apply');
+  await page.waitForFunction((o) => document.querySelector('#csv').href.split('/')[5] !== o &&
+    parseFloat(document.querySelector('[data-testid=t]').textContent) > 0.2, await sessionId(), { timeout: 15000 });
+  await page.unroute(sessionsRoute);
+  const valveSupply = routed === 1;
+  await page.focus('[data-testid=p1]');
+  await page.keyboard.press('End');
+  await page.waitForFunction(() => last.pressures_cmd[0] === Number(document.querySelector('[data-testid=p1]').value), null, { timeout: 10000 });
+  const seen = [];
+  for (let k = 0; k < 15; k++) { seen.push((await bars())[0]); await page.waitForTimeout(100); }
+  const vmax = seen[0].slider;
+  check(valveSupply && seen.every((b) => b.slider === vmax && b.cmd === vmax && b.kpa === b.state && Math.abs(b.fill - b.want) < 1e-4),
+        `valve supply: the slider stays the command (${vmax} kPa; the state's ${seen.map((b) => b.cmd).join(', ')}), the bar the chamber's pressure (${seen.map((b) => b.kpa.toFixed(1)).join(', ')} kPa; fills ${seen.map((b) => b.fill).join(', ')})`);
+  console.log(`  valve supply: the chamber ${seen[seen.length - 1].kpa < vmax - 1 ? 'below' : 'at'} the command after 1.5 s`);
+
+  // follow a circle: the error readout falls below 6 mm (the HTTP test's bound for this
+  // circle, the page's default: its RMS from 2 s on 0.8 to 2.6 mm), the target drawn
+  await newPlanar();
+  const defaults = await page.evaluate(() => ['cx', 'cz', 'radius', 'period'].map((k) => Number(document.querySelector(`[data-testid=follow-${k}]`).value)));
+  const h0f = await canvasHash(page);
+  await page.click('[data-testid=follow-circle]');
+  const errs = [];
+  let below = false;
+  for (let k = 0; k < 300 && !below; k++) { // 30 s of polls at most; the condition is on the readout
+    const v = parseFloat(await page.textContent('[data-testid=follow-error]'));
+    if (Number.isFinite(v)) errs.push(v);
+    below = errs.length > 5 && v < 6;
+    await page.waitForTimeout(100);
+  }
+  const fstate = (await stateNow()).follow;
+  check(below && errs[0] > errs[errs.length - 1] && fstate.active && fstate.kind === 'circle',
+        `follow circle (${defaults.join(', ')}): the error readout falls from ${errs[0]} to ${errs[errs.length - 1]} mm (bound 6 mm, ${errs.length} reads)`);
+  check(await canvasHash(page) !== h0f && await page.evaluate(() => followPath && followPath.length === 97),
+        'the circle and its target drawn on the canvas');
+  // the sliders show the controller's commands while it follows
+  const sl = await page.evaluate(() => {
+    const r = document.querySelector('[data-testid=p1]');
+    return [Number(r.value), last.pressures_cmd[0], Number(r.step)];
+  });
+  check(Math.abs(sl[0] - sl[1]) <= sl[2] / 2 + 1e-9, `the p1 slider shows the controller's command (${sl[0]} for ${sl[1].toFixed(3)} kPa, its step ${sl[2].toFixed(3)})`);
+  await page.click('[data-testid=follow-stop]');
+  await page.waitForFunction(() => document.querySelector('[data-testid=follow-status]').textContent === 'not following' &&
+    document.querySelector('[data-testid=follow-error]').textContent === '–', null, { timeout: 10000 });
+  check(!(await stateNow()).follow.active && await page.isDisabled('[data-testid=follow-stop]'), 'follow-stop stops it (the state and the readouts)');
+
+  // draw: a stroke on the canvas, 60 px to the right of the tip's neighbourhood, is
+  // sent as timed rows in the arm's plane and followed
+  await page.click('[data-testid=follow-draw]');
+  const from = await page.evaluate(() => {
+    const cv = document.querySelector('[data-testid=arm-canvas]'), r = cv.getBoundingClientRect(), k = cv.clientWidth / cv.width;
+    const [x, y] = px([-0.01, 0, 0.445]);
+    return [r.left + x * k, r.top + y * k];
+  });
+  await page.mouse.move(from[0], from[1]);
+  await page.mouse.down();
+  await page.mouse.move(from[0] + 60, from[1], { steps: 20 });
+  await page.mouse.up();
+  await page.waitForFunction(() => /following a path/.test(document.querySelector('[data-testid=follow-status]').textContent) &&
+    Number.isFinite(parseFloat(document.querySelector('[data-testid=follow-error]').textContent)), null, { timeout: 10000 });
+  const drawn = await page.evaluate(async () => {
+    const id = document.querySelector('#csv').href.split('/')[5];
+    return (await fetch(`/api/sessions/${id}/follow`)).json();
+  });
+  const rowsOk = drawn.path.length >= 5 && drawn.path.every((r, i) => r[2] === 0 && (i === 0 || r[0] > drawn.path[i - 1][0])) &&
+    drawn.path[drawn.path.length - 1][1] > drawn.path[0][1] + 0.005 && drawn.path[drawn.path.length - 1][0] >= 3;
+  check(drawn.active && drawn.kind === 'path' && rowsOk,
+        `a drawn path followed: ${drawn.path.length} rows over ${drawn.path[drawn.path.length - 1][0]} s, x ${drawn.path[0][1]} to ${drawn.path[drawn.path.length - 1][1]} m`);
+  await page.screenshot({ path: 'build/page-follow.png' });
+  await page.click('[data-testid=follow-stop]');
+
   // the server goes away: "connection lost"; it comes back on the same port: live again,
   // in a new session (the old one died with the server)
   const port = new URL(url).port;

@@ -10,7 +10,11 @@
  * last good one stays), seen as the arm view sees it. A world (GET /api/worlds) makes the
  * session of its arm, obstacles and pressures; the obstacles in place, the free objects
  * and the contact forces of each state are drawn in either view, and an obstacle dragged
- * there is moved on the server (POST .../obstacles), its refusal shown. */
+ * there is moved on the server (POST .../obstacles), its refusal shown. Each slider is
+ * the command; a bar under it shows the pressure in the chamber (the state's
+ * "pressures"; under the ideal supply the same). The follow box sends the tip along a
+ * circle or a path drawn on the view (POST .../follow), the target and its path drawn
+ * there, the error shown live. */
 'use strict';
 
 const $ = (id) => document.getElementById(id);
@@ -86,6 +90,10 @@ async function newSession() {
   preview = null;
   obstacleMessage('');
   flat = st.model.sections.every((sec) => sec.actuators === 2);
+  followPath = null;
+  stroke = null;
+  setDrawMode(false);
+  circleDefaults(st);
   if (old) api('DELETE', `/api/sessions/${old}`).catch(() => {});
   hist.t.length = hist.s.length = hist.th.length = 0;
   const cv = flat ? $('arm') : $('arm3d');
@@ -188,6 +196,8 @@ function onState(st) {
   $('rtf').textContent = st.solver.realtime_factor > 0 ? `${Math.round(st.solver.realtime_factor)}x` : '–';
   $('solver').textContent = st.solver.status === 'ok' ? 'ok' : `error: ${st.solver.last_error}`;
   worldReadouts(st);
+  updateBars(st);
+  followReadouts(st);
   const n = hist.t.length;
   if (n && st.t < hist.t[n - 1]) { hist.t.length = hist.s.length = hist.th.length = 0; } // reset
   hist.t.push(st.t); hist.s.push(s); hist.th.push(theta);
@@ -204,6 +214,7 @@ function requestDraw() {
       if (flat) draw();
       else if (window.armView3d && last && last.scene) {
         world3d();
+        follow3d();
         window.armView3d.update(last.scene.primitives);
         handles3d();
       }
@@ -290,6 +301,7 @@ function draw() {
   for (const q of scene.primitives) drawPrimitive(g, q);
   for (const q of st.scene.primitives) drawPrimitive(g, q);
   drawWorld(g, st);
+  drawFollow(g, st);
   drawLegend(g, st.scene.legend_marks);
 }
 
@@ -678,6 +690,14 @@ function wireCanvasDrag(cv) {
   };
   cv.addEventListener('pointerdown', (e) => {
     if (!last || !scene || !flat) return;
+    if (drawMode) { /* a stroke of the path to follow, on the arm's plane */
+      const p = unproject(...at(e));
+      if (!p) return;
+      strokeAt('start', p);
+      cv.setPointerCapture(e.pointerId);
+      e.preventDefault();
+      return;
+    }
     const [x, y] = at(e), i = hitObstacle(last, x, y), from = unproject(x, y);
     if (i < 0 || !from) return;
     dragStart(i);
@@ -687,12 +707,17 @@ function wireCanvasDrag(cv) {
   });
   cv.addEventListener('pointermove', (e) => {
     if (!last || !scene || !flat) return;
+    if (drawMode) {
+      const p = stroke && unproject(...at(e));
+      if (p) strokeAt('move', p);
+      return;
+    }
     const [x, y] = at(e);
     if (!dragging) { cv.style.cursor = hitObstacle(last, x, y) >= 0 ? 'grab' : ''; return; }
     const p = unproject(x, y);
     if (p) dragMove(sub(p, dragging.from));
   });
-  const up = () => dragEnd();
+  const up = () => { if (drawMode) { if (stroke) strokeAt('end', null); } else dragEnd(); };
   cv.addEventListener('pointerup', up);
   cv.addEventListener('pointercancel', up);
 }
@@ -733,6 +758,7 @@ function drag3d(i, d, phase) {
 
 let sections = [];         // per section: {actuators, angles}
 let pressureIds = [];      // the sliders' ids, in the order of the pressures
+let pressureNames = [];    // the model's names of them (p1, p_J_A)
 
 function el(tag, attrs, ...kids) {
   const e = document.createElement(tag);
@@ -752,6 +778,7 @@ function buildControls(st) {
   box.replaceChildren();
   sections = st.model.sections.map((sec) => ({ actuators: sec.actuators, angles: sec.actuator_angles_deg }));
   pressureIds = names.map((n) => n.replace(/_/g, '-'));
+  pressureNames = names.slice();
   const step = String((lim.p_max - lim.p_min) / 400);
   let i = 0;
   sections.forEach((sec, j) => {
@@ -761,6 +788,10 @@ function buildControls(st) {
       const id = pressureIds[i];
       const range = el('input', { type: 'range', id, 'data-testid': id, min: lim.p_min, max: lim.p_max, step, value: st.pressures[i] });
       const num = el('input', { type: 'number', id: `${id}n`, 'aria-label': `${names[i]} in kPa`, min: lim.p_min, max: lim.p_max, step: 'any', value: range.value });
+      /* the pressure in the chamber, across [p_min, p_max] (the slider is the command) */
+      const bar = el('div', { class: 'pbar', id: `bar-${id}`, 'data-testid': `pressure-bar-${names[i]}`, role: 'meter',
+                              'aria-label': `${names[i]} in the chamber, kPa`, 'aria-valuemin': lim.p_min, 'aria-valuemax': lim.p_max },
+                     el('div', { class: 'pbar-fill' }));
       range.addEventListener('input', () => { num.value = range.value; sendPressures(); });
       num.addEventListener('change', () => {
         const v = Math.min(lim.p_max, Math.max(lim.p_min, Number(num.value)));
@@ -769,7 +800,7 @@ function buildControls(st) {
         sendPressures();
       });
       fs.append(el('label', { for: id, text: `${names[i]} ` }, el('span', { class: 'hint', text: `actuator ${a + 1}, at ${sec.angles[a]}°` })),
-                el('div', { class: 'pair' }, range, num));
+                el('div', { class: 'pair' }, el('div', { class: 'slot' }, range, bar), num));
     }
     const pad = el('canvas', { id: `bendpad-${S}`, 'data-testid': `bendpad-${S}`, width: 120, height: 120, class: 'bendpad',
                               'aria-label': `section ${S}: drag for the bend (direction and size)` });
@@ -869,6 +900,182 @@ function pickTip(x, y) {
   const tipWorld = [last.tip[0], -last.tip[2], last.tip[1]];
   const w = window.armView3d.pick(x, y, tipWorld);
   if (w) inverse({ tip: [w[0], w[2], -w[1]] });
+}
+
+/* --- the chambers' pressures: a bar under each slider --- */
+
+/* each bar's fill the chamber's pressure across [p_min, p_max]; data-kpa its value,
+ * data-fill its fraction, its title both it and the command */
+function updateBars(st) {
+  const lim = st.limits, span = lim.p_max - lim.p_min;
+  pressureIds.forEach((id, i) => {
+    const bar = $(`bar-${id}`);
+    if (!bar) return;
+    const p = st.pressures[i], c = st.pressures_cmd ? st.pressures_cmd[i] : p;
+    const u = Math.max(0, Math.min(1, (p - lim.p_min) / span));
+    bar.firstChild.style.width = `${(100 * u).toFixed(2)}%`;
+    bar.dataset.kpa = String(p);
+    bar.dataset.fill = u.toFixed(5);
+    bar.setAttribute('aria-valuenow', p.toFixed(1));
+    bar.title = `${pressureNames[i]} in the chamber: ${p.toFixed(1)} kPa (commanded ${c.toFixed(1)} kPa)`;
+  });
+}
+
+/* --- follow: the tip along a circle, or a path drawn on the view --- */
+
+const FOLLOW_COLOR = '#e08a00';
+const DRAW_LEAD_S = 1;     // s at the drawn path's first point, for the tip to get there
+const DRAW_MIN_S = 3;      // s, the least a drawn path takes (a quicker stroke is slowed)
+const DRAW_MAX_ROWS = 100; // rows sent (the body stays under 4096 bytes)
+let followPath = null;     // the rows followed now [[t, x, y, z], ...] (the server's answer)
+let followPending = false; // a POST .../follow in flight
+let followSeen = false;    // a state has shown followPath's follow active (until then an
+                           // older state, inactive, may still come on the stream)
+let drawMode = false;
+let stroke = null;         // the stroke being drawn: [{t (s), p: [x, y, z]}]
+
+/* a circle in the arm's reach, from its length at rest: the planar arm's in its x-z
+ * plane a little below the straight tip (the pressures lengthen it), a spatial arm's
+ * horizontal */
+function circleDefaults(st) {
+  const L = tip3(st)[2];
+  $('follow-cx').value = 0;
+  $('follow-cy').value = 0;
+  $('follow-cz').value = (flat ? 1.088 * L : 1.108 * L).toFixed(3);
+  $('follow-radius').value = Math.max(1, Math.round(flat ? 37 * L : 20 * L));
+  $('follow-period').value = flat ? 6 : 10;
+  $('follow-cy-label').hidden = flat;
+}
+
+function circleCenter() {
+  return [Number($('follow-cx').value), flat ? 0 : Number($('follow-cy').value), Number($('follow-cz').value)];
+}
+
+async function startFollow(body) {
+  if (!session) return;
+  followPending = true;
+  try {
+    const f = await api('POST', `/api/sessions/${session}/follow`, body);
+    followPath = f.path;
+    followSeen = false;
+    $('follow-status').textContent = `following a ${f.kind}`;
+  } catch (e) {
+    $('follow-status').textContent = `refused: ${e.message}`;
+  }
+  followPending = false;
+  requestDraw();
+}
+
+function followCircle() {
+  const circle = { center: circleCenter(), radius: Number($('follow-radius').value) / 1000, period: Number($('follow-period').value) };
+  if (!flat) circle.normal = [0, 0, 1];
+  setDrawMode(false);
+  return startFollow({ circle });
+}
+
+async function followStop() {
+  if (!session) return;
+  try {
+    onState(await api('DELETE', `/api/sessions/${session}/follow`));
+  } catch (e) {
+    setStatus(e.message, 'lost');
+  }
+  followPath = null;
+  requestDraw();
+}
+
+/* drawing: on the canvas in the arm's plane; in the 3D view on the horizontal plane
+ * through the circle's centre */
+function setDrawMode(on) {
+  drawMode = on;
+  stroke = null;
+  $('follow-draw').setAttribute('aria-pressed', String(on));
+  $('arm').style.cursor = on ? 'crosshair' : '';
+  if (window.armView3d && !flat)
+    window.armView3d.drawPath(on ? { plane: { point: toWorld(circleCenter()), normal: [0, 1, 0] }, fn: strokeAt } : null);
+  if (on) $('follow-status').textContent = 'drag on the view to draw the path';
+  requestDraw();
+}
+
+/* a stroke's points (base frame; the 3D view's come in its world frame) */
+function strokeAt(phase, p) {
+  const q = p && (flat ? p : fromWorld(p));
+  if (phase === 'start') stroke = [{ t: performance.now() / 1000, p: q }];
+  else if (phase === 'move' && stroke) {
+    const lastP = stroke[stroke.length - 1].p;
+    if (norm3(sub(q, lastP)) >= 0.0005) stroke.push({ t: performance.now() / 1000, p: q });
+  } else if (phase === 'end') {
+    const pts = stroke;
+    setDrawMode(false);
+    if (pts && pts.length >= 2) startFollow({ path: strokeRows(pts) });
+    else $('follow-status').textContent = 'too short a path: draw again';
+  }
+  requestDraw();
+}
+
+/* the stroke as timed rows: its first point held DRAW_LEAD_S, then as drawn (slowed to
+ * DRAW_MIN_S at least), at most DRAW_MAX_ROWS, ms and 0.1 mm */
+function strokeRows(pts) {
+  const every = Math.ceil(pts.length / (DRAW_MAX_ROWS - 2));
+  const sel = pts.filter((_, i) => i % every === 0);
+  if (sel[sel.length - 1] !== pts[pts.length - 1]) sel.push(pts[pts.length - 1]);
+  const t0 = sel[0].t, dur = sel[sel.length - 1].t - t0, k = dur < DRAW_MIN_S ? DRAW_MIN_S / Math.max(dur, 1e-3) : 1;
+  const r4 = (p) => p.map((v) => Math.round(v * 1e4) / 1e4);
+  const rows = [[0, ...r4(sel[0].p)]];
+  for (const q of sel) rows.push([Math.round((DRAW_LEAD_S + (q.t - t0) * k) * 1000) / 1000, ...r4(q.p)]);
+  for (let i = 1; i < rows.length; i++)
+    if (rows[i][0] <= rows[i - 1][0]) rows[i][0] = Math.round((rows[i - 1][0] + 0.001) * 1000) / 1000;
+  return rows;
+}
+
+function followReadouts(st) {
+  const f = st.follow || { active: false };
+  const mm = (v) => (v === null || v === undefined || !Number.isFinite(v) ? '–' : (1000 * v).toFixed(1));
+  $('follow-error').textContent = f.active ? mm(f.error_m) : '–';
+  $('follow-rms').textContent = f.active ? mm(f.rms_error_m) : '–';
+  $('follow-stop').disabled = !f.active;
+  if (f.active) {
+    $('follow-status').textContent = `following a ${f.kind}` + (f.saturated ? ': out of reach, the commands at their limit' : '') +
+      (f.done ? ': done, holding its end' : '');
+    setSliders(st.pressures_cmd); /* the sliders show the commands, the controller's now */
+    followSeen = true;
+  } else if (!followPending) {
+    if (followPath && followSeen) followPath = null; /* stopped: a slider, reset, another tab */
+    if (!drawMode) $('follow-status').textContent = f.stopped ? f.stopped : 'not following';
+  }
+}
+
+/* the path (being drawn, or followed: dashed) and the target on the canvas */
+function drawFollow(g, st) {
+  const path = stroke ? stroke.map((q) => q.p) : followPath ? followPath.map((r) => [r[1], r[2], r[3]]) : null;
+  g.save();
+  g.strokeStyle = FOLLOW_COLOR;
+  g.lineWidth = 2;
+  if (path && path.length > 1) {
+    g.setLineDash(stroke ? [] : [6, 4]);
+    g.beginPath();
+    path.forEach((p, i) => { const [x, y] = px(p); if (i) g.lineTo(x, y); else g.moveTo(x, y); });
+    g.stroke();
+  }
+  const f = st.follow;
+  if (f && f.active && f.target) {
+    const [x, y] = px(f.target);
+    g.setLineDash([]);
+    g.beginPath();
+    g.arc(x, y, 6, 0, 2 * Math.PI);
+    g.moveTo(x - 10, y); g.lineTo(x + 10, y);
+    g.moveTo(x, y - 10); g.lineTo(x, y + 10);
+    g.stroke();
+  }
+  g.restore();
+}
+
+function follow3d() {
+  const v = window.armView3d, st = last;
+  if (!v || !st || !v.setFollow) return;
+  const path = stroke ? stroke.map((q) => q.p) : followPath ? followPath.map((r) => [r[1], r[2], r[3]]) : null;
+  const f = st.follow;
+  v.setFollow({ path: path && path.map(toWorld), target: f && f.active && f.target ? toWorld(f.target) : null, color: FOLLOW_COLOR });
 }
 
 /* --- plots (uPlot) --- */
@@ -1000,6 +1207,9 @@ function init() {
   $('arm-kind').onchange = () => { $('world').value = ''; newSession().catch((e) => setStatus(e.message, 'lost')); };
   $('world').onchange = () => newSession().catch((e) => setStatus(e.message, 'lost'));
   wireCanvasDrag($('arm'));
+  $('follow-circle').onclick = () => followCircle();
+  $('follow-draw').onclick = () => setDrawMode(!drawMode);
+  $('follow-stop').onclick = () => followStop();
   $('tab-canvas').onclick = () => setView('canvas');
   $('tab-frame').onclick = () => setView('frame');
   $('tab-validation').onclick = () => setView('validation');
