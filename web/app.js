@@ -934,15 +934,15 @@ let followSeen = false;    // a state has shown followPath's follow active (unti
 let drawMode = false;
 let stroke = null;         // the stroke being drawn: [{t (s), p: [x, y, z]}]
 
-/* a circle in the arm's reach, from its length at rest: the planar arm's in its x-z
- * plane a little below the straight tip (the pressures lengthen it), a spatial arm's
- * horizontal */
+/* a circle in the hanging arm's reach, from its straight length L (the tip's z at t =
+ * 0): the planar arm's in its x-z plane a little below the straight tip (gravity and
+ * the pressures lengthen it), a spatial arm's horizontal */
 function circleDefaults(st) {
   const L = tip3(st)[2];
   $('follow-cx').value = 0;
   $('follow-cy').value = 0;
-  $('follow-cz').value = (flat ? 1.088 * L : 1.108 * L).toFixed(3);
-  $('follow-radius').value = Math.max(1, Math.round(flat ? 37 * L : 20 * L));
+  $('follow-cz').value = (flat ? 1.13 * L : 1.1515 * L).toFixed(3);
+  $('follow-radius').value = Math.max(1, Math.round(flat ? 38 * L : 21.2 * L));
   $('follow-period').value = flat ? 6 : 10;
   $('follow-cy-label').hidden = flat;
 }
