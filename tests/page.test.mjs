@@ -606,6 +606,29 @@ try {
   await page.screenshot({ path: 'build/page-follow.png' });
   await page.click('[data-testid=follow-stop]');
 
+  // Octarm VI: its default circle (horizontal, 25 mm, 1.36 m down) in the 3D view, the
+  // path and the target drawn there; the error below 5 mm (the HTTP test's bound: its
+  // RMS 0.4 to 1.3 mm from 4 s on)
+  const oldO = await sessionId();
+  await page.selectOption('[data-testid=arm-select]', 'octarm');
+  await page.waitForFunction((o) => document.querySelector('#csv').href.split('/')[5] !== o && document.querySelector('[data-testid=p-3-3]') &&
+    !document.querySelector('[data-testid=arm-3d]').hidden && window.armView3d, oldO, { timeout: 15000 });
+  await page.click('[data-testid=follow-circle]');
+  const oerrs = [];
+  for (let k = 0; k < 400; k++) { // 40 s of polls at most
+    const v = parseFloat(await page.textContent('[data-testid=follow-error]'));
+    if (Number.isFinite(v)) oerrs.push(v);
+    if (oerrs.length > 5 && v < 5) break;
+    await page.waitForTimeout(100);
+  }
+  const f3 = await page.evaluate(() => window.armView3d.follow);
+  check(oerrs.length > 5 && oerrs[oerrs.length - 1] < 5 && oerrs[0] > oerrs[oerrs.length - 1] && f3.points === 97 && f3.target,
+        `Octarm VI follows its circle: the error from ${oerrs[0]} to ${oerrs[oerrs.length - 1]} mm; the 3D view draws its ${f3.points} points and the target`);
+  await page.screenshot({ path: 'build/page-follow-octarm.png' });
+  await page.click('[data-testid=follow-stop]');
+  await page.waitForFunction(() => document.querySelector('[data-testid=follow-status]').textContent === 'not following', null, { timeout: 10000 });
+  check((await page.evaluate(() => window.armView3d.follow)).target === null, 'stopped, the 3D view drops the target');
+
   // the server goes away: "connection lost"; it comes back on the same port: live again,
   // in a new session (the old one died with the server)
   const port = new URL(url).port;

@@ -479,6 +479,11 @@ window.armView3d = {
   setFollow(f) {
     if (renderer) buildFollow(f);
   },
+  /* what the follow drawing shows: the path's points (0: none) and the target, or null */
+  get follow() {
+    return { points: followLine ? followLine.geometry.attributes.position.count : 0,
+             target: followDot && followDot.visible ? followDot.position.toArray() : null };
+  },
   /* drawing a path: {plane: {point, normal} (the scene's frame), fn(phase 'start' |
    * 'move' | 'end', point | null)} takes the view's pointer (no orbit, no pick) until
    * null */
