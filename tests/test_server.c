@@ -2065,6 +2065,74 @@ static void test_inverse_leaves_other_sessions_ticking(void) {
 }
 
 
+/* the stream's events that carry both pressure lists, and of them those following */
+typedef struct { Buf raw; int events, both, following; } CmdStream;
+static size_t on_cmd_stream(char *p, size_t sz, size_t n, void *ud) {
+  CmdStream *s = ud;
+  if (buf_collect(p, sz, n, &s->raw) != sz * n) return 0;
+  static char ev[1 << 16];
+  while (sse_take(&s->raw, ev, sizeof ev)) {
+    if (strncmp(ev, "data: ", 6)) continue;
+    s->events++;
+    s->both += strstr(ev, "\"pressures\":[") && strstr(ev, "\"pressures_cmd\":[") != NULL;
+    s->following += strstr(ev, "\"follow\":{\"active\":true") != NULL;
+  }
+  return sz * n;
+}
+
+/* "pressures" (the chambers') and "pressures_cmd" (the commands) in the state wherever
+ * it is written: GET, the answers of POSTs, the event stream (following, too). Under the
+ * ideal supply the two are equal; under supply valve the command is what was posted and
+ * the chambers are within [p_min, p_max], not above the command while they fill (at
+ * p_atm where this build has no valve model) */
+static void test_state_pressures_and_commands(void) {
+  CHECK(server());
+  char id[17], path[128], a[256], b[256];
+  CHECK(http("POST", "/api/sessions", NULL) == 201);
+  id_of(id);
+  key_json(body.data, "pressures", a, sizeof a);
+  key_json(body.data, "pressures_cmd", b, sizeof b);
+  CHECK(!strcmp(a, "[101.325,101.325]") && !strcmp(b, a));
+  snprintf(path, sizeof path, "/api/sessions/%s/pressures", id);
+  CHECK(http("POST", path, "{\"p1\": 300, \"p2\": 120}") == 200);
+  key_json(body.data, "pressures", a, sizeof a);
+  key_json(body.data, "pressures_cmd", b, sizeof b);
+  CHECK(!strcmp(a, "[300,120]") && !strcmp(b, "[300,120]"));
+  snprintf(path, sizeof path, "/api/sessions/%s/follow", id);
+  CHECK(http("POST", path, "{\"circle\": {\"center\": [0, 0, 0.445], \"radius\": 0.015, \"period\": 6}}") == 200);
+  char url[256];
+  snprintf(url, sizeof url, "%s/api/sessions/%s/events", base, id);
+  CmdStream cs = {0};
+  CURL *c = curl_easy_init();
+  buf_collect("", 0, 0, &cs.raw);
+  curl_easy_setopt(c, CURLOPT_URL, url);
+  curl_easy_setopt(c, CURLOPT_WRITEFUNCTION, on_cmd_stream);
+  curl_easy_setopt(c, CURLOPT_WRITEDATA, &cs);
+  curl_easy_setopt(c, CURLOPT_TIMEOUT_MS, 700L);
+  curl_easy_perform(c);
+  curl_easy_cleanup(c);
+  free(cs.raw.data);
+  printf("  the stream: %d events, %d with both lists, %d following\n", cs.events, cs.both, cs.following);
+  CHECK(cs.events >= 5 && cs.both == cs.events && cs.following == cs.events);
+  snprintf(path, sizeof path, "/api/sessions/%s", id);
+  CHECK(http("DELETE", path, NULL) == 204);
+  /* supply valve */
+  CHECK(http("POST", "/api/sessions", "{\"params\": {\"supply\": \"valve\"}}") == 201);
+  id_of(id);
+  snprintf(path, sizeof path, "/api/sessions/%s/pressures", id);
+  CHECK(http("POST", path, "{\"p1\": 400, \"p2\": 101.325}") == 200);
+  usleep(300000);
+  snprintf(path, sizeof path, "/api/sessions/%s", id);
+  CHECK(http("GET", path, NULL) == 200);
+  key_json(body.data, "pressures_cmd", b, sizeof b);
+  double pc[2] = {0}, pch[2] = {0};
+  CHECK(!strcmp(b, "[400,101.325]") && pressure_list(body.data, pch, 2) == 2);
+  printf("  supply valve: the command [400, 101.325] kPa, the chambers [%.2f, %.2f] kPa after 0.3 s\n", pch[0], pch[1]);
+  pc[0] = 400, pc[1] = 101.325;
+  for (int i = 0; i < 2; i++) CHECK(pch[i] >= 101.325 - 1e-9 && pch[i] <= pc[i] + 1.0);
+  CHECK(http("DELETE", path, NULL) == 204);
+}
+
 /* --- follow: the tip along a circle or a path --- */
 
 /* session id's state, parsed (NULL if it does not answer) */
@@ -2339,6 +2407,7 @@ const TestCase server_tests[] = {
     {"server: --sim-threads outside 1..64 is refused, nothing started", test_sim_threads_refused},
     {"server: --sim-threads 2: every session ticks", test_sim_threads_all_tick},
     {"server: an inverse in one session leaves another ticking (--sim-threads 1 and 2)", test_inverse_leaves_other_sessions_ticking},
+    {"server: the chambers' pressures and the commands in every state document (GET, answers, the stream; supply valve)", test_state_pressures_and_commands},
     {"server: follow a circle: the planar arm and Octarm VI, the error converges, the target on the circle", test_follow_circle},
     {"server: follow: refused requests change nothing, a pressure request stops it, out of reach saturates", test_follow_refused},
     {NULL, NULL},
