@@ -627,7 +627,10 @@ try {
   await page.screenshot({ path: 'build/page-follow-octarm.png' });
   await page.click('[data-testid=follow-stop]');
   await page.waitForFunction(() => document.querySelector('[data-testid=follow-status]').textContent === 'not following', null, { timeout: 10000 });
-  check((await page.evaluate(() => window.armView3d.follow)).target === null, 'stopped, the 3D view drops the target');
+  // drawn at the next animation frame after the state
+  const dropped = await page.waitForFunction(() => window.armView3d.follow.target === null && window.armView3d.follow.points === 0,
+                                             null, { timeout: 10000 }).then(() => true, () => false);
+  check(dropped, 'stopped, the 3D view drops the path and the target');
 
   // the server goes away: "connection lost"; it comes back on the same port: live again,
   // in a new session (the old one died with the server)
