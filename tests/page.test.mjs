@@ -524,14 +524,15 @@ try {
   check(bi.every((b) => b.kpa === b.state && Math.abs(b.fill - b.want) < 1e-4 && Math.abs(b.width - 100 * b.want) < 0.01) &&
         bi[0].slider === bi[0].cmd && bi[0].kpa === bi[0].cmd && bi[1].kpa === bi[1].cmd,
         `ideal supply: each bar the chamber's pressure, the slider's command (${bi.map((b) => `${b.kpa} kPa, fill ${b.fill}, slider ${b.slider}`).join('; ')}; "${bi[0].title}")`);
-  // the valve supply (the session's params' supply key): the slider keeps the command, the
-  // bar shows the chamber's pressure as the state has it, filling toward it (or staying
-  // at p_atm where the supply's model is not in this build)
+  // the valve supply (the session's params' supply key) through a valve 25 times smaller
+  // than the default (C 2e-10 m^3/(s Pa): a fill of about 1 s, slow enough to watch at
+  // the stream's rate): the slider keeps the command, the bar shows the chamber's pressure
+  // as the state has it, behind the command and filling toward it
   let routed = 0;
   const withValve = async (r) => {
     routed++;
     const body = JSON.parse(r.request().postData() || '{}');
-    body.params = { ...(body.params || {}), supply: 'valve' };
+    body.params = { ...(body.params || {}), supply: 'valve', valve_conductance: 2e-10 };
     await r.continue({ postData: JSON.stringify(body) });
   };
   const sessionsRoute = (u) => u.pathname === '/api/sessions';
@@ -547,7 +548,9 @@ try {
   const seen = [];
   for (let k = 0; k < 15; k++) { seen.push((await bars())[0]); await page.waitForTimeout(100); }
   const vmax = seen[0].slider;
-  check(valveSupply && seen.every((b) => b.slider === vmax && b.cmd === vmax && b.kpa === b.state && Math.abs(b.fill - b.want) < 1e-4),
+  const rising = seen.every((b, k) => k === 0 || b.kpa >= seen[k - 1].kpa - 3); /* kPa: the gas spring's ringing as the arm rings */
+  check(valveSupply && seen.every((b) => b.slider === vmax && b.cmd === vmax && b.kpa === b.state && Math.abs(b.fill - b.want) < 1e-4) &&
+        seen[0].kpa < vmax - 50 && rising && seen[seen.length - 1].kpa > seen[0].kpa + 50,
         `valve supply: the slider stays the command (${vmax} kPa; the state's ${seen.map((b) => b.cmd).join(', ')}), the bar the chamber's pressure (${seen.map((b) => b.kpa.toFixed(1)).join(', ')} kPa; fills ${seen.map((b) => b.fill).join(', ')})`);
   console.log(`  valve supply: the chamber ${seen[seen.length - 1].kpa < vmax - 1 ? 'below' : 'at'} the command after 1.5 s`);
 
