@@ -74,6 +74,11 @@ static int track_body(const CliCommand *cmd, const CliArgs *a, const char *fmt, 
   }
   d->rtol = rtol;
   d->atol = atol;
+  if (arm_track_start(m, d, &err)) { /* at rest at p_atm */
+    cli_error(cmd, "%s", err.message);
+    arm_controller_free(c);
+    return EXIT_SOLVER;
+  }
   const char *outpath = cli_get(a, "out");
   long nr = 0;
   double *rows = NULL;

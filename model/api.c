@@ -899,11 +899,16 @@ int armsim_track(armsim_data *d, const char *path_csv, const armsim_track_option
       goto done;
     }
   }
+  if (!o.from_state && arm_track_start(m, ad, E(err))) goto done;
+  const double keep_rtol = ad->rtol, keep_atol = ad->atol;
   ad->rtol = o.rtol;
   ad->atol = o.atol;
   arm_integrator_restart(ad);
   ArmTrackStats st;
-  if (arm_track(c, ad, o.dt_s, out, n, &st, E(err))) goto done;
+  const int failed = arm_track(c, ad, o.dt_s, out, n, &st, E(err));
+  arm_integrator_restart(ad); /* the data's own tolerances from its next step */
+  ad->rtol = keep_rtol, ad->atol = keep_atol;
+  if (failed) goto done;
   if (res) {
     res->rms_error_m = st.rms_error_m, res->max_error_m = st.max_error_m, res->final_error_m = st.final_error_m;
     res->rms_error_settled_m = st.rms_error_settled_m, res->ticks = st.ticks;

@@ -710,6 +710,24 @@ static void track_row(const ArmController *c, ArmData *d, double t, const double
   memcpy(row + 7 + m->np, d->p, sizeof(double) * (size_t)m->np);
 }
 
+int arm_track_start(const ArmModel *m, ArmData *d, ArmError *err) {
+  double p[ARM_MAX_PRESSURES], q[ARM_MAX_Q];
+  for (int i = 0; i < m->np; i++) p[i] = m->par.p_atm;
+  ArmEquilibrium info;
+  if (arm_equilibrium(m, d, p, NULL, q, &info, err)) return -1;
+  arm_integrator_restart(d);
+  memcpy(d->q, q, sizeof(double) * (size_t)m->nq);
+  memset(d->qd, 0, sizeof(double) * (size_t)m->nq);
+  memcpy(d->p, p, sizeof(double) * (size_t)m->np);
+  memcpy(d->p_cmd, p, sizeof(double) * (size_t)m->np);
+  arm_object_start(m, d->obj);
+  d->t = 0;
+  d->dissipated = 0;
+  d->failed = 0;
+  d->error[0] = '\0';
+  return 0;
+}
+
 int arm_track(ArmController *c, ArmData *d, double dt, double *rows, long nrows, ArmTrackStats *stats, ArmError *err) {
   const ArmModel *m = c->m;
   const int nc = arm_track_ncols(m);

@@ -118,12 +118,17 @@ typedef struct ArmTrackStats {
 #define ARM_TRACK_SETTLE_S 1.0
 
 /* The columns of arm_track's rows: t, target_x, target_y, target_z, tip_x, tip_y,
- * tip_z, then the commanded pressures (the view's names with a "cmd_" before), then the
+ * tip_z, then the commanded pressures (simulate's names: p1_cmd, p_cmd_J_A), then the
  * chambers' pressures (the view's names) */
 int arm_track_ncols(const ArmModel *m);
 void arm_track_column(const ArmModel *m, int i, char *name, size_t name_sz);
 /* rows from t0 to t_end every dt: the count (arm_simulate_nrows's rule) */
 long arm_track_nrows(double t_end, double dt, ArmError *err);
+
+/* d at rest at p_atm, where a track starts: t = 0, every command and chamber at p_atm,
+ * the arm at its steady state there (hanging under gravity and the data's loads), at
+ * rest, the integrator to start anew. 0, or -1 with err (the steady state's solver). */
+int arm_track_start(const ArmModel *m, ArmData *d, ArmError *err);
 
 /* Run d (at rest at p_atm or wherever it is, its time t0 = d->t, normally 0) under c to
  * the path's last time: a tick every 1 / rate s (the commands set with

@@ -156,6 +156,7 @@ static void bench_track(int valve) {
     ArmData *d = arm_data_create(m);
     if (!c || !d) { fprintf(stderr, "bench: track: %s\n", err.message); arm_controller_free(c); arm_data_free(d); break; }
     if (r < 3) d->rtol = 1e-4, d->atol = 1e-7; /* track's; the last run at simulate's */
+    if (arm_track_start(m, d, &err)) { fprintf(stderr, "bench: track: %s\n", err.message); arm_controller_free(c); arm_data_free(d); break; }
     ArmTrackStats st;
     const int rc = arm_track(c, d, 0.1, NULL, 0, &st, &err);
     const double t2 = arm_now_s();

@@ -6,6 +6,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "armsim/armsim.h"
 #include "harness.h"
 #include "model/control.h"
 #include "model/damping.h"
@@ -69,8 +70,8 @@ static double circle_rms(const char *supply, double delay_s, ArmTrackStats *out)
   ArmData *d = m ? arm_data_create(m) : NULL;
   double rms = INFINITY;
   ArmTrackStats st = {0};
-  if (c && d && !arm_controller_set_sensor(c, 0, delay_s, 1, &err)) {
-    d->rtol = 1e-4, d->atol = 1e-7; /* track's */
+  if (c && d && !arm_controller_set_sensor(c, 0, delay_s, 1, &err) && !arm_track_start(m, d, &err)) {
+    d->rtol = 1e-4, d->atol = 1e-7; /* track's, from rest at p_atm as track starts */
     if (arm_track(c, d, 0.1, NULL, 0, &st, &err) == 0) rms = st.rms_error_settled_m;
   }
   if (out) *out = st;
@@ -81,27 +82,29 @@ static double circle_rms(const char *supply, double delay_s, ArmTrackStats *out)
   return rms;
 }
 
-/* The shipped circle (25 mm radius, 10 s a turn) with the ideal supply: the settled RMS
- * docs/control.md states, 2.67 mm (most of it the lead-in's first seconds), within 4
- * mm; with a 50 ms sensor delay it stays bounded (measured 5.1 mm) */
+/* The shipped circle (25 mm radius, 10 s a turn) with the ideal supply from rest at
+ * p_atm: the settled RMS the README and docs/control.md state, 0.715 mm (to 0.01 mm: ten
+ * times its move from track's rtol 1e-4 to 1e-6); with a 50 ms sensor delay it stays
+ * bounded (measured 1.27 mm) */
 static void test_circle(void) {
   ArmTrackStats st;
   const double rms = circle_rms(NULL, 0, &st);
   const double late = circle_rms(NULL, 0.05, NULL);
   printf("  circle: settled RMS %.3f mm (final %.3f mm), with a 50 ms delay %.3f mm\n", rms * 1e3,
          st.final_error_m * 1e3, late * 1e3);
-  CHECK(rms < 4e-3);
-  CHECK(st.final_error_m < 0.2e-3); /* measured 0.03 mm; 0.7 mm without the integral */
-  CHECK(late < 8e-3);
-  CHECK(late > 1.3 * rms); /* the delay costs: 5.1 against 2.7 mm */
+  CHECK_NEAR(rms, 0.715e-3, 0.01e-3);
+  CHECK(st.max_error_m < 4e-3);     /* measured 3.1 mm, on the lead-in's turn onto the circle */
+  CHECK(st.final_error_m < 0.2e-3); /* measured 0.04 mm */
+  CHECK(late < 2e-3);
+  CHECK(late > 1.3 * rms); /* the delay costs: 1.27 against 0.71 mm */
 }
 
 /* the valve supply's chambers lag their commands: the same loop tracks worse */
 static void test_circle_valve(void) {
   const double ideal = circle_rms("ideal", 0, NULL), valve = circle_rms("valve", 0, NULL);
   printf("  circle: settled RMS ideal %.3f mm, valve %.3f mm\n", ideal * 1e3, valve * 1e3);
-  CHECK(isfinite(valve));
-  CHECK(valve > ideal);
+  CHECK_NEAR(valve, 0.785e-3, 0.01e-3); /* the README's figure */
+  CHECK(valve > 1.05 * ideal);           /* 0.785 against 0.715 mm */
 }
 
 /* a target far out of reach for 3 s, then one within: no failure, the commands at the
@@ -120,16 +123,21 @@ static void test_unreachable(void) {
   const int nc = arm_track_ncols(m);
   double *rows = malloc(sizeof(double) * (size_t)(n * nc));
   CHECK(arm_track(c, d, 0.1, rows, n, &st, &err) == 0);
-  int at_limit = 0;
-  const double *r = rows + 29 * nc; /* t = 2.9 s */
-  for (int i = 0; i < m->np; i++) {
-    CHECK(r[7 + i] >= m->par.p_min && r[7 + i] <= m->par.p_max);
-    at_limit += r[7 + i] == m->par.p_min || r[7 + i] == m->par.p_max;
+  int at_limit = 9;
+  for (int k = 20; k <= 29; k++) { /* t = 2 to 2.9 s: saturated, and held there */
+    const double *rk = rows + k * nc;
+    int here = 0;
+    for (int i = 0; i < m->np; i++) {
+      CHECK(rk[7 + i] >= m->par.p_min && rk[7 + i] <= m->par.p_max);
+      here += rk[7 + i] == m->par.p_min || rk[7 + i] == m->par.p_max;
+    }
+    at_limit = here < at_limit ? here : at_limit;
   }
+  const double *r = rows + 29 * nc; /* t = 2.9 s */
   const double miss = sqrt(pow(r[4] - 0.3, 2) + pow(r[5], 2) + pow(r[6] - 1.3, 2));
   printf("  unreachable: %d of %d commands at a limit, miss %.1f mm; then reachable, final miss %.3f mm\n", at_limit,
          m->np, miss * 1e3, st.final_error_m * 1e3);
-  CHECK(at_limit > 0);
+  CHECK(at_limit >= 5); /* measured 5 of 9 over the whole second */
   CHECK(miss > 0.2);
   CHECK(st.final_error_m < 10e-3);
   free(rows);
@@ -363,7 +371,58 @@ static void test_cli_json(void) {
   unlink(out);
 }
 
+/* The public API's callback: armsim_track with a C law holding every command at 200 kPa
+ * from rest at p_atm: every row after the first tick commands 200 kPa, the tip settles
+ * where `armsim equilibrium` at 200 kPa puts it, and
+ * a law that returns nonzero stops the run with an error */
+static int hold200(void *ctx, double t, const double *q, const double *qd, const double *tip, const double *p,
+                   double *p_cmd) {
+  (void)t, (void)q, (void)qd, (void)tip, (void)p;
+  int *calls = ctx;
+  for (int i = 0; i < 2; i++) p_cmd[i] = 200; /* kPa */
+  return ++*calls > 100000;
+}
+static int stop_at_3(void *ctx, double t, const double *q, const double *qd, const double *tip, const double *p,
+                     double *p_cmd) {
+  (void)ctx, (void)q, (void)qd, (void)tip, (void)p, (void)p_cmd;
+  return t > 0.03;
+}
+static void test_api_callback(void) {
+  armsim_error e;
+  armsim_params *par = armsim_params_create("consistent", &e);
+  armsim_model *m = armsim_model_create(par, &e);
+  armsim_params_free(par);
+  CHECK(m);
+  armsim_data *d = armsim_data_create(m, &e);
+  CHECK(armsim_data_set_tolerances(d, 1e-7, 1e-10, &e) == 0);
+  armsim_track_options o;
+  armsim_track_options_default(&o);
+  int calls = 0;
+  o.fn = hold200, o.ctx = &calls;
+  double *rows = NULL;
+  long n = 0;
+  armsim_track_result res;
+  const char *path = "t,x,y,z\n0,0,0,0.4\n3,0,0,0.4\n";
+  CHECK(armsim_track(d, path, &o, &rows, &n, &res, &e) == 0);
+  CHECK(calls == 301 && res.ticks == 301 && n == 301); /* 100 Hz over 3 s, both ends */
+  const int nc = armsim_track_ncolumns(m);
+  CHECK(rows[7] == 101.325 && rows[nc + 7] == 200 && rows[(n - 1) * nc + 8] == 200); /* p1_cmd, p2_cmd */
+  const double p200[2] = {200, 200};
+  char *eq = armsim_equilibrium_json(m, p200, 2, &e);
+  CHECK(eq);
+  const char *z = strstr(eq, "\"tip\"");
+  double tx = 0, tz = 0;
+  CHECK(z && sscanf(z, "\"tip\": [%lf, %lf]", &tx, &tz) == 2);
+  armsim_free(eq);
+  CHECK_NEAR(rows[(n - 1) * nc + 6], tz, 1e-5); /* m: the last of the settling at 3 s */
+  CHECK(armsim_track(d, path, (o.fn = stop_at_3, &o), NULL, NULL, NULL, &e) == -1 && strlen(e.message) > 0);
+  armsim_free(rows);
+  armsim_data_free(d);
+  armsim_model_free(m);
+}
+
 const TestCase control_tests[] = {
+    {"control: the C API's callback law (armsim_track)", test_api_callback},
     {"control: a reachable static target is reached within 1 mm and held", test_static_target},
     {"control: the shipped circle tracked within the stated RMS", test_circle},
     {"control: the valve supply tracks worse than the ideal", test_circle_valve},

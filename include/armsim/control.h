@@ -43,6 +43,9 @@ typedef struct armsim_track_options {
   armsim_controller_fn fn;    /* non-NULL: this law replaces the built-in one (controller
                                * then ignored: the path's kind sets the targets) */
   void *ctx;                  /* fn's */
+  int from_state;             /* 0 (default): start at rest at p_atm, t = 0 (the steady
+                               * state of every pressure at p_atm, the data's loads kept);
+                               * 1: from the data's state and time as they are */
 } armsim_track_options;
 
 typedef struct armsim_track_result {
@@ -58,7 +61,7 @@ void armsim_track_options_default(armsim_track_options *o);
 int armsim_track_ncolumns(const armsim_model *m);
 int armsim_track_column(const armsim_model *m, int i, char *buf, int buf_sz);
 
-/* Run d from its state (normally at rest at p_atm, t = 0) to the path's last time under
+/* Run d from rest at p_atm (or, with from_state, from its state) to the path's last time under
  * the loop. path_csv: a path file's text (t,x,y,z rows; docs/control.md), opt NULL for
  * the defaults. *rows (may be NULL: no rows wanted) receives nrows x
  * armsim_track_ncolumns values every dt_s (armsim_free them); res may be NULL. */

@@ -300,8 +300,8 @@ class Model:
 
     @property
     def track_columns(self):
-        """the columns of track()'s rows: t, target_x/y/z, tip_x/y/z (m), cmd_<pressure>
-        (the commands), <pressure> (the chambers'; kPa)"""
+        """the columns of track()'s rows: t, target_x/y/z, tip_x/y/z (m), the commands
+        (p1_cmd, p_cmd_J_A) and the chambers' pressures (p1, p_J_A; kPa)"""
         return self._c.track_columns
 
     def _shape_header(self):
