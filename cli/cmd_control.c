@@ -35,8 +35,12 @@ static int track_body(const CliCommand *cmd, const CliArgs *a, const char *fmt, 
     return EXIT_USAGE;
   }
   double rate, noise, delay, seed, kp, ki, dt, rtol, atol;
-  if (cli_number(cmd, a, "control-rate", 100, 1e-300, ARM_CONTROL_MAX_RATE_HZ, "Hz", &rate) ||
-      cli_number(cmd, a, "sensor-noise", 0, 0, 1, "m", &noise) ||
+  if (cli_number(cmd, a, "control-rate", 100, -INFINITY, INFINITY, "Hz", &rate)) return EXIT_USAGE;
+  if (!(rate > 0 && rate <= ARM_CONTROL_MAX_RATE_HZ)) {
+    cli_error(cmd, "--control-rate: %g Hz is outside (0, %g]", rate, ARM_CONTROL_MAX_RATE_HZ);
+    return EXIT_USAGE;
+  }
+  if (cli_number(cmd, a, "sensor-noise", 0, 0, 1, "m", &noise) ||
       cli_number(cmd, a, "sensor-delay", 0, 0, ARM_CONTROL_MAX_DELAY_S, "s", &delay) ||
       cli_number(cmd, a, "seed", 1, 0, 4294967295.0, "", &seed) || cli_number(cmd, a, "kp", 0.2, 0, 1e6, "", &kp) ||
       cli_number(cmd, a, "ki", 1, 0, 1e6, "1/s", &ki) || cli_number(cmd, a, "dt", 0.01, 1e-6, 1e3, "s", &dt) ||

@@ -346,6 +346,8 @@ static int check_path(const double *path, int nrows, int ncols, ArmError *err) {
       return arm_fail(err, "path", "path: row %d: t = %g s is not after the row before's %g s", r + 1, t,
                       path[(r - 1) * ncols]);
   }
+  if (!(path[(nrows - 1) * ncols] > 0))
+    return arm_fail(err, "path", "path: it ends at t = 0 s: a path runs to a time in (0, %g] s", ARM_CONTROL_MAX_T_S);
   return 0;
 }
 

@@ -606,6 +606,11 @@ int arm_params_resolve(ArmParams *p, ArmError *err) {
     return arm_fail(err, "stiffness.k1",
                     "stiffness.k1: %g makes the actuator stiffness k0 + k1 (p - p_atm) <= 0 "
                     "inside [%g, %g] kPa", p->k1, p->p_min, p->p_max);
+  /* a steady state is the command's only if the supply can reach every command */
+  if (p->supply == ARM_SUPPLY_VALVE && p->supply_pressure < p->p_max)
+    return arm_fail(err, "supply_pressure",
+                    "supply_pressure: %g kPa is below p_max %g kPa: under supply valve the regulators "
+                    "could not fill a chamber to the working range's top", p->supply_pressure, p->p_max);
   if (p->nsections < 1 || p->nsections > ARM_MAX_SECTIONS)
     return arm_fail(err, "sections", "sections: %d is outside 1..%d", p->nsections, ARM_MAX_SECTIONS);
   for (int j = 0; j < p->nsections; j++)

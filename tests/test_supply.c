@@ -220,6 +220,14 @@ static void test_columns_and_the_ideal_supply(void) {
   CHECK(!strstr(plain, "_cmd"));
   CHECK(harness_run("simulate --schedule tests/reference/schedule_planar.csv --t-end 3 --dt 0.05 --set supply=ideal") == 0);
   CHECK(strcmp(plain, harness_out) == 0);
+  /* and today's bytes: tests/reference/ideal_*.csv were written by the build before the
+   * supply existed (commit 81bfbc5); a change to the model's rounding must write them anew */
+  static char today[sizeof harness_out];
+  harness_slurp("tests/reference/ideal_planar.csv", today, sizeof today);
+  CHECK(today[0] && strcmp(plain, today) == 0);
+  CHECK(harness_run("simulate --arm octarm --schedule tests/reference/schedule_octarm.csv --t-end 2 --dt 0.1") == 0);
+  harness_slurp("tests/reference/ideal_octarm.csv", today, sizeof today);
+  CHECK(today[0] && strcmp(harness_out, today) == 0);
   CHECK(harness_run("simulate --arm octarm --pressures 300,150,150,150,300,150,150,150,300 --t-end 0.1 --dt 0.1 "
                     "--set supply=valve --format json") == 0);
   CHECK(strstr(harness_out, "\"p_3_3\", \"p_cmd_1_1\"") || strstr(harness_out, "\"p_3_3\",\"p_cmd_1_1\""));
@@ -234,6 +242,10 @@ static void test_supply_refusals(void) {
   CHECK(strstr(harness_err, "valve_critical_ratio") && strstr(harness_err, "0.999"));
   CHECK(harness_run("simulate --p1 300 --p2 150 --t-end 0.1 --set supply_pressure=90") != 0 && !harness_out[0]);
   CHECK(strstr(harness_err, "supply_pressure") && strstr(harness_err, "(101.325, 10000] kPa"));
+  CHECK(harness_run("simulate --p1 300 --p2 150 --t-end 0.1 --set supply=valve --set supply_pressure=400") != 0 &&
+        !harness_out[0]);
+  CHECK(strstr(harness_err, "supply_pressure: 400 kPa is below p_max 448.15 kPa"));
+  CHECK(harness_run("simulate --p1 300 --p2 150 --t-end 0.1 --set supply_pressure=400") == 0); /* ideal: unused */
   CHECK(harness_run("simulate --p1 300 --p2 150 --t-end 0.1 --set polytropic_index=0.5") != 0 && !harness_out[0]);
   CHECK(strstr(harness_err, "polytropic_index") && strstr(harness_err, "1.67"));
   CHECK(harness_run("simulate --p1 300 --p2 150 --t-end 0.1 --set regulator_gain=0") != 0 && !harness_out[0]);

@@ -786,7 +786,7 @@ function buildControls(st) {
     const fs = el('fieldset', { class: 'section' }, el('legend', { text: legend }));
     for (let a = 0; a < sec.actuators; a++, i++) {
       const id = pressureIds[i];
-      const range = el('input', { type: 'range', id, 'data-testid': id, min: lim.p_min, max: lim.p_max, step, value: st.pressures[i] });
+      const range = el('input', { type: 'range', id, 'data-testid': id, min: lim.p_min, max: lim.p_max, step, value: (st.pressures_cmd || st.pressures)[i] }); /* the command */
       const num = el('input', { type: 'number', id: `${id}n`, 'aria-label': `${names[i]} in kPa`, min: lim.p_min, max: lim.p_max, step: 'any', value: range.value });
       /* the pressure in the chamber, across [p_min, p_max] (the slider is the command) */
       const bar = el('div', { class: 'pbar', id: `bar-${id}`, 'data-testid': `pressure-bar-${names[i]}`, role: 'meter',
