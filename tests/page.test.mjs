@@ -514,7 +514,8 @@ try {
     const b = document.querySelector(`[data-testid=pressure-bar-${n}]`), lim = last.limits;
     return { kpa: Number(b.dataset.kpa), fill: Number(b.dataset.fill), width: parseFloat(b.firstChild.style.width),
              state: last.pressures[i], cmd: last.pressures_cmd[i], slider: Number(document.querySelector(`[data-testid=${n}]`).value),
-             want: (last.pressures[i] - lim.p_min) / (lim.p_max - lim.p_min), title: b.title };
+             /* a chamber may dip below p_atm as its actuator extends: the bar then empty */
+             want: Math.min(1, Math.max(0, (last.pressures[i] - lim.p_min) / (lim.p_max - lim.p_min))), title: b.title };
   }));
   await newPlanar();
   await page.focus('[data-testid=p1]');

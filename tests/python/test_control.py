@@ -154,7 +154,9 @@ def test_the_law_sees_the_measurement(armsim):
     assert [s[0] for s in seen] == pytest.approx([k * 0.02 for k in range(11)])
     t0, q, qd, tip, p = seen[0]
     assert q.shape == qd.shape == (m.ncoords,) and tip.shape == (3,) and p.shape == (9,)
-    assert np.allclose(q, m.rest_state()) and not qd.any() and np.all(p == m.p_atm)
+    # track starts at rest at p_atm: the steady state there, hanging under gravity
+    hanging = m.equilibrium(pressures=[m.p_atm] * 9)["q"]
+    assert np.allclose(q, hanging, rtol=0, atol=1e-12) and not qd.any() and np.all(p == m.p_atm)
     assert np.allclose(tip, m.tip_of(q))
     assert seen[-1][1] is not seen[-2][1] and not np.array_equal(seen[-1][1], seen[0][1])
     assert np.all(seen[-1][4] == 180.0)  # the chambers at the commands (ideal supply)
