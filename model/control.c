@@ -364,6 +364,20 @@ static void path_at(const double *path, int nrows, int ncols, double t, double *
   for (int k = 1; k < ncols; k++) out[k - 1] = a[k] + f * (b[k] - a[k]);
 }
 
+/* nk tips (3 each, m) as the tip loop's measured vectors (ny each): the planar arm's x,
+ * z; the others' x, y, z */
+static void tips_to_y(const ArmModel *m, const double *tips, int nk, int ny, double *ys) {
+  for (int n = 0; n < nk; n++) {
+    double *y = ys + ny * n;
+    if (m->dim == 3) {
+      y[0] = tips[3 * n];
+      y[1] = tips[3 * n + 2];
+    } else {
+      memcpy(y, tips + 3 * n, 3 * sizeof *y);
+    }
+  }
+}
+
 static int knot_count(double t_end) { return 1 + (int)ceil(t_end / ARM_CONTROL_KNOT_S - 1e-9); }
 
 /* every knot's feed-forward, warm-started from the one before (the first from the
@@ -428,15 +442,7 @@ ArmController *arm_controller_create(const ArmModel *m, const char *kind, const 
   for (int n = 0; n < nk; n++) path_at(path, nrows, 4, fmin(n * ARM_CONTROL_KNOT_S, t_end), tips + 3 * n);
   int rc = 0;
   if (!shape) {
-    for (int n = 0; n < nk; n++) {
-      double *y = ys + c->ny * n;
-      if (m->dim == 3) {
-        y[0] = tips[3 * n];
-        y[1] = tips[3 * n + 2];
-      } else {
-        memcpy(y, tips + 3 * n, 3 * sizeof *y);
-      }
-    }
+    tips_to_y(m, tips, nk, c->ny, ys);
     rc = precompute(c, ys, tips, err);
   } else {
     /* the shapes of the tip path's steady states: the tip loop's feed-forward first,
@@ -444,15 +450,7 @@ ArmController *arm_controller_create(const ArmModel *m, const char *kind, const 
     c->shape = 0;
     c->ny = measured_size(m, 0);
     for (int i = 0; i < c->ny; i++) c->w[i] = 1e-3;
-    for (int n = 0; n < nk; n++) {
-      double *y = ys + c->ny * n;
-      if (m->dim == 3) {
-        y[0] = tips[3 * n];
-        y[1] = tips[3 * n + 2];
-      } else {
-        memcpy(y, tips + 3 * n, 3 * sizeof *y);
-      }
-    }
+    tips_to_y(m, tips, nk, c->ny, ys);
     rc = precompute(c, ys, tips, err);
     c->shape = 1;
     c->ny = measured_size(m, 1);

@@ -208,6 +208,19 @@ static enum MHD_Result finish_frame(ArmConn *c) {
  * every stream and request it serves, for the whole solve (an Octarm VI inverse takes
  * up to seconds). */
 
+/* the job to the pool's inverse workers, the connection suspended until it is done */
+static enum MHD_Result submit_job(ArmConn *c, ArmInverseJob *job) {
+  c->inverse = job;
+  /* suspend first: a worker may finish (and resume) before this callback returns */
+  MHD_suspend_connection(c->mhd);
+  if (arm_sessions_inverse_submit(c->srv->api.sessions, job) != 0) {
+    job->rc = -3;
+    atomic_store_explicit(&job->done, 1, memory_order_release);
+    MHD_resume_connection(c->mhd);
+  }
+  return MHD_YES;
+}
+
 static enum MHD_Result start_inverse(ArmConn *c, ArmSession *s, const ArmApiResponse *res) {
   ArmInverseJob *job = calloc(1, sizeof *job);
   if (!job) {
@@ -219,15 +232,7 @@ static enum MHD_Result start_inverse(ArmConn *c, ArmSession *s, const ArmApiResp
   job->section = res->section;
   memcpy(job->target, res->target, sizeof job->target);
   job->conn = c->mhd;
-  c->inverse = job;
-  /* suspend first: a worker may finish (and resume) before this callback returns */
-  MHD_suspend_connection(c->mhd);
-  if (arm_sessions_inverse_submit(c->srv->api.sessions, job) != 0) {
-    job->rc = -3;
-    atomic_store_explicit(&job->done, 1, memory_order_release);
-    MHD_resume_connection(c->mhd);
-  }
-  return MHD_YES;
+  return submit_job(c, job);
 }
 
 /* POST .../follow: its controller (a feed-forward precomputed over the path: slow) is
@@ -247,14 +252,7 @@ static enum MHD_Result start_follow(ArmConn *c, ArmSession *s, const ArmApiRespo
   job->follow = spec;
   job->follow_gen = res->follow_gen;
   job->conn = c->mhd;
-  c->inverse = job;
-  MHD_suspend_connection(c->mhd);
-  if (arm_sessions_inverse_submit(c->srv->api.sessions, job) != 0) {
-    job->rc = -3;
-    atomic_store_explicit(&job->done, 1, memory_order_release);
-    MHD_resume_connection(c->mhd);
-  }
-  return MHD_YES;
+  return submit_job(c, job);
 }
 
 static enum MHD_Result finish_inverse(ArmConn *c) {
