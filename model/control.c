@@ -797,10 +797,11 @@ int arm_control_path_parse(const ArmModel *m, const char *text, double **rows_ou
     snprintf(want[2], sizeof want[2], "theta_deg");
     nshape = 3;
   } else {
-    for (int j = 0; j < m->nsec && nshape + 3 <= ARM_CONTROL_MAX_Y + 1; j++) {
-      snprintf(want[nshape++], sizeof want[0], "s_%d", j + 1);
-      snprintf(want[nshape++], sizeof want[0], "kappa_%d", j + 1);
-      snprintf(want[nshape++], sizeof want[0], "phi_deg_%d", j + 1);
+    for (int j = 0; j < m->nsec && j < ARM_MAX_SECTIONS && nshape + 3 <= ARM_CONTROL_MAX_Y + 1; j++) {
+      const int J = (j + 1) % 100; /* 1..ARM_MAX_SECTIONS: two digits at most */
+      snprintf(want[nshape++], sizeof want[0], "s_%d", J);
+      snprintf(want[nshape++], sizeof want[0], "kappa_%d", J);
+      snprintf(want[nshape++], sizeof want[0], "phi_deg_%d", J);
     }
   }
   static const char *tipcols[] = {"t", "x", "y", "z"};
@@ -858,9 +859,10 @@ int arm_control_path_parse(const ArmModel *m, const char *text, double **rows_ou
       }
       const int is_phi = shape && strncmp(col, "phi", 3) == 0, is_theta = shape && !strcmp(col, "theta_deg");
       if (!shape && k == 2 && m->dim == 3 && row[k] != 0) {
+        arm_fail(err, "path", "path line %d, column y: %g m; the planar arm's tip moves in its x-z plane (y = 0)",
+                 r.line, row[k]);
         free(rows);
-        return arm_fail(err, "path", "path line %d, column y: %g m; the planar arm's tip moves in its x-z plane (y = 0)",
-                        r.line, row[k]);
+        return -1;
       }
       if (k == 0 && !(row[0] >= 0 && row[0] <= ARM_CONTROL_MAX_T_S)) {
         arm_fail(err, "path", "path line %d, column t: %g s is outside [0, %g]", r.line, row[0], ARM_CONTROL_MAX_T_S);
