@@ -42,8 +42,8 @@ static int track_body(const CliCommand *cmd, const CliArgs *a, const char *fmt, 
   }
   if (cli_number(cmd, a, "sensor-noise", 0, 0, 1, "m", &noise) ||
       cli_number(cmd, a, "sensor-delay", 0, 0, ARM_CONTROL_MAX_DELAY_S, "s", &delay) ||
-      cli_number(cmd, a, "seed", 1, 0, 4294967295.0, "", &seed) || cli_number(cmd, a, "kp", 0.2, 0, 1e6, "", &kp) ||
-      cli_number(cmd, a, "ki", 1, 0, 1e6, "1/s", &ki) || cli_number(cmd, a, "dt", 0.01, 1e-6, 1e3, "s", &dt) ||
+      cli_number(cmd, a, "seed", 1, 0, 4294967295.0, "", &seed) || cli_number(cmd, a, "kp", ARM_CONTROL_KP, 0, 1e6, "", &kp) ||
+      cli_number(cmd, a, "ki", ARM_CONTROL_KI, 0, 1e6, "1/s", &ki) || cli_number(cmd, a, "dt", 0.01, 1e-6, 1e3, "s", &dt) ||
       cli_number(cmd, a, "rtol", 1e-4, 1e-12, 0.1, "", &rtol) || cli_number(cmd, a, "atol", 1e-7, 1e-15, 0.1, "", &atol))
     return EXIT_USAGE;
   if (seed != floor(seed)) {
@@ -70,7 +70,7 @@ static int track_body(const CliCommand *cmd, const CliArgs *a, const char *fmt, 
     cli_error(cmd, "%s%s", !strcmp(err.field, "path") ? "--" : "", err.message);
     return !strcmp(err.field, "") ? EXIT_SOLVER : EXIT_USAGE;
   }
-  if (arm_controller_set_gains(c, kp, ki, 2e-6, &err) ||
+  if (arm_controller_set_gains(c, kp, ki, ARM_CONTROL_LAMBDA, &err) ||
       arm_controller_set_sensor(c, noise, delay, (unsigned long)seed, &err)) {
     cli_error(cmd, "--%s", err.message);
     arm_controller_free(c);

@@ -822,8 +822,8 @@ void armsim_track_options_default(armsim_track_options *o) {
   o->controller = "tip";
   o->control_rate_hz = 100;
   o->seed = 1;
-  o->kp = 0.2;
-  o->ki = 1;
+  o->kp = ARM_CONTROL_KP;
+  o->ki = ARM_CONTROL_KI;
   o->dt_s = 0.01;
   o->rtol = 1e-4;
   o->atol = 1e-7;
@@ -880,7 +880,7 @@ int armsim_track(armsim_data *d, const char *path_csv, const armsim_track_option
   double *out = NULL;
   long n = 0;
   int rc = -1;
-  if (arm_controller_set_gains(c, o.kp, o.ki, 2e-6, E(err)) ||
+  if (arm_controller_set_gains(c, o.kp, o.ki, ARM_CONTROL_LAMBDA, E(err)) ||
       arm_controller_set_sensor(c, o.sensor_noise_m, o.sensor_delay_s, o.seed, E(err)))
     goto done;
   if (o.fn) {

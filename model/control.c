@@ -21,13 +21,10 @@
  * diverges once kp nears 1 (z^D + kp = 0); measured on the shipped circle, kp 4, ki 2
  * gives 0.9 mm settled RMS undelayed but diverges at a 50 ms delay, kp 0.5 at 50 ms
  * too. kp 0.2, ki 1 (the integral's time constant 1 s, well inside the 10 ms ticks and
- * under the bending lag) stays stable to a 50 ms delay: 2.7 mm undelayed, 5.1 mm at
- * 50 ms. lambda: the pseudo-inverse's damping, in the Jacobian's units (m/kPa), about
+ * under the bending lag) stays stable to a 50 ms delay: 0.72 mm undelayed, 1.27 mm at
+ * 50 ms, from rest at p_atm. lambda: the pseudo-inverse's damping, in the Jacobian's units (m/kPa), about
  * 1% of its largest singular value (Octarm's ~2e-4 m/kPa): near-singular directions
  * (the straight arm's) get bounded pressure corrections. */
-#define KP_DEFAULT 0.2
-#define KI_DEFAULT 1.0
-#define LAMBDA_DEFAULT 2e-6
 
 /* the feed-forward solve: stop at this miss (m; shape: the fit scales' 1e-3), and the
  * pressures' weight (normalized p, per m of tip miss: tiny, a tie-break among the
@@ -283,10 +280,10 @@ static ArmController *controller_new(const ArmModel *m, int shape, double rate_h
   c->shape = shape;
   c->ny = ny;
   c->rate = rate_hz;
-  c->kp = KP_DEFAULT;
-  c->ki = KI_DEFAULT;
+  c->kp = ARM_CONTROL_KP;
+  c->ki = ARM_CONTROL_KI;
   /* the shape loop's Jacobian is in m/kPa and rad/kPa alike: the same damping */
-  c->lambda = LAMBDA_DEFAULT;
+  c->lambda = ARM_CONTROL_LAMBDA;
   for (int i = 0; i < ny; i++)
     c->w[i] = !shape ? 1e-3 : (i % (ny == 2 ? 2 : 3)) == 0 ? ARM_FIT_SCALE_S_M : ARM_FIT_SCALE_THETA_DEG * M_PI / 180;
   const int nq = m->nq, np = m->np;

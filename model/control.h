@@ -35,6 +35,11 @@
 
 typedef struct ArmController ArmController;
 
+/* the built-in laws' gains, the one place they are set (docs/control.md says why):
+ * kp, ki (1/s) and the pseudo-inverse's damping lambda (m/kPa) */
+#define ARM_CONTROL_KP 0.2
+#define ARM_CONTROL_KI 1.0
+#define ARM_CONTROL_LAMBDA 2e-6
 #define ARM_CONTROL_KNOT_S 0.1        /* s of path time between feed-forward knots */
 #define ARM_CONTROL_MAX_ROWS 100000   /* a path's rows */
 #define ARM_CONTROL_MAX_T_S 3600.0    /* s, a path's last time */
